@@ -1,0 +1,118 @@
+"""Uniform checks used at the public boundary.
+
+Messages follow one template so that users learn to read them once::
+
+    Invalid value for the 'fs' parameter. Allowed values are positive finite
+    numbers, but got -1.0 instead.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from .exceptions import InvalidParameterError
+
+__all__ = [
+    "as_signal",
+    "check_finite_number",
+    "check_fs",
+    "check_int",
+    "check_option",
+    "check_positive",
+    "invalid",
+]
+
+
+def invalid(name: str, allowed: str, got: Any) -> InvalidParameterError:
+    """Build the standard error for parameter ``name``."""
+    return InvalidParameterError(
+        f"Invalid value for the {name!r} parameter. Allowed values are {allowed}, "
+        f"but got {got!r} instead."
+    )
+
+
+def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
+    """Return ``value`` if it is one of ``allowed``, else raise."""
+    allowed = list(allowed)
+    if value in allowed:
+        return value
+    names = [repr(a) for a in sorted(allowed, key=str)]
+    listed = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    raise invalid(name, listed, value)
+
+
+def check_finite_number(name: str, value: Any) -> float:
+    """Return ``value`` as a finite float, else raise."""
+    if isinstance(value, bool):
+        raise invalid(name, "finite numbers", value)
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise invalid(name, "finite numbers", value) from None
+    if not math.isfinite(out):
+        raise invalid(name, "finite numbers", value)
+    return out
+
+
+def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a finite float > 0 (or >= 0), else raise."""
+    allowed = "finite numbers >= 0" if allow_zero else "positive finite numbers"
+    try:
+        out = check_finite_number(name, value)
+    except InvalidParameterError:
+        raise invalid(name, allowed, value) from None
+    if out < 0 or (out == 0 and not allow_zero):
+        raise invalid(name, allowed, value)
+    return out
+
+
+def check_fs(fs: Any) -> float:
+    """Return the sample rate ``fs`` in Hz as a positive float, else raise."""
+    return check_positive("fs", fs)
+
+
+def check_int(name: str, value: Any, *, minimum: int | None = None) -> int:
+    """Return ``value`` as an int (>= ``minimum``), else raise."""
+    allowed = "integers" if minimum is None else f"integers >= {minimum}"
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        if isinstance(value, float | np.floating) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise invalid(name, allowed, value)
+    value = int(value)
+    if minimum is not None and value < minimum:
+        raise invalid(name, allowed, value)
+    return value
+
+
+def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:
+    """Return ``x`` as a finite floating array with samples on the last axis.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``x`` is empty, shorter than ``min_samples`` along its last axis,
+        not numeric, or holds NaN or Inf.
+    """
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError):
+        raise invalid(name, "numeric arrays", type(x).__name__) from None
+    if arr.dtype.kind not in "fiub":
+        raise invalid(name, "numeric arrays", f"an array of dtype {arr.dtype}")
+    if arr.dtype.kind != "f":
+        arr = arr.astype(np.float64)
+    if arr.ndim == 0 or arr.size == 0:
+        raise invalid(name, "non-empty arrays", f"an array of shape {arr.shape}")
+    if arr.shape[-1] < min_samples:
+        raise invalid(
+            name, f"arrays with at least {min_samples} samples",
+            f"an array of {arr.shape[-1]} samples",
+        )
+    if not np.all(np.isfinite(arr)):
+        raise invalid(name, "arrays of finite samples", "an array holding NaN or Inf")
+    return arr

@@ -1,0 +1,545 @@
+"""Bearings, operating conditions and two-race fault kinematics.
+
+Both the model and the diagnosis need the fault frequencies, so they live here.
+Every quantity is in SI units (m, rad, Hz, N); rpm appears only in
+:meth:`OperatingCondition.from_rpm` and the ``*_rpm`` properties.
+
+Rotation convention
+-------------------
+Each race has one *signed* speed in rev/s. Equal signs mean co-rotation,
+opposite signs counter-rotation, and an outer speed of zero is the ordinary
+machine with a stationary outer race. With ``r = (d / D) cos(alpha)``:
+
+- cage: ``f_c = [f_i (1 - r) + f_o (1 + r)] / 2``
+- BPFO = ``Z |f_c - f_o|``, BPFI = ``Z |f_i - f_c|``
+- BSF = ``(D / 2d) (1 - r^2) |f_i - f_o|``; a rolling-element defect strikes
+  both races, at ``2 BSF``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from enum import StrEnum
+from pathlib import Path
+from typing import Any, Self
+
+from ._validation import check_finite_number, check_int, check_option, check_positive
+from .exceptions import InvalidParameterError
+
+__all__ = [
+    "CATALOGUE",
+    "BearingGeometry",
+    "FaultFrequencies",
+    "FaultType",
+    "OperatingCondition",
+    "RotationSense",
+    "example_bearing",
+    "fault_frequencies",
+    "get_bearing",
+]
+
+_INCH = 0.0254
+
+
+class FaultType(StrEnum):
+    """Where a localized defect sits."""
+
+    NONE = "none"
+    INNER_RACE = "inner_race"
+    OUTER_RACE = "outer_race"
+    ROLLING_ELEMENT = "rolling_element"
+
+
+class RotationSense(StrEnum):
+    """How the two races turn relative to each other."""
+
+    CO_ROTATION = "co-rotation"
+    COUNTER_ROTATION = "counter-rotation"
+    STATIONARY_OUTER = "stationary outer race"
+    STATIONARY_INNER = "stationary inner race"
+    STATIONARY = "stationary"
+
+
+_FILE_KEYS = {
+    "designation", "n_elements", "element_diameter_m", "pitch_diameter_m",
+    "contact_angle_deg", "element_length_m", "radial_clearance_m", "element_type",
+    "bore_diameter_m", "outside_diameter_m",
+}
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class BearingGeometry:
+    """Geometry of a rolling bearing, in SI units.
+
+    Parameters
+    ----------
+    n_elements : int
+        Number of rolling elements Z (>= 3).
+    element_diameter : float
+        Rolling-element diameter d [m].
+    pitch_diameter : float
+        Pitch diameter D [m]; must exceed ``element_diameter``.
+    contact_angle : float, optional
+        Contact angle alpha [rad], in [0, pi/2). Default 0.
+    element_length : float or None, optional
+        Effective roller length l [m] (line contact); None for balls.
+    radial_clearance : float, optional
+        Total radial internal clearance C_r [m]. Default 0.
+    element_type : {'roller', 'ball'}, optional
+        Sets the Hertz exponent of the model: 10/9 for rollers, 3/2 for balls.
+    designation : str or None, optional
+        Catalogue name, such as ``'nu1004'``.
+    bore_diameter, outside_diameter : float or None, optional
+        Bore and outside diameters [m], for information.
+
+    Examples
+    --------
+    >>> b = example_bearing()
+    >>> print(b.designation, b.n_elements, f"{b.pitch_diameter * 1e3:.1f} mm")
+    nu1004 13 31.0 mm
+    """
+
+    n_elements: int
+    element_diameter: float
+    pitch_diameter: float
+    contact_angle: float = 0.0
+    element_length: float | None = None
+    radial_clearance: float = 0.0
+    element_type: str = "roller"
+    designation: str | None = None
+    bore_diameter: float | None = None
+    outside_diameter: float | None = None
+
+    def __post_init__(self) -> None:
+        n = check_int("n_elements", self.n_elements, minimum=3)
+        d = check_positive("element_diameter", self.element_diameter)
+        dm = check_positive("pitch_diameter", self.pitch_diameter)
+        if d >= dm:
+            raise InvalidParameterError(
+                "Invalid bearing geometry: element_diameter "
+                f"({d:.6g} m) must be smaller than pitch_diameter ({dm:.6g} m)."
+            )
+        if n * d > math.pi * dm:
+            raise InvalidParameterError(
+                f"Invalid bearing geometry: {n} elements of {d:.6g} m do not fit on a "
+                f"pitch circle of {dm:.6g} m."
+            )
+        alpha = check_finite_number("contact_angle", self.contact_angle)
+        if not 0.0 <= alpha < math.pi / 2:
+            raise InvalidParameterError(
+                "Invalid value for the 'contact_angle' parameter. Allowed values are "
+                f"angles in [0, pi/2) rad, but got {alpha!r} instead."
+            )
+        length = None
+        if self.element_length is not None:
+            length = check_positive("element_length", self.element_length)
+        clearance = check_positive("radial_clearance", self.radial_clearance,
+                                   allow_zero=True)
+        check_option("element_type", self.element_type, ("roller", "ball"))
+        for name in ("bore_diameter", "outside_diameter"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        for name, value in (("n_elements", n), ("element_diameter", d),
+                            ("pitch_diameter", dm), ("contact_angle", alpha),
+                            ("element_length", length), ("radial_clearance", clearance)):
+            object.__setattr__(self, name, value)
+
+    @property
+    def diameter_ratio(self) -> float:
+        """``r = (d / D) cos(alpha)``, the ratio in every kinematic formula."""
+        return self.element_diameter / self.pitch_diameter * math.cos(self.contact_angle)
+
+    @property
+    def hertz_exponent(self) -> float:
+        """Load-deflection exponent: 10/9 for line (roller), 3/2 for point (ball) contact."""
+        return 10.0 / 9.0 if self.element_type == "roller" else 1.5
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the geometry with the keys of geometry files and HDF5 attributes."""
+        out: dict[str, Any] = {
+            "n_elements": self.n_elements,
+            "element_diameter_m": self.element_diameter,
+            "pitch_diameter_m": self.pitch_diameter,
+            "contact_angle_deg": math.degrees(self.contact_angle),
+            "radial_clearance_m": self.radial_clearance,
+            "element_type": self.element_type,
+        }
+        optional = {
+            "designation": self.designation,
+            "element_length_m": self.element_length,
+            "bore_diameter_m": self.bore_diameter,
+            "outside_diameter_m": self.outside_diameter,
+        }
+        out.update({k: v for k, v in optional.items() if v is not None})
+        return out
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> Self:
+        """Build a geometry from the keys written by :meth:`to_dict`.
+
+        A mapping with only ``designation`` returns that catalogue bearing; with
+        more keys, they override nothing and must describe the whole geometry.
+        """
+        unknown = set(values) - _FILE_KEYS
+        if unknown:
+            raise InvalidParameterError(
+                f"Unknown bearing key(s) {sorted(unknown)}; allowed keys are "
+                f"{sorted(_FILE_KEYS)}."
+            )
+        if set(values) == {"designation"}:
+            return get_bearing(str(values["designation"]))  # type: ignore[return-value]
+        missing = {"n_elements", "element_diameter_m", "pitch_diameter_m"} - set(values)
+        if missing:
+            raise InvalidParameterError(
+                f"Bearing description lacks {sorted(missing)} (or give only a "
+                "catalogue 'designation')."
+            )
+
+        def opt(key: str) -> float | None:
+            return None if values.get(key) is None else values[key]
+
+        return cls(
+            n_elements=values["n_elements"],
+            element_diameter=values["element_diameter_m"],
+            pitch_diameter=values["pitch_diameter_m"],
+            contact_angle=math.radians(
+                check_finite_number("contact_angle_deg", values.get("contact_angle_deg", 0.0))
+            ),
+            element_length=opt("element_length_m"),
+            radial_clearance=values.get("radial_clearance_m", 0.0),
+            element_type=str(values.get("element_type", "roller")),
+            designation=None if values.get("designation") is None
+            else str(values["designation"]),
+            bore_diameter=opt("bore_diameter_m"),
+            outside_diameter=opt("outside_diameter_m"),
+        )
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> Self:
+        """Read a geometry from a TOML or JSON file with the keys of :meth:`to_dict`.
+
+        A TOML file may hold the keys at top level or in a ``[bearing]`` table.
+        """
+        path = Path(path)
+        try:
+            text = path.read_bytes()
+        except OSError as exc:
+            raise InvalidParameterError(
+                f"Cannot read bearing file {str(path)!r}: {exc.strerror}."
+            ) from None
+        try:
+            if path.suffix.lower() == ".json":
+                values = json.loads(text)
+            else:
+                values = tomllib.loads(text.decode("utf-8"))
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise InvalidParameterError(
+                f"Bearing file {str(path)!r} is not valid "
+                f"{'JSON' if path.suffix.lower() == '.json' else 'TOML'}: {exc}"
+            ) from None
+        if isinstance(values, dict) and isinstance(values.get("bearing"), dict):
+            values = values["bearing"]
+        if not isinstance(values, dict):
+            raise InvalidParameterError(f"Bearing file {str(path)!r} holds no table of keys.")
+        return cls.from_dict(values)
+
+
+# Catalogue ---------------------------------------------------------------------
+
+def _nu1004() -> BearingGeometry:
+    """SKF NU 1004 cylindrical roller bearing, the seed paper's Table 1.
+
+    Bore 20 mm, outside 42 mm, pitch 31 mm, 13 rollers of 5.4 mm, contact angle
+    0, total radial clearance 12 um (Tian et al., Table 1). The paper gives no
+    roller length; we assume 6.0 mm, the length of an NU 1004's roller set
+    inside its 12 mm width less the two guide ribs. It enters only the contact
+    stiffness, as ``l^(8/9)``.
+    """
+    return BearingGeometry(
+        n_elements=13, element_diameter=5.4e-3, pitch_diameter=31.0e-3,
+        element_length=6.0e-3, radial_clearance=12e-6, element_type="roller",
+        designation="nu1004", bore_diameter=20e-3, outside_diameter=42e-3,
+    )
+
+
+def _skf_6205() -> BearingGeometry:
+    """SKF 6205-2RS JEM deep-groove ball bearing, CWRU drive end.
+
+    9 balls of 0.3126 in on a 1.537 in pitch circle, contact angle 0 (CWRU
+    Bearing Data Center, bearing specifications).
+    """
+    return BearingGeometry(
+        n_elements=9, element_diameter=0.3126 * _INCH, pitch_diameter=1.537 * _INCH,
+        element_type="ball", designation="skf-6205",
+        bore_diameter=25e-3, outside_diameter=52e-3,
+    )
+
+
+def _skf_6203() -> BearingGeometry:
+    """SKF 6203-2RS JEM deep-groove ball bearing, CWRU fan end.
+
+    8 balls of 0.2656 in on a 1.122 in pitch circle, contact angle 0 (CWRU
+    Bearing Data Center, bearing specifications).
+    """
+    return BearingGeometry(
+        n_elements=8, element_diameter=0.2656 * _INCH, pitch_diameter=1.122 * _INCH,
+        element_type="ball", designation="skf-6203",
+        bore_diameter=17e-3, outside_diameter=40e-3,
+    )
+
+
+def _mfpt() -> BearingGeometry:
+    """Test bearing of the MFPT Society fault data set (NICE bearing).
+
+    8 rolling elements of 0.235 in on a 1.245 in pitch circle, contact angle 0
+    (MFPT data set description). The description calls them rollers, but the
+    bearing is a ball bearing, so the model uses point contact (exponent 3/2).
+    """
+    return BearingGeometry(
+        n_elements=8, element_diameter=0.235 * _INCH, pitch_diameter=1.245 * _INCH,
+        element_type="ball", designation="mfpt",
+    )
+
+
+CATALOGUE = {
+    "nu1004": _nu1004,
+    "skf-6205": _skf_6205,
+    "skf-6203": _skf_6203,
+    "mfpt": _mfpt,
+}
+"""Catalogue bearings by name; each factory's docstring gives its source."""
+
+
+def get_bearing(name_or_path: str | Path | BearingGeometry) -> BearingGeometry:
+    """Return a catalogue bearing by name, or read one from a TOML/JSON file.
+
+    Parameters
+    ----------
+    name_or_path : str, path or BearingGeometry
+        A name from :data:`CATALOGUE` (case-insensitive), a path to a ``.toml``
+        or ``.json`` geometry file, or a geometry (returned as is).
+
+    Examples
+    --------
+    >>> print(get_bearing("skf-6205").n_elements)
+    9
+    """
+    if isinstance(name_or_path, BearingGeometry):
+        return name_or_path
+    key = str(name_or_path).strip().lower()
+    if key in CATALOGUE:
+        return CATALOGUE[key]()
+    path = Path(name_or_path)
+    if path.suffix.lower() in (".toml", ".json"):
+        return BearingGeometry.from_file(path)
+    raise InvalidParameterError(
+        f"Unknown bearing {str(name_or_path)!r}. Allowed values are "
+        f"{', '.join(repr(k) for k in CATALOGUE)} or a .toml/.json geometry file."
+    )
+
+
+def example_bearing() -> BearingGeometry:
+    """Return the seed paper's NU 1004 bearing, for examples and tests."""
+    return _nu1004()
+
+
+# Operating condition and kinematics ---------------------------------------------
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class OperatingCondition:
+    """Speeds of both races and the radial load.
+
+    Parameters
+    ----------
+    inner_race_hz : float
+        Signed inner-race speed [rev/s].
+    outer_race_hz : float, optional
+        Signed outer-race speed [rev/s]; 0 (default) is a stationary outer race.
+    radial_load : float, optional
+        Radial load carried by the bearing [N], fixed in space. Default 0.
+
+    Examples
+    --------
+    >>> c = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    >>> print(c.rotation, f"{c.inner_race_hz:.3f} Hz")
+    counter-rotation 16.667 Hz
+    """
+
+    inner_race_hz: float
+    outer_race_hz: float = 0.0
+    radial_load: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "inner_race_hz",
+                           check_finite_number("inner_race_hz", self.inner_race_hz))
+        object.__setattr__(self, "outer_race_hz",
+                           check_finite_number("outer_race_hz", self.outer_race_hz))
+        object.__setattr__(self, "radial_load",
+                           check_positive("radial_load", self.radial_load, allow_zero=True))
+
+    @classmethod
+    def from_rpm(cls, inner_rpm: float, outer_rpm: float = 0.0, *,
+                 radial_load: float = 0.0) -> Self:
+        """Build a condition from signed speeds in rpm and a load in N."""
+        return cls(
+            inner_race_hz=check_finite_number("inner_rpm", inner_rpm) / 60.0,
+            outer_race_hz=check_finite_number("outer_rpm", outer_rpm) / 60.0,
+            radial_load=radial_load,
+        )
+
+    @property
+    def inner_race_rpm(self) -> float:
+        """Signed inner-race speed [rpm]."""
+        return self.inner_race_hz * 60.0
+
+    @property
+    def outer_race_rpm(self) -> float:
+        """Signed outer-race speed [rpm]."""
+        return self.outer_race_hz * 60.0
+
+    @property
+    def relative_hz(self) -> float:
+        """Speed of the inner race relative to the outer race [rev/s]."""
+        return self.inner_race_hz - self.outer_race_hz
+
+    @property
+    def rotation(self) -> RotationSense:
+        """Co-rotation, counter-rotation or a stationary race, from the signs."""
+        fi, fo = self.inner_race_hz, self.outer_race_hz
+        if fi == 0 and fo == 0:
+            return RotationSense.STATIONARY
+        if fo == 0:
+            return RotationSense.STATIONARY_OUTER
+        if fi == 0:
+            return RotationSense.STATIONARY_INNER
+        same = (fi > 0) == (fo > 0)
+        return RotationSense.CO_ROTATION if same else RotationSense.COUNTER_ROTATION
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class FaultFrequencies:
+    """Characteristic frequencies of a bearing at one operating condition [Hz].
+
+    Attributes
+    ----------
+    ftf : float
+        Cage (fundamental train) speed in the fixed frame, ``|f_c|``.
+    bpfo, bpfi : float
+        Rate at which elements pass a point of the outer / inner race.
+    bsf : float
+        Element spin relative to the cage; a rolling-element defect strikes the
+        races at ``two_bsf``.
+    two_bsf : float
+        ``2 BSF``.
+    inner_modulation, outer_modulation, element_modulation : float
+        Sideband spacing of each fault for a load fixed in space: the speed at
+        which the defect passes through the load zone (``|f_i|``, ``|f_o|``,
+        ``|f_c|``). Zero means no load-zone modulation.
+    load_zone : float
+        Rate at which elements pass a point fixed in space, ``Z |f_c|``: the
+        varying-compliance line of a healthy loaded bearing. With a stationary
+        outer race it coincides with BPFO.
+    inner_race_hz, outer_race_hz : float
+        The absolute race speeds used.
+    """
+
+    ftf: float
+    bpfo: float
+    bpfi: float
+    bsf: float
+    two_bsf: float
+    inner_modulation: float
+    outer_modulation: float
+    element_modulation: float
+    load_zone: float
+    inner_race_hz: float
+    outer_race_hz: float
+
+    def of(self, fault: FaultType | str) -> float:
+        """Return the fault line of ``fault`` (0 for ``'none'``)."""
+        fault = FaultType(fault)
+        return {
+            FaultType.NONE: 0.0,
+            FaultType.INNER_RACE: self.bpfi,
+            FaultType.OUTER_RACE: self.bpfo,
+            FaultType.ROLLING_ELEMENT: self.two_bsf,
+        }[fault]
+
+    def modulation(self, fault: FaultType | str) -> float:
+        """Return the sideband spacing of ``fault`` for a load fixed in space."""
+        fault = FaultType(fault)
+        return {
+            FaultType.NONE: 0.0,
+            FaultType.INNER_RACE: self.inner_modulation,
+            FaultType.OUTER_RACE: self.outer_modulation,
+            FaultType.ROLLING_ELEMENT: self.element_modulation,
+        }[fault]
+
+    def to_dict(self) -> dict[str, float]:
+        """Return every frequency by name (JSON-safe)."""
+        return asdict(self)
+
+
+def fault_frequencies(bearing: BearingGeometry,
+                      condition: OperatingCondition) -> FaultFrequencies:
+    """Return the fault frequencies of ``bearing`` for two turning races.
+
+    Parameters
+    ----------
+    bearing : BearingGeometry
+    condition : OperatingCondition
+        Signed race speeds; the load does not enter the kinematics.
+
+    Returns
+    -------
+    FaultFrequencies
+
+    Notes
+    -----
+    Rolling without slip, with ``r = (d/D) cos(alpha)``, the cage turns at
+    ``f_c = [f_i (1 - r) + f_o (1 + r)] / 2``; then ``BPFO = Z |f_c - f_o|``,
+    ``BPFI = Z |f_i - f_c|`` and ``BSF = (D / 2d)(1 - r^2) |f_i - f_o|``
+    (Harris & Kotzalas, *Rolling Bearing Analysis*, 5th ed., sec. 7; extended
+    to a turning outer race by working in the cage frame).
+
+    Examples
+    --------
+    The seed paper's bearing, co- and counter-rotating:
+
+    >>> b = example_bearing()
+    >>> co = fault_frequencies(b, OperatingCondition.from_rpm(1000, 625))
+    >>> print(f"{co.bpfo:.3f} {co.bpfi:.3f}")
+    33.548 47.702
+    >>> counter = fault_frequencies(b, OperatingCondition.from_rpm(1000, -625))
+    >>> print(f"{counter.bpfo:.3f} {counter.bpfi:.3f}")
+    145.376 206.707
+    """
+    if not isinstance(bearing, BearingGeometry):
+        raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
+    if not isinstance(condition, OperatingCondition):
+        raise TypeError(
+            f"condition must be an OperatingCondition, got {type(condition).__name__}"
+        )
+    z = bearing.n_elements
+    r = bearing.diameter_ratio
+    fi, fo = condition.inner_race_hz, condition.outer_race_hz
+    fc = 0.5 * (fi * (1.0 - r) + fo * (1.0 + r))
+    bsf = bearing.pitch_diameter / (2.0 * bearing.element_diameter) * (1.0 - r * r) \
+        * abs(fi - fo)
+    return FaultFrequencies(
+        ftf=abs(fc),
+        bpfo=z * abs(fc - fo),
+        bpfi=z * abs(fi - fc),
+        bsf=bsf,
+        two_bsf=2.0 * bsf,
+        inner_modulation=abs(fi),
+        outer_modulation=abs(fo),
+        element_modulation=abs(fc),
+        load_zone=z * abs(fc),
+        inner_race_hz=fi,
+        outer_race_hz=fo,
+    )

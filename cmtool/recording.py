@@ -1,0 +1,245 @@
+"""The measured (or simulated) signal: :class:`Recording` and :class:`Channel`.
+
+A recording is immutable: its data array is read-only and every change returns
+a new object, so one recording can be shared by many threads of a service.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from datetime import datetime
+from types import MappingProxyType
+from typing import Any, Self
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._validation import check_fs
+from .bearing import BearingGeometry, OperatingCondition
+from .exceptions import InvalidParameterError, RecordingError
+
+__all__ = ["UNITS", "Channel", "Recording"]
+
+STANDARD_GRAVITY = 9.80665  # m/s^2 per g
+
+UNITS: Mapping[str, tuple[str, float]] = MappingProxyType({
+    "g": ("acceleration", STANDARD_GRAVITY),
+    "m/s^2": ("acceleration", 1.0),
+    "mm/s^2": ("acceleration", 1e-3),
+    "m/s": ("velocity", 1.0),
+    "mm/s": ("velocity", 1e-3),
+    "m": ("displacement", 1.0),
+    "mm": ("displacement", 1e-3),
+    "um": ("displacement", 1e-6),
+})
+"""Known channel units: quantity and the factor that converts to SI."""
+
+_FINITE_CHECK_BLOCK = 1 << 22  # samples; bounds the temporary mask of the NaN check
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class Channel:
+    """One sensor channel.
+
+    Parameters
+    ----------
+    name : str
+        Unique name within a recording, such as ``'DE'`` or ``'casing_y'``.
+    unit : str
+        One of :data:`UNITS`, such as ``'g'`` or ``'m/s^2'``.
+    location : str or None, optional
+        Where the sensor sits, free text.
+    """
+
+    name: str
+    unit: str
+    location: str | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise RecordingError(f"Channel name must be a non-empty string, got {self.name!r}.")
+        if self.unit not in UNITS:
+            raise RecordingError(
+                f"Unknown unit {self.unit!r} for channel {self.name!r}; known units are "
+                f"{', '.join(repr(u) for u in UNITS)}."
+            )
+
+    @property
+    def quantity(self) -> str:
+        """``'acceleration'``, ``'velocity'`` or ``'displacement'``."""
+        return UNITS[self.unit][0]
+
+    @property
+    def to_si(self) -> float:
+        """Factor that converts this channel's values to SI units."""
+        return UNITS[self.unit][1]
+
+
+def _readonly(data: Any) -> NDArray[np.floating]:
+    arr = np.asarray(data)
+    if arr.dtype.kind in "iub":
+        arr = arr.astype(np.float64)
+    elif arr.dtype not in (np.float32, np.float64):
+        raise RecordingError(f"Recording data must be float32 or float64, not {arr.dtype}.")
+    if arr.flags.writeable:  # copy, so the caller cannot change it behind our back
+        arr = arr.copy()
+        arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class Recording:
+    """A multichannel vibration recording.
+
+    Parameters
+    ----------
+    data : array_like, shape (n_channels, n_samples)
+        Samples, float32 or float64; stored read-only.
+    fs : float
+        Sample rate [Hz].
+    channels : sequence of Channel
+        One per row of ``data``.
+    start_time : datetime or None, optional
+    bearing : BearingGeometry or None, optional
+        The monitored bearing, when known.
+    condition : OperatingCondition or None, optional
+        Race speeds and load during the recording, when known.
+    truth : mapping, optional
+        Ground truth of a simulated recording (fault, defect size, seed, ...).
+    metadata : mapping, optional
+        Free JSON-safe attributes.
+    processing : tuple of str, optional
+        Provenance: one entry per step that produced this data.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rec = Recording(data=np.zeros((1, 1000)), fs=1000.0,
+    ...                 channels=[Channel(name="acc", unit="g")])
+    >>> print(rec.n_samples, rec.duration)
+    1000 1.0
+    """
+
+    data: NDArray[np.floating]
+    fs: float
+    channels: tuple[Channel, ...]
+    start_time: datetime | None = None
+    bearing: BearingGeometry | None = None
+    condition: OperatingCondition | None = None
+    truth: Mapping[str, Any] = field(default_factory=dict)
+    metadata: Mapping[str, Any] = field(default_factory=dict)
+    processing: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        try:
+            fs = check_fs(self.fs)
+        except InvalidParameterError as exc:
+            raise RecordingError(str(exc)) from None
+        data = _readonly(self.data)
+        if data.ndim != 2:
+            raise RecordingError(
+                f"Recording data must have shape (n_channels, n_samples), got an array "
+                f"of {data.ndim} dimension(s) with shape {data.shape}."
+            )
+        if data.shape[0] == 0 or data.shape[1] == 0:
+            raise RecordingError(f"Recording data is empty (shape {data.shape}).")
+        channels = tuple(self.channels)
+        if not all(isinstance(c, Channel) for c in channels):
+            raise TypeError("channels must be a sequence of Channel")
+        if len(channels) != data.shape[0]:
+            raise RecordingError(
+                f"{len(channels)} channel description(s) for {data.shape[0]} data row(s)."
+            )
+        names = [c.name for c in channels]
+        if len(set(names)) != len(names):
+            raise RecordingError(f"Channel names must be unique, got {names}.")
+        flat = data.reshape(-1)
+        for start in range(0, flat.size, _FINITE_CHECK_BLOCK):
+            if not np.isfinite(flat[start:start + _FINITE_CHECK_BLOCK]).all():
+                raise RecordingError("Recording data holds NaN or Inf samples.")
+        if self.bearing is not None and not isinstance(self.bearing, BearingGeometry):
+            raise TypeError("bearing must be a BearingGeometry or None")
+        if self.condition is not None and not isinstance(self.condition, OperatingCondition):
+            raise TypeError("condition must be an OperatingCondition or None")
+        object.__setattr__(self, "fs", fs)
+        object.__setattr__(self, "data", data)
+        object.__setattr__(self, "channels", channels)
+        object.__setattr__(self, "truth", MappingProxyType(dict(self.truth)))
+        object.__setattr__(self, "metadata", MappingProxyType(dict(self.metadata)))
+        object.__setattr__(self, "processing", tuple(self.processing))
+
+    @property
+    def n_channels(self) -> int:
+        """Number of channels."""
+        return self.data.shape[0]
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples per channel."""
+        return self.data.shape[1]
+
+    @property
+    def duration(self) -> float:
+        """Length of the recording [s]."""
+        return self.n_samples / self.fs
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """Channel names, in data order."""
+        return tuple(c.name for c in self.channels)
+
+    def times(self) -> NDArray[np.float64]:
+        """Sample times [s] from the first sample."""
+        return np.arange(self.n_samples) / self.fs
+
+    def channel_index(self, name: str | int) -> int:
+        """Return the row of channel ``name`` (or check an integer index)."""
+        if isinstance(name, int | np.integer) and not isinstance(name, bool):
+            if 0 <= int(name) < self.n_channels:
+                return int(name)
+            raise RecordingError(
+                f"Channel index {name} out of range for {self.n_channels} channel(s)."
+            )
+        names = self.channel_names
+        if name not in names:
+            raise RecordingError(
+                f"No channel {name!r}; the recording has {', '.join(map(repr, names))}."
+            )
+        return names.index(name)
+
+    def channel(self, name: str | int) -> NDArray[np.floating]:
+        """Return the samples of one channel (a read-only 1-D view)."""
+        return self.data[self.channel_index(name)]
+
+    def channel_si(self, name: str | int) -> NDArray[np.float64]:
+        """Return one channel converted to SI units (m/s^2, m/s or m), float64."""
+        i = self.channel_index(name)
+        return self.data[i].astype(np.float64) * self.channels[i].to_si
+
+    def select(self, *names: str | int) -> Self:
+        """Return a recording with only the named channels, in that order."""
+        rows = [self.channel_index(n) for n in names]
+        return dataclasses.replace(
+            self, data=self.data[rows], channels=tuple(self.channels[r] for r in rows)
+        )
+
+    def with_data(self, data: Any, step: str, *,
+                  channels: tuple[Channel, ...] | None = None,
+                  fs: float | None = None) -> Self:
+        """Return a copy holding ``data`` and with ``step`` appended to its provenance."""
+        return dataclasses.replace(
+            self, data=data, fs=self.fs if fs is None else fs,
+            channels=self.channels if channels is None else channels,
+            processing=(*self.processing, step),
+        )
+
+    def __repr__(self) -> str:
+        speeds = ""
+        if self.condition is not None:
+            speeds = (f", inner {self.condition.inner_race_rpm:g} rpm, "
+                      f"outer {self.condition.outer_race_rpm:g} rpm")
+        return (f"<Recording {self.n_channels} ch x {self.n_samples} samples, "
+                f"fs {self.fs:g} Hz, {self.duration:.3g} s{speeds}>")
+
