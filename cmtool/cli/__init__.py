@@ -1,0 +1,107 @@
+"""Command-line interface: ``cmtool SUBCOMMAND ...``.
+
+Each subcommand lives in its own module of this package, which defines
+``add_parser(subparsers, parents)`` and ``run(args) -> int``; the modules parse
+arguments, call the public library API and print what it returns. Nothing in
+the library imports this package.
+
+Exit codes: 0 when the command ran, 2 for bad input (a one-line message on
+stderr, as argparse does for usage errors), 130 when interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+
+from .. import __version__
+from ..exceptions import CmtoolError
+
+__all__ = ["main"]
+
+# Subcommand name -> module in this package (imported lazily: start-up stays fast).
+_COMMANDS = {
+    "inspect": "inspect_cmd",
+    "frequencies": "frequencies_cmd",
+    "convert": "convert_cmd",
+    "simulate": "simulate_cmd",
+    "diagnose": "diagnose_cmd",
+    "dataset": "dataset_cmd",
+    "reproduce": "reproduce_cmd",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose usage errors are one line with exit code 2."""
+
+    def error(self, message: str) -> None:  # noqa: D102
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _verbosity_parent(suppress: bool) -> argparse.ArgumentParser:
+    # -v/-q are accepted before and after the subcommand name; the subparser copy
+    # uses SUPPRESS so that it does not reset what was given before the name.
+    parent = argparse.ArgumentParser(add_help=False)
+    default = argparse.SUPPRESS if suppress else 0
+    parent.add_argument("-v", "--verbose", action="count", default=default,
+                        help="more log output (-vv for debug)")
+    parent.add_argument("-q", "--quiet", action="count", default=default,
+                        help="less output: warnings and errors only, no progress bar")
+    return parent
+
+
+def _available_commands() -> dict[str, object]:
+    modules = {}
+    for name, module in _COMMANDS.items():
+        try:
+            modules[name] = importlib.import_module(f"{__name__}.{module}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{module}":
+                raise
+    return modules
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of ``cmtool`` with every subcommand."""
+    parser = _Parser(
+        prog="cmtool",
+        description="Condition monitoring of rolling bearings, with both races turning.",
+        parents=[_verbosity_parent(suppress=False)],
+    )
+    parser.add_argument("--version", action="version", version=f"cmtool {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    parents = [_verbosity_parent(suppress=True)]
+    for module in _available_commands().values():
+        module.add_parser(sub, parents)  # type: ignore[attr-defined]
+    return parser
+
+
+def _configure_logging(verbose: int, quiet: int) -> None:
+    level = logging.WARNING - 10 * verbose + 10 * quiet
+    level = min(max(level, logging.DEBUG), logging.ERROR)
+    logger = logging.getLogger("cmtool")
+    logger.setLevel(level)
+    if not any(getattr(h, "_cmtool_cli", False) for h in logger.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("cmtool: %(levelname)s: %(message)s"))
+        handler._cmtool_cli = True  # type: ignore[attr-defined]
+        logger.addHandler(handler)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``cmtool`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    _configure_logging(args.verbose, args.quiet)
+    try:
+        return int(args.run(args))
+    except CmtoolError as exc:
+        print(f"cmtool {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"cmtool {args.command}: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,70 @@
+"""Argument helpers shared by the subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..bearing import BearingGeometry, OperatingCondition, get_bearing
+from ..exceptions import InvalidParameterError
+
+__all__ = [
+    "add_bearing_arguments",
+    "bearing_from_args",
+    "condition_from_args",
+    "finite_float",
+    "show_progress",
+]
+
+
+def finite_float(text: str) -> float:
+    """Argparse type: a finite float, with a one-line error otherwise."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return value
+
+
+def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool) -> None:
+    """Add ``--bearing``, ``--inner-rpm``, ``--outer-rpm`` and ``--load-n``."""
+    parser.add_argument("--bearing", required=required, metavar="NAME|FILE",
+                        help="catalogue name (nu1004, skf-6205, skf-6203, mfpt) or a "
+                             ".toml/.json geometry file")
+    parser.add_argument("--inner-rpm", type=finite_float, metavar="RPM",
+                        required=required, help="signed inner-race speed [rpm]")
+    parser.add_argument("--outer-rpm", type=finite_float, metavar="RPM", default=None,
+                        help="signed outer-race speed [rpm]; same sign as the inner race "
+                             "= co-rotation, opposite = counter-rotation, 0 = stationary")
+    parser.add_argument("--load-n", type=finite_float, metavar="N", default=None,
+                        help="radial load [N]")
+
+
+def bearing_from_args(args: argparse.Namespace) -> BearingGeometry | None:
+    """Return the bearing named by ``--bearing``, or None when not given."""
+    return None if args.bearing is None else get_bearing(args.bearing)
+
+
+def condition_from_args(args: argparse.Namespace,
+                        fallback: OperatingCondition | None = None
+                        ) -> OperatingCondition | None:
+    """Return the condition given by the speed flags, filling gaps from ``fallback``."""
+    if args.inner_rpm is None and args.outer_rpm is None and args.load_n is None:
+        return fallback
+    if args.inner_rpm is None and fallback is None:
+        raise InvalidParameterError("--outer-rpm/--load-n given without --inner-rpm.")
+    inner = args.inner_rpm if args.inner_rpm is not None else fallback.inner_race_rpm
+    outer = args.outer_rpm if args.outer_rpm is not None else (
+        fallback.outer_race_rpm if fallback is not None else 0.0)
+    load = args.load_n if args.load_n is not None else (
+        fallback.radial_load if fallback is not None else 0.0)
+    return OperatingCondition.from_rpm(inner, outer, radial_load=load)
+
+
+def show_progress(args: argparse.Namespace) -> bool:
+    """Whether to draw a progress bar: not with ``-q``, only on a terminal."""
+    import sys
+
+    return not getattr(args, "quiet", 0) and sys.stderr.isatty()

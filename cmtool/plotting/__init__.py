@@ -1,0 +1,6 @@
+"""Plots of cmtool results; the only package that imports matplotlib.
+
+matplotlib is imported inside each function, so importing cmtool stays light
+and services that never plot never load it. Each plotting function takes
+``ax=None`` (a new figure when None) and returns the axes it drew on.
+"""
