@@ -37,7 +37,7 @@ _COMMANDS = {
 class _Parser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line with exit code 2."""
 
-    def error(self, message: str) -> None:  # noqa: D102
+    def error(self, message: str) -> None:
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
@@ -95,7 +95,10 @@ def _configure_logging(verbose: int, quiet: int) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``cmtool`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # usage errors (2), --help and --version (0)
+        return exc.code if isinstance(exc.code, int) else 0
     _configure_logging(args.verbose, args.quiet)
     try:
         return int(args.run(args))

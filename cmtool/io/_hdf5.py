@@ -1,0 +1,442 @@
+"""HDF5 recording format, schema v1 (the only module that imports h5py).
+
+The contract, which any h5py program can write (see ``docs/recording-format.md``):
+
+- root attributes ``cmtool_schema`` = 1 (int), ``fs`` (float, Hz), optional
+  ``start_time`` (ISO 8601) and ``processing`` (array of strings);
+- dataset ``/data``, float32 or float64, shape (n_channels, n_samples), with
+  attributes ``channels`` and ``units`` (arrays of strings) and optional
+  ``locations``;
+- optional groups ``/operating_condition`` (``inner_race_rpm``,
+  ``outer_race_rpm``, optional ``radial_load_n``), ``/bearing`` (a
+  ``designation`` from the catalogue, or the full geometry), ``/truth`` and
+  ``/metadata`` (free scalar or string attributes).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..bearing import BearingGeometry, OperatingCondition
+from ..exceptions import InvalidParameterError, RecordingError
+from ..recording import Channel, Recording
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "RecordingFile",
+    "is_hdf5",
+    "open_recording",
+    "read_cmtool_hdf5",
+    "write_recording",
+]
+
+logger = logging.getLogger(__name__)
+
+SCHEMA_VERSION = 1
+_CHUNK_SAMPLES = 1 << 16
+
+
+def is_hdf5(path: str | Path) -> bool:
+    """Return True if ``path`` is an HDF5 file (cmtool or not)."""
+    try:
+        return h5py.is_hdf5(path)
+    except (OSError, ValueError):
+        return False
+
+
+def _str_list(values: Any) -> list[str]:
+    arr = np.atleast_1d(np.asarray(values))
+    return [v.decode() if isinstance(v, bytes) else str(v) for v in arr.tolist()]
+
+
+def _scalar(value: Any) -> Any:
+    """Turn an HDF5 attribute into a plain Python value."""
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.ndarray):
+        if value.ndim == 0:
+            return _scalar(value[()])
+        return [_scalar(v) for v in value.tolist()]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _number(attrs: Mapping[str, Any], key: str, where: str) -> float:
+    value = _scalar(attrs[key])
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise RecordingError(f"{where} attribute {key!r} is not a number: {value!r}.") from None
+    if not math.isfinite(out):
+        raise RecordingError(f"{where} attribute {key!r} is not finite: {value!r}.")
+    return out
+
+
+class _ChannelView:
+    """A lazy 1-D view of one channel: slicing reads only the requested samples."""
+
+    def __init__(self, dataset: h5py.Dataset, row: int) -> None:
+        self._dataset = dataset
+        self._row = row
+        self.shape = (dataset.shape[1],)
+        self.dtype = dataset.dtype
+        self.ndim = 1
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    def __getitem__(self, key: slice) -> np.ndarray:
+        if not isinstance(key, slice):
+            raise TypeError("a channel view takes only slices")
+        return np.asarray(self._dataset[self._row, key], dtype=np.float64)
+
+
+class RecordingFile:
+    """An open v1 recording whose samples are read only on request.
+
+    Use :func:`open_recording` to create one. The header (sample rate, channels,
+    bearing, condition, truth, metadata) is read and checked on opening; the
+    samples stay on disk until :meth:`read` or a :meth:`channel_view` slice.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._file = _open_h5(self.path)
+        try:
+            self._read_header()
+        except BaseException:
+            self._file.close()
+            raise
+
+    def _read_header(self) -> None:
+        f, name = self._file, self.path.name
+        if "cmtool_schema" not in f.attrs:
+            raise RecordingError(f"{name}: not a cmtool recording (no 'cmtool_schema' "
+                                 "root attribute; see docs/recording-format.md).")
+        schema = _scalar(f.attrs["cmtool_schema"])
+        if schema != SCHEMA_VERSION:
+            raise RecordingError(f"{name}: unsupported cmtool_schema {schema!r}; this "
+                                 f"version reads schema {SCHEMA_VERSION}.")
+        if "fs" not in f.attrs:
+            raise RecordingError(f"{name}: missing root attribute 'fs' (sample rate, Hz).")
+        fs = _number(f.attrs, "fs", f"{name}: root")
+        if fs <= 0:
+            raise RecordingError(f"{name}: 'fs' must be positive, got {fs!r}.")
+        self.fs = fs
+        if "data" not in f or not isinstance(f["data"], h5py.Dataset):
+            raise RecordingError(f"{name}: missing dataset '/data'.")
+        data = f["data"]
+        if data.ndim != 2:
+            raise RecordingError(f"{name}: '/data' must have shape (n_channels, n_samples), "
+                                 f"got shape {data.shape}.")
+        if data.shape[0] == 0 or data.shape[1] == 0:
+            raise RecordingError(f"{name}: '/data' is empty (shape {data.shape}).")
+        if data.dtype not in (np.float32, np.float64):
+            raise RecordingError(f"{name}: '/data' must be float32 or float64, "
+                                 f"not {data.dtype}.")
+        self._data = data
+        n_ch = data.shape[0]
+        for key in ("channels", "units"):
+            if key not in data.attrs:
+                raise RecordingError(f"{name}: '/data' lacks the {key!r} attribute.")
+        names, units = _str_list(data.attrs["channels"]), _str_list(data.attrs["units"])
+        locations = (_str_list(data.attrs["locations"]) if "locations" in data.attrs
+                     else [""] * n_ch)
+        for key, values in (("channels", names), ("units", units), ("locations", locations)):
+            if len(values) != n_ch:
+                raise RecordingError(f"{name}: '/data' has {n_ch} channel(s) but "
+                                     f"{len(values)} {key}.")
+        self.channels = tuple(Channel(name=n, unit=u, location=loc or None)
+                              for n, u, loc in zip(names, units, locations, strict=True))
+        self.start_time = None
+        if "start_time" in f.attrs:
+            text = _scalar(f.attrs["start_time"])
+            try:
+                self.start_time = datetime.fromisoformat(str(text))
+            except ValueError:
+                raise RecordingError(f"{name}: 'start_time' is not ISO 8601: {text!r}.") from None
+        self.processing = tuple(_str_list(f.attrs["processing"])) \
+            if "processing" in f.attrs else ()
+        self.condition = self._read_condition()
+        self.bearing = self._read_bearing()
+        self.truth = self._read_attrs("truth")
+        self.metadata = self._read_attrs("metadata")
+
+    def _read_condition(self) -> OperatingCondition | None:
+        if "operating_condition" not in self._file:
+            return None
+        attrs = self._file["operating_condition"].attrs
+        where = f"{self.path.name}: /operating_condition"
+        if "inner_race_rpm" not in attrs:
+            raise RecordingError(f"{where} lacks 'inner_race_rpm'.")
+        inner = _number(attrs, "inner_race_rpm", where)
+        outer = _number(attrs, "outer_race_rpm", where) if "outer_race_rpm" in attrs else 0.0
+        load = _number(attrs, "radial_load_n", where) if "radial_load_n" in attrs else 0.0
+        try:
+            return OperatingCondition.from_rpm(inner, outer, radial_load=load)
+        except InvalidParameterError as exc:
+            raise RecordingError(f"{where}: {exc}") from None
+
+    def _read_bearing(self) -> BearingGeometry | None:
+        if "bearing" not in self._file:
+            return None
+        values = {k: _scalar(v) for k, v in self._file["bearing"].attrs.items()}
+        try:
+            return BearingGeometry.from_dict(values)
+        except (InvalidParameterError, TypeError) as exc:
+            raise RecordingError(f"{self.path.name}: /bearing: {exc}") from None
+
+    def _read_attrs(self, group: str) -> dict[str, Any]:
+        if group not in self._file:
+            return {}
+        return {k: _scalar(v) for k, v in self._file[group].attrs.items()}
+
+    @property
+    def n_samples(self) -> int:
+        """Samples per channel."""
+        return int(self._data.shape[1])
+
+    @property
+    def duration(self) -> float:
+        """Length [s]."""
+        return self.n_samples / self.fs
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """Channel names, in data order."""
+        return tuple(c.name for c in self.channels)
+
+    def _rows(self, channels: Sequence[str | int] | str | int | None) -> list[int]:
+        if channels is None:
+            return list(range(len(self.channels)))
+        if isinstance(channels, str | int):
+            channels = [channels]
+        rows = []
+        for ch in channels:
+            if isinstance(ch, int) and not isinstance(ch, bool):
+                if not 0 <= ch < len(self.channels):
+                    raise RecordingError(f"{self.path.name}: channel index {ch} out of range "
+                                         f"for {len(self.channels)} channel(s).")
+                rows.append(ch)
+            elif ch in self.channel_names:
+                rows.append(self.channel_names.index(ch))
+            else:
+                raise RecordingError(f"{self.path.name}: no channel {ch!r}; the file has "
+                                     f"{', '.join(map(repr, self.channel_names))}.")
+        return rows
+
+    def read(self, channels: Sequence[str | int] | str | int | None = None, *,
+             start: int = 0, stop: int | None = None) -> Recording:
+        """Read samples ``start:stop`` of the given channels into a :class:`Recording`."""
+        rows = self._rows(channels)
+        stop = self.n_samples if stop is None else min(int(stop), self.n_samples)
+        start = max(int(start), 0)
+        if stop <= start:
+            raise RecordingError(f"{self.path.name}: empty sample range {start}:{stop}.")
+        try:
+            if rows == list(range(len(self.channels))):
+                data = self._data[:, start:stop]
+            else:  # one row at a time: h5py reads only those chunks
+                data = np.empty((len(rows), stop - start), dtype=self._data.dtype)
+                for i, r in enumerate(rows):
+                    data[i] = self._data[r, start:stop]
+        except (OSError, KeyError) as exc:
+            raise RecordingError(f"{self.path.name}: cannot read '/data' (truncated or "
+                                 f"corrupt file?): {exc}") from None
+        data.setflags(write=False)
+        return Recording(
+            data=data, fs=self.fs, channels=tuple(self.channels[r] for r in rows),
+            start_time=self.start_time, bearing=self.bearing, condition=self.condition,
+            truth=self.truth, metadata=self.metadata,
+            processing=self.processing,
+        )
+
+    def check_samples(self, block: int = 1 << 20) -> None:
+        """Scan every sample block by block; raise if one is NaN or Inf.
+
+        Memory stays bounded by ``block`` samples per channel, whatever the length.
+        """
+        try:
+            for start in range(0, self.n_samples, block):
+                if not np.isfinite(self._data[:, start:start + block]).all():
+                    raise RecordingError(f"{self.path.name}: '/data' holds NaN or Inf samples.")
+        except OSError as exc:
+            raise RecordingError(f"{self.path.name}: cannot read '/data' (truncated or "
+                                 f"corrupt file?): {exc}") from None
+
+    def channel_view(self, channel: str | int) -> _ChannelView:
+        """Return a lazy 1-D view of one channel (float64 slices, read on demand)."""
+        return _ChannelView(self._data, self._rows(channel)[0])
+
+    def close(self) -> None:
+        """Close the file."""
+        self._file.close()
+
+    def __enter__(self) -> RecordingFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _open_h5(path: Path) -> h5py.File:
+    if not path.exists():
+        raise RecordingError(f"No such file: {str(path)!r}.")
+    if path.is_dir():
+        raise RecordingError(f"{str(path)!r} is a directory, not a recording.")
+    try:
+        is_hdf5 = h5py.is_hdf5(path)
+    except OSError as exc:
+        raise RecordingError(f"Cannot read {str(path)!r}: {exc}.") from None
+    if not is_hdf5:
+        raise RecordingError(f"{path.name} is not an HDF5 file.")
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        raise RecordingError(f"{path.name} is a truncated or corrupt HDF5 file ({exc}).") from None
+
+
+def open_recording(path: str | Path) -> RecordingFile:
+    """Open a v1 recording lazily; use as a context manager.
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    RecordingFile
+
+    Raises
+    ------
+    RecordingError
+        If the file is missing, not HDF5, corrupt, or breaks the v1 schema.
+
+    Examples
+    --------
+    >>> import tempfile, numpy as np
+    >>> from cmtool import Channel, Recording
+    >>> from cmtool.io import write_recording
+    >>> rec = Recording(data=np.ones((2, 100)), fs=1e3,
+    ...                 channels=[Channel(name="x", unit="g"), Channel(name="y", unit="g")])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = write_recording(rec, f"{tmp}/r.h5")
+    ...     with open_recording(f"{tmp}/r.h5") as f:
+    ...         print(f.channel_names, f.n_samples, f.channel_view("y")[:3])
+    ('x', 'y') 100 [1. 1. 1.]
+    """
+    return RecordingFile(path)
+
+
+def _set_attrs(group: h5py.Group, values: Mapping[str, Any], where: str) -> None:
+    for key, value in values.items():
+        if value is None:
+            continue
+        if isinstance(value, np.generic):
+            value = value.item()
+        if isinstance(value, bool | int | float | str):
+            group.attrs[key] = value
+        elif isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
+            group.attrs[key] = np.array(value, dtype=h5py.string_dtype())
+        elif isinstance(value, list | tuple | np.ndarray):
+            group.attrs[key] = np.asarray(value)
+        else:
+            raise InvalidParameterError(
+                f"{where} value {key!r} must be a number, string or array, "
+                f"not {type(value).__name__}."
+            )
+
+
+def write_recording(recording: Recording, path: str | Path, *, overwrite: bool = False,
+                    compression: str | None = "gzip") -> Path:
+    """Write ``recording`` to ``path`` in the v1 HDF5 format, atomically.
+
+    The file is written under a temporary name in the same folder and renamed
+    into place, so an interrupted write never leaves a partial file under the
+    final name and an existing file is never half-replaced.
+
+    Parameters
+    ----------
+    recording : Recording
+    path : str or Path
+    overwrite : bool, optional
+        Replace an existing file. Default False: an existing file is an error.
+    compression : {'gzip', None}, optional
+        Compression of ``/data`` (chunks of one channel by 65536 samples).
+
+    Returns
+    -------
+    Path
+        The path written.
+    """
+    if not isinstance(recording, Recording):
+        raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
+    path = Path(path)
+    if path.exists() and not overwrite:
+        raise InvalidParameterError(f"{str(path)!r} exists; refusing to overwrite it.")
+    if not path.parent.is_dir():
+        raise InvalidParameterError(f"Folder {str(path.parent)!r} does not exist.")
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        with h5py.File(tmp, "w") as f:
+            _write(f, recording, compression)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+    logger.info("wrote %s (%d ch x %d samples)", path, recording.n_channels,
+                recording.n_samples)
+    return path
+
+
+def _write(f: h5py.File, rec: Recording, compression: str | None) -> None:
+    f.attrs["cmtool_schema"] = SCHEMA_VERSION
+    f.attrs["fs"] = float(rec.fs)
+    if rec.start_time is not None:
+        f.attrs["start_time"] = rec.start_time.isoformat()
+    if rec.processing:
+        f.attrs["processing"] = np.array(rec.processing, dtype=h5py.string_dtype())
+    chunks = (1, min(rec.n_samples, _CHUNK_SAMPLES))
+    kwargs: dict[str, Any] = {"chunks": chunks}
+    if compression is not None:
+        kwargs.update(compression=compression, shuffle=True)
+    ds = f.create_dataset("data", data=rec.data, **kwargs)
+    strings = h5py.string_dtype()
+    ds.attrs["channels"] = np.array([c.name for c in rec.channels], dtype=strings)
+    ds.attrs["units"] = np.array([c.unit for c in rec.channels], dtype=strings)
+    if any(c.location for c in rec.channels):
+        ds.attrs["locations"] = np.array([c.location or "" for c in rec.channels],
+                                         dtype=strings)
+    if rec.condition is not None:
+        g = f.create_group("operating_condition")
+        g.attrs["inner_race_rpm"] = rec.condition.inner_race_rpm
+        g.attrs["outer_race_rpm"] = rec.condition.outer_race_rpm
+        g.attrs["radial_load_n"] = rec.condition.radial_load
+    if rec.bearing is not None:
+        _set_attrs(f.create_group("bearing"), rec.bearing.to_dict(), "bearing")
+    for group, values in (("truth", rec.truth), ("metadata", rec.metadata)):
+        if values:
+            _set_attrs(f.create_group(group), values, group)
+
+
+def read_cmtool_hdf5(path: str | Path, *,
+                     channels: Sequence[str | int] | str | int | None = None) -> Recording:
+    """Read a whole v1 recording (or some of its channels)."""
+    with open_recording(path) as f:
+        return f.read(channels)
+

@@ -1,0 +1,111 @@
+from datetime import UTC, datetime
+
+import h5py
+import numpy as np
+import pytest
+
+from cmtool import Channel, OperatingCondition, Recording, RecordingError, get_bearing
+from cmtool.io import open_recording, read_recording, write_recording
+
+from badfiles import BAD_FILES, write_valid_h5
+
+
+@pytest.fixture
+def recording(rng):
+    return Recording(
+        data=rng.normal(size=(2, 5000)).astype(np.float32), fs=25600.0,
+        channels=[Channel(name="casing_x", unit="m/s^2", location="pedestal"),
+                  Channel(name="casing_y", unit="m/s^2")],
+        start_time=datetime(2026, 12, 1, 8, 30, tzinfo=UTC),
+        bearing=get_bearing("nu1004"),
+        condition=OperatingCondition.from_rpm(1000, -625, radial_load=300),
+        truth={"fault": "inner_race", "defect_width_mm": 0.5, "seed": 7},
+        metadata={"rig": "birotor", "gain": 2.5},
+        processing=("simulated",),
+    )
+
+
+def test_round_trip_is_exact(recording, tmp_path):
+    path = write_recording(recording, tmp_path / "r.h5")
+    back = read_recording(path)
+    assert back.data.dtype == np.float32
+    np.testing.assert_array_equal(back.data, recording.data)
+    for name in ("fs", "channels", "start_time", "bearing", "processing"):
+        assert getattr(back, name) == getattr(recording, name), name
+    assert back.condition.inner_race_hz == pytest.approx(recording.condition.inner_race_hz,
+                                                         rel=1e-15)
+    assert back.condition.outer_race_hz == pytest.approx(recording.condition.outer_race_hz,
+                                                         rel=1e-15)
+    assert dict(back.truth) == dict(recording.truth)
+    assert dict(back.metadata) == dict(recording.metadata)
+
+
+def test_lazy_channel_selection_reads_one_row(recording, tmp_path):
+    path = write_recording(recording, tmp_path / "r.h5")
+    with open_recording(path) as f:
+        assert f.n_samples == 5000
+        assert f.channel_names == ("casing_x", "casing_y")
+        part = f.read("casing_y", start=100, stop=200)
+        view = f.channel_view("casing_y")
+        np.testing.assert_array_equal(view[100:200], recording.data[1, 100:200])
+        assert len(view) == 5000
+    assert part.channel_names == ("casing_y",)
+    np.testing.assert_array_equal(part.data[0], recording.data[1, 100:200])
+    with h5py.File(path) as f:
+        assert f["data"].chunks[0] == 1  # one row per chunk: a channel reads alone
+
+
+def test_refuses_overwrite_and_keeps_old_file(recording, tmp_path):
+    path = write_recording(recording, tmp_path / "r.h5")
+    before = path.read_bytes()
+    with pytest.raises(ValueError, match="refusing to overwrite"):
+        write_recording(recording, path)
+    assert path.read_bytes() == before
+    write_recording(recording.select("casing_x"), path, overwrite=True)
+    assert read_recording(path).n_channels == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["r.h5"]  # no temp file left
+
+
+def test_any_h5py_program_can_write_it(tmp_path):
+    path = tmp_path / "ext.h5"
+    with h5py.File(path, "w") as f:
+        f.attrs["cmtool_schema"] = 1
+        f.attrs["fs"] = 12000.0
+        d = f.create_dataset("data", data=np.ones((1, 64)))
+        d.attrs["channels"] = ["DE"]
+        d.attrs["units"] = ["g"]
+        f.create_group("operating_condition").attrs["inner_race_rpm"] = 1797
+        f.create_group("bearing").attrs["designation"] = "skf-6205"
+    rec = read_recording(path)
+    assert rec.bearing == get_bearing("skf-6205")
+    assert rec.condition.outer_race_hz == 0.0
+
+
+@pytest.mark.parametrize("case", list(BAD_FILES))
+def test_bad_files_named_clearly(case, tmp_path):
+    changes, match = BAD_FILES[case]
+    path = write_valid_h5(tmp_path / "bad.h5", **changes)
+    with pytest.raises(RecordingError, match=match):
+        read_recording(path)
+
+
+def test_missing_not_hdf5_and_truncated(recording, tmp_path):
+    with pytest.raises(RecordingError, match="No such file"):
+        read_recording(tmp_path / "nope.h5")
+    text = tmp_path / "notes.h5"
+    text.write_text("hello")
+    with pytest.raises(RecordingError, match="not an HDF5 file"):
+        read_recording(text)
+    good = write_recording(recording, tmp_path / "good.h5", compression=None)
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    with pytest.raises(RecordingError, match="truncated or corrupt"):
+        read_recording(cut)
+
+
+def test_not_a_cmtool_file(tmp_path):
+    path = tmp_path / "other.h5"
+    with h5py.File(path, "w") as f:
+        f["x"] = 1
+    with pytest.raises(RecordingError, match="not a cmtool recording"):
+        read_recording(path)

@@ -1,0 +1,82 @@
+import numpy as np
+import pytest
+import scipy.io
+
+from cmtool import RecordingError, get_bearing
+from cmtool.io import detect_format, read_csv, read_cwru_mat, read_mfpt_mat, read_recording
+
+CWRU = ["cwru_normal_097.mat", "cwru_12k_de_105.mat", "cwru_12k_de_106.mat",
+        "cwru_12k_de_118.mat", "cwru_12k_de_130.mat", "cwru_12k_de_131.mat",
+        "cwru_12k_de_169.mat", "cwru_12k_de_185.mat", "cwru_12k_de_197.mat",
+        "cwru_12k_de_209.mat", "cwru_12k_de_222.mat", "cwru_12k_de_234.mat"]
+MFPT = ["mfpt_InnerRaceFault_vload_2.mat", "mfpt_OuterRaceFault_vload_2.mat"]
+
+
+@pytest.mark.parametrize("name", CWRU)
+def test_every_cwru_record(name, real_data_dir, real_manifest):
+    entry = real_manifest[name]
+    path = real_data_dir / name
+    assert detect_format(path) == "cwru-mat"
+    rec = read_cwru_mat(path, fs=entry["sampling_rate_hz"])
+    expected_channels = [c["variable"].split("_")[1] for c in entry["channels"]]
+    assert list(rec.channel_names) == expected_channels
+    assert rec.n_samples == entry["channels"][0]["n_samples"]
+    assert rec.condition.inner_race_rpm == pytest.approx(entry["shaft_speed_rpm"])
+    assert rec.condition.outer_race_hz == 0.0
+    assert rec.bearing == get_bearing("skf-6205")
+    assert rec.metadata["record"] == entry["record_number"]
+    de = entry["channels"][0]
+    # the manifest's rms is taken about the mean
+    np.testing.assert_allclose(rec.channel("DE").std(), de["rms"], rtol=1e-5)
+
+
+def test_cwru_channel_selection_and_rpm_override(real_data_dir):
+    rec = read_cwru_mat(real_data_dir / "cwru_12k_de_105.mat", fs=12000, channels=["FE"],
+                        rpm=1800)
+    assert rec.channel_names == ("FE",)
+    assert rec.condition.inner_race_rpm == pytest.approx(1800)
+    with pytest.raises(RecordingError, match="no BA channel"):
+        read_cwru_mat(real_data_dir / "cwru_normal_097.mat", fs=48000, channels=["BA"])
+
+
+def test_cwru_baseline_at_wrong_rate_is_logged(real_data_dir, caplog):
+    read_cwru_mat(real_data_dir / "cwru_normal_097.mat", fs=12000)
+    assert "48 kHz" in caplog.text
+
+
+@pytest.mark.parametrize("name", MFPT)
+def test_mfpt(name, real_data_dir, real_manifest):
+    entry = real_manifest[name]
+    rec = read_recording(real_data_dir / name)
+    assert rec.fs == entry["sampling_rate_hz"]
+    assert rec.n_samples == entry["verification"]["sample_count"]
+    assert rec.condition.inner_race_rpm == pytest.approx(entry["shaft_speed_rpm"])
+    assert rec.condition.radial_load == pytest.approx(50 * 4.4482216, rel=1e-6)
+    assert rec.bearing.designation == "mfpt"
+    np.testing.assert_allclose(rec.channel("gs").std(),
+                               entry["verification"]["rms_g"], rtol=1e-5)
+
+
+def test_mat_without_expected_variables(tmp_path):
+    path = tmp_path / "other.mat"
+    scipy.io.savemat(path, {"signal": np.ones(10)})
+    with pytest.raises(RecordingError, match="unknown recording format"):
+        read_recording(path)
+    with pytest.raises(RecordingError, match="no CWRU variables"):
+        read_cwru_mat(path, fs=12000)
+    with pytest.raises(RecordingError, match="no MFPT 'bearing' struct"):
+        read_mfpt_mat(path)
+    scipy.io.savemat(path, {"X001_DE_time": np.ones((10, 1))})
+    with pytest.raises(RecordingError, match="no XNNNRPM"):
+        read_cwru_mat(path, fs=12000)
+
+
+def test_csv(tmp_path):
+    path = tmp_path / "r.csv"
+    path.write_text("acc_x,acc_y\n1,2\n3,4\n5,6\n")
+    rec = read_recording(path, fs=1000.0, unit="m/s^2")
+    assert rec.channel_names == ("acc_x", "acc_y")
+    np.testing.assert_array_equal(rec.channel("acc_y"), [2, 4, 6])
+    path.write_text("1 2\n3 x\n")
+    with pytest.raises(RecordingError, match="non-numeric"):
+        read_csv(path, fs=1000.0)

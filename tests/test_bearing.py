@@ -1,0 +1,163 @@
+import json
+import math
+
+import pytest
+
+from cmtool import (
+    BearingGeometry,
+    InvalidParameterError,
+    OperatingCondition,
+    RotationSense,
+    example_bearing,
+    fault_frequencies,
+    get_bearing,
+)
+
+
+def ff(bearing, inner_rpm, outer_rpm):
+    return fault_frequencies(bearing, OperatingCondition.from_rpm(inner_rpm, outer_rpm))
+
+
+class TestTwoRaceKinematics:
+    # Values from ../shared/docs/model-notes.md (the paper's Table 2, corrected).
+    def test_co_rotation_nu1004(self):
+        f = ff(example_bearing(), 1000, 625)
+        assert f.bpfo == pytest.approx(33.548, abs=5e-4)
+        assert f.bpfi == pytest.approx(47.702, abs=5e-4)
+        assert f.ftf == pytest.approx(12.997, abs=5e-4)
+
+    def test_counter_rotation_nu1004(self):
+        f = ff(example_bearing(), 1000, -625)
+        assert f.bpfo == pytest.approx(145.376, abs=5e-4)
+        assert f.bpfi == pytest.approx(206.707, abs=5e-4)
+        assert f.ftf == pytest.approx(0.766, abs=5e-4)
+        assert f.bpfi > f.bpfo
+
+    @pytest.mark.parametrize(("name", "expected"), [
+        ("bpfi", 5.4152), ("bpfo", 3.5848), ("ftf", 0.39828), ("bsf", 2.357),
+    ])
+    def test_cwru_6205_published_orders(self, name, expected):
+        f = ff(get_bearing("skf-6205"), 60.0, 0.0)  # 1 rev/s: frequencies are orders
+        assert getattr(f, name) == pytest.approx(expected, rel=2e-4)
+
+    def test_stationary_outer_race_textbook(self):
+        b = get_bearing("skf-6205")
+        f = ff(b, 1797, 0)
+        r = b.diameter_ratio
+        fr = 1797 / 60
+        assert f.bpfo == pytest.approx(b.n_elements / 2 * fr * (1 - r), rel=1e-12)
+        assert f.bpfi == pytest.approx(b.n_elements / 2 * fr * (1 + r), rel=1e-12)
+        assert f.load_zone == pytest.approx(f.bpfo, rel=1e-12)
+        assert f.outer_modulation == 0.0
+        assert f.inner_modulation == pytest.approx(fr)
+
+    @pytest.mark.parametrize("outer", [625, -625, 0, 1000, -2000])
+    def test_reversing_both_senses_changes_nothing(self, outer):
+        a = ff(example_bearing(), 1000, outer).to_dict()
+        b = ff(example_bearing(), -1000, -outer).to_dict()
+        for key in a:
+            if key.endswith("race_hz"):
+                assert b[key] == -a[key]
+            else:
+                assert b[key] == pytest.approx(a[key], rel=1e-12, abs=1e-12)
+
+    def test_equal_speeds_nothing_rolls(self):
+        f = ff(example_bearing(), 1000, 1000)
+        assert f.bpfo == pytest.approx(0, abs=1e-12)
+        assert f.bpfi == pytest.approx(0, abs=1e-12)
+        assert f.bsf == 0
+        assert f.ftf == pytest.approx(1000 / 60)
+
+    def test_of_and_modulation(self):
+        f = ff(example_bearing(), 1000, -625)
+        assert f.of("outer_race") == f.bpfo
+        assert f.of("rolling_element") == f.two_bsf == 2 * f.bsf
+        assert f.modulation("inner_race") == pytest.approx(1000 / 60)
+        assert f.modulation("rolling_element") == f.ftf
+
+
+class TestRotationSense:
+    @pytest.mark.parametrize(("inner", "outer", "sense"), [
+        (1000, 625, RotationSense.CO_ROTATION),
+        (1000, -625, RotationSense.COUNTER_ROTATION),
+        (-1000, 625, RotationSense.COUNTER_ROTATION),
+        (1000, 0, RotationSense.STATIONARY_OUTER),
+        (0, 600, RotationSense.STATIONARY_INNER),
+    ])
+    def test_from_signs(self, inner, outer, sense):
+        assert OperatingCondition.from_rpm(inner, outer).rotation is sense
+
+    def test_rpm_stored_as_hz(self):
+        c = OperatingCondition.from_rpm(1500, -600, radial_load=200)
+        assert c.inner_race_hz == 25.0
+        assert c.outer_race_hz == -10.0
+        assert c.outer_race_rpm == pytest.approx(-600)
+
+    @pytest.mark.parametrize("bad", ["fast", float("nan"), None])
+    def test_non_numeric_rpm(self, bad):
+        with pytest.raises(InvalidParameterError, match="'inner_rpm'"):
+            OperatingCondition.from_rpm(bad)
+
+    def test_negative_load(self):
+        with pytest.raises(InvalidParameterError, match="'radial_load'"):
+            OperatingCondition.from_rpm(1000, radial_load=-1)
+
+
+class TestGeometry:
+    def test_catalogue(self):
+        nu = get_bearing("NU1004")
+        assert (nu.n_elements, nu.element_diameter, nu.pitch_diameter) == (13, 5.4e-3, 31e-3)
+        assert nu.radial_clearance == 12e-6
+        assert nu.hertz_exponent == pytest.approx(10 / 9)
+        assert get_bearing("skf-6203").n_elements == 8
+        assert get_bearing("mfpt").element_diameter == pytest.approx(0.235 * 0.0254)
+        assert get_bearing("skf-6205").hertz_exponent == 1.5
+
+    def test_unknown_name(self):
+        with pytest.raises(InvalidParameterError, match="Unknown bearing 'nu9999'"):
+            get_bearing("nu9999")
+
+    def test_element_larger_than_pitch(self):
+        with pytest.raises(InvalidParameterError, match="element_diameter"):
+            BearingGeometry(n_elements=9, element_diameter=0.04, pitch_diameter=0.03)
+
+    def test_too_few_elements(self):
+        with pytest.raises(InvalidParameterError, match="'n_elements'.*>= 3"):
+            BearingGeometry(n_elements=2, element_diameter=0.005, pitch_diameter=0.03)
+
+    def test_elements_do_not_fit(self):
+        with pytest.raises(InvalidParameterError, match="do not fit"):
+            BearingGeometry(n_elements=30, element_diameter=0.005, pitch_diameter=0.03)
+
+    def test_contact_angle_range(self):
+        with pytest.raises(InvalidParameterError, match="'contact_angle'"):
+            BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
+                            contact_angle=math.pi / 2)
+
+    def test_dict_round_trip(self):
+        b = get_bearing("nu1004")
+        assert BearingGeometry.from_dict(b.to_dict()) == b
+
+    def test_toml_and_json_files(self, tmp_path):
+        toml = tmp_path / "b.toml"
+        toml.write_text("[bearing]\nn_elements = 10\nelement_diameter_m = 0.006\n"
+                        "pitch_diameter_m = 0.04\ncontact_angle_deg = 15\n"
+                        "element_type = 'ball'\n")
+        b = get_bearing(toml)
+        assert b.n_elements == 10
+        assert b.contact_angle == pytest.approx(math.radians(15))
+        js = tmp_path / "b.json"
+        js.write_text(json.dumps(b.to_dict()))
+        assert get_bearing(js) == b
+
+    def test_bad_files(self, tmp_path):
+        bad = tmp_path / "b.toml"
+        bad.write_text("n_elements = 10\nelement_diameter_m = 0.006\npitch_diameter_m = 0.04\n"
+                       "rollers = 3\n")
+        with pytest.raises(InvalidParameterError, match="Unknown bearing key.*rollers"):
+            get_bearing(bad)
+        bad.write_text("n_elements = [")
+        with pytest.raises(InvalidParameterError, match="not valid TOML"):
+            get_bearing(bad)
+        with pytest.raises(InvalidParameterError, match="Cannot read bearing file"):
+            get_bearing(tmp_path / "missing.json")

@@ -1,0 +1,136 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import scipy.io
+
+from cmtool import __version__
+from cmtool.cli import main
+
+from badfiles import BAD_FILES, write_valid_h5
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_one_line_error(code, err, match):
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    assert match.lower() in lines[0].lower(), lines[0]
+
+
+def test_frequencies_json(capsys):
+    code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--outer-rpm", "-625", "--json")
+    assert code == 0
+    got = json.loads(out)
+    assert got["bpfo"] == pytest.approx(145.376, abs=5e-4)
+    assert got["bpfi"] == pytest.approx(206.707, abs=5e-4)
+    assert {"ftf", "bsf"} <= set(got)
+    assert got["rotation"] == "counter-rotation"
+
+
+def test_frequencies_text(capsys):
+    code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--outer-rpm", "625")
+    assert code == 0
+    assert "33.548 Hz" in out and "47.702 Hz" in out and "co-rotation" in out
+
+
+@pytest.mark.parametrize("argv", [
+    ["-q", "frequencies", "--bearing", "mfpt", "--inner-rpm", "1500"],
+    ["frequencies", "-v", "--bearing", "mfpt", "--inner-rpm", "1500"],
+    ["frequencies", "--bearing", "mfpt", "--inner-rpm", "1500", "-q"],
+])
+def test_verbosity_anywhere(capsys, argv):
+    assert run(capsys, *argv)[0] == 0
+
+
+def test_version(capsys):
+    code, out, _ = run(capsys, "--version")
+    assert code == 0 and __version__ in out
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["frequencies", "--bearing", "nx99", "--inner-rpm", "1"], "Unknown bearing 'nx99'"),
+    (["frequencies", "--bearing", "nu1004", "--inner-rpm", "fast"], "not a number: 'fast'"),
+    (["frequencies", "--bearing", "nu1004", "--inner-rpm", "nan"], "not a finite number"),
+    (["inspect", "missing.h5"], "No such file"),
+])
+def test_bad_arguments(capsys, argv, match):
+    code, _, err = run(capsys, *argv)
+    assert_one_line_error(code, err, match)
+
+
+@pytest.mark.parametrize("case", list(BAD_FILES))
+def test_inspect_bad_files(capsys, tmp_path, case):
+    changes, match = BAD_FILES[case]
+    path = write_valid_h5(tmp_path / "bad.h5", **changes)
+    code, _, err = run(capsys, "inspect", str(path))
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_inspect_not_hdf5_and_truncated(capsys, tmp_path):
+    text = tmp_path / "t.h5"
+    text.write_text("not hdf5")
+    assert_one_line_error(*run(capsys, "inspect", str(text))[::2], "not an HDF5 file")
+    good = write_valid_h5(tmp_path / "g.h5")
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(good.read_bytes()[:800])
+    assert_one_line_error(*run(capsys, "inspect", str(cut))[::2], "corrupt")
+
+
+def test_convert_and_inspect_cwru(capsys, tmp_path, real_data_dir):
+    out = tmp_path / "105.h5"
+    code, text, _ = run(capsys, "convert", str(real_data_dir / "cwru_12k_de_105.mat"),
+                        "--fs", "12000", "-o", str(out))
+    assert code == 0 and out.exists()
+    code, text, _ = run(capsys, "inspect", str(out), "--json")
+    info = json.loads(text)
+    assert [c["name"] for c in info["channels"]] == ["DE", "FE", "BA"]
+    assert info["inner_race_rpm"] == pytest.approx(1797)
+    assert info["fault_frequencies_hz"]["bpfi"] == pytest.approx(5.4152 * 1797 / 60, rel=2e-4)
+    before = out.read_bytes()
+    code, _, err = run(capsys, "convert", str(real_data_dir / "cwru_12k_de_106.mat"),
+                       "--fs", "12000", "-o", str(out))
+    assert_one_line_error(code, err, "exists")
+    assert out.read_bytes() == before
+
+
+def test_convert_mfpt(capsys, tmp_path, real_data_dir):
+    out = tmp_path / "m.h5"
+    code, _, _ = run(capsys, "convert", str(real_data_dir / "mfpt_OuterRaceFault_vload_2.mat"),
+                     "-o", str(out))
+    assert code == 0
+    code, text, _ = run(capsys, "inspect", str(out))
+    assert "48828 Hz" in text and "mfpt" in text
+
+
+def test_convert_bad_inputs(capsys, tmp_path):
+    mat = tmp_path / "x.mat"
+    scipy.io.savemat(mat, {"foo": np.ones(3)})
+    code, _, err = run(capsys, "convert", str(mat), "--fs", "12000", "-o",
+                       str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "unknown recording format")
+    code, _, err = run(capsys, "convert", str(mat), "--format", "cwru", "--fs", "12000",
+                       "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "no CWRU variables")
+    csv = tmp_path / "r.csv"
+    csv.write_text("1,2\n3,4\n")
+    code, _, err = run(capsys, "convert", str(csv), "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "--fs is required")
+    assert not (tmp_path / "o.h5").exists()
+
+
+def test_python_dash_m():
+    proc = subprocess.run([sys.executable, "-m", "cmtool", "--version"], capture_output=True,
+                          text=True, check=False)
+    assert proc.returncode == 0 and __version__ in proc.stdout

@@ -1,0 +1,78 @@
+import threading
+
+import numpy as np
+import pytest
+
+from cmtool import Channel, OperatingCondition, Recording, RecordingError
+
+
+def make(data=None, **kw):
+    data = np.arange(20.0).reshape(2, 10) if data is None else data
+    chans = kw.pop("channels", [Channel(name="x", unit="g"), Channel(name="y", unit="m/s^2")])
+    return Recording(data=data, fs=kw.pop("fs", 100.0), channels=chans, **kw)
+
+
+def test_immutable_and_independent_of_caller():
+    src = np.arange(20.0).reshape(2, 10)
+    rec = make(src)
+    src[0, 0] = 99.0
+    assert rec.data[0, 0] == 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        rec.data[0, 0] = 1.0
+    with pytest.raises(AttributeError):
+        rec.fs = 5.0
+
+
+def test_derived_values():
+    rec = make(condition=OperatingCondition.from_rpm(600))
+    assert (rec.n_channels, rec.n_samples, rec.duration) == (2, 10, 0.1)
+    assert rec.channel("y")[3] == 13.0
+    np.testing.assert_allclose(rec.channel_si("x"), np.arange(10) * 9.80665, rtol=1e-15)
+    np.testing.assert_allclose(rec.times()[[0, -1]], [0.0, 0.09], rtol=0, atol=1e-15)
+    assert "inner 600 rpm" in repr(rec)
+
+
+def test_select_and_with_data_keep_provenance():
+    rec = make(processing=("imported",))
+    sel = rec.select("y")
+    assert sel.channel_names == ("y",)
+    np.testing.assert_array_equal(sel.data[0], rec.data[1])
+    new = rec.with_data(rec.data * 2, "doubled")
+    assert new.processing == ("imported", "doubled")
+    assert rec.processing == ("imported",)
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"fs": 0}, "'fs'"),
+    ({"fs": float("nan")}, "'fs'"),
+    ({"data": np.zeros(10)}, "shape \\(n_channels, n_samples\\)"),
+    ({"data": np.zeros((2, 0))}, "empty"),
+    ({"data": np.array([[1.0, np.nan], [0, 0]])}, "NaN or Inf"),
+    ({"data": np.array([[1.0, np.inf], [0, 0]])}, "NaN or Inf"),
+    ({"data": np.zeros((3, 4))}, "2 channel description\\(s\\) for 3 data row"),
+    ({"data": np.zeros((2, 4), dtype=complex)}, "float32 or float64"),
+])
+def test_bad_recordings(kwargs, match):
+    with pytest.raises(RecordingError, match=match):
+        make(**kwargs)
+
+
+def test_bad_channels():
+    with pytest.raises(RecordingError, match="Unknown unit 'furlong'"):
+        Channel(name="x", unit="furlong")
+    with pytest.raises(RecordingError, match="unique"):
+        make(channels=[Channel(name="x", unit="g"), Channel(name="x", unit="g")])
+    with pytest.raises(RecordingError, match="No channel 'z'"):
+        make().channel("z")
+
+
+def test_share_across_threads():
+    rec = make(np.random.default_rng(0).normal(size=(2, 10000)))
+    out = []
+    threads = [threading.Thread(target=lambda: out.append(rec.channel_si(1).sum()))
+               for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(set(out)) == 1
