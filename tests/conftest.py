@@ -27,8 +27,8 @@ def rng() -> np.random.Generator:
 def real_data_dir() -> Path:
     """Folder of the real CWRU/MFPT recordings; skips the test when it is absent."""
     if not (REAL_DATA / "MANIFEST.json").is_file():
-        pytest.skip(f"real recordings not found (looked in {REAL_DATA.name}/ beside the "
-                    "checkout's shared folder; set CMTOOL_REAL_DATA to point elsewhere)")
+        pytest.skip("real CWRU/MFPT recordings not found in ../shared/data/real beside the "
+                    "checkout (set CMTOOL_REAL_DATA to their folder)")
     return REAL_DATA
 
 
