@@ -14,14 +14,14 @@ ALLOWED = {
     "bearing": {"exceptions", "_validation"},
     "recording": {"exceptions", "_validation", "bearing"},
     "io": {"core"},
-    "dsp": {"core"},
+    "dsp": {"core", "plotting"},  # plotting only lazily, inside Spectrum/Kurtogram.plot()
     "model": {"core"},
     "plotting": {"core"},
     "diagnose": {"core", "io", "dsp", "model", "plotting"},
     "dataset": {"core", "io", "model", "diagnose"},
     "reproduce": {"core", "io", "dsp", "model", "plotting", "dataset"},
 }
-CORE = {"exceptions", "_validation", "bearing", "recording", "__init__"}
+SUBPACKAGES = {"io", "dsp", "model", "plotting", "diagnose", "dataset", "reproduce", "cli"}
 
 
 def layer_of(path: Path) -> str:
@@ -64,8 +64,9 @@ def test_imports_follow_layers(path):
     layer = layer_of(path)
     allowed = ALLOWED[layer]
     for name in imported_layers(path) - {layer}:
-        kind = "core" if name in CORE else name
-        ok = kind in allowed or name in allowed or (kind == "core" and "core" in allowed)
+        # anything that is not a subpackage is a core module or a name of cmtool/__init__
+        kind = name if name in SUBPACKAGES else "core"
+        ok = name in allowed or kind in allowed
         assert ok, f"{path.relative_to(PACKAGE)} ({layer}) must not import cmtool.{name}"
 
 

@@ -4,3 +4,4 @@ matplotlib is imported inside each function, so importing cmtool stays light
 and services that never plot never load it. Each plotting function takes
 ``ax=None`` (a new figure when None) and returns the axes it drew on.
 """
+from ._dsp import plot_kurtogram, plot_spectrum  # noqa: F401

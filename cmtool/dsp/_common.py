@@ -1,0 +1,94 @@
+"""Helpers shared by the DSP modules: axis handling, windows and band checks (private)."""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+from scipy import signal as _signal
+
+from .._validation import as_signal, invalid
+
+__all__ = ["as_1d_signal", "check_axis", "check_band", "get_window", "signal_along"]
+
+
+def check_axis(x: np.ndarray, axis: Any) -> int:
+    """Return ``axis`` normalised to a non-negative int for ``x``, else raise."""
+    if isinstance(axis, bool) or not isinstance(axis, int | np.integer):
+        raise invalid("axis", f"integers in [-{x.ndim}, {x.ndim - 1}]", axis)
+    if not -x.ndim <= axis < x.ndim:
+        raise invalid("axis", f"integers in [-{x.ndim}, {x.ndim - 1}]", axis)
+    return int(axis) % x.ndim
+
+
+def signal_along(x: Any, axis: Any, *, min_samples: int = 1, name: str = "x") -> tuple[
+        np.ndarray, int]:
+    """Validate ``x`` (finite, non-empty, numeric) and return it with the samples on ``axis``.
+
+    Returns the float array (not moved) and the normalised axis.
+    """
+    arr = np.asarray(x) if not isinstance(x, np.ndarray) else x
+    if arr.ndim == 0:
+        arr = as_signal(arr, name)  # raises the standard message
+    ax = check_axis(arr, axis)
+    moved = as_signal(np.moveaxis(arr, ax, -1), name, min_samples=min_samples)
+    return np.moveaxis(moved, -1, ax), ax
+
+
+def as_1d_signal(x: Any, *, min_samples: int = 1, name: str = "x") -> np.ndarray:
+    """Validate a 1-D signal and return it as a float array."""
+    arr = as_signal(x, name, min_samples=min_samples)
+    if arr.ndim != 1:
+        raise invalid(name, "1-D arrays", f"an array of shape {arr.shape}")
+    return arr
+
+
+def check_band(band: Any, fs: float, *, name: str = "band") -> tuple[float | None, float | None]:
+    """Return a validated ``(low, high)`` pass band in Hz with ``0 < low < high < fs/2``.
+
+    Either edge may be None (high-pass or low-pass), not both.
+    """
+    nyq = fs / 2
+    allowed = f"pairs (low, high) with 0 < low < high < fs/2 = {nyq:g} Hz (one edge may be None)"
+    try:
+        low, high = band
+    except (TypeError, ValueError):
+        raise invalid(name, allowed, band) from None
+    if low is None and high is None:
+        raise invalid(name, allowed, band)
+    try:
+        low = None if low is None else float(low)
+        high = None if high is None else float(high)
+    except (TypeError, ValueError):
+        raise invalid(name, allowed, band) from None
+    for edge in (low, high):
+        if edge is not None and not (np.isfinite(edge) and 0 < edge < nyq):
+            raise invalid(name, allowed, band)
+    if low is not None and high is not None and not low < high:
+        raise invalid(name, allowed, band)
+    return low, high
+
+
+@functools.lru_cache(maxsize=8)
+def _named_window(window: str | tuple, n: int) -> np.ndarray:
+    """Cache of named windows (read-only): computing a 1M-sample cosine costs ~10 ms."""
+    out = np.asarray(_signal.get_window(window, n, fftbins=True), dtype=np.float64)
+    out.setflags(write=False)
+    return out
+
+
+def get_window(window: Any, n: int, *, name: str = "window") -> np.ndarray:
+    """Return a periodic (DFT-even) window of length ``n`` from a name, tuple or array."""
+    if isinstance(window, str | tuple):
+        try:
+            return _named_window(window, n)
+        except (ValueError, TypeError) as exc:
+            raise invalid(name, "window names known to scipy.signal.get_window "
+                          "(e.g. 'hann', 'boxcar', ('kaiser', 8.0)) or a 1-D array of the "
+                          "segment length", window) from exc
+    arr = np.asarray(window, dtype=np.float64)
+    if arr.ndim != 1 or arr.shape[0] != n or not np.all(np.isfinite(arr)) or arr.sum() <= 0:
+        raise invalid(name, f"window names or finite 1-D arrays of length {n} with a "
+                      "positive sum", f"an array of shape {arr.shape}")
+    return arr

@@ -1,0 +1,129 @@
+"""Zero-phase Butterworth band-pass filtering (time domain) and its frequency response."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import signal as _signal
+
+from .._validation import check_fs, check_int, invalid
+from ._common import check_band, signal_along
+
+__all__ = ["bandpass", "zero_phase_gain"]
+
+
+def _design(fs: float, band: tuple[float | None, float | None], order: int) -> np.ndarray:
+    low, high = band
+    if low is not None and high is not None:
+        return _signal.butter(order, (low, high), btype="bandpass", fs=fs, output="sos")
+    if high is not None:
+        return _signal.butter(order, high, btype="lowpass", fs=fs, output="sos")
+    return _signal.butter(order, low, btype="highpass", fs=fs, output="sos")
+
+
+def bandpass(x: ArrayLike, fs: float, band: Any, *, order: int = 4,
+             axis: int = -1) -> NDArray[np.float64]:
+    """Zero-phase Butterworth band-pass (forward-backward, second-order sections).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    fs : float
+        Sample rate in Hz.
+    band : (float or None, float or None)
+        Pass band ``(low, high)`` in Hz with ``0 < low < high < fs/2``; ``(None, high)``
+        is a low-pass and ``(low, None)`` a high-pass filter.
+    order : int, optional
+        Order of the Butterworth prototype (default 4); the band-pass has ``2 * order``
+        poles and, run forward and backward, the squared magnitude response with no
+        phase shift.
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Filtered signal, same shape as ``x``.
+
+    Notes
+    -----
+    Uses :func:`scipy.signal.sosfiltfilt` with its default odd extension at the ends.
+    Its gain is :func:`zero_phase_gain`, the response that :func:`envelope` and
+    :func:`envelope_spectrum` apply in the frequency domain.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import bandpass, rms
+    >>> fs = 10_000.0
+    >>> t = np.arange(10_000) / fs
+    >>> x = np.sin(2 * np.pi * 50 * t) + np.sin(2 * np.pi * 2000 * t)
+    >>> y = bandpass(x, fs, (1000.0, 3000.0))
+    >>> print(f"{rms(y[1000:-1000]) * np.sqrt(2):.3f}")
+    1.000
+    """
+    fs = check_fs(fs)
+    lohi = check_band(band, fs)
+    order = check_int("order", order, minimum=1)
+    arr, ax = signal_along(x, axis)
+    sos = _design(fs, lohi, order)
+    padlen = 3 * (2 * len(sos) + 1 - min((sos[:, 2] == 0).sum(), (sos[:, 5] == 0).sum()))
+    if arr.shape[ax] <= padlen:
+        raise invalid("x", f"signals longer than {padlen} samples for a filter of order "
+                      f"{order}", f"a signal of {arr.shape[ax]} samples")
+    return _signal.sosfiltfilt(sos, arr, axis=ax)
+
+
+def zero_phase_gain(freqs: ArrayLike, fs: float, band: Any, *,
+                    order: int = 4) -> NDArray[np.float64]:
+    """Gain ``|H(f)|**2`` of :func:`bandpass` (forward-backward Butterworth) at ``freqs``.
+
+    Closed form of the bilinear-transform Butterworth design with pre-warped edges:
+    ``1 / (1 + p**(2 order))`` with ``p = (W**2 - Wl Wh) / (W (Wh - Wl))`` and
+    ``W = tan(pi f / fs)`` (low-pass: ``p = W / Wh``, high-pass: ``p = Wl / W``).
+
+    Parameters
+    ----------
+    freqs : array_like
+        Frequencies in Hz, in ``[0, fs/2]``.
+    fs : float
+        Sample rate in Hz.
+    band : (float or None, float or None)
+        Pass band as for :func:`bandpass`.
+    order : int, optional
+        Butterworth order (default 4).
+
+    Returns
+    -------
+    ndarray
+        Gain between 0 and 1, same shape as ``freqs``.
+
+    Examples
+    --------
+    >>> from cmtool.dsp import zero_phase_gain
+    >>> print(f"{float(zero_phase_gain(1000.0, 8000.0, (1000.0, 2000.0))):.2f}")  # -6 dB edge
+    0.50
+    """
+    fs = check_fs(fs)
+    low, high = check_band(band, fs)
+    order = check_int("order", order, minimum=1)
+    return _gain(np.asarray(freqs, dtype=np.float64), fs, (low, high), order)
+
+
+def _gain(f: np.ndarray, fs: float, band: tuple[float | None, float | None],
+          order: int) -> np.ndarray:
+    low, high = band
+    w = np.tan(np.pi * np.clip(f, 0.0, fs / 2) / fs)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if low is not None and high is not None:
+            wl, wh = np.tan(np.pi * low / fs), np.tan(np.pi * high / fs)
+            p = (w * w - wl * wh) / (w * (wh - wl))
+        elif high is not None:
+            p = w / np.tan(np.pi * high / fs)
+        else:
+            p = np.tan(np.pi * low / fs) / w
+        gain = 1.0 / (1.0 + np.abs(p) ** (2 * order))
+    return np.where(np.isfinite(gain), gain, 0.0)

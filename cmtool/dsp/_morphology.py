@@ -1,0 +1,683 @@
+"""Grey-scale mathematical morphology for 1-D signals and the multiscale morphological filter.
+
+Definitions (Serra 1982; Maragos and Schafer 1987), for a structuring element (SE)
+``g[k]``, ``k = 0 .. L-1``, whose origin is ``c = (L - 1) // 2``::
+
+    erosion   (x ⊖ g)[n] = min_k  x[n + k - c] - g[k]
+    dilation  (x ⊕ g)[n] = max_k  x[n - k + c] + g[k]      (the reflected SE)
+    opening   O(x) = (x ⊖ g) ⊕ g        closing   C(x) = (x ⊕ g) ⊖ g
+
+Samples outside the signal are ignored (the erosion pads with +inf and the dilation
+with -inf), so that ``O(x) <= x <= C(x)`` and the idempotence ``O(O(x)) = O(x)``,
+``C(C(x)) = C(x)`` hold up to the last sample, not only in the interior.
+
+A flat SE (``g = 0``, given as an int length) uses the van Herk / Gil-Werman running
+minimum and maximum: three comparisons per sample whatever ``L``, so each pass is
+O(n) (windows shorter than 24 samples use at most five vectorised window-doubling
+passes instead, which is faster there). Shaped SEs (triangle, semicircle) run a
+compiled O(n L) loop.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from types import MappingProxyType
+from typing import Any, Literal
+
+import numba
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import check_int, check_option, check_positive, invalid
+from ._common import signal_along
+
+__all__ = [
+    "MORPHOLOGICAL_OPERATORS",
+    "closing",
+    "dilation",
+    "erosion",
+    "morphological_filter",
+    "multiscale_morphological_filter",
+    "opening",
+    "structuring_element",
+]
+
+logger = logging.getLogger(__name__)
+
+_SHAPES = ("flat", "triangle", "semicircle")
+
+
+# --------------------------------------------------------------------------- kernels
+@numba.njit(cache=True, nogil=True)
+def _running_extreme_vhgw(x2d, before, after, sign, out):  # pragma: no cover - compiled
+    """Compute ``sign * min(sign * x)`` over the window ``[i - before, i + after]``.
+
+    van Herk / Gil-Werman: prefix and suffix minima inside blocks of the window
+    length ``w``, then ``min(suffix[i], prefix[i + w - 1])``; samples outside the
+    signal count as +inf (after the sign flip). The signal is processed in chunks
+    of about 16k samples so that the two work buffers stay in cache.
+    """
+    rows, n = x2d.shape
+    w = before + after + 1
+    chunk = max(1, 16384 // w) * w
+    g = np.empty(chunk + 2 * w)
+    h = np.empty(chunk + 2 * w)
+    inf = np.inf
+    for r in range(rows):
+        for c0 in range(0, n, chunk):
+            cn = min(chunk, n - c0)
+            # padded index c0 + p holds signal sample c0 + p - before
+            nblk = (cn + 2 * w - 2) // w
+            interior = c0 - before >= 0 and c0 + nblk * w - before <= n
+            for b in range(nblk):
+                s = b * w
+                acc = inf
+                for q in range(w):
+                    j = c0 + s + q - before
+                    if interior or 0 <= j < n:
+                        v = sign * x2d[r, j]
+                    else:
+                        v = inf
+                    acc = v if v < acc else acc
+                    g[s + q] = acc
+                acc = inf
+                for q in range(w - 1, -1, -1):
+                    j = c0 + s + q - before
+                    if interior or 0 <= j < n:
+                        v = sign * x2d[r, j]
+                    else:
+                        v = inf
+                    acc = v if v < acc else acc
+                    h[s + q] = acc
+            for i in range(cn):
+                a = h[i]
+                c = g[i + w - 1]
+                out[r, c0 + i] = sign * (a if a < c else c)
+
+
+@numba.njit(cache=True, nogil=True, fastmath={"nnan", "nsz"})
+def _running_extreme_doubling(x2d, before, after, sign, out):  # pragma: no cover - compiled
+    """Compute what :func:`_running_extreme_vhgw` does, by window doubling (short windows).
+
+    ``m_2w[i] = min(m_w[i], m_w[i + w])`` until ``2w`` exceeds the window, then one
+    overlapping pair; ``ceil(log2(w))`` vectorisable passes over a cached chunk.
+    """
+    rows, n = x2d.shape
+    w = before + after + 1
+    chunk = 4096
+    a = np.empty(chunk + w - 1)
+    inf = np.inf
+    for r in range(rows):
+        for c0 in range(0, n, chunk):
+            cn = min(chunk, n - c0)
+            m = cn + w - 1
+            base = c0 - before
+            if base >= 0 and base + m <= n:
+                for p in range(m):
+                    a[p] = sign * x2d[r, base + p]
+            else:
+                for p in range(m):
+                    j = base + p
+                    a[p] = sign * x2d[r, j] if 0 <= j < n else inf
+            width = 1
+            while 2 * width <= w:
+                lim = m - width
+                for p in range(lim):
+                    u = a[p]
+                    v = a[p + width]
+                    a[p] = u if u < v else v
+                m = lim
+                width *= 2
+            off = w - width
+            for i in range(cn):
+                u = a[i]
+                v = a[i + off]
+                out[r, c0 + i] = sign * (u if u < v else v)
+
+
+_DOUBLING_MAX_WINDOW = 24  # measured crossover: doubling wins below, van Herk above
+
+
+def _running_extreme(x2d, before, after, sign, out):
+    """Compute the running min (sign=+1) or max (sign=-1) over ``[i - before, i + after]``."""
+    if before + after + 1 <= _DOUBLING_MAX_WINDOW:
+        _running_extreme_doubling(x2d, before, after, sign, out)
+    else:
+        _running_extreme_vhgw(x2d, before, after, sign, out)
+
+
+@numba.njit(cache=True, nogil=True)
+def _shaped_extreme(x2d, g, origin, sign, out):  # pragma: no cover - compiled
+    """Erosion (sign=+1) or dilation (sign=-1) by a non-flat SE ``g``.
+
+    erosion:  out[n] = min_k x[n + k - origin] - g[k]
+    dilation: out[n] = max_k x[n - k + origin] + g[k]
+    (as ``sign * min_k (sign * x[j] - g[k])``), samples outside the signal ignored.
+    """
+    rows, n = x2d.shape
+    length = g.shape[0]
+    if sign > 0:
+        lo = origin                 # j = i + k - origin >= 0 for all k when i >= lo
+        hi = n - (length - 1 - origin)
+    else:
+        lo = length - 1 - origin    # j = i - k + origin
+        hi = n - origin
+    for r in range(rows):
+        for i in range(n):
+            acc = np.inf
+            if lo <= i < hi:
+                for k in range(length):
+                    j = i + k - origin if sign > 0 else i - k + origin
+                    v = sign * x2d[r, j] - g[k]
+                    acc = v if v < acc else acc
+            else:
+                for k in range(length):
+                    j = i + k - origin if sign > 0 else i - k + origin
+                    if 0 <= j < n:
+                        v = sign * x2d[r, j] - g[k]
+                        acc = v if v < acc else acc
+            out[r, i] = sign * acc
+
+
+# --------------------------------------------------------------------------- SE handling
+def structuring_element(length: int, shape: Literal["flat", "triangle", "semicircle"] = "flat",
+                        *, height: float | None = None) -> NDArray[np.float64]:
+    """Return a structuring element (SE) of ``length`` samples.
+
+    Parameters
+    ----------
+    length : int
+        Number of samples, >= 1.
+    shape : {'flat', 'triangle', 'semicircle'}, optional
+        ``'flat'`` is all zeros (height must be None); ``'triangle'`` rises linearly
+        from 0 at both ends to ``height`` at the centre; ``'semicircle'`` is
+        ``height * sqrt(1 - u**2)`` with ``u`` running from -1 to 1 along the SE.
+    height : float, optional
+        Peak height of a shaped SE in signal units (default 1.0). It should be
+        comparable with the signal amplitude: a shaped SE far taller than the signal
+        makes the operators differ from the flat ones by a near-constant offset.
+
+    Returns
+    -------
+    ndarray, shape (length,)
+        The SE values ``g[k]``; the origin is sample ``(length - 1) // 2``.
+
+    Examples
+    --------
+    >>> from cmtool.dsp import structuring_element
+    >>> structuring_element(5, "triangle", height=2.0).tolist()
+    [0.0, 1.0, 2.0, 1.0, 0.0]
+    """
+    length = check_int("length", length, minimum=1)
+    check_option("shape", shape, _SHAPES)
+    if shape == "flat":
+        if height is not None:
+            raise invalid("height", "None for a flat structuring element", height)
+        return np.zeros(length)
+    h = 1.0 if height is None else check_positive("height", height)
+    if length == 1:
+        return np.array([h])
+    u = np.linspace(-1.0, 1.0, length)
+    if shape == "triangle":
+        return h * (1.0 - np.abs(u))
+    return h * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
+
+
+def _as_se(se: Any, n: int) -> tuple[int | None, np.ndarray | None]:
+    """Return ``(flat_length, None)`` or ``(None, values)`` for a user SE; check it fits."""
+    if isinstance(se, int | np.integer) and not isinstance(se, bool):
+        length = check_int("se", se, minimum=1)
+        values = None
+    else:
+        try:
+            values = np.asarray(se, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise invalid("se", "positive int lengths or 1-D finite arrays",
+                          type(se).__name__) from None
+        if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+            raise invalid("se", "positive int lengths or non-empty 1-D finite arrays",
+                          f"an array of shape {values.shape}")
+        length = values.size
+    if length > n:
+        raise invalid("se", f"structuring elements no longer than the signal ({n} samples)",
+                      f"a structuring element of {length} samples")
+    if values is not None and np.all(values == values[0]):
+        if values[0] != 0:
+            # A constant SE is a flat one plus an offset; keep the general path exact.
+            return None, values
+        return length, None
+    return (length, None) if values is None else (None, values)
+
+
+def _rows(x: np.ndarray, axis: int) -> tuple[np.ndarray, tuple[int, ...]]:
+    moved = np.moveaxis(x, axis, -1)
+    shape = moved.shape
+    return np.ascontiguousarray(moved.reshape(-1, shape[-1]), dtype=np.float64), shape
+
+
+def _unrows(y: np.ndarray, shape: tuple[int, ...], axis: int) -> np.ndarray:
+    return np.moveaxis(y.reshape(shape), -1, axis)
+
+
+def _flat(x2d: np.ndarray, before: int, after: int, sign: float,
+          out: np.ndarray | None = None) -> np.ndarray:
+    if out is None:
+        out = np.empty_like(x2d)
+    _running_extreme(x2d, before, after, sign, out)
+    return out
+
+
+def _origin(length: int) -> tuple[int, int]:
+    before = (length - 1) // 2
+    return before, length - 1 - before
+
+
+def _erode2d(x2d: np.ndarray, flat: int | None, values: np.ndarray | None) -> np.ndarray:
+    if flat is not None:
+        before, after = _origin(flat)
+        return _flat(x2d, before, after, 1.0)
+    out = np.empty_like(x2d)
+    _shaped_extreme(x2d, values, (values.size - 1) // 2, 1.0, out)
+    return out
+
+
+def _dilate2d(x2d: np.ndarray, flat: int | None, values: np.ndarray | None) -> np.ndarray:
+    if flat is not None:
+        before, after = _origin(flat)
+        return _flat(x2d, after, before, -1.0)  # reflected window
+    out = np.empty_like(x2d)
+    _shaped_extreme(x2d, values, (values.size - 1) // 2, -1.0, out)
+    return out
+
+
+def _prepare(x: ArrayLike, se: Any, axis: int):
+    arr, ax = signal_along(x, axis)
+    flat, values = _as_se(se, arr.shape[ax])
+    x2d, shape = _rows(arr, ax)
+    return x2d, shape, ax, flat, values
+
+
+
+
+def erosion(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
+    """Grey-scale erosion ``min_k x[n + k - c] - g[k]`` (running minimum for a flat SE).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    se : int or array_like
+        Structuring element: an int is the length of a flat SE in samples; an array
+        gives the SE values (see :func:`structuring_element`). Not longer than the
+        signal.
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``x``.
+
+    Examples
+    --------
+    >>> from cmtool.dsp import erosion
+    >>> erosion([3.0, 1.0, 4.0, 1.0, 5.0, 9.0], 3).tolist()
+    [1.0, 1.0, 1.0, 1.0, 1.0, 5.0]
+    """
+    x2d, shape, ax, flat, values = _prepare(x, se, axis)
+    return _unrows(_erode2d(x2d, flat, values), shape, ax)
+
+
+def dilation(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
+    """Grey-scale dilation ``max_k x[n - k + c] + g[k]`` (running maximum for a flat SE).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    se : int or array_like
+        Structuring element: an int is the length of a flat SE in samples; an array
+        gives the SE values (see :func:`structuring_element`). Not longer than the
+        signal.
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``x``.
+
+    Examples
+    --------
+    >>> from cmtool.dsp import dilation
+    >>> dilation([3.0, 1.0, 4.0, 1.0, 5.0, 9.0], 3).tolist()
+    [3.0, 4.0, 4.0, 5.0, 9.0, 9.0]
+    """
+    x2d, shape, ax, flat, values = _prepare(x, se, axis)
+    return _unrows(_dilate2d(x2d, flat, values), shape, ax)
+
+
+def opening(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
+    """Morphological opening ``(x ⊖ g) ⊕ g``: removes peaks narrower than the SE.
+
+    Anti-extensive (``opening(x) <= x``), increasing and idempotent.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    se : int or array_like
+        Structuring element: an int is the length of a flat SE in samples; an array
+        gives the SE values (see :func:`structuring_element`). Not longer than the
+        signal.
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``x``.
+
+    Examples
+    --------
+    >>> from cmtool.dsp import opening
+    >>> opening([0.0, 0.0, 5.0, 0.0, 0.0, 2.0, 2.0, 2.0], 3).tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 2.0, 2.0]
+    """
+    x2d, shape, ax, flat, values = _prepare(x, se, axis)
+    return _unrows(_dilate2d(_erode2d(x2d, flat, values), flat, values), shape, ax)
+
+
+def closing(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
+    """Morphological closing ``(x ⊕ g) ⊖ g``: fills valleys narrower than the SE.
+
+    Extensive (``closing(x) >= x``), increasing and idempotent.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    se : int or array_like
+        Structuring element: an int is the length of a flat SE in samples; an array
+        gives the SE values (see :func:`structuring_element`). Not longer than the
+        signal.
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``x``.
+
+    Examples
+    --------
+    >>> from cmtool.dsp import closing
+    >>> closing([0.0, 0.0, -5.0, 0.0, 0.0], 3).tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    x2d, shape, ax, flat, values = _prepare(x, se, axis)
+    return _unrows(_erode2d(_dilate2d(x2d, flat, values), flat, values), shape, ax)
+
+
+# --------------------------------------------------------------------------- combinations
+def _flat_average(x2d: np.ndarray, length: int, work: list[np.ndarray]) -> np.ndarray:
+    """(O(C(x)) + C(O(x))) / 2 for a flat SE in six running extrema, into ``work`` buffers.
+
+    Uses ``E(E(y)) = E'(y)`` and ``D(D(y)) = D'(y)`` with the doubled window, exact with
+    the ignore-outside boundary rule. The result is left in ``work[0]``.
+    """
+    before, after = _origin(length)
+    a, b, c = work
+    _running_extreme(x2d, after, before, -1.0, a)          # a = D(x)
+    _running_extreme(a, 2 * before, 2 * after, 1.0, b)     # b = E(E(D(x)))
+    _running_extreme(b, after, before, -1.0, a)            # a = O(C(x))
+    _running_extreme(x2d, before, after, 1.0, b)           # b = E(x)
+    _running_extreme(b, 2 * after, 2 * before, -1.0, c)    # c = D(D(E(x)))
+    _running_extreme(c, before, after, 1.0, b)             # b = C(O(x))
+    np.add(a, b, out=a)
+    a *= 0.5
+    return a
+
+
+def _combine(x2d: np.ndarray, flat: int | None, values: np.ndarray | None,
+             operator: str) -> np.ndarray:
+    """Apply one combination operator to rows; flat SEs reuse E(E(y)) = E_(2L-1)(y)."""
+    if flat is not None and operator == "average":
+        return _flat_average(x2d, flat, [np.empty_like(x2d) for _ in range(3)])
+    ero = _erode2d(x2d, flat, values) if operator not in ("dilation", "closing") else None
+    dil = _dilate2d(x2d, flat, values) if operator not in ("erosion", "opening") else None
+    if operator == "erosion":
+        return ero
+    if operator == "dilation":
+        return dil
+    if operator == "gradient":
+        return dil - ero
+    fused = flat is not None and operator in ("open_close", "close_open", "average")
+    need_op = not fused and operator not in ("closing", "blackhat", "open_close")
+    need_cl = not fused and operator not in ("opening", "tophat", "close_open")
+    op = _dilate2d(ero, flat, values) if need_op else None
+    cl = _erode2d(dil, flat, values) if need_cl else None
+    if operator == "opening":
+        return op
+    if operator == "closing":
+        return cl
+    if operator == "tophat":
+        return x2d - op
+    if operator == "blackhat":
+        return cl - x2d
+    if operator == "difference":
+        return cl - op
+    if operator == "midrange":
+        return 0.5 * (op + cl)
+    # open-close, close-open and their average
+    if flat is not None:
+        before, after = _origin(flat)
+        # O(C(x)) = D(E(E(D(x)))) = D(E2(dil)), C(O(x)) = E(D(D(E(x)))) = E(D2(ero))
+        oc = _flat(_flat(dil, 2 * before, 2 * after, 1.0), after, before, -1.0) \
+            if operator != "close_open" else None
+        co = _flat(_flat(ero, 2 * after, 2 * before, -1.0), before, after, 1.0) \
+            if operator != "open_close" else None
+    else:
+        oc = _dilate2d(_erode2d(cl, flat, values), flat, values) \
+            if operator != "close_open" else None
+        co = _erode2d(_dilate2d(op, flat, values), flat, values) \
+            if operator != "open_close" else None
+    if operator == "open_close":
+        return oc
+    if operator == "close_open":
+        return co
+    return 0.5 * (oc + co)
+
+
+MORPHOLOGICAL_OPERATORS: Mapping[str, str] = MappingProxyType({
+    "erosion": "x ⊖ g",
+    "dilation": "x ⊕ g",
+    "opening": "O(x) = (x ⊖ g) ⊕ g",
+    "closing": "C(x) = (x ⊕ g) ⊖ g",
+    "open_close": "O(C(x))",
+    "close_open": "C(O(x))",
+    "average": "(O(C(x)) + C(O(x))) / 2  (open-closing / close-opening average)",
+    "midrange": "(O(x) + C(x)) / 2",
+    "gradient": "(x ⊕ g) - (x ⊖ g)  (morphological gradient)",
+    "tophat": "x - O(x)  (white top-hat: positive impulses)",
+    "blackhat": "C(x) - x  (black top-hat: negative impulses)",
+    "difference": "C(x) - O(x)  (difference filter: impulses of both signs)",
+})
+"""Names accepted by the ``operator`` parameter and the operator each computes."""
+
+
+def morphological_filter(x: ArrayLike, se: int | ArrayLike, *,
+                         operator: str = "average", axis: int = -1) -> NDArray[np.float64]:
+    """Apply one morphological combination operator with the structuring element ``se``.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    se : int or array_like
+        Flat SE length in samples, or SE values (see :func:`structuring_element`).
+    operator : str, optional
+        One of the keys of :data:`MORPHOLOGICAL_OPERATORS` (default ``'average'``):
+
+        ===============  =====================================================
+        ``average``      ``(O(C(x)) + C(O(x))) / 2``, smooths noise, keeps shape
+        ``gradient``     ``(x ⊕ g) - (x ⊖ g)``, both edges of each impulse
+        ``tophat``       ``x - O(x)``, positive impulses
+        ``blackhat``     ``C(x) - x``, negative impulses
+        ``difference``   ``C(x) - O(x)``, impulses of both signs
+        ``midrange``     ``(O(x) + C(x)) / 2``
+        others           ``erosion``, ``dilation``, ``opening``, ``closing``,
+                         ``open_close`` = O(C(x)), ``close_open`` = C(O(x))
+        ===============  =====================================================
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``x``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import morphological_filter
+    >>> x = np.zeros(20)
+    >>> x[10] = 1.0
+    >>> float(morphological_filter(x, 5, operator="tophat")[10])
+    1.0
+    """
+    check_option("operator", operator, MORPHOLOGICAL_OPERATORS)
+    x2d, shape, ax, flat, values = _prepare(x, se, axis)
+    return _unrows(_combine(x2d, flat, values, operator), shape, ax)
+
+
+def multiscale_morphological_filter(
+    x: ArrayLike, *, scales: Any, operator: str = "average",
+    shape: Literal["flat", "triangle", "semicircle"] = "flat",
+    weights: Literal["equal", "kurtosis"] | ArrayLike = "equal",
+    height: float | None = None, axis: int = -1,
+) -> NDArray[np.float64]:
+    """Weighted sum of one morphological operator over several SE lengths (MMF).
+
+    ``y = sum_s w_s F(x; g_s)`` with ``sum_s w_s = 1``, where ``F`` is ``operator``
+    (see :func:`morphological_filter`) and ``g_s`` the SE of length ``scales[s]``.
+
+    This is the multiscale scheme behind the weighted multi-scale morphological
+    gradient filter of Li et al. (2011), which the seed paper uses to denoise
+    inter-shaft bearing signals; with ``operator='gradient'`` and
+    ``weights='kurtosis'`` it is a data-weighted multiscale morphological gradient.
+    The default ``operator='average'`` (the open-closing / close-opening average of
+    Maragos and Schafer 1987) suppresses noise while keeping the impulse shape;
+    ``'gradient'``, ``'tophat'`` and ``'difference'`` extract the impulses.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal; samples along ``axis``.
+    scales : sequence of int
+        SE lengths in samples, each >= 1 and not longer than the signal. A common
+        choice runs from a few samples up to about the duration of one impact response.
+    operator : str, optional
+        Combination operator, a key of :data:`MORPHOLOGICAL_OPERATORS`.
+    shape : {'flat', 'triangle', 'semicircle'}, optional
+        SE shape (see :func:`structuring_element`).
+    weights : {'equal', 'kurtosis'} or array_like, optional
+        ``'equal'``: ``w_s = 1/S``. ``'kurtosis'``: ``w_s`` proportional to the
+        (non-excess) kurtosis of each scale's output, computed per signal, which
+        favours the scales that return impulsive output. An array gives one
+        non-negative weight per scale (normalised to sum 1).
+    height : float, optional
+        Height of a shaped SE in signal units; default ``0.1 * std(x)`` of each signal
+        (ignored, and must be None, for ``shape='flat'``).
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    ndarray
+        Same shape as ``x``.
+
+    References
+    ----------
+    B. Li, P. Zhang, Z. Wang, S. Mi, D. Liu, "A weighted multi-scale morphological
+    gradient filter for rolling element bearing fault detection", ISA Transactions 50
+    (2011) 599-608. P. Maragos, R. Schafer, "Morphological filters - Part I",
+    IEEE Trans. ASSP 35 (1987) 1153-1169.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import multiscale_morphological_filter
+    >>> rng = np.random.default_rng(0)
+    >>> x = np.zeros(2000)
+    >>> x[::200] = 5.0
+    >>> y = multiscale_morphological_filter(x + 0.3 * rng.standard_normal(2000),
+    ...                                     scales=[3, 5, 7], operator="tophat")
+    >>> print(f"{y[::200].mean():.0f}")
+    5
+    """
+    check_option("operator", operator, MORPHOLOGICAL_OPERATORS)
+    check_option("shape", shape, _SHAPES)
+    arr, ax = signal_along(x, axis)
+    n = arr.shape[ax]
+    try:
+        scale_list = [int(s) if float(s).is_integer() else s for s in np.atleast_1d(scales)]
+    except (TypeError, ValueError):
+        raise invalid("scales", "non-empty sequences of int SE lengths", scales) from None
+    if not scale_list:
+        raise invalid("scales", "non-empty sequences of int SE lengths", scales)
+    scale_list = [check_int("scales", s, minimum=1) for s in scale_list]
+    for s in scale_list:
+        if s > n:
+            raise invalid("scales", f"SE lengths no longer than the signal ({n} samples)",
+                          scale_list)
+    if shape == "flat" and height is not None:
+        raise invalid("height", "None for shape='flat'", height)
+    if isinstance(weights, str):
+        check_option("weights", weights, ("equal", "kurtosis"))
+        w_fixed = None
+    else:
+        w_fixed = np.asarray(weights, dtype=np.float64)
+        if (w_fixed.shape != (len(scale_list),) or not np.all(np.isfinite(w_fixed))
+                or np.any(w_fixed < 0) or w_fixed.sum() <= 0):
+            raise invalid("weights", f"'equal', 'kurtosis' or {len(scale_list)} non-negative "
+                          "finite numbers with a positive sum", weights)
+        w_fixed = w_fixed / w_fixed.sum()
+    if height is not None:
+        height = check_positive("height", height)
+
+    x2d, shp = _rows(arr, ax)
+    outputs = np.empty((len(scale_list),) + x2d.shape) if weights == "kurtosis" else None
+    y = np.zeros_like(x2d) if outputs is None else None
+    work = [np.empty_like(x2d) for _ in range(3)] if shape == "flat" else None
+    for i, s in enumerate(scale_list):
+        if shape == "flat":
+            out_s = (_flat_average(x2d, s, work) if operator == "average"
+                     else _combine(x2d, s, None, operator))
+        else:
+            out_s = np.empty_like(x2d)
+            for r in range(x2d.shape[0]):
+                h = height if height is not None else 0.1 * float(np.std(x2d[r]))
+                if h <= 0:
+                    out_s[r] = _combine(x2d[r:r + 1], s, None, operator)[0]
+                else:
+                    g = structuring_element(s, shape, height=h)
+                    out_s[r] = _combine(x2d[r:r + 1], None, g, operator)[0]
+        if outputs is not None:
+            outputs[i] = out_s
+        else:
+            wi = w_fixed[i] if w_fixed is not None else 1.0 / len(scale_list)
+            out_s *= wi  # out_s is a work buffer or a fresh array: scaling it in place is safe
+            y += out_s
+    if outputs is None:
+        return _unrows(y, shp, ax)
+    centred = outputs - outputs.mean(axis=-1, keepdims=True)
+    m2 = np.mean(centred ** 2, axis=-1)
+    m4 = np.mean(centred ** 4, axis=-1)
+    kurt = np.where(m2 > 0, m4 / np.where(m2 > 0, m2, 1.0) ** 2, 0.0)
+    total = kurt.sum(axis=0, keepdims=True)
+    w = np.where(total > 0, kurt / np.where(total > 0, total, 1.0), 1.0 / len(scale_list))
+    logger.debug("MMF kurtosis weights per scale %s: %s", scale_list, w.tolist())
+    y = np.einsum("sr,srn->rn", w, outputs)
+    return _unrows(y, shp, ax)

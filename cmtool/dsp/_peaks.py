@@ -1,0 +1,156 @@
+"""Peak and band helpers on spectra: interpolated peaks, local noise floor, harmonic families."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from .._validation import check_finite_number, check_int, check_positive, invalid
+from ._results import HarmonicFamily, HarmonicLine, Peak, Spectrum
+
+__all__ = ["harmonic_family"]
+
+logger = logging.getLogger(__name__)
+
+
+def _interpolate(amp: np.ndarray, i: int) -> tuple[float, float]:
+    """Vertex offset (bins) and height of the parabola through bins i-1, i, i+1."""
+    if i <= 0 or i >= amp.size - 1:
+        return 0.0, float(amp[i])
+    a, b, c = float(amp[i - 1]), float(amp[i]), float(amp[i + 1])
+    if a > 0 and b > 0 and c > 0:
+        la, lb, lc = np.log(a), np.log(b), np.log(c)
+        den = la - 2 * lb + lc
+        if den >= 0:
+            return 0.0, b
+        delta = 0.5 * (la - lc) / den
+        return delta, float(np.exp(lb - 0.25 * (la - lc) * delta))
+    den = a - 2 * b + c
+    if den >= 0:
+        return 0.0, b
+    delta = 0.5 * (a - c) / den
+    return delta, b - 0.25 * (a - c) * delta
+
+
+def _peak_near(freqs: np.ndarray, amp: np.ndarray, freq: float, tol: float) -> Peak:
+    freq = check_finite_number("freq", freq)
+    tol = check_positive("tol", tol)
+    fmax = float(freqs[-1]) if freqs.size else 0.0
+    if freqs.size == 0 or not float(freqs[0]) - tol <= freq <= fmax + tol:
+        fmin = float(freqs[0]) if freqs.size else 0.0
+        raise invalid("freq", f"frequencies within the spectrum [{fmin:g}, {fmax:g}] Hz "
+                      "(+- tol)", freq)
+    lo = int(np.searchsorted(freqs, freq - tol, side="left"))
+    hi = int(np.searchsorted(freqs, freq + tol, side="right"))
+    if hi <= lo:  # window narrower than a bin: take the nearest bin
+        lo = int(np.clip(np.argmin(np.abs(freqs - freq)), 0, freqs.size - 1))
+        hi = lo + 1
+    idx = np.arange(lo, hi)
+    left = amp[np.maximum(idx - 1, 0)]
+    right = amp[np.minimum(idx + 1, amp.size - 1)]
+    seg = amp[lo:hi]
+    is_max = (seg >= left) & (seg >= right) & (idx > 0) & (idx < amp.size - 1)
+    if np.any(is_max):
+        cand = idx[is_max]
+        i = int(cand[np.argmax(amp[cand])])
+        delta, height = _interpolate(amp, i)
+    else:
+        i = int(lo + np.argmax(seg))
+        delta, height = 0.0, float(amp[i])
+    step = float(freqs[1] - freqs[0]) if freqs.size > 1 else 0.0
+    return Peak(freq=float(freqs[i] + delta * step), amplitude=float(height), index=i)
+
+
+def _noise_floor(freqs: np.ndarray, amp: np.ndarray, freq: float, width: float,
+                 exclude: float | None) -> float:
+    freq = check_finite_number("freq", freq)
+    width = check_positive("width", width)
+    step = float(freqs[1] - freqs[0]) if freqs.size > 1 else 0.0
+    exclude = 3 * step if exclude is None else check_positive("exclude", exclude, allow_zero=True)
+    dist = np.abs(freqs - freq)
+    keep = (dist <= width / 2) & (dist > exclude)
+    if not np.any(keep):
+        return float("nan")
+    return float(np.median(amp[keep]))
+
+
+def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol: float,
+                    sidebands: float | None = None, n_sidebands: int = 1,
+                    floor_width: float | None = None) -> HarmonicFamily:
+    """Find the harmonics ``k f0`` (and sidebands ``k f0 +- m spacing``) in a spectrum.
+
+    For each target the largest local maximum within ``+- tol`` is taken
+    (:meth:`Spectrum.peak_near`) and compared with the local noise floor at the
+    found peak (:meth:`Spectrum.noise_floor`), giving its SNR as a ratio.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        A 1-D spectrum (for instance a squared envelope spectrum).
+    f0 : float
+        Fundamental in Hz (> 0), e.g. a bearing fault frequency.
+    n_harmonics : int, optional
+        Harmonics ``k = 1 .. n_harmonics`` (default 4).
+    tol : float
+        Search half width in Hz (> 0), typically a few bins or a fraction of ``f0``
+        that covers the speed uncertainty.
+    sidebands : float, optional
+        Sideband spacing in Hz (e.g. the shaft frequency for an inner-race fault);
+        None searches no sidebands.
+    n_sidebands : int, optional
+        Sidebands ``m = 1 .. n_sidebands`` on each side of each harmonic.
+    floor_width : float, optional
+        Total width in Hz of the noise-floor band (default ``max(f0, 20 df)``); the
+        centre ``+- max(tol, 3 df)`` is excluded.
+
+    Returns
+    -------
+    HarmonicFamily
+        The lines ordered by harmonic, then sideband (-m .. +m). Targets above the
+        spectrum's highest frequency (minus ``tol``) are left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import amplitude_spectrum, harmonic_family
+    >>> fs = 2000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = sum(np.cos(2 * np.pi * 37.0 * k * t) / k for k in (1, 2, 3))
+    >>> x = x + 0.01 * np.random.default_rng(0).standard_normal(t.size)
+    >>> fam = harmonic_family(amplitude_spectrum(x, fs), 37.0, n_harmonics=3, tol=1.0)
+    >>> print(np.round(fam.amplitudes, 2).tolist(), bool(fam.snr.min() > 100))
+    [1.0, 0.5, 0.33] True
+    """
+    if not isinstance(spectrum, Spectrum):
+        raise invalid("spectrum", "Spectrum objects", type(spectrum).__name__)
+    spectrum._require_1d()
+    f0 = check_positive("f0", f0)
+    n_harmonics = check_int("n_harmonics", n_harmonics, minimum=1)
+    tol = check_positive("tol", tol)
+    spacing = None if sidebands is None else check_positive("sidebands", sidebands)
+    n_sb = check_int("n_sidebands", n_sidebands, minimum=0) if spacing is not None else 0
+    df = spectrum.df
+    width = max(f0, 20 * df) if floor_width is None else check_positive("floor_width",
+                                                                         floor_width)
+    exclude = max(tol, 3 * df)
+    if width / 2 <= exclude:
+        width = 4 * exclude
+    fmax = float(spectrum.freqs[-1])
+    fmin = float(spectrum.freqs[0])
+    lines = []
+    for k in range(1, n_harmonics + 1):
+        for m in range(-n_sb, n_sb + 1):
+            target = k * f0 + m * (spacing or 0.0)
+            if target + tol > fmax or target - tol < fmin:
+                logger.debug("harmonic %d sideband %d at %.3f Hz is outside the spectrum",
+                             k, m, target)
+                continue
+            pk = _peak_near(spectrum.freqs, spectrum.amplitude, target, tol)
+            floor = _noise_floor(spectrum.freqs, spectrum.amplitude, pk.freq, width, exclude)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                snr = float(np.divide(pk.amplitude, floor)) if floor > 0 else (
+                    float("inf") if pk.amplitude > 0 else float("nan"))
+            lines.append(HarmonicLine(order=k, sideband=m, target=target, peak=pk,
+                                      floor=floor, snr=snr))
+    return HarmonicFamily(f0=f0, spacing=spacing, tol=tol, lines=tuple(lines))

@@ -1,0 +1,398 @@
+"""Result types of the DSP toolkit: Spectrum, Peak, Kurtogram, Band and harmonic families."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validation import check_finite_number, check_positive, invalid
+
+__all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
+
+SpectrumKind = Literal["amplitude", "envelope", "squared_envelope"]
+_KINDS = ("amplitude", "envelope", "squared_envelope")
+
+
+def _readonly(values: Any, name: str) -> NDArray[np.float64]:
+    arr = np.array(values, dtype=np.float64, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, slots=True)
+class Peak:
+    """A spectral peak located by quadratic interpolation.
+
+    Attributes
+    ----------
+    freq : float
+        Interpolated frequency in Hz.
+    amplitude : float
+        Interpolated amplitude, in the unit of the spectrum.
+    index : int
+        Index of the spectrum bin nearest to the peak (the local maximum).
+    """
+
+    freq: float
+    amplitude: float
+    index: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict."""
+        return {"freq": self.freq, "amplitude": self.amplitude, "index": self.index}
+
+
+@dataclass(frozen=True, slots=True)
+class Spectrum:
+    """A one-sided amplitude spectrum (plain, envelope or squared envelope).
+
+    Scaling: a sinusoidal component ``A cos(2 pi f t)`` (in the plain signal, the
+    envelope or the squared envelope according to ``kind``) shows as a line of
+    height ``A`` at ``f``, whatever the window and zero padding; the DC bin shows
+    the mean. Windowed lines are a few bins wide; :meth:`peak_near` recovers the
+    height between bins.
+
+    Attributes
+    ----------
+    freqs : ndarray, shape (n_freqs,)
+        Bin frequencies in Hz, ``k * fs / nfft``; read-only.
+    amplitude : ndarray, shape (..., n_freqs)
+        Amplitude per bin (unit of the signal, or of its envelope / squared envelope);
+        1-D for a 1-D signal; read-only.
+    kind : {'amplitude', 'envelope', 'squared_envelope'}
+        What was transformed.
+    fs : float
+        Sample rate of the signal in Hz.
+    nfft : int
+        FFT length (samples per segment, after zero padding).
+    n_averages : int
+        Number of segments averaged (1 unless Welch-averaged).
+    """
+
+    freqs: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+    kind: SpectrumKind
+    fs: float
+    nfft: int
+    n_averages: int = 1
+
+    def __post_init__(self) -> None:
+        freqs = _readonly(self.freqs, "freqs")
+        amplitude = _readonly(self.amplitude, "amplitude")
+        if freqs.ndim != 1 or amplitude.ndim < 1 or amplitude.shape[-1] != freqs.shape[0]:
+            raise invalid("amplitude", "arrays whose last axis matches freqs",
+                          f"shapes {amplitude.shape} and {freqs.shape}")
+        if self.kind not in _KINDS:
+            raise invalid("kind", ", ".join(repr(k) for k in _KINDS), self.kind)
+        object.__setattr__(self, "freqs", freqs)
+        object.__setattr__(self, "amplitude", amplitude)
+        object.__setattr__(self, "fs", check_positive("fs", self.fs))
+
+    @property
+    def df(self) -> float:
+        """Bin spacing ``fs / nfft`` in Hz."""
+        return self.fs / self.nfft
+
+    def _require_1d(self) -> None:
+        if self.amplitude.ndim != 1:
+            raise invalid("spectrum", "1-D spectra (use .select(i) on a multichannel "
+                          "spectrum first)", f"amplitude of shape {self.amplitude.shape}")
+
+    def select(self, index: int | tuple[int, ...]) -> Spectrum:
+        """Return the 1-D spectrum of one signal of a multichannel spectrum."""
+        amp = self.amplitude[index]
+        if amp.ndim != 1:
+            raise invalid("index", "indices that select one spectrum", index)
+        return Spectrum(self.freqs, amp, self.kind, self.fs, self.nfft, self.n_averages)
+
+    def peak_near(self, freq: float, tol: float) -> Peak:
+        """Largest local maximum within ``freq +- tol`` Hz, interpolated.
+
+        A local maximum is a bin not lower than its two neighbours. Its frequency and
+        amplitude come from the parabola through the log amplitudes of the three bins
+        (exact for a Gaussian peak; for a Hann-windowed line the amplitude is at most 4%
+        high and the frequency within 0.02 bin; a boxcar window needs zero padding, as
+        it reads up to 27% low between bins); bins of zero amplitude fall back to the
+        linear parabola. When the window
+        holds no local maximum (a monotonic slope), the largest bin is returned as is.
+
+        Parameters
+        ----------
+        freq : float
+            Target frequency in Hz.
+        tol : float
+            Half width of the search window in Hz (> 0); at least the nearest bin is
+            searched.
+
+        Returns
+        -------
+        Peak
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from cmtool.dsp import amplitude_spectrum
+        >>> fs = 1000.0
+        >>> x = 2.0 * np.cos(2 * np.pi * 123.4 * np.arange(1000) / fs)
+        >>> p = amplitude_spectrum(x, fs, nfft=8000).peak_near(123.0, 3.0)  # zero padded
+        >>> print(f"{p.freq:.2f} {p.amplitude:.2f}")
+        123.40 2.00
+        """
+        from ._peaks import _peak_near
+
+        self._require_1d()
+        return _peak_near(self.freqs, self.amplitude, freq, tol)
+
+    def noise_floor(self, freq: float, *, width: float, exclude: float | None = None) -> float:
+        """Robust local noise floor: median amplitude of the bins around ``freq``.
+
+        The bins in ``[freq - width/2, freq + width/2]`` are used, except those within
+        ``exclude`` Hz of ``freq`` (default: 3 bins), so that the line at ``freq`` does
+        not raise its own floor. For a noise-only spectrum the median of the Rayleigh
+        distributed bin amplitudes is 0.94 times their mean.
+
+        Parameters
+        ----------
+        freq : float
+            Centre frequency in Hz.
+        width : float
+            Total width of the band in Hz (> 0).
+        exclude : float, optional
+            Half width in Hz of the excluded centre.
+
+        Returns
+        -------
+        float
+            The median amplitude; NaN if no bin is left.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from cmtool.dsp import amplitude_spectrum
+        >>> rng = np.random.default_rng(0)
+        >>> s = amplitude_spectrum(rng.standard_normal(100_000), 1000.0, window="boxcar")
+        >>> print(f"{s.noise_floor(200.0, width=50.0) / (2 * np.sqrt(np.pi / 4e5)):.1f}")
+        0.9
+        """
+        from ._peaks import _noise_floor
+
+        self._require_1d()
+        return _noise_floor(self.freqs, self.amplitude, freq, width, exclude)
+
+    def band(self, fmin: float, fmax: float) -> Spectrum:
+        """Return the part of the spectrum with ``fmin <= freqs <= fmax``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from cmtool.dsp import amplitude_spectrum
+        >>> s = amplitude_spectrum(np.ones(100), 100.0).band(10.0, 20.0)
+        >>> print(s.freqs[0], s.freqs[-1])
+        10.0 20.0
+        """
+        fmin = check_finite_number("fmin", fmin)
+        fmax = check_finite_number("fmax", fmax)
+        if fmax < fmin:
+            raise invalid("fmax", f"numbers >= fmin = {fmin}", fmax)
+        keep = (self.freqs >= fmin) & (self.freqs <= fmax)
+        return Spectrum(self.freqs[keep], self.amplitude[..., keep], self.kind, self.fs,
+                        self.nfft, self.n_averages)
+
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+        """Plot the spectrum with :func:`cmtool.plotting.plot_spectrum`; returns the axes."""
+        from ..plotting import plot_spectrum
+
+        return plot_spectrum(self, ax=ax, **kwargs)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict (lists of floats)."""
+        return {"kind": self.kind, "fs": self.fs, "nfft": self.nfft,
+                "n_averages": self.n_averages, "freqs": self.freqs.tolist(),
+                "amplitude": self.amplitude.tolist()}
+
+    def __repr__(self) -> str:
+        return (f"Spectrum(kind={self.kind!r}, n_freqs={self.freqs.size}, df={self.df:.4g} Hz, "
+                f"fs={self.fs:g}, nfft={self.nfft}, n_averages={self.n_averages})")
+
+
+@dataclass(frozen=True, slots=True)
+class Band:
+    """A frequency band of the kurtogram.
+
+    Attributes
+    ----------
+    center : float
+        Centre frequency in Hz.
+    bandwidth : float
+        Width in Hz.
+    level : float
+        Kurtogram level (0, 1, 1.6, 2, 2.6, ...): ``bandwidth = fs / 2**(level + 1)``.
+    kurtosis : float
+        Spectral kurtosis of the band's complex envelope (0 for Gaussian noise).
+    """
+
+    center: float
+    bandwidth: float
+    level: float
+    kurtosis: float
+
+    @property
+    def band(self) -> tuple[float, float]:
+        """``(low, high)`` edges in Hz."""
+        return (self.center - self.bandwidth / 2, self.center + self.bandwidth / 2)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict."""
+        return {"center": self.center, "bandwidth": self.bandwidth, "level": self.level,
+                "kurtosis": self.kurtosis, "band": list(self.band)}
+
+
+@dataclass(frozen=True, slots=True)
+class Kurtogram:
+    """Fast kurtogram (Antoni 2007): spectral kurtosis over the 1/3-binary tree of bands.
+
+    Attributes
+    ----------
+    levels : ndarray, shape (n_levels,)
+        Level of each row: ``0, 1, 1.585, 2, 2.585, ..., nlevel``; row ``i`` splits
+        ``[0, fs/2]`` into bands of width ``fs / 2**(levels[i] + 1)``.
+    freqs : ndarray, shape (n_columns,)
+        Centre frequencies in Hz of the finest grid, ``3 * 2**nlevel`` columns.
+    kurtosis : ndarray, shape (n_levels, n_columns)
+        Spectral kurtosis; each band's value is repeated over the columns it covers.
+    best_band : Band
+        The band of largest kurtosis (ties: the coarsest level, then lowest frequency).
+    fs : float
+        Sample rate in Hz.
+    """
+
+    levels: NDArray[np.float64]
+    freqs: NDArray[np.float64]
+    kurtosis: NDArray[np.float64]
+    best_band: Band
+    fs: float
+
+    def __post_init__(self) -> None:
+        for name in ("levels", "freqs", "kurtosis"):
+            object.__setattr__(self, name, _readonly(getattr(self, name), name))
+
+    def level_bands(self, row: int) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
+        """Band centres (Hz), bandwidth (Hz) and kurtosis of the bands of row ``row``."""
+        level = float(self.levels[row])
+        n_bands = int(round(2 ** level))
+        bandwidth = self.fs / 2 / n_bands
+        centres = (np.arange(n_bands) + 0.5) * bandwidth
+        step = self.freqs.size // n_bands
+        return centres, bandwidth, self.kurtosis[row, ::step].copy()
+
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+        """Plot with :func:`cmtool.plotting.plot_kurtogram`; returns the axes."""
+        from ..plotting import plot_kurtogram
+
+        return plot_kurtogram(self, ax=ax, **kwargs)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict."""
+        return {"fs": self.fs, "levels": self.levels.tolist(), "freqs": self.freqs.tolist(),
+                "kurtosis": self.kurtosis.tolist(), "best_band": self.best_band.to_dict()}
+
+    def __repr__(self) -> str:
+        b = self.best_band
+        return (f"Kurtogram(n_levels={self.levels.size}, best_band=(center={b.center:.1f} Hz, "
+                f"bandwidth={b.bandwidth:.1f} Hz, level={b.level:.3g}, "
+                f"kurtosis={b.kurtosis:.3g}))")
+
+
+@dataclass(frozen=True, slots=True)
+class HarmonicLine:
+    """One line of a harmonic family: a harmonic (``sideband == 0``) or a sideband.
+
+    Attributes
+    ----------
+    order : int
+        Harmonic number ``k`` (1 is the fundamental).
+    sideband : int
+        0 for the harmonic itself, ``+-m`` for the ``m``-th sideband above / below it.
+    target : float
+        Expected frequency ``k * f0 + sideband * spacing`` in Hz.
+    peak : Peak
+        The peak found within ``target +- tol``.
+    floor : float
+        Local noise floor at the peak (:meth:`Spectrum.noise_floor`).
+    snr : float
+        ``peak.amplitude / floor`` (a ratio, not dB; inf when the floor is 0).
+    """
+
+    order: int
+    sideband: int
+    target: float
+    peak: Peak
+    floor: float
+    snr: float
+
+    @property
+    def snr_db(self) -> float:
+        """``20 log10(snr)``."""
+        with np.errstate(divide="ignore"):
+            return float(20 * np.log10(self.snr))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict."""
+        return {"order": self.order, "sideband": self.sideband, "target": self.target,
+                "peak": self.peak.to_dict(), "floor": self.floor, "snr": self.snr}
+
+
+@dataclass(frozen=True, slots=True)
+class HarmonicFamily:
+    """Harmonics of ``f0`` (and sidebands spaced by ``spacing``) found in a spectrum.
+
+    Attributes
+    ----------
+    f0 : float
+        Fundamental in Hz.
+    spacing : float or None
+        Sideband spacing in Hz (None: no sidebands searched).
+    tol : float
+        Search half width in Hz.
+    lines : tuple of HarmonicLine
+        Every line searched, ordered by harmonic then sideband; targets above the
+        spectrum's highest frequency are left out.
+    """
+
+    f0: float
+    spacing: float | None
+    tol: float
+    lines: tuple[HarmonicLine, ...]
+
+    @property
+    def harmonics(self) -> tuple[HarmonicLine, ...]:
+        """The lines at ``k * f0`` (no sidebands)."""
+        return tuple(line for line in self.lines if line.sideband == 0)
+
+    @property
+    def sidebands(self) -> tuple[HarmonicLine, ...]:
+        """The sideband lines."""
+        return tuple(line for line in self.lines if line.sideband != 0)
+
+    @property
+    def amplitudes(self) -> NDArray[np.float64]:
+        """Peak amplitude of each harmonic (no sidebands)."""
+        return np.array([line.peak.amplitude for line in self.harmonics])
+
+    @property
+    def snr(self) -> NDArray[np.float64]:
+        """SNR (ratio) of each harmonic (no sidebands)."""
+        return np.array([line.snr for line in self.harmonics])
+
+    @property
+    def total_amplitude(self) -> float:
+        """Sum of the harmonic amplitudes (sidebands excluded)."""
+        return float(self.amplitudes.sum())
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict."""
+        return {"f0": self.f0, "spacing": self.spacing, "tol": self.tol,
+                "lines": [line.to_dict() for line in self.lines]}

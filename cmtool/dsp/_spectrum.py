@@ -1,0 +1,280 @@
+"""Amplitude spectrum, envelope spectrum and the Welch-averaged envelope spectrum."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy import fft as _fft
+
+from .._validation import as_signal, check_fs, check_int, invalid
+from ._common import check_band, get_window, signal_along
+from ._envelope import _band_and_hilbert, _check_fs_band
+from ._results import Spectrum
+
+__all__ = ["amplitude_spectrum", "envelope_spectrum", "envelope_spectrum_welch"]
+
+logger = logging.getLogger(__name__)
+
+
+def _check_nfft(nfft: Any, n: int) -> int:
+    if nfft is None:
+        return n
+    return check_int("nfft", nfft, minimum=n)
+
+
+def _check_bool(name: str, value: Any) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise invalid(name, "True and False", value)
+    return bool(value)
+
+
+def _amplitude(frames: np.ndarray, win: np.ndarray, nfft: int) -> np.ndarray:
+    """``|rfft(w x)| * 2 / sum(w)``, DC (and Nyquist) bins not doubled; last axis."""
+    spec = _fft.rfft(frames * win, nfft, axis=-1)
+    amp = np.abs(spec)
+    amp *= 2.0 / win.sum()
+    amp[..., 0] *= 0.5
+    if nfft % 2 == 0:
+        amp[..., -1] *= 0.5
+    return amp
+
+
+def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: int | None = None,
+                       detrend: bool = False, axis: int = -1) -> Spectrum:
+    """One-sided amplitude spectrum: a sinusoid of amplitude ``A`` shows as ``A``.
+
+    Parameters
+    ----------
+    x : array_like
+        Real signal; samples along ``axis``.
+    fs : float
+        Sample rate in Hz.
+    window : str, tuple or array_like, optional
+        Window (default ``'hann'``), any name of :func:`scipy.signal.get_window`
+        (periodic form) or an array of the signal length.
+    nfft : int, optional
+        FFT length >= the signal length (zero padding); default the signal length.
+    detrend : bool, optional
+        Remove the mean first (default False, so the DC bin shows the mean).
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    Spectrum
+        ``kind='amplitude'``; ``amplitude = |rfft(w x, nfft)| * 2 / sum(w)`` with the DC
+        (and Nyquist) bin not doubled. Frequencies on the last axis of ``amplitude``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import amplitude_spectrum
+    >>> x = 3.0 * np.sin(2 * np.pi * 50 * np.arange(1000) / 1000.0)
+    >>> s = amplitude_spectrum(x, 1000.0)
+    >>> print(f"{s.freqs[np.argmax(s.amplitude)]:.1f} {s.amplitude.max():.2f}")
+    50.0 3.00
+    """
+    fs = check_fs(fs)
+    arr, ax = signal_along(x, axis)
+    detrend = _check_bool("detrend", detrend)
+    moved = np.moveaxis(arr, ax, -1)
+    n = moved.shape[-1]
+    nfft = _check_nfft(nfft, n)
+    win = get_window(window, n)
+    if detrend:
+        moved = moved - moved.mean(axis=-1, keepdims=True)
+    amp = _amplitude(moved, win, nfft)
+    freqs = np.arange(amp.shape[-1]) * (fs / nfft)
+    return Spectrum(freqs, amp, "amplitude", fs, nfft, 1)
+
+
+def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: bool = True,
+                      window: Any = "hann", nfft: int | None = None, detrend: bool = True,
+                      order: int = 4, axis: int = -1) -> Spectrum:
+    """Spectrum of the (squared) envelope, band-passed first if asked.
+
+    Parameters
+    ----------
+    x : array_like
+        Real signal; samples along ``axis``.
+    fs : float
+        Sample rate in Hz.
+    band : (float or None, float or None), optional
+        Demodulation band in Hz (see :func:`envelope`), e.g. the best band of
+        :func:`fast_kurtogram`.
+    squared : bool, optional
+        Transform the squared envelope (default True; Antoni's squared envelope
+        spectrum) or the envelope.
+    window : str, tuple or array_like, optional
+        Window applied to the envelope (default ``'hann'``).
+    nfft : int, optional
+        FFT length >= the signal length (zero padding).
+    detrend : bool, optional
+        Remove the mean of the envelope before the window (default True).
+    order : int, optional
+        Butterworth order of the band-pass (default 4).
+    axis : int, optional
+        Axis of the samples (default -1).
+
+    Returns
+    -------
+    Spectrum
+        ``kind='squared_envelope'`` or ``'envelope'``. Same scaling as
+        :func:`amplitude_spectrum`: an envelope component ``A cos(2 pi f t)`` shows as
+        ``A`` at ``f``. For ``x = (1 + m cos(2 pi fm t)) cos(2 pi fc t)`` the envelope
+        spectrum has ``m`` at ``fm``, the squared envelope spectrum ``2 m`` at ``fm``
+        and ``m**2 / 2`` at ``2 fm``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import envelope_spectrum
+    >>> fs = 10_000.0
+    >>> t = np.arange(20_000) / fs
+    >>> x = (1 + 0.4 * np.cos(2 * np.pi * 37 * t)) * np.cos(2 * np.pi * 3000 * t)
+    >>> p = envelope_spectrum(x, fs, squared=False).peak_near(37.0, 2.0)
+    >>> print(f"{p.freq:.1f} {p.amplitude:.3f}")
+    37.0 0.400
+    """
+    fs, lohi, order = _check_fs_band(fs, band, order)
+    squared = _check_bool("squared", squared)
+    detrend = _check_bool("detrend", detrend)
+    arr, ax = signal_along(x, axis)
+    moved = np.moveaxis(arr, ax, -1)
+    n = moved.shape[-1]
+    nfft = _check_nfft(nfft, n)
+    win = get_window(window, n)
+    xb, h = _band_and_hilbert(moved, fs, lohi, order)
+    env = xb * xb
+    env += h * h
+    if not squared:
+        np.sqrt(env, out=env)
+    if detrend:
+        env -= env.mean(axis=-1, keepdims=True)
+    amp = _amplitude(env, win, nfft)
+    freqs = np.arange(amp.shape[-1]) * (fs / nfft)
+    return Spectrum(freqs, amp, "squared_envelope" if squared else "envelope", fs, nfft, 1)
+
+
+def _check_lazy(x: Any) -> tuple[Any, int]:
+    """Accept a 1-D ndarray or a lazily sliceable 1-D object; return it and its length."""
+    if isinstance(x, np.ndarray) or not hasattr(x, "shape"):
+        arr = as_signal(x, "x")
+        if arr.ndim != 1:
+            raise invalid("x", "1-D arrays or 1-D lazily sliceable objects (h5py datasets)",
+                          f"an array of shape {arr.shape}")
+        return arr, arr.shape[0]
+    shape = tuple(x.shape)
+    if len(shape) != 1:
+        raise invalid("x", "1-D arrays or 1-D lazily sliceable objects (h5py datasets)",
+                      f"an object of shape {shape}")
+    if shape[0] == 0:
+        raise invalid("x", "non-empty signals", "an object of shape (0,)")
+    return x, int(shape[0])
+
+
+def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | None = None,
+                            band: Any = None, squared: bool = True, window: Any = "hann",
+                            nfft: int | None = None, detrend: bool = True, order: int = 4,
+                            pad: int | None = None) -> Spectrum:
+    """Welch-averaged (squared) envelope spectrum, read segment by segment.
+
+    The memory used does not grow with the recording: one segment plus its padding
+    is read (``x[a:b]``), demodulated and transformed at a time, and only the running
+    sum of the squared spectra is kept.
+
+    Parameters
+    ----------
+    x : ndarray or sliceable
+        A 1-D array, or any 1-D object with ``.shape``, ``len()`` and ``x[a:b]``
+        returning an ndarray, such as an h5py dataset row (e.g.
+        ``open_recording(path).channel_view(name)``).
+    fs : float
+        Sample rate in Hz.
+    nperseg : int
+        Segment length in samples; the resolution is ``fs / nperseg``.
+    noverlap : int, optional
+        Overlap of consecutive segments in samples (default ``nperseg // 2``).
+    band : (float or None, float or None), optional
+        Demodulation band in Hz (see :func:`envelope`).
+    squared : bool, optional
+        Squared envelope (default True) or envelope.
+    window : str, tuple or array_like, optional
+        Window of each segment (default ``'hann'``).
+    nfft : int, optional
+        FFT length per segment >= ``nperseg``.
+    detrend : bool, optional
+        Remove each segment's envelope mean (default True).
+    order : int, optional
+        Butterworth order of the band-pass (default 4).
+    pad : int, optional
+        Samples read on each side of a segment (fewer at the ends of the recording)
+        and discarded after the band-pass and Hilbert transform, so that their
+        periodic wrap-around does not reach the segment; default ``nperseg // 4``.
+        It should exceed the band-pass impulse response (a few ``fs / bandwidth``).
+
+    Returns
+    -------
+    Spectrum
+        ``amplitude = sqrt(mean_s |S_s|**2)`` over the ``n_averages`` segments, each
+        ``S_s`` scaled as in :func:`envelope_spectrum`: a stationary envelope line of
+        amplitude ``A`` still shows as ``A``, while the noise variance drops with the
+        number of averages. Trailing samples that do not fill a segment are not used.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cmtool.dsp import envelope_spectrum_welch
+    >>> fs = 10_000.0
+    >>> t = np.arange(100_000) / fs
+    >>> x = (1 + 0.4 * np.cos(2 * np.pi * 37 * t)) * np.cos(2 * np.pi * 3000 * t)
+    >>> s = envelope_spectrum_welch(x, fs, nperseg=8192, band=(2000.0, 4000.0))
+    >>> p = s.peak_near(37.0, 2.0)
+    >>> print(f"{p.freq:.1f} {p.amplitude:.1f} {s.n_averages}")
+    37.0 0.8 23
+    """
+    fs = check_fs(fs)
+    lohi = None if band is None else check_band(band, fs)
+    order = check_int("order", order, minimum=1)
+    squared = _check_bool("squared", squared)
+    detrend = _check_bool("detrend", detrend)
+    src, n = _check_lazy(x)
+    nperseg = check_int("nperseg", nperseg, minimum=2)
+    if nperseg > n:
+        raise invalid("nperseg", f"integers in [2, {n}] (the signal length)", nperseg)
+    noverlap = nperseg // 2 if noverlap is None else check_int("noverlap", noverlap, minimum=0)
+    if noverlap >= nperseg:
+        raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)", noverlap)
+    pad = nperseg // 4 if pad is None else check_int("pad", pad, minimum=0)
+    nfft = _check_nfft(nfft, nperseg)
+    win = get_window(window, nperseg)
+    step = nperseg - noverlap
+    starts = range(0, n - nperseg + 1, step)
+    acc = np.zeros(nfft // 2 + 1)
+    gains: dict[int, np.ndarray] = {}
+    for start in starts:
+        a = max(0, start - pad)
+        b = min(n, start + nperseg + pad)
+        chunk = np.asarray(src[a:b], dtype=np.float64)
+        if chunk.shape != (b - a,):
+            raise invalid("x", "1-D sliceable objects whose x[a:b] returns b - a samples",
+                          f"a slice of shape {chunk.shape}")
+        if not np.all(np.isfinite(chunk)):
+            raise invalid("x", "signals of finite samples",
+                          f"NaN or Inf in samples {a} to {b}")
+        xb, h = _band_and_hilbert(chunk, fs, lohi, order, gains)
+        lo = start - a
+        seg = xb[lo:lo + nperseg] ** 2 + h[lo:lo + nperseg] ** 2
+        if not squared:
+            np.sqrt(seg, out=seg)
+        if detrend:
+            seg -= seg.mean()
+        acc += _amplitude(seg, win, nfft) ** 2
+    count = len(starts)
+    amp = np.sqrt(acc / count)
+    logger.debug("Welch envelope spectrum: %d segments of %d samples", count, nperseg)
+    freqs = np.arange(amp.size) * (fs / nfft)
+    return Spectrum(freqs, amp, "squared_envelope" if squared else "envelope", fs, nfft, count)

@@ -1,0 +1,106 @@
+"""Plots of the DSP results: spectra and kurtograms (matplotlib imported inside)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["plot_kurtogram", "plot_spectrum"]
+
+_YLABELS = {
+    "amplitude": "amplitude",
+    "envelope": "envelope amplitude",
+    "squared_envelope": "squared-envelope amplitude",
+}
+
+
+def _axes(ax: Any) -> Any:
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots()
+    return ax
+
+
+def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
+                  markers: dict[str, float] | None = None, **kwargs: Any) -> Any:
+    """Plot a :class:`cmtool.dsp.Spectrum` (a line per signal); return the axes.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        The spectrum to draw.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    fmax : float, optional
+        Upper frequency limit in Hz.
+    markers : dict of str to float, optional
+        Labelled vertical lines, e.g. ``{"BPFO": 107.4}``.
+    **kwargs
+        Passed to ``Axes.plot``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    amp = np.atleast_2d(spectrum.amplitude)
+    amp = amp.reshape(-1, amp.shape[-1])
+    for row in amp:
+        ax.plot(spectrum.freqs, row, **{"linewidth": 0.8, **kwargs})
+    for label, freq in (markers or {}).items():
+        ax.axvline(freq, color="k", linestyle="--", linewidth=0.6)
+        ax.annotate(label, (freq, 1.0), xycoords=("data", "axes fraction"),
+                    ha="left", va="top", fontsize="small")
+    ax.set_xlim(0, spectrum.freqs[-1] if fmax is None else fmax)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(_YLABELS.get(spectrum.kind, "amplitude"))
+    title = spectrum.kind.replace("_", " ") + " spectrum"
+    if spectrum.n_averages > 1:
+        title += f" ({spectrum.n_averages} averages)"
+    ax.set_title(title)
+    return ax
+
+
+def plot_kurtogram(kurtogram: Any, ax: Any = None, *, cmap: str = "viridis",
+                   colorbar: bool = True, **kwargs: Any) -> Any:
+    """Plot a :class:`cmtool.dsp.Kurtogram` as an image with the best band marked.
+
+    Parameters
+    ----------
+    kurtogram : Kurtogram
+        The kurtogram to draw.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+    cmap : str, optional
+        Colormap name.
+    colorbar : bool, optional
+        Add a colour bar (default True).
+    **kwargs
+        Passed to ``Axes.imshow``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    ax = _axes(ax)
+    nyq = kurtogram.fs / 2
+    n_rows = kurtogram.levels.size
+    image = ax.imshow(kurtogram.kurtosis, aspect="auto", origin="upper", cmap=cmap,
+                      extent=(0.0, nyq, n_rows - 0.5, -0.5), interpolation="nearest", **kwargs)
+    ax.set_yticks(np.arange(n_rows))
+    ax.set_yticklabels([f"{lv:.1f}" for lv in kurtogram.levels])
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("level")
+    best = kurtogram.best_band
+    row = int(np.argmin(np.abs(kurtogram.levels - best.level)))
+    low, high = best.band
+    ax.plot([low, high, high, low, low], [row - 0.5, row - 0.5, row + 0.5, row + 0.5, row - 0.5],
+            color="w", linewidth=1.0)
+    ax.set_title(f"fast kurtogram: best band {best.center:.0f} Hz, "
+                 f"width {best.bandwidth:.0f} Hz, level {best.level:.1f}, "
+                 f"SK {best.kurtosis:.2f}")
+    if colorbar:
+        ax.figure.colorbar(image, ax=ax, label="spectral kurtosis")
+    return ax

@@ -1,0 +1,59 @@
+"""Every public signal function rejects empty, NaN and bad fs with the standard message."""
+
+import numpy as np
+import pytest
+
+from cmtool import dsp
+from cmtool.exceptions import InvalidParameterError
+
+FS = 1000.0
+
+# name -> call(x, fs); x is the signal under test
+CALLS = {
+    "erosion": lambda x, fs: dsp.erosion(x, 1),
+    "opening": lambda x, fs: dsp.opening(x, 1),
+    "morphological_filter": lambda x, fs: dsp.morphological_filter(x, 1),
+    "multiscale_morphological_filter": lambda x, fs: dsp.multiscale_morphological_filter(
+        x, scales=[1]),
+    "wavelet_denoise": lambda x, fs: dsp.wavelet_denoise(x),
+    "cepstrum_prewhiten": lambda x, fs: dsp.cepstrum_prewhiten(x),
+    "analytic_signal": lambda x, fs: dsp.analytic_signal(x),
+    "envelope": lambda x, fs: dsp.envelope(x, fs, band=(10.0, 100.0)),
+    "bandpass": lambda x, fs: dsp.bandpass(x, fs, (10.0, 100.0)),
+    "amplitude_spectrum": lambda x, fs: dsp.amplitude_spectrum(x, fs),
+    "envelope_spectrum": lambda x, fs: dsp.envelope_spectrum(x, fs),
+    "envelope_spectrum_welch": lambda x, fs: dsp.envelope_spectrum_welch(x, fs, nperseg=16),
+    "fast_kurtogram": lambda x, fs: dsp.fast_kurtogram(x, fs, nlevel=1),
+    "spectral_kurtosis": lambda x, fs: dsp.spectral_kurtosis(x, fs, nperseg=16),
+    "sqrt_amplitude": lambda x, fs: dsp.sqrt_amplitude(x),
+    "indicators": lambda x, fs: dsp.indicators(x),
+}
+NEEDS_FS = ["envelope", "bandpass", "amplitude_spectrum", "envelope_spectrum",
+            "envelope_spectrum_welch", "fast_kurtogram", "spectral_kurtosis"]
+
+
+@pytest.mark.parametrize("name", sorted(CALLS))
+def test_good_input_runs(name):
+    CALLS[name](np.random.default_rng(0).standard_normal(256), FS)
+
+
+@pytest.mark.parametrize("name", sorted(CALLS))
+def test_empty(name):
+    with pytest.raises(InvalidParameterError, match="'x' parameter. Allowed values are non-empty"):
+        CALLS[name](np.array([]), FS)
+
+
+@pytest.mark.parametrize("name", sorted(CALLS))
+def test_nan(name):
+    x = np.ones(256)
+    x[100] = np.nan
+    with pytest.raises(InvalidParameterError, match="'x' parameter.*finite"):
+        CALLS[name](x, FS)
+
+
+@pytest.mark.parametrize("name", NEEDS_FS)
+@pytest.mark.parametrize("fs", [0.0, -10.0, np.inf])
+def test_bad_fs(name, fs):
+    with pytest.raises(InvalidParameterError,
+                       match="'fs' parameter. Allowed values are positive finite numbers"):
+        CALLS[name](np.ones(256), fs)
