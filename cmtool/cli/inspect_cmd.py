@@ -67,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
         if ff is not None:
             print("  expected fault frequencies:")
             print(format_frequencies(ff))
-        if f.truth:
-            print("  truth: " + ", ".join(f"{k}={v}" for k, v in f.truth.items()))
+        # long entries (model parameters, defect lists) are for --json and regeneration
+        short = {k: v for k, v in f.truth.items() if len(str(v)) <= 40}
+        if short:
+            print("  truth: " + ", ".join(f"{k}={v}" for k, v in short.items()))
     return 0

@@ -1,0 +1,321 @@
+"""The compiled Newmark-Newton kernel of the bearing model (numba).
+
+Same equations as ``_equations.py`` and the same algorithm as ``_newmark.py``,
+specialised: the contact law is inlined, element directions come from a
+rotation by the step's cage angle (exact sine/cosine every 1024 steps), a race
+defect touches at most one element (found directly, not by a loop over the
+elements), ``delta^(1/9)`` comes from a series about its last value when that
+is close, and the Newton system is solved in closed form from its 2 x 2 block
+structure. The kernel has no Python
+callbacks and releases the GIL, so simulations run in parallel threads.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ._defects import KIND_ELEMENT
+
+__all__ = ["N_OUT", "N_PARAM", "N_STATE", "run_chunk"]
+
+# Layout of the parameter vector ``p``.
+(P_DT, P_K, P_N, P_G0, P_MI, P_MO, P_CI, P_CO, P_KS, P_WX, P_WY, P_UI, P_UO, P_OMI, P_OMO,
+ P_OMC, P_OMS, P_TH0, P_SLIPH, P_TK, P_TC, P_TRANSFER, P_TOL, P_MAXIT, P_QMAX) = range(25)
+N_PARAM = 25
+N_STATE = 18  # q, v, a of the six coordinates
+N_OUT = 14  # q (4), v (4), a (4), casing acceleration (2)
+OK, NO_CONVERGENCE, DIVERGED = 0, 1, 2
+
+_TWO_PI = 2.0 * math.pi
+_ROUNDOFF = 8.0 * np.finfo(np.float64).eps  # a Newton correction this small is round-off
+# Reassociation, contraction and approximate functions, but NaN and Inf kept
+# meaningful: the divergence check relies on them.
+_FAST = {"contract", "reassoc", "arcp", "afn"}
+
+
+@njit(cache=True, nogil=True, fastmath=_FAST)
+def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, slip_int,
+              state, step0, n_steps, out, col0, info):  # pragma: no cover - compiled
+    """Advance ``state`` by ``n_steps`` steps from step ``step0``; fill ``out``.
+
+    Step ``k`` of the chunk goes to column ``col0 + k`` of ``out`` (N_OUT rows);
+    ``info`` (float64, 4) receives the Newton iterations, the worst iteration
+    count, the time of a failure and the last correction. Returns OK, NO_CONVERGENCE or DIVERGED.
+    """
+    dt = p[P_DT]
+    k_contact = p[P_K]
+    expo = p[P_N]
+    expo_m1 = expo - 1.0
+    ball = expo == 1.5
+    g0 = p[P_G0]
+    mi, mo, ci, co, ks = p[P_MI], p[P_MO], p[P_CI], p[P_CO], p[P_KS]
+    wx, wy, ui, uo = p[P_WX], p[P_WY], p[P_UI], p[P_UO]
+    omi, omo, omc, oms, th0 = p[P_OMI], p[P_OMO], p[P_OMC], p[P_OMS], p[P_TH0]
+    h = p[P_SLIPH]
+    tk, tc = p[P_TK], p[P_TC]
+    transfer = p[P_TRANSFER] != 0.0
+    tol = p[P_TOL]
+    max_iter = int(p[P_MAXIT])
+    q_max = p[P_QMAX]
+    z = offset_cos.shape[0]
+    n_def = defect_ints.shape[0]
+    c0 = 4.0 / (dt * dt)  # 1 / (beta dt^2)
+    c1 = 2.0 / dt  # gamma / (beta dt)
+    c2 = 4.0 / dt  # 1 / (beta dt)
+    big_a = c0 * mi + c1 * ci
+    big_b = c0 * mo + c1 * co + ks
+    inv_ab = 1.0 / big_a + 1.0 / big_b
+    inv_casing = 1.0 / (c0 + c1 * tc + tk)
+    inv_a = 1.0 / big_a
+    inv_b = 1.0 / big_b
+    inv_h = 1.0 / h
+    half_inv_h = 0.5 / h
+    z_per_turn = z / _TWO_PI
+    turn_per_z = _TWO_PI / z
+    half_dt = 0.5 * dt
+    half_dt2 = 0.5 * dt * dt
+    cs = np.empty(z)
+    sn = np.empty(z)
+    gap = np.empty(z)
+    # delta^(n-1) by a series about the previous iterate's value when it is close
+    # (|r| < 1e-3: truncation error below 2e-17 relative), else exp/log.
+    d_prev = np.zeros(z)
+    p_prev = np.zeros(z)
+    m1 = expo_m1
+    m2 = m1 * (m1 - 1.0) / 2.0
+    m3 = m2 * (m1 - 2.0) / 3.0
+    m4 = m3 * (m1 - 3.0) / 4.0
+    q = np.empty(4)
+    qn = np.empty(4)
+    vn = np.empty(4)
+    an = np.empty(4)
+    acc = np.empty(4)
+    vel = np.empty(4)
+    for i in range(4):
+        qn[i] = state[i]
+        vn[i] = state[6 + i]
+        an[i] = state[12 + i]
+    zx, zy = state[4], state[5]
+    zvx, zvy = state[10], state[11]
+    zax, zay = state[16], state[17]
+    total_iter = 0.0
+    worst = 0.0
+    theta_prev = 0.0
+    cc = 1.0
+    sc = 0.0
+    for k in range(n_steps):
+        t = (step0 + k + 1) * dt
+        # -- kinematics: cage angle with slip, element directions, gaps --------
+        kk = int(t * inv_h)
+        tau = t - kk * h
+        e0 = slip_eps[kk]
+        e1 = slip_eps[kk + 1]
+        s_int = slip_int[kk] + e0 * tau + (e1 - e0) * tau * tau * half_inv_h
+        theta_c = th0 + omo * t + (omc - omo) * (t + s_int)
+        dth = theta_c - theta_prev
+        if k % 1024 == 0 or abs(dth) > 1e-2:
+            cc = math.cos(theta_c)
+            sc = math.sin(theta_c)
+        else:  # rotate by the step's angle (Taylor, exact to round-off for |dth| <= 0.01)
+            d2 = dth * dth
+            sd = dth * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0)))
+            cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)))
+            cc, sc = cc * cd - sc * sd, sc * cd + cc * sd
+        theta_prev = theta_c
+        for j in range(z):
+            cs[j] = cc * offset_cos[j] - sc * offset_sin[j]
+            sn[j] = sc * offset_cos[j] + cc * offset_sin[j]
+            gap[j] = g0
+        for d in range(n_def):
+            kind = defect_ints[d, 0]
+            width = defect_vals[d, 0]
+            drop = defect_vals[d, 1]
+            pos = defect_vals[d, 2]
+            if kind == KIND_ELEMENT:
+                spin = oms * (t + s_int) + pos
+                for half in range(2):  # contact with the outer race, then the inner
+                    s = spin - half * math.pi
+                    s -= _TWO_PI * math.floor(s / _TWO_PI)
+                    if s <= width:
+                        gap[defect_ints[d, 1]] += drop * math.sin(math.pi * s / width)
+            else:
+                om = omi if kind == 0 else omo
+                # first element at or past the leading edge: theta_j - theta_d in [0, 2pi/z)
+                x = (om * t + pos - theta_c) * z_per_turn
+                jj = math.ceil(x)
+                s = (jj - x) * turn_per_z
+                if s <= width:
+                    j = int(jj - z * math.floor(jj / z))
+                    gap[j] += drop * math.sin(math.pi * s / width)
+        # -- external forces ---------------------------------------------------
+        fx_i, fy_i, fx_o, fy_o = wx, wy, 0.0, 0.0
+        if ui != 0.0:
+            fx_i += ui * math.cos(omi * t)
+            fy_i += ui * math.sin(omi * t)
+        if uo != 0.0:
+            fx_o = uo * math.cos(omo * t)
+            fy_o = uo * math.sin(omo * t)
+        # -- Newton on the four bearing coordinates ------------------------------
+        for i in range(4):
+            q[i] = qn[i] + dt * vn[i] + half_dt2 * an[i]
+        converged = False
+        it = 0
+        corr = 0.0
+        while it < max_iter:
+            it += 1
+            for i in range(4):
+                acc[i] = c0 * (q[i] - qn[i]) - c2 * vn[i] - an[i]
+                vel[i] = vn[i] + half_dt * (an[i] + acc[i])
+            ux = q[0] - q[2]
+            uy = q[1] - q[3]
+            fx = 0.0
+            fy = 0.0
+            kxx = 0.0
+            kxy = 0.0
+            kyy = 0.0
+            for j in range(z):
+                delta = ux * cs[j] + uy * sn[j] - gap[j]
+                if delta > 0.0:
+                    if ball:
+                        pw = math.sqrt(delta)
+                    else:
+                        dp = d_prev[j]
+                        rr = (delta - dp) / dp if dp > 0.0 else 1.0
+                        if abs(rr) < 1e-3:
+                            pw = p_prev[j] * (1.0 + rr * (m1 + rr * (m2 + rr * (m3 + rr * m4))))
+                        else:
+                            pw = math.exp(expo_m1 * math.log(delta))
+                        d_prev[j] = delta
+                        p_prev[j] = pw
+                    load = k_contact * delta * pw
+                    slope = expo * k_contact * pw
+                    fx += load * cs[j]
+                    fy += load * sn[j]
+                    kxx += slope * cs[j] * cs[j]
+                    kxy += slope * cs[j] * sn[j]
+                    kyy += slope * sn[j] * sn[j]
+                else:
+                    d_prev[j] = 0.0
+            r0 = fx_i - fx - mi * acc[0] - ci * vel[0]
+            r1 = fy_i - fy - mi * acc[1] - ci * vel[1]
+            r2 = fx_o + fx - ks * q[2] - mo * acc[2] - co * vel[2]
+            r3 = fy_o + fy - ks * q[3] - mo * acc[3] - co * vel[3]
+            # (I + (1/A + 1/B) Kc) w = r_i/A - r_o/B, w = dq_i - dq_o
+            m00 = 1.0 + inv_ab * kxx
+            m01 = inv_ab * kxy
+            m11 = 1.0 + inv_ab * kyy
+            bx = r0 * inv_a - r2 * inv_b
+            by = r1 * inv_a - r3 * inv_b
+            inv_det = 1.0 / (m00 * m11 - m01 * m01)
+            wxr = (m11 * bx - m01 * by) * inv_det
+            wyr = (m00 * by - m01 * bx) * inv_det
+            kwx = kxx * wxr + kxy * wyr
+            kwy = kxy * wxr + kyy * wyr
+            d0 = (r0 - kwx) * inv_a
+            d1 = (r1 - kwy) * inv_a
+            d2 = (r2 + kwx) * inv_b
+            d3 = (r3 + kwy) * inv_b
+            q[0] += d0
+            q[1] += d1
+            q[2] += d2
+            q[3] += d3
+            corr = max(max(abs(d0), abs(d1)), max(abs(d2), abs(d3)))
+            if not corr < q_max:  # also catches NaN
+                info[0] = total_iter
+                info[1] = worst
+                info[2] = t
+                info[3] = corr
+                return DIVERGED
+            q_size = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])))
+            if c0 * corr <= tol or corr <= _ROUNDOFF * q_size:
+                converged = True
+                break
+        if not converged:
+            info[0] = total_iter
+            info[1] = worst
+            info[2] = t
+            info[3] = corr
+            return NO_CONVERGENCE
+        total_iter += it
+        if it > worst:
+            worst = it
+        if abs(q[0] - q[2]) + abs(q[1] - q[3]) > q_max:
+            info[0] = total_iter
+            info[1] = worst
+            info[2] = t
+            info[3] = abs(q[0] - q[2]) + abs(q[1] - q[3])
+            return DIVERGED
+        for i in range(4):
+            acc[i] = c0 * (q[i] - qn[i]) - c2 * vn[i] - an[i]
+            vn[i] = vn[i] + half_dt * (an[i] + acc[i])
+            an[i] = acc[i]
+            qn[i] = q[i]
+            out[i, col0 + k] = q[i]
+            out[4 + i, col0 + k] = vn[i]
+            out[8 + i, col0 + k] = acc[i]
+        # -- casing (one-way, linear): x'' + tc (x' - v_o) + tk (x - q_o) = 0 -------
+        if transfer:
+            zx_new = (c0 * zx + c2 * zvx + zax + tc * (c1 * zx + zvx + vn[2])
+                      + tk * qn[2]) * inv_casing
+            zy_new = (c0 * zy + c2 * zvy + zay + tc * (c1 * zy + zvy + vn[3])
+                      + tk * qn[3]) * inv_casing
+            zax_new = c0 * (zx_new - zx) - c2 * zvx - zax
+            zay_new = c0 * (zy_new - zy) - c2 * zvy - zay
+            zvx = c1 * (zx_new - zx) - zvx
+            zvy = c1 * (zy_new - zy) - zvy
+            zx, zy, zax, zay = zx_new, zy_new, zax_new, zay_new
+            out[12, col0 + k] = zax
+            out[13, col0 + k] = zay
+        else:
+            out[12, col0 + k] = an[2]
+            out[13, col0 + k] = an[3]
+    for i in range(4):
+        state[i] = qn[i]
+        state[6 + i] = vn[i]
+        state[12 + i] = an[i]
+    state[4], state[5] = zx, zy
+    state[10], state[11] = zvx, zvy
+    state[16], state[17] = zax, zay
+    info[0] = total_iter
+    info[1] = worst
+    info[2] = (step0 + n_steps) * dt
+    info[3] = 0.0
+    return OK
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def fir_decimate(x, taps, decim, first, n_out, out, col0):  # pragma: no cover - compiled
+    """``out[:, col0 + k] = sum_m taps[m] x[:, first + k decim + m]`` for k < n_out.
+
+    Polyphase form in blocks of outputs: each phase of ``x`` is copied to a
+    contiguous row so that the inner loop runs over consecutive outputs
+    (vectorised) on data that stays in the L1 cache.
+    """
+    n_ch = x.shape[0]
+    n_taps = taps.shape[0]
+    n_j = (n_taps + decim - 1) // decim
+    block = 512
+    phase = np.zeros((decim, block + n_j))
+    acc = np.empty(block)
+    length = x.shape[1]
+    for c in range(n_ch):
+        for k0 in range(0, n_out, block):
+            nb = min(block, n_out - k0)
+            for p in range(decim):
+                for i in range(nb + n_j):
+                    idx = first + p + (k0 + i) * decim
+                    phase[p, i] = x[c, idx] if idx < length else 0.0
+            acc[:] = 0.0
+            for p in range(decim):
+                src = phase[p]
+                for j in range(n_j):
+                    m = p + j * decim
+                    if m < n_taps:
+                        tm = taps[m]
+                        for k in range(nb):
+                            acc[k] += tm * src[k + j]
+            for k in range(nb):
+                out[c, col0 + k0 + k] = acc[k]

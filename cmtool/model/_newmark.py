@@ -1,0 +1,169 @@
+"""A generic Newmark-beta integrator with Newton-Raphson: the readable reference.
+
+It knows nothing about bearings (after ROSS's ``newmark`` in ross/utils.py). The
+production path is the compiled kernel in ``_kernel.py``, tested against this.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import check_int, check_positive
+from ..exceptions import InvalidParameterError, SimulationError
+
+__all__ = ["NewmarkResult", "newmark"]
+
+logger = logging.getLogger(__name__)
+
+_ROUNDOFF = 8.0 * np.finfo(np.float64).eps  # a correction this small is round-off
+
+ForceFunction = Callable[[float, NDArray[np.float64], NDArray[np.float64]],
+                         tuple[NDArray[np.float64], NDArray[np.float64]]]
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class NewmarkResult:
+    """Time history from :func:`newmark`; arrays have shape (n_dof, n_steps + 1)."""
+
+    t: NDArray[np.float64]
+    q: NDArray[np.float64]
+    v: NDArray[np.float64]
+    a: NDArray[np.float64]
+    iterations: NDArray[np.int64]  # Newton iterations of each step, shape (n_steps,)
+
+
+def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayLike,
+            q0: ArrayLike, v0: ArrayLike, *, gamma: float = 0.5, beta: float = 0.25,
+            tol: float = 1e-8, max_iter: int = 50, a0: ArrayLike | None = None,
+            progress: Callable[[int, int], None] | None = None) -> NewmarkResult:
+    """Integrate ``M a + C v = f(t, q, v)`` with Newmark-beta and Newton-Raphson.
+
+    Parameters
+    ----------
+    mass : array_like, shape (n,) or (n, n)
+        Mass matrix M (a vector is its diagonal).
+    damping : array_like, shape (n, n)
+        Damping matrix C (need not be symmetric).
+    force : callable
+        ``force(t, q, v) -> (f, k)``: every force but ``-C v`` (shape (n,)) and the
+        tangent stiffness ``k = -df/dq`` (shape (n, n)). Velocity dependence of
+        ``f`` is not linearised.
+    t : array_like, shape (n_steps + 1,)
+        Equally spaced times [s].
+    q0, v0 : array_like, shape (n,)
+        Initial displacement and velocity.
+    gamma, beta : float, optional
+        Newmark parameters; 1/2 and 1/4 (average acceleration: unconditionally
+        stable, second order, no numerical damping).
+    tol : float, optional
+        Newton stops when the correction changes every acceleration by less
+        than ``tol`` (in the units of ``a``), or is at the round-off level of
+        ``q`` (8 machine epsilons).
+    max_iter : int, optional
+        Newton iterations per step before a :class:`SimulationError`.
+    a0 : array_like or None, optional
+        Initial acceleration; None solves ``M a0 = f(t0, q0, v0) - C v0``.
+    progress : callable or None, optional
+        Called as ``progress(done_steps, total_steps)`` now and then.
+
+    Returns
+    -------
+    NewmarkResult
+
+    Raises
+    ------
+    SimulationError
+        If Newton does not converge or the solution stops being finite.
+
+    Notes
+    -----
+    At step ``n -> n+1`` (Newmark 1959), with ``Delta = q_{n+1} - q_n``::
+
+        a_{n+1} = Delta / (beta dt^2) - v_n / (beta dt) - (1/(2 beta) - 1) a_n
+        v_{n+1} = v_n + dt ((1 - gamma) a_n + gamma a_{n+1})
+
+    and Newton solves ``R(q_{n+1}) = f - M a_{n+1} - C v_{n+1} = 0`` with the
+    Jacobian ``M/(beta dt^2) + C gamma/(beta dt) + k``.
+
+    References
+    ----------
+    N. M. Newmark, "A method of computation for structural dynamics", J. Eng.
+    Mech. Div. ASCE 85 (1959) 67-94.
+
+    Examples
+    --------
+    An undamped oscillator, x'' + x = 0, against cos(t):
+
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 10.0, 2001)
+    >>> res = newmark([1.0], [[0.0]], lambda t, q, v: (-q, np.eye(1)), t, [1.0], [0.0])
+    >>> print(f"{abs(res.q[0, -1] - np.cos(10.0)):.1e}")
+    1.1e-05
+    """
+    t = np.asarray(t, dtype=np.float64)
+    if t.ndim != 1 or t.size < 2:
+        raise InvalidParameterError("'t' must be a 1-D array of at least two times.")
+    dt = float(t[1] - t[0])
+    check_positive("dt", dt)
+    if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
+        raise InvalidParameterError("'t' must be equally spaced.")
+    check_positive("beta", beta)
+    check_positive("gamma", gamma)
+    check_positive("tol", tol)
+    max_iter = check_int("max_iter", max_iter, minimum=1)
+    q = np.array(q0, dtype=np.float64)
+    n = q.size
+    m = np.asarray(mass, dtype=np.float64)
+    m = np.diag(m) if m.ndim == 1 else m
+    c = np.asarray(damping, dtype=np.float64)
+    if m.shape != (n, n) or c.shape != (n, n):
+        raise InvalidParameterError(f"mass and damping must be {n} x {n} for {n} DOF.")
+    v = np.array(v0, dtype=np.float64)
+    if a0 is None:
+        f, _ = force(t[0], q, v)
+        a = np.linalg.solve(m, f - c @ v)
+    else:
+        a = np.array(a0, dtype=np.float64)
+    c0 = 1.0 / (beta * dt * dt)
+    c1 = gamma / (beta * dt)
+    n_steps = t.size - 1
+    out_q, out_v, out_a = (np.empty((n, t.size)) for _ in range(3))
+    out_q[:, 0], out_v[:, 0], out_a[:, 0] = q, v, a
+    iterations = np.zeros(n_steps, dtype=np.int64)
+    report = max(1, n_steps // 100)
+    for step in range(n_steps):
+        tn = t[step + 1]
+        qn, vn, an = q, v, a
+        q = qn + dt * vn + 0.5 * dt * dt * an  # predictor: constant acceleration
+        for it in range(1, max_iter + 1):
+            iterations[step] = it
+            a = c0 * (q - qn) - vn / (beta * dt) - (0.5 / beta - 1.0) * an
+            v = vn + dt * ((1.0 - gamma) * an + gamma * a)
+            f, k = force(tn, q, v)
+            residual = f - m @ a - c @ v
+            dq = np.linalg.solve(c0 * m + c1 * c + k, residual)
+            q = q + dq
+            if not np.all(np.isfinite(q)):
+                raise SimulationError(f"The integration diverged at t = {tn:.6g} s "
+                                      "(non-finite displacement).")
+            step_size = np.max(np.abs(dq))
+            if c0 * step_size <= tol or step_size <= _ROUNDOFF * np.max(np.abs(q)):
+                break
+        else:
+            raise SimulationError(
+                f"Newton did not converge at t = {tn:.6g} s after {max_iter} iterations "
+                f"(last correction {np.max(np.abs(dq)):.3g}); reduce the time step."
+            )
+        a = c0 * (q - qn) - vn / (beta * dt) - (0.5 / beta - 1.0) * an
+        v = vn + dt * ((1.0 - gamma) * an + gamma * a)
+        out_q[:, step + 1], out_v[:, step + 1], out_a[:, step + 1] = q, v, a
+        if progress is not None and (step + 1) % report == 0:
+            progress(step + 1, n_steps)
+    logger.debug("newmark: %d steps, %.2f Newton iterations per step", n_steps,
+                 iterations.mean())
+    return NewmarkResult(t=t, q=out_q, v=out_v, a=out_a, iterations=iterations)

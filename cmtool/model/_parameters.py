@@ -1,0 +1,260 @@
+"""Model parameters of the dynamic bearing model and the default contact stiffness."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Self
+
+from .._validation import check_finite_number, check_int, check_positive, invalid
+from ..bearing import BearingGeometry
+from ..exceptions import InvalidParameterError
+
+__all__ = ["ModelParameters", "contact_stiffness"]
+
+# Palmgren line contact, one roller-race contact: delta = 3.84e-5 Q^0.9 / l^0.8 (mm, N, mm),
+# inverted: Q = 8.06e4 l^(8/9) delta^(10/9) in N and mm (model-notes item 3).
+_PALMGREN_COEFF = 8.06e4
+_MM_TO_M_10_9 = 1000.0 ** (10.0 / 9.0)  # N/mm^(10/9) -> N/m^(10/9)
+
+# Steel on steel, for the ball (point contact) estimate.
+_YOUNG = 2.08e11  # Pa
+_POISSON = 0.3
+_GROOVE_CONFORMITY = 0.52  # groove radius / ball diameter, both races (typical deep groove)
+
+
+def _series(k_inner: float, k_outer: float, n: float) -> float:
+    """Stiffness of two Hertz contacts in series: the paper's eq. (3)."""
+    return (k_inner ** (-1.0 / n) + k_outer ** (-1.0 / n)) ** (-n)
+
+
+def _hertz_point(rx: float, ry: float) -> float:
+    """Point-contact coefficient K in Q = K delta^1.5 [N/m^1.5] (Hamrock-Brewe fits)."""
+    e_prime = _YOUNG / (1.0 - _POISSON**2)  # 2 / ((1-v^2)/E + (1-v^2)/E)
+    ratio = ry / rx
+    kappa = 1.0339 * ratio**0.636  # ellipticity
+    ell_e = 1.0003 + 0.5968 / ratio  # complete elliptic integral of the second kind
+    ell_f = 1.5277 + 0.6023 * math.log(ratio)  # ... of the first kind
+    r_eff = 1.0 / (1.0 / rx + 1.0 / ry)
+    return math.pi * kappa * e_prime * math.sqrt(2.0 * ell_e * r_eff / (9.0 * ell_f**3))
+
+
+def contact_stiffness(bearing: BearingGeometry) -> float:
+    """Return the load-deflection coefficient K of one rolling element, both contacts.
+
+    ``Q = K delta^n`` with ``delta`` the total compression of the element between
+    the two races [m] and ``Q`` the element load [N]; K is in N/m^n.
+
+    Parameters
+    ----------
+    bearing : BearingGeometry
+        A roller bearing needs ``element_length``.
+
+    Returns
+    -------
+    float
+        K [N/m^(10/9)] for rollers, [N/m^(3/2)] for balls.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a roller bearing without ``element_length``.
+
+    Notes
+    -----
+    Rollers: Palmgren's line-contact formula for one roller-race contact,
+    ``delta = 3.84e-5 Q^0.9 / l^0.8`` (mm, N), inverted to
+    ``K_1 = 8.06e4 l^(8/9)`` N/mm^(10/9) and converted with ``1000^(10/9)``. The
+    formula does not depend on the race curvature, so both contacts are equal and
+    in series ``K = K_1 / 2^(10/9)``.
+
+    Balls: Hertz point contact with the Hamrock-Brewe approximations of the
+    ellipticity and the elliptic integrals, steel on steel (E = 208 GPa,
+    nu = 0.3), groove radius 0.52 d on both races (an assumption: catalogues do
+    not give it), zero contact angle; inner and outer contact in series
+    (eq. 3 of the paper).
+
+    Examples
+    --------
+    >>> from cmtool import example_bearing
+    >>> print(f"{contact_stiffness(example_bearing()):.3e}")
+    3.953e+08
+    """
+    n = bearing.hertz_exponent
+    if bearing.element_type == "roller":
+        if bearing.element_length is None:
+            raise InvalidParameterError(
+                "The contact stiffness of a roller bearing needs its 'element_length'; "
+                f"bearing {bearing.designation!r} has none. Give the geometry an "
+                "element_length or set ModelParameters(contact_stiffness=...)."
+            )
+        k_one = _PALMGREN_COEFF * (bearing.element_length * 1e3) ** (8.0 / 9.0) * _MM_TO_M_10_9
+        return _series(k_one, k_one, n)
+    d = bearing.element_diameter
+    dm = bearing.pitch_diameter
+    ry = 1.0 / (2.0 / d - 1.0 / (_GROOVE_CONFORMITY * d))
+    rx_inner = 1.0 / (2.0 / d + 2.0 / (dm - d))
+    rx_outer = 1.0 / (2.0 / d - 2.0 / (dm + d))
+    return _series(_hertz_point(rx_inner, ry), _hertz_point(rx_outer, ry), n)
+
+
+_POSITIVE = (
+    "inner_race_mass", "outer_race_mass", "outer_support_stiffness", "slip_correlation_time",
+    "transfer_frequency", "transfer_damping", "steps_per_period", "steps_per_defect",
+    "newton_tol",
+)
+_NON_NEGATIVE = (
+    "damping", "outer_support_damping", "unbalance_inner", "unbalance_outer", "slip",
+)
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class ModelParameters:
+    """Physical and numerical parameters of the dynamic bearing model (SI units).
+
+    The defaults are the seed paper's (Tian et al., Table 1) where it gives a
+    value, the lead's choices elsewhere (see ``docs/model.md``). The three
+    realism options (``slip``, ``transfer_path``, ``snr_db``) can be switched off
+    to reproduce the paper: :meth:`paper` does that.
+
+    Parameters
+    ----------
+    inner_race_mass, outer_race_mass : float
+        Masses of the two rings with what moves rigidly with them [kg]. Paper: 0.3.
+    damping : float
+        Viscous damping of each race to ground [N s/m]. Paper: 200.
+    contact_stiffness : float or None
+        K of one element, both contacts in series [N/m^n]; None computes it from
+        the geometry with :func:`contact_stiffness`.
+    hertz_exponent : float or None
+        n; None takes ``bearing.hertz_exponent`` (10/9 rollers, 3/2 balls).
+    outer_support_stiffness, outer_support_damping : float
+        Support of the outer race (the outer rotor and its bearings, or the
+        housing) [N/m], [N s/m]. It reacts the load; defaults 2e7 and 250.
+    load_angle : float
+        Direction of the radial load on the inner race [rad] from the x axis.
+        Default 0 (the paper puts W in the x equations).
+    unbalance_inner, unbalance_outer : float
+        Amplitude of the rotating unbalance force of each rotor at its operating
+        speed [N], applied to its race. Default 0.
+    slip : float
+        Standard deviation of the random relative jitter of the cage speed
+        (relative to the outer race); 0 switches slip off. Default 0.01 (1 %).
+    slip_correlation_time : float
+        Correlation time of the slip (an Ornstein-Uhlenbeck process) [s].
+    transfer_path : bool
+        Whether the casing channels see the outer race through a structural
+        resonance (True) or are the outer-race accelerations themselves.
+    transfer_frequency : float
+        Natural frequency of the casing transfer path [Hz]. Default 4000.
+    transfer_damping : float
+        Damping ratio of the transfer path. Default 0.05.
+    snr_db : float or None
+        Signal-to-noise ratio of additive white sensor noise on each casing
+        channel [dB]; None for no noise.
+    time_step : float or None
+        Integrator step [s]; None chooses it with the rule of :func:`simulate`.
+        It must divide the output sample period.
+    steps_per_period : float
+        Steps per period of the highest linearised natural frequency (step rule).
+    steps_per_defect : float
+        Minimum steps across the shortest defect passage (step rule).
+    newton_tol : float
+        Newton stops when the correction changes the acceleration of every
+        degree of freedom by less than this [m/s^2].
+    max_iter : int
+        Newton iterations per step before a :class:`SimulationError`.
+    max_harmonic : int
+        Highest harmonic of a fault line that ``fs`` must resolve: simulate
+        refuses ``fs <= 2 max_harmonic f_fault``.
+    cage_angle : float
+        Angle of the first element from the x axis at t = 0 [rad].
+
+    Examples
+    --------
+    >>> p = ModelParameters()
+    >>> print(p.inner_race_mass, p.damping, p.slip)
+    0.3 200.0 0.01
+    >>> print(ModelParameters.paper().transfer_path)
+    False
+    """
+
+    inner_race_mass: float = 0.3
+    outer_race_mass: float = 0.3
+    damping: float = 200.0
+    contact_stiffness: float | None = None
+    hertz_exponent: float | None = None
+    outer_support_stiffness: float = 2.0e7
+    outer_support_damping: float = 250.0
+    load_angle: float = 0.0
+    unbalance_inner: float = 0.0
+    unbalance_outer: float = 0.0
+    slip: float = 0.01
+    slip_correlation_time: float = 0.02
+    transfer_path: bool = True
+    transfer_frequency: float = 4000.0
+    transfer_damping: float = 0.05
+    snr_db: float | None = None
+    time_step: float | None = None
+    steps_per_period: float = 25.0
+    steps_per_defect: float = 10.0
+    newton_tol: float = 1e-6
+    max_iter: int = 30
+    max_harmonic: int = 10
+    cage_angle: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in _POSITIVE:
+            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        for name in _NON_NEGATIVE:
+            object.__setattr__(self, name,
+                               check_positive(name, getattr(self, name), allow_zero=True))
+        for name in ("load_angle", "cage_angle"):
+            object.__setattr__(self, name, check_finite_number(name, getattr(self, name)))
+        for name in ("contact_stiffness", "time_step"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        if self.hertz_exponent is not None:
+            n = check_finite_number("hertz_exponent", self.hertz_exponent)
+            if not 1.0 <= n <= 2.0:
+                raise invalid("hertz_exponent", "numbers in [1, 2] or None", self.hertz_exponent)
+            object.__setattr__(self, "hertz_exponent", n)
+        if self.snr_db is not None:
+            object.__setattr__(self, "snr_db", check_finite_number("snr_db", self.snr_db))
+        if not isinstance(self.transfer_path, bool):
+            raise invalid("transfer_path", "True and False", self.transfer_path)
+        if self.transfer_damping >= 1.0:
+            raise invalid("transfer_damping", "damping ratios in (0, 1)", self.transfer_damping)
+        if self.steps_per_period < 8:
+            raise invalid("steps_per_period", "numbers >= 8", self.steps_per_period)
+        if self.steps_per_defect < 4:
+            raise invalid("steps_per_defect", "numbers >= 4", self.steps_per_defect)
+        object.__setattr__(self, "max_iter", check_int("max_iter", self.max_iter, minimum=2))
+        object.__setattr__(self, "max_harmonic",
+                           check_int("max_harmonic", self.max_harmonic, minimum=1))
+
+    @classmethod
+    def paper(cls, **changes: Any) -> Self:
+        """Return the paper's model: no slip, no transfer path, no noise."""
+        values: dict[str, Any] = {"slip": 0.0, "transfer_path": False, "snr_db": None}
+        values.update(changes)
+        return cls(**values)
+
+    def replace(self, **changes: Any) -> Self:
+        """Return a copy with ``changes`` applied (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the parameters by name (JSON-safe; None where unset)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def stiffness_for(self, bearing: BearingGeometry) -> float:
+        """Return the contact stiffness K used with ``bearing`` [N/m^n]."""
+        if self.contact_stiffness is not None:
+            return self.contact_stiffness
+        return contact_stiffness(bearing)
+
+    def exponent_for(self, bearing: BearingGeometry) -> float:
+        """Return the Hertz exponent n used with ``bearing``."""
+        return bearing.hertz_exponent if self.hertz_exponent is None else self.hertz_exponent

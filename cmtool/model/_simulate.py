@@ -1,0 +1,396 @@
+"""``simulate``: the dynamic bearing model from inputs to a :class:`SimulationResult`."""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import scipy.signal
+from numpy.typing import NDArray
+
+from .._validation import check_fs, check_positive
+from ..bearing import BearingGeometry, FaultType, OperatingCondition, fault_frequencies
+from ..exceptions import InvalidParameterError, SimulationError
+from . import _kernel
+from ._defects import LocalizedDefect, as_defects
+from ._equations import BearingSystem, build_system, slip_process
+from ._newmark import newmark
+from ._parameters import ModelParameters
+from ._results import SimulationResult
+from ._static import StaticSolution, solve_static
+
+__all__ = ["simulate", "simulate_reference"]
+
+logger = logging.getLogger(__name__)
+
+_CHUNK = 1 << 15  # integrator steps per kernel call (progress and GIL granularity)
+_TAPS_PER_PHASE = 10  # anti-alias FIR: 2 * 10 * decim + 1 taps, delay 10 output samples
+_AA_CUTOFF = 0.85  # of the output Nyquist frequency (6 dB point)
+_AA_ATTENUATION = 60.0  # dB, Kaiser window design
+_STIFFENING = 1.2  # headroom on the static contact frequency for dynamic overloads
+
+
+def _anti_alias_taps(decim: int) -> NDArray[np.float64]:
+    """Linear-phase low-pass FIR for decimation by ``decim``, symmetric, odd length."""
+    if decim == 1:
+        return np.ones(1)
+    n_taps = 2 * _TAPS_PER_PHASE * decim + 1
+    beta = scipy.signal.kaiser_beta(_AA_ATTENUATION)
+    return scipy.signal.firwin(n_taps, _AA_CUTOFF / decim, window=("kaiser", beta))
+
+
+def _step_limits(bearing: BearingGeometry, system: BearingSystem, static: StaticSolution,
+                 defects: Sequence[LocalizedDefect], params: ModelParameters
+                 ) -> tuple[float, float]:
+    """Return ``(dt_dynamics, dt_defect)``, the two bounds of the step rule [s]."""
+    f_high = _STIFFENING * float(static.natural_frequencies[-1])
+    if params.transfer_path:
+        f_high = max(f_high, params.transfer_frequency)
+    dt_dynamics = 1.0 / (params.steps_per_period * f_high)
+    dt_defect = math.inf
+    for d in defects:
+        rate = {FaultType.INNER_RACE: abs(system.omega_cage - system.omega_inner),
+                FaultType.OUTER_RACE: abs(system.omega_cage - system.omega_outer),
+                FaultType.ROLLING_ELEMENT: abs(system.omega_spin)}[d.location]
+        if rate > 0.0:
+            passage = d.angular_width(bearing) / (rate * (1.0 + 4.0 * params.slip))
+            dt_defect = min(dt_defect, passage / params.steps_per_defect)
+    return dt_dynamics, dt_defect
+
+
+def _choose_step(fs: float, dt_dynamics: float, dt_defect: float,
+                 params: ModelParameters) -> tuple[float, int]:
+    """Return ``(dt, decim)`` with ``dt = 1 / (fs decim)``."""
+    if params.time_step is None:
+        dt_max = min(dt_dynamics, dt_defect)
+        decim = max(1, math.ceil(1.0 / (fs * dt_max) - 1e-9))
+        return 1.0 / (fs * decim), decim
+    dt = params.time_step
+    decim = round(1.0 / (fs * dt))
+    if decim < 1 or abs(decim * fs * dt - 1.0) > 1e-6:
+        raise InvalidParameterError(
+            f"Invalid value for the 'time_step' parameter. Allowed values are steps that "
+            f"divide the output sample period 1/fs = {1.0 / fs:.6g} s, but got {dt!r} instead."
+        )
+    if dt > dt_defect * (1.0 + 1e-9):
+        raise InvalidParameterError(
+            f"Invalid value for the 'time_step' parameter. Allowed values are steps of at "
+            f"most {dt_defect:.4g} s (steps_per_defect steps across the shortest defect "
+            f"passage), but got {dt!r} instead."
+        )
+    if dt > dt_dynamics * 2.0:
+        logger.warning("time_step %.3g s gives fewer than %.0f steps per period of the "
+                       "highest natural frequency; the response will be inaccurate.",
+                       dt, params.steps_per_period / 2.0)
+    return 1.0 / (fs * decim), decim
+
+
+def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition,
+              defects: Sequence[LocalizedDefect], params: ModelParameters) -> None:
+    ff = fault_frequencies(bearing, condition)
+    lines = [ff.of(d.location) for d in defects]
+    if lines and fs <= 2.0 * params.max_harmonic * max(lines):
+        raise InvalidParameterError(
+            f"Invalid value for the 'fs' parameter. Allowed values are sample rates above "
+            f"2 x {params.max_harmonic} harmonics x {max(lines):.4g} Hz (the highest fault "
+            f"line) = {2.0 * params.max_harmonic * max(lines):.6g} Hz, but got {fs!r} "
+            "instead (lower ModelParameters.max_harmonic to allow it)."
+        )
+
+
+def _kernel_inputs(system: BearingSystem, dt: float, q_max: float, params: ModelParameters
+                   ) -> tuple[NDArray[np.float64], ...]:
+    p = np.zeros(_kernel.N_PARAM)
+    p[_kernel.P_DT] = dt
+    p[_kernel.P_K] = system.stiffness
+    p[_kernel.P_N] = system.exponent
+    p[_kernel.P_G0] = system.half_clearance
+    p[_kernel.P_MI] = system.mass[0]
+    p[_kernel.P_MO] = system.mass[2]
+    p[_kernel.P_CI] = system.damping[0, 0]
+    p[_kernel.P_CO] = system.damping[2, 2]
+    p[_kernel.P_KS] = system.support_stiffness
+    p[_kernel.P_WX], p[_kernel.P_WY] = system.load
+    p[_kernel.P_UI] = system.unbalance_inner
+    p[_kernel.P_UO] = system.unbalance_outer
+    p[_kernel.P_OMI] = system.omega_inner
+    p[_kernel.P_OMO] = system.omega_outer
+    p[_kernel.P_OMC] = system.omega_cage
+    p[_kernel.P_OMS] = system.omega_spin
+    p[_kernel.P_TH0] = system.cage_angle0
+    p[_kernel.P_SLIPH] = system.slip_h
+    p[_kernel.P_TK] = system.transfer_k
+    p[_kernel.P_TC] = system.transfer_c
+    p[_kernel.P_TRANSFER] = 1.0 if system.transfer else 0.0
+    p[_kernel.P_TOL] = params.newton_tol
+    p[_kernel.P_MAXIT] = params.max_iter
+    p[_kernel.P_QMAX] = q_max
+    z = system.n_elements
+    angles = 2.0 * math.pi * np.arange(z) / z
+    return p, np.cos(angles), np.sin(angles)
+
+
+def _initial_state(static: StaticSolution, system: BearingSystem) -> NDArray[np.float64]:
+    """Return the state at t = 0: the static equilibrium, at rest."""
+    state = np.zeros(_kernel.N_STATE)
+    state[0:4] = static.displacement
+    if system.transfer:
+        state[4:6] = static.displacement[2:4]
+    return state
+
+
+def _full_rate_row(state: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return the output row (``N_OUT`` values) of the state at rest, before t = 0."""
+    row = np.zeros(_kernel.N_OUT)
+    row[0:4] = state[0:4]  # velocities and accelerations are zero at rest
+    return row
+
+
+def _raise_failure(code: int, info: NDArray[np.float64], params: ModelParameters) -> None:
+    t_fail, last = info[2], info[3]
+    if code == _kernel.NO_CONVERGENCE:
+        raise SimulationError(
+            f"Newton did not converge at t = {t_fail:.6g} s within {params.max_iter} "
+            f"iterations (last correction {last:.3g} m); reduce ModelParameters.time_step "
+            "or raise newton_tol."
+        )
+    raise SimulationError(
+        f"The simulation diverged at t = {t_fail:.6g} s: the races moved {last:.3g} m "
+        "relative to each other (or the state became NaN); check the stiffness, masses "
+        "and load, or reduce the time step."
+    )
+
+
+def integrate(system: BearingSystem, static: StaticSolution, *, dt: float, decim: int,
+              n_out: int, q_max: float, params: ModelParameters,
+              progress: Callable[[int, int], None] | None = None
+              ) -> tuple[NDArray[np.float64], float]:
+    """Run the kernel and decimate on the fly; return ``(out (N_OUT, n_out), iterations)``."""
+    taps = _anti_alias_taps(decim)
+    delay = (taps.size - 1) // 2  # full-rate samples, a multiple of decim
+    total_steps = (n_out - 1) * decim + delay
+    p, oc, osn = _kernel_inputs(system, dt, q_max, params)
+    state = _initial_state(static, system)
+    info = np.zeros(4)
+    out = np.empty((_kernel.N_OUT, n_out))
+    buf = np.empty((_kernel.N_OUT, _CHUNK + 2 * delay + 2 * decim + 1))
+    buf[:, : delay + 1] = _full_rate_row(state)[:, None]  # at rest before t = 0
+    base = -delay  # absolute step index of buf column 0
+    filled = delay + 1
+    done = 0
+    next_out = 0
+    iterations = 0.0
+    while next_out < n_out:
+        n = min(_CHUNK, total_steps - done)
+        if n > 0:
+            code = _kernel.run_chunk(p, oc, osn, system.defect_ints, system.defect_vals,
+                                     system.slip_eps, system.slip_int, state, done, n, buf,
+                                     filled, info)
+            if code != _kernel.OK:
+                _raise_failure(code, info, params)
+            iterations += info[0]
+            done += n
+            filled += n
+        last = base + filled - 1
+        k_max = min(n_out - 1, (last - delay) // decim)
+        count = k_max - next_out + 1
+        if count > 0:
+            _kernel.fir_decimate(buf, taps, decim, next_out * decim - delay - base, count,
+                                 out, next_out)
+            next_out += count
+        keep_from = next_out * decim - delay - base
+        if keep_from > 0:
+            buf[:, : filled - keep_from] = buf[:, keep_from:filled]
+            filled -= keep_from
+            base += keep_from
+        if progress is not None:
+            progress(next_out, n_out)
+    return out, iterations / max(total_steps, 1)
+
+
+def integrate_reference(system: BearingSystem, static: StaticSolution, *, dt: float,
+                        decim: int, n_out: int, params: ModelParameters
+                        ) -> tuple[NDArray[np.float64], float]:
+    """Do what :func:`integrate` does with the generic :func:`newmark` and numpy only.
+
+    Slow (a Python callback per step): for tests on short signals.
+    """
+    taps = _anti_alias_taps(decim)
+    delay = (taps.size - 1) // 2
+    total_steps = (n_out - 1) * decim + delay
+    q0 = np.zeros(6)
+    q0[0:4] = static.displacement
+    if system.transfer:
+        q0[4:6] = static.displacement[2:4]
+    t = np.arange(total_steps + 1) * dt
+    res = newmark(system.mass, system.damping, system.force, t, q0, np.zeros(6),
+                  tol=params.newton_tol, max_iter=params.max_iter, a0=np.zeros(6))
+    casing = res.a[4:6] if system.transfer else res.a[2:4]
+    full = np.concatenate([res.q[0:4], res.v[0:4], res.a[0:4], casing])
+    padded = np.concatenate([np.repeat(full[:, :1], delay, axis=1), full], axis=1)
+    out = np.empty((full.shape[0], n_out))
+    for row in range(full.shape[0]):
+        filtered = np.convolve(padded[row], taps[::-1], mode="valid")  # index i <-> step i
+        out[row] = filtered[: (n_out - 1) * decim + 1: decim]
+    return out, float(res.iterations.mean())
+
+
+def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
+               ) -> tuple[float, float, ModelParameters]:
+    if not isinstance(bearing, BearingGeometry):
+        raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
+    if not isinstance(condition, OperatingCondition):
+        raise TypeError(
+            f"condition must be an OperatingCondition, got {type(condition).__name__}")
+    params = ModelParameters() if params is None else params
+    if not isinstance(params, ModelParameters):
+        raise TypeError(f"params must be ModelParameters or None, got {type(params).__name__}")
+    duration = check_positive("duration", duration)
+    fs = check_fs(fs)
+    if duration * fs < 2.0:
+        raise InvalidParameterError(
+            f"Invalid value for the 'duration' parameter. Allowed values are durations of at "
+            f"least two samples (2 / fs = {2.0 / fs:.3g} s), but got {duration!r} instead."
+        )
+    if condition.radial_load <= 0.0:
+        raise InvalidParameterError(
+            "Invalid value for the 'radial_load' parameter of the condition. Allowed values "
+            f"are positive loads [N] (the model needs one to hold the inner race), but got "
+            f"{condition.radial_load!r} instead."
+        )
+    return duration, fs, params
+
+
+def simulate(bearing: BearingGeometry, condition: OperatingCondition,
+             defect: LocalizedDefect | Sequence[LocalizedDefect] | None = None, *,
+             duration: float, fs: float, params: ModelParameters | None = None,
+             rng: np.random.Generator | int | None = None,
+             progress: Callable[[int, int], None] | None = None) -> SimulationResult:
+    """Simulate the vibration of a bearing with both races turning.
+
+    Parameters
+    ----------
+    bearing : BearingGeometry
+        Rollers (Hertz exponent 10/9) or balls (3/2).
+    condition : OperatingCondition
+        Signed race speeds and the radial load (> 0) [N].
+    defect : LocalizedDefect, sequence of them, or None, optional
+        Localized defects; None (default) for a healthy bearing.
+    duration : float
+        Simulated length [s], > 0.
+    fs : float
+        Output sample rate [Hz]; the integrator runs at an integer multiple of it.
+        Must exceed ``2 * params.max_harmonic`` times the highest fault line.
+    params : ModelParameters or None, optional
+        Model parameters; None for the defaults.
+    rng : numpy.random.Generator, int or None, optional
+        Source of the slip and the sensor noise; an int seed gives bit-identical
+        results and is recorded in the truth. None draws a fresh seed (also
+        recorded); with a Generator the truth has no seed.
+    progress : callable or None, optional
+        Called as ``progress(done, total)`` in output samples after each block.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    InvalidParameterError
+        For bad inputs (defect wider than the element or than the element spacing,
+        duration <= 0, fs too low, no radial load, ...).
+    SimulationError
+        If Newton does not converge or the solution diverges; the message gives
+        the time and the reason.
+
+    Notes
+    -----
+    The equations, the step rule and every choice that differs from the seed
+    paper are in ``docs/model.md``. In short: 4 DOF (rigid inner and outer
+    rings), ``Q_j = K max(delta_j, 0)^n`` with ``delta_j = (x_i - x_o) cos theta_j
+    + (y_i - y_o) sin theta_j - C_r/2 - H_d``, the load on the inner race reacted
+    by a supported outer race, Newmark (gamma 1/2, beta 1/4) with Newton on the
+    contact forces, step ``dt = 1 / (fs m)`` with the smallest integer ``m`` such
+    that ``dt`` resolves the highest linearised natural frequency with
+    ``steps_per_period`` steps (after 20 % headroom for dynamic stiffening) and
+    the shortest defect passage with ``steps_per_defect`` steps. The output is
+    low-pass filtered (linear-phase Kaiser FIR, 60 dB) and decimated by ``m``.
+
+    Examples
+    --------
+    >>> from cmtool import example_bearing, OperatingCondition
+    >>> cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
+    >>> res = simulate(example_bearing(), cond,
+    ...                LocalizedDefect(location="outer_race", width=0.5e-3),
+    ...                duration=0.05, fs=20000, rng=1)
+    >>> print(res.casing_acceleration.shape, f"{res.time_step * 1e6:.2f} us")
+    (2, 1000) 5.00 us
+    """
+    return _run(bearing, condition, defect, duration=duration, fs=fs, params=params, rng=rng,
+                progress=progress, engine="compiled")
+
+
+def simulate_reference(bearing: BearingGeometry, condition: OperatingCondition,
+                       defect: LocalizedDefect | Sequence[LocalizedDefect] | None = None, *,
+                       duration: float, fs: float, params: ModelParameters | None = None,
+                       rng: np.random.Generator | int | None = None) -> SimulationResult:
+    """:func:`simulate` on the readable reference path (generic Newmark, numpy).
+
+    Thousands of times slower; it exists to test the compiled kernel against.
+    """
+    return _run(bearing, condition, defect, duration=duration, fs=fs, params=params, rng=rng,
+                progress=None, engine="reference")
+
+
+def _run(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any, params: Any,
+         rng: Any, progress: Callable[[int, int], None] | None, engine: str
+         ) -> SimulationResult:
+    duration, fs, params = _normalise(bearing, condition, duration, fs, params)
+    defects = as_defects(defect, bearing)
+    _check_fs(fs, bearing, condition, defects, params)
+    if rng is None:  # draw a seed, so that the truth can regenerate the signal
+        rng = int(np.random.default_rng().integers(2**63 - 1))
+    seed = int(rng) if isinstance(rng, int | np.integer) and not isinstance(rng, bool) \
+        else None
+    gen = np.random.default_rng(rng)
+    n_out = int(round(duration * fs))
+    margin = 2.0 * _TAPS_PER_PHASE / fs + 1e-3
+    slip = slip_process(duration + margin, params, gen)
+    system = build_system(bearing, condition, defects, params, slip)
+    static = solve_static(system, 0.0)
+    dt_dynamics, dt_defect = _step_limits(bearing, system, static, defects, params)
+    dt, decim = _choose_step(fs, dt_dynamics, dt_defect, params)
+    logger.info("simulate: %s, %d defect(s), %.3g s at fs %.6g Hz, dt %.3g us (x%d)",
+                bearing.designation or "bearing", len(defects), duration, fs, dt * 1e6, decim)
+    if engine == "reference":
+        out, iterations = integrate_reference(system, static, dt=dt, decim=decim,
+                                              n_out=n_out, params=params)
+    else:
+        out, iterations = integrate(system, static, dt=dt, decim=decim, n_out=n_out,
+                                    q_max=0.1 * bearing.element_diameter, params=params,
+                                    progress=progress)
+    casing = out[12:14]
+    if params.snr_db is not None:
+        power = np.mean((casing - casing.mean(axis=1, keepdims=True)) ** 2, axis=1)
+        std = np.sqrt(power / 10.0 ** (params.snr_db / 10.0))
+        casing = casing + std[:, None] * gen.standard_normal(casing.shape)
+    logger.debug("simulate: %.2f Newton iterations per step", iterations)
+    return SimulationResult(
+        t=np.arange(n_out) / fs,
+        displacement=out[0:4],
+        velocity=out[4:8],
+        acceleration=out[8:12],
+        casing_acceleration=casing,
+        fs=fs,
+        time_step=dt,
+        bearing=bearing,
+        condition=condition,
+        params=params,
+        defects=defects,
+        seed=seed,
+        static=static,
+        newton_iterations=iterations,
+    )

@@ -1,0 +1,110 @@
+"""Defect geometry and validation, and the parameter checks."""
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from cmtool import FaultType, example_bearing, get_bearing
+from cmtool.exceptions import InvalidParameterError
+from cmtool.model import LocalizedDefect, ModelParameters, contact_stiffness, defect_depth_profile
+
+
+def test_sagitta_and_depth_limit():
+    b = example_bearing()  # d = 5.4 mm
+    d = LocalizedDefect(location="outer_race", width=0.5e-3)
+    he = 2.7e-3 - math.sqrt(2.7e-3**2 - 0.25e-3**2)
+    assert_allclose(d.sagitta(b), he, rtol=1e-12)
+    assert_allclose(d.displacement(b), he, rtol=1e-12)  # no depth: sagitta-limited
+    shallow = LocalizedDefect(location="outer_race", width=0.5e-3, depth=2e-6)
+    assert shallow.displacement(b) == 2e-6  # min(H_e, H)
+
+
+def test_angular_width_uses_the_raceway_radius():
+    b = example_bearing()
+    for loc, radius in (("inner_race", (31e-3 - 5.4e-3) / 2), ("outer_race", (31e-3 + 5.4e-3) / 2),
+                        ("rolling_element", 5.4e-3 / 2)):
+        assert_allclose(LocalizedDefect(location=loc, width=1e-3).angular_width(b),
+                        1e-3 / radius, rtol=1e-12)
+
+
+def test_half_sine_profile():
+    s = np.linspace(-0.1, 0.3, 401)
+    h = defect_depth_profile(s, 0.2, 1e-5)
+    inside = (s >= 0) & (s <= 0.2)
+    assert_allclose(h[inside], 1e-5 * np.sin(np.pi * s[inside] / 0.2), atol=1e-20)
+    assert np.all(h[~inside] == 0.0)
+    assert_allclose(defect_depth_profile(2 * np.pi + 0.1, 0.2, 1.0), 1.0)  # periodic
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"location": "outer_race", "width": -1e-3}, "'width'"),
+    ({"location": "outer_race", "width": 0.0}, "'width'"),
+    ({"location": "none", "width": 1e-3}, "'location'"),
+    ({"location": "cage", "width": 1e-3}, "'location'"),
+    ({"location": "inner_race", "width": 1e-3, "depth": -1e-6}, "'depth'"),
+    ({"location": "inner_race", "width": 1e-3, "position": math.inf}, "'position'"),
+    ({"location": "rolling_element", "width": 1e-3, "element": -1}, "'element'"),
+])
+def test_bad_defects_are_rejected(kwargs, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        LocalizedDefect(**kwargs)
+
+
+def test_defect_wider_than_the_element_or_the_spacing_is_rejected():
+    b = example_bearing()
+    with pytest.raises(InvalidParameterError, match="smaller than the element diameter"):
+        LocalizedDefect(location="outer_race", width=6e-3).check(b)
+    # 13 rollers: spacing 27.7 deg; a 5 mm inner-race defect spans 22.4 deg, fits; on a
+    # 6205 (9 balls, 40 deg) too. A bearing with many elements is stricter:
+    many = get_bearing("skf-6205")
+    LocalizedDefect(location="inner_race", width=5e-3).check(b)
+    LocalizedDefect(location="inner_race", width=7e-3).check(many)
+    with pytest.raises(InvalidParameterError, match="element spacing"):
+        from cmtool import BearingGeometry
+        dense = BearingGeometry(n_elements=30, element_diameter=5e-3, pitch_diameter=50e-3,
+                                element_length=5e-3)
+        LocalizedDefect(location="inner_race", width=4.9e-3).check(dense)
+    with pytest.raises(InvalidParameterError, match="'element'"):
+        LocalizedDefect(location="rolling_element", width=1e-3, element=13).check(b)
+
+
+def test_location_accepts_the_enum_and_strings():
+    assert LocalizedDefect(location=FaultType.INNER_RACE, width=1e-4).location == "inner_race"
+
+
+def test_ball_stiffness_is_in_the_published_range():
+    # Deep-groove ball bearings of this size: K of order 1e10 N/m^1.5 (Harris).
+    k = contact_stiffness(get_bearing("skf-6205"))
+    assert 5e9 < k < 2e10
+
+
+def test_roller_bearing_without_length_needs_a_stiffness():
+    from cmtool import BearingGeometry
+    b = BearingGeometry(n_elements=12, element_diameter=5e-3, pitch_diameter=40e-3)
+    with pytest.raises(InvalidParameterError, match="element_length"):
+        contact_stiffness(b)
+    assert ModelParameters(contact_stiffness=1e9).stiffness_for(b) == 1e9
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"inner_race_mass": 0.0}, "'inner_race_mass'"),
+    ({"damping": -1.0}, "'damping'"),
+    ({"slip": -0.01}, "'slip'"),
+    ({"transfer_damping": 1.5}, "'transfer_damping'"),
+    ({"hertz_exponent": 3.0}, "'hertz_exponent'"),
+    ({"time_step": 0.0}, "'time_step'"),
+    ({"steps_per_period": 4}, "'steps_per_period'"),
+    ({"max_iter": 1}, "'max_iter'"),
+    ({"transfer_path": "yes"}, "'transfer_path'"),
+])
+def test_bad_parameters_are_rejected(kwargs, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        ModelParameters(**kwargs)
+
+
+def test_paper_switches_off_the_realism():
+    p = ModelParameters.paper()
+    assert (p.slip, p.transfer_path, p.snr_db) == (0.0, False, None)
+    assert p.inner_race_mass == 0.3 and p.damping == 200.0

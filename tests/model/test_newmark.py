@@ -1,0 +1,83 @@
+"""The generic Newmark integrator against closed-form solutions."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from cmtool.exceptions import InvalidParameterError, SimulationError
+from cmtool.model import newmark
+
+
+def linear(k: float, f=lambda t: 0.0):
+    return lambda t, q, v: (-k * q + f(t), np.array([[k]]))
+
+
+def test_undamped_oscillator_matches_cosine():
+    # x'' + w^2 x = 0, x(0) = 1: x = cos(w t). Average-acceleration Newmark has a
+    # period error of (w dt)^2 / 12, so with 200 steps per period the phase error
+    # after 5 periods is 5 * 2 pi * (2 pi / 200)^2 / 12 = 2.6e-3 rad.
+    w = 2 * np.pi * 50.0
+    t = np.arange(1001) * (1 / 50.0 / 200)
+    res = newmark([1.0], [[0.0]], linear(w * w), t, [1.0], [0.0])
+    assert_allclose(res.q[0], np.cos(w * t), rtol=0, atol=3e-3)
+    assert_allclose(res.v[0], -w * np.sin(w * t), rtol=0, atol=3e-3 * w)
+
+
+def test_error_is_second_order_in_the_step():
+    w = 2 * np.pi
+    errors = []
+    for n in (400, 800, 1600):
+        t = np.linspace(0.0, 3.0, n + 1)
+        res = newmark([2.0], [[0.0]], linear(2.0 * w * w), t, [1.0], [0.0])
+        errors.append(np.max(np.abs(res.q[0] - np.cos(w * t))))
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert_allclose(ratios, 4.0, rtol=0.05)  # halving dt divides the error by 4
+
+
+def test_energy_is_conserved_without_damping():
+    # gamma = 1/2, beta = 1/4 conserves the energy of a linear system exactly.
+    k, m = 1e4, 0.5
+    t = np.linspace(0.0, 1.0, 5001)
+    res = newmark([m], [[0.0]], linear(k), t, [1e-3], [0.3])
+    energy = 0.5 * m * res.v[0] ** 2 + 0.5 * k * res.q[0] ** 2
+    assert_allclose(energy, energy[0], rtol=1e-10)
+
+
+def test_damped_forced_oscillator_reaches_the_steady_state_amplitude():
+    m, c, k, f0, wf = 1.0, 4.0, 400.0, 2.0, 15.0
+    t = np.linspace(0.0, 10.0, 20001)
+    res = newmark([m], [[c]], linear(k, lambda t: f0 * np.cos(wf * t)), t, [0.0], [0.0])
+    amplitude = f0 / np.hypot(k - m * wf**2, c * wf)
+    late = res.q[0, t > 6.0]  # the transient decays as exp(-2 t)
+    assert_allclose(np.max(np.abs(late)), amplitude, rtol=2e-3)
+
+
+def test_nonlinear_newton_converges_in_few_iterations():
+    # Hardening spring f = -(k q + k3 q^3).
+    k, k3 = 100.0, 1e6
+    t = np.linspace(0.0, 0.5, 2001)
+    res = newmark([1.0], [[0.1]], lambda t, q, v: (-(k * q + k3 * q**3),
+                                                   np.array([[k + 3 * k3 * q[0] ** 2]])),
+                  t, [0.05], [0.0], tol=1e-10)
+    assert res.iterations.max() <= 5
+    energy = 0.5 * res.v[0] ** 2 + 0.5 * k * res.q[0] ** 2 + 0.25 * k3 * res.q[0] ** 4
+    assert np.all(np.diff(energy) <= 1e-12)  # damping only removes energy
+
+
+def test_nonconvergence_raises_with_the_time():
+    t = np.linspace(0.0, 1.0, 11)
+    with pytest.raises(SimulationError, match=r"did not converge at t = 0.1 s"):
+        newmark([1.0], [[0.0]], lambda t, q, v: (-q**3 * 1e6, np.array([[1e-9]])),
+                t, [1.0], [0.0], max_iter=3)
+
+
+def test_divergence_raises():
+    t = np.linspace(0.0, 1.0, 11)
+    with pytest.raises(SimulationError, match="diverged"):
+        newmark([1.0], [[0.0]], lambda t, q, v: (np.array([np.nan]), np.eye(1)),
+                t, [1.0], [0.0], a0=[0.0])
+
+
+def test_bad_time_grid_is_rejected():
+    with pytest.raises(InvalidParameterError, match="equally spaced"):
+        newmark([1.0], [[0.0]], linear(1.0), [0.0, 0.1, 0.3], [1.0], [0.0])

@@ -1,0 +1,364 @@
+"""The dynamic model end to end: fault lines, convergence, kernels, errors, threads."""
+
+import json
+import math
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+import scipy.signal
+from model_helpers import SPEEDS, envelope_spectrum, peak_near
+from numpy.testing import assert_allclose, assert_array_equal
+
+from cmtool import BearingGeometry, OperatingCondition, fault_frequencies
+from cmtool.exceptions import InvalidParameterError, SimulationError
+from cmtool.model import LocalizedDefect, ModelParameters, simulate
+from cmtool.model._simulate import simulate_reference
+
+BAND = (1000.0, 10000.0)  # Hz: around the contact and casing resonances
+
+
+def fault_line(result, f0):
+    band = (BAND[0], min(BAND[1], 0.45 * result.fs))
+    freqs, spec = envelope_spectrum(result.casing_acceleration[0], result.fs, band=band)
+    return peak_near(freqs, spec, f0, 0.01)
+
+
+@pytest.mark.parametrize("rotation", list(SPEEDS))
+@pytest.mark.parametrize("location", ["outer_race", "inner_race"])
+def test_envelope_fault_line_is_kinematic(envelope_runs, rotation, location):
+    # Interpolated envelope peak within 0.01 % of the kinematic BPFO / BPFI (4 s, no slip).
+    res = envelope_runs(rotation, location)
+    f0 = fault_frequencies(res.bearing, res.condition).of(location)
+    found, amplitude = fault_line(res, f0)
+    assert abs(found / f0 - 1.0) < 1e-4, (found, f0)
+    # ... and it is a line, not a local maximum of the background.
+    freqs, spec = envelope_spectrum(res.casing_acceleration[0], res.fs, band=BAND)
+    near = (freqs > 0.8 * f0) & (freqs < 1.2 * f0)
+    assert amplitude > 5.0 * np.median(spec[near])
+
+
+@pytest.mark.parametrize("rotation", ["co-rotation", "counter-rotation"])
+def test_healthy_bearing_has_no_fault_line(envelope_runs, rotation):
+    # With a turning outer race the load-zone rate Z f_c differs from BPFO and BPFI:
+    # a healthy bearing shows at most 1/1000 of the faulty bearing's line there.
+    healthy = envelope_runs(rotation, None)
+    ff = fault_frequencies(healthy.bearing, healthy.condition)
+    assert abs(ff.load_zone - ff.bpfo) > 1.0 and abs(ff.load_zone - ff.bpfi) > 1.0
+    freqs, spec = envelope_spectrum(healthy.casing_acceleration[0], healthy.fs, band=BAND)
+    for location in ("outer_race", "inner_race"):
+        f0 = ff.of(location)
+        _, faulty = fault_line(envelope_runs(rotation, location), f0)
+        at_line = spec[np.abs(freqs - f0) <= 1e-4 * f0].max()
+        assert at_line < 1e-3 * faulty, (location, at_line, faulty)
+
+
+def test_stationary_outer_race_load_zone_line_is_weak(envelope_runs):
+    # With a stationary outer race the load zone passes at BPFO: a healthy bearing
+    # shows that (smooth, varying-compliance) line, but far below an outer-race defect.
+    healthy = envelope_runs("stationary outer", None)
+    ff = fault_frequencies(healthy.bearing, healthy.condition)
+    assert_allclose(ff.load_zone, ff.bpfo, rtol=1e-12)
+    _, line = fault_line(healthy, ff.bpfo)
+    _, faulty = fault_line(envelope_runs("stationary outer", "outer_race"), ff.bpfo)
+    freqs, spec = envelope_spectrum(healthy.casing_acceleration[0], healthy.fs, band=BAND)
+    assert line > 10 * np.median(spec[(freqs > 0.8 * ff.bpfo) & (freqs < 1.2 * ff.bpfo)])
+    assert line < 0.02 * faulty
+
+
+@pytest.mark.parametrize("rotation", ["co-rotation", "counter-rotation"])
+def test_rolling_element_defect_line_at_two_bsf(nu1004, rotation):
+    cond = OperatingCondition.from_rpm(1000, SPEEDS[rotation], radial_load=300)
+    res = simulate(nu1004, cond, LocalizedDefect(location="rolling_element", width=0.5e-3),
+                   duration=4.0, fs=25000, params=ModelParameters(slip=0.0))
+    f0 = fault_frequencies(nu1004, cond).two_bsf
+    found, _ = fault_line(res, f0)
+    assert abs(found / f0 - 1.0) < 1e-4
+
+
+def test_ball_bearing_inner_race_line():
+    # CWRU-like: SKF 6205, 1797 rpm, stationary outer race, point contact (n = 3/2).
+    from cmtool import get_bearing
+    b = get_bearing("skf-6205")
+    cond = OperatingCondition.from_rpm(1797, 0, radial_load=500)
+    res = simulate(b, cond, LocalizedDefect(location="inner_race", width=0.18e-3),
+                   duration=2.0, fs=12000, params=ModelParameters(slip=0.0))
+    f0 = fault_frequencies(b, cond).bpfi
+    freqs, spec = envelope_spectrum(res.casing_acceleration[0], res.fs, band=(1000, 5500))
+    found, _ = peak_near(freqs, spec, f0, 0.01)
+    assert abs(found / f0 - 1.0) < 1e-4
+
+
+def test_several_defects_at_once(nu1004):
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    ff = fault_frequencies(nu1004, cond)
+    both = [LocalizedDefect(location="outer_race", width=0.5e-3),
+            LocalizedDefect(location="inner_race", width=0.5e-3, position=1.0)]
+    res = simulate(nu1004, cond, both, duration=2.0, fs=25000, params=ModelParameters(slip=0))
+    assert res.fault == "inner_race+outer_race"
+    for f0 in (ff.bpfo, ff.bpfi):
+        found, _ = fault_line(res, f0)
+        assert abs(found / f0 - 1.0) < 1e-4
+
+
+def test_halving_the_step_changes_little(nu1004):
+    # Newmark is second order: from the step rule's dt to dt/2 and dt/4 the signal
+    # changes by a few percent (mostly the phase of the ringing), the error falls
+    # about fourfold per halving, and the fault line's amplitude moves < 1 %.
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    defect = LocalizedDefect(location="outer_race", width=0.5e-3)
+    base = simulate(nu1004, cond, defect, duration=0.2, fs=20000, rng=1)
+    runs = [base] + [
+        simulate(nu1004, cond, defect, duration=0.2, fs=20000, rng=1,
+                 params=ModelParameters(time_step=base.time_step / k)) for k in (2, 4)]
+    ref = runs[-1].casing_acceleration
+    err = [np.linalg.norm(r.casing_acceleration - ref) / np.linalg.norm(ref) for r in runs[:2]]
+    assert err[1] < 0.02  # dt/2 against dt/4 (stated tolerance: 2 % of the RMS)
+    assert err[0] / err[1] > 3.0  # second order (4 in the limit)
+    disp = [np.linalg.norm(r.displacement - runs[-1].displacement)
+            / np.linalg.norm(runs[-1].displacement[0]) for r in runs[:2]]
+    assert disp[1] < 1e-3
+    f0 = fault_frequencies(nu1004, cond).bpfo
+    amps = [fault_line(r, f0)[1] for r in runs]
+    assert_allclose(amps[1], amps[2], rtol=0.01)
+
+
+@pytest.mark.parametrize("params", [ModelParameters(),
+                                    ModelParameters.paper(unbalance_inner=5.0,
+                                                          unbalance_outer=3.0)])
+def test_compiled_kernel_matches_reference(nu1004, params):
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    defects = [LocalizedDefect(location="inner_race", width=0.5e-3, position=0.02),
+               LocalizedDefect(location="outer_race", width=0.4e-3, position=1.0),
+               LocalizedDefect(location="rolling_element", width=0.3e-3, element=2)]
+    kw = {"duration": 0.02, "fs": 20000, "rng": 3, "params": params}
+    fast = simulate(nu1004, cond, defects, **kw)
+    slow = simulate_reference(nu1004, cond, defects, **kw)
+    # Same algorithm, different arithmetic order and a power series for delta^(1/9):
+    # agreement to 1e-9 of each signal's peak (observed ~1e-12).
+    for name in ("displacement", "velocity", "acceleration", "casing_acceleration"):
+        a, b = getattr(fast, name), getattr(slow, name)
+        assert_allclose(a, b, rtol=0, atol=1e-9 * np.abs(b).max(), err_msg=name)
+    assert_allclose(fast.newton_iterations, slow.newton_iterations, rtol=1e-3)
+
+
+def test_seed_gives_bit_identical_output_and_slip_jitters_the_line(nu1004):
+    cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
+    d = LocalizedDefect(location="outer_race", width=0.5e-3)
+    p = ModelParameters(snr_db=20.0)
+    a = simulate(nu1004, cond, d, duration=0.1, fs=20000, params=p, rng=7)
+    b = simulate(nu1004, cond, d, duration=0.1, fs=20000, params=p, rng=7)
+    c = simulate(nu1004, cond, d, duration=0.1, fs=20000, params=p, rng=8)
+    assert_array_equal(a.casing_acceleration, b.casing_acceleration)
+    assert not np.array_equal(a.casing_acceleration, c.casing_acceleration)
+
+
+def test_noise_has_the_requested_snr(nu1004):
+    cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
+    d = LocalizedDefect(location="outer_race", width=0.5e-3)
+    clean = simulate(nu1004, cond, d, duration=0.2, fs=20000, rng=5)
+    noisy = simulate(nu1004, cond, d, duration=0.2, fs=20000, rng=5,
+                     params=ModelParameters(snr_db=6.0))
+    noise = noisy.casing_acceleration - clean.casing_acceleration
+    snr = 10 * np.log10(clean.casing_acceleration.var(axis=1) / noise.var(axis=1))
+    assert_allclose(snr, 6.0, atol=0.3)  # sample variance of 4000 samples
+
+
+def test_threads_give_the_serial_result(nu1004):
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    jobs = [(LocalizedDefect(location=loc, width=0.5e-3), seed)
+            for loc in ("inner_race", "outer_race") for seed in (1, 2)]
+
+    def run(job):
+        return simulate(nu1004, cond, job[0], duration=0.2, fs=20000, rng=job[1])
+
+    serial = [run(j) for j in jobs]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        parallel = list(pool.map(run, jobs))
+    for s, p in zip(serial, parallel, strict=True):
+        assert_array_equal(s.casing_acceleration, p.casing_acceleration)
+
+
+def test_bearing_carries_the_load_on_average(nu1004):
+    # The supported outer race reacts W: its mean displacement is W / k_s.
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    res = simulate(nu1004, cond, None, duration=0.2, fs=20000, rng=1)
+    k_s = res.params.outer_support_stiffness
+    assert_allclose(res.displacement[2].mean() * k_s, 300.0, rtol=1e-3)
+    assert abs(res.displacement[3].mean() * k_s) < 0.3
+
+
+def test_reversing_both_senses_changes_only_the_mirror_image(nu1004):
+    # Turning both races the other way, with the defect mirrored about the load axis
+    # (x), mirrors the motion: x unchanged, y reversed.
+    d = LocalizedDefect(location="outer_race", width=0.5e-3, position=0.3)
+    mirrored = LocalizedDefect(location="outer_race", width=0.5e-3,
+                               position=-0.3 - d.angular_width(nu1004))
+    p = ModelParameters.paper()
+    a = simulate(nu1004, OperatingCondition.from_rpm(1000, -625, radial_load=300), d,
+                 duration=0.05, fs=20000, params=p)
+    b = simulate(nu1004, OperatingCondition.from_rpm(-1000, 625, radial_load=300), mirrored,
+                 duration=0.05, fs=20000, params=p)
+    scale = np.abs(a.acceleration).max()
+    assert_allclose(b.acceleration[[0, 2]], a.acceleration[[0, 2]], atol=1e-6 * scale)
+    assert_allclose(b.acceleration[[1, 3]], -a.acceleration[[1, 3]], atol=1e-6 * scale)
+
+
+def test_to_recording_carries_truth_that_regenerates_the_signal(nu1004):
+    cond = OperatingCondition.from_rpm(1000, 625, radial_load=250)
+    d = LocalizedDefect(location="inner_race", width=0.3e-3, depth=5e-6, position=0.4)
+    res = simulate(nu1004, cond, d, duration=0.1, fs=20000, rng=11,
+                   params=ModelParameters(snr_db=10.0, slip=0.02))
+    rec = res.to_recording()
+    assert rec.channel_names == ("casing_x", "casing_y")
+    assert rec.channels[0].unit == "m/s^2"
+    assert rec.bearing == nu1004 and rec.condition == cond
+    truth = dict(rec.truth)
+    assert truth["fault"] == "inner_race" and truth["seed"] == 11
+    assert_allclose([truth["defect_width_mm"], truth["defect_depth_mm"]], [0.3, 5e-3])
+    json.dumps(truth)  # JSON-safe
+    defects = [LocalizedDefect(**x) for x in json.loads(truth["defects"])]
+    params = ModelParameters(**json.loads(truth["model_parameters"]))
+    again = simulate(rec.bearing, rec.condition, defects, duration=truth["duration_s"],
+                     fs=truth["fs"], params=params, rng=truth["seed"])
+    assert_array_equal(again.to_recording().data, rec.data)
+    assert res.to_recording(channels=("y",)).channel_names == ("casing_y",)
+    with pytest.raises(InvalidParameterError, match="'channels'"):
+        res.to_recording(channels=("z",))
+
+
+def test_progress_is_reported_to_the_end(nu1004):
+    calls = []
+    cond = OperatingCondition.from_rpm(1000, 0, radial_load=300)
+    simulate(nu1004, cond, None, duration=0.5, fs=20000,
+             progress=lambda done, total: calls.append((done, total)))
+    assert calls[-1] == (10000, 10000)
+    assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
+
+
+def test_anti_aliasing_removes_content_above_the_output_nyquist(nu1004):
+    # The casing resonance at 9 kHz is above the 4 kHz Nyquist of fs = 8 kHz: with
+    # proper anti-aliasing the decimated signal is much weaker than the full one.
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    d = LocalizedDefect(location="outer_race", width=0.5e-3)
+    p = ModelParameters(transfer_frequency=9000.0, slip=0.0)
+    low = simulate(nu1004, cond, d, duration=0.2, fs=8000, params=p)
+    high = simulate(nu1004, cond, d, duration=0.2, fs=40000, params=p)
+    freqs, psd = scipy.signal.welch(high.casing_acceleration[0], high.fs, nperseg=2048)
+
+    def rms_below(f):
+        return np.sqrt(np.trapezoid(psd[freqs < f], freqs[freqs < f]))
+
+    assert high.casing_acceleration[0].std() > 10 * rms_below(4000)  # aliasing would show
+    assert 0.9 * rms_below(3000) < low.casing_acceleration[0].std() < 1.05 * rms_below(4000)
+
+
+# -- bad input ---------------------------------------------------------------------
+
+COND = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+
+
+@pytest.mark.parametrize(("defect", "kwargs", "match"), [
+    (None, {"duration": 0.0, "fs": 20000}, "'duration'"),
+    (None, {"duration": -1.0, "fs": 20000}, "'duration'"),
+    (None, {"duration": 1.0, "fs": 0.0}, "'fs'"),
+    ({"location": "inner_race", "width": 6e-3}, {"duration": 1.0, "fs": 20000},
+     "smaller than the element diameter"),
+    ({"location": "inner_race", "width": 0.5e-3}, {"duration": 1.0, "fs": 4000},
+     r"'fs'.*2 x 10 harmonics x 206.7 Hz"),
+    ({"location": "outer_race", "width": 0.5e-3},
+     {"duration": 1.0, "fs": 20000, "params": ModelParameters(time_step=3e-6)},
+     "'time_step'.*divide"),
+    ({"location": "outer_race", "width": 0.05e-3},
+     {"duration": 1.0, "fs": 20000, "params": ModelParameters(time_step=2.5e-5)},
+     "'time_step'.*defect"),
+])
+def test_bad_parameters_give_clear_errors(nu1004, defect, kwargs, match):
+    d = None if defect is None else LocalizedDefect(**defect)
+    with pytest.raises(InvalidParameterError, match=match):
+        simulate(nu1004, COND, d, **kwargs)
+
+
+def test_negative_width_is_rejected_at_construction():
+    with pytest.raises(InvalidParameterError, match="'width'"):
+        LocalizedDefect(location="inner_race", width=-0.5e-3)
+
+
+def test_zero_rollers_is_rejected():
+    with pytest.raises(InvalidParameterError, match="'n_elements'"):
+        BearingGeometry(n_elements=0, element_diameter=5e-3, pitch_diameter=30e-3)
+
+
+def test_no_load_and_wrong_types_are_rejected(nu1004):
+    with pytest.raises(InvalidParameterError, match="'radial_load'"):
+        simulate(nu1004, OperatingCondition(inner_race_hz=10.0), duration=0.1, fs=20000)
+    with pytest.raises(TypeError, match="defect must"):
+        simulate(nu1004, COND, "inner", duration=0.1, fs=20000)
+    with pytest.raises(TypeError, match="bearing must"):
+        simulate("nu1004", COND, duration=0.1, fs=20000)
+
+
+def test_newton_failure_raises_simulation_error_with_the_time(nu1004):
+    p = ModelParameters(newton_tol=1e-30, max_iter=2)
+    d = LocalizedDefect(location="outer_race", width=0.5e-3)
+    with pytest.raises(SimulationError, match=r"did not converge at t = [0-9.e-]+ s"):
+        simulate(nu1004, COND, d, duration=0.01, fs=20000, params=p)
+
+
+def test_divergence_raises_simulation_error(nu1004):
+    # An absurdly soft support and a huge load push the races apart beyond 0.1 d.
+    p = ModelParameters(outer_support_stiffness=1e3, contact_stiffness=1e3)
+    cond = OperatingCondition.from_rpm(1000, 0, radial_load=1e4)
+    with pytest.raises((SimulationError, InvalidParameterError), match="diverged|t ="):
+        simulate(nu1004, cond, None, duration=0.05, fs=20000, params=p)
+
+
+def test_step_rule_resolves_contact_and_defect(nu1004):
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    res = simulate(nu1004, cond, LocalizedDefect(location="outer_race", width=0.05e-3),
+                   duration=0.01, fs=20000)
+    f_high = res.static.natural_frequencies[-1]
+    assert res.time_step <= 1.0 / (25 * 1.2 * f_high)
+    rel = 2 * math.pi * fault_frequencies(nu1004, cond).bpfo / nu1004.n_elements
+    passage = LocalizedDefect(location="outer_race", width=0.05e-3).angular_width(nu1004) / rel
+    assert res.time_step <= passage / 10
+    assert_allclose(1.0 / (res.fs * res.time_step), round(1.0 / (res.fs * res.time_step)))
+
+
+def test_slip_spreads_the_fault_line(envelope_runs, nu1004):
+    # 1 % random cage slip: the line stays within 0.5 % of BPFO but spreads, so its
+    # peak falls well below the slip-free one (amplitude spread over neighbouring bins).
+    exact = envelope_runs("counter-rotation", "outer_race")
+    f0 = fault_frequencies(nu1004, exact.condition).bpfo
+    slipping = simulate(nu1004, exact.condition, exact.defects, duration=exact.duration,
+                        fs=exact.fs, params=ModelParameters(slip=0.01), rng=3)
+    found, amp = fault_line(slipping, f0)
+    _, amp_exact = fault_line(exact, f0)
+    assert abs(found / f0 - 1.0) < 5e-3
+    assert amp < 0.85 * amp_exact
+
+
+def test_without_rng_a_seed_is_drawn_and_recorded(nu1004):
+    cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
+    a = simulate(nu1004, cond, None, duration=0.02, fs=20000)
+    b = simulate(nu1004, cond, None, duration=0.02, fs=20000, rng=a.seed)
+    assert isinstance(a.seed, int)
+    assert_array_equal(a.casing_acceleration, b.casing_acceleration)
+    assert simulate(nu1004, cond, None, duration=0.02, fs=20000,
+                    rng=np.random.default_rng(1)).seed is None
+
+
+
+@pytest.mark.parametrize("rotation", list(SPEEDS))
+def test_inner_race_line_carries_sidebands_at_the_inner_speed(envelope_runs, rotation):
+    # The inner-race defect turns through the load zone once per inner-race turn: the
+    # envelope shows BPFI +- f_i (model-notes, Modulation). Had the defect not moved with
+    # its race, neither the line at BPFI nor these sidebands would be there.
+    res = envelope_runs(rotation, "inner_race")
+    ff = fault_frequencies(res.bearing, res.condition)
+    freqs, spec = envelope_spectrum(res.casing_acceleration[0], res.fs, band=BAND)
+    for side in (-1.0, 1.0):
+        f0 = ff.bpfi + side * ff.inner_modulation
+        found, amp = peak_near(freqs, spec, f0, 0.005)
+        assert abs(found / f0 - 1.0) < 1e-4
+        assert amp > 10 * np.median(spec[np.abs(freqs - f0) < 5.0])

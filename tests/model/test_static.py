@@ -1,0 +1,81 @@
+"""Static load distribution against an independent solution."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.optimize
+from numpy.testing import assert_allclose
+
+from cmtool import BearingGeometry, OperatingCondition, example_bearing
+from cmtool.exceptions import InvalidParameterError
+from cmtool.model import ModelParameters, contact_stiffness, static_load_distribution
+
+
+def palmgren_k(length_mm: float) -> float:
+    # One roller-race contact: delta[mm] = 3.84e-5 Q^0.9 / l^0.8; two in series.
+    k_one_mm = (3.84e-5 / length_mm**0.8) ** (-10 / 9)  # N/mm^(10/9)
+    return k_one_mm * 1000 ** (10 / 9) / 2 ** (10 / 9)
+
+
+def independent(bearing, load, k, n, cage_angle):
+    """Scalar root of W = sum K (u cos th - c/2)^n cos th (load on the x axis)."""
+    theta = cage_angle + 2 * np.pi * np.arange(bearing.n_elements) / bearing.n_elements
+    gap = bearing.radial_clearance / 2
+
+    def balance(u):
+        d = np.maximum(u * np.cos(theta) - gap, 0.0)
+        return np.sum(k * d**n * np.cos(theta)) - load
+
+    u = scipy.optimize.brentq(balance, gap, gap + 1e-3, xtol=1e-16, rtol=1e-14)
+    q = k * np.maximum(u * np.cos(theta) - gap, 0.0) ** n
+    return u, q
+
+
+def test_palmgren_stiffness_of_the_nu1004():
+    # model-notes item 3: 8.06e4 l^(8/9) N/mm^(10/9), x 2154.4, / 2^(10/9).
+    assert_allclose(palmgren_k(6.0), 8.06e4 * 6.0 ** (8 / 9) * 2154.4 / 2 ** (10 / 9),
+                    rtol=2e-3)  # 8.06e4 and 2154.4 are the notes' rounded values
+    assert_allclose(contact_stiffness(example_bearing()), palmgren_k(6.0), rtol=2e-3)
+
+
+@pytest.mark.parametrize("cage_angle", [0.0, math.pi / 13])
+@pytest.mark.parametrize("load", [50.0, 300.0, 2000.0])
+def test_nu1004_distribution_matches_independent_solution(load, cage_angle):
+    b = example_bearing()
+    params = ModelParameters(cage_angle=cage_angle)
+    s = static_load_distribution(b, OperatingCondition(inner_race_hz=0.0, radial_load=load),
+                                 params=params)
+    u, q = independent(b, load, contact_stiffness(b), 10 / 9, cage_angle)
+    assert s.n_loaded == np.count_nonzero(q > 0)
+    assert_allclose(s.max_load, q.max(), rtol=1e-8)
+    assert_allclose(s.element_loads, q, rtol=1e-8, atol=1e-9 * load)
+    rel = s.displacement[0:2] - s.displacement[2:4]
+    assert_allclose(rel, [u, 0.0], rtol=1e-9, atol=1e-15)
+    # The supported outer race carries the whole load.
+    assert_allclose(s.displacement[2] * params.outer_support_stiffness, load, rtol=1e-9)
+
+
+def test_clearance_narrows_the_load_zone():
+    b = example_bearing()
+    tight = BearingGeometry(n_elements=13, element_diameter=b.element_diameter,
+                            pitch_diameter=b.pitch_diameter, element_length=6e-3,
+                            radial_clearance=0.0)
+    cond = OperatingCondition(inner_race_hz=0.0, radial_load=300.0)
+    s_loose = static_load_distribution(b, cond)
+    s_tight = static_load_distribution(tight, cond)
+    assert s_tight.n_loaded > s_loose.n_loaded
+    assert s_tight.max_load < s_loose.max_load
+
+
+def test_stribeck_constant_for_zero_clearance_point_contact():
+    # Stribeck: Q_max = 4.37 W / Z for point contact without clearance (many balls).
+    b = BearingGeometry(n_elements=24, element_diameter=8e-3, pitch_diameter=80e-3,
+                        element_type="ball")
+    s = static_load_distribution(b, OperatingCondition(inner_race_hz=0.0, radial_load=1000.0))
+    assert_allclose(s.max_load * b.n_elements / 1000.0, 4.37, rtol=0.01)
+
+
+def test_no_load_is_rejected():
+    with pytest.raises(InvalidParameterError, match="'radial_load'"):
+        static_load_distribution(example_bearing(), OperatingCondition(inner_race_hz=10.0))
