@@ -20,7 +20,7 @@ from ._validation import check_fs
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 
-__all__ = ["UNITS", "Channel", "Recording"]
+__all__ = ["UNITS", "Channel", "Recording", "channel_row"]
 
 STANDARD_GRAVITY = 9.80665  # m/s^2 per g
 
@@ -75,6 +75,19 @@ class Channel:
     def to_si(self) -> float:
         """Factor that converts this channel's values to SI units."""
         return UNITS[self.unit][1]
+
+
+def channel_row(channels: tuple[Channel, ...], name: str | int) -> int:
+    """Return the row of the channel called ``name``, or check an integer row."""
+    if isinstance(name, int | np.integer) and not isinstance(name, bool):
+        if 0 <= int(name) < len(channels):
+            return int(name)
+        raise RecordingError(f"Channel index {name} out of range for {len(channels)} channel(s).")
+    names = [c.name for c in channels]
+    if name not in names:
+        listed = ", ".join(map(repr, names))
+        raise RecordingError(f"No channel {name!r}; the recording has {listed}.")
+    return names.index(name)
 
 
 def _readonly(data: Any) -> NDArray[np.floating]:
@@ -196,18 +209,7 @@ class Recording:
 
     def channel_index(self, name: str | int) -> int:
         """Return the row of channel ``name`` (or check an integer index)."""
-        if isinstance(name, int | np.integer) and not isinstance(name, bool):
-            if 0 <= int(name) < self.n_channels:
-                return int(name)
-            raise RecordingError(
-                f"Channel index {name} out of range for {self.n_channels} channel(s)."
-            )
-        names = self.channel_names
-        if name not in names:
-            raise RecordingError(
-                f"No channel {name!r}; the recording has {', '.join(map(repr, names))}."
-            )
-        return names.index(name)
+        return channel_row(self.channels, name)
 
     def channel(self, name: str | int) -> NDArray[np.floating]:
         """Return the samples of one channel (a read-only 1-D view)."""

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import Channel, Recording
+from ..recording import Channel, Recording, channel_row
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -223,19 +223,10 @@ class RecordingFile:
             return list(range(len(self.channels)))
         if isinstance(channels, str | int):
             channels = [channels]
-        rows = []
-        for ch in channels:
-            if isinstance(ch, int) and not isinstance(ch, bool):
-                if not 0 <= ch < len(self.channels):
-                    raise RecordingError(f"{self.path.name}: channel index {ch} out of range "
-                                         f"for {len(self.channels)} channel(s).")
-                rows.append(ch)
-            elif ch in self.channel_names:
-                rows.append(self.channel_names.index(ch))
-            else:
-                raise RecordingError(f"{self.path.name}: no channel {ch!r}; the file has "
-                                     f"{', '.join(map(repr, self.channel_names))}.")
-        return rows
+        try:
+            return [channel_row(self.channels, ch) for ch in channels]
+        except RecordingError as exc:
+            raise RecordingError(f"{self.path.name}: {exc}") from None
 
     def read(self, channels: Sequence[str | int] | str | int | None = None, *,
              start: int = 0, stop: int | None = None) -> Recording:
