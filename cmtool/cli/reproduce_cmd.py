@@ -1,0 +1,68 @@
+"""``cmtool reproduce``: rerun the seed paper's validation and parameter study."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import InvalidParameterError
+from ._common import show_progress
+
+
+def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
+    """Register ``reproduce``."""
+    p = subparsers.add_parser(
+        "reproduce", parents=parents,
+        help="reproduce the seed paper: Table 2, Figs. 9-13 and a claims table",
+        description="Simulate the seed paper's validation cases (Table 2, Figs. 9-11) and "
+                    "its SR studies (Figs. 12-13) with cmtool's model, and write PNG "
+                    "figures and report.md, with a table of the paper's claims against "
+                    "what the model gives. The full run takes about a minute on 2 cores.",
+    )
+    p.add_argument("-o", "--output", default="cmtool-reproduce", metavar="DIR",
+                   help="folder for report.md and the figures (default: cmtool-reproduce)")
+    p.add_argument("--quick", action="store_true",
+                   help="coarser grids and shorter signals (a few seconds)")
+    p.add_argument("--workers", type=int, default=2, metavar="N",
+                   help="worker processes (default 2; 1 runs in this process)")
+    p.add_argument("--seed", type=int, default=None, metavar="N",
+                   help="root seed of the simulations (default 20261213)")
+    p.add_argument("--no-figures", action="store_true", help="write report.md only")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the reproduction and write the report; print its path."""
+    from ..reproduce import ReproduceConfig, run_reproduction, write_report
+
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():  # fail before a minute of simulation
+        raise InvalidParameterError(f"Invalid value for the '-o/--output' parameter. Allowed "
+                                    f"values are folders, but got the file {str(out)!r} "
+                                    "instead.")
+    changes = {} if args.seed is None else {"seed": args.seed}
+    config = ReproduceConfig.quick(**changes) if args.quick else ReproduceConfig.full(**changes)
+    enabled = show_progress(args)
+    bar: Any = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if not enabled:
+            return
+        if bar is None:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, unit="sim", desc="cmtool reproduce", leave=False)
+        bar.n = done
+        bar.refresh()
+
+    try:
+        result = run_reproduction(config, workers=args.workers, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    report = write_report(result, args.output, figures=not args.no_figures)
+    if not args.quiet:
+        print(f"{report} ({result.n_simulations} simulations in {result.run_time:.1f} s)")
+    return 0

@@ -1,0 +1,181 @@
+"""``cmtool reproduce --quick`` end to end: the report's Table 2 against the kinematics.
+
+The quick run (54 short simulations on 2 worker processes) takes about 10 s.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+
+import matplotlib.image
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from cmtool import InvalidParameterError, OperatingCondition, example_bearing, fault_frequencies
+from cmtool.cli import main
+from cmtool.reproduce import PAPER_TABLE2, ReproduceConfig, run_reproduction
+from cmtool.reproduce._report import FIGURES, TABLE2_HEADING
+
+SENSE = {"co-rotation": "co", "counter-rotation": "counter"}
+LOCATION = {"inner race (BPFI)": "inner_race", "outer race (BPFO)": "outer_race"}
+
+
+def table_after(text: str, heading: str) -> list[list[str]]:
+    """The first Markdown table after ``heading``, without its header rows."""
+    lines = text.splitlines()
+    start = lines.index(heading)
+    rows = []
+    for line in lines[start + 1:]:
+        if line.startswith("|"):
+            rows.append([c.strip() for c in line.strip("|").split("|")])
+        elif rows:
+            break
+    return rows[2:]
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    t0 = time.perf_counter()
+    code = main(["reproduce", "--quick", "-q", "-o", str(out)])
+    elapsed = time.perf_counter() - t0
+    assert code == 0
+    return out, (out / "report.md").read_text(), elapsed
+
+
+def test_quick_run_is_quick(quick_report):
+    _, _, elapsed = quick_report
+    assert elapsed < 60.0  # the issue allows 2 minutes on 2 cores; it takes about 10 s
+
+
+def test_table2_kinematics_column_is_the_kinematics(quick_report):
+    _, text, _ = quick_report
+    rows = table_after(text, TABLE2_HEADING)
+    assert len(rows) == 4
+    bearing = example_bearing()
+    for row in rows:
+        sense, location = SENSE[row[0]], LOCATION[row[1]]
+        outer = 625.0 if sense == "co" else -625.0
+        ff = fault_frequencies(bearing, OperatingCondition.from_rpm(1000, outer,
+                                                                    radial_load=200))
+        expected = ff.bpfi if location == "inner_race" else ff.bpfo
+        # printed with 3 decimals
+        assert_allclose(float(row[2]), expected, rtol=0, atol=6e-4)
+
+
+def test_table2_hand_values(quick_report):
+    # model-notes: co 47.702 / 33.548 Hz, counter 206.707 / 145.376 Hz
+    _, text, _ = quick_report
+    kin = {(SENSE[r[0]], LOCATION[r[1]]): float(r[2])
+           for r in table_after(text, TABLE2_HEADING)}
+    assert kin == {("co", "inner_race"): 47.702, ("co", "outer_race"): 33.548,
+                   ("counter", "inner_race"): 206.707, ("counter", "outer_race"): 145.376}
+
+
+def test_table2_simulated_peaks_match_the_kinematics(quick_report):
+    _, text, _ = quick_report
+    df = 1.0 / (ReproduceConfig.quick().validation_duration - ReproduceConfig.quick().settle)
+    for row in table_after(text, TABLE2_HEADING):
+        kin, sim = float(row[2]), float(row[3])
+        # within one bin of the envelope spectrum, and the paper's 1 % claim
+        assert abs(sim - kin) <= df
+        assert abs(sim - kin) / kin < 0.01
+        # the printed error column agrees with the two frequencies, both printed with
+        # 3 decimals (+-5e-4 Hz each) and the error with 3 decimals of a percent
+        err = float(row[4].rstrip(" %")) / 100
+        assert_allclose(err, (sim - kin) / kin, rtol=0, atol=1e-3 / kin + 5e-6)
+
+
+def test_table2_paper_column_and_errata(quick_report):
+    _, text, _ = quick_report
+    rows = table_after(text, TABLE2_HEADING)
+    marked = {}
+    for row in rows:
+        key = (SENSE[row[0]], LOCATION[row[1]])
+        assert float(row[5]) == PAPER_TABLE2[key]
+        marked[key] = row[6]
+    assert marked[("co", "outer_race")] == "-"
+    assert "misprint" in marked[("co", "inner_race")]
+    assert "47.70" in marked[("co", "inner_race")]
+    assert "swapped" in marked[("counter", "inner_race")]
+    assert "swapped" in marked[("counter", "outer_race")]
+
+
+def test_figures_are_written_and_open(quick_report):
+    out, text, _ = quick_report
+    for name, _caption in FIGURES.values():
+        img = matplotlib.image.imread(out / name)
+        assert img.shape[0] > 300 and img.shape[1] > 600
+        assert np.ptp(img[..., :3]) > 0.5  # not a blank canvas
+        assert f"]({name})" in text
+
+
+def test_claims_table_has_every_claim_with_a_verdict(quick_report):
+    _, text, _ = quick_report
+    rows = table_after(text, "## 5. Claims of the paper against the model")
+    assert len(rows) == 7
+    for row in rows:
+        assert row[3].strip("*") in ("holds", "partly", "does not hold")
+        assert row[5]  # a reason is given
+    claims = " ".join(r[1] for r in rows)
+    for words in ("defect size", "radial load", "counter-rotation than in co-rotation",
+                  "inner-race defect than for an outer-race", "harmonics"):
+        assert words in claims
+
+
+def test_report_states_open_parameters_version_and_run_time(quick_report):
+    _, text, _ = quick_report
+    for words in ("roller length", "support stiffness", "defect depth", "simulated duration",
+                  "output sample rate", "slip, the casing transfer path and sensor noise are "
+                  "switched off", "cmtool 0.", "run time", "--quick"):
+        assert words in text
+    assert re.search(r"run time \d+\.\d s for \d+ simulations on 2 worker", text)
+
+
+def test_workers_do_not_change_the_result():
+    cfg = ReproduceConfig.quick(widths=(0.5e-3, 1.0e-3), loads=(200.0, 400.0),
+                                validation_duration=0.3, sweep_duration=0.2)
+    one = run_reproduction(cfg, workers=1)
+    two = run_reproduction(cfg, workers=2)
+    for key, values in one.width_sweep.sr.items():
+        assert_allclose(two.width_sweep.sr[key], values, rtol=1e-12, atol=0)
+    assert [r.simulated for r in one.table2] == [r.simulated for r in two.table2]
+
+
+def test_cli_rejects_bad_workers(capsys, tmp_path):
+    assert main(["reproduce", "--quick", "--workers", "0", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "'workers'" in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_rejects_a_file_as_output(capsys, tmp_path):
+    target = tmp_path / "file.txt"
+    target.write_text("x")
+    cfg_args = ["reproduce", "--quick", "--no-figures", "-q", "-o", str(target)]
+    assert main(cfg_args) == 2
+    assert "'-o/--output'" in capsys.readouterr().err
+
+
+def test_write_report_rejects_a_file(tmp_path):
+    from cmtool.reproduce import write_report
+
+    target = tmp_path / "file.txt"
+    target.write_text("x")
+    cfg = ReproduceConfig.quick(widths=(0.5e-3, 1.0e-3), loads=(200.0, 400.0),
+                                validation_duration=1.0, sweep_duration=0.2)
+    result = run_reproduction(cfg, workers=1)
+    with pytest.raises(InvalidParameterError, match="'out_dir'"):
+        write_report(result, target)
+
+
+@pytest.mark.slow
+def test_full_run_within_ten_minutes(tmp_path):
+    t0 = time.perf_counter()
+    assert main(["reproduce", "-q", "-o", str(tmp_path)]) == 0
+    assert time.perf_counter() - t0 < 600.0
+    text = (tmp_path / "report.md").read_text()
+    for row in table_after(text, TABLE2_HEADING):
+        assert abs(float(row[3]) - float(row[2])) / float(row[2]) < 0.001
+    assert len(table_after(text, "SR [m/s^2], SR amplitude against defect width:")) == 20
