@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    python bench/bench_dsp.py            # all four benchmarks (the HDF5 one writes ~740 MB)
+    python bench/bench_dsp.py            # all four benchmarks (the HDF5 one writes ~370 MB)
     python bench/bench_dsp.py --quick    # skip the 1-hour HDF5 recording (uses 5 minutes)
 
 Figures (best of ``--repeat`` runs, BLAS and FFT pinned to one thread):

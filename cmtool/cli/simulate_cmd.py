@@ -71,8 +71,6 @@ def _params(args: argparse.Namespace) -> Any:
     from ..model import ModelParameters
 
     values: dict[str, Any] = {}
-    if args.paper:
-        values.update(slip=0.0, transfer_path=False, snr_db=None)
     if args.slip is not None:
         values["slip"] = args.slip
     if args.snr_db is not None:
@@ -87,7 +85,7 @@ def _params(args: argparse.Namespace) -> Any:
         values["max_harmonic"] = args.max_harmonic
     if args.unbalance_n is not None:
         values["unbalance_inner"], values["unbalance_outer"] = args.unbalance_n
-    return ModelParameters(**values)
+    return ModelParameters.paper(**values) if args.paper else ModelParameters(**values)
 
 
 def run(args: argparse.Namespace) -> int:

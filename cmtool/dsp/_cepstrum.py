@@ -14,11 +14,11 @@ __all__ = ["cepstrum_prewhiten"]
 def cepstrum_prewhiten(x: ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
     """Cepstrum pre-whitening ``ifft(X / |X|)``: unit magnitude, phase kept.
 
-    Setting the real cepstrum to zero everywhere except at quefrency 0 is the same as
-    dividing the spectrum by its magnitude. Discrete components (shaft and gear
-    harmonics) lose their dominance because every bin gets the same magnitude, while
-    the impulses of a bearing fault survive because they live in the phase: aligned
-    phases across a wide band still add up to an impulse.
+    Setting the real cepstrum to zero everywhere except at quefrency 0 is the same,
+    up to a constant gain, as dividing the spectrum by its magnitude. Discrete
+    components (shaft and gear harmonics) lose their dominance because every bin gets
+    the same magnitude, while the impulses of a bearing fault survive because they
+    live in the phase: aligned phases across a wide band still add up to an impulse.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Helpers shared by the DSP modules: axis handling, windows and band checks (private)."""
+"""Helpers shared by the DSP modules: axis, option, band, segment and window checks (private)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,10 @@ from typing import Any
 import numpy as np
 from scipy import signal as _signal
 
-from .._validation import as_signal, invalid
+from .._validation import as_signal, check_int, invalid
 
-__all__ = ["as_1d_signal", "check_axis", "check_band", "get_window", "signal_along"]
+__all__ = ["as_1d_signal", "check_axis", "check_band", "check_bool", "check_segments",
+           "get_window", "rfft_freqs", "signal_along"]
 
 
 def check_axis(x: np.ndarray, axis: Any) -> int:
@@ -68,6 +69,36 @@ def check_band(band: Any, fs: float, *, name: str = "band") -> tuple[float | Non
     if low is not None and high is not None and not low < high:
         raise invalid(name, allowed, band)
     return low, high
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """Return ``value`` as a bool if it is one (numpy bools too), else raise."""
+    if not isinstance(value, bool | np.bool_):
+        raise invalid(name, "True and False", value)
+    return bool(value)
+
+
+def check_segments(nperseg: Any, noverlap: Any, n: int, *, minimum: int,
+                   default_overlap: float) -> tuple[int, int]:
+    """Return validated ``(nperseg, noverlap)`` for frames of a signal of ``n`` samples.
+
+    ``minimum <= nperseg <= n`` and ``0 <= noverlap < nperseg``; a None ``noverlap`` is
+    ``int(default_overlap * nperseg)``.
+    """
+    nperseg = check_int("nperseg", nperseg, minimum=minimum)
+    if nperseg > n:
+        raise invalid("nperseg", f"integers in [{minimum}, {n}] (the signal length)", nperseg)
+    if noverlap is None:
+        return nperseg, int(default_overlap * nperseg)
+    noverlap = check_int("noverlap", noverlap, minimum=0)
+    if noverlap >= nperseg:
+        raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)", noverlap)
+    return nperseg, noverlap
+
+
+def rfft_freqs(nfft: int, fs: float) -> np.ndarray:
+    """Frequencies ``k fs / nfft`` [Hz] of the ``nfft // 2 + 1`` bins of a real FFT."""
+    return np.arange(nfft // 2 + 1) * (fs / nfft)
 
 
 @functools.lru_cache(maxsize=8)

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._validation import check_fs, check_int, invalid
-from ._common import check_band, signal_along
+from ._common import check_band, check_bool, signal_along
 from ._filters import _gain
 
 __all__ = ["analytic_signal", "envelope"]
@@ -46,7 +46,17 @@ def _band_and_hilbert(x: np.ndarray, fs: float | None, band: tuple | None, order
     return xb, h
 
 
+def _magnitude(xb: np.ndarray, h: np.ndarray, squared: bool) -> np.ndarray:
+    """Squared envelope ``xb**2 + h**2`` of a signal and its Hilbert transform, or its root."""
+    out = xb * xb
+    out += h * h
+    if not squared:
+        np.sqrt(out, out=out)
+    return out
+
+
 def _check_fs_band(fs: Any, band: Any, order: Any) -> tuple[float | None, tuple | None, int]:
+    """Validate ``order`` and ``band``; ``fs`` may be None only without a band."""
     order = check_int("order", order, minimum=1)
     if band is None:
         return (None if fs is None else check_fs(fs)), None, order
@@ -134,12 +144,7 @@ def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,
     1.50 0.50
     """
     fs, lohi, order = _check_fs_band(fs, band, order)
-    if not isinstance(squared, bool | np.bool_):
-        raise invalid("squared", "True and False", squared)
+    squared = check_bool("squared", squared)
     arr, ax = signal_along(x, axis)
-    moved = np.moveaxis(arr, ax, -1)
-    xb, h = _band_and_hilbert(moved, fs, lohi, order)
-    out = xb * xb + h * h
-    if not squared:
-        np.sqrt(out, out=out)
-    return np.moveaxis(out, -1, ax)
+    xb, h = _band_and_hilbert(np.moveaxis(arr, ax, -1), fs, lohi, order)
+    return np.moveaxis(_magnitude(xb, h, squared), -1, ax)

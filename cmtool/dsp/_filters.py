@@ -16,11 +16,13 @@ __all__ = ["bandpass", "zero_phase_gain"]
 
 def _design(fs: float, band: tuple[float | None, float | None], order: int) -> np.ndarray:
     low, high = band
-    if low is not None and high is not None:
-        return _signal.butter(order, (low, high), btype="bandpass", fs=fs, output="sos")
-    if high is not None:
-        return _signal.butter(order, high, btype="lowpass", fs=fs, output="sos")
-    return _signal.butter(order, low, btype="highpass", fs=fs, output="sos")
+    if low is None:
+        edges, btype = high, "lowpass"
+    elif high is None:
+        edges, btype = low, "highpass"
+    else:
+        edges, btype = (low, high), "bandpass"
+    return _signal.butter(order, edges, btype=btype, fs=fs, output="sos")
 
 
 def bandpass(x: ArrayLike, fs: float, band: Any, *, order: int = 4,
@@ -70,6 +72,7 @@ def bandpass(x: ArrayLike, fs: float, band: Any, *, order: int = 4,
     order = check_int("order", order, minimum=1)
     arr, ax = signal_along(x, axis)
     sos = _design(fs, lohi, order)
+    # sosfiltfilt's default padlen, checked here so that a short signal gets our message
     padlen = 3 * (2 * len(sos) + 1 - min((sos[:, 2] == 0).sum(), (sos[:, 5] == 0).sum()))
     if arr.shape[ax] <= padlen:
         raise invalid("x", f"signals longer than {padlen} samples for a filter of order "
@@ -88,7 +91,7 @@ def zero_phase_gain(freqs: ArrayLike, fs: float, band: Any, *,
     Parameters
     ----------
     freqs : array_like
-        Frequencies in Hz, in ``[0, fs/2]``.
+        Frequencies in Hz, in ``[0, fs/2]`` (values outside are clipped to it).
     fs : float
         Sample rate in Hz.
     band : (float or None, float or None)

@@ -6,6 +6,8 @@ array otherwise. Ratios of an all-zero signal are NaN (0/0), without a warning.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -27,37 +29,67 @@ __all__ = [
     "sqrt_amplitude",
 ]
 
-INDICATOR_NAMES = ("sqrt_amplitude", "rms", "peak", "crest_factor", "kurtosis", "skewness",
-                   "impulse_factor", "shape_factor", "clearance_factor")
-"""Keys of the dict returned by :func:`indicators`, in order."""
-
-
 def _out(value: np.ndarray) -> float | NDArray[np.float64]:
     return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=np.float64)
 
 
 def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Return ``a / b`` where ``b != 0``, else inf (NaN for 0/0), without a warning."""
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(b != 0, a / np.where(b != 0, b, 1.0), np.where(a != 0, np.inf, np.nan))
 
 
-def _sr(x: np.ndarray, axis: int) -> np.ndarray:
-    return np.mean(np.sqrt(np.abs(x)), axis=axis) ** 2
+class _Stats:
+    """The reductions of ``x`` along ``axis`` the indicators are made of, each computed once."""
+
+    def __init__(self, x: np.ndarray, axis: int) -> None:
+        self.x, self.axis = x, axis
+
+    @functools.cached_property
+    def sr(self) -> np.ndarray:
+        return np.mean(np.sqrt(np.abs(self.x)), axis=self.axis) ** 2
+
+    @functools.cached_property
+    def rms(self) -> np.ndarray:
+        return np.sqrt(np.mean(np.square(self.x), axis=self.axis))
+
+    @functools.cached_property
+    def peak(self) -> np.ndarray:
+        return np.max(np.abs(self.x), axis=self.axis)
+
+    @functools.cached_property
+    def mean_abs(self) -> np.ndarray:
+        return np.mean(np.abs(self.x), axis=self.axis)
+
+    @functools.cached_property
+    def moments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Central moments ``(m2, m3, m4)`` (biased estimators)."""
+        centred = self.x - np.mean(self.x, axis=self.axis, keepdims=True)
+        sq = centred * centred
+        return (np.mean(sq, axis=self.axis), np.mean(sq * centred, axis=self.axis),
+                np.mean(sq * sq, axis=self.axis))
 
 
-def _rms(x: np.ndarray, axis: int) -> np.ndarray:
-    return np.sqrt(np.mean(np.square(x), axis=axis))
+# One definition per indicator, shared by its function and by indicators().
+_FORMULAS: dict[str, Callable[[_Stats], np.ndarray]] = {
+    "sqrt_amplitude": lambda s: s.sr,
+    "rms": lambda s: s.rms,
+    "peak": lambda s: s.peak,
+    "crest_factor": lambda s: _ratio(s.peak, s.rms),
+    "kurtosis": lambda s: _ratio(s.moments[2], s.moments[0] ** 2),
+    "skewness": lambda s: _ratio(s.moments[1], s.moments[0] ** 1.5),
+    "impulse_factor": lambda s: _ratio(s.peak, s.mean_abs),
+    "shape_factor": lambda s: _ratio(s.rms, s.mean_abs),
+    "clearance_factor": lambda s: _ratio(s.peak, s.sr),
+}
+
+INDICATOR_NAMES = tuple(_FORMULAS)
+"""Keys of the dict returned by :func:`indicators`, in order."""
 
 
-def _peak(x: np.ndarray, axis: int) -> np.ndarray:
-    return np.max(np.abs(x), axis=axis)
-
-
-def _moments(x: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    centred = x - np.mean(x, axis=axis, keepdims=True)
-    sq = centred * centred
-    return (np.mean(sq, axis=axis), np.mean(sq * centred, axis=axis),
-            np.mean(sq * sq, axis=axis))
+def _indicator(name: str, x: ArrayLike, axis: int) -> float | NDArray[np.float64]:
+    arr, ax = signal_along(x, axis)
+    return _out(_FORMULAS[name](_Stats(arr, ax)))
 
 
 def sqrt_amplitude(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -84,8 +116,7 @@ def sqrt_amplitude(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float6
     >>> print(f"{sqrt_amplitude([1.0, -4.0, 9.0, 0.0]):.4f}")  # ((1 + 2 + 3 + 0) / 4)**2
     2.2500
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_sr(arr, ax))
+    return _indicator("sqrt_amplitude", x, axis)
 
 
 def rms(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -108,8 +139,7 @@ def rms(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
     >>> print(f"{rms([3.0, -3.0, 3.0, -3.0]):.1f}")
     3.0
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_rms(arr, ax))
+    return _indicator("rms", x, axis)
 
 
 def peak(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -132,8 +162,7 @@ def peak(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
     >>> print(f"{peak([1.0, -7.5, 2.0]):.1f}")
     7.5
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_peak(arr, ax))
+    return _indicator("peak", x, axis)
 
 
 def crest_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -157,8 +186,7 @@ def crest_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]
     >>> print(f"{crest_factor(np.sin(np.linspace(0, 2 * np.pi, 1000, endpoint=False))):.4f}")
     1.4142
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_ratio(_peak(arr, ax), _rms(arr, ax)))
+    return _indicator("crest_factor", x, axis)
 
 
 def kurtosis(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -184,9 +212,7 @@ def kurtosis(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
     >>> print(f"{kurtosis([1.0, -1.0, 1.0, -1.0]):.1f}")
     1.0
     """
-    arr, ax = signal_along(x, axis)
-    m2, _, m4 = _moments(arr, ax)
-    return _out(_ratio(m4, m2 * m2))
+    return _indicator("kurtosis", x, axis)
 
 
 def skewness(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -209,9 +235,7 @@ def skewness(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
     >>> print(f"{skewness([0.0, 0.0, 0.0, 4.0]):.4f}")
     1.1547
     """
-    arr, ax = signal_along(x, axis)
-    m2, m3, _ = _moments(arr, ax)
-    return _out(_ratio(m3, m2 ** 1.5))
+    return _indicator("skewness", x, axis)
 
 
 def impulse_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -234,8 +258,7 @@ def impulse_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float6
     >>> print(f"{impulse_factor([0.0, 0.0, 0.0, 4.0]):.1f}")
     4.0
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_ratio(_peak(arr, ax), np.mean(np.abs(arr), axis=ax)))
+    return _indicator("impulse_factor", x, axis)
 
 
 def shape_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -258,8 +281,7 @@ def shape_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]
     >>> print(f"{shape_factor([0.0, 0.0, 0.0, 4.0]):.1f}")
     2.0
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_ratio(_rms(arr, ax), np.mean(np.abs(arr), axis=ax)))
+    return _indicator("shape_factor", x, axis)
 
 
 def clearance_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.float64]:
@@ -282,8 +304,7 @@ def clearance_factor(x: ArrayLike, *, axis: int = -1) -> float | NDArray[np.floa
     >>> print(f"{clearance_factor([0.0, 0.0, 0.0, 4.0]):.1f}")  # 4 / (2 / 4)**2
     16.0
     """
-    arr, ax = signal_along(x, axis)
-    return _out(_ratio(_peak(arr, ax), _sr(arr, ax)))
+    return _indicator("clearance_factor", x, axis)
 
 
 def indicators(x: ArrayLike, *, axis: int = -1) -> dict[str, Any]:
@@ -312,20 +333,5 @@ def indicators(x: ArrayLike, *, axis: int = -1) -> dict[str, Any]:
     3.0 True
     """
     arr, ax = signal_along(x, axis)
-    sr = _sr(arr, ax)
-    r = _rms(arr, ax)
-    pk = _peak(arr, ax)
-    mean_abs = np.mean(np.abs(arr), axis=ax)
-    m2, m3, m4 = _moments(arr, ax)
-    values = {
-        "sqrt_amplitude": sr,
-        "rms": r,
-        "peak": pk,
-        "crest_factor": _ratio(pk, r),
-        "kurtosis": _ratio(m4, m2 * m2),
-        "skewness": _ratio(m3, m2 ** 1.5),
-        "impulse_factor": _ratio(pk, mean_abs),
-        "shape_factor": _ratio(r, mean_abs),
-        "clearance_factor": _ratio(pk, sr),
-    }
-    return {name: _out(values[name]) for name in INDICATOR_NAMES}
+    stats = _Stats(arr, ax)
+    return {name: _out(formula(stats)) for name, formula in _FORMULAS.items()}

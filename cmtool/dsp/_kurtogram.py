@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._validation import check_fs, check_int, invalid
-from ._common import as_1d_signal, get_window
+from ._common import as_1d_signal, check_segments, get_window, rfft_freqs
 from ._results import Band, Kurtogram
 
 __all__ = ["fast_kurtogram", "kurtogram_levels", "spectral_kurtosis"]
@@ -20,7 +20,6 @@ __all__ = ["fast_kurtogram", "kurtogram_levels", "spectral_kurtosis"]
 logger = logging.getLogger(__name__)
 
 _TRANSITION = 0.125  # half width of each band's transition, as a fraction of the bandwidth
-_MIN_BAND_SAMPLES = 16
 
 
 def kurtogram_levels(nlevel: int) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -83,14 +82,13 @@ def _envelope_kurtosis(c, out):  # pragma: no cover - compiled
         out[i] = (s4 / m) / (s2 / m) ** 2 - 2.0 if s2 > 0 else 0.0
 
 
-def _band_kurtosis(spec: np.ndarray, n: int, n_bands: int, margin: int) -> np.ndarray:
-    """Kurtosis of the complex envelope of each of ``n_bands`` equal bands of [0, fs/2].
+def _band_layout(n: int, n_bands: int, margin: int) -> tuple[np.ndarray, np.ndarray]:
+    """First padded-spectrum bin of each of ``n_bands`` equal bands of [0, fs/2], and the gain.
 
-    ``spec`` is the one-sided spectrum (complex64) zero-padded by ``margin`` bins on
-    both sides. Each band keeps its bins plus a raised-cosine transition of
-    ``_TRANSITION`` times the bandwidth on each side (a power-complementary filter
-    bank), is inverse transformed at the reduced rate, and gives
-    ``E|c|^4 / (E|c|^2)^2 - 2``.
+    Each band keeps its bins plus a raised-cosine transition of ``_TRANSITION`` times
+    the bandwidth on each side (a power-complementary filter bank); ``gain`` (float32)
+    has the inverse-FFT length of one band, and the spectrum is padded by ``margin``
+    bins at the start.
     """
     bins_per_band = (n / 2) / n_bands
     half = _TRANSITION * bins_per_band
@@ -99,11 +97,19 @@ def _band_kurtosis(spec: np.ndarray, n: int, n_bands: int, margin: int) -> np.nd
     rel = np.arange(m) - half  # bin position relative to the band's lower edge
     up = np.clip((rel + half) / (2 * half), 0.0, 1.0)
     down = np.clip((bins_per_band + half - rel) / (2 * half), 0.0, 1.0)
-    gain = np.sin(0.5 * np.pi * np.minimum(up, down)).astype(np.float32)
-    sub = np.empty((n_bands, m), dtype=np.complex64)
+    return starts, np.sin(0.5 * np.pi * np.minimum(up, down)).astype(np.float32)
+
+
+def _band_kurtosis(spec: np.ndarray, starts: np.ndarray, gain: np.ndarray) -> np.ndarray:
+    """Kurtosis ``E|c|^4 / (E|c|^2)^2 - 2`` of the complex envelope of each band.
+
+    ``spec`` is the padded one-sided spectrum (complex64); each band's weighted bins
+    are inverse transformed at the reduced rate.
+    """
+    sub = np.empty((starts.size, gain.size), dtype=np.complex64)
     _gather(spec, starts, gain, sub)
     c = _fft.ifft(sub, axis=-1, overwrite_x=True)
-    out = np.empty(n_bands)
+    out = np.empty(starts.size)
     _envelope_kurtosis(c, out)
     return out
 
@@ -177,15 +183,17 @@ def fast_kurtogram(x: ArrayLike, fs: float, *, nlevel: int = 7) -> Kurtogram:
                       nlevel)
     levels, n_bands = kurtogram_levels(nlevel)
     spec = _fft.rfft(arr - arr.mean())
-    margin = int(math.ceil(_TRANSITION * n / 2)) + 2
-    padded = np.zeros(spec.size + 2 * margin + 2 * _MIN_BAND_SAMPLES + n // 2 + 4,
+    margin = int(math.ceil(_TRANSITION * n / 2)) + 2  # room for the first band's transition
+    layouts = [_band_layout(n, int(nb), margin) for nb in n_bands]
+    # zeros after the spectrum up to the end of the last band's inverse-FFT length
+    padded = np.zeros(max(starts[-1] + gain.size for starts, gain in layouts),
                       dtype=np.complex64)
     padded[margin:margin + spec.size] = spec
     ncols = 3 * 2 ** nlevel
     kurt = np.empty((levels.size, ncols))
     best = (-np.inf, 0, 0)
-    for row, nb in enumerate(n_bands):
-        values = _band_kurtosis(padded, n, int(nb), margin)
+    for row, (nb, (starts, gain)) in enumerate(zip(n_bands, layouts, strict=True)):
+        values = _band_kurtosis(padded, starts, gain)
         kurt[row] = np.repeat(values, ncols // nb)
         i = int(np.argmax(values))
         if values[i] > best[0]:
@@ -241,13 +249,7 @@ def spectral_kurtosis(x: ArrayLike, fs: float, *, nperseg: int, noverlap: int | 
     fs = check_fs(fs)
     arr = as_1d_signal(x)
     n = arr.shape[0]
-    nperseg = check_int("nperseg", nperseg, minimum=4)
-    if nperseg > n:
-        raise invalid("nperseg", f"integers in [4, {n}] (the signal length)", nperseg)
-    noverlap = 3 * nperseg // 4 if noverlap is None else check_int("noverlap", noverlap,
-                                                                   minimum=0)
-    if noverlap >= nperseg:
-        raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)", noverlap)
+    nperseg, noverlap = check_segments(nperseg, noverlap, n, minimum=4, default_overlap=0.75)
     win = get_window(window, nperseg)
     step = nperseg - noverlap
     frames = np.lib.stride_tricks.sliding_window_view(arr - arr.mean(), nperseg)[::step]
@@ -262,4 +264,4 @@ def spectral_kurtosis(x: ArrayLike, fs: float, *, nperseg: int, noverlap: int | 
     count = frames.shape[0]
     with np.errstate(divide="ignore", invalid="ignore"):
         sk = np.where(s2 > 0, (s4 / count) / np.where(s2 > 0, s2 / count, 1.0) ** 2 - 2.0, 0.0)
-    return np.arange(s2.size) * (fs / nperseg), sk
+    return rfft_freqs(nperseg, fs), sk

@@ -20,8 +20,9 @@ compiled O(n L) loop.
 
 from __future__ import annotations
 
+import functools
 import logging
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from types import MappingProxyType
 from typing import Any, Literal
 
@@ -242,12 +243,9 @@ def _as_se(se: Any, n: int) -> tuple[int | None, np.ndarray | None]:
     if length > n:
         raise invalid("se", f"structuring elements no longer than the signal ({n} samples)",
                       f"a structuring element of {length} samples")
-    if values is not None and np.all(values == values[0]):
-        if values[0] != 0:
-            # A constant SE is a flat one plus an offset; keep the general path exact.
-            return None, values
+    if values is None or not np.any(values):  # an all-zero array is a flat SE: fast path
         return length, None
-    return (length, None) if values is None else (None, values)
+    return None, values
 
 
 def _rows(x: np.ndarray, axis: int) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -291,13 +289,12 @@ def _dilate2d(x2d: np.ndarray, flat: int | None, values: np.ndarray | None) -> n
     return out
 
 
-def _prepare(x: ArrayLike, se: Any, axis: int):
+def _apply(x: ArrayLike, se: Any, axis: int, operator: str) -> np.ndarray:
+    """Validate ``x`` and ``se`` and apply one operator of :data:`MORPHOLOGICAL_OPERATORS`."""
     arr, ax = signal_along(x, axis)
     flat, values = _as_se(se, arr.shape[ax])
     x2d, shape = _rows(arr, ax)
-    return x2d, shape, ax, flat, values
-
-
+    return _unrows(_combine(x2d, flat, values, operator), shape, ax)
 
 
 def erosion(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
@@ -325,8 +322,7 @@ def erosion(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.
     >>> erosion([3.0, 1.0, 4.0, 1.0, 5.0, 9.0], 3).tolist()
     [1.0, 1.0, 1.0, 1.0, 1.0, 5.0]
     """
-    x2d, shape, ax, flat, values = _prepare(x, se, axis)
-    return _unrows(_erode2d(x2d, flat, values), shape, ax)
+    return _apply(x, se, axis, "erosion")
 
 
 def dilation(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
@@ -354,8 +350,7 @@ def dilation(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np
     >>> dilation([3.0, 1.0, 4.0, 1.0, 5.0, 9.0], 3).tolist()
     [3.0, 4.0, 4.0, 5.0, 9.0, 9.0]
     """
-    x2d, shape, ax, flat, values = _prepare(x, se, axis)
-    return _unrows(_dilate2d(x2d, flat, values), shape, ax)
+    return _apply(x, se, axis, "dilation")
 
 
 def opening(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
@@ -385,8 +380,7 @@ def opening(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.
     >>> opening([0.0, 0.0, 5.0, 0.0, 0.0, 2.0, 2.0, 2.0], 3).tolist()
     [0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 2.0, 2.0]
     """
-    x2d, shape, ax, flat, values = _prepare(x, se, axis)
-    return _unrows(_dilate2d(_erode2d(x2d, flat, values), flat, values), shape, ax)
+    return _apply(x, se, axis, "opening")
 
 
 def closing(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
@@ -416,8 +410,7 @@ def closing(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.
     >>> closing([0.0, 0.0, -5.0, 0.0, 0.0], 3).tolist()
     [0.0, 0.0, 0.0, 0.0, 0.0]
     """
-    x2d, shape, ax, flat, values = _prepare(x, se, axis)
-    return _unrows(_erode2d(_dilate2d(x2d, flat, values), flat, values), shape, ax)
+    return _apply(x, se, axis, "closing")
 
 
 # --------------------------------------------------------------------------- combinations
@@ -440,71 +433,88 @@ def _flat_average(x2d: np.ndarray, length: int, work: list[np.ndarray]) -> np.nd
     return a
 
 
-def _combine(x2d: np.ndarray, flat: int | None, values: np.ndarray | None,
-             operator: str) -> np.ndarray:
-    """Apply one combination operator to rows; flat SEs reuse E(E(y)) = E_(2L-1)(y)."""
-    if flat is not None and operator == "average":
-        return _flat_average(x2d, flat, [np.empty_like(x2d) for _ in range(3)])
-    ero = _erode2d(x2d, flat, values) if operator not in ("dilation", "closing") else None
-    dil = _dilate2d(x2d, flat, values) if operator not in ("erosion", "opening") else None
-    if operator == "erosion":
-        return ero
-    if operator == "dilation":
-        return dil
-    if operator == "gradient":
-        return dil - ero
-    fused = flat is not None and operator in ("open_close", "close_open", "average")
-    need_op = not fused and operator not in ("closing", "blackhat", "open_close")
-    need_cl = not fused and operator not in ("opening", "tophat", "close_open")
-    op = _dilate2d(ero, flat, values) if need_op else None
-    cl = _erode2d(dil, flat, values) if need_cl else None
-    if operator == "opening":
-        return op
-    if operator == "closing":
-        return cl
-    if operator == "tophat":
-        return x2d - op
-    if operator == "blackhat":
-        return cl - x2d
-    if operator == "difference":
-        return cl - op
-    if operator == "midrange":
-        return 0.5 * (op + cl)
-    # open-close, close-open and their average
-    if flat is not None:
-        before, after = _origin(flat)
-        # O(C(x)) = D(E(E(D(x)))) = D(E2(dil)), C(O(x)) = E(D(D(E(x)))) = E(D2(ero))
-        oc = _flat(_flat(dil, 2 * before, 2 * after, 1.0), after, before, -1.0) \
-            if operator != "close_open" else None
-        co = _flat(_flat(ero, 2 * after, 2 * before, -1.0), before, after, 1.0) \
-            if operator != "open_close" else None
-    else:
-        oc = _dilate2d(_erode2d(cl, flat, values), flat, values) \
-            if operator != "close_open" else None
-        co = _erode2d(_dilate2d(op, flat, values), flat, values) \
-            if operator != "open_close" else None
-    if operator == "open_close":
-        return oc
-    if operator == "close_open":
-        return co
-    return 0.5 * (oc + co)
+class _Family:
+    """The erosion family of one SE on rows ``x``, each member computed once, when needed.
+
+    For a flat SE, ``E(E(y)) = E'(y)`` and ``D(D(y)) = D'(y)`` with the doubled window
+    (exact with the ignore-outside boundary rule), which saves a pass in the
+    open-closing and close-opening.
+    """
+
+    def __init__(self, x: np.ndarray, flat: int | None, values: np.ndarray | None) -> None:
+        self.x, self._length, self._values = x, flat, values
+
+    def _ero(self, y: np.ndarray) -> np.ndarray:
+        return _erode2d(y, self._length, self._values)
+
+    def _dil(self, y: np.ndarray) -> np.ndarray:
+        return _dilate2d(y, self._length, self._values)
+
+    @functools.cached_property
+    def erosion(self) -> np.ndarray:
+        return self._ero(self.x)
+
+    @functools.cached_property
+    def dilation(self) -> np.ndarray:
+        return self._dil(self.x)
+
+    @functools.cached_property
+    def opening(self) -> np.ndarray:
+        return self._dil(self.erosion)
+
+    @functools.cached_property
+    def closing(self) -> np.ndarray:
+        return self._ero(self.dilation)
+
+    @functools.cached_property
+    def open_close(self) -> np.ndarray:
+        if self._length is None:
+            return self._dil(self._ero(self.closing))
+        before, after = _origin(self._length)  # D(E(E(D(x)))) = D(E2(D(x)))
+        return _flat(_flat(self.dilation, 2 * before, 2 * after, 1.0), after, before, -1.0)
+
+    @functools.cached_property
+    def close_open(self) -> np.ndarray:
+        if self._length is None:
+            return self._ero(self._dil(self.opening))
+        before, after = _origin(self._length)  # E(D(D(E(x)))) = E(D2(E(x)))
+        return _flat(_flat(self.erosion, 2 * after, 2 * before, -1.0), before, after, 1.0)
 
 
-MORPHOLOGICAL_OPERATORS: Mapping[str, str] = MappingProxyType({
-    "erosion": "x ⊖ g",
-    "dilation": "x ⊕ g",
-    "opening": "O(x) = (x ⊖ g) ⊕ g",
-    "closing": "C(x) = (x ⊕ g) ⊖ g",
-    "open_close": "O(C(x))",
-    "close_open": "C(O(x))",
-    "average": "(O(C(x)) + C(O(x))) / 2  (open-closing / close-opening average)",
-    "midrange": "(O(x) + C(x)) / 2",
-    "gradient": "(x ⊕ g) - (x ⊖ g)  (morphological gradient)",
-    "tophat": "x - O(x)  (white top-hat: positive impulses)",
-    "blackhat": "C(x) - x  (black top-hat: negative impulses)",
-    "difference": "C(x) - O(x)  (difference filter: impulses of both signs)",
-})
+# name: (formula shown to users, how to compute it from the family)
+_OPERATORS: dict[str, tuple[str, Callable[[_Family], np.ndarray]]] = {
+    "erosion": ("x ⊖ g", lambda f: f.erosion),
+    "dilation": ("x ⊕ g", lambda f: f.dilation),
+    "opening": ("O(x) = (x ⊖ g) ⊕ g", lambda f: f.opening),
+    "closing": ("C(x) = (x ⊕ g) ⊖ g", lambda f: f.closing),
+    "open_close": ("O(C(x))", lambda f: f.open_close),
+    "close_open": ("C(O(x))", lambda f: f.close_open),
+    "average": ("(O(C(x)) + C(O(x))) / 2  (open-closing / close-opening average)",
+                lambda f: 0.5 * (f.open_close + f.close_open)),
+    "midrange": ("(O(x) + C(x)) / 2", lambda f: 0.5 * (f.opening + f.closing)),
+    "gradient": ("(x ⊕ g) - (x ⊖ g)  (morphological gradient)",
+                 lambda f: f.dilation - f.erosion),
+    "tophat": ("x - O(x)  (white top-hat: positive impulses)", lambda f: f.x - f.opening),
+    "blackhat": ("C(x) - x  (black top-hat: negative impulses)", lambda f: f.closing - f.x),
+    "difference": ("C(x) - O(x)  (difference filter: impulses of both signs)",
+                   lambda f: f.closing - f.opening),
+}
+
+MORPHOLOGICAL_OPERATORS: Mapping[str, str] = MappingProxyType(
+    {name: formula for name, (formula, _) in _OPERATORS.items()})
 """Names accepted by the ``operator`` parameter and the operator each computes."""
+
+
+def _combine(x2d: np.ndarray, flat: int | None, values: np.ndarray | None, operator: str,
+             work: list[np.ndarray] | None = None) -> np.ndarray:
+    """Apply one operator to rows; always a new array or one of the ``work`` buffers.
+
+    The flat ``'average'``, the most used, runs in the three ``work`` buffers
+    (allocated here when None), which the multiscale filter reuses across scales.
+    """
+    if flat is not None and operator == "average":
+        return _flat_average(x2d, flat, work or [np.empty_like(x2d) for _ in range(3)])
+    return _OPERATORS[operator][1](_Family(x2d, flat, values))
 
 
 def morphological_filter(x: ArrayLike, se: int | ArrayLike, *,
@@ -548,8 +558,7 @@ def morphological_filter(x: ArrayLike, se: int | ArrayLike, *,
     1.0
     """
     check_option("operator", operator, MORPHOLOGICAL_OPERATORS)
-    x2d, shape, ax, flat, values = _prepare(x, se, axis)
-    return _unrows(_combine(x2d, flat, values, operator), shape, ax)
+    return _apply(x, se, axis, operator)
 
 
 def multiscale_morphological_filter(
@@ -636,7 +645,8 @@ def multiscale_morphological_filter(
         raise invalid("height", "None for shape='flat'", height)
     if isinstance(weights, str):
         check_option("weights", weights, ("equal", "kurtosis"))
-        w_fixed = None
+        w_fixed = (None if weights == "kurtosis"
+                   else np.full(len(scale_list), 1.0 / len(scale_list)))
     else:
         w_fixed = np.asarray(weights, dtype=np.float64)
         if (w_fixed.shape != (len(scale_list),) or not np.all(np.isfinite(w_fixed))
@@ -648,30 +658,29 @@ def multiscale_morphological_filter(
         height = check_positive("height", height)
 
     x2d, shp = _rows(arr, ax)
-    outputs = np.empty((len(scale_list),) + x2d.shape) if weights == "kurtosis" else None
-    y = np.zeros_like(x2d) if outputs is None else None
     work = [np.empty_like(x2d) for _ in range(3)] if shape == "flat" else None
-    for i, s in enumerate(scale_list):
+
+    def scale_output(s: int) -> np.ndarray:
+        """``F(x; g_s)`` for every row: a fresh array or one of the ``work`` buffers."""
         if shape == "flat":
-            out_s = (_flat_average(x2d, s, work) if operator == "average"
-                     else _combine(x2d, s, None, operator))
-        else:
-            out_s = np.empty_like(x2d)
-            for r in range(x2d.shape[0]):
-                h = height if height is not None else 0.1 * float(np.std(x2d[r]))
-                if h <= 0:
-                    out_s[r] = _combine(x2d[r:r + 1], s, None, operator)[0]
-                else:
-                    g = structuring_element(s, shape, height=h)
-                    out_s[r] = _combine(x2d[r:r + 1], None, g, operator)[0]
-        if outputs is not None:
-            outputs[i] = out_s
-        else:
-            wi = w_fixed[i] if w_fixed is not None else 1.0 / len(scale_list)
-            out_s *= wi  # out_s is a work buffer or a fresh array: scaling it in place is safe
+            return _combine(x2d, s, None, operator, work)
+        out = np.empty_like(x2d)
+        for r in range(x2d.shape[0]):
+            h = height if height is not None else 0.1 * float(np.std(x2d[r]))
+            g = structuring_element(s, shape, height=h) if h > 0 else None
+            out[r] = _combine(x2d[r:r + 1], s if g is None else None, g, operator)[0]
+        return out
+
+    if w_fixed is not None:
+        y = np.zeros_like(x2d)
+        for s, w_s in zip(scale_list, w_fixed, strict=True):
+            out_s = scale_output(s)
+            out_s *= w_s  # the work buffers are rewritten by the next scale anyway
             y += out_s
-    if outputs is None:
         return _unrows(y, shp, ax)
+    outputs = np.empty((len(scale_list),) + x2d.shape)
+    for i, s in enumerate(scale_list):
+        outputs[i] = scale_output(s)
     centred = outputs - outputs.mean(axis=-1, keepdims=True)
     m2 = np.mean(centred ** 2, axis=-1)
     m4 = np.mean(centred ** 4, axis=-1)

@@ -148,9 +148,10 @@ def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol:
                 continue
             pk = _peak_near(spectrum.freqs, spectrum.amplitude, target, tol)
             floor = _noise_floor(spectrum.freqs, spectrum.amplitude, pk.freq, width, exclude)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                snr = float(np.divide(pk.amplitude, floor)) if floor > 0 else (
-                    float("inf") if pk.amplitude > 0 else float("nan"))
+            if floor > 0:
+                snr = pk.amplitude / floor
+            else:  # a zero floor, or NaN when no bin of the floor band is left
+                snr = float("inf") if pk.amplitude > 0 else float("nan")
             lines.append(HarmonicLine(order=k, sideband=m, target=target, peak=pk,
                                       floor=floor, snr=snr))
     return HarmonicFamily(f0=f0, spacing=spacing, tol=tol, lines=tuple(lines))

@@ -16,7 +16,8 @@ SpectrumKind = Literal["amplitude", "envelope", "squared_envelope"]
 _KINDS = ("amplitude", "envelope", "squared_envelope")
 
 
-def _readonly(values: Any, name: str) -> NDArray[np.float64]:
+def _readonly(values: Any) -> NDArray[np.float64]:
+    """Return a read-only float64 copy, so that a frozen result cannot change under its user."""
     arr = np.array(values, dtype=np.float64, copy=True)
     arr.setflags(write=False)
     return arr
@@ -80,8 +81,8 @@ class Spectrum:
     n_averages: int = 1
 
     def __post_init__(self) -> None:
-        freqs = _readonly(self.freqs, "freqs")
-        amplitude = _readonly(self.amplitude, "amplitude")
+        freqs = _readonly(self.freqs)
+        amplitude = _readonly(self.amplitude)
         if freqs.ndim != 1 or amplitude.ndim < 1 or amplitude.shape[-1] != freqs.shape[0]:
             raise invalid("amplitude", "arrays whose last axis matches freqs",
                           f"shapes {amplitude.shape} and {freqs.shape}")
@@ -116,8 +117,8 @@ class Spectrum:
         (exact for a Gaussian peak; for a Hann-windowed line the amplitude is at most 4%
         high and the frequency within 0.02 bin; a boxcar window needs zero padding, as
         it reads up to 27% low between bins); bins of zero amplitude fall back to the
-        linear parabola. When the window
-        holds no local maximum (a monotonic slope), the largest bin is returned as is.
+        linear parabola. When the window holds no local maximum (a monotonic slope),
+        the largest bin is returned as is.
 
         Parameters
         ----------
@@ -277,7 +278,7 @@ class Kurtogram:
 
     def __post_init__(self) -> None:
         for name in ("levels", "freqs", "kurtosis"):
-            object.__setattr__(self, name, _readonly(getattr(self, name), name))
+            object.__setattr__(self, name, _readonly(getattr(self, name)))
 
     def level_bands(self, row: int) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
         """Band centres (Hz), bandwidth (Hz) and kurtosis of the bands of row ``row``."""

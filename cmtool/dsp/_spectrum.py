@@ -10,8 +10,8 @@ from numpy.typing import ArrayLike
 from scipy import fft as _fft
 
 from .._validation import as_signal, check_fs, check_int, invalid
-from ._common import check_band, get_window, signal_along
-from ._envelope import _band_and_hilbert, _check_fs_band
+from ._common import check_band, check_bool, check_segments, get_window, rfft_freqs, signal_along
+from ._envelope import _band_and_hilbert, _magnitude
 from ._results import Spectrum
 
 __all__ = ["amplitude_spectrum", "envelope_spectrum", "envelope_spectrum_welch"]
@@ -25,10 +25,13 @@ def _check_nfft(nfft: Any, n: int) -> int:
     return check_int("nfft", nfft, minimum=n)
 
 
-def _check_bool(name: str, value: Any) -> bool:
-    if not isinstance(value, bool | np.bool_):
-        raise invalid(name, "True and False", value)
-    return bool(value)
+def _check_envelope_options(fs: Any, band: Any, squared: Any, detrend: Any, order: Any
+                            ) -> tuple[float, tuple | None, bool, bool, int]:
+    """Validate the options common to both envelope spectra (``fs`` is required)."""
+    fs = check_fs(fs)
+    lohi = None if band is None else check_band(band, fs)
+    return (fs, lohi, check_bool("squared", squared), check_bool("detrend", detrend),
+            check_int("order", order, minimum=1))
 
 
 def _amplitude(frames: np.ndarray, win: np.ndarray, nfft: int) -> np.ndarray:
@@ -79,16 +82,14 @@ def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: i
     """
     fs = check_fs(fs)
     arr, ax = signal_along(x, axis)
-    detrend = _check_bool("detrend", detrend)
+    detrend = check_bool("detrend", detrend)
     moved = np.moveaxis(arr, ax, -1)
     n = moved.shape[-1]
     nfft = _check_nfft(nfft, n)
     win = get_window(window, n)
     if detrend:
         moved = moved - moved.mean(axis=-1, keepdims=True)
-    amp = _amplitude(moved, win, nfft)
-    freqs = np.arange(amp.shape[-1]) * (fs / nfft)
-    return Spectrum(freqs, amp, "amplitude", fs, nfft, 1)
+    return Spectrum(rfft_freqs(nfft, fs), _amplitude(moved, win, nfft), "amplitude", fs, nfft, 1)
 
 
 def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: bool = True,
@@ -139,24 +140,18 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     >>> print(f"{p.freq:.1f} {p.amplitude:.3f}")
     37.0 0.400
     """
-    fs, lohi, order = _check_fs_band(fs, band, order)
-    squared = _check_bool("squared", squared)
-    detrend = _check_bool("detrend", detrend)
+    fs, lohi, squared, detrend, order = _check_envelope_options(fs, band, squared, detrend,
+                                                                order)
     arr, ax = signal_along(x, axis)
     moved = np.moveaxis(arr, ax, -1)
     n = moved.shape[-1]
     nfft = _check_nfft(nfft, n)
     win = get_window(window, n)
-    xb, h = _band_and_hilbert(moved, fs, lohi, order)
-    env = xb * xb
-    env += h * h
-    if not squared:
-        np.sqrt(env, out=env)
+    env = _magnitude(*_band_and_hilbert(moved, fs, lohi, order), squared)
     if detrend:
         env -= env.mean(axis=-1, keepdims=True)
-    amp = _amplitude(env, win, nfft)
-    freqs = np.arange(amp.shape[-1]) * (fs / nfft)
-    return Spectrum(freqs, amp, "squared_envelope" if squared else "envelope", fs, nfft, 1)
+    return Spectrum(rfft_freqs(nfft, fs), _amplitude(env, win, nfft),
+                    "squared_envelope" if squared else "envelope", fs, nfft, 1)
 
 
 def _check_lazy(x: Any) -> tuple[Any, int]:
@@ -236,18 +231,10 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
     >>> print(f"{p.freq:.1f} {p.amplitude:.1f} {s.n_averages}")
     37.0 0.8 23
     """
-    fs = check_fs(fs)
-    lohi = None if band is None else check_band(band, fs)
-    order = check_int("order", order, minimum=1)
-    squared = _check_bool("squared", squared)
-    detrend = _check_bool("detrend", detrend)
+    fs, lohi, squared, detrend, order = _check_envelope_options(fs, band, squared, detrend,
+                                                                order)
     src, n = _check_lazy(x)
-    nperseg = check_int("nperseg", nperseg, minimum=2)
-    if nperseg > n:
-        raise invalid("nperseg", f"integers in [2, {n}] (the signal length)", nperseg)
-    noverlap = nperseg // 2 if noverlap is None else check_int("noverlap", noverlap, minimum=0)
-    if noverlap >= nperseg:
-        raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)", noverlap)
+    nperseg, noverlap = check_segments(nperseg, noverlap, n, minimum=2, default_overlap=0.5)
     pad = nperseg // 4 if pad is None else check_int("pad", pad, minimum=0)
     nfft = _check_nfft(nfft, nperseg)
     win = get_window(window, nperseg)
@@ -267,14 +254,12 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
                           f"NaN or Inf in samples {a} to {b}")
         xb, h = _band_and_hilbert(chunk, fs, lohi, order, gains)
         lo = start - a
-        seg = xb[lo:lo + nperseg] ** 2 + h[lo:lo + nperseg] ** 2
-        if not squared:
-            np.sqrt(seg, out=seg)
+        seg = _magnitude(xb[lo:lo + nperseg], h[lo:lo + nperseg], squared)
         if detrend:
             seg -= seg.mean()
         acc += _amplitude(seg, win, nfft) ** 2
     count = len(starts)
     amp = np.sqrt(acc / count)
     logger.debug("Welch envelope spectrum: %d segments of %d samples", count, nperseg)
-    freqs = np.arange(amp.size) * (fs / nfft)
-    return Spectrum(freqs, amp, "squared_envelope" if squared else "envelope", fs, nfft, count)
+    return Spectrum(rfft_freqs(nfft, fs), amp, "squared_envelope" if squared else "envelope",
+                    fs, nfft, count)

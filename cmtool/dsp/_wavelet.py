@@ -175,17 +175,15 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
                           f"wavelet {w.name!r}", level)
     rule = _RULES[threshold]
 
-    def shrink(details: list[np.ndarray], sigma: np.ndarray) -> list[np.ndarray]:
-        out = []
-        for d in details:
-            thr = rule(d, sigma, n)
-            out.append(_threshold(d, thr, mode))
-        return out
+    def shrink(coeffs: list[np.ndarray]) -> np.ndarray:
+        """Threshold the details ``coeffs[1:]`` in place; return the noise sigma per row."""
+        sigma = np.median(np.abs(coeffs[-1]), axis=-1, keepdims=True) / _MAD_TO_SIGMA
+        coeffs[1:] = [_threshold(d, rule(d, sigma, n), mode) for d in coeffs[1:]]
+        return sigma
 
     if method == "decimated":
         coeffs = pywt.wavedec(moved, w, mode="periodization", level=level, axis=-1)
-        sigma = np.median(np.abs(coeffs[-1]), axis=-1, keepdims=True) / _MAD_TO_SIGMA
-        coeffs[1:] = shrink(coeffs[1:], sigma)
+        sigma = shrink(coeffs)
         y = pywt.waverec(coeffs, w, mode="periodization", axis=-1)[..., :n]
     else:
         block = 2 ** level
@@ -195,8 +193,7 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
         padded = np.pad(moved, [(0, 0)] * (moved.ndim - 1) + [(left, extra - left)],
                         mode="symmetric")
         coeffs = pywt.swt(padded, w, level=level, axis=-1, trim_approx=True)
-        sigma = np.median(np.abs(coeffs[-1]), axis=-1, keepdims=True) / _MAD_TO_SIGMA
-        coeffs[1:] = shrink(coeffs[1:], sigma)
+        sigma = shrink(coeffs)
         y = pywt.iswt(coeffs, w, axis=-1)[..., left:left + n]
     logger.debug("wavelet_denoise: %s level %d, %s %s threshold, sigma %s", w.name, level,
                  threshold, mode, np.round(np.ravel(sigma)[:4], 6).tolist())

@@ -182,6 +182,12 @@ def defect_depth_profile(s: ArrayLike, angular_width: float, drop: float) -> NDA
     ndarray
         The drop [m], same shape as ``s``.
 
+    Raises
+    ------
+    InvalidParameterError
+        For a non-finite ``s``, an ``angular_width`` that is not positive and finite,
+        or a negative ``drop``.
+
     Examples
     --------
     >>> print(f"{float(defect_depth_profile(0.05, 0.1, 1e-5)):.1e}")
@@ -189,7 +195,12 @@ def defect_depth_profile(s: ArrayLike, angular_width: float, drop: float) -> NDA
     >>> print(float(defect_depth_profile(-0.05, 0.1, 1e-5)))
     0.0
     """
-    s = np.mod(np.asarray(s, dtype=np.float64), 2.0 * np.pi)
+    angular_width = check_positive("angular_width", angular_width)
+    drop = check_positive("drop", drop, allow_zero=True)
+    s = np.asarray(s, dtype=np.float64)
+    if not np.all(np.isfinite(s)):
+        raise invalid("s", "finite angles [rad]", "NaN or Inf")
+    s = np.mod(s, 2.0 * np.pi)
     inside = s <= angular_width
     return np.where(inside, drop * np.sin(np.pi * np.minimum(s, angular_width) / angular_width),
                     0.0)

@@ -6,8 +6,8 @@ rotation by the step's cage angle (exact sine/cosine every 1024 steps), a race
 defect touches at most one element (found directly, not by a loop over the
 elements), ``delta^(1/9)`` comes from a series about its last value when that
 is close, and the Newton system is solved in closed form from its 2 x 2 block
-structure. The kernel has no Python
-callbacks and releases the GIL, so simulations run in parallel threads.
+structure. The kernel has no Python callbacks and releases the GIL, so
+simulations run in parallel threads.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._defects import KIND_ELEMENT
+from ._defects import KIND_ELEMENT, KIND_INNER
 
 __all__ = ["N_OUT", "N_PARAM", "N_STATE", "run_chunk"]
 
@@ -34,6 +34,16 @@ _ROUNDOFF = 8.0 * np.finfo(np.float64).eps  # a Newton correction this small is 
 # Reassociation, contraction and approximate functions, but NaN and Inf kept
 # meaningful: the divergence check relies on them.
 _FAST = {"contract", "reassoc", "arcp", "afn"}
+
+
+@njit(cache=True, nogil=True)
+def _report(info, iterations, worst, t, value, code):  # pragma: no cover - compiled
+    """Fill ``info`` (see :func:`run_chunk`) and return ``code``."""
+    info[0] = iterations
+    info[1] = worst
+    info[2] = t
+    info[3] = value
+    return code
 
 
 @njit(cache=True, nogil=True, fastmath=_FAST)
@@ -142,7 +152,7 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
                     if s <= width:
                         gap[defect_ints[d, 1]] += drop * math.sin(math.pi * s / width)
             else:
-                om = omi if kind == 0 else omo
+                om = omi if kind == KIND_INNER else omo
                 # first element at or past the leading edge: theta_j - theta_d in [0, 2pi/z)
                 x = (om * t + pos - theta_c) * z_per_turn
                 jj = math.ceil(x)
@@ -224,30 +234,19 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
             q[3] += d3
             corr = max(max(abs(d0), abs(d1)), max(abs(d2), abs(d3)))
             if not corr < q_max:  # also catches NaN
-                info[0] = total_iter
-                info[1] = worst
-                info[2] = t
-                info[3] = corr
-                return DIVERGED
+                return _report(info, total_iter, worst, t, corr, DIVERGED)
             q_size = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])))
             if c0 * corr <= tol or corr <= _ROUNDOFF * q_size:
                 converged = True
                 break
         if not converged:
-            info[0] = total_iter
-            info[1] = worst
-            info[2] = t
-            info[3] = corr
-            return NO_CONVERGENCE
+            return _report(info, total_iter, worst, t, corr, NO_CONVERGENCE)
         total_iter += it
         if it > worst:
             worst = it
-        if abs(q[0] - q[2]) + abs(q[1] - q[3]) > q_max:
-            info[0] = total_iter
-            info[1] = worst
-            info[2] = t
-            info[3] = abs(q[0] - q[2]) + abs(q[1] - q[3])
-            return DIVERGED
+        separation = abs(q[0] - q[2]) + abs(q[1] - q[3])
+        if separation > q_max:
+            return _report(info, total_iter, worst, t, separation, DIVERGED)
         for i in range(4):
             acc[i] = c0 * (q[i] - qn[i]) - c2 * vn[i] - an[i]
             vn[i] = vn[i] + half_dt * (an[i] + acc[i])
@@ -279,11 +278,7 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
     state[4], state[5] = zx, zy
     state[10], state[11] = zvx, zvy
     state[16], state[17] = zax, zay
-    info[0] = total_iter
-    info[1] = worst
-    info[2] = (step0 + n_steps) * dt
-    info[3] = 0.0
-    return OK
+    return _report(info, total_iter, worst, (step0 + n_steps) * dt, 0.0, OK)
 
 
 @njit(cache=True, nogil=True, fastmath=True)

@@ -28,13 +28,24 @@ ForceFunction = Callable[[float, NDArray[np.float64], NDArray[np.float64]],
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class NewmarkResult:
-    """Time history from :func:`newmark`; arrays have shape (n_dof, n_steps + 1)."""
+    """Time history from :func:`newmark`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_steps + 1,)
+        The times [s] given to :func:`newmark`.
+    q, v, a : ndarray, shape (n_dof, n_steps + 1)
+        Displacement, velocity and acceleration of each degree of freedom at each
+        time, in the units of ``q0`` (and per second, per second squared).
+    iterations : ndarray of int, shape (n_steps,)
+        Newton iterations of each step.
+    """
 
     t: NDArray[np.float64]
     q: NDArray[np.float64]
     v: NDArray[np.float64]
     a: NDArray[np.float64]
-    iterations: NDArray[np.int64]  # Newton iterations of each step, shape (n_steps,)
+    iterations: NDArray[np.int64]
 
 
 def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayLike,

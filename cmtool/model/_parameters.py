@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Self
 
@@ -99,14 +100,70 @@ def contact_stiffness(bearing: BearingGeometry) -> float:
     return _series(_hertz_point(rx_inner, ry), _hertz_point(rx_outer, ry), n)
 
 
-_POSITIVE = (
-    "inner_race_mass", "outer_race_mass", "outer_support_stiffness", "slip_correlation_time",
-    "transfer_frequency", "transfer_damping", "steps_per_period", "steps_per_defect",
-    "newton_tol",
-)
-_NON_NEGATIVE = (
-    "damping", "outer_support_damping", "unbalance_inner", "unbalance_outer", "slip",
-)
+def _non_negative(name: str, value: Any) -> float:
+    return check_positive(name, value, allow_zero=True)
+
+
+def _at_least(minimum: float) -> Callable[[str, Any], float]:
+    def check(name: str, value: Any) -> float:
+        out = check_positive(name, value)
+        if out < minimum:
+            raise invalid(name, f"numbers >= {minimum:g}", out)
+        return out
+    return check
+
+
+def _damping_ratio(name: str, value: Any) -> float:
+    out = check_positive(name, value)
+    if out >= 1.0:
+        raise invalid(name, "damping ratios in (0, 1)", out)
+    return out
+
+
+def _hertz_exponent(name: str, value: Any) -> float:
+    out = check_finite_number(name, value)
+    if not 1.0 <= out <= 2.0:
+        raise invalid(name, "numbers in [1, 2] or None", value)
+    return out
+
+
+def _integer(minimum: int) -> Callable[[str, Any], int]:
+    return lambda name, value: check_int(name, value, minimum=minimum)
+
+
+def _boolean(name: str, value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise invalid(name, "True and False", value)
+    return value
+
+
+# The validator of every field (None stays None for the optional ones).
+_CHECKS: dict[str, Callable[[str, Any], Any]] = {
+    "inner_race_mass": check_positive,
+    "outer_race_mass": check_positive,
+    "damping": _non_negative,
+    "contact_stiffness": check_positive,
+    "hertz_exponent": _hertz_exponent,
+    "outer_support_stiffness": check_positive,
+    "outer_support_damping": _non_negative,
+    "load_angle": check_finite_number,
+    "unbalance_inner": _non_negative,
+    "unbalance_outer": _non_negative,
+    "slip": _non_negative,
+    "slip_correlation_time": check_positive,
+    "transfer_path": _boolean,
+    "transfer_frequency": check_positive,
+    "transfer_damping": _damping_ratio,
+    "snr_db": check_finite_number,
+    "time_step": check_positive,
+    "steps_per_period": _at_least(8),
+    "steps_per_defect": _at_least(4),
+    "newton_tol": check_positive,
+    "max_iter": _integer(2),
+    "max_harmonic": _integer(1),
+    "cage_angle": check_finite_number,
+}
+_OPTIONAL = ("contact_stiffness", "hertz_exponent", "snr_db", "time_step")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -205,34 +262,11 @@ class ModelParameters:
     cage_angle: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in _POSITIVE:
-            object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        for name in _NON_NEGATIVE:
-            object.__setattr__(self, name,
-                               check_positive(name, getattr(self, name), allow_zero=True))
-        for name in ("load_angle", "cage_angle"):
-            object.__setattr__(self, name, check_finite_number(name, getattr(self, name)))
-        for name in ("contact_stiffness", "time_step"):
-            if getattr(self, name) is not None:
-                object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        if self.hertz_exponent is not None:
-            n = check_finite_number("hertz_exponent", self.hertz_exponent)
-            if not 1.0 <= n <= 2.0:
-                raise invalid("hertz_exponent", "numbers in [1, 2] or None", self.hertz_exponent)
-            object.__setattr__(self, "hertz_exponent", n)
-        if self.snr_db is not None:
-            object.__setattr__(self, "snr_db", check_finite_number("snr_db", self.snr_db))
-        if not isinstance(self.transfer_path, bool):
-            raise invalid("transfer_path", "True and False", self.transfer_path)
-        if self.transfer_damping >= 1.0:
-            raise invalid("transfer_damping", "damping ratios in (0, 1)", self.transfer_damping)
-        if self.steps_per_period < 8:
-            raise invalid("steps_per_period", "numbers >= 8", self.steps_per_period)
-        if self.steps_per_defect < 4:
-            raise invalid("steps_per_defect", "numbers >= 4", self.steps_per_defect)
-        object.__setattr__(self, "max_iter", check_int("max_iter", self.max_iter, minimum=2))
-        object.__setattr__(self, "max_harmonic",
-                           check_int("max_harmonic", self.max_harmonic, minimum=1))
+        for field in dataclasses.fields(self):  # a new field without a check is a KeyError
+            name = field.name
+            value = getattr(self, name)
+            if value is not None or name not in _OPTIONAL:
+                object.__setattr__(self, name, _CHECKS[name](name, value))
 
     @classmethod
     def paper(cls, **changes: Any) -> Self:

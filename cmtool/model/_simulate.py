@@ -221,10 +221,7 @@ def integrate_reference(system: BearingSystem, static: StaticSolution, *, dt: fl
     taps = _anti_alias_taps(decim)
     delay = (taps.size - 1) // 2
     total_steps = (n_out - 1) * decim + delay
-    q0 = np.zeros(6)
-    q0[0:4] = static.displacement
-    if system.transfer:
-        q0[4:6] = static.displacement[2:4]
+    q0 = _initial_state(static, system)[0:6]
     t = np.arange(total_steps + 1) * dt
     res = newmark(system.mass, system.damping, system.force, t, q0, np.zeros(6),
                   tol=params.newton_tol, max_iter=params.max_iter, a0=np.zeros(6))

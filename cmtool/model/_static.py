@@ -65,8 +65,7 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
         )
     # One element carrying the whole load overestimates the approach: start there,
     # on the stiff side, where Newton on this convex problem converges.
-    approach = system.half_clearance + float(np.max(system.gaps(t)) - system.half_clearance) \
-        + (size / system.stiffness) ** (1.0 / system.exponent)
+    approach = float(np.max(system.gaps(t))) + (size / system.stiffness) ** (1.0 / system.exponent)
     u = approach * target / size
     q = np.zeros(6)
 

@@ -43,6 +43,18 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> from cmtool.dsp import amplitude_spectrum
+    >>> from cmtool.plotting import plot_spectrum
+    >>> x = np.sin(2 * np.pi * 50 * np.arange(1000) / 1000.0)
+    >>> ax = plot_spectrum(amplitude_spectrum(x, 1000.0), Figure().subplots(), fmax=200.0,
+    ...                    markers={"f0": 50.0})
+    >>> print(ax.get_title(), "|", ax.get_xlabel())
+    amplitude spectrum | frequency [Hz]
     """
     ax = _axes(ax)
     amp = np.atleast_2d(spectrum.amplitude)
@@ -83,6 +95,17 @@ def plot_kurtogram(kurtogram: Any, ax: Any = None, *, cmap: str = "viridis",
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> from cmtool.dsp import fast_kurtogram
+    >>> from cmtool.plotting import plot_kurtogram
+    >>> kg = fast_kurtogram(np.random.default_rng(0).standard_normal(4096), 1000.0, nlevel=3)
+    >>> ax = plot_kurtogram(kg, Figure().subplots())
+    >>> print(len(ax.get_yticks()), ax.get_ylabel())
+    6 level
     """
     ax = _axes(ax)
     nyq = kurtogram.fs / 2

@@ -32,9 +32,24 @@ NEEDS_FS = ["envelope", "bandpass", "amplitude_spectrum", "envelope_spectrum",
             "envelope_spectrum_welch", "fast_kurtogram", "spectral_kurtosis"]
 
 
+def _numbers(result):
+    """The numeric arrays of any result type of cmtool.dsp."""
+    if isinstance(result, dict):
+        return [np.asarray(v) for v in result.values()]
+    if isinstance(result, tuple):
+        return [np.asarray(v) for v in result]
+    if isinstance(result, dsp.Spectrum):
+        return [result.freqs, result.amplitude]
+    if isinstance(result, dsp.Kurtogram):
+        return [result.kurtosis, np.asarray(result.best_band.center)]
+    return [np.asarray(result)]
+
+
 @pytest.mark.parametrize("name", sorted(CALLS))
 def test_good_input_runs(name):
-    CALLS[name](np.random.default_rng(0).standard_normal(256), FS)
+    result = CALLS[name](np.random.default_rng(0).standard_normal(256), FS)
+    arrays = _numbers(result)
+    assert arrays and all(a.size > 0 and np.all(np.isfinite(a)) for a in arrays), name
 
 
 @pytest.mark.parametrize("name", sorted(CALLS))
@@ -52,7 +67,7 @@ def test_nan(name):
 
 
 @pytest.mark.parametrize("name", NEEDS_FS)
-@pytest.mark.parametrize("fs", [0.0, -10.0, np.inf])
+@pytest.mark.parametrize("fs", [0.0, -10.0, np.inf, None])
 def test_bad_fs(name, fs):
     with pytest.raises(InvalidParameterError,
                        match="'fs' parameter. Allowed values are positive finite numbers"):

@@ -158,6 +158,16 @@ def test_multiscale_array_weights_are_normalised(signal):
     assert_allclose(y, expected, rtol=0, atol=1e-12)
 
 
+def test_multiscale_accepts_ndarray_weights(signal):
+    # An ndarray is array_like: comparing it with the string 'kurtosis' used to raise.
+    weights = [1.0, 3.0]
+    y = multiscale_morphological_filter(signal, scales=[3, 9], operator="gradient",
+                                        weights=np.array(weights))
+    assert_allclose(y, multiscale_morphological_filter(signal, scales=[3, 9],
+                                                       operator="gradient", weights=weights),
+                    rtol=0, atol=0)
+
+
 def test_kurtosis_weights_favour_the_impulsive_scale(rng):
     # Impulses 3 samples wide in noise: the top-hat at scale 5 keeps them, at scale 2 not.
     x = 0.1 * rng.standard_normal(4000)

@@ -1,4 +1,8 @@
-"""A minimal envelope spectrum for the model tests (cmtool.dsp is written elsewhere)."""
+"""A minimal envelope spectrum for the model tests, independent of cmtool.dsp on purpose.
+
+The model tests check physics; with their own few lines of scipy they cannot be passed
+or failed by a change in cmtool.dsp.
+"""
 
 from __future__ import annotations
 

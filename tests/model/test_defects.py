@@ -38,6 +38,18 @@ def test_half_sine_profile():
     assert_allclose(defect_depth_profile(2 * np.pi + 0.1, 0.2, 1.0), 1.0)  # periodic
 
 
+@pytest.mark.parametrize(("args", "match"), [
+    ((0.05, 0.0, 1e-5), "'angular_width'"),  # used to warn 0/0 and return 0
+    ((0.05, -0.1, 1e-5), "'angular_width'"),
+    ((0.05, np.nan, 1e-5), "'angular_width'"),
+    ((0.05, 0.1, -1e-5), "'drop'"),  # used to return a negative drop
+    ((np.array([0.05, np.nan]), 0.1, 1e-5), "'s'"),  # used to return 0 for NaN
+])
+def test_half_sine_profile_rejects_bad_input(args, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        defect_depth_profile(*args)
+
+
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"location": "outer_race", "width": -1e-3}, "'width'"),
     ({"location": "outer_race", "width": 0.0}, "'width'"),
