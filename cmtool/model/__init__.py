@@ -7,6 +7,7 @@ a rolling element, integrated by an implicit Newmark scheme in a compiled kernel
 Public API
 ----------
 simulate -- simulate a bearing; returns a SimulationResult
+minimum_sample_rate -- the output rate simulate needs for the given defects
 SimulationResult -- times, displacements, velocities, accelerations; ``.to_recording()``
 LocalizedDefect -- a defect of width B and depth H on a race or an element
 ModelParameters -- masses, damping, stiffness, slip, transfer path, noise, step rule
@@ -20,7 +21,7 @@ from ._defects import LocalizedDefect, defect_depth_profile
 from ._newmark import NewmarkResult, newmark
 from ._parameters import ModelParameters, contact_stiffness
 from ._results import DOF_NAMES, SimulationResult
-from ._simulate import simulate
+from ._simulate import minimum_sample_rate, simulate
 from ._static import StaticSolution, static_load_distribution
 
 __all__ = [
@@ -32,6 +33,7 @@ __all__ = [
     "StaticSolution",
     "contact_stiffness",
     "defect_depth_profile",
+    "minimum_sample_rate",
     "newmark",
     "simulate",
     "static_load_distribution",

@@ -88,16 +88,38 @@ def _choose_step(fs: float, dt_dynamics: float, dt_defect: float,
     return 1.0 / (fs * decim), decim
 
 
+def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
+                        defect: LocalizedDefect | Sequence[LocalizedDefect] | None = None, *,
+                        params: ModelParameters | None = None) -> float:
+    """Return the output rate [Hz] that :func:`simulate` needs to exceed.
+
+    The output must resolve ``params.max_harmonic`` harmonics of the highest
+    fault line of the given defects: ``fs > 2 * max_harmonic * max(line)``.
+    A healthy bearing sets no bound (0).
+
+    Examples
+    --------
+    >>> from cmtool import FaultType, OperatingCondition, example_bearing
+    >>> c = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    >>> d = LocalizedDefect(location=FaultType.INNER_RACE, width=0.5e-3)
+    >>> print(f"{minimum_sample_rate(example_bearing(), c, d):.1f}")
+    4134.1
+    """
+    params = ModelParameters() if params is None else params
+    ff = fault_frequencies(bearing, condition)
+    lines = [ff.of(d.location) for d in as_defects(defect, bearing)]
+    return 2.0 * params.max_harmonic * max(lines) if lines else 0.0
+
+
 def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition,
               defects: Sequence[LocalizedDefect], params: ModelParameters) -> None:
-    ff = fault_frequencies(bearing, condition)
-    lines = [ff.of(d.location) for d in defects]
-    if lines and fs <= 2.0 * params.max_harmonic * max(lines):
+    need = minimum_sample_rate(bearing, condition, defects, params=params)
+    if fs <= need:
         raise InvalidParameterError(
             f"Invalid value for the 'fs' parameter. Allowed values are sample rates above "
-            f"2 x {params.max_harmonic} harmonics x {max(lines):.4g} Hz (the highest fault "
-            f"line) = {2.0 * params.max_harmonic * max(lines):.6g} Hz, but got {fs!r} "
-            "instead (lower ModelParameters.max_harmonic to allow it)."
+            f"2 x {params.max_harmonic} harmonics x {need / (2.0 * params.max_harmonic):.4g} Hz "
+            f"(the highest fault line) = {need:.6g} Hz, but got {fs!r} instead (lower "
+            "ModelParameters.max_harmonic to allow it)."
         )
 
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from model_helpers import SPEEDS
 
 from cmtool import OperatingCondition, example_bearing
 from cmtool.model import LocalizedDefect, ModelParameters, simulate
+
+from model_helpers import SPEEDS
 
 ENVELOPE_DURATION = 4.0  # s; >= 2 s, long enough to keep 3 f_i away from BPFI (co-rotation)
 ENVELOPE_FS = 25000.0

@@ -7,13 +7,14 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 import scipy.signal
-from model_helpers import SPEEDS, envelope_spectrum, peak_near
 from numpy.testing import assert_allclose, assert_array_equal
 
 from cmtool import BearingGeometry, OperatingCondition, fault_frequencies
 from cmtool.exceptions import InvalidParameterError, SimulationError
 from cmtool.model import LocalizedDefect, ModelParameters, simulate
 from cmtool.model._simulate import simulate_reference
+
+from model_helpers import SPEEDS, envelope_spectrum, peak_near
 
 BAND = (1000.0, 10000.0)  # Hz: around the contact and casing resonances
 

@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
-from model_helpers import SPEEDS, envelope_spectrum, peak_near
 from numpy.testing import assert_allclose
 
 from cmtool import OperatingCondition, example_bearing, fault_frequencies
 from cmtool.model import LocalizedDefect, ModelParameters, simulate
 from cmtool.model._simulate import simulate_reference
+
+from model_helpers import SPEEDS, envelope_spectrum, peak_near
 
 pytestmark = pytest.mark.slow
 
