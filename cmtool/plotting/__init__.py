@@ -3,12 +3,35 @@
 matplotlib is imported inside each function, so importing cmtool stays light
 and services that never plot never load it. Each plotting function takes
 ``ax=None`` (a new figure when None) and returns the axes it drew on.
+
+Functions
+---------
+plot_spectrum, plot_kurtogram
+    A :class:`cmtool.dsp.Spectrum` and a :class:`cmtool.dsp.Kurtogram`.
+plot_diagnosis
+    A :class:`cmtool.diagnose.DiagnosisResult`: envelope spectrum, expected
+    families and sidebands, the model's prediction and the verdict.
+plot_case_time, plot_case_spectrum, plot_sr_sweep, save_case_figure, save_sweep_figure
+    The figures of ``cmtool reproduce``.
 """
-from ._dsp import plot_kurtogram, plot_spectrum  # noqa: F401
-from ._reproduce import (  # noqa: F401
+
+from ._diagnosis import plot_diagnosis
+from ._dsp import plot_kurtogram, plot_spectrum
+from ._reproduce import (
     plot_case_spectrum,
     plot_case_time,
     plot_sr_sweep,
     save_case_figure,
     save_sweep_figure,
 )
+
+__all__ = [
+    "plot_case_spectrum",
+    "plot_case_time",
+    "plot_diagnosis",
+    "plot_kurtogram",
+    "plot_spectrum",
+    "plot_sr_sweep",
+    "save_case_figure",
+    "save_sweep_figure",
+]

@@ -1,0 +1,509 @@
+"""Generate a dataset: plan, resume, compute the missing shards, publish labels and manifest."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import hashlib
+import logging
+import os
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import cmtool
+
+from ..bearing import BearingGeometry
+from ..exceptions import InvalidParameterError, RecordingError
+from . import _engines
+from ._shards import (
+    LABEL_COLUMNS,
+    PART_SUFFIX,
+    SCHEMA_VERSION,
+    atomic_write_bytes,
+    file_sha256,
+    json_bytes,
+    label_row,
+    labels_csv,
+    read_json,
+    read_shard,
+    shard_name,
+    write_shard,
+)
+from ._spec import DatasetSpec, Sample, load_spec
+
+__all__ = ["DatasetResult", "generate_dataset", "read_labels", "verify_dataset"]
+
+logger = logging.getLogger(__name__)
+
+
+def _version() -> str:
+    """Return the version of cmtool, recorded in every shard and the manifest."""
+    return cmtool.__version__
+
+
+MANIFEST = "manifest.json"
+LABELS = "labels.csv"
+FEATURES = "features.csv"
+_MANIFEST_EVERY_S = 2.0  # shards found on disk but not yet in the manifest are verified
+
+
+@dataclass(frozen=True, slots=True, kw_only=True)
+class DatasetResult:
+    """What :func:`generate_dataset` did.
+
+    Attributes
+    ----------
+    out_dir : Path
+    n_samples, n_shards : int
+    computed_shards : tuple of str
+        Shards simulated by this run.
+    computed_samples : int
+        Samples simulated by this run.
+    reused_shards : tuple of str
+        Complete shards of an earlier run, checked and kept (``resume=True``).
+    elapsed_s : float
+        Wall time of the run [s].
+    busy_s : float
+        Time the workers spent computing shards, summed over workers [s];
+        ``elapsed_s * n_workers - busy_s`` is start-up and idle time.
+    cpu_s : float
+        CPU time of the workers on those shards [s]; below ``busy_s`` when the
+        machine is shared with other work.
+    engine : str
+        ``'serial'``, ``'local'`` (process pool) or ``'dask'``.
+    n_workers : int
+        Worker processes (for Dask, those connected when the run started).
+    manifest : dict
+        The manifest as written.
+    """
+
+    out_dir: Path
+    n_samples: int
+    n_shards: int
+    computed_shards: tuple[str, ...]
+    computed_samples: int
+    reused_shards: tuple[str, ...]
+    elapsed_s: float
+    busy_s: float
+    cpu_s: float
+    engine: str
+    n_workers: int
+    manifest: dict = field(repr=False)
+
+    @property
+    def samples_per_second(self) -> float:
+        """Samples simulated by this run per second of wall time."""
+        if self.elapsed_s <= 0:
+            return 0.0
+        return self.computed_samples / self.elapsed_s
+
+    @property
+    def labels_path(self) -> Path:
+        """The labels table (CSV)."""
+        return self.out_dir / LABELS
+
+    @property
+    def manifest_path(self) -> Path:
+        """The manifest (JSON)."""
+        return self.out_dir / MANIFEST
+
+
+@dataclass(frozen=True, slots=True)
+class _Job:
+    """Everything a worker needs for one shard (picklable, no open handles)."""
+
+    out_dir: str
+    shard: int
+    samples: tuple[Sample, ...]
+    bearings: Mapping[str, BearingGeometry]
+    duration: float
+    fs: float
+    dtype: str
+    compression: str
+    features: bool
+    header: Mapping[str, Any]
+
+
+def _build_shard(job: _Job) -> dict[str, Any]:
+    """Worker side: simulate one shard into its final file; return its checksum."""
+    from ._simulate import simulate_sample
+
+    start = time.perf_counter()
+    cpu = time.process_time()
+    path = Path(job.out_dir) / shard_name(job.shard)
+
+    def one(sample: Sample) -> Any:
+        return simulate_sample(sample, job.bearings[sample.bearing], duration=job.duration,
+                               fs=job.fs)
+
+    features = _feature_function() if job.features else None
+    write_shard(path, job.samples, one, header=job.header, dtype=job.dtype,
+                compression=job.compression, features=features)
+    return {"shard": job.shard, "name": path.name, "sha256": file_sha256(path),
+            "bytes": path.stat().st_size, "seconds": time.perf_counter() - start,
+            "cpu_seconds": time.process_time() - cpu}
+
+
+def _feature_function() -> Callable[[Any], Mapping[str, float]]:
+    from ._features import sample_features
+
+    return sample_features
+
+
+def _manifest(spec: DatasetSpec, shards: Mapping[str, Mapping[str, Any]], *,
+              complete: bool, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    out = {
+        "format": "cmtool-dataset",
+        "schema": SCHEMA_VERSION,
+        "cmtool_version": _version(),
+        "name": spec.name,
+        "spec": spec.source,
+        "spec_sha256": spec.digest,
+        "seed": spec.seed,
+        "n_samples": spec.n_samples,
+        "n_shards": spec.n_shards,
+        "samples_per_shard": spec.samples_per_shard,
+        "fs_hz": spec.fs,
+        "duration_s": spec.duration,
+        "dtype": spec.dtype,
+        "label_columns": list(LABEL_COLUMNS),
+        "shards": {k: dict(shards[k]) for k in sorted(shards)},
+        "complete": complete,
+    }
+    if extra:
+        out.update(extra)
+    return out
+
+
+def _shard_header(spec: DatasetSpec, shard: int) -> dict[str, Any]:
+    return {
+        "cmtool_dataset_schema": SCHEMA_VERSION,
+        "cmtool_version": _version(),
+        "spec_sha256": spec.digest,
+        "shard": shard,
+        "first_id": shard * spec.samples_per_shard,
+        "fs": spec.fs,
+        "duration_s": spec.duration,
+    }
+
+
+def _check_existing_shard(spec: DatasetSpec, shard: int, path: Path) -> bool:
+    """Tell whether an unrecorded shard file is this spec's shard, whole."""
+    try:
+        data = read_shard(path, signals=False)
+    except (RecordingError, OSError, KeyError, ValueError):
+        return False
+    attrs = data.attrs
+    ids = [int(i) for i in data.labels.get("id", [])]
+    expected = [s.index for s in spec.shard_samples(shard)]
+    return (attrs.get("spec_sha256") == spec.digest and attrs.get("shard") == shard
+            and attrs.get("cmtool_version") == _version() and ids == expected)
+
+
+def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, dict[str, Any]]:
+    """Check ``out`` against the spec; return the complete shards to keep."""
+    manifest_path = out / MANIFEST
+    if not out.exists():
+        out.mkdir(parents=True)
+        return {}
+    if not out.is_dir():
+        raise InvalidParameterError(f"Output {str(out)!r} exists and is not a folder.")
+    entries = [p for p in out.iterdir()]
+    if not manifest_path.exists():
+        if any(not p.name.endswith(PART_SUFFIX) for p in entries):
+            raise InvalidParameterError(
+                f"Output folder {str(out)!r} is not empty and holds no dataset manifest; "
+                "choose an empty or new folder."
+            )
+        old: dict[str, Any] = {"shards": {}}
+    else:
+        if not resume:
+            raise InvalidParameterError(
+                f"Output folder {str(out)!r} already holds a dataset; pass --resume "
+                "(resume=True) to complete it, or choose another folder."
+            )
+        try:
+            old = read_json(manifest_path)
+        except (OSError, ValueError) as exc:
+            raise InvalidParameterError(
+                f"Cannot read the manifest of {str(out)!r}: {exc}") from None
+        if old.get("spec_sha256") != spec.digest:
+            raise InvalidParameterError(
+                f"The dataset in {str(out)!r} was made from another spec (its spec_sha256 "
+                "differs); resume it with the same spec, or choose another folder."
+            )
+        if old.get("cmtool_version") != _version():
+            raise InvalidParameterError(
+                f"The dataset in {str(out)!r} was made by cmtool "
+                f"{old.get('cmtool_version')!r}, this is {_version()!r}; signals could "
+                "differ, so resume it with that version or start a new folder."
+            )
+    for p in entries:  # leftovers of an interrupted run: never final names
+        if p.name.endswith(PART_SUFFIX):
+            with contextlib.suppress(OSError):
+                p.unlink()
+    recorded = old.get("shards", {})
+    keep: dict[str, dict[str, Any]] = {}
+    for shard in range(spec.n_shards):
+        name = shard_name(shard)
+        path = out / name
+        if not path.exists():
+            continue
+        sha = file_sha256(path)
+        entry = recorded.get(name)
+        if entry is not None and entry.get("sha256") == sha:
+            keep[name] = dict(entry)
+        elif entry is None and _check_existing_shard(spec, shard, path):
+            keep[name] = _shard_entry(spec, shard, sha, path.stat().st_size)
+        else:
+            logger.warning("shard %s fails its checksum; recomputing it", name)
+            path.unlink()
+    return keep
+
+
+def _shard_entry(spec: DatasetSpec, shard: int, sha: str, size: int) -> dict[str, Any]:
+    samples = spec.shard_samples(shard)
+    return {"sha256": sha, "bytes": size, "first_id": samples[0].index,
+            "n_samples": len(samples)}
+
+
+def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
+                     out_dir: str | Path, *, jobs: int | None = None,
+                     scheduler: str | None = None, resume: bool = False,
+                     progress: Callable[[int, int], None] | None = None) -> DatasetResult:
+    """Simulate the samples of ``spec`` into HDF5 shards, a labels table and a manifest.
+
+    Parameters
+    ----------
+    spec : DatasetSpec, path or mapping
+        The spec, or what :func:`load_spec` reads. It is checked completely
+        before anything is written.
+    out_dir : str or Path
+        Output folder: new, empty, or (with ``resume``) an earlier run of the
+        same spec. With a Dask cluster the workers must see it at the same path.
+    jobs : int, optional
+        Local worker processes; default the number of cores. 1 runs in this
+        process. Ignored with ``scheduler``.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``'tcp://host:port'``) to run
+        on instead of local processes.
+    resume : bool, optional
+        Complete an interrupted run: shards that match the manifest checksums
+        (or, written after its last update, this spec's ids) are kept and only
+        the missing ones are computed.
+    progress : callable, optional
+        Called as ``progress(done, total)`` in samples, when the run starts and
+        after each shard.
+
+    Returns
+    -------
+    DatasetResult
+
+    Raises
+    ------
+    InvalidParameterError
+        For a bad spec, an output folder that holds something else, or a
+        scheduler that cannot be reached.
+
+    Notes
+    -----
+    Sample ``i`` is simulated with ``np.random.default_rng(seed_i)``, where
+    ``seed_i`` comes from ``np.random.SeedSequence(master_seed, spawn_key=(i,))``,
+    so the signals are bit-identical whatever the engine and number of workers.
+    Each shard is written under a hidden ``.part`` name and renamed when
+    complete, so an interrupted run (even by ``kill -9``) leaves only complete
+    shards under their final names.
+    """
+    if not isinstance(spec, DatasetSpec):
+        spec = load_spec(spec)
+    if jobs is not None:
+        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+            raise InvalidParameterError(
+                f"Invalid value for the 'jobs' parameter. Allowed values are integers "
+                f">= 1, but got {jobs!r} instead."
+            )
+    if scheduler is not None and (not isinstance(scheduler, str) or "://" not in scheduler):
+        raise InvalidParameterError(
+            f"Invalid value for the 'scheduler' parameter. Allowed values are addresses "
+            f"such as 'tcp://127.0.0.1:8786', but got {scheduler!r} instead."
+        )
+    out = Path(out_dir).resolve()
+    start = time.perf_counter()
+    client = None if scheduler is None else _engines.connect_dask(scheduler)
+    try:
+        done_shards = _prepare_out_dir(spec, out, resume)
+    except BaseException:
+        if client is not None:
+            client.close()
+        raise
+    reused = tuple(sorted(done_shards))
+    atomic_write_bytes(out / MANIFEST, json_bytes(_manifest(spec, done_shards, complete=False)))
+
+    todo = [s for s in range(spec.n_shards) if shard_name(s) not in done_shards]
+    if scheduler is not None:
+        engine = "dask"
+        n_workers = len(client.scheduler_info().get("workers", {}))
+    else:
+        n_workers = min(jobs or os.cpu_count() or 1, max(len(todo), 1))
+        engine = "serial" if n_workers == 1 else "local"
+    work = [
+        _Job(out_dir=str(out), shard=s, samples=spec.shard_samples(s),
+             bearings={b: spec.bearings[b] for b in {x.bearing for x in spec.shard_samples(s)}},
+             duration=spec.duration, fs=spec.fs, dtype=spec.dtype,
+             compression=spec.compression, features=spec.features,
+             header=_shard_header(spec, s))
+        for s in todo
+    ]
+    total = spec.n_samples
+    done = sum(int(e["n_samples"]) for e in done_shards.values())
+    logger.info("dataset %r: %d samples in %d shards; %d shard(s) to compute (%s)",
+                spec.name, total, spec.n_shards, len(todo), engine)
+    if engine == "dask":
+        results: Any = _engines.run_dask(_build_shard, work, client)
+    elif engine == "local":  # before the first progress call, which may start a thread
+        results = _engines.run_local(_build_shard, work, n_workers,
+                                     preload=("cmtool.dataset._simulate", "cmtool.model"))
+    else:
+        results = _engines.run_serial(_build_shard, work)
+    computed = []
+    busy = cpu_total = 0.0
+    try:
+        if progress is not None:
+            progress(done, total)
+        last_write = time.monotonic()
+        for res in results:
+            name = res["name"]
+            done_shards[name] = _shard_entry(spec, res["shard"], res["sha256"], res["bytes"])
+            computed.append(name)
+            busy += res["seconds"]
+            cpu_total += res["cpu_seconds"]
+            done += done_shards[name]["n_samples"]
+            logger.debug("shard %s done in %.2f s", name, res["seconds"])
+            if progress is not None:
+                progress(done, total)
+            if time.monotonic() - last_write > _MANIFEST_EVERY_S:
+                atomic_write_bytes(out / MANIFEST,
+                                   json_bytes(_manifest(spec, done_shards, complete=False)))
+                last_write = time.monotonic()
+    finally:
+        results.close()  # stops the pool, or cancels the Dask tasks
+        if client is not None:
+            client.close()
+        if computed:  # what finished is on record, even when interrupted
+            with contextlib.suppress(OSError):
+                atomic_write_bytes(out / MANIFEST, json_bytes(
+                    _manifest(spec, done_shards, complete=False)))
+
+    extra = _write_tables(spec, out)
+    manifest = _manifest(spec, done_shards, complete=True, extra=extra)
+    atomic_write_bytes(out / MANIFEST, json_bytes(manifest))
+    elapsed = time.perf_counter() - start
+    logger.info("dataset %r complete in %.1f s (%d shard(s) computed, %d reused)",
+                spec.name, elapsed, len(computed), len(reused))
+    return DatasetResult(out_dir=out, n_samples=total, n_shards=spec.n_shards,
+                         computed_shards=tuple(sorted(computed)),
+                         computed_samples=sum(done_shards[n]["n_samples"] for n in computed),
+                         reused_shards=reused,
+                         elapsed_s=elapsed, busy_s=busy, cpu_s=cpu_total,
+                         engine=engine, n_workers=n_workers,
+                         manifest=manifest)
+
+
+def _write_tables(spec: DatasetSpec, out: Path) -> dict[str, Any]:
+    """Write labels.csv (and features.csv); return their manifest entries."""
+    data = labels_csv(label_row(s) for s in spec.samples)
+    atomic_write_bytes(out / LABELS, data)
+    extra: dict[str, Any] = {"labels": {"file": LABELS, "sha256": _sha(data)}}
+    if spec.features:
+        rows = []
+        names: list[str] = []
+        for shard in range(spec.n_shards):
+            feats = read_shard(out / shard_name(shard), signals=False)
+            names = list(feats.features)
+            for k, i in enumerate(feats.labels["id"]):
+                rows.append({"id": int(i), **{n: float(feats.features[n][k]) for n in names}})
+        fdata = labels_csv(rows, ("id", *names))
+        atomic_write_bytes(out / FEATURES, fdata)
+        extra["features"] = {"file": FEATURES, "sha256": _sha(fdata), "names": names}
+    return extra
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def verify_dataset(out_dir: str | Path) -> tuple[str, ...]:
+    """Check a dataset folder against its manifest; return the problems found.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+
+    Returns
+    -------
+    tuple of str
+        One message per missing, extra or corrupt file; empty when the dataset
+        is complete and every checksum matches.
+    """
+    out = Path(out_dir)
+    try:
+        manifest = read_json(out / MANIFEST)
+    except (OSError, ValueError) as exc:
+        return (f"cannot read {MANIFEST}: {exc}",)
+    problems = []
+    if not manifest.get("complete"):
+        problems.append("the run is not complete (resume it)")
+    shards = manifest.get("shards", {})
+    for shard in range(int(manifest.get("n_shards", 0))):
+        name = shard_name(shard)
+        path = out / name
+        if name not in shards:
+            problems.append(f"{name} is not recorded in the manifest")
+        elif not path.exists():
+            problems.append(f"{name} is missing")
+        elif file_sha256(path) != shards[name]["sha256"]:
+            problems.append(f"{name} does not match its checksum")
+    for key in ("labels", "features"):
+        entry = manifest.get(key)
+        if entry is not None:
+            path = out / entry["file"]
+            if not path.exists() or file_sha256(path) != entry["sha256"]:
+                problems.append(f"{entry['file']} is missing or does not match its checksum")
+    extra = sorted(p.name for p in out.iterdir() if p.name.endswith(PART_SUFFIX))
+    problems.extend(f"temporary file {n} left behind" for n in extra)
+    return tuple(problems)
+
+
+def read_labels(out_dir: str | Path) -> list[dict[str, Any]]:
+    """Read ``labels.csv`` of a dataset folder: one dict per sample, typed.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+
+    Returns
+    -------
+    list of dict
+        Keys are :data:`LABEL_COLUMNS`; ``id`` and ``seed`` are int, the text
+        columns str, the others float.
+    """
+    path = Path(out_dir) / LABELS
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RecordingError(f"Cannot read {str(path)!r}: {exc.strerror}.") from None
+    rows = []
+    for row in csv.DictReader(text.splitlines()):
+        typed: dict[str, Any] = {}
+        for key, value in row.items():
+            if key in ("id", "seed"):
+                typed[key] = int(value)
+            elif key in ("shard", "bearing", "fault_type", "rotation", "split"):
+                typed[key] = value
+            else:
+                typed[key] = float(value)
+        rows.append(typed)
+    return rows

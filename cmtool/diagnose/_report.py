@@ -1,0 +1,74 @@
+"""Readable summary and JSON-safe dictionary of a :class:`DiagnosisResult`."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ._results import _num
+
+if TYPE_CHECKING:
+    from ._results import DiagnosisResult
+
+__all__ = ["summary", "to_dict"]
+
+
+def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[str, Any]:
+    """Return the keys of ``cmtool diagnose --json`` (JSON-safe values)."""
+    ff = result.fault_frequencies
+    sev = result.severity.to_dict()
+    out: dict[str, Any] = {
+        "fault": str(result.fault),
+        "confidence": _num(result.confidence, 3),
+        "severity": sev,
+        "fault_frequencies_hz": {
+            "ftf": _num(ff.ftf), "bpfo": _num(ff.bpfo), "bpfi": _num(ff.bpfi),
+            "bsf": _num(ff.bsf), "two_bsf": _num(ff.two_bsf), "load_zone": _num(ff.load_zone),
+        },
+        "evidence": [ev.to_dict() for ev in result.evidence],
+        "channel": result.channel,
+        "band_hz": None if result.band_hz is None else [_num(b) for b in result.band_hz],
+        "indicators": {k: _num(v) for k, v in result.indicators.items()},
+        "channels": dict(result.channels),
+        "notes": list(result.notes),
+        "metadata": {k: (_num(v) if isinstance(v, float) else v)
+                     for k, v in result.metadata.items()},
+    }
+    if include_spectrum and result.spectrum is not None:
+        out["spectrum"] = {"freqs": np.asarray(result.spectrum.freqs).tolist(),
+                           "amplitude": np.asarray(result.spectrum.amplitude).tolist()}
+    return out
+
+
+def summary(result: DiagnosisResult) -> str:
+    """Return a readable multi-line summary of the verdict and its evidence."""
+    ff = result.fault_frequencies
+    sev = result.severity
+    lines = [f"Verdict: {result.fault} (confidence {result.confidence:.2f})"]
+    if result.channel is not None:
+        band = ("full band" if result.band_hz is None
+                else f"band {result.band_hz[0]:.0f}-{result.band_hz[1]:.0f} Hz")
+        lines.append(f"Channel: {result.channel}, {band}")
+    lines.append(f"Fault lines: BPFO {ff.bpfo:.2f} Hz, BPFI {ff.bpfi:.2f} Hz, "
+                 f"2xBSF {ff.two_bsf:.2f} Hz, FTF {ff.ftf:.2f} Hz, "
+                 f"load zone {ff.load_zone:.2f} Hz")
+    if sev.defect_width_mm is not None:
+        width = (f"defect width {sev.defect_width_mm:.2f} +- "
+                 f"{sev.width_uncertainty_mm:.2f} mm")
+    else:
+        width = "no width estimate"
+    idx = "" if sev.index is None else f", index {sev.index:.1f} dB"
+    lines.append(f"Severity: {sev.level} ({width}; SR amplitude {sev.sr:.4g}{idx}; "
+                 f"{sev.method})")
+    if sev.note:
+        lines.append(f"  {sev.note}")
+    if result.evidence:
+        lines.append("Evidence:")
+        lines.extend(f"  {ev.describe()}" for ev in result.evidence)
+    if result.channels:
+        lines.append("Channels: " + ", ".join(f"{k}: {v}" for k, v in result.channels.items()))
+    if result.notes:
+        lines.append("Notes:")
+        lines.extend(f"  - {n}" for n in result.notes)
+    return "\n".join(lines)

@@ -1,0 +1,382 @@
+"""Severity: model-referenced defect width, level and square-root amplitude.
+
+The measured feature is the *energy of the fault family* in the squared
+envelope of a fixed high band (above ten times the highest fault line, where
+neither shaft lines nor the smooth load-zone modulation reach), after the
+noise floor's expected contribution is subtracted. Noise adds to the floor but
+not coherently to the lines, so the feature does not drift with the SNR. It is
+computed on segments of ``severity_seconds`` and averaged, exactly as on the
+model reference: the recording's bearing and speeds simulated with defects of
+``severity_widths_mm``. The width is read off the monotone reference curve
+(interpolation in log feature / log width); its uncertainty propagates the
+feature's noise through the curve's slope and adds the spread of the
+reference.
+
+The feature depends on the transfer path from the bearing to the sensor, which
+the model knows only for its own casing channels. For a real machine the
+width in mm is therefore not given (``method='relative'``): the family's
+strength is reported as a severity index that ranks recordings of one machine.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import dsp
+from ..bearing import BearingGeometry, FaultFrequencies, FaultType, OperatingCondition
+from ..exceptions import CmtoolError
+from ._config import DiagnosisConfig
+from ._results import ModelPrediction, SeverityEstimate, SeverityLevel
+
+__all__ = ["FamilyEnergy", "family_energy", "healthy_reference", "high_band_spectra",
+           "level_for_width", "reference_curve", "severity"]
+
+logger = logging.getLogger(__name__)
+
+_RAYLEIGH_POWER = 1.0 / math.log(2.0)  # E[A^2] / median(A)^2 for Rayleigh amplitudes
+_REFERENCE_SEED = 8_675_309
+
+
+def _band(ff: FaultFrequencies, fs: float) -> tuple[float, float] | None:
+    fmax = max(ff.bpfi, ff.bpfo, ff.two_bsf)
+    lo = max(10.0 * fmax, 200.0)
+    hi = 0.45 * fs
+    if hi - lo < 2.5 * fmax * 5:
+        return None
+    return (lo, hi)
+
+
+@dataclass(frozen=True, slots=True)
+class FamilyEnergy:
+    """Energy of one fault family in the high-band squared envelope.
+
+    ``energy = sqrt(sum_k excess_k)`` with ``excess_k`` the power about harmonic
+    ``k`` above what the local noise floor puts there; ``sigma`` its noise;
+    ``n_significant`` the harmonics whose excess exceeds three noise sigmas.
+    """
+
+    energy: float
+    sigma: float
+    n_significant: int
+    excess: tuple[float, ...] = ()
+
+    @property
+    def profile(self) -> float:
+        """``log10`` of the higher harmonics' excess over the first's: the pulse shape.
+
+        A wider defect gives a longer pulse, whose envelope harmonics die out
+        sooner (a sinc of the duty cycle), so the profile falls with width
+        while the energy may saturate.
+        """
+        if len(self.excess) < 2:
+            return math.nan
+        tiny = 1e-6 * max(self.energy * self.energy, 1e-300)
+        return math.log10(max(sum(self.excess[1:]), tiny) / max(self.excess[0], tiny))
+
+
+def high_band_spectra(x: np.ndarray, fs: float, ff: FaultFrequencies,
+                      cfg: DiagnosisConfig) -> tuple[Any, ...]:
+    """Envelope spectra of the high band on segments of ``cfg.severity_seconds``."""
+    band = _band(ff, fs)
+    if band is None:
+        return ()
+    n_seg = max(int(round(cfg.severity_seconds * fs)), 1 << 10)
+    n_parts = max(1, x.size // n_seg)
+    out = []
+    for p in range(n_parts):
+        seg = x[p * n_seg:(p + 1) * n_seg] if n_parts > 1 else x
+        out.append(dsp.envelope_spectrum(seg - seg.mean(), fs, band=band, squared=True))
+    return tuple(out)
+
+
+def family_energy(spectra: tuple[Any, ...], f0: float, cfg: DiagnosisConfig) -> FamilyEnergy:
+    """Return the :class:`FamilyEnergy` of the family ``k * f0`` averaged over ``spectra``."""
+    if not spectra or f0 <= 0:
+        return FamilyEnergy(math.nan, math.nan, 0)
+    n_h = cfg.n_harmonics
+    excess = np.zeros(n_h)
+    var = np.zeros(n_h)
+    for s in spectra:
+        amp = np.asarray(s.amplitude)
+        df = float(s.df)
+        for j in range(n_h):
+            fk = (j + 1) * f0
+            half = max(3.0 * df, 0.015 * fk)
+            lo = max(int(math.floor((fk - half) / df)), 1)
+            hi = min(int(math.ceil((fk + half) / df)), amp.size - 1)
+            if hi <= lo:
+                continue
+            power = float(np.sum(amp[lo:hi + 1] ** 2))
+            floor = float(s.noise_floor(fk, width=max(2 * cfg.floor_width_hz, 16 * df)))
+            unit = floor * floor * _RAYLEIGH_POWER
+            excess[j] += power - (hi + 1 - lo) * unit
+            var[j] += (hi + 1 - lo) * unit * unit
+    m = len(spectra)
+    excess /= m
+    sig_k = np.sqrt(var) / m
+    e = max(float(excess.sum()), 0.0)
+    sd = float(np.sqrt(np.sum(sig_k ** 2)))
+    f = math.sqrt(e)
+    sigma = sd / (2.0 * f) if f > 0 else math.sqrt(sd)
+    return FamilyEnergy(f, sigma, int(np.count_nonzero(excess > 3.0 * sig_k)),
+                        tuple(float(max(v, 0.0)) for v in excess))
+
+
+@functools.lru_cache(maxsize=32)
+def healthy_reference(bearing: BearingGeometry, condition: OperatingCondition, fs: float,
+                      channel: str, cfg: DiagnosisConfig) -> dict[str, float]:
+    """Family energies of the *healthy* model at this bearing and condition (cached).
+
+    A healthy loaded bearing already shows the load-zone (varying-compliance)
+    family; a defect must add energy well above it.
+    """
+    from ..bearing import fault_frequencies
+
+    ff = fault_frequencies(bearing, condition)
+    rec = _simulate(bearing, condition, None, 0.0, fs, 2 * cfg.severity_seconds,
+                    _REFERENCE_SEED)
+    name = channel if channel in rec.channel_names else rec.channel_names[-1]
+    spectra = high_band_spectra(rec.channel_si(name), fs, ff, cfg)
+    out = {}
+    for f in ("inner_race", "outer_race", "rolling_element"):
+        e = family_energy(spectra, ff.of(f), cfg)
+        # the detection limit of the reference: an all-but-silent healthy family
+        out[f] = max(e.energy, 3.0 * e.sigma) if math.isfinite(e.energy) else math.nan
+    return out
+
+
+def level_for_width(width_mm: float | None, cfg: DiagnosisConfig) -> SeverityLevel:
+    """Map a defect width [mm] to a level with ``cfg.level_thresholds_mm``."""
+    if width_mm is None or not math.isfinite(width_mm):
+        return SeverityLevel.INCIPIENT
+    lo, hi = cfg.level_thresholds_mm
+    if width_mm < lo:
+        return SeverityLevel.INCIPIENT
+    if width_mm < hi:
+        return SeverityLevel.MODERATE
+    return SeverityLevel.SEVERE
+
+
+@dataclass(frozen=True, slots=True)
+class ReferenceCurve:
+    """Model reference: feature of each simulated width for one bearing/condition."""
+
+    widths_mm: tuple[float, ...]
+    features: tuple[float, ...]
+    profiles: tuple[float, ...]
+    channel: str
+    prediction_freqs: tuple[float, ...]
+    prediction_amp: tuple[float, ...]
+    prediction_width_mm: float
+
+
+def _simulate(bearing: BearingGeometry, condition: OperatingCondition, fault: str | None,
+              width_mm: float, fs: float, seconds: float, seed: int) -> Any:
+    from ..model import LocalizedDefect, ModelParameters, simulate
+
+    defect = None if fault is None else LocalizedDefect(location=FaultType(fault),
+                                                        width=width_mm * 1e-3)
+    params = ModelParameters(snr_db=None)
+    return simulate(bearing, condition, defect, duration=seconds, fs=fs, params=params,
+                    rng=seed).to_recording()
+
+
+@functools.lru_cache(maxsize=32)
+def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fault: str,
+                    fs: float, channel: str, cfg: DiagnosisConfig) -> ReferenceCurve:
+    """Simulate the recording's bearing and speeds at the reference widths (cached).
+
+    The cache is bounded and keyed on frozen, hashable inputs, so concurrent
+    callers share it safely.
+    """
+    from ..bearing import fault_frequencies
+
+    ff = fault_frequencies(bearing, condition)
+    widths = []
+    feats = []
+    profiles = []
+    pred_f: tuple[float, ...] = ()
+    pred_a: tuple[float, ...] = ()
+    pred_w = math.nan
+    mid = cfg.severity_widths_mm[len(cfg.severity_widths_mm) // 2]
+    max_width = bearing.element_diameter * 1e3 * 0.95
+    for w in cfg.severity_widths_mm:
+        if w >= max_width:
+            continue
+        try:
+            rec = _simulate(bearing, condition, fault, w, fs, cfg.reference_seconds,
+                            _REFERENCE_SEED)
+        except ValueError as exc:  # width does not fit this bearing
+            logger.debug("reference width %.3g mm skipped: %s", w, exc)
+            continue
+        name = channel if channel in rec.channel_names else rec.channel_names[-1]
+        x = rec.channel_si(name)
+        fe = family_energy(high_band_spectra(x, fs, ff, cfg), ff.of(fault), cfg)
+        widths.append(w)
+        feats.append(fe.energy)
+        profiles.append(fe.profile)
+        if w == mid or not pred_f:
+            s = dsp.envelope_spectrum(x - x.mean(), fs, band=_band(ff, fs), squared=True)
+            top = min(s.freqs.size, int((cfg.n_harmonics + 1.5) * max(ff.bpfi, ff.bpfo,
+                                                                     ff.two_bsf) / s.df))
+            floor = np.median(s.amplitude[1:top]) or 1.0
+            pred_f = tuple(float(v) for v in s.freqs[:top])
+            pred_a = tuple(float(v) for v in s.amplitude[:top] / floor)
+            pred_w = w
+    return ReferenceCurve(tuple(widths), tuple(feats), tuple(profiles), channel, pred_f,
+                          pred_a, pred_w)
+
+
+def _invert(curve: ReferenceCurve, fe: FamilyEnergy) -> tuple[float, float] | None:
+    """Read the width off the reference: nearest point of the (log energy, profile) curve.
+
+    The curve is interpolated in log width; each feature is scaled by its
+    spread along the curve. The uncertainty combines the feature noise
+    (propagated by re-reading at +-1 sigma of the energy) and the width range
+    whose distance stays within 1 of the best.
+    """
+    w = np.asarray(curve.widths_mm, dtype=float)
+    y = np.asarray(curve.features, dtype=float)
+    p = np.asarray(curve.profiles, dtype=float)
+    ok = np.isfinite(y) & (y > 0) & np.isfinite(p)
+    f = fe.energy
+    if ok.sum() < 3 or not math.isfinite(f) or f <= 0:
+        return None
+    w, ly, p = np.log(w[ok]), np.log(y[ok]), p[ok]
+    if np.ptp(ly) < 0.1 and np.ptp(p) < 0.05:
+        return None  # neither feature varies with width here
+    fine = np.linspace(w[0], w[-1], 400)
+    cy, cp = np.interp(fine, w, ly), np.interp(fine, w, p)
+    sy = max(float(np.ptp(ly)), 0.1) / (w.size - 1)
+    sp = max(float(np.ptp(p)), 0.05) / (w.size - 1)
+    mp = fe.profile if math.isfinite(fe.profile) else float(np.median(p))
+
+    def best(lf: float) -> tuple[int, np.ndarray]:
+        d = ((cy - lf) / sy) ** 2 + ((cp - mp) / sp) ** 2
+        return int(np.argmin(d)), d
+
+    i, d = best(math.log(f))
+    near = np.exp(fine[d <= d[i] + 2.0])
+    # where the curve is flat many widths fit about as well: take their median, which
+    # minimises the expected absolute error, and report their spread
+    est = float(np.median(near))
+    spread = 0.5 * float(near.max() - near.min())
+    lo = math.exp(fine[best(math.log(max(f - fe.sigma, 0.05 * f)))[0]])
+    hi = math.exp(fine[best(math.log(f + fe.sigma))[0]])
+    sigma = math.hypot(0.5 * abs(hi - lo), spread)
+    return est, max(sigma, 0.02 * est)
+
+
+def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFrequencies,
+             scale: float, strength_db: float | None, sr: float, bearing: BearingGeometry,
+             condition: OperatingCondition, channel: str | None, model_supported: bool,
+             cfg: DiagnosisConfig, spectra: tuple[Any, ...] | None = None
+             ) -> tuple[SeverityEstimate, ModelPrediction | None]:
+    """Estimate severity of the diagnosed fault (``fault`` None: no fault claimed)."""
+    if fault is None:
+        return SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
+                                width_uncertainty_mm=None, sr=sr, index=None, method="none",
+                                note="no fault claimed"), None
+    index = strength_db
+    if cfg.severity == "off" or x is None:
+        return SeverityEstimate(level=SeverityLevel.INCIPIENT, defect_width_mm=None,
+                                width_uncertainty_mm=None, sr=sr, index=index,
+                                method="relative", note="severity estimation switched off"
+                                ), None
+    use_model = cfg.severity == "model" or (cfg.severity == "auto" and model_supported)
+    try:
+        curve = reference_curve(bearing, condition, fault, float(fs), channel or "",
+                                cfg)
+    except (CmtoolError, ValueError, RuntimeError) as exc:  # model reference is optional
+        logger.warning("model reference unavailable: %s", exc)
+        curve = None
+    prediction = None
+    if curve is not None and curve.prediction_freqs:
+        prediction = ModelPrediction(
+            fault=fault, defect_width_mm=curve.prediction_width_mm,
+            freqs=np.asarray(curve.prediction_freqs), amplitude=np.asarray(curve.prediction_amp))
+    if not use_model or curve is None:
+        why = ("the transfer path from this machine's bearing to its sensor is unknown to the "
+               "model, so the measured amplitude cannot be converted to a width; the index "
+               "(family strength, dB) ranks recordings of one machine")
+        if curve is None and use_model:
+            why = "the model reference could not be computed"
+        level = SeverityLevel.INCIPIENT if (index or 0) < 90 else SeverityLevel.MODERATE
+        return SeverityEstimate(level=level, defect_width_mm=None, width_uncertainty_mm=None,
+                                sr=sr, index=index, method="relative", note=why), prediction
+    if spectra is None:
+        spectra = high_band_spectra(x, fs, ff, cfg)
+    # the reference is read at the kinematic lines (its slip is the model's), so is this
+    fe = family_energy(spectra, ff.of(fault), cfg)
+    f, df_ = fe.energy, fe.sigma
+    inv = _invert(curve, fe)
+    if inv is None:
+        return SeverityEstimate(
+            level=SeverityLevel.INCIPIENT, defect_width_mm=None, width_uncertainty_mm=None,
+            sr=sr, index=index, method="relative",
+            note="the model's reference feature does not vary with width here"), prediction
+    width, sigma = inv
+    return SeverityEstimate(
+        level=level_for_width(width, cfg), defect_width_mm=width, width_uncertainty_mm=sigma,
+        sr=sr, index=index, method="model",
+        note=(f"family energy {f:.3g} (+-{df_:.2g}) read off the model reference at "
+              f"{', '.join(f'{w:g}' for w in curve.widths_mm)} mm")), prediction
+
+
+def spectrum_signature(spectra: tuple[Any, ...], ff: FaultFrequencies,
+                       cfg: DiagnosisConfig) -> np.ndarray:
+    """Line-enhanced log envelope spectrum (segments averaged) up to the searched harmonics.
+
+    ``log(max(A / median, 1))`` per bin, widened by a running maximum over
+    +-2 bins so that small slip differences do not decorrelate it.
+    """
+    power = np.mean([np.asarray(s.amplitude) ** 2 for s in spectra], axis=0)
+    amp = np.sqrt(power)
+    df = float(spectra[0].df)
+    top = int((cfg.n_harmonics + 0.5) * max(ff.bpfi, ff.bpfo, ff.two_bsf) / df)
+    top = min(top, amp.size)
+    lo = max(1, int(2.0 / df))
+    seg = amp[lo:top]
+    med = float(np.median(seg)) if seg.size else 1.0
+    v = np.log(np.maximum(seg / (med if med > 0 else 1.0), 1.0))
+    from scipy.ndimage import maximum_filter1d
+
+    return maximum_filter1d(v, size=5, mode="nearest")
+
+
+def _cosine(a: np.ndarray, b: np.ndarray) -> float:
+    n = min(a.size, b.size)
+    a, b = a[:n] - a[:n].mean(), b[:n] - b[:n].mean()
+    den = float(np.linalg.norm(a) * np.linalg.norm(b))
+    return float(a @ b / den) if den > 0 else 0.0
+
+
+@functools.lru_cache(maxsize=32)
+def fault_templates(bearing: BearingGeometry, condition: OperatingCondition, fs: float,
+                    channel: str, cfg: DiagnosisConfig) -> dict[str, np.ndarray]:
+    """Model-predicted envelope signatures of each fault at a mid width (cached)."""
+    from ..bearing import fault_frequencies
+
+    ff = fault_frequencies(bearing, condition)
+    width = cfg.severity_widths_mm[len(cfg.severity_widths_mm) // 2]
+    out = {}
+    for f in ("inner_race", "outer_race", "rolling_element"):
+        rec = _simulate(bearing, condition, f, width, fs, 2 * cfg.severity_seconds,
+                        _REFERENCE_SEED + 1)
+        name = channel if channel in rec.channel_names else rec.channel_names[-1]
+        out[f] = spectrum_signature(high_band_spectra(rec.channel_si(name), fs, ff, cfg),
+                                    ff, cfg)
+    return out
+
+
+def template_similarity(spectra: tuple[Any, ...], templates: dict[str, np.ndarray],
+                        ff: FaultFrequencies, cfg: DiagnosisConfig) -> dict[str, float]:
+    """Cosine similarity of the measured signature with each fault's model signature."""
+    v = spectrum_signature(spectra, ff, cfg)
+    return {f: _cosine(v, t) for f, t in templates.items()}

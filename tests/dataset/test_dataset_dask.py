@@ -1,0 +1,36 @@
+"""The Dask engine on a real cluster (a scheduler and two worker processes on 127.0.0.1)."""
+
+from __future__ import annotations
+
+import json
+
+from cmtool.dataset import generate_dataset, verify_dataset
+
+from dataset_helpers import folder_digest
+
+
+def test_dask_cluster_gives_the_local_result_bit_for_bit(dask_scheduler, small_spec, tmp_path):
+    local = generate_dataset(small_spec, tmp_path / "local", jobs=2)
+    assert local.engine == "local"
+    calls = []
+    remote = generate_dataset(small_spec, tmp_path / "dask", scheduler=dask_scheduler,
+                              progress=lambda done, total: calls.append(done))
+    assert remote.engine == "dask"
+    assert remote.computed_shards == local.computed_shards
+    assert verify_dataset(tmp_path / "dask") == ()
+    assert folder_digest(tmp_path / "dask") == folder_digest(tmp_path / "local")
+    assert calls[-1] == 10 and sorted(calls) == calls
+
+
+def test_dask_resume_computes_only_the_missing_shard(dask_scheduler, small_spec, tmp_path):
+    out = tmp_path / "out"
+    generate_dataset(small_spec, out, jobs=1)
+    reference = folder_digest(out)
+    (out / "shard-00002.h5").unlink()
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["complete"] = False
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    result = generate_dataset(small_spec, out, scheduler=dask_scheduler, resume=True)
+    assert result.computed_shards == ("shard-00002.h5",)
+    assert len(result.reused_shards) == 4
+    assert folder_digest(out) == reference

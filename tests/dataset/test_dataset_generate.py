@@ -1,0 +1,255 @@
+"""Dataset generation with the real model: determinism, files, labels, resume."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import threading
+
+import numpy as np
+import pytest
+
+from cmtool import InvalidParameterError, get_bearing
+from cmtool.dataset import (
+    LABEL_COLUMNS,
+    generate_dataset,
+    load_spec,
+    read_labels,
+    read_shard,
+    verify_dataset,
+)
+from cmtool.dataset._simulate import model_inputs
+
+from dataset_helpers import SMALL_SPEC, folder_digest
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The small spec generated once in this process (serial engine)."""
+    out = tmp_path_factory.mktemp("ref") / "out"
+    calls = []
+    result = generate_dataset(SMALL_SPEC, out, jobs=1, progress=lambda d, t: calls.append((d, t)))
+    return out, result, calls
+
+
+def test_serial_run_writes_shards_labels_and_manifest(reference):
+    out, result, _ = reference
+    assert result.engine == "serial"
+    assert result.n_samples == 10 and result.n_shards == 5
+    assert sorted(p.name for p in out.iterdir()) == [
+        "labels.csv", "manifest.json", *[f"shard-{k:05d}.h5" for k in range(5)]]
+    assert verify_dataset(out) == ()
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["complete"] is True
+    assert manifest["spec"] == json.loads(json.dumps(load_spec(manifest["spec"]).source))
+    assert manifest["cmtool_version"]
+    assert set(manifest["shards"]) == {f"shard-{k:05d}.h5" for k in range(5)}
+
+
+def test_progress_reports_every_shard(reference):
+    _, _, calls = reference
+    assert calls[0] == (0, 10)
+    assert [d for d, _ in calls] == [0, 2, 4, 6, 8, 10]
+
+
+def test_two_workers_give_bit_identical_files(reference, tmp_path, caplog):
+    out, _, _ = reference
+    caplog.set_level("INFO", logger="cmtool.dataset")
+    result = generate_dataset(SMALL_SPEC, tmp_path / "two", jobs=2)
+    assert result.engine == "local" and result.n_workers == 2
+    assert folder_digest(tmp_path / "two") == folder_digest(out)
+    method = "fork" if threading.active_count() == 1 else "spawn"
+    assert f"local pool of 2 worker(s), started by {method}" in caplog.text
+
+
+def test_spawned_workers_give_the_same_files(reference, tmp_path, caplog):
+    """With another thread running in the driver the pool spawns instead of forking."""
+    out, _, _ = reference
+    caplog.set_level("INFO", logger="cmtool.dataset")
+    stop = threading.Event()
+    thread = threading.Thread(target=stop.wait, daemon=True)
+    thread.start()
+    try:
+        generate_dataset(SMALL_SPEC, tmp_path / "spawned", jobs=2)
+    finally:
+        stop.set()
+        thread.join()
+    assert "started by spawn" in caplog.text
+    assert folder_digest(tmp_path / "spawned") == folder_digest(out)
+
+
+def test_shards_hold_signals_and_the_labels_table(reference):
+    out, _, _ = reference
+    labels = read_labels(out)
+    assert [row["id"] for row in labels] == list(range(10))
+    header = (out / "labels.csv").read_text().splitlines()[0].split(",")
+    assert tuple(header) == LABEL_COLUMNS
+    for k in range(5):
+        shard = read_shard(out / f"shard-{k:05d}.h5")
+        sig = shard.signals
+        assert sig.dtype == np.float32
+        assert sig.shape[0] == 2 and sig.shape[2] == 2500  # 0.05 s at 50 kHz
+        assert np.all(np.isfinite(sig)) and np.all(sig.std(axis=-1) > 0)
+        assert set(shard.units) == {"m/s^2"}
+        rows = labels[2 * k:2 * k + 2]
+        for col in LABEL_COLUMNS:
+            assert list(shard.labels[col]) == [row[col] for row in rows], col
+    assert {row["rotation"] for row in labels} == {"co-rotation", "counter-rotation",
+                                                  "stationary outer race"}
+    healthy = [row for row in labels if row["fault_type"] == "none"]
+    assert healthy and all(row["fault_size_mm"] == 0.0 for row in healthy)
+
+
+def test_signals_are_reproduced_from_the_label_seed(reference):
+    """A sample is the model run with the labelled parameters and rng = seed, nothing else."""
+    from cmtool.model import simulate
+
+    out, _, _ = reference
+    spec = load_spec(json.loads((out / "manifest.json").read_text())["spec"])
+    for index in (3, 8):
+        s = spec.samples[index]
+        row = read_labels(out)[index]
+        condition, defect, params = model_inputs(s, get_bearing(row["bearing"]))
+        rec = simulate(get_bearing(row["bearing"]), condition, defect, duration=0.05,
+                       fs=50_000.0, params=params, rng=np.random.default_rng(row["seed"]))
+        stored = read_shard(out / row["shard"]).signals[index % 2]
+        np.testing.assert_array_equal(stored, rec.to_recording().data.astype(np.float32))
+
+
+def test_seeds_change_the_signals(reference):
+    out, _, _ = reference
+    shard = read_shard(out / "shard-00000.h5").signals
+    assert not np.array_equal(shard[0], shard[1])
+
+
+def test_resume_recomputes_only_missing_or_corrupt_shards(reference, tmp_path):
+    src, _, _ = reference
+    out = tmp_path / "out"
+    out.mkdir()
+    for p in src.iterdir():
+        (out / p.name).write_bytes(p.read_bytes())
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["complete"] = False
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    (out / "labels.csv").unlink()
+    (out / "shard-00001.h5").unlink()  # never finished
+    corrupt = bytearray((out / "shard-00003.h5").read_bytes())
+    corrupt[len(corrupt) // 2] ^= 0xFF
+    (out / "shard-00003.h5").write_bytes(bytes(corrupt))
+    (out / ".shard-00004.h5.deadbeef.part").write_bytes(b"half a shard")
+    kept_mtime = (out / "shard-00000.h5").stat().st_mtime_ns
+    assert verify_dataset(out) != ()
+
+    spec = load_spec(manifest["spec"])
+    result = generate_dataset(spec, out, jobs=1, resume=True)
+    assert result.computed_shards == ("shard-00001.h5", "shard-00003.h5")
+    assert result.reused_shards == ("shard-00000.h5", "shard-00002.h5", "shard-00004.h5")
+    assert result.computed_samples == 4
+    assert (out / "shard-00000.h5").stat().st_mtime_ns == kept_mtime
+    assert folder_digest(out) == folder_digest(src)
+    assert verify_dataset(out) == ()
+
+
+def test_resume_keeps_a_shard_finished_after_the_last_manifest_update(reference, tmp_path):
+    src, _, _ = reference
+    out = tmp_path / "out"
+    out.mkdir()
+    for p in src.iterdir():
+        (out / p.name).write_bytes(p.read_bytes())
+    manifest = json.loads((out / "manifest.json").read_text())
+    del manifest["shards"]["shard-00002.h5"]
+    manifest["complete"] = False
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    result = generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+    assert result.computed_shards == ()
+    assert "shard-00002.h5" in result.reused_shards
+    assert folder_digest(out) == folder_digest(src)
+
+
+def test_resume_refuses_another_spec(reference, tmp_path, small_spec):
+    out = tmp_path / "out"
+    small_spec["dataset"]["count"] = 2
+    small_spec["dataset"]["samples_per_shard"] = 1
+    generate_dataset(small_spec, out, jobs=1)
+    small_spec["dataset"]["seed"] += 1
+    with pytest.raises(InvalidParameterError, match="made from another spec"):
+        generate_dataset(small_spec, out, jobs=1, resume=True)
+    with pytest.raises(InvalidParameterError, match="already holds a dataset; pass --resume"):
+        generate_dataset(small_spec, out, jobs=1)
+
+
+def test_refuses_a_folder_that_holds_something_else(tmp_path, small_spec):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(InvalidParameterError, match="not empty and holds no dataset manifest"):
+        generate_dataset(small_spec, tmp_path, jobs=1)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
+def test_bad_spec_fails_before_anything_is_written(tmp_path, small_spec):
+    small_spec["parameters"]["load_n"] = {"min": 400, "max": 100}
+    out = tmp_path / "out"
+    with pytest.raises(InvalidParameterError, match=r"Inverted range 'parameters\.load_n'"):
+        generate_dataset(small_spec, out, jobs=1)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"jobs": 0}, "'jobs'"),
+    ({"scheduler": "127.0.0.1:8786"}, "'scheduler'"),
+])
+def test_bad_engine_options(tmp_path, small_spec, kwargs, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        generate_dataset(small_spec, tmp_path / "out", **kwargs)
+    assert not (tmp_path / "out").exists()
+
+
+def test_unreachable_scheduler_is_one_error(tmp_path, small_spec):
+    import socket
+
+    with socket.socket() as s:  # a port that nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(InvalidParameterError, match="Cannot reach the Dask scheduler"):
+        generate_dataset(small_spec, tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}")
+    assert not (tmp_path / "out").exists()
+
+
+def test_noise_free_float64_uncompressed(tmp_path, small_spec):
+    small_spec["dataset"].update(count=2, samples_per_shard=2, dtype="float64",
+                                 compression="none")
+    small_spec["parameters"]["snr_db"] = math.inf
+    out = tmp_path / "out"
+    generate_dataset(small_spec, out, jobs=1)
+    shard = read_shard(out / "shard-00000.h5")
+    assert shard.signals.dtype == np.float64
+    assert all(row["snr_db"] == math.inf for row in read_labels(out))
+    assert os.path.getsize(out / "shard-00000.h5") > 2 * 2 * 2500 * 8
+
+
+def test_feature_export_matches_the_diagnosis_of_each_sample(tmp_path, small_spec):
+    from cmtool.dataset._simulate import simulate_sample
+    from cmtool.diagnose import classifier_features, diagnose
+
+    # One second: long enough for the diagnosis to resolve the fault lines.
+    small_spec["dataset"].update(count=2, samples_per_shard=2, duration_s=1.0, features=True)
+    small_spec["parameters"].update(fault_type="outer_race", rotation="stationary outer race")
+    out = tmp_path / "out"
+    result = generate_dataset(small_spec, out, jobs=1)
+    assert verify_dataset(out) == ()
+    spec = load_spec(small_spec)
+    table = (out / "features.csv").read_text().splitlines()
+    names = table[0].split(",")[1:]
+    assert table[0].startswith("id,") and len(table) == 3
+    assert result.manifest["features"]["names"] == names
+    feats = read_shard(out / "shard-00000.h5", signals=False).features
+    assert list(feats) == names
+    for j, s in enumerate(spec.samples):
+        rec = simulate_sample(s, spec.bearings[s.bearing], duration=spec.duration, fs=spec.fs)
+        expected = classifier_features(diagnose(rec))
+        assert np.count_nonzero(expected) > 0  # a diagnosis that found something
+        got = np.array([feats[n][j] for n in names])
+        np.testing.assert_array_equal(got, expected)
+        row = table[1 + j].split(",")
+        assert int(row[0]) == s.index
+        np.testing.assert_array_equal(np.array(row[1:], dtype=float), expected)

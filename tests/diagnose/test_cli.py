@@ -1,0 +1,73 @@
+"""``cmtool diagnose`` through ``main([...])``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cmtool.cli import main
+from cmtool.cli.diagnose_cmd import plot_path_for
+from cmtool.io import write_recording
+
+from .conftest import TEST_SEED
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    from .conftest import simulated
+
+    d = tmp_path_factory.mktemp("diag")
+    out = {}
+    for fault in ("healthy", "outer_race"):
+        path = d / f"{fault}.h5"
+        write_recording(simulated(fault, "stationary", 0.5, 300.0, 10.0, TEST_SEED + 11), path)
+        out[fault] = path
+    broken = d / "broken.h5"
+    broken.write_bytes(b"not an hdf5 file")
+    out["broken"] = broken
+    return out
+
+
+def test_json_lines_one_per_file(files, capsys):
+    code = main(["diagnose", str(files["healthy"]), str(files["outer_race"]), "--json",
+                 "--jobs", "1"])
+    assert code == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 2
+    objs = [json.loads(line) for line in lines]
+    assert [o["fault"] for o in objs] == ["healthy", "outer_race"]
+    for o in objs:
+        assert {"file", "fault", "confidence", "severity", "fault_frequencies_hz", "evidence",
+                "channel"} <= set(o)
+        assert {"level", "defect_width_mm", "sr"} <= set(o["severity"])
+
+
+def test_a_bad_file_does_not_stop_the_others(files, capsys):
+    code = main(["diagnose", str(files["broken"]), str(files["outer_race"]), "--json",
+                 "--jobs", "2"])
+    assert code == 2
+    objs = [json.loads(line) for line in capsys.readouterr().out.strip().splitlines()]
+    assert "error" in objs[0] and objs[0]["file"].endswith("broken.h5")
+    assert objs[1]["fault"] == "outer_race"
+
+
+def test_readable_summary_speed_override_and_plot(files, capsys, tmp_path):
+    png = tmp_path / "out.png"
+    code = main(["diagnose", str(files["outer_race"]), "--inner-rpm", "1000", "--outer-rpm",
+                 "0", "--plot", str(png)])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "Verdict: outer_race" in out
+    assert png.stat().st_size > 1000
+
+
+def test_plot_naming_rule():
+    assert plot_path_for("a/p.png", "x/rec1.h5", 1) == "a/p.png"
+    assert plot_path_for("a/p.png", "x/rec1.h5", 3) == "a/p_rec1.png"
+    assert plot_path_for(None, "x.h5", 2) is None
+
+
+def test_bad_jobs_is_a_one_line_error(files, capsys):
+    assert main(["diagnose", str(files["healthy"]), "--jobs", "0"]) == 2
+    assert "--jobs" in capsys.readouterr().err
