@@ -9,7 +9,9 @@ Messages follow one template so that users learn to read them once::
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Iterable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,6 +26,7 @@ __all__ = [
     "check_option",
     "check_positive",
     "invalid",
+    "read_toml",
 ]
 
 
@@ -116,3 +119,21 @@ def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise invalid(name, "arrays of finite samples", "an array holding NaN or Inf")
     return arr
+
+
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """Read the TOML file ``path``; ``what`` names it in the one-line errors.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the file cannot be read or is not valid TOML.
+    """
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InvalidParameterError(f"Cannot read {what} {str(path)!r}: {exc.strerror}.") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InvalidParameterError(f"{what.capitalize()} {str(path)!r} is not valid TOML: {exc}") \
+            from None

@@ -20,14 +20,19 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from pathlib import Path
 from typing import Any, Self
 
-from ._validation import check_finite_number, check_int, check_option, check_positive
+from ._validation import (
+    check_finite_number,
+    check_int,
+    check_option,
+    check_positive,
+    read_toml,
+)
 from .exceptions import InvalidParameterError
 
 __all__ = [
@@ -225,22 +230,17 @@ class BearingGeometry:
         A TOML file may hold the keys at top level or in a ``[bearing]`` table.
         """
         path = Path(path)
-        try:
-            text = path.read_bytes()
-        except OSError as exc:
-            raise InvalidParameterError(
-                f"Cannot read bearing file {str(path)!r}: {exc.strerror}."
-            ) from None
-        try:
-            if path.suffix.lower() == ".json":
-                values = json.loads(text)
-            else:
-                values = tomllib.loads(text.decode("utf-8"))
-        except (ValueError, UnicodeDecodeError) as exc:
-            raise InvalidParameterError(
-                f"Bearing file {str(path)!r} is not valid "
-                f"{'JSON' if path.suffix.lower() == '.json' else 'TOML'}: {exc}"
-            ) from None
+        if path.suffix.lower() != ".json":
+            values: Any = read_toml(path, "bearing file")
+        else:
+            try:
+                values = json.loads(path.read_text(encoding="utf-8"))
+            except OSError as exc:
+                raise InvalidParameterError(
+                    f"Cannot read bearing file {str(path)!r}: {exc.strerror}.") from None
+            except (ValueError, UnicodeDecodeError) as exc:
+                raise InvalidParameterError(
+                    f"Bearing file {str(path)!r} is not valid JSON: {exc}") from None
         if isinstance(values, dict) and isinstance(values.get("bearing"), dict):
             values = values["bearing"]
         if not isinstance(values, dict):

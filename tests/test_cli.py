@@ -7,23 +7,9 @@ import pytest
 import scipy.io
 
 from cmtool import __version__
-from cmtool.cli import main
 
 from badfiles import BAD_FILES, write_valid_h5
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def assert_one_line_error(code, err, match):
-    assert code == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert "Traceback" not in err
-    assert match.lower() in lines[0].lower(), lines[0]
+from cli_helpers import assert_one_line_error, run
 
 
 def test_frequencies_json(capsys):

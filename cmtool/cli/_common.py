@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError
@@ -65,6 +66,4 @@ def condition_from_args(args: argparse.Namespace,
 
 def show_progress(args: argparse.Namespace) -> bool:
     """Whether to draw a progress bar: not with ``-q``, only on a terminal."""
-    import sys
-
     return not getattr(args, "quiet", 0) and sys.stderr.isatty()

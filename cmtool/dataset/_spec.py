@@ -12,7 +12,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import invalid
+from .._validation import invalid, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
 
@@ -400,16 +399,7 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
     """
     if isinstance(spec, str | Path):
         path = Path(spec)
-        try:
-            raw = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise InvalidParameterError(
-                f"Cannot read dataset spec {str(path)!r}: {exc.strerror}."
-            ) from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise InvalidParameterError(
-                f"Dataset spec {str(path)!r} is not valid TOML: {exc}"
-            ) from None
+        raw = read_toml(path, "dataset spec")
         if base_dir is None:
             base_dir = path.parent
     elif isinstance(spec, Mapping):

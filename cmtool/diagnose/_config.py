@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Self
 
-from .._validation import check_int, check_option, check_positive, invalid
+from .._validation import check_int, check_option, check_positive, invalid, read_toml
 from ..exceptions import InvalidParameterError
 
 __all__ = ["DiagnosisConfig"]
@@ -229,17 +228,7 @@ class DiagnosisConfig:
         InvalidParameterError
             If the file cannot be read or parsed, or holds an unknown key.
         """
-        path = Path(path)
-        try:
-            values = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise InvalidParameterError(
-                f"Cannot read configuration file {str(path)!r}: {exc.strerror}."
-            ) from None
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-            raise InvalidParameterError(
-                f"Configuration file {str(path)!r} is not valid TOML: {exc}"
-            ) from None
+        values = read_toml(path, "configuration file")
         if isinstance(values.get("diagnose"), dict) and len(values) == 1:
             values = values["diagnose"]
         return cls.from_dict(values)

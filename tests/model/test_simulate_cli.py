@@ -4,25 +4,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from cmtool.cli import main
 from cmtool.io import read_recording
+
+from cli_helpers import assert_one_line_error, run
 
 ISSUE_ARGS = ["simulate", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm", "-625",
               "--fault", "inner", "--defect-width-mm", "0.5", "--load-n", "300",
               "--duration-s", "0.2", "--fs", "50000", "--seed", "1"]
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def assert_one_line_error(code, err, match):
-    assert code == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in err, err
-    assert match in lines[0], lines[0]
 
 
 def test_issue_command_writes_a_recording_with_truth(capsys, tmp_path):
