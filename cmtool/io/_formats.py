@@ -27,6 +27,12 @@ FORMATS: dict[str, tuple[Callable[[Path], bool], Callable[..., Recording]]] = {
 }
 """Format name -> (detector, reader); detectors are tried in this order."""
 
+# Options a format cannot do without, and why (the file does not store them).
+_REQUIRED = {
+    "cwru-mat": ("fs", "a CWRU .mat file does not store its sample rate (12000 or 48000 Hz)"),
+    "csv": ("fs", "a CSV file does not store its sample rate"),
+}
+
 
 def detect_format(path: str | Path) -> str:
     """Return the name of the format of ``path`` (a key of :data:`FORMATS`)."""
@@ -73,6 +79,11 @@ def read_recording(path: str | Path, *, format: str | None = None,
         raise RecordingError(f"Unknown format {name!r}; known formats are "
                              f"{', '.join(FORMATS)}.")
     reader = FORMATS[name][1]
+    if name in _REQUIRED and _REQUIRED[name][0] not in options:
+        option, why = _REQUIRED[name]
+        raise RecordingError(
+            f"{Path(path).name}: {why}; give {option}= or convert it first with "
+            f"'cmtool convert {Path(path).name} --{option} VALUE -o OUT.h5'.")
     try:
         return reader(Path(path), **options)
     except TypeError as exc:

@@ -80,3 +80,11 @@ def test_csv(tmp_path):
     path.write_text("1 2\n3 x\n")
     with pytest.raises(RecordingError, match="non-numeric"):
         read_csv(path, fs=1000.0)
+
+
+def test_format_that_needs_the_sample_rate_says_so(tmp_path):
+    path = tmp_path / "cwru_like.mat"
+    scipy.io.savemat(path, {"X001_DE_time": np.ones((10, 1)), "X001RPM": np.array([[1797]])})
+    with pytest.raises(RecordingError, match="does not store its sample rate.*cmtool convert"):
+        read_recording(path)
+    assert read_recording(path, fs=12000.0).fs == 12000.0
