@@ -6,6 +6,7 @@ Usage (from the repository root)::
     python bench/bench_diagnose.py --memory         # 1-hour recording, peak memory
     python bench/bench_diagnose.py --batch          # 100 files, 2 workers vs 1
     python bench/bench_diagnose.py --accuracy       # the issue's grid: confusion matrix, MAE
+    python bench/bench_diagnose.py --calibration    # the width's calibration set (own seeds)
     python bench/bench_diagnose.py --all
 
 Every recording is simulated here with the model (seeds from 20_261_213 on; the
@@ -165,8 +166,13 @@ def bench_batch(n_files: int = 100, duration: float = 5.0) -> None:
 # --- accuracy --------------------------------------------------------------------------
 
 def grid(full: bool = True):
-    """The issue's grid: faults x rotation x width x load x SNR (slip 1 %, model default)."""
-    widths = (0.1, 0.3, 0.6, 1.0, 2.0) if full else (0.2, 1.0)
+    """The issue's grid: faults x rotation x width x load x SNR (slip 1 %, model default).
+
+    The widths lie half-way between neighbouring reference widths of the severity
+    estimator (its least favourable places), so the grid does not test the
+    references against themselves.
+    """
+    widths = (0.136, 0.27, 0.535, 1.06, 1.935) if full else (0.27, 1.06)
     loads = (100.0, 300.0, 500.0) if full else (300.0,)
     snrs = (10.0, 2.5, -5.0) if full else (10.0, -5.0)
     cases = []
@@ -186,7 +192,7 @@ def _run_case(case, duration=4.0):
     fault, rotation, width, load, snr, seed = case
     rec = simulated(fault, rotation, width, load, snr, seed, duration)
     res = diagnose(rec)
-    return case, str(res.fault), res.severity.defect_width_mm
+    return case, str(res.fault), res.severity.defect_width_mm, res.severity.width_uncertainty_mm
 
 
 def run_accuracy(full: bool = True, workers: int = 2, duration: float = 4.0):
@@ -198,13 +204,45 @@ def run_accuracy(full: bool = True, workers: int = 2, duration: float = 4.0):
     labels = [*FAULTS, "inconclusive"]
     conf = np.zeros((4, 5), dtype=int)
     errs = []
-    for (fault, *_rest), got, width in rows:
+    for (fault, *_rest), got, width, _sigma in rows:
         conf[FAULTS.index(fault), labels.index(got)] += 1
         if fault != "healthy" and got == fault and width is not None:
             errs.append(abs(width - _rest[1]))
     acc = float(np.trace(conf[:, :4]) / conf.sum())
     mae = float(np.mean(errs)) if errs else float("nan")
     return rows, conf, acc, mae, len(errs)
+
+
+def calibration_cases(per_case: int = 40, seed0: int = 3_000_000):
+    """Random widths 0.1-2 mm, loads, SNR -5..+10 dB; seeds 3_000_000 on (the width's own set).
+
+    These are the seeds the width estimator's constants were chosen on (never
+    the grid's): a check of its calibration, not an independent evaluation.
+    """
+    cases = []
+    for idx, (rotation, fault) in enumerate(itertools.product(
+            SPEEDS_RPM, ("inner_race", "outer_race", "rolling_element"))):
+        rng = np.random.default_rng(seed0 + idx)
+        for i in range(per_case):
+            width = float(np.exp(rng.uniform(np.log(0.1), np.log(2.0))))
+            load = float(rng.choice([100.0, 300.0, 500.0]))
+            snr = float(rng.uniform(-5.0, 10.0))
+            cases.append((fault, rotation, width, load, snr, seed0 + 1000 * idx + i))
+    return cases
+
+
+def bench_calibration(per_case: int = 40) -> None:
+    t0 = time.perf_counter()
+    cases = calibration_cases(per_case)
+    with ProcessPoolExecutor(2) as pool:
+        rows = list(pool.map(_run_case, cases, [4.0] * len(cases), chunksize=8))
+    ok = [(abs(w - c[2]), s) for c, got, w, s in rows if got == c[0] and w is not None]
+    err = np.array([e for e, _ in ok])
+    sig = np.array([s for _, s in ok])
+    print(f"calibration set: {len(rows)} recordings (seeds from 3_000_000), "
+          f"{time.perf_counter() - t0:.0f} s; {len(ok)} correctly classified with a width: "
+          f"MAE {err.mean():.3f} mm, error within 1 sigma {np.mean(err <= sig) * 100:.0f} %, "
+          f"within 2 sigma {np.mean(err <= 2 * sig) * 100:.0f} %")
 
 
 def bench_accuracy(full: bool = True) -> None:
@@ -219,8 +257,15 @@ def bench_accuracy(full: bool = True) -> None:
         print(f"{f:17s}" + "".join(f"{v:14d}" for v in conf[i]))
     print(f"fault accuracy {acc * 100:.1f} % (target >= 97 %); width MAE {mae:.3f} mm over "
           f"{n_w} correctly classified faults (target <= 0.15 mm)")
+    inside = [(abs(w - width) <= s, abs(w - width) <= 2 * s)
+              for (fault, _r, width, *_), got, w, s in rows
+              if fault != "healthy" and got == fault and w is not None and s is not None]
+    if inside:
+        cov = np.mean(inside, axis=0) * 100
+        print(f"width uncertainty: the error is within 1 sigma for {cov[0]:.0f} % and within "
+              f"2 sigma for {cov[1]:.0f} % of them")
     by = {}
-    for (fault, rotation, width, _load, _snr, _), got, w in rows:
+    for (fault, rotation, width, _load, _snr, _), got, w, _s in rows:
         key = (fault, rotation)
         ok, err = by.get(key, (0, []))
         by[key] = (ok + (got == fault), err + ([abs(w - width)] if w is not None and
@@ -239,6 +284,8 @@ def main(argv=None) -> int:
     ap.add_argument("--batch", action="store_true")
     ap.add_argument("--accuracy", action="store_true")
     ap.add_argument("--quick", action="store_true", help="a small accuracy grid")
+    ap.add_argument("--calibration", action="store_true",
+                    help="the width estimator's calibration set (seeds 3_000_000 on)")
     ap.add_argument("--all", action="store_true")
     a = ap.parse_args(argv)
     if a.speed or a.all:
@@ -247,6 +294,8 @@ def main(argv=None) -> int:
         bench_batch()
     if a.accuracy or a.all:
         bench_accuracy(full=not a.quick)
+    if a.calibration:
+        bench_calibration()
     if a.memory or a.all:
         bench_memory(a.hours)
     return 0

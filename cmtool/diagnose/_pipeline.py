@@ -339,7 +339,9 @@ def _diagnose_source(src: Any, bearing: Any, condition: Any, channel: Any,
         scale=ev.scale if ev else 1.0, strength_db=ev.strength_db if ev else None,
         sr=sig.indicators.get("sr", math.nan), bearing=bearing, condition=condition,
         channel=key[0], model_supported=model_ref, cfg=cfg,
-        spectra=decision.spectra if decision.channel == key[0] else None)
+        spectra=decision.spectra if decision.channel == key[0] else None,
+        channel_data=({n: src.channel_si(n) for n in names if signals[n].problem is None}
+                      if claimed and not lazy else None))
     if fault is Verdict.INCONCLUSIVE:
         sev = SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
                                width_uncertainty_mm=None, sr=sev.sr, index=None,

@@ -1,18 +1,19 @@
 """Severity: model-referenced defect width, level and square-root amplitude.
 
-The measured feature is the *energy of the fault family* in the squared
-envelope of a fixed high band (above ten times the highest fault line, where
-neither shaft lines nor the smooth load-zone modulation reach), after the
-noise floor's expected contribution is subtracted. Noise adds to the floor but
-not coherently to the lines, so the feature does not drift with the SNR. It is
-computed on segments of ``severity_seconds`` and averaged, exactly as on the
-model reference: the recording's bearing and speeds simulated with defects of
-``severity_widths_mm``. The width is read off the monotone reference curve
-(interpolation in log feature / log width); its uncertainty propagates the
-feature's noise through the curve's slope and adds the spread of the
-reference.
+The width is read off the *pulse duration* (``_duration.py``): the
+autocorrelation of the squared envelope of a fixed high band (above ten times
+the highest fault line, where neither shaft lines nor the smooth load-zone
+modulation reach) holds the delay between an element's entry into the defect
+and its exit impact, which keeps growing with the width where the family
+energy saturates. The measurement is fitted with the same feature of the model
+reference: the recording's bearing and speeds simulated with defects of
+``severity_widths_mm`` and their midpoints (cached). The family energy (the
+high-band envelope energy of the fault family above the noise floor) enters
+through the fitted amplitude ratio and, should the autocorrelation fit fail,
+through the previous estimator (energy and harmonic profile read off the
+reference curve).
 
-The feature depends on the transfer path from the bearing to the sensor, which
+Both features depend on the transfer path from the bearing to the sensor, which
 the model knows only for its own casing channels. For a real machine the
 width in mm is therefore not given (``method='relative'``): the family's
 strength is reported as a severity index that ranks recordings of one machine.
@@ -32,6 +33,7 @@ from .. import dsp
 from ..bearing import BearingGeometry, FaultFrequencies, FaultType, OperatingCondition
 from ..exceptions import CmtoolError
 from ._config import DiagnosisConfig
+from ._duration import envelope_acf, n_lags, read_width
 from ._results import ModelPrediction, SeverityEstimate, SeverityLevel
 
 __all__ = ["FamilyEnergy", "family_energy", "healthy_reference", "high_band_spectra",
@@ -41,6 +43,7 @@ logger = logging.getLogger(__name__)
 
 _RAYLEIGH_POWER = 1.0 / math.log(2.0)  # E[A^2] / median(A)^2 for Rayleigh amplitudes
 _REFERENCE_SEED = 8_675_309
+_MIDPOINT_SECONDS = 0.5  # model runs between the reference widths (autocorrelation only)
 
 
 def _band(ff: FaultFrequencies, fs: float) -> tuple[float, float] | None:
@@ -174,6 +177,29 @@ class ReferenceCurve:
     prediction_freqs: tuple[float, ...]
     prediction_amp: tuple[float, ...]
     prediction_width_mm: float
+    acf_widths_mm: tuple[float, ...] = ()
+    acf_channels: tuple[str, ...] = ()
+    acfs: tuple[tuple[np.ndarray, ...], ...] = ()  # per channel of acf_channels, per width
+    acf_band: tuple[float, float] | None = None
+
+
+def _load_channel(names: tuple[str, ...]) -> str | None:
+    """Return the model's casing channel along the radial load (its ``load_angle``)."""
+    from ..model import ModelParameters
+
+    psi = ModelParameters().load_angle
+    want = "casing_x" if abs(math.cos(psi)) >= abs(math.sin(psi)) else "casing_y"
+    return want if want in names else None
+
+
+def _channel_acfs(rec: Any, fs: float, band: tuple[float, float], n_lag: int
+                  ) -> dict[str, np.ndarray]:
+    out = {}
+    for name in rec.channel_names:
+        acf = envelope_acf(rec.channel_si(name), fs, band, n_lag)
+        acf.flags.writeable = False
+        out[name] = acf
+    return out
 
 
 def _simulate(bearing: BearingGeometry, condition: OperatingCondition, fault: str | None,
@@ -204,6 +230,9 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
     pred_f: tuple[float, ...] = ()
     pred_a: tuple[float, ...] = ()
     pred_w = math.nan
+    acfs = []
+    band = _band(ff, fs)
+    n_lag = n_lags(ff.of(fault), fs)
     mid = cfg.severity_widths_mm[len(cfg.severity_widths_mm) // 2]
     max_width = bearing.element_diameter * 1e3 * 0.95
     for w in cfg.severity_widths_mm:
@@ -221,6 +250,8 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
         widths.append(w)
         feats.append(fe.energy)
         profiles.append(fe.profile)
+        if band is not None:
+            acfs.append((w, _channel_acfs(rec, fs, band, n_lag)))
         if w == mid or not pred_f:
             s = dsp.envelope_spectrum(x - x.mean(), fs, band=_band(ff, fs), squared=True)
             top = min(s.freqs.size, int((cfg.n_harmonics + 1.5) * max(ff.bpfi, ff.bpfo,
@@ -229,8 +260,23 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
             pred_f = tuple(float(v) for v in s.freqs[:top])
             pred_a = tuple(float(v) for v in s.amplitude[:top] / floor)
             pred_w = w
+    if acfs:
+        # the autocorrelation changes shape between the widths: midpoints (shorter runs)
+        for a, b in zip(widths[:-1], widths[1:], strict=True):
+            w = math.sqrt(a * b)
+            try:
+                rec = _simulate(bearing, condition, fault, w, fs, _MIDPOINT_SECONDS,
+                                _REFERENCE_SEED)
+            except ValueError as exc:  # width does not fit this bearing
+                logger.debug("reference width %.3g mm skipped: %s", w, exc)
+                continue
+            acfs.append((w, _channel_acfs(rec, fs, band, n_lag)))
+        acfs.sort(key=lambda item: item[0])
+    names = tuple(acfs[0][1]) if acfs else ()
+    acf_widths = tuple(w for w, _ in acfs)
+    per_channel = tuple(tuple(d[n] for _, d in acfs) for n in names)
     return ReferenceCurve(tuple(widths), tuple(feats), tuple(profiles), channel, pred_f,
-                          pred_a, pred_w)
+                          pred_a, pred_w, acf_widths, names, per_channel, band)
 
 
 def _invert(curve: ReferenceCurve, fe: FamilyEnergy) -> tuple[float, float] | None:
@@ -276,9 +322,15 @@ def _invert(curve: ReferenceCurve, fe: FamilyEnergy) -> tuple[float, float] | No
 def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFrequencies,
              scale: float, strength_db: float | None, sr: float, bearing: BearingGeometry,
              condition: OperatingCondition, channel: str | None, model_supported: bool,
-             cfg: DiagnosisConfig, spectra: tuple[Any, ...] | None = None
+             cfg: DiagnosisConfig, spectra: tuple[Any, ...] | None = None,
+             channel_data: dict[str, np.ndarray] | None = None
              ) -> tuple[SeverityEstimate, ModelPrediction | None]:
-    """Estimate severity of the diagnosed fault (``fault`` None: no fault claimed)."""
+    """Estimate severity of the diagnosed fault (``fault`` None: no fault claimed).
+
+    ``x`` is the decisive channel's signal (SI); ``channel_data`` optionally all
+    analysed channels: the width is read on the model's channel along the load
+    when it is among them, else on the decisive channel.
+    """
     if fault is None:
         return SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
                                 width_uncertainty_mm=None, sr=sr, index=None, method="none",
@@ -315,6 +367,30 @@ def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFre
     # the reference is read at the kinematic lines (its slip is the model's), so is this
     fe = family_energy(spectra, ff.of(fault), cfg)
     f, df_ = fe.energy, fe.sigma
+    fit = None
+    width_channel = channel or ""
+    if curve.acfs and curve.acf_band is not None:
+        # read the width along the load (the reference's load direction): across it the
+        # envelope depends on the realisation (slip, element phases), not only the width
+        pool = dict(channel_data or {})
+        pool.setdefault(width_channel, x)
+        along = _load_channel(tuple(n for n in pool if n in curve.acf_channels))
+        if along is not None:
+            width_channel = along
+        if width_channel in curve.acf_channels:
+            refs = curve.acfs[curve.acf_channels.index(width_channel)]
+            acf = envelope_acf(pool[width_channel], fs, curve.acf_band, refs[0].size)
+            fit = read_width(curve.acf_widths_mm, refs, acf, fs, curve.acf_band)
+    widths = ", ".join(f"{w:g}" for w in curve.widths_mm)
+    if fit is not None:
+        return SeverityEstimate(
+            level=level_for_width(fit.width_mm, cfg), defect_width_mm=fit.width_mm,
+            width_uncertainty_mm=fit.sigma_mm, sr=sr, index=index, method="model",
+            note=(f"pulse duration and amplitude (envelope autocorrelation) read off the model "
+                  f"reference at {widths} mm and their midpoints on {width_channel}: widths "
+                  f"{fit.low_mm:.3g}-{fit.high_mm:.3g} mm fit, amplitude "
+                  f"{fit.amplitude:.2f} x the reference's; family energy {f:.3g} "
+                  f"(+-{df_:.2g})")), prediction
     inv = _invert(curve, fe)
     if inv is None:
         return SeverityEstimate(
@@ -326,7 +402,7 @@ def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFre
         level=level_for_width(width, cfg), defect_width_mm=width, width_uncertainty_mm=sigma,
         sr=sr, index=index, method="model",
         note=(f"family energy {f:.3g} (+-{df_:.2g}) read off the model reference at "
-              f"{', '.join(f'{w:g}' for w in curve.widths_mm)} mm")), prediction
+              f"{widths} mm")), prediction
 
 
 def spectrum_signature(spectra: tuple[Any, ...], ff: FaultFrequencies,
