@@ -174,9 +174,8 @@ class ReferenceCurve:
     features: tuple[float, ...]
     profiles: tuple[float, ...]
     channel: str
-    prediction_freqs: tuple[float, ...]
-    prediction_amp: tuple[float, ...]
-    prediction_width_mm: float
+    # the model's envelope spectrum (over its median) at each width: (width, freqs, amplitude)
+    predictions: tuple[tuple[float, tuple[float, ...], tuple[float, ...]], ...]
     acf_widths_mm: tuple[float, ...] = ()
     acf_channels: tuple[str, ...] = ()
     acfs: tuple[tuple[np.ndarray, ...], ...] = ()  # per channel of acf_channels, per width
@@ -227,13 +226,10 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
     widths = []
     feats = []
     profiles = []
-    pred_f: tuple[float, ...] = ()
-    pred_a: tuple[float, ...] = ()
-    pred_w = math.nan
+    predictions = []
     acfs = []
     band = _band(ff, fs)
     n_lag = n_lags(ff.of(fault), fs)
-    mid = cfg.severity_widths_mm[len(cfg.severity_widths_mm) // 2]
     max_width = bearing.element_diameter * 1e3 * 0.95
     for w in cfg.severity_widths_mm:
         if w >= max_width:
@@ -252,14 +248,12 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
         profiles.append(fe.profile)
         if band is not None:
             acfs.append((w, _channel_acfs(rec, fs, band, n_lag)))
-        if w == mid or not pred_f:
-            s = dsp.envelope_spectrum(x - x.mean(), fs, band=_band(ff, fs), squared=True)
-            top = min(s.freqs.size, int((cfg.n_harmonics + 1.5) * max(ff.bpfi, ff.bpfo,
-                                                                     ff.two_bsf) / s.df))
-            floor = np.median(s.amplitude[1:top]) or 1.0
-            pred_f = tuple(float(v) for v in s.freqs[:top])
-            pred_a = tuple(float(v) for v in s.amplitude[:top] / floor)
-            pred_w = w
+        s = dsp.envelope_spectrum(x - x.mean(), fs, band=_band(ff, fs), squared=True)
+        top = min(s.freqs.size, int((cfg.n_harmonics + 1.5) * max(ff.bpfi, ff.bpfo,
+                                                                 ff.two_bsf) / s.df))
+        floor = np.median(s.amplitude[1:top]) or 1.0
+        predictions.append((w, tuple(float(v) for v in s.freqs[:top]),
+                            tuple(float(v) for v in s.amplitude[:top] / floor)))
     if acfs:
         # the autocorrelation changes shape between the widths: midpoints (shorter runs)
         for a, b in zip(widths[:-1], widths[1:], strict=True):
@@ -275,8 +269,25 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
     names = tuple(acfs[0][1]) if acfs else ()
     acf_widths = tuple(w for w, _ in acfs)
     per_channel = tuple(tuple(d[n] for _, d in acfs) for n in names)
-    return ReferenceCurve(tuple(widths), tuple(feats), tuple(profiles), channel, pred_f,
-                          pred_a, pred_w, acf_widths, names, per_channel, band)
+    return ReferenceCurve(tuple(widths), tuple(feats), tuple(profiles), channel,
+                          tuple(predictions), acf_widths, names, per_channel, band)
+
+
+def _prediction(curve: ReferenceCurve | None, fault: str,
+                width_mm: float | None) -> ModelPrediction | None:
+    """Return the model's envelope spectrum at the reference width nearest ``width_mm``.
+
+    Without a width estimate, the middle reference width is shown.
+    """
+    if curve is None or not curve.predictions:
+        return None
+    if width_mm is None or not math.isfinite(width_mm) or width_mm <= 0:
+        w, freqs, amp = curve.predictions[len(curve.predictions) // 2]
+    else:
+        w, freqs, amp = min(curve.predictions,
+                            key=lambda item: abs(math.log(item[0] / width_mm)))
+    return ModelPrediction(fault=fault, defect_width_mm=w, freqs=np.asarray(freqs),
+                           amplitude=np.asarray(amp))
 
 
 def _invert(curve: ReferenceCurve, fe: FamilyEnergy) -> tuple[float, float] | None:
@@ -348,11 +359,7 @@ def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFre
     except (CmtoolError, ValueError, RuntimeError) as exc:  # model reference is optional
         logger.warning("model reference unavailable: %s", exc)
         curve = None
-    prediction = None
-    if curve is not None and curve.prediction_freqs:
-        prediction = ModelPrediction(
-            fault=fault, defect_width_mm=curve.prediction_width_mm,
-            freqs=np.asarray(curve.prediction_freqs), amplitude=np.asarray(curve.prediction_amp))
+    prediction = _prediction(curve, fault, None)
     if not use_model or curve is None:
         why = ("the transfer path from this machine's bearing to its sensor is unknown to the "
                "model, so the measured amplitude cannot be converted to a width; the index "
@@ -390,7 +397,7 @@ def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFre
                   f"reference at {widths} mm and their midpoints on {width_channel}: widths "
                   f"{fit.low_mm:.3g}-{fit.high_mm:.3g} mm fit, amplitude "
                   f"{fit.amplitude:.2f} x the reference's; family energy {f:.3g} "
-                  f"(+-{df_:.2g})")), prediction
+                  f"(+-{df_:.2g})")), _prediction(curve, fault, fit.width_mm)
     inv = _invert(curve, fe)
     if inv is None:
         return SeverityEstimate(
@@ -402,7 +409,7 @@ def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFre
         level=level_for_width(width, cfg), defect_width_mm=width, width_uncertainty_mm=sigma,
         sr=sr, index=index, method="model",
         note=(f"family energy {f:.3g} (+-{df_:.2g}) read off the model reference at "
-              f"{widths} mm")), prediction
+              f"{widths} mm")), _prediction(curve, fault, width)
 
 
 def spectrum_signature(spectra: tuple[Any, ...], ff: FaultFrequencies,

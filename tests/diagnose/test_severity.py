@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cmtool.diagnose import diagnose
+from cmtool.diagnose import DiagnosisConfig, diagnose
 from cmtool.diagnose._duration import envelope_acf, read_width
 
 from .conftest import TEST_SEED
@@ -83,3 +83,10 @@ def test_wide_defect_past_energy_saturation(sim):
     assert width == pytest.approx(1.5, abs=0.3)
     assert abs(width - 1.5) <= 2 * sigma
     assert res.severity.level == "severe"
+
+
+def test_prediction_is_shown_at_the_reference_width_nearest_the_estimate():
+    res = diagnose(SAMPLE_DATA / "inner_race_counter_rotation.h5")
+    refs = DiagnosisConfig().severity_widths_mm
+    nearest = min(refs, key=lambda w: abs(np.log(w / res.severity.defect_width_mm)))
+    assert res.prediction.defect_width_mm == nearest
