@@ -255,9 +255,13 @@ def main():
         n = min(2, os.cpu_count() or 1)
         one = best_of(full(), 1)
         with ThreadPoolExecutor(n) as pool:
-            t0 = time.perf_counter()
-            list(pool.map(lambda _: full()(), range(n)))
-            both = time.perf_counter() - t0
+            list(pool.map(lambda _: full()(), range(n)))  # warm the threads first
+            rounds = []
+            for _ in range(3):  # best of three: a single round is at the mercy of the machine
+                t0 = time.perf_counter()
+                list(pool.map(lambda _: full()(), range(n)))
+                rounds.append(time.perf_counter() - t0)
+            both = min(rounds)
         print(f"  {n} simulations in {n} threads: {both * 1e3:.0f} ms vs {one * 1e3:.0f} ms "
               f"for one ({n * one / both:.2f}x throughput)")
 
