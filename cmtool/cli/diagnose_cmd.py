@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import CmtoolError
+from ..exceptions import CmtoolError, InvalidParameterError
 from ._common import add_bearing_arguments
 
 __all__ = ["add_parser", "plot_path_for", "run"]
@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = DiagnosisConfig.from_toml(args.config).to_dict() if args.config else None
     if args.jobs is not None and args.jobs < 1:
-        raise CmtoolError(f"--jobs must be >= 1, got {args.jobs}")
+        raise InvalidParameterError(f"--jobs must be >= 1, got {args.jobs}.")
     files = list(args.files)
     tasks = []
     for f in files:
