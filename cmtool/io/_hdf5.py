@@ -19,7 +19,7 @@ import contextlib
 import logging
 import math
 import os
-import tempfile
+import uuid
 from collections.abc import Mapping, Sequence
 from datetime import datetime
 from pathlib import Path
@@ -379,11 +379,11 @@ def write_recording(recording: Recording, path: str | Path, *, overwrite: bool =
         raise InvalidParameterError(f"{str(path)!r} exists; refusing to overwrite it.")
     if not path.parent.is_dir():
         raise InvalidParameterError(f"Folder {str(path.parent)!r} does not exist.")
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
+    # a unique hidden name beside the target; created like any new file (mode from the
+    # umask, unlike mkstemp's 0600), then renamed into place
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.part")
     try:
-        with h5py.File(tmp, "w") as f:
+        with h5py.File(tmp, "w-") as f:
             _write(f, recording, compression)
         os.replace(tmp, path)
     except BaseException:

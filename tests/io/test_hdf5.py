@@ -109,3 +109,12 @@ def test_not_a_cmtool_file(tmp_path):
         f["x"] = 1
     with pytest.raises(RecordingError, match="not a cmtool recording"):
         read_recording(path)
+
+
+def test_written_file_has_the_usual_permissions(recording, tmp_path):
+    import os
+
+    umask = os.umask(0)
+    os.umask(umask)
+    path = write_recording(recording, tmp_path / "r.h5")
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask
