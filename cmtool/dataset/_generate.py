@@ -19,9 +19,11 @@ from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from . import _engines
 from ._shards import (
+    INT_COLUMNS,
     LABEL_COLUMNS,
     PART_SUFFIX,
     SCHEMA_VERSION,
+    STR_COLUMNS,
     atomic_write_bytes,
     file_sha256,
     json_bytes,
@@ -211,7 +213,7 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
         return {}
     if not out.is_dir():
         raise InvalidParameterError(f"Output {str(out)!r} exists and is not a folder.")
-    entries = [p for p in out.iterdir()]
+    entries = list(out.iterdir())
     if not manifest_path.exists():
         if any(not p.name.endswith(PART_SUFFIX) for p in entries):
             raise InvalidParameterError(
@@ -319,12 +321,11 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
     """
     if not isinstance(spec, DatasetSpec):
         spec = load_spec(spec)
-    if jobs is not None:
-        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
-            raise InvalidParameterError(
-                f"Invalid value for the 'jobs' parameter. Allowed values are integers "
-                f">= 1, but got {jobs!r} instead."
-            )
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise InvalidParameterError(
+            f"Invalid value for the 'jobs' parameter. Allowed values are integers "
+            f">= 1, but got {jobs!r} instead."
+        )
     if scheduler is not None and (not isinstance(scheduler, str) or "://" not in scheduler):
         raise InvalidParameterError(
             f"Invalid value for the 'scheduler' parameter. Allowed values are addresses "
@@ -499,9 +500,9 @@ def read_labels(out_dir: str | Path) -> list[dict[str, Any]]:
     for row in csv.DictReader(text.splitlines()):
         typed: dict[str, Any] = {}
         for key, value in row.items():
-            if key in ("id", "seed"):
+            if key in INT_COLUMNS:
                 typed[key] = int(value)
-            elif key in ("shard", "bearing", "fault_type", "rotation", "split"):
+            elif key in STR_COLUMNS:
                 typed[key] = value
             else:
                 typed[key] = float(value)

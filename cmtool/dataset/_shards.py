@@ -22,7 +22,7 @@ import io
 import json
 import os
 import uuid
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -54,8 +54,8 @@ LABEL_COLUMNS = (
     "fault_position_deg", "inner_rpm", "outer_rpm", "rotation", "load_n", "slip",
     "resonance_hz", "resonance_damping", "snr_db", "seed", "split",
 )
-_INT_COLUMNS = ("id", "seed")
-_STR_COLUMNS = ("shard", "bearing", "fault_type", "rotation", "split")
+INT_COLUMNS = ("id", "seed")
+STR_COLUMNS = ("shard", "bearing", "fault_type", "rotation", "split")
 _CHUNK_TIME = 1 << 16
 PART_SUFFIX = ".part"
 
@@ -96,16 +96,23 @@ def _publish(tmp: Path, final: Path) -> None:
     _fsync_dir(final.parent)
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
+@contextlib.contextmanager
+def _atomic_target(path: Path) -> Iterator[Path]:
+    """Yield a temporary name for ``path``; publish it on success, remove it on failure."""
     tmp = temp_path(path)
     try:
-        tmp.write_bytes(data)
+        yield tmp
         _publish(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
         raise
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    with _atomic_target(path) as tmp:
+        tmp.write_bytes(data)
 
 
 def label_row(sample: Sample) -> dict[str, Any]:
@@ -138,9 +145,9 @@ def _label_columns(rows: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarray]:
     out = {}
     for col in LABEL_COLUMNS:
         values = [row[col] for row in rows]
-        if col in _STR_COLUMNS:
+        if col in STR_COLUMNS:
             out[col] = np.array(values, dtype=h5py.string_dtype())
-        elif col in _INT_COLUMNS:
+        elif col in INT_COLUMNS:
             out[col] = np.array(values, dtype=np.int64)
         else:
             out[col] = np.array(values, dtype=np.float64)
@@ -158,43 +165,36 @@ def write_shard(path: Path, samples: Sequence[Sample],
     once complete and flushed to disk, so ``path`` never names a partial file.
     """
     check_option("compression", compression, ("gzip", "lzf", "none"))
-    tmp = temp_path(path)
-    try:
-        with h5py.File(tmp, "w", libver="earliest") as f:
-            for key, value in header.items():
-                f.attrs[key] = value
-            f.attrs["n_samples"] = len(samples)
-            ds = None
-            feats: np.ndarray | None = None
-            names: list[str] = []
-            for j, sample in enumerate(samples):
-                rec = simulate_one(sample)
-                if ds is None:
-                    ds = _create_signals(f, rec, len(samples), dtype, compression)
-                if rec.data.shape != ds.shape[1:]:
-                    raise RecordingError(
-                        f"Sample {sample.index} has signals of shape {rec.data.shape}, the "
-                        f"shard holds {ds.shape[1:]}."
-                    )
-                ds[j] = rec.data.astype(dtype, copy=False)
-                if features is not None:
-                    values = features(rec)
-                    if feats is None:
-                        names = list(values)
-                        feats = np.full((len(samples), len(names)), np.nan)
-                    feats[j] = [values[n] for n in names]
-            g = f.create_group("labels")
-            g.attrs["columns"] = np.array(LABEL_COLUMNS, dtype=h5py.string_dtype())
-            for col, values in _label_columns([label_row(s) for s in samples]).items():
-                g.create_dataset(col, data=values)
-            if feats is not None:
-                fd = f.create_dataset("features", data=feats)
-                fd.attrs["names"] = np.array(names, dtype=h5py.string_dtype())
-        _publish(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
+    with _atomic_target(path) as tmp, h5py.File(tmp, "w", libver="earliest") as f:
+        for key, value in header.items():
+            f.attrs[key] = value
+        f.attrs["n_samples"] = len(samples)
+        ds = None
+        feats: np.ndarray | None = None
+        names: list[str] = []
+        for j, sample in enumerate(samples):
+            rec = simulate_one(sample)
+            if ds is None:
+                ds = _create_signals(f, rec, len(samples), dtype, compression)
+            if rec.data.shape != ds.shape[1:]:
+                raise RecordingError(
+                    f"Sample {sample.index} has signals of shape {rec.data.shape}, the "
+                    f"shard holds {ds.shape[1:]}."
+                )
+            ds[j] = rec.data.astype(dtype, copy=False)
+            if features is not None:
+                values = features(rec)
+                if feats is None:
+                    names = list(values)
+                    feats = np.full((len(samples), len(names)), np.nan)
+                feats[j] = [values[n] for n in names]
+        g = f.create_group("labels")
+        g.attrs["columns"] = np.array(LABEL_COLUMNS, dtype=h5py.string_dtype())
+        for col, values in _label_columns([label_row(s) for s in samples]).items():
+            g.create_dataset(col, data=values)
+        if feats is not None:
+            fd = f.create_dataset("features", data=feats)
+            fd.attrs["names"] = np.array(names, dtype=h5py.string_dtype())
 
 
 def _create_signals(f: h5py.File, rec: Any, n: int, dtype: str, compression: str
@@ -281,7 +281,7 @@ def read_shard(path: str | Path, *, signals: bool = True) -> Shard:
         for col in f["labels"].attrs["columns"]:
             col = col.decode() if isinstance(col, bytes) else str(col)
             data = f["labels"][col]
-            labels[col] = (np.array(data.asstr()[()], dtype=object) if col in _STR_COLUMNS
+            labels[col] = (np.array(data.asstr()[()], dtype=object) if col in STR_COLUMNS
                            else data[()])
         ds = f["signals"]
         features = {}

@@ -1,8 +1,9 @@
 """Machine-independent features of a diagnosis, for the optional learned classifier.
 
 The features do not depend on the machine: for each fault family the number
-of harmonics found, its strength (line-to-noise-floor ratios, dB), the ratios
-of its first two harmonics and the impulsiveness of the band. Amplitudes in
+of harmonics found, its strength (line-to-noise-floor ratios, dB), the
+line-to-floor ratios of its first two harmonics and of its strongest sideband,
+and the impulsiveness of the band. Amplitudes in
 physical units never enter, so a classifier trained on the model transfers to
 real bearings. It is never required: the default result is rule-based.
 """

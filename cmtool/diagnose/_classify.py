@@ -1,9 +1,10 @@
 """Classification from the evidence: physics-first rules.
 
 A fault is claimed only when its whole harmonic family is in the envelope
-spectrum: at least ``min_harmonics`` harmonics above the detection threshold,
-one of them the first or the second, after removing lines that a stronger
-family already explains. A family that coincides with the varying-compliance
+spectrum: at least ``min_harmonics`` harmonics above the detection threshold
+(or two harmonics completed by their sidebands), the fundamental among them
+(or both its sidebands), after removing lines that a stronger family already
+explains. A family that coincides with the varying-compliance
 line of a healthy loaded bearing (``load_zone``, which equals BPFO when the
 outer race stands still) must also be impulsive.
 """
@@ -16,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ._config import DiagnosisConfig
+from ._matching import harmonic_strength
 from ._results import FaultEvidence, Verdict
 
 __all__ = ["Decision", "classify", "classify_model", "family_valid", "score_family"]
@@ -54,9 +56,10 @@ def _recount(ev: FaultEvidence, taken: list[float], cfg: DiagnosisConfig,
         sb = [s.snr_db for s in sidebands if s.label.startswith(h.label) and s.detected
               and not _explained(s.found_hz, taken, tol_hz)]
         hit = line >= cfg.detection_db
-        if hit or len(sb) >= 2:
+        added = harmonic_strength(hit, line, sb)
+        if added is not None:
             n += 1
-            strength += min(max(line if hit else 0.0, min(sb) if len(sb) >= 2 else 0.0), 30.0)
+            strength += added
         harmonics.append(dataclasses.replace(h, detected=hit))
     return dataclasses.replace(ev, harmonics=tuple(harmonics), n_detected=n,
                                strength_db=strength)
@@ -181,8 +184,6 @@ def classify(candidates: dict[tuple[str, int], tuple[dict[str, FaultEvidence], l
                     best.band_hz, best_key, tuple(notes))
 
 
-
-
 def classify_model(energies: dict[str, dict[str, Any]], reference: dict[str, dict[str, float]],
                    cfg: DiagnosisConfig) -> tuple[Verdict, float, str, list[str]]:
     """Decide from the family energies against the model's healthy reference.
@@ -190,7 +191,8 @@ def classify_model(energies: dict[str, dict[str, Any]], reference: dict[str, dic
     Used when the recording shares the model's transfer path (a simulation):
     a healthy loaded bearing already shows the load-zone family, so a defect
     is claimed only when its family holds ``cfg.model_ratio`` times the energy
-    the healthy model puts there, on at least ``min_harmonics`` harmonics.
+    the healthy model puts there, on at least two significant harmonics or
+    with an energy of at least five standard deviations.
 
     Returns
     -------

@@ -16,7 +16,7 @@ import numpy as np
 from ._config import DiagnosisConfig
 from ._results import FaultEvidence, LineMatch
 
-__all__ = ["match_family"]
+__all__ = ["harmonic_strength", "match_family"]
 
 _CAP_DB = 30.0  # one line cannot carry a family
 
@@ -25,6 +25,18 @@ def _ratio_db(amplitude: float, floor: float) -> float:
     if floor <= 0 or amplitude <= 0:
         return 0.0
     return 20.0 * math.log10(amplitude / floor)
+
+
+def harmonic_strength(hit: bool, snr_db: float, sideband_db: list[float]) -> float | None:
+    """Return what one harmonic adds to its family's strength [dB], None when it does not count.
+
+    A harmonic counts when its line is found (``hit``), or when a pair of its
+    sidebands is (``sideband_db`` holds the SNR of the sidebands found).
+    """
+    pair = len(sideband_db) >= 2
+    if not (hit or pair):
+        return None
+    return min(max(snr_db if hit else 0.0, min(sideband_db) if pair else 0.0), _CAP_DB)
 
 
 def match_family(spectrum: Any, fault: str, f0: float, fm: float, cfg: DiagnosisConfig, *,
@@ -125,11 +137,10 @@ def match_family(spectrum: Any, fault: str, f0: float, fm: float, cfg: Diagnosis
                         label=f"{int(k)}x{'+' if sign > 0 else '-'}{m}fm", expected_hz=fs_,
                         found_hz=float(freqs[si]), amplitude=sa, snr_db=snr_sb,
                         detected=snr_sb >= cfg.detection_db))
-        # a harmonic counts when its line is found, or when a pair of sidebands is
-        if hit or len(sb_hits) >= 2:
+        added = harmonic_strength(hit, snr, sb_hits)
+        if added is not None:
             n_detected += 1
-            strength += min(max(snr if hit else 0.0, min(sb_hits) if len(sb_hits) >= 2
-                                else 0.0), _CAP_DB)
+            strength += added
     return FaultEvidence(
         fault=fault, expected_hz=f0, scale=scale, harmonics=tuple(harmonics),
         sidebands=tuple(sidebands), n_detected=n_detected, strength_db=strength, score=0.0,

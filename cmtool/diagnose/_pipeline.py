@@ -25,13 +25,20 @@ from ..recording import Recording
 from ._classify import FAULTS, Decision, classify, classify_model, resolve
 from ._config import DiagnosisConfig
 from ._matching import match_family
-from ._preprocess import ChannelSignal, analyse_channel, channel_problem, resolution_problem
-from ._results import DiagnosisResult, SeverityEstimate, SeverityLevel, Verdict
+from ._preprocess import (
+    ChannelSignal,
+    analyse_channel,
+    channel_problem,
+    resolution_problem,
+    select_bands,
+)
+from ._results import DiagnosisResult, Verdict
 from ._severity import (
     family_energy,
     fault_templates,
     healthy_reference,
     high_band_spectra,
+    no_severity,
     severity,
     template_similarity,
 )
@@ -109,8 +116,6 @@ def _pick_channels(names: tuple[str, ...], units: list[str], channel: Any) -> li
 def _lazy_channel(view: Any, n: int, fs: float, to_si: float, ff: FaultFrequencies,
                   cfg: DiagnosisConfig, name: str) -> tuple[ChannelSignal, np.ndarray]:
     """Analyse one channel of a file too long for memory, block by block."""
-    from ._preprocess import _fit_band, min_band_width
-
     block = 1 << 20
     s1 = s2 = s4 = sq = 0.0
     lo_v, hi_v = math.inf, -math.inf
@@ -135,26 +140,18 @@ def _lazy_channel(view: Any, n: int, fs: float, to_si: float, ff: FaultFrequenci
     indicators = {"rms": math.sqrt(var), "sr": (sq / n) ** 2,
                   "kurtosis": (s4 / n) / var ** 2 if var > 0 else math.nan,
                   "crest_factor": max(abs(lo_v - mean), abs(hi_v - mean)) / math.sqrt(var)}
-    n_seg = min(head.size, max(int(cfg.kurtogram_seconds * fs), 1 << 12))
-    seg = head[:n_seg]
+    bands, notes = select_bands(head, fs, ff, cfg, name=name)
     spectra = []
     nperseg = min(n, int(cfg.welch_seconds * fs))
-    for kind in cfg.bands:
-        if kind == "full":
-            band = None
-            imp = float(dsp.kurtosis(seg)) - 3.0
-        else:
-            kg = dsp.fast_kurtogram(seg, fs, nlevel=cfg.kurtogram_levels)
-            band = _fit_band(kg.best_band.band, fs, min_band_width(ff, cfg))
-            imp = float(dsp.kurtosis(dsp.bandpass(seg, fs, band))) - 3.0
-        scaled = _Scaled(view, to_si, n)
+    scaled = _Scaled(view, to_si, n)
+    for band, imp in bands:
         spectrum = dsp.envelope_spectrum_welch(scaled, fs, nperseg=nperseg, band=band,
                                                squared=True)
         spectra.append((band, spectrum, imp))
     note = (f"{name}: {n} samples analysed in blocks (Welch-averaged envelope spectrum of "
             f"{nperseg / fs:.3g} s segments, no pre-whitening)")
     return ChannelSignal(name=name, problem=None, spectra=tuple(spectra),
-                         indicators=indicators, notes=(note,)), head
+                         indicators=indicators, notes=(note, *notes)), head
 
 
 class _Scaled:
@@ -175,10 +172,8 @@ class _Scaled:
 
 def _inconclusive(ff: FaultFrequencies, cfg: DiagnosisConfig, notes: list[str],
                   channels: dict[str, str], sr: float = math.nan) -> DiagnosisResult:
-    sev = SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
-                           width_uncertainty_mm=None, sr=sr, index=None, method="none",
-                           note="no diagnosis")
-    return DiagnosisResult(fault=Verdict.INCONCLUSIVE, confidence=0.0, severity=sev,
+    return DiagnosisResult(fault=Verdict.INCONCLUSIVE, confidence=0.0,
+                           severity=no_severity(sr, "no diagnosis"),
                            evidence=(), fault_frequencies=ff, channel=None, band_hz=None,
                            spectrum=None, prediction=None, indicators={}, notes=tuple(notes),
                            channels=channels, config=cfg)
@@ -336,16 +331,14 @@ def _diagnose_source(src: Any, bearing: Any, condition: Any, channel: Any,
         x = heads[key[0]] if lazy else src.channel_si(key[0])
     sev, prediction = severity(
         fault=str(fault) if claimed else None, x=x, fs=fs, ff=ff,
-        scale=ev.scale if ev else 1.0, strength_db=ev.strength_db if ev else None,
+        strength_db=ev.strength_db if ev else None,
         sr=sig.indicators.get("sr", math.nan), bearing=bearing, condition=condition,
         channel=key[0], model_supported=model_ref, cfg=cfg,
         spectra=decision.spectra if decision.channel == key[0] else None,
         channel_data=({n: src.channel_si(n) for n in names if signals[n].problem is None}
                       if claimed and not lazy else None))
     if fault is Verdict.INCONCLUSIVE:
-        sev = SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
-                               width_uncertainty_mm=None, sr=sev.sr, index=None,
-                               method="none", note="no fault decided")
+        sev = no_severity(sev.sr, "no fault decided")
     logger.info("diagnosis: %s (confidence %.2f) on %s", fault, decision.confidence, key[0])
     result = DiagnosisResult(
         fault=fault, confidence=decision.confidence, severity=sev, evidence=evidence,
@@ -384,9 +377,7 @@ def _learned_verdict(result: DiagnosisResult, cfg: DiagnosisConfig) -> Diagnosis
     fault = Verdict(label)
     sev = result.severity
     if fault is Verdict.HEALTHY:
-        sev = SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
-                               width_uncertainty_mm=None, sr=sev.sr, index=None,
-                               method="none", note="no fault claimed")
+        sev = no_severity(sev.sr, "no fault claimed")
     return dataclasses.replace(result, fault=fault, confidence=float(proba[i]), notes=notes,
                                severity=sev)
 

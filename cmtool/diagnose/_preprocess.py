@@ -19,7 +19,8 @@ from .. import dsp
 from ..bearing import FaultFrequencies
 from ._config import DiagnosisConfig
 
-__all__ = ["ChannelSignal", "analyse_channel", "channel_problem", "min_band_width"]
+__all__ = ["ChannelSignal", "analyse_channel", "channel_problem", "min_band_width",
+           "select_bands"]
 
 logger = logging.getLogger(__name__)
 
@@ -43,10 +44,9 @@ def channel_problem(x: np.ndarray) -> str | None:
         return "fewer than 16 samples"
     lo, hi = float(np.min(x)), float(np.max(x))
     span = hi - lo
-    if span <= 1e-12 * max(abs(hi), abs(lo), 1e-300) or span == 0.0:
+    if span <= 1e-12 * max(abs(hi), abs(lo), 1e-300):
         return "the channel is constant"
-    n_unique_check = x[: min(x.size, 1 << 16)]
-    if np.unique(n_unique_check).size < 8:
+    if np.unique(x[: 1 << 16]).size < 8:
         return "the channel holds fewer than 8 distinct values (stuck or digitised to nothing)"
     tol = 1e-6 * span
     n_rail = int(np.count_nonzero(x >= hi - tol)) + int(np.count_nonzero(x <= lo + tol))
@@ -101,7 +101,6 @@ def segment_samples(n: int, fs: float, ff: FaultFrequencies, cfg: DiagnosisConfi
     return n if n < 2.5 * seg else int(seg)
 
 
-
 def _spectrum(x: np.ndarray, fs: float, band: tuple[float, float] | None,
               ff: FaultFrequencies, cfg: DiagnosisConfig) -> Any:
     nperseg = segment_samples(x.size, fs, ff, cfg)
@@ -139,31 +138,42 @@ def analyse_channel(x: np.ndarray, fs: float, ff: FaultFrequencies, cfg: Diagnos
         "crest_factor": float(dsp.crest_factor(x)),
     }
     xp = _chain(x, cfg, fs, ff)
-    n_seg = min(xp.size, max(int(cfg.kurtogram_seconds * fs), 1 << 12))
-    seg = xp[:n_seg]
-    width = min_band_width(ff, cfg)
+    bands, notes = select_bands(xp, fs, ff, cfg, name=name)
     spectra = []
-    notes = []
-    for kind in cfg.bands:
-        if kind == "full":
-            band = None
-            imp = _excess_kurtosis(seg)
-        else:
-            try:
-                kg = dsp.fast_kurtogram(seg, fs, nlevel=cfg.kurtogram_levels)
-            except (ValueError, RuntimeError) as exc:  # segment too short for the levels
-                notes.append(f"{name}: kurtogram skipped ({exc})")
-                continue
-            band = _fit_band(kg.best_band.band, fs, width)
-            if band[1] - band[0] < 0.999 * width:
-                notes.append(f"{name}: kurtogram band too narrow for the harmonics; skipped")
-                continue
-            imp = _excess_kurtosis(dsp.bandpass(seg, fs, band))
-        spectrum = _spectrum(xp, fs, band, ff, cfg)
-        spectra.append((band, spectrum, imp))
+    for band, imp in bands:
+        spectra.append((band, _spectrum(xp, fs, band, ff, cfg), imp))
         logger.debug("%s: band %s, excess kurtosis %.2f", name, band, imp)
     return ChannelSignal(name=name, problem=None, spectra=tuple(spectra),
                          indicators=indicators, notes=tuple(notes))
+
+
+def select_bands(x: np.ndarray, fs: float, ff: FaultFrequencies, cfg: DiagnosisConfig, *,
+                 name: str) -> tuple[list[tuple[tuple[float, float] | None, float]], list[str]]:
+    """Return the demodulation bands of ``cfg.bands`` with their excess kurtosis, and notes.
+
+    The kurtogram runs on the first ``kurtogram_seconds`` of ``x`` (at least
+    4096 samples); its band is skipped, with a note, when the segment is too
+    short for the levels or the band cannot hold the searched harmonics.
+    """
+    seg = x[:min(x.size, max(int(cfg.kurtogram_seconds * fs), 1 << 12))]
+    width = min_band_width(ff, cfg)
+    bands: list[tuple[tuple[float, float] | None, float]] = []
+    notes = []
+    for kind in cfg.bands:
+        if kind == "full":
+            bands.append((None, _excess_kurtosis(seg)))
+            continue
+        try:
+            kg = dsp.fast_kurtogram(seg, fs, nlevel=cfg.kurtogram_levels)
+        except (ValueError, RuntimeError) as exc:  # segment too short for the levels
+            notes.append(f"{name}: kurtogram skipped ({exc})")
+            continue
+        band = _fit_band(kg.best_band.band, fs, width)
+        if band[1] - band[0] < 0.999 * width:
+            notes.append(f"{name}: kurtogram band too narrow for the harmonics; skipped")
+            continue
+        bands.append((band, _excess_kurtosis(dsp.bandpass(seg, fs, band))))
+    return bands, notes
 
 
 def resolution_problem(duration: float, fs: float, ff: FaultFrequencies,

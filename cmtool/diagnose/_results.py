@@ -105,8 +105,8 @@ class FaultEvidence:
         Common factor of the whole family that fitted best (1 = no slip).
     harmonics, sidebands : tuple of LineMatch
     n_detected : int
-        Harmonics found (a harmonic counts when its line, or a sideband of it
-        for a modulated fault, reaches the threshold).
+        Harmonics found (a harmonic counts when its line, or a pair of its
+        sidebands for a modulated fault, reaches the threshold).
     strength_db : float
         Sum of the clipped line-to-floor ratios of the found harmonics [dB].
     score : float

@@ -37,7 +37,7 @@ from ._duration import envelope_acf, n_lags, read_width
 from ._results import ModelPrediction, SeverityEstimate, SeverityLevel
 
 __all__ = ["FamilyEnergy", "family_energy", "healthy_reference", "high_band_spectra",
-           "level_for_width", "reference_curve", "severity"]
+           "level_for_width", "no_severity", "reference_curve", "severity"]
 
 logger = logging.getLogger(__name__)
 
@@ -53,6 +53,13 @@ def _band(ff: FaultFrequencies, fs: float) -> tuple[float, float] | None:
     if hi - lo < 2.5 * fmax * 5:
         return None
     return (lo, hi)
+
+
+def no_severity(sr: float, note: str) -> SeverityEstimate:
+    """Return the estimate of a result that claims no fault (level none, no width)."""
+    return SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
+                            width_uncertainty_mm=None, sr=sr, index=None, method="none",
+                            note=note)
 
 
 @dataclass(frozen=True, slots=True)
@@ -248,7 +255,7 @@ def reference_curve(bearing: BearingGeometry, condition: OperatingCondition, fau
         profiles.append(fe.profile)
         if band is not None:
             acfs.append((w, _channel_acfs(rec, fs, band, n_lag)))
-        s = dsp.envelope_spectrum(x - x.mean(), fs, band=_band(ff, fs), squared=True)
+        s = dsp.envelope_spectrum(x - x.mean(), fs, band=band, squared=True)
         top = min(s.freqs.size, int((cfg.n_harmonics + 1.5) * max(ff.bpfi, ff.bpfo,
                                                                  ff.two_bsf) / s.df))
         floor = np.median(s.amplitude[1:top]) or 1.0
@@ -331,7 +338,7 @@ def _invert(curve: ReferenceCurve, fe: FamilyEnergy) -> tuple[float, float] | No
 
 
 def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFrequencies,
-             scale: float, strength_db: float | None, sr: float, bearing: BearingGeometry,
+             strength_db: float | None, sr: float, bearing: BearingGeometry,
              condition: OperatingCondition, channel: str | None, model_supported: bool,
              cfg: DiagnosisConfig, spectra: tuple[Any, ...] | None = None,
              channel_data: dict[str, np.ndarray] | None = None
@@ -343,9 +350,7 @@ def severity(*, fault: str | None, x: np.ndarray | None, fs: float, ff: FaultFre
     when it is among them, else on the decisive channel.
     """
     if fault is None:
-        return SeverityEstimate(level=SeverityLevel.NONE, defect_width_mm=None,
-                                width_uncertainty_mm=None, sr=sr, index=None, method="none",
-                                note="no fault claimed"), None
+        return no_severity(sr, "no fault claimed"), None
     index = strength_db
     if cfg.severity == "off" or x is None:
         return SeverityEstimate(level=SeverityLevel.INCIPIENT, defect_width_mm=None,

@@ -91,12 +91,10 @@ def run_task(config: ReproduceConfig, task: Task) -> dict[str, Any]:
     out: dict[str, Any] = {
         "index": task.index,
         "sr": float(sqrt_amplitude(x)),
-        "rms": float(np.sqrt(np.mean(x * x))),
         "time_step": res.time_step,
         "max_element_load": float(res.static.max_load),
         "n_loaded": int(res.static.n_loaded),
         "natural_frequencies": tuple(float(f) for f in res.static.natural_frequencies),
-        "seed": res.seed,
     }
     if not task.detail or defect is None:
         return out

@@ -178,3 +178,19 @@ def test_verdict_does_not_read_the_truth(sim):
     assert a.fault == b.fault == "outer_race"
     assert a.confidence == b.confidence
     assert a.severity.defect_width_mm == b.severity.defect_width_mm
+
+
+def test_long_file_skips_an_impossible_kurtogram_like_in_memory(sim, tmp_path):
+    # a file longer than max_memory_samples is analysed block by block; a kurtogram
+    # deeper than its segment allows must fall back to the full band there too
+    from cmtool.io import write_recording
+
+    rec = sim("inner_race", "stationary", 0.5, 300.0, 10.0, TEST_SEED + 13)
+    path = tmp_path / "long.h5"
+    write_recording(rec, path)
+    cfg = DiagnosisConfig(kurtogram_levels=10, kurtogram_seconds=0.01)
+    for source, config in ((rec, cfg), (path, dataclasses.replace(cfg,
+                                                                  max_memory_samples=1 << 14))):
+        res = diagnose(source, config=config)
+        assert res.band_hz is None
+        assert any("kurtogram skipped" in n for n in res.notes), res.notes
