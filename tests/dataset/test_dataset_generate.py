@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import threading
 
 import numpy as np
@@ -123,13 +124,15 @@ def test_seeds_change_the_signals(reference):
     assert not np.array_equal(shard[0], shard[1])
 
 
+def copy_dataset(src, out):
+    """Copy a finished dataset folder; return the copy and its manifest."""
+    shutil.copytree(src, out)
+    return out, json.loads((out / "manifest.json").read_text())
+
+
 def test_resume_recomputes_only_missing_or_corrupt_shards(reference, tmp_path):
     src, _, _ = reference
-    out = tmp_path / "out"
-    out.mkdir()
-    for p in src.iterdir():
-        (out / p.name).write_bytes(p.read_bytes())
-    manifest = json.loads((out / "manifest.json").read_text())
+    out, manifest = copy_dataset(src, tmp_path / "out")
     manifest["complete"] = False
     (out / "manifest.json").write_text(json.dumps(manifest))
     (out / "labels.csv").unlink()
@@ -153,11 +156,7 @@ def test_resume_recomputes_only_missing_or_corrupt_shards(reference, tmp_path):
 
 def test_resume_keeps_a_shard_finished_after_the_last_manifest_update(reference, tmp_path):
     src, _, _ = reference
-    out = tmp_path / "out"
-    out.mkdir()
-    for p in src.iterdir():
-        (out / p.name).write_bytes(p.read_bytes())
-    manifest = json.loads((out / "manifest.json").read_text())
+    out, manifest = copy_dataset(src, tmp_path / "out")
     del manifest["shards"]["shard-00002.h5"]
     manifest["complete"] = False
     (out / "manifest.json").write_text(json.dumps(manifest))
