@@ -75,7 +75,7 @@ def kernel_only(duration):
     p, oc, osn = _simulate._kernel_inputs(system, DT, 0.1 * BEARING.element_diameter, PARAMS)
     n = int(round(duration / DT))
     chunk = 1 << 15
-    buf = np.empty((_kernel.N_OUT, chunk))
+    buf = np.empty((_kernel.N_OUT, 1, chunk))  # decim 1: the full-rate output as is
     info = np.zeros(4)
 
     def run():

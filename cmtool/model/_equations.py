@@ -142,6 +142,38 @@ class BearingSystem:
                        [np.sum(slope * c * s), np.sum(slope * s * s)]])
         return load, force, kc
 
+    def next_correction_bound(self, t: float, q: NDArray[np.float64], dq: NDArray[np.float64],
+                              c0: float, c1: float) -> float:
+        """Bound the Newton correction that follows ``q -> q + dq`` [m] (or inf).
+
+        The residual after the update is the contact law's linearisation error;
+        for each element loaded before and after, with ``|Delta_j| <= delta_j / 2``,
+        it is at most ``n (n-1) K 2^(2-n) delta_j^(n-2) Delta_j^2 / 2`` (Taylor;
+        ``Q''`` falls with the deflection for ``n < 2``). The residual is ``-s`` on the
+        inner and ``+s`` on the outer race, and the Newton matrix is at least
+        ``min(A, B)`` times the identity (``A = c0 m_i + c1 c_i``,
+        ``B = c0 m_o + c1 c_o + k_s``; the contact tangent is positive semidefinite),
+        so the next bearing correction is at most ``sqrt(2) sum |rem_j| / min(A, B)``;
+        the one-way casing's is smaller. A loaded element that moves by more than
+        half its deflection, or a free one whose gap ``|w|`` could close, gives inf.
+        """
+        theta = self.element_angles(t)
+        c, s = np.cos(theta), np.sin(theta)
+        delta = (q[0] - q[2]) * c + (q[1] - q[3]) * s - self.gaps(t)
+        move = (dq[0] - dq[2]) * c + (dq[1] - dq[3]) * s
+        loaded = delta > 0.0
+        w2 = (dq[0] - dq[2]) ** 2 + (dq[1] - dq[3]) ** 2
+        if np.any(~loaded & (w2 >= delta * delta)) or np.any(
+                loaded & (np.abs(move) > 0.5 * delta)):
+            return math.inf
+        n = self.exponent
+        rem = 0.5 * n * (n - 1.0) * 2.0 ** (2.0 - n) * self.stiffness * np.sum(
+            delta[loaded] ** (n - 2.0) * move[loaded] ** 2)
+        m, d = self.mass, np.diag(self.damping)
+        a = c0 * m[0] + c1 * d[0]
+        b = c0 * m[2] + c1 * d[2] + self.support_stiffness
+        return math.sqrt(2.0) * float(rem) / min(a, b)
+
     def external(self, t: float) -> NDArray[np.float64]:
         """Load and unbalance forces on all six coordinates at time ``t`` [N]."""
         f = np.zeros(N_DOF)

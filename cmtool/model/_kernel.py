@@ -5,9 +5,10 @@ specialised: the contact law is inlined, element directions come from a
 rotation by the step's cage angle (exact sine/cosine every 1024 steps), a race
 defect touches at most one element (found directly, not by a loop over the
 elements), ``delta^(1/9)`` comes from a series about its last value when that
-is close, and the Newton system is solved in closed form from its 2 x 2 block
-structure. The kernel has no Python callbacks and releases the GIL, so
-simulations run in parallel threads.
+is close, the Newton system is solved in closed form from its 2 x 2 block
+structure, and Newton stops as soon as a bound on its next correction is within
+the tolerance (:func:`_next_correction_bound`). The kernel has no Python
+callbacks and releases the GIL, so simulations run in parallel threads.
 """
 
 from __future__ import annotations
@@ -51,7 +52,9 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
               state, step0, n_steps, out, col0, info):  # pragma: no cover - compiled
     """Advance ``state`` by ``n_steps`` steps from step ``step0``; fill ``out``.
 
-    Step ``k`` of the chunk goes to column ``col0 + k`` of ``out`` (N_OUT rows);
+    ``out`` (N_OUT, decim, columns) holds the full-rate output by phase: step ``k``
+    of the chunk is full-rate column ``col = col0 + k``, stored at
+    ``out[:, col % decim, col // decim]`` (the layout :func:`fir_decimate` reads);
     ``info`` (float64, 4) receives the Newton iterations, the worst iteration
     count, the time of a failure and the last correction. Returns OK, NO_CONVERGENCE or DIVERGED.
     """
@@ -91,9 +94,16 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
     sn = np.empty(z)
     gap = np.empty(z)
     # delta^(n-1) by a series about the previous iterate's value when it is close
-    # (|r| < 1e-3: truncation error below 2e-17 relative), else exp/log.
+    # (|r| < 1e-3: truncation error below 2e-17 relative), else exp/log. The
+    # deflections, powers and inverse deflections of the last iterate also feed the
+    # bound on the next Newton correction.
     d_prev = np.zeros(z)
     p_prev = np.zeros(z)
+    inv_prev = np.zeros(z)
+    loaded = np.zeros(z, dtype=np.int64)  # elements in contact at the last iterate
+    curvature = np.zeros(z)  # their delta^(n-2)
+    # the Newton matrix is >= min(A, B) I (the contact tangent is positive semidefinite)
+    bound_scale = c0 * _remainder_factor(expo) * k_contact / min(big_a, big_b)
     m1 = expo_m1
     m2 = m1 * (m1 - 1.0) / 2.0
     m3 = m2 * (m1 - 2.0) / 3.0
@@ -116,6 +126,9 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
     theta_prev = 0.0
     cc = 1.0
     sc = 0.0
+    decim = out.shape[1]
+    o_phase = col0 % decim
+    o_col = col0 // decim
     for k in range(n_steps):
         t = (step0 + k + 1) * dt
         # -- kinematics: cage angle with slip, element directions, gaps --------
@@ -186,20 +199,27 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
             kxx = 0.0
             kxy = 0.0
             kyy = 0.0
+            n_loaded = 0
+            free_max = -math.inf  # the deflection of the element closest to contact
             for j in range(z):
                 delta = ux * cs[j] + uy * sn[j] - gap[j]
+                dp = d_prev[j]
+                d_prev[j] = delta
                 if delta > 0.0:
                     if ball:
                         pw = math.sqrt(delta)
                     else:
-                        dp = d_prev[j]
-                        rr = (delta - dp) / dp if dp > 0.0 else 1.0
+                        rr = delta * inv_prev[j] - 1.0 if dp > 0.0 else 1.0
                         if abs(rr) < 1e-3:
                             pw = p_prev[j] * (1.0 + rr * (m1 + rr * (m2 + rr * (m3 + rr * m4))))
                         else:
                             pw = math.exp(expo_m1 * math.log(delta))
-                        d_prev[j] = delta
-                        p_prev[j] = pw
+                    inv = 1.0 / delta
+                    p_prev[j] = pw
+                    inv_prev[j] = inv
+                    loaded[n_loaded] = j
+                    curvature[n_loaded] = pw * inv
+                    n_loaded += 1
                     load = k_contact * delta * pw
                     slope = expo * k_contact * pw
                     fx += load * cs[j]
@@ -207,8 +227,8 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
                     kxx += slope * cs[j] * cs[j]
                     kxy += slope * cs[j] * sn[j]
                     kyy += slope * sn[j] * sn[j]
-                else:
-                    d_prev[j] = 0.0
+                elif delta > free_max:
+                    free_max = delta
             r0 = fx_i - fx - mi * acc[0] - ci * vel[0]
             r1 = fy_i - fy - mi * acc[1] - ci * vel[1]
             r2 = fx_o + fx - ks * q[2] - mo * acc[2] - co * vel[2]
@@ -236,7 +256,9 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
             if not corr < q_max:  # also catches NaN
                 return _report(info, total_iter, worst, t, corr, DIVERGED)
             q_size = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])))
-            if c0 * corr <= tol or corr <= _ROUNDOFF * q_size:
+            if c0 * corr <= tol or corr <= _ROUNDOFF * q_size or bound_scale * \
+                    _next_correction_bound(d0 - d2, d1 - d3, cs, sn, d_prev, loaded, curvature,
+                                           n_loaded, free_max) <= tol:
                 converged = True
                 break
         if not converged:
@@ -252,9 +274,9 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
             vn[i] = vn[i] + half_dt * (an[i] + acc[i])
             an[i] = acc[i]
             qn[i] = q[i]
-            out[i, col0 + k] = q[i]
-            out[4 + i, col0 + k] = vn[i]
-            out[8 + i, col0 + k] = acc[i]
+            out[i, o_phase, o_col] = q[i]
+            out[4 + i, o_phase, o_col] = vn[i]
+            out[8 + i, o_phase, o_col] = acc[i]
         # -- casing (one-way, linear): x'' + tc (x' - v_o) + tk (x - q_o) = 0 -------
         if transfer:
             zx_new = (c0 * zx + c2 * zvx + zax + tc * (c1 * zx + zvx + vn[2])
@@ -266,11 +288,15 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
             zvx = c1 * (zx_new - zx) - zvx
             zvy = c1 * (zy_new - zy) - zvy
             zx, zy, zax, zay = zx_new, zy_new, zax_new, zay_new
-            out[12, col0 + k] = zax
-            out[13, col0 + k] = zay
+            out[12, o_phase, o_col] = zax
+            out[13, o_phase, o_col] = zay
         else:
-            out[12, col0 + k] = an[2]
-            out[13, col0 + k] = an[3]
+            out[12, o_phase, o_col] = an[2]
+            out[13, o_phase, o_col] = an[3]
+        o_phase += 1
+        if o_phase == decim:
+            o_phase = 0
+            o_col += 1
     for i in range(4):
         state[i] = qn[i]
         state[6 + i] = vn[i]
@@ -281,36 +307,77 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
     return _report(info, total_iter, worst, (step0 + n_steps) * dt, 0.0, OK)
 
 
-@njit(cache=True, nogil=True, fastmath=True)
-def fir_decimate(x, taps, decim, first, n_out, out, col0):  # pragma: no cover - compiled
-    """``out[:, col0 + k] = sum_m taps[m] x[:, first + k decim + m]`` for k < n_out.
+@njit(cache=True, nogil=True)
+def _remainder_factor(expo):  # pragma: no cover - compiled
+    """``sqrt(2) n (n - 1) 2^(2 - n) / 2``: see :func:`_next_correction_bound`."""
+    return math.sqrt(0.5) * expo * (expo - 1.0) * 2.0 ** (2.0 - expo)
 
-    Polyphase form in blocks of outputs: each phase of ``x`` is copied to a
-    contiguous row so that the inner loop runs over consecutive outputs
-    (vectorised) on data that stays in the L1 cache.
+
+@njit(cache=True, nogil=True, fastmath=_FAST, inline="always")
+def _next_correction_bound(wx, wy, cs, sn, delta, loaded, curvature, n_loaded,
+                           free_max):  # pragma: no cover - compiled
+    """Bound the next Newton correction, up to ``K n (n-1) 2^(2-n) / (sqrt(2) min(A, B))``.
+
+    After the update ``w = (wx, wy)`` of the relative displacement, the residual
+    is the contact law's linearisation error. For an element loaded before and
+    after, with ``|Delta_j| = |w . e_j| <= delta_j / 2``, Taylor's theorem gives
+    ``|Q(delta + Delta) - Q - Q' Delta| <= n (n-1) K 2^(2-n) delta^(n-2) Delta^2 / 2``
+    (``Q''`` falls with ``delta`` for ``n < 2``, and by at most ``2^(2-n)`` over the
+    interval). The residual is ``(-s, s)`` with ``|s|`` at most the summed
+    remainders, and the Newton matrix is at least ``min(A, B)`` times the identity,
+    so the next correction is at most ``sqrt(2)`` times that sum over ``min(A, B)``.
+    Returns ``sum delta^(n-2) Delta^2`` over the ``n_loaded`` elements listed in
+    ``loaded`` (the factors are applied by the caller), or ``inf`` when a loaded
+    element moves by more than half its deflection or ``|w|`` could close the gap
+    of the free element closest to contact (deflection ``free_max``): then Newton
+    iterates once more.
     """
-    n_ch = x.shape[0]
+    if wx * wx + wy * wy >= free_max * free_max:  # free_max < 0, or -inf if none
+        return math.inf
+    total = 0.0
+    for i in range(n_loaded):
+        j = loaded[i]
+        dj = wx * cs[j] + wy * sn[j]
+        if abs(dj) > 0.5 * delta[j]:
+            return math.inf
+        total += curvature[i] * dj * dj
+    return total
+
+
+@njit(cache=True, nogil=True, fastmath=True)
+def fir_decimate(phased, taps, first, n_out, out, col0):  # pragma: no cover - compiled
+    """``out[:, col0 + k] = sum_m taps[m] x[:, (first + k) decim + m]`` for k < n_out.
+
+    ``x[:, i decim + p]`` is ``phased[:, p, i]`` (the layout :func:`run_chunk`
+    writes), so each phase is a contiguous row and the polyphase sums run over
+    consecutive outputs (vectorised), four taps per pass over a block of
+    accumulators that stays in the L1 cache. ``phased`` must hold three columns
+    past the last one the taps reach (their values are multiplied by zero).
+    """
+    n_ch, decim = phased.shape[0], phased.shape[1]
     n_taps = taps.shape[0]
     n_j = (n_taps + decim - 1) // decim
+    n_j4 = (n_j + 3) // 4 * 4
+    polyphase = np.zeros((decim, n_j4))
+    for m in range(n_taps):
+        polyphase[m % decim, m // decim] = taps[m]
     block = 512
-    phase = np.zeros((decim, block + n_j))
     acc = np.empty(block)
-    length = x.shape[1]
     for c in range(n_ch):
         for k0 in range(0, n_out, block):
             nb = min(block, n_out - k0)
+            acc[:nb] = 0.0
             for p in range(decim):
-                for i in range(nb + n_j):
-                    idx = first + p + (k0 + i) * decim
-                    phase[p, i] = x[c, idx] if idx < length else 0.0
-            acc[:] = 0.0
-            for p in range(decim):
-                src = phase[p]
-                for j in range(n_j):
-                    m = p + j * decim
-                    if m < n_taps:
-                        tm = taps[m]
-                        for k in range(nb):
-                            acc[k] += tm * src[k + j]
+                row = phased[c, p]
+                for j in range(0, n_j4, 4):
+                    ta, tb = polyphase[p, j], polyphase[p, j + 1]
+                    tc, td = polyphase[p, j + 2], polyphase[p, j + 3]
+                    i0 = first + k0 + j
+                    s0 = row[i0:i0 + nb]
+                    s1 = row[i0 + 1:i0 + 1 + nb]
+                    s2 = row[i0 + 2:i0 + 2 + nb]
+                    s3 = row[i0 + 3:i0 + 3 + nb]
+                    for k in range(nb):
+                        acc[k] += (ta * s0[k] + tb * s1[k]) + (tc * s2[k] + td * s3[k])
             for k in range(nb):
                 out[c, col0 + k0 + k] = acc[k]

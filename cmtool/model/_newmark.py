@@ -24,6 +24,8 @@ _ROUNDOFF = 8.0 * np.finfo(np.float64).eps  # a correction this small is round-o
 
 ForceFunction = Callable[[float, NDArray[np.float64], NDArray[np.float64]],
                          tuple[NDArray[np.float64], NDArray[np.float64]]]
+CorrectionBound = Callable[[float, NDArray[np.float64], NDArray[np.float64], float, float],
+                           float]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -51,6 +53,7 @@ class NewmarkResult:
 def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayLike,
             q0: ArrayLike, v0: ArrayLike, *, gamma: float = 0.5, beta: float = 0.25,
             tol: float = 1e-8, max_iter: int = 50, a0: ArrayLike | None = None,
+            correction_bound: CorrectionBound | None = None,
             progress: Callable[[int, int], None] | None = None) -> NewmarkResult:
     """Integrate ``M a + C v = f(t, q, v)`` with Newmark-beta and Newton-Raphson.
 
@@ -79,6 +82,13 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
         Newton iterations per step before a :class:`SimulationError`.
     a0 : array_like or None, optional
         Initial acceleration; None solves ``M a0 = f(t0, q0, v0) - C v0``.
+    correction_bound : callable or None, optional
+        ``correction_bound(t, q, dq, c0, c1) -> float``: an upper bound on the
+        largest component of the correction that would follow the update
+        ``q -> q + dq``, whose Newton matrix is ``c0 M + c1 C + k``. Newton also
+        stops when ``c0`` times the bound is below ``tol``, which saves the
+        confirming iteration when the force is nearly linear over ``dq``. None
+        (default): only the correction itself is tested.
     progress : callable or None, optional
         Called as ``progress(done_steps, total_steps)`` now and then.
 
@@ -158,12 +168,15 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
             f, k = force(tn, q, v)
             residual = f - m @ a - c @ v
             dq = np.linalg.solve(c0 * m + c1 * c + k, residual)
-            q = q + dq
+            q_before, q = q, q + dq
             if not np.all(np.isfinite(q)):
                 raise SimulationError(f"The integration diverged at t = {tn:.6g} s "
                                       "(non-finite displacement).")
             step_size = np.max(np.abs(dq))
             if c0 * step_size <= tol or step_size <= _ROUNDOFF * np.max(np.abs(q)):
+                break
+            if correction_bound is not None and \
+                    c0 * correction_bound(tn, q_before, dq, c0, c1) <= tol:
                 break
         else:
             raise SimulationError(

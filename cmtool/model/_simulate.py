@@ -8,13 +8,13 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-import scipy.signal
 from numpy.typing import NDArray
 
 from .._validation import check_fs, check_positive
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, fault_frequencies
 from ..exceptions import InvalidParameterError, SimulationError
 from . import _kernel
+from ._antialias import MAX_DELAY, anti_alias_taps
 from ._defects import LocalizedDefect, as_defects
 from ._equations import BearingSystem, build_system, slip_process
 from ._newmark import newmark
@@ -26,20 +26,12 @@ __all__ = ["simulate", "simulate_reference"]
 
 logger = logging.getLogger(__name__)
 
-_CHUNK = 1 << 15  # integrator steps per kernel call (progress and GIL granularity)
-_TAPS_PER_PHASE = 10  # anti-alias FIR: 2 * 10 * decim + 1 taps, delay 10 output samples
-_AA_CUTOFF = 0.85  # of the output Nyquist frequency (6 dB point)
-_AA_ATTENUATION = 60.0  # dB, Kaiser window design
+# Integrator steps per kernel call: few calls, since after the FIR's wide vector loops
+# the scalar kernel runs slower for a while (measured: about 10 % at 8 calls per
+# simulated second, also with a cache-resident FIR), but a buffer (14 MB) that
+# stays well inside the caches of a machine.
+_CHUNK = 1 << 17
 _STIFFENING = 1.2  # headroom on the static contact frequency for dynamic overloads
-
-
-def _anti_alias_taps(decim: int) -> NDArray[np.float64]:
-    """Linear-phase low-pass FIR for decimation by ``decim``, symmetric, odd length."""
-    if decim == 1:
-        return np.ones(1)
-    n_taps = 2 * _TAPS_PER_PHASE * decim + 1
-    beta = scipy.signal.kaiser_beta(_AA_ATTENUATION)
-    return scipy.signal.firwin(n_taps, _AA_CUTOFF / decim, window=("kaiser", beta))
 
 
 def _step_limits(bearing: BearingGeometry, system: BearingSystem, static: StaticSolution,
@@ -191,22 +183,27 @@ def integrate(system: BearingSystem, static: StaticSolution, *, dt: float, decim
               progress: Callable[[int, int], None] | None = None
               ) -> tuple[NDArray[np.float64], float]:
     """Run the kernel and decimate on the fly; return ``(out (N_OUT, n_out), iterations)``."""
-    taps = _anti_alias_taps(decim)
+    taps = anti_alias_taps(decim)
     delay = (taps.size - 1) // 2  # full-rate samples, a multiple of decim
     total_steps = (n_out - 1) * decim + delay
     p, oc, osn = _kernel_inputs(system, dt, q_max, params)
     state = _initial_state(static, system)
     info = np.zeros(4)
     out = np.empty((_kernel.N_OUT, n_out))
-    buf = np.empty((_kernel.N_OUT, _CHUNK + 2 * delay + 2 * decim + 1))
-    buf[:, : delay + 1] = _full_rate_row(state)[:, None]  # at rest before t = 0
-    base = -delay  # absolute step index of buf column 0
+    # full-rate output by phase (column col at [:, col % decim, col // decim]): the FIR
+    # then reads contiguous rows; zeros, since it reads up to three columns past the end
+    chunk = min(_CHUNK, total_steps)
+    width = chunk + 2 * delay + 2 * decim + 1
+    buf = np.zeros((_kernel.N_OUT, decim, -(-width // decim) + 3))
+    for col in range(delay + 1):  # at rest before t = 0
+        buf[:, col % decim, col // decim] = _full_rate_row(state)
+    base = -delay  # absolute step of buf column 0; stays a multiple of decim
     filled = delay + 1
     done = 0
     next_out = 0
     iterations = 0.0
     while next_out < n_out:
-        n = min(_CHUNK, total_steps - done)
+        n = min(chunk, total_steps - done)
         if n > 0:
             code = _kernel.run_chunk(p, oc, osn, system.defect_ints, system.defect_vals,
                                      system.slip_eps, system.slip_int, state, done, n, buf,
@@ -220,14 +217,15 @@ def integrate(system: BearingSystem, static: StaticSolution, *, dt: float, decim
         k_max = min(n_out - 1, (last - delay) // decim)
         count = k_max - next_out + 1
         if count > 0:
-            _kernel.fir_decimate(buf, taps, decim, next_out * decim - delay - base, count,
+            _kernel.fir_decimate(buf, taps, (next_out * decim - delay - base) // decim, count,
                                  out, next_out)
             next_out += count
-        keep_from = next_out * decim - delay - base
+        keep_from = (next_out * decim - delay - base) // decim  # in columns per phase
         if keep_from > 0:
-            buf[:, : filled - keep_from] = buf[:, keep_from:filled]
-            filled -= keep_from
-            base += keep_from
+            used = -(-filled // decim)
+            buf[:, :, : used - keep_from] = buf[:, :, keep_from:used]
+            filled -= keep_from * decim
+            base += keep_from * decim
         if progress is not None:
             progress(next_out, n_out)
     return out, iterations / max(total_steps, 1)
@@ -240,13 +238,14 @@ def integrate_reference(system: BearingSystem, static: StaticSolution, *, dt: fl
 
     Slow (a Python callback per step): for tests on short signals.
     """
-    taps = _anti_alias_taps(decim)
+    taps = anti_alias_taps(decim)
     delay = (taps.size - 1) // 2
     total_steps = (n_out - 1) * decim + delay
     q0 = _initial_state(static, system)[0:6]
     t = np.arange(total_steps + 1) * dt
     res = newmark(system.mass, system.damping, system.force, t, q0, np.zeros(6),
-                  tol=params.newton_tol, max_iter=params.max_iter, a0=np.zeros(6))
+                  tol=params.newton_tol, max_iter=params.max_iter, a0=np.zeros(6),
+                  correction_bound=system.next_correction_bound)
     casing = res.a[4:6] if system.transfer else res.a[2:4]
     full = np.concatenate([res.q[0:4], res.v[0:4], res.a[0:4], casing])
     padded = np.concatenate([np.repeat(full[:, :1], delay, axis=1), full], axis=1)
@@ -336,7 +335,8 @@ def simulate(bearing: BearingGeometry, condition: OperatingCondition,
     that ``dt`` resolves the highest linearised natural frequency with
     ``steps_per_period`` steps (after 20 % headroom for dynamic stiffening) and
     the shortest defect passage with ``steps_per_defect`` steps. The output is
-    low-pass filtered (linear-phase Kaiser FIR, 60 dB) and decimated by ``m``.
+    low-pass filtered (linear-phase FIR: flat within 0.04 dB to 0.8 ``fs/2``, 60 dB
+    down from 1.2 ``fs/2``) and decimated by ``m``.
 
     Examples
     --------
@@ -376,7 +376,7 @@ def _run(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any, p
         else None
     gen = np.random.default_rng(rng)
     n_out = int(round(duration * fs))
-    margin = 2.0 * _TAPS_PER_PHASE / fs + 1e-3
+    margin = 2.0 * MAX_DELAY / fs + 1e-3
     slip = slip_process(duration + margin, params, gen)
     system = build_system(bearing, condition, defects, params, slip)
     static = solve_static(system, 0.0)

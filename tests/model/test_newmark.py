@@ -64,6 +64,25 @@ def test_nonlinear_newton_converges_in_few_iterations():
     assert np.all(np.diff(energy) <= 1e-12)  # damping only removes energy
 
 
+def test_a_correction_bound_saves_iterations_without_changing_the_solution():
+    # Hardening spring: the remainder of linearising k3 q^3 over dq is at most
+    # 3 k3 (|q| + |dq|) dq^2, and the Newton matrix is at least c0 m + c1 c.
+    k, k3, m, c = 100.0, 1e6, 1.0, 0.1
+
+    def force(t, q, v):
+        return -(k * q + k3 * q**3), np.array([[k + 3 * k3 * q[0] ** 2]])
+
+    def bound(t, q, dq, c0, c1):
+        return 3 * k3 * (abs(q[0]) + abs(dq[0])) * dq[0] ** 2 / (c0 * m + c1 * c)
+
+    t = np.linspace(0.0, 0.5, 2001)
+    plain = newmark([m], [[c]], force, t, [0.05], [0.0], tol=1e-8)
+    bounded = newmark([m], [[c]], force, t, [0.05], [0.0], tol=1e-8, correction_bound=bound)
+    assert bounded.iterations.mean() < plain.iterations.mean() - 0.5
+    # each accepted step is within tol of the converged one (in acceleration)
+    assert_allclose(bounded.a, plain.a, rtol=0, atol=1e-6)
+
+
 def test_nonconvergence_raises_with_the_time():
     t = np.linspace(0.0, 1.0, 11)
     with pytest.raises(SimulationError, match=r"did not converge at t = 0.1 s"):

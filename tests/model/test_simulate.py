@@ -239,19 +239,21 @@ def test_progress_is_reported_to_the_end(nu1004):
 
 def test_anti_aliasing_removes_content_above_the_output_nyquist(nu1004):
     # The casing resonance at 9 kHz is above the 4 kHz Nyquist of fs = 8 kHz: with
-    # proper anti-aliasing the decimated signal is much weaker than the full one.
+    # proper anti-aliasing nothing folds into the alias-free band (0.8 of Nyquist),
+    # whose content matches the same simulation output at 40 kHz.
     cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
     d = LocalizedDefect(location="outer_race", width=0.5e-3)
     p = ModelParameters(transfer_frequency=9000.0, slip=0.0)
     low = simulate(nu1004, cond, d, duration=0.2, fs=8000, params=p)
     high = simulate(nu1004, cond, d, duration=0.2, fs=40000, params=p)
-    freqs, psd = scipy.signal.welch(high.casing_acceleration[0], high.fs, nperseg=2048)
 
-    def rms_below(f):
-        return np.sqrt(np.trapezoid(psd[freqs < f], freqs[freqs < f]))
+    def rms_below(res, f):
+        freqs, psd = scipy.signal.welch(res.casing_acceleration[0], res.fs,
+                                        nperseg=int(res.fs / 20))
+        return np.sqrt(np.trapezoid(psd[freqs <= f], freqs[freqs <= f]))
 
-    assert high.casing_acceleration[0].std() > 10 * rms_below(4000)  # aliasing would show
-    assert 0.9 * rms_below(3000) < low.casing_acceleration[0].std() < 1.05 * rms_below(4000)
+    assert high.casing_acceleration[0].std() > 10 * rms_below(high, 4000)  # aliasing would show
+    assert rms_below(low, 3200) == pytest.approx(rms_below(high, 3200), rel=0.03)
 
 
 # -- bad input ---------------------------------------------------------------------
