@@ -26,10 +26,10 @@ __all__ = ["simulate", "simulate_reference"]
 
 logger = logging.getLogger(__name__)
 
-# Integrator steps per kernel call: few calls, since after the FIR's wide vector loops
-# the scalar kernel runs slower for a while (measured: about 10 % at 8 calls per
-# simulated second, also with a cache-resident FIR), but a buffer (14 MB) that
-# stays well inside the caches of a machine.
+# Integrator steps per kernel call (and progress report; buffer 14 MB): few calls,
+# since after the FIR's wide vector loops the scalar kernel runs slower for a while
+# (measured: about 10 % at 8 calls per simulated second, also with a cache-resident
+# FIR); 1 << 18 was slower again.
 _CHUNK = 1 << 17
 _STIFFENING = 1.2  # headroom on the static contact frequency for dynamic overloads
 
