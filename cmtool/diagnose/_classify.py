@@ -19,6 +19,7 @@ from typing import Any
 from ._config import DiagnosisConfig
 from ._matching import harmonic_strength
 from ._results import FaultEvidence, Verdict
+from ._severity import joint_significance
 
 __all__ = ["Decision", "classify", "classify_model", "family_valid", "score_family"]
 
@@ -184,42 +185,56 @@ def classify(candidates: dict[tuple[str, int], tuple[dict[str, FaultEvidence], l
                     best.band_hz, best_key, tuple(notes))
 
 
-def classify_model(energies: dict[str, dict[str, Any]], reference: dict[str, dict[str, float]],
+def classify_model(energies: dict[str, dict[str, Any]], reference: dict[str, dict[str, Any]],
                    cfg: DiagnosisConfig) -> tuple[Verdict, float, str, list[str]]:
     """Decide from the family energies against the model's healthy reference.
 
     Used when the recording shares the model's transfer path (a simulation):
     a healthy loaded bearing already shows the load-zone family, so a defect
     is claimed only when its family holds ``cfg.model_ratio`` times the energy
-    the healthy model puts there, on at least two significant harmonics or
-    with an energy of at least five standard deviations.
+    the healthy model puts there (or its detection limit, three of its
+    sigmas) on a channel, and stands out of the recording's noise by
+    ``cfg.detection_sigmas`` over all channels together or
+    ``cfg.channel_sigmas`` on that channel alone: the healthy model is
+    noiseless, so the ratio alone does not guard against noise.
+
+    Parameters
+    ----------
+    energies, reference : dict
+        ``channel -> fault -> FamilyEnergy`` of the recording and of the
+        healthy model, read on the same harmonics.
 
     Returns
     -------
     verdict, confidence, channel, notes
     """
+    joint = {f: joint_significance(tuple(fam[f] for fam in energies.values())) for f in FAULTS}
     rows = []
     for ch, fam in energies.items():
         for f in FAULTS:
             e = fam[f]
-            ref = max(reference[ch].get(f, 0.0), 1e-12)
-            ratio = e.energy / ref if math.isfinite(e.energy) else 0.0
+            ref = reference[ch][f]
+            limit = max(ref.energy, 3.0 * ref.sigma) if math.isfinite(ref.energy) else 0.0
+            ratio = e.energy / max(limit, 1e-12) if math.isfinite(e.energy) else 0.0
             rows.append((ratio, f, ch, e))
     rows.sort(key=lambda r: r[0], reverse=True)
     notes = []
     valid = [r for r in rows if r[0] >= cfg.model_ratio
-             and (r[3].n_significant >= 2 or r[3].energy >= 5.0 * r[3].sigma)]
+             and (joint[r[1]] >= cfg.detection_sigmas
+                  or r[3].significance >= cfg.channel_sigmas)]
     if not valid:
         best = rows[0]
-        notes.append(f"model reference: no family exceeds {cfg.model_ratio:g} x the healthy "
-                     f"model's energy (best {best[1]} on {best[2]}: {best[0]:.2f} x, "
-                     f"{best[3].n_significant} harmonic(s))")
+        notes.append(f"model reference: no family holds {cfg.model_ratio:g} x the healthy "
+                     f"model's energy and stands out of the noise (best {best[1]} on "
+                     f"{best[2]}: {best[0]:.2f} x, {best[3].significance:.1f} sigma there, "
+                     f"{joint[best[1]]:.1f} over the channels)")
         conf = 0.9 - min(best[0] / cfg.model_ratio, 1.0) * 0.5
         return Verdict.HEALTHY, conf, best[2], notes
     best = valid[0]
     others = [r for r in valid if r[1] != best[1]]
     notes.append(f"model reference: {best[1]} family on {best[2]} holds {best[0]:.3g} x the "
-                 f"healthy model's energy ({best[3].n_significant} harmonics)")
+                 f"healthy model's energy, {best[3].significance:.1f} sigma over the noise "
+                 f"there, {joint[best[1]]:.1f} over the channels")
     if others:
         # the energy of one family leaks into the windows of another only partly
         rival = max(others, key=lambda r: r[3].energy)

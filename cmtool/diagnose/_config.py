@@ -69,6 +69,28 @@ class DiagnosisConfig:
         For a recording that shares the model's transfer path (a simulation),
         how many times the healthy model's family energy a defect family must
         hold to be claimed.
+    detection_cycles : float
+        For such a recording, length of the segments of the high-band envelope
+        spectra that the family energies are read on, in periods of the lowest
+        fault line (the whole recording when it is shorter than two segments).
+        At 200 periods the three-bin resolution limit of the first harmonic's
+        window equals its +-1.5 % slip width, so the window holds the
+        slip-smeared line and as little of the floor as the slip allows.
+    detection_sigmas : float
+        For such a recording, the evidence against noise (one-sided z of the
+        family's power in its harmonic windows, every number of first
+        harmonics tried) that a family must reach over all analysed channels
+        together, besides ``model_ratio``. The healthy model is noiseless, so
+        in a noisy recording this is the test against noise.
+    channel_sigmas : float
+        The same evidence on one channel alone that also suffices (a defect
+        seen mostly along one axis). 4.5 and 5.5 were chosen on recordings
+        outside the tests and the benchmark grid: of 12,000 white-noise
+        recordings (2 and 4 s, two channels, the three rotations of the
+        NU 1004; seeds 1,800,000 on; the worst case, a healthy model silent at
+        every family) 2 pass, of 2,700 healthy model recordings (seeds
+        3,600,000 and 3,900,000 on, 1,800 of them at -5 dB) none, and all 360
+        defects of 4 s of the calibration set (seeds 3,000,000 on) do.
     template_margin : float
         For such a recording, the fault whose model-predicted envelope
         signature correlates best is chosen; below this margin over the second
@@ -131,6 +153,9 @@ class DiagnosisConfig:
     detection_db: float = 9.0
     floor_width_hz: float = 20.0
     model_ratio: float = 10.0
+    detection_cycles: float = 200.0
+    detection_sigmas: float = 4.5
+    channel_sigmas: float = 5.5
     template_margin: float = 0.02
     min_cycles: float = 20.0
     min_impulsiveness: float = 0.5
@@ -174,6 +199,9 @@ class DiagnosisConfig:
         check_positive("detection_db", self.detection_db)
         check_positive("floor_width_hz", self.floor_width_hz)
         check_positive("model_ratio", self.model_ratio)
+        check_positive("detection_cycles", self.detection_cycles)
+        check_positive("detection_sigmas", self.detection_sigmas)
+        check_positive("channel_sigmas", self.channel_sigmas)
         check_positive("template_margin", self.template_margin, allow_zero=True)
         check_positive("min_cycles", self.min_cycles)
         check_positive("min_impulsiveness", self.min_impulsiveness, allow_zero=True)

@@ -34,6 +34,8 @@ from ._preprocess import (
 )
 from ._results import DiagnosisResult, Verdict
 from ._severity import (
+    compliance_harmonics,
+    detection_spectra,
     family_energy,
     fault_templates,
     healthy_reference,
@@ -222,7 +224,10 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     The rules of :mod:`cmtool.diagnose._classify` decide on a real machine. On
     a recording that shares the model's transfer path (a ``cmtool.model``
     simulation) the model is the reference: a defect is claimed only when a
-    family holds ``model_ratio`` times the healthy model's energy, and the fault
+    family holds ``model_ratio`` times the healthy model's energy and stands
+    out of the recording's noise (``detection_sigmas`` over the channels,
+    ``channel_sigmas`` on one), both read on envelope spectra of
+    ``detection_cycles`` fault periods, and the fault
     type is the one whose model-predicted envelope signature matches best; the
     defect width is read off simulations at ``severity_widths_mm``. See
     ``docs/diagnosis.md``. The function keeps no
@@ -382,6 +387,24 @@ def _learned_verdict(result: DiagnosisResult, cfg: DiagnosisConfig) -> Diagnosis
                                severity=sev)
 
 
+def _detection_energies(spectra: tuple[Any, ...], healthy: dict[str, Any],
+                        ff: FaultFrequencies, cfg: DiagnosisConfig
+                        ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Family energies of the recording and of the healthy model, on the same harmonics.
+
+    The harmonics on a line of the healthy bearing's varying compliance are
+    left out of both (:func:`compliance_harmonics`).
+    """
+    measured, reference = {}, {}
+    for f in FAULTS:
+        e, ref = family_energy(spectra, ff.of(f), cfg), healthy[f]
+        # the coarser resolution has the wider windows: it decides which reach a line
+        df = max((d for d in (e.df, ref.df) if math.isfinite(d)), default=0.0)
+        skip = compliance_harmonics(ff.of(f), ff.load_zone, df, cfg)
+        measured[f], reference[f] = e.without(skip), ref.without(skip)
+    return measured, reference
+
+
 def _model_decision(src: Recording, names: list[str], signals: dict[str, ChannelSignal],
                     candidates: dict[tuple[str, int], Any], bearing: BearingGeometry,
                     condition: OperatingCondition, ff: FaultFrequencies, fs: float,
@@ -394,13 +417,15 @@ def _model_decision(src: Recording, names: list[str], signals: dict[str, Channel
         if signals[name].problem is not None:
             continue
         try:
-            reference[name] = healthy_reference(bearing, condition, fs, name, cfg)
+            healthy = healthy_reference(bearing, condition, fs, name, cfg)
         except (CmtoolError, ValueError, RuntimeError) as exc:  # model reference is optional
             logger.warning("healthy model reference unavailable: %s", exc)
             return rules
-        spectra = high_band_spectra(src.channel_si(name), fs, ff, cfg)
-        spectra_by[name] = spectra
-        energies[name] = {f: family_energy(spectra, ff.of(f), cfg) for f in FAULTS}
+        x = src.channel_si(name)
+        # the signatures and the width are read on the references' one-second segments
+        spectra_by[name] = high_band_spectra(x, fs, ff, cfg)
+        energies[name], reference[name] = _detection_energies(
+            detection_spectra(x, fs, ff, cfg), healthy, ff, cfg)
     if not energies:
         return rules
     verdict, conf, channel, notes = classify_model(energies, reference, cfg)

@@ -17,6 +17,11 @@ Both features depend on the transfer path from the bearing to the sensor, which
 the model knows only for its own casing channels. For a real machine the
 width in mm is therefore not given (``method='relative'``): the family's
 strength is reported as a severity index that ranks recordings of one machine.
+
+The same family energy, read on longer segments (:func:`detection_spectra`)
+and against the healthy model (:func:`healthy_reference`), decides whether a
+simulated recording holds a defect at all; its evidence against noise is
+:attr:`FamilyEnergy.significance` and :func:`joint_significance`.
 """
 
 from __future__ import annotations
@@ -36,7 +41,8 @@ from ._config import DiagnosisConfig
 from ._duration import envelope_acf, n_lags, read_width
 from ._results import ModelPrediction, SeverityEstimate, SeverityLevel
 
-__all__ = ["FamilyEnergy", "family_energy", "healthy_reference", "high_band_spectra",
+__all__ = ["FamilyEnergy", "compliance_harmonics", "detection_spectra", "family_energy",
+           "healthy_reference", "high_band_spectra", "joint_significance",
            "level_for_width", "no_severity", "reference_curve", "severity"]
 
 logger = logging.getLogger(__name__)
@@ -44,6 +50,8 @@ logger = logging.getLogger(__name__)
 _RAYLEIGH_POWER = 1.0 / math.log(2.0)  # E[A^2] / median(A)^2 for Rayleigh amplitudes
 _REFERENCE_SEED = 8_675_309
 _MIDPOINT_SECONDS = 0.5  # model runs between the reference widths (autocorrelation only)
+_SLIP_WINDOW = 0.015  # half-width of a harmonic's window over the line: 1 % slip and margin
+_TINY_P = 1e-300  # smallest tail probability kept (z 37)
 
 
 def _band(ff: FaultFrequencies, fs: float) -> tuple[float, float] | None:
@@ -69,12 +77,76 @@ class FamilyEnergy:
     ``energy = sqrt(sum_k excess_k)`` with ``excess_k`` the power about harmonic
     ``k`` above what the local noise floor puts there; ``sigma`` its noise;
     ``n_significant`` the harmonics whose excess exceeds three noise sigmas.
+    Per harmonic (1, 2, ...; one left out holds NaN): ``excess``, ``variance``
+    (of its noise) and ``floor_power`` (what the floor puts in its window);
+    ``df`` the resolution of the spectra it was read on [Hz].
     """
 
     energy: float
     sigma: float
     n_significant: int
     excess: tuple[float, ...] = ()
+    variance: tuple[float, ...] = ()
+    floor_power: tuple[float, ...] = ()
+    df: float = math.nan
+
+    @classmethod
+    def of(cls, excess: np.ndarray, variance: np.ndarray, floor_power: np.ndarray,
+           df: float) -> FamilyEnergy:
+        """Build the family's energy from its harmonics (NaN excess: left out)."""
+        ok = np.isfinite(excess)
+        e = max(float(excess[ok].sum()), 0.0)
+        sd = float(np.sqrt(variance[ok].sum()))
+        f = math.sqrt(e)
+        sigma = sd / (2.0 * f) if f > 0 else math.sqrt(sd)
+        n_sig = int(np.count_nonzero(excess[ok] > 3.0 * np.sqrt(variance[ok])))
+        return cls(f, sigma, n_sig, tuple(float(v) for v in excess),
+                   tuple(float(v) for v in variance), tuple(float(v) for v in floor_power),
+                   float(df))
+
+    def tail_z(self) -> tuple[float, ...]:
+        """Evidence of the first ``K`` harmonics (``K = 1, 2, ...``) against noise, as z.
+
+        Under noise the power of a window is a sum of correlated exponential
+        bins; the sum over the first ``K`` (kept) harmonics is taken as the
+        Gamma distribution of the floor's mean and variance there (the skew
+        of few-bin windows makes a Gaussian tail far too thin). Each tail
+        probability is given as the one-sided Gaussian z of the same tail
+        (from -7.9 to 37).
+        """
+        from scipy.special import gammaincc, ndtri
+
+        out = []
+        mean = var = power = 0.0
+        for i, e in enumerate(self.excess):
+            if not math.isfinite(e):
+                continue
+            mean += self.floor_power[i]
+            var += self.variance[i]
+            power += self.floor_power[i] + e
+            if mean > 0 and var > 0:
+                p = float(gammaincc(mean * mean / var, max(power, 0.0) * mean / var))
+                out.append(float(-ndtri(min(max(p, _TINY_P), 1.0 - 1e-15))))
+        return tuple(out)
+
+    @property
+    def significance(self) -> float:
+        """The strongest evidence of :meth:`tail_z`, corrected for trying every ``K``, as z.
+
+        A wide defect's long pulse puts its envelope energy in the first
+        harmonics (a sinc of the duty cycle) and the higher ones only add
+        noise, so every ``K`` is tried (Bonferroni). 0: no evidence.
+        """
+        return joint_significance((self,))
+
+    def without(self, harmonics: tuple[int, ...]) -> FamilyEnergy:
+        """Return the family read without the given harmonics (numbered from 1)."""
+        if not harmonics or not self.excess:
+            return self
+        excess = np.array(self.excess)
+        excess[[k - 1 for k in harmonics]] = math.nan
+        return FamilyEnergy.of(excess, np.array(self.variance), np.array(self.floor_power),
+                               self.df)
 
     @property
     def profile(self) -> float:
@@ -87,7 +159,29 @@ class FamilyEnergy:
         if len(self.excess) < 2:
             return math.nan
         tiny = 1e-6 * max(self.energy * self.energy, 1e-300)
-        return math.log10(max(sum(self.excess[1:]), tiny) / max(self.excess[0], tiny))
+        higher = sum(max(v, 0.0) for v in self.excess[1:] if math.isfinite(v))
+        return math.log10(max(higher, tiny) / max(self.excess[0], tiny))
+
+
+def joint_significance(families: tuple[FamilyEnergy, ...]) -> float:
+    """Evidence of one fault family over several channels together, as z (0: none).
+
+    For each ``K`` the channels' :meth:`FamilyEnergy.tail_z` are combined
+    (Stouffer: their sum over the root of their number; the channels' noise is
+    independent, the defect is in the bearing that all of them see); the
+    strongest ``K`` counts, its tail probability multiplied by the number of
+    ``K`` tried (Bonferroni).
+    """
+    from scipy.special import ndtr, ndtri
+
+    zs = [f.tail_z() for f in families]
+    zs = [z for z in zs if z]
+    if not zs:
+        return 0.0
+    n_k = min(len(z) for z in zs)
+    best = max(sum(z[k] for z in zs) / math.sqrt(len(zs)) for k in range(n_k))
+    p = min(float(ndtr(-best)) * n_k, 0.5)
+    return max(float(-ndtri(max(p, _TINY_P))), 0.0)
 
 
 def high_band_spectra(x: np.ndarray, fs: float, ff: FaultFrequencies,
@@ -105,46 +199,118 @@ def high_band_spectra(x: np.ndarray, fs: float, ff: FaultFrequencies,
     return tuple(out)
 
 
+def detection_spectra(x: np.ndarray, fs: float, ff: FaultFrequencies,
+                      cfg: DiagnosisConfig) -> tuple[Any, ...]:
+    """High-band envelope spectra of the model-referenced detection (long segments).
+
+    The recording is cut into the fewest equal segments of at least
+    ``cfg.detection_cycles`` periods of the lowest fault line (one segment when
+    it is shorter than two). The harmonic windows of :func:`family_energy` are
+    +-1.5 % of the line (its slip spread) but at least three bins: on the
+    one-second segments of :func:`high_band_spectra` a line of a few tens of Hz
+    (co-rotating races: the fault lines are differences of two speeds) is
+    resolution-limited, and its window holds several times the floor it needs.
+    The floor's share of the window falls as the segment grows until the
+    window is the slip's, and so does the noise of the excess; the line's own
+    power does not depend on the resolution.
+    """
+    band = _band(ff, fs)
+    lines = [f for f in (ff.bpfi, ff.bpfo, ff.two_bsf) if f > 0]
+    if band is None or not lines:
+        return ()
+    n_parts = max(1, int(x.size // (cfg.detection_cycles / min(lines) * fs)))
+    n_seg = x.size // n_parts
+    out = []
+    for p in range(n_parts):
+        seg = x[p * n_seg:(p + 1) * n_seg]
+        out.append(dsp.envelope_spectrum(seg - seg.mean(), fs, band=band, squared=True))
+    return tuple(out)
+
+
+def _hann_sum_factor(n: int) -> float:
+    """Variance of the power summed over ``n`` adjacent bins of noise, in units of ``n``'s.
+
+    Hann-windowed bins of noise are correlated (complex correlation -2/3 at one
+    bin, 1/6 at two), so their powers are too (4/9, 1/36): the sum of a
+    window's bins varies almost twice as much as that of independent bins.
+    Without this the excess's sigma is 1.4 times too small (white noise gives a
+    summed excess of 1.4 such sigmas' standard deviation, 1.0 with it).
+    """
+    return 1.0 + 2.0 * (4.0 / 9.0) * max(n - 1, 0) / n + 2.0 * (1.0 / 36.0) * max(n - 2, 0) / n
+
+
+def _window_half(fk: float, df: float) -> float:
+    """Half-width of the window about harmonic ``fk`` [Hz]: its slip spread, at least 3 bins."""
+    return max(3.0 * df, _SLIP_WINDOW * fk)
+
+
 def family_energy(spectra: tuple[Any, ...], f0: float, cfg: DiagnosisConfig) -> FamilyEnergy:
-    """Return the :class:`FamilyEnergy` of the family ``k * f0`` averaged over ``spectra``."""
+    """Return the :class:`FamilyEnergy` of the family ``k * f0`` averaged over ``spectra``.
+
+    The spectra are those of :func:`dsp.envelope_spectrum` (Hann window).
+    """
     if not spectra or f0 <= 0:
         return FamilyEnergy(math.nan, math.nan, 0)
     n_h = cfg.n_harmonics
     excess = np.zeros(n_h)
     var = np.zeros(n_h)
+    floor_power = np.zeros(n_h)
     for s in spectra:
         amp = np.asarray(s.amplitude)
         df = float(s.df)
         for j in range(n_h):
             fk = (j + 1) * f0
-            half = max(3.0 * df, 0.015 * fk)
+            half = _window_half(fk, df)
             lo = max(int(math.floor((fk - half) / df)), 1)
             hi = min(int(math.ceil((fk + half) / df)), amp.size - 1)
             if hi <= lo:
                 continue
+            n = hi + 1 - lo
             power = float(np.sum(amp[lo:hi + 1] ** 2))
             floor = float(s.noise_floor(fk, width=max(2 * cfg.floor_width_hz, 16 * df)))
             unit = floor * floor * _RAYLEIGH_POWER
-            excess[j] += power - (hi + 1 - lo) * unit
-            var[j] += (hi + 1 - lo) * unit * unit
+            excess[j] += power - n * unit
+            floor_power[j] += n * unit
+            var[j] += n * unit * unit * _hann_sum_factor(n)
     m = len(spectra)
-    excess /= m
-    sig_k = np.sqrt(var) / m
-    e = max(float(excess.sum()), 0.0)
-    sd = float(np.sqrt(np.sum(sig_k ** 2)))
-    f = math.sqrt(e)
-    sigma = sd / (2.0 * f) if f > 0 else math.sqrt(sd)
-    return FamilyEnergy(f, sigma, int(np.count_nonzero(excess > 3.0 * sig_k)),
-                        tuple(float(max(v, 0.0)) for v in excess))
+    return FamilyEnergy.of(excess / m, var / (m * m), floor_power / m, float(spectra[0].df))
+
+
+def compliance_harmonics(f0: float, load_zone: float, df: float,
+                         cfg: DiagnosisConfig) -> tuple[int, ...]:
+    """Harmonics of ``f0`` whose window holds a line of the healthy bearing's compliance.
+
+    A healthy loaded bearing vibrates at the rate ``load_zone`` at which the
+    elements pass the load zone, and at its harmonics. Where a harmonic of a
+    fault family falls on one of them (co-rotation of the NU 1004: 5 x BPFO is
+    1.3 Hz from the load-zone line), the healthy model's family energy is that
+    line, which a defect can only add to, and a defect that puts most of its
+    energy in the other harmonics is measured against it. Those harmonics are
+    left out of the detection, unless fewer than ``cfg.min_harmonics`` would
+    remain (a stationary outer race: BPFO *is* the load-zone line, and the
+    ratio to the healthy model is the test). ``df`` is the coarsest resolution
+    the family is read at [Hz].
+    """
+    if load_zone <= 0 or f0 <= 0:
+        return ()
+    n_h = cfg.n_harmonics
+    out = []
+    for k in range(1, n_h + 1):
+        fk = k * f0
+        m = round(fk / load_zone)
+        if 1 <= m <= n_h and abs(fk - m * load_zone) <= _window_half(fk, df):
+            out.append(k)
+    return tuple(out) if n_h - len(out) >= cfg.min_harmonics else ()
 
 
 @functools.lru_cache(maxsize=32)
 def healthy_reference(bearing: BearingGeometry, condition: OperatingCondition, fs: float,
-                      channel: str, cfg: DiagnosisConfig) -> dict[str, float]:
+                      channel: str, cfg: DiagnosisConfig) -> dict[str, FamilyEnergy]:
     """Family energies of the *healthy* model at this bearing and condition (cached).
 
     A healthy loaded bearing already shows the load-zone (varying-compliance)
-    family; a defect must add energy well above it.
+    family; a defect must add energy well above it. Read on the spectra of
+    :func:`detection_spectra`, like the measurement.
     """
     from ..bearing import fault_frequencies
 
@@ -152,13 +318,9 @@ def healthy_reference(bearing: BearingGeometry, condition: OperatingCondition, f
     rec = _simulate(bearing, condition, None, 0.0, fs, 2 * cfg.severity_seconds,
                     _REFERENCE_SEED)
     name = channel if channel in rec.channel_names else rec.channel_names[-1]
-    spectra = high_band_spectra(rec.channel_si(name), fs, ff, cfg)
-    out = {}
-    for f in ("inner_race", "outer_race", "rolling_element"):
-        e = family_energy(spectra, ff.of(f), cfg)
-        # the detection limit of the reference: an all-but-silent healthy family
-        out[f] = max(e.energy, 3.0 * e.sigma) if math.isfinite(e.energy) else math.nan
-    return out
+    spectra = detection_spectra(rec.channel_si(name), fs, ff, cfg)
+    return {f: family_energy(spectra, ff.of(f), cfg)
+            for f in ("inner_race", "outer_race", "rolling_element")}
 
 
 def level_for_width(width_mm: float | None, cfg: DiagnosisConfig) -> SeverityLevel:

@@ -30,10 +30,10 @@ def study():
     return mod.run_accuracy(full=True, workers=2)
 
 
-@pytest.mark.xfail(strict=True, reason="94.9 % on this grid: co-rotation defects of 0.27 mm "
-                   "are called healthy (entry and exit events nearly cancel in the model); "
-                   "see docs/diagnosis.md")
 def test_fault_accuracy_at_least_97_percent(study):
+    # 94.9 % before the detection read its envelope spectra on 200 fault periods: in
+    # co-rotation the fault lines are a few tens of Hz and their one-second windows held
+    # mostly floor (see docs/diagnosis.md)
     rows, conf, acc, mae, n = study
     assert len(rows) == 432
     assert acc >= 0.97, conf
