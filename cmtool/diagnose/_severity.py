@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from scipy.special import gammaincc, ndtr, ndtri
 
 from .. import dsp
 from ..bearing import BearingGeometry, FaultFrequencies, FaultType, OperatingCondition
@@ -114,8 +115,6 @@ class FamilyEnergy:
         probability is given as the one-sided Gaussian z of the same tail
         (from -7.9 to 37).
         """
-        from scipy.special import gammaincc, ndtri
-
         out = []
         mean = var = power = 0.0
         for i, e in enumerate(self.excess):
@@ -172,8 +171,6 @@ def joint_significance(families: tuple[FamilyEnergy, ...]) -> float:
     strongest ``K`` counts, its tail probability multiplied by the number of
     ``K`` tried (Bonferroni).
     """
-    from scipy.special import ndtr, ndtri
-
     zs = [f.tail_z() for f in families]
     zs = [z for z in zs if z]
     if not zs:

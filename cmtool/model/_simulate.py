@@ -195,8 +195,9 @@ def integrate(system: BearingSystem, static: StaticSolution, *, dt: float, decim
     chunk = min(_CHUNK, total_steps)
     width = chunk + 2 * delay + 2 * decim + 1
     buf = np.zeros((_kernel.N_OUT, decim, -(-width // decim) + 3))
+    rest = _full_rate_row(state)
     for col in range(delay + 1):  # at rest before t = 0
-        buf[:, col % decim, col // decim] = _full_rate_row(state)
+        buf[:, col % decim, col // decim] = rest
     base = -delay  # absolute step of buf column 0; stays a multiple of decim
     filled = delay + 1
     done = 0
