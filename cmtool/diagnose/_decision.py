@@ -30,7 +30,6 @@ family stays.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -105,7 +104,7 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
                 notes.append(f"{f}: harmonics found ({levels[f]:.1f}) but in no impulsive band "
                              f"(envelope excess kurtosis {m.kurtosis:.2f} < "
                              f"{cfg.min_kurtosis:g}): not a defect's impacts")
-            levels[f] = min(levels[f], cfg.detection_log10_p - 1e-9)
+            levels[f] = min(levels[f], cfg.detection_log10_p)
             continue
         confirmed = is_confirmed(m, modulation[f], cfg, df[f])
         admit, why = _admissible(m, levels[f], confirmed, cfg)
@@ -165,5 +164,6 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
     conf = 1.0 - 10.0 ** -margin
     if len(ok) > 1:
         conf *= 1.0 - 10.0 ** -(levels[win] - max(levels[f] for f in ok if f != win) + 1.0)
-    conf = max(0.0, min(1.0, conf)) if math.isfinite(conf) else 0.0
-    return Decision(Verdict(win), float(conf), best[win], tuple(notes))
+    # never 1 or more (the winner is admitted); negative when the winner is the weaker
+    # family and explains the stronger one away, hence the floor at 0
+    return Decision(Verdict(win), max(0.0, float(conf)), best[win], tuple(notes))
