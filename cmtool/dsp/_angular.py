@@ -53,18 +53,24 @@ def phase_values(phase: Any, t: NDArray[np.float64]) -> NDArray[np.float64]:
     """Return the phase [cycles] at times ``t`` (an array sampled at ``t``, or a callable)."""
     if callable(phase):
         try:
-            values = np.asarray(phase(t), dtype=np.float64)
+            values = np.asarray(phase(t))
         except (TypeError, ValueError) as exc:
             raise invalid("phase", "callables of time returning numbers", f"one raising {exc}"
                           ) from None
         what = "callables returning one finite phase per time"
     else:
         try:
-            values = np.asarray(phase, dtype=np.float64)
+            values = np.asarray(phase)
         except (TypeError, ValueError):
             raise invalid("phase", "1-D arrays of phases or callables of time",
                           type(phase).__name__) from None
         what = f"1-D arrays of {t.size} finite phases (one per sample)"
+    if np.iscomplexobj(values):  # a cast to float would keep the real part, with only a warning
+        raise invalid("phase", what, "complex phases")
+    try:
+        values = values.astype(np.float64, copy=False)
+    except (TypeError, ValueError):
+        raise invalid("phase", what, f"values of type {values.dtype}") from None
     if values.shape != t.shape:
         raise invalid("phase", what, f"shape {values.shape}")
     if not np.all(np.isfinite(values)):

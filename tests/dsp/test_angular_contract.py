@@ -2,6 +2,7 @@
 
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -164,7 +165,9 @@ MESSAGES = {
     "callable shape": (dict(phase=lambda t: t[:10]), _message(
         "phase", "callables returning one finite phase per time", "'shape (10,)'")),
     "text phase": (dict(phase="fast"), _message(
-        "phase", "1-D arrays of phases or callables of time", "'str'")),
+        "phase", "1-D arrays of 20000 finite phases (one per sample)", "'values of type <U4'")),
+    "ragged phase": (dict(phase=[[0.0], [1.0, 2.0]]), _message(
+        "phase", "1-D arrays of phases or callables of time", "'list'")),
     "nan phase": (dict(phase=np.where(T > 1, np.nan, CHIRP)), _message(
         "phase", "1-D arrays of 20000 finite phases (one per sample)",
         "'a phase holding NaN or Inf'")),
@@ -240,9 +243,13 @@ def test_direction_is_first_to_last_and_the_stall_time_is_named(phase, when):
         angular_resample(TONE, FS, phase, samples_per_cycle=32)
 
 
-def test_complex_phases_are_refused_as_phase_errors():
-    phase = [complex(v) for v in 0.5 * np.arange(4)]
-    with pytest.raises(InvalidParameterError, match="'phase' parameter.*'list'"):
-        angular_resample(np.ones(4), 1.0, phase, samples_per_cycle=2)
-    with pytest.raises(InvalidParameterError, match="'phase' parameter.*one raising"):
-        angular_resample(np.ones(4), 1.0, lambda t: phase, samples_per_cycle=2)
+@pytest.mark.parametrize("phase", [
+    [complex(v) for v in 0.5 * np.arange(4)],
+    0.5 * np.arange(4) + 0j,       # an array too: a cast to float would drop the imaginary part
+    lambda t: 0.5 * t + 0j,
+], ids=["list", "array", "callable"])
+def test_complex_phases_are_refused_as_phase_errors(phase):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no ComplexWarning on the way
+        with pytest.raises(InvalidParameterError, match="'phase' parameter.*'complex phases'"):
+            angular_resample(np.ones(4), 1.0, phase, samples_per_cycle=2)
