@@ -648,11 +648,15 @@ def multiscale_morphological_filter(
         w_fixed = (None if weights == "kurtosis"
                    else np.full(len(scale_list), 1.0 / len(scale_list)))
     else:
-        w_fixed = np.asarray(weights, dtype=np.float64)
+        allowed = (f"'equal', 'kurtosis' or {len(scale_list)} non-negative finite numbers "
+                   "with a positive sum")
+        try:
+            w_fixed = np.asarray(weights, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise invalid("weights", allowed, weights) from None
         if (w_fixed.shape != (len(scale_list),) or not np.all(np.isfinite(w_fixed))
                 or np.any(w_fixed < 0) or w_fixed.sum() <= 0):
-            raise invalid("weights", f"'equal', 'kurtosis' or {len(scale_list)} non-negative "
-                          "finite numbers with a positive sum", weights)
+            raise invalid("weights", allowed, weights)
         w_fixed = w_fixed / w_fixed.sum()
     if height is not None:
         height = check_positive("height", height)
