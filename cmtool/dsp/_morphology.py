@@ -631,10 +631,12 @@ def multiscale_morphological_filter(
     arr, ax = signal_along(x, axis)
     n = arr.shape[ax]
     try:
-        scale_list = [int(s) if float(s).is_integer() else s for s in np.atleast_1d(scales)]
+        # as Python objects, so that check_int refuses bools and text as everywhere else
+        scale_list = np.atleast_1d(np.asarray(scales, dtype=object)).tolist()
+        nested = np.ndim(scales) > 1
     except (TypeError, ValueError):
         raise invalid("scales", "non-empty sequences of int SE lengths", scales) from None
-    if not scale_list:
+    if not scale_list or nested:
         raise invalid("scales", "non-empty sequences of int SE lengths", scales)
     scale_list = [check_int("scales", s, minimum=1) for s in scale_list]
     for s in scale_list:
