@@ -1,0 +1,33 @@
+"""Indicator contracts: float64 results whatever the input precision, inf kept apart from 0/0."""
+
+import warnings
+
+import numpy as np
+from numpy.testing import assert_allclose
+
+from cmtool.dsp import INDICATOR_NAMES, impulse_factor, indicators, rms
+
+
+def test_float32_signals_give_float64_results():
+    x = np.random.default_rng(30).standard_normal((3, 500)).astype(np.float32)
+    ind = indicators(x)
+    for name in INDICATOR_NAMES:
+        assert ind[name].dtype == np.float64, name
+    out = rms(x)
+    assert out.dtype == np.float64
+    assert_allclose(out, np.sqrt(np.mean(x.astype(np.float64) ** 2, axis=-1)), rtol=1e-6)
+    assert isinstance(rms(x[0]), float)
+
+
+def test_a_non_zero_signal_whose_denominator_underflows_is_inf_not_nan():
+    # NaN is kept for 0/0 (an all-zero signal); here mean |x| = 5e-324 / 1000 underflows to 0
+    # while the peak does not, so the impulse factor (exactly 1000) overflows to inf
+    x = np.zeros(1000)
+    x[10] = 5e-324
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        value = impulse_factor(x)
+        both = impulse_factor(np.stack([x, np.zeros(1000)]))
+    assert value == np.inf
+    assert both[0] == np.inf and np.isnan(both[1])
+    assert both.dtype == np.float64
