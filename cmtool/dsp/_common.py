@@ -37,11 +37,11 @@ def signal_along(x: Any, axis: Any, *, min_samples: int = 1, name: str = "x") ->
     return np.moveaxis(moved, -1, ax), ax
 
 
-def as_1d_signal(x: Any, *, min_samples: int = 1, name: str = "x") -> np.ndarray:
-    """Validate a 1-D signal and return it as a float array."""
-    arr = as_signal(x, name, min_samples=min_samples)
+def as_1d_signal(x: Any) -> np.ndarray:
+    """Validate a 1-D signal ``x`` and return it as a float array."""
+    arr = as_signal(x, "x")
     if arr.ndim != 1:
-        raise invalid(name, "1-D arrays", f"an array of shape {arr.shape}")
+        raise invalid("x", "1-D arrays", f"an array of shape {arr.shape}")
     return arr
 
 
