@@ -1,0 +1,139 @@
+"""Kurtogram contract: raised-cosine band gains, nlevel limits, ties, mean removal, STFT SK sums."""
+
+import logging
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from cmtool.dsp import fast_kurtogram, kurtogram_levels, spectral_kurtosis
+from cmtool.exceptions import InvalidParameterError
+
+N = 4096
+FS = float(N)  # 1 Hz bins: a tone at k Hz is exactly bin k
+
+
+def two_tone_kurtosis(a, b):
+    """Kurtosis ``E|c|^4 / (E|c|^2)^2 - 2`` of ``c = a e^{j w1 t} + b e^{j w2 t}``."""
+    return 2 * a * a * b * b / (a * a + b * b) ** 2 - 1
+
+
+def edge_gain(rel):
+    """Raised-cosine gain at ``rel`` bins from a band edge (transitions of 1/8 of 1024 bins)."""
+    return np.sin(0.5 * np.pi * np.clip((rel + 128.0) / 256.0, 0.0, 1.0))
+
+
+def tones(*freqs):
+    t = np.arange(N) / FS
+    return sum(np.cos(2 * np.pi * f * t) for f in freqs)
+
+
+@pytest.mark.parametrize("probe", [900.0, 960.0, 1000.0, 1024.0, 1060.0, 1100.0, 1150.0])
+def test_level_1_bands_have_raised_cosine_edges_of_one_eighth_bandwidth(probe):
+    # level 1: bands [0, 1024) and [1024, 2048) Hz; a reference tone in the flat middle
+    # of each (512 and 1536 Hz, gain 1) and a probe tone near the shared edge, seen by
+    # band 0 with gain edge_gain(1024 - probe) and by band 1 with edge_gain(probe - 1024)
+    kg = fast_kurtogram(tones(512.0, probe, 1536.0), FS, nlevel=2)
+    row = kg.kurtosis[1]
+    g0, g1 = edge_gain(1024.0 - probe), edge_gain(probe - 1024.0)
+    assert g0 ** 2 + g1 ** 2 == pytest.approx(1.0)  # power complementary
+    assert_allclose(row[0], two_tone_kurtosis(1.0, g0), atol=1e-4)
+    assert_allclose(row[-1], two_tone_kurtosis(1.0, g1), atol=1e-4)
+
+
+def test_a_tone_far_outside_the_transition_is_not_seen():
+    # 700 Hz is 324 bins below the edge of band 1: band 1 holds one tone only (kurtosis -1)
+    row = fast_kurtogram(tones(700.0, 1536.0), FS, nlevel=2).kurtosis[1]
+    assert_allclose(row[0], -1.0, atol=1e-5)
+    assert_allclose(row[-1], -1.0, atol=1e-5)
+
+
+def test_default_nlevel_is_7():
+    kg = fast_kurtogram(tones(300.0, 1700.0), FS)
+    assert kg.kurtosis.shape == (14, 3 * 2 ** 7)
+    assert kg.levels[-1] == 7.0
+
+
+def test_nlevel_up_to_log2_n_minus_5_is_accepted():
+    kg = fast_kurtogram(np.cos(np.arange(64)), 64.0, nlevel=1)  # 64 samples: log2 64 - 5 = 1
+    assert kg.kurtosis.shape == (2, 6)
+    assert fast_kurtogram(tones(300.0), FS, nlevel=7).kurtosis.shape == (14, 384)
+
+
+@pytest.mark.parametrize(("n", "nlevel", "match"), [
+    (64, 2, r"'nlevel'.*integers in \[1, 1\] for a signal of 64 samples, but got 2"),
+    (4096, 8, r"'nlevel'.*integers in \[1, 7\] for a signal of 4096 samples, but got 8"),
+    (63, 1, r"'nlevel'.*integers >= 1 with signals of at least 64 samples, but got 1"),
+    (32, 1, r"'nlevel'.*integers >= 1 with signals of at least 64 samples"),
+    (4096, 0, r"'nlevel'.*integers >= 1"),
+])
+def test_nlevel_beyond_the_signal_length_is_rejected(n, nlevel, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        fast_kurtogram(np.cos(np.arange(n)), 1000.0, nlevel=nlevel)
+
+
+@pytest.mark.parametrize("nlevel", [0, -3])
+def test_kurtogram_levels_rejects_nlevel_below_1(nlevel):
+    with pytest.raises(InvalidParameterError, match="'nlevel'.*integers >= 1"):
+        kurtogram_levels(nlevel)
+
+
+def test_a_signal_without_content_gives_zero_kurtosis_and_the_whole_band():
+    # ties keep the first band found: level 0, the whole [0, fs/2]
+    kg = fast_kurtogram(np.full(1024, 3.0), 1000.0, nlevel=3)
+    assert_allclose(kg.kurtosis, 0.0, rtol=0, atol=0)
+    band = kg.best_band
+    assert (band.level, band.center, band.bandwidth, band.kurtosis) == (0.0, 250.0, 500.0, 0.0)
+
+
+def test_the_mean_of_the_signal_is_ignored(rng):
+    x = rng.standard_normal(2048)
+    x[::97] += 6.0
+    kg, shifted = fast_kurtogram(x, 1000.0, nlevel=4), fast_kurtogram(x + 5.0, 1000.0, nlevel=4)
+    assert_allclose(shifted.kurtosis, kg.kurtosis, rtol=0, atol=1e-4)
+    f, sk = spectral_kurtosis(x, 1000.0, nperseg=64)
+    assert_allclose(spectral_kurtosis(x + 5.0, 1000.0, nperseg=64)[1], sk, rtol=0, atol=1e-9)
+
+
+def test_best_band_is_logged_at_debug_level(caplog):
+    with caplog.at_level(logging.DEBUG, logger="cmtool.dsp._kurtogram"):
+        band = fast_kurtogram(tones(512.0, 560.0), FS, nlevel=3).best_band
+    expected = (f"fast kurtogram: best band {band.center:.1f} Hz +- {band.bandwidth / 2:.1f} Hz "
+                f"at level {band.level:.3g}, kurtosis {band.kurtosis:.3g}")
+    assert expected in [r.getMessage() for r in caplog.records]
+
+
+def sk_by_hand(x, nperseg, step):
+    """SK from every frame ``x[i * step:i * step + nperseg]`` (Hann), numpy only."""
+    x = x - x.mean()
+    win = np.hanning(nperseg + 1)[:-1]  # periodic Hann
+    starts = range(0, x.size - nperseg + 1, step)
+    p = np.array([np.abs(np.fft.rfft(x[s:s + nperseg] * win)) ** 2 for s in starts])
+    return (p ** 2).mean(axis=0) / p.mean(axis=0) ** 2 - 2
+
+
+@pytest.mark.parametrize(("nperseg", "noverlap", "n"), [
+    (64, None, 3000),  # default overlap 3/4: step 16
+    (64, 0, 3000),
+    (64, 40, 3001),
+    (1024, 1023, 2200),  # 1177 frames: more than one block of 2**20 / 1024 frames
+])
+def test_spectral_kurtosis_averages_every_frame(rng, nperseg, noverlap, n):
+    x = rng.standard_normal(n)
+    x[::150] += 4.0
+    step = nperseg - (3 * nperseg // 4 if noverlap is None else noverlap)
+    f, sk = spectral_kurtosis(x, 1000.0, nperseg=nperseg, noverlap=noverlap)
+    assert_allclose(f, np.arange(nperseg // 2 + 1) * 1000.0 / nperseg)
+    assert_allclose(sk, sk_by_hand(x, nperseg, step), rtol=1e-9, atol=1e-9)
+
+
+def test_spectral_kurtosis_of_a_tiny_signal_is_scale_free(rng):
+    x = rng.standard_normal(4000)
+    _, sk = spectral_kurtosis(x, 1000.0, nperseg=64)
+    _, tiny = spectral_kurtosis(1e-4 * x, 1000.0, nperseg=64)
+    assert_allclose(tiny, sk, rtol=1e-7, atol=1e-9)
+
+
+def test_spectral_kurtosis_is_zero_where_there_is_no_power():
+    _, sk = spectral_kurtosis(np.full(500, 2.0), 1000.0, nperseg=32)
+    assert_allclose(sk, 0.0, rtol=0, atol=0)
