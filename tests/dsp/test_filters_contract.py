@@ -92,3 +92,12 @@ def test_gain_is_float64_for_any_frequency_dtype():
     assert g.dtype == np.float64
     assert_allclose(g, zero_phase_gain(f32.astype(np.float64), FS, (1000.0, 3000.0)),
                     rtol=1e-13)
+
+
+def test_lowpass_gain_below_a_quarter_of_fs_matches_the_design():
+    # away from fs/4, where tan(pi f_c / fs) = 1 would hide p = W / Wh versus W * Wh
+    f = np.linspace(0.0, FS / 2, 41)[1:-1]
+    sos = signal.butter(2, 1000.0, btype="lowpass", fs=FS, output="sos")
+    _, h = signal.sosfreqz(sos, worN=f, fs=FS)
+    assert_allclose(zero_phase_gain(f, FS, (None, 1000.0), order=2), np.abs(h) ** 2, rtol=0,
+                    atol=1e-12)
