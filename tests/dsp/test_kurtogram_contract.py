@@ -28,7 +28,8 @@ def tones(*freqs):
     return sum(np.cos(2 * np.pi * f * t) for f in freqs)
 
 
-@pytest.mark.parametrize("probe", [900.0, 960.0, 1000.0, 1024.0, 1060.0, 1100.0, 1150.0])
+# 1160 Hz lies beyond band 0's transition (it ends at 1152 Hz) but inside its inverse FFT
+@pytest.mark.parametrize("probe", [900.0, 960.0, 1000.0, 1024.0, 1060.0, 1100.0, 1150.0, 1160.0])
 def test_level_1_bands_have_raised_cosine_edges_of_one_eighth_bandwidth(probe):
     # level 1: bands [0, 1024) and [1024, 2048) Hz; a reference tone in the flat middle
     # of each (512 and 1536 Hz, gain 1) and a probe tone near the shared edge, seen by

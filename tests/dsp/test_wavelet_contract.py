@@ -132,8 +132,10 @@ def test_shortest_signals():
     assert wavelet_denoise(x[:2], wavelet="haar").shape == (2,)  # one Haar level
     assert_allclose(wavelet_denoise(x, wavelet="haar", level=1),
                     denoise_by_hand(x, "haar", 1, "universal", "soft", "decimated"), atol=1e-12)
-    with pytest.raises(InvalidParameterError, match="'x'.*at least 2 samples.*1 samples"):
-        wavelet_denoise(x[:1], wavelet="haar")
+    for wavelet in ("haar", "db2"):  # one sample is too short whatever the wavelet
+        with pytest.raises(InvalidParameterError,
+                           match="'x'.*arrays with at least 2 samples.*1 samples"):
+            wavelet_denoise(x[:1], wavelet=wavelet)
     with pytest.raises(InvalidParameterError,
                        match="'x'.*at least 16 samples for wavelet 'db8'.*a signal of 10 samples"):
         wavelet_denoise(np.ones(10))
@@ -150,13 +152,14 @@ def test_level_up_to_the_maximum_is_accepted(rng):
 
 
 def test_denoising_is_logged_at_debug_level(rng, caplog):
-    x = np.stack([noisy_steps(rng, 256), 2 * noisy_steps(rng, 256)])
+    # five rows: the message shows the sigma of the first four
+    x = np.stack([(k + 1) * noisy_steps(rng, 256) for k in range(5)])
     with caplog.at_level(logging.DEBUG, logger="cmtool.dsp._wavelet"):
         wavelet_denoise(x, wavelet="db4", level=3, threshold="sure", mode="hard")
     sigma = np.median(np.abs(pywt.wavedec(x, "db4", mode="periodization", level=3)[-1]),
                       axis=-1) / MAD
     expected = (f"wavelet_denoise: db4 level 3, sure hard threshold, sigma "
-                f"{np.round(sigma, 6).tolist()}")
+                f"{np.round(sigma[:4], 6).tolist()}")
     assert [r.getMessage() for r in caplog.records] == [expected]
 
 
