@@ -114,6 +114,14 @@ def _band_kurtosis(spec: np.ndarray, starts: np.ndarray, gain: np.ndarray) -> np
     return out
 
 
+def _centred(arr: np.ndarray) -> np.ndarray:
+    """``arr`` less its mean, divided by its peak: kurtosis does not depend on the scale,
+    and fourth powers of very small or very large samples would underflow or overflow."""
+    centred = arr - arr.mean()
+    peak = float(np.max(np.abs(centred)))
+    return centred / peak if peak > 0 else centred
+
+
 def fast_kurtogram(x: ArrayLike, fs: float, *, nlevel: int = 7) -> Kurtogram:
     """Antoni's fast kurtogram: spectral kurtosis over a 1/3-binary tree of bands.
 
@@ -182,7 +190,7 @@ def fast_kurtogram(x: ArrayLike, fs: float, *, nlevel: int = 7) -> Kurtogram:
                       if max_level >= 1 else "integers >= 1 with signals of at least 64 samples",
                       nlevel)
     levels, n_bands = kurtogram_levels(nlevel)
-    spec = _fft.rfft(arr - arr.mean())
+    spec = _fft.rfft(_centred(arr))
     margin = int(math.ceil(_TRANSITION * n / 2)) + 2  # room for the first band's transition
     layouts = [_band_layout(n, int(nb), margin) for nb in n_bands]
     # zeros after the spectrum up to the end of the last band's inverse-FFT length
@@ -252,7 +260,7 @@ def spectral_kurtosis(x: ArrayLike, fs: float, *, nperseg: int, noverlap: int | 
     nperseg, noverlap = check_segments(nperseg, noverlap, n, minimum=4, default_overlap=0.75)
     win = get_window(window, nperseg)
     step = nperseg - noverlap
-    frames = np.lib.stride_tricks.sliding_window_view(arr - arr.mean(), nperseg)[::step]
+    frames = np.lib.stride_tricks.sliding_window_view(_centred(arr), nperseg)[::step]
     s2 = np.zeros(nperseg // 2 + 1)
     s4 = np.zeros(nperseg // 2 + 1)
     block = max(1, (1 << 20) // nperseg)

@@ -138,3 +138,19 @@ def test_spectral_kurtosis_of_a_tiny_signal_is_scale_free(rng):
 def test_spectral_kurtosis_is_zero_where_there_is_no_power():
     _, sk = spectral_kurtosis(np.full(500, 2.0), 1000.0, nperseg=32)
     assert_allclose(sk, 0.0, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-100, 1e-20, 1e20, 1e300])
+def test_kurtosis_does_not_depend_on_the_scale(scale):
+    # fourth powers of 1e-100 underflow and of 1e300 overflow: the signal is scaled first
+    x = np.random.default_rng(3).standard_normal(4096)
+    x[::500] += 8.0
+    f, sk = spectral_kurtosis(x, 1000.0, nperseg=64)
+    f_s, sk_s = spectral_kurtosis(scale * x, 1000.0, nperseg=64)
+    np.testing.assert_allclose(sk_s, sk, rtol=1e-9, atol=1e-12)
+    kg, kg_s = fast_kurtogram(x, 1000.0, nlevel=4), fast_kurtogram(scale * x, 1000.0, nlevel=4)
+    np.testing.assert_allclose(kg_s.kurtosis, kg.kurtosis, rtol=1e-4, atol=1e-5)
+    band, band_s = kg.best_band, kg_s.best_band
+    assert (band_s.center, band_s.bandwidth, band_s.level) == (band.center, band.bandwidth,
+                                                               band.level)
+    assert band_s.kurtosis == pytest.approx(band.kurtosis, rel=1e-4)
