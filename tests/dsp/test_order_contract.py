@@ -239,6 +239,9 @@ def test_cycles_per_segment_up_to_the_whole_cycles_tracked(rng):
     x = rng.standard_normal(n)
     s = order_spectrum(x, FS, exact_phase(n, spc), samples_per_cycle=spc, cycles_per_segment=4)
     assert s.n_averages == 1 and s.n_cycles == 4.0
+    whole = order_spectrum(x[:32], FS, exact_phase(32, spc), samples_per_cycle=spc,
+                           cycles_per_segment=4)  # exactly 4 cycles: one segment of all
+    assert whole.n_averages == 1 and whole.nfft == 32
     msg = (r"'cycles_per_segment' parameter. Allowed values are integers up to 4 \(the whole "
            r"cycles tracked\), but got 5 instead")
     with pytest.raises(InvalidParameterError, match=msg):
@@ -444,3 +447,40 @@ def test_callable_fault_phase_is_called_at_the_envelope_times(modulated):
     env = band_envelope(x, fs, (600.0, 1000.0))
     assert len(calls) == 1
     np.testing.assert_array_equal(calls[0], env.times())
+
+
+def test_envelope_at_the_signal_rate_keeps_every_sample_time():
+    # 4 samples, one bin in the low-pass: the envelope grid is the input grid, 4 samples
+    fs = 1024.0
+    env = band_envelope(np.array([1.0, 0.5, -0.25, 2.0]), fs, (None, 100.0), squared=False)
+    assert env.fs == fs
+    np.testing.assert_array_equal(env.times(), np.arange(4) / fs)
+
+
+def test_fmax_is_a_brick_wall_on_the_envelope_spectrum():
+    # squared envelope of (1 + a cos 2 pi 30 t + b cos 2 pi 30.25 t) cos 2 pi 250 t on
+    # 0.25 Hz bins: fmax = 30.1 Hz keeps the mean, the 0.25 Hz beat and the 30 Hz line
+    # (bin 120) and drops the 30.25 Hz line (bin 121) and everything above
+    fs, n, a, b = 1000.0, 4000, 0.4, 0.3
+    t = np.arange(n) / fs
+    x = (1 + a * np.cos(2 * np.pi * 30 * t) + b * np.cos(2 * np.pi * 30.25 * t)) * np.cos(
+        2 * np.pi * 250 * t)
+    low = band_envelope(x, fs, (50.0, 450.0), fmax=30.1)
+    tl = low.times()
+    ref = (1 + a**2 / 2 + b**2 / 2 + 2 * a * np.cos(2 * np.pi * 30 * tl)
+           + a * b * np.cos(2 * np.pi * 0.25 * tl))
+    np.testing.assert_allclose(low.values, ref, atol=1e-2)
+
+
+@pytest.mark.parametrize("band", [(2.0, 50.0), (0.5, None)])
+def test_band_bins_of_a_band_edge_below_one_hertz(band):
+    from cmtool.dsp._common import rfft_freqs
+    from cmtool.dsp._filters import _gain
+    from cmtool.dsp._order import _BAND_FLOOR, _band_bins
+
+    m, fs = 100_000, 1000.0
+    gain = _gain(rfft_freqs(m, fs), fs, band, 4)
+    keep = np.flatnonzero(gain >= _BAND_FLOOR)
+    assert gain[0] < _BAND_FLOOR and rfft_freqs(m, fs)[keep[0]] < 1.0  # the -60 dB edge
+    lo, part = _band_bins(m, fs, band, 4)
+    assert (lo, lo + part.size) == (keep[0], keep[-1] + 1)
