@@ -484,3 +484,12 @@ def test_band_bins_of_a_band_edge_below_one_hertz(band):
     assert gain[0] < _BAND_FLOOR and rfft_freqs(m, fs)[keep[0]] < 1.0  # the -60 dB edge
     lo, part = _band_bins(m, fs, band, 4)
     assert (lo, lo + part.size) == (keep[0], keep[-1] + 1)
+
+
+def test_high_pass_of_an_odd_length_doubles_its_top_bin():
+    # 2187 = 3^7 samples: an odd FFT length has no Nyquist bin, its top bin (1093) is an
+    # ordinary positive frequency; a cosine of amplitude 2 there has squared envelope 4
+    fs, n = 1000.0, 2187
+    x = 2.0 * np.cos(2 * np.pi * 1093 * np.arange(n) / n)
+    env = band_envelope(x, fs, (400.0, None))
+    np.testing.assert_allclose(env.values, 4.0, rtol=1e-6)
