@@ -1,0 +1,160 @@
+"""Result types: field validation and its messages, select/band/level_bands, plot hooks, to_dict."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_array_equal
+
+from cmtool.dsp import (
+    Band,
+    HarmonicFamily,
+    HarmonicLine,
+    Kurtogram,
+    Peak,
+    Spectrum,
+    fast_kurtogram,
+)
+from cmtool.exceptions import InvalidParameterError
+
+
+def ramp_spectrum(n=11, n_averages=3):
+    # bins at 0, 1, .., n-1 Hz; fs / nfft = 1 Hz
+    return Spectrum(np.arange(float(n)), np.arange(float(n)) ** 2, "envelope", fs=2.0 * n,
+                    nfft=2 * n, n_averages=n_averages)
+
+
+def test_spectrum_stores_float64_copies_of_integer_input():
+    s = Spectrum(np.arange(5), np.array([1, 2, 3, 4, 5]), "amplitude", 8, 8)
+    assert s.freqs.dtype == np.float64 and s.amplitude.dtype == np.float64
+    assert s.amplitude.tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
+
+
+def test_spectrum_rejects_two_dimensional_freqs_even_if_a_length_matches():
+    with pytest.raises(InvalidParameterError,
+                       match=r"'amplitude'.*arrays whose last axis matches freqs, "
+                             r"but got 'shapes \(3,\) and \(3, 3\)'"):
+        Spectrum(np.zeros((3, 3)), np.ones(3), "amplitude", 10.0, 4)
+
+
+def test_spectrum_shape_and_kind_messages_name_what_was_given():
+    with pytest.raises(InvalidParameterError,
+                       match=r"Allowed values are arrays whose last axis matches freqs, "
+                             r"but got 'shapes \(4,\) and \(3,\)'"):
+        Spectrum(np.arange(3.0), np.ones(4), "amplitude", 10.0, 4)
+    with pytest.raises(InvalidParameterError,
+                       match=r"'kind'.*Allowed values are 'amplitude', 'envelope', "
+                             r"'squared_envelope', but got 'power'"):
+        Spectrum(np.arange(3.0), np.ones(3), "power", 10.0, 4)
+
+
+@pytest.mark.parametrize("fs", [0.0, -1.0, float("nan")])
+def test_spectrum_rejects_a_non_positive_sample_rate_by_name(fs):
+    with pytest.raises(InvalidParameterError, match=r"'fs' parameter.*positive finite"):
+        Spectrum(np.arange(3.0), np.ones(3), "amplitude", fs, 4)
+
+
+def test_multichannel_spectrum_refuses_one_channel_methods_with_a_hint():
+    s = Spectrum(np.arange(11.0), np.ones((2, 11)), "amplitude", 20.0, 20)
+    msg = (r"'spectrum' parameter\. Allowed values are 1-D spectra \(use \.select\(i\) on a "
+           r"multichannel spectrum first\), but got 'amplitude of shape \(2, 11\)'")
+    with pytest.raises(InvalidParameterError, match=msg):
+        s.peak_near(5.0, 1.0)
+    with pytest.raises(InvalidParameterError, match=msg):
+        s.noise_floor(5.0, width=4.0)
+
+
+def test_select_keeps_every_field_but_the_channel_axis():
+    amp = np.arange(66.0).reshape(2, 3, 11)
+    s = Spectrum(np.arange(11.0), amp, "squared_envelope", 20.0, 20, n_averages=7)
+    one = s.select((1, 2))
+    assert_array_equal(one.amplitude, amp[1, 2])
+    assert_array_equal(one.freqs, s.freqs)
+    assert (one.kind, one.fs, one.nfft, one.n_averages) == ("squared_envelope", 20.0, 20, 7)
+
+
+def test_select_of_a_whole_block_is_refused_by_name():
+    s = Spectrum(np.arange(11.0), np.ones((2, 3, 11)), "amplitude", 20.0, 20)
+    with pytest.raises(InvalidParameterError,
+                       match=r"^Invalid value for the 'index' parameter\. Allowed values are "
+                             r"indices that select one spectrum, but got 1 instead\.$"):
+        s.select(1)
+
+
+def test_noise_floor_passes_an_explicit_exclusion_through():
+    s = ramp_spectrum()  # amplitude k**2 at k Hz
+    # bins 5 +- 3 Hz; without bin 5 itself (exclude 0.5 Hz): median of 4, 9, 16, 36, 49, 64
+    assert s.noise_floor(5.0, width=6.0, exclude=0.5) == pytest.approx(26.0)
+    # the default exclusion (3 bins) leaves only the band edges 1 and 9 Hz
+    assert s.noise_floor(5.0, width=8.0) == pytest.approx(41.0)
+
+
+def test_band_validates_both_edges_by_name():
+    s = ramp_spectrum()
+    with pytest.raises(InvalidParameterError, match=r"'fmin' parameter.*finite numbers"):
+        s.band(float("nan"), 5.0)
+    with pytest.raises(InvalidParameterError, match=r"'fmax' parameter.*finite numbers"):
+        s.band(1.0, float("inf"))
+    with pytest.raises(InvalidParameterError,
+                       match=r"'fmax' parameter\. Allowed values are numbers >= fmin = 6\.0, "
+                             r"but got 5\.0 instead"):
+        s.band(6.0, 5.0)
+
+
+def test_band_with_equal_edges_is_the_one_bin_and_keeps_the_metadata():
+    s = ramp_spectrum(n_averages=4)
+    b = s.band(3.0, 3.0)
+    assert b.freqs.tolist() == [3.0] and b.amplitude.tolist() == [9.0]
+    assert (b.kind, b.fs, b.nfft, b.n_averages) == ("envelope", 22.0, 22, 4)
+    assert s.band(2.5, 5.0).n_averages == 4
+
+
+def test_spectrum_plot_draws_on_the_given_axes_with_the_options():
+    from matplotlib.figure import Figure
+
+    ax = Figure().subplots()
+    s = ramp_spectrum()
+    assert s.plot(ax, fmax=4.0) is ax
+    assert ax.get_xlim()[1] == pytest.approx(4.0)
+    assert s.plot(ax=ax, color="red").lines[-1].get_color() == "red"
+
+
+def test_kurtogram_plot_draws_on_the_given_axes_with_the_options(rng):
+    from matplotlib.figure import Figure
+
+    kg = fast_kurtogram(rng.standard_normal(2048), 1000.0, nlevel=2)
+    fig = Figure()
+    ax = fig.subplots()
+    assert kg.plot(ax, colorbar=False, cmap="gray") is ax
+    assert ax.images[-1].get_cmap().name == "gray"
+    assert len(fig.axes) == 1  # no colour bar axes
+
+
+def test_level_bands_of_every_row_tile_zero_to_nyquist(rng):
+    kg = fast_kurtogram(rng.standard_normal(4096), 1000.0, nlevel=3)
+    for row, level in enumerate(kg.levels):
+        centres, bandwidth, kurt = kg.level_bands(row)
+        n_bands = round(2 ** level)
+        assert bandwidth == pytest.approx(500.0 / n_bands)
+        assert_array_equal(centres, (np.arange(n_bands) + 0.5) * bandwidth)
+        assert kurt.shape == (n_bands,)
+        # each band's value covers its columns of the finest grid
+        assert_array_equal(np.repeat(kurt, kg.freqs.size // n_bands), kg.kurtosis[row])
+
+
+def test_to_dicts_have_exactly_the_documented_keys_and_values():
+    peak = Peak(freq=12.5, amplitude=0.25, index=12)
+    assert peak.to_dict() == {"freq": 12.5, "amplitude": 0.25, "index": 12}
+    band = Band(center=150.0, bandwidth=100.0, level=1.0, kurtosis=2.5)
+    assert band.to_dict() == {"center": 150.0, "bandwidth": 100.0, "level": 1.0,
+                              "kurtosis": 2.5, "band": [100.0, 200.0]}
+    s = Spectrum(np.arange(3.0), [1.0, 2.0, 3.0], "envelope", 4.0, 4, n_averages=2)
+    assert s.to_dict() == {"kind": "envelope", "fs": 4.0, "nfft": 4, "n_averages": 2,
+                           "freqs": [0.0, 1.0, 2.0], "amplitude": [1.0, 2.0, 3.0]}
+    kg = Kurtogram(levels=[0.0, 1.0], freqs=[125.0, 375.0], kurtosis=[[1.0, 1.0], [0.5, 2.5]],
+                   best_band=band, fs=1000.0)
+    assert kg.to_dict() == {"fs": 1000.0, "levels": [0.0, 1.0], "freqs": [125.0, 375.0],
+                            "kurtosis": [[1.0, 1.0], [0.5, 2.5]], "best_band": band.to_dict()}
+    line = HarmonicLine(order=2, sideband=-1, target=25.0, peak=peak, floor=0.05, snr=5.0)
+    assert line.to_dict() == {"order": 2, "sideband": -1, "target": 25.0,
+                              "peak": peak.to_dict(), "floor": 0.05, "snr": 5.0}
+    fam = HarmonicFamily(f0=13.0, spacing=1.0, tol=0.5, lines=(line,))
+    assert fam.to_dict() == {"f0": 13.0, "spacing": 1.0, "tol": 0.5, "lines": [line.to_dict()]}
