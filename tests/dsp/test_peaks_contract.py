@@ -85,9 +85,12 @@ def test_the_first_bin_is_never_a_local_maximum_but_the_second_can_be():
     falling[4] = 1.0
     assert spectrum_of(falling).peak_near(2.0, 3.0).index == 4
     second = np.full(20, 0.1)
-    second[:3] = [1.0, 5.0, 1.0]
+    second[:3] = [1.0, 5.0, 2.0]
     second[4] = 2.0
-    assert spectrum_of(second).peak_near(2.0, 3.0).index == 1
+    p = spectrum_of(second).peak_near(2.0, 3.0)
+    offset, log_height = parabola_vertex(np.log(second[:3]))
+    assert p.index == 1 and p.freq == pytest.approx(1.0 + offset, abs=1e-12)  # interpolated
+    assert p.amplitude == pytest.approx(np.exp(log_height), rel=1e-12)
 
 
 def test_the_last_bin_is_never_a_local_maximum_but_the_one_before_can_be():
@@ -96,9 +99,12 @@ def test_the_last_bin_is_never_a_local_maximum_but_the_one_before_can_be():
     rising[15] = 1.0
     assert spectrum_of(rising).peak_near(17.0, 3.0).index == 15
     before_last = np.full(20, 0.1)
-    before_last[17:] = [1.0, 5.0, 1.0]
+    before_last[17:] = [2.0, 5.0, 1.0]
     before_last[15] = 2.0
-    assert spectrum_of(before_last).peak_near(17.0, 3.0).index == 18
+    p = spectrum_of(before_last).peak_near(17.0, 3.0)
+    offset, log_height = parabola_vertex(np.log(before_last[17:]))
+    assert p.index == 18 and p.freq == pytest.approx(18.0 + offset, abs=1e-12)  # interpolated
+    assert p.amplitude == pytest.approx(np.exp(log_height), rel=1e-12)
 
 
 def test_a_monotonic_window_returns_its_largest_bin_at_its_own_frequency():
