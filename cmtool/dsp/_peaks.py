@@ -44,7 +44,7 @@ def _peak_near(freqs: np.ndarray, amp: np.ndarray, freq: float, tol: float) -> P
     lo = int(np.searchsorted(freqs, freq - tol, side="left"))
     hi = int(np.searchsorted(freqs, freq + tol, side="right"))
     if hi <= lo:  # window narrower than a bin: take the nearest bin
-        lo = int(np.clip(np.argmin(np.abs(freqs - freq)), 0, freqs.size - 1))
+        lo = int(np.argmin(np.abs(freqs - freq)))
         hi = lo + 1
     idx = np.arange(lo, hi)
     left = amp[np.maximum(idx - 1, 0)]
