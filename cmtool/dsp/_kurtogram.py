@@ -115,8 +115,11 @@ def _band_kurtosis(spec: np.ndarray, starts: np.ndarray, gain: np.ndarray) -> np
 
 
 def _centred(arr: np.ndarray) -> np.ndarray:
-    """``arr`` less its mean, divided by its peak: kurtosis does not depend on the scale,
-    and fourth powers of very small or very large samples would underflow or overflow."""
+    """Return ``arr`` less its mean, divided by its peak.
+
+    Kurtosis has no scale, and fourth powers of very small or very large samples would
+    underflow or overflow.
+    """
     centred = arr - arr.mean()
     peak = float(np.max(np.abs(centred)))
     return centred / peak if peak > 0 else centred

@@ -307,6 +307,9 @@ def _band_bins(m: int, fs: float, band: tuple[float | None, float | None], order
     hi = min(m // 2, math.ceil(f_hi * m / fs) + 1) + 1
     gain = _gain(np.arange(lo, hi) * (fs / m), fs, band, order)
     keep = np.flatnonzero(gain >= _BAND_FLOOR)
+    if keep.size == 0:  # a signal so short that no bin falls in the band
+        raise invalid("band", f"bands holding a frequency bin of the {m}-point spectrum "
+                      f"(bins {fs / m:g} Hz apart)", band)
     return lo + int(keep[0]), gain[keep[0]:keep[-1] + 1]
 
 

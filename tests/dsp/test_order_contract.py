@@ -493,3 +493,11 @@ def test_high_pass_of_an_odd_length_doubles_its_top_bin():
     x = 2.0 * np.cos(2 * np.pi * 1093 * np.arange(n) / n)
     env = band_envelope(x, fs, (400.0, None))
     np.testing.assert_allclose(env.values, 4.0, rtol=1e-6)
+
+
+@pytest.mark.parametrize(("n", "band"), [(2, (100.0, 300.0)), (3, (500.0, None)),
+                                         (4, (100.0, 110.0))])
+def test_a_band_between_the_bins_of_a_short_signal_is_refused(n, band):
+    with pytest.raises(InvalidParameterError,
+                       match=r"'band'.*bands holding a frequency bin of the \d+-point spectrum"):
+        band_envelope(np.ones(n), 1024.0, band)
