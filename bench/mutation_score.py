@@ -4,7 +4,8 @@ mutmut (``[tool.mutmut]`` in ``pyproject.toml``, ``docs/testing.md``) leaves one
 ``.meta`` file per mutated module under ``mutants/``; this script reads them and
 prints, per module and per group (``bearing.py``, ``dsp/``, ``io/_hdf5.py``, the
 diagnosis rules), how many mutants the tests killed. A timeout counts as killed,
-as mutmut counts it; a mutant no test reaches counts as survived.
+as mutmut counts it; a mutant no test reaches, or one whose outcome mutmut calls
+suspicious, counts as survived.
 
 Target: at least 90 % killed in every group (issue 14); every survivor is listed
 with the reason it is acceptable in ``docs/mutation-survivors.md``.
@@ -24,8 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 TARGET = 0.90
 GROUPS = {"bearing.py": "cmtool/bearing.py", "dsp/": "cmtool/dsp/",
           "io/_hdf5.py": "cmtool/io/_hdf5.py", "diagnosis rules": "cmtool/diagnose/_decision.py"}
-# mutmut's exit codes: 0 the tests passed (survived), 5 no test ran, None not checked yet
-SURVIVED, NO_TESTS = 0, 5
+# mutmut 3's result codes (mutmut.stats): the tests failed (1, 3) or ran out of time;
+# anything else (0: they passed; 5, 33: no test covers it) is a survivor; None: not checked
+KILLED = {1, 3, 36, -24, 24, 152, 255}
 
 
 def read_results(mutants: Path) -> dict[str, dict[str, int | None]]:
@@ -43,10 +45,10 @@ def tally(codes: dict[str, int | None]) -> Counter:
     for code in codes.values():
         if code is None:
             c["unchecked"] += 1
-        elif code in (SURVIVED, NO_TESTS):
-            c["survived"] += 1
-        else:
+        elif code in KILLED:
             c["killed"] += 1
+        else:  # survived, not covered, or an outcome mutmut calls suspicious
+            c["survived"] += 1
     return c
 
 
@@ -84,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
         print()
         for codes in results.values():
             for name, code in codes.items():
-                if code in (SURVIVED, NO_TESTS):
+                if code is not None and code not in KILLED:
                     print(name)
     return 1 if missed else 0
 

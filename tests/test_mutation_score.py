@@ -26,7 +26,7 @@ def results(mutants, killed_in_dsp):
         write(mutants, module, {f"{module}_{i}": 1 for i in range(10)})
     codes = {f"a_{i}": (1 if i < killed_in_dsp else 0) for i in range(6)}
     write(mutants, "cmtool/dsp/_a.py", codes)
-    write(mutants, "cmtool/dsp/_b.py", {f"b_{i}": (1 if i + 6 < killed_in_dsp else 5)
+    write(mutants, "cmtool/dsp/_b.py", {f"b_{i}": (1 if i + 6 < killed_in_dsp else (5, 33)[i % 2])
                                         for i in range(4)})
 
 
