@@ -1,10 +1,18 @@
 """Fault phases for two time-varying race speeds (cmtool.bearing.fault_phases)."""
 
+import json
+
 import numpy as np
 import pytest
 
 from cmtool import InvalidParameterError, OperatingCondition, example_bearing, fault_frequencies
-from cmtool.bearing import FAULT_LINES, fault_line_coefficients, fault_phases, get_bearing
+from cmtool.bearing import (
+    FAULT_LINES,
+    fault_line_coefficients,
+    fault_phase,
+    fault_phases,
+    get_bearing,
+)
 from cmtool.speed import SpeedProfile
 
 CONDITIONS = {
@@ -101,3 +109,43 @@ def test_condition_from_speed_holds_the_means():
     assert c.inner_race_rpm == pytest.approx(550.0, rel=1e-14)
     assert c.outer_race_rpm == pytest.approx(-343.75, rel=1e-14)
     assert c.radial_load == 200.0
+
+
+@pytest.mark.parametrize("inner, outer", CONDITIONS.values(), ids=CONDITIONS.keys())
+def test_the_light_fault_phase_is_the_line_of_fault_phases(inner, outer):
+    b = get_bearing("nu1004")
+    p = SpeedProfile.from_rpm([0.0, 3.0, 8.0], [inner / 3, inner, inner],
+                              [outer / 2, outer, 0.8 * outer])
+    t = np.linspace(0.0, 8.0, 97)
+    full = fault_phases(b, p, t)
+    for line in FAULT_LINES:
+        np.testing.assert_allclose(fault_phase(b, p, line, t), full.phases[line],
+                                   rtol=1e-13, atol=1e-12, err_msg=line)
+    # a constant condition is the constant profile
+    c = OperatingCondition.from_rpm(inner, outer)
+    np.testing.assert_allclose(fault_phase(b, c, "bsf", t),
+                               fault_phases(b, c, t).phases["bsf"], rtol=1e-13, atol=1e-12)
+    assert np.shape(fault_phase(b, c, "ftf", 2.0)) == ()
+
+
+def test_fault_phase_refuses_what_it_cannot_read():
+    b = example_bearing()
+    c = OperatingCondition.from_rpm(1000.0)
+    with pytest.raises(InvalidParameterError, match="'line' parameter.*'bpfx'"):
+        fault_phase(b, c, "bpfx", [0.0])
+    with pytest.raises(TypeError, match="speed must be a SpeedProfile or an OperatingCondition, "
+                                        "got float"):
+        fault_phase(b, 10.0, "bpfo", [0.0])
+    with pytest.raises(TypeError, match="bearing must be a BearingGeometry, got str"):
+        fault_phase("skf-6205", c, "bpfo", [0.0])
+
+
+def test_fault_phases_to_dict_is_plain_json():
+    b = example_bearing()
+    ph = fault_phases(b, SpeedProfile.constant(10.0, -5.0), [0.0, 0.5], lines=["bpfo", "ftf"])
+    d = ph.to_dict()
+    assert d == json.loads(json.dumps(d))
+    assert d == {"t_s": [0.0, 0.5],
+                 "phases_cycles": {k: list(ph.phases[k]) for k in ("bpfo", "ftf")},
+                 "frequencies_hz": {k: list(ph.frequencies[k]) for k in ("bpfo", "ftf")}}
+    assert all(type(v) is float for v in d["phases_cycles"]["bpfo"])
