@@ -253,3 +253,228 @@ def test_is_hdf5_is_false_for_what_is_not_a_file(tmp_path):
 
     assert not is_hdf5(tmp_path) and not is_hdf5(tmp_path / "nope.h5")
     assert is_hdf5(write_valid_h5(tmp_path / "x.h5"))
+
+
+# --- per-channel attributes, identity, speeds (pinned where mutation testing found gaps) ---
+
+
+def _sensor_channels():
+    return [Channel(name="x", unit="g", axis="radial", sensitivity=0.0102, antialias_hz=10e3),
+            Channel(name="y", unit="g", antialias_hz=5e3)]
+
+
+def test_axes_sensitivities_and_antialias_are_written_with_nan_for_unknown(tmp_path):
+    rec = Recording(data=np.zeros((2, 8)), fs=1e3, channels=_sensor_channels())
+    path = write_recording(rec, tmp_path / "s.h5")
+    with h5py.File(path, "r") as f:
+        attrs = f["data"].attrs
+        assert list(attrs["axes"].astype(str)) == ["radial", ""]
+        np.testing.assert_array_equal(attrs["sensitivities"], [0.0102, np.nan])
+        np.testing.assert_array_equal(attrs["antialias_hz"], [10e3, 5e3])
+    assert read_recording(path).channels == tuple(_sensor_channels())
+
+
+def test_unknown_per_channel_values_leave_no_attribute(tmp_path):
+    rec = Recording(data=np.zeros((1, 8)), fs=1e3, channels=[Channel(name="x", unit="g")])
+    with h5py.File(write_recording(rec, tmp_path / "p.h5"), "r") as f:
+        assert not {"axes", "locations", "sensitivities", "antialias_hz"} & set(f["data"].attrs)
+
+
+def test_a_file_from_any_program_gives_nan_as_unknown(tmp_path):
+    path = _edit(write_valid_h5(tmp_path / "x.h5"), lambda f: (
+        f["data"].attrs.__setitem__("sensitivities", [np.nan, 0.1]),
+        f["data"].attrs.__setitem__("antialias_hz", [2e3, np.nan]),
+        f["data"].attrs.__setitem__("axes", ["", "z"])))
+    a, b = read_recording(path).channels
+    assert (a.sensitivity, a.antialias_hz, a.axis) == (None, 2e3, None)
+    assert (b.sensitivity, b.antialias_hz, b.axis) == (0.1, None, "z")
+
+
+@pytest.mark.parametrize("key", ["axes", "sensitivities", "antialias_hz"])
+def test_a_per_channel_attribute_of_the_wrong_length_is_named(tmp_path, key):
+    value = ["z"] if key == "axes" else [1.0]
+    path = _edit(write_valid_h5(tmp_path / "x.h5"),
+                 lambda f: f["data"].attrs.__setitem__(key, value))
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == f"x.h5: '/data' has 2 channel(s) but 1 {key}."
+
+
+@pytest.mark.parametrize("key", ["sensitivities", "antialias_hz"])
+def test_per_channel_numbers_that_are_text_are_refused(tmp_path, key):
+    path = _edit(write_valid_h5(tmp_path / "x.h5"),
+                 lambda f: f["data"].attrs.__setitem__(key, ["high", "low"]))
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == f"x.h5: '/data' attribute {key!r} must hold numbers."
+
+
+def test_asset_and_measurement_point_round_trip_outside_metadata(tmp_path):
+    rec = Recording(data=np.zeros((1, 8)), fs=1e3, channels=[Channel(name="x", unit="g")],
+                    asset="engine-7 #3", metadata={"note": None, "gain": np.float64(2.5),
+                                                   "count": np.int64(3)})
+    path = write_recording(rec, tmp_path / "i.h5")
+    with h5py.File(path, "r") as f:
+        assert dict(f["metadata"].attrs) == {"gain": 2.5, "count": 3, "asset": "engine-7 #3"}
+    back = read_recording(path)
+    assert (back.asset, back.measurement_point) == ("engine-7 #3", None)
+    assert dict(back.metadata) == {"gain": 2.5, "count": 3}
+    with open_recording(path) as f:
+        part = f.read(start=2, stop=4)
+    assert (part.asset, part.measurement_point) == ("engine-7 #3", None)
+    both = Recording(data=np.zeros((1, 8)), fs=1e3, channels=[Channel(name="x", unit="g")],
+                     measurement_point="gearbox DE", asset="pump")
+    back = read_recording(write_recording(both, tmp_path / "b.h5"))
+    assert (back.asset, back.measurement_point) == ("pump", "gearbox DE")
+    assert dict(back.metadata) == {}
+
+
+@pytest.mark.parametrize("value", [7, "  "])
+def test_an_identity_attribute_must_be_a_non_empty_string(tmp_path, value):
+    path = _edit(write_valid_h5(tmp_path / "x.h5"),
+                 lambda f: f.create_group("metadata").attrs.__setitem__("asset", value))
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == (f"x.h5: /metadata attribute 'asset' must be a non-empty "
+                               f"string, got {value!r}.")
+
+
+def test_read_cmtool_hdf5_reads_only_the_channels_asked_for(tmp_path):
+    from cmtool.io._hdf5 import read_cmtool_hdf5
+
+    data = np.arange(20, dtype=np.float64).reshape(2, 10)
+    rec = read_cmtool_hdf5(write_valid_h5(tmp_path / "x.h5", data=data), channels=["b"])
+    assert rec.channel_names == ("b",)
+    np.testing.assert_array_equal(rec.data, data[1:])
+
+
+def test_the_write_log_message_is_exact(tmp_path, caplog):
+    rec = Recording(data=np.zeros((2, 8)), fs=1e3, channels=_sensor_channels())
+    with caplog.at_level(logging.INFO, logger="cmtool.io"):
+        path = write_recording(rec, tmp_path / "w.h5")
+    assert [r.getMessage() for r in caplog.records if r.name == "cmtool.io._hdf5"] == [
+        f"wrote {path} (2 ch x 8 samples)"]
+
+
+class _Failing:
+    """A '/data' stand-in whose every read raises ``exc``."""
+
+    def __init__(self, data, exc):
+        self.shape, self.dtype, self._exc = data.shape, data.dtype, exc
+
+    def __getitem__(self, key):
+        raise self._exc
+
+
+@pytest.mark.parametrize("exc, shown", [
+    (OSError(5, "Input/output error"), "OSError: [Errno 5] Input/output error"),
+    (OSError(), "OSError: "),
+    (RuntimeError("Can't read data\n(inflate() failed)"), "RuntimeError: Can't read data"),
+])
+def test_a_failing_scan_is_a_one_line_error(tmp_path, monkeypatch, exc, shown):
+    with open_recording(write_valid_h5(tmp_path / "x.h5")) as f:
+        monkeypatch.setattr(f, "_data", _Failing(f._data, exc))
+        with pytest.raises(RecordingError) as info:
+            f.check_samples()
+    assert str(info.value) == f"x.h5: cannot read '/data' (truncated or corrupt file?): {shown}"
+
+
+def test_an_unreadable_path_is_said_so_and_is_not_hdf5(tmp_path, monkeypatch):
+    import cmtool.io._hdf5 as hdf5
+
+    path = write_valid_h5(tmp_path / "x.h5")
+
+    def failing(p):
+        raise OSError("Input/output error")
+
+    monkeypatch.setattr(hdf5.h5py, "is_hdf5", failing)
+    assert hdf5.is_hdf5(path) is False
+    with pytest.raises(RecordingError) as info:
+        open_recording(path)
+    assert str(info.value) == f"Cannot read {str(path)!r}: Input/output error."
+
+
+def _ramp():
+    """Inner race 600 rpm at t = 0 rising 600 rpm/s, outer race -300 rpm; knots from t = -1 s."""
+    from cmtool.speed import SpeedProfile
+
+    return SpeedProfile.from_rpm([-1.0, 0.0, 1.0, 2.0], [0.0, 600.0, 1200.0, 1800.0],
+                                 [-300.0] * 4)
+
+
+def _ramp_recording(n_samples=101):
+    # 101 samples at 100 Hz: 1.01 s, mean inner speed 600 + 300 * 1.01 = 903 rpm
+    return Recording(data=np.zeros((1, n_samples)), fs=100.0,
+                     channels=[Channel(name="x", unit="g")], speed=_ramp(),
+                     condition=OperatingCondition.from_rpm(600.0, -300.0, radial_load=250.0))
+
+
+def _assert_ramp_condition(attrs):
+    assert attrs["inner_race_rpm"] == pytest.approx(903.0, rel=1e-12)
+    assert attrs["outer_race_rpm"] == pytest.approx(-300.0, rel=1e-12)
+    assert attrs["radial_load_n"] == 250.0
+
+
+def test_a_speed_is_written_from_t0_with_the_mean_speeds_as_condition(tmp_path):
+    path = write_recording(_ramp_recording(), tmp_path / "v.h5")
+    with h5py.File(path, "r") as f:
+        np.testing.assert_allclose(f["speed"][()], [[600.0, 1200.0, 1800.0], [-300.0] * 3],
+                                   rtol=1e-12)
+        assert f["speed"].attrs["fs"] == 1.0
+        _assert_ramp_condition(f["operating_condition"].attrs)
+
+
+def test_a_streamed_file_stores_the_mean_speeds_of_the_samples_written(tmp_path):
+    from cmtool.io import stream_recording
+
+    template = _ramp_recording(n_samples=1)  # its own condition: the mean over 0.01 s
+    with stream_recording(tmp_path / "s.h5", template, 101) as stream:
+        stream.write(np.zeros((1, 101)))
+    with h5py.File(tmp_path / "s.h5", "r") as f:
+        _assert_ramp_condition(f["operating_condition"].attrs)
+
+
+def test_reading_a_speed_gives_its_means_and_the_stored_load(tmp_path):
+    path = write_recording(_ramp_recording(), tmp_path / "v.h5")
+    with open_recording(path) as f:
+        whole = f.read()
+        part = f.read(start=50, stop=80)
+    np.testing.assert_array_equal(whole.speed.times, [0.0, 1.0, 2.0])
+    assert whole.condition.inner_race_rpm == pytest.approx(903.0, rel=1e-12)
+    assert whole.condition.outer_race_rpm == pytest.approx(-300.0, rel=1e-12)
+    assert whole.condition.radial_load == 250.0
+    # samples 50:80 are t = 0.5 .. 0.8 s: re-based to t = 0, speeds 900 and 1080 rpm
+    np.testing.assert_allclose(part.speed.times, [0.0, 0.3], atol=1e-12)
+    np.testing.assert_allclose(part.speed.inner_race_hz * 60.0, [900.0, 1080.0], rtol=1e-12)
+    np.testing.assert_allclose(part.speed.outer_race_hz * 60.0, [-300.0, -300.0], rtol=1e-12)
+    assert part.condition.inner_race_rpm == pytest.approx(600.0 + 600.0 * 0.65, rel=1e-12)
+    assert part.condition.radial_load == 250.0
+
+
+def test_a_speed_without_operating_condition_has_no_load(tmp_path):
+    path = _edit(write_recording(_ramp_recording(), tmp_path / "v.h5"),
+                 lambda f: f.__delitem__("operating_condition"))
+    rec = read_recording(path)
+    assert rec.condition.radial_load == 0.0
+    assert rec.condition.inner_race_rpm == pytest.approx(903.0, rel=1e-12)
+
+
+def test_a_race_without_tacho_pulses_keeps_the_condition_speed(tmp_path):
+    def add_tacho(f):
+        f["operating_condition"].attrs["outer_race_rpm"] = -300.0
+        pulses = f.create_group("tacho").create_dataset("inner_race",
+                                                        data=np.arange(-2, 13) * 0.01)
+        pulses.attrs["pulses_per_rev"] = 1  # one pulse per 10 ms: 6000 rpm
+
+    rec = read_recording(_edit(write_valid_h5(tmp_path / "t.h5"), add_tacho))
+    np.testing.assert_allclose(rec.speed.inner_race_hz, 100.0, rtol=1e-9)
+    np.testing.assert_array_equal(rec.speed.outer_race_hz, -5.0)
+    assert rec.condition.outer_race_rpm == pytest.approx(-300.0, rel=1e-12)
+
+
+def test_a_speed_refusal_names_the_file(tmp_path):
+    path = _edit(write_recording(_ramp_recording(), tmp_path / "v.h5"),
+                 lambda f: f["speed"].attrs.__setitem__("units", "rps"))
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == "v.h5: '/speed' attribute 'units' must be 'rpm', got 'rps'."
