@@ -478,3 +478,11 @@ def test_a_speed_refusal_names_the_file(tmp_path):
     with pytest.raises(RecordingError) as info:
         read_recording(path)
     assert str(info.value) == "v.h5: '/speed' attribute 'units' must be 'rpm', got 'rps'."
+
+
+def test_the_open_file_condition_is_the_mean_over_the_samples_not_the_whole_speed(tmp_path):
+    path = write_recording(_ramp_recording(), tmp_path / "v.h5")
+    with open_recording(path) as f:  # '/speed' runs to t = 2 s, the samples to 1.01 s
+        assert f.speed.stop == 2.0
+        assert f.condition.inner_race_rpm == pytest.approx(903.0, rel=1e-12)
+        assert f.condition.radial_load == 250.0
