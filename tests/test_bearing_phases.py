@@ -149,3 +149,38 @@ def test_fault_phases_to_dict_is_plain_json():
                  "phases_cycles": {k: list(ph.phases[k]) for k in ("bpfo", "ftf")},
                  "frequencies_hz": {k: list(ph.frequencies[k]) for k in ("bpfo", "ftf")}}
     assert all(type(v) is float for v in d["phases_cycles"]["bpfo"])
+
+
+def test_fault_phases_are_read_only_float_arrays_of_the_times():
+    ph = fault_phases(example_bearing(), SpeedProfile.constant(10.0, -4.0), [0, 1, 2])
+    assert ph.t.dtype == np.float64 and not ph.t.flags.writeable
+    for table in (ph.phases, ph.frequencies):
+        for line, values in table.items():
+            assert values.dtype == np.float64 and values.shape == (3,), line
+            assert not values.flags.writeable, line
+    assert ph.of("none").shape == (3,) and ph.frequency_of("none").shape == (3,)
+
+
+def test_one_line_may_be_named_alone():
+    ph = fault_phases(example_bearing(), SpeedProfile.constant(10.0), [0.0, 1.0], lines="bpfo")
+    assert set(ph.phases) == {"bpfo"}
+
+
+def test_fault_phases_names_what_it_got_instead_of_a_speed():
+    with pytest.raises(TypeError, match="SpeedProfile or an OperatingCondition, got float"):
+        fault_phases(example_bearing(), 10.0, [0.0])
+
+
+def test_condition_from_speed_over_a_window_and_its_defaults():
+    p = SpeedProfile.from_rpm([0.0, 10.0], [400.0, 1000.0], [-250.0, -625.0])
+    c = OperatingCondition.from_speed(p, start=2.0, stop=6.0)
+    assert c.inner_race_rpm == pytest.approx(640.0, rel=1e-14)  # the mean of 520 and 760
+    assert c.outer_race_rpm == pytest.approx(-400.0, rel=1e-14)
+    assert c.radial_load == 0.0
+    with pytest.raises(TypeError, match="speed must be a SpeedProfile, got float"):
+        OperatingCondition.from_speed(1000.0)
+
+
+def test_the_nu1004_has_rollers():
+    nu = get_bearing("nu1004")
+    assert nu.element_type == "roller" and nu.hertz_exponent == pytest.approx(10 / 9)

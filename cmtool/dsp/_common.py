@@ -39,7 +39,7 @@ def signal_along(x: Any, axis: Any, *, min_samples: int = 1, name: str = "x") ->
 
 def as_1d_signal(x: Any) -> np.ndarray:
     """Validate a 1-D signal ``x`` and return it as a float array."""
-    arr = as_signal(x, "x")
+    arr = as_signal(x)
     if arr.ndim != 1:
         raise invalid("x", "1-D arrays", f"an array of shape {arr.shape}")
     return arr

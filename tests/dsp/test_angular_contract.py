@@ -251,5 +251,7 @@ def test_direction_is_first_to_last_and_the_stall_time_is_named(phase, when):
 def test_complex_phases_are_refused_as_phase_errors(phase):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no ComplexWarning on the way
-        with pytest.raises(InvalidParameterError, match="'phase' parameter.*'complex phases'"):
+        with pytest.raises(InvalidParameterError, match="'phase' parameter.*(1-D arrays of 4 "
+                           r"finite phases \(one per sample\)|callables returning one finite "
+                           "phase per time), but got 'complex phases'"):
             angular_resample(np.ones(4), 1.0, phase, samples_per_cycle=2)

@@ -154,3 +154,12 @@ def test_kurtosis_does_not_depend_on_the_scale(scale):
     assert (band_s.center, band_s.bandwidth, band_s.level) == (band.center, band.bandwidth,
                                                                band.level)
     assert band_s.kurtosis == pytest.approx(band.kurtosis, rel=1e-4)
+
+
+def test_spectral_kurtosis_of_weak_bins_is_estimated_too(rng):
+    # a strong 10 Hz tone over faint noise: the high bins hold a tiny share of the power
+    t = np.arange(3000) / 1000.0
+    x = np.sin(2 * np.pi * 10.0 * t) + 1e-3 * rng.standard_normal(t.size)
+    _, sk = spectral_kurtosis(x, 1000.0, nperseg=64)
+    assert_allclose(sk, sk_by_hand(x, 64, 16), rtol=1e-7, atol=1e-9)
+    assert np.all(sk[20:] != 0.0)

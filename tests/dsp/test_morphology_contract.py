@@ -201,7 +201,8 @@ X10 = np.arange(10.0)
     (lambda: multiscale_morphological_filter(X10, scales=[[3, 5]]),
      r"'scales'.*non-empty sequences of int SE lengths, but got \[\[3, 5\]\]"),
     (lambda: multiscale_morphological_filter(X10, scales=[[3], [5, 6]]),
-     r"'scales'.*non-empty sequences of int SE lengths"),
+     r"'scales' parameter. Allowed values are non-empty sequences of int SE lengths, but got "
+     r"\[\[3\], \[5, 6\]\] instead"),
     (lambda: multiscale_morphological_filter(X10, scales=[]),
      r"'scales'.*non-empty sequences of int SE lengths, but got \[\]"),
     (lambda: multiscale_morphological_filter(X10, scales=[3, 0]),

@@ -1,6 +1,7 @@
 """Order spectra, band envelopes and their result objects against independent computations."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -501,3 +502,10 @@ def test_a_band_between_the_bins_of_a_short_signal_is_refused(n, band):
     with pytest.raises(InvalidParameterError,
                        match=r"'band'.*bands holding a frequency bin of the \d+-point spectrum"):
         band_envelope(np.ones(n), 1024.0, band)
+
+
+def test_the_refusal_of_a_band_between_bins_names_the_bin_spacing_and_the_band():
+    with pytest.raises(InvalidParameterError, match=re.escape(
+            "bands holding a frequency bin of the 2-point spectrum (bins 512 Hz apart), "
+            "but got (100.0, 300.0) instead.")):
+        band_envelope(np.ones(2), 1024.0, (100.0, 300.0))
