@@ -273,6 +273,5 @@ def spectral_kurtosis(x: ArrayLike, fs: float, *, nperseg: int, noverlap: int | 
         s2 += p.sum(axis=0)
         s4 += (p * p).sum(axis=0)
     count = frames.shape[0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sk = np.where(s2 > 0, (s4 / count) / np.where(s2 > 0, s2 / count, 1.0) ** 2 - 2.0, 0.0)
+    sk = np.where(s2 > 0, (s4 / count) / np.where(s2 > 0, s2 / count, 1.0) ** 2 - 2.0, 0.0)
     return rfft_freqs(nperseg, fs), sk
