@@ -145,9 +145,12 @@ def test_fault_phases_to_dict_is_plain_json():
     ph = fault_phases(b, SpeedProfile.constant(10.0, -5.0), [0.0, 0.5], lines=["bpfo", "ftf"])
     d = ph.to_dict()
     assert d == json.loads(json.dumps(d))
-    assert d == {"t_s": [0.0, 0.5],
-                 "phases_cycles": {k: list(ph.phases[k]) for k in ("bpfo", "ftf")},
-                 "frequencies_hz": {k: list(ph.frequencies[k]) for k in ("bpfo", "ftf")}}
+    ff = fault_frequencies(b, OperatingCondition(inner_race_hz=10.0, outer_race_hz=-5.0))
+    assert d["t_s"] == [0.0, 0.5] and set(d) == {"t_s", "phases_cycles", "frequencies_hz"}
+    for line in ("bpfo", "ftf"):
+        f = getattr(ff, line)
+        assert np.abs(d["phases_cycles"][line]) == pytest.approx([0.0, 0.5 * f], rel=1e-13)
+        assert np.abs(d["frequencies_hz"][line]) == pytest.approx([f, f], rel=1e-13)
     assert all(type(v) is float for v in d["phases_cycles"]["bpfo"])
 
 

@@ -164,6 +164,6 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
     conf = 1.0 - 10.0 ** -margin
     if len(ok) > 1:
         conf *= 1.0 - 10.0 ** -(levels[win] - max(levels[f] for f in ok if f != win) + 1.0)
-    # never 1 or more (the winner is admitted); negative when the winner is the weaker
-    # family and explains the stronger one away, hence the floor at 0
+    # at most 1 (the winner is admitted); negative when the winner is the weaker family
+    # and explains the stronger one away, hence the floor at 0
     return Decision(Verdict(win), max(0.0, float(conf)), best[win], tuple(notes))

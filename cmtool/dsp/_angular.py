@@ -70,7 +70,9 @@ def phase_values(phase: Any, t: NDArray[np.float64]) -> NDArray[np.float64]:
     try:
         values = values.astype(np.float64, copy=False)
     except (TypeError, ValueError):
-        raise invalid("phase", what, f"values of type {values.dtype}") from None
+        kind = {"U": "text", "S": "bytes", "O": "Python objects"}.get(values.dtype.kind,
+                                                                      str(values.dtype))
+        raise invalid("phase", what, f"phases of {kind}") from None
     if values.shape != t.shape:
         raise invalid("phase", what, f"shape {values.shape}")
     if not np.all(np.isfinite(values)):

@@ -273,5 +273,6 @@ def spectral_kurtosis(x: ArrayLike, fs: float, *, nperseg: int, noverlap: int | 
         s2 += p.sum(axis=0)
         s4 += (p * p).sum(axis=0)
     count = frames.shape[0]
-    sk = np.where(s2 > 0, (s4 / count) / np.where(s2 > 0, s2 / count, 1.0) ** 2 - 2.0, 0.0)
+    power2 = (s2 / count) ** 2  # zero, or underflowing to zero, where a bin has no power
+    sk = np.where(power2 > 0, (s4 / count) / np.where(power2 > 0, power2, 1.0) - 2.0, 0.0)
     return rfft_freqs(nperseg, fs), sk

@@ -396,7 +396,7 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
         np.sqrt(env, out=env)
     fs_env = fs * length / m
     kmax = None if fmax is None else math.floor(fmax * length / fs_env)
-    if kmax is not None and kmax < length // 2 - 1:  # low-pass and resample the envelope
+    if kmax is not None and kmax <= length // 2 - 1:  # brick wall at kmax, then resample
         short = _fft.next_fast_len(2 * kmax + 2, real=True)
         env = _fft.irfft(_fft.rfft(env, axis=-1)[..., :kmax + 1], short, axis=-1) \
             * (short / length)

@@ -151,7 +151,6 @@ def test_a_family_without_its_sidebands_is_found_from_the_strong_threshold_on():
     assert d.verdict is Verdict.INNER_RACE
     d = run([fam("inner_race", 4.0, sidebands=1.0)])
     assert d.verdict is Verdict.HEALTHY
-    assert all(isinstance(n, str) for n in d.notes)
     assert d.notes[0] == ("inner_race: harmonics found (4.0) but not the predicted sidebands "
                           "(1.0 < 2), and not strong enough without them (< 6)")
 

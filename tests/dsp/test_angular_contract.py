@@ -165,7 +165,14 @@ MESSAGES = {
     "callable shape": (dict(phase=lambda t: t[:10]), _message(
         "phase", "callables returning one finite phase per time", "'shape (10,)'")),
     "text phase": (dict(phase="fast"), _message(
-        "phase", "1-D arrays of 20000 finite phases (one per sample)", "'values of type <U4'")),
+        "phase", "1-D arrays of 20000 finite phases (one per sample)", "'phases of text'")),
+    "callable returning text": (dict(phase=lambda t: ["x"] * t.size), _message(
+        "phase", "callables returning one finite phase per time", "'phases of text'")),
+    "bytes phase": (dict(phase=np.full(T.size, b"x")), _message(
+        "phase", "1-D arrays of 20000 finite phases (one per sample)", "'phases of bytes'")),
+    "object phase": (dict(phase=np.full(T.size, "x", dtype=object)), _message(
+        "phase", "1-D arrays of 20000 finite phases (one per sample)",
+        "'phases of Python objects'")),
     "ragged phase": (dict(phase=[[0.0], [1.0, 2.0]]), _message(
         "phase", "1-D arrays of phases or callables of time", "'list'")),
     "nan phase": (dict(phase=np.where(T > 1, np.nan, CHIRP)), _message(

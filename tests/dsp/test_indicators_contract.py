@@ -3,6 +3,7 @@
 import warnings
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
 from cmtool.dsp import INDICATOR_NAMES, impulse_factor, indicators, rms
@@ -19,6 +20,8 @@ def test_float32_signals_give_float64_results():
     assert isinstance(rms(x[0]), float)
 
 
+@pytest.mark.skipif(not np.float64(5e-324) * 1.0 > 0, reason="subnormal floats are flushed "
+                    "to zero in this process (a library built with fast-math is loaded)")
 def test_a_non_zero_signal_whose_denominator_underflows_is_inf_not_nan():
     # NaN is kept for 0/0 (an all-zero signal); here mean |x| = 5e-324 / 1000 underflows to 0
     # while the peak does not, so the impulse factor (exactly 1000) overflows to inf

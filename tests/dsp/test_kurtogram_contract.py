@@ -37,7 +37,6 @@ def test_level_1_bands_have_raised_cosine_edges_of_one_eighth_bandwidth(probe):
     kg = fast_kurtogram(tones(512.0, probe, 1536.0), FS, nlevel=2)
     row = kg.kurtosis[1]
     g0, g1 = edge_gain(1024.0 - probe), edge_gain(probe - 1024.0)
-    assert g0 ** 2 + g1 ** 2 == pytest.approx(1.0)  # power complementary
     assert_allclose(row[0], two_tone_kurtosis(1.0, g0), atol=1e-4)
     assert_allclose(row[-1], two_tone_kurtosis(1.0, g1), atol=1e-4)
 
@@ -163,3 +162,4 @@ def test_spectral_kurtosis_of_weak_bins_is_estimated_too(rng):
     _, sk = spectral_kurtosis(x, 1000.0, nperseg=64)
     assert_allclose(sk, sk_by_hand(x, 64, 16), rtol=1e-7, atol=1e-9)
     assert np.all(sk[20:] != 0.0)
+

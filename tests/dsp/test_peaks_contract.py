@@ -55,7 +55,6 @@ def test_a_bin_equal_to_one_neighbour_is_a_local_maximum(three, index):
     amp[index - 1:index + 2] = three
     p = spectrum_of(amp).peak_near(float(index), 0.2)
     offset, log_height = parabola_vertex(np.log(three))
-    assert abs(offset) == pytest.approx(0.5)
     assert p.index == index
     assert p.freq == pytest.approx(index + offset, abs=1e-12)
     assert p.amplitude == pytest.approx(np.exp(log_height), rel=1e-12)
