@@ -3,8 +3,8 @@
 mutmut (``[tool.mutmut]`` in ``pyproject.toml``, ``docs/testing.md``) leaves one
 ``.meta`` file per mutated module under ``mutants/``; this script reads them and
 prints, per module and per group (``bearing.py``, ``dsp/``, ``io/_hdf5.py``, the
-diagnosis rules), how many mutants the tests killed. A timeout counts as killed,
-as mutmut counts it; a mutant no test reaches, or one whose outcome mutmut calls
+diagnosis rules), how many mutants the tests killed. A timeout counts as killed
+here (mutmut reports it apart); a mutant no test reaches, or one whose outcome mutmut calls
 suspicious, counts as survived.
 
 Target: at least 90 % killed in every group (issue 14); every survivor is listed
@@ -25,9 +25,10 @@ ROOT = Path(__file__).resolve().parents[1]
 TARGET = 0.90
 GROUPS = {"bearing.py": "cmtool/bearing.py", "dsp/": "cmtool/dsp/",
           "io/_hdf5.py": "cmtool/io/_hdf5.py", "diagnosis rules": "cmtool/diagnose/_decision.py"}
-# mutmut 3's result codes (mutmut.stats): the tests failed (1, 3) or ran out of time;
+# mutmut 3's result codes (mutmut.stats): the tests failed (1, 3), ran out of time, or a
+# type check caught the mutant (37);
 # anything else (0: they passed; 5, 33: no test covers it) is a survivor; None: not checked
-KILLED = {1, 3, 36, -24, 24, 152, 255}
+KILLED = {1, 3, 36, -24, 24, 152, 255, 37}
 
 
 def read_results(mutants: Path) -> dict[str, dict[str, int | None]]:

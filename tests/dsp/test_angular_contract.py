@@ -170,6 +170,9 @@ MESSAGES = {
         "phase", "callables returning one finite phase per time", "'phases of text'")),
     "bytes phase": (dict(phase=np.full(T.size, b"x")), _message(
         "phase", "1-D arrays of 20000 finite phases (one per sample)", "'phases of bytes'")),
+    "record phase": (dict(phase=np.zeros(T.size, dtype=[("a", "f8"), ("b", "f8")])), _message(
+        "phase", "1-D arrays of 20000 finite phases (one per sample)",
+        "\"phases of [('a', '<f8'), ('b', '<f8')]\"")),
     "object phase": (dict(phase=np.full(T.size, "x", dtype=object)), _message(
         "phase", "1-D arrays of 20000 finite phases (one per sample)",
         "'phases of Python objects'")),
