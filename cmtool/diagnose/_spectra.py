@@ -124,8 +124,11 @@ def _running_median(p: NDArray[np.float64], half: int) -> NDArray[np.float64]:
     if n <= block:
         return np.broadcast_to(np.median(p, axis=-1, keepdims=True), p.shape).copy()
     starts = np.arange(0, n - block + 1, step)
-    med = np.median(np.lib.stride_tricks.sliding_window_view(p, block, axis=-1)[..., starts, :],
-                    axis=-1)
+    # a sort of many short rows is several times faster than np.median's two-point
+    # partition, and gives the same value: the mean of the two middle ones (block is even)
+    ordered = np.sort(np.lib.stride_tricks.sliding_window_view(p, block, axis=-1)[..., starts, :],
+                      axis=-1)
+    med = (ordered[..., step - 1] + ordered[..., step]) / 2
     centres = starts + block / 2
     return np.stack([np.interp(np.arange(n), centres, row) for row in med.reshape(-1, len(starts))]
                     ).reshape(p.shape)
@@ -165,11 +168,11 @@ def band_spectra(x: NDArray[np.float64] | object, fs: float, bands: Sequence[tup
     seg = n if segment is None or segment >= n else int(segment)
     m = int(math.ceil(f_max * seg / fs)) + 2
 
-    def own_spectrum(env: NDArray[np.float32]) -> NDArray[np.float64]:
-        env *= _hann(env.size)
-        return (np.abs(_fft.rfft(env)[:m]).astype(np.float64) ** 2)[None, :]
+    def own_spectra(env: NDArray[np.float32]) -> NDArray[np.float64]:
+        env *= _hann(env.shape[-1])
+        return (np.abs(_fft.rfft(env, axis=-1)[:, :m]).astype(np.float64) ** 2)[None]
 
-    return _spectra(x, fs, bands, f_max, floor_hz, n, seg, transform, own_spectrum, 1)[0]
+    return _spectra(x, fs, bands, f_max, floor_hz, n, seg, transform, own_spectra, 1)[0]
 
 
 # A run-up from 40 to 100 % of speed makes a stationary vibration's envelope power change
@@ -197,7 +200,11 @@ def resampled_band_spectra(x: NDArray[np.float64], fs: float,
     not impulsive for that.
     """
     n = len(x)
-    return _spectra(x, fs, bands, f_max, floor_hz, n, n, None, resample, domains,
+
+    def resampled(env: NDArray[np.float32]) -> NDArray[np.float64]:
+        return np.stack([resample(row) for row in env], axis=1)
+
+    return _spectra(x, fs, bands, f_max, floor_hz, n, n, None, resampled, domains,
                     f_envelope=f_envelope, pieces=_KURTOSIS_PIECES)
 
 
@@ -222,6 +229,7 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
     piece_kurt = np.zeros(len(bands))
     layout = _layout(float(fs), seg, tuple(map(tuple, bands)),
                      float(f_max if f_envelope is None else max(f_max, f_envelope)))
+    batches = _batches(layout)
     count = 0
     for block in _segments(x, n, seg):
         if transform is not None:
@@ -230,20 +238,24 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
         # single precision: the spectra are ratios over a floor, 1e-7 is far below any line
         spec = _fft.rfft(block.astype(np.float32))
         count += 1
-        for b, (i0, i1, nd, (n_up, up, n_down, down)) in enumerate(layout):
-            buf = np.zeros(nd, dtype=np.complex64)
-            buf[:i1 - i0 + 1] = spec[i0:i1 + 1]
-            buf[:n_up] *= up
-            buf[n_down:i1 - i0 + 1] *= down
-            c = _fft.ifft(buf, overwrite_x=True)
+        for rows, nd in batches:
+            # the bands of one envelope length go through the transforms together
+            buf = np.zeros((len(rows), nd), dtype=np.complex64)
+            for r, b in enumerate(rows):
+                i0, i1, _, (n_up, up, n_down, down) = layout[b]
+                buf[r, :i1 - i0 + 1] = spec[i0:i1 + 1]
+                buf[r, :n_up] *= up
+                buf[r, n_down:i1 - i0 + 1] *= down
+            c = _fft.ifft(buf, axis=-1, overwrite_x=True)
             env = c.real * c.real
             env += c.imag * c.imag
-            mean = float(env.mean())
-            moments[b] += (mean, float(np.dot(env, env)) / nd)
-            if pieces > 1:
-                piece_kurt[b] += _mean_kurtosis(env, pieces)
-            env -= mean
-            sums[:, b] += powers(env)
+            for r, b in enumerate(rows):
+                mean = float(env[r].mean())
+                moments[b] += (mean, float(np.dot(env[r], env[r])) / nd)
+                if pieces > 1:
+                    piece_kurt[b] += _mean_kurtosis(env[r], pieces)
+                env[r] -= mean
+            sums[:, rows] += powers(env)
     m1, m2 = (moments / count).T
     with np.errstate(divide="ignore", invalid="ignore"):
         kurt = np.where(m1 > 0, m2 / m1 ** 2 - 2.0, 0.0)  # complex envelope: 0 for Gaussian noise
@@ -279,3 +291,19 @@ def _layout(fs: float, seg: int, bands: tuple[tuple[float, float], ...], f_max: 
                                                   i1 - i0 + 1 + f_max / df_x + 2))), real=True)
         out.append((i0, i1, nd, _edge_gains(i0, i1, df_x, lo, hi)))
     return tuple(out)
+
+
+# complex64 samples in one batch of envelopes: 32 MB with the squared envelopes beside
+_BATCH_SAMPLES = 1 << 22
+
+
+def _batches(layout: tuple[tuple[Any, ...], ...]) -> list[tuple[list[int], int]]:
+    """Bands grouped by envelope length, in batches of at most ``_BATCH_SAMPLES`` samples."""
+    by_length: dict[int, list[int]] = {}
+    for b, (_, _, nd, _) in enumerate(layout):
+        by_length.setdefault(nd, []).append(b)
+    out = []
+    for nd, rows in by_length.items():
+        per = max(1, _BATCH_SAMPLES // nd)
+        out.extend((rows[a:a + per], nd) for a in range(0, len(rows), per))
+    return out

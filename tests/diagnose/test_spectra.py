@@ -69,3 +69,36 @@ def test_transform_is_applied_before_the_fft(rng):
     b = band_spectra(x * 1e-9, 10_000.0, [(1000.0, 4000.0)], f_max=200.0, floor_hz=5.0,
                      transform=lambda block: block * 1e9)[0]
     np.testing.assert_allclose(b.ratio, a.ratio, rtol=1e-5, atol=1e-6)
+
+
+def test_bands_transformed_together_give_what_each_band_gives_alone(rng, monkeypatch):
+    from cmtool.diagnose import _spectra
+
+    x = rng.standard_normal(60_000)
+    bands = demodulation_bands(20_000.0, 200.0, 600.0, 3)
+    alone = [band_spectra(x, 20_000.0, [b], f_max=150.0, floor_hz=5.0)[0] for b in bands]
+    # batches of one band each, and every band of one length in one batch
+    for batch in (1, 1 << 22):
+        monkeypatch.setattr(_spectra, "_BATCH_SAMPLES", batch)
+        _spectra._layout.cache_clear()
+        together = band_spectra(x, 20_000.0, bands, f_max=150.0, floor_hz=5.0)
+        for a, t in zip(alone, together, strict=True):
+            assert t.band == a.band and t.kurtosis == a.kurtosis
+            np.testing.assert_array_equal(t.ratio, a.ratio)
+
+
+def test_running_median_is_the_median_of_half_overlapping_blocks(rng):
+    from cmtool.diagnose._spectra import _running_median
+
+    p = rng.exponential(size=(3, 1000))
+    half = 20
+    block, step = 2 * half, half
+    starts = np.arange(0, p.shape[1] - block + 1, step)
+    centres = starts + block / 2
+    want = np.stack([np.interp(np.arange(p.shape[1]), centres,
+                               [np.median(row[s:s + block]) for s in starts]) for row in p])
+    np.testing.assert_array_equal(_running_median(p, half), want)
+    # shorter than a block: the median of the whole row
+    short = p[:, :30]
+    np.testing.assert_array_equal(_running_median(short, half),
+                                  np.broadcast_to(np.median(short, axis=1)[:, None], short.shape))
