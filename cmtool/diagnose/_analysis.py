@@ -152,11 +152,10 @@ def analyse_channel(name: str, x: Any, n: int, fs: float, scale: ChannelScale,
                    if load_zone > 0 else None)
         prep = Prepared(tested, mask, exclude)
         for ln in lines:
-            matches = match_family(prep, ln, n_harmonics=cfg.n_harmonics,
-                                   tolerance=cfg.tolerance, sideband_orders=cfg.sideband_orders,
-                                   low_hz=p.low_hz)
-            b = int(np.argmax([m.log10_p for m in matches]))
-            best[ln.fault] = Tested(matches[b], prep.band(b), ln, name, bool(eligible), d)
+            b, match = match_family(prep, ln, n_harmonics=cfg.n_harmonics,
+                                    tolerance=cfg.tolerance,
+                                    sideband_orders=cfg.sideband_orders, low_hz=p.low_hz)
+            best[ln.fault] = Tested(match, prep.band(b), ln, name, bool(eligible), d)
     return ChannelAnalysis(name=name, best=best, n_tests=len(specs) * len(p.lines),
                            conditioned=conditioned)
 
@@ -199,7 +198,7 @@ def explain_away(given: Tested, tested: Tested, cfg: DiagnosisConfig, low_hz: fl
     other = line_mask(spec.ratio.size, spec.df, present, relative=0.005)
     return match_family(tested.prepared, tested.lines, n_harmonics=cfg.n_harmonics,
                         tolerance=cfg.tolerance, sideband_orders=cfg.sideband_orders,
-                        low_hz=low_hz, exclude=other)[0]
+                        low_hz=low_hz, exclude=other)[1]
 
 
 def n_tests_correction(n_tests: int) -> float:

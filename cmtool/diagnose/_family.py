@@ -18,12 +18,14 @@ load) are tested the same way, separately: they confirm the modulation.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import ndimage, special
+from scipy import special
 
 from ._lines import Comb, FaultLines
 from ._results import LineMatch
@@ -38,6 +40,15 @@ _TAIL_FROM = 0.95  # the reference's tail above this quantile is modelled as exp
 # three exceed it, one never does
 _LINE_P = 1e-5
 _SLIP_SPREAD = 0.01  # a line's skirt: random slip spreads harmonic k over about +-1 % of k f0
+
+
+def _max3(a: NDArray[Any]) -> NDArray[Any]:
+    """Maximum of each bin and its two neighbours along the last axis (nothing beyond the ends)."""
+    # three shifted maxima: several times faster than a general filter of size 3
+    out = a.copy()
+    np.maximum(out[..., 1:], a[..., :-1], out=out[..., 1:])
+    np.maximum(out[..., :-1], a[..., 1:], out=out[..., :-1])
+    return out
 
 
 class Prepared:
@@ -55,17 +66,17 @@ class Prepared:
         self.ratio = np.stack([s.ratio for s in specs])
         masked = known
         self.masked = masked if exclude is None else (masked | exclude[None, :])
-        self.peak = ndimage.maximum_filter1d(self.ratio, 3, axis=1, mode="constant")
-        self.near = ndimage.maximum_filter1d(self.masked.astype(np.uint8), 3, axis=1,
-                                             mode="constant") > 0
-        self._wide: dict[int, NDArray[np.float64]] = {}
+        self.peak = _max3(self.ratio)
+        self.near = _max3(self.masked)
 
-    def wide(self, half: int) -> NDArray[np.float64]:
-        """Ratio, maximum over ``2 half + 1`` bins."""
-        if half not in self._wide:
-            self._wide[half] = ndimage.maximum_filter1d(self.ratio, 2 * half + 1, axis=1,
-                                                        mode="constant")
-        return self._wide[half]
+    def wide(self, b: int, idx: NDArray[np.intp], half: int) -> NDArray[np.float64]:
+        """Band ``b``'s ratio at bins ``idx``, each the maximum over ``2 half + 1`` bins."""
+        # only a few bins are read: their windows cost less than filtering the whole stack;
+        # a window cut by an end of the spectrum takes its last bin again (the ratio is >= 0,
+        # so this is the maximum of what lies inside)
+        cols = np.clip(idx[:, None] + np.arange(-half, half + 1)[None, :], 0,
+                       self.ratio.shape[1] - 1)
+        return self.ratio[b, cols].max(axis=1)
 
     def select(self, rows: NDArray[np.intp]) -> Prepared:
         """Return the stack of the bands ``rows`` (with their masks)."""
@@ -73,7 +84,6 @@ class Prepared:
         sub.specs, sub.df = [self.specs[b] for b in rows], self.df
         sub.ratio, sub.masked = self.ratio[rows], self.masked[rows]
         sub.peak, sub.near = self.peak[rows], self.near[rows]
-        sub._wide = {h: w[rows] for h, w in self._wide.items()}
         return sub
 
     def band(self, b: int) -> Prepared:
@@ -253,10 +263,12 @@ class _Reference:
         if self.n < 20 or not ok.any():
             return out
         v = values[ok]
-        at_least = np.count_nonzero(self.values[None, :] >= v[:, None], axis=1)
-        p1 = np.where(v > self.r_t,
-                      (1 - _TAIL_FROM) * np.exp(-np.maximum(v - self.r_t, 0.0) / self.theta),
-                      (at_least + 1) / (self.n + 1))
+        tail = v > self.r_t
+        p1 = np.empty(v.size)
+        p1[tail] = (1 - _TAIL_FROM) * np.exp(-(v[tail] - self.r_t) / self.theta)
+        body = v[~tail]  # only these need their rank (a pass over the reference each)
+        p1[~tail] = (np.count_nonzero(self.values[None, :] >= body[:, None], axis=1) + 1
+                     ) / (self.n + 1)
         p1 = np.clip(p1, _LINE_P, 1.0 - 1e-16)
         out[ok] = -np.expm1(windows[ok] * np.log1p(-p1))
         return out
@@ -271,8 +283,8 @@ def _fisher(p: NDArray[np.float64]) -> float:
 
 def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, tolerance: float,
                  sideband_orders: int, low_hz: float,
-                 exclude: NDArray[np.bool_] | None = None) -> list[FamilyMatch]:
-    """Fit and test one fault family in every band of a prepared stack.
+                 exclude: NDArray[np.bool_] | None = None) -> tuple[int, FamilyMatch]:
+    """Fit and test one fault family in every band of a prepared stack; keep the strongest.
 
     Parameters
     ----------
@@ -293,8 +305,11 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
 
     Returns
     -------
-    list of FamilyMatch
-        One per band, in the stack's order.
+    band : int
+        The band (index in the stack) where the family's evidence is strongest,
+        the first of equals.
+    match : FamilyMatch
+        The evidence there, with the sidebands.
     """
     r = prep.ratio
     n_b, n = r.shape
@@ -303,8 +318,7 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     masked, near = prep.masked, prep.near
     if exclude is not None:
         masked = masked | exclude[None, :]
-        near = near | (ndimage.maximum_filter1d(exclude.astype(np.uint8), 3,
-                                                mode="constant") > 0)[None, :]
+        near = near | _max3(exclude)[None, :]
     k = np.arange(1, n_harmonics + 1)
     steps = max(int(2 * tolerance * n_harmonics * f0 / df * 2), 1)
     scales = np.linspace(1 - tolerance, 1 + tolerance, steps + 1)
@@ -317,48 +331,54 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     best = np.argmax(score, axis=1)
     hv_all = values[np.arange(n_b), :, best]  # (B, K)
     lo = int(low_hz / df)
-    fm = lines.modulation
-    # the modulation rate is known to about 1 % (more where the speeds drift apart)
-    half = 1 + int(lines.modulation_spread * fm / df) if fm > 0 else 0
-    wide = prep.wide(half) if fm > 0 else None
     # half-bin steps at the top harmonic: distinct three-bin windows are a sixth of them
     n_scales = max(1.0, len(scales) / 6.0)
-    out = []
     family: dict[int, NDArray[np.bool_]] = {}  # bands that chose the same scale share a mask
+    # the harmonics decide the band; the sidebands are read in that band only
+    top: tuple[float, int, _Reference, NDArray[np.float64]] | None = None
     for b in range(n_b):
-        s = float(scales[best[b]])
         if best[b] not in family:
-            family[best[b]] = family_mask(n, df, lines, s, sideband_orders, tolerance)
+            family[best[b]] = family_mask(n, df, lines, float(scales[best[b]]),
+                                          sideband_orders, tolerance)
         explained = family[best[b]] | masked[b]
         ref = r[b, lo:][~explained[lo:]]
         ref = _Reference(ref[ref > 0])
-        hv = hv_all[b]
-        labels: tuple[str, ...] = ()
-        sb_hz = sb_v = np.zeros(0)
-        if wide is not None:
-            sb_hz = (k[:, None] * s * f0 + np.array([-1.0, 1.0])[None, :] * fm).ravel()
-            i = np.rint(sb_hz / df).astype(np.int64)
-            ok = (i > lo) & (i < n - half - 1)
-            i_c = np.clip(i, 0, n - 1)
-            sb_v = np.where(ok & ~near[b, i_c], wide[b, i_c], np.nan)
-            labels = tuple(f"{kk}x{cc:+d}fm" for kk in k for cc in (-1, 1))
-        # harmonics: a maximum over 3 bins; sidebands over the modulation's uncertainty
-        both = ref.p_values(np.concatenate([hv, sb_v]), np.concatenate(
-            [np.full(hv.size, 3.0), np.full(sb_v.size, 2.0 * half + 1)]))
-        hp, sb_p = both[:hv.size], both[hv.size:]
-        p = min(1.0, _fisher(hp) * n_scales)
-        sb_log10 = -math.log10(max(_fisher(sb_p), _FLOOR_P)) if wide is not None else 0.0
-        tested = hv[~np.isnan(hv)]
-        strength = (float(10 * np.log10(np.mean(np.maximum(tested, 1e-12))))
-                    if tested.size else 0.0)
-        spec = prep.specs[b]
-        out.append(FamilyMatch(fault=lines.fault, band=spec.band, scale=s,
-                               log10_p=-math.log10(max(p, _FLOOR_P)), sideband_log10_p=sb_log10,
-                               strength_db=strength, kurtosis=spec.kurtosis, spectrum=spec,
-                               _harmonic_hz=k * s * f0, _harmonic_values=hv, _harmonic_p=hp,
-                               _sideband_labels=labels, _sideband_hz=sb_hz,
-                               _sideband_values=sb_v, _sideband_p=sb_p))
-    return out
+        hp = ref.p_values(hv_all[b], np.full(n_harmonics, 3.0))  # a maximum over 3 bins
+        level = -math.log10(max(min(1.0, _fisher(hp) * n_scales), _FLOOR_P))
+        if top is None or level > top[0]:
+            top = (level, b, ref, hp)
+    assert top is not None  # a stack holds at least one band
+    level, b, ref, hp = top
+    s = float(scales[best[b]])
+    hv = hv_all[b]
+    fm = lines.modulation
+    labels: tuple[str, ...] = ()
+    sb_hz = sb_v = sb_p = np.zeros(0)
+    sb_log10 = 0.0
+    if fm > 0:
+        # the modulation rate is known to about 1 % (more where the speeds drift apart)
+        half = 1 + int(lines.modulation_spread * fm / df)
+        sb_hz = (k[:, None] * s * f0 + np.array([-1.0, 1.0])[None, :] * fm).ravel()
+        i = np.rint(sb_hz / df).astype(np.int64)
+        ok = (i > lo) & (i < n - half - 1)
+        i_c = np.clip(i, 0, n - 1)
+        sb_v = np.where(ok & ~near[b, i_c], prep.wide(b, i_c, half), np.nan)
+        labels = _sideband_labels(n_harmonics)
+        sb_p = ref.p_values(sb_v, np.full(sb_v.size, 2.0 * half + 1))
+        sb_log10 = -math.log10(max(_fisher(sb_p), _FLOOR_P))
+    tested = hv[~np.isnan(hv)]
+    strength = float(10 * np.log10(np.mean(np.maximum(tested, 1e-12)))) if tested.size else 0.0
+    spec = prep.specs[b]
+    return b, FamilyMatch(fault=lines.fault, band=spec.band, scale=s, log10_p=level,
+                          sideband_log10_p=sb_log10, strength_db=strength,
+                          kurtosis=spec.kurtosis, spectrum=spec, _harmonic_hz=k * s * f0,
+                          _harmonic_values=hv, _harmonic_p=hp, _sideband_labels=labels,
+                          _sideband_hz=sb_hz, _sideband_values=sb_v, _sideband_p=sb_p)
+
+
+@functools.lru_cache(maxsize=8)
+def _sideband_labels(n_harmonics: int) -> tuple[str, ...]:
+    return tuple(f"{k}x{c:+d}fm" for k in range(1, n_harmonics + 1) for c in (-1, 1))
 
 
 def _evidence(label: str, centre: float, spec: BandSpectrum, value: float, p: float

@@ -79,10 +79,9 @@ def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPredictio
     known = known_line_mask(np.stack([s.ratio for s in specs]), specs[0].df, p.known,
                             min_ratio=10 ** (cfg.shaft_line_db / 10))
     lines = next(ln for ln in p.lines if ln.fault == fault)
-    matches = match_family(Prepared(specs, known), lines, n_harmonics=cfg.n_harmonics,
+    best, _ = match_family(Prepared(specs, known), lines, n_harmonics=cfg.n_harmonics,
                            tolerance=cfg.tolerance, sideband_orders=cfg.sideband_orders,
                            low_hz=p.low_hz)
-    best = max(range(len(matches)), key=lambda b: matches[b].log10_p)
     spec = specs[best]
     return ModelPrediction(fault=fault, defect_width_mm=float(round(width, 2)),
                            radial_load=condition.radial_load, band_hz=spec.band,

@@ -41,7 +41,7 @@ def plant(r: np.ndarray, f0: float, heights, scale: float = 1.0) -> np.ndarray:
 def match(r: np.ndarray, lines: FaultLines = OUTER, known=None):
     known = np.zeros((1, N), dtype=bool) if known is None else known
     return match_family(Prepared([spectrum(r)], known), lines, n_harmonics=5, tolerance=0.02,
-                        sideband_orders=3, low_hz=20.0)[0]
+                        sideband_orders=3, low_hz=20.0)[1]
 
 
 def test_a_planted_family_is_found_at_its_scale(rng):
@@ -133,3 +133,34 @@ def test_line_mask_widths():
     m = line_mask(1000, 1.0, [100.0, 500.0], relative=0.01)
     assert m[97:104].all() and not m[95]
     assert m[493:508].all() and not m[490]
+
+
+def test_the_strongest_band_is_chosen_and_read_as_it_is_alone(rng):
+    rows = [noise(rng), plant(noise(rng), 107.3, [60, 50, 40, 30, 25]),
+            plant(noise(rng), 107.3, [20, 15, 10, 8, 6])]
+    known = np.zeros((3, N), dtype=bool)
+    b, m = match_family(Prepared([spectrum(r) for r in rows], known), OUTER, n_harmonics=5,
+                        tolerance=0.02, sideband_orders=3, low_hz=20.0)
+    alone = [match(r) for r in rows]
+    assert b == 1 == int(np.argmax([a.log10_p for a in alone]))
+    assert m.log10_p == alone[1].log10_p and m.scale == alone[1].scale
+    assert [h.p_value for h in m.harmonics] == [h.p_value for h in alone[1].harmonics]
+
+
+def test_neighbour_maxima_are_those_of_a_maximum_filter(rng):
+    from scipy import ndimage
+
+    from cmtool.diagnose._family import _max3
+
+    r = rng.exponential(size=(4, 500))
+    np.testing.assert_array_equal(
+        _max3(r), ndimage.maximum_filter1d(r, 3, axis=1, mode="constant"))
+    mask = rng.random((4, 500)) < 0.05
+    np.testing.assert_array_equal(
+        _max3(mask), ndimage.maximum_filter1d(mask.astype(np.uint8), 3, axis=1,
+                                              mode="constant") > 0)
+    prep = Prepared([spectrum(row) for row in r], np.zeros((4, 500), dtype=bool))
+    idx = np.array([0, 3, 250, 497, 499])
+    for half in (1, 4):
+        full = ndimage.maximum_filter1d(r, 2 * half + 1, axis=1, mode="constant")
+        np.testing.assert_array_equal(prep.wide(2, idx, half), full[2, idx])
