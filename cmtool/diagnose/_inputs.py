@@ -131,7 +131,8 @@ def channel_scale(x: Any, n: int, to_si: float) -> ChannelScale:
     for a in range(0, n, _BLOCK):
         b = np.asarray(x[a:a + _BLOCK], dtype=np.float64) / peak - mean_u
         s2 += float(np.dot(b, b))
-        s4 += float(np.sum(b ** 4))
+        b2 = b * b  # a general power (b ** 4) costs twenty times as much
+        s4 += float(np.dot(b2, b2))
         sq += float(np.sqrt(np.abs(b)).sum())
     var = s2 / n
     std = math.sqrt(var)

@@ -35,18 +35,25 @@ _MAX_SHIFT = math.log(3.0)  # speed factors up to 3 between segments are looked 
 _MIN_LINES = 4  # a pattern holds at least this many lines
 _MIN_MATCH = 0.6  # a segment's shifted pattern must correlate this well with the first's ...
 _MIN_GAIN = 0.2  # ... and this much better than unshifted
+_MEDIAN_HALF = 50  # the floor's half-width [bins]
 
 
-def _pattern(x: NDArray[np.float64], fs: float, grid: NDArray[np.float64]) -> NDArray[np.float64]:
+def _pattern(x: NDArray[np.float64], fs: float, grid: NDArray[np.float64],
+             window: NDArray[np.float64]) -> NDArray[np.float64]:
     """Lines of one segment on the log-frequency grid: dB over the running median, >= 0."""
-    spec = np.abs(_fft.rfft(x * np.hanning(x.size))) ** 2
+    spec = _fft.rfft(x * window)
     freqs = np.arange(spec.size) * fs / x.size
-    db = 10 * np.log10(np.maximum(spec, 1e-300))
-    # the floor in bins (a median over 2 x 50 bins), so that a line never is its own floor
-    over = db - ndimage.median_filter(db, size=101, mode="nearest")
-    # the maximum of the bins each grid step covers, so that no line falls between steps
     idx = np.clip(np.searchsorted(freqs, grid), 1, spec.size - 1)
-    peak = ndimage.maximum_filter1d(over, max(3, int(np.ceil(grid[-1] * _STEP * x.size / fs))))
+    size = max(3, int(np.ceil(grid[-1] * _STEP * x.size / fs)))
+    # the grid ends far below Nyquist: only the bins the filters below reach from it are
+    # needed, and the values there are those of the whole spectrum
+    top = int(idx.max()) + 2 * size + 2
+    power = np.abs(spec[:top + _MEDIAN_HALF + 1]) ** 2
+    db = 10 * np.log10(np.maximum(power, 1e-300))
+    # the floor in bins (a median over 2 x 50 bins), so that a line never is its own floor
+    over = (db - ndimage.median_filter(db, size=2 * _MEDIAN_HALF + 1, mode="nearest"))[:top]
+    # the maximum of the bins each grid step covers, so that no line falls between steps
+    peak = ndimage.maximum_filter1d(over, size)
     # 8 dB over the median: noise (exponential power) reaches it in about 1 % of the bins
     lines = np.maximum(peak[idx] - 8.0, 0.0)
     half = np.maximum(0.005 * grid, 3.0 * fs / x.size)  # the line's window main lobe and more
@@ -95,7 +102,8 @@ def speed_change(x: Any, fs: float, n: int, race_hz: tuple[float, ...],
     if grid.size < 32:
         return None
     x = np.asarray(x, dtype=np.float64)
-    patterns = [_pattern(x[k * seg:(k + 1) * seg], fs, grid) for k in range(_SEGMENTS)]
+    window = np.hanning(seg)
+    patterns = [_pattern(x[k * seg:(k + 1) * seg], fs, grid, window) for k in range(_SEGMENTS)]
     first = patterns[0]
     if not first.any():
         return None
