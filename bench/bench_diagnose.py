@@ -289,14 +289,20 @@ def bench_speed(repeats: int = 7) -> None:
           f"{med:.3f} s over {repeats} (wall median {np.median(wall):.3f} s); verdict {res.fault}")
     print(f"textbook baseline on both channels: median CPU {np.median(base):.3f} s")
     Targets.check(f"<= 0.3 s CPU ({med:.3f} s)", med <= 0.3)
-    # a monitoring service: the next call at a speed 0.5 % different (nothing is cached on
-    # the speed), then 4 threads against 1 on the same calls
+    # a monitoring service: every call at other speeds (0.5 % apart; what depends only on the
+    # sample rate and length is reused, nothing that depends on the speed), then 4 threads
+    # against 1 on the same calls
     inner, outer = rec.condition.inner_race_hz, rec.condition.outer_race_hz
-    moved = replace(rec.condition, inner_race_hz=1.005 * inner, outer_race_hz=1.005 * outer)
-    c0, t0 = time.process_time(), time.perf_counter()
-    diagnose(rec, condition=moved)
-    print(f"next call at speeds 0.5 % higher: CPU {time.process_time() - c0:.3f} s, wall "
-          f"{time.perf_counter() - t0:.3f} s")
+    moved_cpu = []
+    for k in range(1, repeats + 1):
+        moved = replace(rec.condition, inner_race_hz=(1 + 0.005 * k) * inner,
+                        outer_race_hz=(1 + 0.005 * k) * outer)
+        c0 = time.process_time()
+        diagnose(rec, condition=moved)
+        moved_cpu.append(time.process_time() - c0)
+    moved_med = float(np.median(moved_cpu))
+    print(f"each call at speeds 0.5 % further up: median CPU {moved_med:.3f} s over {repeats}")
+    Targets.check(f"<= 0.3 s CPU at a new speed ({moved_med:.3f} s)", moved_med <= 0.3)
     from concurrent.futures import ThreadPoolExecutor
 
     calls = 8

@@ -92,6 +92,9 @@ def demodulation_bands(fs: float, low: float, min_width: float,
     return out
 
 
+# a band's edges depend on the band, the resolution and the sample rate, not on the speed
+# (only each level's lowest band follows it): the next call at another speed reuses them
+@functools.lru_cache(maxsize=256)
 def _edge_gains(i0: int, i1: int, df: float, lo: float, hi: float
                 ) -> tuple[int, NDArray[np.float32], int, NDArray[np.float32]]:
     """Raised-cosine edges of ``_EDGE`` of the bandwidth on each side of a flat pass band.
@@ -106,7 +109,10 @@ def _edge_gains(i0: int, i1: int, df: float, lo: float, hi: float
     down = (i0 + np.arange(start, i1 - i0 + 1)) * df
     g_up = 0.5 - 0.5 * np.cos(np.pi * np.clip((up - (lo - edge)) / (2 * edge), 0, 1))
     g_down = 0.5 - 0.5 * np.cos(np.pi * np.clip(((hi + edge) - down) / (2 * edge), 0, 1))
-    return n_up, g_up.astype(np.float32), start, g_down.astype(np.float32)
+    g_up, g_down = g_up.astype(np.float32), g_down.astype(np.float32)
+    g_up.setflags(write=False)
+    g_down.setflags(write=False)
+    return n_up, g_up, start, g_down
 
 
 @functools.lru_cache(maxsize=64)
