@@ -131,7 +131,8 @@ def _running_median(p: NDArray[np.float64], half: int) -> NDArray[np.float64]:
         return np.broadcast_to(np.median(p, axis=-1, keepdims=True), p.shape).copy()
     starts = np.arange(0, n - block + 1, step)
     # a sort of many short rows is several times faster than np.median's two-point
-    # partition, and gives the same value: the mean of the two middle ones (block is even)
+    # partition, and gives the same value for finite powers: the mean of the two middle
+    # ones (block is even)
     ordered = np.sort(np.lib.stride_tricks.sliding_window_view(p, block, axis=-1)[..., starts, :],
                       axis=-1)
     med = (ordered[..., step - 1] + ordered[..., step]) / 2
@@ -299,7 +300,8 @@ def _layout(fs: float, seg: int, bands: tuple[tuple[float, float], ...], f_max: 
     return tuple(out)
 
 
-# complex64 samples in one batch of envelopes: 32 MB with the squared envelopes beside
+# samples in one batch of envelopes: 32 MB of complex64 buffer, about 70 MB with the
+# squared envelopes and their spectra
 _BATCH_SAMPLES = 1 << 22
 
 

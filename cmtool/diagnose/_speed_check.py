@@ -45,8 +45,9 @@ def _pattern(x: NDArray[np.float64], fs: float, grid: NDArray[np.float64],
     freqs = np.arange(spec.size) * fs / x.size
     idx = np.clip(np.searchsorted(freqs, grid), 1, spec.size - 1)
     size = max(3, int(np.ceil(grid[-1] * _STEP * x.size / fs)))
-    # the grid ends far below Nyquist: only the bins the filters below reach from it are
-    # needed, and the values there are those of the whole spectrum
+    # the grid usually ends far below Nyquist: only the bins the filters below reach from
+    # it are needed (with a filter's length to spare), and there the values are those of
+    # the whole spectrum
     top = int(idx.max()) + 2 * size + 2
     power = np.abs(spec[:top + _MEDIAN_HALF + 1]) ** 2
     db = 10 * np.log10(np.maximum(power, 1e-300))

@@ -136,15 +136,29 @@ def test_line_mask_widths():
 
 
 def test_the_strongest_band_is_chosen_and_read_as_it_is_alone(rng):
+    inner = FaultLines("inner_race", 107.3, 23.0)  # with sidebands
     rows = [noise(rng), plant(noise(rng), 107.3, [60, 50, 40, 30, 25]),
             plant(noise(rng), 107.3, [20, 15, 10, 8, 6])]
+    for k in range(1, 6):  # sidebands of the strongest band only
+        for side in (-1, 1):
+            rows[1][int(round((k * 107.3 + side * 23.0) / DF))] = 30.0
     known = np.zeros((3, N), dtype=bool)
-    b, m = match_family(Prepared([spectrum(r) for r in rows], known), OUTER, n_harmonics=5,
+    b, m = match_family(Prepared([spectrum(r) for r in rows], known), inner, n_harmonics=5,
                         tolerance=0.02, sideband_orders=3, low_hz=20.0)
-    alone = [match(r) for r in rows]
+    alone = [match(r, inner) for r in rows]
     assert b == 1 == int(np.argmax([a.log10_p for a in alone]))
     assert m.log10_p == alone[1].log10_p and m.scale == alone[1].scale
+    assert m.sideband_log10_p == alone[1].sideband_log10_p > 5
     assert [h.p_value for h in m.harmonics] == [h.p_value for h in alone[1].harmonics]
+    assert [s.snr_db for s in m.sidebands] == [s.snr_db for s in alone[1].sidebands]
+
+
+def test_of_equally_strong_bands_the_first_is_chosen(rng):
+    r = plant(noise(rng), 107.3, [60, 50, 40, 30, 25])
+    b, _ = match_family(Prepared([spectrum(noise(rng)), spectrum(r), spectrum(r.copy())],
+                                 np.zeros((3, N), dtype=bool)), OUTER, n_harmonics=5,
+                        tolerance=0.02, sideband_orders=3, low_hz=20.0)
+    assert b == 1
 
 
 def test_neighbour_maxima_are_those_of_a_maximum_filter(rng):

@@ -77,10 +77,10 @@ def test_bands_transformed_together_give_what_each_band_gives_alone(rng, monkeyp
     x = rng.standard_normal(60_000)
     bands = demodulation_bands(20_000.0, 200.0, 600.0, 3)
     alone = [band_spectra(x, 20_000.0, [b], f_max=150.0, floor_hz=5.0)[0] for b in bands]
-    # batches of one band each, and every band of one length in one batch
-    for batch in (1, 1 << 22):
+    # batches of one band each, of two bands, and every band of one length in one batch
+    nd = max(entry[2] for entry in _spectra._layout(20_000.0, x.size, tuple(bands), 150.0))
+    for batch in (1, 2 * nd, 1 << 22):
         monkeypatch.setattr(_spectra, "_BATCH_SAMPLES", batch)
-        _spectra._layout.cache_clear()
         together = band_spectra(x, 20_000.0, bands, f_max=150.0, floor_hz=5.0)
         for a, t in zip(alone, together, strict=True):
             assert t.band == a.band and t.kurtosis == a.kurtosis

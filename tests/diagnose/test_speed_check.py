@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from scipy import fft, ndimage
 
 from cmtool.diagnose._lines import MAINS_HZ
@@ -30,16 +31,20 @@ def _pattern_from_the_whole_spectrum(x, fs, grid):
     return lines / np.sqrt(np.sum(lines ** 2))
 
 
-def test_the_pattern_reads_the_bins_near_the_grid_as_the_whole_spectrum_has_them(rng):
-    fs, n = 20_000.0, 40_000
+@pytest.mark.parametrize(("fs", "n", "f1", "lo", "hi"), [
+    (20_000.0, 40_000, 29.0, 14.5, 600.0),     # the grid far below Nyquist
+    (20_000.0, 40_000, 29.0, 14.5, 9_990.0),   # up to Nyquist
+    (1_000.0, 18_593, 27.0, 82.0, 280.0),      # lines just above the grid's end
+])
+def test_the_pattern_reads_the_bins_near_the_grid_as_the_whole_spectrum_has_them(
+        rng, fs, n, f1, lo, hi):
     t = np.arange(n) / fs
-    x = sum(np.cos(2 * np.pi * 29.0 * k * t) / k for k in range(1, 12))
+    x = sum(np.cos(2 * np.pi * f1 * k * t) / k for k in range(1, int(0.45 * fs / f1)))
     x = x + 0.05 * rng.standard_normal(n)
-    for hi in (600.0, 9_990.0):  # far below Nyquist, and up to it
-        grid = np.exp(np.arange(math.log(14.5), math.log(hi), _STEP))
-        want = _pattern_from_the_whole_spectrum(x, fs, grid)
-        assert np.count_nonzero(want > 0) > 10
-        np.testing.assert_array_equal(_pattern(x, fs, grid, np.hanning(n)), want)
+    grid = np.exp(np.arange(math.log(lo), math.log(hi), _STEP))
+    want = _pattern_from_the_whole_spectrum(x, fs, grid)
+    assert np.count_nonzero(want > 0) > 5
+    np.testing.assert_array_equal(_pattern(x, fs, grid, np.hanning(n)), want)
 
 
 def test_a_steady_line_pattern_is_no_speed_change(rng):
