@@ -40,6 +40,7 @@ _TAIL_FROM = 0.95  # the reference's tail above this quantile is modelled as exp
 # three exceed it, one never does
 _LINE_P = 1e-5
 _SLIP_SPREAD = 0.01  # a line's skirt: random slip spreads harmonic k over about +-1 % of k f0
+_MIN_REFERENCE = 20  # fewer unexplained bins leave nothing to rank a line against
 
 
 def _max3(a: NDArray[Any]) -> NDArray[Any]:
@@ -243,7 +244,7 @@ class _Reference:
     def __init__(self, values: NDArray[np.float64]) -> None:
         self.values = values
         self.n = values.size
-        if self.n >= 20:
+        if self.n >= _MIN_REFERENCE:
             t = int(_TAIL_FROM * self.n)
             top = np.partition(values, t)[t:]  # O(n): no full sort is needed
             self.r_t = float(top.min())
@@ -260,7 +261,7 @@ class _Reference:
         """
         out = np.full(values.shape, np.nan)
         ok = ~np.isnan(values)
-        if self.n < 20 or not ok.any():
+        if self.n < _MIN_REFERENCE or not ok.any():
             return out
         v = values[ok]
         tail = v > self.r_t
@@ -333,16 +334,25 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     lo = int(low_hz / df)
     # half-bin steps at the top harmonic: distinct three-bin windows are a sixth of them
     n_scales = max(1.0, len(scales) / 6.0)
-    family: dict[int, NDArray[np.bool_]] = {}  # bands that chose the same scale share a mask
+    family: dict[tuple[int, int], NDArray[np.bool_]] = {}  # shared by bands of one scale
     # the harmonics decide the band; the sidebands are read in that band only
     top: tuple[float, int, _Reference, NDArray[np.float64]] | None = None
     for b in range(n_b):
-        if best[b] not in family:
-            family[best[b]] = family_mask(n, df, lines, float(scales[best[b]]),
-                                          sideband_orders, tolerance)
-        explained = family[best[b]] | masked[b]
-        ref = r[b, lo:][~explained[lo:]]
-        ref = _Reference(ref[ref > 0])
+        # A dense family (half orders, a slow modulation, a short recording)
+        # can explain nearly every bin.  Its farthest sidebands are then given
+        # back to the reference, order by order, until it is large enough to
+        # test against: they can only make the test stricter, never untestable.
+        for orders in range(sideband_orders, -1, -1):
+            key = (int(best[b]), orders)
+            if key not in family:
+                family[key] = family_mask(n, df, lines, float(scales[best[b]]), orders,
+                                          tolerance)
+            explained = family[key] | masked[b]
+            ref = r[b, lo:][~explained[lo:]]
+            ref = ref[ref > 0]
+            if ref.size >= _MIN_REFERENCE:
+                break
+        ref = _Reference(ref)
         hp = ref.p_values(hv_all[b], np.full(n_harmonics, 3.0))  # a maximum over 3 bins
         level = -math.log10(max(min(1.0, _fisher(hp) * n_scales), _FLOOR_P))
         if top is None or level > top[0]:

@@ -100,6 +100,23 @@ def test_family_mask_covers_harmonics_half_orders_and_sidebands():
     assert not m[int(round(100.0 / DF))]
 
 
+def test_a_dense_family_gives_its_farthest_sidebands_back_to_the_reference(rng):
+    # 4 s of envelope up to 1 kHz: half orders of 20.3 Hz with cage sidebands at
+    # 4.1 Hz explain all but 5 bins; with 1 order of sidebands 136 bins are left
+    df, n = 0.25, 4000
+    ball = FaultLines("rolling_element", 20.3, 4.1, half_orders=True)
+    assert (~family_mask(n, df, ball, 1.0, 3, 0.02)[80:]).sum() < 20
+    r = rng.exponential(size=n)
+    for k in range(1, 6):
+        r[int(round(k * 20.3 / df))] = 60.0
+    spec = BandSpectrum(band=(2000.0, 4000.0), df=df, ratio=r, floor=np.ones(n), segments=1,
+                        kurtosis=2.0)
+    _, m = match_family(Prepared([spec], np.zeros((1, n), dtype=bool)), ball, n_harmonics=5,
+                        tolerance=0.02, sideband_orders=3, low_hz=20.0)
+    assert all(h.p_value < 1e-3 for h in m.harmonics)
+    assert m.log10_p > 10
+
+
 def test_known_lines_are_masked_only_where_they_are(rng):
     r = noise(rng)
     r[int(round(29.95 / DF))] = 200.0  # 1X present
