@@ -224,11 +224,16 @@ def line_mask(n: int, df: float, centres: list[float], half_hz: float = 0.0,
 
 def family_mask(n: int, df: float, lines: FaultLines, scale: float, orders: int,
                 tol: float) -> NDArray[np.bool_]:
-    """Bins of every harmonic (and half order) of the family, their slip skirts and sidebands."""
+    """Bins of every harmonic (and half order) of the family, their slip skirts and sidebands.
+
+    Where the modulation's own harmonics belong to the family
+    (``lines.modulation_harmonics``), they are its sidebands of order 0.
+    """
     step = 0.5 if lines.half_orders else 1.0
     fm = lines.modulation
     top = (n - 1) * df + orders * fm
-    a = np.arange(step, top / (scale * lines.f0) + step, step)
+    first = 0.0 if fm > 0 and lines.modulation_harmonics else step
+    a = np.arange(first, top / (scale * lines.f0) + step, step)
     c = np.arange(-orders, orders + 1) if fm > 0 else np.zeros(1)
     centres = (a[:, None] * scale * lines.f0 + c[None, :] * fm).ravel()
     halves = (2 + (_SLIP_SPREAD * a[:, None] * lines.f0 + np.abs(c)[None, :] * fm * tol) / df

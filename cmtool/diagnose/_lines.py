@@ -54,6 +54,12 @@ class FaultLines:
     modulation_spread : float
         Relative half-width of the band the modulation rate is searched in
         (its slip, or how far it drifts against the fault line).
+    modulation_harmonics : bool
+        Whether the modulation's own harmonics belong to the family: an element
+        defect swept through the load zone with the cage puts lines at the cage
+        rate's harmonics, which no line of a healthy machine explains (a race
+        defect's modulation is its race's speed, whose harmonics are the
+        healthy machine's own lines, :func:`healthy_lines`).
     """
 
     fault: str
@@ -63,6 +69,7 @@ class FaultLines:
     line: str = ""
     modulation_line: str = ""
     modulation_spread: float = 0.01
+    modulation_harmonics: bool = False
 
     def at(self, f0: float, modulation: float, modulation_spread: float) -> FaultLines:
         """Return the same hypothesis with other line and modulation rates."""
@@ -93,7 +100,8 @@ def fault_lines(ff: FaultFrequencies) -> tuple[FaultLines, ...]:
         FaultLines("outer_race", ff.bpfo, ff.outer_modulation, line="bpfo",
                    modulation_line="outer_modulation"),
         FaultLines("rolling_element", ff.two_bsf, ff.element_modulation, half_orders=True,
-                   line="two_bsf", modulation_line="element_modulation"),
+                   line="two_bsf", modulation_line="element_modulation",
+                   modulation_harmonics=True),
     )
 
 

@@ -100,11 +100,23 @@ def test_family_mask_covers_harmonics_half_orders_and_sidebands():
     assert not m[int(round(100.0 / DF))]
 
 
+def test_the_cage_harmonics_belong_to_an_element_family_only():
+    ball = FaultLines("rolling_element", 141.1, 11.9, half_orders=True,
+                      modulation_harmonics=True)
+    m = family_mask(N, DF, ball, 1.0, 3, 0.02)
+    assert all(m[int(round(c * 11.9 / DF))] for c in (1, 2, 3))
+    m = family_mask(N, DF, ball, 1.0, 1, 0.02)  # the sidebands' orders bound them too
+    assert m[int(round(11.9 / DF))] and not m[int(round(2 * 11.9 / DF))]
+    race = FaultLines("inner_race", 141.1, 11.9)
+    assert not family_mask(N, DF, race, 1.0, 3, 0.02)[int(round(11.9 / DF))]
+
+
 def test_a_dense_family_gives_its_farthest_sidebands_back_to_the_reference(rng):
     # 4 s of envelope up to 1 kHz: half orders of 20.3 Hz with cage sidebands at
     # 4.1 Hz explain all but 5 bins; with 1 order of sidebands 136 bins are left
     df, n = 0.25, 4000
-    ball = FaultLines("rolling_element", 20.3, 4.1, half_orders=True)
+    ball = FaultLines("rolling_element", 20.3, 4.1, half_orders=True,
+                      modulation_harmonics=True)
     assert (~family_mask(n, df, ball, 1.0, 3, 0.02)[80:]).sum() < 20
     r = rng.exponential(size=n)
     for k in range(1, 6):
