@@ -227,7 +227,7 @@ def family_mask(n: int, df: float, lines: FaultLines, scale: float, orders: int,
     """Bins of every harmonic (and half order) of the family, their slip skirts and sidebands.
 
     Where the modulation's own harmonics belong to the family
-    (``lines.modulation_harmonics``), they are its sidebands of order 0.
+    (``lines.modulation_harmonics``), they are the sidebands of its harmonic 0.
     """
     step = 0.5 if lines.half_orders else 1.0
     fm = lines.modulation
@@ -345,9 +345,10 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     for b in range(n_b):
         # A dense family (half orders, a slow modulation, a short recording)
         # can explain nearly every bin.  Its farthest sidebands are then given
-        # back to the reference, order by order, until it is large enough to
-        # test against: they can only make the test stricter, never untestable.
-        for orders in range(sideband_orders, -1, -1):
+        # back to the reference, farthest order first, until at least
+        # _MIN_REFERENCE bins are left: a stricter test (for the sidebands too,
+        # then ranked among some of their own) rather than none.
+        for orders in range(max(sideband_orders, 0), -1, -1):
             key = (int(best[b]), orders)
             if key not in family:
                 family[key] = family_mask(n, df, lines, float(scales[best[b]]), orders,

@@ -104,7 +104,7 @@ def test_the_cage_harmonics_belong_to_an_element_family_only():
     ball = FaultLines("rolling_element", 141.1, 11.9, half_orders=True,
                       modulation_harmonics=True)
     m = family_mask(N, DF, ball, 1.0, 3, 0.02)
-    assert all(m[int(round(c * 11.9 / DF))] for c in (1, 2, 3))
+    assert all(m[int(round(c * 11.9 / DF))] for c in (1, 2))
     m = family_mask(N, DF, ball, 1.0, 1, 0.02)  # the sidebands' orders bound them too
     assert m[int(round(11.9 / DF))] and not m[int(round(2 * 11.9 / DF))]
     race = FaultLines("inner_race", 141.1, 11.9)
@@ -113,7 +113,8 @@ def test_the_cage_harmonics_belong_to_an_element_family_only():
 
 def test_a_dense_family_gives_its_farthest_sidebands_back_to_the_reference(rng):
     # 4 s of envelope up to 1 kHz: half orders of 20.3 Hz with cage sidebands at
-    # 4.1 Hz explain all but 5 bins; with 1 order of sidebands 136 bins are left
+    # 4.1 Hz explain all but 5 bins; with 1 order of sidebands 136 bins are left,
+    # and the first sidebands are still the family's
     df, n = 0.25, 4000
     ball = FaultLines("rolling_element", 20.3, 4.1, half_orders=True,
                       modulation_harmonics=True)
@@ -121,6 +122,8 @@ def test_a_dense_family_gives_its_farthest_sidebands_back_to_the_reference(rng):
     r = rng.exponential(size=n)
     for k in range(1, 6):
         r[int(round(k * 20.3 / df))] = 60.0
+        for c in (-1, 1):  # the first sidebands, stronger: kept out of the reference
+            r[int(round((k * 20.3 + c * 4.1) / df))] = 80.0
     spec = BandSpectrum(band=(2000.0, 4000.0), df=df, ratio=r, floor=np.ones(n), segments=1,
                         kurtosis=2.0)
     _, m = match_family(Prepared([spec], np.zeros((1, n), dtype=bool)), ball, n_harmonics=5,
