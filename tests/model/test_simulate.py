@@ -251,8 +251,10 @@ def test_anti_aliasing_removes_content_above_the_output_nyquist(nu1004):
     cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
     d = LocalizedDefect(location="outer_race", width=0.5e-3)
     p = ModelParameters(transfer_frequency=9000.0, slip=0.0)
-    low = simulate(nu1004, cond, d, duration=0.2, fs=8000, params=p)
-    high = simulate(nu1004, cond, d, duration=0.2, fs=40000, params=p)
+    # one seed for both: a fresh seed each draws its own surface and noise, which moved
+    # the comparison by up to 4 % (the same seed leaves 0.3 % over seeds 0-7)
+    low = simulate(nu1004, cond, d, duration=0.2, fs=8000, params=p, rng=0)
+    high = simulate(nu1004, cond, d, duration=0.2, fs=40000, params=p, rng=0)
 
     def rms_below(res, f):
         freqs, psd = scipy.signal.welch(res.casing_acceleration[0], res.fs,
@@ -260,7 +262,7 @@ def test_anti_aliasing_removes_content_above_the_output_nyquist(nu1004):
         return np.sqrt(np.trapezoid(psd[freqs <= f], freqs[freqs <= f]))
 
     assert high.casing_acceleration[0].std() > 10 * rms_below(high, 4000)  # aliasing would show
-    assert rms_below(low, 3200) == pytest.approx(rms_below(high, 3200), rel=0.03)
+    assert rms_below(low, 3200) == pytest.approx(rms_below(high, 3200), rel=0.01)
 
 
 # -- bad input ---------------------------------------------------------------------
