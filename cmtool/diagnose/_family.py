@@ -344,10 +344,10 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     top: tuple[float, int, _Reference, NDArray[np.float64]] | None = None
     for b in range(n_b):
         # A dense family (half orders, a slow modulation, a short recording)
-        # can explain nearly every bin.  Its farthest sidebands are then given
-        # back to the reference, farthest order first, until at least
-        # _MIN_REFERENCE bins are left: a stricter test (for the sidebands too,
-        # then ranked among some of their own) rather than none.
+        # can explain nearly every bin.  Its sideband orders are then given back
+        # to the reference, the farthest first, until at least _MIN_REFERENCE
+        # bins are left: a stricter test (for the sidebands too, then ranked
+        # among some of their own) rather than none.
         for orders in range(max(sideband_orders, 0), -1, -1):
             key = (int(best[b]), orders)
             if key not in family:
