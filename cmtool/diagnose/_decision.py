@@ -18,8 +18,11 @@ are fields of :class:`DiagnosisConfig` with their sources.
    ``ambiguity_log10_p`` decades (the other is named in the notes), else the
    verdict is ``inconclusive`` naming both; if only one survives, the other's
    evidence was the shared lines and the survivor wins; if neither survives,
-   they rest on shared lines, and again the stronger wins by that lead or the
-   verdict is ``inconclusive``.
+   they rest on shared lines, and the lines cannot tell them apart: the
+   sidebands each predicts (rule 2) decide, where both are resolvable and one
+   family's are confirmed and lead the other's by ``ambiguity_log10_p``
+   decades; otherwise the stronger wins by that lead, or the verdict is
+   ``inconclusive``.
 4. **Nothing found** is ``healthy``, with the strongest near miss in the notes.
 
 The confidence of a claim is ``1 - 10^-(L - T)``: how many decades the
@@ -71,6 +74,22 @@ def _admissible(match: FamilyMatch, level: float, confirmed: bool | None,
                        f"sidebands ({match.sideband_log10_p:.1f} < {cfg.modulation_log10_p:g}), "
                        f"and not strong enough without them (< {cfg.strong_log10_p:g})")
     return True, None
+
+
+def _by_modulation(a: FamilyMatch, b: FamilyMatch, modulation: Mapping[str, float],
+                   df: Mapping[str, float], cfg: DiagnosisConfig) -> FamilyMatch | None:
+    """Of two families on shared lines, the one whose predicted sidebands clearly lead.
+
+    Both must predict resolvable sidebands, the leader's must be confirmed, and
+    it must lead by ``ambiguity_log10_p`` decades; else None.
+    """
+    seen = [is_confirmed(m, modulation[m.fault], cfg, df[m.fault]) for m in (a, b)]
+    if None in seen or not any(seen):
+        return None
+    lead, other = (a, b) if a.sideband_log10_p >= b.sideband_log10_p else (b, a)
+    if lead.sideband_log10_p - other.sideband_log10_p < cfg.ambiguity_log10_p:
+        return None
+    return lead
 
 
 def decide(best: Mapping[str, FamilyMatch], *, correction: float,
@@ -136,6 +155,7 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
         return Decision(Verdict.HEALTHY, float(conf), best[near], tuple(notes))
     ok.sort(key=levels.__getitem__, reverse=True)
     win = ok[0]
+    share = None  # the decades by which the winner's evidence leads the runner-up's
     if len(ok) > 1:
         run = ok[1]
         run_given = explain_away(best[win], best[run])
@@ -151,19 +171,31 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
             notes.append(f"a weaker {run} family ({levels[run]:.1f}) is found too, "
                          f"also without the lines of {win}")
         elif not run_left and not win_left:
-            if levels[win] - levels[run] < cfg.ambiguity_log10_p:
+            by_sidebands = _by_modulation(best[win], best[run], modulation, df, cfg)
+            if by_sidebands is not None:
+                if by_sidebands.fault != win:
+                    win, run = run, win
+                share = best[win].sideband_log10_p - best[run].sideband_log10_p
+                notes.append(f"{win} and {run} are found only on the lines they share; the "
+                             f"sidebands their kinematics predict decide: {win} "
+                             f"{best[win].sideband_log10_p:.1f}, {run} "
+                             f"{best[run].sideband_log10_p:.1f}")
+            elif levels[win] - levels[run] < cfg.ambiguity_log10_p:
                 notes.append(f"{win} and {run} are found only on the lines they share; "
                              "not deciding")
                 return Decision(Verdict.INCONCLUSIVE, 0.0, best[win], tuple(notes))
-            notes.append(f"{run} ({levels[run]:.1f}) shares its lines with the stronger {win}")
+            else:
+                notes.append(f"{run} ({levels[run]:.1f}) shares its lines with the stronger {win}")
         else:
             if not win_left:
                 win, run = run, win
             notes.append(f"{run} ({levels[run]:.1f}) is explained by the lines of {win}")
     margin = levels[win] - thr
     conf = 1.0 - 10.0 ** -margin
-    if len(ok) > 1:
-        conf *= 1.0 - 10.0 ** -(levels[win] - max(levels[f] for f in ok if f != win) + 1.0)
+    if share is None and len(ok) > 1:
+        share = levels[win] - max(levels[f] for f in ok if f != win) + 1.0
+    if share is not None:
+        conf *= 1.0 - 10.0 ** -share
     # at most 1 (the winner is admitted); negative when the winner is the weaker family
     # and explains the stronger one away, hence the floor at 0
     return Decision(Verdict(win), max(0.0, float(conf)), best[win], tuple(notes))

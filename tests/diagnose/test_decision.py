@@ -105,6 +105,42 @@ def test_families_on_shared_lines_only(win, verdict):
     assert d.verdict is verdict
 
 
+SHARED = {("rolling_element", "inner_race"): 0.0, ("inner_race", "rolling_element"): 0.0}
+
+
+@pytest.mark.parametrize(("sb_inner", "sb_element", "verdict"), [
+    (9.0, 1.0, Verdict.INNER_RACE),       # only the weaker family's sidebands: it wins
+    (9.0, 6.0, Verdict.INNER_RACE),       # both confirmed, a lead of 3 decades
+    (5.0, 3.5, Verdict.ROLLING_ELEMENT),  # a lead under 2 decades: the lines' lead decides
+    (1.5, 0.0, Verdict.ROLLING_ELEMENT),  # neither confirmed: the lines' lead decides
+    (1.0, 9.0, Verdict.ROLLING_ELEMENT),  # the stronger's sidebands agree
+])
+def test_on_shared_lines_the_predicted_sidebands_decide(sb_inner, sb_element, verdict):
+    d = run([fam("rolling_element", 9.0, sidebands=sb_element),
+             fam("inner_race", 6.5, sidebands=sb_inner)], given=SHARED)
+    assert d.verdict is verdict
+    if verdict is Verdict.INNER_RACE:
+        assert d.notes[-1] == (f"inner_race and rolling_element are found only on the lines "
+                               f"they share; the sidebands their kinematics predict decide: "
+                               f"inner_race {sb_inner:.1f}, rolling_element {sb_element:.1f}")
+        # the margin over the threshold, times the sidebands' lead
+        assert d.confidence == pytest.approx((1 - 10 ** -3.5) * (1 - 10 ** -(sb_inner
+                                                                             - sb_element)))
+
+
+def test_on_shared_lines_a_family_without_resolvable_sidebands_is_not_decided_by_them():
+    # the outer race predicts no modulation (stationary outer race): the lines decide
+    d = run([fam("outer_race", 5.0), fam("inner_race", 4.0, sidebands=9.0)],
+            given={("outer_race", "inner_race"): 0.0, ("inner_race", "outer_race"): 0.0})
+    assert d.verdict is Verdict.INCONCLUSIVE
+
+
+def test_sidebands_do_not_overrule_a_family_that_survives_on_its_own_lines():
+    d = run([fam("rolling_element", 9.0, sidebands=0.0), fam("inner_race", 6.5, sidebands=9.0)],
+            given={("rolling_element", "inner_race"): 1.0, ("inner_race", "rolling_element"): 8.0})
+    assert d.verdict is Verdict.ROLLING_ELEMENT
+
+
 # --- the rules at their boundaries (each threshold is reached with >=, as documented) -----------
 
 def match(sidebands=("x",), sideband_log10_p=2.0):
