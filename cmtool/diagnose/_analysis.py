@@ -10,7 +10,6 @@ to test it again with another family's lines taken out
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -199,8 +198,3 @@ def explain_away(given: Tested, tested: Tested, cfg: DiagnosisConfig, low_hz: fl
     return match_family(tested.prepared, tested.lines, n_harmonics=cfg.n_harmonics,
                         tolerance=cfg.tolerance, sideband_orders=cfg.sideband_orders,
                         low_hz=low_hz, exclude=other)[1]
-
-
-def n_tests_correction(n_tests: int) -> float:
-    """``log10`` of the number of tests (the Bonferroni correction in decades)."""
-    return math.log10(max(n_tests, 1))
