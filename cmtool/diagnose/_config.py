@@ -74,8 +74,9 @@ class DiagnosisConfig:
         When two families are each found without the other's lines, the
         stronger is the verdict if its evidence exceeds the other's by this
         many decades (a factor of 100 in p), else the verdict is inconclusive.
-        Of two families found only on the lines they share, the one whose
-        confirmed sidebands lead the other's by as many decades wins.
+        Of two families found only on the lines they share, both predicting
+        resolvable sidebands at distinct spacings, the one whose confirmed
+        sidebands lead the other's by as many decades wins.
     min_kurtosis : float
         A family counts only in a band whose complex envelope is impulsive:
         excess kurtosis at least this (0 for Gaussian noise, -1 for a steady

@@ -18,17 +18,19 @@ are fields of :class:`DiagnosisConfig` with their sources.
    ``ambiguity_log10_p`` decades (the other is named in the notes), else the
    verdict is ``inconclusive`` naming both; if only one survives, the other's
    evidence was the shared lines and the survivor wins; if neither survives,
-   they rest on shared lines, and the lines cannot tell them apart: the
-   sidebands each predicts (rule 2) decide, where both are resolvable and one
-   family's are confirmed and lead the other's by ``ambiguity_log10_p``
-   decades; otherwise the stronger wins by that lead, or the verdict is
-   ``inconclusive``.
+   they rest on shared lines, and the sidebands each predicts (rule 2) decide
+   first: where both are predicted and resolvable, at spacings whose search
+   windows do not overlap, and one family's are confirmed and lead the other's
+   by ``ambiguity_log10_p`` decades, that family wins, however the shared
+   lines rank them; otherwise the stronger wins by that lead, or the verdict
+   is ``inconclusive``.
 4. **Nothing found** is ``healthy``, with the strongest near miss in the notes.
 
 The confidence of a claim is ``1 - 10^-(L - T)``: how many decades the
-winner's evidence ``L`` stands above the threshold ``T`` (less the
-runner-up's share); of a ``healthy`` verdict, how far below it the best
-family stays.
+winner's evidence ``L`` stands above the threshold ``T``, less each rival's
+share ``10^-(lead + 1)`` for its lead in decades (``10^-lead`` for the
+sidebands' lead where they decided); of a ``healthy`` verdict, how far below
+it the best family stays.
 """
 
 from __future__ import annotations
@@ -76,18 +78,23 @@ def _admissible(match: FamilyMatch, level: float, confirmed: bool | None,
     return True, None
 
 
-def _by_modulation(a: FamilyMatch, b: FamilyMatch, modulation: Mapping[str, float],
-                   df: Mapping[str, float], cfg: DiagnosisConfig) -> FamilyMatch | None:
+def _sideband_leader(a: FamilyMatch, b: FamilyMatch, confirmed: Mapping[str, bool | None],
+                     modulation: Mapping[str, float], cfg: DiagnosisConfig
+                     ) -> FamilyMatch | None:
     """Of two families on shared lines, the one whose predicted sidebands clearly lead.
 
-    Both must predict resolvable sidebands, the leader's must be confirmed, and
-    it must lead by ``ambiguity_log10_p`` decades; else None.
+    Both must predict resolvable sidebands, at spacings whose search windows
+    do not overlap (else they read the same bins); the leader's must be
+    confirmed and lead by ``ambiguity_log10_p`` decades; else None.
     """
-    seen = [is_confirmed(m, modulation[m.fault], cfg, df[m.fault]) for m in (a, b)]
-    if None in seen or not any(seen):
+    if confirmed[a.fault] is None or confirmed[b.fault] is None:
         return None
-    lead, other = (a, b) if a.sideband_log10_p >= b.sideband_log10_p else (b, a)
-    if lead.sideband_log10_p - other.sideband_log10_p < cfg.ambiguity_log10_p:
+    if (abs(modulation[a.fault] - modulation[b.fault])
+            <= a.sideband_window_hz + b.sideband_window_hz):
+        return None
+    lead, other = sorted((a, b), key=lambda m: m.sideband_log10_p, reverse=True)
+    if (not confirmed[lead.fault]
+            or lead.sideband_log10_p - other.sideband_log10_p < cfg.ambiguity_log10_p):
         return None
     return lead
 
@@ -117,6 +124,7 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
     notes: list[str] = []
     levels = {f: _level(m, correction) for f, m in best.items()}
     ok = []
+    confirmed: dict[str, bool | None] = {}
     for f, m in best.items():
         if not impulsive[f]:
             if levels[f] >= cfg.detection_log10_p:
@@ -125,8 +133,8 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
                              f"{cfg.min_kurtosis:g}): not a defect's impacts")
             levels[f] = min(levels[f], cfg.detection_log10_p)
             continue
-        confirmed = is_confirmed(m, modulation[f], cfg, df[f])
-        admit, why = _admissible(m, levels[f], confirmed, cfg)
+        confirmed[f] = is_confirmed(m, modulation[f], cfg, df[f])
+        admit, why = _admissible(m, levels[f], confirmed[f], cfg)
         if why:
             notes.append(why)
         if admit:
@@ -155,7 +163,7 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
         return Decision(Verdict.HEALTHY, float(conf), best[near], tuple(notes))
     ok.sort(key=levels.__getitem__, reverse=True)
     win = ok[0]
-    share = None  # the decades by which the winner's evidence leads the runner-up's
+    by_sidebands = None
     if len(ok) > 1:
         run = ok[1]
         run_given = explain_away(best[win], best[run])
@@ -171,11 +179,10 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
             notes.append(f"a weaker {run} family ({levels[run]:.1f}) is found too, "
                          f"also without the lines of {win}")
         elif not run_left and not win_left:
-            by_sidebands = _by_modulation(best[win], best[run], modulation, df, cfg)
+            by_sidebands = _sideband_leader(best[win], best[run], confirmed, modulation, cfg)
             if by_sidebands is not None:
                 if by_sidebands.fault != win:
                     win, run = run, win
-                share = best[win].sideband_log10_p - best[run].sideband_log10_p
                 notes.append(f"{win} and {run} are found only on the lines they share; the "
                              f"sidebands their kinematics predict decide: {win} "
                              f"{best[win].sideband_log10_p:.1f}, {run} "
@@ -192,10 +199,13 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
             notes.append(f"{run} ({levels[run]:.1f}) is explained by the lines of {win}")
     margin = levels[win] - thr
     conf = 1.0 - 10.0 ** -margin
-    if share is None and len(ok) > 1:
-        share = levels[win] - max(levels[f] for f in ok if f != win) + 1.0
-    if share is not None:
-        conf *= 1.0 - 10.0 ** -share
+    # each rival's share: 10^-lead, the lead in decades (plus one for the lines)
+    leads = [levels[win] - levels[f] + 1.0 for f in ok
+             if f != win and not (by_sidebands is not None and f == run)]
+    if by_sidebands is not None:
+        leads.append(best[win].sideband_log10_p - best[run].sideband_log10_p)
+    if leads:
+        conf *= 1.0 - 10.0 ** -min(leads)
     # at most 1 (the winner is admitted); negative when the winner is the weaker family
     # and explains the stronger one away, hence the floor at 0
     return Decision(Verdict(win), max(0.0, float(conf)), best[win], tuple(notes))

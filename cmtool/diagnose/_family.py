@@ -107,6 +107,8 @@ class FamilyMatch:
         tried); larger is stronger.
     sideband_log10_p : float
         ``-log10`` of the sidebands' combined p-value (0 when none predicted).
+    sideband_window_hz : float
+        Half width of each sideband's search window [Hz] (0 when none predicted).
     strength_db : float
         Mean ratio over the floor of the harmonics tested [dB].
     kurtosis : float
@@ -118,6 +120,7 @@ class FamilyMatch:
     scale: float
     log10_p: float
     sideband_log10_p: float
+    sideband_window_hz: float
     strength_db: float
     kurtosis: float
     spectrum: BandSpectrum
@@ -371,6 +374,7 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     labels: tuple[str, ...] = ()
     sb_hz = sb_v = sb_p = np.zeros(0)
     sb_log10 = 0.0
+    half = 0
     if fm > 0:
         # the modulation rate is known to about 1 % (more where the speeds drift apart)
         half = 1 + int(lines.modulation_spread * fm / df)
@@ -386,7 +390,8 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     strength = float(10 * np.log10(np.mean(np.maximum(tested, 1e-12)))) if tested.size else 0.0
     spec = prep.specs[b]
     return b, FamilyMatch(fault=lines.fault, band=spec.band, scale=s, log10_p=level,
-                          sideband_log10_p=sb_log10, strength_db=strength,
+                          sideband_log10_p=sb_log10, sideband_window_hz=half * df,
+                          strength_db=strength,
                           kurtosis=spec.kurtosis, spectrum=spec, _harmonic_hz=k * s * f0,
                           _harmonic_values=hv, _harmonic_p=hp, _sideband_labels=labels,
                           _sideband_hz=sb_hz, _sideband_values=sb_v, _sideband_p=sb_p)

@@ -17,11 +17,12 @@ def fam(fault, level, *, sidebands=None, kurtosis=2.0, untested=()):
     sb = MOD[fault] > 0
     return SimpleNamespace(fault=fault, log10_p=level,
                            sideband_log10_p=(5.0 if sidebands is None else sidebands) if sb else 0,
+                           sideband_window_hz=0.1 if sb else 0.0,  # one bin of 0.1 Hz
                            sidebands=("x",) if sb else (), kurtosis=kurtosis,
                            untested_low=untested)
 
 
-def run(families, *, impulsive=None, given=None):
+def run(families, *, impulsive=None, given=None, cfg=CFG, modulation=MOD):
     best = {f.fault: f for f in families}
     imp = {f: True for f in best} if impulsive is None else impulsive
 
@@ -29,8 +30,8 @@ def run(families, *, impulsive=None, given=None):
         level = (given or {}).get((a.fault, b.fault), 0.0)
         return SimpleNamespace(log10_p=level)
 
-    return decide(best, correction=0.0, modulation=MOD, df={f: 0.1 for f in best},
-                  impulsive=imp, cfg=CFG, explain_away=explain_away)
+    return decide(best, correction=0.0, modulation=modulation, df={f: 0.1 for f in best},
+                  impulsive=imp, cfg=cfg, explain_away=explain_away)
 
 
 def test_nothing_found_is_healthy_with_the_near_miss_noted():
@@ -108,31 +109,65 @@ def test_families_on_shared_lines_only(win, verdict):
 SHARED = {("rolling_element", "inner_race"): 0.0, ("inner_race", "rolling_element"): 0.0}
 
 
-@pytest.mark.parametrize(("sb_inner", "sb_element", "verdict"), [
-    (9.0, 1.0, Verdict.INNER_RACE),       # only the weaker family's sidebands: it wins
-    (9.0, 6.0, Verdict.INNER_RACE),       # both confirmed, a lead of 3 decades
-    (5.0, 3.5, Verdict.ROLLING_ELEMENT),  # a lead under 2 decades: the lines' lead decides
-    (1.5, 0.0, Verdict.ROLLING_ELEMENT),  # neither confirmed: the lines' lead decides
-    (1.0, 9.0, Verdict.ROLLING_ELEMENT),  # the stronger's sidebands agree
+def shared_pair(element, inner, *, sb_element, sb_inner, **kw):
+    return run([fam("rolling_element", element, sidebands=sb_element),
+                fam("inner_race", inner, sidebands=sb_inner)], given=SHARED, **kw)
+
+
+def by_sidebands_note(win, sb_win, run_, sb_run):
+    return (f"{win} and {run_} are found only on the lines they share; the sidebands their "
+            f"kinematics predict decide: {win} {sb_win:.1f}, {run_} {sb_run:.1f}")
+
+
+@pytest.mark.parametrize(("sb_inner", "sb_element"), [
+    (9.0, 1.0),   # only the weaker family's sidebands are confirmed
+    (9.0, 6.0),   # both are, with a lead of 3 decades
+    (7.0, 5.0),   # a lead of exactly ambiguity_log10_p
 ])
-def test_on_shared_lines_the_predicted_sidebands_decide(sb_inner, sb_element, verdict):
-    d = run([fam("rolling_element", 9.0, sidebands=sb_element),
-             fam("inner_race", 6.5, sidebands=sb_inner)], given=SHARED)
-    assert d.verdict is verdict
-    if verdict is Verdict.INNER_RACE:
-        assert d.notes[-1] == (f"inner_race and rolling_element are found only on the lines "
-                               f"they share; the sidebands their kinematics predict decide: "
-                               f"inner_race {sb_inner:.1f}, rolling_element {sb_element:.1f}")
-        # the margin over the threshold, times the sidebands' lead
-        assert d.confidence == pytest.approx((1 - 10 ** -3.5) * (1 - 10 ** -(sb_inner
-                                                                             - sb_element)))
+def test_on_shared_lines_the_weaker_family_wins_by_its_sidebands(sb_inner, sb_element):
+    d = shared_pair(9.0, 6.5, sb_element=sb_element, sb_inner=sb_inner)
+    assert d.verdict is Verdict.INNER_RACE
+    assert d.notes[-1] == by_sidebands_note("inner_race", sb_inner, "rolling_element", sb_element)
+    # the margin over the threshold, times the sidebands' lead (not the lines')
+    assert d.confidence == pytest.approx((1 - 10 ** -3.5) * (1 - 10 ** -(sb_inner - sb_element)))
 
 
-def test_on_shared_lines_a_family_without_resolvable_sidebands_is_not_decided_by_them():
-    # the outer race predicts no modulation (stationary outer race): the lines decide
+def test_on_shared_lines_sidebands_settle_a_pair_the_lines_cannot():
+    # a lead of 1 decade in the lines is not enough; 7 decades in the sidebands are
+    d = shared_pair(7.0, 6.0, sb_element=9.0, sb_inner=2.0)
+    assert d.verdict is Verdict.ROLLING_ELEMENT
+    assert d.notes[-1] == by_sidebands_note("rolling_element", 9.0, "inner_race", 2.0)
+    assert d.confidence == pytest.approx((1 - 10 ** -4.0) * (1 - 10 ** -7.0))
+
+
+@pytest.mark.parametrize(("sb_inner", "sb_element", "kw"), [
+    (7.0, 5.0 + 1e-9, {}),   # a lead just under ambiguity_log10_p
+    (1.5, 0.0, {}),          # a lead under it, neither confirmed
+    # the leader's sidebands not confirmed: a lead alone does not decide
+    (3.0, 0.0, {"cfg": DiagnosisConfig(modulation_log10_p=4.0)}),
+    # spacings closer than the two search windows: the same bins, nothing to compare
+    (9.0, 1.0, {"modulation": {**MOD, "rolling_element": 30.15}}),
+])
+def test_on_shared_lines_the_lines_decide_where_the_sidebands_do_not(sb_inner, sb_element, kw):
+    d = shared_pair(9.0, 6.5, sb_element=sb_element, sb_inner=sb_inner, **kw)
+    assert d.verdict is Verdict.ROLLING_ELEMENT
+    assert d.notes[-1] == "inner_race (6.5) shares its lines with the stronger rolling_element"
+    assert d.confidence == pytest.approx((1 - 10 ** -6.0) * (1 - 10 ** -3.5))
+
+
+def test_on_shared_lines_a_family_without_predicted_sidebands_is_not_decided_by_them():
+    # the outer race predicts no modulation (a stationary outer race): the lines decide
     d = run([fam("outer_race", 5.0), fam("inner_race", 4.0, sidebands=9.0)],
             given={("outer_race", "inner_race"): 0.0, ("inner_race", "outer_race"): 0.0})
     assert d.verdict is Verdict.INCONCLUSIVE
+
+
+def test_a_third_family_still_shares_in_a_sideband_decision():
+    d = run([fam("rolling_element", 9.0, sidebands=1.0), fam("inner_race", 6.5, sidebands=9.0),
+             fam("outer_race", 6.4)], given=SHARED)
+    assert d.verdict is Verdict.INNER_RACE
+    # the outer race, 0.1 decade behind, weighs more than the sidebands' lead of 8
+    assert d.confidence == pytest.approx((1 - 10 ** -3.5) * (1 - 10 ** -1.1))
 
 
 def test_sidebands_do_not_overrule_a_family_that_survives_on_its_own_lines():
