@@ -51,7 +51,7 @@ def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
 
 def check_finite_number(name: str, value: Any) -> float:
     """Return ``value`` as a finite float, else raise."""
-    if isinstance(value, bool):
+    if isinstance(value, bool) or np.iscomplexobj(value):  # float() drops an imaginary part
         raise invalid(name, "finite numbers", value)
     try:
         out = float(value)
@@ -79,16 +79,20 @@ def check_fs(fs: Any) -> float:
     return check_positive("fs", fs)
 
 
-def check_int(name: str, value: Any, *, minimum: int | None = None) -> int:
-    """Return ``value`` as an int (>= ``minimum``), else raise."""
-    allowed = "integers" if minimum is None else f"integers >= {minimum}"
+def check_int(name: str, value: Any, *, minimum: int | None = None,
+              maximum: int | None = None) -> int:
+    """Return ``value`` as an int (in ``[minimum, maximum]``), else raise."""
+    allowed = ("integers" if minimum is None and maximum is None
+               else f"integers >= {minimum}" if maximum is None
+               else f"integers <= {maximum}" if minimum is None
+               else f"integers from {minimum} to {maximum}")
     if isinstance(value, bool) or not isinstance(value, int | np.integer):
         if isinstance(value, float | np.floating) and float(value).is_integer():
             value = int(value)
         else:
             raise invalid(name, allowed, value)
     value = int(value)
-    if minimum is not None and value < minimum:
+    if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
         raise invalid(name, allowed, value)
     return value
 

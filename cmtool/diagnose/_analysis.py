@@ -59,6 +59,9 @@ def plan(ff: FaultFrequencies, fs: float, n: int, cfg: DiagnosisConfig) -> Plan:
         return _with(empty, f"the recording holds {duration * f0min:.1f} periods of the lowest "
                             f"fault line ({f0min:.2f} Hz); at least {cfg.min_cycles:g} are needed")
     seg = int(cfg.segment_seconds * fs)
+    if seg < 2:
+        return _with(empty, f"a segment of {cfg.segment_seconds:g} s holds {seg} samples at "
+                            f"{fs:g} Hz; at least 2 are needed (segment_seconds)")
     seg_n = min(n, seg)
     df = fs / seg_n
     if df > 0.25 * f0min:

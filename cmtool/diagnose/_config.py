@@ -29,6 +29,14 @@ PREPROCESS_CHAINS = ("none", "synchronous", "cepstrum", "mmf-wavelet")
 """Pre-processing chains (see :mod:`cmtool.diagnose._conditioning`)."""
 
 
+# Bounds that keep a configuration's cost finite: a defect's envelope spectrum
+# holds a handful of harmonics and sideband orders (Randall & Antoni 2011), and
+# level 7 already reads bands of fs/256.
+_MAX_HARMONICS = 20
+_MAX_SIDEBAND_ORDERS = 10
+_MAX_LEVEL = 7
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class DiagnosisConfig:
     """Every tunable of :func:`~cmtool.diagnose.diagnose`, frozen.
@@ -47,16 +55,16 @@ class DiagnosisConfig:
         comparison in ``docs/diagnosis.md``.
     n_harmonics : int
         Harmonics of each fault line tested (K). 5, as in the envelope-analysis
-        literature (Randall & Antoni 2011).
+        literature (Randall & Antoni 2011). At most 20.
     tolerance : float
         Half-range of the family's common scale: random slip of 1-2 %
         (Randall & Antoni 2011) and a speed reading off by up to 0.5 %.
     sideband_orders : int
         Sidebands ``+-1 .. +-n`` of each harmonic that belong to the family
-        (taken out of the reference bins of its test).
+        (taken out of the reference bins of its test). At most 10.
     max_level : int
         Depth of the 1/3-binary tree of demodulation bands (level k: bands of
-        ``fs / 2**(k+1)``). 4 gives up to 52 bands, the narrowest fs/32.
+        ``fs / 2**(k+1)``). 4 gives up to 52 bands, the narrowest fs/32. At most 7.
     detection_log10_p : float
         A family is found when ``-log10`` of its p-value, corrected for the
         bands, hypotheses and channels tried, reaches this: 3 is a 1e-3 false
@@ -126,12 +134,13 @@ class DiagnosisConfig:
 
     def __post_init__(self) -> None:
         check_option("preprocess", self.preprocess, PREPROCESS_CHAINS)
-        check_int("n_harmonics", self.n_harmonics, minimum=3)
+        check_int("n_harmonics", self.n_harmonics, minimum=3, maximum=_MAX_HARMONICS)
         tol = check_positive("tolerance", self.tolerance)
         if tol >= 0.1:
             raise invalid("tolerance", "relative tolerances in (0, 0.1)", tol)
-        check_int("sideband_orders", self.sideband_orders, minimum=0)
-        check_int("max_level", self.max_level, minimum=0)
+        check_int("sideband_orders", self.sideband_orders, minimum=0,
+                  maximum=_MAX_SIDEBAND_ORDERS)
+        check_int("max_level", self.max_level, minimum=0, maximum=_MAX_LEVEL)
         check_positive("detection_log10_p", self.detection_log10_p)
         check_positive("modulation_log10_p", self.modulation_log10_p)
         strong = check_positive("strong_log10_p", self.strong_log10_p)

@@ -115,6 +115,11 @@ def _trend_channel(channels: tuple[Any, ...], wanted: str | None) -> int:
                          f"(units {', '.join(c.unit for c in channels)}).")
 
 
+def _indicator_samples(fs: float) -> int:
+    # the first _INDICATOR_SECONDS, and at least the two samples an indicator needs
+    return max(int(_INDICATOR_SECONDS * fs), 2)
+
+
 def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
     """Return (result, identity, indicators, trended channel) of the job's file."""
     import numpy as np
@@ -130,10 +135,10 @@ def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
             condition = _condition(job, handle.condition)
             if handle.n_samples <= cfg.max_memory_samples:
                 source: Any = handle.read()
-                x = source.channel_si(row)[:int(_INDICATOR_SECONDS * source.fs)]
+                x = source.channel_si(row)[:_indicator_samples(source.fs)]
             else:
                 source = handle
-                stop = min(handle.n_samples, int(_INDICATOR_SECONDS * handle.fs))
+                stop = min(handle.n_samples, _indicator_samples(handle.fs))
                 x = np.asarray(handle.channel_view(row)[:stop], dtype=np.float64) \
                     * handle.channels[row].to_si
             result = diagnose(source, bearing=job.bearing, condition=condition,
@@ -145,7 +150,7 @@ def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
         row = _trend_channel(rec.channels, job.channel)
         result = diagnose(rec, bearing=job.bearing, condition=_condition(job, rec.condition),
                           channel=job.channel, config=cfg, speed=_speed(job, rec))
-        x = rec.channel_si(row)[:int(_INDICATOR_SECONDS * rec.fs)]
+        x = rec.channel_si(row)[:_indicator_samples(rec.fs)]
         fs, name = rec.fs, rec.channels[row].name
     return result, ident, trend_indicators(x, fs), name
 

@@ -43,6 +43,9 @@ def _families(ax: Any, result: Any, top: float, fmax: float, unit: float = 1.0) 
                     ax.axvline(s.expected_hz / unit, color=colour, lw=0.6, ls="--", alpha=0.6)
 
 
+_MAX_SHAFT_MARKS = 300
+
+
 def _shafts(ax: Any, result: Any, fmax: float, bottom: float) -> None:
     """Mark the harmonics of each turning race along the axis: 1X, 2X, ..."""
     ff = result.fault_frequencies
@@ -50,7 +53,9 @@ def _shafts(ax: Any, result: Any, fmax: float, bottom: float) -> None:
                             ("outer", abs(ff.outer_race_hz), "^")):
         if f <= 0:
             continue
-        m = np.arange(1, int(fmax / f) + 1)
+        # past a few hundred the marks merge into a line (and a race barely turning
+        # would ask for billions)
+        m = np.arange(1, int(min(fmax / f, _MAX_SHAFT_MARKS)) + 1)
         if m.size == 0:
             continue
         ax.plot(m * f, np.full(m.size, bottom), ls="none", marker=marker, ms=4, color="0.4",

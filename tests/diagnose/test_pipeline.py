@@ -12,6 +12,7 @@ import pytest
 from cmtool import Channel, OperatingCondition, Recording, get_bearing
 from cmtool.diagnose import DiagnosisConfig, Verdict, diagnose
 from cmtool.exceptions import InvalidParameterError, RecordingError
+from cmtool.io import read_recording
 
 from .conftest import recording, scaled
 
@@ -166,7 +167,9 @@ def test_config_is_frozen_and_validated(tmp_path):
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.tolerance = 0.1  # type: ignore[misc]
     for key, value in [("tolerance", 0.5), ("preprocess", "fft"), ("strong_log10_p", 1.0),
-                       ("width", "model"), ("level_thresholds_mm", (1.0, 0.3))]:
+                       ("width", "model"), ("level_thresholds_mm", (1.0, 0.3)),
+                       # bounds that keep the cost finite
+                       ("sideband_orders", 11), ("n_harmonics", 21), ("max_level", 8)]:
         with pytest.raises(InvalidParameterError, match=f"'{key}'"):
             DiagnosisConfig(**{key: value})
     good = tmp_path / "cfg.toml"
@@ -181,3 +184,26 @@ def test_config_is_frozen_and_validated(tmp_path):
 
 def test_verdicts_are_the_documented_classes():
     assert {v.value for v in Verdict} == {*FAULTS, "inconclusive"}
+
+
+def test_a_segment_without_samples_is_inconclusive_not_a_crash(sample_dir):
+    rec = read_recording(sample_dir / "outer_race_co_rotation.h5")
+    r = diagnose(rec, config=DiagnosisConfig(segment_seconds=1e-9))
+    assert r.fault is Verdict.INCONCLUSIVE
+    assert r.notes[-1] == ("inconclusive: a segment of 1e-09 s holds 0 samples at 25600 Hz; "
+                           "at least 2 are needed (segment_seconds)")
+
+
+def test_the_plot_marks_a_few_hundred_race_harmonics_at_most(sample_dir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rec = read_recording(sample_dir / "outer_race_co_rotation.h5")
+    # a race barely turning would put billions of its harmonics under the spectrum
+    r = diagnose(rec, condition=OperatingCondition.from_rpm(1e-9, 0.0))
+    fig, ax = plt.subplots()
+    r.plot(ax)
+    marks = [ln for ln in ax.get_lines() if "race speed harmonics" in str(ln.get_label())]
+    assert marks and all(len(ln.get_xdata()) <= 300 for ln in marks)
+    plt.close(fig)
