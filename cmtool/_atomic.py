@@ -73,8 +73,9 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
     Raises
     ------
     InvalidParameterError
-        If ``path`` is an existing folder, its parent folder is missing or not a
-        folder, or it names an existing file and ``overwrite`` is False.
+        If ``path`` is an existing folder, device, pipe or socket, its parent
+        folder is missing or not a folder, or it names an existing file and
+        ``overwrite`` is False.
     """
     path = Path(path)
     if path.name in ("", ".", ".."):
@@ -89,6 +90,9 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
     if not parent.is_dir():
         raise InvalidParameterError(f"{_display(parent)} is not a folder, so the output "
                                     f"{_display(path)} cannot be written.")
+    if path.exists() and not path.is_file():
+        raise InvalidParameterError(f"Output {_display(path)} is a device, pipe or socket, "
+                                    "not a file; refusing to replace it.")
     if (path.exists() or path.is_symlink()) and not overwrite:
         raise InvalidParameterError(f"{_display(path)} exists; refusing to overwrite it "
                                     "(pass --overwrite, or overwrite=True).")

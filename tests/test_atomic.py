@@ -257,3 +257,11 @@ def test_a_killed_writer_leaves_no_final_file(tmp_path, sig):
         write_bytes_atomic(target, b"done")  # ... the next write cleans up
         assert part_files(target) == []
         assert target.read_bytes() == b"done"
+
+
+def test_a_pipe_is_never_replaced_even_with_overwrite(tmp_path):
+    fifo = tmp_path / "out.h5"
+    os.mkfifo(fifo)
+    with pytest.raises(InvalidParameterError, match="is a device, pipe or socket, not a file"):
+        check_output_path(fifo, overwrite=True)
+    assert fifo.is_fifo()

@@ -8,12 +8,10 @@ import math
 import sys
 from pathlib import Path
 
-from .._atomic import check_output_path
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError
 
 __all__ = [
-    "IMAGE_FORMATS",
     "MAX_SEED",
     "add_bearing_arguments",
     "bearing_from_args",
@@ -29,7 +27,6 @@ __all__ = [
 MAX_SEED = 2**63 - 1
 #: Figure formats that matplotlib writes with its own backends and Pillow alone
 #: (no LaTeX for pgf, no AVIF-enabled Pillow, no raw RGBA dumps).
-IMAGE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
 
 
 def finite_float(text: str) -> float:
@@ -70,18 +67,15 @@ def seed_int(text: str) -> int:
 
 
 def image_output(path: str, *, overwrite: bool, option: str = "--plot") -> Path:
-    """Return ``path`` if a figure may be written there, else raise (before any work).
+    """Return ``path`` if a PNG may be written there, else raise (before any work).
 
-    The suffix must name an image format of :data:`IMAGE_FORMATS`; the folder
+    The name must end in ``.png`` (the plot is rendered as PNG); the folder
     must exist; an existing file needs ``--overwrite``.
     """
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if suffix not in IMAGE_FORMATS:
-        got = f"'.{suffix}'" if suffix else "no suffix"
-        raise InvalidParameterError(f"{option} {path}: {got} is not an image format; use "
-                                    f"one of .{', .'.join(IMAGE_FORMATS)}.")
+    from ..monitor._output import check_output
+
     try:
-        return check_output_path(path, overwrite=overwrite)
+        return check_output(path, suffixes=(".png",), overwrite=overwrite, what="plot")
     except InvalidParameterError as exc:
         raise InvalidParameterError(f"{option}: {exc}") from None
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import re
 from pathlib import Path
@@ -39,17 +40,32 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.set_defaults(run=run)
 
 
+_MAX_SLUG = 64
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+
+
 def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-") or "asset"
+    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-") or "asset"
+    # a file name has a length limit; the digest keeps long names apart
+    return slug if len(slug) <= _MAX_SLUG else f"{slug[:_MAX_SLUG - 9]}-{_digest(text)}"
 
 
 def plot_paths(plot: str, labels: list[tuple[str, str]]) -> list[Path]:
-    """Return the PNG of each (asset, measurement point) under the naming rule of --plot."""
+    """Return the PNG of each (asset, measurement point) under the naming rule of --plot.
+
+    Names that differ only in characters a file name cannot hold ('p/1', 'p:1')
+    get a digest of the exact name, so that no plot replaces another.
+    """
     base = Path(plot)
     if len(labels) == 1:
         return [base]
-    return [base.with_name(f"{base.stem}_{_slug(a)}{'_' + _slug(m) if m else ''}"
-                           f"{base.suffix or '.png'}") for a, m in labels]
+    stems = [f"{_slug(a)}{'_' + _slug(m) if m else ''}" for a, m in labels]
+    stems = [f"{s}-{_digest(a + chr(0) + m)}" if stems.count(s) > 1 else s
+             for s, (a, m) in zip(stems, labels, strict=True)]
+    return [base.with_name(f"{base.stem}_{s}{base.suffix or '.png'}") for s in stems]
 
 
 def _write_plots(result: Any, plot: str, overwrite: bool) -> list[Path]:

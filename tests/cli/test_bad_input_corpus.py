@@ -137,6 +137,15 @@ def files(tmp_path, sample_dir):
     f["nonempty"] = tmp_path / "nonempty"
     f["nonempty"].mkdir()
     (f["nonempty"] / "notes.txt").write_text("mine")
+    f["fs_tiny"] = write_valid_h5(tmp_path / "fs_tiny.h5")
+    with h5py.File(f["fs_tiny"], "a") as h:
+        h.attrs["fs"] = 0.01  # a segment of 60 s holds no sample
+    f["config_orders"] = tmp_path / "orders.toml"
+    f["config_orders"].write_text("sideband_orders = 1000\n")
+    f["out_fifo"] = tmp_path / "out_fifo.h5"
+    os.mkfifo(f["out_fifo"])
+    f["mat_plain"] = tmp_path / "plain.mat"
+    scipy.io.savemat(f["mat_plain"], {"sig": np.sin(np.arange(3000.0))})
     f["report_dir"] = tmp_path / "report"
     f["report_dir"].mkdir()
     (f["report_dir"] / "report.md").write_text("an earlier report")
@@ -157,10 +166,10 @@ ISSUE = {
         "is an existing folder, not a file name"),
     "--plot out.xyz": (
         lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "out.xyz"],
-        "'.xyz' is not an image format"),
+        "out.xyz' must end in .png"),
     "--plot rec.h5": (
         lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "rec2.h5"],
-        "'.h5' is not an image format"),
+        "rec2.h5' must end in .png"),
     "--plot nodir/x.png": (
         lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "nodir" / "x.png"],
         "nodir' of the output"),
@@ -187,6 +196,21 @@ ISSUE = {
 }
 
 OWN = {
+    "diagnose at a sample rate whose segment holds no sample": (
+        lambda f: ["diagnose", f["fs_tiny"], "--json"], OK),
+    "sideband_orders 1000 in --config": (
+        lambda f: ["diagnose", f["rec"], "--config", f["config_orders"]],
+        "'sideband_orders' parameter. Allowed values are integers from 0 to 10"),
+    "convert onto a FIFO with --overwrite": (
+        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["out_fifo"], "--overwrite"],
+        "is a device, pipe or socket, not a file"),
+    "convert onto its own input": (
+        lambda f: ["convert", f["mat_plain"], "--fs", "1000", "-o", f["mat_plain"],
+                   "--overwrite"],
+        "the output is the input file"),
+    "--plot out.pdf (the plot is a PNG)": (
+        lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "out.pdf"],
+        "out.pdf' must end in .png"),
     # inspect
     "inspect a missing file": (lambda f: ["inspect", f["tmp"] / "nope.h5"], "No such file"),
     "inspect a folder": (lambda f: ["inspect", f["dir"]], "is a directory, not a recording"),
@@ -335,7 +359,7 @@ OWN = {
     "diagnose an unknown bearing": (lambda f: ["diagnose", f["rec"], "--bearing", "nx42"],
                                     "Unknown bearing 'nx42'"),
     "diagnose --plot without a suffix": (
-        lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "plot"], "no suffix"),
+        lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "plot"], "plot' must end in .png"),
     "diagnose --plot onto a folder": (
         lambda f: ["diagnose", f["rec"], "--plot", f["dir_png"], "--overwrite"],
         "is an existing folder, not a file name"),

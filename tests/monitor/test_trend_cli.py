@@ -139,3 +139,15 @@ def test_report_is_written_and_exit_codes_follow_fail_on(history, capsys, tmp_pa
     assert_one_line_error(code, err, "exists; refusing to overwrite")
     code, _, err = run(capsys, "report", str(history), "-o", str(tmp_path / "r.pdf"))
     assert_one_line_error(code, err, "must end in .html")
+
+
+def test_assets_whose_names_differ_only_in_unsafe_characters_get_their_own_plots():
+    from cmtool.cli.trend_cmd import plot_paths
+
+    names = [("p/1", "DE"), ("p 1", "DE"), ("p:1", "DE"), ("p_1", "DE"), ("x" * 300, "")]
+    paths = plot_paths("cp.png", names)
+    assert len(set(paths)) == len(paths)
+    assert paths[3].name == "cp_p_1_DE.png"  # a name without a twin keeps its plain slug
+    assert all(p.parent.name == "" or p.parent == paths[0].parent for p in paths)
+    assert max(len(p.name) for p in paths) <= 80  # a file name has a length limit
+    assert plot_paths("cp.png", names) == paths  # the same names give the same files
