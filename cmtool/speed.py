@@ -315,7 +315,7 @@ class SpeedProfile:
         try:
             if path.exists() and not path.is_file():
                 raise InvalidParameterError(f"Cannot read the {where}: not a regular file.")
-            text = path.read_text(encoding="utf-8")
+            text = path.read_text(encoding="utf-8-sig")  # Excel writes a BOM
         except FileNotFoundError:
             raise InvalidParameterError(f"No such file: the {where}.") from None
         except (OSError, UnicodeDecodeError) as exc:

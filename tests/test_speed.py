@@ -223,3 +223,10 @@ def test_to_dict_is_json_safe(profile):
     d = json.loads(json.dumps(profile.to_dict()))
     assert d["range_hz"] == [[10.0, 20.0], [-9.5, -4.0]]
     assert set(d["sign_changes_s"]) == {"inner_race", "outer_race"}
+
+
+def test_a_profile_written_by_excel_with_a_byte_order_mark_is_read(tmp_path):
+    path = tmp_path / "runup.csv"
+    path.write_bytes("\ufefft_s,inner_rpm,outer_rpm\n0,600,0\n10,1200,0\n".encode())
+    p = SpeedProfile.from_csv(path)
+    assert p.n_knots == 2 and p.speed_at(5.0)[0] == pytest.approx(15.0)

@@ -48,7 +48,7 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             # a header without rows is reported below as "no samples"
             warnings.filterwarnings("ignore", "loadtxt: input contained no data")
             data = np.loadtxt(path, dtype=np.float64, delimiter=delimiter, skiprows=skip,
-                              ndmin=2, encoding="utf-8")
+                              ndmin=2, encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path.name}: cannot read as text ({exc}).") from None
     except ValueError as exc:
@@ -80,7 +80,7 @@ def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, s
     The header is the first line that is neither blank nor a ``#`` comment,
     if it is not numeric.
     """
-    with open(path, encoding="utf-8") as fh:
+    with open(path, encoding="utf-8-sig") as fh:  # a BOM (Excel) is not part of a name
         lines = (raw.split("#", 1)[0] for raw in fh)
         found = next(((i, ln) for i, ln in enumerate(lines) if ln.strip()), None)
     if found is None:

@@ -96,10 +96,32 @@ def is_mat73(path: str | Path) -> bool:
         return False
 
 
+def _is_v4(path: Path) -> bool:
+    """Whether a .mat file starts like a MATLAB v4 matrix (v4 files have no header).
+
+    The first 20 bytes are the matrix's int32 fields type (MOPT digits), rows,
+    columns, imaginary flag and name length, in either byte order.
+    """
+    if path.suffix.lower() != ".mat":
+        return False
+    with open(path, "rb") as fh:
+        head = fh.read(20)
+    if len(head) < 20:
+        return False
+    for order in "<>":
+        mopt, rows, cols, imag, namlen = struct.unpack(f"{order}5i", head)
+        m, o, p, t = mopt // 1000, mopt // 100 % 10, mopt // 10 % 10, mopt % 10
+        if (0 <= mopt and m <= 4 and o == 0 and p <= 5 and t <= 2 and rows >= 0 and cols >= 0
+                and imag in (0, 1) and 0 < namlen <= 64):
+            return True
+    return False
+
+
 def is_mat(path: str | Path) -> bool:
-    """Return True if ``path`` starts with the header of a MATLAB v5-v7.3 file."""
+    """Return True if ``path`` is a MATLAB file (v5-v7.3 by the header, v4 by its first matrix)."""
+    path = Path(path)
     try:
-        return _header(Path(path)) in (_HEADER_V5, _HEADER_V73)
+        return _header(path) in (_HEADER_V5, _HEADER_V73) or _is_v4(path)
     except OSError:
         return False
 

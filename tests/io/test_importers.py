@@ -90,3 +90,11 @@ def test_format_that_needs_the_sample_rate_says_so(tmp_path):
     with pytest.raises(RecordingError, match="does not store its sample rate.*cmtool convert"):
         read_recording(path)
     assert read_recording(path, fs=12000.0).fs == 12000.0
+
+
+def test_a_byte_order_mark_is_not_part_of_the_first_name(tmp_path):
+    path = tmp_path / "excel.csv"
+    path.write_bytes("\ufeffa,b\n1,2\n3,4\n".encode())
+    assert [c.name for c in read_csv(path, fs=100.0).channels] == ["a", "b"]
+    path.write_bytes("\ufeff1,2\n3,4\n".encode())  # no header: the data start at once
+    np.testing.assert_array_equal(read_csv(path, fs=100.0).data, [[1, 3], [2, 4]])

@@ -225,3 +225,28 @@ def test_damage_that_crashed_scipy_is_refused_first(tmp_path, changes, match):
     path.write_bytes(_edit(_v5_bytes(), **changes))
     with pytest.raises(RecordingError, match=match):
         read_mat(path, fs=1.0, variable="sig")
+
+
+@pytest.mark.parametrize("complex_data", [False, True])
+def test_a_v4_file_is_detected_by_its_first_matrix(tmp_path, complex_data):
+    x = np.sin(np.arange(3000.0))
+    path = tmp_path / "v4.mat"
+    scipy.io.savemat(path, {"sig": x + 1j * x if complex_data else x}, format="4")
+    assert detect_format(path) == "mat"
+    if not complex_data:
+        rec = read_recording(path, fs=1000.0)
+        np.testing.assert_array_equal(rec.data[0], x)
+
+
+def test_zeros_named_mat_are_not_taken_for_v4(tmp_path):
+    path = tmp_path / "zeros.mat"
+    path.write_bytes(bytes(40))  # a name length of 0 cannot be
+    with pytest.raises(RecordingError, match="unknown recording format"):
+        detect_format(path)
+
+
+def test_a_complex_sample_rate_is_refused(tmp_path):
+    path = tmp_path / "m.mat"
+    scipy.io.savemat(path, {"sig": np.ones(3000), "fs": 12000 + 1j})
+    with pytest.raises(RecordingError, match=r"sample rate fs = \(12000\+1j\) is not a positive"):
+        read_recording(path)
