@@ -1,4 +1,6 @@
 import json
+import os
+import shutil
 import subprocess
 import sys
 
@@ -124,3 +126,14 @@ def test_python_dash_m():
     proc = subprocess.run([sys.executable, "-m", "cmtool", "--version"], capture_output=True,
                           text=True, check=False)
     assert proc.returncode == 0 and __version__ in proc.stdout
+
+
+def test_a_file_name_the_terminal_cannot_show_is_printed_escaped(tmp_path, sample_dir):
+    path = tmp_path / "ü ñ.h5"
+    shutil.copy(sample_dir / "outer_race_co_rotation.h5", path)
+    env = {**os.environ, "PYTHONIOENCODING": "ascii"}
+    proc = subprocess.run([sys.executable, "-m", "cmtool", "inspect", str(path)], env=env,
+                          capture_output=True, text=True, encoding="ascii",
+                          errors="replace", timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "\\xfc \\xf1.h5: 2 channel(s)" in proc.stdout

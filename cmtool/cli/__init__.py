@@ -114,6 +114,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``cmtool`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
     command = ["cmtool"]
     received: list[int] = []
+    # a file name the terminal's encoding cannot show is written escaped, as on stderr
+    reconfigure = getattr(sys.stdout, "reconfigure", None)
+    if reconfigure is not None:
+        reconfigure(errors="backslashreplace")
     try:
         with unix_signals() as received:
             code = _run(argv, command)

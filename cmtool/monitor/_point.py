@@ -9,6 +9,7 @@ from datetime import datetime
 from types import MappingProxyType
 from typing import Any
 
+from ..diagnose._results import SeverityLevel, Verdict
 from ..exceptions import RecordingError
 from ._config import FAMILIES
 from ._indicators import TREND_INDICATORS
@@ -16,6 +17,8 @@ from ._indicators import TREND_INDICATORS
 __all__ = ["RecordingPoint"]
 
 _FAULTS = ("inner_race", "outer_race", "rolling_element")
+_VERDICTS = tuple(v.value for v in Verdict)
+_LEVELS = tuple(v.value for v in SeverityLevel)
 
 
 def _finite_or_nan(value: Any) -> float:
@@ -68,10 +71,24 @@ class RecordingPoint:
     notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        # a point may come from a trend index on disk: what it cannot be is refused
+        if self.fault not in _VERDICTS:
+            raise RecordingError(f"Malformed trend record: fault {self.fault!r} is none of "
+                                 f"{', '.join(_VERDICTS)}.")
+        if self.severity_level not in _LEVELS:
+            raise RecordingError(f"Malformed trend record: severity level "
+                                 f"{self.severity_level!r} is none of {', '.join(_LEVELS)}.")
+        if not (math.isnan(self.confidence) or 0.0 <= self.confidence <= 1.0):
+            raise RecordingError(f"Malformed trend record: confidence {self.confidence!r} "
+                                 "is not in [0, 1].")
+        indicators = {k: _finite_or_nan(self.indicators.get(k)) for k in TREND_INDICATORS}
+        bad = [k for k, v in indicators.items() if not (math.isnan(v) or 0.0 <= v < math.inf)]
+        if bad:
+            raise RecordingError(f"Malformed trend record: indicator {bad[0]} = "
+                                 f"{indicators[bad[0]]!r} (a level is finite and >= 0).")
         object.__setattr__(self, "strengths_db", MappingProxyType(
             {f: _finite_or_nan(self.strengths_db.get(f)) for f in FAMILIES}))
-        object.__setattr__(self, "indicators", MappingProxyType(
-            {k: _finite_or_nan(self.indicators.get(k)) for k in TREND_INDICATORS}))
+        object.__setattr__(self, "indicators", MappingProxyType(indicators))
         object.__setattr__(self, "notes", tuple(self.notes))
 
     @property

@@ -6,13 +6,14 @@ import csv
 import dataclasses
 import io
 import json
+import re
 from datetime import UTC, datetime, timedelta, timezone
 
 import numpy as np
 import pytest
 
 import cmtool
-from cmtool import Channel, Recording
+from cmtool import Channel, Recording, RecordingError
 from cmtool.io import open_recording, write_recording
 from cmtool.monitor import (
     CSV_COLUMNS,
@@ -191,3 +192,15 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
         ident = identity_of(handle, path)
     assert (ident.asset, ident.measurement_point, ident.start_time) == ("press-7", "", None)
     assert ident.asset_from_file
+
+
+@pytest.mark.parametrize(("change", "words"), [
+    ({"fault": "banana"}, "fault 'banana' is none of"),
+    ({"severity_level": "huge"}, "severity level 'huge' is none of"),
+    ({"confidence": 1.5}, "confidence 1.5 is not in [0, 1]"),
+    ({"indicators": {"acceleration_rms": -5.0}}, "indicator acceleration_rms = -5.0"),
+])
+def test_a_stored_point_that_cannot_be_is_refused(change, words):
+    # a trend index on disk is read through from_dict: a well-formed but impossible entry
+    with pytest.raises(RecordingError, match=re.escape(words)):
+        RecordingPoint.from_dict({**point("m", 0).to_dict(), **change})
