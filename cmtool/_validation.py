@@ -25,6 +25,7 @@ __all__ = [
     "check_int",
     "check_option",
     "check_positive",
+    "check_rng",
     "invalid",
     "read_toml",
     "refuse_special_file",
@@ -72,6 +73,15 @@ def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     if out < 0 or (out == 0 and not allow_zero):
         raise invalid(name, allowed, value)
     return out
+
+
+def check_rng(rng: Any) -> np.random.Generator:
+    """Return a Generator from ``rng`` (None, a seed >= 0, a SeedSequence or a Generator)."""
+    seed_like = (isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng >= 0)
+    if not (rng is None or seed_like or isinstance(
+            rng, np.random.Generator | np.random.BitGenerator | np.random.SeedSequence)):
+        raise invalid("rng", "None, integer seeds >= 0, SeedSequences and Generators", rng)
+    return np.random.default_rng(rng)
 
 
 def check_fs(fs: Any) -> float:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from enum import StrEnum
@@ -341,6 +342,10 @@ def get_bearing(name_or_path: str | Path | BearingGeometry) -> BearingGeometry:
     """
     if isinstance(name_or_path, BearingGeometry):
         return name_or_path
+    if not isinstance(name_or_path, str | os.PathLike):
+        raise InvalidParameterError(
+            f"A bearing is a catalogue name, a geometry file or a BearingGeometry, not "
+            f"{type(name_or_path).__name__} {name_or_path!r}.")
     key = str(name_or_path).strip().lower()
     if key in CATALOGUE:
         return CATALOGUE[key]()

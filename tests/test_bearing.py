@@ -161,3 +161,10 @@ class TestGeometry:
             get_bearing(bad)
         with pytest.raises(InvalidParameterError, match="Cannot read bearing file"):
             get_bearing(tmp_path / "missing.json")
+
+
+@pytest.mark.parametrize("value", [None, 5, 1.5, ["skf-6205"]])
+def test_a_bearing_that_is_no_name_file_or_geometry_is_refused(value):
+    with pytest.raises(InvalidParameterError, match="A bearing is a catalogue name, a geometry "
+                                                    "file or a BearingGeometry, not"):
+        get_bearing(value)

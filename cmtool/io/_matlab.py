@@ -458,7 +458,8 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
                                  f"{_listing(variables)}.")
         chosen = candidates
     else:
-        names = [variable] if isinstance(variable, str) else list(variable)
+        names = ([variable] if isinstance(variable, str) else
+                 list(variable) if isinstance(variable, Sequence) else [])
         if not names or not all(isinstance(n, str) for n in names):
             raise InvalidParameterError("Invalid value for the 'variable' parameter. Allowed "
                                         "values are variable names, but got "

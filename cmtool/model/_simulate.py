@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import check_rng
 from ..bearing import BearingGeometry, FaultType, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ..recording import Recording
@@ -462,7 +463,7 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
     seed = int(rng) if isinstance(rng, int | np.integer) and not isinstance(rng, bool) \
         else None
     # one stream per random input, so that chunked and whole runs draw the same numbers
-    slip_rng, surface_rng, noise_rng = np.random.default_rng(rng).spawn(3)
+    slip_rng, surface_rng, noise_rng = check_rng(rng).spawn(3)
     n_out = int(round(duration * fs))
     first = SlipProcess(params, copy.deepcopy(slip_rng))  # the grid at t = 0, for the statics
     h = first.h

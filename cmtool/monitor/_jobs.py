@@ -105,14 +105,15 @@ def _trend_channel(channels: tuple[Any, ...], wanted: str | None) -> int:
                                  f"{', '.join(map(repr, names))}.")
         row = names.index(wanted)
         if channels[row].unit not in _ACCELERATION_UNITS:
-            raise RecordingError(f"Channel {wanted!r} is in {channels[row].unit!r}; the trend "
-                                 "needs an acceleration channel.")
+            raise RecordingError(f"Channel {wanted!r} is in {channels[row].unit!r}; diagnosis "
+                                 "and trend read an acceleration channel.")
         return row
     for row, c in enumerate(channels):
         if c.unit in _ACCELERATION_UNITS:
             return row
-    raise RecordingError("The recording has no acceleration channel to trend "
-                         f"(units {', '.join(c.unit for c in channels)}).")
+    raise RecordingError("The recording has no acceleration channel (units "
+                         f"{', '.join(c.unit for c in channels)}); diagnosis and trend read "
+                         "acceleration.")
 
 
 def _indicator_samples(fs: float) -> int:

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import signal as _signal
 
-from .._validation import check_fs, check_option
+from .._validation import check_fs, check_option, check_rng
 from ..bearing import BearingGeometry, OperatingCondition
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
@@ -115,7 +115,7 @@ class MeasurementChain:
         - each race speed reported with an error of up to +-0.5 %.
         """
         fs = check_fs(fs)
-        g = np.random.default_rng(rng)
+        g = check_rng(rng)
         f_hi = min(20_000.0, 0.4 * fs)
         res = tuple(Resonance(float(math.exp(g.uniform(math.log(1000.0), math.log(f_hi)))),
                               float(g.uniform(0.01, 0.10)), float(g.uniform(0.3, 1.0)))
@@ -185,7 +185,7 @@ class MeasurementChain:
         fs = check_fs(fs)
         check_option("noise", self.noise, ("white", "pink"))
         check_option("unit", self.unit, ("g", "m/s^2"))
-        g = np.random.default_rng(rng)
+        g = check_rng(rng)
         if isinstance(speed, OperatingCondition):
             speed = SpeedProfile.constant(speed.inner_race_hz, speed.outer_race_hz)
         x = np.asarray(source, dtype=np.float64)

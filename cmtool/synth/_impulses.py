@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_finite_number, check_fs, check_option, check_positive
+from .._validation import check_finite_number, check_fs, check_option, check_positive, check_rng
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -157,7 +157,7 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     width = check_positive("width", width)
     slip = check_positive("slip", slip, allow_zero=True)
     check_finite_number("defect_angle", defect_angle)
-    gen = np.random.default_rng(rng)
+    gen = check_rng(rng)
     profile = _as_profile(speed)
     n = int(round(duration * fs))
     grid = np.linspace(0.0, duration, max(int(duration * 2000), 16))  # kinematics, cheaply

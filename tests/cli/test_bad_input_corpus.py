@@ -137,6 +137,7 @@ def files(tmp_path, sample_dir):
     f["nonempty"] = tmp_path / "nonempty"
     f["nonempty"].mkdir()
     (f["nonempty"] / "notes.txt").write_text("mine")
+    f["velocity"] = write_valid_h5(tmp_path / "velocity.h5", units=["m/s", "m/s"])
     f["fs_tiny"] = write_valid_h5(tmp_path / "fs_tiny.h5")
     with h5py.File(f["fs_tiny"], "a") as h:
         h.attrs["fs"] = 0.01  # a segment of 60 s holds no sample
@@ -198,6 +199,9 @@ ISSUE = {
 OWN = {
     "diagnose at a sample rate whose segment holds no sample": (
         lambda f: ["diagnose", f["fs_tiny"], "--json"], OK),
+    "diagnose a recording of velocity only": (
+        lambda f: ["diagnose", f["velocity"]],
+        "no acceleration channel (units m/s, m/s); diagnosis and trend read acceleration"),
     "sideband_orders 1000 in --config": (
         lambda f: ["diagnose", f["rec"], "--config", f["config_orders"]],
         "'sideband_orders' parameter. Allowed values are integers from 0 to 10"),

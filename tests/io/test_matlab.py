@@ -250,3 +250,11 @@ def test_a_complex_sample_rate_is_refused(tmp_path):
     scipy.io.savemat(path, {"sig": np.ones(3000), "fs": 12000 + 1j})
     with pytest.raises(RecordingError, match=r"sample rate fs = \(12000\+1j\) is not a positive"):
         read_recording(path)
+
+
+@pytest.mark.parametrize("variable", [5, 1.5, [1, 2], []])
+def test_a_variable_that_is_no_name_is_refused(tmp_path, variable):
+    path = tmp_path / "m.mat"
+    scipy.io.savemat(path, {"sig": np.ones(3000)})
+    with pytest.raises(InvalidParameterError, match="'variable' parameter"):
+        read_mat(path, variable=variable, fs=1000.0)

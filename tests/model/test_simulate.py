@@ -9,7 +9,7 @@ import pytest
 import scipy.signal
 from numpy.testing import assert_allclose, assert_array_equal
 
-from cmtool import BearingGeometry, OperatingCondition, fault_frequencies
+from cmtool import BearingGeometry, OperatingCondition, example_bearing, fault_frequencies
 from cmtool.exceptions import InvalidParameterError, SimulationError
 from cmtool.model import LocalizedDefect, ModelParameters, simulate
 from cmtool.model._simulate import simulate_reference
@@ -388,3 +388,10 @@ def test_inner_race_line_carries_sidebands_at_the_inner_speed(envelope_runs, rot
         found, amp = peak_near(freqs, spec, f0, 0.005)
         assert abs(found / f0 - 1.0) < 1e-4
         assert amp > 10 * np.median(spec[np.abs(freqs - f0) < 5.0])
+
+
+@pytest.mark.parametrize("rng", ["a", -1, True, 1.5])
+def test_an_rng_that_is_no_seed_or_generator_is_refused(rng):
+    cond = OperatingCondition.from_rpm(1000, 0, radial_load=300)
+    with pytest.raises(InvalidParameterError, match="'rng' parameter"):
+        simulate(example_bearing(), cond, None, duration=0.02, fs=20000, rng=rng)
