@@ -52,7 +52,9 @@ def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
 
 def check_finite_number(name: str, value: Any) -> float:
     """Return ``value`` as a finite float, else raise."""
-    if isinstance(value, bool) or np.iscomplexobj(value):  # float() drops an imaginary part
+    # float() would drop an imaginary part
+    if isinstance(value, bool | complex | np.complexfloating) or \
+            getattr(getattr(value, "dtype", None), "kind", "") == "c":
         raise invalid(name, "finite numbers", value)
     try:
         out = float(value)
@@ -154,7 +156,7 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
     path = Path(path)
     refuse_special_file(path, what)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except OSError as exc:
         raise InvalidParameterError(f"Cannot read {what} {str(path)!r}: {exc.strerror}.") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:

@@ -114,11 +114,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``cmtool`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
     command = ["cmtool"]
     received: list[int] = []
-    # a file name the terminal's encoding cannot show is written escaped, as on stderr
-    reconfigure = getattr(sys.stdout, "reconfigure", None)
-    if reconfigure is not None:
-        reconfigure(errors="backslashreplace")
     try:
+        # a name the terminal's encoding cannot show is written escaped, as on stderr
+        # (only where it would raise: surrogateescape keeps undecodable names as bytes)
+        if getattr(sys.stdout, "errors", None) == "strict":
+            sys.stdout.reconfigure(errors="backslashreplace")
         with unix_signals() as received:
             code = _run(argv, command)
     except KeyboardInterrupt:

@@ -25,8 +25,6 @@ __all__ = [
 
 #: Largest seed: seeds are stored as 64-bit signed integers (HDF5 attributes, labels).
 MAX_SEED = 2**63 - 1
-#: Figure formats that matplotlib writes with its own backends and Pillow alone
-#: (no LaTeX for pgf, no AVIF-enabled Pillow, no raw RGBA dumps).
 
 
 def finite_float(text: str) -> float:

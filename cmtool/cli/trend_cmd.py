@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 from typing import Any
 
+from ..exceptions import InvalidParameterError
 from ._monitor_args import add_history_arguments, check_scheduler, collect_and_assess, exit_code
 
 __all__ = ["add_parser", "plot_paths", "run"]
@@ -41,31 +42,48 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
 
 
 _MAX_SLUG = 64
-
-
-def _digest(text: str) -> str:
-    return hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+_SAFE = re.compile(r"[A-Za-z0-9._-]+")
 
 
 def _slug(text: str) -> str:
-    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-") or "asset"
-    # a file name has a length limit; the digest keeps long names apart
-    return slug if len(slug) <= _MAX_SLUG else f"{slug[:_MAX_SLUG - 9]}-{_digest(text)}"
+    """``text`` where it is a safe short file name, else its safe part and a digest of it."""
+    if _SAFE.fullmatch(text) and len(text) <= _MAX_SLUG and text.strip("-") == text:
+        return text
+    # the digest of the exact name keeps apart names that differ only in what a file name
+    # cannot hold ('p/1', 'p:1') or past the length limit, whatever other assets there are
+    digest = hashlib.sha1(text.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+    safe = re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-")[:_MAX_SLUG - 9]
+    return f"{safe}-{digest}" if safe else digest
+
+
+def _name(label: tuple[str, str]) -> str:
+    return f"asset {label[0]!r}" + (f" at {label[1]!r}" if label[1] else "")
 
 
 def plot_paths(plot: str, labels: list[tuple[str, str]]) -> list[Path]:
     """Return the PNG of each (asset, measurement point) under the naming rule of --plot.
 
-    Names that differ only in characters a file name cannot hold ('p/1', 'p:1')
-    get a digest of the exact name, so that no plot replaces another.
+    A name that is not a safe file name ('p/1', a name of 300 characters) is
+    written as its safe part and a digest of the exact name.
+
+    Raises
+    ------
+    InvalidParameterError
+        If two labels would write one file (names equal but for case, on a
+        file system that ignores case).
     """
     base = Path(plot)
     if len(labels) == 1:
         return [base]
-    stems = [f"{_slug(a)}{'_' + _slug(m) if m else ''}" for a, m in labels]
-    stems = [f"{s}-{_digest(a + chr(0) + m)}" if stems.count(s) > 1 else s
-             for s, (a, m) in zip(stems, labels, strict=True)]
-    return [base.with_name(f"{base.stem}_{s}{base.suffix or '.png'}") for s in stems]
+    paths = [base.with_name(f"{base.stem}_{_slug(a)}{'_' + _slug(m) if m else ''}"
+                            f"{base.suffix or '.png'}") for a, m in labels]
+    seen: dict[str, tuple[str, str]] = {}
+    for path, label in zip(paths, labels, strict=True):
+        other = seen.setdefault(path.name.casefold(), label)
+        if other != label:
+            raise InvalidParameterError(f"--plot: {_name(other)} and {_name(label)} would "
+                                        f"write one file ({path.name}); rename one of them.")
+    return paths
 
 
 def _write_plots(result: Any, plot: str, overwrite: bool) -> list[Path]:

@@ -108,11 +108,11 @@ def _is_v4(path: Path) -> bool:
         head = fh.read(20)
     if len(head) < 20:
         return False
-    for order in "<>":
+    for machine, order in enumerate("<>"):  # M is 0 little-endian, 1 big-endian
         mopt, rows, cols, imag, namlen = struct.unpack(f"{order}5i", head)
         m, o, p, t = mopt // 1000, mopt // 100 % 10, mopt // 10 % 10, mopt % 10
-        if (0 <= mopt and m <= 4 and o == 0 and p <= 5 and t <= 2 and rows >= 0 and cols >= 0
-                and imag in (0, 1) and 0 < namlen <= 64):
+        if (0 <= mopt and m == machine and o == 0 and p <= 5 and t <= 2 and rows >= 0
+                and cols >= 0 and imag in (0, 1) and 0 < namlen <= 64):
             return True
     return False
 

@@ -78,14 +78,16 @@ class RecordingPoint:
         if self.severity_level not in _LEVELS:
             raise RecordingError(f"Malformed trend record: severity level "
                                  f"{self.severity_level!r} is none of {', '.join(_LEVELS)}.")
-        if not (math.isnan(self.confidence) or 0.0 <= self.confidence <= 1.0):
-            raise RecordingError(f"Malformed trend record: confidence {self.confidence!r} "
+        confidence = _finite_or_nan(self.confidence)
+        if not (math.isnan(confidence) or 0.0 <= confidence <= 1.0):
+            raise RecordingError(f"Malformed trend record: confidence {confidence!r} "
                                  "is not in [0, 1].")
         indicators = {k: _finite_or_nan(self.indicators.get(k)) for k in TREND_INDICATORS}
-        bad = [k for k, v in indicators.items() if not (math.isnan(v) or 0.0 <= v < math.inf)]
+        # each is a level (an overflowing recording may give inf): none is negative
+        bad = [k for k, v in indicators.items() if v < 0.0]
         if bad:
             raise RecordingError(f"Malformed trend record: indicator {bad[0]} = "
-                                 f"{indicators[bad[0]]!r} (a level is finite and >= 0).")
+                                 f"{indicators[bad[0]]!r} (a level is >= 0).")
         object.__setattr__(self, "strengths_db", MappingProxyType(
             {f: _finite_or_nan(self.strengths_db.get(f)) for f in FAMILIES}))
         object.__setattr__(self, "indicators", MappingProxyType(indicators))
@@ -136,6 +138,8 @@ class RecordingPoint:
                 indicators=dict(values["indicators"]),
                 channel=values.get("channel"), notes=tuple(values.get("notes", ())),
             )
+        except RecordingError:
+            raise
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise RecordingError(f"Malformed trend record: {type(exc).__name__}: {exc}.") \
                 from None

@@ -53,9 +53,14 @@ def _shafts(ax: Any, result: Any, fmax: float, bottom: float) -> None:
                             ("outer", abs(ff.outer_race_hz), "^")):
         if f <= 0:
             continue
-        # past a few hundred the marks merge into a line (and a race barely turning
-        # would ask for billions)
-        m = np.arange(1, int(min(fmax / f, _MAX_SHAFT_MARKS)) + 1)
+        if fmax / f > _MAX_SHAFT_MARKS:
+            # the marks would merge into a line (a race barely turning: billions of them);
+            # a row cut short would look like harmonics missing, so none, and say so
+            ax.plot([], [], ls="none", marker=marker, color="0.4",
+                    label=f"{name}-race speed harmonics not marked (1X = {f:.3g} Hz: over "
+                          f"{_MAX_SHAFT_MARKS} under the spectrum)")
+            continue
+        m = np.arange(1, int(fmax / f) + 1)
         if m.size == 0:
             continue
         ax.plot(m * f, np.full(m.size, bottom), ls="none", marker=marker, ms=4, color="0.4",

@@ -194,7 +194,7 @@ def test_a_segment_without_samples_is_inconclusive_not_a_crash(sample_dir):
                            "at least 2 are needed (segment_seconds)")
 
 
-def test_the_plot_marks_a_few_hundred_race_harmonics_at_most(sample_dir):
+def test_the_plot_does_not_mark_the_harmonics_of_a_race_barely_turning(sample_dir):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -204,6 +204,13 @@ def test_the_plot_marks_a_few_hundred_race_harmonics_at_most(sample_dir):
     r = diagnose(rec, condition=OperatingCondition.from_rpm(1e-9, 0.0))
     fig, ax = plt.subplots()
     r.plot(ax)
-    marks = [ln for ln in ax.get_lines() if "race speed harmonics" in str(ln.get_label())]
-    assert marks and all(len(ln.get_xdata()) <= 300 for ln in marks)
+    inner = [ln for ln in ax.get_lines() if str(ln.get_label()).startswith("inner-race")]
+    assert len(inner) == 1 and len(inner[0].get_xdata()) == 0
+    assert "not marked" in inner[0].get_label() and "over 300" in inner[0].get_label()
     plt.close(fig)
+
+
+def test_a_configuration_saved_with_a_byte_order_mark_is_read(tmp_path):
+    path = tmp_path / "cfg.toml"
+    path.write_bytes("\ufefftolerance = 0.025\n".encode())
+    assert DiagnosisConfig.from_toml(path) == DiagnosisConfig(tolerance=0.025)

@@ -6,6 +6,7 @@ import csv
 import dataclasses
 import io
 import json
+import math
 import re
 from datetime import UTC, datetime, timedelta, timezone
 
@@ -202,5 +203,13 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
 ])
 def test_a_stored_point_that_cannot_be_is_refused(change, words):
     # a trend index on disk is read through from_dict: a well-formed but impossible entry
-    with pytest.raises(RecordingError, match=re.escape(words)):
+    with pytest.raises(RecordingError, match=f"^Malformed trend record: {re.escape(words)}"):
         RecordingPoint.from_dict({**point("m", 0).to_dict(), **change})
+
+
+def test_an_overflowing_level_and_a_missing_confidence_are_kept():
+    # a recording of huge samples squares to inf: the point is still the recording's
+    p = dataclasses.replace(point("m", 0), confidence=None,
+                            indicators={"acceleration_rms": math.inf, "kurtosis": 3.0})
+    assert p.to_dict()["confidence"] is None
+    assert p.indicators["acceleration_rms"] == math.inf

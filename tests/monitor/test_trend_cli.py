@@ -147,7 +147,17 @@ def test_assets_whose_names_differ_only_in_unsafe_characters_get_their_own_plots
     names = [("p/1", "DE"), ("p 1", "DE"), ("p:1", "DE"), ("p_1", "DE"), ("x" * 300, "")]
     paths = plot_paths("cp.png", names)
     assert len(set(paths)) == len(paths)
-    assert paths[3].name == "cp_p_1_DE.png"  # a name without a twin keeps its plain slug
-    assert all(p.parent.name == "" or p.parent == paths[0].parent for p in paths)
+    assert paths[3].name == "cp_p_1_DE.png"  # a safe name is kept as it is
+    assert paths[0].name.startswith("cp_p-1-") and paths[0].name.endswith("_DE.png")
     assert max(len(p.name) for p in paths) <= 80  # a file name has a length limit
-    assert plot_paths("cp.png", names) == paths  # the same names give the same files
+    # a name's file does not depend on the other assets of the run
+    assert plot_paths("cp.png", names[:1] + names[3:4])[0] == paths[0]
+
+
+def test_assets_equal_but_for_case_are_refused_rather_than_one_plot_lost():
+    from cmtool.cli.trend_cmd import plot_paths
+    from cmtool.exceptions import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match="asset 'Pump' at 'DE' and asset 'pump' at "
+                                                    "'DE' would write one file"):
+        plot_paths("cp.png", [("Pump", "DE"), ("pump", "DE")])
