@@ -9,16 +9,17 @@ from datetime import datetime
 from types import MappingProxyType
 from typing import Any
 
-from ..diagnose._results import SeverityLevel, Verdict
 from ..exceptions import RecordingError
-from ._config import FAMILIES
+from ._config import _DEFAULT_SEVERITY_STATES, FAMILIES
 from ._indicators import TREND_INDICATORS
 
 __all__ = ["RecordingPoint"]
 
 _FAULTS = ("inner_race", "outer_race", "rolling_element")
-_VERDICTS = tuple(v.value for v in Verdict)
-_LEVELS = tuple(v.value for v in SeverityLevel)
+# the diagnosis's verdicts and levels, named here: importing cmtool.diagnose for them would
+# cost every trend read from its index the diagnosis's start-up (tests/monitor pin them equal)
+_VERDICTS = ("healthy", *_FAULTS, "inconclusive")
+_LEVELS = tuple(_DEFAULT_SEVERITY_STATES)
 
 
 def _finite_or_nan(value: Any) -> float:

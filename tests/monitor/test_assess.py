@@ -213,3 +213,21 @@ def test_an_overflowing_level_and_a_missing_confidence_are_kept():
                             indicators={"acceleration_rms": math.inf, "kurtosis": 3.0})
     assert p.to_dict()["confidence"] is None
     assert p.indicators["acceleration_rms"] == math.inf
+
+
+def test_the_verdicts_and_levels_a_point_accepts_are_the_diagnosis_s():
+    from cmtool.diagnose import SeverityLevel, Verdict
+    from cmtool.monitor import _point
+
+    assert set(_point._VERDICTS) == {v.value for v in Verdict}
+    assert set(_point._LEVELS) == {v.value for v in SeverityLevel}
+
+
+def test_importing_the_monitor_does_not_import_the_diagnosis():
+    import subprocess
+    import sys
+
+    code = "import sys, cmtool.monitor; print('cmtool.diagnose' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=120).stdout
+    assert out.strip() == "False"
