@@ -244,50 +244,66 @@ def family_mask(n: int, df: float, lines: FaultLines, scale: float, orders: int,
     return _intervals(n, centres, halves, df)
 
 
-class _Reference:
-    """The unexplained bins of one spectrum: their count and upper tail."""
+class _References:
+    """The unexplained bins of each band's spectrum: their count and upper tail.
 
-    __slots__ = ("n", "r_t", "theta", "values")
+    Every band of a stack is ranked at once: the bins padded to one length
+    with ``-inf`` (below any ratio), one partition for the tails.
+    """
 
-    def __init__(self, values: NDArray[np.float64]) -> None:
-        self.values = values
-        self.n = values.size
-        if self.n >= _MIN_REFERENCE:
-            t = int(_TAIL_FROM * self.n)
-            top = np.partition(values, t)[t:]  # O(n): no full sort is needed
-            self.r_t = float(top.min())
-            self.theta = max(float(np.mean(top - self.r_t)), 1.0)
+    __slots__ = ("r_t", "sizes", "stack", "theta")
 
-    def p_values(self, values: NDArray[np.float64], windows: NDArray[np.float64]
-                 ) -> NDArray[np.float64]:
-        """p-value of each value against the reference, for a maximum over its window of bins.
+    def __init__(self, refs: list[NDArray[np.float64]]) -> None:
+        self.sizes = np.array([ref.size for ref in refs])
+        self.stack = np.full((len(refs), max(int(self.sizes.max()), 1)), -np.inf)
+        for b, ref in enumerate(refs):
+            self.stack[b, :ref.size] = ref
+        # the top n - t values of each band (t = the 95th percentile's rank), largest first
+        n_top = self.sizes - (_TAIL_FROM * self.sizes).astype(np.int64)
+        width = self.stack.shape[1]
+        k = int(min(max(n_top.max(), 1), width))
+        top = -np.sort(-np.partition(self.stack, width - k, axis=1)[:, width - k:], axis=1)
+        self.r_t = top[np.arange(len(refs)), np.clip(n_top - 1, 0, k - 1)]
+        with np.errstate(invalid="ignore"):  # a band without bins: -inf - -inf, not used
+            excess = np.where(np.arange(k)[None, :] < n_top[:, None], top - self.r_t[:, None],
+                              0.0)
+        self.theta = np.maximum(excess.sum(axis=1) / np.maximum(n_top, 1), 1.0)
+
+    def row(self, b: int) -> _References:
+        """Return band ``b``'s reference alone."""
+        one = _References.__new__(_References)
+        one.sizes, one.stack = self.sizes[b:b + 1], self.stack[b:b + 1]
+        one.r_t, one.theta = self.r_t[b:b + 1], self.theta[b:b + 1]
+        return one
+
+    def p_values(self, values: NDArray[np.float64], window: float) -> NDArray[np.float64]:
+        """p-value of each value (bands, m) in its band, for a maximum over ``window`` bins.
 
         Below the reference's 95th percentile the p-value is the rank; above
         it, the tail is exponential with the mean excess of the top 5 % as its
         scale (at least 1, the tail of noise), and no single line counts for
         more than ``_LINE_P`` (so that one strong line is never a family).
+        NaN where the value is (not tested) or the reference is too small.
         """
-        out = np.full(values.shape, np.nan)
-        ok = ~np.isnan(values)
-        if self.n < _MIN_REFERENCE or not ok.any():
-            return out
-        v = values[ok]
-        tail = v > self.r_t
-        p1 = np.empty(v.size)
-        p1[tail] = (1 - _TAIL_FROM) * np.exp(-(v[tail] - self.r_t) / self.theta)
-        body = v[~tail]  # only these need their rank (a pass over the reference each)
-        p1[~tail] = (np.count_nonzero(self.values[None, :] >= body[:, None], axis=1) + 1
-                     ) / (self.n + 1)
+        r_t, theta = self.r_t[:, None], self.theta[:, None]
+        with np.errstate(invalid="ignore"):
+            tail = values > r_t
+            body = ~tail & ~np.isnan(values)
+            p1 = (1 - _TAIL_FROM) * np.exp(-(values - r_t) / theta)
+        bi, ji = np.nonzero(body)  # only these need their rank (a pass over the reference each)
+        p1[bi, ji] = (np.count_nonzero(self.stack[bi] >= values[bi, ji][:, None], axis=1) + 1
+                      ) / (self.sizes[bi] + 1)
         p1 = np.clip(p1, _LINE_P, 1.0 - 1e-16)
-        out[ok] = -np.expm1(windows[ok] * np.log1p(-p1))
+        out = -np.expm1(window * np.log1p(-p1))
+        out[np.isnan(values) | (self.sizes < _MIN_REFERENCE)[:, None]] = np.nan
         return out
 
 
-def _fisher(p: NDArray[np.float64]) -> float:
-    p = p[~np.isnan(p)]
-    if p.size == 0:
-        return 1.0
-    return float(special.chdtrc(2 * p.size, -2.0 * np.sum(np.log(np.maximum(p, _FLOOR_P)))))
+def _fisher(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Fisher's combination of each row's p-values (NaN: not counted; none: 1)."""
+    tested = np.count_nonzero(~np.isnan(p), axis=-1)
+    chi2 = -2.0 * np.nansum(np.log(np.maximum(p, _FLOOR_P)), axis=-1)
+    return np.where(tested > 0, special.chdtrc(2 * tested, chi2), 1.0)
 
 
 def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, tolerance: float,
@@ -343,31 +359,30 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     # half-bin steps at the top harmonic: distinct three-bin windows are a sixth of them
     n_scales = max(1.0, len(scales) / 6.0)
     family: dict[tuple[int, int], NDArray[np.bool_]] = {}  # shared by bands of one scale
-    # the harmonics decide the band; the sidebands are read in that band only
-    top: tuple[float, int, _Reference, NDArray[np.float64]] | None = None
-    for b in range(n_b):
-        # A dense family (half orders, a slow modulation, a short recording)
-        # can explain nearly every bin.  Its sideband orders are then given back
-        # to the reference, the farthest first, until at least _MIN_REFERENCE
-        # bins are left: a stricter test (for the sidebands too, then ranked
-        # among some of their own) rather than none.
+
+    def reference(b: int) -> NDArray[np.float64]:
+        # A dense family (half orders, a slow modulation, a short recording) can
+        # explain nearly every bin.  Its sideband orders are then given back to the
+        # reference, the farthest first, until at least _MIN_REFERENCE bins are
+        # left: a stricter test (for the sidebands too, then ranked among some of
+        # their own) rather than none.
         for orders in range(max(sideband_orders, 0), -1, -1):
             key = (int(best[b]), orders)
             if key not in family:
                 family[key] = family_mask(n, df, lines, float(scales[best[b]]), orders,
                                           tolerance)
-            explained = family[key] | masked[b]
-            ref = r[b, lo:][~explained[lo:]]
+            ref = r[b, lo:][~(family[key] | masked[b])[lo:]]
             ref = ref[ref > 0]
             if ref.size >= _MIN_REFERENCE:
                 break
-        ref = _Reference(ref)
-        hp = ref.p_values(hv_all[b], np.full(n_harmonics, 3.0))  # a maximum over 3 bins
-        level = -math.log10(max(min(1.0, _fisher(hp) * n_scales), _FLOOR_P))
-        if top is None or level > top[0]:
-            top = (level, b, ref, hp)
-    assert top is not None  # a stack holds at least one band
-    level, b, ref, hp = top
+        return ref
+
+    refs = _References([reference(b) for b in range(n_b)])
+    hp_all = refs.p_values(hv_all, 3.0)  # a maximum over 3 bins
+    levels = -np.log10(np.clip(_fisher(hp_all) * n_scales, _FLOOR_P, 1.0))
+    # the harmonics decide the band (the first of equals); the sidebands are read there only
+    b = int(np.argmax(levels))
+    level, hp = float(levels[b]), hp_all[b]
     s = float(scales[best[b]])
     hv = hv_all[b]
     fm = lines.modulation
@@ -384,8 +399,8 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
         i_c = np.clip(i, 0, n - 1)
         sb_v = np.where(ok & ~near[b, i_c], prep.wide(b, i_c, half), np.nan)
         labels = _sideband_labels(n_harmonics)
-        sb_p = ref.p_values(sb_v, np.full(sb_v.size, 2.0 * half + 1))
-        sb_log10 = -math.log10(max(_fisher(sb_p), _FLOOR_P))
+        sb_p = refs.row(b).p_values(sb_v[None], 2.0 * half + 1)[0]
+        sb_log10 = -math.log10(max(float(_fisher(sb_p)), _FLOOR_P))
     tested = hv[~np.isnan(hv)]
     strength = float(10 * np.log10(np.mean(np.maximum(tested, 1e-12)))) if tested.size else 0.0
     spec = prep.specs[b]

@@ -136,9 +136,18 @@ def _running_median(p: NDArray[np.float64], half: int) -> NDArray[np.float64]:
     ordered = np.sort(np.lib.stride_tricks.sliding_window_view(p, block, axis=-1)[..., starts, :],
                       axis=-1)
     med = (ordered[..., step - 1] + ordered[..., step]) / 2
+    if len(starts) == 1:
+        return np.broadcast_to(med, p.shape).copy()
+    # linear between the blocks' centres (a uniform grid), constant beyond the first and last:
+    # np.interp's arithmetic, for every row at once
     centres = starts + block / 2
-    return np.stack([np.interp(np.arange(n), centres, row) for row in med.reshape(-1, len(starts))]
-                    ).reshape(p.shape)
+    x = np.arange(n)
+    j = np.clip((x - centres[0]) // step, 0, len(starts) - 2).astype(np.int64)
+    slope = np.diff(med, axis=-1) / step
+    out = slope[..., j] * (x - centres[j]) + med[..., j]
+    out[..., x <= centres[0]] = med[..., :1]
+    out[..., x >= centres[-1]] = med[..., -1:]
+    return out
 
 
 def _segments(x: NDArray[np.float64] | object, n: int, seg: int) -> Iterator[NDArray[np.float64]]:
@@ -253,9 +262,9 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
                 buf[r, :i1 - i0 + 1] = spec[i0:i1 + 1]
                 buf[r, :n_up] *= up
                 buf[r, n_down:i1 - i0 + 1] *= down
-            c = _fft.ifft(buf, axis=-1, overwrite_x=True)
-            env = c.real * c.real
-            env += c.imag * c.imag
+            c = _fft.ifft(buf, axis=-1, overwrite_x=True).view(np.float32)
+            c *= c  # squared real and imaginary parts side by side: one pass, no temporaries
+            env = c[:, 0::2] + c[:, 1::2]
             for r, b in enumerate(rows):
                 mean = float(env[r].mean())
                 moments[b] += (mean, float(np.dot(env[r], env[r])) / nd)
