@@ -247,23 +247,22 @@ def family_mask(n: int, df: float, lines: FaultLines, scale: float, orders: int,
 class _References:
     """The unexplained bins of each band's spectrum: their count and upper tail.
 
-    Every band of a stack is ranked at once: the bins padded to one length
-    with ``-inf`` (below any ratio), one partition for the tails.
+    Every band of a stack is ranked at once: the bins outside the reference
+    are ``-inf`` (below any ratio), one partition gives every band's tail.
     """
 
     __slots__ = ("r_t", "sizes", "stack", "theta")
 
-    def __init__(self, refs: list[NDArray[np.float64]]) -> None:
-        self.sizes = np.array([ref.size for ref in refs])
-        self.stack = np.full((len(refs), max(int(self.sizes.max()), 1)), -np.inf)
-        for b, ref in enumerate(refs):
-            self.stack[b, :ref.size] = ref
+    def __init__(self, stack: NDArray[np.float64]) -> None:
+        # stack: (bands, bins), the bins that are not in the reference -inf
+        self.stack = stack if stack.shape[1] else np.full((stack.shape[0], 1), -np.inf)
+        self.sizes = np.count_nonzero(self.stack > -np.inf, axis=1)
         # the top n - t values of each band (t = the 95th percentile's rank), largest first
         n_top = self.sizes - (_TAIL_FROM * self.sizes).astype(np.int64)
         width = self.stack.shape[1]
         k = int(min(max(n_top.max(), 1), width))
         top = -np.sort(-np.partition(self.stack, width - k, axis=1)[:, width - k:], axis=1)
-        self.r_t = top[np.arange(len(refs)), np.clip(n_top - 1, 0, k - 1)]
+        self.r_t = top[np.arange(self.stack.shape[0]), np.clip(n_top - 1, 0, k - 1)]
         with np.errstate(invalid="ignore"):  # a band without bins: -inf - -inf, not used
             excess = np.where(np.arange(k)[None, :] < n_top[:, None], top - self.r_t[:, None],
                               0.0)
@@ -290,9 +289,10 @@ class _References:
             tail = values > r_t
             body = ~tail & ~np.isnan(values)
             p1 = (1 - _TAIL_FROM) * np.exp(-(values - r_t) / theta)
-        bi, ji = np.nonzero(body)  # only these need their rank (a pass over the reference each)
-        p1[bi, ji] = (np.count_nonzero(self.stack[bi] >= values[bi, ji][:, None], axis=1) + 1
-                      ) / (self.sizes[bi] + 1)
+        # the rank of a value below the tail: a value in the tail (inf here) passes no bin
+        below = np.where(body, values, np.inf)
+        rank = np.count_nonzero(self.stack[:, None, :] >= below[:, :, None], axis=2)
+        p1 = np.where(body, (rank + 1) / (self.sizes[:, None] + 1), p1)
         p1 = np.clip(p1, _LINE_P, 1.0 - 1e-16)
         out = -np.expm1(window * np.log1p(-p1))
         out[np.isnan(values) | (self.sizes < _MIN_REFERENCE)[:, None]] = np.nan
@@ -360,24 +360,29 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     n_scales = max(1.0, len(scales) / 6.0)
     family: dict[tuple[int, int], NDArray[np.bool_]] = {}  # shared by bands of one scale
 
-    def reference(b: int) -> NDArray[np.float64]:
-        # A dense family (half orders, a slow modulation, a short recording) can
-        # explain nearly every bin.  Its sideband orders are then given back to the
-        # reference, the farthest first, until at least _MIN_REFERENCE bins are
-        # left: a stricter test (for the sidebands too, then ranked among some of
-        # their own) rather than none.
-        for orders in range(max(sideband_orders, 0), -1, -1):
-            key = (int(best[b]), orders)
-            if key not in family:
-                family[key] = family_mask(n, df, lines, float(scales[best[b]]), orders,
-                                          tolerance)
-            ref = r[b, lo:][~(family[key] | masked[b])[lo:]]
-            ref = ref[ref > 0]
-            if ref.size >= _MIN_REFERENCE:
-                break
-        return ref
+    def unexplained(rows: NDArray[np.intp], orders: int) -> NDArray[np.float64]:
+        # the reference bins of each band in ``rows``, the others -inf
+        keys, which = np.unique(best[rows], return_inverse=True)
+        for key in keys:
+            if (key, orders) not in family:
+                family[key, orders] = family_mask(n, df, lines, float(scales[key]), orders,
+                                                  tolerance)
+        explained = np.stack([family[key, orders] for key in keys])[which] | masked[rows]
+        ratio = r[rows, lo:]
+        return np.where(explained[:, lo:] | ~(ratio > 0), -np.inf, ratio)
 
-    refs = _References([reference(b) for b in range(n_b)])
+    # A dense family (half orders, a slow modulation, a short recording) can
+    # explain nearly every bin.  Its sideband orders are then given back to the
+    # reference, the farthest first, until at least _MIN_REFERENCE bins are
+    # left: a stricter test (for the sidebands too, then ranked among some of
+    # their own) rather than none.
+    stack = unexplained(np.arange(n_b), max(sideband_orders, 0))
+    for orders in range(max(sideband_orders, 0) - 1, -1, -1):
+        few = np.flatnonzero(np.count_nonzero(stack > -np.inf, axis=1) < _MIN_REFERENCE)
+        if few.size == 0:
+            break
+        stack[few] = unexplained(few, orders)
+    refs = _References(stack)
     hp_all = refs.p_values(hv_all, 3.0)  # a maximum over 3 bins
     levels = -np.log10(np.clip(_fisher(hp_all) * n_scales, _FLOOR_P, 1.0))
     # the harmonics decide the band (the first of equals); the sidebands are read there only
