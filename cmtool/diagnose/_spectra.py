@@ -130,12 +130,7 @@ def _running_median(p: NDArray[np.float64], half: int) -> NDArray[np.float64]:
     if n <= block:
         return np.broadcast_to(np.median(p, axis=-1, keepdims=True), p.shape).copy()
     starts = np.arange(0, n - block + 1, step)
-    # a sort of many short rows is several times faster than np.median's two-point
-    # partition, and gives the same value for finite powers: the mean of the two middle
-    # ones (block is even)
-    ordered = np.sort(np.lib.stride_tricks.sliding_window_view(p, block, axis=-1)[..., starts, :],
-                      axis=-1)
-    med = (ordered[..., step - 1] + ordered[..., step]) / 2
+    med = _block_medians(p, step, len(starts))
     if len(starts) == 1:
         return np.broadcast_to(med, p.shape).copy()
     # linear between the blocks' centres (a uniform grid), constant beyond the first and last:
@@ -148,6 +143,37 @@ def _running_median(p: NDArray[np.float64], half: int) -> NDArray[np.float64]:
     out[..., x <= centres[0]] = med[..., :1]
     out[..., x >= centres[-1]] = med[..., -1:]
     return out
+
+
+def _block_medians(p: NDArray[np.float64], s: int, n_blocks: int) -> NDArray[np.float64]:
+    """Median of each block of ``2 s`` bins starting at ``0, s, 2 s, ...``, along the last axis.
+
+    Each block is two consecutive half-blocks: every half-block is sorted
+    once (short rows sort fast), and the two middle values of a block are
+    found by a binary search over how many of its ``s`` smallest come from
+    the first half. Exactly the median (the mean of the two middle values).
+    """
+    halves = np.sort(p[..., :(n_blocks + 1) * s].reshape(*p.shape[:-1], n_blocks + 1, s),
+                     axis=-1)
+    a, b = halves[..., :-1, :], halves[..., 1:, :]
+
+    def at(x: NDArray[np.float64], j: NDArray[np.int64]) -> NDArray[np.float64]:
+        return np.take_along_axis(x, np.clip(j, 0, s - 1)[..., None], axis=-1)[..., 0]
+
+    # i from a and s - i from b are the s smallest where a[i] >= b[s - i - 1]: the
+    # least such i (a[i] grows with i, b[s - i - 1] falls)
+    lo = np.zeros(a.shape[:-1], dtype=np.int64)
+    hi = np.full(a.shape[:-1], s, dtype=np.int64)
+    while np.any(lo < hi):
+        i = (lo + hi) // 2
+        more = (at(a, i) < at(b, s - i - 1)) & (lo < hi)
+        lo = np.where(more, i + 1, lo)
+        hi = np.where(~more & (lo < hi), i, hi)
+    lower = np.maximum(np.where(lo > 0, at(a, lo - 1), -np.inf),
+                       np.where(lo < s, at(b, s - lo - 1), -np.inf))
+    upper = np.minimum(np.where(lo < s, at(a, lo), np.inf),
+                       np.where(lo > 0, at(b, s - lo), np.inf))
+    return (lower + upper) / 2
 
 
 def _segments(x: NDArray[np.float64] | object, n: int, seg: int) -> Iterator[NDArray[np.float64]]:

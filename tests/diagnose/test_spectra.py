@@ -87,18 +87,24 @@ def test_bands_transformed_together_give_what_each_band_gives_alone(rng, monkeyp
             np.testing.assert_array_equal(t.ratio, a.ratio)
 
 
-def test_running_median_is_the_median_of_half_overlapping_blocks(rng):
+@pytest.mark.parametrize("shape, half, ties", [((3, 1000), 20, False), ((3, 1000), 20, True),
+                                               ((1017,), 7, False), ((2, 61), 20, True)])
+def test_running_median_is_the_median_of_half_overlapping_blocks(rng, shape, half, ties):
     from cmtool.diagnose._spectra import _running_median
 
-    p = rng.exponential(size=(3, 1000))
-    half = 20
+    p = rng.exponential(size=shape)
+    if ties:  # equal powers: the two middle values may come from either half of a block
+        p = np.floor(3 * p)
+    p = np.atleast_2d(p)
     block, step = 2 * half, half
     starts = np.arange(0, p.shape[1] - block + 1, step)
     centres = starts + block / 2
     want = np.stack([np.interp(np.arange(p.shape[1]), centres,
                                [np.median(row[s:s + block]) for s in starts]) for row in p])
     np.testing.assert_array_equal(_running_median(p, half), want)
+    if len(shape) == 1:
+        np.testing.assert_array_equal(_running_median(p[0], half), want[0])
     # shorter than a block: the median of the whole row
-    short = p[:, :30]
+    short = p[:, :block]
     np.testing.assert_array_equal(_running_median(short, half),
                                   np.broadcast_to(np.median(short, axis=1)[:, None], short.shape))
