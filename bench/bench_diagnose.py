@@ -285,8 +285,11 @@ def bench_speed(repeats: int = 7) -> None:
         base.append(time.process_time() - c0)
     med = float(np.median(cpu))
     print(f"\n## Speed (one core; load average {os.getloadavg()[0]:.1f})\n")
+    # on a shared machine a neighbour's load inflates CPU time too: the least of the calls is
+    # printed beside the median (the target is the median)
     print(f"diagnose(), 10 s x 2 ch x 51.2 kHz: first call {first:.2f} s, then median CPU "
-          f"{med:.3f} s over {repeats} (wall median {np.median(wall):.3f} s); verdict {res.fault}")
+          f"{med:.3f} s (least {min(cpu):.3f} s) over {repeats} (wall median "
+          f"{np.median(wall):.3f} s); verdict {res.fault}")
     print(f"textbook baseline on both channels: median CPU {np.median(base):.3f} s")
     Targets.check(f"<= 0.3 s CPU ({med:.3f} s)", med <= 0.3)
     # a monitoring service: every call at other speeds (0.5 % apart; what depends only on the
@@ -301,7 +304,8 @@ def bench_speed(repeats: int = 7) -> None:
         diagnose(rec, condition=moved)
         moved_cpu.append(time.process_time() - c0)
     moved_med = float(np.median(moved_cpu))
-    print(f"each call at speeds 0.5 % further up: median CPU {moved_med:.3f} s over {repeats}")
+    print(f"each call at speeds 0.5 % further up: median CPU {moved_med:.3f} s "
+          f"(least {min(moved_cpu):.3f} s) over {repeats}")
     Targets.check(f"<= 0.3 s CPU at a new speed ({moved_med:.3f} s)", moved_med <= 0.3)
     from concurrent.futures import ThreadPoolExecutor
 
