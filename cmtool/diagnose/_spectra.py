@@ -19,6 +19,7 @@ with its length.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -272,6 +273,8 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
     layout = _layout(float(fs), seg, tuple(map(tuple, bands)),
                      float(f_max if f_envelope is None else max(f_max, f_envelope)))
     batches = _batches(layout)
+    if next(_visits) % 2:
+        batches = batches[::-1]
     count = 0
     for block in _segments(x, n, seg):
         if transform is not None:
@@ -338,6 +341,13 @@ def _layout(fs: float, seg: int, bands: tuple[tuple[float, float], ...], f_max: 
 # samples in one batch of envelopes: 32 MB of complex64 buffer, about 70 MB with the
 # squared envelopes and their spectra
 _BATCH_SAMPLES = 1 << 22
+
+
+# scipy's FFTs keep the plans of the last 16 lengths of each kind (pocketfft's cache), and a
+# channel's bands use about 20 envelope lengths: visited in the same order each time, every
+# plan would be made again (about an eighth of a call); every other call visits them in
+# reverse and finds most of them. The order changes nothing else.
+_visits = itertools.count()
 
 
 def _batches(layout: tuple[tuple[Any, ...], ...]) -> list[tuple[list[int], int]]:
