@@ -9,9 +9,12 @@ the robustness benchmark's recordings, which are the tests.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Self
+
+import numpy as np
 
 from .._validation import (
     check_finite_number,
@@ -35,6 +38,9 @@ PREPROCESS_CHAINS = ("none", "synchronous", "cepstrum", "mmf-wavelet")
 _MAX_HARMONICS = 20
 _MAX_SIDEBAND_ORDERS = 10
 _MAX_LEVEL = 7
+# a line 100 dB over its floor: beyond what single-precision spectra resolve (about 140 dB
+# of power) less any real spectrum's floor; higher would only overflow
+_MAX_LINE_DB = 100.0
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -95,6 +101,7 @@ class DiagnosisConfig:
     shaft_line_db : float
         A harmonic of a race speed counts as a shaft line (and is masked) when
         it stands this far over the floor [dB]; 10 dB is ``P = e^-10`` for noise.
+        At most 100 dB.
     speed_tolerance : float
         Relative uncertainty of the race speeds when masking shaft lines.
     floor_hz : float
@@ -133,34 +140,47 @@ class DiagnosisConfig:
     level_thresholds_mm: tuple[float, float] = (0.3, 1.0)
 
     def __post_init__(self) -> None:
+        # every field keeps the value its check returns (an int for 5.0, a float for a
+        # numeric string): what the diagnosis computes with is what was checked
+        def keep(name: str, value: Any) -> None:
+            object.__setattr__(self, name, value)
+
         check_option("preprocess", self.preprocess, PREPROCESS_CHAINS)
-        check_int("n_harmonics", self.n_harmonics, minimum=3, maximum=_MAX_HARMONICS)
+        keep("n_harmonics", check_int("n_harmonics", self.n_harmonics, minimum=3,
+                                      maximum=_MAX_HARMONICS))
         tol = check_positive("tolerance", self.tolerance)
         if tol >= 0.1:
             raise invalid("tolerance", "relative tolerances in (0, 0.1)", tol)
-        check_int("sideband_orders", self.sideband_orders, minimum=0,
-                  maximum=_MAX_SIDEBAND_ORDERS)
-        check_int("max_level", self.max_level, minimum=0, maximum=_MAX_LEVEL)
-        check_positive("detection_log10_p", self.detection_log10_p)
-        check_positive("modulation_log10_p", self.modulation_log10_p)
-        strong = check_positive("strong_log10_p", self.strong_log10_p)
-        if strong < self.detection_log10_p:
+        keep("tolerance", tol)
+        keep("sideband_orders", check_int("sideband_orders", self.sideband_orders, minimum=0,
+                                          maximum=_MAX_SIDEBAND_ORDERS))
+        keep("max_level", check_int("max_level", self.max_level, minimum=0,
+                                    maximum=_MAX_LEVEL))
+        for name in ("detection_log10_p", "modulation_log10_p", "strong_log10_p",
+                     "speed_tolerance", "floor_hz", "min_cycles", "segment_seconds"):
+            keep(name, check_positive(name, getattr(self, name)))
+        if self.strong_log10_p < self.detection_log10_p:
             raise invalid("strong_log10_p", f"numbers >= detection_log10_p "
-                          f"({self.detection_log10_p})", strong)
-        check_positive("ambiguity_log10_p", self.ambiguity_log10_p, allow_zero=True)
-        check_finite_number("min_kurtosis", self.min_kurtosis)
-        check_positive("shaft_line_db", self.shaft_line_db)
-        check_positive("speed_tolerance", self.speed_tolerance)
-        check_positive("floor_hz", self.floor_hz)
-        check_positive("min_cycles", self.min_cycles)
-        check_positive("segment_seconds", self.segment_seconds)
-        check_int("max_memory_samples", self.max_memory_samples, minimum=1 << 12)
+                          f"({self.detection_log10_p})", self.strong_log10_p)
+        keep("ambiguity_log10_p", check_positive("ambiguity_log10_p", self.ambiguity_log10_p,
+                                                 allow_zero=True))
+        keep("min_kurtosis", check_finite_number("min_kurtosis", self.min_kurtosis))
+        shaft = check_positive("shaft_line_db", self.shaft_line_db)
+        if shaft > _MAX_LINE_DB:
+            raise invalid("shaft_line_db", f"levels up to {_MAX_LINE_DB:g} dB", shaft)
+        keep("shaft_line_db", shaft)
+        keep("max_memory_samples", check_int("max_memory_samples", self.max_memory_samples,
+                                             minimum=1 << 12))
         check_option("width", self.width, ("auto", "off"))
+        if isinstance(self.level_thresholds_mm, str | bytes) or \
+                not isinstance(self.level_thresholds_mm, Sequence | np.ndarray):
+            raise invalid("level_thresholds_mm", "two increasing widths [mm]",
+                          self.level_thresholds_mm)
         thr = tuple(float(check_positive("level_thresholds_mm", t))
                     for t in self.level_thresholds_mm)
         if len(thr) != 2 or thr[0] >= thr[1]:
             raise invalid("level_thresholds_mm", "two increasing widths [mm]", thr)
-        object.__setattr__(self, "level_thresholds_mm", thr)
+        keep("level_thresholds_mm", thr)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the configuration as TOML/JSON-safe values."""

@@ -143,6 +143,12 @@ def files(tmp_path, sample_dir):
         h.attrs["fs"] = 0.01  # a segment of 60 s holds no sample
     f["config_orders"] = tmp_path / "orders.toml"
     f["config_orders"].write_text("sideband_orders = 1000\n")
+    f["config_float_int"] = tmp_path / "float_int.toml"
+    f["config_float_int"].write_text("n_harmonics = 5.0\nsideband_orders = 3.0\n")
+    f["config_thresholds"] = tmp_path / "thresholds.toml"
+    f["config_thresholds"].write_text("level_thresholds_mm = 5\n")
+    f["config_line_db"] = tmp_path / "line_db.toml"
+    f["config_line_db"].write_text("shaft_line_db = 1e300\n")
     f["out_fifo"] = tmp_path / "out_fifo.h5"
     os.mkfifo(f["out_fifo"])
     f["mat_plain"] = tmp_path / "plain.mat"
@@ -205,6 +211,14 @@ OWN = {
     "sideband_orders 1000 in --config": (
         lambda f: ["diagnose", f["rec"], "--config", f["config_orders"]],
         "'sideband_orders' parameter. Allowed values are integers from 0 to 10"),
+    "n_harmonics = 5.0 in --config (an integer written as a float)": (
+        lambda f: ["diagnose", f["rec"], "--config", f["config_float_int"], "--json"], OK),
+    "level_thresholds_mm = 5 in --config": (
+        lambda f: ["diagnose", f["rec"], "--config", f["config_thresholds"]],
+        "'level_thresholds_mm' parameter. Allowed values are two increasing widths [mm]"),
+    "shaft_line_db = 1e300 in --config": (
+        lambda f: ["diagnose", f["rec"], "--config", f["config_line_db"]],
+        "'shaft_line_db' parameter. Allowed values are levels up to 100 dB"),
     "convert onto a FIFO with --overwrite": (
         lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["out_fifo"], "--overwrite"],
         "is a device, pipe or socket, not a file"),

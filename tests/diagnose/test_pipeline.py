@@ -169,7 +169,9 @@ def test_config_is_frozen_and_validated(tmp_path):
     for key, value in [("tolerance", 0.5), ("preprocess", "fft"), ("strong_log10_p", 1.0),
                        ("width", "model"), ("level_thresholds_mm", (1.0, 0.3)),
                        # bounds that keep the cost finite
-                       ("sideband_orders", 11), ("n_harmonics", 21), ("max_level", 8)]:
+                       ("sideband_orders", 11), ("n_harmonics", 21), ("max_level", 8),
+                       ("shaft_line_db", 1e300), ("level_thresholds_mm", 5),
+                       ("level_thresholds_mm", "0.3,1"), ("floor_hz", "five")]:
         with pytest.raises(InvalidParameterError, match=f"'{key}'"):
             DiagnosisConfig(**{key: value})
     good = tmp_path / "cfg.toml"
@@ -208,6 +210,18 @@ def test_the_plot_does_not_mark_the_harmonics_of_a_race_barely_turning(sample_di
     assert len(inner) == 1 and len(inner[0].get_xdata()) == 0
     assert "not marked" in inner[0].get_label() and "over 300" in inner[0].get_label()
     plt.close(fig)
+
+
+def test_a_configuration_keeps_the_values_its_checks_return(tmp_path):
+    # a TOML file may write 5.0 for an integer or quote a number: the diagnosis computes
+    # with the checked values, not with what was written
+    cfg = DiagnosisConfig(n_harmonics=5.0, sideband_orders=3.0, floor_hz="5", tolerance="0.02")
+    assert (cfg.n_harmonics, cfg.sideband_orders) == (5, 3)
+    assert isinstance(cfg.n_harmonics, int) and cfg.floor_hz == 5.0 and cfg.tolerance == 0.02
+    assert cfg == DiagnosisConfig()
+    path = tmp_path / "cfg.toml"
+    path.write_text("n_harmonics = 5.0\nfloor_hz = '5'\n")
+    assert DiagnosisConfig.from_toml(path) == DiagnosisConfig()
 
 
 def test_a_configuration_saved_with_a_byte_order_mark_is_read(tmp_path):
