@@ -86,20 +86,25 @@ def plot_paths(plot: str, labels: list[tuple[str, str]]) -> list[Path]:
     return paths
 
 
-def _write_plots(result: Any, plot: str, overwrite: bool) -> list[Path]:
-    from ..monitor._output import check_output, write_bytes_atomic
-    from ..plotting import render_png
+def _checked_plot_paths(result: Any, plot: str, overwrite: bool) -> list[Path]:
+    from ..monitor._output import check_output
 
     paths = plot_paths(plot, [(a.asset, a.measurement_point) for a in result.assets])
     for path in paths:
         check_output(path, suffixes=(".png",), overwrite=overwrite, what="plot")
+    return paths
+
+
+def _write_plots(result: Any, paths: list[Path]) -> None:
+    from ..monitor._output import write_bytes_atomic
+    from ..plotting import render_png
+
     for asset, path in zip(result.assets, paths, strict=True):
         def draw(axes: list[Any], asset: Any = asset) -> None:
             for ax, quantity in zip(axes, _PANELS, strict=True):
                 asset.plot(ax, quantity=quantity)
 
         write_bytes_atomic(path, render_png(draw, figsize=(18.0, 8.0), dpi=90, grid=(2, 3)))
-    return paths
 
 
 def run(args: argparse.Namespace) -> int:
@@ -113,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
     if args.plot is not None:  # suffix and folder now; each asset's file once it is known
         check_output(args.plot, suffixes=(".png",), overwrite=True, what="plot")
     collected, result, _ = collect_and_assess(args)
+    # each asset's plot file is known once the recordings are read: checked before anything
+    # is printed or written
+    plots = (_checked_plot_paths(result, args.plot, args.overwrite)
+             if args.plot is not None and result.assets else [])
     if args.json:
         for record in result.records():
             print(json.dumps(record), flush=True)
@@ -120,6 +129,6 @@ def run(args: argparse.Namespace) -> int:
         print(summary_text(result), flush=True)
     if args.csv is not None:
         write_bytes_atomic(args.csv, csv_text(result).encode())
-    if args.plot is not None and result.assets:
-        _write_plots(result, args.plot, args.overwrite)
+    if plots:
+        _write_plots(result, plots)
     return exit_code(result.state, args.fail_on, collected.bad_input)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import socket
 import time
@@ -161,3 +162,22 @@ def test_assets_equal_but_for_case_are_refused_rather_than_one_plot_lost():
     with pytest.raises(InvalidParameterError, match="asset 'Pump' at 'DE' and asset 'pump' at "
                                                     "'DE' would write one file"):
         plot_paths("cp.png", [("Pump", "DE"), ("pump", "DE")])
+
+
+def test_a_plot_name_collision_is_refused_before_anything_is_written(history, capsys,
+                                                                     tmp_path):
+    import shutil
+
+    from cmtool.io import read_recording, write_recording
+
+    folder = tmp_path / "two"
+    folder.mkdir()
+    first = sorted((history / "fan-1").glob("*.h5"))[0]
+    shutil.copy(first, folder / "a.h5")
+    rec = read_recording(first)
+    write_recording(dataclasses.replace(rec, asset="FAN-1"), folder / "b.h5")
+    table = tmp_path / "t.csv"
+    code, out, err = run(capsys, "trend", str(folder), "--csv", str(table), "--plot",
+                         str(tmp_path / "t.png"), *B)
+    assert_one_line_error(code, err, "would write one file")
+    assert not table.exists() and out == ""
