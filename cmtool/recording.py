@@ -120,15 +120,33 @@ def channel_row(channels: tuple[Channel, ...], name: str | int) -> int:
     return names.index(name)
 
 
+def _frozen(arr: np.ndarray) -> bool:
+    """Return True if no array the caller holds can write into ``arr``'s memory.
+
+    A read-only view of a writeable array is not: its base still writes. Only an
+    array whose every base is a read-only ndarray, down to the one that owns the
+    memory, is; a buffer of any other kind (bytes, mmap, h5py) is not trusted.
+    """
+    while True:
+        if arr.flags.writeable:
+            return False
+        base = arr.base
+        if base is None:
+            return arr.flags.owndata
+        if not isinstance(base, np.ndarray):
+            return False
+        arr = base
+
+
 def _readonly(data: Any) -> NDArray[np.floating]:
     arr = np.asarray(data)
     if arr.dtype.kind in "iub":
-        arr = arr.astype(np.float64)
+        arr = arr.astype(np.float64)  # a new array nobody else holds
     elif arr.dtype not in (np.float32, np.float64):
         raise RecordingError(f"Recording data must be float32 or float64, not {arr.dtype}.")
-    if arr.flags.writeable:  # copy, so the caller cannot change it behind our back
+    elif not _frozen(arr):  # copy, so the caller cannot change it behind our back
         arr = arr.copy()
-        arr.setflags(write=False)
+    arr.setflags(write=False)
     return arr
 
 

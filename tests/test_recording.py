@@ -23,6 +23,24 @@ def test_immutable_and_independent_of_caller():
         rec.fs = 5.0
 
 
+def test_read_only_view_of_writeable_data_is_copied():
+    # a read-only view does not freeze its base: the caller could still write NaN into it
+    src = np.arange(20.0).reshape(2, 10)
+    view = src.view()
+    view.setflags(write=False)
+    rec = make(view)
+    src[0, 0] = np.nan
+    assert rec.data[0, 0] == 0.0 and not np.shares_memory(rec.data, src)
+    # data nobody can write stays shared: a frozen array and a view of one
+    frozen = np.arange(20.0).reshape(2, 10).copy()
+    frozen.setflags(write=False)
+    assert np.shares_memory(make(frozen).data, frozen)
+    assert np.shares_memory(make(frozen[:, 2:]).data, frozen)
+    # a read-only array over a foreign buffer is copied too
+    raw = bytearray(np.arange(20.0).tobytes())
+    rec = make(np.frombuffer(bytes(raw), dtype=np.float64).reshape(2, 10))
+    assert rec.data.flags.owndata
+
 def test_derived_values():
     rec = make(condition=OperatingCondition.from_rpm(600))
     assert (rec.n_channels, rec.n_samples, rec.duration) == (2, 10, 0.1)
