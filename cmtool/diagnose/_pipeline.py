@@ -20,10 +20,11 @@ import logging
 import math
 import os
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
-from ..exceptions import InvalidParameterError
+from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import Recording
 from ..speed import SpeedProfile
 from ._analysis import ChannelAnalysis, Tested, analyse_channel, explain_away, plan
@@ -118,6 +119,10 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     if not isinstance(recording, Recording) and not hasattr(recording, "channel_view"):
         raise TypeError("recording must be a Recording, a path or an open recording, got "
                         f"{type(recording).__name__}")
+    if getattr(recording, "closed", False) is True:  # else a short one could end inconclusive
+        name = Path(getattr(recording, "path", "recording")).name
+        raise RecordingError(f"{name}: the recording file is closed; open it again with "
+                             "open_recording().")
     return _diagnose(recording, bearing, condition, channel, cfg, speed)
 
 

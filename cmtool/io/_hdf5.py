@@ -23,7 +23,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Mapping, Sequence
-from datetime import datetime
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +31,7 @@ import h5py
 import numpy as np
 
 from .._atomic import atomic_output, raise_if_interrupted
+from .._validation import check_int
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row
@@ -118,12 +119,18 @@ def _optional_floats(attrs: Mapping[str, Any], key: str, n: int, name: str) -> l
     return [None if math.isnan(v) else v for v in values]
 
 
+def _closed(path: Path) -> RecordingError:
+    return RecordingError(f"{path.name}: the recording file is closed; open it again with "
+                          "open_recording().")
+
+
 class _ChannelView:
     """A lazy 1-D view of one channel: slicing reads only the requested samples."""
 
-    def __init__(self, dataset: h5py.Dataset, row: int) -> None:
+    def __init__(self, dataset: h5py.Dataset, row: int, path: Path) -> None:
         self._dataset = dataset
         self._row = row
+        self._path = path
         self.shape = (dataset.shape[1],)
         self.dtype = dataset.dtype
         self.ndim = 1
@@ -134,7 +141,19 @@ class _ChannelView:
     def __getitem__(self, key: slice) -> np.ndarray:
         if not isinstance(key, slice):
             raise TypeError("a channel view takes only slices")
-        return np.asarray(self._dataset[self._row, key], dtype=np.float64)
+        if key.step is not None and (isinstance(key.step, bool) or
+                                     not isinstance(key.step, int | np.integer) or key.step < 1):
+            # h5py reads forward only; its own error would not say which view
+            raise InvalidParameterError(f"{self._path.name}: a channel view reads forward only: "
+                                        f"the slice step must be an integer >= 1, got "
+                                        f"{key.step!r}; reverse the samples read instead.")
+        if not self._dataset.id.valid:
+            raise _closed(self._path)
+        try:
+            return np.asarray(self._dataset[self._row, key], dtype=np.float64)
+        except _H5PY_ERRORS as exc:
+            raise RecordingError(f"{self._path.name}: cannot read '/data' (truncated or "
+                                 f"corrupt file?): {_first_line(exc)}") from None
 
 
 class RecordingFile:
@@ -289,21 +308,72 @@ class RecordingFile:
     def _rows(self, channels: Sequence[str | int] | str | int | None) -> list[int]:
         if channels is None:
             return list(range(len(self.channels)))
-        if isinstance(channels, str | int):
+        if isinstance(channels, str | int | np.integer):
             channels = [channels]
         try:
-            return [channel_row(self.channels, ch) for ch in channels]
+            chosen = list(channels)
+        except TypeError:
+            raise InvalidParameterError(
+                f"{self.path.name}: channels must be a name, an index or a sequence of them, "
+                f"got {type(channels).__name__}.") from None
+        if not chosen:
+            raise InvalidParameterError(f"{self.path.name}: no channel selected (channels is "
+                                        "empty); give at least one, or None for all.")
+        try:
+            return [channel_row(self.channels, ch) for ch in chosen]
         except RecordingError as exc:
             raise RecordingError(f"{self.path.name}: {exc}") from None
 
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` has run; reading the samples is then refused."""
+        return not self._file
+
+    def _check_open(self) -> None:
+        if self.closed:  # h5py's own error on a closed file reads like damage
+            raise _closed(self.path)
+
     def read(self, channels: Sequence[str | int] | str | int | None = None, *,
              start: int = 0, stop: int | None = None) -> Recording:
-        """Read samples ``start:stop`` of the given channels into a :class:`Recording`."""
+        """Read samples ``start:stop`` of the given channels into a :class:`Recording`.
+
+        Parameters
+        ----------
+        channels : str, int, sequence of them, or None, optional
+            Names or rows of the channels, in the order wanted; default all.
+        start : int, optional
+            First sample, ``0 <= start < n_samples``. No negative indices: a
+            window always counts from the file's first sample.
+        stop : int or None, optional
+            One past the last sample, ``> start``; default (and at most) ``n_samples``.
+
+        Returns
+        -------
+        Recording
+            Its ``start_time`` is the file's plus ``start / fs`` and its speed
+            profile starts at ``start`` (t = 0 at the window's first sample).
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``start`` or ``stop`` is not an integer >= 0 (a float with a
+            fraction, NaN, Inf, a bool or None for ``start``), or if no channel
+            is selected.
+        RecordingError
+            If ``stop <= start``, ``start`` lies beyond the end, a channel is
+            unknown, the file is closed or ``/data`` cannot be read.
+        """
+        self._check_open()
+        start = check_int("start", start, minimum=0)
+        if stop is not None:
+            stop = check_int("stop", stop, minimum=0)
+            if stop <= start:
+                raise RecordingError(f"{self.path.name}: empty sample range {start}:{stop}.")
         rows = self._rows(channels)
-        stop = self.n_samples if stop is None else min(int(stop), self.n_samples)
-        start = max(int(start), 0)
-        if stop <= start:
-            raise RecordingError(f"{self.path.name}: empty sample range {start}:{stop}.")
+        if start >= self.n_samples:
+            raise RecordingError(f"{self.path.name}: start ({start}) lies beyond the last "
+                                 f"sample ({self.n_samples} samples per channel).")
+        stop = self.n_samples if stop is None else min(stop, self.n_samples)
         try:
             if rows == list(range(len(self.channels))):
                 data = self._data[:, start:stop]
@@ -318,9 +388,12 @@ class RecordingFile:
         speed = self.speed
         if speed is not None and (start, stop) != (0, self.n_samples):
             speed = speed.between(start / self.fs, stop / self.fs)  # t = 0 at `start`
+        start_time = self.start_time
+        if start_time is not None and start:  # the window's first sample comes later
+            start_time = start_time + timedelta(seconds=start / self.fs)
         return Recording(
             data=data, fs=self.fs, channels=tuple(self.channels[r] for r in rows),
-            start_time=self.start_time, asset=self.asset,
+            start_time=start_time, asset=self.asset,
             measurement_point=self.measurement_point, bearing=self.bearing,
             condition=self.condition, speed=speed, truth=self.truth, metadata=self.metadata,
             processing=self.processing,
@@ -331,6 +404,7 @@ class RecordingFile:
 
         Memory stays bounded by ``block`` samples per channel, whatever the length.
         """
+        self._check_open()
         try:
             for start in range(0, self.n_samples, block):
                 if not np.isfinite(self._data[:, start:start + block]).all():
@@ -342,8 +416,12 @@ class RecordingFile:
                                  f"corrupt file?): {_first_line(exc)}") from None
 
     def channel_view(self, channel: str | int) -> _ChannelView:
-        """Return a lazy 1-D view of one channel (float64 slices, read on demand)."""
-        return _ChannelView(self._data, self._rows(channel)[0])
+        """Return a lazy 1-D view of one channel (float64 slices, read on demand).
+
+        The view takes slices with a step of None or >= 1 (no reversed reads).
+        """
+        self._check_open()
+        return _ChannelView(self._data, self._rows(channel)[0], self.path)
 
     def close(self) -> None:
         """Close the file."""

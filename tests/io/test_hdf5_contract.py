@@ -6,6 +6,7 @@ checks.
 """
 
 import logging
+from datetime import UTC, datetime
 
 import h5py
 import numpy as np
@@ -153,6 +154,63 @@ def test_channel_views(recording, tmp_path):
         assert sub.channel_names == ("z", "x") and not sub.data.flags.writeable
         np.testing.assert_array_equal(sub.data, recording.data[[2, 0], 5:8])
 
+
+
+@pytest.mark.parametrize("kwargs, shown", [
+    ({"start": -10}, "-10"), ({"stop": -10}, "-10"), ({"start": 5.7}, "5.7"),
+    ({"start": "5"}, "'5'"), ({"start": float("nan")}, "nan"), ({"start": float("inf")}, "inf"),
+    ({"start": None}, "None"), ({"start": True}, "True"), ({"stop": 2.5}, "2.5"),
+])
+def test_a_window_bound_that_is_not_an_integer_from_0_is_refused(tmp_path, kwargs, shown):
+    # -10 must not read the whole file, 5.7 must not become 5, NaN must not be a raw ValueError
+    name = next(iter(kwargs))
+    with open_recording(write_valid_h5(tmp_path / "r.h5")) as f:
+        with pytest.raises(InvalidParameterError) as info:
+            f.read(**kwargs)
+    assert str(info.value) == (f"Invalid value for the {name!r} parameter. Allowed values are "
+                               f"integers >= 0, but got {shown} instead.")
+
+
+def test_window_refusals_and_its_start_time(tmp_path):
+    rec = Recording(data=np.arange(200.0).reshape(2, 100), fs=1000.0,
+                    channels=[Channel(name="a", unit="g"), Channel(name="b", unit="g")],
+                    start_time=datetime(2026, 1, 1, tzinfo=UTC))
+    path = write_recording(rec, tmp_path / "r.h5")
+    with open_recording(path) as f:
+        with pytest.raises(RecordingError, match=r"^r\.h5: empty sample range 8:3\.$"):
+            f.read(start=8, stop=3)
+        with pytest.raises(RecordingError, match=r"^r\.h5: start \(100\) lies beyond the last "
+                                                 r"sample \(100 samples per channel\)\.$"):
+            f.read(start=100)
+        with pytest.raises(InvalidParameterError, match=r"^r\.h5: no channel selected"):
+            f.read([])
+        with pytest.raises(InvalidParameterError, match=r"^r\.h5: channels must be a name, an "
+                                                        r"index or a sequence of them, got slice"):
+            f.read(slice(0, 1))
+        part = f.read(start=25, stop=30.0)  # an integral float is an integer
+        assert part.start_time == datetime(2026, 1, 1, 0, 0, 0, 25_000, tzinfo=UTC)
+        assert part.data[0].tolist() == [25.0, 26.0, 27.0, 28.0, 29.0]
+        assert f.read(stop=500).n_samples == 100  # a stop past the end ends at the end
+        assert f.read().start_time == rec.start_time
+        with pytest.raises(InvalidParameterError, match=r"^r\.h5: a channel view reads forward "
+                                                        r"only: the slice step must be an "
+                                                        r"integer >= 1, got -1"):
+            f.channel_view("a")[::-1]
+        view = f.channel_view("a")
+        assert view[::50].tolist() == [0.0, 50.0]
+
+
+def test_a_closed_file_is_said_to_be_closed(tmp_path):
+    from cmtool.diagnose import diagnose
+
+    f = open_recording(write_valid_h5(tmp_path / "r.h5", data=np.ones((2, 100))))
+    view = f.channel_view("a")
+    f.close()
+    message = r"^r\.h5: the recording file is closed; open it again with open_recording\(\)\.$"
+    for call in (f.read, f.check_samples, lambda: f.channel_view("a"), lambda: view[:5],
+                 lambda: diagnose(f)):
+        with pytest.raises(RecordingError, match=message):
+            call()
 
 def test_write_refusals_and_log(recording, tmp_path, caplog):
     with pytest.raises(TypeError, match=r"^recording must be a Recording, got dict$"):
