@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import unicodedata
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -23,7 +24,7 @@ from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
-__all__ = ["IDENTITY_KEYS", "UNITS", "Channel", "Recording", "channel_row"]
+__all__ = ["IDENTITY_KEYS", "UNITS", "Channel", "Recording", "channel_row", "control_character"]
 
 logger = logging.getLogger(__name__)
 
@@ -45,6 +46,44 @@ _FINITE_CHECK_BLOCK = 1 << 22  # samples; bounds the temporary mask of the NaN c
 
 IDENTITY_KEYS = ("asset", "measurement_point")
 """Identity fields of a recording, stored as ``/metadata`` attributes of the same names."""
+
+# control characters (C0 with tab and NUL, DEL, C1) and the separators str.splitlines() breaks at
+_CONTROL_CATEGORIES = ("Cc", "Zl", "Zp")
+
+
+def control_character(text: str) -> str | None:
+    r"""Return the first control character or line break of ``text`` as ``'U+XXXX'``, or None.
+
+    Names (asset, measurement point, channel name, location, axis) go into files,
+    CSV rows and one-line text output: a newline, carriage return or tab breaks
+    those, and HDF5 cannot store a NUL.
+
+    Examples
+    --------
+    >>> print(control_character("pump 1"), control_character("pump\r1"))
+    None U+000D
+    """
+    for ch in text:
+        if unicodedata.category(ch) in _CONTROL_CATEGORIES:
+            return f"U+{ord(ch):04X}"
+    return None
+
+
+def _check_line(what: str, value: str) -> None:
+    bad = control_character(value)
+    if bad is not None:
+        raise RecordingError(f"{what} must not hold control characters (tab, newline, NUL, "
+                             f"...): {value!r} holds {bad}.")
+
+
+def _check_storable(what: str, value: Any) -> None:
+    """Refuse a NUL in free text (HDF5 strings cannot hold one), in lists too."""
+    if isinstance(value, str) and "\0" in value:
+        raise RecordingError(f"{what} holds a NUL character, which a recording file cannot "
+                             f"store: {value!r}.")
+    if isinstance(value, list | tuple):
+        for item in value:
+            _check_storable(what, item)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -78,6 +117,7 @@ class Channel:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise RecordingError(f"Channel name must be a non-empty string, got {self.name!r}.")
+        _check_line("Channel name", self.name)
         if self.unit not in UNITS:
             raise RecordingError(
                 f"Unknown unit {self.unit!r} for channel {self.name!r}; known units are "
@@ -95,6 +135,9 @@ class Channel:
         if self.axis is not None and (not isinstance(self.axis, str) or not self.axis.strip()):
             raise RecordingError(f"Channel {self.name!r}: axis must be a non-empty string or "
                                  f"None, got {self.axis!r}.")
+        for key in ("location", "axis"):
+            if isinstance(getattr(self, key), str):
+                _check_line(f"Channel {self.name!r}: {key}", getattr(self, key))
 
     @property
     def quantity(self) -> str:
@@ -246,9 +289,17 @@ class Recording:
             if value is not None and (not isinstance(value, str) or not value.strip()):
                 raise RecordingError(f"{key} must be a non-empty string or None, got "
                                      f"{value!r}.")
+            if value is not None:
+                _check_line(key, value)
             if key in self.metadata:
                 raise RecordingError(f"{key!r} is a field of Recording, not a metadata key; "
                                      f"pass {key}=... instead.")
+        # refused now, not when a long streamed write stores the attributes at its end
+        for group in ("truth", "metadata"):
+            for key, value in dict(getattr(self, group)).items():
+                _check_storable(f"{group} key", key)
+                _check_storable(f"{group} value {key!r}", value)
+        _check_storable("processing", list(self.processing))
         if self.speed is not None:
             object.__setattr__(self, "condition", self._checked_speed(data.shape[1] / fs,
                                                                       (data.shape[1] - 1) / fs))

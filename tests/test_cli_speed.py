@@ -104,6 +104,9 @@ def test_convert_sets_identity(capsys, tmp_path):
     (["--start-time", "yesterday"], "not an ISO 8601 time"),
     (["--asset", " "], "--asset: must not be empty"),
     (["--measurement-point", ""], "--measurement-point: must not be empty"),
+    (["--asset", "pump\r1"], "--asset: must not hold control characters (tab, newline, ...): "
+                              "'pump\\r1' holds U+000D"),
+    (["--measurement-point", "DE\tradial"], "'DE\\tradial' holds U+0009"),
 ])
 def test_convert_bad_identity(capsys, tmp_path, flags, match):
     csv = tmp_path / "x.csv"

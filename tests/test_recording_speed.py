@@ -64,6 +64,33 @@ def test_identity_fields():
         make(start_time="2026-01-01")
 
 
+@pytest.mark.parametrize("char", ["\r", "\n", "\t", "\x00", "\x1b", "\x7f", "\x85", "\u2028"])
+def test_names_with_control_characters_are_refused(char):
+    # a CR corrupts trend --csv rows, a newline one-line output, a NUL the HDF5 write
+    code = f"U\\+{ord(char):04X}"
+    for kw in ({"asset": f"pump{char}1"}, {"measurement_point": f"DE{char}"}):
+        key = next(iter(kw))
+        with pytest.raises(RecordingError, match=rf"^{key} must not hold control "
+                                                 rf"characters \(tab, newline, NUL, \.\.\.\): "
+                                                 rf".* holds {code}\.$"):
+            make(**kw)
+    for kw in ({"name": f"x{char}"}, {"name": "x", "location": f"a{char}"},
+               {"name": "x", "axis": f"{char}z"}):
+        with pytest.raises(RecordingError, match=f"must not hold control characters.* {code}"):
+            Channel(unit="g", **kw)
+
+
+def test_free_text_may_span_lines_but_not_hold_a_nul():
+    assert make(metadata={"note": "line 1\nline 2"}).metadata["note"] == "line 1\nline 2"
+    for kw, what in (({"metadata": {"note": "a\x00b"}}, "metadata value 'note'"),
+                     ({"metadata": {"list": ["a", "b\x00"]}}, "metadata value 'list'"),
+                     ({"truth": {"k\x00": 1}}, "truth key"),
+                     ({"processing": ("step\x00",)}, "processing")):
+        with pytest.raises(RecordingError, match=rf"^{what} holds a NUL character, which a "
+                                                 "recording file cannot store"):
+            make(**kw)
+
+
 def test_channel_sensor_fields():
     c = Channel(name="x", unit="g", sensitivity=0.0102, axis="radial", antialias_hz=20000)
     assert (c.sensitivity, c.axis, c.antialias_hz) == (0.0102, "radial", 20000.0)

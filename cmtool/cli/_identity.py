@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 from datetime import datetime
 
-from ..recording import Recording
+from ..recording import Recording, control_character
 
 __all__ = ["add_identity_arguments", "apply_identity"]
 
@@ -14,6 +14,10 @@ __all__ = ["add_identity_arguments", "apply_identity"]
 def _name(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("must not be empty")
+    bad = control_character(text)
+    if bad is not None:  # it would break the CSV rows and one-line outputs of trend
+        raise argparse.ArgumentTypeError(f"must not hold control characters (tab, newline, "
+                                         f"...): {text!r} holds {bad}")
     return text
 
 

@@ -34,7 +34,7 @@ from .._atomic import atomic_output, raise_if_interrupted
 from .._validation import check_int
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row
+from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, control_character
 from ._files import input_file
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
@@ -252,6 +252,10 @@ class RecordingFile:
             if value is not None and (not isinstance(value, str) or not value.strip()):
                 raise RecordingError(f"{name}: /metadata attribute {key!r} must be a "
                                      f"non-empty string, got {value!r}.")
+            if value is not None and control_character(value) is not None:
+                raise RecordingError(f"{name}: /metadata attribute {key!r} must not hold "
+                                     f"control characters (tab, newline, NUL, ...): {value!r} "
+                                     f"holds {control_character(value)}.")
             setattr(self, key, value)
         rpm = None if self.condition is None else (self.condition.inner_race_rpm,
                                                    self.condition.outer_race_rpm)

@@ -397,6 +397,21 @@ def test_an_identity_attribute_must_be_a_non_empty_string(tmp_path, value):
                                f"string, got {value!r}.")
 
 
+@pytest.mark.parametrize("key", ["asset", "measurement_point"])
+def test_an_identity_attribute_with_a_control_character_is_named(tmp_path, key):
+    path = _edit(write_valid_h5(tmp_path / "x.h5"),
+                 lambda f: f.create_group("metadata").attrs.__setitem__(key, "pump\r1"))
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == (f"x.h5: /metadata attribute {key!r} must not hold control "
+                               "characters (tab, newline, NUL, ...): 'pump\\r1' holds U+000D.")
+    path = _edit(write_valid_h5(tmp_path / "c.h5"),
+                 lambda f: f["data"].attrs.__setitem__("channels", ["a\nb", "c"]))
+    with pytest.raises(RecordingError, match=r"^c\.h5: Channel name must not hold control "
+                                             r"characters .*: 'a\\nb' holds U\+000A\.$"):
+        open_recording(path)
+
+
 def test_read_cmtool_hdf5_reads_only_the_channels_asked_for(tmp_path):
     from cmtool.io._hdf5 import read_cmtool_hdf5
 
