@@ -20,8 +20,9 @@ SETTINGS = settings(max_examples=40, deadline=None, database=None, derandomize=T
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 signals = arrays(np.float64, st.tuples(st.integers(1, 3), st.integers(2, 60)), elements=finite)
-names = st.text(st.characters(codec="utf-8", exclude_characters="\x00"), min_size=1,
-                max_size=12)
+# a channel name is one line: no control character or line separator, not only blanks
+names = st.text(st.characters(codec="utf-8", exclude_categories=("Cc", "Zl", "Zp")), min_size=1,
+                max_size=12).filter(str.strip)
 
 
 def _one_line(exc):
