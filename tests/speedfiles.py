@@ -40,6 +40,12 @@ BAD_SPEED = {
     "speed fs zero": (speed_ds(np.ones((2, 5)), fs=0.0), "'fs' must be positive"),
     "speed fs nan": (speed_ds(np.ones((2, 5)), fs=np.nan), "'fs' is not finite"),
     "speed fs text": (speed_ds(np.ones((2, 5)), fs="fast"), "'fs' is not a number"),
+    "speed fs bool": (speed_ds(np.ones((2, 5)), fs=True), "'fs' is a boolean (True), not a "
+                                                          "number"),
+    "speed fs numeric text": (speed_ds(np.ones((2, 5)), fs="10"), "'fs' is text ('10'), not a "
+                                                                  "number"),
+    "speed units not utf-8": (speed_ds(np.ones((2, 5)), units=np.bytes_(b"\xff")),
+                              "'units' is not valid UTF-8 text"),
     "speed no units": ({"speed": (np.ones((2, 5)), {"fs": 10.0})}, "'units' must be 'rpm'"),
     "speed hz units": (speed_ds(np.ones((2, 5)), units="Hz"), "'units' must be 'rpm', got 'Hz'"),
     "speed too short": (speed_ds(np.ones((2, 2)), fs=1000.0), "does not cover the recording: "

@@ -36,6 +36,7 @@ from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, control_character
 from ._files import input_file
+from ._hdf5_attrs import attr_number, attr_strings, attr_value
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
 
@@ -79,43 +80,17 @@ def _corrupt(path: Path, exc: BaseException) -> RecordingError:
                           f"({_first_line(exc)}).")
 
 
-def _str_list(values: Any) -> list[str]:
-    arr = np.atleast_1d(np.asarray(values))
-    return [v.decode() if isinstance(v, bytes) else str(v) for v in arr.tolist()]
-
-
-def _scalar(value: Any) -> Any:
-    """Turn an HDF5 attribute into a plain Python value."""
-    if isinstance(value, bytes):
-        return value.decode()
-    if isinstance(value, np.ndarray):
-        if value.ndim == 0:
-            return _scalar(value[()])
-        return [_scalar(v) for v in value.tolist()]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-def _number(attrs: Mapping[str, Any], key: str, where: str) -> float:
-    value = _scalar(attrs[key])
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise RecordingError(f"{where} attribute {key!r} is not a number: {value!r}.") from None
-    if not math.isfinite(out):
-        raise RecordingError(f"{where} attribute {key!r} is not finite: {value!r}.")
-    return out
-
-
 def _optional_floats(attrs: Mapping[str, Any], key: str, n: int, name: str) -> list[Any]:
     """Return a per-channel float attribute (NaN = unknown -> None); n Nones when absent."""
     if key not in attrs:
         return [None] * n
-    try:
-        values = np.atleast_1d(np.asarray(attrs[key], dtype=np.float64)).tolist()
-    except (TypeError, ValueError):
-        raise RecordingError(f"{name}: '/data' attribute {key!r} must hold numbers.") from None
+    raw = np.asarray(attrs[key])
+    if raw.dtype.kind not in "fiu":  # text and booleans would convert silently
+        raise RecordingError(f"{name}: '/data' attribute {key!r} must hold numbers.")
+    if raw.ndim > 1:
+        raise RecordingError(f"{name}: '/data' attribute {key!r} must be a 1-D array (one "
+                             f"number per channel), got shape {raw.shape}.")
+    values = np.atleast_1d(raw.astype(np.float64)).tolist()
     return [None if math.isnan(v) else v for v in values]
 
 
@@ -184,13 +159,13 @@ class RecordingFile:
         if "cmtool_schema" not in f.attrs:
             raise RecordingError(f"{name}: not a cmtool recording (no 'cmtool_schema' "
                                  "root attribute; see docs/recording-format.md).")
-        schema = _scalar(f.attrs["cmtool_schema"])
+        schema = attr_value(f.attrs, "cmtool_schema", f"{name}: root")
         if schema != SCHEMA_VERSION:
             raise RecordingError(f"{name}: unsupported cmtool_schema {schema!r}; this "
                                  f"version reads schema {SCHEMA_VERSION}.")
         if "fs" not in f.attrs:
             raise RecordingError(f"{name}: missing root attribute 'fs' (sample rate, Hz).")
-        fs = _number(f.attrs, "fs", f"{name}: root")
+        fs = attr_number(f.attrs, "fs", f"{name}: root")
         if fs <= 0:
             raise RecordingError(f"{name}: 'fs' must be positive, got {fs!r}.")
         self.fs = fs
@@ -210,10 +185,12 @@ class RecordingFile:
         for key in ("channels", "units"):
             if key not in data.attrs:
                 raise RecordingError(f"{name}: '/data' lacks the {key!r} attribute.")
-        names, units = _str_list(data.attrs["channels"]), _str_list(data.attrs["units"])
-        locations = (_str_list(data.attrs["locations"]) if "locations" in data.attrs
+        where = f"{name}: '/data'"
+        names = attr_strings(data.attrs, "channels", where)
+        units = attr_strings(data.attrs, "units", where)
+        locations = (attr_strings(data.attrs, "locations", where) if "locations" in data.attrs
                      else [""] * n_ch)
-        axes = _str_list(data.attrs["axes"]) if "axes" in data.attrs else [""] * n_ch
+        axes = attr_strings(data.attrs, "axes", where) if "axes" in data.attrs else [""] * n_ch
         sensitivities = _optional_floats(data.attrs, "sensitivities", n_ch, name)
         antialias = _optional_floats(data.attrs, "antialias_hz", n_ch, name)
         for key, values in (("channels", names), ("units", units), ("locations", locations),
@@ -236,12 +213,12 @@ class RecordingFile:
             raise RecordingError(f"{name}: {exc}") from None
         self.start_time = None
         if "start_time" in f.attrs:
-            text = _scalar(f.attrs["start_time"])
+            text = attr_value(f.attrs, "start_time", f"{name}: root")
             try:
                 self.start_time = datetime.fromisoformat(str(text))
             except ValueError:
                 raise RecordingError(f"{name}: 'start_time' is not ISO 8601: {text!r}.") from None
-        self.processing = tuple(_str_list(f.attrs["processing"])) \
+        self.processing = tuple(attr_strings(f.attrs, "processing", f"{name}: root")) \
             if "processing" in f.attrs else ()
         self.condition = self._read_condition()
         self.bearing = self._read_bearing()
@@ -272,9 +249,9 @@ class RecordingFile:
         where = f"{self.path.name}: /operating_condition"
         if "inner_race_rpm" not in attrs:
             raise RecordingError(f"{where} lacks 'inner_race_rpm'.")
-        inner = _number(attrs, "inner_race_rpm", where)
-        outer = _number(attrs, "outer_race_rpm", where) if "outer_race_rpm" in attrs else 0.0
-        load = _number(attrs, "radial_load_n", where) if "radial_load_n" in attrs else 0.0
+        inner = attr_number(attrs, "inner_race_rpm", where)
+        outer = attr_number(attrs, "outer_race_rpm", where) if "outer_race_rpm" in attrs else 0.0
+        load = attr_number(attrs, "radial_load_n", where) if "radial_load_n" in attrs else 0.0
         try:
             return OperatingCondition.from_rpm(inner, outer, radial_load=load)
         except InvalidParameterError as exc:
@@ -283,7 +260,8 @@ class RecordingFile:
     def _read_bearing(self) -> BearingGeometry | None:
         if "bearing" not in self._file:
             return None
-        values = {k: _scalar(v) for k, v in self._file["bearing"].attrs.items()}
+        attrs = self._file["bearing"].attrs
+        values = {k: attr_value(attrs, k, f"{self.path.name}: /bearing") for k in attrs}
         try:
             return BearingGeometry.from_dict(values)
         except (InvalidParameterError, TypeError) as exc:
@@ -292,7 +270,8 @@ class RecordingFile:
     def _read_attrs(self, group: str) -> dict[str, Any]:
         if group not in self._file:
             return {}
-        return {k: _scalar(v) for k, v in self._file[group].attrs.items()}
+        attrs = self._file[group].attrs
+        return {k: attr_value(attrs, k, f"{self.path.name}: /{group}") for k in attrs}
 
     @property
     def n_samples(self) -> int:

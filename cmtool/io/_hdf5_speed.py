@@ -23,6 +23,7 @@ import numpy as np
 
 from ..exceptions import InvalidParameterError, RecordingError
 from ..speed import RACES, SpeedProfile
+from ._hdf5_attrs import attr_value, number_value
 
 __all__ = ["read_speed", "write_speed"]
 
@@ -34,13 +35,10 @@ _MEAN_RTOL = 1e-6  # /operating_condition rpm vs the mean of /speed before a war
 def _attr_number(ds: h5py.Dataset, key: str, where: str) -> float:
     if key not in ds.attrs:
         raise RecordingError(f"{where} lacks the {key!r} attribute.")
-    value = ds.attrs[key]
-    try:
-        out = float(np.asarray(value).item())
-    except (TypeError, ValueError):
-        raise RecordingError(f"{where} attribute {key!r} is not a number: {value!r}.") from None
-    if not math.isfinite(out):
-        raise RecordingError(f"{where} attribute {key!r} is not finite: {out!r}.")
+    value = attr_value(ds.attrs, key, where)
+    if isinstance(value, list) and len(value) == 1:  # a one-element array, as MATLAB writes
+        value = value[0]
+    out = number_value(value, where, key)
     return out
 
 
@@ -67,8 +65,7 @@ def _read_speed_dataset(ds: Any, where: str, last: float) -> SpeedProfile:
     fs = _attr_number(ds, "fs", where)
     if fs <= 0:
         raise RecordingError(f"{where} attribute 'fs' must be positive, got {fs!r}.")
-    units = ds.attrs.get("units")
-    units = units.decode() if isinstance(units, bytes) else units
+    units = attr_value(ds.attrs, "units", where) if "units" in ds.attrs else None
     if units != "rpm":
         raise RecordingError(f"{where} attribute 'units' must be 'rpm', got {units!r}.")
     bad = np.flatnonzero(~np.all(np.isfinite(rpm), axis=0))

@@ -48,6 +48,38 @@ def _edit(path, fn):
      "x.h5: /operating_condition attribute 'radial_load_n' is not a number: 'heavy'."),
     (lambda f: f["operating_condition"].attrs.__setitem__("outer_race_rpm", np.nan),
      "x.h5: /operating_condition attribute 'outer_race_rpm' is not finite: nan."),
+    # bad content of an attribute is named, not reported as a corrupt file
+    (lambda f: f.attrs.__setitem__("fs", True), "x.h5: root attribute 'fs' is a boolean (True), "
+                                                "not a number."),
+    (lambda f: f.attrs.__setitem__("fs", "51200"),
+     "x.h5: root attribute 'fs' is text ('51200'), not a number; store it as a number."),
+    (lambda f: f["operating_condition"].attrs.__setitem__("inner_race_rpm", "1000"),
+     "x.h5: /operating_condition attribute 'inner_race_rpm' is text ('1000'), not a number; "
+     "store it as a number."),
+    (lambda f: f.attrs.__setitem__("fs", np.bytes_(b"\xff\xfe")),
+     "x.h5: root attribute 'fs' is not valid UTF-8 text."),
+    (lambda f: f.attrs.__setitem__("start_time", np.bytes_(b"\xff2026")),
+     "x.h5: root attribute 'start_time' is not valid UTF-8 text."),
+    (lambda f: f.attrs.create("start_time", b"\xff2026", dtype=h5py.string_dtype()),
+     "x.h5: root attribute 'start_time' is not valid UTF-8 text."),  # h5py gives surrogates
+    (lambda f: f["data"].attrs.__setitem__("channels", np.array([b"\xff", b"b"])),
+     "x.h5: '/data' attribute 'channels' is not valid UTF-8 text."),
+    (lambda f: f["data"].attrs.__setitem__("channels", np.array([1, 2])),
+     "x.h5: '/data' attribute 'channels' must hold strings, got 1."),
+    (lambda f: f["data"].attrs.__setitem__("units", np.array([["g", "g"]], dtype=object)),
+     "x.h5: '/data' attribute 'units' must be a string or a 1-D array of strings, got shape "
+     "(1, 2)."),
+    (lambda f: f["data"].attrs.__setitem__("antialias_hz", np.array([[1.0, 1.0]])),
+     "x.h5: '/data' attribute 'antialias_hz' must be a 1-D array (one number per channel), got "
+     "shape (1, 2)."),
+    (lambda f: f["data"].attrs.__setitem__("sensitivities", np.array([True, True])),
+     "x.h5: '/data' attribute 'sensitivities' must hold numbers."),
+    (lambda f: f.attrs.__setitem__("processing", 5),
+     "x.h5: root attribute 'processing' must hold strings, got 5."),
+    (lambda f: f["bearing"].attrs.__setitem__("designation", np.bytes_(b"\xff")),
+     "x.h5: /bearing attribute 'designation' is not valid UTF-8 text."),
+    (lambda f: f.create_group("metadata").attrs.__setitem__("note", np.bytes_(b"\xff")),
+     "x.h5: /metadata attribute 'note' is not valid UTF-8 text."),
 ])
 def test_refusals_say_exactly_what_is_wrong(tmp_path, change, message):
     path = _edit(write_valid_h5(tmp_path / "x.h5"), change)
