@@ -53,8 +53,10 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     ----------
     recording : Recording, path or open recording
         A :class:`~cmtool.Recording`, the path of a recording file (any format
-        :func:`cmtool.io.read_recording` reads), or an object of
-        :func:`cmtool.io.open_recording`. Files with more than
+        :func:`cmtool.io.read_recording` detects and reads without options; a
+        CSV or CWRU file, which needs ``fs=``, is refused with that said: read
+        it with ``read_recording`` first), or an object of
+        :func:`cmtool.io.open_recording`. cmtool HDF5 files with more than
         ``config.max_memory_samples`` samples per channel are read segment by
         segment.
     bearing : BearingGeometry, str or None, optional
@@ -110,8 +112,11 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     if not isinstance(cfg, DiagnosisConfig):
         raise TypeError(f"config must be a DiagnosisConfig, got {type(cfg).__name__}")
     if isinstance(recording, str | os.PathLike):
-        from ..io import open_recording
+        from ..io import detect_format, open_recording, read_recording
 
+        # the reader selection of the CLI (monitor._jobs): only cmtool HDF5 reads lazily
+        if detect_format(recording) != "cmtool-h5":
+            return _diagnose(read_recording(recording), bearing, condition, channel, cfg, speed)
         with open_recording(recording) as handle:
             if handle.n_samples <= cfg.max_memory_samples:
                 return _diagnose(handle.read(), bearing, condition, channel, cfg, speed)

@@ -113,6 +113,23 @@ def test_long_files_are_read_in_segments(tmp_path):
     assert any("read in segments" in n for n in res.notes)
 
 
+
+def test_a_path_in_any_format_is_read_as_the_cli_reads_it(tmp_path):
+    import scipy.io
+
+    base = recording("outer_race")
+    scipy.io.savemat(tmp_path / "x.mat", {"x": base.data[0], "fs": base.fs})
+    res = diagnose(tmp_path / "x.mat", bearing=base.bearing, condition=base.condition)
+    assert res.fault == diagnose(base.select(0)).fault == "outer_race"
+    # a format that needs an option says which, and is not called "not an HDF5 file"
+    np.savetxt(tmp_path / "x.csv", base.data.T, delimiter=",")
+    with pytest.raises(RecordingError, match=r"^x\.csv: a CSV file does not store its sample "
+                                             "rate"):
+        diagnose(str(tmp_path / "x.csv"), bearing=base.bearing, condition=base.condition)
+    (tmp_path / "y.h5").write_text("not HDF5")
+    with pytest.raises(RecordingError, match=r"^y\.h5 is not an HDF5 file\.$"):
+        diagnose(tmp_path / "y.h5")
+
 @pytest.mark.parametrize(("change", "reason"), [
     ({"duration": 0.05}, "periods of the lowest fault line"),
     ({"fs": 2000.0}, "leaves no demodulation band"),
