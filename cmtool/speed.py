@@ -290,14 +290,15 @@ class SpeedProfile:
         r"""Read a profile from a CSV file with columns ``t_s,inner_rpm,outer_rpm``.
 
         One header line naming the three columns (in any order; ``outer_rpm``
-        may be left out for a stationary outer race), then one knot per line:
-        time [s] from the recording's first sample and the signed race speeds
-        [rpm]. Blank lines and lines starting with ``#`` are skipped.
+        may be left out for a stationary outer race; no other column is
+        allowed), then one knot per line: time [s] from the recording's first
+        sample and the signed race speeds [rpm]. Blank lines and lines starting
+        with ``#`` are skipped.
 
         Raises
         ------
         InvalidParameterError
-            A missing, unreadable or special file, a missing column, a value
+            A missing, unreadable or special file, a missing or unknown column, a value
             that is not a number (the line is named), fewer than one knot, or
             the checks of the constructor (finite values, increasing times).
 
@@ -332,6 +333,11 @@ class SpeedProfile:
             raise InvalidParameterError(
                 f"The {where} must start with the header t_s,inner_rpm,outer_rpm (outer_rpm "
                 f"optional), got {rows[0][1].strip()!r}.")
+        unknown = [h for h in header if h not in ("t_s", "inner_rpm", "outer_rpm")]
+        if unknown:  # ignored, a misspelt outer_rpm would silently make the outer race still
+            raise InvalidParameterError(
+                f"The {where} has the unknown column(s) {', '.join(map(repr, unknown))}; its "
+                "header is t_s,inner_rpm,outer_rpm (outer_rpm optional), nothing else.")
         if len(rows) < 2:
             raise InvalidParameterError(f"The {where} holds a header but no knot.")
         cols = {name: header.index(name) for name in ("t_s", "inner_rpm", "outer_rpm")

@@ -230,3 +230,11 @@ def test_a_profile_written_by_excel_with_a_byte_order_mark_is_read(tmp_path):
     path.write_bytes("\ufefft_s,inner_rpm,outer_rpm\n0,600,0\n10,1200,0\n".encode())
     p = SpeedProfile.from_csv(path)
     assert p.n_knots == 2 and p.speed_at(5.0)[0] == pytest.approx(15.0)
+
+
+def test_a_profile_with_an_unknown_column_is_refused(tmp_path):
+    path = tmp_path / "runup.csv"
+    path.write_text("t_s,inner_rpm,outer_rpm,load_n\n0,600,0,1\n10,1200,0,1\n")
+    with pytest.raises(InvalidParameterError, match=r"has the unknown column\(s\) 'load_n'; its "
+                                                    r"header is t_s,inner_rpm,outer_rpm"):
+        SpeedProfile.from_csv(path)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError, RecordingError
 
@@ -59,6 +60,9 @@ def pick_channels(names: Sequence[str], units: Sequence[str], channel: Any) -> l
     """Return the channels to analyse: the given ones, else every acceleration channel."""
     if channel is not None:
         chosen = [channel] if isinstance(channel, str | int) else list(channel)
+        if not chosen:  # else "no channel could be analysed": inconclusive for a typo
+            raise invalid("channel", "a channel name, an index or a non-empty list of them",
+                          channel)
         out = []
         for c in chosen:
             if isinstance(c, int) and not isinstance(c, bool):

@@ -205,6 +205,9 @@ def test_cli_speed_profile(tmp_path, capsys):
     ("t_s,inner_rpm\n0,1000,3\n", "Line 2 .* has 3 field"),
     ("t_s,inner_rpm\n1,1000\n0,1200\n", "increasing"),
     ("t_s,inner_rpm\n0,nan\n", "finite|NaN"),
+    # an extra column was ignored: a misspelt outer_rpm left the outer race still
+    ("t_s,inner_rpm,outer_rmp\n0,1000,625\n", "unknown column\\(s\\) 'outer_rmp'"),
+    ("t_s,inner_rpm,outer_rpm,load_n\n0,1000,625,300\n", "unknown column\\(s\\) 'load_n'"),
 ])
 def test_cli_bad_speed_profile_is_one_line_exit_2(tmp_path, capsys, text, message):
     path = tmp_path / "rec.h5"

@@ -159,6 +159,11 @@ def test_both_races_still_and_missing_inputs_are_errors():
         diagnose(bare, bearing=get_bearing("skf-6205"))
     with pytest.raises(RecordingError, match="No channel 'x'"):
         diagnose(base, channel="x")
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'channel' "
+                                                    r"parameter\. Allowed values are a channel "
+                                                    r"name, an index or a non-empty list of them, "
+                                                    r"but got \[\] instead\.$"):
+        diagnose(base, channel=[])  # not "inconclusive: no channel could be analysed"
     with pytest.raises(TypeError, match="config must be a DiagnosisConfig"):
         diagnose(base, config={"tolerance": 0.02})
 
