@@ -23,7 +23,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Mapping, Sequence
-from datetime import datetime
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -31,10 +31,12 @@ import h5py
 import numpy as np
 
 from .._atomic import atomic_output, raise_if_interrupted
+from .._validation import check_int
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row
+from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, control_character
 from ._files import input_file
+from ._hdf5_attrs import attr_number, attr_strings, attr_value
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
 
@@ -78,52 +80,32 @@ def _corrupt(path: Path, exc: BaseException) -> RecordingError:
                           f"({_first_line(exc)}).")
 
 
-def _str_list(values: Any) -> list[str]:
-    arr = np.atleast_1d(np.asarray(values))
-    return [v.decode() if isinstance(v, bytes) else str(v) for v in arr.tolist()]
-
-
-def _scalar(value: Any) -> Any:
-    """Turn an HDF5 attribute into a plain Python value."""
-    if isinstance(value, bytes):
-        return value.decode()
-    if isinstance(value, np.ndarray):
-        if value.ndim == 0:
-            return _scalar(value[()])
-        return [_scalar(v) for v in value.tolist()]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
-def _number(attrs: Mapping[str, Any], key: str, where: str) -> float:
-    value = _scalar(attrs[key])
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise RecordingError(f"{where} attribute {key!r} is not a number: {value!r}.") from None
-    if not math.isfinite(out):
-        raise RecordingError(f"{where} attribute {key!r} is not finite: {value!r}.")
-    return out
-
-
 def _optional_floats(attrs: Mapping[str, Any], key: str, n: int, name: str) -> list[Any]:
     """Return a per-channel float attribute (NaN = unknown -> None); n Nones when absent."""
     if key not in attrs:
         return [None] * n
-    try:
-        values = np.atleast_1d(np.asarray(attrs[key], dtype=np.float64)).tolist()
-    except (TypeError, ValueError):
-        raise RecordingError(f"{name}: '/data' attribute {key!r} must hold numbers.") from None
+    raw = np.asarray(attrs[key])
+    if raw.dtype.kind not in "fiu":  # text and booleans would convert silently
+        raise RecordingError(f"{name}: '/data' attribute {key!r} must hold numbers.")
+    if raw.ndim > 1:
+        raise RecordingError(f"{name}: '/data' attribute {key!r} must be a 1-D array (one "
+                             f"number per channel), got shape {raw.shape}.")
+    values = np.atleast_1d(raw.astype(np.float64)).tolist()
     return [None if math.isnan(v) else v for v in values]
+
+
+def _closed(path: Path) -> RecordingError:
+    return RecordingError(f"{path.name}: the recording file is closed; open it again with "
+                          "open_recording().")
 
 
 class _ChannelView:
     """A lazy 1-D view of one channel: slicing reads only the requested samples."""
 
-    def __init__(self, dataset: h5py.Dataset, row: int) -> None:
+    def __init__(self, dataset: h5py.Dataset, row: int, path: Path) -> None:
         self._dataset = dataset
         self._row = row
+        self._path = path
         self.shape = (dataset.shape[1],)
         self.dtype = dataset.dtype
         self.ndim = 1
@@ -134,7 +116,19 @@ class _ChannelView:
     def __getitem__(self, key: slice) -> np.ndarray:
         if not isinstance(key, slice):
             raise TypeError("a channel view takes only slices")
-        return np.asarray(self._dataset[self._row, key], dtype=np.float64)
+        if key.step is not None and (isinstance(key.step, bool) or
+                                     not isinstance(key.step, int | np.integer) or key.step < 1):
+            # h5py reads forward only; its own error would not say which view
+            raise InvalidParameterError(f"{self._path.name}: a channel view reads forward only: "
+                                        f"the slice step must be an integer >= 1, got "
+                                        f"{key.step!r}; reverse the samples read instead.")
+        if not self._dataset.id.valid:
+            raise _closed(self._path)
+        try:
+            return np.asarray(self._dataset[self._row, key], dtype=np.float64)
+        except _H5PY_ERRORS as exc:
+            raise RecordingError(f"{self._path.name}: cannot read '/data' (truncated or "
+                                 f"corrupt file?): {_first_line(exc)}") from None
 
 
 class RecordingFile:
@@ -165,13 +159,13 @@ class RecordingFile:
         if "cmtool_schema" not in f.attrs:
             raise RecordingError(f"{name}: not a cmtool recording (no 'cmtool_schema' "
                                  "root attribute; see docs/recording-format.md).")
-        schema = _scalar(f.attrs["cmtool_schema"])
+        schema = attr_value(f.attrs, "cmtool_schema", f"{name}: root")
         if schema != SCHEMA_VERSION:
             raise RecordingError(f"{name}: unsupported cmtool_schema {schema!r}; this "
                                  f"version reads schema {SCHEMA_VERSION}.")
         if "fs" not in f.attrs:
             raise RecordingError(f"{name}: missing root attribute 'fs' (sample rate, Hz).")
-        fs = _number(f.attrs, "fs", f"{name}: root")
+        fs = attr_number(f.attrs, "fs", f"{name}: root")
         if fs <= 0:
             raise RecordingError(f"{name}: 'fs' must be positive, got {fs!r}.")
         self.fs = fs
@@ -191,10 +185,12 @@ class RecordingFile:
         for key in ("channels", "units"):
             if key not in data.attrs:
                 raise RecordingError(f"{name}: '/data' lacks the {key!r} attribute.")
-        names, units = _str_list(data.attrs["channels"]), _str_list(data.attrs["units"])
-        locations = (_str_list(data.attrs["locations"]) if "locations" in data.attrs
+        where = f"{name}: '/data'"
+        names = attr_strings(data.attrs, "channels", where)
+        units = attr_strings(data.attrs, "units", where)
+        locations = (attr_strings(data.attrs, "locations", where) if "locations" in data.attrs
                      else [""] * n_ch)
-        axes = _str_list(data.attrs["axes"]) if "axes" in data.attrs else [""] * n_ch
+        axes = attr_strings(data.attrs, "axes", where) if "axes" in data.attrs else [""] * n_ch
         sensitivities = _optional_floats(data.attrs, "sensitivities", n_ch, name)
         antialias = _optional_floats(data.attrs, "antialias_hz", n_ch, name)
         for key, values in (("channels", names), ("units", units), ("locations", locations),
@@ -217,12 +213,12 @@ class RecordingFile:
             raise RecordingError(f"{name}: {exc}") from None
         self.start_time = None
         if "start_time" in f.attrs:
-            text = _scalar(f.attrs["start_time"])
+            text = attr_value(f.attrs, "start_time", f"{name}: root")
             try:
                 self.start_time = datetime.fromisoformat(str(text))
             except ValueError:
                 raise RecordingError(f"{name}: 'start_time' is not ISO 8601: {text!r}.") from None
-        self.processing = tuple(_str_list(f.attrs["processing"])) \
+        self.processing = tuple(attr_strings(f.attrs, "processing", f"{name}: root")) \
             if "processing" in f.attrs else ()
         self.condition = self._read_condition()
         self.bearing = self._read_bearing()
@@ -233,6 +229,10 @@ class RecordingFile:
             if value is not None and (not isinstance(value, str) or not value.strip()):
                 raise RecordingError(f"{name}: /metadata attribute {key!r} must be a "
                                      f"non-empty string, got {value!r}.")
+            if value is not None and control_character(value) is not None:
+                raise RecordingError(f"{name}: /metadata attribute {key!r} must not hold "
+                                     f"control characters (tab, newline, NUL, ...): {value!r} "
+                                     f"holds {control_character(value)}.")
             setattr(self, key, value)
         rpm = None if self.condition is None else (self.condition.inner_race_rpm,
                                                    self.condition.outer_race_rpm)
@@ -249,9 +249,9 @@ class RecordingFile:
         where = f"{self.path.name}: /operating_condition"
         if "inner_race_rpm" not in attrs:
             raise RecordingError(f"{where} lacks 'inner_race_rpm'.")
-        inner = _number(attrs, "inner_race_rpm", where)
-        outer = _number(attrs, "outer_race_rpm", where) if "outer_race_rpm" in attrs else 0.0
-        load = _number(attrs, "radial_load_n", where) if "radial_load_n" in attrs else 0.0
+        inner = attr_number(attrs, "inner_race_rpm", where)
+        outer = attr_number(attrs, "outer_race_rpm", where) if "outer_race_rpm" in attrs else 0.0
+        load = attr_number(attrs, "radial_load_n", where) if "radial_load_n" in attrs else 0.0
         try:
             return OperatingCondition.from_rpm(inner, outer, radial_load=load)
         except InvalidParameterError as exc:
@@ -260,7 +260,8 @@ class RecordingFile:
     def _read_bearing(self) -> BearingGeometry | None:
         if "bearing" not in self._file:
             return None
-        values = {k: _scalar(v) for k, v in self._file["bearing"].attrs.items()}
+        attrs = self._file["bearing"].attrs
+        values = {k: attr_value(attrs, k, f"{self.path.name}: /bearing") for k in attrs}
         try:
             return BearingGeometry.from_dict(values)
         except (InvalidParameterError, TypeError) as exc:
@@ -269,7 +270,8 @@ class RecordingFile:
     def _read_attrs(self, group: str) -> dict[str, Any]:
         if group not in self._file:
             return {}
-        return {k: _scalar(v) for k, v in self._file[group].attrs.items()}
+        attrs = self._file[group].attrs
+        return {k: attr_value(attrs, k, f"{self.path.name}: /{group}") for k in attrs}
 
     @property
     def n_samples(self) -> int:
@@ -289,21 +291,72 @@ class RecordingFile:
     def _rows(self, channels: Sequence[str | int] | str | int | None) -> list[int]:
         if channels is None:
             return list(range(len(self.channels)))
-        if isinstance(channels, str | int):
+        if isinstance(channels, str | int | np.integer):
             channels = [channels]
         try:
-            return [channel_row(self.channels, ch) for ch in channels]
+            chosen = list(channels)
+        except TypeError:
+            raise InvalidParameterError(
+                f"{self.path.name}: channels must be a name, an index or a sequence of them, "
+                f"got {type(channels).__name__}.") from None
+        if not chosen:
+            raise InvalidParameterError(f"{self.path.name}: no channel selected (channels is "
+                                        "empty); give at least one, or None for all.")
+        try:
+            return [channel_row(self.channels, ch) for ch in chosen]
         except RecordingError as exc:
             raise RecordingError(f"{self.path.name}: {exc}") from None
 
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` has run; reading the samples is then refused."""
+        return not self._file
+
+    def _check_open(self) -> None:
+        if self.closed:  # h5py's own error on a closed file reads like damage
+            raise _closed(self.path)
+
     def read(self, channels: Sequence[str | int] | str | int | None = None, *,
              start: int = 0, stop: int | None = None) -> Recording:
-        """Read samples ``start:stop`` of the given channels into a :class:`Recording`."""
+        """Read samples ``start:stop`` of the given channels into a :class:`Recording`.
+
+        Parameters
+        ----------
+        channels : str, int, sequence of them, or None, optional
+            Names or rows of the channels, in the order wanted; default all.
+        start : int, optional
+            First sample, ``0 <= start < n_samples``. No negative indices: a
+            window always counts from the file's first sample.
+        stop : int or None, optional
+            One past the last sample, ``> start``; default (and at most) ``n_samples``.
+
+        Returns
+        -------
+        Recording
+            Its ``start_time`` is the file's plus ``start / fs`` and its speed
+            profile starts at ``start`` (t = 0 at the window's first sample).
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``start`` or ``stop`` is not an integer >= 0 (a float with a
+            fraction, NaN, Inf, a bool or None for ``start``), or if no channel
+            is selected.
+        RecordingError
+            If ``stop <= start``, ``start`` lies beyond the end, a channel is
+            unknown, the file is closed or ``/data`` cannot be read.
+        """
+        self._check_open()
+        start = check_int("start", start, minimum=0)
+        if stop is not None:
+            stop = check_int("stop", stop, minimum=0)
+            if stop <= start:
+                raise RecordingError(f"{self.path.name}: empty sample range {start}:{stop}.")
         rows = self._rows(channels)
-        stop = self.n_samples if stop is None else min(int(stop), self.n_samples)
-        start = max(int(start), 0)
-        if stop <= start:
-            raise RecordingError(f"{self.path.name}: empty sample range {start}:{stop}.")
+        if start >= self.n_samples:
+            raise RecordingError(f"{self.path.name}: start ({start}) lies beyond the last "
+                                 f"sample ({self.n_samples} samples per channel).")
+        stop = self.n_samples if stop is None else min(stop, self.n_samples)
         try:
             if rows == list(range(len(self.channels))):
                 data = self._data[:, start:stop]
@@ -318,9 +371,12 @@ class RecordingFile:
         speed = self.speed
         if speed is not None and (start, stop) != (0, self.n_samples):
             speed = speed.between(start / self.fs, stop / self.fs)  # t = 0 at `start`
+        start_time = self.start_time
+        if start_time is not None and start:  # the window's first sample comes later
+            start_time = start_time + timedelta(seconds=start / self.fs)
         return Recording(
             data=data, fs=self.fs, channels=tuple(self.channels[r] for r in rows),
-            start_time=self.start_time, asset=self.asset,
+            start_time=start_time, asset=self.asset,
             measurement_point=self.measurement_point, bearing=self.bearing,
             condition=self.condition, speed=speed, truth=self.truth, metadata=self.metadata,
             processing=self.processing,
@@ -331,6 +387,7 @@ class RecordingFile:
 
         Memory stays bounded by ``block`` samples per channel, whatever the length.
         """
+        self._check_open()
         try:
             for start in range(0, self.n_samples, block):
                 if not np.isfinite(self._data[:, start:start + block]).all():
@@ -342,8 +399,12 @@ class RecordingFile:
                                  f"corrupt file?): {_first_line(exc)}") from None
 
     def channel_view(self, channel: str | int) -> _ChannelView:
-        """Return a lazy 1-D view of one channel (float64 slices, read on demand)."""
-        return _ChannelView(self._data, self._rows(channel)[0])
+        """Return a lazy 1-D view of one channel (float64 slices, read on demand).
+
+        The view takes slices with a step of None or >= 1 (no reversed reads).
+        """
+        self._check_open()
+        return _ChannelView(self._data, self._rows(channel)[0], self.path)
 
     def close(self) -> None:
         """Close the file."""

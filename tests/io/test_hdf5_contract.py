@@ -6,6 +6,7 @@ checks.
 """
 
 import logging
+from datetime import UTC, datetime
 
 import h5py
 import numpy as np
@@ -47,6 +48,38 @@ def _edit(path, fn):
      "x.h5: /operating_condition attribute 'radial_load_n' is not a number: 'heavy'."),
     (lambda f: f["operating_condition"].attrs.__setitem__("outer_race_rpm", np.nan),
      "x.h5: /operating_condition attribute 'outer_race_rpm' is not finite: nan."),
+    # bad content of an attribute is named, not reported as a corrupt file
+    (lambda f: f.attrs.__setitem__("fs", True), "x.h5: root attribute 'fs' is a boolean (True), "
+                                                "not a number."),
+    (lambda f: f.attrs.__setitem__("fs", "51200"),
+     "x.h5: root attribute 'fs' is text ('51200'), not a number; store it as a number."),
+    (lambda f: f["operating_condition"].attrs.__setitem__("inner_race_rpm", "1000"),
+     "x.h5: /operating_condition attribute 'inner_race_rpm' is text ('1000'), not a number; "
+     "store it as a number."),
+    (lambda f: f.attrs.__setitem__("fs", np.bytes_(b"\xff\xfe")),
+     "x.h5: root attribute 'fs' is not valid UTF-8 text."),
+    (lambda f: f.attrs.__setitem__("start_time", np.bytes_(b"\xff2026")),
+     "x.h5: root attribute 'start_time' is not valid UTF-8 text."),
+    (lambda f: f.attrs.create("start_time", b"\xff2026", dtype=h5py.string_dtype()),
+     "x.h5: root attribute 'start_time' is not valid UTF-8 text."),  # h5py gives surrogates
+    (lambda f: f["data"].attrs.__setitem__("channels", np.array([b"\xff", b"b"])),
+     "x.h5: '/data' attribute 'channels' is not valid UTF-8 text."),
+    (lambda f: f["data"].attrs.__setitem__("channels", np.array([1, 2])),
+     "x.h5: '/data' attribute 'channels' must hold strings, got 1."),
+    (lambda f: f["data"].attrs.__setitem__("units", np.array([["g", "g"]], dtype=object)),
+     "x.h5: '/data' attribute 'units' must be a string or a 1-D array of strings, got shape "
+     "(1, 2)."),
+    (lambda f: f["data"].attrs.__setitem__("antialias_hz", np.array([[1.0, 1.0]])),
+     "x.h5: '/data' attribute 'antialias_hz' must be a 1-D array (one number per channel), got "
+     "shape (1, 2)."),
+    (lambda f: f["data"].attrs.__setitem__("sensitivities", np.array([True, True])),
+     "x.h5: '/data' attribute 'sensitivities' must hold numbers."),
+    (lambda f: f.attrs.__setitem__("processing", 5),
+     "x.h5: root attribute 'processing' must hold strings, got 5."),
+    (lambda f: f["bearing"].attrs.__setitem__("designation", np.bytes_(b"\xff")),
+     "x.h5: /bearing attribute 'designation' is not valid UTF-8 text."),
+    (lambda f: f.create_group("metadata").attrs.__setitem__("note", np.bytes_(b"\xff")),
+     "x.h5: /metadata attribute 'note' is not valid UTF-8 text."),
 ])
 def test_refusals_say_exactly_what_is_wrong(tmp_path, change, message):
     path = _edit(write_valid_h5(tmp_path / "x.h5"), change)
@@ -153,6 +186,63 @@ def test_channel_views(recording, tmp_path):
         assert sub.channel_names == ("z", "x") and not sub.data.flags.writeable
         np.testing.assert_array_equal(sub.data, recording.data[[2, 0], 5:8])
 
+
+
+@pytest.mark.parametrize("kwargs, shown", [
+    ({"start": -10}, "-10"), ({"stop": -10}, "-10"), ({"start": 5.7}, "5.7"),
+    ({"start": "5"}, "'5'"), ({"start": float("nan")}, "nan"), ({"start": float("inf")}, "inf"),
+    ({"start": None}, "None"), ({"start": True}, "True"), ({"stop": 2.5}, "2.5"),
+])
+def test_a_window_bound_that_is_not_an_integer_from_0_is_refused(tmp_path, kwargs, shown):
+    # -10 must not read the whole file, 5.7 must not become 5, NaN must not be a raw ValueError
+    name = next(iter(kwargs))
+    with open_recording(write_valid_h5(tmp_path / "r.h5")) as f:
+        with pytest.raises(InvalidParameterError) as info:
+            f.read(**kwargs)
+    assert str(info.value) == (f"Invalid value for the {name!r} parameter. Allowed values are "
+                               f"integers >= 0, but got {shown} instead.")
+
+
+def test_window_refusals_and_its_start_time(tmp_path):
+    rec = Recording(data=np.arange(200.0).reshape(2, 100), fs=1000.0,
+                    channels=[Channel(name="a", unit="g"), Channel(name="b", unit="g")],
+                    start_time=datetime(2026, 1, 1, tzinfo=UTC))
+    path = write_recording(rec, tmp_path / "r.h5")
+    with open_recording(path) as f:
+        with pytest.raises(RecordingError, match=r"^r\.h5: empty sample range 8:3\.$"):
+            f.read(start=8, stop=3)
+        with pytest.raises(RecordingError, match=r"^r\.h5: start \(100\) lies beyond the last "
+                                                 r"sample \(100 samples per channel\)\.$"):
+            f.read(start=100)
+        with pytest.raises(InvalidParameterError, match=r"^r\.h5: no channel selected"):
+            f.read([])
+        with pytest.raises(InvalidParameterError, match=r"^r\.h5: channels must be a name, an "
+                                                        r"index or a sequence of them, got slice"):
+            f.read(slice(0, 1))
+        part = f.read(start=25, stop=30.0)  # an integral float is an integer
+        assert part.start_time == datetime(2026, 1, 1, 0, 0, 0, 25_000, tzinfo=UTC)
+        assert part.data[0].tolist() == [25.0, 26.0, 27.0, 28.0, 29.0]
+        assert f.read(stop=500).n_samples == 100  # a stop past the end ends at the end
+        assert f.read().start_time == rec.start_time
+        with pytest.raises(InvalidParameterError, match=r"^r\.h5: a channel view reads forward "
+                                                        r"only: the slice step must be an "
+                                                        r"integer >= 1, got -1"):
+            f.channel_view("a")[::-1]
+        view = f.channel_view("a")
+        assert view[::50].tolist() == [0.0, 50.0]
+
+
+def test_a_closed_file_is_said_to_be_closed(tmp_path):
+    from cmtool.diagnose import diagnose
+
+    f = open_recording(write_valid_h5(tmp_path / "r.h5", data=np.ones((2, 100))))
+    view = f.channel_view("a")
+    f.close()
+    message = r"^r\.h5: the recording file is closed; open it again with open_recording\(\)\.$"
+    for call in (f.read, f.check_samples, lambda: f.channel_view("a"), lambda: view[:5],
+                 lambda: diagnose(f)):
+        with pytest.raises(RecordingError, match=message):
+            call()
 
 def test_write_refusals_and_log(recording, tmp_path, caplog):
     with pytest.raises(TypeError, match=r"^recording must be a Recording, got dict$"):
@@ -337,6 +427,21 @@ def test_an_identity_attribute_must_be_a_non_empty_string(tmp_path, value):
         read_recording(path)
     assert str(info.value) == (f"x.h5: /metadata attribute 'asset' must be a non-empty "
                                f"string, got {value!r}.")
+
+
+@pytest.mark.parametrize("key", ["asset", "measurement_point"])
+def test_an_identity_attribute_with_a_control_character_is_named(tmp_path, key):
+    path = _edit(write_valid_h5(tmp_path / "x.h5"),
+                 lambda f: f.create_group("metadata").attrs.__setitem__(key, "pump\r1"))
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == (f"x.h5: /metadata attribute {key!r} must not hold control "
+                               "characters (tab, newline, NUL, ...): 'pump\\r1' holds U+000D.")
+    path = _edit(write_valid_h5(tmp_path / "c.h5"),
+                 lambda f: f["data"].attrs.__setitem__("channels", ["a\nb", "c"]))
+    with pytest.raises(RecordingError, match=r"^c\.h5: Channel name must not hold control "
+                                             r"characters .*: 'a\\nb' holds U\+000A\.$"):
+        open_recording(path)
 
 
 def test_read_cmtool_hdf5_reads_only_the_channels_asked_for(tmp_path):
