@@ -69,6 +69,22 @@ def control_character(text: str) -> str | None:
     return None
 
 
+def one_line(text: str) -> str:
+    r"""Return ``text`` with each control character or line break escaped (``\r``, ``\x00``).
+
+    For messages that must stay one line whatever file names they quote.
+
+    Examples
+    --------
+    >>> print(one_line("pump\r2/a.h5: no data"))
+    pump\r2/a.h5: no data
+    """
+    if control_character(text) is None:
+        return text
+    return "".join(repr(ch)[1:-1] if unicodedata.category(ch) in _CONTROL_CATEGORIES else ch
+                   for ch in text)
+
+
 def _check_line(what: str, value: str) -> None:
     bad = control_character(value)
     if bad is not None:

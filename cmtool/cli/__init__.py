@@ -56,7 +56,9 @@ class _Parser(argparse.ArgumentParser):
         self._negative_number_matcher = self._NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        from ..recording import one_line  # not at start-up: it loads numpy
+
+        self.exit(2, one_line(f"{self.prog}: error: {message}") + "\n")
 
 
 def _verbosity_parent(suppress: bool) -> argparse.ArgumentParser:
@@ -152,11 +154,16 @@ def _run(argv: Sequence[str] | None, command: list[str]) -> int:
     try:
         return int(args.run(args))
     except CmtoolError as exc:
-        print(f"cmtool {args.command}: error: {exc}", file=sys.stderr)
+        from ..recording import one_line
+
+        print(one_line(f"cmtool {args.command}: error: {exc}"), file=sys.stderr)
         return 2
     except BrokenPipeError:
         raise
     except OSError as exc:  # a file the command had to read or write; said in one line
+        from ..recording import one_line
+
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"cmtool {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(one_line(f"cmtool {args.command}: error: {where}{exc.strerror or exc}"),
+              file=sys.stderr)
         return 2

@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from ..recording import one_line
 from ._common import add_bearing_arguments, show_progress
 
 __all__ = [
@@ -158,7 +159,7 @@ def collect_and_assess(args: argparse.Namespace) -> tuple[Any, Any, dict[str, An
         bar.close()
     result = assess_trends(collected.points, config, errors=collected.errors)
     for file, error in collected.errors.items():
-        print(f"cmtool {args.command}: error: {file}: {error}", file=sys.stderr)
+        print(one_line(f"cmtool {args.command}: error: {file}: {error}"), file=sys.stderr)
     return collected, result, options
 
 

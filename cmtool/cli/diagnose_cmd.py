@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import InvalidParameterError
+from ..recording import one_line
 from ._common import add_bearing_arguments, image_output
 from ._monitor_args import (
     add_engine_arguments,
@@ -74,7 +75,7 @@ def _print(out: dict[str, Any], as_json: bool) -> None:
     if as_json:
         print(json.dumps({k: v for k, v in out.items() if k != "summary"}), flush=True)
     elif "error" in out:
-        print(f"cmtool diagnose: error: {out['file']}: {out['error']}", file=sys.stderr,
+        print(one_line(f"cmtool diagnose: error: {out['file']}: {out['error']}"), file=sys.stderr,
               flush=True)
     else:
         print(f"== {out['file']}\n{out['summary']}\n", flush=True)

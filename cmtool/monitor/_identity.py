@@ -14,6 +14,9 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from ..exceptions import RecordingError
+from ..recording import control_character
+
 __all__ = ["Identity", "identity_of", "time_key"]
 
 
@@ -58,6 +61,11 @@ def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
     -------
     Identity
 
+    Raises
+    ------
+    RecordingError
+        If the folder name would stand in and holds a control character.
+
     Examples
     --------
     >>> import numpy as np
@@ -73,6 +81,12 @@ def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
     from_file = not asset
     if from_file:
         asset = Path(path).resolve().parent.name if path is not None else "unknown"
+        # a name goes into CSV rows and one-line summaries, which a line break would split
+        bad = control_character(asset)
+        if bad is not None:
+            raise RecordingError(f"the file names no asset and its folder's name, {asset!r}, "
+                                 f"holds the control character {bad}; give the recording "
+                                 f"an asset")
     start = getattr(recording, "start_time", None)
     return Identity(asset=asset, measurement_point=point,
                     start_time=start if isinstance(start, datetime) else None,

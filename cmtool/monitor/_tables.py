@@ -6,6 +6,7 @@ import csv
 import io
 from typing import Any
 
+from ..recording import one_line
 from ._config import FAMILIES, RISE_QUANTITIES
 from ._results import CSV_COLUMNS, TrendResult
 
@@ -47,5 +48,5 @@ def summary_text(result: TrendResult) -> str:
         reasons = a.assessments[-1].reasons if a.assessments else ()
         lines.extend(f"  - {r}" for r in reasons)
     for file, error in result.errors.items():
-        lines.append(f"not used: {file}: {error}")
+        lines.append(one_line(f"not used: {file}: {error}"))
     return "\n".join(lines)

@@ -193,6 +193,15 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
         ident = identity_of(handle, path)
     assert (ident.asset, ident.measurement_point, ident.start_time) == ("press-7", "", None)
     assert ident.asset_from_file
+    # a folder name that would split a CSV row or a summary line does not stand in
+    odd = tmp_path / "press\r8"
+    odd.mkdir()
+    path = write_recording(Recording(data=np.zeros((1, 64)), fs=64.0,
+                                     channels=[Channel(name="a", unit="g")]), odd / "r.h5")
+    with pytest.raises(cmtool.RecordingError, match="control character U[+]000D; give the "
+                                                    "recording an asset"):
+        identity_of(Recording(data=np.zeros((1, 64)), fs=64.0,
+                              channels=[Channel(name="a", unit="g")]), path)
 
 
 @pytest.mark.parametrize(("change", "words"), [

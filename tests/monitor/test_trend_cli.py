@@ -181,3 +181,17 @@ def test_a_plot_name_collision_is_refused_before_anything_is_written(history, ca
                          str(tmp_path / "t.png"), *B)
     assert_one_line_error(code, err, "would write one file")
     assert not table.exists() and out == ""
+
+
+def test_a_folder_name_that_would_break_a_line_is_refused_in_one_line(history, capsys,
+                                                                       tmp_path):
+    from cmtool.io import read_recording, write_recording
+
+    rec = read_recording(sorted((history / "fan-1").glob("*.h5"))[0])
+    odd = tmp_path / "pump\r2"
+    odd.mkdir()
+    write_recording(dataclasses.replace(rec, asset=None), odd / "a.h5")
+    code, _, err = run(capsys, "trend", str(odd), "--no-index", *B)
+    assert_one_line_error(code, err, "pump\\r2/a.h5: the file names no asset and its "
+                                     "folder's name, 'pump\\r2', holds the control character "
+                                     "U+000D")
