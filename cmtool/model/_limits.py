@@ -25,7 +25,8 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_SAMPLES", "check_inputs", "check_speed", "minimum_sample_rate", "peak_lines"]
+__all__ = ["MAX_SAMPLES", "check_inputs", "check_rolling", "check_speed", "minimum_sample_rate",
+           "peak_lines"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -110,6 +111,21 @@ def check_speed(speed: Any, duration: float) -> SpeedProfile:
     return speed
 
 
+def check_rolling(condition: OperatingCondition) -> None:
+    """Refuse constant race speeds without relative speed, as :func:`check_speed` does ramps.
+
+    With the races turning together (or both at rest) the elements do not roll:
+    no defect is ever passed, so a faulty bearing's signal would carry a fault
+    label and a fault frequency of 0 Hz; the film law and the step rule need
+    the rolling too.
+    """
+    if condition.inner_race_hz == condition.outer_race_hz:
+        raise InvalidParameterError(
+            f"The relative speed of the races is zero (both turn at "
+            f"{condition.inner_race_hz:.6g} Hz); the model needs the elements rolling "
+            "(give the races different speeds).")
+
+
 def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition,
               defects: Sequence[LocalizedDefect], params: ModelParameters,
               speed: SpeedProfile | None = None, duration: float = 0.0) -> None:
@@ -157,7 +173,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
     """Check the inputs of :func:`simulate`; return ``(duration, fs, params, defects)``.
 
     With ``speed`` (a time-varying profile) also :func:`check_speed`, and ``fs``
-    against the highest fault line over the profile.
+    against the highest fault line over the profile; without, :func:`check_rolling`.
 
     Raises
     ------
@@ -184,6 +200,8 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
     defects = as_defects(defect, bearing)
     if speed is not None:
         speed = check_speed(speed, duration)
+    else:
+        check_rolling(condition)
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)
     if n_out > MAX_SAMPLES:

@@ -123,6 +123,8 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
     ({}, {"bearing": "nu9999"}, r"'parameters\.bearing'.*Unknown bearing"),
     ({}, {"rotation": "co-rotation", "outer_rpm": -300}, r"'parameters\.outer_rpm'"),
     ({}, {"inner_rpm": 0, "outer_rpm": 0}, r"both 0"),
+    ({}, {"inner_rpm": 1000, "outer_rpm": 1000, "fault_type": "outer_race"},
+     r"Sample 0 .* relative speed of the races is zero"),
     ({"sampling": "lhs", "count": 10**8}, {}, r"'dataset\.count'"),
     ({}, {k: {"min": 1, "max": 2, "num": 30} for k in ("load_n", "inner_rpm", "outer_rpm",
                                                         "fault_size_mm", "snr_db")},

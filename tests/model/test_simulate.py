@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from cmtool import BearingGeometry, OperatingCondition, example_bearing, fault_frequencies
 from cmtool.exceptions import InvalidParameterError, SimulationError
-from cmtool.model import LocalizedDefect, ModelParameters, simulate
+from cmtool.model import LocalizedDefect, ModelParameters, simulate, simulate_stream
 from cmtool.model._simulate import simulate_reference
 
 from model_helpers import SPEEDS, envelope_spectrum, peak_near
@@ -289,6 +289,19 @@ def test_bad_parameters_give_clear_errors(nu1004, defect, kwargs, match):
     d = None if defect is None else LocalizedDefect(**defect)
     with pytest.raises(InvalidParameterError, match=match):
         simulate(nu1004, COND, d, **kwargs)
+
+
+@pytest.mark.parametrize(("inner_rpm", "outer_rpm", "location"), [
+    (1000.0, 1000.0, "outer_race"), (0.0, 0.0, "inner_race"), (-300.0, -300.0, None)])
+def test_constant_speeds_without_relative_speed_are_refused(nu1004, inner_rpm, outer_rpm,
+                                                            location):
+    # Races turning together pass no defect: the signal would be labelled with a fault
+    # at 0 Hz. Refused as a ramp through zero relative speed is.
+    cond = OperatingCondition.from_rpm(inner_rpm, outer_rpm, radial_load=300)
+    d = None if location is None else LocalizedDefect(location=location, width=0.5e-3)
+    for run in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError, match="relative speed of the races is zero"):
+            run(nu1004, cond, d, duration=0.01, fs=20000)
 
 
 def test_negative_width_is_rejected_at_construction():

@@ -116,6 +116,9 @@ BASE = ["simulate", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm",
     (["--load-n", "-300"], "'radial_load'"),
     (["--inner-rpm", "nan"], "--inner-rpm"),
     (["--unbalance-n", "1", "x"], "--unbalance-n"),
+    # no relative speed: no element rolls, a fault label would carry a 0 Hz line
+    (["--inner-rpm", "0", "--outer-rpm", "0"], "relative speed of the races is zero"),
+    (["--outer-rpm", "1000", "--fault", "outer"], "relative speed of the races is zero"),
 ])
 def test_hostile_simulate_arguments_give_one_line(capsys, tmp_path, extra, match):
     out = tmp_path / "x.h5"
@@ -142,7 +145,6 @@ def test_an_existing_folder_as_output_is_refused_before_simulating(capsys, tmp_p
     (["--fault", "inner", "--defect-position-deg", "-7200.5"],
      lambda rec: 0.0 <= json.loads(rec.truth["defects"])[0]["position"] < 2 * np.pi),
     (["--seed", str(2**63 - 1)], lambda rec: rec.truth["seed"] == 2**63 - 1),
-    (["--inner-rpm", "0", "--outer-rpm", "0"], lambda rec: np.isfinite(rec.data).all()),
     (["--unbalance-n", "1e3", "1e3", "--paper"], lambda rec: np.isfinite(rec.data).all()),
 ])
 def test_hostile_but_valid_arguments_give_a_correct_result(capsys, tmp_path, extra, check):
