@@ -40,6 +40,7 @@ _ASSET_KEYS = {"name", "measurement_point", "fault_type", "fault_start_day", "wi
 _GROWTH = ("linear", "exponential")
 _DRIFT_STREAM = 0x48495354  # "HIST": the drift phases and scatter, apart from any sample seed
 _NOISE_STREAM = 0x4E4F4953  # "NOIS": the background of one recording, from its sample seed
+_MIN_INTERVAL_H = 1.0 / 3600.0  # one second: the resolution of the file names
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 
 
@@ -158,6 +159,25 @@ def _start(value: Any) -> datetime:
     return start if start.tzinfo is not None else start.replace(tzinfo=UTC)
 
 
+def _check_calendar(start: datetime, interval_h: float, count: int) -> None:
+    """Refuse a history whose first or last recording has no date (after year 9999, UTC)."""
+    try:
+        start.astimezone(UTC)
+    except (OverflowError, ValueError):
+        raise invalid("history.start", "times from 0001-01-01 to 9999-12-31 in UTC",
+                      start.isoformat()) from None
+    try:
+        last = start + timedelta(hours=interval_h * (count - 1))
+        last.astimezone(UTC)
+    except (OverflowError, ValueError):
+        years = interval_h * (count - 1) / (24.0 * 365.25)
+        raise InvalidParameterError(
+            f"The history ends beyond the calendar: {count} recordings {interval_h:g} h "
+            f"apart from 'history.start' = {start.isoformat()} span {years:.3g} years, past "
+            "9999-12-31 (UTC); lower 'history.count' or 'history.interval_h', or start "
+            "earlier.") from None
+
+
 def _asset(i: int, raw: Any, defaults: Mapping[str, float], last_day: float) -> AssetHistory:
     where = f"history.assets[{i}]"
     if not isinstance(raw, Mapping):
@@ -225,21 +245,34 @@ def parse_history(raw: Mapping[str, Any], defaults: Mapping[str, float]) -> Hist
     for k in ("start", "count", "assets"):
         if k not in raw:
             raise InvalidParameterError(f"The [history] table lacks {k!r}.")
+    from ._spec import MAX_SAMPLES  # here: _spec imports this module
+
     count = raw["count"]
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise invalid("history.count", "integers >= 1", count)
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= MAX_SAMPLES:
+        # the plan (labels, seeds) of every recording is held in memory, as for a design
+        raise invalid("history.count", f"integers in [1, {MAX_SAMPLES:.0e}]", count)
     interval = _num("history.interval_h", raw.get("interval_h", 24.0), 0.0, lo_open=True)
+    if interval < _MIN_INTERVAL_H:  # closer recordings would share (overwrite) a file
+        raise invalid("history.interval_h", "hours >= 1/3600 (one second: the file names "
+                      "stamp the time to the second)", interval)
+    start = _start(raw["start"])
+    _check_calendar(start, interval, count)
     last_day = interval * (count - 1) / 24.0
     assets_raw = raw["assets"]
     if not isinstance(assets_raw, list) or not assets_raw:
         raise invalid("history.assets", "non-empty arrays of tables ([[history.assets]])",
                       assets_raw)
+    if count * len(assets_raw) > MAX_SAMPLES:
+        raise InvalidParameterError(
+            f"'history.count' = {count} recordings for each of {len(assets_raw)} assets is "
+            f"{count * len(assets_raw):.3g} recordings, more than {MAX_SAMPLES:.0e}; record "
+            "fewer times or split the assets over several specs.")
     assets = tuple(_asset(i, a, defaults, last_day) for i, a in enumerate(assets_raw))
     keys = [(a.name, a.measurement_point) for a in assets]
     if len(set(keys)) != len(keys):
         raise InvalidParameterError("Repeated asset and measurement point in 'history.assets'.")
     return HistorySpec(
-        start=_start(raw["start"]), interval_h=interval, count=count,
+        start=start, interval_h=interval, count=count,
         speed_drift=_num("history.speed_drift", raw.get("speed_drift", 0.0), 0.0, 0.5),
         speed_scatter=_num("history.speed_scatter", raw.get("speed_scatter", 0.0), 0.0, 0.1),
         load_drift=_num("history.load_drift", raw.get("load_drift", 0.0), 0.0, 0.9),

@@ -96,6 +96,17 @@ def test_speed_and_load_drift_keep_the_rotation_and_stay_in_bounds(history):
     (lambda h: h["parameters"].update(fault_type="none"), "'parameters.fault_type' is not used"),
     (lambda h: h["dataset"].update(count=3), "'dataset.count' is not used with [history]"),
     (lambda h: h.update(split={"train": 1.0}), "has no [split]"),
+    # refused up front, not after building 1e8 recordings (or a raw OverflowError)
+    (lambda h: h["history"].update(count=10**8), "'history.count'"),
+    (lambda h: h["history"].update(count=10**11), "'history.count'"),
+    (lambda h: h["history"].update(count=6 * 10**6, interval_h=1), "1.2e+07 recordings"),
+    (lambda h: h["history"].update(interval_h=1e9), "beyond the calendar"),
+    (lambda h: h["history"].update(interval_h=1e300), "beyond the calendar"),
+    (lambda h: h["history"].update(start="9999-12-31T23:00:00Z", interval_h=24, count=3),
+     "beyond the calendar"),
+    (lambda h: h["history"].update(start="0001-01-01T00:00:00+01:00"), "'history.start'"),
+    # recordings less than a second apart would share a file name (one overwrites the other)
+    (lambda h: h["history"].update(interval_h=1e-4), "'history.interval_h'"),
 ])
 def test_bad_histories_name_the_key(history, change, match):
     change(history)
