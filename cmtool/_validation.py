@@ -9,6 +9,7 @@ Messages follow one template so that users learn to read them once::
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from collections.abc import Iterable
 from pathlib import Path
@@ -27,6 +28,7 @@ __all__ = [
     "check_positive",
     "check_rng",
     "invalid",
+    "physical_memory",
     "read_toml",
     "refuse_special_file",
 ]
@@ -136,6 +138,14 @@ def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise invalid(name, "arrays of finite samples", "an array holding NaN or Inf")
     return arr
+
+
+def physical_memory() -> int | None:
+    """Bytes of physical memory of this machine, or None where the OS does not say."""
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, ValueError, OSError):
+        return None
 
 
 def refuse_special_file(path: Path, what: str) -> None:

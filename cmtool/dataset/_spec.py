@@ -12,7 +12,6 @@ import hashlib
 import itertools
 import json
 import math
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import date
@@ -21,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import invalid, read_toml
+from .._validation import invalid, physical_memory, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
@@ -639,31 +638,27 @@ def _gib(n_bytes: float) -> str:
     return f"{n_bytes / 2**30:.3g} GiB"
 
 
-def physical_memory() -> int | None:
-    """Bytes of physical memory of this machine, or None where the OS does not say."""
-    try:
-        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
-    except (AttributeError, ValueError, OSError):
-        return None
-
-
 def _check_signal_size(duration: float, fs: float) -> None:
     """Refuse a signal that cannot be held in memory, with its size, before any work.
 
-    A sample is simulated whole and written to its shard in one piece, so its
-    :data:`N_CHANNELS` float64 signals must fit in this machine's memory; the
-    model's own working arrays come on top, so this is a lower bound.
+    A sample is simulated whole (:func:`cmtool.model.simulate`, in memory) and
+    written to its shard in one piece, so the model's result must fit in its
+    bound (:func:`cmtool.model._limits.memory_limit`, half the physical memory).
     """
+    from ..model._limits import MEMORY_FRACTION, memory_limit, result_bytes
+
     n_time = duration * fs  # a float: inf when the product overflows
-    need = N_CHANNELS * n_time * 8.0
-    memory = physical_memory()
-    if not math.isfinite(need) or (memory is not None and need > memory):
-        where = f"this machine's {_gib(memory)}" if memory is not None else "any memory"
+    need = result_bytes(n_time)
+    limit = memory_limit()
+    if not math.isfinite(need) or (limit is not None and need > limit):
+        memory = physical_memory()
+        where = (f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})"
+                 if limit is not None and memory is not None else "any memory")
         raise InvalidParameterError(
             f"'dataset.duration_s' = {duration:g} s at 'dataset.fs_hz' = {fs:g} Hz gives "
-            f"{n_time:.3g} time samples per signal: one sample's {N_CHANNELS} channels need "
-            f"at least {_gib(need)} of memory (float64), more than {where}; shorten the "
-            "signals or lower the sample rate."
+            f"{n_time:.3g} time samples per signal: simulating one sample needs "
+            f"{_gib(need)} of memory (float64), more than {where}; shorten the signals or "
+            "lower the sample rate."
         )
 
 

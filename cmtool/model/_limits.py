@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_fs, check_positive
+from .._validation import check_fs, check_positive, physical_memory
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -25,8 +25,9 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_SAMPLES", "check_inputs", "check_rolling", "check_speed", "minimum_sample_rate",
-           "peak_lines"]
+__all__ = ["MAX_SAMPLES", "MEMORY_FRACTION", "check_inputs", "check_result_memory",
+           "check_rolling", "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines",
+           "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -34,6 +35,13 @@ _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
 #: Most output samples per channel of one simulation: 2**48 (time values and step
 #: counts stay exact in float64; at 50 kHz that is 178 years).
 MAX_SAMPLES = 1 << 48
+
+#: Share of this machine's physical memory that :func:`simulate`'s in-memory result may
+#: take: beyond it the caller's own copies (``to_recording``, a file write) would swap.
+MEMORY_FRACTION = 0.5
+# float64 rows per output sample that simulate() holds at once: the kernel's 14 output
+# rows (q, v, a of both races, casing), the noisy casing copy (2) and the time axis
+_RESULT_ROWS = 14 + 2 + 1
 
 
 def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
@@ -167,6 +175,37 @@ def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
     return duration, fs, params
 
 
+def result_bytes(n_samples: float) -> float:
+    """Bytes that :func:`simulate` holds for a result of ``n_samples`` samples per channel."""
+    return _RESULT_ROWS * 8.0 * n_samples
+
+
+def memory_limit() -> int | None:
+    """Bytes an in-memory simulation may take, or None where the OS does not say.
+
+    :data:`MEMORY_FRACTION` of the physical memory.
+    """
+    memory = physical_memory()
+    return None if memory is None else int(MEMORY_FRACTION * memory)
+
+
+def check_result_memory(duration: float, fs: float) -> None:
+    """Refuse a :func:`simulate` whose result would not fit in memory, before allocating it.
+
+    The bound is :func:`memory_limit`; :func:`simulate_stream` (and ``cmtool
+    simulate``) hold one block at a time instead, whatever the duration.
+    """
+    limit = memory_limit()
+    need = result_bytes(round(duration * fs))
+    if limit is not None and need > limit:
+        raise InvalidParameterError(
+            f"Invalid value for the 'duration' parameter: {duration:g} s at {fs:g} Hz would "
+            f"hold {need / 2**30:.3g} GiB in memory ({_RESULT_ROWS} float64 rows per sample), "
+            f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of this machine's "
+            "physical memory); use simulate_stream (block by block, as cmtool simulate "
+            "does), or shorten it or lower fs.")
+
+
 def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
                  params: Any, speed: Any = None
                  ) -> tuple[float, float, ModelParameters, tuple[LocalizedDefect, ...]]:
@@ -197,6 +236,13 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
                 f"would compress one element by {squeeze * 1e3:.3g} mm, more than 10 % of "
                 f"its diameter ({bearing.element_diameter * 1e3:.3g} mm); the model does "
                 "not hold there.")
+    if params.slip_correlation_time < 1.0 / fs:
+        # the slip grid has 8 points per correlation time: shorter ones would allocate
+        # without bound per integrator chunk, for a jitter the output cannot resolve
+        raise InvalidParameterError(
+            f"Invalid value for the 'slip_correlation_time' parameter. Allowed values are "
+            f"times of at least one output sample period (1/fs = {1.0 / fs:.3g} s), but got "
+            f"{params.slip_correlation_time!r} instead.")
     defects = as_defects(defect, bearing)
     if speed is not None:
         speed = check_speed(speed, duration)

@@ -23,7 +23,7 @@ from ._antialias import MAX_DELAY, anti_alias_taps
 from ._defects import LocalizedDefect
 from ._equations import BearingSystem, build_system, with_waviness
 from ._hertz import contacts, rolling_half_width
-from ._limits import check_inputs, peak_lines
+from ._limits import check_inputs, check_result_memory, peak_lines
 from ._newmark import newmark
 from ._parameters import ModelParameters
 from ._results import SimulationResult, casing_recording, casing_rows, simulation_truth
@@ -534,6 +534,7 @@ def _run(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any, p
     setup = _setup(bearing, condition, defect, duration=duration, fs=fs, params=params,
                    rng=rng, speed=speed)
     params, n_out = setup.params, setup.n_out
+    check_result_memory(n_out / setup.fs, setup.fs)
     if engine == "reference":
         margin = 2.0 * MAX_DELAY / setup.fs + 1e-3
         slip = slip_process(n_out / setup.fs + margin, params,

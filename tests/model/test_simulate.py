@@ -304,6 +304,27 @@ def test_constant_speeds_without_relative_speed_are_refused(nu1004, inner_rpm, o
             run(nu1004, cond, d, duration=0.01, fs=20000)
 
 
+def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkeypatch):
+    import cmtool.model._limits as limits
+
+    monkeypatch.setattr(limits, "physical_memory", lambda: 2**30)  # 1 GiB: 512 MiB allowed
+    with pytest.raises(InvalidParameterError, match=r"'duration'.*6.33 GiB.*simulate_stream"):
+        simulate(nu1004, COND, duration=1000.0, fs=50000, rng=1)
+    stream = simulate_stream(nu1004, COND, duration=1000.0, fs=50000, rng=1)  # no bound
+    assert stream.n_samples == 50_000_000
+    monkeypatch.setattr(limits, "physical_memory", lambda: None)  # unknown: no bound
+    assert limits.memory_limit() is None
+
+
+def test_slip_correlation_time_below_a_sample_period_is_refused(nu1004):
+    # the slip grid has 8 points per correlation time: 1e-12 s asked for terabytes
+    p = ModelParameters(slip_correlation_time=1e-12)
+    with pytest.raises(InvalidParameterError, match=r"'slip_correlation_time'.*1/fs = 5e-05"):
+        simulate(nu1004, COND, duration=0.01, fs=20000, params=p)
+    simulate(nu1004, COND, duration=0.01, fs=20000, params=p.replace(
+        slip_correlation_time=5e-5))
+
+
 def test_negative_width_is_rejected_at_construction():
     with pytest.raises(InvalidParameterError, match="'width'"):
         LocalizedDefect(location="inner_race", width=-0.5e-3)
