@@ -236,13 +236,6 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
                 f"would compress one element by {squeeze * 1e3:.3g} mm, more than 10 % of "
                 f"its diameter ({bearing.element_diameter * 1e3:.3g} mm); the model does "
                 "not hold there.")
-    if params.slip_correlation_time < 1.0 / fs:
-        # the slip grid has 8 points per correlation time: shorter ones would allocate
-        # without bound per integrator chunk, for a jitter the output cannot resolve
-        raise InvalidParameterError(
-            f"Invalid value for the 'slip_correlation_time' parameter. Allowed values are "
-            f"times of at least one output sample period (1/fs = {1.0 / fs:.3g} s), but got "
-            f"{params.slip_correlation_time!r} instead.")
     defects = as_defects(defect, bearing)
     if speed is not None:
         speed = check_speed(speed, duration)

@@ -192,7 +192,7 @@ class ModelParameters:
         (relative to the outer race); 0 switches slip off. Default 0.01 (1 %).
     slip_correlation_time : float
         Correlation time of the slip (an Ornstein-Uhlenbeck process) [s]; simulate
-        needs at least one output sample period ``1 / fs``. Default 0.02.
+        needs at least one integrator step. Default 0.02.
     transfer_path : bool
         Whether the casing channels see the outer race through a structural
         resonance (True) or are the outer-race accelerations themselves.

@@ -42,6 +42,12 @@ logger = logging.getLogger(__name__)
 # FIR); 1 << 18 was slower again.
 _CHUNK = 1 << 17
 _STIFFENING = 1.2  # headroom on the static contact frequency for dynamic overloads
+# Finest integrator step allowed, as a fraction of the step rule's: 10 times finer is 250
+# steps per period of the highest natural frequency, well past where the result stops
+# changing (docs/model.md), while the cost grows in proportion; an fs or time_step that
+# forces more (fs = 1e9 Hz: 1e9 steps per simulated second) would run for hours for
+# nothing the model contains.
+_MAX_REFINEMENT = 10.0
 _NO_KIN = np.zeros((_kernel.N_KIN, 0))  # constant speeds: the kernels compute the angles
 
 
@@ -77,14 +83,33 @@ def _step_limits(bearing: BearingGeometry, system: BearingSystem, static: Static
     return dt_dynamics, dt_defect
 
 
+def _check_refinement(dt: float, dt_max: float, fs: float, params: ModelParameters) -> None:
+    """Refuse steps more than :data:`_MAX_REFINEMENT` times finer than the step rule's."""
+    if dt * _MAX_REFINEMENT >= dt_max * (1.0 - 1e-9):
+        return
+    if params.time_step is None:
+        raise InvalidParameterError(
+            f"Invalid value for the 'fs' parameter: {fs:g} Hz needs integrator steps of at "
+            f"most 1/fs = {1.0 / fs:.3g} s, more than {_MAX_REFINEMENT:g} times finer than "
+            f"the model needs ({dt_max:.3g} s by its step rule), which resolves nothing more "
+            f"and multiplies the run time; use fs of at most {_MAX_REFINEMENT / dt_max:.4g} Hz "
+            "and resample.")
+    raise InvalidParameterError(
+        f"Invalid value for the 'time_step' parameter. Allowed values are steps of at least "
+        f"1/{_MAX_REFINEMENT:g} of the step rule's {dt_max:.3g} s (finer ones resolve nothing "
+        f"more and multiply the run time), but got {params.time_step!r} instead.")
+
+
 def _choose_step(fs: float, dt_dynamics: float, dt_defect: float,
                  params: ModelParameters) -> tuple[float, int]:
     """Return ``(dt, decim)`` with ``dt = 1 / (fs decim)``."""
+    dt_max = min(dt_dynamics, dt_defect)
     if params.time_step is None:
-        dt_max = min(dt_dynamics, dt_defect)
         decim = max(1, math.ceil(1.0 / (fs * dt_max) - 1e-9))
+        _check_refinement(1.0 / (fs * decim), dt_max, fs, params)
         return 1.0 / (fs * decim), decim
     dt = params.time_step
+    _check_refinement(dt, dt_max, fs, params)
     decim = round(1.0 / (fs * dt))
     if decim < 1 or abs(decim * fs * dt - 1.0) > 1e-6:
         raise InvalidParameterError(
@@ -473,6 +498,13 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
                                           speed if varying else None, duration)
     dt, decim = _choose_step(fs, dt_dynamics, dt_defect, params)
     _check_buffer(fs, dt, decim)
+    if params.slip_correlation_time < dt:
+        # the slip grid has 8 points per correlation time: a shorter one is white noise
+        # to the integrator, and its grid would grow without bound per kernel chunk
+        raise InvalidParameterError(
+            f"Invalid value for the 'slip_correlation_time' parameter. Allowed values are "
+            f"times of at least one integrator step (dt = {dt:.3g} s), but got "
+            f"{params.slip_correlation_time!r} instead.")
     logger.info("simulate: %s, %d defect(s), %.3g s at fs %.6g Hz, dt %.3g us (x%d)",
                 bearing.designation or "bearing", len(defects), duration, fs, dt * 1e6, decim)
     return _Setup(bearing=bearing, condition=condition, defects=defects, params=params, fs=fs,
@@ -493,7 +525,7 @@ def _check_buffer(fs: float, dt: float, decim: int) -> None:
     need = _kernel.N_OUT * 8 * (_CHUNK + 2 * delay + 5 * decim)
     if need > _MAX_BUFFER:
         raise InvalidParameterError(
-            f"Invalid value for the 'fs' parameter: {fs:g} Hz is {decim} integrator steps "
+            f"Invalid value for the 'fs' parameter: {fs:g} Hz is {decim:.3g} integrator steps "
             f"(dt {dt * 1e6:.3g} us) per output sample, and the anti-alias buffer would take "
             f"about {need / 2**20:.0f} MB (at most {_MAX_BUFFER / 2**20:.0f} MB); raise fs.")
 

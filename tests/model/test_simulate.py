@@ -316,13 +316,26 @@ def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkey
     assert limits.memory_limit() is None
 
 
-def test_slip_correlation_time_below_a_sample_period_is_refused(nu1004):
+def test_slip_correlation_time_below_an_integrator_step_is_refused(nu1004):
     # the slip grid has 8 points per correlation time: 1e-12 s asked for terabytes
     p = ModelParameters(slip_correlation_time=1e-12)
-    with pytest.raises(InvalidParameterError, match=r"'slip_correlation_time'.*1/fs = 5e-05"):
+    with pytest.raises(InvalidParameterError, match=r"'slip_correlation_time'.*dt = 5e-06"):
         simulate(nu1004, COND, duration=0.01, fs=20000, params=p)
+    with pytest.raises(InvalidParameterError, match=r"'slip_correlation_time'"):
+        simulate_stream(nu1004, COND, duration=0.01, fs=20000, params=p)
     simulate(nu1004, COND, duration=0.01, fs=20000, params=p.replace(
-        slip_correlation_time=5e-5))
+        slip_correlation_time=5e-6))
+
+
+def test_steps_far_finer_than_the_step_rule_are_refused(nu1004):
+    # fs and time_step may refine the step rule's step (about 5 us here) at most 10 times;
+    # fs = 1e9 asked for 1e9 integrator steps per simulated second
+    base = simulate(nu1004, COND, duration=0.002, fs=400_000, rng=1)  # finer than the rule
+    with pytest.raises(InvalidParameterError, match=r"'fs'.*at most 1\.9\d*e\+06 Hz"):
+        simulate(nu1004, COND, duration=0.001, fs=1e9)
+    with pytest.raises(InvalidParameterError, match=r"'time_step'.*got 1e-09"):
+        simulate(nu1004, COND, duration=0.01, fs=20000, params=ModelParameters(time_step=1e-9))
+    assert base.casing_acceleration.shape == (2, 800)
 
 
 def test_negative_width_is_rejected_at_construction():
