@@ -130,9 +130,14 @@ class SpeedProfile:
         _check_increasing("Speed-profile times", times)
         speeds.setflags(write=False)
         times.setflags(write=False)
-        knot_phase = _cumulative(times, speeds)
-        # shift so that the phase is zero at t = 0 (the recording's first sample)
-        knot_phase -= self._phase_from_knots(times, speeds, knot_phase, np.zeros(1))[:, :1]
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+            knot_phase = _cumulative(times, speeds)
+            # shift so that the phase is zero at t = 0 (the recording's first sample)
+            knot_phase -= self._phase_from_knots(times, speeds, knot_phase, np.zeros(1))[:, :1]
+        if not np.all(np.isfinite(knot_phase)):
+            raise InvalidParameterError(
+                f"The speed profile's phase overflows: its knots span {_span_text(times)} at "
+                f"speeds up to {np.max(np.abs(speeds)):.3g} Hz, more turns than a float holds.")
         knot_phase.setflags(write=False)
         object.__setattr__(self, "times", times)
         object.__setattr__(self, "inner_race_hz", speeds[0])

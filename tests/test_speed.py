@@ -167,10 +167,14 @@ BAD_PROFILES = {
     "empty": (dict(times=[], inner_race_hz=[], outer_race_hz=[]), "non-empty 1-D"),
     "2-D": (dict(times=[[0, 1]], inner_race_hz=[1, 1], outer_race_hz=[0, 0]), "1-D"),
     "text": (dict(times=["a"], inner_race_hz=[1], outer_race_hz=[0]), "'times' parameter"),
+    # its phase overflowed to inf with a RuntimeWarning; now one error, no warning
+    "phase overflow": (dict(times=[0, 1e308], inner_race_hz=[16.7, 16.7], outer_race_hz=[0, 0]),
+                       "phase overflows"),
 }
 
 
 @pytest.mark.parametrize("kwargs, match", BAD_PROFILES.values(), ids=BAD_PROFILES.keys())
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_bad_profiles_are_refused_with_one_line(kwargs, match):
     with pytest.raises(InvalidParameterError, match=match) as info:
         SpeedProfile(**kwargs)

@@ -124,6 +124,9 @@ def _speeds(args: argparse.Namespace) -> tuple[OperatingCondition, Any]:
             raise InvalidParameterError("--speed-profile and --inner-rpm/--outer-rpm both give "
                                         "the race speeds; give one of them.")
         profile = SpeedProfile.from_csv(args.speed_profile)
+        from ..model._limits import check_profile_span  # numpy only
+
+        check_profile_span(profile)  # before its mean: knots at 1e300 s overflow it
         inner, outer = profile.mean_hz()
         return OperatingCondition(inner_race_hz=inner, outer_race_hz=outer,
                                   radial_load=load), profile

@@ -18,10 +18,11 @@ def model_inputs(sample: Sample, bearing: BearingGeometry) -> tuple[Any, ...]:
     would reject fails here, before any simulation.
     """
     from ..model import LocalizedDefect, ModelParameters
-    from ..model._limits import check_rolling
+    from ..model._limits import check_race_speeds, check_rolling
 
     condition = OperatingCondition.from_rpm(sample.inner_rpm, sample.outer_rpm,
                                             radial_load=sample.load_n)
+    check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
     check_rolling(condition)
     defect = None
     if sample.fault_type != FaultType.NONE:

@@ -25,9 +25,9 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_SAMPLES", "MEMORY_FRACTION", "check_inputs", "check_result_memory",
-           "check_rolling", "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines",
-           "result_bytes"]
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "check_inputs",
+           "check_profile_span", "check_race_speeds", "check_result_memory", "check_rolling",
+           "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines", "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -35,6 +35,17 @@ _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
 #: Most output samples per channel of one simulation: 2**48 (time values and step
 #: counts stay exact in float64; at 50 kHz that is 178 years).
 MAX_SAMPLES = 1 << 48
+
+#: Highest race speed the model holds, as the speed factor n d_m [rpm mm] (speed times
+#: pitch diameter) of each race and of the races relative to each other: the fastest
+#: rolling bearings in service (jet-engine main shafts, spindles) run at about 3e6; far
+#: beyond, the EHL film, Hertz and rigid-ring laws mean nothing (at 1e9 rpm the static
+#: solution no longer exists).
+MAX_NDM = 1e7
+
+#: Latest (and earliest) knot time of a speed profile [s], about 317 years: beyond any
+#: simulation (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
+MAX_PROFILE_TIME = 1e10
 
 #: Share of this machine's physical memory that :func:`simulate`'s in-memory result may
 #: take: beyond it the caller's own copies (``to_recording``, a file write) would swap.
@@ -94,15 +105,55 @@ def peak_lines(bearing: BearingGeometry, speed: SpeedProfile, duration: float
             for name, (a, b) in fault_line_coefficients(bearing).items()}
 
 
-def check_speed(speed: Any, duration: float) -> SpeedProfile:
+def check_race_speeds(bearing: BearingGeometry, inner_hz: Any, outer_hz: Any,
+                      times: Any = None) -> None:
+    """Refuse race speeds [Hz] beyond :data:`MAX_NDM` for ``bearing``.
+
+    Each race's speed and their difference (the rolling) count; with ``times``
+    (the knots of a profile) the message names the knot.
+    """
+    fi = np.atleast_1d(np.asarray(inner_hz, dtype=float))
+    fo = np.atleast_1d(np.asarray(outer_hz, dtype=float))
+    with np.errstate(over="ignore"):  # 1e308 - (-1e308) is inf: refused all the same
+        speeds = np.maximum(np.maximum(np.abs(fi), np.abs(fo)), np.abs(fi - fo))
+    k = int(np.argmax(speeds))
+    top = float(speeds[k])
+    dm_mm = bearing.pitch_diameter * 1e3
+    limit = MAX_NDM / dm_mm / 60.0
+    if top > limit:
+        where = "" if times is None else f" at the knot t = {float(times[k]):.6g} s"
+        raise InvalidParameterError(
+            f"The race speeds reach {top:.4g} Hz{where} (either race, or one relative to the "
+            f"other); the model holds up to {limit:.4g} Hz ({limit * 60.0:.0f} rpm) on this "
+            "bearing: a speed factor "
+            f"n d_m of {MAX_NDM:.0e} rpm mm at its {dm_mm:.4g} mm pitch diameter, about 3 times "
+            "the fastest bearings in service.")
+
+
+def check_profile_span(speed: SpeedProfile) -> None:
+    """Refuse a profile with knots beyond +-:data:`MAX_PROFILE_TIME` seconds."""
+    late = float(np.max(np.abs(speed.times)))
+    if late > MAX_PROFILE_TIME:
+        raise InvalidParameterError(
+            f"The speed profile has a knot at {late:.3g} s from its start; the model takes "
+            f"knots within {MAX_PROFILE_TIME:.0e} s (about 317 years).")
+
+
+def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = None
+                ) -> SpeedProfile:
     """Check a speed profile for a simulation of ``duration`` seconds; return it.
 
     It must cover ``[0, duration]`` and keep the races rolling over each other:
     the relative speed may not reach zero (the film law, the step rule and the
-    pure-rolling kinematics need it; each race may pass through zero).
+    pure-rolling kinematics need it; each race may pass through zero). Its knots
+    must lie within :data:`MAX_PROFILE_TIME` and, with ``bearing``, its speeds
+    within :data:`MAX_NDM`.
     """
     if not isinstance(speed, SpeedProfile):
         raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
+    check_profile_span(speed)
+    if bearing is not None:
+        check_race_speeds(bearing, speed.inner_race_hz, speed.outer_race_hz, speed.times)
     if not speed.covers(0.0, duration):
         raise InvalidParameterError(
             f"The speed profile spans {speed.start:.6g}-{speed.stop:.6g} s but the simulation "
@@ -212,7 +263,8 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
     """Check the inputs of :func:`simulate`; return ``(duration, fs, params, defects)``.
 
     With ``speed`` (a time-varying profile) also :func:`check_speed`, and ``fs``
-    against the highest fault line over the profile; without, :func:`check_rolling`.
+    against the highest fault line over the profile; without, :func:`check_race_speeds`
+    and :func:`check_rolling`.
 
     Raises
     ------
@@ -238,8 +290,9 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
                 "not hold there.")
     defects = as_defects(defect, bearing)
     if speed is not None:
-        speed = check_speed(speed, duration)
+        speed = check_speed(speed, duration, bearing)
     else:
+        check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
         check_rolling(condition)
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Self
@@ -93,6 +94,25 @@ def _at_least(minimum: float) -> Callable[[str, Any], float]:
     return check
 
 
+def _angle(name: str, value: Any) -> float:
+    # reduced to one turn (exact below 2 pi): at 1e300 rad every element sat at one angle
+    return math.fmod(check_finite_number(name, value), 2.0 * math.pi)
+
+
+# Largest raceway waviness RMS [m]: ground raceways have tens of nanometres (default 10 nm);
+# beyond a micrometre the profile rivals the clearance and the contact deflections
+# (about 12 and 10 um on the NU 1004) and is a form error, not waviness.
+_MAX_WAVINESS = 1e-6
+
+
+def _waviness(name: str, value: Any) -> float:
+    out = check_positive(name, value, allow_zero=True)
+    if out > _MAX_WAVINESS:
+        raise invalid(name, f"RMS heights from 0 to {_MAX_WAVINESS:g} m (1 um; ground "
+                      "raceways have tens of nm)", out)
+    return out
+
+
 def _fraction(name: str, value: Any) -> float:
     out = check_positive(name, value, allow_zero=True)
     if out > 0.5:  # a jitter of the cage speed, relative: beyond 50 % the cage runs backwards
@@ -148,11 +168,11 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "newton_tol": check_positive,
     "max_iter": _integer(2),
     "max_harmonic": _integer(1),
-    "cage_angle": check_finite_number,
+    "cage_angle": _angle,
     "lubricant_viscosity": check_positive,
     "pressure_viscosity": _non_negative,
     "contact_damping": _non_negative,
-    "waviness": _non_negative,
+    "waviness": _waviness,
 }
 _OPTIONAL = ("contact_stiffness", "hertz_exponent", "snr_db", "time_step", "lubricant_viscosity")
 
@@ -219,7 +239,8 @@ class ModelParameters:
         Highest harmonic of a fault line that ``fs`` must resolve: simulate
         refuses ``fs <= 2 max_harmonic f_fault``.
     cage_angle : float
-        Angle of the first element from the x axis at t = 0 [rad].
+        Angle of the first element from the x axis at t = 0 [rad]; reduced to
+        ``(-2 pi, 2 pi)`` (``math.fmod``, exact within it).
     lubricant_viscosity : float or None
         Dynamic viscosity of the oil at the contact inlet [Pa s]; None for dry
         contacts (the Hertz law alone). Default 0.0275 (ISO VG 32 mineral oil at
@@ -232,7 +253,7 @@ class ModelParameters:
         Default 1.5; 0 switches it off.
     waviness : float
         RMS of each raceway's random profile over wavelengths of 0.05-1 mm [m]
-        (``_waviness.py``). Default 10e-9; 0 for smooth races.
+        (``_waviness.py``). Default 10e-9; 0 for smooth races; at most 1e-6.
 
     Examples
     --------

@@ -338,6 +338,31 @@ def test_steps_far_finer_than_the_step_rule_are_refused(nu1004):
     assert base.casing_acceleration.shape == (2, 800)
 
 
+@pytest.mark.parametrize("rpm", [4e5, 1e9, 1e12, 1e300])
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_absurd_speeds_are_refused_naming_the_speed(nu1004, rpm):
+    # they used to fail the static solution ("check the stiffness and the load") with
+    # RuntimeWarnings; the bound is n d_m = 1e7 rpm mm: 322 581 rpm on the 31 mm pitch
+    cond = OperatingCondition.from_rpm(rpm, 0.0, radial_load=300)
+    with pytest.raises(InvalidParameterError, match=r"race speeds reach .* \(322581 rpm\)"):
+        simulate(nu1004, cond, duration=0.01, fs=20000)
+    counter = OperatingCondition.from_rpm(2e5, -2e5, radial_load=300)  # relative: 4e5 rpm
+    with pytest.raises(InvalidParameterError, match="race speeds reach"):
+        simulate(nu1004, counter, duration=0.01, fs=20000)
+
+
+def test_model_parameters_that_broke_the_statics_are_bounded_or_reduced(nu1004):
+    with pytest.raises(InvalidParameterError, match=r"'waviness'.*1e-06 m"):
+        ModelParameters(waviness=1e-3)
+    assert ModelParameters(waviness=1e-6).waviness == 1e-6
+    # every element sat at the one angle 1e300 rad: now reduced to one turn
+    p = ModelParameters(cage_angle=1e300)
+    assert abs(p.cage_angle) < 2 * math.pi
+    assert ModelParameters(cage_angle=0.3).cage_angle == 0.3  # exact within a turn
+    res = simulate(nu1004, COND, duration=0.01, fs=20000, params=p, rng=1)
+    assert np.isfinite(res.casing_acceleration).all()
+
+
 def test_negative_width_is_rejected_at_construction():
     with pytest.raises(InvalidParameterError, match="'width'"):
         LocalizedDefect(location="inner_race", width=-0.5e-3)

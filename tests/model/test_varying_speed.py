@@ -166,7 +166,11 @@ def test_recording_regenerates_the_signal(runup, nu1004, tmp_path):
     (SpeedProfile.from_rpm([0.0, 0.2], [300.0, -300.0]), "relative speed .* zero at t = 0.1 s"),
     (SpeedProfile.from_rpm([0.0, 0.2], [-200.0, 300.0], [-200.0, -200.0]),
      "relative speed .* zero at t = 0 s"),
+    # absurd knots: they gave a misleading static-convergence error (or NaN) and warnings
+    (SpeedProfile.from_rpm([0.0, 0.2], [1000.0, 1e300]), r"reach 1.667e\+298 Hz at the knot"),
+    (SpeedProfile.from_rpm([0.0, 1e300], [1000.0, 1000.0]), r"knot at 1e\+300 s"),
 ])
+@pytest.mark.filterwarnings("error::RuntimeWarning")
 def test_bad_profiles_are_refused_before_the_simulation(nu1004, speed, match):
     with pytest.raises(InvalidParameterError, match=match) as info:
         simulate(nu1004, COND, OUTER, duration=0.2, fs=20000.0, speed=speed)
@@ -256,6 +260,7 @@ def test_cli_speed_profile_csv(capsys, tmp_path):
     (["--inner-rpm", "300:-300"], "relative speed of the races reaches zero at t = 0.2 s"),
     (["--inner-rpm", "300:1000", "--fs", "1500"], "over the speed profile"),  # mean: 1163 Hz
     (["--outer-rpm", "-625"], "--speed-profile"),
+    (["--inner-rpm", "1000:1e300"], "race speeds reach"),
 ])
 def test_cli_bad_speeds_give_one_line(capsys, tmp_path, speeds, match):
     from cli_helpers import assert_one_line_error, run
@@ -272,6 +277,8 @@ def test_cli_bad_speeds_give_one_line(capsys, tmp_path, speeds, match):
     ("t_s,inner_rpm\n0,600\n0.4,900\n", ["--inner-rpm", "300:1000"], "give one of them"),
     ("t_s,inner_rpm\n0,600\n0.4,900\n", ["--inner-rpm", "600"], "give one of them"),
     (None, [], "no such file"),
+    ("t_s,inner_rpm\n0,1000\n1e300,1000\n", [], "knot at 1e+300 s"),  # its mean was NaN
+    ("t_s,inner_rpm\n0,1000\n1,1e300\n", [], "race speeds reach"),
 ])
 def test_cli_bad_speed_profiles_give_one_line(capsys, tmp_path, text, extra, match):
     from cli_helpers import assert_one_line_error, run
