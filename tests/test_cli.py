@@ -32,6 +32,19 @@ def test_frequencies_text(capsys):
     assert "33.548 Hz" in out and "47.702 Hz" in out and "co-rotation" in out
 
 
+@pytest.mark.parametrize("speeds", [["--inner-rpm", "1.7e308"],
+                                    ["--inner-rpm", "1e-300", "--outer-rpm", "1000"]])
+def test_frequencies_orders_of_absurd_speeds_stay_readable(capsys, speeds):
+    # the Hz column (and the orders of a race barely turning) printed 300-digit numbers
+    code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", *speeds, "--orders")
+    assert code == 0
+    assert max(len(line) for line in out.splitlines()) < 120, out
+    assert "e+30" in out
+    code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--orders")
+    assert "BPFI                              127.204     7.6323" in out  # ordinary: as before
+
+
 @pytest.mark.parametrize("argv", [
     ["-q", "frequencies", "--bearing", "mfpt", "--inner-rpm", "1500"],
     ["frequencies", "-v", "--bearing", "mfpt", "--inner-rpm", "1500"],

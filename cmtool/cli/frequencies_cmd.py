@@ -39,12 +39,14 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.set_defaults(run=run)
 
 
+def _hz(v: float) -> str:
+    """Format a line in Hz, 10 wide: absurd speeds give a readable line, not 300 digits."""
+    return f"{v:10.3f}" if abs(v) < 1e9 else f"{v:10.4e}"
+
+
 def format_frequencies(ff) -> str:
     """Return the fault frequencies as aligned text lines."""
-    def number(v: float) -> str:  # absurd speeds still give a readable line
-        return f"{v:10.3f}" if abs(v) < 1e9 else f"{v:10.4e}"
-
-    return "\n".join(f"  {label:<30s} {number(getattr(ff, key))} Hz" for key, label in _LABELS)
+    return "\n".join(f"  {label:<30s} {_hz(getattr(ff, key))} Hz" for key, label in _LABELS)
 
 
 def line_orders(bearing, ff) -> dict[str, dict]:
@@ -70,15 +72,17 @@ def line_orders(bearing, ff) -> dict[str, dict]:
 
 def format_orders(orders: dict[str, dict]) -> str:
     """Return the orders of :func:`line_orders` as aligned text lines."""
-    def order(value):
-        return f"{value:10.4f}" if value is not None else f"{'-':>10s}"
+    def order(value):  # a race barely turning makes orders as absurd as the speeds
+        if value is None:
+            return f"{'-':>10s}"
+        return f"{value:10.4f}" if abs(value) < 1e5 else f"{value:10.4e}"
 
     lines = [f"  {'line':<30s} {'Hz':>10s} {'x inner':>10s} {'x outer':>10s}   own phase "
              "(order 1)"]
     for key, label in _LABELS:
         o = orders[key]
         a, b = o["phase_coefficients"]
-        lines.append(f"  {label:<30s} {o['hz']:10.3f} {order(o['inner_race'])} "
+        lines.append(f"  {label:<30s} {_hz(o['hz'])} {order(o['inner_race'])} "
                      f"{order(o['outer_race'])}   {a:+.4f} phi_i {b:+.4f} phi_o")
     return "\n".join(lines)
 
