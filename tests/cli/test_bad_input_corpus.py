@@ -193,7 +193,7 @@ ISSUE = {
         "report.md' exists; refusing to overwrite it"),
     "dataset spec with duration_s = 1e9": (
         lambda f: ["dataset", f["spec_huge"], "-o", f["tmp"] / "ds"],
-        "need at least 7.45e+05 GiB of memory"),
+        "simulating one sample needs 6.33e+06 GiB of memory"),
 }
 
 OWN = {
