@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from cmtool import BearingGeometry, OperatingCondition, example_bearing, fault_frequencies
 from cmtool.exceptions import InvalidParameterError, SimulationError
-from cmtool.model import LocalizedDefect, ModelParameters, simulate
+from cmtool.model import LocalizedDefect, ModelParameters, simulate, simulate_stream
 from cmtool.model._simulate import simulate_reference
 
 from model_helpers import SPEEDS, envelope_spectrum, peak_near
@@ -289,6 +289,78 @@ def test_bad_parameters_give_clear_errors(nu1004, defect, kwargs, match):
     d = None if defect is None else LocalizedDefect(**defect)
     with pytest.raises(InvalidParameterError, match=match):
         simulate(nu1004, COND, d, **kwargs)
+
+
+@pytest.mark.parametrize(("inner_rpm", "outer_rpm", "location"), [
+    (1000.0, 1000.0, "outer_race"), (0.0, 0.0, "inner_race"), (-300.0, -300.0, None)])
+def test_constant_speeds_without_relative_speed_are_refused(nu1004, inner_rpm, outer_rpm,
+                                                            location):
+    # Races turning together pass no defect: the signal would be labelled with a fault
+    # at 0 Hz. Refused as a ramp through zero relative speed is.
+    cond = OperatingCondition.from_rpm(inner_rpm, outer_rpm, radial_load=300)
+    d = None if location is None else LocalizedDefect(location=location, width=0.5e-3)
+    for run in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError, match="relative speed of the races is zero"):
+            run(nu1004, cond, d, duration=0.01, fs=20000)
+
+
+def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkeypatch):
+    import cmtool.model._limits as limits
+
+    monkeypatch.setattr(limits, "physical_memory", lambda: 2**30)  # 1 GiB: 512 MiB allowed
+    with pytest.raises(InvalidParameterError, match=r"'duration'.*6.33 GiB.*simulate_stream"):
+        simulate(nu1004, COND, duration=1000.0, fs=50000, rng=1)
+    stream = simulate_stream(nu1004, COND, duration=1000.0, fs=50000, rng=1)  # no bound
+    assert stream.n_samples == 50_000_000
+    monkeypatch.setattr(limits, "physical_memory", lambda: None)  # unknown: no bound
+    assert limits.memory_limit() is None
+
+
+def test_slip_correlation_time_below_an_integrator_step_is_refused(nu1004):
+    # the slip grid has 8 points per correlation time: 1e-12 s asked for terabytes
+    p = ModelParameters(slip_correlation_time=1e-12)
+    with pytest.raises(InvalidParameterError, match=r"'slip_correlation_time'.*dt = 5e-06"):
+        simulate(nu1004, COND, duration=0.01, fs=20000, params=p)
+    with pytest.raises(InvalidParameterError, match=r"'slip_correlation_time'"):
+        simulate_stream(nu1004, COND, duration=0.01, fs=20000, params=p)
+    simulate(nu1004, COND, duration=0.01, fs=20000, params=p.replace(
+        slip_correlation_time=5e-6))
+
+
+def test_steps_far_finer_than_the_step_rule_are_refused(nu1004):
+    # fs and time_step may refine the step rule's step (about 5 us here) at most 10 times;
+    # fs = 1e9 asked for 1e9 integrator steps per simulated second
+    base = simulate(nu1004, COND, duration=0.002, fs=400_000, rng=1)  # finer than the rule
+    with pytest.raises(InvalidParameterError, match=r"'fs'.*at most 1\.9\d*e\+06 Hz"):
+        simulate(nu1004, COND, duration=0.001, fs=1e9)
+    with pytest.raises(InvalidParameterError, match=r"'time_step'.*got 1e-09"):
+        simulate(nu1004, COND, duration=0.01, fs=20000, params=ModelParameters(time_step=1e-9))
+    assert base.casing_acceleration.shape == (2, 800)
+
+
+@pytest.mark.parametrize("rpm", [4e5, 1e9, 1e12, 1e300])
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_absurd_speeds_are_refused_naming_the_speed(nu1004, rpm):
+    # they used to fail the static solution ("check the stiffness and the load") with
+    # RuntimeWarnings; the bound is n d_m = 1e7 rpm mm: 322 581 rpm on the 31 mm pitch
+    cond = OperatingCondition.from_rpm(rpm, 0.0, radial_load=300)
+    with pytest.raises(InvalidParameterError, match=r"race speeds reach .* \(322581 rpm\)"):
+        simulate(nu1004, cond, duration=0.01, fs=20000)
+    counter = OperatingCondition.from_rpm(2e5, -2e5, radial_load=300)  # relative: 4e5 rpm
+    with pytest.raises(InvalidParameterError, match="race speeds reach"):
+        simulate(nu1004, counter, duration=0.01, fs=20000)
+
+
+def test_model_parameters_that_broke_the_statics_are_bounded_or_reduced(nu1004):
+    with pytest.raises(InvalidParameterError, match=r"'waviness'.*1e-06 m"):
+        ModelParameters(waviness=1e-3)
+    assert ModelParameters(waviness=1e-6).waviness == 1e-6
+    # every element sat at the one angle 1e300 rad: now reduced to one turn
+    p = ModelParameters(cage_angle=1e300)
+    assert abs(p.cage_angle) < 2 * math.pi
+    assert ModelParameters(cage_angle=0.3).cage_angle == 0.3  # exact within a turn
+    res = simulate(nu1004, COND, duration=0.01, fs=20000, params=p, rng=1)
+    assert np.isfinite(res.casing_acceleration).all()
 
 
 def test_negative_width_is_rejected_at_construction():
