@@ -180,11 +180,12 @@ def channel_row(channels: tuple[Channel, ...], name: str | int) -> int:
 
 
 def _frozen(arr: np.ndarray) -> bool:
-    """Return True if no array the caller holds can write into ``arr``'s memory.
+    """Return True if no array the caller holds can write into ``arr``'s memory as it is.
 
     A read-only view of a writeable array is not: its base still writes. Only an
     array whose every base is a read-only ndarray, down to the one that owns the
     memory, is; a buffer of any other kind (bytes, mmap, h5py) is not trusted.
+    (The owner may still turn writing back on, deliberately: numpy allows it.)
     """
     while True:
         if arr.flags.writeable:
@@ -206,7 +207,11 @@ def _readonly(data: Any) -> NDArray[np.floating]:
     elif not _frozen(arr):  # copy, so the caller cannot change it behind our back
         arr = arr.copy()
     arr.setflags(write=False)
-    return arr
+    # a read-only view of a read-only owner cannot be made writeable again, whereas the
+    # owner itself could be: the recording hands out the view
+    view = arr.view()
+    view.setflags(write=False)
+    return view
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)

@@ -38,8 +38,12 @@ def test_read_only_view_of_writeable_data_is_copied():
     assert np.shares_memory(make(frozen[:, 2:]).data, frozen)
     # a read-only array over a foreign buffer is copied too
     raw = bytearray(np.arange(20.0).tobytes())
-    rec = make(np.frombuffer(bytes(raw), dtype=np.float64).reshape(2, 10))
-    assert rec.data.flags.owndata
+    foreign = np.frombuffer(bytes(raw), dtype=np.float64).reshape(2, 10)
+    rec = make(foreign)
+    assert not np.shares_memory(rec.data, foreign)
+    # what the recording hands out cannot be made writeable again
+    with pytest.raises(ValueError, match="WRITEABLE"):
+        rec.data.setflags(write=True)
 
 def test_derived_values():
     rec = make(condition=OperatingCondition.from_rpm(600))

@@ -291,7 +291,9 @@ class _References:
             p1 = (1 - _TAIL_FROM) * np.exp(-(values - r_t) / theta)
         # the rank of a value below the tail: a value in the tail (inf here) passes no bin
         below = np.where(body, values, np.inf)
-        rank = np.count_nonzero(self.stack[:, None, :] >= below[:, :, None], axis=2)
+        rank = np.zeros(values.shape, dtype=np.int64)
+        for j in range(values.shape[1]):  # one (bands, bins) comparison at a time
+            rank[:, j] = np.count_nonzero(self.stack >= below[:, j, None], axis=1)
         p1 = np.where(body, (rank + 1) / (self.sizes[:, None] + 1), p1)
         p1 = np.clip(p1, _LINE_P, 1.0 - 1e-16)
         out = -np.expm1(window * np.log1p(-p1))

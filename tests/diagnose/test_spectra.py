@@ -85,10 +85,18 @@ def test_bands_transformed_together_give_what_each_band_gives_alone(rng, monkeyp
         for a, t in zip(alone, together, strict=True):
             assert t.band == a.band and t.kurtosis == a.kurtosis
             np.testing.assert_array_equal(t.ratio, a.ratio)
+    # every other call visits the envelope lengths in reverse (FFT plan reuse): the same values
+    first, second = (band_spectra(x, 20_000.0, bands, f_max=150.0, floor_hz=5.0)
+                     for _ in range(2))
+    for a, b in zip(first, second, strict=True):
+        assert a.kurtosis == b.kurtosis
+        np.testing.assert_array_equal(a.ratio, b.ratio)
+        np.testing.assert_array_equal(a.floor, b.floor)
 
 
 @pytest.mark.parametrize("shape, half, ties", [((3, 1000), 20, False), ((3, 1000), 20, True),
-                                               ((1017,), 7, False), ((2, 61), 20, True)])
+                                               ((1017,), 7, False), ((2, 61), 20, True),
+                                               ((2, 50), 20, False)])
 def test_running_median_is_the_median_of_half_overlapping_blocks(rng, shape, half, ties):
     from cmtool.diagnose._spectra import _running_median
 
