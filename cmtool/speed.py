@@ -77,6 +77,15 @@ def _cumulative(times: NDArray[np.float64], speeds: NDArray[np.float64]) -> NDAr
     return out
 
 
+def _fields(line: str) -> list[str]:
+    """Return the fields of a CSV line, without the empty ones a trailing comma adds."""
+    # spreadsheets export 't_s,inner_rpm,outer_rpm,' and '0,600,0,'
+    fields = [f.strip() for f in line.split(",")]
+    while len(fields) > 1 and not fields[-1]:
+        fields.pop()
+    return fields
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class SpeedProfile:
     """Signed speeds of both races against time, linear between knots.
@@ -332,7 +341,7 @@ class SpeedProfile:
         if not rows:
             raise InvalidParameterError(f"The {where} is empty; it needs a header "
                                         "t_s,inner_rpm,outer_rpm and one line per knot.")
-        header = [h.strip().lower() for h in rows[0][1].split(",")]
+        header = _fields(rows[0][1].lower())
         missing = [c for c in ("t_s", "inner_rpm") if c not in header]
         if missing or len(set(header)) != len(header):
             raise InvalidParameterError(
@@ -349,7 +358,7 @@ class SpeedProfile:
                 if name in header}
         values = np.empty((len(rows) - 1, 3))
         for k, (i, line) in enumerate(rows[1:]):
-            fields = [f.strip() for f in line.split(",")]
+            fields = _fields(line)
             if len(fields) != len(header):
                 raise InvalidParameterError(f"Line {i} of the {where} has {len(fields)} "
                                             f"field(s), the header {len(header)}.")

@@ -242,3 +242,10 @@ def test_a_profile_with_an_unknown_column_is_refused(tmp_path):
     with pytest.raises(InvalidParameterError, match=r"has the unknown column\(s\) 'load_n'; its "
                                                     r"header is t_s,inner_rpm,outer_rpm"):
         SpeedProfile.from_csv(path)
+
+
+def test_a_trailing_comma_from_a_spreadsheet_is_read(tmp_path):
+    path = tmp_path / "speed.csv"
+    path.write_text("t_s,inner_rpm,outer_rpm,\n0,600,0,\n1,1200,0,\n")
+    prof = SpeedProfile.from_csv(path)
+    np.testing.assert_allclose(prof.inner_race_hz, [10.0, 20.0])

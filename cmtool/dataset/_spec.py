@@ -25,7 +25,9 @@ from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSe
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
 
-__all__ = ["DatasetSpec", "Sample", "estimated_bytes", "load_spec", "physical_memory"]
+__all__ = ["DatasetSpec", "Sample", "estimated_bytes", "load_spec"]
+
+_MAX_FS_HZ = 1e6  # [Hz]
 
 # Keys of each table, with their defaults (None: required or derived).
 _DATASET_KEYS: dict[str, Any] = {
@@ -532,7 +534,9 @@ def _common_options(ds: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(name, str) or not name:
         raise invalid("dataset.name", "non-empty strings", name)
     duration = _number("dataset.duration_s", opt["duration_s"], (0.0, math.inf, True, True))
-    fs = _number("dataset.fs_hz", opt["fs_hz"], (0.0, math.inf, True, True))
+    # the model refuses integrator steps more than 10 times finer than its own rule, which
+    # allows at least 1 MHz for every catalogue bearing: refused here, before any work
+    fs = _number("dataset.fs_hz", opt["fs_hz"], (0.0, _MAX_FS_HZ, True, False))
     if duration * fs < 64:
         raise InvalidParameterError(
             f"'dataset.duration_s' x 'dataset.fs_hz' gives {duration * fs:.0f} samples per "

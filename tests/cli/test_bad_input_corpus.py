@@ -125,7 +125,7 @@ def files(tmp_path, sample_dir):
     f["spec_huge"] = tmp_path / "huge.toml"
     f["spec_huge"].write_text(_spec(duration_s=1e9))
     f["spec_overflow"] = tmp_path / "overflow.toml"
-    f["spec_overflow"].write_text(_spec(duration_s=1e300, fs_hz=1e300))
+    f["spec_overflow"].write_text(_spec(duration_s=1e308, fs_hz=1e6))
     f["spec_unknown"] = tmp_path / "unknown.toml"
     f["spec_unknown"].write_text(_spec(colour="blue"))
     f["spec_noseed"] = tmp_path / "noseed.toml"

@@ -107,6 +107,7 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
     ({"seed": 1.5}, {}, r"'dataset\.seed'"),
     ({"duration_s": 0}, {}, r"'dataset\.duration_s'"),
     ({"duration_s": 0.001}, {}, r"'dataset\.duration_s' x 'dataset\.fs_hz'"),
+    ({"fs_hz": 5e6}, {}, r"'dataset\.fs_hz'.*numbers in \(0, 1e\+06\]"),
     ({"samples_per_shard": 0}, {}, r"'dataset\.samples_per_shard'"),
     ({"sampling": "sobol"}, {}, r"'dataset\.sampling'"),
     ({"sampling": "lhs"}, {}, r"'dataset\.count'.*required"),
