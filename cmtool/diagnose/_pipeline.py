@@ -20,11 +20,10 @@ import logging
 import math
 import os
 from dataclasses import replace
-from pathlib import Path
 from typing import Any
 
 from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
-from ..exceptions import InvalidParameterError, RecordingError
+from ..exceptions import InvalidParameterError
 from ..recording import Recording
 from ..speed import SpeedProfile
 from ._analysis import ChannelAnalysis, Tested, analyse_channel, explain_away, plan
@@ -124,10 +123,8 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     if not isinstance(recording, Recording) and not hasattr(recording, "channel_view"):
         raise TypeError("recording must be a Recording, a path or an open recording, got "
                         f"{type(recording).__name__}")
-    if getattr(recording, "closed", False) is True:  # else a short one could end inconclusive
-        name = Path(getattr(recording, "path", "recording")).name
-        raise RecordingError(f"{name}: the recording file is closed; open it again with "
-                             "open_recording().")
+    if hasattr(recording, "check_open"):  # a closed file could else end inconclusive
+        recording.check_open()
     return _diagnose(recording, bearing, condition, channel, cfg, speed)
 
 

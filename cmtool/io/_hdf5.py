@@ -312,7 +312,8 @@ class RecordingFile:
         """True once :meth:`close` has run; reading the samples is then refused."""
         return not self._file
 
-    def _check_open(self) -> None:
+    def check_open(self) -> None:
+        """Raise :class:`RecordingError` (the file is closed) once :meth:`close` has run."""
         if self.closed:  # h5py's own error on a closed file reads like damage
             raise _closed(self.path)
 
@@ -346,7 +347,7 @@ class RecordingFile:
             If ``stop <= start``, ``start`` lies beyond the end, a channel is
             unknown, the file is closed or ``/data`` cannot be read.
         """
-        self._check_open()
+        self.check_open()
         start = check_int("start", start, minimum=0)
         if stop is not None:
             stop = check_int("stop", stop, minimum=0)
@@ -387,7 +388,7 @@ class RecordingFile:
 
         Memory stays bounded by ``block`` samples per channel, whatever the length.
         """
-        self._check_open()
+        self.check_open()
         try:
             for start in range(0, self.n_samples, block):
                 if not np.isfinite(self._data[:, start:start + block]).all():
@@ -403,7 +404,7 @@ class RecordingFile:
 
         The view takes slices with a step of None or >= 1 (no reversed reads).
         """
-        self._check_open()
+        self.check_open()
         return _ChannelView(self._data, self._rows(channel)[0], self.path)
 
     def close(self) -> None:
