@@ -24,7 +24,8 @@ from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
-__all__ = ["IDENTITY_KEYS", "UNITS", "Channel", "Recording", "channel_row", "control_character"]
+__all__ = ["IDENTITY_KEYS", "UNITS", "Channel", "Recording", "channel_row", "check_name",
+           "control_character"]
 
 logger = logging.getLogger(__name__)
 
@@ -85,7 +86,8 @@ def one_line(text: str) -> str:
                    for ch in text)
 
 
-def _check_line(what: str, value: str) -> None:
+def check_name(what: str, value: str) -> None:
+    """Raise :class:`RecordingError` if the name ``value`` holds a control character."""
     bad = control_character(value)
     if bad is not None:
         raise RecordingError(f"{what} must not hold control characters (tab, newline, NUL, "
@@ -133,7 +135,7 @@ class Channel:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
             raise RecordingError(f"Channel name must be a non-empty string, got {self.name!r}.")
-        _check_line("Channel name", self.name)
+        check_name("Channel name", self.name)
         if self.unit not in UNITS:
             raise RecordingError(
                 f"Unknown unit {self.unit!r} for channel {self.name!r}; known units are "
@@ -153,7 +155,7 @@ class Channel:
                                  f"None, got {self.axis!r}.")
         for key in ("location", "axis"):
             if isinstance(getattr(self, key), str):
-                _check_line(f"Channel {self.name!r}: {key}", getattr(self, key))
+                check_name(f"Channel {self.name!r}: {key}", getattr(self, key))
 
     @property
     def quantity(self) -> str:
@@ -311,7 +313,7 @@ class Recording:
                 raise RecordingError(f"{key} must be a non-empty string or None, got "
                                      f"{value!r}.")
             if value is not None:
-                _check_line(key, value)
+                check_name(key, value)
             if key in self.metadata:
                 raise RecordingError(f"{key!r} is a field of Recording, not a metadata key; "
                                      f"pass {key}=... instead.")

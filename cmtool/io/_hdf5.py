@@ -34,7 +34,7 @@ from .._atomic import atomic_output, raise_if_interrupted
 from .._validation import check_int
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, control_character
+from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, check_name
 from ._files import input_file
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
@@ -229,10 +229,8 @@ class RecordingFile:
             if value is not None and (not isinstance(value, str) or not value.strip()):
                 raise RecordingError(f"{name}: /metadata attribute {key!r} must be a "
                                      f"non-empty string, got {value!r}.")
-            if value is not None and control_character(value) is not None:
-                raise RecordingError(f"{name}: /metadata attribute {key!r} must not hold "
-                                     f"control characters (tab, newline, NUL, ...): {value!r} "
-                                     f"holds {control_character(value)}.")
+            if value is not None:
+                check_name(f"{name}: /metadata attribute {key!r}", value)
             setattr(self, key, value)
         rpm = None if self.condition is None else (self.condition.inner_race_rpm,
                                                    self.condition.outer_race_rpm)
