@@ -404,9 +404,11 @@ def _read_band(w: NDArray[np.float64], rate: float, centre: int, band: tuple[flo
     n_max = min(int(dt_max * rate), half - 2)
     if n_max <= n_min:
         return _Band(band, dt_min, why="the period leaves no room for an entry")
-    # each passage re-centred on this band's own peak
+    # each passage re-centred on this band's own peak (a view of every window start, then
+    # one row copy per passage)
     j = centre - q + np.argmax(w[:, centre - q:centre + q + 1], axis=1)
-    w = np.take_along_axis(w, j[:, None] + np.arange(-half, half + 1), axis=1)
+    w = np.lib.stride_tricks.sliding_window_view(w, 2 * half + 1, axis=1)[
+        np.arange(w.shape[0]), j - half]
     m = w.mean(axis=0)
     med = float(np.median(m))
     if not med > 0 or m[half] < _MIN_CONTRAST * med:
