@@ -83,6 +83,12 @@ from scipy import signal as _signal
 from ..bearing import BearingGeometry, FaultFrequencies
 from ._spectra import demodulation_bands
 
+# The inverse transforms here go through numpy's FFT, which keeps its own plans: through
+# scipy's, their 20 or so short lengths would push the band spectra's long plans out of
+# scipy's 16-entry cache before the next call (about a tenth of a diagnosis to make again).
+# numpy and scipy share the pocketfft algorithm.
+_ifft = np.fft.ifft
+
 __all__ = ["WidthEstimate", "contact_speed", "delay_for_width", "estimate_width",
            "width_for_delay"]
 
@@ -279,7 +285,7 @@ def _envelopes(x: NDArray[np.float32], fs: float, bands: list[tuple[tuple[float,
             nd = _fft.next_fast_len(gain.size)
             buf = np.zeros(nd, dtype=np.complex64)
             buf[:gain.size] = spec[i0:i0 + gain.size] * gain
-            out.append((_fft.ifft(buf, overwrite_x=True), nd * fs / n, i0 * fs / n))
+            out.append((_ifft(buf), nd * fs / n, i0 * fs / n))
         return out
     hop = _BLOCK - 2 * _PAD
     layout = []
@@ -297,7 +303,7 @@ def _envelopes(x: NDArray[np.float32], fs: float, bands: list[tuple[tuple[float,
         for i0, gain, dec, z in layout:
             buf = np.zeros(_BLOCK // dec, dtype=np.complex64)
             buf[:gain.size] = spec[i0:i0 + gain.size] * gain
-            out = _fft.ifft(buf, overwrite_x=True)
+            out = _ifft(buf)
             o, a, b = start // dec, first // dec, min(-(-last // dec), z.size - start // dec)
             z[o + a:o + b] = out[a:b]
     return [(z, fs / dec, i0 * fs / _BLOCK) for i0, _, dec, z in layout]
@@ -358,7 +364,7 @@ def _band_power(spec: NDArray[np.complex64], rate: float, f0: float,
     m = _fft.next_fast_len(int(math.ceil(_UPSAMPLE * (k1 - k0 + 1))))
     buf = np.zeros((spec.shape[0], m), dtype=np.complex64)
     buf[:, :k1 - k0 + 1] = spec[:, k0:k1 + 1] * gain.astype(np.float32)
-    out = _fft.ifft(buf, axis=1, overwrite_x=True)
+    out = _ifft(buf, axis=1)
     rate_b = m * df
     cut = int(math.ceil(pad * rate_b))
     out = out[:, cut:m - cut]
