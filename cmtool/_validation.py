@@ -27,6 +27,7 @@ __all__ = [
     "check_option",
     "check_positive",
     "check_rng",
+    "MEMORY_FRACTION",
     "invalid",
     "physical_memory",
     "read_toml",
@@ -138,6 +139,12 @@ def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise invalid(name, "arrays of finite samples", "an array holding NaN or Inf")
     return arr
+
+
+#: Share of this machine's physical memory that one in-memory result may take (a
+#: simulation's, a file read whole): beyond it the caller's own copies (a conversion, a
+#: file write) would swap, or the kernel would kill the process.
+MEMORY_FRACTION = 0.5
 
 
 def physical_memory() -> int | None:

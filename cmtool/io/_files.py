@@ -6,9 +6,10 @@ import os
 import stat
 from pathlib import Path
 
+from .._validation import MEMORY_FRACTION, physical_memory
 from ..exceptions import RecordingError
 
-__all__ = ["input_file"]
+__all__ = ["check_memory", "input_file"]
 
 
 def input_file(path: str | os.PathLike[str]) -> Path:
@@ -43,3 +44,27 @@ def input_file(path: str | os.PathLike[str]) -> Path:
     except OSError as exc:
         raise RecordingError(f"Cannot read {str(path)!r}: {exc.strerror}.") from None
     return path
+
+
+def check_memory(need: float, what: str) -> None:
+    """Refuse to read ``what`` whole when its ``need`` bytes exceed the memory bound.
+
+    The bound is :data:`cmtool._validation.MEMORY_FRACTION` of the physical memory,
+    the bound of an in-memory simulation; ``need`` counts every copy the reader
+    holds at once. A file declares its sizes in a few bytes (an HDF5 dataset
+    holding only its fill value, a zlib stream of zeros), so the check comes
+    before anything is allocated. Where the OS does not say, nothing is refused.
+
+    Raises
+    ------
+    RecordingError
+        If ``need`` exceeds the bound; the message starts with ``what``.
+    """
+    memory = physical_memory()
+    if memory is None:
+        return
+    limit = MEMORY_FRACTION * memory
+    if need > limit:
+        raise RecordingError(f"{what} would take {need / 2**30:.3g} GiB of memory to read, "
+                             f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of "
+                             "this machine's physical memory).")

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..exceptions import InvalidParameterError, RecordingError
 from ..speed import RACES, SpeedProfile
+from ._files import check_memory
 from ._hdf5_attrs import attr_value, number_value
 
 __all__ = ["read_speed", "write_speed"]
@@ -30,6 +31,9 @@ __all__ = ["read_speed", "write_speed"]
 logger = logging.getLogger(__name__)
 
 _MEAN_RTOL = 1e-6  # /operating_condition rpm vs the mean of /speed before a warning
+# float64 arrays of a /speed or /tacho dataset's size held at once while its profile is
+# built: the values read, the rates (rpm / 60), the knot times and the profile's own copy
+_SPEED_COPIES = 4
 
 
 def _attr_number(ds: h5py.Dataset, key: str, where: str) -> float:
@@ -50,6 +54,9 @@ def _float_dataset(obj: Any, where: str, ndim: int) -> np.ndarray:
     if obj.ndim != ndim:
         shape = "(2, m)" if ndim == 2 else "(n,)"
         raise RecordingError(f"{where} must have shape {shape}, got shape {obj.shape}.")
+    # read whole: a chunked dataset holding only its fill value declares any size in a
+    # few bytes of file, so refuse what cannot fit before h5py allocates it
+    check_memory(_SPEED_COPIES * 8.0 * obj.size, f"{where} of shape {obj.shape}")
     try:
         return np.asarray(obj[()], dtype=np.float64)
     except OSError as exc:

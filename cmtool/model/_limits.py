@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_fs, check_positive, physical_memory
+from .._validation import MEMORY_FRACTION, check_fs, check_positive, physical_memory
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -47,9 +47,6 @@ MAX_NDM = 1e7
 #: simulation (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
 MAX_PROFILE_TIME = 1e10
 
-#: Share of this machine's physical memory that :func:`simulate`'s in-memory result may
-#: take: beyond it the caller's own copies (``to_recording``, a file write) would swap.
-MEMORY_FRACTION = 0.5
 # float64 rows per output sample that simulate() holds at once: the kernel's 14 output
 # rows (q, v, a of both races, casing), the noisy casing copy (2) and the time axis
 _RESULT_ROWS = 14 + 2 + 1

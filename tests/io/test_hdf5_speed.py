@@ -216,3 +216,28 @@ def test_bad_identity_and_channel_attributes(tmp_path, attrs, match):
     with pytest.raises(RecordingError) as info:
         read_recording(path)
     assert match in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("name, shape, attrs", [
+    ("speed", (2, 10**9), {"fs": 1e9, "units": "rpm"}),
+    ("tacho/inner_race", (2 * 10**9,), {"pulses_per_rev": 1}),
+])
+def test_a_huge_declared_speed_or_tacho_is_refused_before_reading(tmp_path, monkeypatch, name,
+                                                                 shape, attrs):
+    # chunked and holding only its fill value: 16 GB declared in a few KB of file, which
+    # h5py would allocate whole (the kernel killed inspect and diagnose)
+    import cmtool.io._files as files
+
+    monkeypatch.setattr(files, "physical_memory", lambda: 8 * 2**30)  # the same on any machine
+    path = write_valid_h5(tmp_path / "s.h5")
+    with h5py.File(path, "a") as f:
+        ds = f.create_dataset(name, shape=shape, chunks=(1,) * (len(shape) - 1) + (65536,),
+                              dtype=np.float64, fillvalue=1000.0)
+        for k, v in attrs.items():
+            ds.attrs[k] = v
+    assert path.stat().st_size < 100_000
+    where = "'/speed'" if name == "speed" else "/tacho/inner_race"
+    with pytest.raises(RecordingError, match=rf"^s\.h5: {where} of shape \({shape[0]},.* would "
+                                             r"take 59\.6 GiB of memory to read, more than "
+                                             r"4 GiB \(50% of this machine's physical memory\)"):
+        open_recording(path)
