@@ -26,7 +26,7 @@ from .._validation import check_fs
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
-from ._files import input_file
+from ._files import check_memory, input_file
 
 __all__ = [
     "MatVariable",
@@ -55,6 +55,10 @@ _NUMERIC = {"double", "single", "int8", "uint8", "int16", "uint16", "int32", "ui
 # names of a scalar variable that holds the sample rate, compared in lower case
 # without underscores (UESTC files store "SampleFrequency")
 _FS_NAMES = {"fs", "samplefrequency", "samplingfrequency", "samplerate", "samplingrate"}
+# bytes per declared value that reading a variable into a recording holds at once: the
+# array read (at most 8 bytes a value), its float64 copy, the stacked channels and the
+# recording's read-only copy
+_READ_BYTES = 4 * 8
 
 
 @dataclass(frozen=True, slots=True)
@@ -307,13 +311,15 @@ def mat_variables(path: str | Path) -> list[MatVariable]:
         raise _not_mat(path, exc) from None
 
 
-def _decode_v73(obj: h5py.Dataset | h5py.Group, kind: str) -> Any:
+def _decode_v73(obj: h5py.Dataset | h5py.Group, kind: str, where: str) -> Any:
     if kind == "struct":
-        return {k: _decode_v73(v, _kind_v73(v)) for k, v in obj.items()}
+        return {k: _decode_v73(v, _kind_v73(v), f"{where}.{k}") for k, v in obj.items()}
     if kind in ("cell", "other"):
         return None
     if "MATLAB_empty" in obj.attrs:
         return np.zeros((0,))
+    # a chunked dataset holding only its fill value declares any shape in a few bytes
+    check_memory(_READ_BYTES * obj.size, f"{where} ({'x'.join(map(str, obj.shape[::-1]))})")
     value = obj[()]
     if value.dtype.names and {"real", "imag"} <= set(value.dtype.names):
         value = value["real"] + 1j * value["imag"]
@@ -326,13 +332,23 @@ def _decode_v73(obj: h5py.Dataset | h5py.Group, kind: str) -> Any:
     return value.astype(bool) if kind == "logical" else value
 
 
-def _read_values(path: Path, names: Sequence[str]) -> dict[str, Any]:
-    """Read the named variables in the common form (see the module docstring)."""
+def _read_values(path: Path, variables: Sequence[MatVariable]) -> dict[str, Any]:
+    """Read the variables in the common form (see the module docstring).
+
+    A variable whose declared size cannot be read into memory is refused first
+    (:func:`check_memory`), before scipy or h5py allocate it.
+    """
+    for var in variables:
+        check_memory(_READ_BYTES * var.size, f"{path.name}: variable {var.describe()}")
+    names = [v.name for v in variables]
     try:
         if is_mat73(path):
             with h5py.File(path, "r") as f:
-                return {n: _decode_v73(f[n], _kind_v73(f[n])) for n in names}
+                return {n: _decode_v73(f[n], _kind_v73(f[n]), f"{path.name}: variable {n!r}")
+                        for n in names}
         content = scipy.io.loadmat(path, variable_names=list(names), simplify_cells=True)
+    except RecordingError:
+        raise
     except Exception as exc:  # as in mat_variables
         raise _not_mat(path, exc) from None
     return {n: content[n] for n in names if n in content}
@@ -374,14 +390,15 @@ def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
 
 
 def _file_fs(path: Path, variables: Sequence[MatVariable]) -> float | None:
-    names = [v.name for v in variables if v.kind == "numeric" and v.size == 1
+    found = [v for v in variables if v.kind == "numeric" and v.size == 1
              and v.name.lower().replace("_", "") in _FS_NAMES]
+    names = [v.name for v in found]
     if not names:
         return None
     if len(names) > 1:
         raise RecordingError(f"{path.name}: several sample-rate variables ({', '.join(names)}); "
                              "give fs.")
-    value = _read_values(path, names)[names[0]]
+    value = _read_values(path, found)[names[0]]
     try:
         return check_fs(np.asarray(value).ravel()[0])
     except InvalidParameterError:
@@ -469,7 +486,7 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
             raise RecordingError(f"{path.name}: no variable {missing[0]!r}; the file has "
                                  f"{_listing(variables)}.")
         chosen = [by_name[n] for n in names]
-    values = _read_values(path, [v.name for v in chosen])
+    values = _read_values(path, chosen)
     blocks = [_samples(path, v, values.get(v.name)) for v in chosen]
     lengths = {b.shape[1] for b in blocks}
     if len(lengths) != 1:
@@ -572,8 +589,8 @@ def read_cwru_mat(path: str | Path, *, fs: float,
                                  f"{', '.join(sorted(found))}.")
     rpm_vars = [v for v in variables if re.fullmatch(r"X\d+RPM", v.name)]
     read_rpm = rpm is None and bool(rpm_vars)
-    values = _read_values(path, [found[c][1].name for c in wanted]
-                          + ([rpm_vars[0].name] if read_rpm else []))
+    values = _read_values(path, [found[c][1] for c in wanted]
+                          + ([rpm_vars[0]] if read_rpm else []))
     blocks = [_samples(path, found[c][1], values.get(found[c][1].name)) for c in wanted]
     if any(b.shape[0] != 1 for b in blocks):
         raise RecordingError(f"{path.name}: a CWRU channel must be a vector.")
@@ -648,7 +665,7 @@ def read_mfpt_mat(path: str | Path, *,
     variables = _by_name(mat_variables(path))
     if "bearing" not in variables:
         raise RecordingError(f"{path.name}: no MFPT 'bearing' struct.")
-    struct = _read_values(path, ["bearing"]).get("bearing")
+    struct = _read_values(path, [variables["bearing"]]).get("bearing")
     if variables["bearing"].kind != "struct" or not isinstance(struct, dict):
         raise RecordingError(f"{path.name}: 'bearing' is not a struct.")
     gs_var = MatVariable("bearing.gs", (), "numeric")

@@ -258,3 +258,55 @@ def test_a_variable_that_is_no_name_is_refused(tmp_path, variable):
     scipy.io.savemat(path, {"sig": np.ones(3000)})
     with pytest.raises(InvalidParameterError, match="'variable' parameter"):
         read_mat(path, variable=variable, fs=1000.0)
+
+
+def _v73_file(path, fill):
+    """A v7.3 file as MATLAB writes it: HDF5 behind a 512-byte user block with its header."""
+    import h5py
+
+    with h5py.File(path, "w", userblock_size=512) as f:
+        fill(f)
+    with open(path, "r+b") as fh:
+        fh.write(b"MATLAB 7.3 MAT-file, Platform: GLNXA64".ljust(116, b" ") + bytes(8)
+                 + b"\x00\x02IM")
+    return path
+
+
+@pytest.fixture
+def small_memory(monkeypatch):
+    import cmtool.io._files as files
+
+    monkeypatch.setattr(files, "physical_memory", lambda: 8 * 2**30)  # the same on any machine
+
+
+def test_a_huge_declared_v73_variable_is_refused_before_reading(tmp_path, small_memory):
+    # only the fill value is stored: 24 GB declared in a file of a few KB, which h5py
+    # allocated whole (the kernel killed cmtool convert)
+    def fill(f):
+        x = f.create_dataset("x", shape=(3 * 10**9, 1), dtype="f8", chunks=(1 << 20, 1),
+                             fillvalue=1.0)
+        x.attrs["MATLAB_class"] = np.bytes_("double")
+        fs = f.create_dataset("fs", data=np.array([[12000.0]]))
+        fs.attrs["MATLAB_class"] = np.bytes_("double")
+
+    path = _v73_file(tmp_path / "big.mat", fill)
+    assert path.stat().st_size < 100_000
+    with pytest.raises(RecordingError, match=r"^big\.mat: variable x \(1x3000000000 numeric\) "
+                                             r"would take 89\.4 GiB of memory to read, more "
+                                             r"than 4 GiB \(50% of this machine's physical "
+                                             r"memory\)\.$"):
+        read_mat(path)
+
+
+def test_a_huge_declared_field_of_a_v73_struct_is_refused(tmp_path, small_memory):
+    def fill(f):
+        g = f.create_group("bearing")
+        g.attrs["MATLAB_class"] = np.bytes_("struct")
+        g.create_dataset("gs", shape=(3 * 10**9, 1), dtype="f8", chunks=(1 << 20, 1))
+        for key in ("sr", "rate"):
+            g.create_dataset(key, data=np.array([[100.0]]))
+
+    path = _v73_file(tmp_path / "m.mat", fill)
+    with pytest.raises(RecordingError, match=r"^m\.mat: variable 'bearing'\.gs \(1x3000000000\) "
+                                             r"would take 89\.4 GiB"):
+        read_mfpt_mat(path)
