@@ -26,7 +26,7 @@ from .._validation import check_fs
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
-from ._files import check_memory, input_file
+from ._files import check_memory, input_file, memory_bound
 
 __all__ = [
     "MatVariable",
@@ -141,8 +141,9 @@ def _check_v5(path: Path) -> None:
 
     scipy's reader trusts these fields: an unknown type or a size past the end
     of the file crashes the interpreter (SIGSEGV, SIGBUS) instead of raising.
-    The walk reads the file once; compressed elements are inflated to be
-    walked too.
+    The walk reads the file once; compressed elements are inflated as a stream
+    (:func:`_check_compressed`), a numeric array's values passed over without
+    being kept.
     """
     raw = path.read_bytes()
     if len(raw) < 128:
@@ -189,12 +190,8 @@ def _walk_v5(raw: bytes, start: int, end: int, order: str, path: Path, depth: in
     try:
         for kind, body, size, offset in _elements(raw, start, end, order, small=False):
             if kind == _MI_COMPRESSED:
-                try:
-                    inner = zlib.decompress(raw[body:body + size])
-                except zlib.error as exc:
-                    raise _BadMat(f"compressed data that does not inflate ({exc})",
-                                  offset) from None
-                _walk_v5(inner, 0, len(inner), order, path, depth + 1, top=True)
+                _check_compressed(_Inflated(raw, body, body + size, offset), order, path,
+                                  depth + 1)
             elif kind == _MI_MATRIX:
                 _check_matrix(raw, body, body + size, order, path, depth + 1)
             else:
@@ -204,6 +201,166 @@ def _walk_v5(raw: bytes, start: int, end: int, order: str, path: Path, depth: in
             from None
 
 
+class _Inflated:
+    """The inflated bytes of one compressed element, read forward in bounded pieces.
+
+    A zlib stream of zeros inflates a thousandfold: the whole may not fit in
+    memory, so only what is asked for is inflated (``max_length``).
+    """
+
+    _PIECE = 1 << 20
+
+    def __init__(self, raw: bytes, start: int, end: int, offset: int) -> None:
+        self._inflate = zlib.decompressobj()
+        self._tail = raw[start:end]
+        self._offset = offset  # of the compressed element, for messages
+        self._ahead = b""  # a byte read by at_end()
+        self.pos = 0  # inflated bytes consumed
+
+    def _next(self, n: int) -> bytes:
+        if self._ahead:
+            out, self._ahead = self._ahead, b""
+            return out
+        try:
+            out = self._inflate.decompress(self._tail, n)
+        except zlib.error as exc:
+            raise _BadMat(f"compressed data that does not inflate ({exc})",
+                          self._offset) from None
+        self._tail = self._inflate.unconsumed_tail
+        return out
+
+    def read(self, n: int) -> bytes:
+        """Return the next ``n`` bytes (fewer at the end)."""
+        out = bytearray()
+        while len(out) < n:
+            piece = self._next(min(n - len(out), self._PIECE))
+            if not piece:
+                break
+            out += piece
+        self.pos += len(out)
+        return bytes(out)
+
+    def skip(self, n: int) -> int:
+        """Pass over the next ``n`` bytes without keeping them; return how many there were."""
+        left = n
+        while left:
+            piece = self._next(min(left, self._PIECE))
+            if not piece:
+                break
+            left -= len(piece)
+        self.pos += n - left
+        return n - left
+
+    def at_end(self) -> bool:
+        """Whether every byte has been read; raise if the stream is cut short."""
+        if not self._ahead:
+            self._ahead = self._next(1)
+        if self._ahead:
+            return False
+        if not self._inflate.eof:
+            raise _BadMat("compressed data that does not inflate (the stream is cut short)",
+                          self._offset)
+        return True
+
+
+# bytes that the flags, dimensions or name of an array may take: 1024 dimensions or a
+# 4096-character name, far beyond what MATLAB writes (63-character names)
+_MAX_ARRAY_HEADER = 1 << 12
+
+
+def _check_compressed(stream: _Inflated, order: str, path: Path, depth: int) -> None:
+    """Check the arrays of a compressed element, inflating it piece by piece.
+
+    A cell, struct or object is inflated whole (its size checked against the
+    memory first) and checked as an uncompressed one. Of a numeric or char
+    array only the flags, dimensions, name and the tags of its data are kept;
+    its values are passed over, or, when it declares more values than can be
+    read into memory, not inflated at all: reading it is refused then, by name
+    (:func:`_read_values`), and nothing reads it.
+    """
+    while not stream.at_end():
+        at = stream.pos
+        tag = stream.read(8)
+        if len(tag) < 8:
+            raise _BadMat("a cut data element", at)
+        kind, size = struct.unpack(order + "II", tag)
+        if kind != _MI_MATRIX:
+            raise _BadMat(f"a top-level element of type {kind}", at)
+        if not _check_matrix_stream(stream, tag, at, at + 8 + size, order, path, depth):
+            return
+
+
+def _check_matrix_stream(stream: _Inflated, tag: bytes, at: int, end: int, order: str,
+                         path: Path, depth: int) -> bool:
+    """:func:`_check_matrix` of the array at ``at`` in ``stream``; False if not read to its end.
+
+    Offsets are inflated bytes; ``head`` holds the array from its tag (at ``at``).
+    """
+    if depth > _MAX_DEPTH:
+        raise _BadMat(f"structs or cells nested deeper than {_MAX_DEPTH} levels", at + 8)
+    head = bytearray(tag)
+    parts: list[tuple[int, int, int, int]] = []
+    while stream.pos < end and len(parts) < 3:  # flags, dimensions, name
+        parts.append(_stream_element(stream, head, at, end, order, keep=True))
+    flags = parts[0] if parts and parts[0][:3:2] == (6, 8) else None
+    mclass = None if flags is None else \
+        struct.unpack_from(order + "I", head, flags[1] - at)[0] & 0xFF
+    if mclass is None or mclass in (1, 2, 3) or stream.pos >= end:
+        # a cell, struct or object (or a damaged header): inflated whole, checked as usual
+        check_memory(end - at, f"{path.name}: a compressed array of {end - at} bytes")
+        head += stream.read(end - stream.pos)
+        _check_matrix(bytes(head), 8, len(head), order, path, depth)
+        return True
+    if len(parts) == 3 and parts[1][0] == 5 and parts[1][2] % 4 == 0:
+        dims = struct.unpack_from(f"{order}{parts[1][2] // 4}i", head, parts[1][1] - at)
+        limit = memory_bound()
+        if limit is not None and min(dims, default=0) >= 0 and \
+                _READ_BYTES * math.prod(dims) > limit:
+            return False  # too big to read: refused when read, so not inflated here
+    while stream.pos < end:  # the values: their tags kept, the values passed over
+        parts.append(_stream_element(stream, head, at, end, order, keep=False))
+    _check_parts(head, parts, at + 8, order, path, depth, base=at)
+    return True
+
+
+def _stream_element(stream: _Inflated, head: bytearray, at: int, end: int, order: str,
+                    keep: bool) -> tuple[int, int, int, int]:
+    """Read one sub-element of an array from ``stream``, as :func:`_elements` does.
+
+    Its tag is appended to ``head`` (which starts at ``at``), and its body too
+    with ``keep``.
+    """
+    offset = stream.pos
+    if end - offset < 8:
+        raise _BadMat("a cut data element", offset)
+    tag = stream.read(8)
+    if len(tag) < 8:
+        raise _BadMat("a cut data element", offset)
+    kind, size = struct.unpack(order + "II", tag)
+    if kind >> 16:  # a small element: size and type in one word, 4 bytes data
+        if keep:
+            head += tag
+        size, kind = kind >> 16, kind & 0xFFFF
+        if size > 4:
+            raise _BadMat(f"a small element of {size} bytes", offset)
+        return kind, offset + 4, size, offset
+    if offset + 8 + size > end:
+        raise _BadMat(f"an element of {size} bytes that runs past its end", offset)
+    padded = min(size + -size % 8, end - offset - 8)  # padded to 8 bytes within the array
+    if keep:
+        if size > _MAX_ARRAY_HEADER:
+            raise _BadMat(f"an array header element of {size} bytes", offset)
+        head += tag
+        body = stream.read(padded)
+        head += body
+        got = len(body)
+    else:
+        got = stream.skip(padded)
+    if got < padded:
+        raise _BadMat(f"an element of {size} bytes that runs past its end", offset)
+    return kind, offset + 8, size, offset
+
+
 def _check_matrix(raw: bytes, start: int, end: int, order: str, path: Path,
                   depth: int) -> None:
     """Check one miMATRIX element: flags, dimensions, name, then what its class holds."""
@@ -211,15 +368,24 @@ def _check_matrix(raw: bytes, start: int, end: int, order: str, path: Path,
         raise _BadMat(f"structs or cells nested deeper than {_MAX_DEPTH} levels", start)
     if start == end:
         return  # an empty array inside a cell or struct
-    parts = _elements(raw, start, end, order, small=True)
+    _check_parts(raw, _elements(raw, start, end, order, small=True), start, order, path, depth)
+
+
+def _check_parts(raw: bytes | bytearray, parts: list[tuple[int, int, int, int]], start: int,
+                 order: str, path: Path, depth: int, base: int = 0) -> None:
+    """Check the sub-elements of the array at ``start``; ``raw[0]`` is at offset ``base``.
+
+    ``raw`` holds at least the bodies read here: flags and dimensions, and for
+    a cell, struct or object (``base`` 0 then) every element.
+    """
     if len(parts) < 3 or parts[0][:3:2] != (6, 8) or parts[1][0] != 5 or parts[1][2] < 8:
         raise _BadMat("an array without its flags, dimensions and name", start)
     for kind, _, size, offset in parts:
         if kind != _MI_MATRIX and (kind not in _MI_SIZES or size % _MI_SIZES[kind]):
             raise _BadMat(f"{size} bytes of type {kind}", offset)
-    flags = struct.unpack_from(order + "I", raw, parts[0][1])[0]
+    flags = struct.unpack_from(order + "I", raw, parts[0][1] - base)[0]
     mclass, complex_ = flags & 0xFF, bool(flags & 0x800)
-    dims = struct.unpack_from(f"{order}{parts[1][2] // 4}i", raw, parts[1][1])
+    dims = struct.unpack_from(f"{order}{parts[1][2] // 4}i", raw, parts[1][1] - base)
     if min(dims) < 0:
         raise _BadMat(f"negative dimensions {dims}", parts[1][3])
     count = math.prod(dims)

@@ -310,3 +310,69 @@ def test_a_huge_declared_field_of_a_v73_struct_is_refused(tmp_path, small_memory
     with pytest.raises(RecordingError, match=r"^m\.mat: variable 'bearing'\.gs \(1x3000000000\) "
                                              r"would take 89\.4 GiB"):
         read_mfpt_mat(path)
+
+
+def _compressed_v5(path, elements):
+    """A v5 file whose data elements (bytes, each a whole miMATRIX element) are compressed."""
+    import struct
+    import zlib
+
+    raw = bytearray(b"MATLAB 5.0 MAT-file".ljust(116, b" ") + bytes(8) + b"\x00\x01IM")
+    for element in elements:
+        packed = zlib.compress(element, 9)
+        raw += struct.pack("<II", 15, len(packed)) + packed
+    path.write_bytes(bytes(raw))
+    return path
+
+
+def _double_row(name, n, values=b""):
+    """The start of a miMATRIX element of a 1 x n double row; ``values`` follow its header."""
+    import struct
+
+    body = (struct.pack("<IIII", 6, 8, 6, 0) + struct.pack("<IIii", 5, 8, 1, n)
+            + struct.pack("<II", 1, len(name)) + name.ljust(8, b"\0")
+            + struct.pack("<II", 9, 8 * n))
+    return struct.pack("<II", 14, len(body) + 8 * n) + body + values
+
+
+def test_a_compressed_v5_variable_too_big_to_read_is_refused_before_inflating(tmp_path,
+                                                                          monkeypatch):
+    import cmtool.io._files as files
+
+    # a 1 x 4e8 row of zeros is 3.2 GB inflated from 3 MB; the check inflated it whole to
+    # walk it, then scipy again (minutes, > 6 GB): here the stream is cut after 1 MB of
+    # values, which only inflating past the array's header could notice
+    path = _compressed_v5(tmp_path / "z.mat", [_double_row(b"x", 4 * 10**8, bytes(1 << 20))])
+    monkeypatch.setattr(files, "physical_memory", lambda: 8 * 2**30)
+    assert [v.describe() for v in mat_variables(path)] == ["x (1x400000000 numeric)"]
+    with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x400000000 numeric\) "
+                                             r"would take 11\.9 GiB of memory to read, more "
+                                             r"than 4 GiB \(50% of this machine's physical "
+                                             r"memory\)\.$"):
+        read_mat(path, fs=1000.0)
+
+
+def test_a_compressed_v5_variable_is_checked_and_read_whole_within_the_bound(tmp_path,
+                                                                           monkeypatch):
+    import cmtool.io._files as files
+
+    n = 2 * 10**6  # 16 MB of values
+    path = _compressed_v5(tmp_path / "z.mat", [_double_row(b"x", n, bytes(8 * n))])
+    assert read_mat(path, fs=1000.0).n_samples == n
+    monkeypatch.setattr(files, "physical_memory", lambda: 2**26)  # 32 MiB allowed
+    with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x2000000 numeric\) would "
+                                             r"take 0\.0596 GiB of memory to read"):
+        read_mat(path, fs=1000.0)
+
+
+@pytest.mark.parametrize("changes, match", [
+    ({"data type": (176, 159)}, "2400 bytes of type 159"),
+    ({"complex flag": (145, 0x08)}, "an array of class 6 with 1 data parts"),
+    ({"data size": (180, 0x70)}, "an element of 2416 bytes that runs past its end"),
+])
+def test_damage_inside_a_compressed_element_is_refused(tmp_path, changes, match):
+    # the streamed walk of a compressed array makes the checks of an uncompressed one
+    raw = _edit(_v5_bytes(), **changes)
+    path = _compressed_v5(tmp_path / "d.mat", [raw[128:2648]])  # the 'sig' element
+    with pytest.raises(RecordingError, match=match):
+        read_mat(path, fs=1.0, variable="sig")
