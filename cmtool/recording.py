@@ -24,8 +24,8 @@ from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
-__all__ = ["IDENTITY_KEYS", "UNITS", "Channel", "Recording", "channel_row", "check_name",
-           "control_character"]
+__all__ = ["IDENTITY_KEYS", "MAX_DURATION", "UNITS", "Channel", "Recording", "channel_row",
+           "check_duration", "check_name", "control_character"]
 
 logger = logging.getLogger(__name__)
 
@@ -44,6 +44,12 @@ UNITS: Mapping[str, tuple[str, float]] = MappingProxyType({
 """Known channel units: quantity and the factor that converts to SI."""
 
 _FINITE_CHECK_BLOCK = 1 << 22  # samples; bounds the temporary mask of the NaN check
+
+#: Longest recording [s], about 317 years (the model's latest speed-profile time): no
+#: machine runs that long, so a longer duration means a wrong sample rate (a denormal fs
+#: gives an infinite one), and every sample time k / fs stays a finite float that a
+#: ``datetime.timedelta`` (at most 1e9 days) can add to the start time.
+MAX_DURATION = 1e10
 
 IDENTITY_KEYS = ("asset", "measurement_point")
 """Identity fields of a recording, stored as ``/metadata`` attributes of the same names."""
@@ -84,6 +90,19 @@ def one_line(text: str) -> str:
         return text
     return "".join(repr(ch)[1:-1] if unicodedata.category(ch) in _CONTROL_CATEGORIES else ch
                    for ch in text)
+
+
+def check_duration(n_samples: int, fs: float) -> None:
+    """Raise :class:`RecordingError` if ``n_samples`` at ``fs`` [Hz] outlast :data:`MAX_DURATION`.
+
+    The lower bound of the sample rate, ``n_samples / MAX_DURATION``, in one place:
+    :class:`Recording` and the lazy HDF5 reader apply it.
+    """
+    duration = n_samples / fs
+    if not duration <= MAX_DURATION:  # inf, from a denormal fs, too
+        raise RecordingError(
+            f"The sample rate fs = {fs!r} Hz is too low: {n_samples} sample(s) would last "
+            f"{duration:.3g} s, more than {MAX_DURATION:.3g} s (317 years); give fs in Hz.")
 
 
 def check_name(what: str, value: str) -> None:
@@ -201,7 +220,14 @@ def _frozen(arr: np.ndarray) -> bool:
 
 
 def _readonly(data: Any) -> NDArray[np.floating]:
-    arr = np.asarray(data)
+    try:
+        arr = np.asarray(data)
+    except ValueError as exc:  # numpy's own message names no parameter
+        if "inhomogeneous" in str(exc):
+            raise RecordingError("Recording data must be a rectangular array of shape "
+                                 "(n_channels, n_samples): its rows have different lengths "
+                                 "(ragged rows).") from None
+        raise RecordingError(f"Recording data is not an array of numbers ({exc}).") from None
     if arr.dtype.kind in "iub":
         arr = arr.astype(np.float64)  # a new array nobody else holds
     elif arr.dtype not in (np.float32, np.float64):
@@ -287,6 +313,7 @@ class Recording:
             )
         if data.shape[0] == 0 or data.shape[1] == 0:
             raise RecordingError(f"Recording data is empty (shape {data.shape}).")
+        check_duration(data.shape[1], fs)
         channels = tuple(self.channels)
         if not all(isinstance(c, Channel) for c in channels):
             raise TypeError("channels must be a sequence of Channel")

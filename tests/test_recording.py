@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from cmtool import Channel, OperatingCondition, Recording, RecordingError
+from cmtool.recording import MAX_DURATION
 
 
 def make(data=None, **kw):
@@ -98,3 +99,24 @@ def test_share_across_threads():
     for t in threads:
         t.join()
     assert len(set(out)) == 1
+
+
+@pytest.mark.parametrize("data", [[[1.0, 2.0], [1.0]], [[1.0], [1.0, [2.0]]]])
+def test_ragged_data_is_named(data):
+    # numpy's "setting an array element with a sequence ... inhomogeneous shape" named nothing
+    with pytest.raises(RecordingError, match=r"^Recording data must be a rectangular array of "
+                                             r"shape \(n_channels, n_samples\): its rows have "
+                                             r"different lengths \(ragged rows\)\.$"):
+        Recording(data=data, fs=1.0, channels=[Channel(name="x", unit="g"),
+                                               Channel(name="y", unit="g")])
+
+
+@pytest.mark.parametrize(("fs", "lasts"), [(5e-324, "inf"), (1e-300, "4e\\+300")])
+def test_a_sample_rate_whose_duration_is_absurd_is_refused(fs, lasts):
+    # a denormal fs gave an infinite duration, 1e-300 Hz one of 300 digits
+    with pytest.raises(RecordingError, match=rf"^The sample rate fs = {fs!r} Hz is too low: 4 "
+                                             rf"sample\(s\) would last {lasts} s, more than "
+                                             r"1e\+10 s \(317 years\); give fs in Hz\.$"):
+        make(data=np.zeros((2, 4)), fs=fs)
+    # the bound is on the duration: 4 samples may last up to MAX_DURATION
+    assert make(data=np.zeros((2, 4)), fs=4 / MAX_DURATION).duration == MAX_DURATION

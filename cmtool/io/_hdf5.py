@@ -34,7 +34,14 @@ from .._atomic import atomic_output, raise_if_interrupted
 from .._validation import check_int
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, check_name
+from ..recording import (
+    IDENTITY_KEYS,
+    Channel,
+    Recording,
+    channel_row,
+    check_duration,
+    check_name,
+)
 from ._files import input_file
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
@@ -177,6 +184,10 @@ class RecordingFile:
                                  f"got shape {data.shape}.")
         if data.shape[0] == 0 or data.shape[1] == 0:
             raise RecordingError(f"{name}: '/data' is empty (shape {data.shape}).")
+        try:  # the rule of Recording, so that inspect and diagnose refuse what read() would
+            check_duration(data.shape[1], fs)
+        except RecordingError as exc:
+            raise RecordingError(f"{name}: {exc}") from None
         if data.dtype not in (np.float32, np.float64):
             raise RecordingError(f"{name}: '/data' must be float32 or float64, "
                                  f"not {data.dtype}.")

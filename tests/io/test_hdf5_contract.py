@@ -591,3 +591,13 @@ def test_the_open_file_condition_is_the_mean_over_the_samples_not_the_whole_spee
         assert f.speed.stop == 2.0
         assert f.condition.inner_race_rpm == pytest.approx(903.0, rel=1e-12)
         assert f.condition.radial_load == 250.0
+
+
+@pytest.mark.parametrize("fs", [5e-324, 1e-300])
+def test_a_sample_rate_whose_duration_is_absurd_is_refused_on_opening(tmp_path, fs):
+    # inspect printed "100 samples, inf s at 4.94066e-324 Hz", diagnose gave duration null
+    path = write_valid_h5(tmp_path / "x.h5", fs=fs)
+    with pytest.raises(RecordingError, match=rf"^x\.h5: The sample rate fs = {fs!r} Hz is too "
+                                             r"low: 100 sample\(s\) would last .* s, more than "
+                                             r"1e\+10 s"):
+        open_recording(path)
