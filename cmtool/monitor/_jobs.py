@@ -12,6 +12,7 @@ import logging
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from ..bearing import BearingGeometry, OperatingCondition
@@ -188,6 +189,16 @@ def _run(job: FileJob) -> dict[str, Any]:
     return out
 
 
+def _without_file(message: str, path: str) -> str:
+    """Return a reader's ``message`` without the ``'name: '`` it starts with.
+
+    The result names its file (``file``), which every caller prints before the
+    error; the reader's own prefix would repeat it (``a/x.h5: x.h5: ...``).
+    """
+    prefix = f"{Path(path).name}: "
+    return message[len(prefix):] if message.startswith(prefix) else message
+
+
 def run_job(job: FileJob) -> dict[str, Any]:
     """Run one job; never raises: a failure is returned as ``error`` and ``bad_input``.
 
@@ -198,7 +209,7 @@ def run_job(job: FileJob) -> dict[str, Any]:
     try:
         return _run(job)
     except CmtoolError as exc:
-        return {"file": job.path, "error": str(exc), "bad_input": True}
+        return {"file": job.path, "error": _without_file(str(exc), job.path), "bad_input": True}
     except OSError as exc:
         return {"file": job.path, "error": f"cannot read: {exc}", "bad_input": True}
     except Exception as exc:  # reported per file; the other files go on
