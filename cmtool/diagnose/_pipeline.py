@@ -23,7 +23,7 @@ from dataclasses import replace
 from typing import Any
 
 from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
-from ..exceptions import InvalidParameterError
+from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import Recording
 from ..speed import SpeedProfile
 from ._analysis import ChannelAnalysis, Tested, analyse_channel, explain_away, plan
@@ -82,7 +82,8 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     InvalidParameterError
         Missing bearing or speeds, or a bad option.
     RecordingError
-        An unreadable file or an unknown channel.
+        An unreadable file, an unknown channel, or a recording of one sample per
+        channel (no signal: in memory as in a file).
 
     Notes
     -----
@@ -157,6 +158,9 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
               cfg: DiagnosisConfig, speed: Any = None) -> DiagnosisResult:
     fs = float(src.fs)
     n = int(src.n_samples)
+    if n < 2:  # said here, for a Recording and a file alike (the trend indicators need 2)
+        raise RecordingError(f"The recording holds {n} sample per channel: no signal to "
+                             "diagnose; at least 2 are needed.")
     profile = _speed(src, speed, condition, (n - 1) / fs)
     if profile is not None:
         load = getattr(condition or getattr(src, "condition", None), "radial_load", 0.0)

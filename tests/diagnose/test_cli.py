@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from cmtool.cli import main
@@ -69,3 +70,33 @@ def test_plot_naming_rule():
 def test_bad_jobs_is_a_one_line_error(files, capsys):
     assert main(["diagnose", str(files["healthy"]), "--jobs", "0"]) == 2
     assert "--jobs" in capsys.readouterr().err
+
+
+def test_a_file_error_names_the_file_once(tmp_path, capsys):
+    # the reader's message starts with the file's name, which the command printed too
+    from badfiles import write_valid_h5
+
+    path = write_valid_h5(tmp_path / "bool.h5", data=np.ones((2, 100), dtype=bool))
+    assert main(["diagnose", str(path), "--jobs", "1"]) == 2
+    assert capsys.readouterr().err == (f"cmtool diagnose: error: {path}: '/data' must be "
+                                       "float32 or float64, not bool.\n")
+    assert main(["diagnose", str(path), "--json", "--jobs", "1"]) == 2
+    assert json.loads(capsys.readouterr().out)["error"] == \
+        "'/data' must be float32 or float64, not bool."
+
+
+def test_a_recording_of_one_sample_is_refused_alike_in_a_file_and_in_memory(tmp_path, capsys):
+    # the file gave "Invalid value for the 'x' parameter ... at least 2 samples" (the trend
+    # indicators), the same recording in memory an inconclusive result
+    from cmtool import Channel, OperatingCondition, Recording, RecordingError
+    from cmtool.diagnose import diagnose
+
+    rec = Recording(data=np.zeros((1, 1)), fs=20000.0, channels=[Channel(name="a", unit="g")],
+                    condition=OperatingCondition.from_rpm(1000.0))
+    message = ("The recording holds 1 sample per channel: no signal to diagnose; at least 2 "
+               "are needed.")
+    with pytest.raises(RecordingError, match=f"^{message}$"):
+        diagnose(rec, bearing="nu1004")
+    path = write_recording(rec, tmp_path / "one.h5")
+    assert main(["diagnose", str(path), "--bearing", "nu1004", "--jobs", "1"]) == 2
+    assert capsys.readouterr().err == f"cmtool diagnose: error: {path}: {message}\n"
