@@ -4,6 +4,7 @@ import shutil
 import subprocess
 import sys
 
+import h5py
 import numpy as np
 import pytest
 import scipy.io
@@ -150,3 +151,19 @@ def test_a_file_name_the_terminal_cannot_show_is_printed_escaped(tmp_path, sampl
                           errors="replace", timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "\\xfc \\xf1.h5: 2 channel(s)" in proc.stdout
+
+
+def test_a_warning_quoting_a_file_name_stays_one_line(tmp_path):
+    # a newline or ESC in a name must not forge a log line or reach the terminal raw
+    path = write_valid_h5(tmp_path / "rev\ncmtool: ERROR: forged\x1b[2J.h5")
+    with h5py.File(path, "a") as f:
+        d = f.create_dataset("speed", data=[[600.0, -600.0], [0.0, 0.0]])
+        d.attrs.update(fs=1 / 0.099, units="rpm")
+    proc = subprocess.run([sys.executable, "-m", "cmtool", "inspect", str(path)],
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stderr.splitlines()
+    assert lines and all(line.startswith("cmtool: WARNING: ") for line in lines), lines
+    assert "\x1b" not in proc.stderr
+    assert "rev\\ncmtool: ERROR: forged\\x1b[2J.h5: the inner race speed changes sign" \
+        in proc.stderr

@@ -100,6 +100,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _OneLineFormatter(logging.Formatter):
+    """Log lines whose message has its control characters escaped, as the error lines have.
+
+    Warnings quote file, folder, asset and channel names: a newline or ESC in one
+    would forge a log line or drive the terminal. A traceback (``-vv``) is added
+    after the message and keeps its lines.
+    """
+
+    def formatMessage(self, record: logging.LogRecord) -> str:
+        from ..recording import one_line  # not at start-up: it loads numpy
+
+        return one_line(super().formatMessage(record))
+
+
 def _configure_logging(verbose: int, quiet: int) -> None:
     level = logging.WARNING - 10 * verbose + 10 * quiet
     level = min(max(level, logging.DEBUG), logging.ERROR)
@@ -107,7 +121,7 @@ def _configure_logging(verbose: int, quiet: int) -> None:
     logger.setLevel(level)
     if not any(getattr(h, "_cmtool_cli", False) for h in logger.handlers):
         handler = logging.StreamHandler(sys.stderr)
-        handler.setFormatter(logging.Formatter("cmtool: %(levelname)s: %(message)s"))
+        handler.setFormatter(_OneLineFormatter("cmtool: %(levelname)s: %(message)s"))
         handler._cmtool_cli = True  # type: ignore[attr-defined]
         logger.addHandler(handler)
 
