@@ -11,11 +11,13 @@ from ._spec import Sample
 __all__ = ["model_inputs", "simulate_sample"]
 
 
-def model_inputs(sample: Sample, bearing: BearingGeometry) -> tuple[Any, ...]:
+def model_inputs(sample: Sample, bearing: BearingGeometry,
+                 duration: float | None = None) -> tuple[Any, ...]:
     """Return ``(condition, defect, params)`` of ``sample`` for :func:`cmtool.model.simulate`.
 
     Building them runs the model's own checks, so a sample that the model
-    would reject fails here, before any simulation.
+    would reject fails here, before any simulation; with ``duration`` [s] that
+    of the rolling too (at least one element pass over the signal).
     """
     from ..model import LocalizedDefect, ModelParameters
     from ..model._limits import check_race_speeds, check_rolling
@@ -23,7 +25,7 @@ def model_inputs(sample: Sample, bearing: BearingGeometry) -> tuple[Any, ...]:
     condition = OperatingCondition.from_rpm(sample.inner_rpm, sample.outer_rpm,
                                             radial_load=sample.load_n)
     check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
-    check_rolling(condition)
+    check_rolling(condition, bearing, duration)
     defect = None
     if sample.fault_type != FaultType.NONE:
         defect = LocalizedDefect(
@@ -50,7 +52,7 @@ def simulate_sample(sample: Sample, bearing: BearingGeometry, *, duration: float
     """
     from ..model import simulate
 
-    condition, defect, params = model_inputs(sample, bearing)
+    condition, defect, params = model_inputs(sample, bearing, duration)
     result = simulate(bearing, condition, defect, duration=duration, fs=fs, params=params,
                       rng=sample.seed)
     return result.to_recording()

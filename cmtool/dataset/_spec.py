@@ -517,7 +517,7 @@ def _parse(raw: Mapping[str, Any], base_dir: Path | None) -> DatasetSpec:
                **designs[i])
         for i in range(n)
     )
-    _check_samples(samples, bearings, fs)
+    _check_samples(samples, bearings, fs, duration)
     return DatasetSpec(
         name=name, seed=seed, sampling=sampling, n_samples=n, duration=duration, fs=fs,
         samples_per_shard=per_shard, dtype=dtype, compression=compression, features=features,
@@ -600,7 +600,7 @@ def _parse_with_history(raw: Mapping[str, Any], ds: Mapping[str, Any],
     samples = tuple(
         Sample(index=i, shard=i // per_shard, seed=_sample_seed(opt["seed"], i), **row)
         for i, row in enumerate(designs))
-    _check_samples(samples, bearings, opt["fs"])
+    _check_samples(samples, bearings, opt["fs"], opt["duration"])
     return DatasetSpec(
         name=opt["name"], seed=opt["seed"], sampling="history", n_samples=len(samples),
         duration=opt["duration"], fs=opt["fs"], samples_per_shard=per_shard,
@@ -811,7 +811,7 @@ def _rotation_of(row: Mapping[str, Any]) -> str:
 
 
 def _check_samples(samples: Sequence[Sample], bearings: Mapping[str, BearingGeometry],
-                   fs: float) -> None:
+                   fs: float, duration: float) -> None:
     """Build every sample's model inputs, so a bad one fails before any work.
 
     The model's rule for the sample rate (it must resolve ``max_harmonic``
@@ -823,7 +823,7 @@ def _check_samples(samples: Sequence[Sample], bearings: Mapping[str, BearingGeom
     worst: tuple[float, Sample] | None = None
     for s in samples:
         try:
-            condition, defect, params = model_inputs(s, bearings[s.bearing])
+            condition, defect, params = model_inputs(s, bearings[s.bearing], duration)
         except InvalidParameterError as exc:
             raise InvalidParameterError(
                 f"Sample {s.index} of the dataset spec cannot be simulated "

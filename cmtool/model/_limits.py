@@ -25,9 +25,10 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "check_inputs",
-           "check_profile_span", "check_race_speeds", "check_result_memory", "check_rolling",
-           "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines", "result_bytes"]
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "MIN_ELEMENT_PASSES",
+           "check_inputs", "check_profile_span", "check_race_speeds", "check_result_memory",
+           "check_rolling", "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines",
+           "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -46,6 +47,11 @@ MAX_NDM = 1e7
 #: Latest (and earliest) knot time of a speed profile [s], about 317 years: beyond any
 #: simulation (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
 MAX_PROFILE_TIME = 1e10
+
+#: Fewest elements that must roll over a point of the outer raceway during one simulation
+#: (BPFO x duration; the inner raceway and the elements' own spin see more): see
+#: :func:`check_rolling`.
+MIN_ELEMENT_PASSES = 1.0
 
 #: Share of this machine's physical memory that :func:`simulate`'s in-memory result may
 #: take: beyond it the caller's own copies (``to_recording``, a file write) would swap.
@@ -147,7 +153,8 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
     the relative speed may not reach zero (the film law, the step rule and the
     pure-rolling kinematics need it; each race may pass through zero). Its knots
     must lie within :data:`MAX_PROFILE_TIME` and, with ``bearing``, its speeds
-    within :data:`MAX_NDM`.
+    within :data:`MAX_NDM`, and at least :data:`MIN_ELEMENT_PASSES` elements must
+    roll over a point of the outer raceway in ``duration`` (as :func:`check_rolling`).
     """
     if not isinstance(speed, SpeedProfile):
         raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
@@ -167,22 +174,55 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
         raise InvalidParameterError(
             f"The relative speed of the races reaches zero at t = {when:.6g} s; the model "
             "needs the elements rolling (either race alone may pass through zero).")
+    if bearing is not None:
+        a, b = fault_line_coefficients(bearing)["bpfo"]
+        phase = speed.phase_at(np.array([0.0, duration]))
+        passes = abs(a * (phase[0, 1] - phase[0, 0]) + b * (phase[1, 1] - phase[1, 0]))
+        _check_passes(bearing, passes, duration, "mean ")
     return speed
 
 
-def check_rolling(condition: OperatingCondition) -> None:
+def _check_passes(bearing: BearingGeometry, passes: float, duration: float,
+                  mean: str = "") -> None:
+    """Refuse a simulation in which fewer than :data:`MIN_ELEMENT_PASSES` elements roll by.
+
+    ``passes`` counts the elements that pass one point of the outer raceway over
+    ``duration`` (BPFO times the duration: the fewest of any raceway point).
+    """
+    # Below one pass the races turn almost together: the load zone never moves on by one
+    # element spacing, a defect may never be struck (its label and fault frequency in the
+    # truth then describe nothing in the signal), and a healthy bearing shows none of its
+    # varying-compliance period. Nothing numerical fails (the run takes its usual time),
+    # so only this physical bound tells such a request apart.
+    if passes < MIN_ELEMENT_PASSES:
+        per_hz = abs(fault_line_coefficients(bearing)["bpfo"][0])  # BPFO per Hz of rel. speed
+        need_rpm = 60.0 * MIN_ELEMENT_PASSES / (per_hz * duration)
+        raise InvalidParameterError(
+            f"The races turn too nearly together: over the {duration:.6g} s simulated the "
+            f"elements pass a point of the outer raceway {passes:.3g} times (BPFO x "
+            f"duration); the model needs at least {MIN_ELEMENT_PASSES:g}, so that a defect "
+            f"is struck: a {mean}relative speed of the races of at least {need_rpm:.4g} rpm "
+            "on this bearing, or a longer duration.")
+
+
+def check_rolling(condition: OperatingCondition, bearing: BearingGeometry | None = None,
+                  duration: float | None = None) -> None:
     """Refuse constant race speeds without relative speed, as :func:`check_speed` does ramps.
 
     With the races turning together (or both at rest) the elements do not roll:
     no defect is ever passed, so a faulty bearing's signal would carry a fault
     label and a fault frequency of 0 Hz; the film law and the step rule need
-    the rolling too.
+    the rolling too. With ``bearing`` and ``duration`` a relative speed so small
+    that fewer than :data:`MIN_ELEMENT_PASSES` elements roll over a point of
+    the outer raceway in ``duration`` seconds is refused as well.
     """
     if condition.inner_race_hz == condition.outer_race_hz:
         raise InvalidParameterError(
             f"The relative speed of the races is zero (both turn at "
             f"{condition.inner_race_hz:.6g} Hz); the model needs the elements rolling "
             "(give the races different speeds).")
+    if bearing is not None and duration is not None:
+        _check_passes(bearing, fault_frequencies(bearing, condition).bpfo * duration, duration)
 
 
 def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition,
@@ -293,7 +333,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
         speed = check_speed(speed, duration, bearing)
     else:
         check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
-        check_rolling(condition)
+        check_rolling(condition, bearing, duration)
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)
     if n_out > MAX_SAMPLES:

@@ -126,6 +126,8 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
     ({}, {"inner_rpm": 0, "outer_rpm": 0}, r"both 0"),
     ({}, {"inner_rpm": 1000, "outer_rpm": 1000, "fault_type": "outer_race"},
      r"Sample 0 .* relative speed of the races is zero"),
+    ({}, {"inner_rpm": 1000, "outer_rpm": 999.9, "fault_type": "outer_race"},
+     r"Sample 0 .* races turn too nearly together: over the 0\.1 s"),
     ({}, {"inner_rpm": 1e12}, r"Sample 0 .* race speeds reach 1.667e\+10 Hz"),
     ({"sampling": "lhs", "count": 10**8}, {}, r"'dataset\.count'"),
     ({"duration_s": 1e9}, {}, r"'dataset\.duration_s' = 1e\+09 s.*needs .* GiB of memory"),

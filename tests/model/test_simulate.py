@@ -304,6 +304,27 @@ def test_constant_speeds_without_relative_speed_are_refused(nu1004, inner_rpm, o
             run(nu1004, cond, d, duration=0.01, fs=20000)
 
 
+@pytest.mark.parametrize(("outer_rpm", "location"), [
+    (999.9999, "outer_race"), (1000.0 - 1e-9, None), (999.0, "inner_race"),
+    (-999.9999, "rolling_element")])  # -999.9999 against an inner race at -1000 rpm
+def test_a_relative_speed_too_small_for_one_element_pass_is_refused(nu1004, outer_rpm,
+                                                                    location):
+    # 1000 against 999.9999 rpm ran as usual and gave a signal labelled with a defect that
+    # no element reached (BPFO 9e-6 Hz: one pass in 31 hours), the healthy signal to the
+    # last digit; the bound is one element pass over a point of the outer raceway
+    inner = -1000.0 if outer_rpm < 0 else 1000.0
+    cond = OperatingCondition.from_rpm(inner, outer_rpm, radial_load=300)
+    d = None if location is None else LocalizedDefect(location=location, width=0.5e-3)
+    for run in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError, match=r"races turn too nearly together: "
+                           r"over the 0\.1 s .* at least 1, .* at least 111\.8 rpm") as info:
+            run(nu1004, cond, d, duration=0.1, fs=20000)
+        assert "\n" not in str(info.value)
+    # just above the bound it runs: 111.8 rpm of relative speed is one pass in 0.1 s
+    ok = OperatingCondition.from_rpm(1000.0, 1000.0 - 112.0, radial_load=300)
+    simulate_stream(nu1004, ok, d, duration=0.1, fs=20000)
+
+
 def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkeypatch):
     import cmtool.model._limits as limits
 
@@ -330,12 +351,13 @@ def test_slip_correlation_time_below_an_integrator_step_is_refused(nu1004):
 def test_steps_far_finer_than_the_step_rule_are_refused(nu1004):
     # fs and time_step may refine the step rule's step (about 5 us here) at most 10 times;
     # fs = 1e9 asked for 1e9 integrator steps per simulated second
-    base = simulate(nu1004, COND, duration=0.002, fs=400_000, rng=1)  # finer than the rule
+    # (0.01 s: at least one element pass, which the model needs)
+    base = simulate(nu1004, COND, duration=0.01, fs=400_000, rng=1)  # finer than the rule
     with pytest.raises(InvalidParameterError, match=r"'fs'.*at most 1\.9\d*e\+06 Hz"):
-        simulate(nu1004, COND, duration=0.001, fs=1e9)
+        simulate(nu1004, COND, duration=0.01, fs=1e9)
     with pytest.raises(InvalidParameterError, match=r"'time_step'.*got 1e-09"):
         simulate(nu1004, COND, duration=0.01, fs=20000, params=ModelParameters(time_step=1e-9))
-    assert base.casing_acceleration.shape == (2, 800)
+    assert base.casing_acceleration.shape == (2, 4000)
 
 
 @pytest.mark.parametrize("rpm", [4e5, 1e9, 1e12, 1e300])
@@ -438,11 +460,11 @@ def test_slip_spreads_the_fault_line(envelope_runs, nu1004):
 
 def test_without_rng_a_seed_is_drawn_and_recorded(nu1004):
     cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
-    a = simulate(nu1004, cond, None, duration=0.02, fs=20000)
-    b = simulate(nu1004, cond, None, duration=0.02, fs=20000, rng=a.seed)
+    a = simulate(nu1004, cond, None, duration=0.05, fs=20000)
+    b = simulate(nu1004, cond, None, duration=0.05, fs=20000, rng=a.seed)
     assert isinstance(a.seed, int)
     assert_array_equal(a.casing_acceleration, b.casing_acceleration)
-    assert simulate(nu1004, cond, None, duration=0.02, fs=20000,
+    assert simulate(nu1004, cond, None, duration=0.05, fs=20000,
                     rng=np.random.default_rng(1)).seed is None
 
 

@@ -166,6 +166,9 @@ def test_recording_regenerates_the_signal(runup, nu1004, tmp_path):
     (SpeedProfile.from_rpm([0.0, 0.2], [300.0, -300.0]), "relative speed .* zero at t = 0.1 s"),
     (SpeedProfile.from_rpm([0.0, 0.2], [-200.0, 300.0], [-200.0, -200.0]),
      "relative speed .* zero at t = 0 s"),
+    # never zero, but 0.01 rpm apart at most: 9e-5 element passes in 0.2 s
+    (SpeedProfile.from_rpm([0.0, 0.2], [1000.0, 1000.0], [999.99, 999.9999]),
+     r"too nearly together: .* 0\.2 s .* 9\.04e-05 times .* mean relative speed .* 55\.89"),
     # absurd knots: they gave a misleading static-convergence error (or NaN) and warnings
     (SpeedProfile.from_rpm([0.0, 0.2], [1000.0, 1e300]), r"reach 1.667e\+298 Hz at the knot"),
     (SpeedProfile.from_rpm([0.0, 1e300], [1000.0, 1000.0]), r"knot at 1e\+300 s"),
