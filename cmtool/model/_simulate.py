@@ -28,7 +28,7 @@ from ._newmark import newmark
 from ._parameters import ModelParameters
 from ._results import SimulationResult, casing_recording, casing_rows, simulation_truth
 from ._slip import SlipProcess, slip_process
-from ._static import StaticSolution, solve_static
+from ._static import StaticSolution, refuse_contact_damping, solve_static
 from ._varying import StepKinematics
 from ._waviness import raceway_waviness
 
@@ -136,8 +136,30 @@ def prepare_system(bearing: BearingGeometry, condition: OperatingCondition,
     """Build the system with its raceway profiles and solve its static equilibrium.
 
     The profiles are smoothed over the contact widths at the static load of the
-    most loaded element, so the smooth system is solved first.
+    most loaded element, so the smooth system is solved first. A contact damping
+    under which no static state exists (while one exists without it) is refused
+    naming its bound.
     """
+    undamped_rng = copy.deepcopy(rng)  # the same profiles, should the damped statics fail
+    try:
+        return _prepare_system(bearing, condition, defects, params, slip, rng)
+    except SimulationError:
+        if params.contact_damping == 0.0:
+            raise
+        try:
+            undamped, static = _prepare_system(bearing, condition, defects,
+                                               params.replace(contact_damping=0.0), slip,
+                                               undamped_rng)
+        except SimulationError:
+            raise  # not the damping's doing: the first error stands
+        refuse_contact_damping(params.contact_damping, undamped, static)
+        raise
+
+
+def _prepare_system(bearing: BearingGeometry, condition: OperatingCondition,
+                    defects: Sequence[LocalizedDefect], params: ModelParameters,
+                    slip: tuple[float, NDArray[np.float64], NDArray[np.float64]],
+                    rng: np.random.Generator) -> tuple[BearingSystem, StaticSolution]:
     system = build_system(bearing, condition, tuple(defects), params, slip)
     static = solve_static(system, 0.0)
     if params.waviness > 0.0:

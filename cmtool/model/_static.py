@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ._equations import BearingSystem, build_system
 from ._parameters import ModelParameters
 
-__all__ = ["StaticSolution", "static_load_distribution"]
+__all__ = ["StaticSolution", "contact_damping_bound", "refuse_contact_damping",
+           "static_load_distribution"]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -118,6 +121,59 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
     )
 
 
+# Largest alpha |d(delta)/dt| of a loaded element at rest that the contact damping may give:
+# Hunt and Crossley's alpha v = 3 (1 - e) / 2 for an impact at v with restitution e, so 1/2
+# is e = 2/3, within the small losses their law was made for (steel on steel: e near 0.9).
+# Measured on the NU 1004 (default and paper models, 1000-300 000 rpm, 30-3000 N): the
+# static load distribution fails from 1.3 to 4.5 times the alpha this allows, never below.
+_MAX_DAMPING_FACTOR = 0.5
+
+
+def contact_damping_bound(system: BearingSystem, static: StaticSolution, t: float = 0.0
+                          ) -> float:
+    """Largest Hunt-Crossley alpha [s/m] for the elements' compression rates at ``static``.
+
+    ``d(delta)/dt`` is each loaded element's compression rate with the races at
+    rest: the cage carries the elements through the displaced races and the
+    raceway profiles pass under them. A defect's edges, which an element meets
+    for an instant, are left out. The bound keeps ``alpha |d(delta)/dt|`` within
+    :data:`_MAX_DAMPING_FACTOR`; infinite when no loaded element moves.
+    """
+    theta = system.element_angles(t)
+    c, s = np.cos(theta), np.sin(theta)
+    smooth = dataclasses.replace(system, defect_ints=system.defect_ints[:0],
+                                 defect_vals=system.defect_vals[:0])
+    _, gap_rate = smooth.gaps_and_rates(t)
+    ux = static.displacement[0] - static.displacement[2]
+    uy = static.displacement[1] - static.displacement[3]
+    rate = system.cage_speed(t) * (-ux * s + uy * c) - gap_rate
+    fastest = float(np.max(np.abs(rate[static.element_loads > 0.0]), initial=0.0))
+    return math.inf if fastest == 0.0 else _MAX_DAMPING_FACTOR / fastest
+
+
+def refuse_contact_damping(alpha: float, undamped: BearingSystem,
+                           static: StaticSolution) -> None:
+    """Raise for a contact damping ``alpha`` under which no static state exists.
+
+    For when the system with ``alpha`` has no static load distribution and
+    ``undamped`` (the same system without contact damping) has ``static``.
+    Rolling through the load zone compresses and releases the elements even with
+    the races at rest: with a large alpha the force ``Q (1 + alpha d(delta)/dt)``
+    of an element being released vanishes while it is still compressed. The
+    message gives :func:`contact_damping_bound`.
+    """
+    bound = contact_damping_bound(undamped, static)
+    if alpha > bound:
+        raise invalid("contact_damping", f"Hunt-Crossley coefficients of at most {bound:.3g} "
+                      "s/m at these speeds and this load (beyond, the damping of the elements "
+                      "rolling through the load zone outweighs their elastic force and no "
+                      "static load distribution exists; the default is 1.5 s/m)", alpha)
+    raise InvalidParameterError(
+        f"Invalid value for the 'contact_damping' parameter: with {alpha:g} s/m no static "
+        "load distribution exists at these speeds and this load (without contact damping "
+        "one does); lower it (the default is 1.5 s/m).")
+
+
 def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondition, *,
                              params: ModelParameters | None = None) -> StaticSolution:
     """Return the static load distribution of ``bearing`` under its radial load.
@@ -156,4 +212,16 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
             f"positive loads [N], but got {condition.radial_load!r} instead."
         )
     slip = (1.0, np.zeros(4), np.zeros(4))
-    return solve_static(build_system(bearing, condition, (), params, slip))
+    system = build_system(bearing, condition, (), params, slip)
+    try:
+        return solve_static(system)
+    except SimulationError:
+        if system.contact_damping == 0.0:
+            raise
+        undamped = dataclasses.replace(system, contact_damping=0.0)
+        try:
+            static = solve_static(undamped)
+        except SimulationError:
+            raise
+        refuse_contact_damping(system.contact_damping, undamped, static)
+        raise

@@ -11,7 +11,13 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from cmtool import BearingGeometry, OperatingCondition, example_bearing, fault_frequencies
 from cmtool.exceptions import InvalidParameterError, SimulationError
-from cmtool.model import LocalizedDefect, ModelParameters, simulate, simulate_stream
+from cmtool.model import (
+    LocalizedDefect,
+    ModelParameters,
+    simulate,
+    simulate_stream,
+    static_load_distribution,
+)
 from cmtool.model._simulate import simulate_reference
 
 from model_helpers import SPEEDS, envelope_spectrum, peak_near
@@ -383,6 +389,24 @@ def test_model_parameters_that_broke_the_statics_are_bounded_or_reduced(nu1004):
     assert ModelParameters(cage_angle=0.3).cage_angle == 0.3  # exact within a turn
     res = simulate(nu1004, COND, duration=0.01, fs=20000, params=p, rng=1)
     assert np.isfinite(res.casing_acceleration).all()
+
+
+@pytest.mark.parametrize("alpha", [1e4, 1e9])
+def test_an_absurd_contact_damping_is_named_with_its_bound(nu1004, alpha):
+    # it failed the static solution with "check the stiffness and the load"
+    p = ModelParameters(contact_damping=alpha)
+    match = (r"'contact_damping' parameter\. Allowed values are Hunt-Crossley coefficients of "
+             r"at most 6\d\d s/m at these speeds and this load .* but got ")
+    outer = LocalizedDefect(location="outer_race", width=0.5e-3)
+    for run in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError, match=match):
+            run(nu1004, COND, outer, duration=0.05, fs=20000, params=p, rng=1)
+    if alpha > 1e5:  # the smooth races of static_load_distribution take more
+        with pytest.raises(InvalidParameterError, match=r"'contact_damping'.*at most 1\.7\de\+04"):
+            static_load_distribution(nu1004, COND, params=p)
+    # below the bound it runs (the bound leaves a margin: 1000 s/m still has a static state)
+    simulate(nu1004, COND, outer, duration=0.05, fs=20000, params=p.replace(
+        contact_damping=600.0), rng=1)
 
 
 def test_negative_width_is_rejected_at_construction():
