@@ -21,6 +21,7 @@ from .exceptions import InvalidParameterError
 
 __all__ = [
     "as_signal",
+    "check_callback",
     "check_finite_number",
     "check_fs",
     "check_int",
@@ -86,6 +87,17 @@ def check_rng(rng: Any) -> np.random.Generator:
             rng, np.random.Generator | np.random.BitGenerator | np.random.SeedSequence)):
         raise invalid("rng", "None, integer seeds >= 0, SeedSequences and Generators", rng)
     return np.random.default_rng(rng)
+
+
+def check_callback(name: str, value: Any, call: str) -> None:
+    """Raise TypeError unless ``value`` is None or a callable, called as ``call``.
+
+    For callbacks such as ``progress``: refused at the entry, not at their first
+    call deep inside a run (after files were made).
+    """
+    if value is not None and not callable(value):
+        raise TypeError(f"{name} must be a callable {call} or None, got "
+                        f"{type(value).__name__}")
 
 
 def check_fs(fs: Any) -> float:

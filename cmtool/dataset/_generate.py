@@ -20,6 +20,7 @@ import cmtool
 
 from .. import _engines
 from .._atomic import PART_SUFFIX, write_bytes_atomic
+from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from ._shards import (
@@ -391,6 +392,7 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
     complete, so an interrupted run (even by ``kill -9``) leaves only complete
     shards under their final names.
     """
+    check_callback("progress", progress, "progress(done, total)")
     if not isinstance(spec, DatasetSpec):
         spec = load_spec(spec)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):

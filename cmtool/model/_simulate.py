@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_rng
+from .._validation import check_callback, check_rng
 from ..bearing import BearingGeometry, FaultType, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ..recording import Recording
@@ -585,6 +585,7 @@ class _Noise:
 def _run(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any, params: Any,
          rng: Any, progress: Callable[[int, int], None] | None, engine: str,
          speed: Any) -> SimulationResult:
+    check_callback("progress", progress, "progress(done, total)")
     setup = _setup(bearing, condition, defect, duration=duration, fs=fs, params=params,
                    rng=rng, speed=speed)
     params, n_out = setup.params, setup.n_out
@@ -710,6 +711,7 @@ def simulate_stream(bearing: BearingGeometry, condition: OperatingCondition,
     >>> print(stream.n_samples, np.array_equal(blocks, whole.casing_acceleration))
     1000 True
     """
+    check_callback("progress", progress, "progress(done, total)")
     if isinstance(rng, np.random.Generator):  # blocks() runs again: keep the caller's intact
         rng = copy.deepcopy(rng)
     setup = _setup(bearing, condition, defect, duration=duration, fs=fs, params=params,

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import _engines
-from .._validation import check_int, invalid
+from .._validation import check_callback, check_int, invalid
 from ..bearing import BearingGeometry
 from ..speed import SpeedProfile
 from ._assess import assess_trends
@@ -198,6 +198,7 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
     -------
     Collected
     """
+    check_callback("progress", progress, "progress(done, total)")
     allowed = {"bearing", "speeds", "channel", "config", "jobs", "scheduler", "retries"}
     extra = sorted(set(options) - allowed)
     if extra:

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from .._validation import check_int
+from .._validation import check_callback, check_int
 from ..bearing import fault_frequencies
 from ..model import LocalizedDefect
 from ._claims import build_claims, build_table2
@@ -173,6 +173,7 @@ def run_reproduction(config: ReproduceConfig | None = None, *, workers: int = 2,
     if not isinstance(config, ReproduceConfig):
         raise TypeError(f"config must be a ReproduceConfig, got {type(config).__name__}")
     workers = check_int("workers", workers, minimum=1)
+    check_callback("progress", progress, "progress(done, total)")
     started = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
     t0 = time.perf_counter()
     groups = _tasks(config)

@@ -203,6 +203,17 @@ def test_bad_engine_options(tmp_path, small_spec, kwargs, match):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.parametrize("progress", [5, "bar"])
+def test_a_progress_that_is_not_callable_is_refused_before_anything_is_written(
+        tmp_path, small_spec, progress):
+    # it was called first after the folder and its manifest were made: 'int' object is not
+    # callable
+    with pytest.raises(TypeError, match=r"progress must be a callable progress\(done, "
+                       r"total\) or None, got (int|str)"):
+        generate_dataset(small_spec, tmp_path / "out", jobs=1, progress=progress)
+    assert not (tmp_path / "out").exists()
+
+
 def test_unreachable_scheduler_is_one_error(tmp_path, small_spec):
     import socket
 

@@ -409,6 +409,15 @@ def test_an_absurd_contact_damping_is_named_with_its_bound(nu1004, alpha):
         contact_damping=600.0), rng=1)
 
 
+def test_a_progress_that_is_not_callable_is_refused_at_the_entry(nu1004):
+    # it failed at the first block with "'int' object is not callable"
+    match = r"progress must be a callable progress\(done, total\) or None, got int"
+    with pytest.raises(TypeError, match=match):
+        simulate(nu1004, COND, duration=0.05, fs=20000, progress=5)
+    with pytest.raises(TypeError, match=match):
+        simulate_stream(nu1004, COND, duration=0.05, fs=20000, progress=5)
+
+
 def test_negative_width_is_rejected_at_construction():
     with pytest.raises(InvalidParameterError, match="'width'"):
         LocalizedDefect(location="inner_race", width=-0.5e-3)

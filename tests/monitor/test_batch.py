@@ -144,3 +144,9 @@ def test_the_healthy_asset_stays_ok_with_the_zone_rule(history_points):
                                                       machine_class="I"))
     assert trend.assets[0].state is State.OK
     assert all(a.zone == "A" for a in trend.assets[0].assessments)
+
+
+def test_a_progress_that_is_not_callable_is_refused_at_the_entry(history):
+    with pytest.raises(TypeError, match=r"progress must be a callable .* or None, got int"):
+        collect_points([history], jobs=1, progress=5)
+    assert not list(history.rglob(INDEX_NAME))  # refused before any recording was read

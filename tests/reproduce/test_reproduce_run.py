@@ -170,6 +170,11 @@ def test_write_report_rejects_a_file(tmp_path):
         write_report(result, target)
 
 
+def test_a_progress_that_is_not_callable_is_refused_at_the_entry():
+    with pytest.raises(TypeError, match=r"progress must be a callable .* or None, got str"):
+        run_reproduction(ReproduceConfig.quick(), workers=1, progress="bar")
+
+
 @pytest.mark.slow
 def test_full_run_within_ten_minutes(tmp_path):
     t0 = time.perf_counter()
