@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import invalid, physical_memory, read_toml
+from .._validation import invalid, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
@@ -638,31 +638,22 @@ def _extremes(axis: _Axis) -> tuple[float, float]:
     return axis.low, axis.high
 
 
-def _gib(n_bytes: float) -> str:
-    return f"{n_bytes / 2**30:.3g} GiB"
-
-
 def _check_signal_size(duration: float, fs: float) -> None:
     """Refuse a signal that cannot be held in memory, with its size, before any work.
 
     A sample is simulated whole (:func:`cmtool.model.simulate`, in memory) and
     written to its shard in one piece, so the model's result must fit in its
-    bound (:func:`cmtool.model._limits.memory_limit`, half the physical memory).
+    bound: :func:`cmtool.model._limits.memory_shortfall` says when it does not.
     """
-    from ..model._limits import MEMORY_FRACTION, memory_limit, result_bytes
+    from ..model._limits import memory_shortfall
 
     n_time = duration * fs  # a float: inf when the product overflows
-    need = result_bytes(n_time)
-    limit = memory_limit()
-    if not math.isfinite(need) or (limit is not None and need > limit):
-        memory = physical_memory()
-        where = (f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})"
-                 if limit is not None and memory is not None else "any memory")
+    shortfall = memory_shortfall(n_time)
+    if shortfall is not None:
         raise InvalidParameterError(
             f"'dataset.duration_s' = {duration:g} s at 'dataset.fs_hz' = {fs:g} Hz gives "
-            f"{n_time:.3g} time samples per signal: simulating one sample needs "
-            f"{_gib(need)} of memory (float64), more than {where}; shorten the signals or "
-            "lower the sample rate."
+            f"{n_time:.3g} time samples per signal: simulating one sample needs {shortfall}; "
+            "shorten the signals or lower the sample rate."
         )
 
 

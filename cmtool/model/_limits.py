@@ -6,6 +6,7 @@ arguments at once, before numba and scipy load.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -27,8 +28,8 @@ from ._parameters import ModelParameters
 
 __all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "MIN_ELEMENT_PASSES",
            "check_inputs", "check_profile_span", "check_race_speeds", "check_result_memory",
-           "check_rolling", "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines",
-           "result_bytes"]
+           "check_rolling", "check_speed", "memory_limit", "memory_shortfall",
+           "minimum_sample_rate", "peak_lines", "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -280,21 +281,40 @@ def memory_limit() -> int | None:
     return None if memory is None else int(MEMORY_FRACTION * memory)
 
 
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / 2**30:.3g} GiB"
+
+
+def memory_shortfall(n_samples: float) -> str | None:
+    """Say why a :func:`simulate` result of ``n_samples`` per channel would not fit, or None.
+
+    The one comparison of a simulation's memory need (:func:`result_bytes`)
+    with :func:`memory_limit`, for :func:`check_result_memory` and the dataset
+    spec (which simulates each sample whole); the text reads ``'X GiB of memory,
+    more than Y GiB (50% of this machine's Z GiB)'``.
+    """
+    need = result_bytes(n_samples)  # inf when n_samples overflowed
+    limit = memory_limit()
+    if math.isfinite(need) and (limit is None or need <= limit):
+        return None
+    memory = physical_memory()
+    where = ("any memory" if limit is None or memory is None else
+             f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
+    return f"{_gib(need)} of memory, more than {where}"
+
+
 def check_result_memory(duration: float, fs: float) -> None:
     """Refuse a :func:`simulate` whose result would not fit in memory, before allocating it.
 
     The bound is :func:`memory_limit`; :func:`simulate_stream` (and ``cmtool
     simulate``) hold one block at a time instead, whatever the duration.
     """
-    limit = memory_limit()
-    need = result_bytes(round(duration * fs))
-    if limit is not None and need > limit:
+    shortfall = memory_shortfall(round(duration * fs))
+    if shortfall is not None:
         raise InvalidParameterError(
             f"Invalid value for the 'duration' parameter: {duration:g} s at {fs:g} Hz would "
-            f"hold {need / 2**30:.3g} GiB in memory ({_RESULT_ROWS} float64 rows per sample), "
-            f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of this machine's "
-            "physical memory); use simulate_stream (block by block, as cmtool simulate "
-            "does), or shorten it or lower fs.")
+            f"hold {_RESULT_ROWS} float64 rows per sample: {shortfall}; use simulate_stream "
+            "(block by block, as cmtool simulate does), or shorten it or lower fs.")
 
 
 def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,

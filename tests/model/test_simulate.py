@@ -343,6 +343,22 @@ def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkey
     assert limits.memory_limit() is None
 
 
+def test_the_dataset_spec_and_simulate_share_one_memory_check(nu1004, monkeypatch):
+    # each compared the result's size with the physical memory on its own; the spec's
+    # message looked the memory up a second time
+    import cmtool.model._limits as limits
+    from cmtool.dataset import load_spec
+
+    monkeypatch.setattr(limits, "physical_memory", lambda: 2**30)
+    where = r"more than 0\.5 GiB \(50% of this machine's 1 GiB\)"
+    with pytest.raises(InvalidParameterError, match=r"'duration'.*0\.633 GiB of memory, " + where):
+        simulate(nu1004, COND, duration=100.0, fs=50000, rng=1)
+    spec = {"dataset": {"seed": 1, "duration_s": 100.0, "fs_hz": 50_000}, "parameters": {}}
+    with pytest.raises(InvalidParameterError, match=r"'dataset\.duration_s' = 100 s.*needs "
+                       r"0\.633 GiB of memory, " + where):
+        load_spec(spec)
+
+
 def test_slip_correlation_time_below_an_integrator_step_is_refused(nu1004):
     # the slip grid has 8 points per correlation time: 1e-12 s asked for terabytes
     p = ModelParameters(slip_correlation_time=1e-12)
