@@ -6,6 +6,7 @@ arguments at once, before numba and scipy load.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -25,9 +26,10 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "check_inputs",
-           "check_profile_span", "check_race_speeds", "check_result_memory", "check_rolling",
-           "check_speed", "memory_limit", "minimum_sample_rate", "peak_lines", "result_bytes"]
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "MIN_ELEMENT_PASSES",
+           "check_inputs", "check_profile_span", "check_race_speeds", "check_result_memory",
+           "check_rolling", "check_speed", "memory_limit", "memory_shortfall",
+           "minimum_sample_rate", "peak_lines", "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -46,6 +48,11 @@ MAX_NDM = 1e7
 #: Latest (and earliest) knot time of a speed profile [s], about 317 years: beyond any
 #: simulation (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
 MAX_PROFILE_TIME = 1e10
+
+#: Fewest elements that must roll over a point of the outer raceway during one simulation
+#: (BPFO x duration; the inner raceway and the elements' own spin see more): see
+#: :func:`check_rolling`.
+MIN_ELEMENT_PASSES = 1.0
 
 # float64 rows per output sample that simulate() holds at once: the kernel's 14 output
 # rows (q, v, a of both races, casing), the noisy casing copy (2) and the time axis
@@ -144,7 +151,8 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
     the relative speed may not reach zero (the film law, the step rule and the
     pure-rolling kinematics need it; each race may pass through zero). Its knots
     must lie within :data:`MAX_PROFILE_TIME` and, with ``bearing``, its speeds
-    within :data:`MAX_NDM`.
+    within :data:`MAX_NDM`, and at least :data:`MIN_ELEMENT_PASSES` elements must
+    roll over a point of the outer raceway in ``duration`` (as :func:`check_rolling`).
     """
     if not isinstance(speed, SpeedProfile):
         raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
@@ -164,22 +172,55 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
         raise InvalidParameterError(
             f"The relative speed of the races reaches zero at t = {when:.6g} s; the model "
             "needs the elements rolling (either race alone may pass through zero).")
+    if bearing is not None:
+        a, b = fault_line_coefficients(bearing)["bpfo"]
+        phase = speed.phase_at(np.array([0.0, duration]))
+        passes = abs(a * (phase[0, 1] - phase[0, 0]) + b * (phase[1, 1] - phase[1, 0]))
+        _check_passes(bearing, passes, duration, "mean ")
     return speed
 
 
-def check_rolling(condition: OperatingCondition) -> None:
+def _check_passes(bearing: BearingGeometry, passes: float, duration: float,
+                  mean: str = "") -> None:
+    """Refuse a simulation in which fewer than :data:`MIN_ELEMENT_PASSES` elements roll by.
+
+    ``passes`` counts the elements that pass one point of the outer raceway over
+    ``duration`` (BPFO times the duration: the fewest of any raceway point).
+    """
+    # Below one pass the races turn almost together: the load zone never moves on by one
+    # element spacing, a defect may never be struck (its label and fault frequency in the
+    # truth then describe nothing in the signal), and a healthy bearing shows none of its
+    # varying-compliance period. Nothing numerical fails (the run takes its usual time),
+    # so only this physical bound tells such a request apart.
+    if passes < MIN_ELEMENT_PASSES:
+        per_hz = abs(fault_line_coefficients(bearing)["bpfo"][0])  # BPFO per Hz of rel. speed
+        need_rpm = 60.0 * MIN_ELEMENT_PASSES / (per_hz * duration)
+        raise InvalidParameterError(
+            f"The races turn too nearly together: over the {duration:.6g} s simulated the "
+            f"elements pass a point of the outer raceway {passes:.3g} times (BPFO x "
+            f"duration); the model needs at least {MIN_ELEMENT_PASSES:g}, so that a defect "
+            f"is struck: a {mean}relative speed of the races of at least {need_rpm:.4g} rpm "
+            "on this bearing, or a longer duration.")
+
+
+def check_rolling(condition: OperatingCondition, bearing: BearingGeometry | None = None,
+                  duration: float | None = None) -> None:
     """Refuse constant race speeds without relative speed, as :func:`check_speed` does ramps.
 
     With the races turning together (or both at rest) the elements do not roll:
     no defect is ever passed, so a faulty bearing's signal would carry a fault
     label and a fault frequency of 0 Hz; the film law and the step rule need
-    the rolling too.
+    the rolling too. With ``bearing`` and ``duration`` a relative speed so small
+    that fewer than :data:`MIN_ELEMENT_PASSES` elements roll over a point of
+    the outer raceway in ``duration`` seconds is refused as well.
     """
     if condition.inner_race_hz == condition.outer_race_hz:
         raise InvalidParameterError(
             f"The relative speed of the races is zero (both turn at "
             f"{condition.inner_race_hz:.6g} Hz); the model needs the elements rolling "
             "(give the races different speeds).")
+    if bearing is not None and duration is not None:
+        _check_passes(bearing, fault_frequencies(bearing, condition).bpfo * duration, duration)
 
 
 def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition,
@@ -237,21 +278,40 @@ def memory_limit() -> int | None:
     return None if memory is None else int(MEMORY_FRACTION * memory)
 
 
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / 2**30:.3g} GiB"
+
+
+def memory_shortfall(n_samples: float) -> str | None:
+    """Say why a :func:`simulate` result of ``n_samples`` per channel would not fit, or None.
+
+    The one comparison of a simulation's memory need (:func:`result_bytes`)
+    with :func:`memory_limit`, for :func:`check_result_memory` and the dataset
+    spec (which simulates each sample whole); the text reads ``'X GiB of memory,
+    more than Y GiB (50% of this machine's Z GiB)'``.
+    """
+    need = result_bytes(n_samples)  # inf when n_samples overflowed
+    limit = memory_limit()
+    if math.isfinite(need) and (limit is None or need <= limit):
+        return None
+    memory = physical_memory()
+    where = ("any memory" if limit is None or memory is None else
+             f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
+    return f"{_gib(need)} of memory, more than {where}"
+
+
 def check_result_memory(duration: float, fs: float) -> None:
     """Refuse a :func:`simulate` whose result would not fit in memory, before allocating it.
 
     The bound is :func:`memory_limit`; :func:`simulate_stream` (and ``cmtool
     simulate``) hold one block at a time instead, whatever the duration.
     """
-    limit = memory_limit()
-    need = result_bytes(round(duration * fs))
-    if limit is not None and need > limit:
+    shortfall = memory_shortfall(round(duration * fs))
+    if shortfall is not None:
         raise InvalidParameterError(
             f"Invalid value for the 'duration' parameter: {duration:g} s at {fs:g} Hz would "
-            f"hold {need / 2**30:.3g} GiB in memory ({_RESULT_ROWS} float64 rows per sample), "
-            f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of this machine's "
-            "physical memory); use simulate_stream (block by block, as cmtool simulate "
-            "does), or shorten it or lower fs.")
+            f"hold {_RESULT_ROWS} float64 rows per sample: {shortfall}; use simulate_stream "
+            "(block by block, as cmtool simulate does), or shorten it or lower fs.")
 
 
 def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
@@ -290,7 +350,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
         speed = check_speed(speed, duration, bearing)
     else:
         check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
-        check_rolling(condition)
+        check_rolling(condition, bearing, duration)
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)
     if n_out > MAX_SAMPLES:

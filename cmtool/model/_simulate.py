@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_rng
+from .._validation import check_callback, check_rng
 from ..bearing import BearingGeometry, FaultType, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ..recording import Recording
@@ -28,7 +28,7 @@ from ._newmark import newmark
 from ._parameters import ModelParameters
 from ._results import SimulationResult, casing_recording, casing_rows, simulation_truth
 from ._slip import SlipProcess, slip_process
-from ._static import StaticSolution, solve_static
+from ._static import StaticSolution, refuse_contact_damping, solve_static
 from ._varying import StepKinematics
 from ._waviness import raceway_waviness
 
@@ -136,8 +136,30 @@ def prepare_system(bearing: BearingGeometry, condition: OperatingCondition,
     """Build the system with its raceway profiles and solve its static equilibrium.
 
     The profiles are smoothed over the contact widths at the static load of the
-    most loaded element, so the smooth system is solved first.
+    most loaded element, so the smooth system is solved first. A contact damping
+    under which no static state exists (while one exists without it) is refused
+    naming its bound.
     """
+    undamped_rng = copy.deepcopy(rng)  # the same profiles, should the damped statics fail
+    try:
+        return _prepare_system(bearing, condition, defects, params, slip, rng)
+    except SimulationError:
+        if params.contact_damping == 0.0:
+            raise
+        try:
+            undamped, static = _prepare_system(bearing, condition, defects,
+                                               params.replace(contact_damping=0.0), slip,
+                                               undamped_rng)
+        except SimulationError:
+            raise  # not the damping's doing: the first error stands
+        refuse_contact_damping(params.contact_damping, undamped, static)
+        raise
+
+
+def _prepare_system(bearing: BearingGeometry, condition: OperatingCondition,
+                    defects: Sequence[LocalizedDefect], params: ModelParameters,
+                    slip: tuple[float, NDArray[np.float64], NDArray[np.float64]],
+                    rng: np.random.Generator) -> tuple[BearingSystem, StaticSolution]:
     system = build_system(bearing, condition, tuple(defects), params, slip)
     static = solve_static(system, 0.0)
     if params.waviness > 0.0:
@@ -394,7 +416,8 @@ def simulate(bearing: BearingGeometry, condition: OperatingCondition,
     InvalidParameterError
         For bad inputs (defect wider than the element or than the element spacing,
         duration <= 0, fs too low, no radial load, a speed profile that does not
-        cover the duration, ...).
+        cover the duration, races turning so nearly together that fewer than one
+        element passes a point of the outer raceway over the duration, ...).
     SimulationError
         If Newton does not converge or the solution diverges; the message gives
         the time and the reason.
@@ -563,6 +586,7 @@ class _Noise:
 def _run(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any, params: Any,
          rng: Any, progress: Callable[[int, int], None] | None, engine: str,
          speed: Any) -> SimulationResult:
+    check_callback("progress", progress, "progress(done, total)")
     setup = _setup(bearing, condition, defect, duration=duration, fs=fs, params=params,
                    rng=rng, speed=speed)
     params, n_out = setup.params, setup.n_out
@@ -688,6 +712,7 @@ def simulate_stream(bearing: BearingGeometry, condition: OperatingCondition,
     >>> print(stream.n_samples, np.array_equal(blocks, whole.casing_acceleration))
     1000 True
     """
+    check_callback("progress", progress, "progress(done, total)")
     if isinstance(rng, np.random.Generator):  # blocks() runs again: keep the caller's intact
         rng = copy.deepcopy(rng)
     setup = _setup(bearing, condition, defect, duration=duration, fs=fs, params=params,
