@@ -30,6 +30,7 @@ __all__ = [
     "check_rng",
     "MEMORY_FRACTION",
     "invalid",
+    "memory_limit",
     "physical_memory",
     "read_toml",
     "refuse_special_file",
@@ -165,6 +166,15 @@ def physical_memory() -> int | None:
         return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
     except (AttributeError, ValueError, OSError):
         return None
+
+
+def memory_limit() -> int | None:
+    """Bytes one in-memory result may take, or None where the OS does not say.
+
+    :data:`MEMORY_FRACTION` of :func:`physical_memory`.
+    """
+    memory = physical_memory()
+    return None if memory is None else int(MEMORY_FRACTION * memory)
 
 
 def refuse_special_file(path: Path, what: str) -> None:

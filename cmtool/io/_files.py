@@ -6,10 +6,10 @@ import os
 import stat
 from pathlib import Path
 
-from .._validation import MEMORY_FRACTION, physical_memory
+from .._validation import MEMORY_FRACTION, memory_limit
 from ..exceptions import RecordingError
 
-__all__ = ["check_memory", "input_file", "memory_bound"]
+__all__ = ["check_memory", "input_file"]
 
 
 def input_file(path: str | os.PathLike[str]) -> Path:
@@ -46,12 +46,6 @@ def input_file(path: str | os.PathLike[str]) -> Path:
     return path
 
 
-def memory_bound() -> float | None:
-    """Bytes one whole read may take (see :func:`check_memory`); None where the OS does not say."""
-    memory = physical_memory()
-    return None if memory is None else MEMORY_FRACTION * memory
-
-
 def check_memory(need: float, what: str) -> None:
     """Refuse to read ``what`` whole when its ``need`` bytes exceed the memory bound.
 
@@ -66,7 +60,7 @@ def check_memory(need: float, what: str) -> None:
     RecordingError
         If ``need`` exceeds the bound; the message starts with ``what``.
     """
-    limit = memory_bound()
+    limit = memory_limit()
     if limit is not None and need > limit:
         raise RecordingError(f"{what} would take {need / 2**30:.3g} GiB of memory to read, "
                              f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of "

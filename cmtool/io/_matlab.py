@@ -22,11 +22,11 @@ import h5py
 import numpy as np
 import scipy.io
 
-from .._validation import check_fs
+from .._validation import check_fs, memory_limit
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
-from ._files import check_memory, input_file, memory_bound
+from ._files import check_memory, input_file
 
 __all__ = [
     "MatVariable",
@@ -313,7 +313,7 @@ def _check_matrix_stream(stream: _Inflated, tag: bytes, at: int, end: int, order
         return True
     if len(parts) == 3 and parts[1][0] == 5 and parts[1][2] % 4 == 0:
         dims = struct.unpack_from(f"{order}{parts[1][2] // 4}i", head, parts[1][1] - at)
-        limit = memory_bound()
+        limit = memory_limit()
         if limit is not None and min(dims, default=0) >= 0 and \
                 _READ_BYTES * math.prod(dims) > limit:
             return False  # too big to read: refused when read, so not inflated here

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import MEMORY_FRACTION, check_fs, check_positive, physical_memory
+from .. import _validation
+from .._validation import MEMORY_FRACTION, check_fs, check_positive, memory_limit
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -269,15 +270,6 @@ def result_bytes(n_samples: float) -> float:
     return _RESULT_ROWS * 8.0 * n_samples
 
 
-def memory_limit() -> int | None:
-    """Bytes an in-memory simulation may take, or None where the OS does not say.
-
-    :data:`MEMORY_FRACTION` of the physical memory.
-    """
-    memory = physical_memory()
-    return None if memory is None else int(MEMORY_FRACTION * memory)
-
-
 def _gib(n_bytes: float) -> str:
     return f"{n_bytes / 2**30:.3g} GiB"
 
@@ -294,7 +286,7 @@ def memory_shortfall(n_samples: float) -> str | None:
     limit = memory_limit()
     if math.isfinite(need) and (limit is None or need <= limit):
         return None
-    memory = physical_memory()
+    memory = _validation.physical_memory()
     where = ("any memory" if limit is None or memory is None else
              f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
     return f"{_gib(need)} of memory, more than {where}"

@@ -226,9 +226,9 @@ def test_a_huge_declared_speed_or_tacho_is_refused_before_reading(tmp_path, monk
                                                                  shape, attrs):
     # chunked and holding only its fill value: 16 GB declared in a few KB of file, which
     # h5py would allocate whole (the kernel killed inspect and diagnose)
-    import cmtool.io._files as files
+    from cmtool import _validation
 
-    monkeypatch.setattr(files, "physical_memory", lambda: 8 * 2**30)  # the same on any machine
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 8 * 2**30)  # any machine alike
     path = write_valid_h5(tmp_path / "s.h5")
     with h5py.File(path, "a") as f:
         ds = f.create_dataset(name, shape=shape, chunks=(1,) * (len(shape) - 1) + (65536,),

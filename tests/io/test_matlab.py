@@ -274,9 +274,9 @@ def _v73_file(path, fill):
 
 @pytest.fixture
 def small_memory(monkeypatch):
-    import cmtool.io._files as files
+    from cmtool import _validation
 
-    monkeypatch.setattr(files, "physical_memory", lambda: 8 * 2**30)  # the same on any machine
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 8 * 2**30)  # any machine alike
 
 
 def test_a_huge_declared_v73_variable_is_refused_before_reading(tmp_path, small_memory):
@@ -337,13 +337,13 @@ def _double_row(name, n, values=b""):
 
 def test_a_compressed_v5_variable_too_big_to_read_is_refused_before_inflating(tmp_path,
                                                                           monkeypatch):
-    import cmtool.io._files as files
+    from cmtool import _validation
 
     # a 1 x 4e8 row of zeros is 3.2 GB inflated from 3 MB; the check inflated it whole to
     # walk it, then scipy again (minutes, > 6 GB): here the stream is cut after 1 MB of
     # values, which only inflating past the array's header could notice
     path = _compressed_v5(tmp_path / "z.mat", [_double_row(b"x", 4 * 10**8, bytes(1 << 20))])
-    monkeypatch.setattr(files, "physical_memory", lambda: 8 * 2**30)
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 8 * 2**30)
     assert [v.describe() for v in mat_variables(path)] == ["x (1x400000000 numeric)"]
     with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x400000000 numeric\) "
                                              r"would take 11\.9 GiB of memory to read, more "
@@ -354,12 +354,12 @@ def test_a_compressed_v5_variable_too_big_to_read_is_refused_before_inflating(tm
 
 def test_a_compressed_v5_variable_is_checked_and_read_whole_within_the_bound(tmp_path,
                                                                            monkeypatch):
-    import cmtool.io._files as files
+    from cmtool import _validation
 
     n = 2 * 10**6  # 16 MB of values
     path = _compressed_v5(tmp_path / "z.mat", [_double_row(b"x", n, bytes(8 * n))])
     assert read_mat(path, fs=1000.0).n_samples == n
-    monkeypatch.setattr(files, "physical_memory", lambda: 2**26)  # 32 MiB allowed
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 2**26)  # 32 MiB allowed
     with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x2000000 numeric\) would "
                                              r"take 0\.0596 GiB of memory to read"):
         read_mat(path, fs=1000.0)

@@ -333,23 +333,24 @@ def test_a_relative_speed_too_small_for_one_element_pass_is_refused(nu1004, oute
 
 def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkeypatch):
     import cmtool.model._limits as limits
+    from cmtool import _validation
 
-    monkeypatch.setattr(limits, "physical_memory", lambda: 2**30)  # 1 GiB: 512 MiB allowed
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 2**30)  # 1 GiB: 512 MiB allowed
     with pytest.raises(InvalidParameterError, match=r"'duration'.*6.33 GiB.*simulate_stream"):
         simulate(nu1004, COND, duration=1000.0, fs=50000, rng=1)
     stream = simulate_stream(nu1004, COND, duration=1000.0, fs=50000, rng=1)  # no bound
     assert stream.n_samples == 50_000_000
-    monkeypatch.setattr(limits, "physical_memory", lambda: None)  # unknown: no bound
+    monkeypatch.setattr(_validation, "physical_memory", lambda: None)  # unknown: no bound
     assert limits.memory_limit() is None
 
 
 def test_the_dataset_spec_and_simulate_share_one_memory_check(nu1004, monkeypatch):
     # each compared the result's size with the physical memory on its own; the spec's
     # message looked the memory up a second time
-    import cmtool.model._limits as limits
+    from cmtool import _validation
     from cmtool.dataset import load_spec
 
-    monkeypatch.setattr(limits, "physical_memory", lambda: 2**30)
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 2**30)
     where = r"more than 0\.5 GiB \(50% of this machine's 1 GiB\)"
     with pytest.raises(InvalidParameterError, match=r"'duration'.*0\.633 GiB of memory, " + where):
         simulate(nu1004, COND, duration=100.0, fs=50000, rng=1)
