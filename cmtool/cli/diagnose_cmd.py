@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
+from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
 from ._common import add_bearing_arguments, image_output
@@ -73,7 +73,7 @@ def plot_path_for(plot: str | None, file: str, n_files: int) -> str | None:
 
 def _print(out: dict[str, Any], as_json: bool) -> None:
     if as_json:
-        print(json.dumps({k: v for k, v in out.items() if k != "summary"}), flush=True)
+        print(strict_json({k: v for k, v in out.items() if k != "summary"}), flush=True)
     elif "error" in out:
         print(one_line(f"cmtool diagnose: error: {out['file']}: {out['error']}"), file=sys.stderr,
               flush=True)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 from .. import __version__
+from .._json import strict_json
 from ..bearing import fault_frequencies, fault_line_coefficients
 from ._common import add_bearing_arguments, bearing_from_args, condition_from_args
 
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     orders = line_orders(bearing, ff) if args.orders else None
     if args.json:
         extra = {"orders": orders} if orders is not None else {}
-        print(json.dumps({"format": "cmtool-frequencies", "schema": 1,
+        print(strict_json({"format": "cmtool-frequencies", "schema": 1,
                           "cmtool_version": __version__,
                           "bearing": bearing.designation, "inner_race_rpm": condition.
                           inner_race_rpm, "outer_race_rpm": condition.outer_race_rpm,

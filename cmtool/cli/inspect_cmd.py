@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
+from .._json import strict_json
 from ..bearing import fault_frequencies
 from ..io import open_recording
 from ..speed import RACES
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
             "truth": dict(f.truth),
         }
         if args.json:
-            print(json.dumps(info))
+            print(strict_json(info))
             return 0
         print(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
               f"{f.duration:.3f} s at {f.fs:g} Hz")

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import json
 import re
 from pathlib import Path
 from typing import Any
 
+from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ._monitor_args import add_history_arguments, check_scheduler, collect_and_assess, exit_code
 
@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
              if args.plot is not None and result.assets else [])
     if args.json:
         for record in result.records():
-            print(json.dumps(record), flush=True)
+            print(strict_json(record), flush=True)
     elif not args.quiet:
         print(summary_text(result), flush=True)
     if args.csv is not None:

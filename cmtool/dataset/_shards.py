@@ -29,6 +29,7 @@ import h5py
 import numpy as np
 
 from .._atomic import atomic_output, raise_if_interrupted
+from .._json import strict_json
 from .._validation import check_option
 from ..exceptions import RecordingError
 from ._spec import Sample
@@ -260,5 +261,5 @@ def read_json(path: Path) -> dict[str, Any]:
 
 
 def json_bytes(value: Any) -> bytes:
-    """Canonical, stable JSON bytes (sorted keys, indented)."""
-    return (json.dumps(value, sort_keys=True, indent=1, allow_nan=True) + "\n").encode()
+    """Canonical, stable, strict JSON bytes (sorted keys, indented; NaN and inf as null)."""
+    return (strict_json(value, sort_keys=True, indent=1) + "\n").encode()

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .._json import strict_json
 from .._validation import invalid, physical_memory, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
@@ -211,8 +212,12 @@ class DatasetSpec:
 
     @property
     def digest(self) -> str:
-        """SHA-256 of the canonical JSON of :attr:`source`: two equal specs agree."""
-        text = json.dumps(self.source, sort_keys=True, separators=(",", ":"))
+        """SHA-256 of the canonical JSON of :attr:`source`: two equal specs agree.
+
+        The JSON is the manifest's (``snr_db = inf`` written as null), so the spec
+        recorded in a manifest has the digest recorded beside it.
+        """
+        text = strict_json(self.source, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
     @property
@@ -235,6 +240,8 @@ def _unknown(where: str, keys: Any, allowed: Sequence[str]) -> None:
 
 def _number(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None = None
             ) -> float:
+    if value is None and key == "parameters.snr_db":
+        value = math.inf  # null: no noise, as a manifest writes snr_db = inf
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise invalid(key, "numbers", value)
     value = float(value)

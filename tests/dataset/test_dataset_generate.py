@@ -226,6 +226,27 @@ def test_noise_free_float64_uncompressed(tmp_path, small_spec):
     assert os.path.getsize(out / "shard-00000.h5") > 2 * 2 * 2500 * 8
 
 
+def _strict_loads(text):
+    def refuse(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_manifest_of_a_noise_free_spec_is_strict_json(tmp_path, small_spec):
+    small_spec["dataset"].update(count=2, samples_per_shard=2)
+    small_spec["parameters"]["snr_db"] = math.inf
+    out = tmp_path / "out"
+    generate_dataset(small_spec, out, jobs=1)
+    manifest = _strict_loads((out / "manifest.json").read_text())
+    assert manifest["spec"]["parameters"]["snr_db"] is None  # null: no noise
+    again = load_spec(manifest["spec"])
+    assert again.digest == manifest["spec_sha256"] == load_spec(small_spec).digest
+    assert again.samples == load_spec(small_spec).samples
+    result = generate_dataset(small_spec, out, jobs=1, resume=True)
+    assert result.computed_shards == ()
+    assert verify_dataset(out) == ()
+
+
 def test_feature_export_matches_the_diagnosis_of_each_sample(tmp_path, small_spec):
     from cmtool.dataset._simulate import simulate_sample
     from cmtool.diagnose import diagnose, diagnosis_features
