@@ -41,6 +41,7 @@ from .exceptions import (
     CmtoolWarning,
     InvalidParameterError,
     RecordingError,
+    RecordingLockedError,
     ResolutionWarning,
     SimulationError,
 )
@@ -62,6 +63,7 @@ __all__ = [
     "OperatingCondition",
     "Recording",
     "RecordingError",
+    "RecordingLockedError",
     "ResolutionWarning",
     "RotationSense",
     "SimulationError",

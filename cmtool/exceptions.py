@@ -10,6 +10,7 @@ __all__ = [
     "CmtoolWarning",
     "InvalidParameterError",
     "RecordingError",
+    "RecordingLockedError",
     "ResolutionWarning",
     "SimulationError",
 ]
@@ -25,6 +26,14 @@ class InvalidParameterError(CmtoolError, ValueError):
 
 class RecordingError(CmtoolError, ValueError):
     """A recording cannot be read or violates the recording format."""
+
+
+class RecordingLockedError(RecordingError):
+    """A recording is locked by another process (being written): try again later.
+
+    Not damage to the file: a folder that an acquisition system writes into
+    holds such files for a while; the trend skips them and reads them next time.
+    """
 
 
 class SimulationError(CmtoolError, RuntimeError):

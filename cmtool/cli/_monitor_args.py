@@ -145,7 +145,8 @@ def collect_and_assess(args: argparse.Namespace) -> tuple[Any, Any, dict[str, An
     """Collect the points of ``args.paths`` (with a progress bar) and assess them.
 
     Returns ``(collected, result, options)``; the files that could not be used
-    are reported on stderr, one line each.
+    are reported on stderr, one line each, and so are those skipped because
+    another process holds them open for writing (a warning, not bad input).
     """
     from ..monitor import assess_trends, collect_points
 
@@ -157,9 +158,13 @@ def collect_and_assess(args: argparse.Namespace) -> tuple[Any, Any, dict[str, An
                                    **options)
     finally:
         bar.close()
-    result = assess_trends(collected.points, config, errors=collected.errors)
+    result = assess_trends(collected.points, config, errors=collected.errors,
+                           skipped=collected.skipped)
     for file, error in collected.errors.items():
         print(one_line(f"cmtool {args.command}: error: {file}: {error}"), file=sys.stderr)
+    for file, reason in collected.skipped.items():  # being written: not an error
+        print(one_line(f"cmtool {args.command}: warning: {file}: skipped in this run (the "
+                       f"next run reads it): {reason}"), file=sys.stderr)
     return collected, result, options
 
 

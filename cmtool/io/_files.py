@@ -6,9 +6,9 @@ import os
 import stat
 from pathlib import Path
 
-from ..exceptions import RecordingError
+from ..exceptions import RecordingError, RecordingLockedError
 
-__all__ = ["input_file"]
+__all__ = ["input_file", "locked_error"]
 
 
 def input_file(path: str | os.PathLike[str]) -> Path:
@@ -43,3 +43,17 @@ def input_file(path: str | os.PathLike[str]) -> Path:
     except OSError as exc:
         raise RecordingError(f"Cannot read {str(path)!r}: {exc.strerror}.") from None
     return path
+
+
+def locked_error(path: Path, exc: BaseException) -> RecordingLockedError | None:
+    """Return the error for a file HDF5 cannot lock (another process writes it), else None.
+
+    HDF5 locks a file it opens; a writer holds the lock until it closes the
+    file, and a reader is refused with "unable to lock file" (errno 11 on
+    Linux): the file is busy, not damaged.
+    """
+    if isinstance(exc, OSError) and "unable to lock file" in str(exc).lower():
+        return RecordingLockedError(
+            f"{path.name} is locked by another process (being written?); try again once "
+            "that process has closed it.")
+    return None

@@ -35,7 +35,7 @@ from .._validation import check_int
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import IDENTITY_KEYS, Channel, Recording, channel_row, check_name
-from ._files import input_file
+from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
@@ -427,6 +427,9 @@ def _open_h5(path: Path) -> h5py.File:
     try:
         return h5py.File(path, "r")
     except _H5PY_ERRORS as exc:
+        locked = locked_error(path, exc)
+        if locked is not None:
+            raise locked from None
         raise RecordingError(f"{path.name} is a truncated or corrupt HDF5 file ({exc}).") from None
 
 

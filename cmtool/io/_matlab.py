@@ -26,7 +26,7 @@ from .._validation import check_fs
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
-from ._files import input_file
+from ._files import input_file, locked_error
 
 __all__ = [
     "MatVariable",
@@ -304,7 +304,7 @@ def mat_variables(path: str | Path) -> list[MatVariable]:
         raise RecordingError(f"{path.name}: a MATLAB v7.3 file without MATLAB's header; "
                              "save it again with MATLAB or hdf5storage.") from None
     except Exception as exc:  # scipy and h5py raise many kinds on a corrupt file
-        raise _not_mat(path, exc) from None
+        raise locked_error(path, exc) or _not_mat(path, exc) from None
 
 
 def _decode_v73(obj: h5py.Dataset | h5py.Group, kind: str) -> Any:
@@ -334,7 +334,7 @@ def _read_values(path: Path, names: Sequence[str]) -> dict[str, Any]:
                 return {n: _decode_v73(f[n], _kind_v73(f[n])) for n in names}
         content = scipy.io.loadmat(path, variable_names=list(names), simplify_cells=True)
     except Exception as exc:  # as in mat_variables
-        raise _not_mat(path, exc) from None
+        raise locked_error(path, exc) or _not_mat(path, exc) from None
     return {n: content[n] for n in names if n in content}
 
 

@@ -63,7 +63,8 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
 
 
 def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None = None, *,
-                  errors: Mapping[str, str] | None = None) -> TrendResult:
+                  errors: Mapping[str, str] | None = None,
+                  skipped: Mapping[str, str] | None = None) -> TrendResult:
     """Group recordings by asset, order them in time, and give each its state.
 
     Parameters
@@ -74,6 +75,9 @@ def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None =
         Baseline size and alarm levels; default ``TrendConfig()``.
     errors : mapping of str to str, optional
         Files that could not be read, carried into the result.
+    skipped : mapping of str to str, optional
+        Files skipped in this run (locked by another process), carried into
+        the result.
 
     Returns
     -------
@@ -114,4 +118,5 @@ def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None =
     assets = tuple(_assess_asset(groups[key], config) for key in sorted(groups))
     for a in assets:
         logger.info("asset %s: %d recording(s), state %s", a.label, len(a.points), a.state)
-    return TrendResult(assets=assets, config=config, errors=errors or {})
+    return TrendResult(assets=assets, config=config, errors=errors or {},
+                       skipped=skipped or {})

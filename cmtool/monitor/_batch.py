@@ -162,6 +162,10 @@ class Collected:
     points : tuple of RecordingPoint
     errors : mapping of str to str
         Files that could not be used, with the reason.
+    skipped : mapping of str to str
+        Files skipped in this run, with the reason: locked by another process
+        (being written). They are not errors, nor recorded in the index, so
+        that the next call reads them.
     bad_input : bool
         Whether any error is bad input (an unreadable file, missing speeds, ...)
         rather than a bug.
@@ -171,6 +175,7 @@ class Collected:
 
     points: tuple[RecordingPoint, ...]
     errors: Mapping[str, str] = field(default_factory=dict)
+    skipped: Mapping[str, str] = field(default_factory=dict)
     bad_input: bool = False
     analysed: int = 0
     reused: int = 0
@@ -231,6 +236,7 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
     logger.info("trend: %d recording(s), %d from the index, %d to analyse", len(files),
                 reused, len(todo))
     errors: dict[str, str] = {}
+    skipped: dict[str, str] = {}
     bad = False
     done = reused
     if progress is not None:
@@ -246,7 +252,10 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                         last_save = time.monotonic()
                     done += 1
                     path = Path(out["file"])
-                    if "error" in out:
+                    if out.get("locked"):  # being written: read next time
+                        skipped[str(path)] = out["error"]
+                        logger.info("%s: %s; skipped in this run", path, out["error"])
+                    elif "error" in out:
                         errors[str(path)] = out["error"]
                         bad = bad or out["bad_input"]
                     else:
@@ -260,8 +269,8 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
         for idx in indexes.values():
             idx.save()
     ordered = tuple(points[str(f)] for f in files if str(f) in points)
-    return Collected(points=ordered, errors=errors, bad_input=bad, analysed=len(todo),
-                     reused=reused)
+    return Collected(points=ordered, errors=errors, skipped=skipped, bad_input=bad,
+                     analysed=len(todo), reused=reused)
 
 
 def trend(paths: Iterable[str | os.PathLike[str]], config: TrendConfig | None = None, *,
@@ -285,7 +294,9 @@ def trend(paths: Iterable[str | os.PathLike[str]], config: TrendConfig | None = 
     Returns
     -------
     TrendResult
-        With the files that could not be used in ``errors``.
+        With the files that could not be used in ``errors``, and those locked
+        by another process (being written) in ``skipped``.
     """
     collected = collect_points(paths, index=index, progress=progress, **options)
-    return assess_trends(collected.points, config, errors=collected.errors)
+    return assess_trends(collected.points, config, errors=collected.errors,
+                         skipped=collected.skipped)

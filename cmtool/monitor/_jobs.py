@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..bearing import BearingGeometry, OperatingCondition
-from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
+from ..exceptions import CmtoolError, InvalidParameterError, RecordingError, RecordingLockedError
 from ..speed import SpeedProfile
 from ._identity import identity_of
 from ._indicators import trend_indicators
@@ -193,10 +193,13 @@ def run_job(job: FileJob) -> dict[str, Any]:
 
     ``bad_input`` is True for a cmtool error (bad file, missing speeds, ...) or
     an unreadable file, and False for anything else (a bug, reported with its
-    type).
+    type). A file locked by another process (being written) is neither: it
+    is returned with ``locked`` True and ``bad_input`` False.
     """
     try:
         return _run(job)
+    except RecordingLockedError as exc:
+        return {"file": job.path, "error": str(exc), "bad_input": False, "locked": True}
     except CmtoolError as exc:
         return {"file": job.path, "error": str(exc), "bad_input": True}
     except OSError as exc:

@@ -176,6 +176,9 @@ def report_html(result: TrendResult, *, trend_plots: Mapping[str, Sequence[bytes
     if result.errors:
         parts.append("<h2>Recordings not used</h2><ul>" + "".join(
             f"<li>{_e(f)}: {_e(err)}</li>" for f, err in result.errors.items()) + "</ul>")
+    if result.skipped:
+        parts.append("<h2>Recordings skipped in this run</h2><ul>" + "".join(
+            f"<li>{_e(f)}: {_e(why)}</li>" for f, why in result.skipped.items()) + "</ul>")
     for i, a in enumerate(result.assets):
         parts.append(f'<h2 id="asset-{i}">{_e(a.label)} {_badge(str(a.state))}</h2>')
         base = a.baseline

@@ -190,14 +190,19 @@ class TrendResult:
     config : TrendConfig
     errors : mapping of str to str
         Files that could not be used, with the reason.
+    skipped : mapping of str to str
+        Files skipped in this run, with the reason: locked by another process
+        (being written); the next run reads them.
     """
 
     assets: tuple[AssetTrend, ...]
     config: TrendConfig
     errors: Mapping[str, str] = field(default_factory=dict)
+    skipped: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "errors", MappingProxyType(dict(self.errors)))
+        object.__setattr__(self, "skipped", MappingProxyType(dict(self.skipped)))
 
     @property
     def state(self) -> State:
@@ -210,10 +215,11 @@ class TrendResult:
             yield from asset.records()
 
     def to_dict(self) -> dict[str, Any]:
-        """Return the summary of every asset and the errors as JSON-safe values."""
+        """Return the summary of every asset, the errors and the skipped files, JSON-safe."""
         return {"format": "cmtool-trend", "schema": SCHEMA, "cmtool_version": _version(),
                 "state": str(self.state), "assets": [a.to_dict() for a in self.assets],
-                "errors": dict(self.errors), "config": self.config.to_dict()}
+                "errors": dict(self.errors), "skipped": dict(self.skipped),
+                "config": self.config.to_dict()}
 
 
 CSV_COLUMNS = (

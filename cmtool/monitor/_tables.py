@@ -49,4 +49,6 @@ def summary_text(result: TrendResult) -> str:
         lines.extend(f"  - {r}" for r in reasons)
     for file, error in result.errors.items():
         lines.append(one_line(f"not used: {file}: {error}"))
+    for file, reason in result.skipped.items():
+        lines.append(one_line(f"skipped in this run: {file}: {reason}"))
     return "\n".join(lines)

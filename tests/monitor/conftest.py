@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -56,3 +59,17 @@ def history_points(history_master):
     collected = collect_points([history_master], index=False, jobs=1)
     assert not collected.errors
     return collected.points
+
+
+@contextlib.contextmanager
+def held_open_for_writing(path: Path):
+    """Hold ``path`` open with h5py in mode 'r+' in another process (HDF5 locks it)."""
+    code = ("import sys, h5py\n"
+            "f = h5py.File(sys.argv[1], 'r+')\n"
+            "print('open', flush=True)\n"
+            "sys.stdin.read()\n"
+            "f.close()\n")
+    with subprocess.Popen([sys.executable, "-c", code, str(path)], stdin=subprocess.PIPE,
+                          stdout=subprocess.PIPE, text=True) as proc:
+        assert proc.stdout.readline().strip() == "open"
+        yield  # leaving the block closes stdin: the other process closes the file and exits

@@ -15,7 +15,7 @@ from cmtool.io import open_recording
 from cmtool.monitor import State, TrendConfig, assess_trends, collect_points, diagnose_files
 from cmtool.monitor._index import INDEX_NAME
 
-from .conftest import BASELINE
+from .conftest import BASELINE, held_open_for_writing
 
 
 def _trend(points):
@@ -108,6 +108,24 @@ def test_bad_files_are_reported_and_the_others_go_on(history):
     assert len(out.points) == 8 and out.bad_input
     (name, error), = out.errors.items()
     assert name.endswith("broken.h5") and "HDF5" in error
+
+
+def test_a_file_being_written_is_skipped_and_read_next_time(history):
+    busy = history / "fan-1" / "fan-1_DE_20260309T060000Z.h5"
+    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[-1], busy)
+    with held_open_for_writing(busy):
+        out = collect_points([history / "fan-1"], jobs=1)
+        trend = assess_trends(out.points, skipped=out.skipped)
+    assert len(out.points) == 8 and not out.errors and not out.bad_input
+    (name, reason), = out.skipped.items()
+    assert name == str(busy) and "locked by another process" in reason
+    assert "corrupt" not in reason
+    assert trend.to_dict()["skipped"] == {str(busy): reason}
+    entries = json.loads((history / "fan-1" / INDEX_NAME).read_text())["entries"]
+    assert busy.name not in entries and len(entries) == 8  # not recorded as done
+    again = collect_points([history / "fan-1"], jobs=1)
+    assert (again.analysed, again.reused) == (1, 8) and not again.skipped
+    assert len(again.points) == 9
 
 
 def test_missing_paths_and_empty_folders(tmp_path):

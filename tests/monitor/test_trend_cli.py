@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import shutil
 import socket
 import time
 
@@ -12,7 +13,7 @@ import pytest
 
 from cmtool.cli import main
 
-from .conftest import BASELINE
+from .conftest import BASELINE, held_open_for_writing
 from cli_helpers import assert_one_line_error, run
 
 B = ["--baseline", str(BASELINE), "--jobs", "1"]
@@ -94,6 +95,21 @@ def test_a_broken_file_is_reported_and_exits_2(history, capsys):
     code, out, err = run(capsys, "trend", str(history / "fan-1"), *B)
     assert code == 2
     assert "fan-1 / DE: ok" in out and "broken.h5" in err
+
+
+def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
+    busy = history / "fan-1" / "fan-1_DE_20260309T060000Z.h5"
+    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[-1], busy)
+    with held_open_for_writing(busy):
+        code, out, err = run(capsys, "trend", str(history / "fan-1"), *B)
+    assert code == 0
+    assert "fan-1 / DE: ok" in out and "(8 recording(s)" in out
+    line, = err.splitlines()
+    assert line.startswith("cmtool trend: warning: ") and busy.name in line
+    assert "skipped in this run" in line and "locked by another process" in line
+    assert "corrupt" not in err
+    code, out, err = run(capsys, "trend", str(history / "fan-1"), *B)
+    assert code == 0 and "(9 recording(s)" in out and not err
 
 
 def test_an_unreachable_scheduler_fails_at_once(history, capsys):
