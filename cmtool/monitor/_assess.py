@@ -22,12 +22,43 @@ __all__ = ["assess_trends"]
 logger = logging.getLogger(__name__)
 
 
+def _same_values(a: RecordingPoint, b: RecordingPoint) -> bool:
+    da, db = a.to_dict(), b.to_dict()
+    return all(da[k] == db[k] for k in da if k != "file")
+
+
+def drop_duplicates(points: list[RecordingPoint]) -> tuple[list[RecordingPoint], list[str]]:
+    """Rule: one recording per start time of an asset's measurement point.
+
+    Two recordings of one asset and measurement point with the same start
+    time are one measurement (a file copied under another name, say): the
+    first file in sorted path order is kept, and the others are dropped from
+    the trend and its baseline, each with a note naming both files.
+    Recordings without a start time are never taken as duplicates.
+    """
+    kept: dict[tuple[int, float], RecordingPoint] = {}
+    out, notes = [], []
+    for p in sorted(points, key=lambda p: p.file):
+        if p.start_time is None:
+            out.append(p)
+            continue
+        first = kept.setdefault(time_key(p.start_time), p)
+        if first is p:
+            out.append(p)
+            continue
+        same = "identical values" if _same_values(first, p) else "other values"
+        notes.append(f"duplicate recording {p.file} (same start_time "
+                     f"{p.start_time.isoformat()} as {first.file}, {same}): not counted")
+        logger.warning("%s / %s: %s", p.asset, p.measurement_point, notes[-1])
+    return out, notes
+
+
 def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTrend:
+    points, notes = drop_duplicates(points)
     points.sort(key=lambda p: (time_key(p.start_time), p.file))
     base = baseline(points, config.baseline_count)
     in_base = set(base.files)
     bounds = config.zone_boundaries
-    notes = []
     if not base.files:
         notes.append("no recording without a fault to take a baseline from: no rise rule")
     elif not base.complete:
@@ -86,7 +117,9 @@ def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None =
     Notes
     -----
     Per asset and measurement point, recordings are ordered by start time
-    (those without one last, by file name). The baseline is the median of
+    (those without one last, by file name); of two or more with the same
+    start time only the first file in sorted path order is kept, with a note
+    naming the others (:func:`drop_duplicates`). The baseline is the median of
     the first ``config.baseline_count`` recordings that are not faulty. Each
     recording's state is the highest given by three rules: the rise of each
     quantity over the baseline (``config.rise_db``), the fault claimed by its

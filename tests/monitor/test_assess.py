@@ -162,6 +162,27 @@ def test_times_with_and_without_zones_and_missing_times_order_together():
     assert any("no start_time" in r for r in a.assessments[0].reasons)
 
 
+def test_a_recording_twice_is_counted_once_and_said_so():
+    days = [point("pump", d) for d in range(4)]
+    copy = dataclasses.replace(days[1], file="/d/pump/copy-of-day-1.h5")
+    other = dataclasses.replace(days[2], file="/d/pump/zz-day-2.h5", confidence=0.5)
+    undated = [point("pump", 7, start=False),
+               dataclasses.replace(point("pump", 7, start=False), file="/d/pump/x.h5")]
+    trend = assess_trends([copy, other, *days, *undated], TrendConfig(baseline_count=3))
+    a = trend.assets[0]
+    # the first file in sorted path order is kept; undated recordings are never duplicates
+    assert [p.file for p in a.points] == [p.file for p in days] + ["/d/pump/DE-007.h5",
+                                                                   "/d/pump/x.h5"]
+    assert a.baseline.files == tuple(p.file for p in days[:3])  # no slot for the copy
+    reasons = a.assessments[-1].reasons
+    assert ("duplicate recording /d/pump/copy-of-day-1.h5 (same start_time "
+            "2026-05-02T06:00:00+00:00 as /d/pump/DE-001.h5, identical values): not counted"
+            in reasons)
+    assert any("/d/pump/zz-day-2.h5" in r and "/d/pump/DE-002.h5" in r
+               and "other values" in r for r in reasons)
+    assert "duplicate recording /d/pump/copy-of-day-1.h5" in summary_text(trend)
+
+
 def test_recording_state_without_history():
     state, reasons = recording_state(point("m", 0, fault="rolling_element", level="severe"))
     assert state is State.ALARM and reasons

@@ -112,6 +112,16 @@ def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
     assert code == 0 and "(9 recording(s)" in out and not err
 
 
+def test_a_copied_recording_is_counted_once(history, capsys):
+    first = sorted((history / "fan-1").glob("*.h5"))[0]
+    copy = history / "fan-1" / "zz-copy.h5"
+    shutil.copy(first, copy)
+    code, out, _ = run(capsys, "trend", str(history / "fan-1"), *B)
+    assert code == 0 and "(8 recording(s)" in out
+    assert (f"duplicate recording {copy} (same start_time 2026-03-01T06:00:00+00:00 as "
+            f"{first}, identical values): not counted") in out
+
+
 def test_an_unreachable_scheduler_fails_at_once(history, capsys):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
