@@ -41,6 +41,26 @@ _MAX_LEVEL = 7
 # a line 100 dB over its floor: beyond what single-precision spectra resolve (about 140 dB
 # of power) less any real spectrum's floor; higher would only overflow
 _MAX_LINE_DB = 100.0
+# -log10 p of a family is Fisher's combination of at most 20 lines of at most 1e-5 each:
+# about 72 at most (less after the corrections); a threshold above 100 could never be met
+_MAX_LOG10_P = 100.0
+# a relative speed uncertainty t masks harmonic k of a race over k (1 +- t): from k >=
+# (1 - t) / (2 t) a mask meets the next one (the 5th on at t = 0.1, the 1st at t = 1/3), and at
+# t >= 1 the masks reach 0 Hz; 0.1, as for `tolerance`, keeps the lines ordered and apart
+_MAX_SPEED_TOLERANCE = 0.1
+# a running-median half-width of 1 kHz already spans the envelope range of the fault lines
+# (5.5 BPFI, a few hundred Hz to about 2 kHz): wider, the floor is not local
+_MAX_FLOOR_HZ = 1000.0
+# 10,000 periods of the lowest fault line is 17 min of recording at 10 Hz: more would refuse
+# any recording
+_MAX_CYCLES = 10_000.0
+# a segment of an hour is 92 M samples at 25.6 kHz, beyond the memory the segments bound
+_MAX_SEGMENT_S = 3600.0
+# the complex envelope's excess kurtosis is at least -1 (a steady tone); impacts carrying all of
+# their band's power with a duty cycle d give 1/d - 2, about 100 at d = 1 %
+_KURTOSIS_RANGE = (-1.0, 100.0)
+_MAX_WIDTH_MM = 1000.0  # a severity threshold: no defect is a metre wide
+_MAX_MEMORY_SAMPLES = 1 << 34  # 16 Gi samples, 128 GiB of float64 per channel
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -77,7 +97,8 @@ class DiagnosisConfig:
         alarm rate per recording for a calibrated p-value. Checked on the null
         recordings of ``bench/calibrate_diagnose.py`` (no bearing defect:
         coloured noise, shaft harmonics, sinusoids, modulated carriers; seeds
-        from 9,000,000).
+        from 9,000,000). This and the other ``*_log10_p`` are at most 100: a
+        family's level never exceeds about 72.
     modulation_log10_p : float
         The predicted modulation (sidebands at the rate the defect passes the
         load) is confirmed at this ``-log10 p`` (0.01, one test per family).
@@ -98,26 +119,31 @@ class DiagnosisConfig:
         band's power with a duty cycle of a tenth give about 0.5; smooth
         modulations (waviness, the varying compliance, a gear mesh) stay near
         or below 0. The value comes from that reasoning, not from any data.
+        From -1 to 100.
     shaft_line_db : float
         A harmonic of a race speed counts as a shaft line (and is masked) when
         it stands this far over the floor [dB]; 10 dB is ``P = e^-10`` for noise.
         At most 100 dB.
     speed_tolerance : float
         Relative uncertainty of the race speeds when masking shaft lines.
+        Below 0.1, so that the masks of a race's harmonics stay ordered and
+        apart.
     floor_hz : float
         Smallest half-width of the running median that makes the floor [Hz]
-        (else a quarter of the lowest fault line).
+        (else a quarter of the lowest fault line). At most 1000 Hz.
     min_cycles : float
-        Periods of the lowest fault line the recording must hold.
+        Periods of the lowest fault line the recording must hold. At most
+        10,000.
     segment_seconds : float
         Longest envelope segment [s]: a longer recording is Welch-averaged over
-        segments this long, which bounds the memory.
+        segments this long, which bounds the memory. At most 3600 s.
     max_memory_samples : int
         Files with more samples per channel are read segment by segment.
+        From 2**12 to 2**34.
     width : {'auto', 'off'}
         Estimate the defect width from the entry-to-impact time, or not.
     level_thresholds_mm : tuple of float
-        Widths [mm] separating incipient, moderate and severe.
+        Widths [mm] separating incipient, moderate and severe; at most 1000 mm.
     """
 
     preprocess: str = "none"
@@ -156,21 +182,37 @@ class DiagnosisConfig:
                                           maximum=_MAX_SIDEBAND_ORDERS))
         keep("max_level", check_int("max_level", self.max_level, minimum=0,
                                     maximum=_MAX_LEVEL))
-        for name in ("detection_log10_p", "modulation_log10_p", "strong_log10_p",
-                     "speed_tolerance", "floor_hz", "min_cycles", "segment_seconds"):
-            keep(name, check_positive(name, getattr(self, name)))
+        for name, high, unit in (
+                ("detection_log10_p", _MAX_LOG10_P, ""), ("modulation_log10_p", _MAX_LOG10_P, ""),
+                ("strong_log10_p", _MAX_LOG10_P, ""), ("floor_hz", _MAX_FLOOR_HZ, " Hz"),
+                ("min_cycles", _MAX_CYCLES, ""), ("segment_seconds", _MAX_SEGMENT_S, " s")):
+            value = check_positive(name, getattr(self, name))
+            if value > high:
+                raise invalid(name, f"positive numbers up to {high:g}{unit}", value)
+            keep(name, value)
+        speed_tol = check_positive("speed_tolerance", self.speed_tolerance)
+        if speed_tol >= _MAX_SPEED_TOLERANCE:
+            raise invalid("speed_tolerance", "relative tolerances in "
+                          f"(0, {_MAX_SPEED_TOLERANCE:g})", speed_tol)
+        keep("speed_tolerance", speed_tol)
         if self.strong_log10_p < self.detection_log10_p:
             raise invalid("strong_log10_p", f"numbers >= detection_log10_p "
                           f"({self.detection_log10_p})", self.strong_log10_p)
-        keep("ambiguity_log10_p", check_positive("ambiguity_log10_p", self.ambiguity_log10_p,
-                                                 allow_zero=True))
-        keep("min_kurtosis", check_finite_number("min_kurtosis", self.min_kurtosis))
+        ambiguity = check_positive("ambiguity_log10_p", self.ambiguity_log10_p, allow_zero=True)
+        if ambiguity > _MAX_LOG10_P:
+            raise invalid("ambiguity_log10_p", f"numbers from 0 to {_MAX_LOG10_P:g}", ambiguity)
+        keep("ambiguity_log10_p", ambiguity)
+        kurt = check_finite_number("min_kurtosis", self.min_kurtosis)
+        if not _KURTOSIS_RANGE[0] <= kurt <= _KURTOSIS_RANGE[1]:
+            raise invalid("min_kurtosis", "excess kurtosis from {:g} to {:g}".format(
+                *_KURTOSIS_RANGE), kurt)
+        keep("min_kurtosis", kurt)
         shaft = check_positive("shaft_line_db", self.shaft_line_db)
         if shaft > _MAX_LINE_DB:
             raise invalid("shaft_line_db", f"levels up to {_MAX_LINE_DB:g} dB", shaft)
         keep("shaft_line_db", shaft)
         keep("max_memory_samples", check_int("max_memory_samples", self.max_memory_samples,
-                                             minimum=1 << 12))
+                                             minimum=1 << 12, maximum=_MAX_MEMORY_SAMPLES))
         check_option("width", self.width, ("auto", "off"))
         if isinstance(self.level_thresholds_mm, str | bytes) or \
                 not isinstance(self.level_thresholds_mm, Sequence | np.ndarray):
@@ -178,8 +220,9 @@ class DiagnosisConfig:
                           self.level_thresholds_mm)
         thr = tuple(float(check_positive("level_thresholds_mm", t))
                     for t in self.level_thresholds_mm)
-        if len(thr) != 2 or thr[0] >= thr[1]:
-            raise invalid("level_thresholds_mm", "two increasing widths [mm]", thr)
+        if len(thr) != 2 or thr[0] >= thr[1] or thr[1] > _MAX_WIDTH_MM:
+            raise invalid("level_thresholds_mm", "two increasing widths up to "
+                          f"{_MAX_WIDTH_MM:g} mm", thr)
         keep("level_thresholds_mm", thr)
 
     def to_dict(self) -> dict[str, Any]:

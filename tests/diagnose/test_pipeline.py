@@ -206,6 +206,30 @@ def test_config_is_frozen_and_validated(tmp_path):
         DiagnosisConfig.from_toml(bad)
 
 
+@pytest.mark.parametrize(("key", "value"), [
+    ("speed_tolerance", 1e300), ("speed_tolerance", 5), ("speed_tolerance", 0.1),
+    ("floor_hz", 1e300), ("floor_hz", 1000.5), ("min_cycles", 1e300), ("min_cycles", 10_001),
+    ("segment_seconds", 1e300), ("segment_seconds", 3601), ("detection_log10_p", 1e300),
+    ("modulation_log10_p", 101), ("strong_log10_p", 1e308), ("ambiguity_log10_p", 1e300),
+    ("min_kurtosis", 1e300), ("min_kurtosis", -1e300), ("min_kurtosis", -1.5),
+    ("level_thresholds_mm", [0.3, 1e300]), ("max_memory_samples", 10**20),
+])
+def test_config_values_beyond_their_physical_bounds_are_refused(tmp_path, key, value):
+    path = tmp_path / "cfg.toml"
+    path.write_text(f"{key} = {value!r}\n")
+    with pytest.raises(InvalidParameterError, match=f"'{key}' parameter. Allowed values"):
+        DiagnosisConfig.from_toml(path)
+
+
+def test_config_values_at_their_bounds_are_kept():
+    cfg = DiagnosisConfig(speed_tolerance=0.099, floor_hz=1000, min_cycles=10_000,
+                          segment_seconds=3600, detection_log10_p=100, strong_log10_p=100,
+                          modulation_log10_p=100, ambiguity_log10_p=100, min_kurtosis=-1,
+                          level_thresholds_mm=(0.3, 1000), max_memory_samples=1 << 34)
+    assert cfg.min_kurtosis == -1.0 and cfg.speed_tolerance == 0.099
+    assert DiagnosisConfig(min_kurtosis=100).min_kurtosis == 100.0
+
+
 def test_verdicts_are_the_documented_classes():
     assert {v.value for v in Verdict} == {*FAULTS, "inconclusive"}
 
