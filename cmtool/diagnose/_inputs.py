@@ -56,16 +56,33 @@ def resolve_inputs(source: Any, bearing: Any, condition: Any
     return bearing, condition
 
 
+def _is_channel(c: Any) -> bool:
+    """Whether ``c`` names one channel: a str, or an int (a bool is neither)."""
+    return isinstance(c, str | int | np.integer) and not isinstance(c, bool | np.bool_)
+
+
+def _type_names(channel: Any) -> str:
+    if isinstance(channel, list | tuple):
+        bad = next((c for c in channel if not _is_channel(c)), None)
+        return f"a {type(channel).__name__} holding {type(bad).__name__} {bad!r}"
+    return f"{type(channel).__name__} {channel!r}"
+
+
 def pick_channels(names: Sequence[str], units: Sequence[str], channel: Any) -> list[str]:
     """Return the channels to analyse: the given ones, else every acceleration channel."""
     if channel is not None:
-        chosen = [channel] if isinstance(channel, str | int) else list(channel)
+        chosen = [channel] if _is_channel(channel) else channel
+        if not isinstance(chosen, list | tuple) or not all(map(_is_channel, chosen)):
+            raise TypeError(
+                "channel must be a channel name (str), an index (int), a list of those, or "
+                f"None, got {_type_names(channel)}")
         if not chosen:  # else "no channel could be analysed": inconclusive for a typo
             raise invalid("channel", "a channel name, an index or a non-empty list of them",
                           channel)
         out = []
         for c in chosen:
-            if isinstance(c, int) and not isinstance(c, bool):
+            if not isinstance(c, str):
+                c = int(c)
                 if not 0 <= c < len(names):
                     raise RecordingError(f"Channel index {c} out of range for {len(names)} "
                                          "channel(s).")

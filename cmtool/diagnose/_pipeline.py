@@ -64,7 +64,8 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
         Signed race speeds and load; default the recording's. Given, it
         replaces the recording's speed profile too (constant speeds).
     channel : str, int, list or None, optional
-        Channel(s) to analyse; default every acceleration channel.
+        Channel(s) to analyse, by name (str) or index (int, not bool), or a list of
+        them; default every acceleration channel. Another type is a TypeError.
     config : DiagnosisConfig or None, optional
     speed : SpeedProfile or None, optional
         Race speeds against time (from the recording's first sample); default
@@ -83,6 +84,8 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
         Missing bearing or speeds, or a bad option.
     RecordingError
         An unreadable file or an unknown channel.
+    TypeError
+        A ``channel`` or ``config`` of another type.
 
     Notes
     -----

@@ -5,6 +5,7 @@ from __future__ import annotations
 import concurrent.futures
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -228,6 +229,27 @@ def test_config_values_at_their_bounds_are_kept():
                           level_thresholds_mm=(0.3, 1000), max_memory_samples=1 << 34)
     assert cfg.min_kurtosis == -1.0 and cfg.speed_tolerance == 0.099
     assert DiagnosisConfig(min_kurtosis=100).min_kurtosis == 100.0
+
+
+@pytest.mark.parametrize(("channel", "got"), [
+    (1.0, "float 1.0"), (True, "bool True"), (np.True_, "bool np.True_"), (b"x", "bytes b'x'"),
+    ({"casing_x"}, "set {'casing_x'}"), ([1.0], "a list holding float 1.0"),
+    (["casing_x", False], "a list holding bool False"),
+])
+def test_a_channel_of_another_type_is_a_type_error_naming_channel(channel, got):
+    base = recording("healthy")
+    with pytest.raises(TypeError, match=r"^channel must be a channel name \(str\), an index "
+                                        r"\(int\), a list of those, or None, got "
+                                        + re.escape(got) + "$"):
+        diagnose(base, channel=channel)
+
+
+def test_a_channel_by_numpy_index_or_tuple_is_read():
+    base = recording("healthy")
+    name = base.channels[-1].name
+    by_index = diagnose(base, channel=np.int64(len(base.channels) - 1))
+    by_name = diagnose(base, channel=(name,))
+    assert by_index.to_dict() == by_name.to_dict()
 
 
 def test_verdicts_are_the_documented_classes():
