@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -66,7 +67,10 @@ def summary(result: DiagnosisResult) -> str:
     else:
         width = "no width"
     idx = "" if sev.index is None else f", index {sev.index:.1f} dB"
-    lines.append(f"Severity: {sev.level} ({width}; SR amplitude {sev.sr:.4g}{idx})")
+    # NaN when no channel was analysed (races without relative motion, ...)
+    sr = ("SR amplitude not available" if sev.sr is None or not math.isfinite(sev.sr)
+          else f"SR amplitude {sev.sr:.4g}")
+    lines.append(f"Severity: {sev.level} ({width}; {sr}{idx})")
     if sev.note:
         lines.append(f"  {sev.note}")
     if result.evidence:

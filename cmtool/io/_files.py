@@ -27,6 +27,9 @@ def input_file(path: str | os.PathLike[str]) -> Path:
         path = Path(path)
         st = path.stat()
     except FileNotFoundError:
+        if path.is_symlink():  # named by the link: the caller gave that path
+            raise RecordingError(f"{str(path)!r} is a dangling symbolic link (to "
+                                 f"{os.readlink(path)!r}, which does not exist).") from None
         raise RecordingError(f"No such file: {str(path)!r}.") from None
     except (OSError, ValueError, TypeError) as exc:
         reason = getattr(exc, "strerror", None) or str(exc)

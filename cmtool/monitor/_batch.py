@@ -81,8 +81,9 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     Parameters
     ----------
     paths : sequence of path
-        Recording files; made absolute here, so that workers started
-        elsewhere find them (a Dask cluster needs a shared file system).
+        Recording files; made absolute here (symbolic links are kept, not
+        resolved), so that workers started elsewhere find them (a Dask cluster
+        needs a shared file system).
     bearing : BearingGeometry or str, optional
         Overrides each file's bearing.
     speeds : mapping, optional
@@ -131,7 +132,7 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
         scheduler = _engines.normalise_address(scheduler)
     if speed is not None and not isinstance(speed, SpeedProfile):
         raise invalid("speed", "a SpeedProfile or None", type(speed).__name__)
-    work = [FileJob(path=str(Path(p).resolve()), bearing=bearing, speeds=dict(speeds or {}),
+    work = [FileJob(path=os.path.abspath(p), bearing=bearing, speeds=dict(speeds or {}),
                     speed=speed, channel=channel, config=None if config is None else dict(config),
                     point=point, diagnosis=diagnosis, plot=plot, plot_dpi=plot_dpi)
             for p in paths]

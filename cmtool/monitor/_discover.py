@@ -26,6 +26,10 @@ def _walk(folder: Path) -> list[Path]:
 def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
     """Return the absolute paths of the recordings named by ``paths``, without repeats.
 
+    A symbolic link keeps its own path (a dangling one is reported by it); two
+    paths to one file (a link beside its target) are one recording, the first
+    found.
+
     A file is taken as it is (any format :func:`cmtool.io.read_recording`
     reads); a folder is searched recursively for ``*.h5`` and ``*.hdf5``
     files, skipping hidden files and folders (temporary ``.part`` files,
@@ -36,19 +40,23 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
     RecordingError
         A path that does not exist, or no recording found at all.
     """
-    out: dict[str, None] = {}
+    out: dict[str, str] = {}  # real path -> the path found (a link's own path, not its target)
+
+    def add(f: Path) -> None:
+        out.setdefault(str(f.resolve()), os.path.abspath(f))
+
     given = [Path(p) for p in paths]
     if not given:
         raise RecordingError("No recording files or folders given.")
     for path in given:
         if path.is_dir():
             for f in _walk(path):
-                out[str(f.resolve())] = None
+                add(f)
         elif path.exists():
-            out[str(path.resolve())] = None
+            add(path)
         else:
             raise RecordingError(f"No such file or folder: {str(path)!r}.")
     if not out:
         raise RecordingError(f"No recordings ({', '.join(RECORDING_SUFFIXES)} files) found in "
                              f"{', '.join(repr(str(p)) for p in given)}.")
-    return list(out)
+    return list(out.values())

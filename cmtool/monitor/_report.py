@@ -18,7 +18,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 from ._config import FAMILIES
-from ._results import AssetTrend, TrendResult
+from ._results import AssetTrend, TrendResult, when_text
 
 __all__ = ["TREND_PLOTS", "build_report", "plot_selection", "report_html"]
 
@@ -87,10 +87,11 @@ def _asset_table(result: TrendResult) -> str:
                  else f", {last.defect_width_mm:.2f} mm")
         rows.append(
             f'<tr><td><a href="#asset-{i}">{_e(a.asset)}</a></td><td>{_e(a.measurement_point)}'
-            f'</td><td>{_badge(d["state"])}</td><td>{_e(d["since"])}</td>'
+            f'</td><td>{_badge(d["state"])}</td><td>{_e(when_text(a.since()))}</td>'
             f'<td class="num">{d["n_recordings"]}</td><td>{_e(last.fault)} '
-            f'({_e(last.severity_level)}{_e(width)})</td><td>{_e(d["first_warning"] or "")}'
-            f'</td><td>{_e(d["first_alarm"] or "")}</td>'
+            f'({_e(last.severity_level)}{_e(width)})</td>'
+            f'<td>{_e(when_text(a.first("warning")) if d["first_warning"] else "")}'
+            f'</td><td>{_e(when_text(a.first("alarm")) if d["first_alarm"] else "")}</td>'
             f'<td class="num">{d["baseline"]["n_recordings"]}/{d["baseline"]["wanted"]}</td>'
             "</tr>")
     return ('<table id="assets"><tr><th>asset</th><th>measurement point</th><th>state</th>'

@@ -35,6 +35,15 @@ def _iso(t: datetime | None) -> str | None:
     return None if t is None else t.isoformat()
 
 
+def when_text(p: RecordingPoint | None) -> str:
+    """Return when a recording was made, for text: its start time, else its file, said so."""
+    if p is None:
+        return "-"
+    if p.start_time is None:
+        return f"recording {p.file}, which has no start_time"
+    return p.start_time.isoformat()
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Assessment:
     """The state of one recording and why.

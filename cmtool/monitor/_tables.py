@@ -8,7 +8,7 @@ from typing import Any
 
 from ..recording import one_line
 from ._config import FAMILIES, RISE_QUANTITIES
-from ._results import CSV_COLUMNS, TrendResult
+from ._results import CSV_COLUMNS, TrendResult, when_text
 
 __all__ = ["csv_text", "summary_text"]
 
@@ -41,10 +41,11 @@ def summary_text(result: TrendResult) -> str:
     lines = []
     for a in result.assets:
         d = a.to_dict()
-        since = d["since"] or "-"
-        lines.append(f"{a.label}: {d['state']} since {since} ({d['n_recordings']} recording(s); "
-                     f"latest verdict {d['latest_fault']}; first warning "
-                     f"{d['first_warning'] or '-'}, first alarm {d['first_alarm'] or '-'})")
+        # a recording without a start time is named by its file, and said so
+        lines.append(f"{a.label}: {d['state']} since {when_text(a.since())} "
+                     f"({d['n_recordings']} recording(s); latest verdict {d['latest_fault']}; "
+                     f"first warning {when_text(a.first('warning'))}, first alarm "
+                     f"{when_text(a.first('alarm'))})")
         reasons = a.assessments[-1].reasons if a.assessments else ()
         lines.extend(f"  - {r}" for r in reasons)
     for file, error in result.errors.items():

@@ -60,6 +60,14 @@ def test_readable_summary_speed_override_and_plot(files, capsys, tmp_path):
     assert png.stat().st_size > 1000
 
 
+def test_races_without_relative_motion_print_no_nan_sr_amplitude(files, capsys):
+    code = main(["diagnose", str(files["healthy"]), "--inner-rpm", "600", "--outer-rpm", "600"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "Verdict: inconclusive" in out and "do not turn relative to each other" in out
+    assert "SR amplitude not available" in out and "nan" not in out.lower()
+
+
 def test_plot_naming_rule():
     assert plot_path_for("a/p.png", "x/rec1.h5", 1) == "a/p.png"
     assert plot_path_for("a/p.png", "x/rec1.h5", 3) == "a/p_rec1.png"

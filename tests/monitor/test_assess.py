@@ -139,6 +139,17 @@ def test_summary_names_each_asset_and_its_reasons(points):
     assert "inner_race claimed" in text and "pump / NDE: ok since" in text
 
 
+def test_the_summary_of_recordings_without_start_time_names_them_as_such():
+    undated = [point("m", d, start=False) for d in range(2)]
+    text = summary_text(assess_trends(undated))
+    assert text.splitlines()[0].startswith(
+        "m / DE: ok since recording /d/m/DE-000.h5, which has no start_time (2 recording(s); ")
+    faulty = [point("m", 0, start=False),
+              point("m", 1, start=False, fault="inner_race", level="severe")]
+    line = summary_text(assess_trends(faulty)).splitlines()[0]
+    assert "first warning recording /d/m/DE-001.h5, which has no start_time" in line
+
+
 def test_no_baseline_no_rise_rule_and_a_note():
     faulty = [point("m", d, fault="outer_race", level="incipient", vel=10.0 * d + 1)
               for d in range(3)]

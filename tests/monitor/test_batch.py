@@ -128,6 +128,21 @@ def test_a_file_being_written_is_skipped_and_read_next_time(history):
     assert len(again.points) == 9
 
 
+def test_links_are_reported_by_their_own_path(history, tmp_path):
+    folder = history / "fan-1"
+    dangling = folder / "dangling.h5"
+    dangling.symlink_to(tmp_path / "nonexistent" / "x.h5")
+    first = sorted(folder.glob("fan-1_*.h5"))[0]
+    link = tmp_path / "link.h5"
+    link.symlink_to(first)
+    out = collect_points([folder, link], jobs=1, index=False)
+    assert len(out.points) == 8  # the link to a file already found is that file
+    (name, error), = out.errors.items()
+    assert name == str(dangling) and "dangling symbolic link" in error
+    only = collect_points([link], jobs=1, index=False)
+    assert [p.file for p in only.points] == [str(link)]
+
+
 def test_missing_paths_and_empty_folders(tmp_path):
     with pytest.raises(RecordingError, match="No such file or folder"):
         collect_points([tmp_path / "absent"])
