@@ -73,3 +73,14 @@ def held_open_for_writing(path: Path):
                           stdout=subprocess.PIPE, text=True) as proc:
         assert proc.stdout.readline().strip() == "open"
         yield  # leaving the block closes stdin: the other process closes the file and exits
+
+
+def new_recording(folder: Path, day: int = 9) -> Path:
+    """A copy of the folder's last recording as that of another day (a new measurement)."""
+    import h5py
+
+    dest = folder / f"{folder.name}_DE_202603{day:02d}T060000Z.h5"
+    shutil.copy(sorted(folder.glob("*.h5"))[-1], dest)
+    with h5py.File(dest, "r+") as f:
+        f.attrs["start_time"] = f"2026-03-{day:02d}T06:00:00+00:00"
+    return dest

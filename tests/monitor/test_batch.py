@@ -15,7 +15,7 @@ from cmtool.io import open_recording
 from cmtool.monitor import State, TrendConfig, assess_trends, collect_points, diagnose_files
 from cmtool.monitor._index import INDEX_NAME
 
-from .conftest import BASELINE, held_open_for_writing
+from .conftest import BASELINE, held_open_for_writing, new_recording
 
 
 def _trend(points):
@@ -111,8 +111,7 @@ def test_bad_files_are_reported_and_the_others_go_on(history):
 
 
 def test_a_file_being_written_is_skipped_and_read_next_time(history):
-    busy = history / "fan-1" / "fan-1_DE_20260309T060000Z.h5"
-    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[-1], busy)
+    busy = new_recording(history / "fan-1")
     with held_open_for_writing(busy):
         out = collect_points([history / "fan-1"], jobs=1)
         trend = assess_trends(out.points, skipped=out.skipped)

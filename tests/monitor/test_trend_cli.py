@@ -13,7 +13,7 @@ import pytest
 
 from cmtool.cli import main
 
-from .conftest import BASELINE, held_open_for_writing
+from .conftest import BASELINE, held_open_for_writing, new_recording
 from cli_helpers import assert_one_line_error, run
 
 B = ["--baseline", str(BASELINE), "--jobs", "1"]
@@ -98,8 +98,7 @@ def test_a_broken_file_is_reported_and_exits_2(history, capsys):
 
 
 def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
-    busy = history / "fan-1" / "fan-1_DE_20260309T060000Z.h5"
-    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[-1], busy)
+    busy = new_recording(history / "fan-1")
     with held_open_for_writing(busy):
         code, out, err = run(capsys, "trend", str(history / "fan-1"), *B)
     assert code == 0
