@@ -7,9 +7,9 @@ import stat
 from pathlib import Path
 
 from .._validation import MEMORY_FRACTION, memory_limit
-from ..exceptions import RecordingError
+from ..exceptions import RecordingError, RecordingLockedError
 
-__all__ = ["check_memory", "input_file"]
+__all__ = ["check_memory", "input_file", "locked_error"]
 
 
 def input_file(path: str | os.PathLike[str]) -> Path:
@@ -28,6 +28,9 @@ def input_file(path: str | os.PathLike[str]) -> Path:
         path = Path(path)
         st = path.stat()
     except FileNotFoundError:
+        if path.is_symlink():  # named by the link: the caller gave that path
+            raise RecordingError(f"{str(path)!r} is a dangling symbolic link (to "
+                                 f"{os.readlink(path)!r}, which does not exist).") from None
         raise RecordingError(f"No such file: {str(path)!r}.") from None
     except (OSError, ValueError, TypeError) as exc:
         reason = getattr(exc, "strerror", None) or str(exc)
@@ -65,3 +68,17 @@ def check_memory(need: float, what: str) -> None:
         raise RecordingError(f"{what} would take {need / 2**30:.3g} GiB of memory to read, "
                              f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of "
                              "this machine's physical memory).")
+
+
+def locked_error(path: Path, exc: BaseException) -> RecordingLockedError | None:
+    """Return the error for a file HDF5 cannot lock (another process writes it), else None.
+
+    HDF5 locks a file it opens; a writer holds the lock until it closes the
+    file, and a reader is refused with "unable to lock file" (errno 11 on
+    Linux): the file is busy, not damaged.
+    """
+    if isinstance(exc, OSError) and "unable to lock file" in str(exc).lower():
+        return RecordingLockedError(
+            f"{path.name} is locked by another process (being written?); try again once "
+            "that process has closed it.")
+    return None

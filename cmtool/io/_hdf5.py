@@ -42,7 +42,7 @@ from ..recording import (
     check_duration,
     check_name,
 )
-from ._files import input_file
+from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
@@ -438,6 +438,9 @@ def _open_h5(path: Path) -> h5py.File:
     try:
         return h5py.File(path, "r")
     except _H5PY_ERRORS as exc:
+        locked = locked_error(path, exc)
+        if locked is not None:
+            raise locked from None
         raise RecordingError(f"{path.name} is a truncated or corrupt HDF5 file ({exc}).") from None
 
 

@@ -26,7 +26,7 @@ from .._validation import check_fs, memory_limit
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
-from ._files import check_memory, input_file
+from ._files import check_memory, input_file, locked_error
 
 __all__ = [
     "MatVariable",
@@ -474,7 +474,7 @@ def mat_variables(path: str | Path) -> list[MatVariable]:
         raise RecordingError(f"{path.name}: a MATLAB v7.3 file without MATLAB's header; "
                              "save it again with MATLAB or hdf5storage.") from None
     except Exception as exc:  # scipy and h5py raise many kinds on a corrupt file
-        raise _not_mat(path, exc) from None
+        raise locked_error(path, exc) or _not_mat(path, exc) from None
 
 
 def _decode_v73(obj: h5py.Dataset | h5py.Group, kind: str, where: str) -> Any:
@@ -516,7 +516,7 @@ def _read_values(path: Path, variables: Sequence[MatVariable]) -> dict[str, Any]
     except RecordingError:
         raise
     except Exception as exc:  # as in mat_variables
-        raise _not_mat(path, exc) from None
+        raise locked_error(path, exc) or _not_mat(path, exc) from None
     return {n: content[n] for n in names if n in content}
 
 

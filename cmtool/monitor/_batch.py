@@ -81,8 +81,9 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     Parameters
     ----------
     paths : sequence of path
-        Recording files; made absolute here, so that workers started
-        elsewhere find them (a Dask cluster needs a shared file system).
+        Recording files; made absolute here (symbolic links are kept, not
+        resolved), so that workers started elsewhere find them (a Dask cluster
+        needs a shared file system).
     bearing : BearingGeometry or str, optional
         Overrides each file's bearing.
     speeds : mapping, optional
@@ -131,7 +132,7 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
         scheduler = _engines.normalise_address(scheduler)
     if speed is not None and not isinstance(speed, SpeedProfile):
         raise invalid("speed", "a SpeedProfile or None", type(speed).__name__)
-    work = [FileJob(path=str(Path(p).resolve()), bearing=bearing, speeds=dict(speeds or {}),
+    work = [FileJob(path=os.path.abspath(p), bearing=bearing, speeds=dict(speeds or {}),
                     speed=speed, channel=channel, config=None if config is None else dict(config),
                     point=point, diagnosis=diagnosis, plot=plot, plot_dpi=plot_dpi)
             for p in paths]
@@ -162,6 +163,10 @@ class Collected:
     points : tuple of RecordingPoint
     errors : mapping of str to str
         Files that could not be used, with the reason.
+    skipped : mapping of str to str
+        Files skipped in this run, with the reason: locked by another process
+        (being written). They are not errors, nor recorded in the index, so
+        that the next call reads them.
     bad_input : bool
         Whether any error is bad input (an unreadable file, missing speeds, ...)
         rather than a bug.
@@ -171,6 +176,7 @@ class Collected:
 
     points: tuple[RecordingPoint, ...]
     errors: Mapping[str, str] = field(default_factory=dict)
+    skipped: Mapping[str, str] = field(default_factory=dict)
     bad_input: bool = False
     analysed: int = 0
     reused: int = 0
@@ -232,6 +238,7 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
     logger.info("trend: %d recording(s), %d from the index, %d to analyse", len(files),
                 reused, len(todo))
     errors: dict[str, str] = {}
+    skipped: dict[str, str] = {}
     bad = False
     done = reused
     if progress is not None:
@@ -247,7 +254,10 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                         last_save = time.monotonic()
                     done += 1
                     path = Path(out["file"])
-                    if "error" in out:
+                    if out.get("locked"):  # being written: read next time
+                        skipped[str(path)] = out["error"]
+                        logger.info("%s: %s; skipped in this run", path, out["error"])
+                    elif "error" in out:
                         errors[str(path)] = out["error"]
                         bad = bad or out["bad_input"]
                     else:
@@ -261,8 +271,8 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
         for idx in indexes.values():
             idx.save()
     ordered = tuple(points[str(f)] for f in files if str(f) in points)
-    return Collected(points=ordered, errors=errors, bad_input=bad, analysed=len(todo),
-                     reused=reused)
+    return Collected(points=ordered, errors=errors, skipped=skipped, bad_input=bad,
+                     analysed=len(todo), reused=reused)
 
 
 def trend(paths: Iterable[str | os.PathLike[str]], config: TrendConfig | None = None, *,
@@ -286,7 +296,9 @@ def trend(paths: Iterable[str | os.PathLike[str]], config: TrendConfig | None = 
     Returns
     -------
     TrendResult
-        With the files that could not be used in ``errors``.
+        With the files that could not be used in ``errors``, and those locked
+        by another process (being written) in ``skipped``.
     """
     collected = collect_points(paths, index=index, progress=progress, **options)
-    return assess_trends(collected.points, config, errors=collected.errors)
+    return assess_trends(collected.points, config, errors=collected.errors,
+                         skipped=collected.skipped)

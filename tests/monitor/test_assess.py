@@ -139,6 +139,17 @@ def test_summary_names_each_asset_and_its_reasons(points):
     assert "inner_race claimed" in text and "pump / NDE: ok since" in text
 
 
+def test_the_summary_of_recordings_without_start_time_names_them_as_such():
+    undated = [point("m", d, start=False) for d in range(2)]
+    text = summary_text(assess_trends(undated))
+    assert text.splitlines()[0].startswith(
+        "m / DE: ok since recording /d/m/DE-000.h5, which has no start_time (2 recording(s); ")
+    faulty = [point("m", 0, start=False),
+              point("m", 1, start=False, fault="inner_race", level="severe")]
+    line = summary_text(assess_trends(faulty)).splitlines()[0]
+    assert "first warning recording /d/m/DE-001.h5, which has no start_time" in line
+
+
 def test_no_baseline_no_rise_rule_and_a_note():
     faulty = [point("m", d, fault="outer_race", level="incipient", vel=10.0 * d + 1)
               for d in range(3)]
@@ -160,6 +171,27 @@ def test_times_with_and_without_zones_and_missing_times_order_together():
     assert [p.file for p in a.points] == ["/d/m/DE-000.h5", "/d/e.h5", "/d/n.h5",
                                          "/d/m/DE-009.h5"]
     assert any("no start_time" in r for r in a.assessments[0].reasons)
+
+
+def test_a_recording_twice_is_counted_once_and_said_so():
+    days = [point("pump", d) for d in range(4)]
+    copy = dataclasses.replace(days[1], file="/d/pump/copy-of-day-1.h5")
+    other = dataclasses.replace(days[2], file="/d/pump/zz-day-2.h5", confidence=0.5)
+    undated = [point("pump", 7, start=False),
+               dataclasses.replace(point("pump", 7, start=False), file="/d/pump/x.h5")]
+    trend = assess_trends([copy, other, *days, *undated], TrendConfig(baseline_count=3))
+    a = trend.assets[0]
+    # the first file in sorted path order is kept; undated recordings are never duplicates
+    assert [p.file for p in a.points] == [p.file for p in days] + ["/d/pump/DE-007.h5",
+                                                                   "/d/pump/x.h5"]
+    assert a.baseline.files == tuple(p.file for p in days[:3])  # no slot for the copy
+    reasons = a.assessments[-1].reasons
+    assert ("duplicate recording /d/pump/copy-of-day-1.h5 (same start_time "
+            "2026-05-02T06:00:00+00:00 as /d/pump/DE-001.h5, identical values): not counted"
+            in reasons)
+    assert any("/d/pump/zz-day-2.h5" in r and "/d/pump/DE-002.h5" in r
+               and "other values" in r for r in reasons)
+    assert "duplicate recording /d/pump/copy-of-day-1.h5" in summary_text(trend)
 
 
 def test_recording_state_without_history():
