@@ -61,9 +61,19 @@ def _is_channel(c: Any) -> bool:
     return isinstance(c, str | int | np.integer) and not isinstance(c, bool | np.bool_)
 
 
+def _as_list(channel: Any) -> list[Any] | None:
+    """``channel`` as a list of channels (a sequence or a 1-D array of them), else None."""
+    if isinstance(channel, np.ndarray):
+        return channel.tolist() if channel.ndim == 1 else None
+    if isinstance(channel, Sequence) and not isinstance(channel, str | bytes):
+        return list(channel)
+    return None
+
+
 def _type_names(channel: Any) -> str:
-    if isinstance(channel, list | tuple):
-        bad = next((c for c in channel if not _is_channel(c)), None)
+    items = _as_list(channel)
+    if items is not None:
+        bad = next((c for c in items if not _is_channel(c)), None)
         return f"a {type(channel).__name__} holding {type(bad).__name__} {bad!r}"
     return f"{type(channel).__name__} {channel!r}"
 
@@ -71,11 +81,11 @@ def _type_names(channel: Any) -> str:
 def pick_channels(names: Sequence[str], units: Sequence[str], channel: Any) -> list[str]:
     """Return the channels to analyse: the given ones, else every acceleration channel."""
     if channel is not None:
-        chosen = [channel] if _is_channel(channel) else channel
-        if not isinstance(chosen, list | tuple) or not all(map(_is_channel, chosen)):
+        chosen = [channel] if _is_channel(channel) else _as_list(channel)
+        if chosen is None or not all(map(_is_channel, chosen)):
             raise TypeError(
-                "channel must be a channel name (str), an index (int), a list of those, or "
-                f"None, got {_type_names(channel)}")
+                "channel must be a channel name (str), an index (int), a sequence of those, "
+                f"or None, got {_type_names(channel)}")
         if not chosen:  # else "no channel could be analysed": inconclusive for a typo
             raise invalid("channel", "a channel name, an index or a non-empty list of them",
                           channel)

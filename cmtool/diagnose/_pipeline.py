@@ -63,9 +63,10 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
     condition : OperatingCondition or None, optional
         Signed race speeds and load; default the recording's. Given, it
         replaces the recording's speed profile too (constant speeds).
-    channel : str, int, list or None, optional
-        Channel(s) to analyse, by name (str) or index (int, not bool), or a list of
-        them; default every acceleration channel. Another type is a TypeError.
+    channel : str, int, sequence or None, optional
+        Channel(s) to analyse, by name (str) or index (int, not bool), or a sequence
+        (or 1-D array) of them; default every acceleration channel. Another type is a
+        TypeError.
     config : DiagnosisConfig or None, optional
     speed : SpeedProfile or None, optional
         Race speeds against time (from the recording's first sample); default

@@ -235,11 +235,12 @@ def test_config_values_at_their_bounds_are_kept():
     (1.0, "float 1.0"), (True, "bool True"), (np.True_, "bool np.True_"), (b"x", "bytes b'x'"),
     ({"casing_x"}, "set {'casing_x'}"), ([1.0], "a list holding float 1.0"),
     (["casing_x", False], "a list holding bool False"),
+    (np.zeros((1, 1), int), "ndarray array([[0]])"),
 ])
 def test_a_channel_of_another_type_is_a_type_error_naming_channel(channel, got):
     base = recording("healthy")
     with pytest.raises(TypeError, match=r"^channel must be a channel name \(str\), an index "
-                                        r"\(int\), a list of those, or None, got "
+                                        r"\(int\), a sequence of those, or None, got "
                                         + re.escape(got) + "$"):
         diagnose(base, channel=channel)
 
@@ -250,6 +251,9 @@ def test_a_channel_by_numpy_index_or_tuple_is_read():
     by_index = diagnose(base, channel=np.int64(len(base.channels) - 1))
     by_name = diagnose(base, channel=(name,))
     assert by_index.to_dict() == by_name.to_dict()
+    last = len(base.channels) - 1
+    for seq in (range(last, last + 1), np.array([last])):  # any sequence, a 1-D array
+        assert diagnose(base, channel=seq).to_dict() == by_name.to_dict()
 
 
 def test_verdicts_are_the_documented_classes():
