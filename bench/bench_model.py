@@ -403,8 +403,7 @@ def run_cli(args, out):
 
 def first_step_in_fresh_process(paper):
     """Seconds from the interpreter's start to the first kernel step of ``cmtool simulate``
-    (a 10 ms run's start-up, 1.4 element passes, about the least the model takes: the
-    process's time less that of its kernel)."""
+    (a 1 ms healthy run's start-up: the process's time less that of its kernel)."""
     code = (
         "import sys, time; t0 = time.perf_counter();"
         f"sys.path.insert(0, {str(ROOT)!r});"
@@ -414,7 +413,7 @@ def first_step_in_fresh_process(paper):
         "    print(time.perf_counter() - t0, flush=True); yield from real(self)\n"
         "s._Run.blocks = blocks\n"
         "from cmtool.cli import main;"
-        f"main({[*CLI_ARGS, '--duration-s', '0.01', *(['--paper'] if paper else [])]!r}"
+        f"main({[*CLI_ARGS, '--duration-s', '0.001', *(['--paper'] if paper else [])]!r}"
         " + ['-o', sys.argv[1], '--overwrite'])"
     )
     import tempfile
@@ -441,7 +440,7 @@ def stream_study(quick):
             name = "paper's contact (--paper)" if paper else "default"
             extra = ["--paper"] if paper else []
             startup = min(first_step_in_fresh_process(paper) for _ in range(3))
-            short = min(run_cli([*CLI_ARGS, "--duration-s", "0.01", *extra], out)[1]
+            short = min(run_cli([*CLI_ARGS, "--duration-s", "0.001", *extra], out)[1]
                         for _ in range(3))
             d = 10.0 if quick else 60.0
             wall, cpu, rss = run_cli([*CLI_ARGS, "--duration-s", str(d), *extra], out)
@@ -467,7 +466,7 @@ def stream_study(quick):
               f"{STARTUP_TARGET:g} s (default model)")
         durations = (10.0, 60.0, 120.0) if quick else (60.0, 600.0, 3600.0)
         print("  RSS and time against duration (default model, CLI with -o):")
-        short = min(run_cli([*CLI_ARGS, "--duration-s", "0.01"], out)[1] for _ in range(3))
+        short = min(run_cli([*CLI_ARGS, "--duration-s", "0.001"], out)[1] for _ in range(3))
         costs = []
         for d in durations:
             wall, cpu, rss = run_cli([*CLI_ARGS, "--duration-s", str(d)], out)

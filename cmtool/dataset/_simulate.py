@@ -17,7 +17,8 @@ def model_inputs(sample: Sample, bearing: BearingGeometry,
 
     Building them runs the model's own checks, so a sample that the model
     would reject fails here, before any simulation; with ``duration`` [s] that
-    of the rolling too (at least one element pass over the signal).
+    of the rolling too (a faulty sample needs at least one element pass over the
+    signal; a healthy one any relative speed but zero).
     """
     from ..model import LocalizedDefect, ModelParameters
     from ..model._limits import check_race_speeds, check_rolling
@@ -25,7 +26,8 @@ def model_inputs(sample: Sample, bearing: BearingGeometry,
     condition = OperatingCondition.from_rpm(sample.inner_rpm, sample.outer_rpm,
                                             radial_load=sample.load_n)
     check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
-    check_rolling(condition, bearing, duration)
+    check_rolling(condition, bearing, duration,
+                  defective=sample.fault_type != FaultType.NONE)
     defect = None
     if sample.fault_type != FaultType.NONE:
         defect = LocalizedDefect(

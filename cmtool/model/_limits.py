@@ -144,16 +144,17 @@ def check_profile_span(speed: SpeedProfile) -> None:
             f"knots within {MAX_PROFILE_TIME:.0e} s (about 317 years).")
 
 
-def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = None
-                ) -> SpeedProfile:
+def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = None,
+                defective: bool = False) -> SpeedProfile:
     """Check a speed profile for a simulation of ``duration`` seconds; return it.
 
     It must cover ``[0, duration]`` and keep the races rolling over each other:
     the relative speed may not reach zero (the film law, the step rule and the
     pure-rolling kinematics need it; each race may pass through zero). Its knots
     must lie within :data:`MAX_PROFILE_TIME` and, with ``bearing``, its speeds
-    within :data:`MAX_NDM`, and at least :data:`MIN_ELEMENT_PASSES` elements must
-    roll over a point of the outer raceway in ``duration`` (as :func:`check_rolling`).
+    within :data:`MAX_NDM`. With ``bearing`` and ``defective`` (a defect is
+    simulated) at least :data:`MIN_ELEMENT_PASSES` elements must also roll over a
+    point of the outer raceway in ``duration`` (as :func:`check_rolling`).
     """
     if not isinstance(speed, SpeedProfile):
         raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
@@ -173,7 +174,7 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
         raise InvalidParameterError(
             f"The relative speed of the races reaches zero at t = {when:.6g} s; the model "
             "needs the elements rolling (either race alone may pass through zero).")
-    if bearing is not None:
+    if bearing is not None and defective:
         a, b = fault_line_coefficients(bearing)["bpfo"]
         phase = speed.phase_at(np.array([0.0, duration]))
         passes = abs(a * (phase[0, 1] - phase[0, 0]) + b * (phase[1, 1] - phase[1, 0]))
@@ -183,16 +184,17 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
 
 def _check_passes(bearing: BearingGeometry, passes: float, duration: float,
                   mean: str = "") -> None:
-    """Refuse a simulation in which fewer than :data:`MIN_ELEMENT_PASSES` elements roll by.
+    """Refuse a defect run in which fewer than :data:`MIN_ELEMENT_PASSES` elements roll by.
 
     ``passes`` counts the elements that pass one point of the outer raceway over
-    ``duration`` (BPFO times the duration: the fewest of any raceway point).
+    ``duration`` (BPFO times the duration: the fewest of any raceway point). Only
+    for a simulation with a defect: a healthy run is valid at any relative speed
+    but zero (a short run or a slow machine shows part of a compliance period).
     """
-    # Below one pass the races turn almost together: the load zone never moves on by one
-    # element spacing, a defect may never be struck (its label and fault frequency in the
-    # truth then describe nothing in the signal), and a healthy bearing shows none of its
-    # varying-compliance period. Nothing numerical fails (the run takes its usual time),
-    # so only this physical bound tells such a request apart.
+    # Below one pass the races turn almost together: a defect may never be struck (its
+    # label and fault frequency in the truth then describe nothing in the signal).
+    # Nothing numerical fails (the run takes its usual time), so only this physical
+    # bound tells such a request apart.
     if passes < MIN_ELEMENT_PASSES:
         per_hz = abs(fault_line_coefficients(bearing)["bpfo"][0])  # BPFO per Hz of rel. speed
         need_rpm = 60.0 * MIN_ELEMENT_PASSES / (per_hz * duration)
@@ -205,22 +207,24 @@ def _check_passes(bearing: BearingGeometry, passes: float, duration: float,
 
 
 def check_rolling(condition: OperatingCondition, bearing: BearingGeometry | None = None,
-                  duration: float | None = None) -> None:
+                  duration: float | None = None, defective: bool = False) -> None:
     """Refuse constant race speeds without relative speed, as :func:`check_speed` does ramps.
 
     With the races turning together (or both at rest) the elements do not roll:
     no defect is ever passed, so a faulty bearing's signal would carry a fault
     label and a fault frequency of 0 Hz; the film law and the step rule need
-    the rolling too. With ``bearing`` and ``duration`` a relative speed so small
-    that fewer than :data:`MIN_ELEMENT_PASSES` elements roll over a point of
-    the outer raceway in ``duration`` seconds is refused as well.
+    the rolling too. With ``bearing``, ``duration`` and ``defective`` (a defect
+    is simulated) a relative speed so small that fewer than
+    :data:`MIN_ELEMENT_PASSES` elements roll over a point of the outer raceway
+    in ``duration`` seconds is refused as well: the defect would never be struck.
+    A healthy run is valid at any relative speed but zero.
     """
     if condition.inner_race_hz == condition.outer_race_hz:
         raise InvalidParameterError(
             f"The relative speed of the races is zero (both turn at "
             f"{condition.inner_race_hz:.6g} Hz); the model needs the elements rolling "
             "(give the races different speeds).")
-    if bearing is not None and duration is not None:
+    if bearing is not None and duration is not None and defective:
         _check_passes(bearing, fault_frequencies(bearing, condition).bpfo * duration, duration)
 
 
@@ -339,10 +343,10 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
                 "not hold there.")
     defects = as_defects(defect, bearing)
     if speed is not None:
-        speed = check_speed(speed, duration, bearing)
+        speed = check_speed(speed, duration, bearing, defective=bool(defects))
     else:
         check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
-        check_rolling(condition, bearing, duration)
+        check_rolling(condition, bearing, duration, defective=bool(defects))
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)
     if n_out > MAX_SAMPLES:

@@ -416,8 +416,9 @@ def simulate(bearing: BearingGeometry, condition: OperatingCondition,
     InvalidParameterError
         For bad inputs (defect wider than the element or than the element spacing,
         duration <= 0, fs too low, no radial load, a speed profile that does not
-        cover the duration, races turning so nearly together that fewer than one
-        element passes a point of the outer raceway over the duration, ...).
+        cover the duration, a defect with the races turning so nearly together that
+        fewer than one element passes a point of the outer raceway over the duration,
+        ...).
     SimulationError
         If Newton does not converge or the solution diverges; the message gives
         the time and the reason.

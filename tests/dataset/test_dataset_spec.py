@@ -140,6 +140,14 @@ def test_bad_values_name_their_key(dataset, parameters, match):
         load_spec(spec_with(dataset=dataset, parameters=parameters))
 
 
+def test_a_healthy_sample_below_one_element_pass_is_accepted():
+    # the element-pass bound is for a defect that would never be struck: a healthy sample
+    # is valid at any relative speed but zero, as simulate() takes it
+    spec = load_spec(spec_with(parameters={"inner_rpm": 1000, "outer_rpm": 999.9,
+                                           "fault_type": "none"}))
+    assert spec.samples[0].fault_type == "none"
+
+
 def test_missing_seed_is_named():
     with pytest.raises(InvalidParameterError, match=r"'dataset\.seed'"):
         load_spec(spec_with(drop=[("dataset", "seed")]))

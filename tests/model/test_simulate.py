@@ -311,7 +311,7 @@ def test_constant_speeds_without_relative_speed_are_refused(nu1004, inner_rpm, o
 
 
 @pytest.mark.parametrize(("outer_rpm", "location"), [
-    (999.9999, "outer_race"), (1000.0 - 1e-9, None), (999.0, "inner_race"),
+    (999.9999, "outer_race"), (1000.0 - 1e-9, "outer_race"), (999.0, "inner_race"),
     (-999.9999, "rolling_element")])  # -999.9999 against an inner race at -1000 rpm
 def test_a_relative_speed_too_small_for_one_element_pass_is_refused(nu1004, outer_rpm,
                                                                     location):
@@ -320,7 +320,7 @@ def test_a_relative_speed_too_small_for_one_element_pass_is_refused(nu1004, oute
     # last digit; the bound is one element pass over a point of the outer raceway
     inner = -1000.0 if outer_rpm < 0 else 1000.0
     cond = OperatingCondition.from_rpm(inner, outer_rpm, radial_load=300)
-    d = None if location is None else LocalizedDefect(location=location, width=0.5e-3)
+    d = LocalizedDefect(location=location, width=0.5e-3)
     for run in (simulate, simulate_stream):
         with pytest.raises(InvalidParameterError, match=r"races turn too nearly together: "
                            r"over the 0\.1 s .* at least 1, .* at least 111\.8 rpm") as info:
@@ -329,6 +329,21 @@ def test_a_relative_speed_too_small_for_one_element_pass_is_refused(nu1004, oute
     # just above the bound it runs: 111.8 rpm of relative speed is one pass in 0.1 s
     ok = OperatingCondition.from_rpm(1000.0, 1000.0 - 112.0, radial_load=300)
     simulate_stream(nu1004, ok, d, duration=0.1, fs=20000)
+
+
+@pytest.mark.parametrize("outer_rpm", [999.9999, 990.0, 1000.0 - 1e-9])
+def test_a_healthy_run_below_one_element_pass_is_simulated(nu1004, outer_rpm):
+    # the element-pass bound is for a defect that would never be struck: a healthy short
+    # run (or a slow machine) is a valid simulation at any relative speed but zero
+    cond = OperatingCondition.from_rpm(1000.0, outer_rpm, radial_load=300)
+    res = simulate(nu1004, cond, None, duration=0.02, fs=20000, rng=1)
+    assert res.casing_acceleration.shape == (2, 400)
+    assert np.isfinite(res.casing_acceleration).all()
+    slow = OperatingCondition.from_rpm(10.0, 0.0, radial_load=300)  # 0.4 passes in 1 s
+    simulate_stream(nu1004, slow, None, duration=1.0, fs=20000)
+    with pytest.raises(InvalidParameterError, match="races turn too nearly together"):
+        simulate(nu1004, cond, LocalizedDefect(location="outer_race", width=0.5e-3),
+                 duration=0.02, fs=20000)
 
 
 def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkeypatch):
@@ -374,13 +389,12 @@ def test_slip_correlation_time_below_an_integrator_step_is_refused(nu1004):
 def test_steps_far_finer_than_the_step_rule_are_refused(nu1004):
     # fs and time_step may refine the step rule's step (about 5 us here) at most 10 times;
     # fs = 1e9 asked for 1e9 integrator steps per simulated second
-    # (0.01 s: at least one element pass, which the model needs)
-    base = simulate(nu1004, COND, duration=0.01, fs=400_000, rng=1)  # finer than the rule
+    base = simulate(nu1004, COND, duration=0.002, fs=400_000, rng=1)  # finer than the rule
     with pytest.raises(InvalidParameterError, match=r"'fs'.*at most 1\.9\d*e\+06 Hz"):
-        simulate(nu1004, COND, duration=0.01, fs=1e9)
+        simulate(nu1004, COND, duration=0.001, fs=1e9)
     with pytest.raises(InvalidParameterError, match=r"'time_step'.*got 1e-09"):
         simulate(nu1004, COND, duration=0.01, fs=20000, params=ModelParameters(time_step=1e-9))
-    assert base.casing_acceleration.shape == (2, 4000)
+    assert base.casing_acceleration.shape == (2, 800)
 
 
 @pytest.mark.parametrize("rpm", [4e5, 1e9, 1e12, 1e300])
@@ -510,11 +524,11 @@ def test_slip_spreads_the_fault_line(envelope_runs, nu1004):
 
 def test_without_rng_a_seed_is_drawn_and_recorded(nu1004):
     cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
-    a = simulate(nu1004, cond, None, duration=0.05, fs=20000)
-    b = simulate(nu1004, cond, None, duration=0.05, fs=20000, rng=a.seed)
+    a = simulate(nu1004, cond, None, duration=0.02, fs=20000)
+    b = simulate(nu1004, cond, None, duration=0.02, fs=20000, rng=a.seed)
     assert isinstance(a.seed, int)
     assert_array_equal(a.casing_acceleration, b.casing_acceleration)
-    assert simulate(nu1004, cond, None, duration=0.05, fs=20000,
+    assert simulate(nu1004, cond, None, duration=0.02, fs=20000,
                     rng=np.random.default_rng(1)).seed is None
 
 

@@ -124,7 +124,7 @@ BASE = ["simulate", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm",
     (["--outer-rpm", "1000", "--fault", "outer"], "relative speed of the races is zero"),
     # nearly none: the defect would be labelled but never reached (one pass in 31 hours)
     (["--outer-rpm", "999.9999", "--fault", "outer"], "races turn too nearly together"),
-    (["--inner-rpm", "1000:1000", "--outer-rpm", "999.9999:999.99"],
+    (["--inner-rpm", "1000:1000", "--outer-rpm", "999.9999:999.99", "--fault", "outer"],
      "races turn too nearly together"),
 ])
 def test_hostile_simulate_arguments_give_one_line(capsys, tmp_path, extra, match):
