@@ -28,7 +28,7 @@ from ._newmark import newmark
 from ._parameters import ModelParameters
 from ._results import SimulationResult, casing_recording, casing_rows, simulation_truth
 from ._slip import SlipProcess, slip_process
-from ._static import StaticSolution, refuse_contact_damping, solve_static
+from ._static import StaticSolution, solve_static, solve_under_contact_damping
 from ._varying import StepKinematics
 from ._waviness import raceway_waviness
 
@@ -141,19 +141,11 @@ def prepare_system(bearing: BearingGeometry, condition: OperatingCondition,
     naming its bound.
     """
     undamped_rng = copy.deepcopy(rng)  # the same profiles, should the damped statics fail
-    try:
-        return _prepare_system(bearing, condition, defects, params, slip, rng)
-    except SimulationError:
-        if params.contact_damping == 0.0:
-            raise
-        try:
-            undamped, static = _prepare_system(bearing, condition, defects,
-                                               params.replace(contact_damping=0.0), slip,
-                                               undamped_rng)
-        except SimulationError:
-            raise  # not the damping's doing: the first error stands
-        refuse_contact_damping(params.contact_damping, undamped, static)
-        raise
+    return solve_under_contact_damping(
+        lambda: _prepare_system(bearing, condition, defects, params, slip, rng),
+        params.contact_damping,
+        lambda: _prepare_system(bearing, condition, defects,
+                                params.replace(contact_damping=0.0), slip, undamped_rng))
 
 
 def _prepare_system(bearing: BearingGeometry, condition: OperatingCondition,

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NoReturn, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,7 +18,9 @@ from ._equations import BearingSystem, build_system
 from ._parameters import ModelParameters
 
 __all__ = ["StaticSolution", "contact_damping_bound", "refuse_contact_damping",
-           "static_load_distribution"]
+           "solve_under_contact_damping", "static_load_distribution"]
+
+_T = TypeVar("_T")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -152,7 +156,7 @@ def contact_damping_bound(system: BearingSystem, static: StaticSolution, t: floa
 
 
 def refuse_contact_damping(alpha: float, undamped: BearingSystem,
-                           static: StaticSolution) -> None:
+                           static: StaticSolution) -> NoReturn:
     """Raise for a contact damping ``alpha`` under which no static state exists.
 
     For when the system with ``alpha`` has no static load distribution and
@@ -172,6 +176,31 @@ def refuse_contact_damping(alpha: float, undamped: BearingSystem,
         f"Invalid value for the 'contact_damping' parameter: with {alpha:g} s/m no static "
         "load distribution exists at these speeds and this load (without contact damping "
         "one does); lower it (the default is 1.5 s/m).")
+
+
+def solve_under_contact_damping(
+        solve: Callable[[], _T], alpha: float,
+        solve_undamped: Callable[[], tuple[BearingSystem, StaticSolution]]) -> _T:
+    """Return ``solve()``, whose statics carry the contact damping ``alpha``.
+
+    Should it fail with a :class:`SimulationError` under ``alpha > 0``, the
+    statics are solved again without contact damping (``solve_undamped``,
+    returning that system and its static state): if they exist, the damping is
+    refused naming its bound (:func:`refuse_contact_damping`); if they fail too,
+    the damping is not to blame and the first error is raised.
+    """
+    try:
+        return solve()
+    except SimulationError as first:
+        if alpha == 0.0:
+            raise
+        try:
+            undamped = solve_undamped()
+        except SimulationError:
+            undamped = None
+        if undamped is None:
+            raise first  # not the damping's doing: the first error stands
+        refuse_contact_damping(alpha, *undamped)
 
 
 def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondition, *,
@@ -213,15 +242,10 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
         )
     slip = (1.0, np.zeros(4), np.zeros(4))
     system = build_system(bearing, condition, (), params, slip)
-    try:
-        return solve_static(system)
-    except SimulationError:
-        if system.contact_damping == 0.0:
-            raise
-        undamped = dataclasses.replace(system, contact_damping=0.0)
-        try:
-            static = solve_static(undamped)
-        except SimulationError:
-            raise
-        refuse_contact_damping(system.contact_damping, undamped, static)
-        raise
+
+    def undamped() -> tuple[BearingSystem, StaticSolution]:
+        smooth = dataclasses.replace(system, contact_damping=0.0)
+        return smooth, solve_static(smooth)
+
+    return solve_under_contact_damping(lambda: solve_static(system), system.contact_damping,
+                                       undamped)

@@ -440,6 +440,32 @@ def test_an_absurd_contact_damping_is_named_with_its_bound(nu1004, alpha):
         contact_damping=600.0), rng=1)
 
 
+def test_the_first_static_error_stands_when_the_undamped_statics_fail_too(nu1004,
+                                                                          monkeypatch):
+    # a bare raise in the fallback re-raised the undamped run's error, not the first one
+    import cmtool.model._simulate as sim
+    import cmtool.model._static as static
+    from cmtool.exceptions import SimulationError
+
+    def fails(system, *args, **kwargs):
+        raise SimulationError("damped" if system.contact_damping > 0.0 else "undamped")
+
+    monkeypatch.setattr(static, "solve_static", fails)
+    p = ModelParameters(contact_damping=1.5)
+    with pytest.raises(SimulationError, match="^damped$"):
+        static_load_distribution(nu1004, COND, params=p)
+    with pytest.raises(SimulationError, match="^undamped$"):  # no damping: no second try
+        static_load_distribution(nu1004, COND, params=p.replace(contact_damping=0.0))
+
+    def prepare_fails(bearing, condition, defects, params, slip, rng):
+        raise SimulationError("damped" if params.contact_damping > 0.0 else "undamped")
+
+    monkeypatch.setattr(sim, "_prepare_system", prepare_fails)
+    for run in (simulate, simulate_stream):
+        with pytest.raises(SimulationError, match="^damped$"):
+            run(nu1004, COND, duration=0.01, fs=20000, params=p, rng=1)
+
+
 def test_a_progress_that_is_not_callable_is_refused_at_the_entry(nu1004):
     # it failed at the first block with "'int' object is not callable"
     match = r"progress must be a callable progress\(done, total\) or None, got int"
