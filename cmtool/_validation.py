@@ -31,6 +31,7 @@ __all__ = [
     "MEMORY_FRACTION",
     "invalid",
     "memory_limit",
+    "memory_shortfall",
     "physical_memory",
     "read_toml",
     "refuse_special_file",
@@ -168,13 +169,45 @@ def physical_memory() -> int | None:
         return None
 
 
+def _limit_of(memory: int | None) -> int | None:
+    return None if memory is None else int(MEMORY_FRACTION * memory)
+
+
 def memory_limit() -> int | None:
     """Bytes one in-memory result may take, or None where the OS does not say.
 
     :data:`MEMORY_FRACTION` of :func:`physical_memory`.
     """
-    memory = physical_memory()
-    return None if memory is None else int(MEMORY_FRACTION * memory)
+    return _limit_of(physical_memory())
+
+
+def _gib(n_bytes: float) -> str:
+    return f"{n_bytes / 2**30:.3g} GiB"
+
+
+def memory_shortfall(need_bytes: float) -> str | None:
+    """Say why ``need_bytes`` of memory cannot be held at once, or None if they can.
+
+    The one memory check of cmtool: a simulation's result, a dataset's sample, a
+    file read whole, each compared with :func:`memory_limit` before anything is
+    allocated. The text reads ``'N GiB of memory, more than M GiB (50% of this
+    machine's Z GiB)'``, for the caller to put in its own message. Where the OS
+    does not tell the memory, a finite need is let through.
+    """
+    try:
+        need = float(need_bytes)
+    except OverflowError:  # an int beyond float (a product of declared sizes)
+        need = math.inf
+    memory = physical_memory()  # looked up once: the bound and the message agree
+    limit = _limit_of(memory)
+    # An infinite need (a size whose product overflowed) is refused even where the memory
+    # is unknown: no machine holds it, and letting it through would fail later, in an
+    # allocation, with a less telling error.
+    if math.isfinite(need) and (limit is None or need <= limit):
+        return None
+    where = ("any machine has" if memory is None or limit is None else
+             f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
+    return f"{_gib(need)} of memory, more than {where}"
 
 
 def refuse_special_file(path: Path, what: str) -> None:

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from .._json import strict_json
-from .._validation import invalid, read_toml
+from .._validation import invalid, memory_shortfall, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
@@ -650,12 +650,12 @@ def _check_signal_size(duration: float, fs: float) -> None:
 
     A sample is simulated whole (:func:`cmtool.model.simulate`, in memory) and
     written to its shard in one piece, so the model's result must fit in its
-    bound: :func:`cmtool.model._limits.memory_shortfall` says when it does not.
+    bound: :func:`cmtool._validation.memory_shortfall` says when it does not.
     """
-    from ..model._limits import memory_shortfall
+    from ..model._limits import result_bytes
 
     n_time = duration * fs  # a float: inf when the product overflows
-    shortfall = memory_shortfall(n_time)
+    shortfall = memory_shortfall(result_bytes(n_time))
     if shortfall is not None:
         raise InvalidParameterError(
             f"'dataset.duration_s' = {duration:g} s at 'dataset.fs_hz' = {fs:g} Hz gives "

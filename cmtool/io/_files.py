@@ -6,7 +6,7 @@ import os
 import stat
 from pathlib import Path
 
-from .._validation import MEMORY_FRACTION, memory_limit
+from .._validation import memory_shortfall
 from ..exceptions import RecordingError, RecordingLockedError
 
 __all__ = ["check_memory", "input_file", "locked_error"]
@@ -52,22 +52,20 @@ def input_file(path: str | os.PathLike[str]) -> Path:
 def check_memory(need: float, what: str) -> None:
     """Refuse to read ``what`` whole when its ``need`` bytes exceed the memory bound.
 
-    The bound is :data:`cmtool._validation.MEMORY_FRACTION` of the physical memory,
-    the bound of an in-memory simulation; ``need`` counts every copy the reader
-    holds at once. A file declares its sizes in a few bytes (an HDF5 dataset
-    holding only its fill value, a zlib stream of zeros), so the check comes
-    before anything is allocated. Where the OS does not say, nothing is refused.
+    The bound is :func:`cmtool._validation.memory_shortfall`'s, that of an
+    in-memory simulation; ``need`` counts every copy the reader holds at once. A
+    file declares its sizes in a few bytes (an HDF5 dataset holding only its fill
+    value, a zlib stream of zeros), so the check comes before anything is
+    allocated. Where the OS does not say, only an infinite need is refused.
 
     Raises
     ------
     RecordingError
         If ``need`` exceeds the bound; the message starts with ``what``.
     """
-    limit = memory_limit()
-    if limit is not None and need > limit:
-        raise RecordingError(f"{what} would take {need / 2**30:.3g} GiB of memory to read, "
-                             f"more than {limit / 2**30:.3g} GiB ({MEMORY_FRACTION:.0%} of "
-                             "this machine's physical memory).")
+    shortfall = memory_shortfall(need)
+    if shortfall is not None:
+        raise RecordingError(f"{what} cannot be read whole: it would take {shortfall}.")
 
 
 def locked_error(path: Path, exc: BaseException) -> RecordingLockedError | None:

@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 import scipy.io
 
-from .._validation import check_fs, memory_limit
+from .._validation import check_fs, memory_shortfall
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
@@ -313,9 +313,8 @@ def _check_matrix_stream(stream: _Inflated, tag: bytes, at: int, end: int, order
         return True
     if len(parts) == 3 and parts[1][0] == 5 and parts[1][2] % 4 == 0:
         dims = struct.unpack_from(f"{order}{parts[1][2] // 4}i", head, parts[1][1] - at)
-        limit = memory_limit()
-        if limit is not None and min(dims, default=0) >= 0 and \
-                _READ_BYTES * math.prod(dims) > limit:
+        if min(dims, default=0) >= 0 and \
+                memory_shortfall(_READ_BYTES * math.prod(dims)) is not None:
             return False  # too big to read: refused when read, so not inflated here
     while stream.pos < end:  # the values: their tags kept, the values passed over
         parts.append(_stream_element(stream, head, at, end, order, keep=False))

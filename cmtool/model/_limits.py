@@ -6,15 +6,13 @@ arguments at once, before numba and scipy load.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import _validation
-from .._validation import MEMORY_FRACTION, check_fs, check_positive, memory_limit
+from .._validation import check_fs, check_positive, memory_shortfall
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -27,10 +25,10 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "MIN_ELEMENT_PASSES",
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MIN_ELEMENT_PASSES",
            "check_inputs", "check_profile_span", "check_race_speeds", "check_result_memory",
-           "check_rolling", "check_speed", "memory_limit", "memory_shortfall",
-           "minimum_sample_rate", "peak_lines", "result_bytes"]
+           "check_rolling", "check_speed", "minimum_sample_rate", "peak_lines",
+           "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -274,35 +272,14 @@ def result_bytes(n_samples: float) -> float:
     return _RESULT_ROWS * 8.0 * n_samples
 
 
-def _gib(n_bytes: float) -> str:
-    return f"{n_bytes / 2**30:.3g} GiB"
-
-
-def memory_shortfall(n_samples: float) -> str | None:
-    """Say why a :func:`simulate` result of ``n_samples`` per channel would not fit, or None.
-
-    The one comparison of a simulation's memory need (:func:`result_bytes`)
-    with :func:`memory_limit`, for :func:`check_result_memory` and the dataset
-    spec (which simulates each sample whole); the text reads ``'X GiB of memory,
-    more than Y GiB (50% of this machine's Z GiB)'``.
-    """
-    need = result_bytes(n_samples)  # inf when n_samples overflowed
-    limit = memory_limit()
-    if math.isfinite(need) and (limit is None or need <= limit):
-        return None
-    memory = _validation.physical_memory()
-    where = ("any memory" if limit is None or memory is None else
-             f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
-    return f"{_gib(need)} of memory, more than {where}"
-
-
 def check_result_memory(duration: float, fs: float) -> None:
     """Refuse a :func:`simulate` whose result would not fit in memory, before allocating it.
 
-    The bound is :func:`memory_limit`; :func:`simulate_stream` (and ``cmtool
-    simulate``) hold one block at a time instead, whatever the duration.
+    The bound is :func:`cmtool._validation.memory_shortfall`'s, on
+    :func:`result_bytes`; :func:`simulate_stream` (and ``cmtool simulate``) hold
+    one block at a time instead, whatever the duration.
     """
-    shortfall = memory_shortfall(round(duration * fs))
+    shortfall = memory_shortfall(result_bytes(round(duration * fs)))
     if shortfall is not None:
         raise InvalidParameterError(
             f"Invalid value for the 'duration' parameter: {duration:g} s at {fs:g} Hz would "

@@ -237,7 +237,8 @@ def test_a_huge_declared_speed_or_tacho_is_refused_before_reading(tmp_path, monk
             ds.attrs[k] = v
     assert path.stat().st_size < 100_000
     where = "'/speed'" if name == "speed" else "/tacho/inner_race"
-    with pytest.raises(RecordingError, match=rf"^s\.h5: {where} of shape \({shape[0]},.* would "
-                                             r"take 59\.6 GiB of memory to read, more than "
-                                             r"4 GiB \(50% of this machine's physical memory\)"):
+    with pytest.raises(RecordingError, match=rf"^s\.h5: {where} of shape \({shape[0]},.* cannot "
+                                             r"be read whole: it would take 59\.6 GiB of "
+                                             r"memory, more than 4 GiB \(50% of this "
+                                             r"machine's 8 GiB\)"):
         open_recording(path)

@@ -292,9 +292,9 @@ def test_a_huge_declared_v73_variable_is_refused_before_reading(tmp_path, small_
     path = _v73_file(tmp_path / "big.mat", fill)
     assert path.stat().st_size < 100_000
     with pytest.raises(RecordingError, match=r"^big\.mat: variable x \(1x3000000000 numeric\) "
-                                             r"would take 89\.4 GiB of memory to read, more "
-                                             r"than 4 GiB \(50% of this machine's physical "
-                                             r"memory\)\.$"):
+                                             r"cannot be read whole: it would take 89\.4 "
+                                             r"GiB of memory, more than 4 GiB \(50% of this "
+                                             r"machine's 8 GiB\)\.$"):
         read_mat(path)
 
 
@@ -308,7 +308,7 @@ def test_a_huge_declared_field_of_a_v73_struct_is_refused(tmp_path, small_memory
 
     path = _v73_file(tmp_path / "m.mat", fill)
     with pytest.raises(RecordingError, match=r"^m\.mat: variable 'bearing'\.gs \(1x3000000000\) "
-                                             r"would take 89\.4 GiB"):
+                                             r"cannot be read whole: it would take 89\.4 GiB"):
         read_mfpt_mat(path)
 
 
@@ -346,9 +346,9 @@ def test_a_compressed_v5_variable_too_big_to_read_is_refused_before_inflating(tm
     monkeypatch.setattr(_validation, "physical_memory", lambda: 8 * 2**30)
     assert [v.describe() for v in mat_variables(path)] == ["x (1x400000000 numeric)"]
     with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x400000000 numeric\) "
-                                             r"would take 11\.9 GiB of memory to read, more "
-                                             r"than 4 GiB \(50% of this machine's physical "
-                                             r"memory\)\.$"):
+                                             r"cannot be read whole: it would take 11\.9 "
+                                             r"GiB of memory, more than 4 GiB \(50% of this "
+                                             r"machine's 8 GiB\)\.$"):
         read_mat(path, fs=1000.0)
 
 
@@ -360,8 +360,9 @@ def test_a_compressed_v5_variable_is_checked_and_read_whole_within_the_bound(tmp
     path = _compressed_v5(tmp_path / "z.mat", [_double_row(b"x", n, bytes(8 * n))])
     assert read_mat(path, fs=1000.0).n_samples == n
     monkeypatch.setattr(_validation, "physical_memory", lambda: 2**26)  # 32 MiB allowed
-    with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x2000000 numeric\) would "
-                                             r"take 0\.0596 GiB of memory to read"):
+    with pytest.raises(RecordingError, match=r"^z\.mat: variable x \(1x2000000 numeric\) cannot "
+                                             r"be read whole: it would take 0\.0596 GiB of "
+                                             r"memory, more than 0\.0312 GiB"):
         read_mat(path, fs=1000.0)
 
 

@@ -347,7 +347,6 @@ def test_a_healthy_run_below_one_element_pass_is_simulated(nu1004, outer_rpm):
 
 
 def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkeypatch):
-    import cmtool.model._limits as limits
     from cmtool import _validation
 
     monkeypatch.setattr(_validation, "physical_memory", lambda: 2**30)  # 1 GiB: 512 MiB allowed
@@ -356,7 +355,23 @@ def test_a_result_too_big_for_memory_is_refused_before_allocating(nu1004, monkey
     stream = simulate_stream(nu1004, COND, duration=1000.0, fs=50000, rng=1)  # no bound
     assert stream.n_samples == 50_000_000
     monkeypatch.setattr(_validation, "physical_memory", lambda: None)  # unknown: no bound
-    assert limits.memory_limit() is None
+    assert _validation.memory_limit() is None
+
+
+def test_one_memory_check_words_every_refusal_alike(monkeypatch):
+    # the model, the dataset spec and the file readers each had their own comparison,
+    # worded differently, and an infinite size passed the readers' where memory was unknown
+    from cmtool import _validation
+
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 8 * 2**30)
+    assert _validation.memory_shortfall(4 * 2**30) is None
+    assert _validation.memory_shortfall(6 * 2**30) == (
+        "6 GiB of memory, more than 4 GiB (50% of this machine's 8 GiB)")
+    assert _validation.memory_shortfall(10**400) == (  # an int beyond float
+        "inf GiB of memory, more than 4 GiB (50% of this machine's 8 GiB)")
+    monkeypatch.setattr(_validation, "physical_memory", lambda: None)  # unknown memory
+    assert _validation.memory_shortfall(1e300) is None  # a finite need is let through
+    assert _validation.memory_shortfall(math.inf) == "inf GiB of memory, more than any machine has"
 
 
 def test_the_dataset_spec_and_simulate_share_one_memory_check(nu1004, monkeypatch):
