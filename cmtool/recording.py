@@ -24,8 +24,8 @@ from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
-__all__ = ["IDENTITY_KEYS", "MAX_DURATION", "UNITS", "Channel", "Recording", "channel_row",
-           "check_duration", "check_name", "control_character"]
+__all__ = ["IDENTITY_KEYS", "MAX_DURATION", "MAX_DURATION_YEARS", "UNITS", "Channel",
+           "Recording", "channel_row", "check_duration", "check_name", "control_character"]
 
 logger = logging.getLogger(__name__)
 
@@ -45,11 +45,15 @@ UNITS: Mapping[str, tuple[str, float]] = MappingProxyType({
 
 _FINITE_CHECK_BLOCK = 1 << 22  # samples; bounds the temporary mask of the NaN check
 
-#: Longest recording [s], about 317 years (the model's latest speed-profile time): no
-#: machine runs that long, so a longer duration means a wrong sample rate (a denormal fs
-#: gives an infinite one), and every sample time k / fs stays a finite float that a
-#: ``datetime.timedelta`` (at most 1e9 days) can add to the start time.
+#: Longest recording [s], about 317 years, and the latest speed-profile knot the model
+#: takes (``cmtool.model._limits.MAX_PROFILE_TIME`` is this bound): no machine runs that
+#: long, so a longer duration means a wrong sample rate (a denormal fs gives an infinite
+#: one), and every sample time k / fs stays a finite float that a ``datetime.timedelta``
+#: (at most 1e9 days) can add to the start time.
 MAX_DURATION = 1e10
+
+#: :data:`MAX_DURATION` in Julian years (365.25 days), for the messages.
+MAX_DURATION_YEARS = MAX_DURATION / (365.25 * 86400.0)
 
 IDENTITY_KEYS = ("asset", "measurement_point")
 """Identity fields of a recording, stored as ``/metadata`` attributes of the same names."""
@@ -102,7 +106,8 @@ def check_duration(n_samples: int, fs: float) -> None:
     if not duration <= MAX_DURATION:  # inf, from a denormal fs, too
         raise RecordingError(
             f"The sample rate fs = {fs!r} Hz is too low: {n_samples} sample(s) would last "
-            f"{duration:.3g} s, more than {MAX_DURATION:.3g} s (317 years); give fs in Hz.")
+            f"{duration:.3g} s, more than {MAX_DURATION:.3g} s ({MAX_DURATION_YEARS:.0f} "
+            "years); give fs in Hz.")
 
 
 def check_name(what: str, value: str) -> None:

@@ -21,6 +21,7 @@ from ..bearing import (
     fault_line_coefficients,
 )
 from ..exceptions import InvalidParameterError
+from ..recording import MAX_DURATION, MAX_DURATION_YEARS
 from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
@@ -44,9 +45,10 @@ MAX_SAMPLES = 1 << 48
 #: solution no longer exists).
 MAX_NDM = 1e7
 
-#: Latest (and earliest) knot time of a speed profile [s], about 317 years: beyond any
-#: simulation (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
-MAX_PROFILE_TIME = 1e10
+#: Latest (and earliest) knot time of a speed profile [s]: the longest recording
+#: (:data:`cmtool.recording.MAX_DURATION`, about 317 years), beyond any simulation
+#: (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
+MAX_PROFILE_TIME = MAX_DURATION
 
 #: Fewest elements that must roll over a point of the outer raceway during one simulation
 #: (BPFO x duration; the inner raceway and the elements' own spin see more): see
@@ -139,7 +141,7 @@ def check_profile_span(speed: SpeedProfile) -> None:
     if late > MAX_PROFILE_TIME:
         raise InvalidParameterError(
             f"The speed profile has a knot at {late:.3g} s from its start; the model takes "
-            f"knots within {MAX_PROFILE_TIME:.0e} s (about 317 years).")
+            f"knots within {MAX_PROFILE_TIME:.0e} s (about {MAX_DURATION_YEARS:.0f} years).")
 
 
 def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = None,

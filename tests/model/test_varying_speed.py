@@ -293,3 +293,13 @@ def test_cli_bad_speed_profiles_give_one_line(capsys, tmp_path, text, extra, mat
                        "-o", str(tmp_path / "x.h5"))
     assert_one_line_error(code, err, match)
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_the_profile_span_is_the_longest_recording():
+    # two constants of 1e10 s held one bound, and the messages typed "317 years" in
+    from cmtool.model._limits import MAX_PROFILE_TIME, check_profile_span
+    from cmtool.recording import MAX_DURATION
+
+    assert MAX_PROFILE_TIME == MAX_DURATION
+    with pytest.raises(InvalidParameterError, match=r"knots within 1e\+10 s \(about 317 years\)"):
+        check_profile_span(SpeedProfile.from_rpm([0.0, 2 * MAX_DURATION], [1000.0, 1000.0]))
