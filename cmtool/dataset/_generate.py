@@ -206,7 +206,7 @@ def _check_existing_shard(spec: DatasetSpec, shard: int, path: Path) -> bool:
     attrs = data.attrs
     ids = [int(i) for i in data.labels.get("id", [])]
     expected = [s.index for s in spec.shard_samples(shard)]
-    return (attrs.get("spec_sha256") == spec.digest and attrs.get("shard") == shard
+    return (attrs.get("spec_sha256") in spec.digests and attrs.get("shard") == shard
             and attrs.get("cmtool_version") == _version() and ids == expected)
 
 
@@ -254,7 +254,7 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
         except (OSError, ValueError) as exc:
             raise InvalidParameterError(
                 f"Cannot read the manifest of {str(out)!r}: {exc}") from None
-        if old.get("spec_sha256") != spec.digest:
+        if old.get("spec_sha256") not in spec.digests:
             raise InvalidParameterError(
                 f"The dataset in {str(out)!r} was made from another spec (its spec_sha256 "
                 "differs); resume it with the same spec, or choose another folder."

@@ -12,7 +12,7 @@ import hashlib
 import itertools
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import date
 from pathlib import Path
@@ -221,6 +221,19 @@ class DatasetSpec:
         return hashlib.sha256(text.encode()).hexdigest()
 
     @property
+    def digests(self) -> tuple[str, ...]:
+        """The digests a dataset made from this spec may record: :attr:`digest` first.
+
+        Before the manifest was strict JSON the digest hashed Python's JSON, which
+        writes ``snr_db = inf`` as ``Infinity``: a spec holding it also has that
+        digest, so that ``--resume`` completes a dataset made then. A spec of
+        finite values has the one digest (both JSONs are the same text).
+        """
+        legacy = hashlib.sha256(json.dumps(self.source, sort_keys=True, separators=(",", ":"))
+                                .encode()).hexdigest()
+        return (self.digest,) if legacy == self.digest else (self.digest, legacy)
+
+    @property
     def n_time(self) -> int:
         """Number of time samples per channel of each signal."""
         return int(round(self.duration * self.fs))
@@ -238,14 +251,13 @@ def _unknown(where: str, keys: Any, allowed: Sequence[str]) -> None:
         )
 
 
-def _number(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None = None
-            ) -> float:
-    if value is None and key == "parameters.snr_db":
-        value = math.inf  # null: no noise, as a manifest writes snr_db = inf
+def _number(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None = None,
+            *, infinite: bool = False) -> float:
+    """``value`` of ``key`` as a float within ``bounds``; finite unless ``infinite``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise invalid(key, "numbers", value)
     value = float(value)
-    if math.isnan(value) or (math.isinf(value) and key != "parameters.snr_db"):
+    if math.isnan(value) or (math.isinf(value) and not infinite):
         raise invalid(key, "finite numbers", value)
     if bounds is not None:
         lo, hi, lo_open, hi_open = bounds
@@ -254,6 +266,16 @@ def _number(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None
             right = ")" if hi_open else "]"
             raise invalid(key, f"numbers in {left}{lo:g}, {hi:g}{right}", value)
     return value
+
+
+def _snr_db(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None = None
+            ) -> float:
+    """One value of ``snr_db``: it may be inf (no noise), which a manifest writes as null."""
+    return _number(key, math.inf if value is None else value, bounds, infinite=True)
+
+
+# How one fixed value of a numeric parameter is read (a list or a range stays finite)
+_ONE_VALUE = {"snr_db": _snr_db}
 
 
 def _int(key: str, value: Any, minimum: int) -> int:
@@ -281,7 +303,8 @@ class _Axis:
 
 
 def _numeric_axis(key: str, value: Any, sampling: str,
-                  bounds: tuple[float, float, bool, bool]) -> _Axis:
+                  bounds: tuple[float, float, bool, bool],
+                  one: Callable[..., float] = _number) -> _Axis:
     if isinstance(value, Mapping):
         _unknown(key, value, sorted(_RANGE_KEYS))
         for k in ("min", "max"):
@@ -319,7 +342,7 @@ def _numeric_axis(key: str, value: Any, sampling: str,
         if len(set(levels)) != len(levels):
             raise InvalidParameterError(f"Repeated values in {key!r}: {levels}.")
         return _Axis(tuple(levels))
-    return _Axis((_number(key, value, bounds),))
+    return _Axis((one(key, value, bounds),))
 
 
 def _choices(key: str, value: Any, allowed: Sequence[str]) -> tuple[str, ...]:
@@ -493,7 +516,8 @@ def _parse(raw: Mapping[str, Any], base_dir: Path | None) -> DatasetSpec:
     axes: dict[str, _Axis] = {}
     for key, (default, bounds) in _NUMERIC.items():
         if key in params:
-            axes[key] = _numeric_axis(f"parameters.{key}", params[key], sampling, bounds)
+            axes[key] = _numeric_axis(f"parameters.{key}", params[key], sampling, bounds,
+                                      _ONE_VALUE.get(key, _number))
         else:
             if default is None:
                 if model_defaults is None:
@@ -590,7 +614,7 @@ def _parse_with_history(raw: Mapping[str, Any], ds: Mapping[str, Any],
             raise InvalidParameterError(
                 f"'parameters.{key}' must be one value with [history]; the history varies "
                 "speed and load itself ('history.speed_drift', ...).")
-        fixed[key] = _number(f"parameters.{key}", value, bounds)
+        fixed[key] = _ONE_VALUE.get(key, _number)(f"parameters.{key}", value, bounds)
     history_raw = dict(_table(raw, "history", True))
     if isinstance(history_raw.get("start"), date):  # TOML dates: keep the source JSON-safe
         history_raw["start"] = history_raw["start"].isoformat()

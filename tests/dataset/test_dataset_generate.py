@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -256,6 +257,40 @@ def test_manifest_of_a_noise_free_spec_is_strict_json(tmp_path, small_spec):
     result = generate_dataset(small_spec, out, jobs=1, resume=True)
     assert result.computed_shards == ()
     assert verify_dataset(out) == ()
+
+
+def test_a_noise_free_dataset_made_before_the_strict_manifest_resumes(tmp_path, small_spec):
+    # the digest hashed Python's JSON then (snr_db = inf as Infinity): such a dataset
+    # refused --resume once the digest hashed the strict JSON (inf as null)
+    import h5py
+
+    small_spec["dataset"].update(count=4, samples_per_shard=2)
+    small_spec["parameters"]["snr_db"] = math.inf
+    spec = load_spec(small_spec)
+    legacy = hashlib.sha256(json.dumps(spec.source, sort_keys=True, separators=(",", ":"))
+                            .encode()).hexdigest()
+    assert spec.digests == (spec.digest, legacy) and legacy != spec.digest
+    out = tmp_path / "out"
+    generate_dataset(small_spec, out, jobs=1)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest.update(spec=spec.source, spec_sha256=legacy, complete=False)  # as written then
+    del manifest["shards"]["shard-00001.h5"]  # finished after the last manifest update
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    with h5py.File(out / "shard-00001.h5", "a") as f:
+        f.attrs["spec_sha256"] = legacy
+    result = generate_dataset(small_spec, out, jobs=1, resume=True)
+    assert result.computed_shards == ()
+    assert result.reused_shards == ("shard-00000.h5", "shard-00001.h5")
+    assert json.loads((out / "manifest.json").read_text())["spec_sha256"] == spec.digest
+    assert verify_dataset(out) == ()
+
+
+def test_a_spec_of_finite_values_has_one_digest_unchanged(small_spec):
+    # the strict JSON of finite values is Python's JSON: the digest did not change
+    spec = load_spec(small_spec)
+    old = hashlib.sha256(json.dumps(spec.source, sort_keys=True, separators=(",", ":"))
+                         .encode()).hexdigest()
+    assert spec.digests == (spec.digest,) and spec.digest == old
 
 
 def test_feature_export_matches_the_diagnosis_of_each_sample(tmp_path, small_spec):

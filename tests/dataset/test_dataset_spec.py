@@ -148,6 +148,23 @@ def test_a_healthy_sample_below_one_element_pass_is_accepted():
     assert spec.samples[0].fault_type == "none"
 
 
+@pytest.mark.parametrize(("value", "ok"), [
+    (None, True), (math.inf, True), (-math.inf, False), ([10.0, None], False),
+    ({"min": 10.0, "max": math.inf}, False)])
+def test_only_one_snr_db_may_be_infinite_or_null(value, ok):
+    # null is a manifest's inf (no noise): read as inf for the one value of snr_db only;
+    # a list or range of levels stays finite, and no other key takes null
+    raw = spec_with(parameters={"snr_db": value}, dataset={"sampling": "lhs", "count": 2}
+                    if isinstance(value, dict) else None)
+    if ok:
+        assert all(s.snr_db == math.inf for s in load_spec(raw).samples)
+    else:
+        with pytest.raises(InvalidParameterError, match=r"'parameters\.snr_db"):
+            load_spec(raw)
+    with pytest.raises(InvalidParameterError, match=r"'parameters\.load_n'.*numbers"):
+        load_spec(spec_with(parameters={"load_n": None}))
+
+
 def test_missing_seed_is_named():
     with pytest.raises(InvalidParameterError, match=r"'dataset\.seed'"):
         load_spec(spec_with(drop=[("dataset", "seed")]))
