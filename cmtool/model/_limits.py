@@ -6,15 +6,13 @@ arguments at once, before numba and scipy load.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import _validation
-from .._validation import MEMORY_FRACTION, check_fs, check_positive, memory_limit
+from .._validation import check_fs, check_positive, memory_shortfall
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -23,14 +21,15 @@ from ..bearing import (
     fault_line_coefficients,
 )
 from ..exceptions import InvalidParameterError
+from ..recording import MAX_DURATION, MAX_DURATION_YEARS
 from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MEMORY_FRACTION", "MIN_ELEMENT_PASSES",
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MIN_ELEMENT_PASSES",
            "check_inputs", "check_profile_span", "check_race_speeds", "check_result_memory",
-           "check_rolling", "check_speed", "memory_limit", "memory_shortfall",
-           "minimum_sample_rate", "peak_lines", "result_bytes"]
+           "check_rolling", "check_speed", "minimum_sample_rate", "peak_lines",
+           "result_bytes"]
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
@@ -46,9 +45,10 @@ MAX_SAMPLES = 1 << 48
 #: solution no longer exists).
 MAX_NDM = 1e7
 
-#: Latest (and earliest) knot time of a speed profile [s], about 317 years: beyond any
-#: simulation (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
-MAX_PROFILE_TIME = 1e10
+#: Latest (and earliest) knot time of a speed profile [s]: the longest recording
+#: (:data:`cmtool.recording.MAX_DURATION`, about 317 years), beyond any simulation
+#: (MAX_SAMPLES at 1 MHz is 9 years) and small enough that phases stay finite.
+MAX_PROFILE_TIME = MAX_DURATION
 
 #: Fewest elements that must roll over a point of the outer raceway during one simulation
 #: (BPFO x duration; the inner raceway and the elements' own spin see more): see
@@ -141,19 +141,20 @@ def check_profile_span(speed: SpeedProfile) -> None:
     if late > MAX_PROFILE_TIME:
         raise InvalidParameterError(
             f"The speed profile has a knot at {late:.3g} s from its start; the model takes "
-            f"knots within {MAX_PROFILE_TIME:.0e} s (about 317 years).")
+            f"knots within {MAX_PROFILE_TIME:.0e} s (about {MAX_DURATION_YEARS:.0f} years).")
 
 
-def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = None
-                ) -> SpeedProfile:
+def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = None,
+                defective: bool = False) -> SpeedProfile:
     """Check a speed profile for a simulation of ``duration`` seconds; return it.
 
     It must cover ``[0, duration]`` and keep the races rolling over each other:
     the relative speed may not reach zero (the film law, the step rule and the
     pure-rolling kinematics need it; each race may pass through zero). Its knots
     must lie within :data:`MAX_PROFILE_TIME` and, with ``bearing``, its speeds
-    within :data:`MAX_NDM`, and at least :data:`MIN_ELEMENT_PASSES` elements must
-    roll over a point of the outer raceway in ``duration`` (as :func:`check_rolling`).
+    within :data:`MAX_NDM`. With ``bearing`` and ``defective`` (a defect is
+    simulated) at least :data:`MIN_ELEMENT_PASSES` elements must also roll over a
+    point of the outer raceway in ``duration`` (as :func:`check_rolling`).
     """
     if not isinstance(speed, SpeedProfile):
         raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
@@ -173,7 +174,7 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
         raise InvalidParameterError(
             f"The relative speed of the races reaches zero at t = {when:.6g} s; the model "
             "needs the elements rolling (either race alone may pass through zero).")
-    if bearing is not None:
+    if bearing is not None and defective:
         a, b = fault_line_coefficients(bearing)["bpfo"]
         phase = speed.phase_at(np.array([0.0, duration]))
         passes = abs(a * (phase[0, 1] - phase[0, 0]) + b * (phase[1, 1] - phase[1, 0]))
@@ -183,16 +184,17 @@ def check_speed(speed: Any, duration: float, bearing: BearingGeometry | None = N
 
 def _check_passes(bearing: BearingGeometry, passes: float, duration: float,
                   mean: str = "") -> None:
-    """Refuse a simulation in which fewer than :data:`MIN_ELEMENT_PASSES` elements roll by.
+    """Refuse a defect run in which fewer than :data:`MIN_ELEMENT_PASSES` elements roll by.
 
     ``passes`` counts the elements that pass one point of the outer raceway over
-    ``duration`` (BPFO times the duration: the fewest of any raceway point).
+    ``duration`` (BPFO times the duration: the fewest of any raceway point). Only
+    for a simulation with a defect: a healthy run is valid at any relative speed
+    but zero (a short run or a slow machine shows part of a compliance period).
     """
-    # Below one pass the races turn almost together: the load zone never moves on by one
-    # element spacing, a defect may never be struck (its label and fault frequency in the
-    # truth then describe nothing in the signal), and a healthy bearing shows none of its
-    # varying-compliance period. Nothing numerical fails (the run takes its usual time),
-    # so only this physical bound tells such a request apart.
+    # Below one pass the races turn almost together: a defect may never be struck (its
+    # label and fault frequency in the truth then describe nothing in the signal).
+    # Nothing numerical fails (the run takes its usual time), so only this physical
+    # bound tells such a request apart.
     if passes < MIN_ELEMENT_PASSES:
         per_hz = abs(fault_line_coefficients(bearing)["bpfo"][0])  # BPFO per Hz of rel. speed
         need_rpm = 60.0 * MIN_ELEMENT_PASSES / (per_hz * duration)
@@ -205,22 +207,24 @@ def _check_passes(bearing: BearingGeometry, passes: float, duration: float,
 
 
 def check_rolling(condition: OperatingCondition, bearing: BearingGeometry | None = None,
-                  duration: float | None = None) -> None:
+                  duration: float | None = None, defective: bool = False) -> None:
     """Refuse constant race speeds without relative speed, as :func:`check_speed` does ramps.
 
     With the races turning together (or both at rest) the elements do not roll:
     no defect is ever passed, so a faulty bearing's signal would carry a fault
     label and a fault frequency of 0 Hz; the film law and the step rule need
-    the rolling too. With ``bearing`` and ``duration`` a relative speed so small
-    that fewer than :data:`MIN_ELEMENT_PASSES` elements roll over a point of
-    the outer raceway in ``duration`` seconds is refused as well.
+    the rolling too. With ``bearing``, ``duration`` and ``defective`` (a defect
+    is simulated) a relative speed so small that fewer than
+    :data:`MIN_ELEMENT_PASSES` elements roll over a point of the outer raceway
+    in ``duration`` seconds is refused as well: the defect would never be struck.
+    A healthy run is valid at any relative speed but zero.
     """
     if condition.inner_race_hz == condition.outer_race_hz:
         raise InvalidParameterError(
             f"The relative speed of the races is zero (both turn at "
             f"{condition.inner_race_hz:.6g} Hz); the model needs the elements rolling "
             "(give the races different speeds).")
-    if bearing is not None and duration is not None:
+    if bearing is not None and duration is not None and defective:
         _check_passes(bearing, fault_frequencies(bearing, condition).bpfo * duration, duration)
 
 
@@ -270,35 +274,14 @@ def result_bytes(n_samples: float) -> float:
     return _RESULT_ROWS * 8.0 * n_samples
 
 
-def _gib(n_bytes: float) -> str:
-    return f"{n_bytes / 2**30:.3g} GiB"
-
-
-def memory_shortfall(n_samples: float) -> str | None:
-    """Say why a :func:`simulate` result of ``n_samples`` per channel would not fit, or None.
-
-    The one comparison of a simulation's memory need (:func:`result_bytes`)
-    with :func:`memory_limit`, for :func:`check_result_memory` and the dataset
-    spec (which simulates each sample whole); the text reads ``'X GiB of memory,
-    more than Y GiB (50% of this machine's Z GiB)'``.
-    """
-    need = result_bytes(n_samples)  # inf when n_samples overflowed
-    limit = memory_limit()
-    if math.isfinite(need) and (limit is None or need <= limit):
-        return None
-    memory = _validation.physical_memory()
-    where = ("any memory" if limit is None or memory is None else
-             f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
-    return f"{_gib(need)} of memory, more than {where}"
-
-
 def check_result_memory(duration: float, fs: float) -> None:
     """Refuse a :func:`simulate` whose result would not fit in memory, before allocating it.
 
-    The bound is :func:`memory_limit`; :func:`simulate_stream` (and ``cmtool
-    simulate``) hold one block at a time instead, whatever the duration.
+    The bound is :func:`cmtool._validation.memory_shortfall`'s, on
+    :func:`result_bytes`; :func:`simulate_stream` (and ``cmtool simulate``) hold
+    one block at a time instead, whatever the duration.
     """
-    shortfall = memory_shortfall(round(duration * fs))
+    shortfall = memory_shortfall(result_bytes(round(duration * fs)))
     if shortfall is not None:
         raise InvalidParameterError(
             f"Invalid value for the 'duration' parameter: {duration:g} s at {fs:g} Hz would "
@@ -339,10 +322,10 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
                 "not hold there.")
     defects = as_defects(defect, bearing)
     if speed is not None:
-        speed = check_speed(speed, duration, bearing)
+        speed = check_speed(speed, duration, bearing, defective=bool(defects))
     else:
         check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
-        check_rolling(condition, bearing, duration)
+        check_rolling(condition, bearing, duration, defective=bool(defects))
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)
     if n_out > MAX_SAMPLES:

@@ -140,6 +140,31 @@ def test_bad_values_name_their_key(dataset, parameters, match):
         load_spec(spec_with(dataset=dataset, parameters=parameters))
 
 
+def test_a_healthy_sample_below_one_element_pass_is_accepted():
+    # the element-pass bound is for a defect that would never be struck: a healthy sample
+    # is valid at any relative speed but zero, as simulate() takes it
+    spec = load_spec(spec_with(parameters={"inner_rpm": 1000, "outer_rpm": 999.9,
+                                           "fault_type": "none"}))
+    assert spec.samples[0].fault_type == "none"
+
+
+@pytest.mark.parametrize(("value", "ok"), [
+    (None, True), (math.inf, True), (-math.inf, False), ([10.0, None], False),
+    ({"min": 10.0, "max": math.inf}, False)])
+def test_only_one_snr_db_may_be_infinite_or_null(value, ok):
+    # null is a manifest's inf (no noise): read as inf for the one value of snr_db only;
+    # a list or range of levels stays finite, and no other key takes null
+    raw = spec_with(parameters={"snr_db": value}, dataset={"sampling": "lhs", "count": 2}
+                    if isinstance(value, dict) else None)
+    if ok:
+        assert all(s.snr_db == math.inf for s in load_spec(raw).samples)
+    else:
+        with pytest.raises(InvalidParameterError, match=r"'parameters\.snr_db"):
+            load_spec(raw)
+    with pytest.raises(InvalidParameterError, match=r"'parameters\.load_n'.*numbers"):
+        load_spec(spec_with(parameters={"load_n": None}))
+
+
 def test_missing_seed_is_named():
     with pytest.raises(InvalidParameterError, match=r"'dataset\.seed'"):
         load_spec(spec_with(drop=[("dataset", "seed")]))
