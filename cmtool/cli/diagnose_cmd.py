@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -120,8 +121,10 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidParameterError("--speed-profile and --inner-rpm/--outer-rpm both give "
                                         "the race speeds; give one of them.")
         profile = SpeedProfile.from_csv(args.speed_profile)
-    given = {str(Path(f).resolve()): f for f in files}  # results name files as the user did
-    plots = {str(Path(f).resolve()): plot_path_for(args.plot, f, len(files)) for f in files}
+    # results carry os.path.abspath of each file (a link's own path, as diagnose_files makes
+    # them) and are named as the user did
+    given = {os.path.abspath(f): f for f in files}
+    plots = {os.path.abspath(f): plot_path_for(args.plot, f, len(files)) for f in files}
     progress = show_progress(args) and len(files) > 1
     code = 0
     worst = State.OK

@@ -108,3 +108,32 @@ def test_a_recording_of_one_sample_is_refused_alike_in_a_file_and_in_memory(tmp_
     path = write_recording(rec, tmp_path / "one.h5")
     assert main(["diagnose", str(path), "--bearing", "nu1004", "--jobs", "1"]) == 2
     assert capsys.readouterr().err == f"cmtool diagnose: error: {path}: {message}\n"
+
+
+def test_a_link_is_named_by_its_own_path_and_gets_its_plot(files, tmp_path, capsys,
+                                                           monkeypatch):
+    # the results carry the link's absolute path, not its target's: the CLI looked up the
+    # name and the plot by the resolved path, wrote no plot and printed the absolute path
+    (tmp_path / "link.h5").symlink_to(files["outer_race"])
+    (tmp_path / "folder").symlink_to(files["outer_race"].parent, target_is_directory=True)
+    monkeypatch.chdir(tmp_path)
+    code = main(["diagnose", "link.h5", "--plot", "p.png", "--jobs", "1"])
+    out = capsys.readouterr().out
+    assert code == 0 and out.startswith("== link.h5\n")
+    assert (tmp_path / "p.png").stat().st_size > 0
+    code = main(["diagnose", "folder/outer_race.h5", "link.h5", "--plot", "q.png", "--jobs",
+                 "1", "--in-order"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert [line for line in out.splitlines() if line.startswith("== ")] == \
+        ["== folder/outer_race.h5", "== link.h5"]
+    assert (tmp_path / "q_outer_race.png").exists() and (tmp_path / "q_link.png").exists()
+
+
+def test_a_dangling_link_is_one_line_naming_the_link(tmp_path, capsys, monkeypatch):
+    (tmp_path / "dang.h5").symlink_to(tmp_path / "nowhere.h5")
+    monkeypatch.chdir(tmp_path)
+    assert main(["diagnose", "dang.h5", "--jobs", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("cmtool diagnose: error: dang.h5: ") and err.count("\n") == 1
+    assert "dangling symbolic link" in err
