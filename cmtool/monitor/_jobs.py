@@ -190,13 +190,19 @@ def _run(job: FileJob) -> dict[str, Any]:
 
 
 def _without_file(message: str, path: str) -> str:
-    """Return a reader's ``message`` without the ``'name: '`` it starts with.
+    """Return a reader's ``message`` without the file it starts with.
 
-    The result names its file (``file``), which every caller prints before the
-    error; the reader's own prefix would repeat it (``a/x.h5: x.h5: ...``).
+    A reader names its file first: ``name: ...``, ``name is ...`` or, where
+    the whole path matters (a link), ``'path' is ...``. The result names its
+    file (``file``), which every caller prints before the error; the reader's
+    own reference would repeat it (``a/x.h5: x.h5 is ...``), so it is left
+    out, with its ``is``: ``a/x.h5: not an HDF5 file.``.
     """
-    prefix = f"{Path(path).name}: "
-    return message[len(prefix):] if message.startswith(prefix) else message
+    for ref in (Path(path).name, repr(str(Path(path)))):
+        for sep in (": ", " is "):
+            if message.startswith(ref + sep):
+                return message[len(ref) + len(sep):]
+    return message
 
 
 def run_job(job: FileJob) -> dict[str, Any]:
@@ -210,7 +216,8 @@ def run_job(job: FileJob) -> dict[str, Any]:
     try:
         return _run(job)
     except RecordingLockedError as exc:
-        return {"file": job.path, "error": str(exc), "bad_input": False, "locked": True}
+        return {"file": job.path, "error": _without_file(str(exc), job.path),
+                "bad_input": False, "locked": True}
     except CmtoolError as exc:
         return {"file": job.path, "error": _without_file(str(exc), job.path), "bad_input": True}
     except OSError as exc:

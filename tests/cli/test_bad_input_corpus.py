@@ -161,7 +161,7 @@ def files(tmp_path, sample_dir):
 
 ISSUE = {
     "diagnose on a FIFO": (
-        lambda f: ["diagnose", f["fifo"]], "is a FIFO (named pipe), not a regular file"),
+        lambda f: ["diagnose", f["fifo"]], "a FIFO (named pipe), not a regular file"),
     "seed -1": (
         lambda f: ["reproduce", "--quick", "--seed", "-1", "-o", f["tmp"] / "r"],
         "a seed is an integer from 0 to 2**63 - 1"),
@@ -348,7 +348,7 @@ OWN = {
                    "--outer-rpm", "-1e308"], OK),
     # diagnose
     "diagnose a missing file": (lambda f: ["diagnose", f["tmp"] / "nope.h5"], "No such file"),
-    "diagnose a device": (lambda f: ["diagnose", "/dev/zero"], "is a device"),
+    "diagnose a device": (lambda f: ["diagnose", "/dev/zero"], "a device, not a regular file"),
     "diagnose without speeds names --inner-rpm": (
         lambda f: ["diagnose", f["nospeed"]], "--inner-rpm"),
     "diagnose --outer-rpm alone on a file without speeds": (

@@ -136,4 +136,4 @@ def test_a_dangling_link_is_one_line_naming_the_link(tmp_path, capsys, monkeypat
     assert main(["diagnose", "dang.h5", "--jobs", "1"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("cmtool diagnose: error: dang.h5: ") and err.count("\n") == 1
-    assert "dangling symbolic link" in err
+    assert "dangling symbolic link" in err and err.count("dang.h5") == 1

@@ -118,6 +118,7 @@ def test_a_file_being_written_is_skipped_and_read_next_time(history):
     assert len(out.points) == 8 and not out.errors and not out.bad_input
     (name, reason), = out.skipped.items()
     assert name == str(busy) and "locked by another process" in reason
+    assert busy.name not in reason  # the file is named once, by whoever prints the reason
     assert "corrupt" not in reason
     assert trend.to_dict()["skipped"] == {str(busy): reason}
     entries = json.loads((history / "fan-1" / INDEX_NAME).read_text())["entries"]
@@ -138,6 +139,7 @@ def test_links_are_reported_by_their_own_path(history, tmp_path):
     assert len(out.points) == 8  # the link to a file already found is that file
     (name, error), = out.errors.items()
     assert name == str(dangling) and "dangling symbolic link" in error
+    assert dangling.name not in error  # named once, by whoever prints the error
     only = collect_points([link], jobs=1, index=False)
     assert [p.file for p in only.points] == [str(link)]
 

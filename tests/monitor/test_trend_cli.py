@@ -104,7 +104,7 @@ def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
     assert code == 0
     assert "fan-1 / DE: ok" in out and "(8 recording(s)" in out
     line, = err.splitlines()
-    assert line.startswith("cmtool trend: warning: ") and busy.name in line
+    assert line.startswith("cmtool trend: warning: ") and line.count(busy.name) == 1
     assert "skipped in this run" in line and "locked by another process" in line
     assert "corrupt" not in err
     code, out, err = run(capsys, "trend", str(history / "fan-1"), *B)
