@@ -1,4 +1,8 @@
-"""Malformed recordings shared by the I/O and CLI tests."""
+"""Malformed recordings shared by the I/O and CLI tests, and a file another process locks."""
+
+import contextlib
+import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -48,3 +52,17 @@ BAD_FILES = {
                                       "pitch_diameter_m": 0.04}}, "'n_elements'"),
     "non-numeric rpm": ({"inner_race_rpm": "fast"}, "'inner_race_rpm' is not a number"),
 }
+
+
+@contextlib.contextmanager
+def held_open_for_writing(path):
+    """Hold ``path`` open with h5py in mode 'r+' in another process (HDF5 locks it)."""
+    code = ("import sys, h5py\n"
+            "f = h5py.File(sys.argv[1], 'r+')\n"
+            "print('open', flush=True)\n"
+            "sys.stdin.read()\n"
+            "f.close()\n")
+    with subprocess.Popen([sys.executable, "-c", code, str(path)], stdin=subprocess.PIPE,
+                          stdout=subprocess.PIPE, text=True) as proc:
+        assert proc.stdout.readline().strip() == "open"
+        yield  # leaving the block closes stdin: the other process closes the file and exits

@@ -137,3 +137,25 @@ def test_a_dangling_link_is_one_line_naming_the_link(tmp_path, capsys, monkeypat
     err = capsys.readouterr().err
     assert err.startswith("cmtool diagnose: error: dang.h5: ") and err.count("\n") == 1
     assert "dangling symbolic link" in err and err.count("dang.h5") == 1
+
+
+def test_a_file_locked_by_another_process_is_bad_input(files, tmp_path, capsys):
+    # the user named the file and it cannot be read now: one line, exit 2 (not 1, a bug)
+    import shutil
+
+    from badfiles import held_open_for_writing
+
+    busy = shutil.copy(files["healthy"], tmp_path / "w.h5")
+    with held_open_for_writing(busy):
+        code = main(["diagnose", str(busy), "--jobs", "1"])
+        err = capsys.readouterr().err
+        assert code == 2
+        assert err == (f"cmtool diagnose: error: {busy}: locked by another process (being "
+                       "written?); try again once that process has closed it.\n")
+        code = main(["diagnose", str(busy), str(files["outer_race"]), "--json", "--jobs", "1",
+                     "--in-order"])
+        first, second = (json.loads(line) for line in capsys.readouterr().out.splitlines())
+    assert code == 2
+    assert first["file"] == str(busy) and first["bad_input"] is True
+    assert "locked by another process" in first["error"] and "w.h5" not in first["error"]
+    assert second["fault"] == "outer_race"

@@ -88,3 +88,22 @@ def test_a_file_without_read_permission(tmp_path):
     path.chmod(0o200)
     with pytest.raises(RecordingError, match="Permission denied"):
         read_recording(path, fs=1.0)
+
+
+def test_a_file_locked_by_another_process_is_named_once(tmp_path, capsys):
+    # a reader's message names the file (a command that reads one file prints it as is);
+    # the batch commands print the file themselves and leave the reader's name out
+    from cmtool.cli import main
+    from cmtool.exceptions import RecordingLockedError
+
+    from badfiles import held_open_for_writing, write_valid_h5
+
+    path = write_valid_h5(tmp_path / "w.h5")
+    message = ("w.h5 is locked by another process (being written?); try again once that "
+               "process has closed it.")
+    with held_open_for_writing(path):
+        with pytest.raises(RecordingLockedError) as info:
+            read_recording(path)
+        assert str(info.value) == message
+        assert main(["inspect", str(path)]) == 2
+        assert capsys.readouterr().err == f"cmtool inspect: error: {message}\n"

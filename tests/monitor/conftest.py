@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import contextlib
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -59,20 +56,6 @@ def history_points(history_master):
     collected = collect_points([history_master], index=False, jobs=1)
     assert not collected.errors
     return collected.points
-
-
-@contextlib.contextmanager
-def held_open_for_writing(path: Path):
-    """Hold ``path`` open with h5py in mode 'r+' in another process (HDF5 locks it)."""
-    code = ("import sys, h5py\n"
-            "f = h5py.File(sys.argv[1], 'r+')\n"
-            "print('open', flush=True)\n"
-            "sys.stdin.read()\n"
-            "f.close()\n")
-    with subprocess.Popen([sys.executable, "-c", code, str(path)], stdin=subprocess.PIPE,
-                          stdout=subprocess.PIPE, text=True) as proc:
-        assert proc.stdout.readline().strip() == "open"
-        yield  # leaving the block closes stdin: the other process closes the file and exits
 
 
 def new_recording(folder: Path, day: int = 9) -> Path:

@@ -15,7 +15,8 @@ from cmtool.io import open_recording
 from cmtool.monitor import State, TrendConfig, assess_trends, collect_points, diagnose_files
 from cmtool.monitor._index import INDEX_NAME
 
-from .conftest import BASELINE, held_open_for_writing, new_recording
+from .conftest import BASELINE, new_recording
+from badfiles import held_open_for_writing
 
 
 def _trend(points):

@@ -13,7 +13,8 @@ import pytest
 
 from cmtool.cli import main
 
-from .conftest import BASELINE, held_open_for_writing, new_recording
+from .conftest import BASELINE, new_recording
+from badfiles import held_open_for_writing
 from cli_helpers import assert_one_line_error, run
 
 B = ["--baseline", str(BASELINE), "--jobs", "1"]
