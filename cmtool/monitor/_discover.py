@@ -38,7 +38,8 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
     Raises
     ------
     RecordingError
-        A path that does not exist, or no recording found at all.
+        A path that does not exist (a dangling link is a file, reported when
+        it is read), or no recording found at all.
     """
     out: dict[str, str] = {}  # real path -> the path found (a link's own path, not its target)
 
@@ -52,7 +53,7 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
         if path.is_dir():
             for f in _walk(path):
                 add(f)
-        elif path.exists():
+        elif path.exists() or path.is_symlink():  # a dangling link: an unreadable file
             add(path)
         else:
             raise RecordingError(f"No such file or folder: {str(path)!r}.")

@@ -185,3 +185,14 @@ def test_a_progress_that_is_not_callable_is_refused_at_the_entry(history):
     with pytest.raises(TypeError, match=r"progress must be a callable .* or None, got int"):
         collect_points([history], jobs=1, progress=5)
     assert not list(history.rglob(INDEX_NAME))  # refused before any recording was read
+
+
+def test_a_dangling_link_given_by_name_is_an_unreadable_file(history, tmp_path):
+    # it stopped the whole run with "No such file or folder"
+    dangling = tmp_path / "dang.h5"
+    dangling.symlink_to(tmp_path / "nonexistent.h5")
+    first = sorted((history / "fan-1").glob("fan-1_*.h5"))[0]
+    out = collect_points([dangling, first], jobs=1, index=False)
+    assert [p.file for p in out.points] == [str(first)] and out.bad_input
+    (name, error), = out.errors.items()
+    assert name == str(dangling) and "dangling symbolic link" in error

@@ -221,3 +221,12 @@ def test_a_folder_name_that_would_break_a_line_is_refused_in_one_line(history, c
     assert_one_line_error(code, err, "pump\\r2/a.h5: the file names no asset and its "
                                      "folder's name, 'pump\\r2', holds the control character "
                                      "U+000D")
+
+
+def test_a_dangling_link_given_by_name_is_reported_and_the_others_go_on(history, capsys):
+    dangling = history / "fan-1" / "dang.h5"
+    dangling.symlink_to(history / "nonexistent.h5")
+    code, out, err = run(capsys, "trend", str(dangling), str(history / "fan-1"), *B)
+    assert code == 2 and "fan-1 / DE: ok" in out
+    line, = [e for e in err.splitlines() if "dang.h5" in e]
+    assert line.count("dang.h5") == 1 and "dangling symbolic link" in line
