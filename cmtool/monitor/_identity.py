@@ -9,6 +9,7 @@ This module is the one place of the monitor that reads them.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -55,7 +56,8 @@ def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
         Anything with ``asset``, ``measurement_point`` and ``start_time``.
     path : str or Path, optional
         Its file; the folder name is the asset when the file names none
-        (the usual layout of one folder per machine).
+        (the usual layout of one folder per machine). For a symbolic link,
+        the folder holding the link, not its target's.
 
     Returns
     -------
@@ -80,7 +82,8 @@ def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
     point = _text(getattr(recording, "measurement_point", None))
     from_file = not asset
     if from_file:
-        asset = Path(path).resolve().parent.name if path is not None else "unknown"
+        # the folder the file is found in: a link's own, as the file is reported by its path
+        asset = Path(os.path.abspath(path)).parent.name if path is not None else "unknown"
         # a name goes into CSV rows and one-line summaries, which a line break would split
         bad = control_character(asset)
         if bad is not None:

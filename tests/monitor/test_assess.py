@@ -225,6 +225,12 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
         ident = identity_of(handle, path)
     assert (ident.asset, ident.measurement_point, ident.start_time) == ("press-7", "", None)
     assert ident.asset_from_file
+    # a link stands for a file of its own folder: it is reported by its own path
+    (tmp_path / "pump-2").mkdir()
+    link = tmp_path / "pump-2" / "r.h5"
+    link.symlink_to(path)
+    with open_recording(link) as handle:
+        assert identity_of(handle, link).asset == "pump-2"
     # a folder name that would split a CSV row or a summary line does not stand in
     odd = tmp_path / "press\r8"
     odd.mkdir()
