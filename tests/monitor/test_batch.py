@@ -15,7 +15,8 @@ from cmtool.io import open_recording
 from cmtool.monitor import State, TrendConfig, assess_trends, collect_points, diagnose_files
 from cmtool.monitor._index import INDEX_NAME
 
-from .conftest import BASELINE, held_open_for_writing, new_recording
+from .conftest import BASELINE, new_recording
+from badfiles import held_open_for_writing
 
 
 def _trend(points):
@@ -118,6 +119,7 @@ def test_a_file_being_written_is_skipped_and_read_next_time(history):
     assert len(out.points) == 8 and not out.errors and not out.bad_input
     (name, reason), = out.skipped.items()
     assert name == str(busy) and "locked by another process" in reason
+    assert busy.name not in reason  # the file is named once, by whoever prints the reason
     assert "corrupt" not in reason
     assert trend.to_dict()["skipped"] == {str(busy): reason}
     entries = json.loads((history / "fan-1" / INDEX_NAME).read_text())["entries"]
@@ -138,6 +140,7 @@ def test_links_are_reported_by_their_own_path(history, tmp_path):
     assert len(out.points) == 8  # the link to a file already found is that file
     (name, error), = out.errors.items()
     assert name == str(dangling) and "dangling symbolic link" in error
+    assert dangling.name not in error  # named once, by whoever prints the error
     only = collect_points([link], jobs=1, index=False)
     assert [p.file for p in only.points] == [str(link)]
 
@@ -182,3 +185,14 @@ def test_a_progress_that_is_not_callable_is_refused_at_the_entry(history):
     with pytest.raises(TypeError, match=r"progress must be a callable .* or None, got int"):
         collect_points([history], jobs=1, progress=5)
     assert not list(history.rglob(INDEX_NAME))  # refused before any recording was read
+
+
+def test_a_dangling_link_given_by_name_is_an_unreadable_file(history, tmp_path):
+    # it stopped the whole run with "No such file or folder"
+    dangling = tmp_path / "dang.h5"
+    dangling.symlink_to(tmp_path / "nonexistent.h5")
+    first = sorted((history / "fan-1").glob("fan-1_*.h5"))[0]
+    out = collect_points([dangling, first], jobs=1, index=False)
+    assert [p.file for p in out.points] == [str(first)] and out.bad_input
+    (name, error), = out.errors.items()
+    assert name == str(dangling) and "dangling symbolic link" in error

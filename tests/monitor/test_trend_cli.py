@@ -13,7 +13,8 @@ import pytest
 
 from cmtool.cli import main
 
-from .conftest import BASELINE, held_open_for_writing, new_recording
+from .conftest import BASELINE, new_recording
+from badfiles import held_open_for_writing
 from cli_helpers import assert_one_line_error, run
 
 B = ["--baseline", str(BASELINE), "--jobs", "1"]
@@ -104,7 +105,7 @@ def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
     assert code == 0
     assert "fan-1 / DE: ok" in out and "(8 recording(s)" in out
     line, = err.splitlines()
-    assert line.startswith("cmtool trend: warning: ") and busy.name in line
+    assert line.startswith("cmtool trend: warning: ") and line.count(busy.name) == 1
     assert "skipped in this run" in line and "locked by another process" in line
     assert "corrupt" not in err
     code, out, err = run(capsys, "trend", str(history / "fan-1"), *B)
@@ -220,3 +221,12 @@ def test_a_folder_name_that_would_break_a_line_is_refused_in_one_line(history, c
     assert_one_line_error(code, err, "pump\\r2/a.h5: the file names no asset and its "
                                      "folder's name, 'pump\\r2', holds the control character "
                                      "U+000D")
+
+
+def test_a_dangling_link_given_by_name_is_reported_and_the_others_go_on(history, capsys):
+    dangling = history / "fan-1" / "dang.h5"
+    dangling.symlink_to(history / "nonexistent.h5")
+    code, out, err = run(capsys, "trend", str(dangling), str(history / "fan-1"), *B)
+    assert code == 2 and "fan-1 / DE: ok" in out
+    line, = [e for e in err.splitlines() if "dang.h5" in e]
+    assert line.count("dang.h5") == 1 and "dangling symbolic link" in line
