@@ -85,8 +85,9 @@ from ._spectra import demodulation_bands
 
 # The inverse transforms here go through numpy's FFT, which keeps its own plans: through
 # scipy's, their 20 or so short lengths would push the band spectra's long plans out of
-# scipy's 16-entry cache before the next call (about a tenth of a diagnosis to make again).
-# numpy and scipy share the pocketfft algorithm.
+# scipy's 16-entry cache before the next call (made again: 3 % of a diagnosis's
+# instructions). numpy and scipy share the pocketfft algorithm (numpy >= 2.0 keeps single
+# precision).
 _ifft = np.fft.ifft
 
 __all__ = ["WidthEstimate", "contact_speed", "delay_for_width", "estimate_width",
