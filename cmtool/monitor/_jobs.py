@@ -190,19 +190,23 @@ def _run(job: FileJob) -> dict[str, Any]:
 
 
 def _without_file(message: str, path: str) -> str:
-    """Return a reader's ``message`` without the file it starts with.
+    """Return a reader's ``message`` without the file it names.
 
     A reader names its file first: ``name: ...``, ``name is ...`` or, where
-    the whole path matters (a link), ``'path' is ...``. The result names its
-    file (``file``), which every caller prints before the error; the reader's
-    own reference would repeat it (``a/x.h5: x.h5 is ...``), so it is left
-    out, with its ``is``: ``a/x.h5: not an HDF5 file.``.
+    the whole path matters (a link), ``'path' is ...``; the checks made before
+    a file is opened quote its path inside the sentence instead (``No such
+    file: 'path'.``, ``Cannot read 'path': ...``). The result names its file
+    (``file``), which every caller prints before the error; the reader's own
+    reference would repeat it (``a/x.h5: x.h5 is ...``) and, the job's path
+    being absolute, show a path the caller never gave, so it is left out,
+    with its ``is``: ``a/x.h5: not an HDF5 file.``, ``a/x.h5: No such file.``.
     """
-    for ref in (Path(path).name, repr(str(Path(path)))):
+    quoted = repr(str(Path(path)))
+    for ref in (Path(path).name, quoted):
         for sep in (": ", " is "):
             if message.startswith(ref + sep):
                 return message[len(ref) + len(sep):]
-    return message
+    return message.replace(f": {quoted}", "").replace(f" {quoted}", "")
 
 
 def run_job(job: FileJob) -> dict[str, Any]:
@@ -222,7 +226,8 @@ def run_job(job: FileJob) -> dict[str, Any]:
     except CmtoolError as exc:
         return {"file": job.path, "error": _without_file(str(exc), job.path), "bad_input": True}
     except OSError as exc:
-        return {"file": job.path, "error": f"cannot read: {exc}", "bad_input": True}
+        return {"file": job.path, "error": _without_file(f"cannot read: {exc}", job.path),
+                "bad_input": True}
     except Exception as exc:  # reported per file; the other files go on
         logger.debug("job %s failed", job.path, exc_info=True)
         return {"file": job.path, "error": f"{type(exc).__name__}: {exc}", "bad_input": False}

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
 
 import numpy as np
 import pytest
@@ -91,6 +93,42 @@ def test_a_file_error_names_the_file_once(tmp_path, capsys):
     assert main(["diagnose", str(path), "--json", "--jobs", "1"]) == 2
     assert json.loads(capsys.readouterr().out)["error"] == \
         "'/data' must be float32 or float64, not bool."
+
+
+@pytest.mark.parametrize("case", ["missing", "unreadable", "io_error"])
+def test_a_file_named_inside_the_message_is_named_once_as_typed(files, tmp_path, capsys,
+                                                                 monkeypatch, case):
+    # the reader names the absolute path the job was given inside its sentence ("No such
+    # file: '/abs/nope.h5'.", "Cannot read '/abs/r.h5': ...", an OSError's "...: '/abs/r.h5'"),
+    # after the name as typed
+    import cmtool.io
+    import cmtool.io._files
+
+    shutil.copy(files["healthy"], tmp_path / "r.h5")
+    monkeypatch.chdir(tmp_path)
+    if case == "missing":
+        name, reason = "nope.h5", "No such file."
+    elif case == "io_error":
+        name, reason = "r.h5", "cannot read: [Errno 5] Input/output error"
+
+        def fail(path):
+            raise OSError(5, "Input/output error", path)
+
+        monkeypatch.setattr(cmtool.io, "detect_format", fail)
+    else:
+        name, reason = "r.h5", "Cannot read: Permission denied."
+        real_open = os.open
+
+        def deny(p, flags, *args):
+            if os.path.basename(os.fspath(p)) == name:
+                raise PermissionError(13, "Permission denied")
+            return real_open(p, flags, *args)
+
+        monkeypatch.setattr(cmtool.io._files.os, "open", deny)
+    assert main(["diagnose", name, "--jobs", "1"]) == 2
+    assert capsys.readouterr().err == f"cmtool diagnose: error: {name}: {reason}\n"
+    assert main(["diagnose", name, "--json", "--jobs", "1"]) == 2
+    assert json.loads(capsys.readouterr().out)["error"] == reason
 
 
 def test_a_recording_of_one_sample_is_refused_alike_in_a_file_and_in_memory(tmp_path, capsys):
