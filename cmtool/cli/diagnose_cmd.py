@@ -137,9 +137,11 @@ def run(args: argparse.Namespace) -> int:
         for out in _bar(batch, len(files), progress):
             path = out["file"]
             if "error" in out:
-                code = max(code, 2 if out["bad_input"] else 1)
-                out = {"file": given.get(path, path), "error": out["error"],
-                       "bad_input": out["bad_input"]}
+                # a locked file cannot be read now: bad input to whoever named it (exit 2)
+                bad = out["bad_input"] or out.get("locked", False)
+                code = max(code, 2 if bad else 1)
+                out = {"file": given.get(path, path), "error": out["error"], "bad_input": bad,
+                       **({"locked": True} if out.get("locked") else {})}
                 _print(out, args.json)
                 continue
             _write_plot(out, plots.get(path), args.overwrite)

@@ -116,8 +116,9 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     BatchRun
         Iterable of dicts with ``file`` and the parts asked for, or ``error``
         and ``bad_input`` for a file that failed (the others go on); a file
-        locked by another process (being written) is bad input and has
-        ``locked`` True as well. The engine is started before this returns.
+        locked by another process (being written) is not bad input: it has
+        ``locked`` True and ``bad_input`` False (try it again later). The
+        engine is started before this returns.
 
     Raises
     ------

@@ -215,14 +215,14 @@ def run_job(job: FileJob) -> dict[str, Any]:
     ``bad_input`` is True for a cmtool error (bad file, missing speeds, ...) or
     an unreadable file, and False for anything else (a bug, reported with its
     type). A file locked by another process (being written) cannot be read
-    now: it is bad input to whoever named it (``diagnose``), and it also has
-    ``locked`` True, so that a trend skips it in this run instead.
+    now but is not bad: it has ``locked`` True and ``bad_input`` False, so that
+    a trend skips it in this run and a caller can try it again later.
     """
     try:
         return _run(job)
     except RecordingLockedError as exc:
         return {"file": job.path, "error": _without_file(str(exc), job.path),
-                "bad_input": True, "locked": True}
+                "bad_input": False, "locked": True}
     except CmtoolError as exc:
         return {"file": job.path, "error": _without_file(str(exc), job.path), "bad_input": True}
     except OSError as exc:

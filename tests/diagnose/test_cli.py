@@ -194,6 +194,6 @@ def test_a_file_locked_by_another_process_is_bad_input(files, tmp_path, capsys):
                      "--in-order"])
         first, second = (json.loads(line) for line in capsys.readouterr().out.splitlines())
     assert code == 2
-    assert first["file"] == str(busy) and first["bad_input"] is True
+    assert first["file"] == str(busy) and first["bad_input"] is True and first["locked"] is True
     assert "locked by another process" in first["error"] and "w.h5" not in first["error"]
     assert second["fault"] == "outer_race"

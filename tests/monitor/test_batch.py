@@ -129,6 +129,18 @@ def test_a_file_being_written_is_skipped_and_read_next_time(history):
     assert len(again.points) == 9
 
 
+def test_a_locked_file_is_not_bad_input_to_diagnose_files(history):
+    # locked = being written: a transient condition a service retries, not a bad file
+    busy = new_recording(history / "fan-1")
+    good = sorted((history / "fan-1").glob("*.h5"))[0]
+    with held_open_for_writing(busy):
+        with diagnose_files([busy, good], jobs=1, ordered=True) as run:
+            locked, other = run
+    assert locked["file"] == str(busy) and "locked by another process" in locked["error"]
+    assert locked["locked"] is True and locked["bad_input"] is False
+    assert "error" not in other and "locked" not in other
+
+
 def test_links_are_reported_by_their_own_path(history, tmp_path):
     folder = history / "fan-1"
     dangling = folder / "dangling.h5"
