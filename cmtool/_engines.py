@@ -20,8 +20,10 @@ import importlib.util
 import logging
 import multiprocessing
 import os
+import pickle
 import re
 import socket
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -72,14 +74,46 @@ def run_serial(fn: Callable[[Any], Any], jobs: Sequence[Any]) -> _SerialRun:
     return _SerialRun(fn, jobs)
 
 
-def _init_worker(parent: int, interval: float, modules: Sequence[str]) -> None:
-    """Worker initializer: import ``modules`` now, and leave as soon as the driver is gone.
+def _stderr_logging() -> tuple[int, tuple[logging.Formatter | None, ...]]:
+    """Return the level of the ``cmtool`` logger and the formatters of its handlers on stderr.
+
+    A forked worker inherits them; a spawned one starts without them (its
+    warnings would go nowhere: the package's logger has only a NullHandler), so
+    the initializer installs them there. Only stderr handlers are copied (the
+    workers share the driver's stderr, not its files), and only formatters
+    that pickle (the CLI's, which escapes control characters, does).
+    """
+    logger = logging.getLogger("cmtool")
+    formatters = []
+    for handler in logger.handlers:
+        if type(handler) is logging.StreamHandler and handler.stream is sys.stderr:
+            try:
+                pickle.dumps(handler.formatter)
+            except Exception:  # a formatter of the caller's that cannot travel: left out
+                continue
+            formatters.append(handler.formatter)
+    return logger.level, tuple(formatters)
+
+
+def _init_worker(parent: int, interval: float, modules: Sequence[str],
+                 log: tuple[int, tuple[logging.Formatter | None, ...]]) -> None:
+    """Worker initializer: log as the driver, import ``modules``, leave once the driver is gone.
 
     A driver killed with SIGKILL cannot stop its pool; without the watch an
     idle worker would wait for work forever and a busy one would finish its
     job. Importing up front keeps the start-up (numpy, scipy, numba: about a
-    second) out of the first job's time.
+    second) out of the first job's time. ``log`` is :func:`_stderr_logging` of
+    the driver, installed where the worker has no handler of its own (spawned).
     """
+    level, formatters = log
+    logger = logging.getLogger("cmtool")
+    logger.setLevel(level)
+    if not any(type(h) is logging.StreamHandler for h in logger.handlers):
+        for formatter in formatters:
+            handler = logging.StreamHandler(sys.stderr)
+            handler.setFormatter(formatter)
+            logger.addHandler(handler)
+
     def watch() -> None:
         while os.getppid() == parent:
             time.sleep(interval)
@@ -118,7 +152,8 @@ def run_local(fn: Callable[[Any], Any], jobs: Sequence[Any], n_workers: int, *,
     pool = cf.ProcessPoolExecutor(max_workers=n_workers,
                                   mp_context=multiprocessing.get_context(method),
                                   initializer=_init_worker,
-                                  initargs=(os.getpid(), 0.2, tuple(preload)))
+                                  initargs=(os.getpid(), 0.2, tuple(preload),
+                                            _stderr_logging()))
     try:
         futures = [pool.submit(fn, job) for job in jobs]
     except BaseException:
