@@ -79,7 +79,9 @@ def _print(out: dict[str, Any], as_json: bool) -> None:
         print(one_line(f"cmtool diagnose: error: {out['file']}: {out['error']}"), file=sys.stderr,
               flush=True)
     else:
-        print(f"== {out['file']}\n{out['summary']}\n", flush=True)
+        # a file or channel name may hold control characters: each line stays one line
+        lines = [f"== {out['file']}", *out["summary"].splitlines()]
+        print("\n".join(one_line(line) for line in lines) + "\n", flush=True)
 
 
 def _write_plot(out: dict[str, Any], path: str | None, overwrite: bool) -> None:

@@ -197,3 +197,14 @@ def test_a_file_locked_by_another_process_is_bad_input(files, tmp_path, capsys):
     assert first["file"] == str(busy) and first["bad_input"] is True and first["locked"] is True
     assert "locked by another process" in first["error"] and "w.h5" not in first["error"]
     assert second["fault"] == "outer_race"
+
+
+def test_the_summary_escapes_control_characters_of_the_file_name(files, tmp_path, capsys):
+    odd = tmp_path / "pump\x1b[2J\nfake.h5"
+    shutil.copy(files["outer_race"], odd)
+    assert main(["diagnose", str(odd), "--jobs", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out
+    head = out.splitlines()[0]
+    assert head.startswith("== ") and head.endswith(r"pump\x1b[2J\nfake.h5")
+    assert "Verdict: outer_race" in out
