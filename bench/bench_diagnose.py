@@ -73,7 +73,8 @@ def _robust_case(args) -> tables.Outcome:
     res, dt = tables.timed(diagnose, rec, config=DiagnosisConfig(preprocess=preprocess))
     return tables.Outcome(
         key={"generator": case.generator, "rotation": case.rotation, "length": case.length,
-             "snr": tables.snr_bin(robustness.chain(case).snr_db), "seed": case.seed},
+             "snr": tables.snr_bin(robustness.chain(case).snr_db), "seed": case.seed,
+             "load_zone": robustness.load_zone_side(case)},
         truth=case.fault, cmtool=str(res.fault), baseline=baseline.textbook_diagnose(rec),
         width_true_mm=case.width_mm or None, width_mm=res.severity.defect_width_mm,
         width_sigma_mm=res.severity.width_uncertainty_mm, seconds=dt)
@@ -99,6 +100,13 @@ def bench_robustness(generators, per_cell: int, dev: bool) -> None:
                           ("class", lambda o: o.truth),
                           ("rotation, length", lambda o: (o.key["rotation"], o.key["length"]))):
             print(tables.grouped(outs, by, title), end="\n\n")
+        zoned = [o for o in outs if o.key["load_zone"] is not None]
+        if zoned:
+            # a defect on a stationary outer race outside the load zone is never struck under
+            # load: what each method makes of those, beside the ones inside
+            print(tables.grouped(zoned, lambda o: o.key["load_zone"],
+                                 "stationary outer race, outer-race defect, static load zone"),
+                  end="\n\n")
         print("cmtool:\n" + tables.confusion(outs) + "\n\ntextbook:\n"
               + tables.confusion(outs, "baseline") + "\n")
         print(tables.width_summary(outs))

@@ -22,6 +22,11 @@ else: not by any test, calibration or tuning. Development looked only at
 
 Every recording is what a measured file holds: one channel named ``acc0``,
 no metadata, no processing history, no truth.
+
+:func:`load_zone_side` tells, for the model's outer-race defects on a
+stationary outer race, whether the defect lies in the static load zone: one
+outside it is never struck by a loaded element, and the benchmark prints
+those cases apart.
 """
 
 from __future__ import annotations
@@ -90,21 +95,22 @@ def cases(generator: str, per_cell: int, *, dev: bool = False) -> list[Case]:
     return out
 
 
+def _chain_draws(case: Case) -> tuple[MeasurementChain, np.random.Generator]:
+    # the chain is drawn first; what a generator draws next comes from the same stream
+    g = np.random.default_rng(case.seed + 1)
+    return MeasurementChain.random(g, case.fs), g
+
+
 def recording(case: Case):
     """The measured recording of a case (and nothing the measurement would not have)."""
     bearing = get_bearing(case.bearing)
     cond = OperatingCondition.from_rpm(case.inner_rpm, case.outer_rpm, radial_load=case.load_n)
-    g = np.random.default_rng(case.seed + 1)
-    chain = MeasurementChain.random(g, case.fs)
+    chain, g = _chain_draws(case)
     if case.generator == "model":
-        from cmtool.model import LocalizedDefect, ModelParameters, simulate
+        from cmtool.model import simulate
 
-        defect = (None if case.fault == "healthy" else
-                  LocalizedDefect(location=case.fault, width=case.width_mm * 1e-3,
-                                  position=float(g.uniform(0, 2 * math.pi))))
-        params = ModelParameters(slip=case.slip, transfer_path=False, snr_db=None)
-        sim = simulate(bearing, cond, defect, duration=case.length, fs=case.fs, params=params,
-                       rng=case.seed + 2)
+        sim = simulate(bearing, cond, _defect(case, g), duration=case.length, fs=case.fs,
+                       params=_model_params(case), rng=case.seed + 2)
         source = np.asarray(sim.casing_acceleration[0], dtype=np.float64)
     else:
         source = impulse_signal(bearing, cond, case.fault, fs=case.fs, duration=case.length,
@@ -117,4 +123,48 @@ def recording(case: Case):
 
 def chain(case: Case) -> MeasurementChain:
     """The measurement chain of a case (the one :func:`recording` draws)."""
-    return MeasurementChain.random(np.random.default_rng(case.seed + 1), case.fs)
+    return _chain_draws(case)[0]
+
+
+def _model_params(case: Case):
+    from cmtool.model import ModelParameters
+
+    return ModelParameters(slip=case.slip, transfer_path=False, snr_db=None)
+
+
+def _defect(case: Case, g: np.random.Generator):
+    from cmtool.model import LocalizedDefect
+
+    return (None if case.fault == "healthy" else
+            LocalizedDefect(location=case.fault, width=case.width_mm * 1e-3,
+                            position=float(g.uniform(0, 2 * math.pi))))
+
+
+def load_zone_side(case: Case) -> str | None:
+    """Whether a model case's outer-race defect on a stationary outer race is ever loaded.
+
+    Such a defect stays where it was drawn; an element strikes it under load
+    only inside the static load zone, ``|theta| < psi`` from the load. ``psi``
+    follows from the two most loaded elements of the static solution and the
+    Hertz law (``Q ~ (u cos theta - e)^n``). Returns ``'inside'`` when any part
+    of the defect lies in the zone, ``'outside'`` when none does, None for
+    every other case (a defect that turns passes through the zone).
+    """
+    if (case.generator != "model" or case.fault != "outer_race"
+            or case.rotation != "stationary_outer"):
+        return None
+    from cmtool.model import static_load_distribution
+
+    bearing = get_bearing(case.bearing)
+    defect = _defect(case, _chain_draws(case)[1])
+    params = _model_params(case)
+    cond = OperatingCondition.from_rpm(case.inner_rpm, case.outer_rpm, radial_load=case.load_n)
+    st = static_load_distribution(bearing, cond, params=params)
+    rel = np.angle(np.exp(1j * (st.element_angles - params.load_angle)))
+    j0, j1 = np.argsort(st.element_loads)[::-1][:2]
+    rho = (st.element_loads[j1] / st.element_loads[j0]) ** (1.0 / bearing.hertz_exponent)
+    c0, c1 = math.cos(rel[j0]), math.cos(rel[j1])
+    psi = math.acos(float(np.clip((c1 - rho * c0) / (1.0 - rho), -1.0, 1.0)))
+    span = defect.position + np.linspace(0.0, defect.angular_width(bearing), 16)
+    inside = np.abs(np.angle(np.exp(1j * (span - params.load_angle)))) < psi
+    return "inside" if inside.any() else "outside"
