@@ -246,7 +246,7 @@ class BearingGeometry:
         else:
             refuse_special_file(path, "bearing file")
             try:
-                values = json.loads(path.read_text(encoding="utf-8"))
+                values = json.loads(path.read_text(encoding="utf-8-sig"))
             except OSError as exc:
                 raise InvalidParameterError(
                     f"Cannot read bearing file {str(path)!r}: {exc.strerror}.") from None

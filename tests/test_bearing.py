@@ -168,3 +168,12 @@ def test_a_bearing_that_is_no_name_file_or_geometry_is_refused(value):
     with pytest.raises(InvalidParameterError, match="A bearing is a catalogue name, a geometry "
                                                     "file or a BearingGeometry, not"):
         get_bearing(value)
+
+
+def test_a_json_bearing_file_may_start_with_a_byte_order_mark_as_a_toml_one_may(tmp_path):
+    b = get_bearing("skf-6205")
+    js, toml = tmp_path / "b.json", tmp_path / "b.toml"
+    js.write_text(json.dumps(b.to_dict()), encoding="utf-8-sig")
+    toml.write_text("designation = 'skf-6205'\n", encoding="utf-8-sig")
+    assert get_bearing(js) == b
+    assert get_bearing(toml) == b
