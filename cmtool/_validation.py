@@ -8,6 +8,7 @@ Messages follow one template so that users learn to read them once::
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import tomllib
@@ -30,6 +31,8 @@ __all__ = [
     "check_rng",
     "MEMORY_FRACTION",
     "invalid",
+    "loads_json",
+    "MAX_NESTING",
     "memory_limit",
     "memory_shortfall",
     "physical_memory",
@@ -217,20 +220,66 @@ def refuse_special_file(path: Path, what: str) -> None:
                                     "(a FIFO, socket or device).")
 
 
+MAX_NESTING = 100
+"""Deepest nesting of arrays and tables that a JSON or TOML file read by cmtool may hold.
+
+Nothing cmtool reads needs more than a handful of levels; the bound keeps a hostile
+file from exhausting the parser's (or a later writer's) recursion.
+"""
+
+
+def _too_deep(value: Any) -> bool:
+    """Whether ``value`` nests lists/dicts more than :data:`MAX_NESTING` levels (no recursion)."""
+    stack = [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        children = (item.values() if isinstance(item, dict) else item
+                    if isinstance(item, list) else ())
+        for child in children:
+            if isinstance(child, dict | list):
+                if depth + 1 > MAX_NESTING:
+                    return True
+                stack.append((child, depth + 1))
+    return False
+
+
+def _parse(loads: Any, text: str) -> Any:
+    """``loads(text)``, with too deep nesting and exhausted memory raised as ValueError."""
+    try:
+        value = loads(text)
+    except RecursionError:
+        raise ValueError(f"nested more than {MAX_NESTING} levels deep") from None
+    except MemoryError:
+        raise ValueError("too large to parse in memory") from None
+    if isinstance(value, dict | list) and _too_deep(value):
+        raise ValueError(f"nested more than {MAX_NESTING} levels deep")
+    return value
+
+
+def loads_json(text: str) -> Any:
+    """``json.loads`` that refuses what would exhaust recursion or memory.
+
+    Every error is a ``ValueError`` (a syntax error a ``json.JSONDecodeError``), so a
+    caller's handling of a malformed file covers a too deeply nested one as well.
+    """
+    return _parse(json.loads, text)
+
+
 def read_toml(path: str | Path, what: str) -> dict[str, Any]:
     """Read the TOML file ``path``; ``what`` names it in the one-line errors.
 
     Raises
     ------
     InvalidParameterError
-        If the file cannot be read or is not valid TOML.
+        If the file cannot be read or is not valid TOML (also: nested more than
+        :data:`MAX_NESTING` levels deep).
     """
     path = Path(path)
     refuse_special_file(path, what)
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8-sig"))
+        return _parse(tomllib.loads, path.read_text(encoding="utf-8-sig"))
     except OSError as exc:
         raise InvalidParameterError(f"Cannot read {what} {str(path)!r}: {exc.strerror}.") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except ValueError as exc:  # TOMLDecodeError, UnicodeDecodeError, too deep
         raise InvalidParameterError(f"{what.capitalize()} {str(path)!r} is not valid TOML: {exc}") \
             from None

@@ -18,7 +18,6 @@ machine with a stationary outer race. With ``r = (d / D) cos(alpha)``:
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -35,6 +34,7 @@ from ._validation import (
     check_int,
     check_option,
     check_positive,
+    loads_json,
     read_toml,
     refuse_special_file,
 )
@@ -246,7 +246,7 @@ class BearingGeometry:
         else:
             refuse_special_file(path, "bearing file")
             try:
-                values = json.loads(path.read_text(encoding="utf-8-sig"))
+                values = loads_json(path.read_text(encoding="utf-8-sig"))
             except OSError as exc:
                 raise InvalidParameterError(
                     f"Cannot read bearing file {str(path)!r}: {exc.strerror}.") from None

@@ -18,7 +18,6 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import json
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +29,7 @@ import numpy as np
 
 from .._atomic import atomic_output, raise_if_interrupted
 from .._json import strict_json
-from .._validation import check_option
+from .._validation import check_option, loads_json
 from ..exceptions import RecordingError
 from ._spec import Sample
 
@@ -256,8 +255,8 @@ def read_shard(path: str | Path, *, signals: bool = True) -> Shard:
 
 
 def read_json(path: Path) -> dict[str, Any]:
-    """Read a JSON file that this package wrote."""
-    return json.loads(path.read_text(encoding="utf-8"))
+    """Read a JSON file that this package wrote (a damaged one raises ValueError)."""
+    return loads_json(path.read_text(encoding="utf-8"))
 
 
 def json_bytes(value: Any) -> bytes:

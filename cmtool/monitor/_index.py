@@ -19,6 +19,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .._validation import loads_json
 from ..exceptions import CmtoolError
 from ._output import write_bytes_atomic
 from ._point import RecordingPoint
@@ -61,7 +62,7 @@ class TrendIndex:
 
     def _load(self) -> None:
         try:
-            raw = json.loads(self.path.read_text(encoding="utf-8"))
+            raw = loads_json(self.path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             return
         except (OSError, ValueError) as exc:

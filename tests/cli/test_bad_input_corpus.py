@@ -120,6 +120,10 @@ def files(tmp_path, sample_dir):
                                  '"pitch_diameter_m": 0.04}')
     f["bearing_bin"] = tmp_path / "bearing.toml"
     f["bearing_bin"].write_bytes(b"\xff\xfe\x00garbage")
+    f["toml_deep"] = tmp_path / "deep.toml"  # valid TOML, too deep for the parser
+    f["toml_deep"].write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
+    f["json_deep"] = tmp_path / "deep.json"
+    f["json_deep"].write_text("[" * 100000)
     f["config_unknown"] = tmp_path / "config.toml"
     f["config_unknown"].write_text("no_such_key = 3\n")
     f["spec_huge"] = tmp_path / "huge.toml"
@@ -338,6 +342,12 @@ OWN = {
     "frequencies of a binary bearing file": (
         lambda f: ["frequencies", "--bearing", f["bearing_bin"], "--inner-rpm", "1"],
         "is not valid TOML"),
+    "frequencies of a deeply nested bearing TOML": (
+        lambda f: ["frequencies", "--bearing", f["toml_deep"], "--inner-rpm", "1"],
+        "is not valid TOML: nested more than 100 levels deep"),
+    "frequencies of a deeply nested bearing JSON": (
+        lambda f: ["frequencies", "--bearing", f["json_deep"], "--inner-rpm", "1"],
+        "is not valid JSON: nested more than 100 levels deep"),
     "frequencies of an impossible bearing": (
         lambda f: ["frequencies", "--bearing", f["bearing_json"], "--inner-rpm", "1"],
         "element_diameter"),
@@ -372,6 +382,12 @@ OWN = {
                                "not a regular file"),
     "diagnose a bad config": (lambda f: ["diagnose", f["rec"], "--config", f["toml_bad"]],
                               "is not valid TOML"),
+    "diagnose a deeply nested config": (
+        lambda f: ["diagnose", f["rec"], "--config", f["toml_deep"]],
+        "is not valid TOML: nested more than 100 levels deep"),
+    "trend with deeply nested levels": (
+        lambda f: ["trend", f["rec"], "--levels", f["toml_deep"]],
+        "is not valid TOML: nested more than 100 levels deep"),
     "diagnose an unknown config key": (
         lambda f: ["diagnose", f["rec"], "--config", f["config_unknown"]], "no_such_key"),
     "diagnose an unknown bearing": (lambda f: ["diagnose", f["rec"], "--bearing", "nx42"],
@@ -396,6 +412,9 @@ OWN = {
                                "not a regular file"),
     "dataset of a bad spec": (lambda f: ["dataset", f["toml_bad"], "-o", f["tmp"] / "ds"],
                               "is not valid TOML"),
+    "dataset of a deeply nested spec": (
+        lambda f: ["dataset", f["toml_deep"], "-o", f["tmp"] / "ds"],
+        "is not valid TOML: nested more than 100 levels deep"),
     "dataset with an unknown key": (lambda f: ["dataset", f["spec_unknown"], "-o",
                                                f["tmp"] / "ds"], "colour"),
     "dataset without a seed": (lambda f: ["dataset", f["spec_noseed"], "-o", f["tmp"] / "ds"],

@@ -179,6 +179,17 @@ def test_resume_refuses_another_spec(reference, tmp_path, small_spec):
         generate_dataset(small_spec, out, jobs=1)
 
 
+def test_a_too_deeply_nested_manifest_is_a_bad_manifest(reference, tmp_path):
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    (out / "manifest.json").write_text("[" * 100000)
+    with pytest.raises(InvalidParameterError, match="Cannot read the manifest of .*nested "
+                                                    "more than 100 levels deep"):
+        generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+    assert verify_dataset(out) == ("cannot read manifest.json: nested more than 100 levels "
+                                   "deep",)
+
+
 def test_refuses_a_folder_that_holds_something_else(tmp_path, small_spec):
     (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(InvalidParameterError, match="not empty and holds no dataset manifest"):

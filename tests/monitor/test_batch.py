@@ -88,6 +88,15 @@ def test_a_corrupt_index_is_ignored_and_rewritten(history, caplog):
     assert json.loads((history / "fan-1" / INDEX_NAME).read_text())["entries"]
 
 
+@pytest.mark.parametrize("text", ["[" * 100000, "[" * 500 + "]" * 500])
+def test_a_too_deeply_nested_index_is_ignored_and_rewritten(history, caplog, text):
+    (history / "fan-1" / INDEX_NAME).write_text(text)
+    with caplog.at_level(logging.WARNING, logger="cmtool"):
+        out = collect_points([history / "fan-1"], jobs=1)
+    assert out.analysed == 8 and "nested more than 100 levels deep" in caplog.text
+    assert json.loads((history / "fan-1" / INDEX_NAME).read_text())["entries"]
+
+
 def test_other_options_invalidate_the_index(history):
     collect_points([history / "fan-1"], jobs=1)
     out = collect_points([history / "fan-1"], jobs=1, channel="casing_y")
