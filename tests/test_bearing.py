@@ -177,3 +177,28 @@ def test_a_json_bearing_file_may_start_with_a_byte_order_mark_as_a_toml_one_may(
     toml.write_text("designation = 'skf-6205'\n", encoding="utf-8-sig")
     assert get_bearing(js) == b
     assert get_bearing(toml) == b
+
+
+def test_a_bearing_file_that_names_itself_as_its_designation_is_refused(tmp_path):
+    me = tmp_path / "self.toml"
+    me.write_text(f"designation = {json.dumps(str(me))}\n")
+    with pytest.raises(InvalidParameterError, match="refers to itself through 'designation'.*"
+                                                    "cannot refer to itself"):
+        get_bearing(me)
+    a, b = tmp_path / "a.json", tmp_path / "b.toml"
+    a.write_text(json.dumps({"designation": str(b)}))
+    b.write_text(f"[bearing]\ndesignation = {json.dumps(str(a))}\n")
+    with pytest.raises(InvalidParameterError, match=r"'.*a\.json' -> '.*b\.toml' -> "
+                                                    r"'.*a\.json'"):
+        get_bearing(a)
+    b.write_text("designation = 'mfpt'\n")  # a chain without a cycle still reads
+    assert get_bearing(a) == get_bearing("mfpt")
+
+
+def test_a_long_chain_of_bearing_files_is_refused(tmp_path):
+    for k in range(20):
+        (tmp_path / f"b{k}.toml").write_text(
+            f"designation = {json.dumps(str(tmp_path / f'b{k + 1}.toml'))}\n")
+    (tmp_path / "b20.toml").write_text("designation = 'nu1004'\n")
+    with pytest.raises(InvalidParameterError, match="refers through more than 8 bearing files"):
+        get_bearing(tmp_path / "b0.toml")
