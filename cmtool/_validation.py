@@ -125,8 +125,16 @@ def check_int(name: str, value: Any, *, minimum: int | None = None,
             raise invalid(name, allowed, value)
     value = int(value)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-        raise invalid(name, allowed, value)
+        raise invalid(name, allowed, _Described(f"an integer of {value.bit_length()} bits")
+                      if abs(value) >= 10**20 else value)
     return value
+
+
+class _Described(str):
+    """A value shown in a message by a description (``repr`` without quotes)."""
+
+    def __repr__(self) -> str:
+        return str(self)
 
 
 def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:

@@ -87,6 +87,9 @@ _FILE_KEYS = {
     "bore_diameter_m", "outside_diameter_m",
 }
 
+_MAX_ELEMENTS = 10_000
+"""Most rolling elements of a geometry: real bearings have a few hundred at most."""
+
 _MAX_FILE_CHAIN = 8
 """Bearing files that may refer one to the next through an only 'designation'."""
 
@@ -102,7 +105,7 @@ class BearingGeometry:
     Parameters
     ----------
     n_elements : int
-        Number of rolling elements Z (>= 3).
+        Number of rolling elements Z (3 to 10000).
     element_diameter : float
         Rolling-element diameter d [m].
     pitch_diameter : float
@@ -139,7 +142,7 @@ class BearingGeometry:
     outside_diameter: float | None = None
 
     def __post_init__(self) -> None:
-        n = check_int("n_elements", self.n_elements, minimum=3)
+        n = check_int("n_elements", self.n_elements, minimum=3, maximum=_MAX_ELEMENTS)
         d = check_positive("element_diameter", self.element_diameter)
         dm = check_positive("pitch_diameter", self.pitch_diameter)
         if d >= dm:

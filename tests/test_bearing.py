@@ -122,8 +122,24 @@ class TestGeometry:
             BearingGeometry(n_elements=9, element_diameter=0.04, pitch_diameter=0.03)
 
     def test_too_few_elements(self):
-        with pytest.raises(InvalidParameterError, match="'n_elements'.*>= 3"):
+        with pytest.raises(InvalidParameterError, match="'n_elements'.*integers from 3 to 10000"):
             BearingGeometry(n_elements=2, element_diameter=0.005, pitch_diameter=0.03)
+
+    @pytest.mark.parametrize("n, shown", [(10_001, "10001"), (10**25, "an integer of 84 bits"),
+                                          (10**400, "an integer of 1329 bits")],
+                             ids=["10001", "25 digits", "401 digits"])
+    def test_too_many_elements(self, n, shown):
+        with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'n_elements' "
+                           r"parameter\. Allowed values are integers from 3 to 10000, but got "
+                           f"{shown} instead\\.$"):
+            BearingGeometry(n_elements=n, element_diameter=1e-9, pitch_diameter=0.03)
+
+    def test_a_bearing_json_with_a_401_digit_element_count_names_the_parameter(self, tmp_path):
+        path = tmp_path / "b.json"
+        path.write_text('{"n_elements": ' + "9" * 401 + ', "element_diameter_m": 0.005, '
+                        '"pitch_diameter_m": 0.03}')
+        with pytest.raises(InvalidParameterError, match="'n_elements' parameter"):
+            get_bearing(path)
 
     def test_elements_do_not_fit(self):
         with pytest.raises(InvalidParameterError, match="do not fit"):
