@@ -35,6 +35,7 @@ from ._validation import (
     check_int,
     check_option,
     check_positive,
+    invalid,
     loads_json,
     read_toml,
     refuse_special_file,
@@ -86,6 +87,10 @@ _FILE_KEYS = {
     "contact_angle_deg", "element_length_m", "radial_clearance_m", "element_type",
     "bore_diameter_m", "outside_diameter_m",
 }
+
+_NUMBER_KEYS = ("n_elements", "element_diameter_m", "pitch_diameter_m", "contact_angle_deg",
+                "element_length_m", "radial_clearance_m", "bore_diameter_m",
+                "outside_diameter_m")
 
 _MAX_ELEMENTS = 10_000
 """Most rolling elements of a geometry: real bearings have a few hundred at most."""
@@ -225,6 +230,9 @@ class BearingGeometry:
                 f"Bearing description lacks {sorted(missing)} (or give only a "
                 "catalogue 'designation')."
             )
+        for key in _NUMBER_KEYS:  # float("0.005") would take text as a number
+            if isinstance(values.get(key), str | bytes):
+                raise invalid(key, "numbers, not text", values[key])
 
         def opt(key: str) -> float | None:
             return None if values.get(key) is None else values[key]

@@ -218,3 +218,16 @@ def test_a_long_chain_of_bearing_files_is_refused(tmp_path):
     (tmp_path / "b20.toml").write_text("designation = 'nu1004'\n")
     with pytest.raises(InvalidParameterError, match="refers through more than 8 bearing files"):
         get_bearing(tmp_path / "b0.toml")
+
+
+@pytest.mark.parametrize("key, text", [("element_diameter_m", "0.005"), ("n_elements", "9"),
+                                       ("contact_angle_deg", "5"), ("radial_clearance_m", "0")])
+@pytest.mark.parametrize("suffix", [".json", ".toml"])
+def test_a_bearing_file_that_writes_a_number_as_text_is_refused(tmp_path, key, text, suffix):
+    values = {"n_elements": 9, "element_diameter_m": 0.005, "pitch_diameter_m": 0.03, key: text}
+    path = tmp_path / f"b{suffix}"
+    path.write_text(json.dumps(values) if suffix == ".json" else
+                    "".join(f"{k} = {json.dumps(v)}\n" for k, v in values.items()))
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{key}' parameter\. "
+                       rf"Allowed values are numbers, not text, but got '{text}' instead\.$"):
+        get_bearing(path)

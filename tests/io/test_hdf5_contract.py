@@ -78,6 +78,10 @@ def _edit(path, fn):
      "x.h5: root attribute 'processing' must hold strings, got 5."),
     (lambda f: f["bearing"].attrs.__setitem__("designation", np.bytes_(b"\xff")),
      "x.h5: /bearing attribute 'designation' is not valid UTF-8 text."),
+    (lambda f: f["bearing"].attrs.update({"n_elements": 9, "element_diameter_m": "0.005",
+                                          "pitch_diameter_m": 0.03}),
+     "x.h5: /bearing: Invalid value for the 'element_diameter_m' parameter. Allowed values are "
+     "numbers, not text, but got '0.005' instead."),
     (lambda f: f.create_group("metadata").attrs.__setitem__("note", np.bytes_(b"\xff")),
      "x.h5: /metadata attribute 'note' is not valid UTF-8 text."),
 ])
