@@ -70,10 +70,13 @@ def contact_stiffness(bearing: BearingGeometry) -> float:
     n = bearing.hertz_exponent
     if bearing.element_type == "roller":
         if bearing.element_length is None:
+            which = ("this bearing" if bearing.designation is None
+                     else f"bearing {bearing.designation!r}")
             raise InvalidParameterError(
                 "The contact stiffness of a roller bearing needs its 'element_length'; "
-                f"bearing {bearing.designation!r} has none. Give the geometry an "
-                "element_length or set ModelParameters(contact_stiffness=...)."
+                f"{which} has none. Give the geometry an element_length "
+                "('element_length_m' in a bearing file) or set "
+                "ModelParameters(contact_stiffness=...)."
             )
         k_one = _PALMGREN_COEFF * (bearing.element_length * 1e3) ** (8.0 / 9.0) * _MM_TO_M_10_9
         return _series(k_one, k_one, n)

@@ -100,6 +100,19 @@ def test_roller_bearing_without_length_needs_a_stiffness():
     assert ModelParameters(contact_stiffness=1e9).stiffness_for(b) == 1e9
 
 
+@pytest.mark.parametrize("designation, which", [(None, "this bearing"),
+                                                ("r-12", "bearing 'r-12'")])
+def test_a_missing_roller_length_names_the_bearing_only_if_it_has_a_name(designation, which):
+    from cmtool import BearingGeometry
+    b = BearingGeometry(n_elements=12, element_diameter=5e-3, pitch_diameter=40e-3,
+                        designation=designation)
+    with pytest.raises(InvalidParameterError) as info:
+        contact_stiffness(b)
+    assert f"'element_length'; {which} has none. Give the geometry an element_length " \
+           "('element_length_m' in a bearing file)" in str(info.value)
+    assert "None" not in str(info.value)
+
+
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"inner_race_mass": 0.0}, "'inner_race_mass'"),
     ({"damping": -1.0}, "'damping'"),
