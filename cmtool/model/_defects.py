@@ -84,10 +84,12 @@ class LocalizedDefect:
         """Raise :class:`InvalidParameterError` if the defect does not fit ``bearing``."""
         d = bearing.element_diameter
         if self.width >= d:
+            which = ("the bearing" if bearing.designation is None
+                     else f"bearing {bearing.designation!r}")
             raise InvalidParameterError(
                 f"Invalid value for the 'width' parameter. Allowed values are widths "
-                f"smaller than the element diameter ({d * 1e3:.4g} mm) of bearing "
-                f"{bearing.designation!r}, but got {self.width * 1e3:.4g} mm instead."
+                f"smaller than the element diameter ({d * 1e3:.4g} mm) of {which}, "
+                f"but got {self.width * 1e3:.4g} mm instead."
             )
         spacing = 2.0 * math.pi / bearing.n_elements
         if self.location is not FaultType.ROLLING_ELEMENT and self.angular_width(bearing) \

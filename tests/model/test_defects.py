@@ -100,6 +100,18 @@ def test_roller_bearing_without_length_needs_a_stiffness():
     assert ModelParameters(contact_stiffness=1e9).stiffness_for(b) == 1e9
 
 
+@pytest.mark.parametrize("designation, which", [(None, "of the bearing, but"),
+                                                ("r-12", "of bearing 'r-12', but")])
+def test_a_too_wide_defect_names_the_bearing_only_if_it_has_a_name(designation, which):
+    from cmtool import BearingGeometry
+    b = BearingGeometry(n_elements=12, element_diameter=5e-3, pitch_diameter=40e-3,
+                        element_length=5e-3, designation=designation)
+    with pytest.raises(InvalidParameterError) as info:
+        LocalizedDefect(location="outer_race", width=6e-3).check(b)
+    assert f"smaller than the element diameter (5 mm) {which} got 6 mm instead." \
+        in str(info.value)
+
+
 @pytest.mark.parametrize("designation, which", [(None, "this bearing"),
                                                 ("r-12", "bearing 'r-12'")])
 def test_a_missing_roller_length_names_the_bearing_only_if_it_has_a_name(designation, which):
