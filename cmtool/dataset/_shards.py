@@ -255,8 +255,11 @@ def read_shard(path: str | Path, *, signals: bool = True) -> Shard:
 
 
 def read_json(path: Path) -> dict[str, Any]:
-    """Read a JSON file that this package wrote (a damaged one raises ValueError)."""
-    return loads_json(path.read_text(encoding="utf-8"))
+    """Read a JSON object that this package wrote (a damaged one raises ValueError)."""
+    value = loads_json(path.read_text(encoding="utf-8"))
+    if not isinstance(value, dict):
+        raise ValueError(f"it holds a JSON {type(value).__name__}, not an object")
+    return value
 
 
 def json_bytes(value: Any) -> bytes:

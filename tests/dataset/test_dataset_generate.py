@@ -190,6 +190,17 @@ def test_a_too_deeply_nested_manifest_is_a_bad_manifest(reference, tmp_path):
                                    "deep",)
 
 
+def test_a_manifest_that_is_no_json_object_is_a_bad_manifest(reference, tmp_path):
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    (out / "manifest.json").write_text("[1, 2]")
+    with pytest.raises(InvalidParameterError, match="Cannot read the manifest of .*: it holds "
+                                                    "a JSON list, not an object"):
+        generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+    assert verify_dataset(out) == ("cannot read manifest.json: it holds a JSON list, not an "
+                                   "object",)
+
+
 def test_refuses_a_folder_that_holds_something_else(tmp_path, small_spec):
     (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(InvalidParameterError, match="not empty and holds no dataset manifest"):
