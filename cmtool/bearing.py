@@ -18,10 +18,10 @@ machine with a stationary outer race. With ``r = (d / D) cos(alpha)``:
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -35,6 +35,8 @@ from ._validation import (
     check_int,
     check_option,
     check_positive,
+    invalid,
+    loads_json,
     read_toml,
     refuse_special_file,
 )
@@ -86,6 +88,20 @@ _FILE_KEYS = {
     "bore_diameter_m", "outside_diameter_m",
 }
 
+_NUMBER_KEYS = ("n_elements", "element_diameter_m", "pitch_diameter_m", "contact_angle_deg",
+                "element_length_m", "radial_clearance_m", "bore_diameter_m",
+                "outside_diameter_m")
+
+_MAX_ELEMENTS = 10_000
+"""Most rolling elements of a geometry: real bearings have a few hundred at most."""
+
+_MAX_FILE_CHAIN = 8
+"""Bearing files that may refer one to the next through an only 'designation'."""
+
+_FILES_BEING_READ: ContextVar[tuple[tuple[str, str], ...]] = ContextVar(
+    "_FILES_BEING_READ", default=())
+"""(real path, path as given) of each bearing file being read, outermost first."""
+
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class BearingGeometry:
@@ -94,7 +110,7 @@ class BearingGeometry:
     Parameters
     ----------
     n_elements : int
-        Number of rolling elements Z (>= 3).
+        Number of rolling elements Z (3 to 10000).
     element_diameter : float
         Rolling-element diameter d [m].
     pitch_diameter : float
@@ -131,7 +147,7 @@ class BearingGeometry:
     outside_diameter: float | None = None
 
     def __post_init__(self) -> None:
-        n = check_int("n_elements", self.n_elements, minimum=3)
+        n = check_int("n_elements", self.n_elements, minimum=3, maximum=_MAX_ELEMENTS)
         d = check_positive("element_diameter", self.element_diameter)
         dm = check_positive("pitch_diameter", self.pitch_diameter)
         if d >= dm:
@@ -214,6 +230,9 @@ class BearingGeometry:
                 f"Bearing description lacks {sorted(missing)} (or give only a "
                 "catalogue 'designation')."
             )
+        for key in _NUMBER_KEYS:  # float("0.005") would take text as a number
+            if isinstance(values.get(key), str | bytes):
+                raise invalid(key, "numbers, not text", values[key])
 
         def opt(key: str) -> float | None:
             return None if values.get(key) is None else values[key]
@@ -238,15 +257,37 @@ class BearingGeometry:
     def from_file(cls, path: str | Path) -> Self:
         """Read a geometry from a TOML or JSON file with the keys of :meth:`to_dict`.
 
-        A TOML file may hold the keys at top level or in a ``[bearing]`` table.
+        A TOML file may hold the keys at top level or in a ``[bearing]`` table. A file
+        with only a ``designation`` that names another file reads that one; a file
+        that leads back to itself so is refused.
         """
         path = Path(path)
+        chain = _FILES_BEING_READ.get()
+        real = os.path.realpath(path)
+        if real in (r for r, _ in chain):
+            start = [r for r, _ in chain].index(real)
+            cycle = " -> ".join(repr(shown) for _, shown in (*chain[start:], (real, str(path))))
+            raise InvalidParameterError(
+                f"Bearing file {str(path)!r} refers to itself through 'designation' ({cycle}); "
+                "a bearing file cannot refer to itself.")
+        if len(chain) >= _MAX_FILE_CHAIN:
+            raise InvalidParameterError(
+                f"Bearing file {chain[0][1]!r} refers through more than {_MAX_FILE_CHAIN} "
+                "bearing files by 'designation'.")
+        token = _FILES_BEING_READ.set((*chain, (real, str(path))))
+        try:
+            return cls._from_file(path)
+        finally:
+            _FILES_BEING_READ.reset(token)
+
+    @classmethod
+    def _from_file(cls, path: Path) -> Self:
         if path.suffix.lower() != ".json":
             values: Any = read_toml(path, "bearing file")
         else:
             refuse_special_file(path, "bearing file")
             try:
-                values = json.loads(path.read_text(encoding="utf-8"))
+                values = loads_json(path.read_text(encoding="utf-8-sig"))
             except OSError as exc:
                 raise InvalidParameterError(
                     f"Cannot read bearing file {str(path)!r}: {exc.strerror}.") from None

@@ -122,8 +122,24 @@ class TestGeometry:
             BearingGeometry(n_elements=9, element_diameter=0.04, pitch_diameter=0.03)
 
     def test_too_few_elements(self):
-        with pytest.raises(InvalidParameterError, match="'n_elements'.*>= 3"):
+        with pytest.raises(InvalidParameterError, match="'n_elements'.*integers from 3 to 10000"):
             BearingGeometry(n_elements=2, element_diameter=0.005, pitch_diameter=0.03)
+
+    @pytest.mark.parametrize("n, shown", [(10_001, "10001"), (10**25, "an integer of 84 bits"),
+                                          (10**400, "an integer of 1329 bits")],
+                             ids=["10001", "25 digits", "401 digits"])
+    def test_too_many_elements(self, n, shown):
+        with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'n_elements' "
+                           r"parameter\. Allowed values are integers from 3 to 10000, but got "
+                           f"{shown} instead\\.$"):
+            BearingGeometry(n_elements=n, element_diameter=1e-9, pitch_diameter=0.03)
+
+    def test_a_bearing_json_with_a_401_digit_element_count_names_the_parameter(self, tmp_path):
+        path = tmp_path / "b.json"
+        path.write_text('{"n_elements": ' + "9" * 401 + ', "element_diameter_m": 0.005, '
+                        '"pitch_diameter_m": 0.03}')
+        with pytest.raises(InvalidParameterError, match="'n_elements' parameter"):
+            get_bearing(path)
 
     def test_elements_do_not_fit(self):
         with pytest.raises(InvalidParameterError, match="do not fit"):
@@ -168,3 +184,50 @@ def test_a_bearing_that_is_no_name_file_or_geometry_is_refused(value):
     with pytest.raises(InvalidParameterError, match="A bearing is a catalogue name, a geometry "
                                                     "file or a BearingGeometry, not"):
         get_bearing(value)
+
+
+def test_a_json_bearing_file_may_start_with_a_byte_order_mark_as_a_toml_one_may(tmp_path):
+    b = get_bearing("skf-6205")
+    js, toml = tmp_path / "b.json", tmp_path / "b.toml"
+    js.write_text(json.dumps(b.to_dict()), encoding="utf-8-sig")
+    toml.write_text("designation = 'skf-6205'\n", encoding="utf-8-sig")
+    assert get_bearing(js) == b
+    assert get_bearing(toml) == b
+
+
+def test_a_bearing_file_that_names_itself_as_its_designation_is_refused(tmp_path):
+    me = tmp_path / "self.toml"
+    me.write_text(f"designation = {json.dumps(str(me))}\n")
+    with pytest.raises(InvalidParameterError, match="refers to itself through 'designation'.*"
+                                                    "cannot refer to itself"):
+        get_bearing(me)
+    a, b = tmp_path / "a.json", tmp_path / "b.toml"
+    a.write_text(json.dumps({"designation": str(b)}))
+    b.write_text(f"[bearing]\ndesignation = {json.dumps(str(a))}\n")
+    with pytest.raises(InvalidParameterError, match=r"'.*a\.json' -> '.*b\.toml' -> "
+                                                    r"'.*a\.json'"):
+        get_bearing(a)
+    b.write_text("designation = 'mfpt'\n")  # a chain without a cycle still reads
+    assert get_bearing(a) == get_bearing("mfpt")
+
+
+def test_a_long_chain_of_bearing_files_is_refused(tmp_path):
+    for k in range(20):
+        (tmp_path / f"b{k}.toml").write_text(
+            f"designation = {json.dumps(str(tmp_path / f'b{k + 1}.toml'))}\n")
+    (tmp_path / "b20.toml").write_text("designation = 'nu1004'\n")
+    with pytest.raises(InvalidParameterError, match="refers through more than 8 bearing files"):
+        get_bearing(tmp_path / "b0.toml")
+
+
+@pytest.mark.parametrize("key, text", [("element_diameter_m", "0.005"), ("n_elements", "9"),
+                                       ("contact_angle_deg", "5"), ("radial_clearance_m", "0")])
+@pytest.mark.parametrize("suffix", [".json", ".toml"])
+def test_a_bearing_file_that_writes_a_number_as_text_is_refused(tmp_path, key, text, suffix):
+    values = {"n_elements": 9, "element_diameter_m": 0.005, "pitch_diameter_m": 0.03, key: text}
+    path = tmp_path / f"b{suffix}"
+    path.write_text(json.dumps(values) if suffix == ".json" else
+                    "".join(f"{k} = {json.dumps(v)}\n" for k, v in values.items()))
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{key}' parameter\. "
+                       rf"Allowed values are numbers, not text, but got '{text}' instead\.$"):
+        get_bearing(path)
