@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from datetime import UTC, datetime
 from typing import Any
 
 import numpy as np
@@ -28,6 +29,24 @@ def _times(trend: Any) -> tuple[list[Any], bool]:
     if times and all(t is not None for t in times):
         return times, True
     return list(range(len(trend.points))), False
+
+
+def _clamp_dates(ax: Any) -> None:
+    """Keep a date axis inside the years matplotlib can draw (0001 to 9999).
+
+    A recording stamped at the edge of that range (year 1, an unset clock, or
+    9999-12-31) would otherwise push the axis margin past it, and the date
+    ticks could not be drawn.
+    """
+    from matplotlib import dates
+
+    low = dates.date2num(datetime(1, 1, 1, tzinfo=UTC))
+    high = dates.date2num(datetime(9999, 12, 31, 23, 59, 59, tzinfo=UTC))
+    left, right = ax.get_xlim()
+    left, right = max(left, low), min(right, high)
+    if right <= left:  # one recording at an edge: a day on the inner side
+        left, right = (low, low + 1.0) if left <= low else (high - 1.0, high)
+    ax.set_xlim(left, right)
 
 
 def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") -> Any:
@@ -91,5 +110,6 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
     ax.set_title(f"{trend.label}: {name}, now {trend.state}")
     ax.legend(loc="upper left", fontsize="x-small", ncol=3)
     if dated:
+        _clamp_dates(ax)
         ax.figure.autofmt_xdate()
     return ax
