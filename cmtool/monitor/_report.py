@@ -28,6 +28,7 @@ TREND_PLOTS = ("velocity_rms", "acceleration_rms", "sr", *FAMILIES)
 _CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:1.5em;color:#222}
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:2em;border-bottom:1px solid #ccc}
+h2,h3{overflow-wrap:anywhere}
 table{border-collapse:collapse;margin:.5em 0;font-size:.85em}
 th,td{border:1px solid #ccc;padding:.2em .5em;text-align:left;vertical-align:top}
 th{background:#f0f0f0}.num{text-align:right}

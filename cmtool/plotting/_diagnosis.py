@@ -7,6 +7,8 @@ from typing import Any
 
 import numpy as np
 
+from ._text import drawn_name
+
 __all__ = ["plot_diagnosis"]
 
 _COLOURS = {"inner_race": "tab:red", "outer_race": "tab:blue", "rolling_element": "tab:green"}
@@ -151,8 +153,8 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
             f"demodulated {result.band_hz[0]:.0f}-{result.band_hz[1]:.0f} Hz, ")
     domain = "" if not tracked else f"envelope order spectrum on the {_LINE[lead.fault]} phase, "
     ax.set_title(f"{result.fault} (confidence {result.confidence:.2f}), severity "
-                 f"{sev.level}{width}\n{domain}{band}channel {result.channel}",
-                 fontsize="medium")
+                 f"{sev.level}{width}\n{domain}{band}channel {drawn_name(result.channel)}",
+                 fontsize="medium", parse_math=False)
     ax.legend(loc="upper right", fontsize="x-small")
     if tracked:
         ax.set_xlabel(f"Order of the {_LINE[lead.fault]} phase (1 = {unit:.2f} Hz at the mean "

@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from ._text import drawn_name
+
 __all__ = ["plot_trend"]
 
 _STATE_COLOURS = {"ok": "tab:green", "warning": "tab:orange", "alarm": "tab:red"}
@@ -107,7 +109,7 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
                         fontsize="x-small", ha="right", va="bottom")
     ax.set_ylabel(f"{name} [{unit}]" if unit else name)
     ax.set_xlabel("start time" if dated else "recording (no start times)")
-    ax.set_title(f"{trend.label}: {name}, now {trend.state}")
+    ax.set_title(f"{drawn_name(trend.label)}: {name}, now {trend.state}", parse_math=False)
     ax.legend(loc="upper left", fontsize="x-small", ncol=3)
     if dated:
         _clamp_dates(ax)

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import base64
 import dataclasses
+import re
 from datetime import UTC, datetime, timedelta
 
 import pytest
 
 from cmtool.monitor import TrendConfig, assess_trends, build_report
 from cmtool.plotting import render_png
+from cmtool.plotting._text import NAME_CHARS, drawn_name
 
 from .conftest import BASELINE
 
@@ -47,3 +50,50 @@ def test_the_report_of_a_year_1_recording_is_written(history_points):
     result = assess_trends(points, TrendConfig(baseline_count=BASELINE))
     html = build_report(result, plots_per_asset=0, jobs=1, dpi=30)
     assert html.count("<img") == 6 and "0001-01-01T00:00:00+00:00" in html
+
+
+def _png_size(png: bytes) -> tuple[int, int]:
+    return int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+
+
+def test_a_drawn_name_is_one_bounded_line_that_tells_long_names_apart():
+    assert drawn_name("pump-3 / DE") == "pump-3 / DE"
+    assert drawn_name("pump\n3\x00") == r"pump\n3\x00"
+    one, two = "a" * 5000 + "1" + "z" * 5000, "a" * 5000 + "2" + "z" * 5000
+    assert len(drawn_name(one)) == NAME_CHARS and drawn_name(one) != drawn_name(two)
+    assert drawn_name(one).startswith("aaa") and "…" in drawn_name(one)
+    assert drawn_name(one) == drawn_name(one)  # the same name is drawn the same
+    assert len(drawn_name("x" * 100, limit=20)) == 20
+
+
+@pytest.mark.parametrize("asset, point", [
+    pytest.param("p" * 20000, "DE", id="long-asset"),
+    pytest.param("pump", "m" * 20000, id="long-point"),
+    pytest.param("pump\n" * 500, "DE", id="line-breaks"),
+    pytest.param(r"pump $\frac$", "$x$", id="dollars"),
+])
+def test_a_long_or_odd_name_neither_grows_nor_breaks_the_trend_plot(history_points, asset,
+                                                                     point):
+    plain = _fan_1(history_points)
+    odd = [dataclasses.replace(p, asset=asset, measurement_point=point) for p in plain]
+    sizes = []
+    for points in (plain, odd):
+        [a] = assess_trends(points, TrendConfig(baseline_count=BASELINE)).assets
+        png = render_png(a.plot, figsize=(7.0, 3.6), dpi=40)
+        sizes.append(_png_size(png))
+    (width, height), (odd_width, odd_height) = sizes
+    # a name at the bound may widen the title a little, never without bound
+    assert odd_width <= 2 * width and odd_height <= 1.2 * height
+
+
+def test_the_report_names_an_asset_in_full_and_its_plots_stay_bounded(history_points):
+    name = "<b>" + "p" * 20000
+    points = [dataclasses.replace(p, asset=name) for p in _fan_1(history_points)]
+    result = assess_trends(points, TrendConfig(baseline_count=BASELINE))
+    html = build_report(result, plots_per_asset=0, jobs=1, dpi=30)
+    full = "&lt;b&gt;" + "p" * 20000
+    assert f'<a href="#asset-0">{full}</a>' in html and f'<h2 id="asset-0">{full} / DE' in html
+    assert "<b>" not in html and html.count("<img") == 6
+    widths = [_png_size(base64.b64decode(src))[0]
+              for src in re.findall(r'src="data:image/png;base64,([^"]*)"', html)]
+    assert max(widths) < 2 * 7.0 * 30
