@@ -13,7 +13,7 @@ import logging
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -298,9 +298,11 @@ def trend(paths: Iterable[str | os.PathLike[str]], config: TrendConfig | None = 
     Returns
     -------
     TrendResult
-        With the files that could not be used in ``errors``, and those locked
-        by another process (being written) in ``skipped``.
+        With the files that could not be used in ``errors``, those locked by
+        another process (being written) in ``skipped``, and ``options`` (for
+        :func:`~cmtool.monitor.build_report`).
     """
     collected = collect_points(paths, index=index, progress=progress, **options)
-    return assess_trends(collected.points, config, errors=collected.errors,
-                         skipped=collected.skipped)
+    result = assess_trends(collected.points, config, errors=collected.errors,
+                           skipped=collected.skipped)
+    return replace(result, options=options)

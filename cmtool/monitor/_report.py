@@ -222,6 +222,14 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
     **options
         Diagnosis and engine options of :func:`~cmtool.monitor.diagnose_files`
         (the same as for the trend, so that the plots show what was trended).
+        By default those :func:`~cmtool.monitor.trend` was called with
+        (``result.options``: ``trend(..., jobs=1)`` diagnoses in this process
+        here too); the ones given here replace them. A result of
+        :func:`~cmtool.monitor.assess_trends` has none: give them here
+        (without ``jobs`` the recordings are diagnosed on a pool of one
+        process per core, which, like ``trend``'s, needs the
+        ``if __name__ == "__main__":`` guard in a script: its workers may be
+        spawned, and a spawned worker imports the script again).
     """
     from ..plotting import render_png
     from ._batch import diagnose_files
@@ -231,6 +239,7 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
         trend_plots[a.label] = [
             render_png(lambda ax, q=q, a=a: a.plot(ax, quantity=q), figsize=(7.0, 3.6),
                        dpi=dpi) for q in TREND_PLOTS]
+    options = {**result.options, **options}
     chosen = [f for a in result.assets for f in plot_selection(a, plots_per_asset)]
     diagnoses: dict[str, dict[str, Any]] = {}
     if chosen:

@@ -202,16 +202,24 @@ class TrendResult:
     skipped : mapping of str to str
         Files skipped in this run, with the reason: locked by another process
         (being written); the next run reads them.
+    options : mapping of str to object
+        The diagnosis and engine options of :func:`~cmtool.monitor.diagnose_files`
+        that :func:`~cmtool.monitor.trend` was called with (``jobs``,
+        ``bearing``, ...); empty from :func:`~cmtool.monitor.assess_trends`.
+        :func:`~cmtool.monitor.build_report` diagnoses again with them unless
+        told otherwise. Not part of :meth:`to_dict`.
     """
 
     assets: tuple[AssetTrend, ...]
     config: TrendConfig
     errors: Mapping[str, str] = field(default_factory=dict)
     skipped: Mapping[str, str] = field(default_factory=dict)
+    options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "errors", MappingProxyType(dict(self.errors)))
         object.__setattr__(self, "skipped", MappingProxyType(dict(self.skipped)))
+        object.__setattr__(self, "options", MappingProxyType(dict(self.options)))
 
     @property
     def state(self) -> State:

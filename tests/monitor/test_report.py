@@ -107,3 +107,22 @@ def test_the_report_in_headless_chromium(report, tmp_path):
         plot = img[y:y + h, x:x + w]
         assert (plot.std(axis=-1) > 40).sum() >= 10  # coloured points and lines, not blank
         assert (plot.sum(axis=-1) < 300).mean() > 0.005  # axes, ticks and labels
+
+
+def test_the_report_of_a_trend_diagnoses_with_the_trends_options(history, monkeypatch):
+    # trend(jobs=1) then build_report(result), as docs/monitoring.md shows: no process pool
+    # (a script without a __main__ guard would be run again by spawned workers)
+    from cmtool import _engines
+    from cmtool.monitor import trend
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("build_report started a process pool")
+
+    monkeypatch.setattr(_engines, "run_local", no_pool)
+    files = sorted((history / "fan-1").glob("*.h5"))[:2]
+    result = trend(files, TrendConfig(baseline_count=1), index=False, jobs=1)
+    html = build_report(result, plots_per_asset=2, dpi=30)
+    assert html.count("harmonics found") == 2
+    assert dict(result.options) == {"jobs": 1} and "options" not in result.to_dict()
+    # options given to build_report replace the trend's
+    assert build_report(result, plots_per_asset=1, dpi=30, jobs=1).count("<h3>") == 1
