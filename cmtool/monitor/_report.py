@@ -28,6 +28,7 @@ TREND_PLOTS = ("velocity_rms", "acceleration_rms", "sr", *FAMILIES)
 _CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:1.5em;color:#222}
 h1{font-size:1.5em}h2{font-size:1.2em;margin-top:2em;border-bottom:1px solid #ccc}
+h2,h3{overflow-wrap:anywhere}
 table{border-collapse:collapse;margin:.5em 0;font-size:.85em}
 th,td{border:1px solid #ccc;padding:.2em .5em;text-align:left;vertical-align:top}
 th{background:#f0f0f0}.num{text-align:right}
@@ -221,6 +222,14 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
     **options
         Diagnosis and engine options of :func:`~cmtool.monitor.diagnose_files`
         (the same as for the trend, so that the plots show what was trended).
+        By default those :func:`~cmtool.monitor.trend` was called with
+        (``result.options``: ``trend(..., jobs=1)`` diagnoses in this process
+        here too); the ones given here replace them. A result of
+        :func:`~cmtool.monitor.assess_trends` has none: give them here
+        (without ``jobs`` the recordings are diagnosed on a pool of one
+        process per core, which, like ``trend``'s, needs the
+        ``if __name__ == "__main__":`` guard in a script: its workers may be
+        spawned, and a spawned worker imports the script again).
     """
     from ..plotting import render_png
     from ._batch import diagnose_files
@@ -230,6 +239,7 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
         trend_plots[a.label] = [
             render_png(lambda ax, q=q, a=a: a.plot(ax, quantity=q), figsize=(7.0, 3.6),
                        dpi=dpi) for q in TREND_PLOTS]
+    options = {**result.options, **options}
     chosen = [f for a in result.assets for f in plot_selection(a, plots_per_asset)]
     diagnoses: dict[str, dict[str, Any]] = {}
     if chosen:
