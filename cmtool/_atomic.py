@@ -30,7 +30,7 @@ import re
 import secrets
 import signal
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +39,7 @@ from .exceptions import InvalidParameterError
 __all__ = [
     "PART_SUFFIX",
     "atomic_output",
+    "check_not_input",
     "check_output_path",
     "part_files",
     "raise_if_interrupted",
@@ -97,6 +98,47 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
         raise InvalidParameterError(f"{_display(path)} exists; refusing to overwrite it "
                                     "(pass --overwrite, or overwrite=True).")
     return path
+
+
+def _same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """Whether ``a`` and ``b`` are one existing file (a symbolic or hard link included)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them is missing or cannot be examined: compare the names
+        return os.path.realpath(a) == os.path.realpath(b) and os.path.lexists(a)
+
+
+def check_not_input(path: str | os.PathLike[str],
+                    inputs: Iterable[str | os.PathLike[str]], *,
+                    what: str = "recording") -> None:
+    """Raise if the output ``path`` is one of ``inputs``: writing it would destroy an input.
+
+    The comparison is by file, not by name: a symbolic link to an input, an
+    input that is a link to ``path``, a hard link, and any spelling of the same
+    path are all the same file.
+
+    Parameters
+    ----------
+    path : path-like
+        The output's final name.
+    inputs : iterable of path-like
+        The files the command reads.
+    what : str, optional
+        What the output holds, for the message ("write the <what> to another name").
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``path`` is the same file as one of ``inputs``.
+    """
+    if not (os.path.exists(path) or os.path.islink(path)):
+        return  # a new file cannot be an input
+    for source in inputs:
+        if _same_file(source, path):
+            same = ("" if os.path.abspath(source) == os.path.abspath(path)
+                    else f" {os.fspath(source)!r}")
+            raise InvalidParameterError(f"{os.fspath(path)}: the output is the input "
+                                        f"file{same}; write the {what} to another name.")
 
 
 def _part_pattern(path: Path) -> re.Pattern[str]:

@@ -17,6 +17,7 @@ __all__ = [
     "check_scheduler",
     "add_fail_on",
     "add_history_arguments",
+    "check_outputs_not_inputs",
     "diagnosis_options",
     "exit_code",
     "progress_bar",
@@ -95,6 +96,22 @@ def check_scheduler(args: argparse.Namespace) -> None:
         from .._engines import probe_scheduler
 
         probe_scheduler(args.scheduler)
+
+
+def check_outputs_not_inputs(args: argparse.Namespace, outputs: list[Any],
+                             what: str) -> None:
+    """Refuse an output of trend/report that is one of the files it reads (before any work).
+
+    The inputs are the recordings found in ``args.paths`` and the ``--levels``
+    and ``--config`` files; see :func:`cmtool._atomic.check_not_input`.
+    """
+    from .._atomic import check_not_input
+    from ..monitor import find_recordings
+
+    inputs = [*find_recordings(args.paths),
+              *(f for f in (args.levels, args.config) if f is not None)]
+    for out in outputs:
+        check_not_input(out, inputs, what=what)
 
 
 def trend_config(args: argparse.Namespace) -> Any:

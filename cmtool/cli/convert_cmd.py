@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import os
-from pathlib import Path
 
-from .._atomic import check_output_path
+from .._atomic import check_not_input, check_output_path
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
 from ..io import detect_format, read_csv, read_cwru_mat, read_mat, read_mfpt_mat, write_recording
@@ -51,9 +49,7 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     out = check_output_path(args.output, overwrite=args.overwrite)  # before reading anything
-    if out.exists() and Path(args.input).exists() and os.path.samefile(args.input, out):
-        raise InvalidParameterError(f"{args.output}: the output is the input file; "
-                                    "write the recording to another name.")
+    check_not_input(out, [args.input])
     fmt = args.format or ("mat" if args.variable else _DETECTED.get(detect_format(args.input)))
     if fmt is None:
         raise InvalidParameterError(f"{args.input}: already a cmtool recording or not a "

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .._atomic import check_not_input
 from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
@@ -108,8 +109,10 @@ def run(args: argparse.Namespace) -> int:
     files = list(args.files)
     if args.plot is not None:  # before any work: a bad --plot must not cost a diagnosis
         named = [plot_path_for(args.plot, f, len(files)) for f in files]
+        inputs = [*files, *(f for f in (args.config, args.speed_profile) if f is not None)]
         for plot in named:
             image_output(plot, overwrite=args.overwrite)
+            check_not_input(plot, inputs, what="plot")
         twice = sorted({p for p in named if named.count(p) > 1})
         if twice:
             raise InvalidParameterError(f"--plot: several files would write {twice[0]}; give "

@@ -7,6 +7,7 @@ from typing import Any
 
 from ._monitor_args import (
     add_history_arguments,
+    check_outputs_not_inputs,
     check_scheduler,
     collect_and_assess,
     exit_code,
@@ -45,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = check_output(args.out, suffixes=(".html", ".htm"), overwrite=args.overwrite,
                        what="report")
+    check_outputs_not_inputs(args, [out], "report")
     collected, result, options = collect_and_assess(args)
     text = build_report(result, plots_per_asset=args.plots_per_asset, title=args.title,
                         **options)

@@ -10,7 +10,13 @@ from typing import Any
 
 from .._json import strict_json
 from ..exceptions import InvalidParameterError
-from ._monitor_args import add_history_arguments, check_scheduler, collect_and_assess, exit_code
+from ._monitor_args import (
+    add_history_arguments,
+    check_outputs_not_inputs,
+    check_scheduler,
+    collect_and_assess,
+    exit_code,
+)
 
 __all__ = ["add_parser", "plot_paths", "run"]
 
@@ -117,11 +123,15 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.csv, suffixes=(".csv", ".txt"), overwrite=args.overwrite, what="CSV")
     if args.plot is not None:  # suffix and folder now; each asset's file once it is known
         check_output(args.plot, suffixes=(".png",), overwrite=True, what="plot")
+    if args.csv is not None:  # an input recording is never replaced by the CSV
+        check_outputs_not_inputs(args, [args.csv], "CSV")
     collected, result, _ = collect_and_assess(args)
     # each asset's plot file is known once the recordings are read: checked before anything
     # is printed or written
     plots = (_checked_plot_paths(result, args.plot, args.overwrite)
              if args.plot is not None and result.assets else [])
+    if plots:
+        check_outputs_not_inputs(args, plots, "plot")
     if args.json:
         for record in result.records():
             print(strict_json(record), flush=True)

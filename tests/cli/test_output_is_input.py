@@ -1,0 +1,89 @@
+"""No output of a command replaces one of its input recordings, even with --overwrite.
+
+``convert`` refused its own input from the start; diagnose --plot, trend --csv
+and --plot and report -o go through the same check (cmtool._atomic.check_not_input):
+the same file by any name, through a symbolic link either way, is refused with one
+line and exit 2, before anything is written.
+"""
+
+import os
+import shutil
+
+import pytest
+
+from cmtool._atomic import check_not_input
+from cmtool.exceptions import InvalidParameterError
+
+from cli_helpers import assert_one_line_error, run
+
+SAMPLE = "outer_race_co_rotation.h5"
+
+
+@pytest.fixture
+def rec(tmp_path, sample_dir):
+    path = tmp_path / "rec.h5"
+    shutil.copy(sample_dir / SAMPLE, path)
+    return path
+
+
+def _copy(rec, name):
+    out = rec.with_name(name)
+    shutil.copy(rec, out)
+    return out
+
+
+def _intact(path, rec):
+    assert path.read_bytes() == rec.read_bytes()
+
+
+@pytest.mark.parametrize("argv", [
+    lambda f: ["trend", f, "--no-index", "--csv", f, "--overwrite"],
+    lambda f: ["trend", f, "--no-index", "--plot", f, "--overwrite"],
+    lambda f: ["diagnose", f, "--plot", f, "--overwrite"],
+    lambda f: ["report", f, "--no-index", "-o", f, "--overwrite"],
+], ids=["trend --csv", "trend --plot", "diagnose --plot", "report -o"])
+def test_an_output_that_is_the_input_is_refused(argv, rec, capsys):
+    suffix = {"--csv": ".txt", "-o": ".html"}
+    args = argv("X")
+    name = "rec" + next((suffix[a] for a in args if a in suffix), ".png")
+    victim = _copy(rec, name)
+    code, _, err = run(capsys, *[str(victim) if a == "X" else a for a in args])
+    assert_one_line_error(code, err, "the output is the input file")
+    _intact(victim, rec)
+
+
+def test_a_link_to_the_input_is_refused_both_ways(rec, tmp_path, capsys):
+    victim = _copy(rec, "rec.png")
+    link = tmp_path / "link.png"
+    os.symlink(victim.name, link)
+    code, _, err = run(capsys, "diagnose", str(victim), "--plot", str(link), "--overwrite")
+    assert_one_line_error(code, err, "the output is the input file")
+    # the input is a link to the output: replacing the output would destroy the data
+    folder = tmp_path / "d"
+    folder.mkdir()
+    os.symlink(os.path.join("..", "out.csv"), folder / "a.h5")
+    csv = _copy(rec, "out.csv")
+    code, _, err = run(capsys, "trend", str(folder), "--no-index", "--csv", str(csv),
+                       "--overwrite")
+    assert_one_line_error(code, err, "the output is the input file")
+    _intact(csv, rec)
+    assert link.is_symlink()
+
+
+def test_a_per_file_plot_name_that_is_an_input_is_refused(rec, capsys):
+    # with several files the plot of x.h5 is out_x.png beside --plot out.png
+    victim = _copy(rec, "out_x.png")
+    other = _copy(rec, "x.h5")
+    code, _, err = run(capsys, "diagnose", str(victim), str(other), "--plot",
+                       str(rec.with_name("out.png")), "--overwrite")
+    assert_one_line_error(code, err, "the output is the input file")
+    _intact(victim, rec)
+
+
+def test_check_not_input_compares_files_not_names(rec, tmp_path):
+    hard = tmp_path / "hard.png"
+    os.link(rec, hard)
+    with pytest.raises(InvalidParameterError, match="the output is the input file"):
+        check_not_input(hard, [rec])
+    check_not_input(tmp_path / "new.png", [rec])  # a new file is never an input
+    check_not_input(_copy(rec, "copy.png"), [rec])  # a copy is another file
