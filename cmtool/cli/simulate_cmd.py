@@ -61,7 +61,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
                    help="cage speed jitter, standard deviation as a fraction (default 0.01; "
                         "0 = none)")
     p.add_argument("--snr-db", type=finite_float, default=None, metavar="DB",
-                   help="add white sensor noise at this SNR [dB] (default: none)")
+                   help="add white sensor noise at this SNR [dB], -300 to 300 (default: none)")
     p.add_argument("--no-transfer-path", action="store_true",
                    help="record the outer race itself, without the casing resonance")
     p.add_argument("--transfer-hz", type=finite_float, default=None, metavar="HZ",

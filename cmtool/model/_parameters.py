@@ -113,6 +113,20 @@ def _waviness(name: str, value: Any) -> float:
     return out
 
 
+# Largest |snr_db| [dB]: the noise variance is the signal power over 10**(snr_db / 10),
+# finite and non-zero for any signal power within +-300 dB (a factor of 1e30 either way);
+# beyond that the noise is nothing or everything, and 10**(snr_db / 10) overflows.
+_MAX_SNR_DB = 300.0
+
+
+def _snr_db(name: str, value: Any) -> float:
+    out = check_finite_number(name, value)
+    if not -_MAX_SNR_DB <= out <= _MAX_SNR_DB:
+        raise invalid(name, f"levels from {-_MAX_SNR_DB:g} to {_MAX_SNR_DB:g} dB or None",
+                      value)
+    return out
+
+
 def _fraction(name: str, value: Any) -> float:
     out = check_positive(name, value, allow_zero=True)
     if out > 0.5:  # a jitter of the cage speed, relative: beyond 50 % the cage runs backwards
@@ -161,7 +175,7 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "transfer_path": _boolean,
     "transfer_frequency": check_positive,
     "transfer_damping": _damping_ratio,
-    "snr_db": check_finite_number,
+    "snr_db": _snr_db,
     "time_step": check_positive,
     "steps_per_period": _at_least(8),
     "steps_per_defect": _at_least(4),
@@ -222,7 +236,8 @@ class ModelParameters:
         Damping ratio of the transfer path. Default 0.05.
     snr_db : float or None
         Signal-to-noise ratio of additive white sensor noise on each casing
-        channel [dB]; None for no noise.
+        channel [dB], from -300 to 300 dB (a power ratio of 1e-30 to 1e30);
+        None for no noise.
     time_step : float or None
         Integrator step [s]; None chooses it with the rule of :func:`simulate`.
         It must divide the output sample period.

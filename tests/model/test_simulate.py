@@ -167,6 +167,16 @@ def test_seed_gives_bit_identical_output_and_slip_jitters_the_line(nu1004):
     assert not np.array_equal(a.casing_acceleration, c.casing_acceleration)
 
 
+@pytest.mark.parametrize("snr_db", [1e6, 300.5, -1000.0, -300.5])
+def test_snr_db_is_bounded_so_the_noise_level_stays_finite(snr_db):
+    # 10 ** (1e6 / 10) overflowed in the noise; -1000 dB drowned the signal in 1e100 noise
+    with pytest.raises(InvalidParameterError, match=r"'snr_db' parameter\. Allowed values "
+                       r"are levels from -300 to 300 dB or None"):
+        ModelParameters(snr_db=snr_db)
+    assert ModelParameters(snr_db=300.0).snr_db == 300.0
+    assert ModelParameters(snr_db=-300.0).snr_db == -300.0
+
+
 def test_noise_has_the_requested_snr(nu1004):
     cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
     d = LocalizedDefect(location="outer_race", width=0.5e-3)
