@@ -91,7 +91,17 @@ def add_history_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def check_scheduler(args: argparse.Namespace) -> None:
-    """Fail at once on a scheduler address nobody listens at, before any heavy import."""
+    """Fail at once on a scheduler address nobody listens at, before any heavy import.
+
+    ``--retries N`` (N > 0) without ``--scheduler`` is a usage error: local
+    workers are never retried, so it would be silently ignored.
+    """
+    if getattr(args, "retries", 0) and getattr(args, "scheduler", None) is None:
+        from ..exceptions import InvalidParameterError
+
+        raise InvalidParameterError(f"--retries {args.retries} is for --scheduler runs (a "
+                                    "task whose Dask worker died); local runs are not "
+                                    "retried. Give --scheduler or drop --retries.")
     if getattr(args, "scheduler", None) is not None:
         from .._engines import probe_scheduler
 

@@ -226,6 +226,18 @@ OWN = {
         lambda f: ["convert", f["mat_plain"], "--fs", "1000", "-o", f["mat_plain"],
                    "--overwrite"],
         "the output is the input file"),
+    # --retries was silently ignored without --scheduler
+    "diagnose --retries without --scheduler": (
+        lambda f: ["diagnose", f["rec"], "--retries", "2"],
+        "--retries 2 is for --scheduler runs"),
+    "trend --retries without --scheduler": (
+        lambda f: ["trend", f["rec"], "--no-index", "--retries", "1"],
+        "--retries 1 is for --scheduler runs"),
+    "report --retries without --scheduler": (
+        lambda f: ["report", f["rec"], "--no-index", "-o", f["tmp"] / "r.html", "--retries",
+                   "1"], "--retries 1 is for --scheduler runs"),
+    "diagnose --retries 0 without --scheduler (the default)": (
+        lambda f: ["diagnose", f["rec"], "--retries", "0", "--json"], OK),
     "--plot out.pdf (the plot is a PNG)": (
         lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "out.pdf"],
         "out.pdf' must end in .png"),
