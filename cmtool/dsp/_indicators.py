@@ -2,6 +2,9 @@
 
 Every function reduces along ``axis`` and returns a float for a 1-D signal, an
 array otherwise. Ratios of an all-zero signal are NaN (0/0), without a warning.
+Any finite amplitude works, 1e-300 as well as 1e300: the reductions are made on the
+signal scaled by a power of two (exact), so nothing overflows or underflows on the way
+and the ratios (crest factor, kurtosis, ...) do not depend on the scale.
 """
 
 from __future__ import annotations
@@ -39,11 +42,31 @@ def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.where(b != 0, a / np.where(b != 0, b, 1.0), np.where(a != 0, np.inf, np.nan))
 
 
+def _even_exponent(peak: np.ndarray) -> np.ndarray:
+    """Return the even ``e`` with ``peak < 2**e`` (0 for a zero peak); ``2**-e`` scales exactly."""
+    _, e = np.frexp(peak)
+    return e + (e & 1)  # even: the square root of 2**e is exact too (SR amplitude)
+
+
 class _Stats:
-    """The reductions of ``x`` along ``axis`` the indicators are made of, each computed once."""
+    """The reductions of ``x`` along ``axis`` the indicators are made of, each computed once.
+
+    They are computed on ``x * 2**-e`` with ``e`` the (even) exponent of the signal's
+    peak, so every sample is below 1 in magnitude: squares and fourth powers of
+    amplitudes near 1e200 or 1e-300 neither overflow nor underflow. A power of two
+    scales exactly, so the results are those of the unscaled formulas wherever these do
+    not overflow; :meth:`unscale` gives a reduction back in the unit of ``x``.
+    """
 
     def __init__(self, x: np.ndarray, axis: int) -> None:
-        self.x, self.axis = x, axis
+        peak = np.max(np.abs(x), axis=axis, keepdims=True)
+        exponent = _even_exponent(peak)
+        self.x, self.axis = np.ldexp(x, -exponent), axis
+        self.exponent = np.squeeze(exponent, axis=axis)
+
+    def unscale(self, value: np.ndarray) -> np.ndarray:
+        """Return a reduction of the scaled signal (rms, peak, ...) in the unit of ``x``."""
+        return np.ldexp(value, self.exponent)  # never above the peak: no overflow
 
     @functools.cached_property
     def sr(self) -> np.ndarray:
@@ -63,7 +86,7 @@ class _Stats:
 
     @functools.cached_property
     def moments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Central moments ``(m2, m3, m4)`` (biased estimators)."""
+        """Central moments ``(m2, m3, m4)`` of the scaled signal (biased estimators)."""
         centred = self.x - np.mean(self.x, axis=self.axis, keepdims=True)
         sq = centred * centred
         return (np.mean(sq, axis=self.axis), np.mean(sq * centred, axis=self.axis),
@@ -72,9 +95,9 @@ class _Stats:
 
 # One definition per indicator, shared by its function and by indicators().
 _FORMULAS: dict[str, Callable[[_Stats], np.ndarray]] = {
-    "sqrt_amplitude": lambda s: s.sr,
-    "rms": lambda s: s.rms,
-    "peak": lambda s: s.peak,
+    "sqrt_amplitude": lambda s: s.unscale(s.sr),
+    "rms": lambda s: s.unscale(s.rms),
+    "peak": lambda s: s.unscale(s.peak),
     "crest_factor": lambda s: _ratio(s.peak, s.rms),
     "kurtosis": lambda s: _ratio(s.moments[2], s.moments[0] ** 2),
     "skewness": lambda s: _ratio(s.moments[1], s.moments[0] ** 1.5),

@@ -101,14 +101,26 @@ def velocity_rms(x: ArrayLike, fs: float, *, band: Any = ISO_BAND_HZ,
     if n / fs < _MIN_BINS_BELOW_BAND / lo:
         raise invalid("x", f"signals of at least {_MIN_BINS_BELOW_BAND / lo:g} s "
                       f"(to resolve {lo:g} Hz)", f"a signal of {n / fs:g} s")
-    spectrum = dsp.amplitude_spectrum(arr, fs, window="hann", detrend=True)
+    # computed on each signal scaled by a power of two (exact) to a peak below 1, so that
+    # squared amplitudes of 1e200 m/s^2 do not overflow, nor those of 1e-300 underflow
+    exponent = _exponent(arr)
+    spectrum = dsp.amplitude_spectrum(np.ldexp(arr, -exponent[..., None]), fs,
+                                      window="hann", detrend=True)
     freqs = np.asarray(spectrum.freqs)
     keep = (freqs >= lo) & (freqs <= hi)
     velocity = np.asarray(spectrum.amplitude)[..., keep] / (2.0 * np.pi * freqs[keep])
     window = np.hanning(n + 1)[:n]  # the periodic Hann window of amplitude_spectrum
     enbw = n * float(np.sum(window ** 2)) / float(np.sum(window)) ** 2
     out = np.sqrt(np.sum(velocity ** 2, axis=-1) / (2.0 * enbw))
+    with np.errstate(over="ignore"):  # inf only where the true value exceeds float64
+        out = np.ldexp(out, exponent)
     return float(out) if out.ndim == 0 else out
+
+
+def _exponent(arr: NDArray[np.float64]) -> NDArray[np.int_]:
+    """Return the even ``e`` with ``max |arr| < 2**e`` along the last axis (0 for zeros)."""
+    _, e = np.frexp(np.max(np.abs(arr), axis=-1))
+    return e + (e & 1)
 
 
 def trend_indicators(x: ArrayLike, fs: float) -> dict[str, float]:
@@ -142,14 +154,19 @@ def trend_indicators(x: ArrayLike, fs: float) -> dict[str, float]:
     if arr.ndim != 1:
         raise invalid("x", "1-D signals", f"an array of shape {arr.shape}")
     fs = check_fs(fs)
-    centred = arr - arr.mean()
+    # the mean is removed from the signal scaled by a power of two (exact) to a peak below
+    # 1: the mean of samples near 1e308 would overflow; the amplitudes are scaled back
+    exponent = int(_exponent(arr))
+    centred = np.ldexp(arr, -exponent)
+    centred = centred - centred.mean()
     lo = ISO_BAND_HZ[0]
     speed = (velocity_rms(centred, fs) if arr.size / fs >= _MIN_BINS_BELOW_BAND / lo
              and fs / 2 > ISO_BAND_HZ[1] else math.nan)
-    return {
-        "acceleration_rms": float(dsp.rms(centred)),
-        "velocity_rms": float(speed),
-        "kurtosis": float(dsp.kurtosis(centred)),
-        "crest_factor": float(dsp.crest_factor(centred)),
-        "sr": float(dsp.sqrt_amplitude(centred)),
-    }
+    with np.errstate(over="ignore"):  # inf only where the true value exceeds float64
+        return {
+            "acceleration_rms": float(np.ldexp(dsp.rms(centred), exponent)),
+            "velocity_rms": float(np.ldexp(speed, exponent)),
+            "kurtosis": float(dsp.kurtosis(centred)),
+            "crest_factor": float(dsp.crest_factor(centred)),
+            "sr": float(np.ldexp(dsp.sqrt_amplitude(centred), exponent)),
+        }

@@ -208,3 +208,28 @@ def test_the_summary_escapes_control_characters_of_the_file_name(files, tmp_path
     head = out.splitlines()[0]
     assert head.startswith("== ") and head.endswith(r"pump\x1b[2J\nfake.h5")
     assert "Verdict: outer_race" in out
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-300])
+def test_a_recording_scaled_to_extreme_amplitudes_diagnoses_without_warnings(
+        files, tmp_path, capsys, scale):
+    # at 1e200 the indicators squared the samples: RuntimeWarning overflow lines, and
+    # under python -W error the command failed
+    import warnings
+
+    import h5py
+
+    path = tmp_path / "scaled.h5"
+    shutil.copy(files["outer_race"], path)
+    with h5py.File(path, "r+") as f:
+        f["data"][...] = f["data"][...] * scale
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        codes = [main(["diagnose", str(p), "--json", "--jobs", "1"])
+                 for p in (files["outer_race"], path)]
+    out, err = capsys.readouterr()
+    assert codes == [0, 0] and err == ""
+    ref, scaled = (json.loads(line) for line in out.splitlines())
+    assert scaled["fault"] == ref["fault"] == "outer_race"
+    assert scaled["confidence"] == ref["confidence"]
+    assert scaled["severity"]["sr"] == pytest.approx(ref["severity"]["sr"] * scale, rel=1e-3)

@@ -90,6 +90,32 @@ def test_zero_signal_gives_nan_ratios_without_warnings():
     assert np.isnan(ind["crest_factor"]) and np.isnan(ind["kurtosis"])
 
 
+@pytest.mark.parametrize("scale", [1e200, 1e-300, 1e308 / 40.0])
+def test_indicators_are_finite_and_scale_invariant_at_any_amplitude(rng, scale):
+    # x**2 of 1e200 overflowed (rms inf, crest factor 0.0, kurtosis NaN with warnings);
+    # x**4 of 1e-300 underflowed to 0 (kurtosis NaN)
+    x = np.stack([rng.standard_normal(2000) ** 3, rng.standard_normal(2000)])
+    ref = indicators(x)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ind = indicators(x * scale)
+        singles = {"rms": rms(x * scale), "kurtosis": kurtosis(x * scale),
+                   "crest_factor": crest_factor(x * scale)}
+    for name in INDICATOR_NAMES:
+        assert np.all(np.isfinite(ind[name])), name
+        dimensional = name in ("rms", "peak", "sqrt_amplitude")
+        assert_allclose(ind[name], ref[name] * (scale if dimensional else 1.0), rtol=1e-12,
+                        err_msg=name)
+    for name, value in singles.items():
+        assert_allclose(value, ind[name], rtol=1e-15, err_msg=name)
+
+
+def test_scaling_by_a_power_of_two_keeps_the_results_bit_identical(rng):
+    x = rng.standard_normal(1000) ** 3
+    assert rms(x) == np.sqrt(np.mean(x ** 2)) and peak(x) == np.max(np.abs(x))
+    assert kurtosis(x) == kurtosis(x * 2.0 ** 600)
+
+
 @pytest.mark.parametrize("bad", [[], [[]], [1.0, np.inf], "abc"])
 def test_bad_signal(bad):
     with pytest.raises(InvalidParameterError, match="'x' parameter"):

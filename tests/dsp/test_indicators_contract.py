@@ -1,4 +1,4 @@
-"""Indicator contracts: float64 results whatever the input precision, inf kept apart from 0/0."""
+"""Indicator contracts: float64 results whatever the input precision, NaN only for 0/0."""
 
 import warnings
 
@@ -22,15 +22,16 @@ def test_float32_signals_give_float64_results():
 
 @pytest.mark.skipif(not np.float64(5e-324) * 1.0 > 0, reason="subnormal floats are flushed "
                     "to zero in this process (a library built with fast-math is loaded)")
-def test_a_non_zero_signal_whose_denominator_underflows_is_inf_not_nan():
+def test_a_non_zero_signal_whose_denominator_would_underflow_gives_its_true_ratio():
     # NaN is kept for 0/0 (an all-zero signal); here mean |x| = 5e-324 / 1000 underflows to 0
-    # while the peak does not, so the impulse factor (exactly 1000) overflows to inf
+    # unscaled, but the indicators are computed on the signal scaled to a peak below 1: the
+    # impulse factor is exactly 1000 (it was inf before the scaling)
     x = np.zeros(1000)
     x[10] = 5e-324
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         value = impulse_factor(x)
         both = impulse_factor(np.stack([x, np.zeros(1000)]))
-    assert value == np.inf
-    assert both[0] == np.inf and np.isnan(both[1])
+    assert value == 1000.0
+    assert both[0] == 1000.0 and np.isnan(both[1])
     assert both.dtype == np.float64

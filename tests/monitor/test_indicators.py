@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -80,6 +81,25 @@ def test_indicators_of_gaussian_noise(rng):
     assert_allclose(ind["sr"], 2.0 * math.sqrt(2) * math.gamma(0.75) ** 2 / math.pi,
                     rtol=0.02, atol=0)
     assert ind["crest_factor"] > 3
+
+
+@pytest.mark.parametrize("scale", [1e200, 1e-300, 1e308 / 20.0])
+def test_trend_indicators_are_finite_and_scale_invariant(rng, scale):
+    # at 1e200 the squares overflowed: RuntimeWarnings, acceleration_rms, velocity_rms and
+    # kurtosis NaN (null in the trend) and crest_factor 0.0; at 1e-300 they underflowed
+    x = rng.standard_normal(10_000) + 0.5
+    ref = trend_indicators(x, FS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ind = trend_indicators(x * scale, FS)
+        velocity = velocity_rms(np.stack([x, 1e-300 * x]) * scale, FS)
+    for name, value in ind.items():
+        dimensional = name in ("acceleration_rms", "velocity_rms", "sr")
+        assert math.isfinite(value), name
+        assert_allclose(value, ref[name] * (scale if dimensional else 1.0), rtol=1e-10,
+                        err_msg=name)
+    assert_allclose(velocity, np.array([1.0, 1e-300]) * ref["velocity_rms"] * scale,
+                    rtol=1e-10)
 
 
 def test_velocity_is_nan_where_the_iso_band_does_not_fit(rng):
