@@ -192,6 +192,46 @@ class Channel:
         return UNITS[self.unit][1]
 
 
+_SI_UNITS = {"acceleration": "m/s^2", "velocity": "m/s", "displacement": "m"}
+
+
+def si_overflow(row: np.ndarray, unit: str) -> int | None:
+    """Return the index of the first sample of ``row`` [``unit``] that is inf in SI, or None.
+
+    Only a unit larger than its SI unit (g: 9.80665 m/s^2) can overflow: 1e308 g is
+    beyond the largest float64 in m/s^2.
+    """
+    factor = UNITS[unit][1]
+    if factor <= 1.0:
+        return None  # no larger in SI than as stored
+    largest = float(np.finfo(np.float64).max) / factor  # compared, not multiplied: no warning
+    if max(abs(float(np.max(row))), abs(float(np.min(row)))) <= largest:
+        return None
+    beyond = np.isfinite(row) & (np.abs(row) > largest)  # NaN and inf are refused as such
+    return int(np.argmax(beyond)) if beyond.any() else None
+
+
+def si_overflow_message(channel: Channel, value: float) -> str:
+    """Say that ``value`` of ``channel`` overflows float64 in SI, in the channel's terms."""
+    return (f"{float(value):g} {channel.unit} is beyond the largest float64 in "
+            f"{_SI_UNITS[channel.quantity]}; give the samples in a unit they fit")
+
+
+def _check_si_range(data: np.ndarray, channels: tuple[Channel, ...]) -> None:
+    """Refuse samples that overflow float64 when converted to SI (1e308 g is inf m/s^2).
+
+    Raises
+    ------
+    RecordingError
+        Naming the channel, the first such sample (its index, from 0) and the unit.
+    """
+    for row, channel in zip(data, channels, strict=True):
+        index = si_overflow(row, channel.unit)
+        if index is not None:
+            raise RecordingError(f"Channel {channel.name!r}, sample {index} (from 0): "
+                                 f"{si_overflow_message(channel, row[index])}.")
+
+
 def channel_row(channels: tuple[Channel, ...], name: str | int) -> int:
     """Return the row of the channel called ``name``, or check an integer row."""
     if isinstance(name, int | np.integer) and not isinstance(name, bool):
@@ -333,6 +373,7 @@ class Recording:
         for start in range(0, flat.size, _FINITE_CHECK_BLOCK):
             if not np.isfinite(flat[start:start + _FINITE_CHECK_BLOCK]).all():
                 raise RecordingError("Recording data holds NaN or Inf samples.")
+        _check_si_range(data, channels)
         if self.bearing is not None and not isinstance(self.bearing, BearingGeometry):
             raise TypeError("bearing must be a BearingGeometry or None")
         if self.condition is not None and not isinstance(self.condition, OperatingCondition):

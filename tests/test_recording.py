@@ -74,10 +74,18 @@ def test_select_and_with_data_keep_provenance():
     ({"data": np.array([[1.0, np.inf], [0, 0]])}, "NaN or Inf"),
     ({"data": np.zeros((3, 4))}, "2 channel description\\(s\\) for 3 data row"),
     ({"data": np.zeros((2, 4), dtype=complex)}, "float32 or float64"),
+    # 1e308 g is inf in m/s^2 (channel_si gave inf with an overflow warning)
+    ({"data": np.array([[0.0, -1e308], [0, 0]])},
+     r"Channel 'x', sample 1 \(from 0\): -1e\+308 g is beyond the largest float64 in m/s\^2"),
 ])
 def test_bad_recordings(kwargs, match):
     with pytest.raises(RecordingError, match=match):
         make(**kwargs)
+
+
+def test_samples_that_fit_in_si_are_kept():
+    rec = make(np.array([[1e307, -1e307], [1e308, 0.0]]))  # 9.8e307 m/s^2; y is in m/s^2
+    assert np.isfinite(rec.channel_si("x")).all() and rec.channel_si("y")[0] == 1e308
 
 
 def test_bad_channels():

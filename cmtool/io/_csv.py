@@ -11,7 +11,7 @@ import numpy as np
 from .._validation import check_fs
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import RecordingError
-from ..recording import Channel, Recording
+from ..recording import Channel, Recording, si_overflow, si_overflow_message
 from ._files import input_file
 
 __all__ = ["read_csv"]
@@ -63,9 +63,17 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     if len(units) != n_ch:
         raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} channel(s).")
     try:
+        channels = tuple(Channel(name=n, unit=u) for n, u in zip(names, units, strict=True))
+    except RecordingError as exc:
+        raise RecordingError(f"{path.name}: {exc}") from None
+    for column, channel in enumerate(channels):  # in the file's terms: column and data row
+        row = si_overflow(data[:, column], channel.unit)
+        if row is not None:
+            raise RecordingError(f"{path.name}: column {channel.name!r}, data row {row + 1}: "
+                                 f"{si_overflow_message(channel, data[row, column])}.")
+    try:
         return Recording(
-            data=data.T, fs=fs,
-            channels=tuple(Channel(name=n, unit=u) for n, u in zip(names, units, strict=True)),
+            data=data.T, fs=fs, channels=channels,
             bearing=bearing, condition=condition,
             metadata={"original_file": path.name},
             processing=(f"imported from CSV {path.name}",),

@@ -233,3 +233,17 @@ def test_a_recording_scaled_to_extreme_amplitudes_diagnoses_without_warnings(
     assert scaled["fault"] == ref["fault"] == "outer_race"
     assert scaled["confidence"] == ref["confidence"]
     assert scaled["severity"]["sr"] == pytest.approx(ref["severity"]["sr"] * scale, rel=1e-3)
+
+
+def test_a_file_whose_samples_overflow_in_si_names_the_channel(tmp_path, capsys):
+    # a file written before convert refused 1e308 g: diagnose named an internal 'x' parameter
+    from badfiles import write_valid_h5
+
+    data = np.zeros((2, 2000))
+    data[1, 7] = 1e308
+    path = write_valid_h5(tmp_path / "huge.h5", data=data, channels=["DE", "FE"])
+    code = main(["diagnose", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "Channel 'FE', sample 7 (from 0): 1e+308 g is beyond the largest float64" in err
+    assert "'x' parameter" not in err

@@ -84,6 +84,16 @@ def test_csv(tmp_path):
         read_csv(path, fs=1000.0)
 
 
+def test_csv_values_that_overflow_in_si_are_refused_by_file_column_row_and_unit(tmp_path):
+    # 1e308 g is inf m/s^2: it was accepted, and diagnose later failed on an internal 'x'
+    path = tmp_path / "huge.csv"
+    path.write_text("a,b\n1.0,2.0\n0.5,1e308\n")
+    with pytest.raises(RecordingError, match=r"^huge\.csv: column 'b', data row 2: 1e\+308 g "
+                       r"is beyond the largest float64 in m/s\^2"):
+        read_csv(path, fs=1000.0)
+    assert read_csv(path, fs=1000.0, unit="m/s^2").data[1, 1] == 1e308  # fits in SI
+
+
 def test_format_that_needs_the_sample_rate_says_so(tmp_path):
     path = tmp_path / "cwru_like.mat"
     scipy.io.savemat(path, {"X001_DE_time": np.ones((10, 1)), "X001RPM": np.array([[1797]])})

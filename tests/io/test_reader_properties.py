@@ -18,7 +18,9 @@ SETTINGS = settings(max_examples=40, deadline=None, database=None, derandomize=T
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
                                            HealthCheck.too_slow])
 
-finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+# any sample that stays finite in SI: a value in g beyond 1.8e307 is inf in m/s^2, refused
+_FITS_IN_G = float(np.finfo(np.float64).max) / 9.80665
+finite = st.floats(-_FITS_IN_G, _FITS_IN_G, allow_nan=False, allow_infinity=False, width=64)
 signals = arrays(np.float64, st.tuples(st.integers(1, 3), st.integers(2, 60)), elements=finite)
 # a channel name is one line: no control character or line separator, not only blanks
 names = st.text(st.characters(codec="utf-8", exclude_categories=("Cc", "Zl", "Zp")), min_size=1,
