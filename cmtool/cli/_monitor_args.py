@@ -17,6 +17,7 @@ __all__ = [
     "check_scheduler",
     "add_fail_on",
     "add_history_arguments",
+    "check_outputs_not_inputs",
     "diagnosis_options",
     "exit_code",
     "progress_bar",
@@ -90,11 +91,37 @@ def add_history_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def check_scheduler(args: argparse.Namespace) -> None:
-    """Fail at once on a scheduler address nobody listens at, before any heavy import."""
+    """Fail at once on a scheduler address nobody listens at, before any heavy import.
+
+    ``--retries N`` (N > 0) without ``--scheduler`` is a usage error: local
+    workers are never retried, so it would be silently ignored.
+    """
+    if getattr(args, "retries", 0) and getattr(args, "scheduler", None) is None:
+        from ..exceptions import InvalidParameterError
+
+        raise InvalidParameterError(f"--retries {args.retries} is for --scheduler runs (a "
+                                    "task whose Dask worker died); local runs are not "
+                                    "retried. Give --scheduler or drop --retries.")
     if getattr(args, "scheduler", None) is not None:
         from .._engines import probe_scheduler
 
         probe_scheduler(args.scheduler)
+
+
+def check_outputs_not_inputs(args: argparse.Namespace, outputs: list[Any],
+                             what: str) -> None:
+    """Refuse an output of trend/report that is one of the files it reads (before any work).
+
+    The inputs are the recordings found in ``args.paths`` and the ``--levels``
+    and ``--config`` files; see :func:`cmtool._atomic.check_not_input`.
+    """
+    from .._atomic import check_not_input
+    from ..monitor import find_recordings
+
+    inputs = [*find_recordings(args.paths),
+              *(f for f in (args.levels, args.config) if f is not None)]
+    for out in outputs:
+        check_not_input(out, inputs, what=what)
 
 
 def trend_config(args: argparse.Namespace) -> Any:
