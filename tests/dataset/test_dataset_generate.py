@@ -6,6 +6,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import shutil
 import threading
 
@@ -179,26 +180,18 @@ def test_resume_refuses_another_spec(reference, tmp_path, small_spec):
         generate_dataset(small_spec, out, jobs=1)
 
 
-def test_a_too_deeply_nested_manifest_is_a_bad_manifest(reference, tmp_path):
+@pytest.mark.parametrize(("content", "why"), [
+    ("[" * 100000, "nested more than 100 levels deep"),
+    ("[1, 2]", "it holds a JSON list, not an object"),
+], ids=["too deeply nested", "no JSON object"])
+def test_a_manifest_that_cannot_be_read_is_a_bad_manifest(reference, tmp_path, content, why):
     src, _, _ = reference
     out, manifest = copy_dataset(src, tmp_path / "out")
-    (out / "manifest.json").write_text("[" * 100000)
-    with pytest.raises(InvalidParameterError, match="Cannot read the manifest of .*nested "
-                                                    "more than 100 levels deep"):
+    (out / "manifest.json").write_text(content)
+    with pytest.raises(InvalidParameterError, match="Cannot read the manifest of .*: ?"
+                                                    + re.escape(why)):
         generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
-    assert verify_dataset(out) == ("cannot read manifest.json: nested more than 100 levels "
-                                   "deep",)
-
-
-def test_a_manifest_that_is_no_json_object_is_a_bad_manifest(reference, tmp_path):
-    src, _, _ = reference
-    out, manifest = copy_dataset(src, tmp_path / "out")
-    (out / "manifest.json").write_text("[1, 2]")
-    with pytest.raises(InvalidParameterError, match="Cannot read the manifest of .*: it holds "
-                                                    "a JSON list, not an object"):
-        generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
-    assert verify_dataset(out) == ("cannot read manifest.json: it holds a JSON list, not an "
-                                   "object",)
+    assert verify_dataset(out) == (f"cannot read manifest.json: {why}",)
 
 
 def test_refuses_a_folder_that_holds_something_else(tmp_path, small_spec):
