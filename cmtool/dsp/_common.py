@@ -11,7 +11,18 @@ from scipy import signal as _signal
 from .._validation import as_signal, check_int, invalid
 
 __all__ = ["as_1d_signal", "check_axis", "check_band", "check_bool", "check_segments",
-           "get_window", "rfft_freqs", "signal_along"]
+           "even_exponent", "get_window", "rfft_freqs", "signal_along"]
+
+
+def even_exponent(peak: np.ndarray) -> np.ndarray:
+    """Return the even ``e`` with ``|peak| < 2**e`` (0 for a zero peak).
+
+    ``x * 2**-e`` scales a signal of that peak exactly to below 1, so that its
+    squares and fourth powers neither overflow nor underflow; ``e`` is even so
+    that the square root of ``2**e`` is exact too.
+    """
+    _, e = np.frexp(peak)
+    return e + (e & 1)
 
 
 def check_axis(x: np.ndarray, axis: Any) -> int:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._common import signal_along
+from ._common import even_exponent, signal_along
 
 __all__ = [
     "INDICATOR_NAMES",
@@ -42,12 +42,6 @@ def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.where(b != 0, a / np.where(b != 0, b, 1.0), np.where(a != 0, np.inf, np.nan))
 
 
-def _even_exponent(peak: np.ndarray) -> np.ndarray:
-    """Return the even ``e`` with ``peak < 2**e`` (0 for a zero peak); ``2**-e`` scales exactly."""
-    _, e = np.frexp(peak)
-    return e + (e & 1)  # even: the square root of 2**e is exact too (SR amplitude)
-
-
 class _Stats:
     """The reductions of ``x`` along ``axis`` the indicators are made of, each computed once.
 
@@ -60,7 +54,7 @@ class _Stats:
 
     def __init__(self, x: np.ndarray, axis: int) -> None:
         peak = np.max(np.abs(x), axis=axis, keepdims=True)
-        exponent = _even_exponent(peak)
+        exponent = even_exponent(peak)
         self.x, self.axis = np.ldexp(x, -exponent), axis
         self.exponent = np.squeeze(exponent, axis=axis)
 

@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import dsp
 from .._validation import as_signal, check_fs, check_positive, invalid
+from ..dsp._common import even_exponent
 
 __all__ = ["INDICATOR_UNITS", "ISO_BAND_HZ", "TREND_INDICATORS", "trend_indicators",
            "velocity_rms"]
@@ -103,7 +104,7 @@ def velocity_rms(x: ArrayLike, fs: float, *, band: Any = ISO_BAND_HZ,
                       f"(to resolve {lo:g} Hz)", f"a signal of {n / fs:g} s")
     # computed on each signal scaled by a power of two (exact) to a peak below 1, so that
     # squared amplitudes of 1e200 m/s^2 do not overflow, nor those of 1e-300 underflow
-    exponent = _exponent(arr)
+    exponent = even_exponent(np.max(np.abs(arr), axis=-1))
     spectrum = dsp.amplitude_spectrum(np.ldexp(arr, -exponent[..., None]), fs,
                                       window="hann", detrend=True)
     freqs = np.asarray(spectrum.freqs)
@@ -115,12 +116,6 @@ def velocity_rms(x: ArrayLike, fs: float, *, band: Any = ISO_BAND_HZ,
     with np.errstate(over="ignore"):  # inf only where the true value exceeds float64
         out = np.ldexp(out, exponent)
     return float(out) if out.ndim == 0 else out
-
-
-def _exponent(arr: NDArray[np.float64]) -> NDArray[np.int_]:
-    """Return the even ``e`` with ``max |arr| < 2**e`` along the last axis (0 for zeros)."""
-    _, e = np.frexp(np.max(np.abs(arr), axis=-1))
-    return e + (e & 1)
 
 
 def trend_indicators(x: ArrayLike, fs: float) -> dict[str, float]:
@@ -156,7 +151,7 @@ def trend_indicators(x: ArrayLike, fs: float) -> dict[str, float]:
     fs = check_fs(fs)
     # the mean is removed from the signal scaled by a power of two (exact) to a peak below
     # 1: the mean of samples near 1e308 would overflow; the amplitudes are scaled back
-    exponent = int(_exponent(arr))
+    exponent = int(even_exponent(np.max(np.abs(arr))))
     centred = np.ldexp(arr, -exponent)
     centred = centred - centred.mean()
     lo = ISO_BAND_HZ[0]
