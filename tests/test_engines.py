@@ -87,21 +87,14 @@ def test_local_results_as_they_complete(tmp_path):
         run.close()
 
 
-def test_spawned_workers_log_through_the_drivers_formatter(tmp_path, capfd, monkeypatch):
+def test_spawned_workers_log_through_the_drivers_formatter(capfd, monkeypatch):
     # a forked worker inherits the handlers of the 'cmtool' logger (the CLI's escapes control
     # characters); a spawned one had only the package's NullHandler: its warnings were lost
     # where a forked worker's were printed, one line each, a newline or ESC in a name escaped
-    import h5py
+    from engine_helpers import warn
 
     from cmtool.cli import _OneLineFormatter
-    from cmtool.monitor._jobs import FileJob, run_job
 
-    from badfiles import write_valid_h5
-
-    path = write_valid_h5(tmp_path / "rev\ncmtool: ERROR: forged\x1b[2J.h5")
-    with h5py.File(path, "a") as f:
-        d = f.create_dataset("speed", data=[[600.0, -600.0], [0.0, 0.0]])
-        d.attrs.update(fs=1 / 0.099, units="rpm")
     monkeypatch.setattr(_engines, "start_method", lambda: "spawn")
     logger = logging.getLogger("cmtool")
     handler = logging.StreamHandler(sys.stderr)
@@ -109,10 +102,11 @@ def test_spawned_workers_log_through_the_drivers_formatter(tmp_path, capfd, monk
     logger.addHandler(handler)
     level = logger.level
     logger.setLevel(logging.WARNING)  # whatever a CLI test left (-q)
+    text = "rev\ncmtool: ERROR: forged\x1b[2J.h5: the speed changes sign"
     try:
-        run = _engines.run_local(run_job, [FileJob(path=str(path), point=False)], 1)
+        run = _engines.run_local(warn, [text], 1)
         try:
-            list(run)
+            assert list(run) == [text]
         finally:
             run.close()
     finally:
@@ -122,7 +116,7 @@ def test_spawned_workers_log_through_the_drivers_formatter(tmp_path, capfd, monk
     lines = err.splitlines()
     assert lines and all(line.startswith("cmtool: WARNING: ") for line in lines), lines
     assert "\x1b" not in err
-    assert "rev\\ncmtool: ERROR: forged\\x1b[2J.h5: the inner race speed changes sign" in err
+    assert "rev\\ncmtool: ERROR: forged\\x1b[2J.h5: the speed changes sign" in err
 
 
 def test_a_client_is_recognised_without_importing_distributed():
