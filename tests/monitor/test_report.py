@@ -119,10 +119,13 @@ def test_the_report_of_a_trend_diagnoses_with_the_trends_options(history, monkey
         raise AssertionError("build_report started a process pool")
 
     monkeypatch.setattr(_engines, "run_local", no_pool)
+    # as on a machine of several cores, where two files would go to a pool of two
+    monkeypatch.setattr(os, "cpu_count", lambda: 4)
     files = sorted((history / "fan-1").glob("*.h5"))[:2]
     result = trend(files, TrendConfig(baseline_count=1), index=False, jobs=1)
     html = build_report(result, plots_per_asset=2, dpi=30)
     assert html.count("harmonics found") == 2
     assert dict(result.options) == {"jobs": 1} and "options" not in result.to_dict()
     # options given to build_report replace the trend's
-    assert build_report(result, plots_per_asset=1, dpi=30, jobs=1).count("<h3>") == 1
+    with pytest.raises(AssertionError, match="started a process pool"):
+        build_report(result, plots_per_asset=2, dpi=30, jobs=2)
