@@ -161,7 +161,11 @@ def load_zone_side(case: Case) -> str | None:
     cond = OperatingCondition.from_rpm(case.inner_rpm, case.outer_rpm, radial_load=case.load_n)
     st = static_load_distribution(bearing, cond, params=params)
     rel = np.angle(np.exp(1j * (st.element_angles - params.load_angle)))
-    j0, j1 = np.argsort(st.element_loads)[::-1][:2]
+    # the most loaded element and the next one at another angle from the load: two
+    # deflections u cos(theta) - e give u and e
+    order = np.argsort(st.element_loads)[::-1]
+    j0 = order[0]
+    j1 = next(j for j in order[1:] if abs(math.cos(rel[j]) - math.cos(rel[j0])) > 1e-6)
     rho = (st.element_loads[j1] / st.element_loads[j0]) ** (1.0 / bearing.hertz_exponent)
     c0, c1 = math.cos(rel[j0]), math.cos(rel[j1])
     psi = math.acos(float(np.clip((c1 - rho * c0) / (1.0 - rho), -1.0, 1.0)))

@@ -23,6 +23,17 @@ def drawn_name(name: object, limit: int = NAME_CHARS) -> str:
     the middle stay apart. Draw it with ``parse_math=False``: a ``$`` in a
     name is text, not mathtext.
 
+    Parameters
+    ----------
+    name : object
+        The name (its ``str()`` is drawn).
+    limit : int, optional
+        Most characters drawn.
+
+    Returns
+    -------
+    str
+
     Examples
     --------
     >>> print(drawn_name("pump-3 / DE"))

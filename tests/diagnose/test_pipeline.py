@@ -185,7 +185,6 @@ def test_results_serialise_summarise_and_plot():
     plt.close(ax.figure)
 
 
-
 def test_a_long_channel_name_neither_grows_nor_breaks_the_plot():
     from cmtool.plotting import render_png
 
@@ -198,6 +197,7 @@ def test_a_long_channel_name_neither_grows_nor_breaks_the_plot():
         sizes.append((int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")))
     (width, height), *odd_sizes = sizes
     assert all(w <= 1.5 * width and h <= 1.2 * height for w, h in odd_sizes), sizes
+
 
 def test_config_is_frozen_and_validated(tmp_path):
     cfg = dataclasses.replace(DiagnosisConfig(), tolerance=0.03)

@@ -62,7 +62,6 @@ def test_a_drawn_name_is_one_bounded_line_that_tells_long_names_apart():
     one, two = "a" * 5000 + "1" + "z" * 5000, "a" * 5000 + "2" + "z" * 5000
     assert len(drawn_name(one)) == NAME_CHARS and drawn_name(one) != drawn_name(two)
     assert drawn_name(one).startswith("aaa") and "…" in drawn_name(one)
-    assert drawn_name(one) == drawn_name(one)  # the same name is drawn the same
     assert len(drawn_name("x" * 100, limit=20)) == 20
 
 
