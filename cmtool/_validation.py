@@ -38,6 +38,7 @@ __all__ = [
     "physical_memory",
     "read_toml",
     "refuse_special_file",
+    "shown",
 ]
 
 
@@ -67,8 +68,8 @@ def check_finite_number(name: str, value: Any) -> float:
         raise invalid(name, "finite numbers", value)
     try:
         out = float(value)
-    except (TypeError, ValueError):
-        raise invalid(name, "finite numbers", value) from None
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond 1e308
+        raise invalid(name, "finite numbers", shown(value)) from None
     if not math.isfinite(out):
         raise invalid(name, "finite numbers", value)
     return out
@@ -80,9 +81,9 @@ def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     try:
         out = check_finite_number(name, value)
     except InvalidParameterError:
-        raise invalid(name, allowed, value) from None
+        raise invalid(name, allowed, shown(value)) from None
     if out < 0 or (out == 0 and not allow_zero):
-        raise invalid(name, allowed, value)
+        raise invalid(name, allowed, shown(value))
     return out
 
 
@@ -125,8 +126,7 @@ def check_int(name: str, value: Any, *, minimum: int | None = None,
             raise invalid(name, allowed, value)
     value = int(value)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-        raise invalid(name, allowed, _Described(f"an integer of {value.bit_length()} bits")
-                      if abs(value) >= 10**20 else value)
+        raise invalid(name, allowed, shown(value))
     return value
 
 
@@ -135,6 +135,21 @@ class _Described(str):
 
     def __repr__(self) -> str:
         return str(self)
+
+
+def shown(value: Any) -> Any:
+    """Return ``value`` as a message shows it: a huge integer by its size, not its digits.
+
+    An integer of 20 digits or more (a 401-digit value of a JSON or TOML file) is
+    shown as "an integer of N bits" ("a negative integer of N bits" below zero);
+    anything else as itself.
+    """
+    if isinstance(value, int | np.integer) and not isinstance(value, bool):
+        value = int(value)
+        if abs(value) >= 10**20:
+            sign = "a negative" if value < 0 else "an"
+            return _Described(f"{sign} integer of {value.bit_length()} bits")
+    return value
 
 
 def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:

@@ -118,6 +118,13 @@ def files(tmp_path, sample_dir):
     f["bearing_json"] = tmp_path / "bearing.json"
     f["bearing_json"].write_text('{"n_elements": 9, "element_diameter_m": -0.01, '
                                  '"pitch_diameter_m": 0.04}')
+    huge = "9" * 401  # tomllib and json take it as an int, beyond any float
+    f["bearing_huge_json"] = tmp_path / "huge_bearing.json"
+    f["bearing_huge_json"].write_text(f'{{"n_elements": 9, "element_diameter_m": {huge}, '
+                                      '"pitch_diameter_m": 0.04}')
+    f["bearing_huge_toml"] = tmp_path / "huge_bearing.toml"
+    f["bearing_huge_toml"].write_text(f"n_elements = 9\nelement_diameter_m = 0.005\n"
+                                      f"pitch_diameter_m = -{huge}\n")
     f["bearing_bin"] = tmp_path / "bearing.toml"
     f["bearing_bin"].write_bytes(b"\xff\xfe\x00garbage")
     f["toml_deep"] = tmp_path / "deep.toml"  # valid TOML, too deep for the parser
@@ -363,6 +370,14 @@ OWN = {
     "frequencies of an impossible bearing": (
         lambda f: ["frequencies", "--bearing", f["bearing_json"], "--inner-rpm", "1"],
         "element_diameter"),
+    "frequencies of a bearing JSON with a 401-digit diameter": (
+        lambda f: ["frequencies", "--bearing", f["bearing_huge_json"], "--inner-rpm", "1"],
+        "'element_diameter' parameter. Allowed values are positive finite numbers, "
+        "but got an integer of 1333 bits"),
+    "frequencies of a bearing TOML with a negative 401-digit diameter": (
+        lambda f: ["frequencies", "--bearing", f["bearing_huge_toml"], "--inner-rpm", "1"],
+        "'pitch_diameter' parameter. Allowed values are positive finite numbers, "
+        "but got a negative integer of 1333 bits"),
     "frequencies with --inner-rpm=-1E3": (
         lambda f: ["frequencies", "--bearing", "nu1004", "--inner-rpm=-1E3", "--json"], OK),
     "frequencies at 1e308 rpm both ways": (
