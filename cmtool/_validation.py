@@ -38,6 +38,7 @@ __all__ = [
     "physical_memory",
     "read_toml",
     "refuse_special_file",
+    "refuse_text",
     "shown",
 ]
 
@@ -60,8 +61,19 @@ def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
     raise invalid(name, listed, value)
 
 
+def refuse_text(name: str, value: Any) -> None:
+    """Raise if ``value`` is text (str, bytes or an array of them), else return.
+
+    float("0.005") and int(b"9") would take a number written as text for a number.
+    """
+    if isinstance(value, str | bytes) or \
+            getattr(getattr(value, "dtype", None), "kind", "") in ("U", "S"):
+        raise invalid(name, "numbers, not text", value)
+
+
 def check_finite_number(name: str, value: Any) -> float:
-    """Return ``value`` as a finite float, else raise."""
+    """Return ``value`` as a finite float, else raise (text, too: it is no number)."""
+    refuse_text(name, value)
     # float() would drop an imaginary part
     if isinstance(value, bool | complex | np.complexfloating) or \
             getattr(getattr(value, "dtype", None), "kind", "") == "c":
@@ -78,6 +90,7 @@ def check_finite_number(name: str, value: Any) -> float:
 def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite float > 0 (or >= 0), else raise."""
     allowed = "finite numbers >= 0" if allow_zero else "positive finite numbers"
+    refuse_text(name, value)
     try:
         out = check_finite_number(name, value)
     except InvalidParameterError:

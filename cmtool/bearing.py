@@ -35,10 +35,10 @@ from ._validation import (
     check_int,
     check_option,
     check_positive,
-    invalid,
     loads_json,
     read_toml,
     refuse_special_file,
+    refuse_text,
 )
 from .exceptions import InvalidParameterError
 from .speed import SpeedProfile
@@ -230,9 +230,8 @@ class BearingGeometry:
                 f"Bearing description lacks {sorted(missing)} (or give only a "
                 "catalogue 'designation')."
             )
-        for key in _NUMBER_KEYS:  # float("0.005") would take text as a number
-            if isinstance(values.get(key), str | bytes):
-                raise invalid(key, "numbers, not text", values[key])
+        for key in _NUMBER_KEYS:  # the constructor refuses text too, but by its own names
+            refuse_text(key, values.get(key))
 
         def opt(key: str) -> float | None:
             return None if values.get(key) is None else values[key]

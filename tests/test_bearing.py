@@ -220,6 +220,16 @@ def test_a_long_chain_of_bearing_files_is_refused(tmp_path):
         get_bearing(tmp_path / "b0.toml")
 
 
+@pytest.mark.parametrize("name, text", [("element_diameter", "0.005"), ("pitch_diameter", "0.03"),
+                                        ("contact_angle", "0.1"), ("radial_clearance", b"0"),
+                                        ("element_length", "0.005")])
+def test_a_geometry_given_a_number_as_text_is_refused(name, text):
+    values = {"n_elements": 9, "element_diameter": 0.005, "pitch_diameter": 0.03, name: text}
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' parameter\. "
+                       rf"Allowed values are numbers, not text, but got {text!r} instead\.$"):
+        BearingGeometry(**values)
+
+
 @pytest.mark.parametrize("key, text", [("element_diameter_m", "0.005"), ("n_elements", "9"),
                                        ("contact_angle_deg", "5"), ("radial_clearance_m", "0")])
 @pytest.mark.parametrize("suffix", [".json", ".toml"])

@@ -133,6 +133,8 @@ def files(tmp_path, sample_dir):
     f["json_deep"].write_text("[" * 100000)
     f["config_unknown"] = tmp_path / "config.toml"
     f["config_unknown"].write_text("no_such_key = 3\n")
+    f["config_text"] = tmp_path / "text_config.toml"
+    f["config_text"].write_text('tolerance = "0.03"\n')
     f["spec_huge"] = tmp_path / "huge.toml"
     f["spec_huge"].write_text(_spec(duration_s=1e9))
     f["spec_overflow"] = tmp_path / "overflow.toml"
@@ -417,6 +419,10 @@ OWN = {
         "is not valid TOML: nested more than 100 levels deep"),
     "diagnose an unknown config key": (
         lambda f: ["diagnose", f["rec"], "--config", f["config_unknown"]], "no_such_key"),
+    "diagnose with a config number written as text": (
+        lambda f: ["diagnose", f["rec"], "--config", f["config_text"]],
+        "Invalid value for the 'tolerance' parameter. Allowed values are numbers, not text, "
+        "but got '0.03' instead."),
     "diagnose an unknown bearing": (lambda f: ["diagnose", f["rec"], "--bearing", "nx42"],
                                     "Unknown bearing 'nx42'"),
     "diagnose --plot without a suffix": (

@@ -299,15 +299,26 @@ def test_the_plot_does_not_mark_the_harmonics_of_a_race_barely_turning(sample_di
 
 
 def test_a_configuration_keeps_the_values_its_checks_return(tmp_path):
-    # a TOML file may write 5.0 for an integer or quote a number: the diagnosis computes
-    # with the checked values, not with what was written
-    cfg = DiagnosisConfig(n_harmonics=5.0, sideband_orders=3.0, floor_hz="5", tolerance="0.02")
+    # a TOML file may write 5.0 for an integer: the diagnosis computes with the checked
+    # values, not with what was written (a number quoted as text is refused, below)
+    cfg = DiagnosisConfig(n_harmonics=5.0, sideband_orders=3.0, floor_hz=5, tolerance=0.02)
     assert (cfg.n_harmonics, cfg.sideband_orders) == (5, 3)
-    assert isinstance(cfg.n_harmonics, int) and cfg.floor_hz == 5.0 and cfg.tolerance == 0.02
+    assert isinstance(cfg.n_harmonics, int) and isinstance(cfg.floor_hz, float)
     assert cfg == DiagnosisConfig()
     path = tmp_path / "cfg.toml"
-    path.write_text("n_harmonics = 5.0\nfloor_hz = '5'\n")
+    path.write_text("n_harmonics = 5.0\nfloor_hz = 5\n")
     assert DiagnosisConfig.from_toml(path) == DiagnosisConfig()
+
+
+@pytest.mark.parametrize("name, text", [("floor_hz", "5"), ("tolerance", "0.02"),
+                                        ("speed_tolerance", "0.1")])
+def test_a_configuration_number_written_as_text_is_refused(tmp_path, name, text):
+    path = tmp_path / "cfg.toml"
+    path.write_text(f"{name} = '{text}'\n")
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' "
+                       rf"parameter\. Allowed values are numbers, not text, but got '{text}' "
+                       r"instead\.$"):
+        DiagnosisConfig.from_toml(path)
 
 
 def test_a_configuration_saved_with_a_byte_order_mark_is_read(tmp_path):

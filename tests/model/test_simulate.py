@@ -177,6 +177,16 @@ def test_snr_db_is_bounded_so_the_noise_level_stays_finite(snr_db):
     assert ModelParameters(snr_db=-300.0).snr_db == -300.0
 
 
+@pytest.mark.parametrize("name, text", [("snr_db", "10"), ("slip", "0.01"),
+                                        ("snr_db", b"10")])
+def test_a_parameter_written_as_text_is_refused(name, text):
+    # float("10") took the text for a number
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' "
+                       r"parameter\. Allowed values are numbers, not text, but got b?'[0-9.]+' "
+                       r"instead\.$"):
+        ModelParameters(**{name: text})
+
+
 def test_noise_has_the_requested_snr(nu1004):
     cond = OperatingCondition.from_rpm(1000, 625, radial_load=300)
     d = LocalizedDefect(location="outer_race", width=0.5e-3)
