@@ -29,10 +29,12 @@ __all__ = [
     "check_option",
     "check_positive",
     "check_rng",
+    "check_snr_db",
     "MEMORY_FRACTION",
     "invalid",
     "loads_json",
     "MAX_NESTING",
+    "MAX_SNR_DB",
     "memory_limit",
     "memory_shortfall",
     "physical_memory",
@@ -97,6 +99,25 @@ def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
         raise invalid(name, allowed, shown(value)) from None
     if out < 0 or (out == 0 and not allow_zero):
         raise invalid(name, allowed, shown(value))
+    return out
+
+
+#: Largest |snr_db| [dB]: the noise variance is the signal power over 10**(snr_db / 10),
+#: finite and non-zero for any signal power within +-300 dB (a factor of 1e30 either way);
+#: beyond that the noise is nothing or everything, and 10**(snr_db / 10) overflows.
+MAX_SNR_DB = 300.0
+
+
+def check_snr_db(name: str, value: Any, *, none_allowed: bool = False) -> float:
+    """Return a signal-to-noise ratio [dB] within +-:data:`MAX_SNR_DB`, else raise.
+
+    ``none_allowed`` only words the message for a caller that takes None (no noise)
+    itself: this check takes numbers only.
+    """
+    out = check_finite_number(name, value)
+    if not -MAX_SNR_DB <= out <= MAX_SNR_DB:
+        raise invalid(name, f"levels from {-MAX_SNR_DB:g} to {MAX_SNR_DB:g} dB"
+                      + (" or None" if none_allowed else ""), value)
     return out
 
 

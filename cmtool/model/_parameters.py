@@ -8,7 +8,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Self
 
-from .._validation import check_finite_number, check_int, check_positive, invalid
+from .._validation import check_finite_number, check_int, check_positive, check_snr_db, invalid
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError
 from ._hertz import contacts
@@ -116,18 +116,8 @@ def _waviness(name: str, value: Any) -> float:
     return out
 
 
-# Largest |snr_db| [dB]: the noise variance is the signal power over 10**(snr_db / 10),
-# finite and non-zero for any signal power within +-300 dB (a factor of 1e30 either way);
-# beyond that the noise is nothing or everything, and 10**(snr_db / 10) overflows.
-_MAX_SNR_DB = 300.0
-
-
 def _snr_db(name: str, value: Any) -> float:
-    out = check_finite_number(name, value)
-    if not -_MAX_SNR_DB <= out <= _MAX_SNR_DB:
-        raise invalid(name, f"levels from {-_MAX_SNR_DB:g} to {_MAX_SNR_DB:g} dB or None",
-                      value)
-    return out
+    return check_snr_db(name, value, none_allowed=True)  # None is taken before the check
 
 
 def _fraction(name: str, value: Any) -> float:

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import signal as _signal
 
-from .._validation import check_fs, check_option, check_rng
+from .._validation import check_fs, check_option, check_rng, check_snr_db
 from ..bearing import BearingGeometry, OperatingCondition
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
@@ -77,7 +77,8 @@ class MeasurementChain:
         Amplitude of the mains fundamental relative to the bearing signal's RMS.
     noise : {'white', 'pink'}
     snr_db : float
-        Bearing signal power over noise power [dB] after the structure.
+        Bearing signal power over noise power [dB] after the structure, from -300
+        to 300 dB (as for :class:`cmtool.model.ModelParameters`).
     unit : {'g', 'm/s^2'}
     gain : float
         Sensor sensitivity factor applied to the data.
@@ -185,6 +186,7 @@ class MeasurementChain:
         fs = check_fs(fs)
         check_option("noise", self.noise, ("white", "pink"))
         check_option("unit", self.unit, ("g", "m/s^2"))
+        snr_db = check_snr_db("snr_db", self.snr_db)  # -1e6 dB overflowed 10 ** (-snr_db / 20)
         g = check_rng(rng)
         if isinstance(speed, OperatingCondition):
             speed = SpeedProfile.constant(speed.inner_race_hz, speed.outer_race_hz)
@@ -193,7 +195,7 @@ class MeasurementChain:
         level = float(np.std(y)) or 1.0
         y += self.interference(y.size, fs, speed, level, g)
         noise = _pink(y.size, g) if self.noise == "pink" else g.standard_normal(y.size)
-        y += noise * level * 10 ** (-self.snr_db / 20)
+        y += noise * level * 10 ** (-snr_db / 20)
         if self.unit == "g":
             y /= STANDARD_GRAVITY
         return y * self.gain

@@ -19,6 +19,7 @@ from cmtool.model import (
     static_load_distribution,
 )
 from cmtool.model._simulate import simulate_reference
+from cmtool.synth import MeasurementChain
 
 from model_helpers import SPEEDS, envelope_spectrum, peak_near
 
@@ -175,6 +176,19 @@ def test_snr_db_is_bounded_so_the_noise_level_stays_finite(snr_db):
         ModelParameters(snr_db=snr_db)
     assert ModelParameters(snr_db=300.0).snr_db == 300.0
     assert ModelParameters(snr_db=-300.0).snr_db == -300.0
+
+
+@pytest.mark.parametrize("snr_db", [-1e6, 1e6, 300.5, -300.5])
+def test_the_measurement_chain_bounds_snr_db_as_the_model_does(nu1004, snr_db):
+    # the synthetic chain used its own snr_db unchecked: -1e6 dB overflowed in 10 ** 5e4
+    cond = OperatingCondition.from_rpm(1000, 0)
+    source = np.sin(np.arange(2000.0))
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'snr_db' "
+                       r"parameter\. Allowed values are levels from -300 to 300 dB, but got"):
+        MeasurementChain(snr_db=snr_db).recording(source, 20000.0, nu1004, cond, rng=1)
+    for ok in (-300.0, 300.0):
+        rec = MeasurementChain(snr_db=ok).recording(source, 20000.0, nu1004, cond, rng=1)
+        assert np.all(np.isfinite(rec.data))
 
 
 @pytest.mark.parametrize("name, text", [("snr_db", "10"), ("slip", "0.01"),
