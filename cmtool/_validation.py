@@ -29,15 +29,19 @@ __all__ = [
     "check_option",
     "check_positive",
     "check_rng",
+    "check_snr_db",
     "MEMORY_FRACTION",
     "invalid",
     "loads_json",
     "MAX_NESTING",
+    "MAX_SNR_DB",
     "memory_limit",
     "memory_shortfall",
     "physical_memory",
     "read_toml",
     "refuse_special_file",
+    "refuse_text",
+    "shown",
 ]
 
 
@@ -59,16 +63,27 @@ def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
     raise invalid(name, listed, value)
 
 
+def refuse_text(name: str, value: Any) -> None:
+    """Raise if ``value`` is text (str, bytes or an array of them), else return.
+
+    float("0.005") and int(b"9") would take a number written as text for a number.
+    """
+    if isinstance(value, str | bytes) or \
+            getattr(getattr(value, "dtype", None), "kind", "") in ("U", "S"):
+        raise invalid(name, "numbers, not text", value)
+
+
 def check_finite_number(name: str, value: Any) -> float:
-    """Return ``value`` as a finite float, else raise."""
+    """Return ``value`` as a finite float, else raise (text, too: it is no number)."""
+    refuse_text(name, value)
     # float() would drop an imaginary part
     if isinstance(value, bool | complex | np.complexfloating) or \
             getattr(getattr(value, "dtype", None), "kind", "") == "c":
         raise invalid(name, "finite numbers", value)
     try:
         out = float(value)
-    except (TypeError, ValueError):
-        raise invalid(name, "finite numbers", value) from None
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond 1e308
+        raise invalid(name, "finite numbers", shown(value)) from None
     if not math.isfinite(out):
         raise invalid(name, "finite numbers", value)
     return out
@@ -77,12 +92,32 @@ def check_finite_number(name: str, value: Any) -> float:
 def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
     """Return ``value`` as a finite float > 0 (or >= 0), else raise."""
     allowed = "finite numbers >= 0" if allow_zero else "positive finite numbers"
+    refuse_text(name, value)
     try:
         out = check_finite_number(name, value)
     except InvalidParameterError:
-        raise invalid(name, allowed, value) from None
+        raise invalid(name, allowed, shown(value)) from None
     if out < 0 or (out == 0 and not allow_zero):
-        raise invalid(name, allowed, value)
+        raise invalid(name, allowed, shown(value))
+    return out
+
+
+#: Largest |snr_db| [dB]: the noise variance is the signal power over 10**(snr_db / 10),
+#: finite and non-zero for any signal power within +-300 dB (a factor of 1e30 either way);
+#: beyond that the noise is nothing or everything, and 10**(snr_db / 10) overflows.
+MAX_SNR_DB = 300.0
+
+
+def check_snr_db(name: str, value: Any, *, none_allowed: bool = False) -> float:
+    """Return a signal-to-noise ratio [dB] within +-:data:`MAX_SNR_DB`, else raise.
+
+    ``none_allowed`` only words the message for a caller that takes None (no noise)
+    itself: this check takes numbers only.
+    """
+    out = check_finite_number(name, value)
+    if not -MAX_SNR_DB <= out <= MAX_SNR_DB:
+        raise invalid(name, f"levels from {-MAX_SNR_DB:g} to {MAX_SNR_DB:g} dB"
+                      + (" or None" if none_allowed else ""), value)
     return out
 
 
@@ -125,8 +160,7 @@ def check_int(name: str, value: Any, *, minimum: int | None = None,
             raise invalid(name, allowed, value)
     value = int(value)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
-        raise invalid(name, allowed, _Described(f"an integer of {value.bit_length()} bits")
-                      if abs(value) >= 10**20 else value)
+        raise invalid(name, allowed, shown(value))
     return value
 
 
@@ -135,6 +169,21 @@ class _Described(str):
 
     def __repr__(self) -> str:
         return str(self)
+
+
+def shown(value: Any) -> Any:
+    """Return ``value`` as a message shows it: a huge integer by its size, not its digits.
+
+    An integer of 20 digits or more (a 401-digit value of a JSON or TOML file) is
+    shown as "an integer of N bits" ("a negative integer of N bits" below zero);
+    anything else as itself.
+    """
+    if isinstance(value, int | np.integer) and not isinstance(value, bool):
+        value = int(value)
+        if abs(value) >= 10**20:
+            sign = "a negative" if value < 0 else "an"
+            return _Described(f"{sign} integer of {value.bit_length()} bits")
+    return value
 
 
 def as_signal(x: Any, name: str = "x", *, min_samples: int = 1) -> np.ndarray:
