@@ -81,7 +81,9 @@ def _print(out: dict[str, Any], as_json: bool) -> None:
               flush=True)
     else:
         # a file or channel name may hold control characters: each line stays one line
-        lines = [f"== {out['file']}", *out["summary"].splitlines()]
+        # (split at newlines only: splitlines() also breaks at \x1c-\x1e, \x85, \u2028,
+        # \v and \f, which one_line must see to escape them)
+        lines = [f"== {out['file']}", *out["summary"].split("\n")]
         print("\n".join(one_line(line) for line in lines) + "\n", flush=True)
 
 

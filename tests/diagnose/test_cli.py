@@ -247,3 +247,12 @@ def test_a_file_whose_samples_overflow_in_si_names_the_channel(tmp_path, capsys)
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "Channel 'FE', sample 7 (from 0): 1e+308 g is beyond the largest float64" in err
     assert "'x' parameter" not in err
+
+
+@pytest.mark.parametrize("sep", ["\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\v", "\f"])
+def test_a_summary_line_break_other_than_newline_is_escaped_not_split(sep, capsys):
+    # str.splitlines() broke the line at these before one_line could escape them
+    from cmtool.cli.diagnose_cmd import _print
+
+    _print({"file": "a.h5", "summary": f"x{sep}y\nz"}, as_json=False)
+    assert capsys.readouterr().out == f"== a.h5\nx{repr(sep)[1:-1]}y\nz\n\n"
