@@ -25,7 +25,8 @@ from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
 __all__ = ["IDENTITY_KEYS", "MAX_DURATION", "MAX_DURATION_YEARS", "UNITS", "Channel",
-           "Recording", "channel_row", "check_duration", "check_name", "control_character"]
+           "Recording", "channel_row", "check_duration", "check_name", "control_character",
+           "si_overflow", "si_overflow_message"]
 
 logger = logging.getLogger(__name__)
 
@@ -199,7 +200,22 @@ def si_overflow(row: np.ndarray, unit: str) -> int | None:
     """Return the index of the first sample of ``row`` [``unit``] that is inf in SI, or None.
 
     Only a unit larger than its SI unit (g: 9.80665 m/s^2) can overflow: 1e308 g is
-    beyond the largest float64 in m/s^2.
+    beyond the largest float64 in m/s^2. The samples are compared, not converted, so
+    no overflow warning is raised.
+
+    Parameters
+    ----------
+    row : numpy.ndarray
+        Samples of one channel, in ``unit``.
+    unit : str
+        One of :data:`UNITS`.
+
+    Returns
+    -------
+    int or None
+        Index (from 0) of the first finite sample whose SI value exceeds the
+        largest float64, or None if there is none. NaN and Inf samples are not
+        reported here: they are refused as such.
     """
     factor = UNITS[unit][1]
     if factor <= 1.0:
@@ -212,7 +228,21 @@ def si_overflow(row: np.ndarray, unit: str) -> int | None:
 
 
 def si_overflow_message(channel: Channel, value: float) -> str:
-    """Say that ``value`` of ``channel`` overflows float64 in SI, in the channel's terms."""
+    """Say that ``value`` of ``channel`` overflows float64 in SI, in the channel's terms.
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel the sample belongs to; its unit and quantity are named.
+    value : float
+        The sample, in the channel's unit (as :func:`si_overflow` found it).
+
+    Returns
+    -------
+    str
+        The reason without a location or a final full stop, for the caller to
+        put after its own (channel and sample, or file, column and row).
+    """
     return (f"{float(value):g} {channel.unit} is beyond the largest float64 in "
             f"{_SI_UNITS[channel.quantity]}; give the samples in a unit they fit")
 
