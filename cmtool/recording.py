@@ -25,8 +25,8 @@ from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
 __all__ = ["IDENTITY_KEYS", "MAX_DURATION", "MAX_DURATION_YEARS", "UNITS", "Channel",
-           "Recording", "channel_row", "check_duration", "check_name", "control_character",
-           "si_overflow", "si_overflow_message"]
+           "Recording", "channel_row", "check_duration", "check_name", "check_si_range",
+           "control_character", "si_overflow", "si_overflow_message"]
 
 logger = logging.getLogger(__name__)
 
@@ -247,8 +247,21 @@ def si_overflow_message(channel: Channel, value: float) -> str:
             f"{_SI_UNITS[channel.quantity]}; give the samples in a unit they fit")
 
 
-def _check_si_range(data: np.ndarray, channels: tuple[Channel, ...]) -> None:
+def check_si_range(data: np.ndarray, channels: tuple[Channel, ...], start: int = 0) -> None:
     """Refuse samples that overflow float64 when converted to SI (1e308 g is inf m/s^2).
+
+    :class:`Recording` applies it to its data and the lazy HDF5 reader's
+    ``check_samples`` block by block, with the same message.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        Samples, one row per channel, in the channels' units.
+    channels : tuple of Channel
+        One per row of ``data``.
+    start : int, optional
+        Index of the first column of ``data`` in the whole recording, for the
+        sample index named (a block read from a file).
 
     Raises
     ------
@@ -258,7 +271,7 @@ def _check_si_range(data: np.ndarray, channels: tuple[Channel, ...]) -> None:
     for row, channel in zip(data, channels, strict=True):
         index = si_overflow(row, channel.unit)
         if index is not None:
-            raise RecordingError(f"Channel {channel.name!r}, sample {index} (from 0): "
+            raise RecordingError(f"Channel {channel.name!r}, sample {start + index} (from 0): "
                                  f"{si_overflow_message(channel, row[index])}.")
 
 
@@ -403,7 +416,7 @@ class Recording:
         for start in range(0, flat.size, _FINITE_CHECK_BLOCK):
             if not np.isfinite(flat[start:start + _FINITE_CHECK_BLOCK]).all():
                 raise RecordingError("Recording data holds NaN or Inf samples.")
-        _check_si_range(data, channels)
+        check_si_range(data, channels)
         if self.bearing is not None and not isinstance(self.bearing, BearingGeometry):
             raise TypeError("bearing must be a BearingGeometry or None")
         if self.condition is not None and not isinstance(self.condition, OperatingCondition):

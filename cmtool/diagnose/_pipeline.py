@@ -165,6 +165,8 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     if n < 2:  # said here, for a Recording and a file alike (the trend indicators need 2)
         raise RecordingError(f"The recording holds {n} sample per channel: no signal to "
                              "diagnose; at least 2 are needed.")
+    if not isinstance(src, Recording) and hasattr(src, "check_samples"):
+        src.check_samples()  # what read() refuses (NaN, Inf, inf in SI), a file refuses too
     profile = _speed(src, speed, condition, (n - 1) / fs)
     if profile is not None:
         load = getattr(condition or getattr(src, "condition", None), "radial_load", 0.0)

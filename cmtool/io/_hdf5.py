@@ -41,6 +41,7 @@ from ..recording import (
     channel_row,
     check_duration,
     check_name,
+    check_si_range,
 )
 from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
@@ -393,15 +394,28 @@ class RecordingFile:
         )
 
     def check_samples(self, block: int = 1 << 20) -> None:
-        """Scan every sample block by block; raise if one is NaN or Inf.
+        """Scan every sample block by block; raise if one is NaN or Inf or overflows in SI.
 
+        What :meth:`read` refuses, refused without reading the whole file: a NaN
+        or Inf sample, or one that is inf once converted to SI (1e308 g), named
+        by channel, sample and unit as :class:`~cmtool.recording.Recording` does.
         Memory stays bounded by ``block`` samples per channel, whatever the length.
+
+        Raises
+        ------
+        RecordingError
+            Naming the file: for such a sample, or if ``/data`` cannot be read.
         """
         self.check_open()
         try:
             for start in range(0, self.n_samples, block):
-                if not np.isfinite(self._data[:, start:start + block]).all():
+                part = self._data[:, start:start + block]
+                if not np.isfinite(part).all():
                     raise RecordingError(f"{self.path.name}: '/data' holds NaN or Inf samples.")
+                try:
+                    check_si_range(part, tuple(self.channels), start=start)
+                except RecordingError as exc:
+                    raise RecordingError(f"{self.path.name}: {exc}") from None
         except RecordingError:
             raise
         except _H5PY_ERRORS as exc:

@@ -135,16 +135,17 @@ def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
             ident = identity_of(handle, job.path)
             row = _trend_channel(handle.channels, job.channel)
             condition = _condition(job, handle.condition)
-            if handle.n_samples <= cfg.max_memory_samples:
-                source: Any = handle.read()
+            source: Any = (handle.read() if handle.n_samples <= cfg.max_memory_samples
+                           else handle)
+            # diagnose checks the samples of a file it streams (NaN, Inf, inf in SI) first
+            result = diagnose(source, bearing=job.bearing, condition=condition,
+                              channel=job.channel, config=cfg, speed=_speed(job, handle))
+            if source is not handle:
                 x = source.channel_si(row)[:_indicator_samples(source.fs)]
             else:
-                source = handle
                 stop = min(handle.n_samples, _indicator_samples(handle.fs))
                 x = np.asarray(handle.channel_view(row)[:stop], dtype=np.float64) \
                     * handle.channels[row].to_si
-            result = diagnose(source, bearing=job.bearing, condition=condition,
-                              channel=job.channel, config=cfg, speed=_speed(job, handle))
             fs, name = handle.fs, handle.channels[row].name
     else:
         rec = read_recording(job.path)

@@ -256,3 +256,22 @@ def test_a_summary_line_break_other_than_newline_is_escaped_not_split(sep, capsy
 
     _print({"file": "a.h5", "summary": f"x{sep}y\nz"}, as_json=False)
     assert capsys.readouterr().out == f"== a.h5\nx{repr(sep)[1:-1]}y\nz\n\n"
+
+
+@pytest.mark.parametrize("bad", [1e308, np.nan])
+def test_a_streamed_file_refuses_what_reading_it_refuses(tmp_path, capsys, bad):
+    # above max_memory_samples the file was streamed unchecked: 1e308 g gave an overflow
+    # warning and "Invalid value for the 'x' parameter", NaN the same 'x' error
+    from badfiles import write_valid_h5
+
+    data = np.zeros((2, 5000))
+    data[1, 4500] = bad
+    path = write_valid_h5(tmp_path / "huge.h5", data=data, channels=["DE", "FE"])
+    (tmp_path / "c.toml").write_text("max_memory_samples = 4096\n")
+    reason = ("Channel 'FE', sample 4500 (from 0): 1e+308 g is beyond the largest float64 in "
+              "m/s^2; give the samples in a unit they fit." if bad == 1e308 else
+              "'/data' holds NaN or Inf samples.")
+    code = main(["diagnose", str(path), "--config", str(tmp_path / "c.toml"), "--jobs", "1"])
+    assert (code, capsys.readouterr().err) == (2, f"cmtool diagnose: error: {path}: {reason}\n")
+    code = main(["inspect", str(path)])
+    assert (code, capsys.readouterr().err) == (2, f"cmtool inspect: error: huge.h5: {reason}\n")

@@ -115,6 +115,19 @@ def test_long_files_are_read_in_segments(tmp_path):
 
 
 
+def test_a_streamed_file_is_refused_as_its_reading_would_be(tmp_path):
+    # diagnose streamed a file above max_memory_samples unchecked: 1e308 g overflowed
+    from badfiles import write_valid_h5
+
+    data = np.zeros((2, 5000))
+    data[0, 4999] = 1e308
+    path = write_valid_h5(tmp_path / "o.h5", data=data)
+    message = (r"^o\.h5: Channel 'a', sample 4999 \(from 0\): 1e\+308 g is beyond the largest "
+               r"float64 in m/s\^2; give the samples in a unit they fit\.$")
+    with pytest.raises(RecordingError, match=message):
+        diagnose(path, config=DiagnosisConfig(max_memory_samples=4096))
+
+
 def test_a_path_in_any_format_is_read_as_the_cli_reads_it(tmp_path):
     import scipy.io
 

@@ -288,6 +288,27 @@ def test_check_samples_scans_every_block(tmp_path, where):
         f.check_samples(block=3)
 
 
+@pytest.mark.parametrize("where", [0, 4, 9])
+def test_check_samples_refuses_samples_that_overflow_in_si_as_read_does(tmp_path, where):
+    # check_samples looked for NaN/Inf only: 1e308 g (inf in m/s^2) passed, read() refused it
+    data = np.zeros((2, 10))
+    data[1, where] = -1e308
+    path = write_valid_h5(tmp_path / "o.h5", data=data)
+    reason = (f"Channel 'b', sample {where} (from 0): -1e+308 g is beyond the largest float64 "
+              "in m/s^2; give the samples in a unit they fit.")
+    with open_recording(path) as f:
+        with pytest.raises(RecordingError) as info:
+            f.check_samples(block=3)
+        assert str(info.value) == f"o.h5: {reason}"
+        with pytest.raises(RecordingError) as info:
+            f.read()
+        assert str(info.value) == reason
+    data[1, where] = 1e308  # in m/s^2 it fits
+    with open_recording(write_valid_h5(tmp_path / "si.h5", data=data,
+                                       units=["g", "m/s^2"])) as f:
+        f.check_samples(block=3)
+
+
 def test_more_refusals_word_for_word(tmp_path):
     path = write_valid_h5(tmp_path / "x.h5", inner_race_rpm="fast")
     with pytest.raises(RecordingError) as info:
