@@ -20,6 +20,7 @@ from typing import Any
 from .. import _engines
 from .._validation import check_callback, check_int, invalid
 from ..bearing import BearingGeometry
+from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 from ._assess import assess_trends
 from ._config import TrendConfig
@@ -68,6 +69,16 @@ def _check_jobs(jobs: Any) -> int | None:
     return None if jobs is None else check_int("jobs", jobs, minimum=1)
 
 
+def _check_retries(retries: Any, scheduler: Any) -> int:
+    """Return ``retries`` checked: an int >= 0, and 0 unless a scheduler is given."""
+    retries = check_int("retries", retries, minimum=0)
+    if retries and scheduler is None:  # local workers are never retried: not ignored silently
+        raise InvalidParameterError(f"retries={retries} is for scheduler runs (a task whose "
+                                    "Dask worker died); local runs are not retried. Give "
+                                    "scheduler= or leave retries at 0.")
+    return retries
+
+
 def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
                    bearing: BearingGeometry | str | None = None,
                    speeds: Mapping[str, float] | None = None,
@@ -103,7 +114,8 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     ordered : bool, optional
         Yield the results in input order instead of as they complete.
     retries : int, optional
-        Extra attempts of a Dask task whose worker died (default 0).
+        Extra attempts of a Dask task whose worker died (default 0); only with
+        ``scheduler`` (local workers are never retried).
     point, diagnosis, plot : bool, optional
         What each result holds besides ``file``: the trend point (``point``,
         default), ``diagnosis`` and ``summary``, and the diagnosis plot as
@@ -123,11 +135,12 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     Raises
     ------
     InvalidParameterError
-        Bad options, an unreachable scheduler or workers that do not run this
-        cmtool version; raised before any file is read.
+        Bad options (``retries`` > 0 without ``scheduler`` too), an unreachable
+        scheduler or workers that do not run this cmtool version; raised before
+        any file is read.
     """
     n_jobs = _check_jobs(jobs)
-    retries = check_int("retries", retries, minimum=0)
+    retries = _check_retries(retries, scheduler)
     if not isinstance(ordered, bool):
         raise invalid("ordered", "True and False", ordered)
     if scheduler is not None and not _engines.is_dask_client(scheduler):
@@ -211,8 +224,9 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
     extra = sorted(set(options) - allowed)
     if extra:
         raise TypeError(f"collect_points() got an unexpected keyword argument {extra[0]!r}")
-    files = [Path(f) for f in find_recordings(paths)]
     scheduler = options.get("scheduler")
+    _check_retries(options.get("retries", 0), scheduler)  # even when the index has it all
+    files = [Path(f) for f in find_recordings(paths)]
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         # connect now: an unreachable scheduler is an error even when the index has it all
         client = _engines.connect_dask(scheduler)

@@ -184,6 +184,19 @@ def test_batch_options_are_checked_before_any_work(history):
             diagnose_files(files, **kwargs)
 
 
+def test_retries_without_a_scheduler_are_refused_not_ignored(history):
+    # local workers are never retried: retries=2 was silently dropped (the CLI refuses it)
+    files = sorted(history.rglob("*.h5"))[:1]
+    message = (r"^retries=2 is for scheduler runs \(a task whose Dask worker died\); local "
+               r"runs are not retried\. Give scheduler= or leave retries at 0\.$")
+    with pytest.raises(InvalidParameterError, match=message):
+        diagnose_files(files, jobs=1, retries=2)
+    with pytest.raises(InvalidParameterError, match=message):
+        collect_points(files, index=False, retries=2)
+    with diagnose_files(files, jobs=1, retries=0) as run:
+        assert [o["file"] for o in run] == [str(files[0])]
+
+
 def test_local_pool_results_in_input_order_on_request(history):
     files = sorted(history.rglob("*.h5"))[::3]
     with diagnose_files(files, jobs=2, ordered=True, diagnosis=True, plot=True,
