@@ -40,6 +40,7 @@ __all__ = [
     "PART_SUFFIX",
     "atomic_output",
     "check_not_input",
+    "check_not_inputs",
     "check_output_path",
     "part_files",
     "raise_if_interrupted",
@@ -100,14 +101,6 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
     return path
 
 
-def _same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
-    """Whether ``a`` and ``b`` are one existing file (a symbolic or hard link included)."""
-    try:
-        return os.path.samefile(a, b)
-    except OSError:  # one of them is missing or cannot be examined: compare the names
-        return os.path.realpath(a) == os.path.realpath(b) and os.path.lexists(a)
-
-
 def check_not_input(path: str | os.PathLike[str],
                     inputs: Iterable[str | os.PathLike[str]], *,
                     what: str = "recording") -> None:
@@ -115,7 +108,8 @@ def check_not_input(path: str | os.PathLike[str],
 
     The comparison is by file, not by name: a symbolic link to an input, an
     input that is a link to ``path``, a hard link, and any spelling of the same
-    path are all the same file.
+    path are all the same file. For several outputs use :func:`check_not_inputs`,
+    which examines each input once.
 
     Parameters
     ----------
@@ -126,18 +120,81 @@ def check_not_input(path: str | os.PathLike[str],
     what : str, optional
         What the output holds, for the message ("write the <what> to another name").
 
+    Returns
+    -------
+    None
+
     Raises
     ------
     InvalidParameterError
-        If ``path`` is the same file as one of ``inputs``.
+        If ``path`` is the same file as one of ``inputs``, naming ``path``
+        (quoted) and, when it is spelt otherwise, the input.
     """
-    if not (os.path.exists(path) or os.path.islink(path)):
-        return  # a new file cannot be an input
-    for source in inputs:
-        if _same_file(source, path):
-            same = ("" if os.path.abspath(source) == os.path.abspath(path)
+    check_not_inputs([path], inputs, what=what)
+
+
+def check_not_inputs(outputs: Iterable[str | os.PathLike[str]],
+                     inputs: Iterable[str | os.PathLike[str]], *,
+                     what: str = "recording") -> None:
+    """Raise if one of ``outputs`` is one of ``inputs`` (see :func:`check_not_input`).
+
+    Each input is examined once (``os.stat``: its device and inode), and each
+    output once against all of them, so many outputs and many inputs cost
+    ``len(outputs) + len(inputs)`` system calls, not their product. An input
+    that cannot be examined (missing, no permission) is compared by its
+    resolved name instead.
+
+    Parameters
+    ----------
+    outputs : iterable of path-like
+        The outputs' final names.
+    inputs : iterable of path-like
+        The files the command reads.
+    what : str, optional
+        What the outputs hold, for the message ("write the <what> to another name").
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InvalidParameterError
+        For the first output that is the same file as one of ``inputs``,
+        naming the output (quoted) and, when it is spelt otherwise, the input.
+    """
+    outputs = [out for out in outputs if os.path.lexists(out)]  # a new file is no input
+    if not outputs:
+        return
+    by_id: dict[tuple[int, int], str | os.PathLike[str]] = {}
+    by_name: dict[str, str | os.PathLike[str]] = {}  # inputs that cannot be examined
+    sources = list(inputs)
+    for source in sources:
+        try:
+            st = os.stat(source)
+        except OSError:  # compared by name, as far as it exists
+            if os.path.lexists(source):
+                by_name.setdefault(os.path.realpath(source), source)
+            continue
+        by_id.setdefault((st.st_dev, st.st_ino), source)
+    all_names: dict[str, str | os.PathLike[str]] | None = None
+    for out in outputs:
+        try:
+            st = os.stat(out)
+        except OSError:  # a dangling link, say: compared by the name it resolves to
+            st = None
+        source = None if st is None else by_id.get((st.st_dev, st.st_ino))
+        if source is None and by_name:
+            source = by_name.get(os.path.realpath(out))
+        if source is None and st is None:
+            if all_names is None:  # rare: resolved once, for every input
+                all_names = {os.path.realpath(s): s for s in reversed(sources)
+                             if os.path.lexists(s)}
+            source = all_names.get(os.path.realpath(out))
+        if source is not None:
+            same = ("" if os.path.abspath(source) == os.path.abspath(out)
                     else f" {os.fspath(source)!r}")
-            raise InvalidParameterError(f"{os.fspath(path)}: the output is the input "
+            raise InvalidParameterError(f"{_display(Path(out))}: the output is the input "
                                         f"file{same}; write the {what} to another name.")
 
 

@@ -113,15 +113,35 @@ def check_outputs_not_inputs(args: argparse.Namespace, outputs: list[Any],
     """Refuse an output of trend/report that is one of the files it reads (before any work).
 
     The inputs are the recordings found in ``args.paths`` and the ``--levels``
-    and ``--config`` files; see :func:`cmtool._atomic.check_not_input`.
+    and ``--config`` files; see :func:`cmtool._atomic.check_not_inputs`, which
+    examines each input once whatever the number of outputs.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line: ``paths``, ``levels`` and ``config``.
+    outputs : list of path-like
+        The files the command would write.
+    what : str
+        What they hold, for the message ("write the <what> to another name").
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InvalidParameterError
+        If an output is the same file as an input (by any name or link).
+    RecordingError
+        If ``args.paths`` holds a missing path or no recording.
     """
-    from .._atomic import check_not_input
+    from .._atomic import check_not_inputs
     from ..monitor import find_recordings
 
     inputs = [*find_recordings(args.paths),
               *(f for f in (args.levels, args.config) if f is not None)]
-    for out in outputs:
-        check_not_input(out, inputs, what=what)
+    check_not_inputs(outputs, inputs, what=what)
 
 
 def trend_config(args: argparse.Namespace) -> Any:

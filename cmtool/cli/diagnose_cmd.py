@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .._atomic import check_not_input
+from .._atomic import check_not_inputs
 from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
@@ -114,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
         inputs = [*files, *(f for f in (args.config, args.speed_profile) if f is not None)]
         for plot in named:
             image_output(plot, overwrite=args.overwrite)
-            check_not_input(plot, inputs, what="plot")
+        check_not_inputs(named, inputs, what="plot")  # each input examined once
         twice = sorted({p for p in named if named.count(p) > 1})
         if twice:
             raise InvalidParameterError(f"--plot: several files would write {twice[0]}; give "

@@ -11,7 +11,7 @@ import shutil
 
 import pytest
 
-from cmtool._atomic import check_not_input
+from cmtool._atomic import check_not_input, check_not_inputs
 from cmtool.exceptions import InvalidParameterError
 
 from cli_helpers import assert_one_line_error, run
@@ -87,3 +87,41 @@ def test_check_not_input_compares_files_not_names(rec, tmp_path):
         check_not_input(hard, [rec])
     check_not_input(tmp_path / "new.png", [rec])  # a new file is never an input
     check_not_input(_copy(rec, "copy.png"), [rec])  # a copy is another file
+
+
+def test_the_message_quotes_the_output_path(rec, tmp_path):
+    # the output was named bare, unlike the sibling messages of cmtool._atomic
+    link = tmp_path / "a b.png"
+    os.symlink(rec.name, link)
+    with pytest.raises(InvalidParameterError) as info:
+        check_not_input(link, [rec], what="plot")
+    assert str(info.value) == (f"{str(link)!r}: the output is the input file {str(rec)!r}; "
+                               "write the plot to another name.")
+
+
+def test_many_outputs_examine_each_input_once(tmp_path, monkeypatch):
+    # each output was compared with os.path.samefile to every input: 2 stats per pair
+    files = []
+    for i in range(40):
+        files.append(tmp_path / f"{i}.h5")
+        files[-1].write_bytes(b"x")
+    outputs = [tmp_path / f"{i}.png" for i in range(40)]
+    for out in outputs:
+        out.write_bytes(b"y")
+    calls = []
+    real_stat = os.stat
+
+    def stat(path, *args, **kwargs):
+        calls.append(path)
+        return real_stat(path, *args, **kwargs)
+
+    monkeypatch.setattr(os, "stat", stat)
+    check_not_inputs(outputs, files, what="plot")
+    assert len(calls) <= 4 * (len(files) + len(outputs))  # not len(files) * len(outputs)
+    with pytest.raises(InvalidParameterError, match="the output is the input file"):
+        check_not_inputs([*outputs, files[-1]], files, what="plot")
+    monkeypatch.undo()
+    missing = tmp_path / "gone.h5"  # an input that cannot be examined: compared by name
+    os.symlink("nowhere.h5", missing)
+    with pytest.raises(InvalidParameterError, match="the output is the input file"):
+        check_not_inputs([missing], [missing], what="plot")
