@@ -20,6 +20,7 @@ __all__ = [
     "check_outputs_not_inputs",
     "diagnosis_options",
     "exit_code",
+    "find_inputs",
     "progress_bar",
     "speed_overrides",
     "trend_config",
@@ -108,18 +109,36 @@ def check_scheduler(args: argparse.Namespace) -> None:
         probe_scheduler(args.scheduler)
 
 
-def check_outputs_not_inputs(args: argparse.Namespace, outputs: list[Any],
-                             what: str) -> None:
-    """Refuse an output of trend/report that is one of the files it reads (before any work).
+def find_inputs(args: argparse.Namespace) -> list[str]:
+    """Return the recordings that ``args.paths`` name, found once for a whole command.
 
-    The inputs are the recordings found in ``args.paths`` and the ``--levels``
+    :func:`check_outputs_not_inputs` checks the outputs against them and
+    :func:`collect_and_assess` collects them, so folders are walked once.
+
+    Raises
+    ------
+    RecordingError
+        If ``args.paths`` holds a missing path or no recording.
+    """
+    from ..monitor import find_recordings
+
+    return find_recordings(args.paths)
+
+
+def check_outputs_not_inputs(args: argparse.Namespace, recordings: list[str],
+                             outputs: list[Any], what: str) -> None:
+    """Refuse an output of trend/report that is one of the files it reads.
+
+    The inputs are ``recordings`` (:func:`find_inputs`) and the ``--levels``
     and ``--config`` files; see :func:`cmtool._atomic.check_not_inputs`, which
     examines each input once whatever the number of outputs.
 
     Parameters
     ----------
     args : argparse.Namespace
-        The parsed command line: ``paths``, ``levels`` and ``config``.
+        The parsed command line: ``levels`` and ``config``.
+    recordings : list of str
+        The recordings the command reads, from :func:`find_inputs`.
     outputs : list of path-like
         The files the command would write.
     what : str
@@ -133,14 +152,10 @@ def check_outputs_not_inputs(args: argparse.Namespace, outputs: list[Any],
     ------
     InvalidParameterError
         If an output is the same file as an input (by any name or link).
-    RecordingError
-        If ``args.paths`` holds a missing path or no recording.
     """
     from .._atomic import check_not_inputs
-    from ..monitor import find_recordings
 
-    inputs = [*find_recordings(args.paths),
-              *(f for f in (args.levels, args.config) if f is not None)]
+    inputs = [*recordings, *(f for f in (args.levels, args.config) if f is not None)]
     check_not_inputs(outputs, inputs, what=what)
 
 
@@ -188,8 +203,12 @@ def diagnosis_options(args: argparse.Namespace) -> dict[str, Any]:
             "scheduler": args.scheduler, "retries": args.retries}
 
 
-def collect_and_assess(args: argparse.Namespace) -> tuple[Any, Any, dict[str, Any]]:
-    """Collect the points of ``args.paths`` (with a progress bar) and assess them.
+def collect_and_assess(args: argparse.Namespace, recordings: list[str]
+                       ) -> tuple[Any, Any, dict[str, Any]]:
+    """Collect the points of ``recordings`` (with a progress bar) and assess them.
+
+    ``recordings`` are those :func:`find_inputs` found in ``args.paths``: the
+    folders are not walked again.
 
     Returns ``(collected, result, options)``; the files that could not be used
     are reported on stderr, one line each, and so are those skipped because
@@ -201,7 +220,7 @@ def collect_and_assess(args: argparse.Namespace) -> tuple[Any, Any, dict[str, An
     options = diagnosis_options(args)
     bar = progress_bar(args)
     try:
-        collected = collect_points(args.paths, index=not args.no_index, progress=bar,
+        collected = collect_points(recordings, index=not args.no_index, progress=bar,
                                    **options)
     finally:
         bar.close()

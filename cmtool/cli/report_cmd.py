@@ -11,6 +11,7 @@ from ._monitor_args import (
     check_scheduler,
     collect_and_assess,
     exit_code,
+    find_inputs,
     int_at_least,
 )
 
@@ -46,8 +47,9 @@ def run(args: argparse.Namespace) -> int:
 
     out = check_output(args.out, suffixes=(".html", ".htm"), overwrite=args.overwrite,
                        what="report")
-    check_outputs_not_inputs(args, [out], "report")
-    collected, result, options = collect_and_assess(args)
+    recordings = find_inputs(args)  # found once: checked against the report, then collected
+    check_outputs_not_inputs(args, recordings, [out], "report")
+    collected, result, options = collect_and_assess(args, recordings)
     text = build_report(result, plots_per_asset=args.plots_per_asset, title=args.title,
                         **options)
     write_bytes_atomic(out, text.encode("utf-8"))

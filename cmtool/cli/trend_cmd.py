@@ -16,6 +16,7 @@ from ._monitor_args import (
     check_scheduler,
     collect_and_assess,
     exit_code,
+    find_inputs,
 )
 
 __all__ = ["add_parser", "plot_paths", "run"]
@@ -123,15 +124,17 @@ def run(args: argparse.Namespace) -> int:
         check_output(args.csv, suffixes=(".csv", ".txt"), overwrite=args.overwrite, what="CSV")
     if args.plot is not None:  # suffix and folder now; each asset's file once it is known
         check_output(args.plot, suffixes=(".png",), overwrite=True, what="plot")
+    recordings = find_inputs(args)  # found once: checked against the outputs, then collected
     if args.csv is not None:  # an input recording is never replaced by the CSV
-        check_outputs_not_inputs(args, [args.csv], "CSV")
-    collected, result, _ = collect_and_assess(args)
-    # each asset's plot file is known once the recordings are read: checked before anything
-    # is printed or written
+        check_outputs_not_inputs(args, recordings, [args.csv], "CSV")
+    collected, result, _ = collect_and_assess(args, recordings)
+    # each asset's plot file is known only once the recordings are read (their assets): it
+    # is checked then, before any output is printed or written (the index beside the
+    # recordings is saved by then)
     plots = (_checked_plot_paths(result, args.plot, args.overwrite)
              if args.plot is not None and result.assets else [])
     if plots:
-        check_outputs_not_inputs(args, plots, "plot")
+        check_outputs_not_inputs(args, recordings, plots, "plot")
     if args.json:
         for record in result.records():
             print(strict_json(record), flush=True)

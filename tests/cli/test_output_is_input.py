@@ -3,7 +3,9 @@
 ``convert`` refused its own input from the start; diagnose --plot, trend --csv
 and --plot and report -o go through the same check (cmtool._atomic.check_not_input):
 the same file by any name, through a symbolic link either way, is refused with one
-line and exit 2, before anything is written.
+line and exit 2, before any output is written. trend's per-asset --plot names are
+known only once the recordings are read (their assets): they are checked then, still
+before any output is written (the trend index beside the data is saved by then).
 """
 
 import os
@@ -125,3 +127,22 @@ def test_many_outputs_examine_each_input_once(tmp_path, monkeypatch):
     os.symlink("nowhere.h5", missing)
     with pytest.raises(InvalidParameterError, match="the output is the input file"):
         check_not_inputs([missing], [missing], what="plot")
+
+
+@pytest.mark.parametrize("command", ["trend", "report"])
+def test_the_folders_are_walked_once_for_the_checks_and_the_collection(
+        command, rec, tmp_path, capsys, monkeypatch):
+    # find_recordings ran for the --csv check, for the --plot check and in collect_points
+    import cmtool.monitor._discover as discover
+
+    folder = tmp_path / "data"
+    folder.mkdir()
+    shutil.move(rec, folder / "rec.h5")
+    walks = []
+    real_walk = discover._walk
+    monkeypatch.setattr(discover, "_walk", lambda f: walks.append(f) or real_walk(f))
+    outputs = (["--csv", str(tmp_path / "t.csv"), "--plot", str(tmp_path / "t.png")]
+               if command == "trend" else ["-o", str(tmp_path / "r.html")])
+    code, _, err = run(capsys, command, str(folder), "--no-index", *outputs)
+    assert (code, err) == (0, "")
+    assert walks == [folder]
