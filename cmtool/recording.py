@@ -25,7 +25,8 @@ from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
 __all__ = ["IDENTITY_KEYS", "MAX_DURATION", "MAX_DURATION_YEARS", "UNITS", "Channel",
-           "Recording", "channel_row", "check_duration", "check_name", "control_character"]
+           "Recording", "channel_row", "check_duration", "check_name", "check_si_range",
+           "control_character", "si_overflow", "si_overflow_message"]
 
 logger = logging.getLogger(__name__)
 
@@ -199,7 +200,22 @@ def si_overflow(row: np.ndarray, unit: str) -> int | None:
     """Return the index of the first sample of ``row`` [``unit``] that is inf in SI, or None.
 
     Only a unit larger than its SI unit (g: 9.80665 m/s^2) can overflow: 1e308 g is
-    beyond the largest float64 in m/s^2.
+    beyond the largest float64 in m/s^2. The samples are compared, not converted, so
+    no overflow warning is raised.
+
+    Parameters
+    ----------
+    row : numpy.ndarray
+        Samples of one channel, in ``unit``.
+    unit : str
+        One of :data:`UNITS`.
+
+    Returns
+    -------
+    int or None
+        Index (from 0) of the first finite sample whose SI value exceeds the
+        largest float64, or None if there is none. NaN and Inf samples are not
+        reported here: they are refused as such.
     """
     factor = UNITS[unit][1]
     if factor <= 1.0:
@@ -212,13 +228,40 @@ def si_overflow(row: np.ndarray, unit: str) -> int | None:
 
 
 def si_overflow_message(channel: Channel, value: float) -> str:
-    """Say that ``value`` of ``channel`` overflows float64 in SI, in the channel's terms."""
+    """Say that ``value`` of ``channel`` overflows float64 in SI, in the channel's terms.
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel the sample belongs to; its unit and quantity are named.
+    value : float
+        The sample, in the channel's unit (as :func:`si_overflow` found it).
+
+    Returns
+    -------
+    str
+        The reason without a location or a final full stop, for the caller to
+        put after its own (channel and sample, or file, column and row).
+    """
     return (f"{float(value):g} {channel.unit} is beyond the largest float64 in "
             f"{_SI_UNITS[channel.quantity]}; give the samples in a unit they fit")
 
 
-def _check_si_range(data: np.ndarray, channels: tuple[Channel, ...]) -> None:
+def check_si_range(data: np.ndarray, channels: tuple[Channel, ...], start: int = 0) -> None:
     """Refuse samples that overflow float64 when converted to SI (1e308 g is inf m/s^2).
+
+    :class:`Recording` applies it to its data and the lazy HDF5 reader's
+    ``check_samples`` block by block, with the same message.
+
+    Parameters
+    ----------
+    data : numpy.ndarray
+        Samples, one row per channel, in the channels' units.
+    channels : tuple of Channel
+        One per row of ``data``.
+    start : int, optional
+        Index of the first column of ``data`` in the whole recording, for the
+        sample index named (a block read from a file).
 
     Raises
     ------
@@ -228,7 +271,7 @@ def _check_si_range(data: np.ndarray, channels: tuple[Channel, ...]) -> None:
     for row, channel in zip(data, channels, strict=True):
         index = si_overflow(row, channel.unit)
         if index is not None:
-            raise RecordingError(f"Channel {channel.name!r}, sample {index} (from 0): "
+            raise RecordingError(f"Channel {channel.name!r}, sample {start + index} (from 0): "
                                  f"{si_overflow_message(channel, row[index])}.")
 
 
@@ -373,7 +416,7 @@ class Recording:
         for start in range(0, flat.size, _FINITE_CHECK_BLOCK):
             if not np.isfinite(flat[start:start + _FINITE_CHECK_BLOCK]).all():
                 raise RecordingError("Recording data holds NaN or Inf samples.")
-        _check_si_range(data, channels)
+        check_si_range(data, channels)
         if self.bearing is not None and not isinstance(self.bearing, BearingGeometry):
             raise TypeError("bearing must be a BearingGeometry or None")
         if self.condition is not None and not isinstance(self.condition, OperatingCondition):
