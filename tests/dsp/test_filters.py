@@ -57,9 +57,12 @@ def test_bad_band(band, match):
         bandpass(np.ones(1000), FS, band)
 
 
-@pytest.mark.parametrize("fs", [0.0, -1.0, np.nan, "fast"])
-def test_bad_fs(fs):
-    with pytest.raises(InvalidParameterError, match="'fs'.*positive finite numbers"):
+@pytest.mark.parametrize(("fs", "allowed"), [
+    (0.0, "positive finite numbers"), (-1.0, "positive finite numbers"),
+    (np.nan, "positive finite numbers"), ("fast", "numbers, not text"),
+])
+def test_bad_fs(fs, allowed):
+    with pytest.raises(InvalidParameterError, match=f"'fs'.*{allowed}"):
         bandpass(np.ones(1000), fs, (1.0, 2.0))
 
 
