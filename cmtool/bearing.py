@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping, Sequence
-from contextvars import ContextVar
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from pathlib import Path
@@ -94,13 +93,6 @@ _NUMBER_KEYS = ("n_elements", "element_diameter_m", "pitch_diameter_m", "contact
 
 _MAX_ELEMENTS = 10_000
 """Most rolling elements of a geometry: real bearings have a few hundred at most."""
-
-_MAX_FILE_CHAIN = 8
-"""Bearing files that may refer one to the next through an only 'designation'."""
-
-_FILES_BEING_READ: ContextVar[tuple[tuple[str, str], ...]] = ContextVar(
-    "_FILES_BEING_READ", default=())
-"""(real path, path as given) of each bearing file being read, outermost first."""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -223,7 +215,14 @@ class BearingGeometry:
                 f"{sorted(_FILE_KEYS)}."
             )
         if set(values) == {"designation"}:
-            return get_bearing(str(values["designation"]))  # type: ignore[return-value]
+            # a catalogue name only: a file (or HDF5 group) naming another file would make
+            # cmtool open a path it was never given, and could name itself
+            name = str(values["designation"])
+            if name.strip().lower() not in CATALOGUE:
+                raise InvalidParameterError(
+                    f"Unknown bearing {name!r}: a designation alone names a catalogue bearing "
+                    f"({', '.join(repr(k) for k in CATALOGUE)}); else give the whole geometry.")
+            return CATALOGUE[name.strip().lower()]()  # type: ignore[return-value]
         missing = {"n_elements", "element_diameter_m", "pitch_diameter_m"} - set(values)
         if missing:
             raise InvalidParameterError(
@@ -256,31 +255,9 @@ class BearingGeometry:
     def from_file(cls, path: str | Path) -> Self:
         """Read a geometry from a TOML or JSON file with the keys of :meth:`to_dict`.
 
-        A TOML file may hold the keys at top level or in a ``[bearing]`` table. A file
-        with only a ``designation`` that names another file reads that one; a file
-        that leads back to itself so is refused.
+        A TOML file may hold the keys at top level or in a ``[bearing]`` table.
         """
         path = Path(path)
-        chain = _FILES_BEING_READ.get()
-        real = os.path.realpath(path)
-        if real in (r for r, _ in chain):
-            start = [r for r, _ in chain].index(real)
-            cycle = " -> ".join(repr(shown) for _, shown in (*chain[start:], (real, str(path))))
-            raise InvalidParameterError(
-                f"Bearing file {str(path)!r} refers to itself through 'designation' ({cycle}); "
-                "a bearing file cannot refer to itself.")
-        if len(chain) >= _MAX_FILE_CHAIN:
-            raise InvalidParameterError(
-                f"Bearing file {chain[0][1]!r} refers through more than {_MAX_FILE_CHAIN} "
-                "bearing files by 'designation'.")
-        token = _FILES_BEING_READ.set((*chain, (real, str(path))))
-        try:
-            return cls._from_file(path)
-        finally:
-            _FILES_BEING_READ.reset(token)
-
-    @classmethod
-    def _from_file(cls, path: Path) -> Self:
         if path.suffix.lower() != ".json":
             values: Any = read_toml(path, "bearing file")
         else:

@@ -195,29 +195,20 @@ def test_a_json_bearing_file_may_start_with_a_byte_order_mark_as_a_toml_one_may(
     assert get_bearing(toml) == b
 
 
-def test_a_bearing_file_that_names_itself_as_its_designation_is_refused(tmp_path):
+def test_a_bearing_file_whose_designation_names_a_file_is_refused(tmp_path):
+    # a designation alone is a catalogue name: a file naming itself, or a chain of files,
+    # is refused before any second file is opened
     me = tmp_path / "self.toml"
     me.write_text(f"designation = {json.dumps(str(me))}\n")
-    with pytest.raises(InvalidParameterError, match="refers to itself through 'designation'.*"
-                                                    "cannot refer to itself"):
+    with pytest.raises(InvalidParameterError, match="designation alone names a catalogue bearing"):
         get_bearing(me)
     a, b = tmp_path / "a.json", tmp_path / "b.toml"
     a.write_text(json.dumps({"designation": str(b)}))
-    b.write_text(f"[bearing]\ndesignation = {json.dumps(str(a))}\n")
-    with pytest.raises(InvalidParameterError, match=r"'.*a\.json' -> '.*b\.toml' -> "
-                                                    r"'.*a\.json'"):
+    b.write_text("designation = 'mfpt'\n")
+    with pytest.raises(InvalidParameterError,
+                       match=r"Unknown bearing '.*b\.toml': a designation alone"):
         get_bearing(a)
-    b.write_text("designation = 'mfpt'\n")  # a chain without a cycle still reads
-    assert get_bearing(a) == get_bearing("mfpt")
-
-
-def test_a_long_chain_of_bearing_files_is_refused(tmp_path):
-    for k in range(20):
-        (tmp_path / f"b{k}.toml").write_text(
-            f"designation = {json.dumps(str(tmp_path / f'b{k + 1}.toml'))}\n")
-    (tmp_path / "b20.toml").write_text("designation = 'nu1004'\n")
-    with pytest.raises(InvalidParameterError, match="refers through more than 8 bearing files"):
-        get_bearing(tmp_path / "b0.toml")
+    assert get_bearing(b) == get_bearing("mfpt")  # a catalogue designation reads
 
 
 @pytest.mark.parametrize("name, text", [("element_diameter", "0.005"), ("pitch_diameter", "0.03"),
