@@ -168,8 +168,7 @@ def check_not_inputs(outputs: Iterable[str | os.PathLike[str]],
         return
     by_id: dict[tuple[int, int], str | os.PathLike[str]] = {}
     by_name: dict[str, str | os.PathLike[str]] = {}  # inputs that cannot be examined
-    sources = list(inputs)
-    for source in sources:
+    for source in inputs:
         try:
             st = os.stat(source)
         except OSError:  # compared by name, as far as it exists
@@ -177,20 +176,13 @@ def check_not_inputs(outputs: Iterable[str | os.PathLike[str]],
                 by_name.setdefault(os.path.realpath(source), source)
             continue
         by_id.setdefault((st.st_dev, st.st_ino), source)
-    all_names: dict[str, str | os.PathLike[str]] | None = None
     for out in outputs:
         try:
             st = os.stat(out)
         except OSError:  # a dangling link, say: compared by the name it resolves to
-            st = None
-        source = None if st is None else by_id.get((st.st_dev, st.st_ino))
-        if source is None and by_name:
             source = by_name.get(os.path.realpath(out))
-        if source is None and st is None:
-            if all_names is None:  # rare: resolved once, for every input
-                all_names = {os.path.realpath(s): s for s in reversed(sources)
-                             if os.path.lexists(s)}
-            source = all_names.get(os.path.realpath(out))
+        else:
+            source = by_id.get((st.st_dev, st.st_ino))
         if source is not None:
             same = ("" if os.path.abspath(source) == os.path.abspath(out)
                     else f" {os.fspath(source)!r}")
