@@ -35,8 +35,10 @@ __all__ = [
     "loads_json",
     "MAX_NESTING",
     "MAX_SNR_DB",
+    "ParseLimitError",
     "memory_limit",
     "memory_shortfall",
+    "parse_error",
     "physical_memory",
     "read_toml",
     "refuse_special_file",
@@ -300,24 +302,59 @@ def _too_deep(value: Any) -> bool:
     return False
 
 
+class ParseLimitError(ValueError):
+    """A text cmtool does not parse: past a bound of its own, whether it is valid or not.
+
+    Attributes
+    ----------
+    limit : str
+        The bound, for a message (``'cmtool reads at most 100'``); may be empty.
+    """
+
+    def __init__(self, message: str, limit: str = "") -> None:
+        super().__init__(message)
+        self.limit = limit
+
+
 def _parse(loads: Any, text: str) -> Any:
-    """``loads(text)``, with too deep nesting and exhausted memory raised as ValueError."""
+    """``loads(text)``, with too deep nesting and exhausted memory raised as ParseLimitError."""
+    # the str() of the error stays the bare reason: callers put it after their own prefix
+    deep = ParseLimitError(f"nested more than {MAX_NESTING} levels deep",
+                           f"cmtool reads at most {MAX_NESTING}")
     try:
         value = loads(text)
     except RecursionError:
-        raise ValueError(f"nested more than {MAX_NESTING} levels deep") from None
+        raise deep from None
     except MemoryError:
-        raise ValueError("too large to parse in memory") from None
+        raise ParseLimitError("too large to parse in memory") from None
     if isinstance(value, dict | list) and _too_deep(value):
-        raise ValueError(f"nested more than {MAX_NESTING} levels deep")
+        raise deep
     return value
+
+
+def parse_error(what: str, path: str | Path, exc: ValueError,
+                syntax: str) -> InvalidParameterError:
+    """Return the one-line error for the file ``path`` whose text ``exc`` refused.
+
+    A syntax error reads ``<What> 'path' is not valid <syntax>: <reason>``; a
+    :class:`ParseLimitError` does not call the file invalid (it may well be
+    valid): ``<What> 'path': nested more than 100 levels deep (cmtool reads at
+    most 100).``
+    """
+    if isinstance(exc, ParseLimitError):
+        limit = f" ({exc.limit})" if exc.limit else ""
+        return InvalidParameterError(f"{what.capitalize()} {str(path)!r}: {exc}{limit}.")
+    return InvalidParameterError(f"{what.capitalize()} {str(path)!r} is not valid {syntax}: "
+                                 f"{exc}")
 
 
 def loads_json(text: str) -> Any:
     """``json.loads`` that refuses what would exhaust recursion or memory.
 
-    Every error is a ``ValueError`` (a syntax error a ``json.JSONDecodeError``), so a
-    caller's handling of a malformed file covers a too deeply nested one as well.
+    Every error is a ``ValueError`` (a syntax error a ``json.JSONDecodeError``, a too
+    deeply nested or too large text a :class:`ParseLimitError`), so a caller's handling
+    of a malformed file covers a too deeply nested one as well; :func:`parse_error`
+    words either for a file.
     """
     return _parse(json.loads, text)
 
@@ -328,8 +365,8 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
     Raises
     ------
     InvalidParameterError
-        If the file cannot be read or is not valid TOML (also: nested more than
-        :data:`MAX_NESTING` levels deep).
+        If the file cannot be read, is not valid TOML, or is nested more than
+        :data:`MAX_NESTING` levels deep (see :func:`parse_error`).
     """
     path = Path(path)
     refuse_special_file(path, what)
@@ -338,5 +375,4 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
     except OSError as exc:
         raise InvalidParameterError(f"Cannot read {what} {str(path)!r}: {exc.strerror}.") from None
     except ValueError as exc:  # TOMLDecodeError, UnicodeDecodeError, too deep
-        raise InvalidParameterError(f"{what.capitalize()} {str(path)!r} is not valid TOML: {exc}") \
-            from None
+        raise parse_error(what, path, exc, "TOML") from None

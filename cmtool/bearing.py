@@ -35,6 +35,7 @@ from ._validation import (
     check_option,
     check_positive,
     loads_json,
+    parse_error,
     read_toml,
     refuse_special_file,
     refuse_text,
@@ -267,9 +268,8 @@ class BearingGeometry:
             except OSError as exc:
                 raise InvalidParameterError(
                     f"Cannot read bearing file {str(path)!r}: {exc.strerror}.") from None
-            except (ValueError, UnicodeDecodeError) as exc:
-                raise InvalidParameterError(
-                    f"Bearing file {str(path)!r} is not valid JSON: {exc}") from None
+            except ValueError as exc:  # JSONDecodeError, UnicodeDecodeError, too deep
+                raise parse_error("bearing file", path, exc, "JSON") from None
         if isinstance(values, dict) and isinstance(values.get("bearing"), dict):
             values = values["bearing"]
         if not isinstance(values, dict):

@@ -27,6 +27,8 @@ from cli_helpers import assert_one_line_error
 from dataset_helpers import SMALL_SPEC
 
 OK = None
+# a valid file nested too deep is not called invalid: the bound is cmtool's
+DEEP = "': nested more than 100 levels deep (cmtool reads at most 100)."
 SAMPLE = "outer_race_co_rotation.h5"
 
 
@@ -130,7 +132,7 @@ def files(tmp_path, sample_dir):
     f["toml_deep"] = tmp_path / "deep.toml"  # valid TOML, too deep for the parser
     f["toml_deep"].write_text("a = " + "[" * 3000 + "]" * 3000 + "\n")
     f["json_deep"] = tmp_path / "deep.json"
-    f["json_deep"].write_text("[" * 100000)
+    f["json_deep"].write_text("[" * 3000 + "]" * 3000)  # valid JSON, too deep as well
     f["config_unknown"] = tmp_path / "config.toml"
     f["config_unknown"].write_text("no_such_key = 3\n")
     f["config_text"] = tmp_path / "text_config.toml"
@@ -365,10 +367,10 @@ OWN = {
         "is not valid TOML"),
     "frequencies of a deeply nested bearing TOML": (
         lambda f: ["frequencies", "--bearing", f["toml_deep"], "--inner-rpm", "1"],
-        "is not valid TOML: nested more than 100 levels deep"),
+        DEEP),
     "frequencies of a deeply nested bearing JSON": (
         lambda f: ["frequencies", "--bearing", f["json_deep"], "--inner-rpm", "1"],
-        "is not valid JSON: nested more than 100 levels deep"),
+        DEEP),
     "frequencies of an impossible bearing": (
         lambda f: ["frequencies", "--bearing", f["bearing_json"], "--inner-rpm", "1"],
         "element_diameter"),
@@ -413,10 +415,10 @@ OWN = {
                               "is not valid TOML"),
     "diagnose a deeply nested config": (
         lambda f: ["diagnose", f["rec"], "--config", f["toml_deep"]],
-        "is not valid TOML: nested more than 100 levels deep"),
+        DEEP),
     "trend with deeply nested levels": (
         lambda f: ["trend", f["rec"], "--levels", f["toml_deep"]],
-        "is not valid TOML: nested more than 100 levels deep"),
+        DEEP),
     "diagnose an unknown config key": (
         lambda f: ["diagnose", f["rec"], "--config", f["config_unknown"]], "no_such_key"),
     "diagnose with a config number written as text": (
@@ -447,7 +449,7 @@ OWN = {
                               "is not valid TOML"),
     "dataset of a deeply nested spec": (
         lambda f: ["dataset", f["toml_deep"], "-o", f["tmp"] / "ds"],
-        "is not valid TOML: nested more than 100 levels deep"),
+        DEEP),
     "dataset with an unknown key": (lambda f: ["dataset", f["spec_unknown"], "-o",
                                                f["tmp"] / "ds"], "colour"),
     "dataset without a seed": (lambda f: ["dataset", f["spec_noseed"], "-o", f["tmp"] / "ds"],
