@@ -167,3 +167,30 @@ def test_a_warning_quoting_a_file_name_stays_one_line(tmp_path):
     assert "\x1b" not in proc.stderr
     assert "rev\\ncmtool: ERROR: forged\\x1b[2J.h5: the inner race speed changes sign" \
         in proc.stderr
+
+
+@pytest.mark.parametrize("name", ["x.csv", "x.txt", "x", "x.h5.part"])
+def test_convert_refuses_a_name_that_is_not_a_recording_s(capsys, tmp_path, name):
+    # the output is HDF5 whatever its name; trend and report take only *.h5 and *.hdf5 from
+    # a folder, so 'x.csv' would have been silently left out of a trend
+    csv = tmp_path / "r.csv"
+    csv.write_text("1,2\n3,4\n")
+    code, _, err = run(capsys, "convert", str(csv), "--fs", "1000", "-o", str(tmp_path / name))
+    assert_one_line_error(code, err, f"-o: The HDF5 recording '{tmp_path / name}' must end in "
+                                     ".h5 or .hdf5.")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]
+
+
+def test_every_name_convert_writes_is_found_in_a_folder_by_trend(capsys, tmp_path):
+    csv = tmp_path / "r.csv"
+    csv.write_text("a\n" + "\n".join(str(v) for v in np.sin(np.arange(4000) / 3.0)) + "\n")
+    folder = tmp_path / "fan"
+    folder.mkdir()
+    for name in ("a.h5", "b.HDF5", "c.hdf5"):
+        code, _, err = run(capsys, "convert", str(csv), "--fs", "4000", "--bearing", "skf-6205",
+                           "--inner-rpm", "1500", "-o", str(folder / name))
+        assert code == 0, err
+    code, out, err = run(capsys, "trend", str(folder), "--json", "--jobs", "1", "--no-index")
+    assert code == 0, err
+    assert sorted(os.path.basename(json.loads(line)["file"]) for line in out.splitlines()) \
+        == ["a.h5", "b.HDF5", "c.hdf5"]

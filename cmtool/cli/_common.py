@@ -18,6 +18,7 @@ __all__ = [
     "condition_from_args",
     "finite_float",
     "image_output",
+    "recording_output",
     "rpm_or_ramp",
     "seed_int",
     "show_progress",
@@ -74,6 +75,24 @@ def image_output(path: str, *, overwrite: bool, option: str = "--plot") -> Path:
 
     try:
         return check_output(path, suffixes=(".png",), overwrite=overwrite, what="plot")
+    except InvalidParameterError as exc:
+        raise InvalidParameterError(f"{option}: {exc}") from None
+
+
+def recording_output(path: str, *, overwrite: bool, option: str = "-o") -> Path:
+    """Return ``path`` if a cmtool recording may be written there, else raise (before any work).
+
+    The name must end in ``.h5`` or ``.hdf5`` (:data:`cmtool.io.HDF5_SUFFIXES`, any
+    case): the file is HDF5 whatever it is called, and ``trend`` and ``report`` take
+    only those names from a folder, so a ``.csv`` name would hide it from them. The
+    folder must exist; an existing file needs ``--overwrite``.
+    """
+    from ..io import HDF5_SUFFIXES
+    from ..monitor._output import check_output
+
+    try:
+        return check_output(path, suffixes=HDF5_SUFFIXES, overwrite=overwrite,
+                            what="HDF5 recording")
     except InvalidParameterError as exc:
         raise InvalidParameterError(f"{option}: {exc}") from None
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from .._atomic import check_not_input, check_output_path
+from .._atomic import check_not_input
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
 from ..io import detect_format, read_csv, read_cwru_mat, read_mat, read_mfpt_mat, write_recording
-from ._common import condition_from_args, finite_float
+from ._common import condition_from_args, finite_float, recording_output
 from ._identity import add_identity_arguments, apply_identity
 
 __all__ = ["add_parser", "run"]
@@ -25,7 +25,9 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
                     "--fs (12000 or 48000; normal baselines 97-100 are 48 kHz); their speed "
                     "comes from the file. MFPT files carry everything. CSV needs --fs.")
     p.add_argument("input", help=".mat or .csv file")
-    p.add_argument("-o", "--output", required=True, help="output .h5 file")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.h5",
+                   help="output recording, named .h5 or .hdf5 (the names trend and report "
+                        "find in a folder)")
     p.add_argument("--format", choices=_FORMATS, help="input format (default: detected)")
     p.add_argument("--fs", type=finite_float, help="sample rate [Hz] (CWRU, CSV, .mat files "
                                                      "that do not store it)")
@@ -48,7 +50,7 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
-    out = check_output_path(args.output, overwrite=args.overwrite)  # before reading anything
+    out = recording_output(args.output, overwrite=args.overwrite)  # before reading anything
     check_not_input(out, [args.input])
     fmt = args.format or ("mat" if args.variable else _DETECTED.get(detect_format(args.input)))
     if fmt is None:

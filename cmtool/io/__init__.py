@@ -22,12 +22,19 @@ detect_format
 
 from ._csv import read_csv
 from ._formats import FORMATS, detect_format, read_recording
-from ._hdf5 import SCHEMA_VERSION, RecordingFile, open_recording, write_recording
+from ._hdf5 import (
+    HDF5_SUFFIXES,
+    SCHEMA_VERSION,
+    RecordingFile,
+    open_recording,
+    write_recording,
+)
 from ._matlab import MatVariable, mat_variables, read_cwru_mat, read_mat, read_mfpt_mat
 from ._stream import stream_recording, write_stream
 
 __all__ = [
     "FORMATS",
+    "HDF5_SUFFIXES",
     "SCHEMA_VERSION",
     "MatVariable",
     "RecordingFile",

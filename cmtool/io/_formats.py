@@ -10,7 +10,7 @@ from ..exceptions import RecordingError
 from ..recording import Recording
 from ._csv import read_csv
 from ._files import input_file
-from ._hdf5 import is_hdf5, read_cmtool_hdf5
+from ._hdf5 import HDF5_SUFFIXES, is_hdf5, read_cmtool_hdf5
 from ._matlab import (
     is_cwru_mat,
     is_mat,
@@ -54,7 +54,7 @@ def detect_format(path: str | Path) -> str:
     for name, (is_format, _) in FORMATS.items():
         if is_format(path):
             return name
-    if path.suffix.lower() in (".h5", ".hdf5"):
+    if path.suffix.lower() in HDF5_SUFFIXES:
         raise RecordingError(f"{path.name} is not an HDF5 file.")
     raise RecordingError(f"{path.name}: unknown recording format; tried "
                          f"{', '.join(FORMATS)}.")

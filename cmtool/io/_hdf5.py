@@ -49,6 +49,7 @@ from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
 
 __all__ = [
+    "HDF5_SUFFIXES",
     "SCHEMA_VERSION",
     "RecordingFile",
     "is_hdf5",
@@ -60,6 +61,9 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 SCHEMA_VERSION = 1
+HDF5_SUFFIXES = (".h5", ".hdf5")
+"""Suffixes of a cmtool recording's name (any case): what ``convert`` and ``simulate`` may
+write to, and what ``trend`` and ``report`` take from a folder."""
 _CHUNK_SAMPLES = 1 << 16
 _WRITE_BLOCK = 16 * _CHUNK_SAMPLES  # samples per channel written in one h5py call
 

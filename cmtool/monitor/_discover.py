@@ -10,8 +10,11 @@ from ..exceptions import RecordingError
 
 __all__ = ["RECORDING_SUFFIXES", "find_recordings"]
 
+# cmtool.io.HDF5_SUFFIXES, named here: importing cmtool.io for them would load h5py and
+# scipy with cmtool.monitor (tests/monitor pin them equal)
 RECORDING_SUFFIXES = (".h5", ".hdf5")
-"""Suffixes of the files taken from a folder (any case); hidden files are skipped."""
+"""Suffixes of the files taken from a folder (any case); hidden files are skipped. They are
+those ``cmtool convert`` may write to, so a converted file is always found."""
 
 
 def _walk(folder: Path) -> list[Path]:

@@ -73,6 +73,8 @@ def files(tmp_path, sample_dir):
     os.mkfifo(f["fifo_toml"])
     f["dir"] = tmp_path / "adir"
     f["dir"].mkdir()
+    f["dir_h5"] = tmp_path / "adir.h5"  # a folder with a recording's name
+    f["dir_h5"].mkdir()
     f["dir_png"] = tmp_path / "plots.png"
     f["dir_png"].mkdir()
     f["png"] = tmp_path / "old.png"
@@ -184,7 +186,7 @@ ISSUE = {
         lambda f: ["reproduce", "--quick", "--seed", str(2**200), "-o", f["tmp"] / "r"],
         "a seed is an integer from 0 to 2**63 - 1"),
     "convert to an existing folder with --overwrite": (
-        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["dir"], "--overwrite"],
+        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["dir_h5"], "--overwrite"],
         "is an existing folder, not a file name"),
     "--plot out.xyz": (
         lambda f: ["diagnose", f["rec"], "--plot", f["tmp"] / "out.xyz"],
@@ -238,9 +240,21 @@ OWN = {
         lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["out_fifo"], "--overwrite"],
         "is a device, pipe or socket, not a file"),
     "convert onto its own input": (
-        lambda f: ["convert", f["mat_plain"], "--fs", "1000", "-o", f["mat_plain"],
+        lambda f: ["convert", f["rec"], "--format", "csv", "--fs", "1000", "-o", f["rec"],
                    "--overwrite"],
         "the output is the input file"),
+    # convert wrote HDF5 under any name, and trend and report search folders for *.h5 and
+    # *.hdf5 only: a recording named x.csv was silently left out of a trend
+    "convert to a .csv name": (
+        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["tmp"] / "x.csv"],
+        "-o: The HDF5 recording '"),
+    "convert onto its own .mat input": (
+        lambda f: ["convert", f["mat_plain"], "--fs", "1000", "-o", f["mat_plain"],
+                   "--overwrite"],
+        "plain.mat' must end in .h5 or .hdf5."),
+    "convert to a name without a suffix": (
+        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["dir"]],
+        "adir' must end in .h5 or .hdf5."),
     # --retries was silently ignored without --scheduler
     "diagnose --retries without --scheduler": (
         lambda f: ["diagnose", f["rec"], "--retries", "2"],
