@@ -206,6 +206,8 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
     ----------
     paths : iterable of path
         Files and folders (searched recursively, see :func:`find_recordings`).
+        The points and the errors name each file as these paths do (a
+        relative path stays relative).
     index : bool, optional
         Use and update the incremental index beside the data (default): only
         recordings that are new or changed since the last call are read.
@@ -226,7 +228,7 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
         raise TypeError(f"collect_points() got an unexpected keyword argument {extra[0]!r}")
     scheduler = options.get("scheduler")
     _check_retries(options.get("retries", 0), scheduler)  # even when the index has it all
-    files = [Path(f) for f in find_recordings(paths)]
+    files = find_recordings(paths)  # as the user named them: the outputs name them so
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         # connect now: an unreachable scheduler is an error even when the index has it all
         client = _engines.connect_dask(scheduler)
@@ -239,22 +241,26 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                        "speeds": dict(options.get("speeds") or {}),
                        "channel": options.get("channel"),
                        "config": dict(options.get("config") or {}) or None})
+    # one index per folder, however its files are named ('d/x.h5', './d/y.h5', absolute)
+    folder = {f: Path(os.path.abspath(f)).parent for f in files}
     indexes: dict[Path, TrendIndex] = {}
     points: dict[str, RecordingPoint] = {}
     todo = []
     for f in files:
-        if index and f.parent not in indexes:
-            indexes[f.parent] = TrendIndex(f.parent, key)
-        cached = indexes[f.parent].get(f) if index else None
+        if index and folder[f] not in indexes:
+            indexes[folder[f]] = TrendIndex(folder[f], key)
+        cached = indexes[folder[f]].get(f) if index else None
         if cached is None:
             todo.append(f)
         else:
-            points[str(f)] = cached
+            points[f] = cached
     reused = len(points)
     logger.info("trend: %d recording(s), %d from the index, %d to analyse", len(files),
                 reused, len(todo))
     errors: dict[str, str] = {}
     skipped: dict[str, str] = {}
+    # a result names its file by the absolute path diagnose_files gave its job
+    named = {os.path.abspath(f): f for f in todo}
     bad = False
     done = reused
     if progress is not None:
@@ -269,24 +275,24 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                             idx.save()
                         last_save = time.monotonic()
                     done += 1
-                    path = Path(out["file"])
+                    path = named.get(out["file"], out["file"])
                     if out.get("locked"):  # being written: read next time
-                        skipped[str(path)] = out["error"]
+                        skipped[path] = out["error"]
                         logger.info("%s: %s; skipped in this run", path, out["error"])
                     elif "error" in out:
-                        errors[str(path)] = out["error"]
+                        errors[path] = out["error"]
                         bad = bad or out["bad_input"]
                     else:
-                        point = RecordingPoint.from_dict(out["point"])
-                        points[str(path)] = point
+                        point = RecordingPoint.from_dict({**out["point"], "file": path})
+                        points[path] = point
                         if index:
-                            indexes[path.parent].put(path, point)
+                            indexes[folder[path]].put(path, point)
                     if progress is not None:
                         progress(done, len(files))
     finally:  # what was analysed is kept, even when interrupted
         for idx in indexes.values():
             idx.save()
-    ordered = tuple(points[str(f)] for f in files if str(f) in points)
+    ordered = tuple(points[f] for f in files if f in points)
     return Collected(points=ordered, errors=errors, skipped=skipped, bad_input=bad,
                      analysed=len(todo), reused=reused)
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
-from pathlib import Path
 
 from ..exceptions import RecordingError
 
@@ -17,21 +16,23 @@ RECORDING_SUFFIXES = (".h5", ".hdf5")
 those ``cmtool convert`` may write to, so a converted file is always found."""
 
 
-def _walk(folder: Path) -> list[Path]:
+def _walk(folder: str) -> list[str]:
     found = []
-    for root, dirs, files in os.walk(folder):
+    for root, dirs, files in os.walk(folder):  # root starts with folder as given
         dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-        found.extend(Path(root) / f for f in sorted(files)
+        found.extend(os.path.join(root, f) for f in sorted(files)
                      if not f.startswith(".") and f.lower().endswith(RECORDING_SUFFIXES))
     return found
 
 
 def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
-    """Return the absolute paths of the recordings named by ``paths``, without repeats.
+    """Return the paths of the recordings named by ``paths``, without repeats.
 
-    A symbolic link keeps its own path (a dangling one is reported by it); two
-    paths to one file (a link beside its target) are one recording, the first
-    found.
+    Each is named as the user named it: a file as given, a file found in a
+    folder as the folder given joined with the file's path inside it (a
+    relative path stays relative). A symbolic link keeps its own path (a
+    dangling one is reported by it); two paths to one file (a link beside its
+    target, ``d/x.h5`` and ``./d/x.h5``) are one recording, the first found.
 
     A file is taken as it is (any format :func:`cmtool.io.read_recording`
     reads); a folder is searched recursively for ``*.h5`` and ``*.hdf5``
@@ -44,22 +45,23 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
         A path that does not exist (a dangling link is a file, reported when
         it is read), or no recording found at all.
     """
-    out: dict[str, str] = {}  # real path -> the path found (a link's own path, not its target)
+    # real path (identity, internal) -> the path as named (a link's own path, not its target)
+    out: dict[str, str] = {}
 
-    def add(f: Path) -> None:
-        out.setdefault(str(f.resolve()), os.path.abspath(f))
+    def add(f: str) -> None:
+        out.setdefault(os.path.realpath(f), f)
 
-    given = [Path(p) for p in paths]
+    given = [os.fspath(p) for p in paths]
     if not given:
         raise RecordingError("No recording files or folders given.")
     for path in given:
-        if path.is_dir():
+        if os.path.isdir(path):
             for f in _walk(path):
                 add(f)
-        elif path.exists() or path.is_symlink():  # a dangling link: an unreadable file
+        elif os.path.lexists(path):  # a dangling link: an unreadable file
             add(path)
         else:
-            raise RecordingError(f"No such file or folder: {str(path)!r}.")
+            raise RecordingError(f"No such file or folder: {path!r}.")
     if not out:
         raise RecordingError(f"No recordings ({', '.join(RECORDING_SUFFIXES)} files) found in "
                              f"{', '.join(repr(str(p)) for p in given)}.")

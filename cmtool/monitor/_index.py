@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -79,27 +80,34 @@ class TrendIndex:
             return
         self._entries = raw["entries"]
 
-    def get(self, path: Path) -> RecordingPoint | None:
-        """Return the stored point of ``path`` if the file is unchanged, else None."""
+    def get(self, path: str | os.PathLike[str]) -> RecordingPoint | None:
+        """Return the stored point of ``path`` if the file is unchanged, else None.
+
+        The point names the file as ``path`` does, spelt as given (``./d/x.h5``).
+        """
+        name = os.fspath(path)
+        path = Path(name)
         entry = self._entries.get(path.name)
         stamp = _stamp(path)
         if entry is None or stamp is None or [entry.get("size"), entry.get("mtime_ns")] \
                 != list(stamp):
             return None
         try:
-            point = RecordingPoint.from_dict({**entry["point"], "file": str(path)})
+            point = RecordingPoint.from_dict({**entry["point"], "file": name})
         except (KeyError, TypeError, ValueError) as exc:
             logger.debug("index entry of %s unusable: %s", path, exc)
             return None
         return point
 
-    def put(self, path: Path, point: RecordingPoint) -> None:
+    def put(self, path: str | os.PathLike[str], point: RecordingPoint) -> None:
         """Record the point of ``path`` with the file's current size and time."""
+        path = Path(path)
         stamp = _stamp(path)
         if stamp is None:
             return
-        self._entries[path.name] = {"size": stamp[0], "mtime_ns": stamp[1],
-                                    "point": point.to_dict()}
+        # not its path: that is how a run names the file (get() sets it), not the file's
+        stored = {k: v for k, v in point.to_dict().items() if k != "file"}
+        self._entries[path.name] = {"size": stamp[0], "mtime_ns": stamp[1], "point": stored}
         self._dirty = True
 
     def save(self) -> None:

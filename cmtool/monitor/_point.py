@@ -33,7 +33,8 @@ class RecordingPoint:
     Attributes
     ----------
     file : str
-        Absolute path of the recording.
+        Path of the recording, as the caller named it (a relative path stays
+        relative; :func:`~cmtool.monitor.find_recordings`).
     asset, measurement_point : str
         Identity (see :func:`~cmtool.monitor.identity_of`).
     start_time : datetime or None

@@ -8,6 +8,7 @@ import json
 import shutil
 import socket
 import time
+from pathlib import Path
 
 import pytest
 
@@ -230,3 +231,34 @@ def test_a_dangling_link_given_by_name_is_reported_and_the_others_go_on(history,
     assert code == 2 and "fan-1 / DE: ok" in out
     line, = [e for e in err.splitlines() if "dang.h5" in e]
     assert line.count("dang.h5") == 1 and "dangling symbolic link" in line
+
+
+def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
+    # trend and report named every file by its absolute path, though the user typed a
+    # relative one; a file given twice (relative and absolute) is still one recording
+    monkeypatch.chdir(history.parent)
+    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[0], history / "fan-1" / "zz-copy.h5")
+    (history / "fan-1" / "broken.h5").write_bytes(b"junk")
+    given = ["data/fan-1", "./data/fan-2", str(history / "fan-2")]
+    for attempt in ("analysed", "from the index"):
+        code, out, err = run(capsys, "trend", *given, "--json", "--csv", "t.csv",
+                             "--overwrite", *B)
+        assert code == 2, attempt  # the broken file
+        files = [json.loads(line)["file"] for line in out.splitlines()]
+        assert len(files) == 16, attempt
+        assert {f.rsplit("/", 1)[0] for f in files} == {"data/fan-1", "./data/fan-2"}, attempt
+        with open("t.csv", newline="") as fh:
+            assert sorted(r["file"] for r in csv.DictReader(fh)) == sorted(files), attempt
+        assert "cmtool trend: error: data/fan-1/broken.h5: " in err, attempt
+        code, text, _ = run(capsys, "trend", *given, *B)
+        assert "duplicate recording data/fan-1/zz-copy.h5 (same start_time" in text
+        assert "not used: data/fan-1/broken.h5: " in text
+        for output in (out, err, text, Path("t.csv").read_text()):
+            assert str(history) not in output, attempt
+    code, _, err = run(capsys, "report", *given, "-o", "r.html", "--plots-per-asset", "2", *B)
+    assert code == 2 and "cmtool report: error: data/fan-1/broken.h5: " in err
+    html = Path("r.html").read_text()
+    assert str(history) not in html and str(history) not in err
+    # the diagnosis plots of the chosen recordings are there, named as given
+    assert html.count('alt="diagnosis of data/fan-1/') == 2
+    assert html.count('alt="diagnosis of ./data/fan-2/') == 2
