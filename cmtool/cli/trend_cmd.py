@@ -64,7 +64,11 @@ def _slug(text: str) -> str:
 
 
 def _name(label: tuple[str, str]) -> str:
-    return f"asset {label[0]!r}" + (f" at {label[1]!r}" if label[1] else "")
+    """Return the label for a message, each name bounded (50,000 characters are shortened)."""
+    from ..plotting._text import drawn_name
+
+    return f"asset {drawn_name(label[0])!r}" + (f" at {drawn_name(label[1])!r}" if label[1]
+                                                else "")
 
 
 def plot_paths(plot: str, labels: list[tuple[str, str]]) -> list[Path]:

@@ -262,3 +262,20 @@ def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
     # the diagnosis plots of the chosen recordings are there, named as given
     assert html.count('alt="diagnosis of data/fan-1/') == 2
     assert html.count('alt="diagnosis of ./data/fan-2/') == 2
+
+
+def test_a_plot_name_collision_of_huge_names_is_refused_in_a_bounded_message():
+    # the message quoted both labels whole: 100,000 characters for two long names
+    from cmtool.cli.trend_cmd import _slug, plot_paths
+    from cmtool.exceptions import InvalidParameterError
+    from cmtool.plotting._text import drawn_name
+
+    huge = "x" * 50_000
+    labels = [("a" * 50_000, huge), ("a" * 50_000, _slug(huge))]  # one file name, cp_a..._x...
+    with pytest.raises(InvalidParameterError) as caught:
+        plot_paths("cp.png", labels)
+    message = str(caught.value)
+    assert len(message) < 400 and "would write one file" in message
+    assert (f"asset {drawn_name('a' * 50_000)!r} at {drawn_name(huge)!r} and asset "
+            f"{drawn_name('a' * 50_000)!r} at {drawn_name(_slug(huge))!r} would write one "
+            "file") in message
