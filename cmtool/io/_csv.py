@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import itertools
+import re
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +28,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     A first line that is not numeric is taken as the channel names; otherwise
     the channels are named ``ch0``, ``ch1``, ... Blank lines and lines that
     start with ``#`` are skipped. The numbers are parsed by :func:`numpy.loadtxt`.
+    An error names the file's line as an editor numbers it (from 1, the
+    header and the skipped lines counted).
 
     Parameters
     ----------
@@ -52,7 +56,10 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     except (OSError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path.name}: cannot read as text ({exc}).") from None
     except ValueError as exc:
-        raise RecordingError(f"{path.name}: non-numeric or ragged CSV data ({exc}).") from None
+        where = _bad_line(path, skip, delimiter, names)
+        if where is None:  # numpy's own words, less its row: counted from 0, or 1, in data rows
+            where = f"({re.sub(r' at row [0-9]+(, column [0-9]+)?', '', str(exc))})"
+        raise RecordingError(f"{path.name}: non-numeric or ragged CSV data {where}.") from None
     if data.size == 0:
         raise RecordingError(f"{path.name}: no samples.")
     n_ch = data.shape[1]
@@ -66,10 +73,11 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         channels = tuple(Channel(name=n, unit=u) for n, u in zip(names, units, strict=True))
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
-    for column, channel in enumerate(channels):  # in the file's terms: column and data row
+    for column, channel in enumerate(channels):  # in the file's terms: line and column
         row = si_overflow(data[:, column], channel.unit)
         if row is not None:
-            raise RecordingError(f"{path.name}: column {channel.name!r}, data row {row + 1}: "
+            line, _ = next(itertools.islice(_data_lines(path, skip), row, None))
+            raise RecordingError(f"{path.name}: line {line}, column {channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
     try:
         return Recording(
@@ -80,6 +88,64 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         )
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+
+
+def _data_lines(path: Path, skip: int) -> Iterator[tuple[int, str]]:
+    """Yield the number (from 1) and text, less any comment, of each line numpy reads as data.
+
+    Those are the lines after the first ``skip`` that are neither blank nor a
+    ``#`` comment.
+    """
+    with open(path, encoding="utf-8-sig") as fh:
+        for number, raw in enumerate(fh, start=1):
+            text = raw.split("#", 1)[0]
+            if number > skip and text.strip():
+                yield number, text
+
+
+def _is_number(text: str) -> bool:
+    """Whether numpy.loadtxt reads ``text`` as a float (float() also takes '1_0' and '١')."""
+    text = text.strip()
+    if not text.isascii() or "_" in text:
+        return False
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _shown(field: str) -> str:
+    """``field`` quoted for a message, its first 40 characters when longer."""
+    text = field.strip()
+    return repr(text) if len(text) <= 40 else f"{text[:40]!r}... ({len(text)} characters)"
+
+
+def _bad_line(path: Path, skip: int, delimiter: str | None,
+              names: list[str] | None) -> str | None:
+    """Say where the data that numpy refused goes wrong (``at line N, ...``), or None.
+
+    numpy counts rows of data, from 0 or from 1 depending on the error; the
+    user's editor counts lines. This reads the file again (only after numpy
+    failed) to name the first line whose column count or number is wrong.
+    """
+    width = first = 0
+    try:
+        for number, text in _data_lines(path, skip):
+            fields = text.split(delimiter)
+            if not width:
+                width, first = len(fields), number
+            elif len(fields) != width:
+                return (f"at line {number}: {len(fields)} column(s), where line {first} has "
+                        f"{width}")
+            for column, field in enumerate(fields, start=1):
+                if not _is_number(field):
+                    name = f" ({names[column - 1]!r})" if names and column <= len(names) else ""
+                    return (f"at line {number}, column {column}{name}: {_shown(field)} is not "
+                            "a number")
+    except (OSError, UnicodeDecodeError):
+        return None
+    return None
 
 
 def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, str | None]:

@@ -84,14 +84,50 @@ def test_csv(tmp_path):
         read_csv(path, fs=1000.0)
 
 
-def test_csv_values_that_overflow_in_si_are_refused_by_file_column_row_and_unit(tmp_path):
+def test_csv_values_that_overflow_in_si_are_refused_by_file_line_column_and_unit(tmp_path):
     # 1e308 g is inf m/s^2: it was accepted, and diagnose later failed on an internal 'x'
     path = tmp_path / "huge.csv"
     path.write_text("a,b\n1.0,2.0\n0.5,1e308\n")
-    with pytest.raises(RecordingError, match=r"^huge\.csv: column 'b', data row 2: 1e\+308 g "
+    with pytest.raises(RecordingError, match=r"^huge\.csv: line 3, column 'b': 1e\+308 g "
                        r"is beyond the largest float64 in m/s\^2"):
         read_csv(path, fs=1000.0)
     assert read_csv(path, fs=1000.0, unit="m/s^2").data[1, 1] == 1e308  # fits in SI
+
+
+# numpy counts data rows, from 0 for a value it cannot read and from 1 for a change of
+# width ("row 499" was line 501 of the file); the error names the line an editor shows
+_PREAMBLE = "# logger v2\n\nt,a\n" + "0.1,0.2\n" * 496 + "# gap\n\n"  # 501 lines
+
+
+@pytest.mark.parametrize(("last", "message"), [
+    ("0.1,abc", "non-numeric or ragged CSV data at line 502, column 2 ('a'): 'abc' is not a "
+                "number."),
+    ("0.1,0.2,0.3", "non-numeric or ragged CSV data at line 502: 3 column(s), where line 4 "
+                    "has 2."),
+    ("0.1,", "non-numeric or ragged CSV data at line 502, column 2 ('a'): '' is not a number."),
+    ("0.1 # a comment, 0.2", "non-numeric or ragged CSV data at line 502: 1 column(s), where "
+                             "line 4 has 2."),
+    ("0.1,1_0", "at line 502, column 2 ('a'): '1_0' is not a number."),  # float() takes it
+    ("0.1," + "9" * 5000 + "x", "at line 502, column 2 ('a'): '" + "9" * 40 + "'... (5001 "
+                                "characters) is not a number."),
+    ("0.1,1e308", "line 502, column 'a': 1e+308 g is beyond the largest float64 in m/s^2"),
+], ids=["not a number", "ragged", "empty", "commented out", "underscore", "huge field",
+        "overflow in SI"])
+def test_a_bad_csv_line_is_named_by_its_line_in_the_file(tmp_path, last, message):
+    path = tmp_path / "log.csv"
+    path.write_text(_PREAMBLE + last + "\n" + "0.1,0.2\n" * 3)
+    with pytest.raises(RecordingError) as caught:
+        read_csv(path, fs=1000.0)
+    text = str(caught.value)
+    assert text.startswith("log.csv: ") and message in text and "row" not in text
+
+
+def test_a_bad_csv_line_is_named_by_its_line_with_white_space_columns(tmp_path):
+    path = tmp_path / "log.txt"
+    path.write_text("1 2\n\n# c\n3 x\n")
+    with pytest.raises(RecordingError, match=r"^log\.txt: non-numeric or ragged CSV data at "
+                                             r"line 4, column 2: 'x' is not a number\.$"):
+        read_csv(path, fs=1000.0)
 
 
 def test_format_that_needs_the_sample_rate_says_so(tmp_path):
