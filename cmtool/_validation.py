@@ -11,8 +11,10 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tomllib
 from collections.abc import Iterable
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +34,8 @@ __all__ = [
     "check_snr_db",
     "MEMORY_FRACTION",
     "invalid",
+    "iso_time",
+    "LeapSecondError",
     "loads_json",
     "MAX_NESTING",
     "MAX_SNR_DB",
@@ -277,6 +281,44 @@ def refuse_special_file(path: Path, what: str) -> None:
     if path.exists() and not path.is_file() and not path.is_dir():
         raise InvalidParameterError(f"Cannot read {what} {str(path)!r}: not a regular file "
                                     "(a FIFO, socket or device).")
+
+
+class LeapSecondError(ValueError):
+    """An ISO 8601 time at a leap second (``23:59:60``), which cmtool does not take."""
+
+
+# the seconds of an ISO 8601 time, extended (hh:mm:ss) or basic (Thhmmss) format
+_SECOND_60 = re.compile(r"((?<![0-9])[0-9]{2}:[0-9]{2}:|[T ][0-9]{4})60(?![0-9])")
+
+
+def iso_time(text: str) -> datetime:
+    """Return the ISO 8601 time ``text`` (:meth:`datetime.fromisoformat`), else raise.
+
+    A leap second, ``2016-12-31T23:59:60Z``, is valid ISO 8601 and UTC, but a
+    ``datetime``, like POSIX time, has no second 60: it is refused by name
+    rather than moved to the second before or after, which would change the
+    instant and could make it that of another recording (a trend keeps one of
+    two recordings of the same start time).
+
+    Raises
+    ------
+    LeapSecondError
+        If ``text`` is a valid time but for its second 60.
+    ValueError
+        If ``text`` is not an ISO 8601 time.
+    """
+    try:
+        return datetime.fromisoformat(text)
+    except ValueError:
+        if not _SECOND_60.search(text):
+            raise
+        try:
+            datetime.fromisoformat(_SECOND_60.sub(r"\g<1>59", text, count=1))
+        except ValueError:
+            raise ValueError(f"not an ISO 8601 time: {text!r}") from None
+        raise LeapSecondError(f"{text!r} is a leap second (second 60), and leap seconds are "
+                              "not supported (a time in cmtool, as in POSIX, has none); give "
+                              "the second before or after") from None
 
 
 MAX_NESTING = 100

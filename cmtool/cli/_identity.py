@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 from datetime import datetime
 
+from .._validation import LeapSecondError, iso_time
 from ..recording import Recording, control_character
 
 __all__ = ["add_identity_arguments", "apply_identity"]
@@ -23,7 +24,9 @@ def _name(text: str) -> str:
 
 def _iso_time(text: str) -> datetime:
     try:
-        return datetime.fromisoformat(text)
+        return iso_time(text)
+    except LeapSecondError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"not an ISO 8601 time (e.g. 2026-03-01T06:00:00+00:00): {text!r}") from None

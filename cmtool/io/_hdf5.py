@@ -23,7 +23,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Mapping, Sequence
-from datetime import datetime, timedelta
+from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +31,7 @@ import h5py
 import numpy as np
 
 from .._atomic import atomic_output, raise_if_interrupted
-from .._validation import check_int
+from .._validation import LeapSecondError, check_int, iso_time
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import (
@@ -231,7 +231,9 @@ class RecordingFile:
         if "start_time" in f.attrs:
             text = attr_value(f.attrs, "start_time", f"{name}: root")
             try:
-                self.start_time = datetime.fromisoformat(str(text))
+                self.start_time = iso_time(str(text))
+            except LeapSecondError as exc:
+                raise RecordingError(f"{name}: 'start_time' {exc}.") from None
             except ValueError:
                 raise RecordingError(f"{name}: 'start_time' is not ISO 8601: {text!r}.") from None
         self.processing = tuple(attr_strings(f.attrs, "processing", f"{name}: root")) \

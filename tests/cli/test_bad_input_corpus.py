@@ -284,6 +284,13 @@ OWN = {
     "inspect integer samples": (lambda f: ["inspect", f["int_data"]],
                                 "must be float32 or float64"),
     "inspect a bad start_time": (lambda f: ["inspect", f["bad_time"]], "not ISO 8601"),
+    # 23:59:60 is valid ISO 8601 and UTC; it was called "not ISO 8601"
+    "convert with a leap second as the start time": (
+        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["tmp"] / "o.h5",
+                   "--start-time", "2016-12-31T23:59:60Z"],
+        "argument --start-time: '2016-12-31T23:59:60Z' is a leap second (second 60), and leap "
+        "seconds are not supported (a time in cmtool, as in POSIX, has none); give the second "
+        "before or after"),
     "inspect a .mat file": (lambda f: ["inspect", f["mat_two"]], "not an HDF5 file"),
     "inspect an unknown option": (lambda f: ["inspect", f["rec"], "--colour"],
                                   "unrecognized arguments: --colour"),

@@ -118,3 +118,27 @@ def test_written_file_has_the_usual_permissions(recording, tmp_path):
     os.umask(umask)
     path = write_recording(recording, tmp_path / "r.h5")
     assert path.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+@pytest.mark.parametrize("text", ["2016-12-31T23:59:60Z", "2016-12-31T23:59:60.25+00:00",
+                                  "20161231T235960Z"])
+def test_a_leap_second_start_time_is_refused_as_such(tmp_path, text):
+    # it was "'start_time' is not ISO 8601", but 23:59:60 is valid ISO 8601 and UTC
+    path = write_valid_h5(tmp_path / "leap.h5")
+    with h5py.File(path, "a") as f:
+        f.attrs["start_time"] = text
+    message = (f"leap.h5: 'start_time' {text!r} is a leap second (second 60), and leap seconds "
+               "are not supported (a time in cmtool, as in POSIX, has none); give the second "
+               "before or after.")
+    for read in (read_recording, open_recording):
+        with pytest.raises(RecordingError) as caught:
+            read(path)
+        assert str(caught.value) == message
+
+
+def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
+    path = write_valid_h5(tmp_path / "t.h5")
+    with h5py.File(path, "a") as f:
+        f.attrs["start_time"] = "2016-12-31T23:61:60Z"
+    with pytest.raises(RecordingError, match=r"^t\.h5: 'start_time' is not ISO 8601: "):
+        read_recording(path)
