@@ -15,7 +15,7 @@ from ..exceptions import InvalidParameterError
 from ._iso_zones import MACHINE_CLASSES, zone_boundaries
 from ._states import State
 
-__all__ = ["FAMILIES", "RISE_QUANTITIES", "TrendConfig"]
+__all__ = ["FAMILIES", "RISE_QUANTITIES", "SEVERITY_LEVELS", "TrendConfig"]
 
 FAMILIES = ("inner_race", "outer_race", "rolling_element")
 """Fault families whose envelope strength [dB over the recording's floor] is trended."""
@@ -38,11 +38,14 @@ _DEFAULT_RISE_DB: dict[str, tuple[float, float | None]] = {
     "acceleration_rms": (6.0, None),
     "sr": (6.0, None),
 }
+SEVERITY_LEVELS = ("none", "incipient", "moderate", "severe")
+"""Severity levels of a diagnosis; ``none`` is that of a recording without a claimed fault."""
+
 # A claimed fault: incipient (narrower than the diagnosis's first level threshold, 0.3 mm)
 # is a warning; from moderate on the defect is wide enough to plan the replacement now.
-# 'none' is a fault claimed without a severity estimate.
-_DEFAULT_SEVERITY_STATES = {"none": "warning", "incipient": "warning", "moderate": "alarm",
-                            "severe": "alarm"}
+# 'none' takes no state: the diagnosis gives every fault it claims one of these levels (the
+# relative one where it has no width), so a state for 'none' would never apply.
+_DEFAULT_SEVERITY_STATES = {"incipient": "warning", "moderate": "alarm", "severe": "alarm"}
 
 
 def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
@@ -67,9 +70,11 @@ class TrendConfig:
         acceleration RMS and SR amplitude +6 dB to ``warning`` only; the
         others are reported but not alarmed on.
     severity_states : mapping of str to str
-        State given by a claimed fault, per severity level (``none``,
-        ``incipient``, ``moderate``, ``severe``). Default: incipient (and no
-        estimate) ``warning``, moderate and severe ``alarm``.
+        State given by a claimed fault, per severity level (``incipient``,
+        ``moderate``, ``severe``). Default: incipient ``warning``, moderate and
+        severe ``alarm``. ``none`` is refused: the diagnosis gives every fault
+        it claims one of the three (a point made otherwise, claiming a fault
+        with level ``none``, is taken as incipient).
     min_confidence : float
         A claimed fault counts only at this confidence or above. Default 0.
     latch : bool
@@ -116,6 +121,11 @@ class TrendConfig:
             raise invalid("severity_states", "tables of level = state", self.severity_states)
         states = dict(_DEFAULT_SEVERITY_STATES)
         for level, state in self.severity_states.items():
+            if level == "none":  # accepted and never applied, it misled: refused by name
+                raise InvalidParameterError(
+                    "Invalid key 'severity_states.none': the diagnosis gives every fault it "
+                    "claims a level (incipient, moderate or severe), so a state for 'none' "
+                    "would never apply; set those levels instead.")
             check_option("severity_states", level, _DEFAULT_SEVERITY_STATES)
             states[level] = str(check_option(f"severity_states.{level}", state,
                                              [s.value for s in State]))

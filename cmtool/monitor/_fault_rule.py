@@ -1,7 +1,9 @@
 """Rule: a fault claimed by the diagnosis, with its severity, gives a state.
 
 ``TrendConfig.severity_states`` maps each severity level to a state; a claim
-below ``TrendConfig.min_confidence`` is ignored (and said so).
+below ``TrendConfig.min_confidence`` is ignored (and said so). A claim without a
+level (``none``: never from the diagnosis, which always gives one) is taken as
+incipient, the least a claimed defect can be.
 """
 
 from __future__ import annotations
@@ -20,9 +22,11 @@ def fault_state(point: RecordingPoint, config: TrendConfig) -> tuple[State, list
     if point.confidence < config.min_confidence:
         return State.OK, [f"{point.fault} claimed with confidence {point.confidence:.2f}, "
                           f"below {config.min_confidence:g}: ignored"]
-    level = point.severity_level if point.severity_level in config.severity_states else "none"
-    state = State(config.severity_states[level])
+    level = point.severity_level
+    used = level if level in config.severity_states else "incipient"
+    state = State(config.severity_states[used])
     width = ("" if point.defect_width_mm is None
              else f", width {point.defect_width_mm:.2f} mm")
     return state, [f"{point.fault} claimed (confidence {point.confidence:.2f}), severity "
-                   f"{level}{width}: {state}"]
+                   f"{level if used == level else f'{level} (taken as {used})'}{width}: "
+                   f"{state}"]

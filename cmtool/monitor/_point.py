@@ -10,7 +10,7 @@ from types import MappingProxyType
 from typing import Any
 
 from ..exceptions import RecordingError
-from ._config import _DEFAULT_SEVERITY_STATES, FAMILIES
+from ._config import FAMILIES, SEVERITY_LEVELS
 from ._indicators import TREND_INDICATORS
 
 __all__ = ["RecordingPoint"]
@@ -19,7 +19,7 @@ _FAULTS = ("inner_race", "outer_race", "rolling_element")
 # the diagnosis's verdicts and levels, named here: importing cmtool.diagnose for them would
 # cost every trend read from its index the diagnosis's start-up (tests/monitor pin them equal)
 _VERDICTS = ("healthy", *_FAULTS, "inconclusive")
-_LEVELS = tuple(_DEFAULT_SEVERITY_STATES)
+_LEVELS = SEVERITY_LEVELS
 
 
 def _finite_or_nan(value: Any) -> float:

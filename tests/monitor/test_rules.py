@@ -64,6 +64,14 @@ class TestFaultRule:
                                      TrendConfig(min_confidence=0.5))
         assert state is State.OK and "below 0.5: ignored" in reasons[0]
 
+    def test_a_claim_without_a_level_is_taken_as_incipient(self):
+        # never from the diagnosis (it gives every claimed fault a level); a point made by hand
+        cfg = TrendConfig(severity_states={"incipient": "alarm"})
+        state, reasons = fault_state(point(fault="outer_race", level="none"), cfg)
+        assert state is State.ALARM
+        assert reasons == ["outer_race claimed (confidence 0.90), severity none (taken as "
+                           "incipient): alarm"]
+
     def test_states_per_severity_are_configurable(self):
         cfg = TrendConfig(severity_states={"incipient": "ok", "moderate": "warning"})
         assert fault_state(point(fault="inner_race", level="incipient"), cfg)[0] is State.OK
@@ -113,8 +121,8 @@ class TestConfig:
         assert cfg.baseline_count == 10
         assert dict(cfg.rise_db) == {"velocity_rms": (6.0, 12.0), "acceleration_rms": (6.0, None),
                                      "sr": (6.0, None)}
-        assert dict(cfg.severity_states) == {"none": "warning", "incipient": "warning",
-                                             "moderate": "alarm", "severe": "alarm"}
+        assert dict(cfg.severity_states) == {"incipient": "warning", "moderate": "alarm",
+                                             "severe": "alarm"}
 
     def test_round_trip_through_a_dict_and_toml(self, tmp_path):
         cfg = TrendConfig(baseline_count=5, rise_db={"sr": [4], "outer_race": [6, 12]},
@@ -138,6 +146,12 @@ class TestConfig:
         ({"rise_db": {"sr": "6"}}, "'rise_db.sr'"),
         ({"severity_states": {"huge": "alarm"}}, "'severity_states'"),
         ({"severity_states": {"severe": "panic"}}, "'severity_states.severe'"),
+        # it was accepted and never applied: the diagnosis gives no claimed fault level none
+        ({"severity_states": {"none": "alarm"}}, "^Invalid key 'severity_states.none': the "
+                                                 "diagnosis gives every fault it claims a level "
+                                                 r"\(incipient, moderate or severe\), so a state "
+                                                 "for 'none' would never apply; set those "
+                                                 "levels instead.$"),
         ({"min_confidence": 1.5}, "'min_confidence'"),
         ({"latch": "yes"}, "'latch'"),
         ({"machine_class": "V"}, "'machine_class'"),
