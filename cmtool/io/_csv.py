@@ -47,7 +47,10 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     fs = check_fs(fs)
     path = input_file(path)
     try:
-        names, skip, delimiter = _header(path, delimiter)
+        names, skip, delimiter = _header(path, delimiter)  # an empty file: its own error
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RecordingError(f"{path.name}: cannot read as text ({exc}).") from None
+    try:
         with warnings.catch_warnings():
             # a header without rows is reported below as "no samples"
             warnings.filterwarnings("ignore", "loadtxt: input contained no data")
