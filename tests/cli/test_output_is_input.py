@@ -145,4 +145,4 @@ def test_the_folders_are_walked_once_for_the_checks_and_the_collection(
                if command == "trend" else ["-o", str(tmp_path / "r.html")])
     code, _, err = run(capsys, command, str(folder), "--no-index", *outputs)
     assert (code, err) == (0, "")
-    assert walks == [folder]
+    assert walks == [str(folder)]  # the folder as given
