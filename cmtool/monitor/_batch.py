@@ -241,14 +241,15 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                        "speeds": dict(options.get("speeds") or {}),
                        "channel": options.get("channel"),
                        "config": dict(options.get("config") or {}) or None})
-    # one index per folder, however its files are named ('d/x.h5', './d/y.h5', absolute)
+    # one index per folder, however its files are named ('d/x.h5', './d/y.h5', absolute);
+    # it is named (in its warnings) as the first of them names the folder
     folder = {f: Path(os.path.abspath(f)).parent for f in files}
     indexes: dict[Path, TrendIndex] = {}
     points: dict[str, RecordingPoint] = {}
     todo = []
     for f in files:
         if index and folder[f] not in indexes:
-            indexes[folder[f]] = TrendIndex(folder[f], key)
+            indexes[folder[f]] = TrendIndex(Path(f).parent, key)
         cached = indexes[folder[f]].get(f) if index else None
         if cached is None:
             todo.append(f)

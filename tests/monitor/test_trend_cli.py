@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from cmtool.cli import main
+from cmtool.monitor._index import INDEX_NAME
 
 from .conftest import BASELINE, new_recording
 from badfiles import held_open_for_writing
@@ -239,6 +240,7 @@ def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
     monkeypatch.chdir(history.parent)
     shutil.copy(sorted((history / "fan-1").glob("*.h5"))[0], history / "fan-1" / "zz-copy.h5")
     (history / "fan-1" / "broken.h5").write_bytes(b"junk")
+    (history / "fan-2" / INDEX_NAME).write_text("{ not json")
     given = ["data/fan-1", "./data/fan-2", str(history / "fan-2")]
     for attempt in ("analysed", "from the index"):
         code, out, err = run(capsys, "trend", *given, "--json", "--csv", "t.csv",
@@ -250,6 +252,8 @@ def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
         with open("t.csv", newline="") as fh:
             assert sorted(r["file"] for r in csv.DictReader(fh)) == sorted(files), attempt
         assert "cmtool trend: error: data/fan-1/broken.h5: " in err, attempt
+        assert (f"ignoring the trend index data/fan-2/{INDEX_NAME}: " in err) \
+            == (attempt == "analysed")
         code, text, _ = run(capsys, "trend", *given, *B)
         assert "duplicate recording data/fan-1/zz-copy.h5 (same start_time" in text
         assert "not used: data/fan-1/broken.h5: " in text
