@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import logging
 import shutil
 import socket
 import time
@@ -234,7 +235,7 @@ def test_a_dangling_link_given_by_name_is_reported_and_the_others_go_on(history,
     assert line.count("dang.h5") == 1 and "dangling symbolic link" in line
 
 
-def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
+def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch, caplog):
     # trend and report named every file by its absolute path, though the user typed a
     # relative one; a file given twice (relative and absolute) is still one recording
     monkeypatch.chdir(history.parent)
@@ -243,8 +244,10 @@ def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
     (history / "fan-2" / INDEX_NAME).write_text("{ not json")
     given = ["data/fan-1", "./data/fan-2", str(history / "fan-2")]
     for attempt in ("analysed", "from the index"):
-        code, out, err = run(capsys, "trend", *given, "--json", "--csv", "t.csv",
-                             "--overwrite", *B)
+        caplog.clear()
+        with caplog.at_level(logging.WARNING, logger="cmtool"):
+            code, out, err = run(capsys, "trend", *given, "--json", "--csv", "t.csv",
+                                 "--overwrite", *B)
         assert code == 2, attempt  # the broken file
         files = [json.loads(line)["file"] for line in out.splitlines()]
         assert len(files) == 16, attempt
@@ -252,8 +255,9 @@ def test_files_are_named_as_given_in_every_output(history, capsys, monkeypatch):
         with open("t.csv", newline="") as fh:
             assert sorted(r["file"] for r in csv.DictReader(fh)) == sorted(files), attempt
         assert "cmtool trend: error: data/fan-1/broken.h5: " in err, attempt
-        assert (f"ignoring the trend index data/fan-2/{INDEX_NAME}: " in err) \
+        assert (f"ignoring the trend index data/fan-2/{INDEX_NAME}: " in caplog.text) \
             == (attempt == "analysed")
+        assert str(history) not in caplog.text, attempt
         code, text, _ = run(capsys, "trend", *given, *B)
         assert "duplicate recording data/fan-1/zz-copy.h5 (same start_time" in text
         assert "not used: data/fan-1/broken.h5: " in text
