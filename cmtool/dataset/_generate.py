@@ -23,6 +23,7 @@ from .._atomic import PART_SUFFIX, write_bytes_atomic
 from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
+from ._manifest import read_manifest
 from ._shards import (
     INT_COLUMNS,
     LABEL_COLUMNS,
@@ -32,7 +33,6 @@ from ._shards import (
     json_bytes,
     label_row,
     labels_csv,
-    read_json,
     read_shard,
     shard_name,
     write_shard,
@@ -250,10 +250,10 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
                 "(resume=True) to complete it, or choose another folder."
             )
         try:
-            old = read_json(manifest_path)
+            old = read_manifest(manifest_path)
         except (OSError, ValueError) as exc:
             raise InvalidParameterError(
-                f"Cannot read the manifest of {str(out)!r}: {exc}") from None
+                f"Cannot read the dataset manifest {str(manifest_path)!r}: {exc}") from None
         if old.get("spec_sha256") not in spec.digests:
             raise InvalidParameterError(
                 f"The dataset in {str(out)!r} was made from another spec (its spec_sha256 "
@@ -558,43 +558,44 @@ def verify_dataset(out_dir: str | Path) -> tuple[str, ...]:
     """
     out = Path(out_dir)
     try:
-        manifest = read_json(out / MANIFEST)
+        manifest = read_manifest(out / MANIFEST)
     except (OSError, ValueError) as exc:
         return (f"cannot read {MANIFEST}: {exc}",)
     problems = []
-    if not manifest.get("complete"):
+    if not manifest["complete"]:
         problems.append("the run is not complete (resume it)")
-    shards = manifest.get("shards", {})
-    if "history" in manifest:
-        for shard in range(int(manifest.get("n_shards", 0))):
-            entry = shards.get(batch_name(shard))
-            if entry is None:
-                problems.append(f"{batch_name(shard)} is not recorded in the manifest")
-                continue
-            for rel, f in entry["files"].items():
-                if not (out / rel).is_file():
-                    problems.append(f"{rel} is missing")
-                elif file_sha256(out / rel) != f["sha256"]:
-                    problems.append(f"{rel} does not match its checksum")
-        shards = {}
-    for shard in range(int(manifest.get("n_shards", 0)) if shards else 0):
-        name = shard_name(shard)
-        path = out / name
-        if name not in shards:
+    shards = manifest["shards"]  # read_manifest checked every entry that is used below
+    for shard in range(manifest["n_shards"]):
+        if "history" in manifest:  # a batch of recordings, each with its checksum
+            name = batch_name(shard)
+            files = shards[name]["files"] if name in shards else None
+        else:
+            name = shard_name(shard)
+            files = {name: shards[name]} if name in shards else None
+        if files is None:
             problems.append(f"{name} is not recorded in the manifest")
-        elif not path.exists():
-            problems.append(f"{name} is missing")
-        elif file_sha256(path) != shards[name]["sha256"]:
-            problems.append(f"{name} does not match its checksum")
+            continue
+        for rel, f in files.items():
+            problems.extend(_check_file(out, rel, f["sha256"]))
     for key in ("labels", "features"):
         entry = manifest.get(key)
         if entry is not None:
-            path = out / entry["file"]
-            if not path.exists() or file_sha256(path) != entry["sha256"]:
-                problems.append(f"{entry['file']} is missing or does not match its checksum")
+            problems.extend(_check_file(out, entry["file"], entry["sha256"]))
     extra = sorted(p.name for p in out.iterdir() if p.name.endswith(PART_SUFFIX))
     problems.extend(f"temporary file {n} left behind" for n in extra)
     return tuple(problems)
+
+
+def _check_file(out: Path, rel: str, sha256: str) -> list[str]:
+    """Return the problem of file ``rel`` of ``out``: missing, special or changed (or none)."""
+    path = out / rel
+    if not path.exists():
+        return [f"{rel} is missing"]
+    if not path.is_file():  # a folder cannot be hashed, and reading a FIFO would block
+        return [f"{rel} is not a regular file"]
+    if file_sha256(path) != sha256:
+        return [f"{rel} does not match its checksum"]
+    return []
 
 
 def read_labels(out_dir: str | Path) -> list[dict[str, Any]]:

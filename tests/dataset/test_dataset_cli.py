@@ -102,6 +102,20 @@ def test_cli_resume(spec_file, tmp_path, capsys):
     assert verify_dataset(out) == ()
 
 
+def test_cli_resume_of_a_malformed_manifest_is_one_line_naming_file_and_field(
+        spec_file, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["dataset", str(spec_file), "-o", str(out), "--jobs", "1", "-q"]) == 0
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["shards"]["shard-00002.h5"] = 5  # was AttributeError: 'int' object has no 'get'
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    assert main(["dataset", str(spec_file), "-o", str(out), "--jobs", "1", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert str(out / "manifest.json") in err
+    assert 'field shards["shard-00002.h5"] is the JSON number 5, not an object' in err
+
+
 def test_example_spec_runs_in_under_a_minute(tmp_path, capsys):
     start = time.perf_counter()
     code = main(["dataset", str(REPO / "examples" / "dataset.toml"), "-o", str(tmp_path / "ex"),

@@ -188,10 +188,101 @@ def test_a_manifest_that_cannot_be_read_is_a_bad_manifest(reference, tmp_path, c
     src, _, _ = reference
     out, manifest = copy_dataset(src, tmp_path / "out")
     (out / "manifest.json").write_text(content)
-    with pytest.raises(InvalidParameterError, match="Cannot read the manifest of .*: ?"
+    with pytest.raises(InvalidParameterError, match="Cannot read the dataset manifest .*: ?"
                                                     + re.escape(why)):
         generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
     assert verify_dataset(out) == (f"cannot read manifest.json: {why}",)
+
+
+def _set(path, value):
+    """Return a change of a manifest: ``path`` (keys) set to ``value``, or deleted (None)."""
+    def change(manifest):
+        *parents, last = path
+        for key in parents:
+            manifest = manifest[key]
+        if value is None:
+            del manifest[last]
+        else:
+            manifest[last] = value
+    return change
+
+
+SHARD = ("shards", "shard-00000.h5")
+BAD_MANIFESTS = {  # a damaged field -> the start of its message
+    "shards a number": (_set(("shards",), 5), "field shards is the JSON number 5, not an object"),
+    "shards a list": (_set(("shards",), []), "field shards is a JSON list, not an object"),
+    "shard entry a number": (_set(SHARD, 3), 'field shards["shard-00000.h5"] is the JSON '
+                                             "number 3, not an object"),
+    "shard entry text": (_set(SHARD, "x"), 'field shards["shard-00000.h5"] is the JSON '
+                                           "string 'x', not an object"),
+    "checksum a number": (_set((*SHARD, "sha256"), 5),
+                          'field shards["shard-00000.h5"].sha256 is the JSON number 5, not a '
+                          "SHA-256 in hex"),
+    "checksum missing": (_set((*SHARD, "sha256"), None),
+                         'field shards["shard-00000.h5"].sha256 is missing'),
+    "sample count as text": (_set((*SHARD, "n_samples"), "2"),
+                             'field shards["shard-00000.h5"].n_samples is the JSON string '
+                             "'2', not an integer in [1, 10000000]"),
+    "seed as text": (_set(("seed",), "424242"),
+                     "field seed is the JSON string '424242', not an integer >= 0"),
+    "shard count as text": (_set(("n_shards",), "five"),
+                            "field n_shards is the JSON string 'five', not an integer in "
+                            "[1, 10]"),
+    "a huge shard count": (_set(("n_shards",), 1e300),  # was a loop of 1e300 shards
+                           "field n_shards is the JSON number 1e+300, not an integer"),
+    "complete as text": (_set(("complete",), "yes"),
+                         "field complete is the JSON string 'yes', not true or false"),
+    "labels a number": (_set(("labels",), 7), "field labels is the JSON number 7, not an object"),
+    "labels outside the folder": (_set(("labels", "file"), "../labels.csv"),
+                                  "field labels.file is the JSON string '../labels.csv', not a "
+                                  "relative path inside the dataset folder"),
+    "history a list": (_set(("history",), ["m1"]),
+                       "field history is a JSON list, not an object"),
+    "version missing": (_set(("cmtool_version",), None), "field cmtool_version is missing"),
+    "spec digest a list": (_set(("spec_sha256",), []),
+                           "field spec_sha256 is a JSON list, not a string"),
+}
+
+
+@pytest.mark.parametrize(("change", "why"), BAD_MANIFESTS.values(), ids=BAD_MANIFESTS)
+def test_a_malformed_manifest_names_its_file_and_field(reference, tmp_path, change, why):
+    # each was a TypeError, KeyError or ValueError from deep inside resume and verify_dataset
+    # (or a hang), or (shards = []) a dataset that verified clean with no shard recorded
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    spec = load_spec(manifest["spec"])
+    change(manifest)
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    before = folder_digest(out)
+    problems = verify_dataset(out)
+    assert len(problems) == 1 and problems[0].startswith(f"cannot read manifest.json: {why}")
+    with pytest.raises(InvalidParameterError) as info:
+        generate_dataset(spec, out, jobs=1, resume=True)
+    message = str(info.value)
+    assert message.startswith(f"Cannot read the dataset manifest {str(out / 'manifest.json')!r}: "
+                              f"{why}") and "\n" not in message
+    assert folder_digest(out) == before  # nothing touched
+
+
+def test_a_manifest_that_is_a_fifo_is_refused_without_blocking(reference, tmp_path):
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    (out / "manifest.json").unlink()
+    os.mkfifo(out / "manifest.json")
+    assert verify_dataset(out) == ("cannot read manifest.json: it is not a regular file",)
+    with pytest.raises(InvalidParameterError, match="manifest.json': it is not a regular file"):
+        generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+
+
+def test_verify_reports_a_shard_that_is_not_a_file(reference, tmp_path):
+    src, _, _ = reference
+    out, _ = copy_dataset(src, tmp_path / "out")
+    (out / "shard-00001.h5").unlink()
+    (out / "shard-00001.h5").mkdir()  # was IsADirectoryError; a FIFO blocked the check
+    (out / "labels.csv").unlink()
+    os.mkfifo(out / "labels.csv")
+    assert verify_dataset(out) == ("shard-00001.h5 is not a regular file",
+                                   "labels.csv is not a regular file")
 
 
 def test_refuses_a_folder_that_holds_something_else(tmp_path, small_spec):

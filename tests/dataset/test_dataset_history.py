@@ -166,3 +166,17 @@ def test_engines_give_the_same_files_and_resume_recomputes_a_changed_batch(histo
     assert len(result.computed_shards) == 1 and len(result.reused_shards) == 3
     assert digests(out) == reference and verify_dataset(out) == ()
     assert math.isfinite(result.elapsed_s)
+
+
+def test_a_batch_file_outside_the_folder_is_a_malformed_manifest(history, tmp_path):
+    out = tmp_path / "out"
+    generate_dataset(history, out, jobs=1)
+    manifest = json.loads((out / "manifest.json").read_text())
+    files = manifest["shards"]["batch-00000"]["files"]
+    files["../elsewhere.h5"] = files.popitem()[1]  # resume and verify would hash it
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    assert verify_dataset(out) == (
+        'cannot read manifest.json: field shards["batch-00000"].files names '
+        "'../elsewhere.h5', not a relative path inside the dataset folder",)
+    with pytest.raises(InvalidParameterError, match=r"field shards\["):
+        generate_dataset(history, out, jobs=1, resume=True)
