@@ -258,7 +258,9 @@ class ModelParameters:
     contact_damping : float
         Hunt-Crossley coefficient alpha [s/m]: each element's force is
         ``Q (1 + alpha d(delta)/dt)``, so the damping vanishes with the load.
-        Default 1.5; 0 switches it off.
+        Default 1.5; 0 switches it off. The simulation refuses, naming the bound,
+        an alpha under which no static state exists or which makes the most
+        loaded contact a dashpot (``c/k`` above 2.5e-3 s; ``docs/model.md``).
     waviness : float
         RMS of each raceway's random profile over wavelengths of 0.05-1 mm [m]
         (``_waviness.py``). Default 10e-9; 0 for smooth races; at most 1e-6.

@@ -28,7 +28,12 @@ from ._newmark import newmark
 from ._parameters import ModelParameters
 from ._results import SimulationResult, casing_recording, casing_rows, simulation_truth
 from ._slip import SlipProcess, slip_process
-from ._static import StaticSolution, solve_static, solve_under_contact_damping
+from ._static import (
+    StaticSolution,
+    check_contact_damping,
+    solve_static,
+    solve_under_contact_damping,
+)
 from ._varying import StepKinematics
 from ._waviness import raceway_waviness
 
@@ -137,15 +142,18 @@ def prepare_system(bearing: BearingGeometry, condition: OperatingCondition,
 
     The profiles are smoothed over the contact widths at the static load of the
     most loaded element, so the smooth system is solved first. A contact damping
-    under which no static state exists (while one exists without it) is refused
+    under which no static state exists (while one exists without it), or that
+    makes a loaded contact a dashpot (:func:`check_contact_damping`), is refused
     naming its bound.
     """
     undamped_rng = copy.deepcopy(rng)  # the same profiles, should the damped statics fail
-    return solve_under_contact_damping(
+    system, static = solve_under_contact_damping(
         lambda: _prepare_system(bearing, condition, defects, params, slip, rng),
         params.contact_damping,
         lambda: _prepare_system(bearing, condition, defects,
                                 params.replace(contact_damping=0.0), slip, undamped_rng))
+    check_contact_damping(params.contact_damping, system, static)
+    return system, static
 
 
 def _prepare_system(bearing: BearingGeometry, condition: OperatingCondition,

@@ -17,7 +17,8 @@ from ..exceptions import InvalidParameterError, SimulationError
 from ._equations import BearingSystem, build_system
 from ._parameters import ModelParameters
 
-__all__ = ["StaticSolution", "contact_damping_bound", "refuse_contact_damping",
+__all__ = ["StaticSolution", "check_contact_damping", "contact_damping_bound",
+           "contact_time_constant", "refuse_contact_damping",
            "solve_under_contact_damping", "static_load_distribution"]
 
 _T = TypeVar("_T")
@@ -153,6 +154,50 @@ def contact_damping_bound(system: BearingSystem, static: StaticSolution, t: floa
     rate = system.cage_speed(t) * (-ux * s + uy * c) - gap_rate
     fastest = float(np.max(np.abs(rate[static.element_loads > 0.0]), initial=0.0))
     return math.inf if fastest == 0.0 else _MAX_DAMPING_FACTOR / fastest
+
+
+# Largest c/k = alpha Q / (dQ/d delta) of a loaded element [s], its contact's damping over
+# its stiffness: 100 times the top of the range Kramer (1993) gives for rolling bearings,
+# (0.25-2.5) x 10^-5 s (the default alpha, 1.5 s/m, is 2.3e-6 s on the NU 1004 at 300 N).
+# Beyond, the contact is a dashpot, which no lubricated steel contact is. The bound on the
+# rolling rate (contact_damping_bound) is infinite when no loaded element moves, as with a
+# stationary cage and smooth races: without this one, 1e15 s/m then ran until the Newton
+# iteration on the damped contact forces failed, blaming the time step.
+_MAX_TIME_CONSTANT = 2.5e-3
+
+
+def contact_time_constant(system: BearingSystem, static: StaticSolution) -> float:
+    """Largest ``Q / (dQ/d delta)`` of the loaded elements at ``static`` [m].
+
+    Times a Hunt-Crossley alpha it is the contact's ``c/k`` [s]; ``delta / n`` for
+    the Hertz law. A defect's edges are left out, as in :func:`contact_damping_bound`.
+    """
+    theta = system.element_angles(0.0)
+    smooth = dataclasses.replace(system, defect_ints=system.defect_ints[:0],
+                                 defect_vals=system.defect_vals[:0])
+    gap, _ = smooth.gaps_and_rates(0.0)
+    ux = static.displacement[0] - static.displacement[2]
+    uy = static.displacement[1] - static.displacement[3]
+    load, slope = smooth.law(ux * np.cos(theta) + uy * np.sin(theta) - gap)
+    loaded = (load > 0.0) & (slope > 0.0)
+    return float(np.max(load[loaded] / slope[loaded], initial=0.0))
+
+
+def check_contact_damping(alpha: float, system: BearingSystem, static: StaticSolution) -> None:
+    """Refuse a contact damping that makes a loaded contact a dashpot (c/k above 2.5e-3 s).
+
+    Unlike :func:`contact_damping_bound` it holds whatever the speeds, a
+    stationary cage included.
+    """
+    tau = contact_time_constant(system, static)
+    if alpha == 0.0 or tau == 0.0 or alpha * tau <= _MAX_TIME_CONSTANT:
+        return
+    raise invalid("contact_damping", f"Hunt-Crossley coefficients of at most "
+                  f"{_MAX_TIME_CONSTANT / tau:.3g} s/m for this bearing and load (beyond, the "
+                  f"most loaded element's contact has c/k = alpha Q / (dQ/d delta) above "
+                  f"{_MAX_TIME_CONSTANT:g} s, 100 times the top of the range measured on "
+                  "rolling bearings: a dashpot, not a lubricated steel contact; the default is "
+                  "1.5 s/m)", alpha)
 
 
 def refuse_contact_damping(alpha: float, undamped: BearingSystem,

@@ -489,6 +489,26 @@ def test_an_absurd_contact_damping_is_named_with_its_bound(nu1004, alpha):
         contact_damping=600.0), rng=1)
 
 
+def test_an_absurd_contact_damping_is_refused_with_a_stationary_cage(nu1004):
+    # no loaded element rolls, so the rolling-rate bound is infinite: 1e15 s/m ran until
+    # "Newton did not converge ... reduce ModelParameters.time_step", the wrong cause
+    r = nu1004.diameter_ratio
+    inner = 1000.0 / 60.0
+    still = OperatingCondition(inner_race_hz=inner, outer_race_hz=-inner * (1 - r) / (1 + r),
+                               radial_load=300.0)
+    p = ModelParameters(contact_damping=1e15, waviness=0.0, slip=0.0, unbalance_inner=10.0)
+    match = (r"'contact_damping' parameter\. Allowed values are Hunt-Crossley coefficients of "
+             r"at most 1\.5e\+03 s/m for this bearing and load \(beyond, .* c/k .* dashpot")
+    for run in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError, match=match):
+            run(nu1004, still, duration=0.02, fs=20000, params=p, rng=1)
+    # within the bound it runs, there and at the speeds of the rolling-rate bound's test
+    simulate(nu1004, still, duration=0.02, fs=20000, params=p.replace(contact_damping=1400.0),
+             rng=1)
+    simulate(nu1004, COND, duration=0.02, fs=20000, rng=1,
+             params=ModelParameters(contact_damping=600.0))
+
+
 def test_the_first_static_error_stands_when_the_undamped_statics_fail_too(nu1004,
                                                                           monkeypatch):
     # a bare raise in the fallback re-raised the undamped run's error, not the first one
