@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 import re
-from typing import Any
+import sys
+import time
+from collections.abc import Callable
+from typing import Any, TextIO
 
 from ..bearing import OperatingCondition
 from ..exceptions import InvalidParameterError
@@ -23,6 +26,13 @@ _FAULTS = {"none": None, "inner": "inner_race", "outer": "outer_race",
 # argparse takes a value for an option unless it looks like a negative number; a ramp
 # such as -200:-625 must count as one too (no option of this command starts "-<digit>")
 _NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+# A run of this many integrator steps or more is announced on stderr (its step count, then
+# its run time as measured on its first steps, then its progress): at the fastest rates
+# measured (about 1e6 steps/s on one core) that is 10 s or more; the default run (1 s at
+# 50 kHz) is 2e5 steps.
+LONG_RUN_STEPS = 10_000_000
+_WARMUP_S = 2.0  # measured over this long after the first block, whose first call is slower
+_REPORT_EVERY_S = 60.0  # a progress line this often when no progress bar is drawn
 
 
 def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -149,7 +159,9 @@ def run(args: argparse.Namespace) -> int:
     Every argument is checked, and the output path too, before numba and scipy
     are imported; the recording is streamed to the file, so memory does not grow
     with ``--duration-s`` (``cmtool.model.simulate_stream``,
-    ``cmtool.io.write_stream``).
+    ``cmtool.io.write_stream``). A run of :data:`LONG_RUN_STEPS` integrator steps or
+    more tells its step count, its measured run time and its progress on stderr
+    (:class:`RunTimeReport`; not with ``-q``).
     """
     from .._atomic import check_output_path
     from ..model._defects import LocalizedDefect  # numpy only: no numba or scipy yet
@@ -176,18 +188,26 @@ def run(args: argparse.Namespace) -> int:
     from ..model import simulate_stream
 
     bar = None
-    progress = None
-    if show_progress(args):
-        from tqdm import tqdm
+    reporter: list[RunTimeReport] = []
 
-        bar = tqdm(total=round(args.duration_s * args.fs), unit="sample", unit_scale=True,
-                   desc="simulate", leave=False)
-
-        def progress(done: int, total: int) -> None:
+    def progress(done: int, total: int) -> None:
+        if bar is not None:
             bar.update(done - bar.n)
+        if reporter:
+            reporter[0].progress(done, total)
 
     stream = simulate_stream(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
                              params=params, rng=args.seed, progress=progress, speed=speed)
+    if show_progress(args):  # after the checks of simulate_stream: none is left open
+        from tqdm import tqdm
+
+        bar = tqdm(total=stream.passes * stream.n_samples, unit="sample", unit_scale=True,
+                   desc="simulate", leave=False)
+    if not args.quiet and stream.integrator_steps >= LONG_RUN_STEPS:
+        write = bar.write if bar is not None else None
+        reporter.append(RunTimeReport(stream.integrator_steps, stream.passes,
+                                      stream.time_step, args.duration_s, write=write,
+                                      lines=bar is None))
     template = apply_identity(args, stream.template)
     try:
         path = write_stream(_Identified(stream, template), out, overwrite=args.overwrite,
@@ -208,3 +228,87 @@ class _Identified:
 
     def blocks(self) -> Any:
         return self._stream.blocks()
+
+
+def _duration(seconds: float) -> str:
+    """``'2 h 05 min'``, ``'45 min'``, ``'4 min 10 s'`` or ``'40 s'``: no false precision."""
+    seconds = max(round(seconds), 0)
+    hours, rest = divmod(seconds, 3600)
+    minutes, secs = divmod(rest, 60)
+    if hours:
+        return f"{hours} h {minutes:02d} min"
+    if minutes >= 10:
+        return f"{minutes + (secs >= 30)} min"
+    return f"{minutes} min {secs:02d} s" if minutes else f"{secs} s"
+
+
+class RunTimeReport:
+    """Tell on stderr how long a long simulation will take, and how far it has come.
+
+    Announces the step count at once; after :data:`_WARMUP_S` of blocks (the
+    first block excluded: its first kernel call is slower) the run time as
+    measured on this machine; then, with ``lines`` (no progress bar), a line
+    every :data:`_REPORT_EVERY_S`. The rate is measured, not assumed: it varies
+    several-fold with the model options, ``fs`` and the machine's load.
+
+    Parameters
+    ----------
+    steps, passes : int
+        Integrator steps of the whole run, and its passes (2 with sensor noise).
+    time_step, duration : float
+        Integrator step and simulated length [s].
+    write : callable, optional
+        Writes one line (a progress bar's ``write``); default: to ``stream``.
+    lines : bool
+        Print progress lines (when no progress bar shows it).
+    clock : callable
+        Monotonic seconds (a fake one in tests).
+    stream : file, optional
+        Where the lines go; default ``sys.stderr``.
+    """
+
+    def __init__(self, steps: int, passes: int, time_step: float, duration: float, *,
+                 write: Callable[[str], Any] | None = None, lines: bool = True,
+                 clock: Callable[[], float] = time.monotonic,
+                 stream: TextIO | None = None) -> None:
+        self._stream = stream
+        self._write = write if write is not None else self._print
+        self._lines, self._clock = lines, clock
+        self._start = clock()
+        self._first: tuple[float, int] | None = None  # (time, done) at the first block
+        self._estimated = False
+        self._next_line = math.inf
+        noise = " (twice: sensor noise needs the signal's level first)" if passes > 1 else ""
+        count = f"{steps:.3g}".replace("e+0", "e").replace("e+", "e")
+        self._write(f"cmtool simulate: {duration:g} s simulated is {count} integrator steps "
+                    f"of {time_step * 1e6:.3g} us{noise}; estimating the run time from the "
+                    "first few seconds (Ctrl-C stops the run)")
+
+    def _print(self, line: str) -> None:
+        print(line, file=self._stream if self._stream is not None else sys.stderr,
+              flush=True)
+
+    def progress(self, done: int, total: int) -> None:
+        """Take a ``progress(done, total)`` call of the simulation, in output samples."""
+        now = self._clock()
+        if self._first is None:
+            self._first = (now, done)
+            return
+        t0, done0 = self._first
+        elapsed = now - t0
+        if done >= total or elapsed <= 0.0 or done <= done0:
+            return
+        rate = (done - done0) / elapsed  # output samples per second
+        left = (total - done) / rate
+        if not self._estimated:
+            if elapsed < _WARMUP_S:
+                return
+            self._estimated = True
+            self._next_line = now + _REPORT_EVERY_S
+            self._write(f"cmtool simulate: about {_duration(now - self._start + left)} in all, "
+                        f"{_duration(left)} from now (measured on the first "
+                        f"{_duration(elapsed)})")
+        elif self._lines and now >= self._next_line:
+            self._next_line = now + _REPORT_EVERY_S
+            self._write(f"cmtool simulate: {100.0 * done / total:.0f} % done, about "
+                        f"{_duration(left)} left")

@@ -248,6 +248,11 @@ def _full_rate_row(state: NDArray[np.float64]) -> NDArray[np.float64]:
     return row
 
 
+def _total_steps(n_out: int, decim: int) -> int:
+    """Integrator steps of one run: to the last output sample and its filter's half-width."""
+    return (n_out - 1) * decim + (anti_alias_taps(decim).size - 1) // 2
+
+
 def _raise_failure(code: int, info: NDArray[np.float64], params: ModelParameters) -> None:
     t_fail, last = info[2], info[3]
     if code == _kernel.NO_CONVERGENCE:
@@ -283,7 +288,7 @@ class _Run:
 
     @property
     def total_steps(self) -> int:
-        return (self.n_out - 1) * self.decim + (anti_alias_taps(self.decim).size - 1) // 2
+        return _total_steps(self.n_out, self.decim)
 
     def blocks(self) -> Iterator[tuple[int, NDArray[np.float64]]]:
         system, dt, decim, n_out = self.system, self.dt, self.decim, self.n_out
@@ -658,20 +663,42 @@ class SimulationStream:
     _rows: tuple[int, ...]
     _progress: Callable[[int, int], None] | None
 
+    @property
+    def passes(self) -> int:
+        """Times :meth:`blocks` runs the simulation: 2 with sensor noise, else 1."""
+        return 1 if self._setup.params.snr_db is None else 2
+
+    @property
+    def integrator_steps(self) -> int:
+        """Integrator steps that :meth:`blocks` takes in all, over its :attr:`passes`.
+
+        The run time is about proportional to it (``docs/model.md``).
+        """
+        return self.passes * _total_steps(self._setup.n_out, self._setup.decim)
+
+    def _pass_progress(self, index: int) -> Callable[[int, int], None] | None:
+        """Progress of pass ``index``, reported over all passes (total: passes x n)."""
+        progress, passes, offset = self._progress, self.passes, index * self._setup.n_out
+        if progress is None:
+            return None
+        return lambda done, total: progress(offset + done, passes * total)
+
     def blocks(self) -> Iterator[NDArray[np.float64]]:
         """Yield the casing channels, ``(n_channels, k)`` per block, in order.
 
         Each call runs the simulation again (deterministically). With sensor noise
         the simulation runs twice: once for the signal's variance, then for the
-        blocks. The blocks are those of :func:`simulate` bit for bit.
+        blocks; ``progress`` then counts both runs (its total is ``2 n_samples``).
+        The blocks are those of :func:`simulate` bit for bit.
         """
         setup, rows = self._setup, [12 + r for r in self._rows]
         params = setup.params
         noise = None
         if params.snr_db is not None:
-            power = _Noise.power(b[12:14].copy() for _, b in setup.run().blocks())
+            power = _Noise.power(b[12:14].copy()
+                                 for _, b in setup.run(self._pass_progress(0)).blocks())
             noise = _Noise(params.snr_db, power, copy.deepcopy(setup.noise_rng))
-        for _, block in setup.run(self._progress).blocks():
+        for _, block in setup.run(self._pass_progress(self.passes - 1)).blocks():
             casing = block[12:14]
             if noise is not None:
                 casing = noise.add(casing)
@@ -695,7 +722,8 @@ def simulate_stream(bearing: BearingGeometry, condition: OperatingCondition,
     Parameters
     ----------
     bearing, condition, defect, duration, fs, params, rng, progress, speed
-        As for :func:`simulate` (``progress`` is called by :meth:`SimulationStream.blocks`).
+        As for :func:`simulate` (``progress`` is called by :meth:`SimulationStream.blocks`;
+        with sensor noise it counts both of its runs, to a total of ``2 n_samples``).
     channels : tuple of {'x', 'y'}, optional
         Casing directions to produce, as in :meth:`SimulationResult.to_recording`.
 

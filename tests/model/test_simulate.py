@@ -284,6 +284,27 @@ def test_progress_is_reported_to_the_end(nu1004):
     assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
 
 
+def test_a_stream_counts_its_steps_and_reports_progress_over_both_runs_of_sensor_noise(
+        nu1004):
+    # with noise the first run (the signal's level) reported nothing: half the run silent
+    cond = OperatingCondition.from_rpm(1000, 0, radial_load=300)
+    for snr, passes in ((None, 1), (20.0, 2)):
+        calls: list = []
+        stream = simulate_stream(nu1004, cond, duration=0.1, fs=20000, rng=3,
+                                 params=ModelParameters(snr_db=snr),
+                                 progress=lambda done, total, calls=calls: calls.append(
+                                     (done, total)))
+        decim = round(1.0 / (stream.time_step * 20000))
+        assert stream.passes == passes
+        assert stream.integrator_steps == passes * ((2000 - 1) * decim + 8 * decim)
+        data = np.concatenate(list(stream.blocks()), axis=1)
+        assert calls[-1] == (passes * 2000, passes * 2000)
+        assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
+        whole = simulate(nu1004, cond, duration=0.1, fs=20000, rng=3,
+                         params=ModelParameters(snr_db=snr))
+        assert_array_equal(data, whole.casing_acceleration)  # the numbers are untouched
+
+
 def test_anti_aliasing_removes_content_above_the_output_nyquist(nu1004):
     # The casing resonance at 9 kHz is above the 4 kHz Nyquist of fs = 8 kHz: with
     # proper anti-aliasing nothing folds into the alias-free band (0.8 of Nyquist),

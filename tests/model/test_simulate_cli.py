@@ -222,3 +222,70 @@ def test_kill_9_leaves_no_final_file_and_the_next_run_cleans_up(capsys, tmp_path
     assert not out.exists() and len(part_files(out)) == 1
     code, _, _ = run(capsys, *BASE, "-o", str(out))
     assert code == 0 and out.exists() and part_files(out) == []
+
+
+class _Clock:
+    """A clock that tests move by hand (the report measures time; the tests must not)."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_a_long_run_tells_its_run_time_and_progress():
+    # 3600 s at 1000 Hz passed every check and would run for hours, printing nothing
+    import io
+
+    from cmtool.cli.simulate_cmd import RunTimeReport
+
+    clock, err = _Clock(), io.StringIO()
+    report = RunTimeReport(694_801_737, 1, 5.18e-6, 3600.0, clock=clock, stream=err)
+    assert err.getvalue() == (
+        "cmtool simulate: 3600 s simulated is 6.95e8 integrator steps of 5.18 us; estimating "
+        "the run time from the first few seconds (Ctrl-C stops the run)\n")
+    total = 3_600_000
+    clock.now += 4.0  # set-up and the first block, slower: not measured
+    report.progress(700, total)
+    clock.now += 1.0
+    report.progress(1400, total)  # within the warm-up: nothing yet
+    clock.now += 1.0
+    report.progress(2100, total)  # 1400 samples in 2 s: 700 per second
+    lines = err.getvalue().splitlines()
+    assert lines[1:] == ["cmtool simulate: about 1 h 25 min in all, 1 h 25 min from now "
+                         "(measured on the first 2 s)"]
+    clock.now += 30.0
+    report.progress(23100, total)  # before the next minute: quiet
+    assert len(err.getvalue().splitlines()) == 2
+    clock.now += 30.0
+    report.progress(44100, total)
+    assert err.getvalue().splitlines()[2:] == ["cmtool simulate: 1 % done, about 1 h 24 min left"]
+
+
+def test_a_long_run_reports_both_passes_of_a_noisy_run_and_no_lines_under_a_bar():
+    from cmtool.cli.simulate_cmd import RunTimeReport
+
+    clock, written = _Clock(), []
+    report = RunTimeReport(2 * 10**8, 2, 5e-6, 500.0, clock=clock, write=written.append,
+                           lines=False)
+    assert "2e8 integrator steps of 5 us (twice: sensor noise" in written[0]
+    for k in range(1, 200):
+        report.progress(1000 * k, 2 * 25_000_000)
+        clock.now += 1.0
+    assert len(written) == 2 and "in all" in written[1]  # the bar shows the progress
+
+
+@pytest.mark.parametrize("quiet", [False, True])
+def test_the_cli_announces_a_long_run_unless_quiet(capsys, tmp_path, monkeypatch, quiet):
+    import cmtool.cli.simulate_cmd as cmd
+
+    monkeypatch.setattr(cmd, "LONG_RUN_STEPS", 1000)  # this short run counts as long
+    args = [*ISSUE_ARGS, "--duration-s", "0.05", "-o", str(tmp_path / "x.h5")]
+    code, _, err = run(capsys, *args, *(["-q"] if quiet else []))
+    assert code == 0
+    if quiet:
+        assert err == ""
+    else:
+        assert err.startswith("cmtool simulate: 0.05 s simulated is 1e4 integrator steps of "
+                              "5 us; estimating the run time")
