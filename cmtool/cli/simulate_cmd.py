@@ -27,8 +27,9 @@ _FAULTS = {"none": None, "inner": "inner_race", "outer": "outer_race",
 # such as -200:-625 must count as one too (no option of this command starts "-<digit>")
 _NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 # A run of this many integrator steps or more is announced on stderr (its step count, then
-# its run time as measured on its first steps, then its progress): at the fastest rates
-# measured (about 1e6 steps/s on one core) that is 10 s or more; the default run (1 s at
+# its run time as measured on its first steps, then its progress): 3 s on the benchmark's
+# quiet core (docs/model.md, Performance: 70 ms per simulated second at dt = 4 us, 3.5e6
+# steps/s), a minute on a loaded machine (2.6e5 steps/s measured); the default run (1 s at
 # 50 kHz) is 2e5 steps.
 LONG_RUN_STEPS = 10_000_000
 _WARMUP_S = 2.0  # measured over this long after the first block, whose first call is slower
