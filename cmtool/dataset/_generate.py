@@ -280,9 +280,9 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
             continue
         sha = file_sha256(path)
         entry = recorded.get(name)
-        if entry is not None and entry.get("sha256") == sha:
-            keep[name] = dict(entry)
-        elif entry is None and _check_existing_shard(spec, shard, path):
+        if (entry is not None and entry.get("sha256") == sha) or \
+                (entry is None and _check_existing_shard(spec, shard, path)):
+            # the counts from the spec, not the manifest: it is checked for types only
             keep[name] = _shard_entry(spec, shard, sha, path.stat().st_size)
         else:
             logger.warning("shard %s fails its checksum; recomputing it", name)
@@ -306,7 +306,8 @@ def _keep_batches(spec: DatasetSpec, out: Path, recorded: Mapping[str, Any]
     """Return the batches of an earlier history run whose every file matches its checksum.
 
     Hidden temporary files left in the asset folders are removed; a batch
-    with a missing or changed file is computed again (its files rewritten).
+    with a missing or changed file, or whose recorded files are not its
+    recordings, is computed again (its files rewritten).
     """
     for folder in {out / a.name for a in spec.history.assets}:
         if folder.is_dir():
@@ -314,12 +315,21 @@ def _keep_batches(spec: DatasetSpec, out: Path, recorded: Mapping[str, Any]
                 if p.name.startswith(".") and p.name.endswith(PART_SUFFIX):
                     with contextlib.suppress(OSError):
                         p.unlink()
+    from ._history import recording_path
+
     keep = {}
-    for name, entry in recorded.items():
-        files = entry.get("files", {})
-        if files and all((out / rel).is_file() and file_sha256(out / rel) == f["sha256"]
-                         for rel, f in files.items()):
-            keep[name] = dict(entry)
+    for index in range(spec.n_shards):  # the spec's batches only, whatever else is recorded
+        name = batch_name(index)
+        if name not in recorded:
+            continue
+        samples = spec.shard_samples(index)
+        files = recorded[name].get("files", {})
+        # every recording of the batch, each matching its checksum; the counts from the spec
+        if set(files) == {recording_path(s) for s in samples} and all(
+                (out / rel).is_file() and file_sha256(out / rel) == f["sha256"]
+                for rel, f in files.items()):
+            keep[name] = {"files": dict(files), "first_id": samples[0].index,
+                          "n_samples": len(samples)}
         else:
             logger.warning("batch %s is incomplete or changed; recomputing it", name)
     return keep

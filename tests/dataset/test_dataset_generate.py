@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import math
@@ -425,3 +426,15 @@ def test_feature_export_matches_the_diagnosis_of_each_sample(tmp_path, small_spe
         row = table[1 + j].split(",")
         assert int(row[0]) == s.index
         np.testing.assert_array_equal(np.array(row[1:], dtype=float), expected)
+
+
+def test_resume_takes_a_kept_shard_counts_from_the_spec(reference, tmp_path):
+    # they came from the manifest, which is checked for types, not against the spec
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    recorded = copy.deepcopy(manifest["shards"])
+    manifest["complete"] = False
+    manifest["shards"]["shard-00001.h5"].update(n_samples=9, first_id=5, bytes=1)
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    result = generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+    assert result.computed_shards == () and result.manifest["shards"] == recorded

@@ -180,3 +180,21 @@ def test_a_batch_file_outside_the_folder_is_a_malformed_manifest(history, tmp_pa
         "'../elsewhere.h5', not a relative path inside the dataset folder",)
     with pytest.raises(InvalidParameterError, match=r"field shards\["):
         generate_dataset(history, out, jobs=1, resume=True)
+
+
+def test_resume_keeps_only_the_spec_batches_whole_with_the_spec_counts(history, tmp_path):
+    # a recorded batch the spec does not have was kept (and counted), one with a file left
+    # out of its entry was kept without it, and a kept entry's counts came from the manifest
+    out = tmp_path / "out"
+    generate_dataset(history, out, jobs=1)
+    reference = json.loads((out / "manifest.json").read_text())
+    manifest = copy.deepcopy(reference)
+    manifest["complete"] = False
+    manifest["shards"]["batch-00099"] = manifest["shards"]["batch-00000"]
+    manifest["shards"]["batch-00001"]["files"].popitem()
+    manifest["shards"]["batch-00002"]["n_samples"] = 7
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    result = generate_dataset(history, out, jobs=1, resume=True)
+    assert result.computed_shards == ("batch-00001",)
+    assert result.manifest["shards"] == reference["shards"]
+    assert verify_dataset(out) == ()
