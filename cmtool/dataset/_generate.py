@@ -278,6 +278,10 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
         path = out / name
         if not path.exists():
             continue
+        if not path.is_file():  # hashing a FIFO would block; a folder is not ours to delete
+            raise InvalidParameterError(
+                f"{str(path)!r} is not a regular file, so it is no shard of this dataset; "
+                "move it away, then resume.")
         sha = file_sha256(path)
         entry = recorded.get(name)
         if (entry is not None and entry.get("sha256") == sha) or \

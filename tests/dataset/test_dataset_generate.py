@@ -438,3 +438,20 @@ def test_resume_takes_a_kept_shard_counts_from_the_spec(reference, tmp_path):
     (out / "manifest.json").write_text(json.dumps(manifest))
     result = generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
     assert result.computed_shards == () and result.manifest["shards"] == recorded
+
+
+@pytest.mark.parametrize("kind", ["folder", "fifo"])
+def test_resume_refuses_a_shard_that_is_not_a_file(reference, tmp_path, kind):
+    # a folder was IsADirectoryError; a FIFO blocked the checksum for ever
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    (out / "shard-00003.h5").unlink()
+    if kind == "folder":
+        (out / "shard-00003.h5").mkdir()
+        (out / "shard-00003.h5" / "mine.txt").write_text("keep")
+    else:
+        os.mkfifo(out / "shard-00003.h5")
+    with pytest.raises(InvalidParameterError, match=r"shard-00003\.h5' is not a regular file"):
+        generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+    if kind == "folder":
+        assert (out / "shard-00003.h5" / "mine.txt").read_text() == "keep"
