@@ -31,9 +31,17 @@ def _what(value: Any) -> str:
         return "a JSON list"
     if value is None or isinstance(value, bool):
         return f"JSON {'null' if value is None else str(value).lower()}"
-    text = repr(value)
-    text = text if len(text) <= 40 else text[:37] + "..."
-    return f"the JSON {'string' if isinstance(value, str) else 'number'} {text}"
+    return f"the JSON {'string' if isinstance(value, str) else 'number'} {_short(repr(value))}"
+
+
+def _short(text: str) -> str:
+    """Cut ``text`` to 40 characters: a message stays one readable line."""
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _key(name: str) -> str:
+    """Quote a key of a field path as JSON (escapes included), cut to 40 characters."""
+    return _short(json.dumps(name))
 
 
 class _Fields:
@@ -112,15 +120,16 @@ def _check_file(fields: _Fields) -> None:
 
 def _check_entry(name: str, raw: Any) -> None:
     """Check one ``shards`` entry: a shard file, or a history batch with its ``files``."""
-    entry = _Fields(raw, f"shards[{json.dumps(name)}]")
+    entry = _Fields(raw, f"shards[{_key(name)}]")
     entry.integer("first_id", 0, MAX_SAMPLES - 1)
     entry.integer("n_samples", 1, MAX_SAMPLES)
     if name.startswith("batch-"):
         files = _Fields(entry.get("files", "an object", lambda v: True), entry.path("files"))
         for rel, f in files.value.items():
             if not _is_relative(rel):
-                raise ValueError(f"field {files.where} names {rel!r}, not {_RELATIVE}")
-            _check_file(_Fields(f, f"{files.where}[{json.dumps(rel)}]"))
+                raise ValueError(f"field {files.where} names {_short(repr(rel))}, not "
+                                 f"{_RELATIVE}")
+            _check_file(_Fields(f, f"{files.where}[{_key(rel)}]"))
     else:
         _check_file(entry)
 
