@@ -170,6 +170,8 @@ def known_line_mask(ratio: NDArray[np.float64], df: float,
     *anchored* comb is masked only in bands where its first or second harmonic
     is such a line: the comb must be there before a line near one of its
     higher harmonics is put down to it.
+    A comb less than two bins apart (a race creeping at a fraction of an rpm)
+    masks nothing: its harmonics cannot be told apart.
 
     Parameters
     ----------
@@ -184,7 +186,9 @@ def known_line_mask(ratio: NDArray[np.float64], df: float,
     mask = np.zeros((n_b, n), dtype=bool)
     rows = np.arange(n_b)
     for f, tol, anchored, _line in combs:
-        if f <= 0:
+        # under two bins apart, neighbouring harmonics share a window: the comb has no line of
+        # its own to set aside (a creeping race), and its count of harmonics grows as 1 / f
+        if f < 2.0 * df:
             continue
         m = np.arange(1, int((n - 1) * df / (f * (1 - tol))) + 1)
         lo = np.maximum((m * f * (1 - tol) / df).astype(np.int64) - 1, 0)

@@ -311,6 +311,18 @@ def test_the_plot_does_not_mark_the_harmonics_of_a_race_barely_turning(sample_di
     plt.close(fig)
 
 
+@pytest.mark.parametrize("creep_rpm", [1e-300, 1e-9, 0.01])
+def test_a_race_creeping_is_diagnosed_as_one_standing_still(creep_rpm):
+    # the creeping race's harmonics, a fraction of a bin apart, were each looked for: at 1e-9
+    # rpm an array of 1e14 of them, a MemoryError; at 0.01 rpm minutes of searching
+    rec = recording("outer_race")
+    still = diagnose(rec, condition=OperatingCondition.from_rpm(1800.0, 0.0, radial_load=300.0))
+    creep = diagnose(rec, condition=OperatingCondition.from_rpm(1800.0, creep_rpm,
+                                                                radial_load=300.0))
+    assert creep.fault == still.fault == "outer_race"
+    assert creep.confidence == pytest.approx(still.confidence, abs=1e-6)
+
+
 def test_a_configuration_keeps_the_values_its_checks_return(tmp_path):
     # a TOML file may write 5.0 for an integer: the diagnosis computes with the checked
     # values, not with what was written (a number quoted as text is refused, below)
