@@ -55,9 +55,10 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
         :func:`cmtool.io.read_recording` detects and reads without options; a
         CSV or CWRU file, which needs ``fs=``, is refused with that said: read
         it with ``read_recording`` first), or an object of
-        :func:`cmtool.io.open_recording`. cmtool HDF5 files with more than
-        ``config.max_memory_samples`` samples per channel are read segment by
-        segment.
+        :func:`cmtool.io.open_recording`. A cmtool HDF5 file (its path or an
+        open recording) with more than ``config.max_memory_samples`` samples
+        per channel is read segment by segment; a shorter one is read whole,
+        either way it is given.
     bearing : BearingGeometry, str or None, optional
         The bearing (or a catalogue name / geometry file); default the recording's.
     condition : OperatingCondition or None, optional
@@ -130,6 +131,9 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
                         f"{type(recording).__name__}")
     if hasattr(recording, "check_open"):  # a closed file could else end inconclusive
         recording.check_open()
+    if not isinstance(recording, Recording) and recording.n_samples <= cfg.max_memory_samples:
+        # read whole as its path would be: a file's result does not depend on how it is given
+        recording = recording.read()
     return _diagnose(recording, bearing, condition, channel, cfg, speed)
 
 

@@ -115,6 +115,21 @@ def test_long_files_are_read_in_segments(tmp_path):
 
 
 
+@pytest.mark.parametrize("preprocess", ["none", "synchronous"])
+def test_an_open_file_is_diagnosed_as_its_path_is(tmp_path, preprocess):
+    # an open recording was always read in segments: no pre-processing, no width
+    from cmtool.io import open_recording, write_recording
+
+    path = tmp_path / "r.h5"
+    write_recording(recording("inner_race", "counter"), path)
+    cfg = DiagnosisConfig(preprocess=preprocess)
+    by_path = diagnose(path, config=cfg)
+    with open_recording(path) as handle:
+        by_handle = diagnose(handle, config=cfg)
+    assert by_handle.to_dict() == by_path.to_dict()
+    assert not any("segments" in n for n in by_handle.notes)
+
+
 def test_a_streamed_file_is_refused_as_its_reading_would_be(tmp_path):
     # diagnose streamed a file above max_memory_samples unchecked: 1e308 g overflowed
     from badfiles import write_valid_h5
