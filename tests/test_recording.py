@@ -24,6 +24,20 @@ def test_immutable_and_independent_of_caller():
         rec.fs = 5.0
 
 
+@pytest.mark.parametrize("copier", ["pickle", "deepcopy"])
+def test_a_recording_pickles_and_deep_copies_read_only(copier):
+    # its read-only mappings could not be pickled: no process pool could take a recording
+    import copy
+    import pickle
+
+    rec = make(metadata={"site": "a"}, truth={"fault": "outer_race"})
+    out = pickle.loads(pickle.dumps(rec)) if copier == "pickle" else copy.deepcopy(rec)
+    assert np.array_equal(out.data, rec.data) and out.channels == rec.channels
+    assert dict(out.metadata) == {"site": "a"} and dict(out.truth) == {"fault": "outer_race"}
+    with pytest.raises(TypeError):
+        out.metadata["site"] = "b"  # read-only again
+
+
 def test_read_only_view_of_writeable_data_is_copied():
     # a read-only view does not freeze its base: the caller could still write NaN into it
     src = np.arange(20.0).reshape(2, 10)

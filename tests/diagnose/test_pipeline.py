@@ -102,6 +102,15 @@ def test_threads_give_the_same_result():
     assert threaded == serial * 2
 
 
+def test_a_result_pickles_for_a_process_pool():
+    import copy
+    import pickle
+
+    res = diagnose(recording("outer_race", "co"))
+    for out in (pickle.loads(pickle.dumps(res)), copy.deepcopy(res)):
+        assert out.to_dict() == res.to_dict()
+
+
 def test_long_files_are_read_in_segments(tmp_path):
     from cmtool.io import write_recording
 
