@@ -155,7 +155,7 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     ax.set_title(f"{result.fault} (confidence {result.confidence:.2f}), severity "
                  f"{sev.level}{width}\n{domain}{band}channel {drawn_name(result.channel)}",
                  fontsize="medium", parse_math=False)
-    ax.legend(loc="upper right", fontsize="x-small")
+    _legend(ax)
     if tracked:
         ax.set_xlabel(f"Order of the {_LINE[lead.fault]} phase (1 = {unit:.2f} Hz at the mean "
                       "speed)")
@@ -174,7 +174,14 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
                       f"{pred.band_hz[0]:.0f}-{pred.band_hz[1]:.0f} Hz (its own transfer path: "
                       "compare the pattern, not the levels)", fontsize="small")
         pax.set_xlabel("Frequency [Hz]")
-        pax.legend(loc="upper right", fontsize="x-small")
+        _legend(pax)
     else:
         ax.set_xlabel("Frequency [Hz]")
     return ax
+
+
+def _legend(ax: Any) -> None:
+    # races that do not turn relative to each other draw no fault line: nothing to name, and
+    # matplotlib warns of an empty legend
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize="x-small")

@@ -347,6 +347,21 @@ def test_a_race_creeping_is_diagnosed_as_one_standing_still(creep_rpm):
     assert creep.confidence == pytest.approx(still.confidence, abs=1e-6)
 
 
+def test_a_plot_without_fault_lines_draws_no_empty_legend(sample_dir):
+    # races turning together draw no line: matplotlib warned "No artists with labels" (an
+    # error here, as under python -W error)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rec = read_recording(sample_dir / "outer_race_co_rotation.h5")
+    r = diagnose(rec, condition=OperatingCondition.from_rpm(1000.0, 1000.0, radial_load=300.0))
+    assert r.fault is Verdict.INCONCLUSIVE
+    fig = r.plot().figure
+    assert all(ax.get_legend() is None for ax in fig.axes)
+    plt.close(fig)
+
+
 def test_a_configuration_keeps_the_values_its_checks_return(tmp_path):
     # a TOML file may write 5.0 for an integer: the diagnosis computes with the checked
     # values, not with what was written (a number quoted as text is refused, below)
