@@ -51,8 +51,8 @@ def resolve_inputs(source: Any, bearing: Any, condition: Any
                         f"{type(condition).__name__}")
     if condition.inner_race_hz == 0 and condition.outer_race_hz == 0:
         raise InvalidParameterError(
-            "Invalid value for the 'condition' parameter. Allowed values are conditions "
-            "with a turning race, but got both race speeds 0 instead.")
+            "Both race speeds are 0: nothing turns, so there is no fault line; give the speed "
+            "of a turning race (condition=, on the command line --inner-rpm or --outer-rpm).")
     return bearing, condition
 
 

@@ -172,10 +172,15 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     if not isinstance(src, Recording) and hasattr(src, "check_samples"):
         src.check_samples()  # what read() refuses (NaN, Inf, inf in SI), a file refuses too
     profile = _speed(src, speed, condition, (n - 1) / fs)
+    reversal = None
     if profile is not None:
         load = getattr(condition or getattr(src, "condition", None), "radial_load", 0.0)
+        flips = [t for t in profile.sign_changes("relative").tolist() if 0.0 < t < n / fs]
+        # where the races' relative speed changes sign every fault line passes through zero
+        # and its phase turns back: the speeds stated are those before it
+        reversal = flips[0] if flips else None
         condition = OperatingCondition.from_speed(profile, radial_load=load, start=0.0,
-                                                  stop=n / fs)
+                                                  stop=n / fs if reversal is None else reversal)
     bearing, condition = resolve_inputs(src, bearing, condition)
     ff = fault_frequencies(bearing, condition)
     chans = tuple(src.channels)
@@ -186,6 +191,11 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
             "outer_race_hz": condition.outer_race_hz, "radial_load_n": condition.radial_load,
             "fs": fs, "duration_s": n / fs}
     p = plan(ff, fs, n, cfg)
+    if reversal is not None:
+        p = replace(p, problem=f"the races' relative speed changes sign at {reversal:.4g} s: "
+                               "every fault line passes through zero and turns back, which no "
+                               "fault phase follows; diagnose the parts before and after it "
+                               "(the speeds stated are the means before it)")
     notes: list[str] = []
     channels: dict[str, str] = {}
     domains = None

@@ -420,7 +420,7 @@ OWN = {
         "(--outer-rpm/--load-n), but not the inner-race speed (--inner-rpm)"),
     "diagnose with both races still": (
         lambda f: ["diagnose", f["rec"], "--inner-rpm", "0", "--outer-rpm", "0"],
-        "both race speeds 0"),
+        "Both race speeds are 0: nothing turns"),
     "diagnose duplicate channel names": (lambda f: ["diagnose", f["dup"]],
                                          "appears more than once"),
     "diagnose --jobs 0": (lambda f: ["diagnose", f["rec"], "--jobs", "0"], "--jobs must be >= 1"),

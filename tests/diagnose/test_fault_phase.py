@@ -142,6 +142,22 @@ def test_a_line_that_nearly_stops_cannot_be_tracked():
     assert any("cannot be tracked" in n for n in res.notes)
 
 
+@pytest.mark.parametrize(("inner", "outer", "at"), [
+    ([2400.0, -2400.0], [0.0, 0.0], "4 s"),          # a race reversing: both means 0
+    ([2400.0, 1200.0], [1200.0, 2400.0], "4 s"),     # races crossing: relative mean 0
+    ([2400.0, 2400.0, -600.0], [0.0, 0.0, 0.0], "7.2 s"),
+])
+def test_a_relative_speed_that_changes_sign_is_inconclusive_naming_when(inner, outer, at):
+    # a reversal was refused as "both race speeds 0", a crossing called "the races do not turn
+    # relative to each other": both false of the profile
+    times = np.linspace(0.0, T, len(inner))
+    res = diagnose(runup("outer_race"), speed=SpeedProfile.from_rpm(times, inner, outer))
+    assert str(res.fault) == "inconclusive"
+    assert res.notes[-1].startswith(f"inconclusive: the races' relative speed changes sign at "
+                                    f"{at}: every fault line passes through zero")
+    assert res.condition.inner_race_hz - res.condition.outer_race_hz > 0  # the speeds before
+
+
 def test_a_profile_that_does_not_cover_the_recording_is_refused():
     with pytest.raises(InvalidParameterError, match="spans 0-2 s"):
         diagnose(runup("outer_race"), speed=SpeedProfile.from_rpm([0.0, 2.0], [1000.0, 1200.0]))

@@ -188,7 +188,7 @@ def test_a_constant_channel_is_skipped_with_the_reason():
 
 def test_both_races_still_and_missing_inputs_are_errors():
     base = recording("healthy")
-    with pytest.raises(InvalidParameterError, match="both race speeds 0"):
+    with pytest.raises(InvalidParameterError, match=r"^Both race speeds are 0: nothing turns"):
         diagnose(base, condition=OperatingCondition(inner_race_hz=0.0))
     bare = Recording(data=base.data, fs=base.fs, channels=base.channels)
     with pytest.raises(InvalidParameterError, match="--bearing"):
