@@ -236,13 +236,17 @@ class BearingGeometry:
         def opt(key: str) -> float | None:
             return None if values.get(key) is None else values[key]
 
+        # checked in the description's degrees: its radians would name a key it does not have
+        angle = check_finite_number("contact_angle_deg", values.get("contact_angle_deg", 0.0))
+        if not 0.0 <= angle < 90.0:
+            raise InvalidParameterError(
+                "Invalid value for the 'contact_angle_deg' parameter. Allowed values are "
+                f"angles in [0, 90) degrees, but got {angle:g} instead.")
         return cls(
             n_elements=values["n_elements"],
             element_diameter=values["element_diameter_m"],
             pitch_diameter=values["pitch_diameter_m"],
-            contact_angle=math.radians(
-                check_finite_number("contact_angle_deg", values.get("contact_angle_deg", 0.0))
-            ),
+            contact_angle=math.radians(angle),
             element_length=opt("element_length_m"),
             radial_clearance=values.get("radial_clearance_m", 0.0),
             element_type=str(values.get("element_type", "roller")),

@@ -150,6 +150,16 @@ class TestGeometry:
             BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
                             contact_angle=math.pi / 2)
 
+    @pytest.mark.parametrize("degrees", [90, -1, 400])
+    def test_a_file_contact_angle_is_refused_in_its_own_degrees(self, degrees):
+        # it was refused as 'contact_angle' in radians: a key the file does not have
+        values = {"n_elements": 9, "element_diameter_m": 0.005, "pitch_diameter_m": 0.03,
+                  "contact_angle_deg": degrees}
+        with pytest.raises(InvalidParameterError, match=r"'contact_angle_deg' parameter\. "
+                           rf"Allowed values are angles in \[0, 90\) degrees, but got "
+                           rf"{degrees} instead\.$"):
+            BearingGeometry.from_dict(values)
+
     def test_dict_round_trip(self):
         b = get_bearing("nu1004")
         assert BearingGeometry.from_dict(b.to_dict()) == b
