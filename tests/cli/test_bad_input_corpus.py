@@ -500,6 +500,8 @@ OWN = {
                               "'-o/--output' parameter"),
     "reproduce into a missing parent": (
         lambda f: ["reproduce", "--quick", "-o", f["tmp"] / "a" / "b"], "does not exist"),
+    "reproduce under a file": (  # it said the file 'does not exist'
+        lambda f: ["reproduce", "--quick", "-o", f["csv"] / "x"], "is not a folder"),
     # the command itself
     "no subcommand": (lambda f: [], "required: COMMAND"),
     "an unknown subcommand": (lambda f: ["explode"], "invalid choice: 'explode'"),
