@@ -123,6 +123,7 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
     """
     notes: list[str] = []
     levels = {f: _level(m, correction) for f, m in best.items()}
+    found = dict(levels)  # before a family in no impulsive band is held at the threshold
     ok = []
     confirmed: dict[str, bool | None] = {}
     for f, m in best.items():
@@ -144,8 +145,10 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
         if not levels:
             return Decision(Verdict.INCONCLUSIVE, 0.0, None, ("no family could be tested",))
         near = max(levels, key=levels.__getitem__)
-        notes.append(f"no fault family found; the strongest is {near} at {levels[near]:.1f} "
-                     f"(threshold {thr:g})")
+        held = ("" if found[near] == levels[near] else
+                f", held at {levels[near]:.1f} in no impulsive band")
+        notes.append(f"no fault family found; the strongest is {near} at {found[near]:.1f}"
+                     f"{held} (threshold {thr:g})")
         hidden = []
         for f, m in best.items():
             # a fault line on a race-speed or mains harmonic is not evidence either way
