@@ -58,6 +58,12 @@ def plan(ff: FaultFrequencies, fs: float, n: int, cfg: DiagnosisConfig) -> Plan:
     if duration * f0min < cfg.min_cycles:
         return _with(empty, f"the recording holds {duration * f0min:.1f} periods of the lowest "
                             f"fault line ({f0min:.2f} Hz); at least {cfg.min_cycles:g} are needed")
+    # the sample rate first: too low a rate would else be blamed on segment_seconds
+    bands = demodulation_bands(fs, 2.0 * f0max, (k + 1) * f0max, cfg.max_level)
+    if not bands:
+        need = 2.0 * (2.0 + k + 1) * f0max / 0.98
+        return _with(empty, f"the sample rate ({fs:g} Hz) leaves no demodulation band above "
+                            f"{k} harmonics of {f0max:.1f} Hz; at least {need:.0f} Hz is needed")
     seg = int(cfg.segment_seconds * fs)
     if seg < 2:
         return _with(empty, f"a segment of {cfg.segment_seconds:g} s holds {seg} samples at "
@@ -68,11 +74,6 @@ def plan(ff: FaultFrequencies, fs: float, n: int, cfg: DiagnosisConfig) -> Plan:
         return _with(empty, f"the resolution ({df:.2f} Hz) cannot separate lines "
                             f"{f0min:.2f} Hz apart")
     f_max = (k + 0.5) * f0max * (1 + cfg.tolerance) + (cfg.sideband_orders + 0.5) * fm
-    bands = demodulation_bands(fs, 2.0 * f0max, (k + 1) * f0max, cfg.max_level)
-    if not bands:
-        need = 2.0 * (2.0 + k + 1) * f0max / 0.98
-        return _with(empty, f"the sample rate ({fs:g} Hz) leaves no demodulation band above "
-                            f"{k} harmonics of {f0max:.1f} Hz; at least {need:.0f} Hz is needed")
     floor_hz = max(0.25 * f0min, cfg.floor_hz)
     return Plan(lines, known, tuple(bands), f_max, floor_hz, 0.5 * f0min,
                 seg if n > seg else None, ff.load_zone)

@@ -178,6 +178,17 @@ def test_what_cannot_be_analysed_is_inconclusive_with_the_reason(change, reason)
     assert any(reason in n for n in res.notes), res.notes
 
 
+def test_a_sample_rate_far_too_low_is_named_as_the_reason():
+    # at 1 mHz the note blamed segment_seconds ("a segment of 60 s holds 0 samples")
+    base = recording("outer_race")
+    rec = Recording(data=base.data[:, :1000], fs=1e-3, channels=base.channels,
+                    bearing=base.bearing, condition=base.condition)
+    res = diagnose(rec)
+    assert res.fault == "inconclusive"
+    assert res.notes[-1].startswith("inconclusive: the sample rate (0.001 Hz) leaves no "
+                                    "demodulation band")
+
+
 def test_a_constant_channel_is_skipped_with_the_reason():
     base = recording("outer_race")
     rec = Recording(data=np.zeros((1, base.n_samples)), fs=base.fs, channels=base.channels,
