@@ -14,6 +14,7 @@ ALLOWED = {
     "_atomic": {"exceptions"},
     "_numba": set(),
     "_json": set(),
+    "_pickling": set(),
     "speed": {"exceptions", "_validation"},
     "bearing": {"exceptions", "_validation", "speed"},
     "recording": {"exceptions", "_validation", "bearing", "speed"},
