@@ -37,6 +37,7 @@ from typing import Any
 from .exceptions import InvalidParameterError
 
 __all__ = [
+    "HDF5_SUFFIXES",
     "PART_SUFFIX",
     "atomic_output",
     "check_not_input",
@@ -52,6 +53,10 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 PART_SUFFIX = ".part"
+HDF5_SUFFIXES = (".h5", ".hdf5")
+"""Suffixes of a cmtool recording's name (any case): what ``convert`` and ``simulate`` may
+write to, and what ``trend`` and ``report`` take from a folder. Defined here, in a module
+that loads nothing heavy, so that the folder search and the CLI checks share it."""
 
 
 def _display(path: Path) -> str:

@@ -85,14 +85,16 @@ def recording_output(path: str, *, overwrite: bool, option: str = "-o") -> Path:
     The name must end in ``.h5`` or ``.hdf5`` (:data:`cmtool.io.HDF5_SUFFIXES`, any
     case): the file is HDF5 whatever it is called, and ``trend`` and ``report`` take
     only those names from a folder, so a ``.csv`` name would hide it from them. The
-    folder must exist; an existing file needs ``--overwrite``.
+    folder must exist; an existing file needs ``--overwrite``. Loads neither h5py nor
+    scipy: ``simulate`` checks its output before them.
     """
-    from ..io import HDF5_SUFFIXES
-    from ..monitor._output import check_output
+    from .._atomic import HDF5_SUFFIXES, check_output_path
 
     try:
-        return check_output(path, suffixes=HDF5_SUFFIXES, overwrite=overwrite,
-                            what="HDF5 recording")
+        if Path(path).suffix.lower() not in HDF5_SUFFIXES:
+            raise InvalidParameterError(f"The HDF5 recording {str(path)!r} must end in "
+                                        f"{' or '.join(HDF5_SUFFIXES)}.")
+        return check_output_path(path, overwrite=overwrite)
     except InvalidParameterError as exc:
         raise InvalidParameterError(f"{option}: {exc}") from None
 

@@ -16,6 +16,7 @@ from ._common import (
     add_bearing_arguments,
     bearing_from_args,
     finite_float,
+    recording_output,
     seed_int,
     show_progress,
 )
@@ -164,7 +165,6 @@ def run(args: argparse.Namespace) -> int:
     more tells its step count, its measured run time and its progress on stderr
     (:class:`RunTimeReport`; not with ``-q``).
     """
-    from .._atomic import check_output_path
     from ..model._defects import LocalizedDefect  # numpy only: no numba or scipy yet
     from ..model._limits import check_inputs
 
@@ -172,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
     condition, speed = _speeds(args)
     if condition.radial_load <= 0.0:
         raise InvalidParameterError("The model needs a radial load: give --load-n > 0.")
-    out = check_output_path(args.output, overwrite=args.overwrite)
+    out = recording_output(args.output, overwrite=args.overwrite)
     location = _FAULTS[args.fault]
     defect = None
     if location is not None:

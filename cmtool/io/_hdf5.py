@@ -30,7 +30,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from .._atomic import atomic_output, raise_if_interrupted
+from .._atomic import HDF5_SUFFIXES, atomic_output, raise_if_interrupted
 from .._validation import LeapSecondError, check_int, iso_time
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
@@ -61,9 +61,6 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 SCHEMA_VERSION = 1
-HDF5_SUFFIXES = (".h5", ".hdf5")
-"""Suffixes of a cmtool recording's name (any case): what ``convert`` and ``simulate`` may
-write to, and what ``trend`` and ``report`` take from a folder."""
 _CHUNK_SAMPLES = 1 << 16
 _WRITE_BLOCK = 16 * _CHUNK_SAMPLES  # samples per channel written in one h5py call
 

@@ -5,13 +5,12 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable
 
+from .._atomic import HDF5_SUFFIXES
 from ..exceptions import RecordingError
 
 __all__ = ["RECORDING_SUFFIXES", "find_recordings"]
 
-# cmtool.io.HDF5_SUFFIXES, named here: importing cmtool.io for them would load h5py and
-# scipy with cmtool.monitor (tests/monitor pin them equal)
-RECORDING_SUFFIXES = (".h5", ".hdf5")
+RECORDING_SUFFIXES = HDF5_SUFFIXES
 """Suffixes of the files taken from a folder (any case); hidden files are skipped. They are
 those ``cmtool convert`` may write to, so a converted file is always found."""
 

@@ -289,3 +289,11 @@ def test_the_cli_announces_a_long_run_unless_quiet(capsys, tmp_path, monkeypatch
     else:
         assert err.startswith("cmtool simulate: 0.05 s simulated is 1e4 integrator steps of "
                               "5 us; estimating the run time")
+
+
+@pytest.mark.parametrize("name", ["x.csv", "x", "x.h5.part"])
+def test_a_recording_name_that_is_not_hdf5_is_refused(capsys, tmp_path, name):
+    # simulate wrote HDF5 under any name, which trend and report then never found in a folder
+    code, _, err = run(capsys, *BASE, "-o", str(tmp_path / name))
+    assert_one_line_error(code, err, "must end in .h5 or .hdf5")
+    assert list(tmp_path.iterdir()) == []

@@ -278,10 +278,3 @@ def test_importing_the_monitor_does_not_import_the_diagnosis():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=120).stdout
     assert out.strip() == "False"
-
-
-def test_the_suffixes_a_folder_is_searched_for_are_those_convert_writes_to():
-    from cmtool.io import HDF5_SUFFIXES
-    from cmtool.monitor._discover import RECORDING_SUFFIXES
-
-    assert RECORDING_SUFFIXES == HDF5_SUFFIXES
