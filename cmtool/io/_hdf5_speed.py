@@ -30,7 +30,11 @@ __all__ = ["read_speed", "write_speed"]
 
 logger = logging.getLogger(__name__)
 
-_MEAN_RTOL = 1e-6  # /operating_condition rpm vs the mean of /speed before a warning
+# /operating_condition rpm vs the mean of /speed or /tacho before a warning: a hundredth of
+# a percent, 50 times below the diagnosis's speed_tolerance (0.5 %), so that what is named can
+# matter and the rounding of a stated rpm or a tacho's pulse timing does not (at 1e-6, a
+# tacho 2e-6 off was warned of as "1000 rpm but ... 1000 rpm")
+_MEAN_RTOL = 1e-4
 # float64 arrays of a /speed or /tacho dataset's size held at once while its profile is
 # built: the values read, the rates (rpm / 60), the knot times and the profile's own copy
 _SPEED_COPIES = 4

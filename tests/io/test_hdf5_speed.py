@@ -174,6 +174,19 @@ def test_tacho_that_disagrees_with_the_condition_is_stated(tmp_path, caplog):
     assert "gives the inner race 1000 rpm but the mean of /tacho is 1200 rpm" in caplog.text
 
 
+@pytest.mark.parametrize(("off", "warned"), [(2e-6, False), (5e-5, False), (1e-3, True)])
+def test_a_tacho_is_warned_of_only_where_it_differs_in_a_way_that_matters(tmp_path, caplog,
+                                                                            off, warned):
+    path = with_content(tmp_path / "t.h5",
+                        **{"tacho": (None, {}),
+                           "tacho/inner_race": (pulses(1000.0 / 60.0 * (1 + off), stop=1.0),
+                                                {"pulses_per_rev": 1})})
+    with caplog.at_level(logging.WARNING, logger="cmtool"):
+        read_recording(path)
+    assert ("gives the inner race 1000 rpm but the mean of /tacho is 1001 rpm" in caplog.text
+            if warned else caplog.text == "")
+
+
 def test_tacho_of_one_race_keeps_the_other_constant(tmp_path):
     path = with_content(tmp_path / "t.h5",
                         **{"tacho": (None, {}),
