@@ -90,6 +90,15 @@ def test_inspect_not_hdf5_and_truncated(capsys, tmp_path):
     assert_one_line_error(*run(capsys, "inspect", str(cut))[::2], "corrupt")
 
 
+def test_inspect_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
+    folder = tmp_path / "pump\n2"
+    folder.mkdir()
+    good = write_valid_h5(folder / "g.h5")
+    code, out, _ = run(capsys, "inspect", str(good))
+    assert code == 0
+    assert out.splitlines()[0].startswith(str(folder).replace("\n", "\\n") + "/g.h5: ")
+
+
 def test_convert_and_inspect_cwru(capsys, tmp_path, real_data_dir):
     out = tmp_path / "105.h5"
     code, text, _ = run(capsys, "convert", str(real_data_dir / "cwru_12k_de_105.mat"),

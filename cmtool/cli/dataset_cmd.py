@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ..recording import one_line
 from ._common import show_progress
 
 __all__ = ["add_parser", "run"]
@@ -72,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         reused = f", {len(result.reused_shards)} kept from the earlier run" \
             if result.reused_shards else ""
-        print(f"{result.n_samples} samples in {result.n_shards} shards in {result.out_dir} "
-              f"({len(result.computed_shards)} computed{reused}; "
-              f"{result.samples_per_second:.1f} samples/s, {result.engine} engine)")
+        print(one_line(f"{result.n_samples} samples in {result.n_shards} shards in "
+                       f"{result.out_dir} ({len(result.computed_shards)} computed{reused}; "
+                       f"{result.samples_per_second:.1f} samples/s, {result.engine} engine)"))
     return 0

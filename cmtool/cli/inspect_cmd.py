@@ -7,6 +7,7 @@ import argparse
 from .._json import strict_json
 from ..bearing import fault_frequencies
 from ..io import open_recording
+from ..recording import one_line
 from ..speed import RACES
 from .frequencies_cmd import format_frequencies
 
@@ -53,8 +54,8 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             print(strict_json(info))
             return 0
-        print(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
-              f"{f.duration:.3f} s at {f.fs:g} Hz")
+        print(one_line(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
+                       f"{f.duration:.3f} s at {f.fs:g} Hz"))  # a path may hold a newline
         for c in f.channels:
             print(f"  channel {c.name!r} [{c.unit}]" + (f" at {c.location}" if c.location else "")
                   + _sensor_text(c))

@@ -52,6 +52,13 @@ def test_cli_generates_and_summarises(spec_file, tmp_path, capsys):
     assert len(read_labels(out)) == 10
 
 
+def test_cli_summary_keeps_a_folder_with_a_newline_on_one_line(spec_file, tmp_path, capsys):
+    out = tmp_path / "run\n2"
+    assert main(["dataset", str(spec_file), "-o", str(out), "--jobs", "1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 1 and "run\\n2" in lines[0]
+
+
 def test_cli_quiet_prints_nothing(spec_file, tmp_path, capsys):
     assert main(["dataset", str(spec_file), "-o", str(tmp_path / "out"), "--jobs", "1",
                  "-q"]) == 0
