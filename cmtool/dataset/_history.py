@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import invalid
+from .._validation import LeapSecondError, invalid, iso_time
 from ..bearing import FaultType
 from ..exceptions import InvalidParameterError
 
@@ -151,7 +151,9 @@ def _start(value: Any) -> datetime:
         start = datetime(value.year, value.month, value.day)
     elif isinstance(value, str):
         try:
-            start = datetime.fromisoformat(value)
+            start = iso_time(value)
+        except LeapSecondError as exc:
+            raise InvalidParameterError(f"history.start: {exc}.") from None
         except ValueError:
             raise invalid("history.start", "ISO 8601 dates and times", value) from None
     else:

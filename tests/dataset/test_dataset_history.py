@@ -105,6 +105,9 @@ def test_speed_and_load_drift_keep_the_rotation_and_stay_in_bounds(history):
     (lambda h: h["history"].update(start="9999-12-31T23:00:00Z", interval_h=24, count=3),
      "beyond the calendar"),
     (lambda h: h["history"].update(start="0001-01-01T00:00:00+01:00"), "'history.start'"),
+    # a leap second is named as such, as for a recording's start time (it read "not ISO 8601")
+    (lambda h: h["history"].update(start="2016-12-31T23:59:60Z"),
+     "history.start: '2016-12-31T23:59:60Z' is a leap second"),
     # recordings less than a second apart would share a file name (one overwrites the other)
     (lambda h: h["history"].update(interval_h=1e-4), "'history.interval_h'"),
 ])
