@@ -203,3 +203,22 @@ def test_every_name_convert_writes_is_found_in_a_folder_by_trend(capsys, tmp_pat
     assert code == 0, err
     assert sorted(os.path.basename(json.loads(line)["file"]) for line in out.splitlines()) \
         == ["a.h5", "b.HDF5", "c.hdf5"]
+
+
+def test_each_run_logs_to_the_stderr_of_its_own_time(tmp_path):
+    # the CLI's handler kept the stderr of the first main() call: a service capturing each run
+    # got the warnings of later runs in the first run's buffer (or "--- Logging error ---")
+    import contextlib
+    import io
+
+    from cmtool.cli import main
+    from speedfiles import with_content
+
+    path = with_content(tmp_path / "s.h5",
+                        speed=(np.array([[900.0, 900.0], [0, 0]]), {"fs": 10.0, "units": "rpm"}))
+    first, second = io.StringIO(), io.StringIO()
+    for buffer in (first, second):
+        with contextlib.redirect_stderr(buffer), contextlib.redirect_stdout(io.StringIO()):
+            assert main(["inspect", str(path)]) == 0
+    assert first.getvalue() == second.getvalue() != ""
+    assert "the mean of /speed is 900 rpm" in second.getvalue()

@@ -21,6 +21,7 @@ import re
 import signal
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from .. import __version__
 from ..exceptions import CmtoolError
@@ -114,13 +115,30 @@ class _OneLineFormatter(logging.Formatter):
         return one_line(super().formatMessage(record))
 
 
+class _StderrHandler(logging.StreamHandler):  # type: ignore[type-arg]
+    """Write each record to ``sys.stderr`` as it is then.
+
+    A caller that runs :func:`main` more than once may replace ``sys.stderr`` in
+    between (a service capturing each run, a test); a handler holding the first
+    stream would write there, or fail once it is closed.
+    """
+
+    @property  # type: ignore[override]
+    def stream(self) -> Any:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value: Any) -> None:  # StreamHandler sets it; the live one is used
+        pass
+
+
 def _configure_logging(verbose: int, quiet: int) -> None:
     level = logging.WARNING - 10 * verbose + 10 * quiet
     level = min(max(level, logging.DEBUG), logging.ERROR)
     logger = logging.getLogger("cmtool")
     logger.setLevel(level)
     if not any(getattr(h, "_cmtool_cli", False) for h in logger.handlers):
-        handler = logging.StreamHandler(sys.stderr)
+        handler = _StderrHandler()
         handler.setFormatter(_OneLineFormatter("cmtool: %(levelname)s: %(message)s"))
         handler._cmtool_cli = True  # type: ignore[attr-defined]
         logger.addHandler(handler)
