@@ -22,7 +22,6 @@ Subpackages: :mod:`cmtool.io` (HDF5 format and importers), :mod:`cmtool.dsp`
 
 import logging
 
-from . import _pickling  # noqa: F401  (read-only mappings pickle and deep-copy)
 from .bearing import (
     CATALOGUE,
     BearingGeometry,

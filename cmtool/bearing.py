@@ -24,11 +24,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, Self
 
 import numpy as np
 
+from ._frozen import FrozenMapping
 from ._validation import (
     check_finite_number,
     check_int,
@@ -750,8 +750,8 @@ def fault_phases(bearing: BearingGeometry, speed: SpeedProfile | OperatingCondit
     tt.setflags(write=False)
     return FaultPhases(
         t=tt,
-        phases=MappingProxyType({n: _frozen(all_phases[n], tt) for n in names}),
-        frequencies=MappingProxyType({n: _frozen(all_rates[n], tt) for n in names}),
+        phases=FrozenMapping({n: _frozen(all_phases[n], tt) for n in names}),
+        frequencies=FrozenMapping({n: _frozen(all_rates[n], tt) for n in names}),
     )
 
 

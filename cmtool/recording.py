@@ -19,6 +19,7 @@ from typing import Any, Self
 import numpy as np
 from numpy.typing import NDArray
 
+from ._frozen import FrozenMapping
 from ._validation import check_fs
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
@@ -445,8 +446,8 @@ class Recording:
         object.__setattr__(self, "fs", fs)
         object.__setattr__(self, "data", data)
         object.__setattr__(self, "channels", channels)
-        object.__setattr__(self, "truth", MappingProxyType(dict(self.truth)))
-        object.__setattr__(self, "metadata", MappingProxyType(dict(self.metadata)))
+        object.__setattr__(self, "truth", FrozenMapping(dict(self.truth)))
+        object.__setattr__(self, "metadata", FrozenMapping(dict(self.metadata)))
         object.__setattr__(self, "processing", tuple(self.processing))
 
     def _checked_speed(self, duration: float, last: float) -> OperatingCondition:

@@ -212,6 +212,7 @@ def test_each_run_logs_to_the_stderr_of_its_own_time(tmp_path):
     import io
 
     from cmtool.cli import main
+
     from speedfiles import with_content
 
     path = with_content(tmp_path / "s.h5",

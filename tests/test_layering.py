@@ -14,10 +14,10 @@ ALLOWED = {
     "_atomic": {"exceptions"},
     "_numba": set(),
     "_json": set(),
-    "_pickling": set(),
+    "_frozen": set(),
     "speed": {"exceptions", "_validation"},
-    "bearing": {"exceptions", "_validation", "speed"},
-    "recording": {"exceptions", "_validation", "bearing", "speed"},
+    "bearing": {"exceptions", "_validation", "_frozen", "speed"},
+    "recording": {"exceptions", "_validation", "_frozen", "bearing", "speed"},
     "_engines": {"exceptions"},
     "io": {"core"},
     "dsp": {"core", "plotting"},  # plotting only lazily, inside Spectrum/Kurtogram.plot()

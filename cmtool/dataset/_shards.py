@@ -21,13 +21,13 @@ import io
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 import h5py
 import numpy as np
 
 from .._atomic import atomic_output, raise_if_interrupted
+from .._frozen import FrozenMapping
 from .._json import strict_json
 from .._validation import check_option, loads_json
 from ..exceptions import RecordingError
@@ -247,10 +247,10 @@ def read_shard(path: str | Path, *, signals: bool = True) -> Shard:
             table = f["features"][()]
             features = {n: table[:, k] for k, n in enumerate(names)}
         return Shard(
-            attrs=MappingProxyType(attrs), labels=MappingProxyType(labels),
+            attrs=FrozenMapping(attrs), labels=FrozenMapping(labels),
             channels=tuple(ds.attrs["channels"].astype(str)),
             units=tuple(ds.attrs["units"].astype(str)),
-            signals=ds[()] if signals else None, features=MappingProxyType(features),
+            signals=ds[()] if signals else None, features=FrozenMapping(features),
         )
 
 

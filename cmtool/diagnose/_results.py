@@ -5,11 +5,11 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
-from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._frozen import FrozenMapping
 from .._json import json_float
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 
@@ -305,9 +305,9 @@ class DiagnosisResult:
     speed: Any = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "indicators", MappingProxyType(dict(self.indicators)))
-        object.__setattr__(self, "channels", MappingProxyType(dict(self.channels)))
-        object.__setattr__(self, "metadata", MappingProxyType(dict(self.metadata)))
+        object.__setattr__(self, "indicators", FrozenMapping(dict(self.indicators)))
+        object.__setattr__(self, "channels", FrozenMapping(dict(self.channels)))
+        object.__setattr__(self, "metadata", FrozenMapping(dict(self.metadata)))
 
     @property
     def is_faulty(self) -> bool:

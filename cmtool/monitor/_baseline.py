@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import numpy as np
 
+from .._frozen import FrozenMapping
 from ._config import RISE_QUANTITIES
 from ._point import RecordingPoint
 
@@ -36,7 +36,7 @@ class Baseline:
     wanted: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
+        object.__setattr__(self, "values", FrozenMapping(dict(self.values)))
 
     @property
     def complete(self) -> bool:

@@ -7,9 +7,9 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
+from .._frozen import FrozenMapping
 from .._validation import check_finite_number, check_int, check_option, invalid, read_toml
 from ..exceptions import InvalidParameterError
 from ._iso_zones import MACHINE_CLASSES, zone_boundaries
@@ -49,7 +49,7 @@ _DEFAULT_SEVERITY_STATES = {"incipient": "warning", "moderate": "alarm", "severe
 
 
 def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
-    return MappingProxyType(dict(mapping))
+    return FrozenMapping(dict(mapping))
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

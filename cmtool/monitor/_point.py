@@ -6,9 +6,9 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
-from types import MappingProxyType
 from typing import Any
 
+from .._frozen import FrozenMapping
 from ..exceptions import RecordingError
 from ._config import FAMILIES, SEVERITY_LEVELS
 from ._indicators import TREND_INDICATORS
@@ -90,9 +90,9 @@ class RecordingPoint:
         if bad:
             raise RecordingError(f"Malformed trend record: indicator {bad[0]} = "
                                  f"{indicators[bad[0]]!r} (a level is >= 0).")
-        object.__setattr__(self, "strengths_db", MappingProxyType(
+        object.__setattr__(self, "strengths_db", FrozenMapping(
             {f: _finite_or_nan(self.strengths_db.get(f)) for f in FAMILIES}))
-        object.__setattr__(self, "indicators", MappingProxyType(indicators))
+        object.__setattr__(self, "indicators", FrozenMapping(indicators))
         object.__setattr__(self, "notes", tuple(self.notes))
 
     @property

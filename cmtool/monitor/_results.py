@@ -6,9 +6,9 @@ import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
-from types import MappingProxyType
 from typing import Any
 
+from .._frozen import FrozenMapping
 from .._json import json_float
 from ._baseline import Baseline
 from ._config import FAMILIES, RISE_QUANTITIES, TrendConfig
@@ -68,7 +68,7 @@ class Assessment:
     in_baseline: bool
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "rises_db", MappingProxyType(dict(self.rises_db)))
+        object.__setattr__(self, "rises_db", FrozenMapping(dict(self.rises_db)))
         object.__setattr__(self, "reasons", tuple(self.reasons))
 
 
@@ -217,9 +217,9 @@ class TrendResult:
     options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "errors", MappingProxyType(dict(self.errors)))
-        object.__setattr__(self, "skipped", MappingProxyType(dict(self.skipped)))
-        object.__setattr__(self, "options", MappingProxyType(dict(self.options)))
+        object.__setattr__(self, "errors", FrozenMapping(dict(self.errors)))
+        object.__setattr__(self, "skipped", FrozenMapping(dict(self.skipped)))
+        object.__setattr__(self, "options", FrozenMapping(dict(self.options)))
 
     @property
     def state(self) -> State:
