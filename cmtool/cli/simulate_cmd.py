@@ -205,7 +205,9 @@ def run(args: argparse.Namespace) -> int:
         bar = tqdm(total=stream.passes * stream.n_samples, unit="sample", unit_scale=True,
                    desc="simulate", leave=False)
     if not args.quiet and stream.integrator_steps >= LONG_RUN_STEPS:
-        write = bar.write if bar is not None else None
+        # tqdm.write prints to stdout unless told: the lines belong with the bar, on stderr
+        write = (None if bar is None else
+                 lambda line: bar.write(line, file=sys.stderr))  # type: ignore[union-attr]
         reporter.append(RunTimeReport(stream.integrator_steps, stream.passes,
                                       stream.time_step, args.duration_s, write=write,
                                       lines=bar is None))
@@ -234,12 +236,10 @@ class _Identified:
 def _duration(seconds: float) -> str:
     """``'2 h 05 min'``, ``'45 min'``, ``'4 min 10 s'`` or ``'40 s'``: no false precision."""
     seconds = max(round(seconds), 0)
-    hours, rest = divmod(seconds, 3600)
-    minutes, secs = divmod(rest, 60)
-    if hours:
-        return f"{hours} h {minutes:02d} min"
-    if minutes >= 10:
-        return f"{minutes + (secs >= 30)} min"
+    if seconds >= 600:  # to the minute, rounded before the hours are split off
+        hours, minutes = divmod(round(seconds / 60), 60)
+        return f"{hours} h {minutes:02d} min" if hours else f"{minutes} min"
+    minutes, secs = divmod(seconds, 60)
     return f"{minutes} min {secs:02d} s" if minutes else f"{secs} s"
 
 

@@ -253,14 +253,14 @@ def test_a_long_run_tells_its_run_time_and_progress():
     clock.now += 1.0
     report.progress(2100, total)  # 1400 samples in 2 s: 700 per second
     lines = err.getvalue().splitlines()
-    assert lines[1:] == ["cmtool simulate: about 1 h 25 min in all, 1 h 25 min from now "
+    assert lines[1:] == ["cmtool simulate: about 1 h 26 min in all, 1 h 26 min from now "
                          "(measured on the first 2 s)"]
     clock.now += 30.0
     report.progress(23100, total)  # before the next minute: quiet
     assert len(err.getvalue().splitlines()) == 2
     clock.now += 30.0
     report.progress(44100, total)
-    assert err.getvalue().splitlines()[2:] == ["cmtool simulate: 1 % done, about 1 h 24 min left"]
+    assert err.getvalue().splitlines()[2:] == ["cmtool simulate: 1 % done, about 1 h 25 min left"]
 
 
 def test_a_long_run_reports_both_passes_of_a_noisy_run_and_no_lines_under_a_bar():
@@ -289,6 +289,33 @@ def test_the_cli_announces_a_long_run_unless_quiet(capsys, tmp_path, monkeypatch
     else:
         assert err.startswith("cmtool simulate: 0.05 s simulated is 1e4 integrator steps of "
                               "5 us; estimating the run time")
+
+
+@pytest.mark.parametrize(("seconds", "text"), [
+    (40.4, "40 s"), (250, "4 min 10 s"), (2700, "45 min"), (3585, "1 h 00 min"),
+    (7540, "2 h 06 min")])
+def test_run_times_are_told_without_false_precision(seconds, text):
+    from cmtool.cli.simulate_cmd import _duration
+
+    assert _duration(seconds) == text  # 59 min 45 s read "60 min"
+
+
+def test_a_long_run_under_a_progress_bar_keeps_stdout_for_the_result(capsys, tmp_path,
+                                                                     monkeypatch):
+    # with a bar drawn the announcement went through tqdm.write, to stdout
+    pytest.importorskip("tqdm")
+    import sys
+
+    import cmtool.cli.simulate_cmd as cmd
+
+    monkeypatch.setattr(cmd, "LONG_RUN_STEPS", 1000)
+    monkeypatch.setattr(cmd, "show_progress", lambda args: True)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    args = [*ISSUE_ARGS, "--duration-s", "0.05", "-o", str(tmp_path / "x.h5")]
+    code, out, err = run(capsys, *args)
+    assert code == 0
+    assert "integrator steps" not in out and len(out.splitlines()) == 1
+    assert "cmtool simulate: 0.05 s simulated is 1e4 integrator steps" in err
 
 
 @pytest.mark.parametrize("name", ["x.csv", "x", "x.h5.part"])
