@@ -591,6 +591,10 @@ def verify_dataset(out_dir: str | Path) -> tuple[str, ...]:
         if files is None:
             problems.append(f"{name} is not recorded in the manifest")
             continue
+        if "history" in manifest and len(files) != shards[name]["n_samples"]:
+            # one file per recording: an entry that lists fewer would leave some unchecked
+            problems.append(f"{name} lists {len(files)} file(s) for its "
+                            f"{shards[name]['n_samples']} recordings")
         for rel, f in files.items():
             problems.extend(_check_file(out, rel, f["sha256"]))
     for key in ("labels", "features"):

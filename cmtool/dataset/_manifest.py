@@ -153,7 +153,7 @@ def check_manifest(manifest: Any) -> dict[str, Any]:
     top.integer("seed", 0)
     n_samples = top.integer("n_samples", 1, MAX_SAMPLES)
     top.integer("n_shards", 1, n_samples)
-    top.integer("samples_per_shard", 1, MAX_SAMPLES)
+    top.integer("samples_per_shard", 1)  # as the spec: one shard may hold more than it
     for key in ("fs_hz", "duration_s"):
         top.get(key, "a positive number", _is_positive)
     top.get("label_columns", "a list of strings", _is_texts)

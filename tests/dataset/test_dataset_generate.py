@@ -351,6 +351,14 @@ def _strict_loads(text):
     return json.loads(text, parse_constant=refuse)
 
 
+def test_a_spec_of_one_huge_shard_verifies(tmp_path, small_spec):
+    # its manifest was refused: the manifest bounded samples_per_shard, the spec did not
+    small_spec["dataset"].update(count=1, samples_per_shard=20_000_000)
+    out = tmp_path / "out"
+    generate_dataset(small_spec, out, jobs=1)
+    assert verify_dataset(out) == ()
+
+
 def test_manifest_of_a_noise_free_spec_is_strict_json(tmp_path, small_spec):
     small_spec["dataset"].update(count=2, samples_per_shard=2)
     small_spec["parameters"]["snr_db"] = math.inf

@@ -185,6 +185,20 @@ def test_a_batch_file_outside_the_folder_is_a_malformed_manifest(history, tmp_pa
         generate_dataset(history, out, jobs=1, resume=True)
 
 
+def test_a_batch_that_lists_fewer_files_than_recordings_is_a_problem(history, tmp_path):
+    # verify checked only the files listed: with none listed and none on disk it found none
+    out = tmp_path / "out"
+    generate_dataset(history, out, jobs=1)
+    manifest = json.loads((out / "manifest.json").read_text())
+    entry = manifest["shards"]["batch-00000"]
+    for rel in entry["files"]:
+        (out / rel).unlink()
+    entry["files"] = {}
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    assert verify_dataset(out) == (
+        f"batch-00000 lists 0 file(s) for its {entry['n_samples']} recordings",)
+
+
 def test_resume_keeps_only_the_spec_batches_whole_with_the_spec_counts(history, tmp_path):
     # a recorded batch the spec does not have was kept (and counted), one with a file left
     # out of its entry was kept without it, and a kept entry's counts came from the manifest
