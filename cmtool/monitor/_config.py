@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -14,6 +15,8 @@ from .._validation import check_finite_number, check_int, check_option, invalid,
 from ..exceptions import InvalidParameterError
 from ._iso_zones import MACHINE_CLASSES, zone_boundaries
 from ._states import State
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["FAMILIES", "RISE_QUANTITIES", "SEVERITY_LEVELS", "TrendConfig"]
 
@@ -121,14 +124,18 @@ class TrendConfig:
             raise invalid("severity_states", "tables of level = state", self.severity_states)
         states = dict(_DEFAULT_SEVERITY_STATES)
         for level, state in self.severity_states.items():
-            if level == "none":  # accepted and never applied, it misled: refused by name
-                raise InvalidParameterError(
-                    "Invalid key 'severity_states.none': the diagnosis gives every fault it "
-                    "claims a level (incipient, moderate or severe), so a state for 'none' "
-                    "would never apply; set those levels instead.")
-            check_option("severity_states", level, _DEFAULT_SEVERITY_STATES)
-            states[level] = str(check_option(f"severity_states.{level}", state,
-                                             [s.value for s in State]))
+            if level != "none":
+                check_option("severity_states", level, _DEFAULT_SEVERITY_STATES)
+            state = str(check_option(f"severity_states.{level}", state,
+                                     [s.value for s in State]))
+            if level == "none":
+                # it never applied, silently; earlier versions wrote it in every saved
+                # configuration, so it is ignored with a warning rather than refused
+                logger.warning("severity_states.none is ignored: the diagnosis gives every "
+                               "fault it claims a level (incipient, moderate or severe), so a "
+                               "state for 'none' never applies; set those levels instead")
+                continue
+            states[level] = state
         object.__setattr__(self, "severity_states", _frozen(states))
         conf = check_finite_number("min_confidence", self.min_confidence)
         if not 0.0 <= conf <= 1.0:

@@ -136,7 +136,7 @@ def files(tmp_path, sample_dir):
     f["json_deep"] = tmp_path / "deep.json"
     f["json_deep"].write_text("[" * 3000 + "]" * 3000)  # valid JSON, too deep as well
     f["levels_none"] = tmp_path / "levels_none.toml"
-    f["levels_none"].write_text('[severity_states]\nnone = "alarm"\n')
+    f["levels_none"].write_text('[severity_states]\nnone = "panic"\n')
     f["config_unknown"] = tmp_path / "config.toml"
     f["config_unknown"].write_text("no_such_key = 3\n")
     f["config_text"] = tmp_path / "text_config.toml"
@@ -439,9 +439,9 @@ OWN = {
     "diagnose a deeply nested config": (
         lambda f: ["diagnose", f["rec"], "--config", f["toml_deep"]],
         DEEP),
-    "trend with a state for severity none": (
+    "trend with a bad state for severity none": (  # a good one is ignored, with a warning
         lambda f: ["trend", f["rec"], "--levels", f["levels_none"]],
-        "Invalid key 'severity_states.none'"),
+        "'severity_states.none'"),
     "trend with deeply nested levels": (
         lambda f: ["trend", f["rec"], "--levels", f["toml_deep"]],
         DEEP),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 
 import pytest
@@ -146,12 +147,7 @@ class TestConfig:
         ({"rise_db": {"sr": "6"}}, "'rise_db.sr'"),
         ({"severity_states": {"huge": "alarm"}}, "'severity_states'"),
         ({"severity_states": {"severe": "panic"}}, "'severity_states.severe'"),
-        # it was accepted and never applied: the diagnosis gives no claimed fault level none
-        ({"severity_states": {"none": "alarm"}}, "^Invalid key 'severity_states.none': the "
-                                                 "diagnosis gives every fault it claims a level "
-                                                 r"\(incipient, moderate or severe\), so a state "
-                                                 "for 'none' would never apply; set those "
-                                                 "levels instead.$"),
+        ({"severity_states": {"none": "panic"}}, "'severity_states.none'"),
         ({"min_confidence": 1.5}, "'min_confidence'"),
         ({"latch": "yes"}, "'latch'"),
         ({"machine_class": "V"}, "'machine_class'"),
@@ -160,6 +156,14 @@ class TestConfig:
     def test_bad_values_name_the_key(self, values, match):
         with pytest.raises(InvalidParameterError, match=match):
             TrendConfig.from_dict(values)
+
+    def test_a_state_for_severity_none_is_ignored_with_a_warning(self, caplog):
+        # it was accepted and never applied, silently; saved configurations hold it
+        with caplog.at_level(logging.WARNING, logger="cmtool"):
+            cfg = TrendConfig.from_dict({"severity_states": {"none": "alarm"}})
+        assert cfg == TrendConfig()
+        assert "severity_states.none is ignored: the diagnosis gives every fault it claims" \
+            in caplog.text
 
     def test_a_bad_toml_file_is_one_error(self, tmp_path):
         path = tmp_path / "levels.toml"
