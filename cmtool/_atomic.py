@@ -30,7 +30,7 @@ import re
 import secrets
 import signal
 import threading
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +42,7 @@ __all__ = [
     "atomic_output",
     "check_not_input",
     "check_not_inputs",
+    "check_output",
     "check_output_path",
     "part_files",
     "raise_if_interrupted",
@@ -61,6 +62,23 @@ that loads nothing heavy, so that the folder search and the CLI checks share it.
 
 def _display(path: Path) -> str:
     return repr(str(path))
+
+
+def check_output(path: str | os.PathLike[str], *, suffixes: Sequence[str] = (),
+                 overwrite: bool = False, what: str = "output") -> Path:
+    """Return ``path`` if a file of one of ``suffixes`` (any case) may be written there.
+
+    Raises
+    ------
+    InvalidParameterError
+        A wrong suffix, a missing folder, a folder in the way, or an existing
+        file without ``overwrite``.
+    """
+    out = Path(path)
+    if suffixes and out.suffix.lower() not in suffixes:
+        raise InvalidParameterError(
+            f"The {what} {str(out)!r} must end in {' or '.join(suffixes)}.")
+    return check_output_path(out, overwrite=overwrite)
 
 
 def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:

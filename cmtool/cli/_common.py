@@ -71,7 +71,7 @@ def image_output(path: str, *, overwrite: bool, option: str = "--plot") -> Path:
     The name must end in ``.png`` (the plot is rendered as PNG); the folder
     must exist; an existing file needs ``--overwrite``.
     """
-    from ..monitor._output import check_output
+    from .._atomic import check_output
 
     try:
         return check_output(path, suffixes=(".png",), overwrite=overwrite, what="plot")
@@ -88,13 +88,11 @@ def recording_output(path: str, *, overwrite: bool, option: str = "-o") -> Path:
     folder must exist; an existing file needs ``--overwrite``. Loads neither h5py nor
     scipy: ``simulate`` checks its output before them.
     """
-    from .._atomic import HDF5_SUFFIXES, check_output_path
+    from .._atomic import HDF5_SUFFIXES, check_output
 
     try:
-        if Path(path).suffix.lower() not in HDF5_SUFFIXES:
-            raise InvalidParameterError(f"The HDF5 recording {str(path)!r} must end in "
-                                        f"{' or '.join(HDF5_SUFFIXES)}.")
-        return check_output_path(path, overwrite=overwrite)
+        return check_output(path, suffixes=HDF5_SUFFIXES, overwrite=overwrite,
+                            what="HDF5 recording")
     except InvalidParameterError as exc:
         raise InvalidParameterError(f"{option}: {exc}") from None
 
