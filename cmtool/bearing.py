@@ -34,6 +34,7 @@ from ._validation import (
     check_int,
     check_option,
     check_positive,
+    invalid,
     loads_json,
     parse_error,
     read_toml,
@@ -239,9 +240,8 @@ class BearingGeometry:
         # checked in the description's degrees: its radians would name a key it does not have
         angle = check_finite_number("contact_angle_deg", values.get("contact_angle_deg", 0.0))
         if not 0.0 <= angle < 90.0:
-            raise InvalidParameterError(
-                "Invalid value for the 'contact_angle_deg' parameter. Allowed values are "
-                f"angles in [0, 90) degrees, but got {angle:g} instead.")
+            raise invalid("contact_angle_deg", "angles in [0, 90) degrees",
+                          values["contact_angle_deg"])
         return cls(
             n_elements=values["n_elements"],
             element_diameter=values["element_diameter_m"],
