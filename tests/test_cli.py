@@ -99,6 +99,15 @@ def test_inspect_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     assert out.splitlines()[0].startswith(str(folder).replace("\n", "\\n") + "/g.h5: ")
 
 
+def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
+    folder = tmp_path / "pump\n2"
+    folder.mkdir()
+    src = tmp_path / "x.csv"
+    src.write_text("a\n" + "\n".join(str(v) for v in np.sin(np.arange(2000.0))) + "\n")
+    code, out, _ = run(capsys, "convert", str(src), "--fs", "1000", "-o", str(folder / "x.h5"))
+    assert code == 0 and len(out.splitlines()) == 1 and "pump\\n2" in out
+
+
 def test_convert_and_inspect_cwru(capsys, tmp_path, real_data_dir):
     out = tmp_path / "105.h5"
     code, text, _ = run(capsys, "convert", str(real_data_dir / "cwru_12k_de_105.mat"),

@@ -8,6 +8,7 @@ from .._atomic import check_not_input
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
 from ..io import detect_format, read_csv, read_cwru_mat, read_mat, read_mfpt_mat, write_recording
+from ..recording import one_line
 from ._common import condition_from_args, finite_float, recording_output
 from ._identity import add_identity_arguments, apply_identity
 
@@ -83,5 +84,6 @@ def run(args: argparse.Namespace) -> int:
         rec = dataclasses.replace(rec, condition=condition_from_args(args, rec.condition))
     rec = apply_identity(args, rec)
     write_recording(rec, out, overwrite=args.overwrite)
-    print(f"wrote {out} ({rec.n_channels} channel(s), {rec.duration:.2f} s at {rec.fs:g} Hz)")
+    print(one_line(f"wrote {out} ({rec.n_channels} channel(s), {rec.duration:.2f} s at "
+                   f"{rec.fs:g} Hz)"))  # a path may hold a newline
     return 0

@@ -12,6 +12,7 @@ from typing import Any, TextIO
 
 from ..bearing import OperatingCondition
 from ..exceptions import InvalidParameterError
+from ..recording import one_line
 from ._common import (
     add_bearing_arguments,
     bearing_from_args,
@@ -218,8 +219,8 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    print(f"{path}: {template.truth['fault']}, {stream.n_samples} samples at "
-          f"{template.fs:g} Hz (dt {stream.time_step * 1e6:.3g} us)")
+    print(one_line(f"{path}: {template.truth['fault']}, {stream.n_samples} samples at "
+                   f"{template.fs:g} Hz (dt {stream.time_step * 1e6:.3g} us)"))
     return 0
 
 

@@ -324,3 +324,10 @@ def test_a_recording_name_that_is_not_hdf5_is_refused(capsys, tmp_path, name):
     code, _, err = run(capsys, *BASE, "-o", str(tmp_path / name))
     assert_one_line_error(code, err, "must end in .h5 or .hdf5")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_summary_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
+    folder = tmp_path / "run\n2"
+    folder.mkdir()
+    code, out, _ = run(capsys, *ISSUE_ARGS, "--duration-s", "0.05", "-o", str(folder / "x.h5"))
+    assert code == 0 and len(out.splitlines()) == 1 and "run\\n2" in out
