@@ -416,7 +416,7 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
         )
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         scheduler = _engines.normalise_address(scheduler)
-    if isinstance(out_dir, str) and not out_dir.strip():  # Path("") is the working folder
+    if isinstance(out_dir, str) and not out_dir:  # as a Path, "" would be the working folder
         raise InvalidParameterError(f"The output folder is {out_dir!r}: name a folder.")
     out = Path(out_dir).resolve()
     start = time.perf_counter()

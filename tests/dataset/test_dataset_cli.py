@@ -59,11 +59,10 @@ def test_cli_summary_keeps_a_folder_with_a_newline_on_one_line(spec_file, tmp_pa
     assert len(lines) == 1 and "run\\n2" in lines[0]
 
 
-@pytest.mark.parametrize("name", ["", " "])
-def test_cli_an_empty_output_name_is_refused(spec_file, tmp_path, capsys, monkeypatch, name):
+def test_cli_an_empty_output_name_is_refused(spec_file, tmp_path, capsys, monkeypatch):
     # "" was the working folder
     monkeypatch.chdir(tmp_path)
-    assert main(["dataset", str(spec_file), "-o", name, "--jobs", "1"]) == 2
+    assert main(["dataset", str(spec_file), "-o", "", "--jobs", "1"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "The output folder is" in err and "name a folder" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["small.toml"]
