@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -128,10 +127,7 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidParameterError("--speed-profile and --inner-rpm/--outer-rpm both give "
                                         "the race speeds; give one of them.")
         profile = SpeedProfile.from_csv(args.speed_profile)
-    # results carry os.path.abspath of each file (a link's own path, as diagnose_files makes
-    # them) and are named as the user did
-    given = {os.path.abspath(f): f for f in files}
-    plots = {os.path.abspath(f): plot_path_for(args.plot, f, len(files)) for f in files}
+    plots = {f: plot_path_for(args.plot, f, len(files)) for f in files}
     progress = show_progress(args) and len(files) > 1
     code = 0
     worst = State.OK
@@ -147,12 +143,12 @@ def run(args: argparse.Namespace) -> int:
                 # a locked file cannot be read now: bad input to whoever named it (exit 2)
                 bad = out["bad_input"] or out.get("locked", False)
                 code = max(code, 2 if bad else 1)
-                out = {"file": given.get(path, path), "error": out["error"], "bad_input": bad,
+                out = {"file": path, "error": out["error"], "bad_input": bad,
                        **({"locked": True} if out.get("locked") else {})}
                 _print(out, args.json)
                 continue
             _write_plot(out, plots.get(path), args.overwrite)
-            record = {"file": given.get(path, path), **out["diagnosis"]}
+            record = {"file": path, **out["diagnosis"]}
             if "plot" in out:
                 record["plot"] = out["plot"]
             if args.fail_on is not None:

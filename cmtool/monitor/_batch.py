@@ -48,11 +48,14 @@ class BatchRun:
     n_workers : int
     """
 
-    def __init__(self, results: Any, engine: str, n_workers: int) -> None:
+    def __init__(self, results: Any, engine: str, n_workers: int,
+                 names: Mapping[str, str]) -> None:
         self._results, self.engine, self.n_workers = results, engine, n_workers
+        self._names = names
 
     def __iter__(self) -> Iterator[dict[str, Any]]:
-        yield from self._results
+        for out in self._results:  # a job's path is absolute: named back as the caller did
+            yield {**out, "file": self._names.get(out["file"], out["file"])}
 
     def close(self) -> None:
         """Stop the pool or cancel the Dask tasks left (an owned client is closed)."""
@@ -92,9 +95,10 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     Parameters
     ----------
     paths : sequence of path
-        Recording files; made absolute here (symbolic links are kept, not
-        resolved), so that workers started elsewhere find them (a Dask cluster
-        needs a shared file system).
+        Recording files; the workers are given them absolute (symbolic links
+        are kept, not resolved), so that workers started elsewhere find them (a
+        Dask cluster needs a shared file system), and each result names its
+        file as given here.
     bearing : BearingGeometry or str, optional
         Overrides each file's bearing.
     speeds : mapping, optional
@@ -126,7 +130,7 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
     Returns
     -------
     BatchRun
-        Iterable of dicts with ``file`` and the parts asked for, or ``error``
+        Iterable of dicts with ``file`` (as given) and the parts asked for, or ``error``
         and ``bad_input`` for a file that failed (the others go on); a file
         locked by another process (being written) is not bad input: it has
         ``locked`` True and ``bad_input`` False (try it again later). The
@@ -151,6 +155,9 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
                     speed=speed, channel=channel, config=None if config is None else dict(config),
                     point=point, diagnosis=diagnosis, plot=plot, plot_dpi=plot_dpi)
             for p in paths]
+    names: dict[str, str] = {}  # the absolute path a worker reads -> the path as given
+    for job, p in zip(work, paths, strict=True):
+        names.setdefault(job.path, os.fspath(p))
     if scheduler is not None:
         client, owned = _engines.dask_client(scheduler)
         try:
@@ -161,12 +168,12 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
             if owned:
                 client.close()
             raise
-        return BatchRun(results, "dask", n_workers)
+        return BatchRun(results, "dask", n_workers, names)
     n_workers = min(n_jobs or os.cpu_count() or 1, max(len(work), 1))
     if n_workers == 1:
-        return BatchRun(_engines.run_serial(run_job, work), "serial", 1)
+        return BatchRun(_engines.run_serial(run_job, work), "serial", 1, names)
     return BatchRun(_engines.run_local(run_job, work, n_workers, preload=_PRELOAD,
-                                       ordered=ordered), "local", n_workers)
+                                       ordered=ordered), "local", n_workers, names)
 
 
 @dataclass(frozen=True, slots=True)
@@ -260,8 +267,6 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                 reused, len(todo))
     errors: dict[str, str] = {}
     skipped: dict[str, str] = {}
-    # a result names its file by the absolute path diagnose_files gave its job
-    named = {os.path.abspath(f): f for f in todo}
     bad = False
     done = reused
     if progress is not None:
@@ -276,7 +281,7 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                             idx.save()
                         last_save = time.monotonic()
                     done += 1
-                    path = named.get(out["file"], out["file"])
+                    path = out["file"]
                     if out.get("locked"):  # being written: read next time
                         skipped[path] = out["error"]
                         logger.info("%s: %s; skipped in this run", path, out["error"])

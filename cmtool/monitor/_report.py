@@ -13,7 +13,6 @@ from __future__ import annotations
 import base64
 import html
 import math
-import os
 from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
 from typing import Any
@@ -243,11 +242,9 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
     options = {**result.options, **options}
     chosen = [f for a in result.assets for f in plot_selection(a, plots_per_asset)]
     diagnoses: dict[str, dict[str, Any]] = {}
-    # a result names its file by the absolute path of its job; a point, as the user did
-    named = {os.path.abspath(f): f for f in chosen}
     if chosen:
         with diagnose_files(chosen, point=False, diagnosis=True, plot=True, plot_dpi=dpi,
                             **options) as run:
             for out in run:
-                diagnoses[named.get(out["file"], out["file"])] = out
+                diagnoses[out["file"]] = out
     return report_html(result, trend_plots=trend_plots, diagnoses=diagnoses, title=title)

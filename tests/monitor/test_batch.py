@@ -197,6 +197,14 @@ def test_retries_without_a_scheduler_are_refused_not_ignored(history):
         assert [o["file"] for o in run] == [str(files[0])]
 
 
+def test_each_result_names_its_file_as_given(history, monkeypatch):
+    # results named the absolute path of their job: each caller mapped it back by itself
+    monkeypatch.chdir(history.parent)
+    given = os.path.relpath(sorted(history.rglob("*.h5"))[0])
+    with diagnose_files([given], jobs=1) as run:
+        assert [o["file"] for o in run] == [given]
+
+
 def test_local_pool_results_in_input_order_on_request(history):
     files = sorted(history.rglob("*.h5"))[::3]
     with diagnose_files(files, jobs=2, ordered=True, diagnosis=True, plot=True,
