@@ -75,9 +75,9 @@ class TrendConfig:
     severity_states : mapping of str to str
         State given by a claimed fault, per severity level (``incipient``,
         ``moderate``, ``severe``). Default: incipient ``warning``, moderate and
-        severe ``alarm``. ``none`` is refused: the diagnosis gives every fault
-        it claims one of the three (a point made otherwise, claiming a fault
-        with level ``none``, is taken as incipient).
+        severe ``alarm``. ``none`` is ignored, with a warning: the diagnosis
+        gives every fault it claims one of the three (a point made otherwise,
+        claiming a fault with level ``none``, is taken as incipient).
     min_confidence : float
         A claimed fault counts only at this confidence or above. Default 0.
     latch : bool
