@@ -40,7 +40,6 @@ __all__ = [
     "HDF5_SUFFIXES",
     "PART_SUFFIX",
     "atomic_output",
-    "check_not_input",
     "check_not_inputs",
     "check_output",
     "check_output_path",
@@ -124,48 +123,18 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
     return path
 
 
-def check_not_input(path: str | os.PathLike[str],
-                    inputs: Iterable[str | os.PathLike[str]], *,
-                    what: str = "recording") -> None:
-    """Raise if the output ``path`` is one of ``inputs``: writing it would destroy an input.
-
-    The comparison is by file, not by name: a symbolic link to an input, an
-    input that is a link to ``path``, a hard link, and any spelling of the same
-    path are all the same file. For several outputs use :func:`check_not_inputs`,
-    which examines each input once.
-
-    Parameters
-    ----------
-    path : path-like
-        The output's final name.
-    inputs : iterable of path-like
-        The files the command reads.
-    what : str, optional
-        What the output holds, for the message ("write the <what> to another name").
-
-    Returns
-    -------
-    None
-
-    Raises
-    ------
-    InvalidParameterError
-        If ``path`` is the same file as one of ``inputs``, naming ``path``
-        (quoted) and, when it is spelt otherwise, the input.
-    """
-    check_not_inputs([path], inputs, what=what)
-
-
 def check_not_inputs(outputs: Iterable[str | os.PathLike[str]],
                      inputs: Iterable[str | os.PathLike[str]], *,
                      what: str = "recording") -> None:
-    """Raise if one of ``outputs`` is one of ``inputs`` (see :func:`check_not_input`).
+    """Raise if one of ``outputs`` is one of ``inputs``: writing it would destroy an input.
 
-    Each input is examined once (``os.stat``: its device and inode), and each
-    output once against all of them, so many outputs and many inputs cost
-    ``len(outputs) + len(inputs)`` system calls, not their product. An input
-    that cannot be examined (missing, no permission) is compared by its
-    resolved name instead.
+    The comparison is by file, not by name: a symbolic link to an input, an
+    input that is a link to an output, a hard link, and any spelling of the
+    same path are all the same file. Each input is examined once (``os.stat``:
+    its device and inode), and each output once against all of them, so many
+    outputs and many inputs cost ``len(outputs) + len(inputs)`` system calls,
+    not their product. An input that cannot be examined (missing, no
+    permission) is compared by its resolved name instead.
 
     Parameters
     ----------

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .._atomic import check_not_input
+from .._atomic import check_not_inputs
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
 from ..io import detect_format, read_csv, read_cwru_mat, read_mat, read_mfpt_mat, write_recording
@@ -52,7 +52,7 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     out = recording_output(args.output, overwrite=args.overwrite)  # before reading anything
-    check_not_input(out, [args.input])
+    check_not_inputs([out], [args.input])
     fmt = args.format or ("mat" if args.variable else _DETECTED.get(detect_format(args.input)))
     if fmt is None:
         raise InvalidParameterError(f"{args.input}: already a cmtool recording or not a "

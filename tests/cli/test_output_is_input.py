@@ -1,7 +1,7 @@
 """No output of a command replaces one of its input recordings, even with --overwrite.
 
 ``convert`` refused its own input from the start; diagnose --plot, trend --csv
-and --plot and report -o go through the same check (cmtool._atomic.check_not_input):
+and --plot and report -o go through the same check (cmtool._atomic.check_not_inputs):
 the same file by any name, through a symbolic link either way, is refused with one
 line and exit 2, before any output is written. trend's per-asset --plot names are
 known only once the recordings are read (their assets): they are checked then, still
@@ -13,7 +13,7 @@ import shutil
 
 import pytest
 
-from cmtool._atomic import check_not_input, check_not_inputs
+from cmtool._atomic import check_not_inputs
 from cmtool.exceptions import InvalidParameterError
 
 from cli_helpers import assert_one_line_error, run
@@ -82,13 +82,13 @@ def test_a_per_file_plot_name_that_is_an_input_is_refused(rec, capsys):
     _intact(victim, rec)
 
 
-def test_check_not_input_compares_files_not_names(rec, tmp_path):
+def test_check_not_inputs_compares_files_not_names(rec, tmp_path):
     hard = tmp_path / "hard.png"
     os.link(rec, hard)
     with pytest.raises(InvalidParameterError, match="the output is the input file"):
-        check_not_input(hard, [rec])
-    check_not_input(tmp_path / "new.png", [rec])  # a new file is never an input
-    check_not_input(_copy(rec, "copy.png"), [rec])  # a copy is another file
+        check_not_inputs([hard], [rec])
+    check_not_inputs([tmp_path / "new.png"], [rec])  # a new file is never an input
+    check_not_inputs([_copy(rec, "copy.png")], [rec])  # a copy is another file
 
 
 def test_the_message_quotes_the_output_path(rec, tmp_path):
@@ -96,7 +96,7 @@ def test_the_message_quotes_the_output_path(rec, tmp_path):
     link = tmp_path / "a b.png"
     os.symlink(rec.name, link)
     with pytest.raises(InvalidParameterError) as info:
-        check_not_input(link, [rec], what="plot")
+        check_not_inputs([link], [rec], what="plot")
     assert str(info.value) == (f"{str(link)!r}: the output is the input file {str(rec)!r}; "
                                "write the plot to another name.")
 
