@@ -123,18 +123,20 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
         if detect_format(recording) != "cmtool-h5":
             return _diagnose(read_recording(recording), bearing, condition, channel, cfg, speed)
         with open_recording(recording) as handle:
-            if handle.n_samples <= cfg.max_memory_samples:
-                return _diagnose(handle.read(), bearing, condition, channel, cfg, speed)
-            return _diagnose(handle, bearing, condition, channel, cfg, speed)
+            return _diagnose(_source(handle, cfg), bearing, condition, channel, cfg, speed)
     if not isinstance(recording, Recording) and not hasattr(recording, "channel_view"):
         raise TypeError("recording must be a Recording, a path or an open recording, got "
                         f"{type(recording).__name__}")
     if hasattr(recording, "check_open"):  # a closed file could else end inconclusive
         recording.check_open()
+    return _diagnose(_source(recording, cfg), bearing, condition, channel, cfg, speed)
+
+
+def _source(recording: Any, cfg: DiagnosisConfig) -> Any:
+    """Return an open file within ``max_memory_samples`` read whole, however it was given."""
     if not isinstance(recording, Recording) and recording.n_samples <= cfg.max_memory_samples:
-        # read whole as its path would be: a file's result does not depend on how it is given
-        recording = recording.read()
-    return _diagnose(recording, bearing, condition, channel, cfg, speed)
+        return recording.read()
+    return recording
 
 
 def _speed(src: Any, speed: Any, condition: Any, duration: float) -> SpeedProfile | None:
