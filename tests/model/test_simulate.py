@@ -96,8 +96,9 @@ def test_ball_bearing_inner_race_line():
     from cmtool import get_bearing
     b = get_bearing("skf-6205")
     cond = OperatingCondition.from_rpm(1797, 0, radial_load=500)
+    # a fixed seed: it drew a fresh one (waviness), and failed once in a full run, not since
     res = simulate(b, cond, LocalizedDefect(location="inner_race", width=0.18e-3),
-                   duration=2.0, fs=12000, params=ModelParameters(slip=0.0))
+                   duration=2.0, fs=12000, params=ModelParameters(slip=0.0), rng=0)
     f0 = fault_frequencies(b, cond).bpfi
     freqs, spec = envelope_spectrum(res.casing_acceleration[0], res.fs, band=(1000, 5500))
     found, _ = peak_near(freqs, spec, f0, 0.01)
