@@ -292,7 +292,8 @@ class _References:
         with np.errstate(invalid="ignore"):
             tail = values > r_t
             body = ~tail & ~np.isnan(values)
-            p1 = (1 - _TAIL_FROM) * np.exp(-(values - r_t) / theta)
+            # a value far below the tail would overflow exp(); the rank replaces it below
+            p1 = (1 - _TAIL_FROM) * np.exp(-np.maximum(values - r_t, 0.0) / theta)
         # the rank of a value below the tail: a value in the tail (inf here) passes no bin
         below = np.where(body, values, np.inf)
         rank = np.zeros(values.shape, dtype=np.int64)

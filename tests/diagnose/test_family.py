@@ -210,3 +210,17 @@ def test_neighbour_maxima_are_those_of_a_maximum_filter(rng):
     for half in (1, 4):
         full = ndimage.maximum_filter1d(r, 2 * half + 1, axis=1, mode="constant")
         np.testing.assert_array_equal(prep.wide(2, idx, half), full[2, idx])
+
+
+def test_a_value_far_below_the_reference_tail_warns_of_nothing(rng):
+    import warnings
+
+    from cmtool.diagnose._family import _References
+
+    stack = np.exp(rng.normal(size=(1, 200)))  # a tail with a small mean excess
+    refs = _References(stack)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # an overflow in the tail formula would raise here
+        p = refs.p_values(np.array([[-1e4, stack.max() + 5.0]]), 3.0)
+    assert p[0, 0] == pytest.approx(1.0)  # below every reference bin: its rank, the last
+    assert 0.0 < p[0, 1] < 0.01  # above it: the exponential tail
