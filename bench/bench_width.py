@@ -34,8 +34,6 @@ if "--speed" in sys.argv or "--all" in sys.argv:  # one core, set before numpy l
         os.environ.setdefault(var, "1")
 
 import argparse
-import json
-import math
 import re
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -47,7 +45,6 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "bench"))
 
-REAL = REPO.parent / "shared" / "data" / "real"
 MAE_TARGET_MM = 0.15
 COVERAGE_TARGET = 0.90  # within 2 sigma (95 % expected; 0.90 leaves room for ~100 claims)
 SPEED_TARGET_S = 0.020
@@ -130,71 +127,30 @@ def bench_robustness(generator: str, per_cell: int, jobs: int) -> bool:
 
 # --- real recordings -------------------------------------------------------------------
 
-LABEL = {"inner": "inner_race", "outer": "outer_race", "ball": "rolling_element",
-         "healthy": "healthy"}
-
-
-def _geometry(e: dict):
-    from cmtool.bearing import BearingGeometry
-
-    b = e["bearing"]
-    return BearingGeometry(designation=b.get("model", "x")[:40],
-                           n_elements=int(b["rolling_elements"]),
-                           element_diameter=float(b["element_diameter_mm"]) * 1e-3,
-                           pitch_diameter=float(b["pitch_diameter_mm"]) * 1e-3,
-                           contact_angle=math.radians(float(b.get("contact_angle_deg", 0.0))),
-                           element_type="ball")
-
-
-def _true_size_mm(e: dict, geo) -> float | None:
-    """The defect's width along the rolling direction [mm], from the manifest."""
-    if e.get("fault_size_mm"):
-        return float(e["fault_size_mm"])
-    text = e.get("fault_size") or ""
-    if m := re.search(r"(\d+(?:\.\d+)?)\s*deg arc", text):  # an arc of the raceway
-        radius = 0.5 * (geo.pitch_diameter + (geo.element_diameter if e["fault_label"] ==
-                                              "outer" else -geo.element_diameter))
-        return math.radians(float(m.group(1))) * radius * 1e3
-    if m := re.search(r"(\d+(?:\.\d+)?)\s*mm wide", text):
-        return float(m.group(1))
-    return None
-
-
 def bench_real() -> None:
-    from cmtool import OperatingCondition
     from cmtool.diagnose import diagnose
-    from cmtool.io import read_mat, read_mfpt_mat
 
-    if not (REAL / "MANIFEST.json").is_file():
-        print(f"real: {REAL.relative_to(REPO.parent)} not found; skipped")
+    import real_data
+
+    if not real_data.available():
+        print(f"real: {real_data.ROOT} not found; skipped")
+        if real_data.EXPLICIT:
+            raise SystemExit("CMTOOL_REAL_DATA names a folder without MANIFEST.json")
         return
-    manifest = json.loads((REAL / "MANIFEST.json").read_text())["files"]
     print("real recordings with a documented defect size (no constant was chosen on them):")
-    print(f"  {'file':34s} {'label':6s} {'verdict':16s} {'true':>6s} {'width':>13s} "
+    print(f"  {'file':34s} {'label':16s} {'verdict':16s} {'true':>6s} {'width':>13s} "
           f"{'limit':>6s}  note")
-    for e in manifest:
-        if e["fault_label"] == "healthy":
+    for r in real_data.records():
+        if r.problem or r.label == "healthy" or r.size_mm is None:
             continue
-        geo = _geometry(e)
-        true = _true_size_mm(e, geo)
-        if true is None:
-            continue
-        path = REAL / e["file"]
-        cond = OperatingCondition.from_rpm(float(e["shaft_speed_rpm"]))
-        var = e["channels"][0]["variable"]
-        fs = float(e["sampling_rate_hz"])
-        if var == "bearing.gs":
-            rec = read_mfpt_mat(path)
-        else:
-            rec = read_mat(path, variable=var, fs=fs, unit="g", bearing=geo, condition=cond)
-        res = diagnose(rec, bearing=geo, condition=cond)
+        res = diagnose(real_data.recording(r))
         s = res.severity
         width = (f"{s.defect_width_mm:.2f}+-{s.width_uncertainty_mm:.2f}"
                  if s.defect_width_mm is not None else "-")
         limit = f"{s.resolvable_mm:.2f}" if s.resolvable_mm is not None else "-"
         note = s.note.split(";")[0][:90]
-        print(f"  {e['file'][:34]:34s} {e['fault_label']:6s} {str(res.fault):16s} "
-              f"{true:6.2f} {width:>13s} {limit:>6s}  {note}")
+        print(f"  {r.file[:34]:34s} {r.label:16s} {str(res.fault):16s} "
+              f"{r.size_mm:6.2f} {width:>13s} {limit:>6s}  {note}")
 
 
 # --- speed -----------------------------------------------------------------------------

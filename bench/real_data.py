@@ -9,6 +9,10 @@ estimated from the spectrum; the CWRU 0.028 in records may come from another
 bearing make (a second-hand source), which is flagged. Smith & Randall's
 (2015) diagnosability grades of the 12 kHz drive-end records are attached.
 
+An entry this module cannot read (an unknown label, a missing field, a file
+that contradicts it) becomes a record with a ``problem``: every other record
+is still read and scored, and the problem is reported with the entry's name.
+
 The folder lives beside the checkout (or where ``CMTOOL_REAL_DATA`` says),
 never inside it.
 """
@@ -18,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,26 +31,37 @@ from cmtool.bearing import BearingGeometry
 from cmtool.io import read_mat, read_mfpt_mat
 
 REPO = Path(__file__).resolve().parents[1]
+EXPLICIT = "CMTOOL_REAL_DATA" in os.environ  # a folder named by the user must be there
 ROOT = Path(os.environ.get("CMTOOL_REAL_DATA", REPO.parent / "shared" / "data" / "real"))
-LABELS = {"inner": "inner_race", "outer": "outer_race", "ball": "rolling_element",
-          "healthy": "healthy"}
+# the manifest's spellings of a class, and others a manifest writer may use
+LABELS = {"inner": "inner_race", "inner race": "inner_race", "inner_race": "inner_race",
+          "ir": "inner_race", "outer": "outer_race", "outer race": "outer_race",
+          "outer_race": "outer_race", "or": "outer_race", "ball": "rolling_element",
+          "rolling element": "rolling_element", "rolling_element": "rolling_element",
+          "roller": "rolling_element", "healthy": "healthy", "normal": "healthy",
+          "baseline": "healthy", "none": "healthy"}
+# a data set by a word of its name
+DATASETS = (("CWRU", ("CWRU", "Case Western")), ("MFPT", ("MFPT", "Machinery Failure")),
+            ("HIT-SM", ("HIT-SM", "Harbin")), ("UESTC", ("UESTC", "Electronic Science")))
 
 
 @dataclass(frozen=True)
 class Record:
-    """One manifest entry, in cmtool's terms."""
+    """One manifest entry, in cmtool's terms (``problem``: why it cannot be read)."""
 
     file: str
     dataset: str
     label: str
     fs: float
     rpm: float
-    bearing: BearingGeometry
+    bearing: BearingGeometry | None
     documented: bool        # geometry from the data set's documentation, not assumed
     caveat: str             # a doubt about the geometry that the manifest states
     grade: str | None       # Smith & Randall's grade (12 kHz drive end only)
-    size_mm: float | None
+    size_mm: float | None   # the defect's length along the rolling direction
     variable: str
+    position: str = ""      # an outer-race defect's clock position ("6:00"), where stated
+    problem: str = ""
 
 
 def available(root: Path = ROOT) -> bool:
@@ -53,48 +69,132 @@ def available(root: Path = ROOT) -> bool:
     return (root / "MANIFEST.json").is_file()
 
 
+def grades(root: Path = ROOT) -> dict[str, str] | None:
+    """Smith & Randall's grade per 12 kHz drive-end record number; None without the file."""
+    path = root / "smith_randall_grades.json"
+    return json.loads(path.read_text())["grades_12k_drive_end"] if path.is_file() else None
+
+
+def _mm(b: dict, name: str) -> float:
+    if b.get(f"{name}_mm") is not None:
+        return float(b[f"{name}_mm"])
+    if b.get(f"{name}_in") is not None:
+        return 25.4 * float(b[f"{name}_in"])
+    raise ValueError(f"bearing has neither {name}_mm nor {name}_in")
+
+
 def _geometry(entry: dict) -> BearingGeometry:
     b = entry["bearing"]
     return BearingGeometry(designation=str(b.get("model", entry["file"]))[:60],
                            n_elements=int(b["rolling_elements"]),
-                           element_diameter=float(b["element_diameter_mm"]) * 1e-3,
-                           pitch_diameter=float(b["pitch_diameter_mm"]) * 1e-3,
-                           contact_angle=math.radians(float(b.get("contact_angle_deg", 0.0))),
+                           element_diameter=_mm(b, "element_diameter") * 1e-3,
+                           pitch_diameter=_mm(b, "pitch_diameter") * 1e-3,
+                           contact_angle=math.radians(float(b.get("contact_angle_deg") or 0.0)),
                            element_type="ball")
 
 
-def _grades(root: Path) -> dict[str, str]:
-    path = root / "smith_randall_grades.json"
-    return json.loads(path.read_text())["grades_12k_drive_end"] if path.is_file() else {}
+def _dataset(text: str) -> str:
+    for name, words in DATASETS:
+        if any(w.lower() in text.lower() for w in words):
+            return name
+    return text.split()[0] if text.split() else "unknown"
+
+
+def _number(entry: dict, name: str) -> str:
+    n = entry.get("record_number")
+    if isinstance(n, (int, float)) and not isinstance(n, bool) and float(n).is_integer():
+        return str(int(n))
+    if isinstance(n, str) and n.strip().isdigit():
+        return n.strip()
+    m = re.match(r"\d+", Path(name).stem.rsplit("_", 1)[-1])  # cwru_12k_de_144@3 -> 144
+    return m.group(0) if m else ""
+
+
+def _position(entry: dict) -> str:
+    text = f"{entry.get('outer_race_fault_position') or ''} {entry.get('fault_size') or ''}"
+    m = re.search(r"@\s*(\d{1,2}):(\d\d)", text)
+    return f"{int(m.group(1))}:{m.group(2)}" if m else ""
+
+
+def _size_mm(entry: dict, geo: BearingGeometry, label: str) -> float | None:
+    """The defect's length along the rolling direction [mm], from the manifest."""
+    if entry.get("fault_size_mm"):
+        return float(entry["fault_size_mm"])
+    text = str(entry.get("fault_size") or "")
+    if m := re.search(r"(\d+(?:\.\d+)?)\s*deg arc", text):  # an arc of the raceway
+        sign = 1.0 if label == "outer_race" else -1.0
+        radius = 0.5 * (geo.pitch_diameter + sign * geo.element_diameter)
+        return math.radians(float(m.group(1))) * radius * 1e3
+    if m := re.search(r"(\d+(?:\.\d+)?)\s*mm wide", text):
+        return float(m.group(1))
+    return None
+
+
+def _variable(entry: dict) -> str:
+    """The channel the manifest analysed, else the faulted bearing's, else the first."""
+    names = [str(c["variable"]) for c in entry["channels"]]
+    if not names:
+        raise ValueError("no channels")
+    said = (entry.get("verification") or {}).get("analysed_channel")
+    if said in names:
+        return said
+    if "fan" in str(entry.get("faulted_bearing") or "").lower():
+        return next((v for v in names if "_FE_" in v), names[0])
+    return names[0]
+
+
+def _record(entry: dict, graded: dict[str, str]) -> Record:
+    name = str(entry["file"])
+    dataset = _dataset(str(entry.get("dataset", "")))
+    label = LABELS.get(str(entry.get("fault_label")).strip().lower())
+    if label is None:
+        raise ValueError(f"fault_label {entry.get('fault_label')!r} is none of "
+                         f"{sorted(set(LABELS))}")
+    geo = _geometry(entry)
+    caveat = ("0.028 in fault: the bearing may be of another make"
+              if entry.get("fault_size_in") == 0.028 else "")
+    return Record(
+        file=name, dataset=dataset, label=label, fs=float(entry["sampling_rate_hz"]),
+        rpm=float(entry["shaft_speed_rpm"]), bearing=geo, documented=dataset != "UESTC",
+        caveat=caveat, grade=graded.get(_number(entry, name)) if "12k_de" in name else None,
+        size_mm=_size_mm(entry, geo, label), variable=_variable(entry),
+        position=_position(entry) if label == "outer_race" else "")
 
 
 def records(root: Path = ROOT) -> list[Record]:
-    """Every record of the manifest, in its order."""
+    """Every record of the manifest, in its order; an unreadable entry says why."""
     manifest = json.loads((root / "MANIFEST.json").read_text())
-    grades = _grades(root)
+    graded = grades(root) or {}
     out = []
-    for e in manifest["files"]:
-        name = e["file"]
-        dataset = e["dataset"].split()[0]
-        number = str(e.get("record_number", "")) or name.rsplit("_", 1)[-1].split(".")[0]
-        caveat = ""
-        if e.get("fault_size_in") == 0.028:
-            caveat = "0.028 in fault: the bearing may be of another make"
-        out.append(Record(
-            file=name, dataset=dataset, label=LABELS[e["fault_label"]],
-            fs=float(e["sampling_rate_hz"]), rpm=float(e["shaft_speed_rpm"]),
-            bearing=_geometry(e), documented=dataset != "UESTC", caveat=caveat,
-            grade=grades.get(number) if "12k_de" in name else None,
-            size_mm=e.get("fault_size_mm"), variable=e["channels"][0]["variable"]))
+    for i, e in enumerate(manifest["files"]):
+        try:
+            out.append(_record(e, graded))
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
+            name = str(e.get("file", f"entry {i}")) if isinstance(e, dict) else f"entry {i}"
+            why = f"missing field {exc}" if isinstance(exc, KeyError) else str(exc)
+            out.append(Record(file=name, dataset=_dataset(str(e.get("dataset", "")))
+                              if isinstance(e, dict) else "unknown", label="unknown",
+                              fs=math.nan, rpm=math.nan, bearing=None, documented=False,
+                              caveat="", grade=None, size_mm=None, variable="",
+                              problem=f"manifest entry: {why}"))
     return out
 
 
 def recording(rec: Record, root: Path = ROOT) -> Recording:
-    """The record's analysed channel with the manifest's sample rate, bearing and speed."""
+    """The record's analysed channel with the manifest's sample rate, bearing and speed.
+
+    Raises ValueError for an entry with a ``problem``, and the importers' errors
+    (:class:`cmtool.RecordingError`) for a file that is missing or contradicts it.
+    """
+    if rec.problem:
+        raise ValueError(rec.problem)
     path = root / rec.file
     condition = OperatingCondition.from_rpm(rec.rpm)
     if rec.variable == "bearing.gs":
         r = read_mfpt_mat(path)
+        if not math.isclose(r.fs, rec.fs, rel_tol=1e-6):
+            raise ValueError(f"the file's sample rate ({r.fs:g} Hz) contradicts the "
+                             f"manifest's ({rec.fs:g} Hz)")
         return Recording(data=r.data, fs=r.fs, channels=r.channels, bearing=rec.bearing,
                          condition=condition)
     # The data sets state g (CWRU) or nothing; the diagnosis is scale-free either way.
