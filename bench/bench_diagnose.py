@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import baseline
 
-from cmtool import Channel, OperatingCondition, Recording, get_bearing
+from cmtool import Channel, OperatingCondition, Recording, RecordingError, get_bearing
 from cmtool.diagnose import DiagnosisConfig, diagnose
 from cmtool.synth import MeasurementChain, impulse_signal
 
@@ -178,12 +178,20 @@ def bench_provenance(generators, per_cell: int, max_length: float) -> None:
 
 def _real_case(args) -> tables.Outcome:
     rec, preprocess = args
-    r = real_data.recording(rec)
-    res, dt = tables.timed(diagnose, r, config=DiagnosisConfig(preprocess=preprocess))
+    key = {"dataset": rec.dataset, "file": rec.file, "grade": rec.grade,
+           "documented": rec.documented, "caveat": rec.caveat, "position": rec.position}
+    try:
+        r = real_data.recording(rec)
+    except (RecordingError, OSError, ValueError) as exc:  # one bad entry spoils no other
+        return tables.Outcome(key={**key, "problem": f"not read: {exc}"}, truth=rec.label,
+                              cmtool="unread", baseline="unread")
+    try:
+        res, dt = tables.timed(diagnose, r, config=DiagnosisConfig(preprocess=preprocess))
+    except Exception as exc:  # a defect of cmtool's: reported with the record, the rest run on
+        return tables.Outcome(key={**key, "problem": f"diagnose() raised {exc!r}"},
+                              truth=rec.label, cmtool="error", baseline="unread")
     return tables.Outcome(
-        key={"dataset": rec.dataset, "file": rec.file, "grade": rec.grade,
-             "documented": rec.documented, "caveat": rec.caveat},
-        truth=rec.label, cmtool=str(res.fault), baseline=baseline.textbook_diagnose(r),
+        key=key, truth=rec.label, cmtool=str(res.fault), baseline=baseline.textbook_diagnose(r),
         width_true_mm=rec.size_mm, width_mm=res.severity.defect_width_mm,
         width_sigma_mm=res.severity.width_uncertainty_mm, seconds=dt)
 
@@ -195,22 +203,30 @@ def real_outcomes(preprocess: str = "none"):
 def bench_real() -> None:
     if not real_data.available():
         print(f"real data: {real_data.ROOT} not found (set CMTOOL_REAL_DATA)")
+        # a folder the user named must be there; the default one may be absent
+        Targets.missed |= real_data.EXPLICIT
         return
     outs = real_outcomes()
     print(f"\n## Real recordings ({len(outs)} of {real_data.ROOT.name}/MANIFEST.json)\n")
+    unread = [o for o in outs if "problem" in o.key]
+    for o in unread:
+        print(f"- {o.key['file']}: {o.key['problem']}")
     print(tables.grouped(outs, lambda o: (o.key["dataset"], o.truth), "data set, class"),
           end="\n\n")
     print(tables.grouped([o for o in outs if o.key["grade"]],
                          lambda o: (o.key["grade"], o.truth), "Smith & Randall grade, class"),
           end="\n\n")
-    print("| record | class | grade | cmtool | textbook | width (true) [mm] |\n"
-          "|---|---|---|---|---|---|")
+    outer = [o for o in outs if o.truth == "outer_race"]
+    print(tables.grouped(outer, lambda o: (o.key["dataset"], o.key["position"] or "not stated"),
+                         "outer race: data set, defect position"), end="\n\n")
+    print("| record | class | grade | cmtool | textbook | width (true) [mm] | note |\n"
+          "|---|---|---|---|---|---|---|")
     for o in outs:
         w = "-" if o.width_mm is None else f"{o.width_mm:.2f}"
         t = "" if o.width_true_mm is None else f" ({o.width_true_mm:.2f})"
         mark = "" if o.cmtool == o.truth else " **x**"
         print(f"| {o.key['file']} | {o.truth} | {o.key['grade'] or ''} | {o.cmtool}{mark} | "
-              f"{o.baseline} | {w}{t} |")
+              f"{o.baseline} | {w}{t} | {o.key.get('problem') or o.key['caveat']} |")
     doc = [o for o in outs if o.key["documented"]]
     races = [o for o in doc if o.truth in ("inner_race", "outer_race")]
     ok = sum(o.cmtool == o.truth for o in races)
@@ -227,6 +243,10 @@ def bench_real() -> None:
                   ok_e >= 0.5 * len(elem))
     Targets.check(f"no rolling-element record given a race fault ({as_race or 'none'})",
                   not as_race)
+    Targets.check(f"every manifest entry read and diagnosed ({len(unread)} not)", not unread)
+    if real_data.grades() is None:
+        print("  Smith & Randall grades: smith_randall_grades.json not found, not checked")
+        return
     y = [o for o in outs if (o.key["grade"] or "").startswith("Y")]
     y_miss = [o.key["file"] for o in y if o.cmtool != o.truth]
     Targets.check(f"every Y-graded record right ({len(y) - len(y_miss)}/{len(y)}; "
