@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -25,10 +26,16 @@ def rng() -> np.random.Generator:
 
 @pytest.fixture(scope="session")
 def real_data_dir() -> Path:
-    """Folder of the real CWRU/MFPT recordings; skips the test when it is absent."""
+    """Folder of the real recordings; skips the test when it is absent.
+
+    A folder named by ``CMTOOL_REAL_DATA`` must be there: a mistyped name
+    fails rather than skipping every real-data test.
+    """
     if not (REAL_DATA / "MANIFEST.json").is_file():
-        pytest.skip("real CWRU/MFPT recordings not found in ../shared/data/real beside the "
-                    "checkout (set CMTOOL_REAL_DATA to their folder)")
+        if "CMTOOL_REAL_DATA" in os.environ:
+            pytest.fail(f"CMTOOL_REAL_DATA={REAL_DATA} holds no MANIFEST.json")
+        pytest.skip("real recordings not found in ../shared/data/real beside the checkout "
+                    "(set CMTOOL_REAL_DATA to their folder)")
     return REAL_DATA
 
 
@@ -37,6 +44,34 @@ def real_manifest(real_data_dir: Path) -> dict:
     """MANIFEST.json of the real recordings, entries keyed by file name."""
     manifest = json.loads((real_data_dir / "MANIFEST.json").read_text())
     return {entry["file"]: entry for entry in manifest["files"]}
+
+
+@pytest.fixture(scope="session")
+def real_file(real_data_dir: Path, real_manifest: dict):
+    """``real_file(name)``: a named record's path; skips where this folder lacks it."""
+    def path(name: str) -> Path:
+        if name not in real_manifest or not (real_data_dir / name).is_file():
+            pytest.skip(f"{name} is not among the records of {real_data_dir}")
+        return real_data_dir / name
+    return path
+
+
+# The 57 records of ../shared/data/real that the real-data counts are pinned on: the first
+# 16 hex digits of the SHA-256 of their sorted file names, one per line.
+PINNED_MANIFEST = "501c892d94668412"
+
+
+@pytest.fixture(scope="session")
+def pinned_manifest(real_manifest: dict) -> None:
+    """Skips a test of counts pinned on the shared manifest where the folder holds another set.
+
+    The checks that hold for any set of records (every entry read and given a
+    verdict, no fault claimed on a healthy record) do not use this fixture.
+    """
+    names = "\n".join(sorted(real_manifest)).encode()
+    if hashlib.sha256(names).hexdigest()[:16] != PINNED_MANIFEST:
+        pytest.skip(f"counts pinned on the 57 shared records; this manifest lists "
+                    f"{len(real_manifest)} records, a different set")
 
 
 @pytest.fixture(scope="session")

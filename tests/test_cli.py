@@ -108,9 +108,9 @@ def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     assert code == 0 and len(out.splitlines()) == 1 and "pump\\n2" in out
 
 
-def test_convert_and_inspect_cwru(capsys, tmp_path, real_data_dir):
+def test_convert_and_inspect_cwru(capsys, tmp_path, real_file):
     out = tmp_path / "105.h5"
-    code, text, _ = run(capsys, "convert", str(real_data_dir / "cwru_12k_de_105.mat"),
+    code, text, _ = run(capsys, "convert", str(real_file("cwru_12k_de_105.mat")),
                         "--fs", "12000", "-o", str(out))
     assert code == 0 and out.exists()
     code, text, _ = run(capsys, "inspect", str(out), "--json")
@@ -119,15 +119,15 @@ def test_convert_and_inspect_cwru(capsys, tmp_path, real_data_dir):
     assert info["inner_race_rpm"] == pytest.approx(1797)
     assert info["fault_frequencies_hz"]["bpfi"] == pytest.approx(5.4152 * 1797 / 60, rel=2e-4)
     before = out.read_bytes()
-    code, _, err = run(capsys, "convert", str(real_data_dir / "cwru_12k_de_106.mat"),
+    code, _, err = run(capsys, "convert", str(real_file("cwru_12k_de_106.mat")),
                        "--fs", "12000", "-o", str(out))
     assert_one_line_error(code, err, "exists")
     assert out.read_bytes() == before
 
 
-def test_convert_mfpt(capsys, tmp_path, real_data_dir):
+def test_convert_mfpt(capsys, tmp_path, real_file):
     out = tmp_path / "m.h5"
-    code, _, _ = run(capsys, "convert", str(real_data_dir / "mfpt_OuterRaceFault_vload_2.mat"),
+    code, _, _ = run(capsys, "convert", str(real_file("mfpt_OuterRaceFault_vload_2.mat")),
                      "-o", str(out))
     assert code == 0
     code, text, _ = run(capsys, "inspect", str(out))

@@ -62,6 +62,7 @@ def test_sample_recordings(sample_dir, name):
 
 
 @pytest.mark.parametrize("name", REAL)
-def test_real_recordings(real_data_dir, name):
+def test_real_recordings(real_data_dir, real_file, name):
+    real_file(name)
     rec = next(r for r in real_data.records(real_data_dir) if r.file == name)
     _check(name, diagnose(real_data.recording(rec, real_data_dir)).to_dict())

@@ -4,7 +4,9 @@ The figures pinned here are the ones the diagnosis scored when they were last
 measured (``python bench/bench_diagnose.py --real`` prints the same tables
 with the textbook baseline beside them). A change that loses a right answer
 fails; a change that gains one must raise the pin. Nothing here names a file
-to excuse: the pins are counts per data set and class.
+to excuse: the pins are counts per data set and class, for the 57 shared
+records. On a folder that holds another set of records the pinned counts
+skip, saying so, and the checks that hold for any set still run.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from cmtool import RecordingError
 from cmtool.diagnose import Verdict, diagnose
 
 import real_data
@@ -35,23 +38,34 @@ def outcomes(real_data_dir):
     records = real_data.records(real_data_dir)
 
     def run(rec):
-        return rec, diagnose(real_data.recording(rec, real_data_dir))
+        try:  # one unreadable entry spoils no other record's check
+            return rec, diagnose(real_data.recording(rec, real_data_dir))
+        except (RecordingError, OSError, ValueError) as exc:
+            return rec, f"not read: {exc}"
 
     with ThreadPoolExecutor(2) as pool:  # diagnose() is thread-safe
-        return list(pool.map(run, records))
+        return [(rec, res) for rec, res in pool.map(run, records)]
 
 
-def test_every_manifest_entry_gets_a_verdict(outcomes, real_manifest):
+@pytest.fixture(scope="module")
+def diagnosed(outcomes):
+    """The outcomes of the records that were read."""
+    return [(rec, res) for rec, res in outcomes if not isinstance(res, str)]
+
+
+def test_every_manifest_entry_is_read_and_gets_a_verdict(outcomes, real_manifest):
     assert len(outcomes) == len(real_manifest)
+    unread = {rec.file: res for rec, res in outcomes if isinstance(res, str)}
+    assert not unread
     for rec, res in outcomes:
         assert res.fault in set(Verdict), rec.file
         assert res.notes or res.is_faulty, rec.file  # a verdict without a fault says why
 
 
-def test_right_answers_per_source_and_class_hold(outcomes):
+def test_right_answers_per_source_and_class_hold(diagnosed, pinned_manifest):
     right = collections.Counter()
     held = collections.Counter()
-    for rec, res in outcomes:
+    for rec, res in diagnosed:
         held[(rec.dataset, rec.label)] += 1
         right[(rec.dataset, rec.label)] += str(res.fault) == rec.label
     assert set(held) == set(PINNED_RIGHT)
@@ -59,34 +73,34 @@ def test_right_answers_per_source_and_class_hold(outcomes):
     assert not lost, f"fewer right than pinned (now, pinned): {lost}"
 
 
-def test_no_fault_claimed_on_a_healthy_record_of_documented_geometry(outcomes):
-    alarms = [(rec.file, str(res.fault)) for rec, res in outcomes
+def test_no_fault_claimed_on_a_healthy_record_of_documented_geometry(diagnosed):
+    alarms = [(rec.file, str(res.fault)) for rec, res in diagnosed
               if rec.label == "healthy" and rec.documented and res.is_faulty]
     assert not alarms
 
 
-def test_false_alarms_on_assumed_geometry_do_not_grow(outcomes):
-    alarms = [rec.file for rec, res in outcomes
+def test_false_alarms_on_assumed_geometry_do_not_grow(diagnosed, pinned_manifest):
+    alarms = [rec.file for rec, res in diagnosed
               if rec.label == "healthy" and not rec.documented and res.is_faulty]
     assert len(alarms) <= PINNED_UNDOCUMENTED_FALSE_ALARMS, alarms
 
 
-def test_rolling_element_records_given_a_race_fault_do_not_grow(outcomes):
-    wrong = [rec.file for rec, res in outcomes if rec.label == "rolling_element"
+def test_rolling_element_records_given_a_race_fault_do_not_grow(diagnosed, pinned_manifest):
+    wrong = [rec.file for rec, res in diagnosed if rec.label == "rolling_element"
              and res.fault in (Verdict.INNER_RACE, Verdict.OUTER_RACE)]
     assert len(wrong) <= PINNED_ELEMENT_AS_RACE, wrong
 
 
-def test_smith_randall_diagnosable_records(outcomes):
-    graded = [(rec, res) for rec, res in outcomes if rec.grade and rec.grade.startswith("Y")]
+def test_smith_randall_diagnosable_records(diagnosed, pinned_manifest):
+    graded = [(rec, res) for rec, res in diagnosed if rec.grade and rec.grade.startswith("Y")]
     right = sum(str(res.fault) == rec.label for rec, res in graded)
     assert len(graded) == 21
     assert right >= PINNED_Y_GRADED_RIGHT
 
 
 def test_race_faults_of_documented_geometry_get_no_millimetres_below_the_resolvable_limit(
-        outcomes):
-    for rec, res in outcomes:
+        diagnosed):
+    for rec, res in diagnosed:
         sev = res.severity
         if sev.defect_width_mm is not None:
             assert sev.resolvable_mm is not None

@@ -13,9 +13,9 @@ MFPT = ["mfpt_InnerRaceFault_vload_2.mat", "mfpt_OuterRaceFault_vload_2.mat"]
 
 
 @pytest.mark.parametrize("name", CWRU)
-def test_every_cwru_record(name, real_data_dir, real_manifest):
+def test_every_cwru_record(name, real_file, real_manifest):
+    path = real_file(name)
     entry = real_manifest[name]
-    path = real_data_dir / name
     assert detect_format(path) == "cwru-mat"
     rec = read_cwru_mat(path, fs=entry["sampling_rate_hz"])
     expected_channels = [c["variable"].split("_")[1] for c in entry["channels"]]
@@ -30,24 +30,25 @@ def test_every_cwru_record(name, real_data_dir, real_manifest):
     np.testing.assert_allclose(rec.channel("DE").std(), de["rms"], rtol=1e-5)
 
 
-def test_cwru_channel_selection_and_rpm_override(real_data_dir):
-    rec = read_cwru_mat(real_data_dir / "cwru_12k_de_105.mat", fs=12000, channels=["FE"],
+def test_cwru_channel_selection_and_rpm_override(real_file):
+    rec = read_cwru_mat(real_file("cwru_12k_de_105.mat"), fs=12000, channels=["FE"],
                         rpm=1800)
     assert rec.channel_names == ("FE",)
     assert rec.condition.inner_race_rpm == pytest.approx(1800)
     with pytest.raises(RecordingError, match="no BA channel"):
-        read_cwru_mat(real_data_dir / "cwru_normal_097.mat", fs=48000, channels=["BA"])
+        read_cwru_mat(real_file("cwru_normal_097.mat"), fs=48000, channels=["BA"])
 
 
-def test_cwru_baseline_at_wrong_rate_is_logged(real_data_dir, caplog):
-    read_cwru_mat(real_data_dir / "cwru_normal_097.mat", fs=12000)
+def test_cwru_baseline_at_wrong_rate_is_logged(real_file, caplog):
+    read_cwru_mat(real_file("cwru_normal_097.mat"), fs=12000)
     assert "48 kHz" in caplog.text
 
 
 @pytest.mark.parametrize("name", MFPT)
-def test_mfpt(name, real_data_dir, real_manifest):
+def test_mfpt(name, real_file, real_manifest):
+    path = real_file(name)
     entry = real_manifest[name]
-    rec = read_recording(real_data_dir / name)
+    rec = read_recording(path)
     assert rec.fs == entry["sampling_rate_hz"]
     assert rec.n_samples == entry["verification"]["sample_count"]
     assert rec.condition.inner_race_rpm == pytest.approx(entry["shaft_speed_rpm"])

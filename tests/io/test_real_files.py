@@ -41,10 +41,14 @@ def _options(entry):
 FORMAT = {"cwru": "cwru-mat", "mfpt": "mfpt-mat", "hitsm": "mat", "uestc": "mat"}
 
 
-def test_the_manifest_lists_57_records_from_four_sources(real_manifest):
+def test_the_manifest_lists_57_records_from_four_sources(real_manifest, pinned_manifest):
     sources = {name.split("_")[0] for name in real_manifest}
     assert len(real_manifest) == 57
     assert sources == set(FORMAT)
+
+
+def test_every_record_comes_from_a_known_source(real_manifest):
+    assert {name.split("_")[0] for name in real_manifest} <= set(FORMAT)
 
 
 @pytest.mark.parametrize("name", _manifest_files())
@@ -67,9 +71,9 @@ def test_every_manifest_record_is_read(name, real_data_dir, real_manifest):
     ("hitsm_spectraquest_IR2_600.mat", ["--fs", "51200", "--variable", "z10_1"]),
     ("uestc_I_800_1.mat", ["--variable", "Data"]),
 ])
-def test_convert_reads_a_named_variable(name, extra, real_data_dir, tmp_path, capsys):
+def test_convert_reads_a_named_variable(name, extra, real_file, tmp_path, capsys):
     out = tmp_path / "r.h5"
-    code = main(["convert", str(real_data_dir / name), "-o", str(out), "--bearing", "skf-6205",
+    code = main(["convert", str(real_file(name)), "-o", str(out), "--bearing", "skf-6205",
                  "--inner-rpm", "600", *extra])
     captured = capsys.readouterr()
     assert code == 0, captured.err
