@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import baseline
 
-from cmtool import Channel, OperatingCondition, Recording, RecordingError, get_bearing
+from cmtool import Channel, OperatingCondition, Recording, get_bearing
 from cmtool.diagnose import DiagnosisConfig, diagnose
 from cmtool.synth import MeasurementChain, impulse_signal
 
@@ -182,16 +182,17 @@ def _real_case(args) -> tables.Outcome:
            "documented": rec.documented, "caveat": rec.caveat, "position": rec.position}
     try:
         r = real_data.recording(rec)
-    except (RecordingError, OSError, ValueError) as exc:  # one bad entry spoils no other
+    except (OSError, ValueError) as exc:  # RecordingError too: one bad entry spoils no other
         return tables.Outcome(key={**key, "problem": f"not read: {exc}"}, truth=rec.label,
                               cmtool="unread", baseline="unread")
     try:
         res, dt = tables.timed(diagnose, r, config=DiagnosisConfig(preprocess=preprocess))
-    except Exception as exc:  # a defect of cmtool's: reported with the record, the rest run on
-        return tables.Outcome(key={**key, "problem": f"diagnose() raised {exc!r}"},
-                              truth=rec.label, cmtool="error", baseline="unread")
+        textbook = baseline.textbook_diagnose(r)
+    except Exception as exc:  # a defect: reported with the record, the others run on
+        return tables.Outcome(key={**key, "problem": f"raised {exc!r}"},
+                              truth=rec.label, cmtool="error", baseline="error")
     return tables.Outcome(
-        key=key, truth=rec.label, cmtool=str(res.fault), baseline=baseline.textbook_diagnose(r),
+        key=key, truth=rec.label, cmtool=str(res.fault), baseline=textbook,
         width_true_mm=rec.size_mm, width_mm=res.severity.defect_width_mm,
         width_sigma_mm=res.severity.width_uncertainty_mm, seconds=dt)
 
@@ -202,9 +203,10 @@ def real_outcomes(preprocess: str = "none"):
 
 def bench_real() -> None:
     if not real_data.available():
-        print(f"real data: {real_data.ROOT} not found (set CMTOOL_REAL_DATA)")
-        # a folder the user named must be there; the default one may be absent
-        Targets.missed |= real_data.EXPLICIT
+        if real_data.EXPLICIT:  # a folder the user named must be there
+            Targets.check(f"CMTOOL_REAL_DATA={real_data.ROOT} holds MANIFEST.json", False)
+        else:
+            print(f"real data: {real_data.ROOT} not found (set CMTOOL_REAL_DATA)")
         return
     outs = real_outcomes()
     print(f"\n## Real recordings ({len(outs)} of {real_data.ROOT.name}/MANIFEST.json)\n")

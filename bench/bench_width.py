@@ -133,17 +133,21 @@ def bench_real() -> None:
     import real_data
 
     if not real_data.available():
+        if real_data.EXPLICIT:  # a folder the user named must be there
+            raise SystemExit(f"CMTOOL_REAL_DATA={real_data.ROOT} holds no MANIFEST.json")
         print(f"real: {real_data.ROOT} not found; skipped")
-        if real_data.EXPLICIT:
-            raise SystemExit("CMTOOL_REAL_DATA names a folder without MANIFEST.json")
         return
     print("real recordings with a documented defect size (no constant was chosen on them):")
     print(f"  {'file':34s} {'label':16s} {'verdict':16s} {'true':>6s} {'width':>13s} "
           f"{'limit':>6s}  note")
     for r in real_data.records():
-        if r.problem or r.label == "healthy" or r.size_mm is None:
+        if r.label == "healthy" or (r.size_mm is None and not r.problem):
             continue
-        res = diagnose(real_data.recording(r))
+        try:
+            res = diagnose(real_data.recording(r))
+        except (OSError, ValueError) as exc:  # RecordingError too: the others run on
+            print(f"  {r.file[:34]:34s} not read: {exc}")
+            continue
         s = res.severity
         width = (f"{s.defect_width_mm:.2f}+-{s.width_uncertainty_mm:.2f}"
                  if s.defect_width_mm is not None else "-")

@@ -26,18 +26,18 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from cmtool import OperatingCondition, Recording
+from cmtool import OperatingCondition, Recording, RecordingError
 from cmtool.bearing import BearingGeometry
 from cmtool.io import read_mat, read_mfpt_mat
 
 REPO = Path(__file__).resolve().parents[1]
 EXPLICIT = "CMTOOL_REAL_DATA" in os.environ  # a folder named by the user must be there
 ROOT = Path(os.environ.get("CMTOOL_REAL_DATA", REPO.parent / "shared" / "data" / "real"))
-# the manifest's spellings of a class, and others a manifest writer may use
-LABELS = {"inner": "inner_race", "inner race": "inner_race", "inner_race": "inner_race",
-          "ir": "inner_race", "outer": "outer_race", "outer race": "outer_race",
-          "outer_race": "outer_race", "or": "outer_race", "ball": "rolling_element",
-          "rolling element": "rolling_element", "rolling_element": "rolling_element",
+# the manifest's spellings of a class and others a manifest writer may use (lower case,
+# words joined by "_")
+LABELS = {"inner": "inner_race", "inner_race": "inner_race", "ir": "inner_race",
+          "outer": "outer_race", "outer_race": "outer_race", "or": "outer_race",
+          "ball": "rolling_element", "rolling_element": "rolling_element",
           "roller": "rolling_element", "healthy": "healthy", "normal": "healthy",
           "baseline": "healthy", "none": "healthy"}
 # a data set by a word of its name
@@ -75,22 +75,56 @@ def grades(root: Path = ROOT) -> dict[str, str] | None:
     return json.loads(path.read_text())["grades_12k_drive_end"] if path.is_file() else None
 
 
-def _mm(b: dict, name: str) -> float:
-    if b.get(f"{name}_mm") is not None:
-        return float(b[f"{name}_mm"])
-    if b.get(f"{name}_in") is not None:
-        return 25.4 * float(b[f"{name}_in"])
-    raise ValueError(f"bearing has neither {name}_mm nor {name}_in")
+def _number_of(d: dict, key: str) -> float:
+    value = d.get(key)
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ValueError(f"{key} is {value!r}, not a number")
+    try:
+        return float(value)
+    except ValueError:
+        raise ValueError(f"{key} is {value!r}, not a number") from None
+
+
+def _mm(d: dict, name: str) -> float | None:
+    """``name`` in mm, from ``name_mm`` or ``name_in``; None when neither is given."""
+    if d.get(f"{name}_mm") is not None:
+        return _number_of(d, f"{name}_mm")
+    if d.get(f"{name}_in") is not None:
+        return 25.4 * _number_of(d, f"{name}_in")
+    return None
 
 
 def _geometry(entry: dict) -> BearingGeometry:
     b = entry["bearing"]
+    if not isinstance(b, dict):
+        raise ValueError(f"bearing is {b!r}, not a table of dimensions")
+    size = {}
+    for name in ("element_diameter", "pitch_diameter"):
+        size[name] = _mm(b, name)
+        if size[name] is None:
+            raise ValueError(f"bearing has neither {name}_mm nor {name}_in")
+    angle = _number_of(b, "contact_angle_deg") if b.get("contact_angle_deg") is not None else 0
     return BearingGeometry(designation=str(b.get("model", entry["file"]))[:60],
-                           n_elements=int(b["rolling_elements"]),
-                           element_diameter=_mm(b, "element_diameter") * 1e-3,
-                           pitch_diameter=_mm(b, "pitch_diameter") * 1e-3,
-                           contact_angle=math.radians(float(b.get("contact_angle_deg") or 0.0)),
-                           element_type="ball")
+                           n_elements=int(_number_of(b, "rolling_elements")),
+                           element_diameter=size["element_diameter"] * 1e-3,
+                           pitch_diameter=size["pitch_diameter"] * 1e-3,
+                           contact_angle=math.radians(angle), element_type="ball")
+
+
+def _documented(entry: dict, dataset: str) -> bool:
+    # UESTC's geometry is assumed (issue 11); elsewhere the manifest says so where it is
+    source = str(entry["bearing"].get("geometry_source") or "")
+    return dataset != "UESTC" and "assum" not in source.lower()
+
+
+def _label(entry: dict) -> str:
+    raw = entry.get("fault_label")
+    label = LABELS.get(re.sub(r"[\s_-]+", "_", raw.strip().lower())) if isinstance(raw, str) \
+        else None
+    if label is None:
+        raise ValueError(f"fault_label {raw!r} is not a known class (inner, outer, ball, "
+                         "healthy, or another spelling of one)")
+    return label
 
 
 def _dataset(text: str) -> str:
@@ -112,14 +146,15 @@ def _number(entry: dict, name: str) -> str:
 
 def _position(entry: dict) -> str:
     text = f"{entry.get('outer_race_fault_position') or ''} {entry.get('fault_size') or ''}"
-    m = re.search(r"@\s*(\d{1,2}):(\d\d)", text)
+    m = re.search(r"(\d{1,2}):(\d\d)", text)
     return f"{int(m.group(1))}:{m.group(2)}" if m else ""
 
 
 def _size_mm(entry: dict, geo: BearingGeometry, label: str) -> float | None:
     """The defect's length along the rolling direction [mm], from the manifest."""
-    if entry.get("fault_size_mm"):
-        return float(entry["fault_size_mm"])
+    given = _mm(entry, "fault_size")
+    if given:
+        return given
     text = str(entry.get("fault_size") or "")
     if m := re.search(r"(\d+(?:\.\d+)?)\s*deg arc", text):  # an arc of the raceway
         sign = 1.0 if label == "outer_race" else -1.0
@@ -135,7 +170,8 @@ def _variable(entry: dict) -> str:
     names = [str(c["variable"]) for c in entry["channels"]]
     if not names:
         raise ValueError("no channels")
-    said = (entry.get("verification") or {}).get("analysed_channel")
+    checked = entry.get("verification")
+    said = checked.get("analysed_channel") if isinstance(checked, dict) else None
     if said in names:
         return said
     if "fan" in str(entry.get("faulted_bearing") or "").lower():
@@ -145,18 +181,16 @@ def _variable(entry: dict) -> str:
 
 def _record(entry: dict, graded: dict[str, str]) -> Record:
     name = str(entry["file"])
-    dataset = _dataset(str(entry.get("dataset", "")))
-    label = LABELS.get(str(entry.get("fault_label")).strip().lower())
-    if label is None:
-        raise ValueError(f"fault_label {entry.get('fault_label')!r} is none of "
-                         f"{sorted(set(LABELS))}")
+    dataset = _dataset(str(entry.get("dataset") or ""))
+    label = _label(entry)
     geo = _geometry(entry)
     caveat = ("0.028 in fault: the bearing may be of another make"
               if entry.get("fault_size_in") == 0.028 else "")
     return Record(
-        file=name, dataset=dataset, label=label, fs=float(entry["sampling_rate_hz"]),
-        rpm=float(entry["shaft_speed_rpm"]), bearing=geo, documented=dataset != "UESTC",
-        caveat=caveat, grade=graded.get(_number(entry, name)) if "12k_de" in name else None,
+        file=name, dataset=dataset, label=label, fs=_number_of(entry, "sampling_rate_hz"),
+        rpm=_number_of(entry, "shaft_speed_rpm"), bearing=geo,
+        documented=_documented(entry, dataset), caveat=caveat,
+        grade=graded.get(_number(entry, name)) if "12k_de" in name else None,
         size_mm=_size_mm(entry, geo, label), variable=_variable(entry),
         position=_position(entry) if label == "outer_race" else "")
 
@@ -169,10 +203,10 @@ def records(root: Path = ROOT) -> list[Record]:
     for i, e in enumerate(manifest["files"]):
         try:
             out.append(_record(e, graded))
-        except (KeyError, TypeError, ValueError, IndexError) as exc:
+        except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
             name = str(e.get("file", f"entry {i}")) if isinstance(e, dict) else f"entry {i}"
             why = f"missing field {exc}" if isinstance(exc, KeyError) else str(exc)
-            out.append(Record(file=name, dataset=_dataset(str(e.get("dataset", "")))
+            out.append(Record(file=name, dataset=_dataset(str(e.get("dataset") or ""))
                               if isinstance(e, dict) else "unknown", label="unknown",
                               fs=math.nan, rpm=math.nan, bearing=None, documented=False,
                               caveat="", grade=None, size_mm=None, variable="",
@@ -183,8 +217,9 @@ def records(root: Path = ROOT) -> list[Record]:
 def recording(rec: Record, root: Path = ROOT) -> Recording:
     """The record's analysed channel with the manifest's sample rate, bearing and speed.
 
-    Raises ValueError for an entry with a ``problem``, and the importers' errors
-    (:class:`cmtool.RecordingError`) for a file that is missing or contradicts it.
+    Raises ValueError for an entry with a ``problem``, and
+    :class:`cmtool.RecordingError` (a ValueError) for a file that is missing or
+    contradicts its entry.
     """
     if rec.problem:
         raise ValueError(rec.problem)
@@ -193,8 +228,8 @@ def recording(rec: Record, root: Path = ROOT) -> Recording:
     if rec.variable == "bearing.gs":
         r = read_mfpt_mat(path)
         if not math.isclose(r.fs, rec.fs, rel_tol=1e-6):
-            raise ValueError(f"the file's sample rate ({r.fs:g} Hz) contradicts the "
-                             f"manifest's ({rec.fs:g} Hz)")
+            raise RecordingError(f"{path.name}: the file's sample rate ({r.fs:g} Hz) "
+                                 f"contradicts the manifest's ({rec.fs:g} Hz)")
         return Recording(data=r.data, fs=r.fs, channels=r.channels, bearing=rec.bearing,
                          condition=condition)
     # The data sets state g (CWRU) or nothing; the diagnosis is scale-free either way.

@@ -4,19 +4,18 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 import pytest
 
+import real_data  # bench/: where the real recordings are (pythonpath in pyproject.toml)
+
 matplotlib.use("Agg")
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 SAMPLE_DATA = REPO_ROOT / "sample_data"
-# Real third-party recordings live beside the checkout, never inside it.
-REAL_DATA = Path(os.environ.get("CMTOOL_REAL_DATA", REPO_ROOT.parent / "shared" / "data" / "real"))
 
 
 @pytest.fixture
@@ -31,12 +30,12 @@ def real_data_dir() -> Path:
     A folder named by ``CMTOOL_REAL_DATA`` must be there: a mistyped name
     fails rather than skipping every real-data test.
     """
-    if not (REAL_DATA / "MANIFEST.json").is_file():
-        if "CMTOOL_REAL_DATA" in os.environ:
-            pytest.fail(f"CMTOOL_REAL_DATA={REAL_DATA} holds no MANIFEST.json")
+    if not real_data.available():
+        if real_data.EXPLICIT:
+            pytest.fail(f"CMTOOL_REAL_DATA={real_data.ROOT} holds no MANIFEST.json")
         pytest.skip("real recordings not found in ../shared/data/real beside the checkout "
                     "(set CMTOOL_REAL_DATA to their folder)")
-    return REAL_DATA
+    return real_data.ROOT
 
 
 @pytest.fixture(scope="session")
@@ -48,10 +47,11 @@ def real_manifest(real_data_dir: Path) -> dict:
 
 @pytest.fixture(scope="session")
 def real_file(real_data_dir: Path, real_manifest: dict):
-    """``real_file(name)``: a named record's path; skips where this folder lacks it."""
+    """``real_file(name)``: a named record's path; skips where the manifest does not list it."""
     def path(name: str) -> Path:
-        if name not in real_manifest or not (real_data_dir / name).is_file():
+        if name not in real_manifest:
             pytest.skip(f"{name} is not among the records of {real_data_dir}")
+        assert (real_data_dir / name).is_file(), f"the manifest lists {name}, the folder lacks it"
         return real_data_dir / name
     return path
 

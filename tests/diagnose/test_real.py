@@ -16,7 +16,6 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
-from cmtool import RecordingError
 from cmtool.diagnose import Verdict, diagnose
 
 import real_data
@@ -39,12 +38,13 @@ def outcomes(real_data_dir):
 
     def run(rec):
         try:  # one unreadable entry spoils no other record's check
-            return rec, diagnose(real_data.recording(rec, real_data_dir))
-        except (RecordingError, OSError, ValueError) as exc:
+            recording = real_data.recording(rec, real_data_dir)
+        except (OSError, ValueError) as exc:  # RecordingError is a ValueError
             return rec, f"not read: {exc}"
+        return rec, diagnose(recording)
 
     with ThreadPoolExecutor(2) as pool:  # diagnose() is thread-safe
-        return [(rec, res) for rec, res in pool.map(run, records)]
+        return list(pool.map(run, records))
 
 
 @pytest.fixture(scope="module")

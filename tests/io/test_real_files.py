@@ -6,8 +6,6 @@ The folder is outside the repository; without it every case skips, saying so.
 """
 
 import json
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,13 +13,13 @@ import pytest
 from cmtool.cli import main
 from cmtool.io import detect_format, read_recording
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-_REAL = Path(os.environ.get("CMTOOL_REAL_DATA", REPO_ROOT.parent / "shared" / "data" / "real"))
+import real_data
 
 
 def _manifest_files():
     try:
-        return [e["file"] for e in json.loads((_REAL / "MANIFEST.json").read_text())["files"]]
+        return [e["file"] for e in
+                json.loads((real_data.ROOT / "MANIFEST.json").read_text())["files"]]
     except (OSError, ValueError, KeyError):
         return ["(manifest absent)"]
 
@@ -41,10 +39,9 @@ def _options(entry):
 FORMAT = {"cwru": "cwru-mat", "mfpt": "mfpt-mat", "hitsm": "mat", "uestc": "mat"}
 
 
-def test_the_manifest_lists_57_records_from_four_sources(real_manifest, pinned_manifest):
-    sources = {name.split("_")[0] for name in real_manifest}
+def test_the_manifest_lists_57_records_from_all_four_sources(real_manifest, pinned_manifest):
     assert len(real_manifest) == 57
-    assert sources == set(FORMAT)
+    assert {name.split("_")[0] for name in real_manifest} == set(FORMAT)
 
 
 def test_every_record_comes_from_a_known_source(real_manifest):
