@@ -10,6 +10,7 @@ Usage (from the repository root)::
     python bench/bench_diagnose.py --memory               # a 1-hour recording, peak RSS
     python bench/bench_diagnose.py --batch                # 60 files, 2 workers against 1
     python bench/bench_diagnose.py --provenance --per-cell 1 --max-length 4   # names, metadata
+    python bench/bench_diagnose.py --robustness --dev --config speed_tolerance=0.0025
 
 Every accuracy figure is on data the diagnosis was not designed against: the
 benchmark seeds of ``bench/robustness.py`` (``--dev`` switches to the
@@ -29,6 +30,7 @@ if "--speed" in sys.argv:  # one core, set before numpy loads
         os.environ.setdefault(var, "1")
 
 import argparse
+import ast
 import json
 import math
 import subprocess
@@ -68,9 +70,9 @@ class Targets:
 # --- robustness ------------------------------------------------------------------------
 
 def _robust_case(args) -> tables.Outcome:
-    case, preprocess = args
+    case, config = args
     rec = robustness.recording(case)
-    res, dt = tables.timed(diagnose, rec, config=DiagnosisConfig(preprocess=preprocess))
+    res, dt = tables.timed(diagnose, rec, config=DiagnosisConfig(**config))
     return tables.Outcome(
         key={"generator": case.generator, "rotation": case.rotation, "length": case.length,
              "snr": tables.snr_bin(robustness.chain(case).snr_db), "seed": case.seed,
@@ -81,18 +83,20 @@ def _robust_case(args) -> tables.Outcome:
 
 
 def robustness_outcomes(generator: str, per_cell: int, *, dev: bool = False,
-                        preprocess: str = "none", max_length: float = math.inf):
+                        config: dict | None = None, max_length: float = math.inf):
+    """Every case's outcome; ``config``: DiagnosisConfig fields other than the defaults."""
     cases = [c for c in robustness.cases(generator, per_cell, dev=dev) if c.length <= max_length]
-    return tables.run_parallel(_robust_case, [(c, preprocess) for c in cases])
+    return tables.run_parallel(_robust_case, [(c, config or {}) for c in cases])
 
 
-def bench_robustness(generators, per_cell: int, dev: bool) -> None:
+def bench_robustness(generators, per_cell: int, dev: bool, config: dict) -> None:
     for gen in generators:
         t0 = time.perf_counter()
-        outs = robustness_outcomes(gen, per_cell, dev=dev)
+        outs = robustness_outcomes(gen, per_cell, dev=dev, config=config)
         seeds = "development" if dev else "benchmark"
+        changed = "".join(f", {k}={v!r}" for k, v in config.items())
         print(f"\n## Robustness, generator '{gen}' ({len(outs)} recordings, {seeds} seeds "
-              f"from {(robustness.DEV_SEEDS if dev else robustness.SEEDS)[gen]:_}, "
+              f"from {(robustness.DEV_SEEDS if dev else robustness.SEEDS)[gen]:_}{changed}, "
               f"{time.perf_counter() - t0:.0f} s)\n")
         for title, by in (("rotation", lambda o: o.key["rotation"]),
                           ("length [s]", lambda o: o.key["length"]),
@@ -259,7 +263,7 @@ def bench_real() -> None:
 
 def bench_chains(per_cell: int, max_length: float) -> None:
     sets = {f"robustness '{g}' (dev seeds, <= {max_length:g} s)":
-            (lambda p, g=g: robustness_outcomes(g, per_cell, dev=True, preprocess=p,
+            (lambda p, g=g: robustness_outcomes(g, per_cell, dev=True, config={"preprocess": p},
                                                 max_length=max_length))
             for g in ("model", "impulses")}
     if real_data.available():
@@ -434,11 +438,25 @@ def main(argv=None) -> int:
     ap.add_argument("--hours", type=float, default=1.0)
     ap.add_argument("--batch", action="store_true")
     ap.add_argument("--provenance", action="store_true")
+    ap.add_argument("--config", action="append", default=[], metavar="NAME=VALUE",
+                    help="a DiagnosisConfig field for --robustness (repeatable): how a "
+                         "constant's neighbours are measured on the development seeds (--dev)")
     a = ap.parse_args(argv)
+    config = {}
+    for item in a.config:
+        name, _, value = item.partition("=")
+        try:
+            config[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            config[name] = value  # a word, such as a chain's name
+    try:
+        DiagnosisConfig(**config)
+    except (TypeError, ValueError) as exc:
+        ap.error(f"--config: {exc}")
     if a.provenance:
         bench_provenance(a.generator or ("model", "impulses"), a.per_cell, a.max_length)
     if a.robustness:
-        bench_robustness(a.generator or ("model", "impulses"), a.per_cell, a.dev)
+        bench_robustness(a.generator or ("model", "impulses"), a.per_cell, a.dev, config)
     if a.real:
         bench_real()
     if a.chains:
