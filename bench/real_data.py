@@ -103,7 +103,7 @@ def _geometry(entry: dict) -> BearingGeometry:
         size[name] = _mm(b, name)
         if size[name] is None:
             raise ValueError(f"bearing has neither {name}_mm nor {name}_in")
-    angle = _number_of(b, "contact_angle_deg") if b.get("contact_angle_deg") is not None else 0
+    angle = 0.0 if b.get("contact_angle_deg") is None else _number_of(b, "contact_angle_deg")
     return BearingGeometry(designation=str(b.get("model", entry["file"]))[:60],
                            n_elements=int(_number_of(b, "rolling_elements")),
                            element_diameter=size["element_diameter"] * 1e-3,
@@ -119,12 +119,11 @@ def _documented(entry: dict, dataset: str) -> bool:
 
 def _label(entry: dict) -> str:
     raw = entry.get("fault_label")
-    label = LABELS.get(re.sub(r"[\s_-]+", "_", raw.strip().lower())) if isinstance(raw, str) \
-        else None
-    if label is None:
+    key = re.sub(r"[\s_-]+", "_", raw.strip().lower()) if isinstance(raw, str) else None
+    if key not in LABELS:
         raise ValueError(f"fault_label {raw!r} is not a known class (inner, outer, ball, "
                          "healthy, or another spelling of one)")
-    return label
+    return LABELS[key]
 
 
 def _dataset(text: str) -> str:
