@@ -446,8 +446,8 @@ class Recording:
         object.__setattr__(self, "fs", fs)
         object.__setattr__(self, "data", data)
         object.__setattr__(self, "channels", channels)
-        object.__setattr__(self, "truth", FrozenMapping(dict(self.truth)))
-        object.__setattr__(self, "metadata", FrozenMapping(dict(self.metadata)))
+        object.__setattr__(self, "truth", FrozenMapping(self.truth))
+        object.__setattr__(self, "metadata", FrozenMapping(self.metadata))
         object.__setattr__(self, "processing", tuple(self.processing))
 
     def _checked_speed(self, duration: float, last: float) -> OperatingCondition:

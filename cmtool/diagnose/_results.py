@@ -305,9 +305,9 @@ class DiagnosisResult:
     speed: Any = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "indicators", FrozenMapping(dict(self.indicators)))
-        object.__setattr__(self, "channels", FrozenMapping(dict(self.channels)))
-        object.__setattr__(self, "metadata", FrozenMapping(dict(self.metadata)))
+        object.__setattr__(self, "indicators", FrozenMapping(self.indicators))
+        object.__setattr__(self, "channels", FrozenMapping(self.channels))
+        object.__setattr__(self, "metadata", FrozenMapping(self.metadata))
 
     @property
     def is_faulty(self) -> bool:

@@ -36,7 +36,7 @@ class Baseline:
     wanted: int = 0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "values", FrozenMapping(dict(self.values)))
+        object.__setattr__(self, "values", FrozenMapping(self.values))
 
     @property
     def complete(self) -> bool:

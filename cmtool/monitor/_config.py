@@ -51,10 +51,6 @@ SEVERITY_LEVELS = ("none", "incipient", "moderate", "severe")
 _DEFAULT_SEVERITY_STATES = {"incipient": "warning", "moderate": "alarm", "severe": "alarm"}
 
 
-def _frozen(mapping: Mapping[str, Any]) -> Mapping[str, Any]:
-    return FrozenMapping(dict(mapping))
-
-
 @dataclass(frozen=True, slots=True, kw_only=True)
 class TrendConfig:
     """Baseline and alarm levels of :func:`~cmtool.monitor.assess_trends`.
@@ -119,7 +115,7 @@ class TrendConfig:
         for name, pair in self.rise_db.items():
             check_option("rise_db", name, RISE_QUANTITIES)
             steps[name] = self._steps(name, pair)
-        object.__setattr__(self, "rise_db", _frozen(steps))
+        object.__setattr__(self, "rise_db", FrozenMapping(steps))
         if not isinstance(self.severity_states, Mapping):
             raise invalid("severity_states", "tables of level = state", self.severity_states)
         states = dict(_DEFAULT_SEVERITY_STATES)
@@ -136,7 +132,7 @@ class TrendConfig:
                                "state for 'none' never applies; set those levels instead")
                 continue
             states[level] = state
-        object.__setattr__(self, "severity_states", _frozen(states))
+        object.__setattr__(self, "severity_states", FrozenMapping(states))
         conf = check_finite_number("min_confidence", self.min_confidence)
         if not 0.0 <= conf <= 1.0:
             raise invalid("min_confidence", "numbers in [0, 1]", self.min_confidence)

@@ -68,7 +68,7 @@ class Assessment:
     in_baseline: bool
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "rises_db", FrozenMapping(dict(self.rises_db)))
+        object.__setattr__(self, "rises_db", FrozenMapping(self.rises_db))
         object.__setattr__(self, "reasons", tuple(self.reasons))
 
 
@@ -217,9 +217,9 @@ class TrendResult:
     options: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "errors", FrozenMapping(dict(self.errors)))
-        object.__setattr__(self, "skipped", FrozenMapping(dict(self.skipped)))
-        object.__setattr__(self, "options", FrozenMapping(dict(self.options)))
+        object.__setattr__(self, "errors", FrozenMapping(self.errors))
+        object.__setattr__(self, "skipped", FrozenMapping(self.skipped))
+        object.__setattr__(self, "options", FrozenMapping(self.options))
 
     @property
     def state(self) -> State:
