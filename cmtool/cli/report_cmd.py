@@ -42,8 +42,9 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool report``."""
     check_scheduler(args)
+    from .._atomic import check_output
     from ..monitor import build_report
-    from ..monitor._output import check_output, write_bytes_atomic
+    from ..monitor._output import write_bytes_atomic
 
     out = check_output(args.out, suffixes=(".html", ".htm"), overwrite=args.overwrite,
                        what="report")

@@ -98,7 +98,7 @@ def plot_paths(plot: str, labels: list[tuple[str, str]]) -> list[Path]:
 
 
 def _checked_plot_paths(result: Any, plot: str, overwrite: bool) -> list[Path]:
-    from ..monitor._output import check_output
+    from .._atomic import check_output
 
     paths = plot_paths(plot, [(a.asset, a.measurement_point) for a in result.assets])
     for path in paths:
@@ -121,8 +121,9 @@ def _write_plots(result: Any, paths: list[Path]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool trend``."""
     check_scheduler(args)
+    from .._atomic import check_output
     from ..monitor import csv_text, summary_text
-    from ..monitor._output import check_output, write_bytes_atomic
+    from ..monitor._output import write_bytes_atomic
 
     if args.csv is not None:  # checked before any work
         check_output(args.csv, suffixes=(".csv", ".txt"), overwrite=args.overwrite, what="CSV")

@@ -8,11 +8,10 @@ from collections.abc import Iterable
 from .._atomic import HDF5_SUFFIXES
 from ..exceptions import RecordingError
 
-__all__ = ["RECORDING_SUFFIXES", "find_recordings"]
+__all__ = ["find_recordings"]
 
-RECORDING_SUFFIXES = HDF5_SUFFIXES
-"""Suffixes of the files taken from a folder (any case); hidden files are skipped. They are
-those ``cmtool convert`` may write to, so a converted file is always found."""
+# A folder gives its files with the suffixes ``cmtool convert`` may write to (HDF5_SUFFIXES,
+# any case), so a converted file is always found; hidden files are skipped.
 
 
 def _walk(folder: str) -> list[str]:
@@ -20,7 +19,7 @@ def _walk(folder: str) -> list[str]:
     for root, dirs, files in os.walk(folder):  # root starts with folder as given
         dirs[:] = sorted(d for d in dirs if not d.startswith("."))
         found.extend(os.path.join(root, f) for f in sorted(files)
-                     if not f.startswith(".") and f.lower().endswith(RECORDING_SUFFIXES))
+                     if not f.startswith(".") and f.lower().endswith(HDF5_SUFFIXES))
     return found
 
 
@@ -62,6 +61,6 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
         else:
             raise RecordingError(f"No such file or folder: {path!r}.")
     if not out:
-        raise RecordingError(f"No recordings ({', '.join(RECORDING_SUFFIXES)} files) found in "
+        raise RecordingError(f"No recordings ({', '.join(HDF5_SUFFIXES)} files) found in "
                              f"{', '.join(repr(str(p)) for p in given)}.")
     return list(out.values())

@@ -8,10 +8,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from .._atomic import check_output
 from .._atomic import write_bytes_atomic as _write_atomic
 
-__all__ = ["check_output", "write_bytes_atomic"]
+__all__ = ["write_bytes_atomic"]
 
 
 def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
