@@ -53,12 +53,8 @@ def run(args: argparse.Namespace) -> int:
         names = ["report.md"] + ([] if args.no_figures else [f for f, _ in FIGURES.values()])
         for name in names:
             check_output_path(out / name, overwrite=args.overwrite)
-    elif out.parent.exists() and not out.parent.is_dir():
-        raise InvalidParameterError(f"{str(out.parent)!r} is not a folder, so the output "
-                                    f"{str(out)!r} cannot be written.")
-    elif not out.parent.is_dir():
-        raise InvalidParameterError(f"Folder {str(out.parent)!r} of the output "
-                                    f"{str(out)!r} does not exist.")
+    else:  # a folder to be made: its parent must be a folder, as for any output
+        check_output_path(out)
     changes: dict[str, Any] = {} if args.seed is None else {"seed": args.seed}
     first = "realistic" if args.contact == "realistic" else "paper"
     make = ReproduceConfig.quick if args.quick else ReproduceConfig.full
