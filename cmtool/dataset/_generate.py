@@ -254,22 +254,22 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
         except (OSError, ValueError) as exc:
             raise InvalidParameterError(
                 f"Cannot read the dataset manifest {str(manifest_path)!r}: {exc}") from None
-        if old.get("spec_sha256") not in spec.digests:
+        if old["spec_sha256"] not in spec.digests:
             raise InvalidParameterError(
                 f"The dataset in {str(out)!r} was made from another spec (its spec_sha256 "
                 "differs); resume it with the same spec, or choose another folder."
             )
-        if old.get("cmtool_version") != _version():
+        if old["cmtool_version"] != _version():
             raise InvalidParameterError(
                 f"The dataset in {str(out)!r} was made by cmtool "
-                f"{old.get('cmtool_version')!r}, this is {_version()!r}; signals could "
+                f"{old['cmtool_version']!r}, this is {_version()!r}; signals could "
                 "differ, so resume it with that version or start a new folder."
             )
     for p in entries:  # leftovers of an interrupted run: never final names
         if p.name.endswith(PART_SUFFIX):
             with contextlib.suppress(OSError):
                 p.unlink()
-    recorded = old.get("shards", {})
+    recorded = old["shards"]
     if spec.history is not None:
         return _keep_batches(spec, out, recorded)
     keep: dict[str, dict[str, Any]] = {}
@@ -284,7 +284,7 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
                 "move it away, then resume.")
         sha = file_sha256(path)
         entry = recorded.get(name)
-        if (entry is not None and entry.get("sha256") == sha) or \
+        if (entry is not None and entry["sha256"] == sha) or \
                 (entry is None and _check_existing_shard(spec, shard, path)):
             # the counts from the spec, not the manifest: it is checked for types only
             keep[name] = _shard_entry(spec, shard, sha, path.stat().st_size)
@@ -327,11 +327,10 @@ def _keep_batches(spec: DatasetSpec, out: Path, recorded: Mapping[str, Any]
         if name not in recorded:
             continue
         samples = spec.shard_samples(index)
-        files = recorded[name].get("files", {})
+        files = recorded[name]["files"]
         # every recording of the batch, each matching its checksum; the counts from the spec
-        if set(files) == {recording_path(s) for s in samples} and all(
-                (out / rel).is_file() and file_sha256(out / rel) == f["sha256"]
-                for rel, f in files.items()):
+        if set(files) == {recording_path(s) for s in samples} and not any(
+                _check_file(out, rel, f["sha256"]) for rel, f in files.items()):
             keep[name] = {"files": dict(files), "first_id": samples[0].index,
                           "n_samples": len(samples)}
         else:

@@ -124,7 +124,8 @@ def _check_entry(name: str, raw: Any) -> None:
     entry.integer("first_id", 0, MAX_SAMPLES - 1)
     entry.integer("n_samples", 1, MAX_SAMPLES)
     if name.startswith("batch-"):
-        files = _Fields(entry.get("files", "an object", lambda v: True), entry.path("files"))
+        files = entry.table("files")
+        assert files is not None  # required
         for rel, f in files.value.items():
             if not _is_relative(rel):
                 raise ValueError(f"field {files.where} names {_short(repr(rel))}, not "
