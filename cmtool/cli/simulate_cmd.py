@@ -190,13 +190,13 @@ def run(args: argparse.Namespace) -> int:
     from ..model import simulate_stream
 
     bar = None
-    reporter: list[RunTimeReport] = []
+    reporter: RunTimeReport | None = None
 
     def progress(done: int, total: int) -> None:
         if bar is not None:
             bar.update(done - bar.n)
-        if reporter:
-            reporter[0].progress(done, total)
+        if reporter is not None:
+            reporter.progress(done, total)
 
     stream = simulate_stream(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
                              params=params, rng=args.seed, progress=progress, speed=speed)
@@ -209,9 +209,8 @@ def run(args: argparse.Namespace) -> int:
         # tqdm.write prints to stdout unless told: the lines belong with the bar, on stderr
         write = (None if bar is None else
                  lambda line: bar.write(line, file=sys.stderr))  # type: ignore[union-attr]
-        reporter.append(RunTimeReport(stream.integrator_steps, stream.passes,
-                                      stream.time_step, args.duration_s, write=write,
-                                      lines=bar is None))
+        reporter = RunTimeReport(stream.integrator_steps, stream.passes, stream.time_step,
+                                 args.duration_s, write=write, lines=bar is None)
     template = apply_identity(args, stream.template)
     try:
         path = write_stream(_Identified(stream, template), out, overwrite=args.overwrite,

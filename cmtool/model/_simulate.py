@@ -355,7 +355,7 @@ def integrate_reference(system: BearingSystem, static: StaticSolution, *, dt: fl
     """
     taps = anti_alias_taps(decim)
     delay = (taps.size - 1) // 2
-    total_steps = (n_out - 1) * decim + delay
+    total_steps = _total_steps(n_out, decim)
     q0 = _initial_state(static, system)[0:6]
     t = np.arange(total_steps + 1) * dt
     res = newmark(system.mass, system.damping, system.force, t, q0, np.zeros(6),
