@@ -7,7 +7,6 @@ import argparse
 from .._atomic import check_not_inputs
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
-from ..io import detect_format, read_csv, read_cwru_mat, read_mat, read_mfpt_mat, write_recording
 from ..recording import one_line
 from ._common import condition_from_args, finite_float, recording_output
 from ._identity import add_identity_arguments, apply_identity
@@ -51,6 +50,16 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
+    # the readers bring h5py and scipy.io: imported when the command runs, not for --help
+    from ..io import (
+        detect_format,
+        read_csv,
+        read_cwru_mat,
+        read_mat,
+        read_mfpt_mat,
+        write_recording,
+    )
+
     out = recording_output(args.output, overwrite=args.overwrite)  # before reading anything
     check_not_inputs([out], [args.input])
     fmt = args.format or ("mat" if args.variable else _DETECTED.get(detect_format(args.input)))

@@ -6,7 +6,6 @@ import argparse
 
 from .._json import strict_json
 from ..bearing import fault_frequencies
-from ..io import open_recording
 from ..recording import one_line
 from ..speed import RACES
 from .frequencies_cmd import format_frequencies
@@ -27,6 +26,8 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool inspect``."""
+    from ..io import open_recording  # h5py and scipy.io: when the command runs
+
     with open_recording(args.file) as f:
         f.check_samples()
         ff = (fault_frequencies(f.bearing, f.condition)
