@@ -13,12 +13,17 @@ Figures printed (median and best wall time of a fresh interpreter per run):
   parts (the diagnosis, numba kernels, Dask) only when they run, so ``--help`` stays light
   however many subcommands there are.
 
+Each command runs once unmeasured first, with bytecode caching on (``PYTHONDONTWRITEBYTECODE``
+removed from the children's environment): an installed cmtool starts from compiled modules,
+and compiling every module at each start would be timed otherwise.
+
 Exit code 1 when a target is missed. The load average is printed before and after: on a
 shared machine a high load slows every figure alike; the same-process baseline shows it.
 """
 
 from __future__ import annotations
 
+import os
 import statistics
 import subprocess
 import sys
@@ -30,13 +35,17 @@ TARGET_S = 0.5
 RUNS = 9
 
 
+_ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def _time(argv: list[str]) -> tuple[float, float]:
     times = []
-    for _ in range(RUNS):
+    for run in range(RUNS + 1):  # the first writes the bytecode, untimed
         start = time.perf_counter()
-        subprocess.run(argv, cwd=REPO, check=True, stdout=subprocess.DEVNULL,
+        subprocess.run(argv, cwd=REPO, env=_ENV, check=True, stdout=subprocess.DEVNULL,
                        stderr=subprocess.DEVNULL)
-        times.append(time.perf_counter() - start)
+        if run:
+            times.append(time.perf_counter() - start)
     return statistics.median(times), min(times)
 
 
