@@ -137,6 +137,10 @@ def bench_real() -> None:
             raise SystemExit(f"CMTOOL_REAL_DATA={real_data.ROOT} holds no MANIFEST.json")
         print(f"real: {real_data.ROOT} not found; skipped")
         return
+    try:
+        real_data.manifest_entries()
+    except real_data.ManifestError as exc:
+        raise SystemExit(str(exc)) from None
     print("real recordings with a documented defect size (no constant was chosen on them):")
     print(f"  {'file':34s} {'label':16s} {'verdict':16s} {'true':>6s} {'width':>13s} "
           f"{'limit':>6s}  note")

@@ -69,6 +69,23 @@ def available(root: Path = ROOT) -> bool:
     return (root / "MANIFEST.json").is_file()
 
 
+class ManifestError(ValueError):
+    """The manifest as a whole cannot be read (not JSON, or no list of files)."""
+
+
+def manifest_entries(root: Path = ROOT) -> list:
+    """The manifest's ``files`` list; :class:`ManifestError` says what is wrong with it."""
+    path = root / "MANIFEST.json"
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ManifestError(f"{path}: not a readable JSON manifest ({exc})") from None
+    files = manifest.get("files") if isinstance(manifest, dict) else None
+    if not isinstance(files, list):
+        raise ManifestError(f"{path}: holds no list of files (a 'files' array)")
+    return files
+
+
 def grades(root: Path = ROOT) -> dict[str, str] | None:
     """Smith & Randall's grade per 12 kHz drive-end record number; None without the file."""
     path = root / "smith_randall_grades.json"
@@ -195,11 +212,13 @@ def _record(entry: dict, graded: dict[str, str]) -> Record:
 
 
 def records(root: Path = ROOT) -> list[Record]:
-    """Every record of the manifest, in its order; an unreadable entry says why."""
-    manifest = json.loads((root / "MANIFEST.json").read_text())
+    """Every record of the manifest, in its order; an unreadable entry says why.
+
+    Raises :class:`ManifestError` when the manifest itself cannot be read.
+    """
     graded = grades(root) or {}
     out = []
-    for i, e in enumerate(manifest["files"]):
+    for i, e in enumerate(manifest_entries(root)):
         try:
             out.append(_record(e, graded))
         except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import json
 from pathlib import Path
 
 import matplotlib
@@ -35,14 +34,18 @@ def real_data_dir() -> Path:
             pytest.fail(f"CMTOOL_REAL_DATA={real_data.ROOT} holds no MANIFEST.json")
         pytest.skip("real recordings not found in ../shared/data/real beside the checkout "
                     "(set CMTOOL_REAL_DATA to their folder)")
+    try:
+        real_data.manifest_entries()
+    except real_data.ManifestError as exc:  # the whole set is unreadable: every test says so
+        pytest.fail(str(exc))
     return real_data.ROOT
 
 
 @pytest.fixture(scope="session")
 def real_manifest(real_data_dir: Path) -> dict:
     """MANIFEST.json of the real recordings, entries keyed by file name."""
-    manifest = json.loads((real_data_dir / "MANIFEST.json").read_text())
-    return {entry["file"]: entry for entry in manifest["files"]}
+    return {entry["file"]: entry for entry in real_data.manifest_entries(real_data_dir)
+            if isinstance(entry, dict) and "file" in entry}
 
 
 @pytest.fixture(scope="session")

@@ -124,3 +124,14 @@ def test_an_mfpt_rate_the_file_contradicts_is_refused(tmp_path):
     assert real_data.recording(good, tmp_path).fs == 48828
     with pytest.raises(RecordingError, match="contradicts the manifest's"):
         real_data.recording(bad, tmp_path)
+
+
+@pytest.mark.parametrize(("text", "why"), [
+    ("{not json", "not a readable JSON manifest"),
+    (json.dumps({"records": []}), "holds no list of files"),
+    (json.dumps([{"file": "a.mat"}]), "holds no list of files"),
+])
+def test_an_unreadable_manifest_is_one_clear_error(tmp_path, text, why):
+    (tmp_path / "MANIFEST.json").write_text(text)
+    with pytest.raises(real_data.ManifestError, match=why):
+        real_data.records(tmp_path)
