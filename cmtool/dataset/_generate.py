@@ -180,6 +180,9 @@ def _manifest(spec: DatasetSpec, shards: Mapping[str, Mapping[str, Any]], *,
         "shards": {k: dict(shards[k]) for k in sorted(shards)},
         "complete": complete,
     }
+    if spec.history is not None:  # from the first write: an interrupted run is read by batch
+        out["history"] = {"assets": [a.name for a in spec.history.assets],
+                          "count": spec.history.count}
     if extra:
         out.update(extra)
     return out
@@ -534,9 +537,7 @@ def _write_tables(spec: DatasetSpec, out: Path) -> dict[str, Any]:
                  "file": recording_path(s)} for s in spec.samples)
         data = labels_csv(rows, (*LABEL_COLUMNS, *HISTORY_COLUMNS))
         write_bytes_atomic(out / LABELS, data, overwrite=True)
-        return {"labels": {"file": LABELS, "sha256": _sha(data)},
-                "history": {"assets": [a.name for a in spec.history.assets],
-                            "count": spec.history.count}}
+        return {"labels": {"file": LABELS, "sha256": _sha(data)}}
     data = labels_csv(label_row(s) for s in spec.samples)
     write_bytes_atomic(out / LABELS, data, overwrite=True)
     extra: dict[str, Any] = {"labels": {"file": LABELS, "sha256": _sha(data)}}

@@ -215,3 +215,27 @@ def test_resume_keeps_only_the_spec_batches_whole_with_the_spec_counts(history, 
     assert result.computed_shards == ("batch-00001",)
     assert result.manifest["shards"] == reference["shards"]
     assert verify_dataset(out) == ()
+
+
+def test_an_interrupted_history_run_is_verified_by_batch(history, tmp_path):
+    # the manifest got its history entry only when the run completed: verify read an
+    # interrupted run's batches as shards and named shard files that no history run has
+    out = tmp_path / "out"
+    calls = []
+
+    def stop_after_the_first_batch(done, total):
+        calls.append(done)
+        if done:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        generate_dataset(history, out, jobs=1, progress=stop_after_the_first_batch)
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert not manifest["complete"] and list(manifest["shards"]) == ["batch-00000"]
+    assert manifest["history"] == {"assets": ["m1", "m2"], "count": 5}
+    assert verify_dataset(out) == ("the run is not complete (resume it)",
+                                   "batch-00001 is not recorded in the manifest",
+                                   "batch-00002 is not recorded in the manifest",
+                                   "batch-00003 is not recorded in the manifest")
+    generate_dataset(history, out, jobs=1, resume=True)
+    assert verify_dataset(out) == ()
