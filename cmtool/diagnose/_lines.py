@@ -25,7 +25,8 @@ from typing import NamedTuple
 
 from ..bearing import FaultFrequencies
 
-__all__ = ["FAULTS", "MAINS_HZ", "Comb", "FaultLines", "fault_lines", "healthy_lines"]
+__all__ = ["FAULTS", "MAINS_HZ", "Comb", "FaultLines", "fault_lines", "healthy_lines",
+           "speed_error_reach"]
 
 MAINS_HZ = (50.0, 60.0)
 _MAINS_TOLERANCE = 0.001  # grids hold their frequency to about 0.1 %
@@ -124,3 +125,27 @@ def healthy_lines(ff: FaultFrequencies, speed_tolerance: float, tolerance: float
     if ff.load_zone > 0 and abs(ff.load_zone - ff.bpfo) > tolerance * ff.bpfo:
         combs.append(Comb(ff.load_zone, _CAGE_TOLERANCE, True, "load_zone"))
     return tuple(combs)
+
+
+def speed_error_reach(ff: FaultFrequencies, speed_tolerance: float) -> float:
+    """Relative shift of every race-fault line that the speeds' uncertainty allows.
+
+    BPFO, BPFI and 2 x BSF are proportional to the races' relative speed
+    ``|f_i - f_o|``; with each stated speed off by up to ``speed_tolerance``
+    of itself, they move by up to
+    ``speed_tolerance (|f_i| + |f_o|) / |f_i - f_o|``: the tolerance itself
+    for a stationary outer race or counter-rotation, more where co-rotating
+    races turn at close speeds (inf where they turn together).
+
+    Examples
+    --------
+    >>> from cmtool import OperatingCondition, fault_frequencies, get_bearing
+    >>> ff = fault_frequencies(get_bearing("nu1004"),
+    ...                        OperatingCondition.from_rpm(1000.0, 625.0))
+    >>> round(speed_error_reach(ff, 0.005), 4)
+    0.0217
+    """
+    relative = abs(ff.inner_race_hz - ff.outer_race_hz)
+    if relative == 0:
+        return float("inf")
+    return speed_tolerance * (abs(ff.inner_race_hz) + abs(ff.outer_race_hz)) / relative

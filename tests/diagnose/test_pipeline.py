@@ -10,7 +10,7 @@ import re
 import numpy as np
 import pytest
 
-from cmtool import Channel, OperatingCondition, Recording, get_bearing
+from cmtool import Channel, OperatingCondition, Recording, SpeedProfile, get_bearing
 from cmtool.diagnose import DiagnosisConfig, Verdict, diagnose
 from cmtool.exceptions import InvalidParameterError, RecordingError
 from cmtool.io import read_recording
@@ -400,3 +400,22 @@ def test_a_configuration_saved_with_a_byte_order_mark_is_read(tmp_path):
     path = tmp_path / "cfg.toml"
     path.write_bytes("\ufefftolerance = 0.025\n".encode())
     assert DiagnosisConfig.from_toml(path) == DiagnosisConfig(tolerance=0.025)
+
+
+def test_close_co_rotation_says_how_far_a_speed_error_moves_the_lines():
+    base = recording("outer_race", "co")  # 1500 / 900 rpm: 0.5 % per race moves lines 2.0 %
+    close = OperatingCondition.from_rpm(1500.0, 1200.0, radial_load=300.0)
+
+    def caution(**kw):
+        return [n for n in diagnose(base, **kw).notes if "co-rotate at close speeds" in n]
+
+    assert caution(condition=close) == [
+        "the races co-rotate at close speeds (the slower at 80 % of the faster): an error of "
+        "0.5 % in each stated speed moves every fault line by up to 4.5 %, beyond the 2 % "
+        "searched around it, and a defect can be missed; measured speeds (speed=, on the "
+        "command line --speed-profile FILE.csv) leave less doubt"]
+    assert caution() == []  # within the search
+    assert caution(config=DiagnosisConfig(tolerance=0.05), condition=close) == []
+    measured = SpeedProfile.constant(close.inner_race_hz, close.outer_race_hz)
+    assert caution(speed=measured) == []
+    assert caution(condition=OperatingCondition.from_rpm(1500.0, -1200.0)) == []
