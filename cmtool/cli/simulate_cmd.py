@@ -8,7 +8,7 @@ import re
 import sys
 import time
 from collections.abc import Callable
-from typing import Any, TextIO
+from typing import Any
 
 from ..bearing import OperatingCondition
 from ..exceptions import InvalidParameterError
@@ -259,20 +259,16 @@ class RunTimeReport:
     time_step, duration : float
         Integrator step and simulated length [s].
     write : callable, optional
-        Writes one line (a progress bar's ``write``); default: to ``stream``.
+        Writes one line (a progress bar's ``write``); default: to ``sys.stderr``.
     lines : bool
         Print progress lines (when no progress bar shows it).
     clock : callable
         Monotonic seconds (a fake one in tests).
-    stream : file, optional
-        Where the lines go; default ``sys.stderr``.
     """
 
     def __init__(self, steps: int, passes: int, time_step: float, duration: float, *,
                  write: Callable[[str], Any] | None = None, lines: bool = True,
-                 clock: Callable[[], float] = time.monotonic,
-                 stream: TextIO | None = None) -> None:
-        self._stream = stream
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self._write = write if write is not None else self._print
         self._lines, self._clock = lines, clock
         self._start = clock()
@@ -285,9 +281,9 @@ class RunTimeReport:
                     f"of {time_step * 1e6:.3g} us{noise}; estimating the run time from the "
                     "first few seconds (Ctrl-C stops the run)")
 
-    def _print(self, line: str) -> None:
-        print(line, file=self._stream if self._stream is not None else sys.stderr,
-              flush=True)
+    @staticmethod
+    def _print(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
 
     def progress(self, done: int, total: int) -> None:
         """Take a ``progress(done, total)`` call of the simulation, in output samples."""

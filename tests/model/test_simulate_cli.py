@@ -241,7 +241,8 @@ def test_a_long_run_tells_its_run_time_and_progress():
     from cmtool.cli.simulate_cmd import RunTimeReport
 
     clock, err = _Clock(), io.StringIO()
-    report = RunTimeReport(694_801_737, 1, 5.18e-6, 3600.0, clock=clock, stream=err)
+    report = RunTimeReport(694_801_737, 1, 5.18e-6, 3600.0, clock=clock,
+                           write=lambda line: print(line, file=err))
     assert err.getvalue() == (
         "cmtool simulate: 3600 s simulated is 6.95e8 integrator steps of 5.18 us; estimating "
         "the run time from the first few seconds (Ctrl-C stops the run)\n")
