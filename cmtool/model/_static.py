@@ -134,6 +134,16 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
 _MAX_DAMPING_FACTOR = 0.5
 
 
+def _smooth_contacts(system: BearingSystem, static: StaticSolution, t: float
+                     ) -> tuple[NDArray[np.float64], BearingSystem, float, float]:
+    """Element angles at ``t``, the system without its defect, the races' relative offset."""
+    smooth = dataclasses.replace(system, defect_ints=system.defect_ints[:0],
+                                 defect_vals=system.defect_vals[:0])
+    ux = float(static.displacement[0] - static.displacement[2])
+    uy = float(static.displacement[1] - static.displacement[3])
+    return system.element_angles(t), smooth, ux, uy
+
+
 def contact_damping_bound(system: BearingSystem, static: StaticSolution, t: float = 0.0
                           ) -> float:
     """Largest Hunt-Crossley alpha [s/m] for the elements' compression rates at ``static``.
@@ -144,14 +154,9 @@ def contact_damping_bound(system: BearingSystem, static: StaticSolution, t: floa
     for an instant, are left out. The bound keeps ``alpha |d(delta)/dt|`` within
     :data:`_MAX_DAMPING_FACTOR`; infinite when no loaded element moves.
     """
-    theta = system.element_angles(t)
-    c, s = np.cos(theta), np.sin(theta)
-    smooth = dataclasses.replace(system, defect_ints=system.defect_ints[:0],
-                                 defect_vals=system.defect_vals[:0])
+    theta, smooth, ux, uy = _smooth_contacts(system, static, t)
     _, gap_rate = smooth.gaps_and_rates(t)
-    ux = static.displacement[0] - static.displacement[2]
-    uy = static.displacement[1] - static.displacement[3]
-    rate = system.cage_speed(t) * (-ux * s + uy * c) - gap_rate
+    rate = system.cage_speed(t) * (-ux * np.sin(theta) + uy * np.cos(theta)) - gap_rate
     fastest = float(np.max(np.abs(rate[static.element_loads > 0.0]), initial=0.0))
     return math.inf if fastest == 0.0 else _MAX_DAMPING_FACTOR / fastest
 
@@ -172,12 +177,8 @@ def contact_time_constant(system: BearingSystem, static: StaticSolution) -> floa
     Times a Hunt-Crossley alpha it is the contact's ``c/k`` [s]; ``delta / n`` for
     the Hertz law. A defect's edges are left out, as in :func:`contact_damping_bound`.
     """
-    theta = system.element_angles(0.0)
-    smooth = dataclasses.replace(system, defect_ints=system.defect_ints[:0],
-                                 defect_vals=system.defect_vals[:0])
+    theta, smooth, ux, uy = _smooth_contacts(system, static, 0.0)
     gap, _ = smooth.gaps_and_rates(0.0)
-    ux = static.displacement[0] - static.displacement[2]
-    uy = static.displacement[1] - static.displacement[3]
     load, slope = smooth.law(ux * np.cos(theta) + uy * np.sin(theta) - gap)
     loaded = (load > 0.0) & (slope > 0.0)
     return float(np.max(load[loaded] / slope[loaded], initial=0.0))
