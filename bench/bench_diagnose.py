@@ -213,11 +213,10 @@ def bench_real() -> None:
             print(f"real data: {real_data.ROOT} not found (set CMTOOL_REAL_DATA)")
         return
     try:
-        real_data.manifest_entries()
+        outs = real_outcomes()
     except real_data.ManifestError as exc:
         Targets.check(f"the manifest is readable ({exc})", False)
         return
-    outs = real_outcomes()
     print(f"\n## Real recordings ({len(outs)} of {real_data.ROOT.name}/MANIFEST.json)\n")
     unread = [o for o in outs if "problem" in o.key]
     for o in unread:

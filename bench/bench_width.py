@@ -138,13 +138,13 @@ def bench_real() -> None:
         print(f"real: {real_data.ROOT} not found; skipped")
         return
     try:
-        real_data.manifest_entries()
+        records = real_data.records()
     except real_data.ManifestError as exc:
         raise SystemExit(str(exc)) from None
     print("real recordings with a documented defect size (no constant was chosen on them):")
     print(f"  {'file':34s} {'label':16s} {'verdict':16s} {'true':>6s} {'width':>13s} "
           f"{'limit':>6s}  note")
-    for r in real_data.records():
+    for r in records:
         if r.label == "healthy" or (r.size_mm is None and not r.problem):
             continue
         try:
