@@ -203,7 +203,7 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     channels: dict[str, str] = {}
     domains = None
     reach = speed_error_reach(ff, cfg.speed_tolerance)
-    if profile is None and reach > cfg.tolerance:
+    if profile is None and p.problem is None and reach > cfg.tolerance:
         slow, fast = sorted((abs(condition.inner_race_hz), abs(condition.outer_race_hz)))
         notes.append(f"the races co-rotate at close speeds (the slower at {100 * slow / fast:.0f} "
                      f"% of the faster): an error of {100 * cfg.speed_tolerance:g} % in each "
