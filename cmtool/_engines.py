@@ -22,6 +22,7 @@ import multiprocessing
 import os
 import pickle
 import re
+import signal
 import socket
 import sys
 import threading
@@ -105,6 +106,12 @@ def _init_worker(parent: int, interval: float, modules: Sequence[str],
     second) out of the first job's time. ``log`` is :func:`_stderr_logging` of
     the driver, installed where the worker has no handler of its own (spawned).
     """
+    # Ctrl-C reaches every process of the terminal's group: the driver stops the pool, and a
+    # worker interrupted inside the job queue's shared lock would hold it for good (the
+    # other workers and the driver's shutdown then wait forever); SIGTERM, the driver's
+    # way of stopping a worker, ends it without the traceback of a handler it inherited
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     level, formatters = log
     logger = logging.getLogger("cmtool")
     logger.setLevel(level)
@@ -157,9 +164,31 @@ def run_local(fn: Callable[[Any], Any], jobs: Sequence[Any], n_workers: int, *,
     try:
         futures = [pool.submit(fn, job) for job in jobs]
     except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)
+        _stop(pool)
         raise
     return _LocalRun(pool, futures, ordered)
+
+
+def _stop(pool: cf.ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers now, the jobs they run with them.
+
+    For a run stopped early (an interrupt, an error), whose results no one
+    takes: waiting would let the queued jobs run on, possibly for minutes (a
+    dataset shard), and a second interrupt would leave them running after the
+    driver has gone. A file a job was writing is left as a ``.part`` file,
+    which a resume removes.
+    """
+    # no public handle on the workers before Python 3.14; shutdown() forgets them
+    workers = list((pool._processes or {}).values())
+    calls = pool._call_queue
+    pool.shutdown(wait=False, cancel_futures=True)
+    if calls is not None:  # jobs queued for workers that are ended: not flushed at exit
+        calls.cancel_join_thread()
+    for worker in workers:
+        worker.terminate()
+    for worker in workers:
+        worker.join()
+    pool.shutdown(wait=True)
 
 
 class _LocalRun:
@@ -175,7 +204,10 @@ class _LocalRun:
             yield future.result()
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        if all(f.done() for f in self._futures):
+            self._pool.shutdown(wait=True)
+        else:  # stopped early: the results still to come are no one's
+            _stop(self._pool)
 
 
 def normalise_address(address: Any) -> str:

@@ -55,8 +55,19 @@ def unix_signals() -> Iterator[list[int]]:
         yield received
         return
 
+    again: list[int] = []  # signals raised once more (dropped in a finaliser, see hook)
+
     def on_signal(signum: int, frame: Any) -> None:
-        received.append(signum)
+        if again:
+            again.pop()
+        elif received:
+            # the run is already stopping: a second signal (a second Ctrl-C; `timeout` signals
+            # the command and then its process group) would interrupt the clean-up, which
+            # stops worker processes and removes partial files
+            received.append(signum)
+            return
+        else:
+            received.append(signum)
         raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
 
     previous = {}
@@ -72,6 +83,7 @@ def unix_signals() -> Iterator[list[int]]:
         time.sleep(_AGAIN_AFTER_S)  # the hook, which starts this thread, has returned by then
         with lock:
             if active[0]:
+                again.append(signum)
                 _thread.interrupt_main(signum)
 
     def hook(unraisable: Any) -> None:

@@ -1,5 +1,6 @@
 """SIGINT, SIGTERM, SIGKILL and a closed stdout: Unix exit codes, no traceback, no partial file."""
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -7,6 +8,7 @@ import sys
 import textwrap
 import time
 import weakref
+from pathlib import Path
 
 import pytest
 
@@ -147,3 +149,58 @@ def test_handlers_are_restored():
     with unix_signals():
         assert signal.getsignal(signal.SIGTERM) is not before[1]
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+_PARALLEL_SPEC = """
+[dataset]
+name = "t"
+seed = 1
+duration_s = 0.5
+fs_hz = 20000
+samples_per_shard = 2
+repeats = 100
+[parameters]
+bearing = "nu1004"
+fault_type = ["none", "inner_race"]
+inner_rpm = 1000
+load_n = 300
+"""
+
+
+@pytest.mark.parametrize("shards_first", [0, 3, 12, 30])
+def test_ctrl_c_stops_a_parallel_run_and_its_workers_at_once(tmp_path, shards_first):
+    # SIGINT reaches every process of the group (a terminal's Ctrl-C), the driver twice
+    # here: workers interrupted inside the job queue's shared lock, or a second signal
+    # cutting the pool's shut-down short, left the driver waiting for ever (4 runs in 10)
+    spec = tmp_path / "spec.toml"
+    spec.write_text(_PARALLEL_SPEC)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "cmtool", "dataset", str(spec), "-o",
+                             str(out), "--jobs", "2", "-q"], stderr=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while (len(list(out.glob("*.h5"))) < shards_first or not out.is_dir()) \
+                and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGINT)  # as `timeout -s INT` does: the command, then its group
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        left = _session(proc.pid)
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, err.decode()
+    assert err.decode().strip() == "cmtool dataset: interrupted"
+    assert left == [], "workers still running"
+
+
+def _session(sid: int) -> list[int]:
+    """Processes of session ``sid`` (Linux /proc; elsewhere none are seen)."""
+    pids = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[3]) == sid:  # the session id, after state, ppid and pgrp
+                pids.append(int(stat.parent.name))
+    return pids
