@@ -93,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
         rec = dataclasses.replace(rec, condition=condition_from_args(args, rec.condition))
     rec = apply_identity(args, rec)
     write_recording(rec, out, overwrite=args.overwrite)
-    print(one_line(f"wrote {out} ({rec.n_channels} channel(s), {rec.duration:.2f} s at "
-                   f"{rec.fs:g} Hz)"))  # a path may hold a newline
+    if not args.quiet:  # -q: warnings and errors only
+        print(one_line(f"wrote {out} ({rec.n_channels} channel(s), {rec.duration:.2f} s at "
+                       f"{rec.fs:g} Hz)"))  # a path may hold a newline
     return 0

@@ -218,8 +218,9 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    print(one_line(f"{path}: {template.truth['fault']}, {stream.n_samples} samples at "
-                   f"{template.fs:g} Hz (dt {stream.time_step * 1e6:.3g} us)"))
+    if not args.quiet:  # -q: warnings and errors only
+        print(one_line(f"{path}: {template.truth['fault']}, {stream.n_samples} samples at "
+                       f"{template.fs:g} Hz (dt {stream.time_step * 1e6:.3g} us)"))
     return 0
 
 
