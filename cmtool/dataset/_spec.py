@@ -328,6 +328,9 @@ def _numeric_axis(key: str, value: Any, sampling: str,
                     "sampling = 'grid'."
                 )
             num = _int(f"{key}.num", value["num"], 2)
+            if num > MAX_SAMPLES:  # a grid holds at least as many samples as one axis levels
+                raise invalid(f"{key}.num", f"integers in [2, {MAX_SAMPLES:.0e}] (a grid holds "
+                              f"at most {MAX_SAMPLES:.0e} samples)", num)
             return _Axis(tuple(float(v) for v in np.linspace(low, high, num)))
         if "num" in value:
             raise InvalidParameterError(
