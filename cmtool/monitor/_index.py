@@ -5,8 +5,9 @@ that maps the name of every recording already analysed to its size, its
 modification time (ns) and its trend point. A file whose size or time
 changed is analysed again; an entry whose file has vanished is dropped at the
 next write. The whole index is ignored when it was made by another cmtool
-version or with other options (diagnosis settings, bearing, speeds, channel),
-or when it cannot be read; it is rewritten atomically, and a folder that
+version, with other options (diagnosis settings, bearing, speeds, channel) or
+in a folder of another name (the asset of a recording that names none), or
+when it cannot be read; it is rewritten atomically, and a folder that
 cannot be written to is simply left without an index.
 """
 
@@ -55,7 +56,11 @@ class TrendIndex:
     """The index of one folder (load, look up, update, save)."""
 
     def __init__(self, folder: Path, key: str) -> None:
-        self.folder, self.key = folder, key
+        # a recording without an asset of its own is the folder's asset, named after it: a
+        # renamed folder's entries would keep the old name
+        name = Path(os.path.abspath(folder)).name
+        self.folder = folder
+        self.key = hashlib.sha256(f"{key}\0{name}".encode()).hexdigest()
         self.path = folder / INDEX_NAME
         self._entries: dict[str, dict[str, Any]] = {}
         self._dirty = False
@@ -75,8 +80,9 @@ class TrendIndex:
                            self.path, _SCHEMA)
             return
         if raw.get("key") != self.key:
-            logger.info("trend index %s was made with other options or another cmtool "
-                        "version: every recording is analysed again", self.path)
+            logger.info("trend index %s was made with other options, another cmtool "
+                        "version or under another folder name: every recording is analysed "
+                        "again", self.path)
             return
         self._entries = raw["entries"]
 

@@ -238,3 +238,17 @@ def test_a_dangling_link_given_by_name_is_an_unreadable_file(history, tmp_path):
     assert [p.file for p in out.points] == [str(first)] and out.bad_input
     (name, error), = out.errors.items()
     assert name == str(dangling) and "dangling symbolic link" in error
+
+
+def test_a_renamed_folder_names_its_recordings_anew(tmp_path, sample_dir):
+    # recordings that name no asset are the folder's: the index kept the old folder's name,
+    # and one machine's history split in two
+    old = tmp_path / "pA"
+    old.mkdir()
+    for name in ("healthy_co_rotation.h5", "outer_race_co_rotation.h5"):
+        shutil.copy(sample_dir / name, old / name)
+    assert {p.asset for p in collect_points([old], jobs=1).points} == {"pA"}
+    new = old.rename(tmp_path / "pB")
+    out = collect_points([new], jobs=1)
+    assert {p.asset for p in out.points} == {"pB"} and out.analysed == 2
+    assert collect_points([new], jobs=1).reused == 2
