@@ -41,8 +41,8 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.add_argument("--outer-rpm", type=finite_float, metavar="RPM", help="outer-race speed")
     p.add_argument("--load-n", type=finite_float, metavar="N", help="radial load [N]")
     p.add_argument("--channels", help="comma-separated channels to keep (CWRU: DE,FE,BA)")
-    p.add_argument("--unit", default="g", help="unit of every channel of a CSV or plain .mat "
-                                               "file (default g)")
+    p.add_argument("--unit", help="unit of every channel of a CSV or plain .mat file "
+                                  "(default g; CWRU and MFPT files are in g)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output")
     add_identity_arguments(p)
     p.set_defaults(run=run)
@@ -70,6 +70,13 @@ def run(args: argparse.Namespace) -> int:
         raise InvalidParameterError(f"--variable is for .mat files read as plain ones, not "
                                     f"--format {fmt}.")
     channels = args.channels.split(",") if args.channels else None
+    # what these formats carry themselves: an option that would be silently ignored is refused
+    if fmt in ("cwru", "mfpt") and args.unit is not None:
+        raise InvalidParameterError(f"--unit is for CSV and plain .mat files; {fmt.upper()} "
+                                    "files are in g.")
+    if fmt == "mfpt" and args.fs is not None:
+        raise InvalidParameterError("--fs is not used for MFPT files: they store their "
+                                    "sample rate.")
     if fmt in ("cwru", "csv") and args.fs is None:
         raise InvalidParameterError(f"--fs is required for {fmt.upper()} files.")
     if fmt == "cwru":
@@ -82,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
         reader = read_csv if fmt == "csv" else read_mat
         extra = {"variable": args.variable.split(",")} if fmt == "mat" and args.variable \
             else {}
-        rec = reader(args.input, fs=args.fs, unit=args.unit,
+        rec = reader(args.input, fs=args.fs, unit=args.unit or "g",
                      bearing=get_bearing(args.bearing) if args.bearing else None,
                      condition=condition_from_args(args), **extra)
         if channels:

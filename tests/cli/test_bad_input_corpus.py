@@ -304,6 +304,9 @@ OWN = {
     "convert onto an existing file": (
         lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["rec"]],
         "exists; refusing to overwrite it"),
+    "convert a CWRU file with --unit": (
+        lambda f: ["convert", f["mat_text"], "--fs", "12000", "--unit", "furlong", "-o",
+                   f["tmp"] / "o.h5"], "--unit is for CSV and plain .mat files; CWRU files"),
     "convert with --fs 0": (lambda f: ["convert", f["csv"], "--fs", "0", "-o", f["tmp"] / "o.h5"],
                             "'fs' parameter"),
     "convert with --fs -5": (lambda f: ["convert", f["csv"], "--fs", "-5", "-o",

@@ -145,3 +145,15 @@ def test_a_byte_order_mark_is_not_part_of_the_first_name(tmp_path):
     assert [c.name for c in read_csv(path, fs=100.0).channels] == ["a", "b"]
     path.write_bytes("\ufeff1,2\n3,4\n".encode())  # no header: the data start at once
     np.testing.assert_array_equal(read_csv(path, fs=100.0).data, [[1, 3], [2, 4]])
+
+
+def test_convert_refuses_the_options_an_mfpt_file_overrides(real_file, tmp_path, capsys):
+    # an MFPT file stores its rate and is in g: --fs and --unit were dropped without a word
+    from cmtool.cli import main
+
+    path = real_file(MFPT[1])
+    for extra, why in ((["--fs", "1000"], "--fs is not used for MFPT files"),
+                       (["--unit", "furlong"], "--unit is for CSV and plain .mat files")):
+        assert main(["convert", str(path), *extra, "-o", str(tmp_path / "o.h5")]) == 2
+        assert why in capsys.readouterr().err
+    assert not (tmp_path / "o.h5").exists()
