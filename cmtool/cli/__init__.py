@@ -153,7 +153,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         # (only where it would raise: surrogateescape keeps undecodable names as bytes)
         if getattr(sys.stdout, "errors", None) == "strict":
             sys.stdout.reconfigure(errors="backslashreplace")
-        with unix_signals() as received:
+        # argv None: run as the program (the console script, python -m cmtool), which ends
+        # when main returns
+        with unix_signals(exiting=argv is None) as received:
             code = _run(argv, command)
     except KeyboardInterrupt:
         return _stopped(command, "interrupted", signal.SIGINT)

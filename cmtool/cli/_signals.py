@@ -44,11 +44,14 @@ def exit_code(signum: int) -> int:
 
 
 @contextlib.contextmanager
-def unix_signals() -> Iterator[list[int]]:
+def unix_signals(*, exiting: bool = False) -> Iterator[list[int]]:
     """Turn SIGINT and SIGTERM into exceptions for the block; yield the signals received.
 
     Signals that the caller ignores (``nohup``, a background job) stay ignored.
     Outside the main thread, where Python cannot set handlers, nothing changes.
+    With ``exiting`` (the process ends after the block), a block stopped by a
+    signal leaves both ignored, not restored: a second Ctrl-C would otherwise
+    raise again while the interpreter shuts down, with a traceback.
     """
     received: list[int] = []
     if threading.current_thread() is not threading.main_thread():
@@ -109,7 +112,7 @@ def unix_signals() -> Iterator[list[int]]:
             thread.join()
         sys.unraisablehook = old_hook
         for signum, handler in previous.items():
-            signal.signal(signum, handler)
+            signal.signal(signum, signal.SIG_IGN if exiting and received else handler)
 
 
 def silence_stdout() -> None:
