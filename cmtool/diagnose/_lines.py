@@ -26,7 +26,7 @@ from typing import NamedTuple
 from ..bearing import FaultFrequencies
 
 __all__ = ["FAULTS", "MAINS_HZ", "Comb", "FaultLines", "fault_lines", "healthy_lines",
-           "speed_error_reach"]
+           "speed_error_note", "speed_error_reach"]
 
 MAINS_HZ = (50.0, 60.0)
 _MAINS_TOLERANCE = 0.001  # grids hold their frequency to about 0.1 %
@@ -149,3 +149,21 @@ def speed_error_reach(ff: FaultFrequencies, speed_tolerance: float) -> float:
     if relative == 0:
         return float("inf")
     return speed_tolerance * (abs(ff.inner_race_hz) + abs(ff.outer_race_hz)) / relative
+
+
+def speed_error_note(ff: FaultFrequencies, speed_tolerance: float, tolerance: float
+                     ) -> str | None:
+    """Return the caution for speeds whose uncertainty moves the lines beyond ``tolerance``.
+
+    None where :func:`speed_error_reach` stays within the family search's
+    ``tolerance`` (and where the races turn together: no line to move).
+    """
+    reach = speed_error_reach(ff, speed_tolerance)
+    if not tolerance < reach < float("inf"):
+        return None
+    slow, fast = sorted((abs(ff.inner_race_hz), abs(ff.outer_race_hz)))
+    return (f"the races co-rotate at close speeds (the slower at {100 * slow / fast:.0f} % of "
+            f"the faster): an error of {100 * speed_tolerance:g} % in each stated speed moves "
+            f"every fault line by up to {100 * reach:.1f} %, beyond the {100 * tolerance:g} % "
+            "searched around it, and a defect can be missed; measured speeds (speed=, on the "
+            "command line --speed-profile FILE.csv) leave less doubt")

@@ -31,7 +31,7 @@ from ._config import DiagnosisConfig
 from ._decision import decide, is_confirmed
 from ._fault_phase import phase_domains
 from ._inputs import channel_scale, pick_channels, resolve_inputs
-from ._lines import speed_error_reach
+from ._lines import speed_error_note
 from ._results import DiagnosisResult, FaultEvidence, Verdict
 from ._severity import no_severity, severity
 from ._speed_check import speed_change
@@ -202,15 +202,9 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     notes: list[str] = []
     channels: dict[str, str] = {}
     domains = None
-    reach = speed_error_reach(ff, cfg.speed_tolerance)
-    if profile is None and p.problem is None and reach > cfg.tolerance:
-        slow, fast = sorted((abs(condition.inner_race_hz), abs(condition.outer_race_hz)))
-        notes.append(f"the races co-rotate at close speeds (the slower at {100 * slow / fast:.0f} "
-                     f"% of the faster): an error of {100 * cfg.speed_tolerance:g} % in each "
-                     f"stated speed moves every fault line by up to {100 * reach:.1f} %, beyond "
-                     f"the {100 * cfg.tolerance:g} % searched around it, and a defect can be "
-                     "missed; measured speeds (speed=, on the command line --speed-profile "
-                     "FILE.csv) leave less doubt")
+    caution = speed_error_note(ff, cfg.speed_tolerance, cfg.tolerance)
+    if profile is None and p.problem is None and caution is not None:
+        notes.append(caution)
     if p.problem is None and profile is not None:
         domains = phase_domains(bearing, profile, n / fs, p.lines, p.known,
                                 cfg.speed_tolerance)
