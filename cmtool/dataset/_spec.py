@@ -75,7 +75,10 @@ SPLITS = ("train", "validation", "test")
 # (SeedSequence(seed, spawn_key=(index,))) can produce: a different entropy pool.
 _DESIGN_STREAM = 0x4C485344  # "LHSD"
 _SPLIT_STREAM = 0x53504C54  # "SPLT"
-MAX_SAMPLES = 10_000_000  # a bound that keeps the plan (labels, seeds) in memory
+# The plan (every sample's labels and seed, each checked by the model before any work) is
+# held in memory: 1e6 samples take about 1.1 GB and 8 minutes on one core to lay out, so a
+# spec that a disk or a deadline cannot take is refused in that time, not in ten times it.
+MAX_SAMPLES = 1_000_000
 N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
 _NYQUIST_MARGIN = 2.5  # fs must be at least this multiple of the highest resonance
 

@@ -223,7 +223,7 @@ BAD_MANIFESTS = {  # a damaged field -> the start of its message
                          'field shards["shard-00000.h5"].sha256 is missing'),
     "sample count as text": (_set((*SHARD, "n_samples"), "2"),
                              'field shards["shard-00000.h5"].n_samples is the JSON string '
-                             "'2', not an integer in [1, 10000000]"),
+                             "'2', not an integer in [1, 1000000]"),
     "seed as text": (_set(("seed",), "424242"),
                      "field seed is the JSON string '424242', not an integer >= 0"),
     "shard count as text": (_set(("n_shards",), "five"),

@@ -129,10 +129,10 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
     ({}, {"inner_rpm": 1000, "outer_rpm": 999.9, "fault_type": "outer_race"},
      r"Sample 0 .* races turn too nearly together: over the 0\.1 s"),
     ({}, {"inner_rpm": 1e12}, r"Sample 0 .* race speeds reach 1.667e\+10 Hz"),
-    ({"sampling": "lhs", "count": 10**8}, {}, r"'dataset\.count'"),
+    ({"sampling": "lhs", "count": 10**6 + 1}, {}, r"'dataset\.count'.*integers in \[1, 1e\+06\]"),
     # the levels were built before the grid's size was checked: 7 TiB, a traceback
     ({}, {"inner_rpm": {"min": 500, "max": 1000, "num": 10**12}},
-     r"'parameters\.inner_rpm\.num'.*integers in \[2, 1e\+07\]"),
+     r"'parameters\.inner_rpm\.num'.*integers in \[2, 1e\+06\]"),
     ({"duration_s": 1e9}, {}, r"'dataset\.duration_s' = 1e\+09 s.*needs .* GiB of memory"),
     ({}, {k: {"min": 1, "max": 2, "num": 30} for k in ("load_n", "inner_rpm", "outer_rpm",
                                                         "fault_size_mm", "snr_db")},
