@@ -504,11 +504,13 @@ class SpeedProfile:
         return ((float(values[0].min()), float(values[0].max())),
                 (float(values[1].min()), float(values[1].max())))
 
-    def sign_changes(self, race: Race = "inner_race") -> NDArray[np.float64]:
+    def sign_changes(self, race: Race = "inner_race", start: float | None = None,
+                     stop: float | None = None) -> NDArray[np.float64]:
         """Return the times [s] at which a race's speed (or the relative speed) changes sign.
 
         A speed that touches zero and turns back does not change sign; one that
-        passes through zero does, at the first time it reaches zero.
+        passes through zero does, at the first time it reaches zero. With
+        ``start`` and ``stop``, only the changes strictly between them.
 
         Examples
         --------
@@ -516,6 +518,8 @@ class SpeedProfile:
         ...                  outer_race_hz=[1.0, 1.0, 1.0])
         >>> print(p.sign_changes("inner_race").tolist(), p.changes_sign)
         [0.5] True
+        >>> print(p.sign_changes("inner_race", 0.5, 2.0).tolist())
+        []
         """
         race = _check_race(race)
         v = {"inner_race": self._speeds[0], "outer_race": self._speeds[1],
@@ -529,7 +533,11 @@ class SpeedProfile:
                 out.append(self.times[a + 1])
             else:
                 out.append(self.times[a] - v[a] * (self.times[b] - self.times[a]) / (v[b] - v[a]))
-        return np.asarray(out, dtype=np.float64)
+        times = np.asarray(out, dtype=np.float64)
+        if start is None and stop is None:
+            return times
+        lo, hi = self._interval(start, stop)
+        return times[(times > lo) & (times < hi)]
 
     @property
     def changes_sign(self) -> bool:

@@ -101,8 +101,7 @@ def _speed_info(speed, duration: float) -> dict | None:
     out: dict = {"n_knots": speed.n_knots}
     for race, (lo, hi), mean in zip(RACES, ranges, means, strict=True):
         out[race] = {"min_rpm": lo * 60.0, "max_rpm": hi * 60.0, "mean_rpm": mean * 60.0,
-                     "sign_changes_s": [t for t in speed.sign_changes(race).tolist()
-                                        if 0.0 < t < duration]}
+                     "sign_changes_s": speed.sign_changes(race, 0.0, duration).tolist()}
     return out
 
 

@@ -184,8 +184,7 @@ def read_speed(f: h5py.File, name: str, n_samples: int, fs: float,
 
 def _state_sign_changes(profile: SpeedProfile, name: str, last: float) -> None:
     for race in (*RACES, "relative"):
-        times = profile.sign_changes(race)  # type: ignore[arg-type]
-        times = times[(times > 0.0) & (times < last)]
+        times = profile.sign_changes(race, 0.0, last)  # type: ignore[arg-type]
         if times.size:
             what = "relative speed of the races" if race == "relative" else \
                 f"{race.replace('_', ' ')} speed"
