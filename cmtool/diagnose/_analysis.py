@@ -10,7 +10,7 @@ to test it again with another family's lines taken out
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -51,37 +51,37 @@ def plan(ff: FaultFrequencies, fs: float, n: int, cfg: DiagnosisConfig) -> Plan:
     f0s = [ln.f0 for ln in lines]
     empty = Plan(lines, known, (), 0.0, 0.0, 0.0, None, ff.load_zone)
     if min(f0s) <= 0:
-        return _with(empty, "the races do not turn relative to each other: no fault line")
+        return replace(empty, problem="the races do not turn relative to each other: no fault "
+                                      "line")
     f0max, f0min = max(f0s), min(f0s)
     fm = max(ln.modulation for ln in lines)
     duration = n / fs
     if duration * f0min < cfg.min_cycles:
-        return _with(empty, f"the recording holds {duration * f0min:.1f} periods of the lowest "
-                            f"fault line ({f0min:.2f} Hz); at least {cfg.min_cycles:g} are needed")
+        return replace(empty, problem=f"the recording holds {duration * f0min:.1f} periods of "
+                                      f"the lowest fault line ({f0min:.2f} Hz); at least "
+                                      f"{cfg.min_cycles:g} are needed")
     # the sample rate first: too low a rate would else be blamed on segment_seconds
     bands = demodulation_bands(fs, 2.0 * f0max, (k + 1) * f0max, cfg.max_level)
     if not bands:
         need = 2.0 * (2.0 + k + 1) * f0max / 0.98
-        return _with(empty, f"the sample rate ({fs:g} Hz) leaves no demodulation band above "
-                            f"{k} harmonics of {f0max:.1f} Hz; at least {need:.0f} Hz is needed")
+        # .6g: a speed of 1e300 rpm would else print a 300-digit number
+        return replace(empty, problem=f"the sample rate ({fs:g} Hz) leaves no demodulation "
+                                      f"band above {k} harmonics of {f0max:.6g} Hz; at least "
+                                      f"{need:.6g} Hz is needed")
     seg = int(cfg.segment_seconds * fs)
     if seg < 2:
-        return _with(empty, f"a segment of {cfg.segment_seconds:g} s holds {seg} samples at "
-                            f"{fs:g} Hz; at least 2 are needed (segment_seconds)")
+        return replace(empty, problem=f"a segment of {cfg.segment_seconds:g} s holds {seg} "
+                                      f"samples at {fs:g} Hz; at least 2 are needed "
+                                      "(segment_seconds)")
     seg_n = min(n, seg)
     df = fs / seg_n
     if df > 0.25 * f0min:
-        return _with(empty, f"the resolution ({df:.2f} Hz) cannot separate lines "
-                            f"{f0min:.2f} Hz apart")
+        return replace(empty, problem=f"the resolution ({df:.2f} Hz) cannot separate lines "
+                                      f"{f0min:.2f} Hz apart")
     f_max = (k + 0.5) * f0max * (1 + cfg.tolerance) + (cfg.sideband_orders + 0.5) * fm
     floor_hz = max(0.25 * f0min, cfg.floor_hz)
     return Plan(lines, known, tuple(bands), f_max, floor_hz, 0.5 * f0min,
                 seg if n > seg else None, ff.load_zone)
-
-
-def _with(p: Plan, problem: str) -> Plan:
-    return Plan(p.lines, p.known, p.bands, p.f_max, p.floor_hz, p.low_hz, p.segment,
-                p.load_zone, problem)
 
 
 @dataclass(frozen=True, slots=True, eq=False)

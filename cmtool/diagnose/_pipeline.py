@@ -178,7 +178,7 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     reversal = None
     if profile is not None:
         load = getattr(condition or getattr(src, "condition", None), "radial_load", 0.0)
-        flips = [t for t in profile.sign_changes("relative").tolist() if 0.0 < t < n / fs]
+        flips = profile.sign_changes("relative", 0.0, n / fs).tolist()
         # where the races' relative speed changes sign every fault line passes through zero
         # and its phase turns back: the speeds stated are those before it
         reversal = flips[0] if flips else None
@@ -193,14 +193,16 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     meta = {"bearing": bearing.designation, "inner_race_hz": condition.inner_race_hz,
             "outer_race_hz": condition.outer_race_hz, "radial_load_n": condition.radial_load,
             "fs": fs, "duration_s": n / fs}
-    p = plan(ff, fs, n, cfg)
-    if reversal is not None:
-        p = replace(p, problem=f"the races' relative speed changes sign at {reversal:.4g} s: "
-                               "every fault line passes through zero and turns back, which no "
-                               "fault phase follows; diagnose the parts before and after it "
-                               "(the speeds stated are the means before it)")
     notes: list[str] = []
     channels: dict[str, str] = {}
+    if reversal is not None:
+        notes.append(f"inconclusive: the races' relative speed changes sign at {reversal:.4g} "
+                     "s: every fault line passes through zero and turns back, which no fault "
+                     "phase follows; diagnose the parts before and after it (the speeds "
+                     "stated are the means before it)")
+        return _inconclusive(ff, cfg, notes, {c: "not analysed" for c in names}, meta,
+                             bearing, condition)
+    p = plan(ff, fs, n, cfg)
     domains = None
     caution = speed_error_note(ff, cfg.speed_tolerance, cfg.tolerance)
     if profile is None and p.problem is None and caution is not None:
