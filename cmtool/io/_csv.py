@@ -76,11 +76,19 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         channels = tuple(Channel(name=n, unit=u) for n, u in zip(names, units, strict=True))
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+    bad = np.argwhere(~np.isfinite(data))
+    if bad.size:  # 'nan', 'inf' or a number beyond 1.8e308 that numpy read as inf
+        row, column = bad[0]
+        line, text = _data_line(path, skip, row)
+        fields = text.split(delimiter)
+        field = _shown(fields[column]) if column < len(fields) else ""
+        raise RecordingError(f"{path.name}: line {line}, column {channels[column].name!r}: "
+                             f"{field} is read as {data[row, column]:g}, not a finite sample.")
     for column, channel in enumerate(channels):  # in the file's terms: line and column
         row = si_overflow(data[:, column], channel.unit)
         if row is not None:
-            line, _ = next(itertools.islice(_data_lines(path, skip), row, None))
-            raise RecordingError(f"{path.name}: line {line}, column {channel.name!r}: "
+            raise RecordingError(f"{path.name}: line {_data_line(path, skip, row)[0]}, column "
+                                 f"{channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
     try:
         return Recording(
@@ -104,6 +112,11 @@ def _data_lines(path: Path, skip: int) -> Iterator[tuple[int, str]]:
             text = raw.split("#", 1)[0]
             if number > skip and text.strip():
                 yield number, text
+
+
+def _data_line(path: Path, skip: int, row: int) -> tuple[int, str]:
+    """Return the line number (from 1) and text of data row ``row`` (from 0)."""
+    return next(itertools.islice(_data_lines(path, skip), row, None))
 
 
 def _is_number(text: str) -> bool:

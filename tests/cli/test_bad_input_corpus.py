@@ -320,7 +320,7 @@ OWN = {
     "convert a CSV with words": (lambda f: ["convert", f["csv_words"], "--fs", "1", "-o",
                                             f["tmp"] / "o.h5"], "non-numeric or ragged"),
     "convert a CSV holding NaN": (lambda f: ["convert", f["csv_nan"], "--fs", "1", "-o",
-                                             f["tmp"] / "o.h5"], "NaN or Inf"),
+                                             f["tmp"] / "o.h5"], "not a finite sample"),
     "convert an empty CSV": (lambda f: ["convert", f["csv_empty"], "--fs", "1", "-o",
                                         f["tmp"] / "o.h5"], "the file is empty"),
     "convert a blank CSV": (lambda f: ["convert", f["csv_blank"], "--fs", "1", "-o",

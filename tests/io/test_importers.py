@@ -112,8 +112,11 @@ _PREAMBLE = "# logger v2\n\nt,a\n" + "0.1,0.2\n" * 496 + "# gap\n\n"  # 501 line
     ("0.1," + "9" * 5000 + "x", "at line 502, column 2 ('a'): '" + "9" * 40 + "'... (5001 "
                                 "characters) is not a number."),
     ("0.1,1e308", "line 502, column 'a': 1e+308 g is beyond the largest float64 in m/s^2"),
+    # numpy reads these as numbers; the recording would refuse them without a line
+    ("0.1,1e999", "line 502, column 'a': '1e999' is read as inf, not a finite sample."),
+    ("nan,0.2", "line 502, column 't': 'nan' is read as nan, not a finite sample."),
 ], ids=["not a number", "ragged", "empty", "commented out", "underscore", "huge field",
-        "overflow in SI"])
+        "overflow in SI", "beyond float64", "nan"])
 def test_a_bad_csv_line_is_named_by_its_line_in_the_file(tmp_path, last, message):
     path = tmp_path / "log.csv"
     path.write_text(_PREAMBLE + last + "\n" + "0.1,0.2\n" * 3)
