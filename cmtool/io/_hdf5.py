@@ -63,6 +63,9 @@ logger = logging.getLogger(__name__)
 SCHEMA_VERSION = 1
 _CHUNK_SAMPLES = 1 << 16
 _WRITE_BLOCK = 16 * _CHUNK_SAMPLES  # samples per channel written in one h5py call
+# the channel table is a set of attributes of '/data', each at most 64 KiB in an HDF5 object
+# header: variable-length strings of 16 bytes, 4091 with the attribute's own header
+MAX_CHANNELS = 4000
 
 
 def is_hdf5(path: str | Path) -> bool:
@@ -557,6 +560,10 @@ def _write(f: h5py.File, rec: Recording, compression: str | None) -> None:
 def create_data(f: h5py.File, rec: Recording, n_samples: int, compression: str | None
                 ) -> h5py.Dataset:
     """Set the root attributes of ``rec`` and create its ``/data`` of ``n_samples``."""
+    if rec.n_channels > MAX_CHANNELS:
+        raise RecordingError(f"The recording has {rec.n_channels} channels; a cmtool HDF5 file "
+                             f"holds at most {MAX_CHANNELS} (a table read with one row per "
+                             "channel, not per time step?).")
     f.attrs["cmtool_schema"] = SCHEMA_VERSION
     f.attrs["fs"] = float(rec.fs)
     if rec.start_time is not None:

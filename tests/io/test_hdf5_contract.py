@@ -262,6 +262,20 @@ def test_write_refusals_and_log(recording, tmp_path, caplog):
     assert f"wrote {tmp_path / 'c.h5'} (3 ch x 70000 samples)" in caplog.text
 
 
+def test_the_most_channels_a_file_holds_are_written_and_one_more_refused(tmp_path):
+    # each channel attribute is at most 64 KiB: HDF5 said "object header message is too large"
+    def rec(n):
+        return Recording(data=np.zeros((n, 2)), fs=1.0, channels=[
+            Channel(name=f"c{i}", unit="g", location="x", axis="x", sensitivity=1.0)
+            for i in range(n)])
+
+    assert read_recording(write_recording(rec(4000), tmp_path / "a.h5")).n_channels == 4000
+    with pytest.raises(RecordingError, match=r"^The recording has 4001 channels; a cmtool HDF5 "
+                                             r"file holds at most 4000 \(a table"):
+        write_recording(rec(4001), tmp_path / "b.h5")
+    assert not (tmp_path / "b.h5").exists()
+
+
 @pytest.fixture
 def float32_file(tmp_path):
     return write_valid_h5(tmp_path / "f32.h5", data=np.arange(20, dtype=np.float32)
