@@ -10,6 +10,7 @@ from typing import Any
 
 from .._frozen import FrozenMapping
 from ..exceptions import RecordingError
+from ..recording import control_character
 from ._config import FAMILIES, SEVERITY_LEVELS
 from ._indicators import TREND_INDICATORS
 
@@ -125,7 +126,17 @@ class RecordingPoint:
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any]) -> RecordingPoint:
-        """Rebuild a point from :meth:`to_dict` (an index entry or a worker's result)."""
+        """Rebuild a point from :meth:`to_dict` (an index entry or a worker's result).
+
+        Neither holds a name with a control character (:func:`~cmtool.monitor.identity_of`
+        refuses one), so such an entry was changed by hand: refused, as an
+        entry that is not a point is.
+        """
+        for key in ("asset", "measurement_point"):
+            bad = control_character(str(values.get(key, "")))
+            if bad is not None:
+                raise RecordingError(f"Malformed trend record: {key.replace('_', ' ')} "
+                                     f"holds the control character {bad}.")
         try:
             start = values["start_time"]
             return cls(

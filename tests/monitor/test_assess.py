@@ -247,6 +247,9 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
     ({"severity_level": "huge"}, "severity level 'huge' is none of"),
     ({"confidence": 1.5}, "confidence 1.5 is not in [0, 1]"),
     ({"indicators": {"acceleration_rms": -5.0}}, "indicator acceleration_rms = -5.0"),
+    # it would split a summary line or a CSV row; a recording's own asset cannot hold one
+    ({"asset": "pump\n1"}, "asset holds the control character U+000A"),
+    ({"measurement_point": "de\t"}, "measurement point holds the control character U+0009"),
 ])
 def test_a_stored_point_that_cannot_be_is_refused(change, words):
     # a trend index on disk is read through from_dict: a well-formed but impossible entry

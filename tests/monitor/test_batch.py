@@ -88,6 +88,20 @@ def test_a_corrupt_index_is_ignored_and_rewritten(history, caplog):
     assert json.loads((history / "fan-1" / INDEX_NAME).read_text())["entries"]
 
 
+def test_an_entry_changed_by_hand_is_analysed_again(history):
+    # a point with a line break in its asset could only be typed into the index: printed as
+    # read it would split the summary's lines
+    collect_points([history / "fan-1"], jobs=1)
+    path = history / "fan-1" / INDEX_NAME
+    index = json.loads(path.read_text())
+    name = sorted(index["entries"])[0]
+    index["entries"][name]["point"]["asset"] = "fan-1\nALARM"
+    path.write_text(json.dumps(index))
+    out = collect_points([history / "fan-1"], jobs=1)
+    assert (out.analysed, out.reused) == (1, 7)
+    assert {p.asset for p in out.points} == {"fan-1"}
+
+
 @pytest.mark.parametrize("text", ["[" * 100000, "[" * 500 + "]" * 500])
 def test_a_too_deeply_nested_index_is_ignored_and_rewritten(history, caplog, text):
     (history / "fan-1" / INDEX_NAME).write_text(text)
