@@ -258,8 +258,8 @@ def _raise_failure(code: int, info: NDArray[np.float64], params: ModelParameters
     if code == _kernel.NO_CONVERGENCE:
         raise SimulationError(
             f"Newton did not converge at t = {t_fail:.6g} s within {params.max_iter} "
-            f"iterations (last correction {last:.3g} m); reduce ModelParameters.time_step "
-            "or raise newton_tol."
+            f"iterations (last correction {last:.3g} m); reduce ModelParameters.time_step, "
+            "or raise max_iter or newton_tol."
         )
     raise SimulationError(
         f"The simulation diverged at t = {t_fail:.6g} s: the races moved {last:.3g} m "

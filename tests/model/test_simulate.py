@@ -588,7 +588,10 @@ def test_no_load_and_wrong_types_are_rejected(nu1004):
 def test_newton_failure_raises_simulation_error_with_the_time(nu1004):
     p = ModelParameters(newton_tol=1e-30, max_iter=2)
     d = LocalizedDefect(location="outer_race", width=0.5e-3)
-    with pytest.raises(SimulationError, match=r"did not converge at t = [0-9.e-]+ s"):
+    # max_iter is one of the three remedies: 2 iterations are too few here
+    with pytest.raises(SimulationError, match=r"did not converge at t = [0-9.e-]+ s within 2 "
+                       r"iterations \(last correction .* m\); reduce ModelParameters\."
+                       r"time_step, or raise max_iter or newton_tol\.$"):
         simulate(nu1004, COND, d, duration=0.01, fs=20000, params=p)
 
 
