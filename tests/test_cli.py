@@ -143,7 +143,8 @@ def test_convert_bad_inputs(capsys, tmp_path):
                                      "be the samples; name the variable")
     code, _, err = run(capsys, "convert", str(mat), "--variable", "foo", "-o",
                        str(tmp_path / "o.h5"))
-    assert_one_line_error(code, err, "stores no sample rate; give fs= (--fs")
+    assert_one_line_error(code, err, "stores no sample rate; give fs= to the reader or, on the "
+                                     "command line, convert it with 'cmtool convert x.mat --fs")
     code, _, err = run(capsys, "convert", str(mat), "--format", "cwru", "--fs", "12000",
                        "-o", str(tmp_path / "o.h5"))
     assert_one_line_error(code, err, "no CWRU variables")

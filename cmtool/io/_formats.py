@@ -93,8 +93,8 @@ def read_recording(path: str | Path, *, format: str | None = None,
     if name in _REQUIRED and _REQUIRED[name][0] not in options:
         option, why = _REQUIRED[name]
         raise RecordingError(
-            f"{Path(path).name}: {why}; give {option}= or convert it first with "
-            f"'cmtool convert {Path(path).name} --{option} VALUE -o OUT.h5'.")
+            f"{Path(path).name}: {why}; give {option}= to the reader or, on the command line, "
+            f"convert it with 'cmtool convert {Path(path).name} --{option} VALUE -o OUT.h5'.")
     try:
         return reader(Path(path), **options)
     except TypeError as exc:

@@ -671,8 +671,10 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
                              f"rate {file_fs:g} Hz; leave fs out to use the file's.")
     rate = fs_given if fs_given is not None else file_fs
     if rate is None:
-        raise RecordingError(f"{path.name}: the file stores no sample rate; give fs= (--fs on "
-                             "the command line).")
+        # diagnose and trend take no --fs: convert does
+        raise RecordingError(f"{path.name}: the file stores no sample rate; give fs= to the "
+                             "reader or, on the command line, convert it with 'cmtool convert "
+                             f"{path.name} --fs VALUE -o OUT.h5'.")
     names_text = ", ".join(v.name for v in chosen)
     try:
         return Recording(
