@@ -165,6 +165,18 @@ def _evidence(t: Tested, correction: float, cfg: DiagnosisConfig, domain: str
         strength_db=m.strength_db, kurtosis=m.kurtosis, domain=domain)
 
 
+def _rank(t: Tested, correction: float, cfg: DiagnosisConfig) -> tuple[float, bool, float, float]:
+    """Order one family's evidence across channels, whatever the order of the channels.
+
+    First the level the rules will use (held at the threshold in no impulsive
+    band); each line's p-value is bounded, so strong families often tie, and a
+    tie goes to the impulsive band, then to the stronger family over its floor.
+    """
+    m = t.match
+    held = m.log10_p if t.impulsive else min(m.log10_p, cfg.detection_log10_p + correction)
+    return (held, t.impulsive, m.log10_p, m.strength_db)
+
+
 def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
               cfg: DiagnosisConfig, speed: Any = None) -> DiagnosisResult:
     fs = float(src.fs)
@@ -270,7 +282,7 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
         level = top.match.log10_p - correction
         channels[a.name] = f"strongest family {top.match.fault} ({level:.1f})"
         for f, t in a.best.items():
-            if f not in best or t.match.log10_p > best[f].match.log10_p:
+            if f not in best or _rank(t, correction, cfg) > _rank(best[f], correction, cfg):
                 best[f] = t
     decision = decide({f: t.match for f, t in best.items()}, correction=correction,
                       modulation={f: t.lines.modulation for f, t in best.items()},

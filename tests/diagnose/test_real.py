@@ -17,6 +17,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 from cmtool.diagnose import Verdict, diagnose
+from cmtool.io import read_cwru_mat
 
 import real_data
 
@@ -105,3 +106,14 @@ def test_race_faults_of_documented_geometry_get_no_millimetres_below_the_resolva
         if sev.defect_width_mm is not None:
             assert sev.resolvable_mm is not None
             assert sev.defect_width_mm >= sev.resolvable_mm, rec.file
+
+
+@pytest.mark.parametrize("name", ["cwru_12k_de_105.mat", "cwru_12k_de_106.mat"])
+def test_the_verdict_does_not_depend_on_the_order_of_the_channels(real_file, name):
+    # all three channels reach the bounded level of a strong family; which came first decided,
+    # and the fan-end or base channel's non-impulsive band turned inner_race into healthy
+    rec = read_cwru_mat(real_file(name), fs=12000)
+    names = rec.channel_names
+    results = [diagnose(rec.select(*names[k:], *names[:k])) for k in range(len(names))]
+    assert len({(str(r.fault), r.channel, r.confidence) for r in results}) == 1
+    assert results[0].fault is Verdict.INNER_RACE
