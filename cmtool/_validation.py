@@ -14,7 +14,7 @@ import os
 import re
 import tomllib
 from collections.abc import Iterable
-from datetime import datetime
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +32,7 @@ __all__ = [
     "check_positive",
     "check_rng",
     "check_snr_db",
+    "check_time_range",
     "MEMORY_FRACTION",
     "invalid",
     "iso_time",
@@ -40,6 +41,8 @@ __all__ = [
     "MAX_NESTING",
     "MAX_SNR_DB",
     "ParseLimitError",
+    "TimeRangeError",
+    "UnsupportedTimeError",
     "memory_limit",
     "memory_shortfall",
     "parse_error",
@@ -283,8 +286,40 @@ def refuse_special_file(path: Path, what: str) -> None:
                                     "(a FIFO, socket or device).")
 
 
-class LeapSecondError(ValueError):
+class UnsupportedTimeError(ValueError):
+    """A valid ISO 8601 time that cmtool does not take (see its subclasses)."""
+
+
+class LeapSecondError(UnsupportedTimeError):
     """An ISO 8601 time at a leap second (``23:59:60``), which cmtool does not take."""
+
+
+class TimeRangeError(UnsupportedTimeError):
+    """A time whose UTC instant lies outside years 1 to 9999, which ``datetime`` cannot hold."""
+
+
+def check_time_range(time: datetime) -> datetime:
+    """Return ``time`` if its UTC instant lies within years 1 to 9999, else raise.
+
+    ``0001-01-01T00:00:00+05:00`` is a valid ISO 8601 time and a valid
+    ``datetime``, but its instant in UTC is in year 0: converting it to UTC (to
+    sort it, to draw it on a date axis) overflows. A time without a zone is
+    taken as UTC, as everywhere in cmtool, and is always in range.
+
+    Raises
+    ------
+    TimeRangeError
+        If the UTC instant of ``time`` is before 0001-01-01 or after 9999-12-31.
+    """
+    if time.utcoffset() is None:
+        return time
+    try:
+        time.astimezone(UTC)
+    except OverflowError:
+        side = "before 0001-01-01" if time.year == 1 else "after 9999-12-31"
+        raise TimeRangeError(f"{time.isoformat()!r} lies {side} in UTC, outside the years 1 "
+                             "to 9999 a time in cmtool can take") from None
+    return time
 
 
 # the seconds of an ISO 8601 time, extended (hh:mm:ss) or basic (Thhmmss) format
@@ -300,15 +335,20 @@ def iso_time(text: str) -> datetime:
     instant and could make it that of another recording (a trend keeps one of
     two recordings of the same start time).
 
+    A time whose UTC instant lies outside years 1 to 9999
+    (``0001-01-01T00:00:00+05:00``) is refused too (:func:`check_time_range`).
+
     Raises
     ------
     LeapSecondError
         If ``text`` is a valid time but for its second 60.
+    TimeRangeError
+        If the UTC instant of ``text`` lies outside years 1 to 9999.
     ValueError
         If ``text`` is not an ISO 8601 time.
     """
     try:
-        return datetime.fromisoformat(text)
+        time = datetime.fromisoformat(text)
     except ValueError:
         if not _SECOND_60.search(text):
             raise
@@ -319,6 +359,7 @@ def iso_time(text: str) -> datetime:
         raise LeapSecondError(f"{text!r} is a leap second (second 60), and leap seconds are "
                               "not supported (a time in cmtool, as in POSIX, has none); give "
                               "the second before or after") from None
+    return check_time_range(time)
 
 
 MAX_NESTING = 100

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._frozen import FrozenMapping
-from ._validation import check_fs
+from ._validation import TimeRangeError, check_fs, check_time_range
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
@@ -424,6 +424,11 @@ class Recording:
             raise TypeError("condition must be an OperatingCondition or None")
         if self.start_time is not None and not isinstance(self.start_time, datetime):
             raise TypeError("start_time must be a datetime or None")
+        if self.start_time is not None:
+            try:  # a trend sorts and plots it in UTC, which would overflow
+                check_time_range(self.start_time)
+            except TimeRangeError as exc:
+                raise RecordingError(f"start_time {exc}.") from None
         for key in IDENTITY_KEYS:
             value = getattr(self, key)
             if value is not None and (not isinstance(value, str) or not value.strip()):

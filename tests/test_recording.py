@@ -1,4 +1,6 @@
+import re
 import threading
+from datetime import UTC, datetime, timedelta, timezone
 
 import numpy as np
 import pytest
@@ -142,3 +144,20 @@ def test_a_sample_rate_whose_duration_is_absurd_is_refused(fs, lasts):
         make(data=np.zeros((2, 4)), fs=fs)
     # the bound is on the duration: 4 samples may last up to MAX_DURATION
     assert make(data=np.zeros((2, 4)), fs=4 / MAX_DURATION).duration == MAX_DURATION
+
+
+@pytest.mark.parametrize("start", [
+    datetime(1, 1, 1, tzinfo=timezone(timedelta(hours=5))),
+    datetime(9999, 12, 31, 23, tzinfo=timezone(timedelta(hours=-5))),
+])
+def test_a_start_time_outside_the_utc_calendar_is_refused(start):
+    # a trend sorts and plots it in UTC: it was a matplotlib OverflowError there
+    with pytest.raises(RecordingError, match=rf"^start_time {re.escape(repr(start.isoformat()))} "
+                                             r"lies (before 0001-01-01|after 9999-12-31) in UTC"):
+        make(start_time=start)
+
+
+def test_start_times_at_the_edges_of_the_utc_calendar_are_kept():
+    for start in (datetime(1, 1, 1, tzinfo=UTC), datetime(1, 1, 1, 5, tzinfo=timezone(
+            timedelta(hours=5))), datetime(9999, 12, 31, 23, 59, 59), datetime(1, 1, 1)):
+        assert make(start_time=start).start_time == start

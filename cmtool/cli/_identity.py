@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 from datetime import datetime
 
-from .._validation import LeapSecondError, iso_time
+from .._validation import UnsupportedTimeError, iso_time
 from ..recording import Recording, control_character
 
 __all__ = ["add_identity_arguments", "apply_identity"]
@@ -25,7 +25,7 @@ def _name(text: str) -> str:
 def _iso_time(text: str) -> datetime:
     try:
         return iso_time(text)
-    except LeapSecondError as exc:
+    except UnsupportedTimeError as exc:  # a leap second, a year beyond 1..9999 in UTC
         raise argparse.ArgumentTypeError(str(exc)) from None
     except ValueError:
         raise argparse.ArgumentTypeError(

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import LeapSecondError, invalid, iso_time
+from .._validation import LeapSecondError, TimeRangeError, invalid, iso_time
 from ..bearing import FaultType
 from ..exceptions import InvalidParameterError
 
@@ -152,6 +152,9 @@ def _start(value: Any) -> datetime:
     elif isinstance(value, str):
         try:
             start = iso_time(value)
+        except TimeRangeError:  # worded as _check_calendar words a datetime given
+            raise invalid("history.start", "times from 0001-01-01 to 9999-12-31 in UTC",
+                          value) from None
         except LeapSecondError as exc:
             raise InvalidParameterError(f"history.start: {exc}.") from None
         except ValueError:

@@ -31,7 +31,13 @@ import h5py
 import numpy as np
 
 from .._atomic import HDF5_SUFFIXES, atomic_output, raise_if_interrupted
-from .._validation import LeapSecondError, check_int, iso_time
+from .._validation import (
+    TimeRangeError,
+    UnsupportedTimeError,
+    check_int,
+    check_time_range,
+    iso_time,
+)
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import (
@@ -232,7 +238,7 @@ class RecordingFile:
             text = attr_value(f.attrs, "start_time", f"{name}: root")
             try:
                 self.start_time = iso_time(str(text))
-            except LeapSecondError as exc:
+            except UnsupportedTimeError as exc:  # a leap second, a year beyond 1..9999
                 raise RecordingError(f"{name}: 'start_time' {exc}.") from None
             except ValueError:
                 raise RecordingError(f"{name}: 'start_time' is not ISO 8601: {text!r}.") from None
@@ -390,7 +396,13 @@ class RecordingFile:
             speed = speed.between(start / self.fs, stop / self.fs)  # t = 0 at `start`
         start_time = self.start_time
         if start_time is not None and start:  # the window's first sample comes later
-            start_time = start_time + timedelta(seconds=start / self.fs)
+            try:
+                start_time = check_time_range(start_time + timedelta(seconds=start / self.fs))
+            except (OverflowError, TimeRangeError):
+                raise RecordingError(
+                    f"{self.path.name}: the window from sample {start} would start "
+                    f"{start / self.fs:g} s after 'start_time' {self.start_time.isoformat()}, "
+                    "past 9999-12-31 (UTC), the latest time cmtool can take.") from None
         return Recording(
             data=data, fs=self.fs, channels=tuple(self.channels[r] for r in rows),
             start_time=start_time, asset=self.asset,

@@ -136,6 +136,35 @@ def test_a_leap_second_start_time_is_refused_as_such(tmp_path, text):
         assert str(caught.value) == message
 
 
+@pytest.mark.parametrize(("text", "side"), [("0001-01-01T00:00:00+05:00", "before 0001-01-01"),
+                                            ("9999-12-31T23:00:00-05:00", "after 9999-12-31")])
+def test_a_start_time_outside_the_utc_calendar_is_refused(tmp_path, text, side):
+    # it was read, and trend --plot and report died with matplotlib's OverflowError
+    path = write_valid_h5(tmp_path / "t.h5")
+    with h5py.File(path, "a") as f:
+        f.attrs["start_time"] = text
+    message = (f"t.h5: 'start_time' {text!r} lies {side} in UTC, outside the years 1 to 9999 "
+               "a time in cmtool can take.")
+    for read in (read_recording, open_recording):
+        with pytest.raises(RecordingError) as caught:
+            read(path)
+        assert str(caught.value) == message
+
+
+@pytest.mark.parametrize("text", ["9999-12-31T23:59:59+00:00", "9999-12-31T23:59:59",
+                                  "9999-12-31T18:59:59-05:00"])
+def test_a_window_starting_after_year_9999_is_refused(tmp_path, text):
+    # start_time + start / fs overflowed: a bare OverflowError from datetime
+    path = write_valid_h5(tmp_path / "t.h5", fs=10.0)
+    with h5py.File(path, "a") as f:
+        f.attrs["start_time"] = text
+    with open_recording(path) as f:
+        assert f.read(start=0, stop=10).start_time == datetime.fromisoformat(text)
+        with pytest.raises(RecordingError, match=r"^t\.h5: the window from sample 50 would start "
+                                                 r"5 s after 'start_time' .*, past 9999-12-31"):
+            f.read(start=50)
+
+
 def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
     path = write_valid_h5(tmp_path / "t.h5")
     with h5py.File(path, "a") as f:
