@@ -27,7 +27,7 @@ from .speed import SpeedProfile
 
 __all__ = ["IDENTITY_KEYS", "MAX_DURATION", "MAX_DURATION_YEARS", "UNITS", "Channel",
            "Recording", "channel_row", "check_duration", "check_name", "check_si_range",
-           "control_character", "si_overflow", "si_overflow_message"]
+           "control_character", "is_float_samples", "si_overflow", "si_overflow_message"]
 
 logger = logging.getLogger(__name__)
 
@@ -289,6 +289,11 @@ def channel_row(channels: tuple[Channel, ...], name: str | int) -> int:
     return names.index(name)
 
 
+def is_float_samples(dtype: np.dtype[Any]) -> bool:
+    """Return True if ``dtype`` is float32 or float64 in either byte order (``'>f8'`` too)."""
+    return dtype.kind == "f" and dtype.itemsize in (4, 8)
+
+
 def _frozen(arr: np.ndarray) -> bool:
     """Return True if no array the caller holds can write into ``arr``'s memory as it is.
 
@@ -319,6 +324,8 @@ def _readonly(data: Any) -> NDArray[np.floating]:
         raise RecordingError(f"Recording data is not an array of numbers ({exc}).") from None
     if arr.dtype.kind in "iub":
         arr = arr.astype(np.float64)  # a new array nobody else holds
+    elif is_float_samples(arr.dtype) and not arr.dtype.isnative:
+        arr = arr.astype(arr.dtype.newbyteorder("="))  # big-endian data: same values, a copy
     elif arr.dtype not in (np.float32, np.float64):
         raise RecordingError(f"Recording data must be float32 or float64, not {arr.dtype}.")
     elif not _frozen(arr):  # copy, so the caller cannot change it behind our back

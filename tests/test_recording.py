@@ -161,3 +161,15 @@ def test_start_times_at_the_edges_of_the_utc_calendar_are_kept():
     for start in (datetime(1, 1, 1, tzinfo=UTC), datetime(1, 1, 1, 5, tzinfo=timezone(
             timedelta(hours=5))), datetime(9999, 12, 31, 23, 59, 59), datetime(1, 1, 1)):
         assert make(start_time=start).start_time == start
+
+
+@pytest.mark.parametrize("dtype", [">f8", ">f4"])
+def test_big_endian_samples_are_kept_in_native_byte_order(dtype):
+    # they were refused as "must be float32 or float64, not >f8"
+    data = np.arange(20.0).reshape(2, 10).astype(dtype)
+    rec = make(data)
+    assert rec.data.dtype == np.dtype(dtype).newbyteorder("=") and rec.data.dtype.isnative
+    np.testing.assert_array_equal(rec.data, data)
+    assert not rec.data.flags.writeable
+    with pytest.raises(RecordingError, match="float32 or float64, not >f2"):
+        make(data.astype(">f2"))

@@ -48,6 +48,7 @@ from ..recording import (
     check_duration,
     check_name,
     check_si_range,
+    is_float_samples,
 )
 from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
@@ -125,7 +126,7 @@ class _ChannelView:
         self._row = row
         self._path = path
         self.shape = (dataset.shape[1],)
-        self.dtype = dataset.dtype
+        self.dtype = dataset.dtype.newbyteorder("=")  # '>f8' is read as this machine's
         self.ndim = 1
 
     def __len__(self) -> int:
@@ -199,10 +200,12 @@ class RecordingFile:
             check_duration(data.shape[1], fs)
         except RecordingError as exc:
             raise RecordingError(f"{name}: {exc}") from None
-        if data.dtype not in (np.float32, np.float64):
+        if not is_float_samples(data.dtype):
             raise RecordingError(f"{name}: '/data' must be float32 or float64, "
                                  f"not {data.dtype}.")
         self._data = data
+        # samples of either byte order are read in this machine's (HDF5 converts them)
+        self._dtype = data.dtype.newbyteorder("=")
         n_ch = data.shape[0]
         for key in ("channels", "units"):
             if key not in data.attrs:
@@ -381,12 +384,14 @@ class RecordingFile:
                                  f"sample ({self.n_samples} samples per channel).")
         stop = self.n_samples if stop is None else min(stop, self.n_samples)
         try:
+            source = (self._data if self._data.dtype == self._dtype
+                      else self._data.astype(self._dtype))
             if rows == list(range(len(self.channels))):
-                data = self._data[:, start:stop]
+                data = source[:, start:stop]
             else:  # one row at a time: h5py reads only those chunks
-                data = np.empty((len(rows), stop - start), dtype=self._data.dtype)
+                data = np.empty((len(rows), stop - start), dtype=self._dtype)
                 for i, r in enumerate(rows):
-                    data[i] = self._data[r, start:stop]
+                    data[i] = source[r, start:stop]
         except _H5PY_ERRORS as exc:
             raise RecordingError(f"{self.path.name}: cannot read '/data' (truncated or "
                                  f"corrupt file?): {_first_line(exc)}") from None

@@ -165,6 +165,26 @@ def test_a_window_starting_after_year_9999_is_refused(tmp_path, text):
             f.read(start=50)
 
 
+@pytest.mark.parametrize("dtype", [">f8", ">f4"])
+def test_big_endian_data_is_read_in_native_byte_order(tmp_path, dtype):
+    # it was refused: "'/data' must be float32 or float64, not >f8"
+    data = np.arange(200.0).reshape(2, 100).astype(dtype)
+    path = write_valid_h5(tmp_path / "be.h5", data=data)
+    native = np.dtype(dtype).newbyteorder("=")
+    with open_recording(path) as f:
+        for rec in (f.read(), f.read(["b"]), f.read(start=10, stop=20)):
+            assert rec.data.dtype == native and rec.data.dtype.isnative
+        np.testing.assert_array_equal(f.read().data, data)
+        np.testing.assert_array_equal(f.read(["b", "a"]).data, data[::-1])
+        view = f.channel_view("b")
+        assert view.dtype == native
+        np.testing.assert_array_equal(view[5:9], data[1, 5:9])
+        f.check_samples()
+    out = write_recording(read_recording(path), tmp_path / "out.h5")
+    with h5py.File(out) as f:
+        assert f["data"].dtype == native
+
+
 def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
     path = write_valid_h5(tmp_path / "t.h5")
     with h5py.File(path, "a") as f:
