@@ -130,6 +130,27 @@ def _check_storable(what: str, value: Any) -> None:
             _check_storable(what, item)
 
 
+def _check_key(group: str, key: Any) -> None:
+    r"""Refuse a ``truth`` or ``metadata`` key that cannot name an HDF5 attribute.
+
+    An attribute name is non-empty UTF-8 text: h5py refuses ``''`` and a
+    number with its own errors, and cuts a name at a NUL (``'a\0b'`` is stored
+    as ``'a'``). A ``'/'`` is allowed: attribute names are not paths.
+    """
+    if not isinstance(key, str):
+        raise RecordingError(f"{group} key {key!r} is not text ({type(key).__name__}); a "
+                             "recording file stores only text keys.")
+    if not key:
+        raise RecordingError(f"{group} key '' is empty; a recording file cannot store an "
+                             "attribute without a name.")
+    _check_storable(f"{group} key", key)  # a NUL
+    try:
+        key.encode("utf-8")
+    except UnicodeEncodeError:  # a lone surrogate, from text decoded with surrogateescape
+        raise RecordingError(f"{group} key {key!r} is not valid Unicode text (it holds a lone "
+                             "surrogate).") from None
+
+
 @dataclass(frozen=True, slots=True, kw_only=True)
 class Channel:
     """One sensor channel.
@@ -449,7 +470,7 @@ class Recording:
         # refused now, not when a long streamed write stores the attributes at its end
         for group in ("truth", "metadata"):
             for key, value in dict(getattr(self, group)).items():
-                _check_storable(f"{group} key", key)
+                _check_key(group, key)
                 _check_storable(f"{group} value {key!r}", value)
         _check_storable("processing", list(self.processing))
         if self.speed is not None:

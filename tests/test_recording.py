@@ -173,3 +173,26 @@ def test_big_endian_samples_are_kept_in_native_byte_order(dtype):
     assert not rec.data.flags.writeable
     with pytest.raises(RecordingError, match="float32 or float64, not >f2"):
         make(data.astype(">f2"))
+
+
+@pytest.mark.parametrize(("key", "message"), [
+    ("", "metadata key '' is empty; a recording file cannot store an attribute without a name."),
+    (1, "metadata key 1 is not text (int); a recording file stores only text keys."),
+    (b"k", "metadata key b'k' is not text (bytes); a recording file stores only text keys."),
+    ("k\ud800", r"metadata key 'k\ud800' is not valid Unicode text (it holds a lone surrogate)."),
+])
+def test_a_metadata_key_a_file_cannot_store_is_refused(key, message):
+    # h5py refused them only on writing, with its own errors ('' RuntimeError, 1 TypeError)
+    with pytest.raises(RecordingError) as caught:
+        make(metadata={key: 1})
+    assert str(caught.value) == message
+    with pytest.raises(RecordingError, match="^truth key "):
+        make(truth={key: 1})
+
+
+def test_metadata_keys_with_a_slash_or_spaces_are_kept(tmp_path):
+    from cmtool.io import read_recording, write_recording
+
+    meta = {"a/b": 1, " ": "x", "é": 2.5}
+    path = write_recording(make(metadata=meta), tmp_path / "m.h5")
+    assert dict(read_recording(path).metadata) == meta
