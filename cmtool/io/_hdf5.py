@@ -52,6 +52,7 @@ from ..recording import (
 )
 from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
+from ._hdf5_links import link_problem, virtual_problem
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
 
@@ -68,6 +69,8 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 SCHEMA_VERSION = 1
+# the members of the root the reader opens (any other is ignored, and may dangle)
+_MEMBERS = ("data", "operating_condition", "bearing", "truth", "metadata", "speed", "tacho")
 _CHUNK_SAMPLES = 1 << 16
 _WRITE_BLOCK = 16 * _CHUNK_SAMPLES  # samples per channel written in one h5py call
 # the channel table is a set of attributes of '/data', each at most 64 KiB in an HDF5 object
@@ -188,9 +191,18 @@ class RecordingFile:
         if fs <= 0:
             raise RecordingError(f"{name}: 'fs' must be positive, got {fs!r}.")
         self.fs = fs
+        for member in _MEMBERS:  # h5py's KeyError for a link to a missing file reads as damage
+            problem = link_problem(f, member, self.path) if member in f else None
+            if problem is not None:
+                raise RecordingError(f"{name}: '/{member}' {problem}.")
         if "data" not in f or not isinstance(f["data"], h5py.Dataset):
             raise RecordingError(f"{name}: missing dataset '/data'.")
         data = f["data"]
+        for member in ("data", "speed"):  # a missing source would be read as zeros
+            if member in f and isinstance(f[member], h5py.Dataset):
+                problem = virtual_problem(f[member], self.path)
+                if problem is not None:
+                    raise RecordingError(f"{name}: '/{member}' {problem}.")
         if data.ndim != 2:
             raise RecordingError(f"{name}: '/data' must have shape (n_channels, n_samples), "
                                  f"got shape {data.shape}.")

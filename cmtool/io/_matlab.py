@@ -27,6 +27,7 @@ from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
 from ._files import check_memory, input_file, locked_error
+from ._hdf5_links import link_problem, virtual_problem
 
 __all__ = [
     "MatVariable",
@@ -458,6 +459,13 @@ def mat_variables(path: str | Path) -> list[MatVariable]:
                 for name, obj in f.items():
                     if name.startswith("#"):  # MATLAB's hidden groups (#refs#, #subsystem#)
                         continue
+                    # h5py lists a link to a missing file as None; a virtual dataset's
+                    # missing source would be read as zeros
+                    problem = (link_problem(f, name, path) if obj is None else
+                               virtual_problem(obj, path) if isinstance(obj, h5py.Dataset)
+                               else None)
+                    if problem is not None:
+                        raise RecordingError(f"{path.name}: variable {name!r} {problem}.")
                     shape = () if isinstance(obj, h5py.Group) else tuple(obj.shape[::-1])
                     if "MATLAB_empty" in obj.attrs:
                         shape = (0, 0)

@@ -185,6 +185,68 @@ def test_big_endian_data_is_read_in_native_byte_order(tmp_path, dtype):
         assert f["data"].dtype == native
 
 
+def _relink_data(path, make):
+    """Replace '/data' of the file ``path`` by ``make(f, attrs)`` (its attributes kept)."""
+    with h5py.File(path, "a") as f:
+        attrs = dict(f["data"].attrs)
+        del f["data"]
+        make(f)
+        if isinstance(f.get("data"), h5py.Dataset):
+            f["data"].attrs.update(attrs)
+    return path
+
+
+def _virtual(file_name, dset_name):
+    def make(f):
+        layout = h5py.VirtualLayout(shape=(2, 100), dtype="f8")
+        layout[:] = h5py.VirtualSource(file_name, dset_name, shape=(2, 100))
+        f.create_virtual_dataset("data", layout, fillvalue=0.0)
+    return make
+
+
+@pytest.mark.parametrize(("make", "problem"), [
+    # h5py's KeyError read "a truncated or corrupt HDF5 file (KeyError: ... can't open file)"
+    (lambda f: f.__setitem__("data", h5py.ExternalLink("gone.h5", "/data")),
+     "is an external link to '/data' in 'gone.h5', a file that does not exist"),
+    (lambda f: f.__setitem__("data", h5py.SoftLink("/nowhere")),
+     "is a soft link to '/nowhere', which does not exist in the file"),
+    # HDF5 read the missing source as the fill value: zeros, diagnosed without a word
+    (_virtual("gone.h5", "data"), "is a virtual dataset whose source file 'gone.h5' does not "
+                                  "exist (HDF5 would read its part as the fill value)"),
+    (_virtual("other.h5", "nothing"), "is a virtual dataset whose source 'nothing' is not in "
+                                      "'other.h5'"),
+    (_virtual(".", "nothing"), "is a virtual dataset whose source 'nothing' does not exist in "
+                               "the file"),
+])
+def test_data_stored_in_a_missing_file_is_named(tmp_path, make, problem):
+    write_valid_h5(tmp_path / "other.h5")
+    path = _relink_data(write_valid_h5(tmp_path / "x.h5"), make)
+    for read in (read_recording, open_recording):
+        with pytest.raises(RecordingError) as caught:
+            read(path)
+        assert str(caught.value) == f"x.h5: '/data' {problem}."
+
+
+def test_data_stored_in_another_file_that_is_there_is_read(tmp_path):
+    data = np.arange(200.0).reshape(2, 100)
+    write_valid_h5(tmp_path / "other.h5", data=data)
+    for make in (lambda f: f.__setitem__("data", h5py.ExternalLink("other.h5", "/data")),
+                 _virtual("other.h5", "data")):
+        path = _relink_data(write_valid_h5(tmp_path / "x.h5"), make)
+        np.testing.assert_array_equal(read_recording(path).data, data)
+
+    def same_file(f):
+        f["stored"] = data
+        layout = h5py.VirtualLayout(shape=(2, 100), dtype="f8")
+        layout[:] = h5py.VirtualSource(f["stored"])
+        f.create_virtual_dataset("data", layout)
+
+    path = _relink_data(write_valid_h5(tmp_path / "x.h5"), same_file)
+    with h5py.File(path) as f:
+        assert f["data"].virtual_sources()[0].file_name == "."
+    np.testing.assert_array_equal(read_recording(path).data, data)
+
+
 def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
     path = write_valid_h5(tmp_path / "t.h5")
     with h5py.File(path, "a") as f:

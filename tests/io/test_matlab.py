@@ -379,3 +379,28 @@ def test_damage_inside_a_compressed_element_is_refused(tmp_path, changes, match)
     path = _compressed_v5(tmp_path / "d.mat", [raw[128:2648]])  # the 'sig' element
     with pytest.raises(RecordingError, match=match):
         read_mat(path, fs=1.0, variable="sig")
+
+
+@pytest.mark.parametrize("kind", ["external", "virtual"])
+def test_a_v73_variable_stored_in_a_missing_file_is_named(tmp_path, kind):
+    # a dangling external link read as "(AttributeError: 'NoneType' object has no attribute
+    # 'shape')"; a virtual dataset whose source is missing would be read as zeros
+    import h5py
+
+    def fill(f):
+        if kind == "external":
+            f["acc"] = h5py.ExternalLink("gone.h5", "/acc")
+        else:
+            layout = h5py.VirtualLayout(shape=(1, 100), dtype="f8")
+            layout[:] = h5py.VirtualSource("gone.h5", "acc", shape=(1, 100))
+            f.create_virtual_dataset("acc", layout, fillvalue=0.0)
+            f["acc"].attrs["MATLAB_class"] = np.bytes_("double")
+
+    path = _v73_file(tmp_path / "x.mat", fill)
+    problem = ("is an external link to '/acc' in 'gone.h5', a file that does not exist"
+               if kind == "external" else "is a virtual dataset whose source file 'gone.h5' "
+               "does not exist (HDF5 would read its part as the fill value)")
+    for read in (mat_variables, lambda p: read_mat(p, fs=1000.0)):
+        with pytest.raises(RecordingError) as caught:
+            read(path)
+        assert str(caught.value) == f"x.mat: variable 'acc' {problem}."

@@ -1,0 +1,106 @@
+"""HDF5 objects stored in other files: links and virtual datasets that lead nowhere (private).
+
+An HDF5 member may be a link to another file (an external link), a link by
+path (a soft link), or a virtual dataset whose samples live in source files.
+When the other file is missing, h5py raises a bare ``KeyError`` for a link
+(which reads like damage) and reads a virtual dataset's missing part as its
+fill value, zeros, without a word. These checks name the missing piece.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import h5py
+
+__all__ = ["link_problem", "virtual_problem"]
+
+
+def _candidates(name: str, file: Path, prefix_env: str) -> list[Path]:
+    """Where HDF5 looks for the file ``name`` that ``file`` refers to, in its order.
+
+    An absolute name first as is; then its last component, or a relative name,
+    under each folder of ``$prefix_env``, beside ``file`` and in the working directory.
+    """
+    first = [Path(name)] if os.path.isabs(name) else []
+    tail = Path(name).name if first else name
+    prefixes = [p for p in os.environ.get(prefix_env, "").split(os.pathsep) if p]
+    return first + [Path(p) / tail for p in prefixes] + [file.parent / tail, Path.cwd() / tail]
+
+
+def link_problem(group: h5py.Group, member: str, file: Path) -> str | None:
+    """Say why ``group[member]`` cannot be opened through its link, or return None.
+
+    Parameters
+    ----------
+    group : h5py.Group
+        The group holding the link (it exists: ``member in group``).
+    member : str
+        The link's name in ``group``.
+    file : Path
+        The file ``group`` belongs to; a relative external file is looked for beside it.
+
+    Returns
+    -------
+    str or None
+        ``"is an external link to '/data' in 'missing.h5', a file that does not
+        exist"`` and the like, to follow the object's name in a message; None if
+        the member opens (or is no link that can dangle).
+    """
+    link = group.get(member, getlink=True)
+    if not isinstance(link, h5py.ExternalLink | h5py.SoftLink):
+        return None
+    try:
+        group[member]
+    except (KeyError, OSError, RuntimeError, ValueError):
+        pass
+    else:
+        return None
+    if isinstance(link, h5py.SoftLink):
+        return f"is a soft link to {link.path!r}, which does not exist in the file"
+    target = f"an external link to {link.path!r} in {link.filename!r}"
+    if not any(p.is_file() for p in _candidates(link.filename, file, "HDF5_EXT_PREFIX")):
+        return f"is {target}, a file that does not exist"
+    return f"is {target}, which cannot be opened (no such object, or not an HDF5 file)"
+
+
+def virtual_problem(dataset: h5py.Dataset, file: Path) -> str | None:
+    """Say which source of the virtual ``dataset`` is missing, or return None.
+
+    HDF5 reads the part of a virtual dataset whose source file or dataset is
+    missing as the fill value: a recording of zeros that is diagnosed as such.
+    A source file ``'.'`` is the file itself.
+
+    Returns
+    -------
+    str or None
+        ``"is a virtual dataset whose source file 'a.h5' does not exist (...)"`` and the
+        like, to follow the dataset's name in a message; None if every source is
+        there (or the dataset is not virtual).
+    """
+    if not dataset.is_virtual:
+        return None
+    seen: set[tuple[str, str]] = set()
+    for source in dataset.virtual_sources():
+        key = (source.file_name, source.dset_name)
+        if key in seen:
+            continue
+        seen.add(key)
+        what = "is a virtual dataset whose source"
+        if source.file_name == ".":
+            if not isinstance(dataset.file.get(source.dset_name), h5py.Dataset):
+                return f"{what} {source.dset_name!r} does not exist in the file"
+            continue
+        found = [p for p in _candidates(source.file_name, file, "HDF5_VDS_PREFIX") if p.is_file()]
+        if not found:
+            return (f"{what} file {source.file_name!r} does not exist (HDF5 would read its "
+                    "part as the fill value)")
+        try:
+            with h5py.File(found[0], "r") as other:
+                present = isinstance(other.get(source.dset_name), h5py.Dataset)
+        except (OSError, KeyError, RuntimeError, ValueError):
+            return f"{what} file {source.file_name!r} cannot be read (not an HDF5 file?)"
+        if not present:
+            return f"{what} {source.dset_name!r} is not in {source.file_name!r}"
+    return None
