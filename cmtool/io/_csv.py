@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import check_fs
+from .._validation import check_fs, invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import RecordingError
 from ..recording import Channel, Recording, si_overflow, si_overflow_message
@@ -41,10 +41,18 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     bearing, condition : optional
         Attached to the recording.
     delimiter : str or None, optional
-        Column separator; default: ``','`` if the first line has one, else
-        white space.
+        Column separator, one character other than ``'#'`` (comments) and a line
+        break; default: ``','`` if the first line has one, else white space.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``fs`` or ``delimiter`` is not valid.
+    RecordingError
+        If the file is missing, unreadable or malformed.
     """
     fs = check_fs(fs)
+    _check_delimiter(delimiter)
     path = input_file(path)
     try:
         names, skip, delimiter = _header(path, delimiter)  # an empty file: its own error
@@ -99,6 +107,15 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         )
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+
+
+def _check_delimiter(delimiter: object) -> None:
+    """Refuse what numpy.loadtxt refuses as a delimiter with its own errors ('', ',,', '#')."""
+    if delimiter is None:
+        return
+    if not isinstance(delimiter, str) or len(delimiter) != 1 or delimiter in "#\r\n":
+        raise invalid("delimiter", "None or one character other than '#', '\\r' and '\\n'",
+                      delimiter)
 
 
 def _data_lines(path: Path, skip: int) -> Iterator[tuple[int, str]]:

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import scipy.io
 
-from cmtool import RecordingError, get_bearing
+from cmtool import InvalidParameterError, RecordingError, get_bearing
 from cmtool.io import detect_format, read_csv, read_cwru_mat, read_mfpt_mat, read_recording
 
 CWRU = ["cwru_normal_097.mat", "cwru_12k_de_105.mat", "cwru_12k_de_106.mat",
@@ -160,3 +160,15 @@ def test_convert_refuses_the_options_an_mfpt_file_overrides(real_file, tmp_path,
         assert main(["convert", str(path), *extra, "-o", str(tmp_path / "o.h5")]) == 2
         assert why in capsys.readouterr().err
     assert not (tmp_path / "o.h5").exists()
+
+
+@pytest.mark.parametrize("delimiter", ["", ",,", "#", "\n", "\r", 1, b","])
+def test_a_delimiter_numpy_cannot_take_is_refused_by_name(tmp_path, delimiter):
+    # '' was numpy's ValueError "empty separator", ',,' its TypeError
+    path = tmp_path / "x.csv"
+    path.write_text("a;b\n1;2\n3;4\n")
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'delimiter' "
+                                                    r"parameter\. Allowed values are None or one "
+                                                    r"character other than '#'"):
+        read_csv(path, fs=100.0, delimiter=delimiter)
+    np.testing.assert_array_equal(read_csv(path, fs=100.0, delimiter=";").data, [[1, 3], [2, 4]])
