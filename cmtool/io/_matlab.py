@@ -85,7 +85,8 @@ class MatVariable:
 
     def describe(self) -> str:
         """``name (rows x cols kind)``, for messages."""
-        return f"{self.name} ({'x'.join(map(str, self.shape))} {self.kind})"
+        dims = "x".join(map(str, self.shape))  # none for a v7.3 struct or scalar dataset
+        return f"{self.name} ({dims} {self.kind})" if dims else f"{self.name} ({self.kind})"
 
 
 def _header(path: Path) -> bytes:
@@ -535,13 +536,24 @@ def _listing(variables: Sequence[MatVariable]) -> str:
     return ", ".join(v.describe() for v in variables) or "no variables"
 
 
+# what a variable that holds no samples is, for "variable 'x' is ..., not an array of samples"
+_KIND_PHRASES = {
+    "logical": "a logical array",
+    "struct": "a struct",
+    "cell": "a cell array",
+    "other": "of a class cmtool does not read (a MATLAB object, a function handle, a plain "
+             "HDF5 group, ...)",
+}
+
+
 def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
     """Return the samples of ``var`` as float64, shape (n_channels, n_samples)."""
     where = f"{path.name}: variable {var.name!r}"
     if var.kind == "text" or isinstance(value, str):
         raise RecordingError(f"{where} holds text, not samples.")
     if var.kind != "numeric":
-        raise RecordingError(f"{where} is a {var.kind}, not an array of samples.")
+        raise RecordingError(f"{where} is {_KIND_PHRASES.get(var.kind, var.kind)}, not an "
+                             "array of samples.")
     arr = np.asarray(value)
     if np.iscomplexobj(arr):
         raise RecordingError(f"{where} holds complex numbers, not samples.")
@@ -661,10 +673,10 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         chosen = [by_name[n] for n in names]
     values = _read_values(path, chosen)
     blocks = [_samples(path, v, values.get(v.name)) for v in chosen]
-    lengths = {b.shape[1] for b in blocks}
-    if len(lengths) != 1:
+    lengths = [b.shape[1] for b in blocks]  # in the order of the names, to line up with them
+    if len(set(lengths)) != 1:
         raise RecordingError(f"{path.name}: the variables {[v.name for v in chosen]} have "
-                             f"different lengths {sorted(lengths)}.")
+                             f"different lengths {lengths}.")
     data = np.vstack(blocks)
     if channels is None:
         channels = [v.name if b.shape[0] == 1 else f"{v.name}_{i}"
@@ -769,10 +781,10 @@ def read_cwru_mat(path: str | Path, *, fs: float,
     blocks = [_samples(path, found[c][1], values.get(found[c][1].name)) for c in wanted]
     if any(b.shape[0] != 1 for b in blocks):
         raise RecordingError(f"{path.name}: a CWRU channel must be a vector.")
-    lengths = {b.shape[1] for b in blocks}
-    if len(lengths) != 1:
+    lengths = [b.shape[1] for b in blocks]  # in the order of the channels named
+    if len(set(lengths)) != 1:
         raise RecordingError(f"{path.name}: channels {wanted} have different lengths "
-                             f"{sorted(lengths)}.")
+                             f"{lengths}.")
     data = np.vstack(blocks)
     record = found[wanted[0]][0]
     if rpm is None:

@@ -404,3 +404,37 @@ def test_a_v73_variable_stored_in_a_missing_file_is_named(tmp_path, kind):
         with pytest.raises(RecordingError) as caught:
             read(path)
         assert str(caught.value) == f"x.mat: variable 'acc' {problem}."
+
+
+def test_lengths_that_differ_are_listed_in_the_order_of_the_names(tmp_path):
+    # they were sorted ("['b', 'a'] have different lengths [10, 11]"): not the names' order
+    path = save(tmp_path / "x.mat", {"a": np.ones(10), "b": np.ones(11)}, "5")
+    with pytest.raises(RecordingError, match=r"the variables \['b', 'a'\] have different "
+                                             r"lengths \[11, 10\]\.$"):
+        read_mat(path, fs=1.0, variable=["b", "a"])
+    path = save(tmp_path / "c.mat", {"X105_DE_time": np.ones((12, 1)),
+                                     "X105_FE_time": np.ones((10, 1)),
+                                     "X105RPM": np.array([[1797.0]])}, "5")
+    with pytest.raises(RecordingError, match=r"channels \['FE', 'DE'\] have different lengths "
+                                             r"\[10, 12\]\.$"):
+        read_cwru_mat(path, fs=12000, channels=["FE", "DE"])
+
+
+def test_what_is_no_array_of_samples_is_worded_for_its_kind(tmp_path):
+    # "variable 'g' is a other", and a v7.3 struct was listed as "s ( struct)"
+    def fill(f):
+        f.create_group("g")
+        s = f.create_group("s")
+        s.attrs["MATLAB_class"] = np.bytes_("struct")
+
+    path = _v73_file(tmp_path / "x.mat", fill)
+    assert [v.describe() for v in mat_variables(path)] == ["g (other)", "s (struct)"]
+    with pytest.raises(RecordingError, match=r"^x\.mat: variable 'g' is of a class cmtool does "
+                                             r"not read \(a MATLAB object, a function handle, "
+                                             r"a plain HDF5 group, \.\.\.\), not an array of "
+                                             r"samples\.$"):
+        read_mat(path, fs=1.0, variable="g")
+    path = save(tmp_path / "c.mat", {"c": np.array([np.ones(3), "x"], dtype=object)}, "5")
+    with pytest.raises(RecordingError, match=r"^c\.mat: variable 'c' is a cell array, not an "
+                                             r"array of samples\.$"):
+        read_mat(path, fs=1.0, variable="c")
