@@ -293,6 +293,12 @@ OWN = {
         "argument --start-time: '2016-12-31T23:59:60Z' is a leap second (second 60), and leap "
         "seconds are not supported (a time in cmtool, as in POSIX, has none); give the second "
         "before or after"),
+    # valid ISO 8601, but before year 1 in UTC: it was called "not an ISO 8601 time"
+    "convert with a start time before year 1 in UTC": (
+        lambda f: ["convert", f["csv"], "--fs", "1000", "-o", f["tmp"] / "o.h5",
+                   "--start-time", "0001-01-01T00:00:00+05:00"],
+        "argument --start-time: '0001-01-01T00:00:00+05:00' lies before 0001-01-01 in UTC, "
+        "outside the years 1 to 9999 a time in cmtool can take"),
     "inspect a .mat file": (lambda f: ["inspect", f["mat_two"]], "not an HDF5 file"),
     "inspect an unknown option": (lambda f: ["inspect", f["rec"], "--colour"],
                                   "unrecognized arguments: --colour"),
