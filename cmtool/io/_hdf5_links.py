@@ -87,6 +87,8 @@ def virtual_problem(dataset: h5py.Dataset, file: Path) -> str | None:
         if key in seen:
             continue
         seen.add(key)
+        if "%" in source.file_name + source.dset_name:
+            continue  # a printf-style pattern (%b): HDF5 makes the names, not checked here
         what = "is a virtual dataset whose source"
         if source.file_name == ".":
             if not isinstance(dataset.file.get(source.dset_name), h5py.Dataset):
