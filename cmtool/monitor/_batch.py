@@ -25,7 +25,7 @@ from ..speed import SpeedProfile
 from ._assess import assess_trends
 from ._config import TrendConfig
 from ._discover import find_recordings
-from ._index import TrendIndex, options_key
+from ._index import TrendIndex, options_key, stamp_of
 from ._jobs import FileJob, run_job
 from ._point import RecordingPoint
 from ._results import TrendResult
@@ -271,6 +271,9 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
     done = reused
     if progress is not None:
         progress(done, len(files))
+    # each file's size and time before any worker reads it: the index stores them with the
+    # point, so a file that changes during its analysis is analysed again by the next call
+    stamps = {f: stamp_of(f) for f in todo} if index else {}
     last_save = time.monotonic()
     try:
         if todo:
@@ -292,7 +295,7 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                         point = RecordingPoint.from_dict({**out["point"], "file": path})
                         points[path] = point
                         if index:
-                            indexes[folder[path]].put(path, point)
+                            indexes[folder[path]].put(path, point, stamps.get(path))
                     if progress is not None:
                         progress(done, len(files))
     finally:  # what was analysed is kept, even when interrupted

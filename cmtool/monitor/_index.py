@@ -2,8 +2,9 @@
 
 Each folder of recordings gets a hidden JSON file, ``.cmtool-trend-index.json``,
 that maps the name of every recording already analysed to its size, its
-modification time (ns) and its trend point. A file whose size or time
-changed is analysed again; an entry whose file has vanished is dropped at the
+modification time (ns), both taken before it was read, and its trend point. A
+file whose size or time changed is analysed again (one replaced during its
+analysis too); an entry whose file has vanished is dropped at the
 next write. The whole index is ignored when it was made by another cmtool
 version, with other options (diagnosis settings, bearing, speeds, channel) or
 in a folder of another name (the asset of a recording that names none), or
@@ -26,7 +27,7 @@ from ..exceptions import CmtoolError
 from ._output import write_bytes_atomic
 from ._point import RecordingPoint
 
-__all__ = ["INDEX_NAME", "TrendIndex", "options_key"]
+__all__ = ["INDEX_NAME", "TrendIndex", "options_key", "stamp_of"]
 
 logger = logging.getLogger(__name__)
 
@@ -44,9 +45,14 @@ def options_key(options: Mapping[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _stamp(path: Path) -> tuple[int, int] | None:
+def stamp_of(path: str | os.PathLike[str]) -> tuple[int, int] | None:
+    """Return the file's (size, modification time in ns), or None if it cannot be examined.
+
+    Taken before the file is read and stored with its point (:meth:`TrendIndex.put`): a
+    file replaced while it was analysed then no longer matches, and is analysed again.
+    """
     try:
-        st = path.stat()
+        st = os.stat(path)
     except OSError:
         return None
     return st.st_size, st.st_mtime_ns
@@ -94,7 +100,7 @@ class TrendIndex:
         name = os.fspath(path)
         path = Path(name)
         entry = self._entries.get(path.name)
-        stamp = _stamp(path)
+        stamp = stamp_of(path)
         if entry is None or stamp is None or [entry.get("size"), entry.get("mtime_ns")] \
                 != list(stamp):
             return None
@@ -105,10 +111,15 @@ class TrendIndex:
             return None
         return point
 
-    def put(self, path: str | os.PathLike[str], point: RecordingPoint) -> None:
-        """Record the point of ``path`` with the file's current size and time."""
+    def put(self, path: str | os.PathLike[str], point: RecordingPoint,
+            stamp: tuple[int, int] | None) -> None:
+        """Record the point of ``path`` with ``stamp``: the size and time before it was read.
+
+        Not the file's stamp now: a file replaced during the analysis would keep the old
+        file's point under the new file's stamp for ever. None (the file could not be
+        examined then) records nothing.
+        """
         path = Path(path)
-        stamp = _stamp(path)
         if stamp is None:
             return
         # not its path: that is how a run names the file (get() sets it), not the file's

@@ -266,3 +266,28 @@ def test_a_renamed_folder_names_its_recordings_anew(tmp_path, sample_dir):
     out = collect_points([new], jobs=1)
     assert {p.asset for p in out.points} == {"pB"} and out.analysed == 2
     assert collect_points([new], jobs=1).reused == 2
+
+
+def test_a_file_replaced_during_its_analysis_is_analysed_again(history, monkeypatch):
+    from cmtool.monitor import _batch
+
+    files = sorted((history / "fan-2").glob("*.h5"))
+    healthy, faulty = files[0], files[-1]
+    real = _batch.run_job
+
+    def replaced_after_reading(job):
+        out = real(job)
+        if job.path == os.path.abspath(healthy):  # read and analysed: now it changes
+            shutil.copy(faulty, healthy)
+            os.utime(healthy, ns=(1, 1))
+        return out
+
+    monkeypatch.setattr(_batch, "run_job", replaced_after_reading)
+    first = collect_points([healthy], jobs=1)
+    assert first.points[0].fault == "healthy"  # what was read
+    monkeypatch.setattr(_batch, "run_job", real)
+    again = collect_points([healthy], jobs=1)
+    # the stored stamp is the old file's: the new file is read, not the old result reused
+    assert (again.analysed, again.reused) == (1, 0)
+    assert again.points[0].fault == "outer_race"
+    assert (collect_points([healthy], jobs=1).reused) == 1
