@@ -15,6 +15,7 @@ __all__ = [
     "collect_and_assess",
     "int_at_least",
     "check_scheduler",
+    "nothing_read",
     "add_fail_on",
     "add_history_arguments",
     "check_outputs_not_inputs",
@@ -232,6 +233,27 @@ def collect_and_assess(args: argparse.Namespace, recordings: list[str]
         print(one_line(f"cmtool {args.command}: warning: {file}: skipped in this run (the "
                        f"next run reads it): {reason}"), file=sys.stderr)
     return collected, result, options
+
+
+def nothing_read(args: argparse.Namespace, collected: Any, outputs: list[Any]) -> int | None:
+    """Refuse to write ``outputs`` when no recording could be read; return the exit code.
+
+    An empty report or a CSV of its header alone would replace a good one ("nothing
+    already written is lost"), so none is written and one line says so: an error (exit 2)
+    when recordings failed, a warning (the usual exit code) when they were only skipped
+    (being written). Returns None when there are points, or no output to withhold.
+    """
+    if collected.points or not outputs:
+        return None
+    named = ", ".join(repr(str(o)) for o in outputs)
+    if collected.errors:
+        print(one_line(f"cmtool {args.command}: error: no recording could be read "
+                       f"({len(collected.errors)} failed); {named} not written."),
+              file=sys.stderr)
+        return 2
+    print(one_line(f"cmtool {args.command}: warning: no recording could be read in this run "
+                   f"({len(collected.skipped)} skipped); {named} not written."), file=sys.stderr)
+    return exit_code("ok", args.fail_on, collected.bad_input)
 
 
 def exit_code(state: Any, fail_on: str | None, bad_input: bool) -> int:

@@ -13,6 +13,7 @@ from ._monitor_args import (
     exit_code,
     find_inputs,
     int_at_least,
+    nothing_read,
 )
 
 __all__ = ["add_parser", "run"]
@@ -51,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
     recordings = find_inputs(args)  # found once: checked against the report, then collected
     check_outputs_not_inputs(args, recordings, [out], "report")
     collected, result, options = collect_and_assess(args, recordings)
+    withheld = nothing_read(args, collected, [out])
+    if withheld is not None:  # an existing report stays as it is
+        return withheld
     text = build_report(result, plots_per_asset=args.plots_per_asset, title=args.title,
                         **options)
     write_bytes_atomic(out, text.encode("utf-8"))

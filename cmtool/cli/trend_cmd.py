@@ -17,6 +17,7 @@ from ._monitor_args import (
     collect_and_assess,
     exit_code,
     find_inputs,
+    nothing_read,
 )
 
 __all__ = ["add_parser", "plot_paths", "run"]
@@ -145,6 +146,9 @@ def run(args: argparse.Namespace) -> int:
             print(strict_json(record), flush=True)
     elif not args.quiet:
         print(summary_text(result), flush=True)
+    withheld = nothing_read(args, collected, [] if args.csv is None else [args.csv])
+    if withheld is not None:  # an existing CSV stays as it is
+        return withheld
     if args.csv is not None:
         write_bytes_atomic(args.csv, csv_text(result).encode())
     if plots:

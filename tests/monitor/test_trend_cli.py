@@ -287,3 +287,24 @@ def test_a_plot_name_collision_of_huge_names_is_refused_in_a_bounded_message():
     assert (f"asset {drawn_name('a' * 50_000)!r} at {drawn_name(huge)!r} and asset "
             f"{drawn_name('a' * 50_000)!r} at {drawn_name(_slug(huge))!r} would write one "
             "file") in message
+
+
+def test_a_run_that_reads_no_recording_keeps_the_existing_outputs(history, capsys, tmp_path):
+    report, table = tmp_path / "good.html", tmp_path / "good.csv"
+    report.write_text("<!DOCTYPE html>good")
+    table.write_text("good\n")
+    bad = tmp_path / "allbad"
+    bad.mkdir()
+    for name in ("a.h5", "b.h5"):
+        (bad / name).write_bytes(b"garbage")
+    code, _, err = run(capsys, "report", str(bad), "-o", str(report), "--overwrite", *B)
+    assert code == 2 and report.read_text() == "<!DOCTYPE html>good"
+    last = err.strip().splitlines()[-1]
+    assert "no recording could be read (2 failed)" in last and "not written" in last
+    code, _, err = run(capsys, "trend", str(bad), "--csv", str(table), "--overwrite", *B)
+    assert code == 2 and table.read_text() == "good\n"
+    assert "no recording could be read (2 failed)" in err.strip().splitlines()[-1]
+    # with one good recording, the outputs are written as before
+    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[0], bad / "c.h5")
+    code, _, _ = run(capsys, "trend", str(bad), "--csv", str(table), "--overwrite", *B)
+    assert code == 2 and len(table.read_text().splitlines()) == 2
