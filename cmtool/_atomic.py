@@ -44,6 +44,7 @@ __all__ = [
     "check_output",
     "check_output_path",
     "part_files",
+    "probe_folder",
     "raise_if_interrupted",
     "remove_stale_parts",
     "write_bytes_atomic",
@@ -67,17 +68,47 @@ def check_output(path: str | os.PathLike[str], *, suffixes: Sequence[str] = (),
                  overwrite: bool = False, what: str = "output") -> Path:
     """Return ``path`` if a file of one of ``suffixes`` (any case) may be written there.
 
+    The folder is asked whether it takes a new file (:func:`probe_folder`), so a
+    command that checks its outputs with this before any work does not find an
+    unwritable folder only at the end.
+
     Raises
     ------
     InvalidParameterError
-        A wrong suffix, a missing folder, a folder in the way, or an existing
-        file without ``overwrite``.
+        A wrong suffix, a missing folder, a folder in the way, a folder that
+        takes no new file, or an existing file without ``overwrite``.
     """
     out = Path(path)
     if suffixes and out.suffix.lower() not in suffixes:
         raise InvalidParameterError(
             f"The {what} {str(out)!r} must end in {' or '.join(suffixes)}.")
-    return check_output_path(out, overwrite=overwrite)
+    check_output_path(out, overwrite=overwrite)
+    probe_folder(out)
+    return out
+
+
+def probe_folder(path: str | os.PathLike[str]) -> None:
+    """Raise unless the folder of ``path`` takes a new file: one is created there and removed.
+
+    ``os.access`` says yes to root whatever the folder's mode, and knows nothing of
+    read-only mounts, quotas or ACLs, so the folder is asked by doing: a uniquely
+    named hidden file (a ``.part`` name of ``path``, which :func:`remove_stale_parts`
+    clears if the process dies before removing it) is created and removed at once.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the file cannot be created; the message names ``path`` and the reason.
+    """
+    path = Path(path)
+    probe = _new_part_name(path)
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+    except OSError as exc:
+        raise InvalidParameterError(f"Cannot write {_display(path)}: "
+                                    f"{exc.strerror or exc}.") from None
+    with contextlib.suppress(OSError):
+        probe.unlink()
 
 
 def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:

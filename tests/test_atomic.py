@@ -265,3 +265,19 @@ def test_a_pipe_is_never_replaced_even_with_overwrite(tmp_path):
     with pytest.raises(InvalidParameterError, match="is a device, pipe or socket, not a file"):
         check_output_path(fifo, overwrite=True)
     assert fifo.is_fifo()
+
+
+def test_check_output_asks_the_folder_for_a_new_file_and_leaves_nothing(tmp_path, monkeypatch):
+    out = tmp_path / "a.csv"
+    assert atomic.check_output(out) == out
+    assert not list(tmp_path.iterdir())  # the probe file is removed
+    real = os.open
+
+    def deny(path, flags, *args, **kwargs):  # a read-only folder, even for root
+        if flags & os.O_CREAT:
+            raise PermissionError(13, "Permission denied")
+        return real(path, flags, *args, **kwargs)
+
+    monkeypatch.setattr(os, "open", deny)
+    with pytest.raises(InvalidParameterError, match=r"Cannot write '.*a.csv': Permission denied"):
+        atomic.check_output(out)

@@ -147,7 +147,11 @@ def run(args: argparse.Namespace) -> int:
                        **({"locked": True} if out.get("locked") else {})}
                 _print(out, args.json)
                 continue
-            _write_plot(out, plots.get(path), args.overwrite)
+            plot_error = None
+            try:
+                _write_plot(out, plots.get(path), args.overwrite)
+            except InvalidParameterError as exc:  # checked first, but a disk fills up
+                plot_error, code = str(exc), 2  # the result is printed all the same
             record = {"file": path, **out["diagnosis"]}
             if "plot" in out:
                 record["plot"] = out["plot"]
@@ -158,6 +162,9 @@ def run(args: argparse.Namespace) -> int:
             if not args.json:
                 record["summary"] = out["summary"]
             _print(record, args.json)
+            if plot_error is not None:
+                print(one_line(f"cmtool diagnose: error: {path}: plot not written: "
+                               f"{plot_error}"), file=sys.stderr, flush=True)
     if code:
         return code
     return exit_code(worst, args.fail_on, False)

@@ -6,6 +6,7 @@ import csv
 import dataclasses
 import json
 import logging
+import os
 import shutil
 import socket
 import time
@@ -308,3 +309,63 @@ def test_a_run_that_reads_no_recording_keeps_the_existing_outputs(history, capsy
     shutil.copy(sorted((history / "fan-1").glob("*.h5"))[0], bad / "c.h5")
     code, _, _ = run(capsys, "trend", str(bad), "--csv", str(table), "--overwrite", *B)
     assert code == 2 and len(table.read_text().splitlines()) == 2
+
+
+def _deny_new_files_in(monkeypatch, folder):
+    """Refuse every new file in ``folder``, as its mode does for anyone but root."""
+    real = os.open
+
+    def deny(path, flags, *args, **kwargs):
+        if flags & os.O_CREAT and Path(path).parent == folder:
+            raise PermissionError(13, "Permission denied")
+        return real(path, flags, *args, **kwargs)
+
+    monkeypatch.setattr(os, "open", deny)
+
+
+@pytest.mark.parametrize("argv", [
+    ["trend", "--csv", "{ro}/x.csv"],
+    ["trend", "--plot", "{ro}/x.png"],
+    ["report", "-o", "{ro}/x.html"],
+    ["diagnose", "--json", "--plot", "{ro}/x.png"],
+])
+def test_an_unwritable_output_folder_is_refused_before_any_work(history, capsys, tmp_path,
+                                                                 monkeypatch, argv):
+    from cmtool.monitor import _batch
+
+    def never(job):
+        raise AssertionError("analysed before checking the outputs")
+
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    _deny_new_files_in(monkeypatch, ro)
+    monkeypatch.setattr(_batch, "run_job", never)
+    files = [str(sorted((history / a).glob("*.h5"))[0]) for a in ("fan-1", "fan-2")]
+    inputs = files if argv[0] == "diagnose" else [str(history)]
+    code, out, err = run(capsys, argv[0], *inputs, *[a.replace("{ro}", str(ro))
+                                                     for a in argv[1:]], "--jobs", "1")
+    assert_one_line_error(code, err, "Permission denied")
+    assert str(ro) in err and not out and not list(ro.iterdir())
+
+
+def test_a_plot_that_fails_late_loses_no_result(history, capsys, tmp_path, monkeypatch):
+    import cmtool._atomic
+    from cmtool.exceptions import InvalidParameterError
+
+    files = [str(sorted((history / a).glob("*.h5"))[0]) for a in ("fan-1", "fan-2")]
+    real = cmtool._atomic.write_bytes_atomic
+
+    def full_disk(path, data, **kwargs):
+        if "fan-2" in str(path):
+            raise InvalidParameterError(f"Cannot write {str(path)!r}: No space left on device.")
+        return real(path, data, **kwargs)
+
+    monkeypatch.setattr(cmtool._atomic, "write_bytes_atomic", full_disk)
+    code, out, err = run(capsys, "diagnose", *files, "--json", "--plot",
+                         str(tmp_path / "x.png"), "--jobs", "1", "--in-order")
+    records = [json.loads(line) for line in out.splitlines()]
+    assert code == 2 and [r["file"] for r in records] == files
+    assert "plot" in records[0] and "plot" not in records[1]
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"cmtool diagnose: error: {files[1]}: plot")
+    assert "No space left on device" in lines[0]
