@@ -24,7 +24,7 @@ from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 from ._assess import assess_trends
 from ._config import TrendConfig
-from ._discover import find_recordings
+from ._discover import find_recordings, path_list
 from ._index import TrendIndex, options_key, stamp_of
 from ._jobs import FileJob, run_job
 from ._point import RecordingPoint
@@ -82,7 +82,7 @@ def _check_retries(retries: Any, scheduler: Any) -> int:
     return retries
 
 
-def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
+def diagnose_files(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[str]], *,
                    bearing: BearingGeometry | str | None = None,
                    speeds: Mapping[str, float] | None = None,
                    speed: SpeedProfile | None = None, channel: str | None = None,
@@ -94,11 +94,11 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
 
     Parameters
     ----------
-    paths : sequence of path
-        Recording files; the workers are given them absolute (symbolic links
-        are kept, not resolved), so that workers started elsewhere find them (a
-        Dask cluster needs a shared file system), and each result names its
-        file as given here.
+    paths : path or sequence of path
+        Recording files (one str or path-like object is one file); the workers
+        are given them absolute (symbolic links are kept, not resolved), so that
+        workers started elsewhere find them (a Dask cluster needs a shared file
+        system), and each result names its file as given here.
     bearing : BearingGeometry or str, optional
         Overrides each file's bearing.
     speeds : mapping, optional
@@ -151,6 +151,7 @@ def diagnose_files(paths: Sequence[str | os.PathLike[str]], *,
         scheduler = _engines.normalise_address(scheduler)
     if speed is not None and not isinstance(speed, SpeedProfile):
         raise invalid("speed", "a SpeedProfile or None", type(speed).__name__)
+    paths = path_list(paths)  # a str is one file, not its characters
     work = [FileJob(path=os.path.abspath(p), bearing=bearing, speeds=dict(speeds or {}),
                     speed=speed, channel=channel, config=None if config is None else dict(config),
                     point=point, diagnosis=diagnosis, plot=plot, plot_dpi=plot_dpi)
@@ -204,15 +205,16 @@ class Collected:
     reused: int = 0
 
 
-def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = True,
-                   progress: Callable[[int, int], None] | None = None,
+def collect_points(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]], *,
+                   index: bool = True, progress: Callable[[int, int], None] | None = None,
                    **options: Any) -> Collected:
     """Return the trend points of the recordings in ``paths`` (files or folders).
 
     Parameters
     ----------
-    paths : iterable of path
-        Files and folders (searched recursively, see :func:`find_recordings`).
+    paths : path or iterable of path
+        Files and folders (searched recursively, see :func:`find_recordings`); one
+        str or path-like object is one path.
         The points and the errors name each file as these paths do (a
         relative path stays relative).
     index : bool, optional
@@ -306,15 +308,15 @@ def collect_points(paths: Iterable[str | os.PathLike[str]], *, index: bool = Tru
                      analysed=len(todo), reused=reused)
 
 
-def trend(paths: Iterable[str | os.PathLike[str]], config: TrendConfig | None = None, *,
-          index: bool = True, progress: Callable[[int, int], None] | None = None,
-          **options: Any) -> TrendResult:
+def trend(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
+          config: TrendConfig | None = None, *, index: bool = True,
+          progress: Callable[[int, int], None] | None = None, **options: Any) -> TrendResult:
     """Trend the recordings of ``paths``: :func:`collect_points`, then :func:`assess_trends`.
 
     Parameters
     ----------
-    paths : iterable of path
-        Files and folders.
+    paths : path or iterable of path
+        Files and folders; one str or path-like object is one path.
     config : TrendConfig, optional
         Baseline and alarm levels.
     index : bool, optional

@@ -4,14 +4,26 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
+from typing import Any
 
 from .._atomic import HDF5_SUFFIXES
 from ..exceptions import RecordingError
 
-__all__ = ["find_recordings"]
+__all__ = ["find_recordings", "path_list"]
 
 # A folder gives its files with the suffixes ``cmtool convert`` may write to (HDF5_SUFFIXES,
 # any case), so a converted file is always found; hidden files are skipped.
+
+
+def path_list(paths: Any) -> list[str | os.PathLike[str]]:
+    """Return ``paths`` as a list; a single ``str`` or path-like object is one path.
+
+    A str is iterable, so without this ``trend("plant")`` would take each character
+    for a path.
+    """
+    if isinstance(paths, str | os.PathLike):
+        return [paths]
+    return list(paths)
 
 
 def _walk(folder: str) -> list[str]:
@@ -23,7 +35,8 @@ def _walk(folder: str) -> list[str]:
     return found
 
 
-def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
+def find_recordings(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]]
+                    ) -> list[str]:
     """Return the paths of the recordings named by ``paths``, without repeats.
 
     Each is named as the user named it: a file as given, a file found in a
@@ -32,6 +45,7 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
     dangling one is reported by it); two paths to one file (a link beside its
     target, ``d/x.h5`` and ``./d/x.h5``) are one recording, the first found.
 
+    ``paths`` is one path (a str or path-like object) or an iterable of them.
     A file is taken as it is (any format :func:`cmtool.io.read_recording`
     reads); a folder is searched recursively for ``*.h5`` and ``*.hdf5``
     files, skipping hidden files and folders (temporary ``.part`` files,
@@ -49,7 +63,7 @@ def find_recordings(paths: Iterable[str | os.PathLike[str]]) -> list[str]:
     def add(f: str) -> None:
         out.setdefault(os.path.realpath(f), f)
 
-    given = [os.fspath(p) for p in paths]
+    given = [os.fspath(p) for p in path_list(paths)]
     if not given:
         raise RecordingError("No recording files or folders given.")
     for path in given:

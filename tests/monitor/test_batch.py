@@ -291,3 +291,22 @@ def test_a_file_replaced_during_its_analysis_is_analysed_again(history, monkeypa
     assert (again.analysed, again.reused) == (1, 0)
     assert again.points[0].fault == "outer_race"
     assert (collect_points([healthy], jobs=1).reused) == 1
+
+
+def test_one_path_given_as_a_str_or_path_is_one_path(history, monkeypatch):
+    from pathlib import Path
+
+    from cmtool.monitor import find_recordings, trend
+
+    fan1 = history / "fan-1"
+    assert find_recordings(str(fan1)) == find_recordings([str(fan1)])
+    assert len(find_recordings(fan1)) == 8
+    one = str(sorted(fan1.glob("*.h5"))[0])
+    monkeypatch.chdir(history)
+    # not the folders 'f', 'a', 'n', ... of its characters
+    with pytest.raises(RecordingError, match="No such file or folder: 'fan'"):
+        trend("fan", index=False, jobs=1)
+    assert [a.asset for a in trend("fan-1", index=False, jobs=1).assets] == ["fan-1"]
+    assert len(collect_points(Path("fan-1"), index=False, jobs=1).points) == 8
+    with diagnose_files(one, jobs=1) as run:
+        assert [out["file"] for out in run] == [one]
