@@ -8,12 +8,13 @@ Messages follow one template so that users learn to read them once::
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import re
 import tomllib
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -459,3 +460,21 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
         raise InvalidParameterError(f"Cannot read {what} {str(path)!r}: {exc.strerror}.") from None
     except ValueError as exc:  # TOMLDecodeError, UnicodeDecodeError, too deep
         raise parse_error(what, path, exc, "TOML") from None
+
+
+@contextlib.contextmanager
+def naming_file(what: str, path: str | Path) -> Iterator[None]:
+    """Name the file ``path`` (a ``what``) in an InvalidParameterError raised in the block.
+
+    The values of a file are checked by code that knows nothing of the file
+    (``from_dict``); without this its errors would not say which file is wrong,
+    and a command reading the file for each recording would blame the recording.
+    """
+    try:
+        yield
+    except InvalidParameterError as exc:
+        message, shown_path = str(exc), repr(str(path))
+        if shown_path in message:
+            raise
+        raise InvalidParameterError(f"{what[:1].upper()}{what[1:]} {shown_path}: "
+                                    f"{message}") from None

@@ -36,6 +36,7 @@ from ._validation import (
     check_positive,
     invalid,
     loads_json,
+    naming_file,
     parse_error,
     read_toml,
     refuse_special_file,
@@ -278,7 +279,8 @@ class BearingGeometry:
             values = values["bearing"]
         if not isinstance(values, dict):
             raise InvalidParameterError(f"Bearing file {str(path)!r} holds no table of keys.")
-        return cls.from_dict(values)
+        with naming_file("bearing file", path):
+            return cls.from_dict(values)
 
 
 # Catalogue ---------------------------------------------------------------------

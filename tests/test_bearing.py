@@ -239,6 +239,8 @@ def test_a_bearing_file_that_writes_a_number_as_text_is_refused(tmp_path, key, t
     path = tmp_path / f"b{suffix}"
     path.write_text(json.dumps(values) if suffix == ".json" else
                     "".join(f"{k} = {json.dumps(v)}\n" for k, v in values.items()))
-    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{key}' parameter\. "
-                       rf"Allowed values are numbers, not text, but got '{text}' instead\.$"):
+    # the file is named first: a command that reads it must not blame a recording
+    with pytest.raises(InvalidParameterError, match=rf"^Bearing file '{path}': Invalid value "
+                       rf"for the '{key}' parameter\. Allowed values are numbers, not text, "
+                       rf"but got '{text}' instead\.$"):
         get_bearing(path)

@@ -168,3 +168,12 @@ def test_geometry_file_messages_name_the_key_and_the_file(tmp_path):
     with pytest.raises(InvalidParameterError, match=r"^Cannot read bearing file '.*b\.json': "
                                                     r"not a regular file"):
         BearingGeometry.from_file(fifo)
+
+
+def test_a_bad_value_in_a_geometry_file_names_the_file(tmp_path):
+    path = tmp_path / "b.toml"
+    path.write_text('n_elements = 13\nelement_diameter_m = 0.0054\npitch_diameter_m = 0.031\n'
+                    'element_type = "cube"\n')
+    with pytest.raises(InvalidParameterError, match=rf"^Bearing file '{path}': Invalid value "
+                                                    r"for the 'element_type' parameter"):
+        BearingGeometry.from_file(path)

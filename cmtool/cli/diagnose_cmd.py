@@ -11,7 +11,7 @@ from .._atomic import check_not_inputs
 from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
-from ._common import add_bearing_arguments, image_output
+from ._common import add_bearing_arguments, bearing_from_args, image_output
 from ._monitor_args import (
     add_engine_arguments,
     add_fail_on,
@@ -105,6 +105,8 @@ def run(args: argparse.Namespace) -> int:
     from ._common import show_progress
 
     config = DiagnosisConfig.from_toml(args.config).to_dict() if args.config else None
+    # read once, before any work: a bad file is one error naming it, not one per recording
+    bearing = None if args.bearing is None else bearing_from_args(args)
     if args.jobs is not None and args.jobs < 1:
         raise InvalidParameterError(f"--jobs must be >= 1, got {args.jobs}.")
     files = list(args.files)
@@ -131,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     progress = show_progress(args) and len(files) > 1
     code = 0
     worst = State.OK
-    with diagnose_files(files, bearing=args.bearing, speeds=speeds, speed=profile,
+    with diagnose_files(files, bearing=bearing, speeds=speeds, speed=profile,
                         channel=args.channel,
                         config=config, jobs=args.jobs, scheduler=args.scheduler,
                         ordered=args.in_order, retries=args.retries,

@@ -22,6 +22,7 @@ from .._validation import (
     check_option,
     check_positive,
     invalid,
+    naming_file,
     read_toml,
 )
 from ..exceptions import InvalidParameterError
@@ -252,9 +253,11 @@ class DiagnosisConfig:
         Raises
         ------
         InvalidParameterError
-            If the file cannot be read or parsed, or holds an unknown key.
+            If the file cannot be read or parsed, or holds an unknown key or a bad
+            value; the message names the file.
         """
         values = read_toml(path, "configuration file")
         if isinstance(values.get("diagnose"), dict) and len(values) == 1:
             values = values["diagnose"]
-        return cls.from_dict(values)
+        with naming_file("configuration file", path):
+            return cls.from_dict(values)

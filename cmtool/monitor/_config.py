@@ -11,7 +11,14 @@ from pathlib import Path
 from typing import Any
 
 from .._frozen import FrozenMapping
-from .._validation import check_finite_number, check_int, check_option, invalid, read_toml
+from .._validation import (
+    check_finite_number,
+    check_int,
+    check_option,
+    invalid,
+    naming_file,
+    read_toml,
+)
 from ..exceptions import InvalidParameterError
 from ._iso_zones import MACHINE_CLASSES, zone_boundaries
 from ._states import State
@@ -206,5 +213,14 @@ class TrendConfig:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> TrendConfig:
-        """Read a configuration from a TOML file with the keys of :meth:`to_dict`."""
-        return cls.from_dict(read_toml(path, "trend configuration"))
+        """Read a configuration from a TOML file with the keys of :meth:`to_dict`.
+
+        Raises
+        ------
+        InvalidParameterError
+            If the file cannot be read or parsed, or holds an unknown key or a bad
+            value; the message names the file.
+        """
+        values = read_toml(path, "trend configuration")
+        with naming_file("trend configuration", path):
+            return cls.from_dict(values)

@@ -390,9 +390,10 @@ def test_a_configuration_keeps_the_values_its_checks_return(tmp_path):
 def test_a_configuration_number_written_as_text_is_refused(tmp_path, name, text):
     path = tmp_path / "cfg.toml"
     path.write_text(f"{name} = '{text}'\n")
-    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' "
-                       rf"parameter\. Allowed values are numbers, not text, but got '{text}' "
-                       r"instead\.$"):
+    # the file is named first: a command that reads it must not blame a recording
+    with pytest.raises(InvalidParameterError, match=rf"^Configuration file '{path}': Invalid "
+                       rf"value for the '{name}' parameter\. Allowed values are numbers, not "
+                       rf"text, but got '{text}' instead\.$"):
         DiagnosisConfig.from_toml(path)
 
 

@@ -369,3 +369,28 @@ def test_a_plot_that_fails_late_loses_no_result(history, capsys, tmp_path, monke
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"cmtool diagnose: error: {files[1]}: plot")
     assert "No space left on device" in lines[0]
+
+
+@pytest.mark.parametrize(("command", "option", "text", "what"), [
+    ("diagnose", "--bearing", 'n_elements = 13\nelement_diameter_m = 0.0054\n'
+     'pitch_diameter_m = 0.031\nelement_type = "cube"\n', "Bearing file"),
+    ("trend", "--bearing", 'n_elements = 13\nelement_diameter_m = 0.0054\n'
+     'pitch_diameter_m = 0.031\nelement_type = "cube"\n', "Bearing file"),
+    ("diagnose", "--config", "max_memory_samples = -5\n", "Configuration file"),
+    ("trend", "--config", "max_memory_samples = -5\n", "Configuration file"),
+    ("trend", "--levels", "baseline_count = -1\n", "Trend configuration"),
+], ids=["diagnose-bearing", "trend-bearing", "diagnose-config", "trend-config", "levels"])
+def test_a_bad_option_file_is_one_error_naming_it_before_any_work(
+        history, capsys, tmp_path, monkeypatch, command, option, text, what):
+    from cmtool.monitor import _batch
+
+    def never(job):
+        raise AssertionError("analysed before reading the option file")
+
+    monkeypatch.setattr(_batch, "run_job", never)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    files = [str(sorted((history / a).glob("*.h5"))[0]) for a in ("fan-1", "fan-2")]
+    inputs = files if command == "diagnose" else [str(history)]
+    code, _, err = run(capsys, command, *inputs, option, str(bad), "--jobs", "1")
+    assert_one_line_error(code, err, f"{what} '{bad}': Invalid value")
