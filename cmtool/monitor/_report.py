@@ -17,6 +17,7 @@ from collections.abc import Mapping, Sequence
 from datetime import UTC, datetime
 from typing import Any
 
+from .._validation import check_int
 from ._config import FAMILIES
 from ._results import AssetTrend, TrendResult, when_text
 
@@ -230,10 +231,21 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
         process per core, which, like ``trend``'s, needs the
         ``if __name__ == "__main__":`` guard in a script: its workers may be
         spawned, and a spawned worker imports the script again).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``plots_per_asset`` is not an integer >= 0 (checked before any work).
     """
     from ..plotting import render_png
     from ._batch import diagnose_files
 
+    # before any drawing; plot_selection alone would take a negative count for 0
+    plots_per_asset = check_int("plots_per_asset", plots_per_asset, minimum=0)
     trend_plots = {}
     for a in result.assets:
         trend_plots[a.label] = [

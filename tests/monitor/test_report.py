@@ -129,3 +129,17 @@ def test_the_report_of_a_trend_diagnoses_with_the_trends_options(history, monkey
     # options given to build_report replace the trend's
     with pytest.raises(AssertionError, match="started a process pool"):
         build_report(result, plots_per_asset=2, dpi=30, jobs=2)
+
+
+@pytest.mark.parametrize("count", [-1, 1.5, "2", True])
+def test_a_bad_plot_count_is_refused_before_any_drawing(history_points, monkeypatch, count):
+    import cmtool.plotting
+    from cmtool.exceptions import InvalidParameterError
+
+    def never(*args, **kwargs):
+        raise AssertionError("drew before checking plots_per_asset")
+
+    monkeypatch.setattr(cmtool.plotting, "render_png", never)
+    result = assess_trends(history_points, TrendConfig(baseline_count=BASELINE))
+    with pytest.raises(InvalidParameterError, match=r"'plots_per_asset' parameter"):
+        build_report(result, plots_per_asset=count, jobs=1)
