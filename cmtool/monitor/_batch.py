@@ -236,7 +236,9 @@ def collect_points(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[st
     if extra:
         raise TypeError(f"collect_points() got an unexpected keyword argument {extra[0]!r}")
     scheduler = options.get("scheduler")
-    _check_retries(options.get("retries", 0), scheduler)  # even when the index has it all
+    # checked even when the index has it all, and no engine is started
+    _check_jobs(options.get("jobs"))
+    _check_retries(options.get("retries", 0), scheduler)
     files = find_recordings(paths)  # as the user named them: the outputs name them so
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         # connect now: an unreachable scheduler is an error even when the index has it all

@@ -310,3 +310,15 @@ def test_one_path_given_as_a_str_or_path_is_one_path(history, monkeypatch):
     assert len(collect_points(Path("fan-1"), index=False, jobs=1).points) == 8
     with diagnose_files(one, jobs=1) as run:
         assert [out["file"] for out in run] == [one]
+
+
+def test_bad_jobs_are_refused_even_when_the_index_has_every_file(history):
+    from cmtool.monitor import trend
+
+    collect_points([history], jobs=1)
+    for jobs in (0, -2, 1.5):
+        with pytest.raises(InvalidParameterError, match="'jobs'"):
+            collect_points([history], jobs=jobs)
+        with pytest.raises(InvalidParameterError, match="'jobs'"):
+            trend([history], jobs=jobs)
+    assert collect_points([history], jobs=1).reused == 16
