@@ -75,9 +75,11 @@ def check_output(path: str | os.PathLike[str], *, suffixes: Sequence[str] = (),
     Raises
     ------
     InvalidParameterError
-        A wrong suffix, a missing folder, a folder in the way, a folder that
-        takes no new file, or an existing file without ``overwrite``.
+        An empty path, a wrong suffix, a missing folder, a folder in the way, a
+        folder that takes no new file, or an existing file without ``overwrite``.
     """
+    if os.fspath(path) == "":  # Path('') is '.', which would be shown instead
+        raise InvalidParameterError(f"The {what} path is empty; give a file name.")
     out = Path(path)
     if suffixes and out.suffix.lower() not in suffixes:
         raise InvalidParameterError(
@@ -128,10 +130,12 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
     Raises
     ------
     InvalidParameterError
-        If ``path`` is an existing folder, device, pipe or socket, its parent
+        If ``path`` is empty, an existing folder, device, pipe or socket, its parent
         folder is missing or not a folder, or it names an existing file and
         ``overwrite`` is False.
     """
+    if os.fspath(path) == "":  # Path('') is '.', which would be shown instead
+        raise InvalidParameterError("The output path is empty; give a file name.")
     path = Path(path)
     if path.name in ("", ".", ".."):
         raise InvalidParameterError(f"Output {_display(path)} names no file.")

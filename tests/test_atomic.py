@@ -281,3 +281,10 @@ def test_check_output_asks_the_folder_for_a_new_file_and_leaves_nothing(tmp_path
     monkeypatch.setattr(os, "open", deny)
     with pytest.raises(InvalidParameterError, match=r"Cannot write '.*a.csv': Permission denied"):
         atomic.check_output(out)
+
+
+def test_an_empty_output_path_is_refused_as_empty_not_as_the_current_folder():
+    with pytest.raises(InvalidParameterError, match=r"^The CSV path is empty; give a file"):
+        atomic.check_output("", suffixes=(".csv",), what="CSV")
+    with pytest.raises(InvalidParameterError, match=r"^The output path is empty; give a file"):
+        check_output_path("")

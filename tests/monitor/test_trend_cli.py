@@ -394,3 +394,17 @@ def test_a_bad_option_file_is_one_error_naming_it_before_any_work(
     inputs = files if command == "diagnose" else [str(history)]
     code, _, err = run(capsys, command, *inputs, option, str(bad), "--jobs", "1")
     assert_one_line_error(code, err, f"{what} '{bad}': Invalid value")
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["trend", "{dir}", "--csv", ""], "The CSV path is empty"),
+    (["trend", "{dir}", "--plot", ""], "The plot path is empty"),
+    (["report", "{dir}", "-o", ""], "The report path is empty"),
+    (["diagnose", "{file}", "--plot", ""], "--plot: The plot path is empty"),
+])
+def test_an_empty_output_path_is_refused_by_name(history, capsys, argv, match):
+    file = str(sorted((history / "fan-1").glob("*.h5"))[0])
+    argv = [a.replace("{dir}", str(history)).replace("{file}", file) for a in argv]
+    code, _, err = run(capsys, *argv)
+    assert_one_line_error(code, err, match)
+    assert "'.'" not in err
