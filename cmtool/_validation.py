@@ -452,6 +452,8 @@ def read_toml(path: str | Path, what: str) -> dict[str, Any]:
         If the file cannot be read, is not valid TOML, or is nested more than
         :data:`MAX_NESTING` levels deep (see :func:`parse_error`).
     """
+    if os.fspath(path) == "":  # Path('') would be '.', a folder
+        raise InvalidParameterError(f"The {what} path is empty; give a file name.")
     path = Path(path)
     refuse_special_file(path, what)
     try:

@@ -164,7 +164,8 @@ def trend_config(args: argparse.Namespace) -> Any:
     """Return the TrendConfig of ``--levels``, ``--baseline`` and ``--machine-class``."""
     from ..monitor import TrendConfig
 
-    config = TrendConfig.from_toml(args.levels) if args.levels else TrendConfig()
+    config = TrendConfig.from_toml(args.levels) if args.levels is not None \
+        else TrendConfig()
     changes: dict[str, Any] = {}
     if args.baseline is not None:
         changes["baseline_count"] = args.baseline
@@ -198,7 +199,8 @@ def diagnosis_options(args: argparse.Namespace) -> dict[str, Any]:
         from ..bearing import get_bearing
 
         get_bearing(args.bearing)  # a bad name fails now, not once per file
-    config = DiagnosisConfig.from_toml(args.config).to_dict() if args.config else None
+    config = DiagnosisConfig.from_toml(args.config).to_dict() \
+        if args.config is not None else None
     return {"bearing": args.bearing, "speeds": speeds, "channel": args.channel,
             "config": config, "jobs": getattr(args, "jobs", None),
             "scheduler": args.scheduler, "retries": args.retries}

@@ -104,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
     from ..monitor import RecordingPoint, State, diagnose_files, recording_state
     from ._common import show_progress
 
-    config = DiagnosisConfig.from_toml(args.config).to_dict() if args.config else None
+    config = DiagnosisConfig.from_toml(args.config).to_dict() \
+        if args.config is not None else None
     # read once, before any work: a bad file is one error naming it, not one per recording
     bearing = None if args.bearing is None else bearing_from_args(args)
     if args.jobs is not None and args.jobs < 1:

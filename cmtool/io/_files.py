@@ -24,6 +24,8 @@ def input_file(path: str | os.PathLike[str]) -> Path:
         If the file is missing, a folder, not a regular file, or not readable;
         the message names the file and the reason.
     """
+    if isinstance(path, str | os.PathLike) and os.fspath(path) == "":
+        raise RecordingError("The recording path is empty; give a file name.")  # Path('') is '.'
     try:
         path = Path(path)
         st = path.stat()

@@ -162,7 +162,7 @@ class RecordingFile:
     """
 
     def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
+        self.path = input_file(path)  # first: Path('') would be '.', a folder
         self._file = _open_h5(self.path)
         try:
             self._read_header()

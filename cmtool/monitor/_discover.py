@@ -21,9 +21,13 @@ def path_list(paths: Any) -> list[str | os.PathLike[str]]:
     A str is iterable, so without this ``trend("plant")`` would take each character
     for a path.
     """
-    if isinstance(paths, str | os.PathLike):
-        return [paths]
-    return list(paths)
+    if isinstance(paths, bytes):
+        raise TypeError("paths must be a str, a path-like object or an iterable of them, "
+                        "not bytes")
+    out = [paths] if isinstance(paths, str | os.PathLike) else list(paths)
+    if any(isinstance(p, str | os.PathLike) and os.fspath(p) == "" for p in out):
+        raise RecordingError("A recording path is empty; give a file or folder name.")
+    return out
 
 
 def _walk(folder: str) -> list[str]:

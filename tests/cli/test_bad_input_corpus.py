@@ -460,6 +460,14 @@ OWN = {
         lambda f: ["diagnose", f["rec"], "--config", f["config_text"]],
         "Invalid value for the 'tolerance' parameter. Allowed values are numbers, not text, "
         "but got '0.03' instead."),
+    # Path('') is '.': these read the working folder, or ran with the defaults
+    "diagnose an empty path": (lambda f: ["diagnose", ""], "A recording path is empty"),
+    "inspect an empty path": (lambda f: ["inspect", ""], "The recording path is empty"),
+    "trend an empty path": (lambda f: ["trend", ""], "A recording path is empty"),
+    "diagnose with an empty --config": (lambda f: ["diagnose", f["rec"], "--config", ""],
+                                        "The configuration file path is empty"),
+    "trend with an empty --levels": (lambda f: ["trend", f["rec"], "--levels", ""],
+                                     "The trend configuration path is empty"),
     "diagnose an unknown bearing": (lambda f: ["diagnose", f["rec"], "--bearing", "nx42"],
                                     "Unknown bearing 'nx42'"),
     "diagnose --plot without a suffix": (

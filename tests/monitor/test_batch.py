@@ -310,6 +310,11 @@ def test_one_path_given_as_a_str_or_path_is_one_path(history, monkeypatch):
     assert len(collect_points(Path("fan-1"), index=False, jobs=1).points) == 8
     with diagnose_files(one, jobs=1) as run:
         assert [out["file"] for out in run] == [one]
+    # bytes would be iterated as numbers; '' would be the working folder
+    with pytest.raises(TypeError, match="not bytes"):
+        find_recordings(b"fan-1")
+    with pytest.raises(RecordingError, match="A recording path is empty"):
+        diagnose_files("")
 
 
 def test_bad_jobs_are_refused_even_when_the_index_has_every_file(history):
