@@ -49,6 +49,7 @@ from ..recording import (
     check_name,
     check_si_range,
     is_float_samples,
+    one_line,
 )
 from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
@@ -531,17 +532,23 @@ def _set_attrs(group: h5py.Group, values: Mapping[str, Any], where: str) -> None
             continue
         if isinstance(value, np.generic):
             value = value.item()
-        if isinstance(value, bool | int | float | str):
-            group.attrs[key] = value
-        elif isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
-            group.attrs[key] = np.array(value, dtype=h5py.string_dtype())
-        elif isinstance(value, list | tuple | np.ndarray):
-            group.attrs[key] = np.asarray(value)
-        else:
+        if not isinstance(value, bool | int | float | str | list | tuple | np.ndarray):
             raise InvalidParameterError(
                 f"{where} value {key!r} must be a number, string or array, "
                 f"not {type(value).__name__}."
             )
+        try:
+            if isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
+                value = np.array(value, dtype=h5py.string_dtype())
+            elif isinstance(value, list | tuple):
+                value = np.asarray(value)
+            group.attrs[key] = value
+        # h5py's words for what HDF5 cannot hold: an int beyond 64 bits, text mixed with
+        # numbers, a lone surrogate, more than an object header's 64 KiB
+        except (TypeError, ValueError, OverflowError, RuntimeError) as exc:
+            raise InvalidParameterError(
+                f"{where} value {key!r} cannot be stored in an HDF5 attribute: "
+                f"{one_line(str(exc))[:200]}.") from None
 
 
 def write_recording(recording: Recording, path: str | Path, *, overwrite: bool = False,

@@ -262,6 +262,19 @@ def test_write_refusals_and_log(recording, tmp_path, caplog):
     assert f"wrote {tmp_path / 'c.h5'} (3 ch x 70000 samples)" in caplog.text
 
 
+@pytest.mark.parametrize(("value", "words"), [
+    ("\udc80", "surrogates not allowed"), ([1, "a"], "No conversion path"),
+    (2**70, "no native HDF5 equivalent")])
+def test_a_metadata_value_hdf5_cannot_hold_is_refused_by_its_key(tmp_path, value, words):
+    # h5py raised its own UnicodeEncodeError or TypeError from write_recording
+    rec = Recording(data=np.ones((1, 4)), fs=1.0, channels=[Channel(name="a", unit="g")],
+                    metadata={"k": value})
+    with pytest.raises(InvalidParameterError, match=r"^metadata value 'k' cannot be stored in "
+                                                    rf"an HDF5 attribute: .*{words}"):
+        write_recording(rec, tmp_path / "m.h5")
+    assert not list(tmp_path.iterdir())
+
+
 def test_the_most_channels_a_file_holds_are_written_and_one_more_refused(tmp_path):
     # each channel attribute is at most 64 KiB: HDF5 said "object header message is too large"
     def rec(n):
