@@ -53,7 +53,7 @@ from ..recording import (
 )
 from ._files import input_file, locked_error
 from ._hdf5_attrs import attr_number, attr_strings, attr_value
-from ._hdf5_links import link_problem, virtual_problem
+from ._hdf5_links import external_problem, link_problem, virtual_problem
 from ._hdf5_scales import attach_data_scales, attach_speed_scales
 from ._hdf5_speed import read_speed, write_speed
 
@@ -201,7 +201,8 @@ class RecordingFile:
         data = f["data"]
         for member in ("data", "speed"):  # a missing source would be read as zeros
             if member in f and isinstance(f[member], h5py.Dataset):
-                problem = virtual_problem(f[member], self.path)
+                problem = (virtual_problem(f[member], self.path)
+                           or external_problem(f[member], self.path))
                 if problem is not None:
                     raise RecordingError(f"{name}: '/{member}' {problem}.")
         if data.ndim != 2:

@@ -1,10 +1,12 @@
-"""HDF5 objects stored in other files: links and virtual datasets that lead nowhere (private).
+"""HDF5 objects stored in other files: links and datasets that lead nowhere (private).
 
 An HDF5 member may be a link to another file (an external link), a link by
-path (a soft link), or a virtual dataset whose samples live in source files.
-When the other file is missing, h5py raises a bare ``KeyError`` for a link
-(which reads like damage) and reads a virtual dataset's missing part as its
-fill value, zeros, without a word. These checks name the missing piece.
+path (a soft link), a virtual dataset whose samples live in source files, or
+a dataset whose raw bytes live in external files. When the other file is
+missing, h5py raises a bare ``KeyError`` for a link (which reads like
+damage), reads a virtual dataset's missing part as its fill value, zeros,
+without a word, and reads an external file that is too short as zeros too.
+These checks name the missing piece.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from pathlib import Path
 
 import h5py
 
-__all__ = ["link_problem", "virtual_problem"]
+__all__ = ["external_problem", "link_problem", "virtual_problem"]
 
 
 def _candidates(name: str, file: Path, prefix_env: str) -> list[Path]:
@@ -105,4 +107,32 @@ def virtual_problem(dataset: h5py.Dataset, file: Path) -> str | None:
             return f"{what} file {source.file_name!r} cannot be read (not an HDF5 file?)"
         if not present:
             return f"{what} {source.dset_name!r} is not in {source.file_name!r}"
+    return None
+
+
+def external_problem(dataset: h5py.Dataset, file: Path) -> str | None:
+    """Say which external raw file of ``dataset`` is missing or too short, or return None.
+
+    A dataset may keep its bytes in plain files (``h5py`` ``external=``);
+    HDF5 reads what such a file lacks as zeros, and a missing one as an
+    "unable to open external raw data file" that names no file.
+    """
+    segments = dataset.external
+    if not segments:
+        return None
+    need = dataset.size * dataset.dtype.itemsize
+    for name, offset, size in segments:
+        if need <= 0:
+            break
+        name = os.fsdecode(name)
+        found = [p for p in _candidates(name, file, "HDF5_EXTFILE_PREFIX") if p.is_file()]
+        if not found:
+            return f"keeps its samples in the external file {name!r}, which does not exist"
+        # an unlimited segment (size H5F_UNLIMITED) takes the rest of what is needed
+        part = min(need, size) if size > 0 else need
+        have = max(found[0].stat().st_size - offset, 0)
+        if have < part:
+            return (f"keeps its samples in the external file {name!r}, which holds {have} of "
+                    f"the {part} bytes it should (HDF5 would read the rest as zeros)")
+        need -= part
     return None

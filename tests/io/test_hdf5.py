@@ -247,6 +247,29 @@ def test_data_stored_in_another_file_that_is_there_is_read(tmp_path):
     np.testing.assert_array_equal(read_recording(path).data, data)
 
 
+def test_samples_kept_in_an_external_raw_file_are_read_only_when_it_holds_them(tmp_path):
+    # HDF5 read a raw file that is too short as zeros, and a missing one named no file
+    data = np.arange(200.0).reshape(2, 100)
+    raw = tmp_path / "raw.bin"
+
+    def external(f):
+        f.create_dataset("data", shape=(2, 100), dtype="f8",
+                         external=[(str(raw), 0, h5py.h5f.UNLIMITED)])
+
+    path = _relink_data(write_valid_h5(tmp_path / "x.h5"), external)
+    raw.write_bytes(data.tobytes())
+    np.testing.assert_array_equal(read_recording(path).data, data)
+    raw.write_bytes(data.tobytes()[:100])
+    with pytest.raises(RecordingError, match=r"^x\.h5: '/data' keeps its samples in the "
+                       r"external file '.*raw\.bin', which holds 100 of the 1600 bytes it "
+                       r"should \(HDF5 would read the rest as zeros\)\.$"):
+        read_recording(path)
+    raw.unlink()
+    with pytest.raises(RecordingError, match=r"^x\.h5: '/data' keeps its samples in the "
+                       r"external file '.*raw\.bin', which does not exist\.$"):
+        open_recording(path)
+
+
 def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
     path = write_valid_h5(tmp_path / "t.h5")
     with h5py.File(path, "a") as f:
