@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import hashlib
 import logging
 import os
 import re
@@ -217,12 +218,26 @@ def check_not_inputs(outputs: Iterable[str | os.PathLike[str]],
                                         f"file{same}; write the {what} to another name.")
 
 
+# '.', '.<pid>.<12 hex>' and '.part' add at most 31 bytes to the name: a name near the usual
+# 255-byte limit of a file name gives its temporary file a digest of it instead
+_MAX_PART_STEM = 255 - 31
+
+
+def _part_stem(path: Path) -> str:
+    name = os.fsencode(path.name)
+    if len(name) <= _MAX_PART_STEM:
+        return path.name
+    return hashlib.sha256(name).hexdigest()
+
+
 def _part_pattern(path: Path) -> re.Pattern[str]:
-    return re.compile(rf"\.{re.escape(path.name)}\.(\d+)\.[0-9a-f]+{re.escape(PART_SUFFIX)}")
+    return re.compile(rf"\.{re.escape(_part_stem(path))}\.(\d+)\.[0-9a-f]+"
+                      rf"{re.escape(PART_SUFFIX)}")
 
 
 def _new_part_name(path: Path) -> Path:
-    return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(6)}{PART_SUFFIX}")
+    return path.with_name(f".{_part_stem(path)}.{os.getpid()}.{secrets.token_hex(6)}"
+                          f"{PART_SUFFIX}")
 
 
 def part_files(path: str | os.PathLike[str]) -> list[Path]:

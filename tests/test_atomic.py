@@ -1,5 +1,6 @@
 """The one atomic-write helper: complete files only, usual permissions, no leftovers."""
 
+import hashlib
 import os
 import signal
 import subprocess
@@ -197,6 +198,18 @@ def test_stale_parts_of_dead_processes_are_removed_on_the_next_write(tmp_path):
     assert not dead.exists()
     assert alive.exists()  # its writer may still be at work
     assert other_target.exists()  # another target's business
+
+
+def test_a_name_near_the_file_name_limit_is_written_and_its_stale_parts_found(tmp_path):
+    # the temporary name added 27 bytes: a 240-byte name was "File name too long"
+    target = tmp_path / ("b" * 236 + ".csv")
+    atomic.check_output(target)
+    write_bytes_atomic(target, b"x")
+    assert target.read_bytes() == b"x" and list(tmp_path.iterdir()) == [target]
+    digest = hashlib.sha256(target.name.encode()).hexdigest()
+    dead = tmp_path / f".{digest}.{_dead_pid()}.00ff.part"
+    dead.write_text("")
+    assert remove_stale_parts(target) == [dead]
 
 
 def test_remove_stale_parts_names_what_it_removed(tmp_path):
