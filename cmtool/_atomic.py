@@ -103,13 +103,7 @@ def probe_folder(path: str | os.PathLike[str]) -> None:
     InvalidParameterError
         If the file cannot be created; the message names ``path`` and the reason.
     """
-    path = Path(path)
-    probe = _new_part_name(path)
-    try:
-        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
-    except OSError as exc:
-        raise InvalidParameterError(f"Cannot write {_display(path)}: "
-                                    f"{exc.strerror or exc}.") from None
+    probe = _create_part(Path(path), 0o600)
     with contextlib.suppress(OSError):
         probe.unlink()
 
@@ -238,6 +232,18 @@ def _part_pattern(path: Path) -> re.Pattern[str]:
 def _new_part_name(path: Path) -> Path:
     return path.with_name(f".{_part_stem(path)}.{os.getpid()}.{secrets.token_hex(6)}"
                           f"{PART_SUFFIX}")
+
+
+def _create_part(path: Path, mode: int) -> Path:
+    """Create a new empty temporary file for target ``path``; an error names ``path``."""
+    part = _new_part_name(path)
+    try:
+        # O_EXCL: the name is ours alone
+        os.close(os.open(part, os.O_WRONLY | os.O_CREAT | os.O_EXCL, mode))
+    except OSError as exc:
+        raise InvalidParameterError(f"Cannot write {_display(path)}: "
+                                    f"{exc.strerror or exc}.") from None
+    return part
 
 
 def part_files(path: str | os.PathLike[str]) -> list[Path]:
@@ -440,13 +446,7 @@ def atomic_output(path: str | os.PathLike[str], *, overwrite: bool = False
     """
     path = check_output_path(path, overwrite=overwrite)
     remove_stale_parts(path)
-    tmp = _new_part_name(path)
-    try:
-        # O_EXCL: the name is ours alone; mode 0o666 is reduced by the umask
-        os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-    except OSError as exc:
-        raise InvalidParameterError(f"Cannot write {_display(path)}: "
-                                    f"{exc.strerror or exc}.") from None
+    tmp = _create_part(path, 0o666)  # reduced by the umask
     try:
         try:
             with _signals_noted() as noted:
