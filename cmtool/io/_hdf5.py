@@ -163,7 +163,8 @@ class RecordingFile:
     """
 
     def __init__(self, path: str | Path) -> None:
-        self.path = input_file(path)  # first: Path('') would be '.', a folder
+        # missing, folder, FIFO, unreadable or '' (Path('') is '.'): said so, never "not HDF5"
+        self.path = input_file(path)
         self._file = _open_h5(self.path)
         try:
             self._read_header()
@@ -479,7 +480,7 @@ class RecordingFile:
 
 
 def _open_h5(path: Path) -> h5py.File:
-    input_file(path)  # missing, folder, FIFO or unreadable: said so, never "not HDF5"
+    """Open ``path``, a file :func:`input_file` has checked, as HDF5 for reading."""
     try:
         is_hdf5 = h5py.is_hdf5(path)
     except OSError as exc:
