@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+from collections.abc import Iterable
 from dataclasses import replace
 from typing import Any
 
@@ -26,7 +27,7 @@ from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import Recording
 from ..speed import SpeedProfile
-from ._analysis import ChannelAnalysis, Tested, analyse_channel, explain_away, plan
+from ._analysis import Tested, analyse_channel, explain_away, plan
 from ._config import DiagnosisConfig
 from ._decision import decide, is_confirmed
 from ._fault_phase import phase_domains
@@ -246,31 +247,30 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     if not in_memory:
         notes.append(f"{n} samples per channel read in segments of {cfg.segment_seconds:g} s "
                      "(no pre-processing)")
-    analyses: list[ChannelAnalysis] = []
+    def data(name: str) -> Any:
+        return src.data[names_all.index(name)] if in_memory else src.channel_view(name)
+
     scales = {}
     for name in names:
-        i = names_all.index(name)
-        x = src.data[i] if in_memory else src.channel_view(name)
-        sc = channel_scale(x, n, chans[i].to_si)
+        sc = channel_scale(data(name), n, chans[names_all.index(name)].to_si)
         if sc.problem is not None:
             channels[name] = f"skipped: {sc.problem}"
             notes.append(f"channel {name!r} skipped: {sc.problem}")
             continue
         scales[name] = sc
-        if profile is None and in_memory and not analyses:
-            races = tuple(abs(f) for f in (condition.inner_race_hz, condition.outer_race_hz)
-                          if f != 0)
-            change = speed_change(sc.normalise(x), fs, n, races, cfg.tolerance)
-            if change is not None and change > cfg.tolerance:
-                notes.append(f"inconclusive: the vibration's speed-locked lines move by up to "
-                             f"{100 * change:.0f} % during the recording (channel {name!r}): "
-                             "the speed is not constant; give the race speeds against time "
-                             "(speed=, on the command line --speed-profile FILE.csv)")
-                return _inconclusive(ff, cfg, notes, {c: "not analysed" for c in names},
-                                     meta, bearing, condition)
-        a = analyse_channel(name, x, n, fs, sc, ff, p, cfg, in_memory=in_memory,
-                            domains=domains, speed=profile)
-        analyses.append(a)
+    # one normalised channel at a time: a copy of each would hold the whole recording twice
+    moving = _speed_moves(((c, sc.normalise(data(c))) for c, sc in scales.items()), fs, n,
+                          condition, cfg) if profile is None and in_memory else None
+    if moving is not None:
+        name, change = moving
+        notes.append(f"inconclusive: the vibration's speed-locked lines move by up to "
+                     f"{100 * change:.0f} % during the recording (channel {name!r}): "
+                     "the speed is not constant; give the race speeds against time "
+                     "(speed=, on the command line --speed-profile FILE.csv)")
+        return _inconclusive(ff, cfg, notes, {c: "not analysed" for c in names},
+                             meta, bearing, condition)
+    analyses = [analyse_channel(name, data(name), n, fs, sc, ff, p, cfg, in_memory=in_memory,
+                                domains=domains, speed=profile) for name, sc in scales.items()]
     if not analyses:
         notes.append("inconclusive: no channel could be analysed")
         return _inconclusive(ff, cfg, notes, channels, meta, bearing, condition)
@@ -319,6 +319,23 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
         indicators=sc.indicators, notes=tuple(notes), channels=channels, config=cfg,
         bearing=bearing, condition=condition, metadata=meta,
         speed=profile if domains is not None else None)
+
+
+def _speed_moves(normalised: Iterable[tuple[str, Any]], fs: float, n: int,
+                 condition: OperatingCondition,
+                 cfg: DiagnosisConfig) -> tuple[str, float] | None:
+    """Find the channel whose lines move most, and by how much, where any moves past the slip band.
+
+    Every channel is read: one whose band holds no line pattern cannot see a change
+    that another shows, and the verdict must not depend on which channel comes first.
+    """
+    races = tuple(abs(f) for f in (condition.inner_race_hz, condition.outer_race_hz) if f != 0)
+    seen = []
+    for name, x in normalised:
+        change = speed_change(x, fs, n, races, cfg.tolerance)
+        if change is not None and change > cfg.tolerance:
+            seen.append((-change, name))
+    return (min(seen)[1], -min(seen)[0]) if seen else None
 
 
 def _inconclusive(ff: Any, cfg: DiagnosisConfig, notes: list[str], channels: dict[str, str],

@@ -194,6 +194,26 @@ def test_a_speed_change_without_a_profile_is_inconclusive():
     assert not any("speed is not constant" in n for n in res.notes)
 
 
+def test_a_speed_change_seen_on_any_channel_makes_it_inconclusive_in_either_order():
+    """Moving shaft harmonics on one channel, line-free noise on the other."""
+    rng = np.random.default_rng(TEST_SEED + 601)
+    fs, dur = 20_000.0, 10.0
+    t = np.arange(int(fs * dur)) / fs
+    phase = 20.0 * t + 20.0 * t * t / (2 * dur)
+    moving = sum(np.cos(2 * np.pi * h * phase + rng.uniform(0, 2 * np.pi)) / h
+                 for h in range(1, 11)) + rng.normal(0.0, 1.0, t.size)
+    noise = rng.normal(0.0, 1.0, t.size)
+    for data, names in (((noise, moving), ("quiet", "lines")),
+                        ((moving, noise), ("lines", "quiet"))):
+        rec = Recording(data=np.stack(data), fs=fs,
+                        channels=[Channel(name=c, unit="m/s^2") for c in names],
+                        bearing=get_bearing("skf-6205"),
+                        condition=OperatingCondition.from_rpm(1800))
+        res = diagnose(rec)
+        assert str(res.fault) == "inconclusive", names
+        assert any("speed is not constant" in n and "'lines'" in n for n in res.notes), names
+
+
 def test_cli_speed_profile(tmp_path, capsys):
     r = runup("outer_race", -1500.0, 5.0)
     path = tmp_path / "runup.h5"
