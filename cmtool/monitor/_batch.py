@@ -13,13 +13,13 @@ import logging
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from .. import _engines
 from .._validation import check_callback, check_int, invalid
-from ..bearing import BearingGeometry
+from ..bearing import BearingGeometry, get_bearing
 from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 from ._assess import assess_trends
@@ -239,6 +239,10 @@ def collect_points(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[st
     # checked even when the index has it all, and no engine is started
     _check_jobs(options.get("jobs"))
     _check_retries(options.get("retries", 0), scheduler)
+    if options.get("bearing") is not None:
+        # read once, here: the index is keyed by the geometry, so an edited bearing file
+        # makes every recording be analysed again, and no worker reads the file itself
+        options = {**options, "bearing": get_bearing(options["bearing"])}
     files = find_recordings(paths)  # as the user named them: the outputs name them so
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         # connect now: an unreachable scheduler is an error even when the index has it all
@@ -248,7 +252,8 @@ def collect_points(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[st
                                   **{**options, "scheduler": client})
         finally:
             client.close()
-    key = options_key({"bearing": options.get("bearing"),
+    bearing = options.get("bearing")
+    key = options_key({"bearing": None if bearing is None else asdict(bearing),
                        "speeds": dict(options.get("speeds") or {}),
                        "channel": options.get("channel"),
                        "config": dict(options.get("config") or {}) or None})

@@ -6,7 +6,7 @@ modification time (ns), both taken before it was read, and its trend point. A
 file whose size or time changed is analysed again (one replaced during its
 analysis too); an entry whose file has vanished is dropped at the
 next write. The whole index is ignored when it was made by another cmtool
-version, with other options (diagnosis settings, bearing, speeds, channel) or
+version, with other options (diagnosis settings, bearing geometry, speeds, channel) or
 in a folder of another name (the asset of a recording that names none), or
 when it cannot be read; it is rewritten atomically, and a folder that
 cannot be written to is simply left without an index.

@@ -117,6 +117,27 @@ def test_other_options_invalidate_the_index(history):
     assert out.analysed == 8 and {p.channel for p in out.points} == {"casing_y"}
 
 
+def test_an_edited_bearing_file_invalidates_the_index(history, tmp_path):
+    from cmtool import get_bearing
+
+    geometry = get_bearing("skf-6205")
+    path = tmp_path / "bearing.toml"
+
+    def write(n_elements):
+        path.write_text(f"""n_elements = {n_elements}
+element_diameter_m = {geometry.element_diameter}
+pitch_diameter_m = {geometry.pitch_diameter}
+""")
+
+    write(9)
+    first = collect_points([history / "fan-1"], jobs=1, bearing=str(path))
+    assert (first.analysed, first.reused) == (8, 0)
+    assert collect_points([history / "fan-1"], jobs=1, bearing=str(path)).reused == 8
+    write(10)  # the same file name, another bearing: no result of the old one is reused
+    again = collect_points([history / "fan-1"], jobs=1, bearing=str(path))
+    assert (again.analysed, again.reused) == (8, 0)
+
+
 def test_a_folder_that_cannot_hold_the_index_still_trends(history, caplog):
     (history / "fan-1" / INDEX_NAME).mkdir()  # the index name is taken by a folder
     with caplog.at_level(logging.WARNING, logger="cmtool"):
