@@ -302,9 +302,11 @@ def test_a_run_that_reads_no_recording_keeps_the_existing_outputs(history, capsy
     assert code == 2 and report.read_text() == "<!DOCTYPE html>good"
     last = err.strip().splitlines()[-1]
     assert "no recording could be read (2 failed)" in last and "not written" in last
-    code, _, err = run(capsys, "trend", str(bad), "--csv", str(table), "--overwrite", *B)
+    code, out, err = run(capsys, "trend", str(bad), "--csv", str(table), "--overwrite", *B)
     assert code == 2 and table.read_text() == "good\n"
     assert "no recording could be read (2 failed)" in err.strip().splitlines()[-1]
+    # each file's error is said once, not again in a summary of no recording
+    assert out == "" and err.count("a.h5: not an HDF5 file") == 1
     # with one good recording, the outputs are written as before
     shutil.copy(sorted((history / "fan-1").glob("*.h5"))[0], bad / "c.h5")
     code, _, _ = run(capsys, "trend", str(bad), "--csv", str(table), "--overwrite", *B)
