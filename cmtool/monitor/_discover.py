@@ -25,7 +25,12 @@ def path_list(paths: Any) -> list[str | os.PathLike[str]]:
         raise TypeError("paths must be a str, a path-like object or an iterable of them, "
                         "not bytes")
     out = [paths] if isinstance(paths, str | os.PathLike) else list(paths)
-    if any(isinstance(p, str | os.PathLike) and os.fspath(p) == "" for p in out):
+    for p in out:
+        # a bytes path (or bytes from os.fspath) would meet str names further on
+        if not isinstance(p, str | os.PathLike) or not isinstance(os.fspath(p), str):
+            raise TypeError(f"each path must be a str or a path-like object of str, not "
+                            f"{type(p).__name__} {p!r}")
+    if any(os.fspath(p) == "" for p in out):
         raise RecordingError("A recording path is empty; give a file or folder name.")
     return out
 

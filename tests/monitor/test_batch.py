@@ -334,6 +334,9 @@ def test_one_path_given_as_a_str_or_path_is_one_path(history, monkeypatch):
     # bytes would be iterated as numbers; '' would be the working folder
     with pytest.raises(TypeError, match="not bytes"):
         find_recordings(b"fan-1")
+    for item in (b"fan-1", 1, None):  # inside a list: named, not a TypeError from os.walk
+        with pytest.raises(TypeError, match=f"not {type(item).__name__} {item!r}"):
+            collect_points([item], index=False, jobs=1)
     with pytest.raises(RecordingError, match="A recording path is empty"):
         diagnose_files("")
 
