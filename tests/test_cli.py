@@ -10,6 +10,7 @@ import pytest
 import scipy.io
 
 from cmtool import __version__
+from cmtool.io import read_recording
 
 from badfiles import BAD_FILES, write_valid_h5
 from cli_helpers import assert_one_line_error, run
@@ -106,6 +107,20 @@ def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     src.write_text("a\n" + "\n".join(str(v) for v in np.sin(np.arange(2000.0))) + "\n")
     code, out, _ = run(capsys, "convert", str(src), "--fs", "1000", "-o", str(folder / "x.h5"))
     assert code == 0 and len(out.splitlines()) == 1 and "pump\\n2" in out
+
+
+@pytest.mark.parametrize(("sep", "option"), [(";", ";"), ("\t", "\\t"), ("|", "|")])
+def test_convert_reads_a_csv_with_the_delimiter_given(capsys, tmp_path, sep, option):
+    src = tmp_path / "x.csv"
+    src.write_text(f"a{sep}b\n" + "".join(f"{v}{sep}{-v}\n" for v in range(50)))
+    code, _, err = run(capsys, "convert", str(src), "--fs", "1000", "-o", str(tmp_path / "x.h5"),
+                       "--delimiter", option)
+    assert code == 0, err
+    rec = read_recording(tmp_path / "x.h5")
+    assert rec.channel_names == ("a", "b") and rec.data[1, 49] == -49.0
+    code, _, err = run(capsys, "convert", str(src), "--fs", "1000", "-o", str(tmp_path / "y.h5"),
+                       "--delimiter", option, "--format", "mat")
+    assert_one_line_error(code, err, "--delimiter is for CSV files, not --format mat")
 
 
 def test_convert_and_inspect_cwru(capsys, tmp_path, real_file):

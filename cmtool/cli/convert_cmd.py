@@ -34,6 +34,9 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.add_argument("--variable", metavar="NAME[,NAME...]",
                    help=".mat variable(s) holding the samples (default: the only array; "
                         "reads any .mat file, CWRU's included, as a plain one)")
+    p.add_argument("--delimiter", metavar="CHAR",
+                   help="CSV column separator, one character ('\\t' for a tab; default: ',' "
+                        "if the first line has one, else white space)")
     p.add_argument("--bearing", metavar="NAME|FILE",
                    help="bearing (default: skf-6205 for CWRU, mfpt for MFPT)")
     p.add_argument("--inner-rpm", type=finite_float, metavar="RPM",
@@ -69,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
     if args.variable and fmt != "mat":
         raise InvalidParameterError(f"--variable is for .mat files read as plain ones, not "
                                     f"--format {fmt}.")
+    if args.delimiter is not None and fmt != "csv":
+        raise InvalidParameterError(f"--delimiter is for CSV files, not --format {fmt}.")
     channels = args.channels.split(",") if args.channels else None
     # what these formats carry themselves: an option that would be silently ignored is refused
     if fmt in ("cwru", "mfpt") and args.unit is not None:
@@ -89,6 +94,8 @@ def run(args: argparse.Namespace) -> int:
         reader = read_csv if fmt == "csv" else read_mat
         extra = {"variable": args.variable.split(",")} if fmt == "mat" and args.variable \
             else {}
+        if fmt == "csv" and args.delimiter is not None:
+            extra = {"delimiter": "\t" if args.delimiter == "\\t" else args.delimiter}
         rec = reader(args.input, fs=args.fs, unit=args.unit or "g",
                      bearing=get_bearing(args.bearing) if args.bearing else None,
                      condition=condition_from_args(args), **extra)
