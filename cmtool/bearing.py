@@ -29,6 +29,7 @@ from typing import Any, Self
 import numpy as np
 
 from ._frozen import FrozenMapping
+from ._units import rpm
 from ._validation import (
     check_finite_number,
     check_int,
@@ -451,12 +452,12 @@ class OperatingCondition:
     @property
     def inner_race_rpm(self) -> float:
         """Signed inner-race speed [rpm]."""
-        return self.inner_race_hz * 60.0
+        return rpm(self.inner_race_hz)
 
     @property
     def outer_race_rpm(self) -> float:
         """Signed outer-race speed [rpm]."""
-        return self.outer_race_hz * 60.0
+        return rpm(self.outer_race_hz)
 
     @property
     def relative_hz(self) -> float:

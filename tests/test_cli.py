@@ -25,6 +25,8 @@ def test_frequencies_json(capsys):
     assert got["bpfi"] == pytest.approx(206.707, abs=5e-4)
     assert {"ftf", "bsf"} <= set(got)
     assert got["rotation"] == "counter-rotation"
+    # the speeds as given, not as Hz * 60 makes them (1000.0000000000001)
+    assert (got["inner_race_rpm"], got["outer_race_rpm"]) == (1000.0, -625.0)
 
 
 def test_frequencies_text(capsys):

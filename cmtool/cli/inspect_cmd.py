@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .._json import strict_json
+from .._units import rpm
 from ..bearing import fault_frequencies
 from ..recording import one_line
 from ..speed import RACES
@@ -100,7 +101,7 @@ def _speed_info(speed, duration: float) -> dict | None:
     means = speed.mean_hz(0.0, duration)
     out: dict = {"n_knots": speed.n_knots}
     for race, (lo, hi), mean in zip(RACES, ranges, means, strict=True):
-        out[race] = {"min_rpm": lo * 60.0, "max_rpm": hi * 60.0, "mean_rpm": mean * 60.0,
+        out[race] = {"min_rpm": rpm(lo), "max_rpm": rpm(hi), "mean_rpm": rpm(mean),
                      "sign_changes_s": speed.sign_changes(race, 0.0, duration).tolist()}
     return out
 
