@@ -9,6 +9,7 @@ from datetime import datetime
 from typing import Any
 
 from .._frozen import FrozenMapping
+from .._validation import check_time_range
 from ..exceptions import RecordingError
 from ..recording import control_character
 from ._config import FAMILIES, SEVERITY_LEVELS
@@ -139,10 +140,12 @@ class RecordingPoint:
                                      f"holds the control character {bad}.")
         try:
             start = values["start_time"]
+            # a time past the years 1 to 9999 in UTC cannot be sorted or drawn: an edited entry
+            start = None if start is None else check_time_range(datetime.fromisoformat(start))
             return cls(
                 file=str(values["file"]), asset=str(values["asset"]),
                 measurement_point=str(values["measurement_point"]),
-                start_time=None if start is None else datetime.fromisoformat(start),
+                start_time=start,
                 fault=str(values["fault"]), confidence=_finite_or_nan(values["confidence"]),
                 severity_level=str(values["severity_level"]),
                 defect_width_mm=values["defect_width_mm"],

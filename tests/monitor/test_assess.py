@@ -250,6 +250,9 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
     # it would split a summary line or a CSV row; a recording's own asset cannot hold one
     ({"asset": "pump\n1"}, "asset holds the control character U+000A"),
     ({"measurement_point": "de\t"}, "measurement point holds the control character U+0009"),
+    # the trend could neither sort nor draw it
+    ({"start_time": "0001-01-01T00:00:00+05:00"},
+     "TimeRangeError: '0001-01-01T00:00:00+05:00' lies before 0001-01-01 in UTC"),
 ])
 def test_a_stored_point_that_cannot_be_is_refused(change, words):
     # a trend index on disk is read through from_dict: a well-formed but impossible entry
