@@ -203,7 +203,7 @@ class RecordingFile:
         for member in ("data", "speed"):  # a missing source would be read as zeros
             if member in f and isinstance(f[member], h5py.Dataset):
                 problem = (virtual_problem(f[member], self.path)
-                           or external_problem(f[member], self.path))
+                           or external_problem(f[member]))
                 if problem is not None:
                     raise RecordingError(f"{name}: '/{member}' {problem}.")
         if data.ndim != 2:

@@ -19,16 +19,41 @@ import h5py
 __all__ = ["external_problem", "link_problem", "virtual_problem"]
 
 
-def _candidates(name: str, file: Path, prefix_env: str) -> list[Path]:
-    """Where HDF5 looks for the file ``name`` that ``file`` refers to, in its order.
+def _candidates(name: str, file: Path, prefixes: str) -> list[Path]:
+    """Where HDF5 looks for the file ``name`` of a link or virtual dataset of ``file``, in order.
 
     An absolute name first as is; then its last component, or a relative name,
-    under each folder of ``$prefix_env``, beside ``file`` and in the working directory.
+    under each folder of ``prefixes`` (``os.pathsep``-separated; ``${ORIGIN}``
+    is the folder of ``file``), beside ``file`` and in the working directory
+    (what HDF5 2.0 was seen to do).
     """
     first = [Path(name)] if os.path.isabs(name) else []
     tail = Path(name).name if first else name
-    prefixes = [p for p in os.environ.get(prefix_env, "").split(os.pathsep) if p]
-    return first + [Path(p) / tail for p in prefixes] + [file.parent / tail, Path.cwd() / tail]
+    folders = [Path(p.replace("${ORIGIN}", str(file.parent)))
+               for p in prefixes.split(os.pathsep) if p]
+    return first + [p / tail for p in folders] + [file.parent / tail, Path.cwd() / tail]
+
+
+def _access_prefix(dataset: h5py.Dataset, kind: str) -> str:
+    # the prefix HDF5 itself uses, from $HDF5_EXTFILE_PREFIX / $HDF5_VDS_PREFIX as it read
+    # them when it started: the environment may have changed since
+    plist = dataset.id.get_access_plist()
+    raw = plist.get_efile_prefix() if kind == "efile" else plist.get_virtual_prefix()
+    return os.fsdecode(raw or b"")
+
+
+def _raw_file(name: str, dataset: h5py.Dataset) -> Path:
+    """Return the one path HDF5 reads the external raw file ``name`` of ``dataset`` from.
+
+    A relative name is taken under the dataset's external-file prefix (one
+    folder, ``$HDF5_EXTFILE_PREFIX``) or else the working directory, never
+    beside the file unless the prefix says so, and nowhere else when missing
+    there (what HDF5 2.0 was seen to do).
+    """
+    if os.path.isabs(name):
+        return Path(name)
+    prefix = _access_prefix(dataset, "efile")
+    return (Path(prefix) if prefix else Path.cwd()) / name
 
 
 def link_problem(group: h5py.Group, member: str, file: Path) -> str | None:
@@ -62,7 +87,8 @@ def link_problem(group: h5py.Group, member: str, file: Path) -> str | None:
     if isinstance(link, h5py.SoftLink):
         return f"is a soft link to {link.path!r}, which does not exist in the file"
     target = f"an external link to {link.path!r} in {link.filename!r}"
-    if not any(p.is_file() for p in _candidates(link.filename, file, "HDF5_EXT_PREFIX")):
+    prefixes = os.environ.get("HDF5_EXT_PREFIX", "")
+    if not any(p.is_file() for p in _candidates(link.filename, file, prefixes)):
         return f"is {target}, a file that does not exist"
     return f"is {target}, which cannot be opened (no such object, or not an HDF5 file)"
 
@@ -84,6 +110,7 @@ def virtual_problem(dataset: h5py.Dataset, file: Path) -> str | None:
     if not dataset.is_virtual:
         return None
     seen: set[tuple[str, str]] = set()
+    prefixes = _access_prefix(dataset, "virtual")
     for source in dataset.virtual_sources():
         key = (source.file_name, source.dset_name)
         if key in seen:
@@ -96,7 +123,7 @@ def virtual_problem(dataset: h5py.Dataset, file: Path) -> str | None:
             if not isinstance(dataset.file.get(source.dset_name), h5py.Dataset):
                 return f"{what} {source.dset_name!r} does not exist in the file"
             continue
-        found = [p for p in _candidates(source.file_name, file, "HDF5_VDS_PREFIX") if p.is_file()]
+        found = [p for p in _candidates(source.file_name, file, prefixes) if p.is_file()]
         if not found:
             return (f"{what} file {source.file_name!r} does not exist (HDF5 would read its "
                     "part as the fill value)")
@@ -110,7 +137,7 @@ def virtual_problem(dataset: h5py.Dataset, file: Path) -> str | None:
     return None
 
 
-def external_problem(dataset: h5py.Dataset, file: Path) -> str | None:
+def external_problem(dataset: h5py.Dataset) -> str | None:
     """Say which external raw file of ``dataset`` is missing or too short, or return None.
 
     A dataset may keep its bytes in plain files (``h5py`` ``external=``);
@@ -125,12 +152,15 @@ def external_problem(dataset: h5py.Dataset, file: Path) -> str | None:
         if need <= 0:
             break
         name = os.fsdecode(name)
-        found = [p for p in _candidates(name, file, "HDF5_EXTFILE_PREFIX") if p.is_file()]
-        if not found:
-            return f"keeps its samples in the external file {name!r}, which does not exist"
+        raw = _raw_file(name, dataset)
+        if not raw.is_file():
+            where = "" if os.path.isabs(name) else (
+                f" in {str(raw.parent)!r} (where HDF5 looks for it)")
+            return (f"keeps its samples in the external file {name!r}, which does not "
+                    f"exist{where}")
         # an unlimited segment (size H5F_UNLIMITED) takes the rest of what is needed
         part = min(need, size) if size > 0 else need
-        have = max(found[0].stat().st_size - offset, 0)
+        have = max(raw.stat().st_size - offset, 0)
         if have < part:
             return (f"keeps its samples in the external file {name!r}, which holds {have} of "
                     f"the {part} bytes it should (HDF5 would read the rest as zeros)")

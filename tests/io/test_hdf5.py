@@ -1,3 +1,6 @@
+import os
+import subprocess
+import sys
 from datetime import UTC, datetime
 
 import h5py
@@ -268,6 +271,38 @@ def test_samples_kept_in_an_external_raw_file_are_read_only_when_it_holds_them(t
     with pytest.raises(RecordingError, match=r"^x\.h5: '/data' keeps its samples in the "
                        r"external file '.*raw\.bin', which does not exist\.$"):
         open_recording(path)
+
+
+def test_a_relative_external_raw_file_is_looked_for_where_hdf5_reads_it(tmp_path,
+                                                                         monkeypatch):
+    # HDF5 reads a relative raw file name in the working directory, not beside the file:
+    # found beside it, it would read it as no file there
+    data = np.arange(200.0).reshape(2, 100)
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "raw.bin").write_bytes(data.tobytes())
+
+    def external(f):
+        f.create_dataset("data", shape=(2, 100), dtype="f8",
+                         external=[("raw.bin", 0, h5py.h5f.UNLIMITED)])
+
+    path = _relink_data(write_valid_h5(tmp_path / "d" / "x.h5"), external)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(RecordingError, match=r"external file 'raw\.bin', which does not exist "
+                                             r"in '.*' \(where HDF5 looks for it\)"):
+        open_recording(path)
+    monkeypatch.chdir(tmp_path / "d")
+    np.testing.assert_array_equal(read_recording(path).data, data)
+    # a short file in the working directory is the one read, whatever lies beside the file
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "raw.bin").write_bytes(data.tobytes()[:8])
+    with pytest.raises(RecordingError, match="which holds 8 of the 1600 bytes"):
+        read_recording(path)
+    # HDF5 takes its prefix from the environment when it starts: a new process
+    code = (f"from cmtool.io import read_recording; import numpy as np; "
+            f"print(np.ptp(read_recording({str(path)!r}).data))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env={**os.environ, "HDF5_EXTFILE_PREFIX": "${ORIGIN}"}, check=True)
+    assert out.stdout.strip() == "199.0"
 
 
 def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
