@@ -19,7 +19,7 @@ from typing import Any, Self
 import numpy as np
 from numpy.typing import NDArray
 
-from ._frozen import FrozenMapping
+from ._frozen import FrozenMapping, ReadOnlyArrays
 from ._validation import TimeRangeError, check_fs, check_time_range
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
@@ -360,7 +360,7 @@ def _readonly(data: Any) -> NDArray[np.floating]:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class Recording:
+class Recording(ReadOnlyArrays):
     """A multichannel vibration recording.
 
     Parameters

@@ -24,6 +24,7 @@ from typing import Any, Literal, Self
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._frozen import ReadOnlyArrays
 from ._validation import check_finite_number, check_int, invalid
 from .exceptions import InvalidParameterError
 
@@ -87,7 +88,7 @@ def _fields(line: str) -> list[str]:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class SpeedProfile:
+class SpeedProfile(ReadOnlyArrays):
     """Signed speeds of both races against time, linear between knots.
 
     Parameters

@@ -16,7 +16,7 @@ ALLOWED = {
     "_json": set(),
     "_frozen": set(),
     "_units": set(),
-    "speed": {"exceptions", "_validation"},
+    "speed": {"exceptions", "_validation", "_frozen"},
     "bearing": {"exceptions", "_validation", "_frozen", "_units", "speed"},
     "recording": {"exceptions", "_validation", "_frozen", "bearing", "speed"},
     "_engines": {"exceptions"},

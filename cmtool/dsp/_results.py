@@ -8,6 +8,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from .._frozen import ReadOnlyArrays
 from .._validation import check_finite_number, check_positive, invalid
 
 __all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
@@ -47,7 +48,7 @@ class Peak:
 
 
 @dataclass(frozen=True, slots=True)
-class Spectrum:
+class Spectrum(ReadOnlyArrays):
     """A one-sided amplitude spectrum (plain, envelope or squared envelope).
 
     Scaling: a sinusoidal component ``A cos(2 pi f t)`` (in the plain signal, the
@@ -252,7 +253,7 @@ class Band:
 
 
 @dataclass(frozen=True, slots=True)
-class Kurtogram:
+class Kurtogram(ReadOnlyArrays):
     """Fast kurtogram (Antoni 2007): spectral kurtosis over the 1/3-binary tree of bands.
 
     Attributes

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._frozen import ReadOnlyArrays
 from .._validation import check_option, invalid
 from ..bearing import (
     BearingGeometry,
@@ -31,7 +32,7 @@ _AXES = ("x", "y")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class SimulationResult:
+class SimulationResult(ReadOnlyArrays):
     """Output of :func:`simulate`, at the output sample rate ``fs``.
 
     Attributes

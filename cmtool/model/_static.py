@@ -11,6 +11,7 @@ from typing import NoReturn, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from .._frozen import ReadOnlyArrays
 from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
@@ -25,7 +26,7 @@ _T = TypeVar("_T")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class StaticSolution:
+class StaticSolution(ReadOnlyArrays):
     """The bearing at rest under its radial load.
 
     Attributes

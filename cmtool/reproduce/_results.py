@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._frozen import ReadOnlyArrays
+
 __all__ = ["Claim", "FaultCase", "ReproductionResult", "SRSweep", "Table2Row"]
 
 LOCATIONS = ("outer_race", "inner_race")
@@ -23,7 +25,7 @@ def _readonly(values: Any) -> NDArray[np.float64]:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class FaultCase:
+class FaultCase(ReadOnlyArrays):
     """One validation case (a Figs. 9-11 analogue): a defect in one rotation sense.
 
     Attributes
@@ -124,7 +126,7 @@ class Table2Row:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class SRSweep:
+class SRSweep(ReadOnlyArrays):
     """SR amplitude against one variable (Fig. 12: defect width, Fig. 13: load).
 
     Attributes
