@@ -428,8 +428,13 @@ class SpeedProfile(ReadOnlyArrays):
 
     @staticmethod
     def _times_arg(t: ArrayLike) -> NDArray[np.float64]:
+        given = np.asarray(t)
+        # numpy casts complex times to their real part (with a warning) and parses text:
+        # neither is a time
+        if given.dtype.kind not in "iufO":
+            raise invalid("t", "real times in s", f"an array of dtype {given.dtype}")
         try:
-            tt = np.asarray(t, dtype=np.float64)
+            tt = np.asarray(given, dtype=np.float64)
         except (TypeError, ValueError):
             raise invalid("t", "arrays of times in s", type(t).__name__) from None
         if not np.all(np.isfinite(tt)):

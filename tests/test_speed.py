@@ -208,6 +208,12 @@ def test_bad_pulses_are_refused_with_one_line(pulses, kwargs, match):
 def test_bad_evaluation_times_and_intervals(profile):
     with pytest.raises(InvalidParameterError, match="'t' parameter"):
         profile.phase_at([0.0, np.nan])
+    # numpy would take the real part of a complex time (with a warning) and parse text
+    for t in (np.array([1 + 3j]), np.array([1j]), "1.0", [True]):
+        with pytest.raises(InvalidParameterError, match="real times in s"):
+            profile.speed_at(t)
+        with pytest.raises(InvalidParameterError, match="real times in s"):
+            profile.phase_at(t)
     with pytest.raises(InvalidParameterError, match="'stop' parameter"):
         profile.mean_hz(3.0, 1.0)
     with pytest.raises(InvalidParameterError, match="'race' parameter"):
