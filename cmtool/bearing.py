@@ -75,6 +75,15 @@ class FaultType(StrEnum):
     ROLLING_ELEMENT = "rolling_element"
 
 
+def _fault_type(fault: Any) -> FaultType:
+    """Return ``fault`` as a FaultType, else raise naming the parameter and its values."""
+    try:
+        return FaultType(fault)
+    except ValueError:
+        names = [repr(f.value) for f in FaultType]
+        raise invalid("fault", ", ".join(names[:-1]) + " and " + names[-1], fault) from None
+
+
 class RotationSense(StrEnum):
     """How the two races turn relative to each other."""
 
@@ -519,7 +528,7 @@ class FaultFrequencies:
 
     def of(self, fault: FaultType | str) -> float:
         """Return the fault line of ``fault`` (0 for ``'none'``)."""
-        fault = FaultType(fault)
+        fault = _fault_type(fault)
         return {
             FaultType.NONE: 0.0,
             FaultType.INNER_RACE: self.bpfi,
@@ -529,7 +538,7 @@ class FaultFrequencies:
 
     def modulation(self, fault: FaultType | str) -> float:
         """Return the sideband spacing of ``fault`` for a load fixed in space."""
-        fault = FaultType(fault)
+        fault = _fault_type(fault)
         return {
             FaultType.NONE: 0.0,
             FaultType.INNER_RACE: self.inner_modulation,
@@ -670,7 +679,7 @@ class FaultPhases:
     frequencies: Mapping[str, Any]
 
     def _line(self, fault: FaultType | str, table: Mapping[str, Any]) -> Any:
-        fault = FaultType(fault)
+        fault = _fault_type(fault)
         if fault is FaultType.NONE:
             return np.zeros_like(self.t)
         name = _FAULT_LINE[fault]

@@ -18,6 +18,7 @@ from cmtool import (
     InvalidParameterError,
     OperatingCondition,
     fault_frequencies,
+    fault_phases,
     get_bearing,
 )
 
@@ -144,6 +145,13 @@ def test_the_load_zone_line_is_elements_times_cage_speed():
         assert ff.load_zone == pytest.approx(9 * abs(cage), rel=1e-12)
         assert ff.of(FaultType.NONE) == 0.0 and ff.modulation(FaultType.NONE) == 0.0
         assert ff.of("outer_race") == ff.bpfo and ff.modulation("inner_race") == abs(inner / 60)
+    # the enum's own "'cage' is not a valid FaultType" named neither parameter nor choices
+    phases = fault_phases(b, OperatingCondition.from_rpm(1000.0), [0.0, 1.0])
+    for call in (ff.of, ff.modulation, phases.of, phases.frequency_of):
+        with pytest.raises(InvalidParameterError, match="'fault' parameter. Allowed values are "
+                                                        "'none', 'inner_race', 'outer_race' and "
+                                                        "'rolling_element', but got 'cage'"):
+            call("cage")
 
 
 def test_wrong_types_are_named():
