@@ -131,7 +131,9 @@ class BearingGeometry:
     designation : str or None, optional
         Catalogue name, such as ``'nu1004'``.
     bore_diameter, outside_diameter : float or None, optional
-        Bore and outside diameters [m], for information.
+        Bore and outside diameters [m], for information; the bore below
+        ``pitch_diameter - element_diameter``, the outside diameter above
+        ``pitch_diameter + element_diameter``.
 
     Examples
     --------
@@ -180,6 +182,16 @@ class BearingGeometry:
         for name in ("bore_diameter", "outside_diameter"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, check_positive(name, getattr(self, name)))
+        # the races need room on each side of the elements: a bore or an outside diameter
+        # across the element set is a typing error (mm given as m, the two swapped)
+        if self.bore_diameter is not None and self.bore_diameter >= dm - d:
+            raise InvalidParameterError(
+                f"Invalid bearing geometry: bore_diameter ({self.bore_diameter:.6g} m) must "
+                f"be smaller than pitch_diameter - element_diameter ({dm - d:.6g} m).")
+        if self.outside_diameter is not None and self.outside_diameter <= dm + d:
+            raise InvalidParameterError(
+                f"Invalid bearing geometry: outside_diameter ({self.outside_diameter:.6g} m) "
+                f"must be larger than pitch_diameter + element_diameter ({dm + d:.6g} m).")
         for name, value in (("n_elements", n), ("element_diameter", d),
                             ("pitch_diameter", dm), ("contact_angle", alpha),
                             ("element_length", length), ("radial_clearance", clearance)):

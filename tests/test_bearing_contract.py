@@ -78,6 +78,17 @@ def test_geometry_boundaries():
                                                     r"of 3\.14159 m do not fit"):
         BearingGeometry(n_elements=4, element_diameter=math.pi + 1e-6, pitch_diameter=4.0)
     BearingGeometry(**GOOD, contact_angle=0.0)
+    # the races need room: a bore or an outside diameter across the elements is refused
+    BearingGeometry(**GOOD, bore_diameter=30.9e-3, outside_diameter=47.1e-3)
+    with pytest.raises(InvalidParameterError, match=r"^Invalid bearing geometry: bore_diameter "
+                                                    r"\(0\.031 m\) must be smaller than "
+                                                    r"pitch_diameter - element_diameter "
+                                                    r"\(0\.031 m\)"):
+        BearingGeometry(**GOOD, bore_diameter=31e-3)
+    with pytest.raises(InvalidParameterError, match=r"outside_diameter \(0\.01 m\) must be "
+                                                    r"larger than pitch_diameter \+ "
+                                                    r"element_diameter \(0\.047 m\)"):
+        BearingGeometry(**GOOD, outside_diameter=0.01)
     BearingGeometry(**GOOD, contact_angle=math.pi / 2 - 1e-9)  # an angular-contact extreme
     for bad in (-1e-9, math.pi / 2):
         with pytest.raises(InvalidParameterError, match=r"^Invalid value for the "
