@@ -44,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
     from ..reproduce import ReproduceConfig, contact_params, run_reproduction, write_report
     from ..reproduce._report import FIGURES
 
+    if args.output == "":  # Path('') is the working folder: the files would land there
+        raise InvalidParameterError("The output folder is '': name a folder.")
     out = Path(args.output)
     if out.exists() and not out.is_dir():  # fail before a minute of simulation
         raise InvalidParameterError(f"Invalid value for the '-o/--output' parameter. Allowed "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import datetime
 import logging
 import math
+import os
 import time
 from collections.abc import Callable
 from typing import Any
@@ -152,7 +153,8 @@ def run_reproduction(config: ReproduceConfig | None = None, *, workers: int = 2,
     config : ReproduceConfig or None, optional
         What to simulate; None for :meth:`ReproduceConfig.full`.
     workers : int, optional
-        Worker processes (default 2); 1 runs everything in this process.
+        Worker processes (default 2), at most one per simulation and two per CPU
+        (the report gives the number used); 1 runs everything in this process.
     progress : callable or None, optional
         Called as ``progress(done, total)`` in simulations.
 
@@ -179,6 +181,9 @@ def run_reproduction(config: ReproduceConfig | None = None, *, workers: int = 2,
     groups = _tasks(config)
     # Longest simulations first, so that the two workers finish together.
     tasks = sorted((t for g in groups.values() for t in g), key=lambda t: -t.duration)
+    # a fork pool starts every worker at once: no more than there are simulations, nor
+    # than twice the CPUs they share (workers=1000 started 1000 processes for 54 of them)
+    workers = min(workers, len(tasks), 2 * (os.cpu_count() or 1))
     logger.info("reproduce: %d simulations on %d worker(s)", len(tasks), workers)
     outs = {o["index"]: o for o in run_tasks(config, tasks, workers=workers,
                                              progress=progress)}

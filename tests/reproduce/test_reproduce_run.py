@@ -5,6 +5,7 @@ The quick run (54 short simulations on 2 worker processes) takes about 10 s.
 
 from __future__ import annotations
 
+import os
 import re
 import time
 
@@ -148,6 +149,32 @@ def test_cli_rejects_bad_workers(capsys, tmp_path):
     assert main(["reproduce", "--quick", "--workers", "0", "-o", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "'workers'" in err and len(err.strip().splitlines()) == 1
+
+
+def test_workers_are_at_most_one_per_simulation(monkeypatch):
+    import cmtool.reproduce._run as run
+
+    class Stop(Exception):
+        pass
+
+    def stand_in(config, tasks, *, workers, progress):
+        raise Stop(len(tasks), workers)  # the pool size the run asks for
+
+    monkeypatch.setattr(run, "run_tasks", stand_in)
+    cfg = ReproduceConfig.quick(widths=(0.5e-3, 1.0e-3), loads=(200.0, 400.0),
+                                validation_duration=0.3, sweep_duration=0.2)
+    with pytest.raises(Stop) as stop:
+        run_reproduction(cfg, workers=1000)
+    n_tasks, workers = stop.value.args
+    assert 1 <= workers <= min(n_tasks, 2 * (os.cpu_count() or 1))
+
+
+def test_cli_refuses_an_empty_output_folder(capsys, tmp_path, monkeypatch):
+    # '' is the working folder: report.md and the figures landed there
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", "--quick", "--no-figures", "-o", ""]) == 2
+    assert "The output folder is ''" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_cli_rejects_a_file_as_output(capsys, tmp_path):
