@@ -250,3 +250,14 @@ def test_each_run_logs_to_the_stderr_of_its_own_time(tmp_path):
             assert main(["inspect", str(path)]) == 0
     assert first.getvalue() == second.getvalue() != ""
     assert "the mean of /speed is 900 rpm" in second.getvalue()
+
+
+@pytest.mark.parametrize("option", ["--defect-width-mm", "--defect-depth-mm",
+                                    "--defect-position-deg"])
+def test_simulate_refuses_a_defect_shape_without_a_fault(capsys, tmp_path, option):
+    # it simulated a healthy bearing and said nothing of the defect asked for
+    out = tmp_path / "x.h5"
+    code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--load-n", "500", "--duration-s", "0.05", "-o", str(out), option, "1")
+    assert_one_line_error(code, err, f"{option} describes a defect: give --fault too.")
+    assert not out.exists()

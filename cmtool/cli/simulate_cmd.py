@@ -56,14 +56,15 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
                    help="race speeds against time instead of --inner-rpm/--outer-rpm: columns "
                         "t_s,inner_rpm,outer_rpm (outer_rpm optional: stationary outer race), "
                         "linear between rows; must cover 0 to --duration-s")
-    p.add_argument("--fault", choices=tuple(_FAULTS), default="none",
+    p.add_argument("--fault", choices=tuple(_FAULTS), default=None,
                    help="defect location (default: none)")
-    p.add_argument("--defect-width-mm", type=finite_float, default=0.5, metavar="MM",
-                   help="circumferential defect width [mm] (default 0.5)")
+    p.add_argument("--defect-width-mm", type=finite_float, default=None, metavar="MM",
+                   help="circumferential defect width [mm] (default 0.5; with --fault)")
     p.add_argument("--defect-depth-mm", type=finite_float, default=None, metavar="MM",
-                   help="defect depth [mm] (default: deeper than the element can drop)")
-    p.add_argument("--defect-position-deg", type=finite_float, default=0.0, metavar="DEG",
-                   help="defect angle at t = 0 [deg] (default 0)")
+                   help="defect depth [mm] (default: deeper than the element can drop; with "
+                        "--fault)")
+    p.add_argument("--defect-position-deg", type=finite_float, default=None, metavar="DEG",
+                   help="defect angle at t = 0 [deg] (default 0; with --fault)")
     p.add_argument("--duration-s", type=finite_float, default=1.0, metavar="S",
                    help="simulated length [s] (default 1)")
     p.add_argument("--fs", type=finite_float, default=50000.0, metavar="HZ",
@@ -174,13 +175,22 @@ def run(args: argparse.Namespace) -> int:
     if condition.radial_load <= 0.0:
         raise InvalidParameterError("The model needs a radial load: give --load-n > 0.")
     out = recording_output(args.output, overwrite=args.overwrite)
-    location = _FAULTS[args.fault]
+    location = _FAULTS[args.fault or "none"]
     defect = None
+    shape = {"--defect-width-mm": args.defect_width_mm, "--defect-depth-mm": args.defect_depth_mm,
+             "--defect-position-deg": args.defect_position_deg}
+    given = [name for name, value in shape.items() if value is not None]
+    # else a healthy bearing would be simulated without a word (a loop over every --fault,
+    # none included, may keep its shape options)
+    if args.fault is None and given:
+        raise InvalidParameterError(f"{given[0]} describes a defect: give --fault too.")
     if location is not None:
+        width = 0.5 if args.defect_width_mm is None else args.defect_width_mm
+        position = 0.0 if args.defect_position_deg is None else args.defect_position_deg
         defect = LocalizedDefect(
-            location=location, width=args.defect_width_mm * 1e-3,
+            location=location, width=width * 1e-3,
             depth=None if args.defect_depth_mm is None else args.defect_depth_mm * 1e-3,
-            position=math.radians(math.fmod(args.defect_position_deg, 360.0)),
+            position=math.radians(math.fmod(position, 360.0)),
         )
     params = _params(args)
     check_inputs(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
