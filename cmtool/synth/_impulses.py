@@ -29,6 +29,7 @@ from ..bearing import (
     OperatingCondition,
     fault_phases,
 )
+from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 
 __all__ = ["impulse_signal"]
@@ -46,6 +47,32 @@ def _as_profile(speed: Any) -> SpeedProfile:
                     f"{type(speed).__name__}")
 
 
+def _check_rolling(profile: SpeedProfile, duration: float) -> None:
+    """Refuse race speeds under which the elements do not roll one way over a defect.
+
+    Every fault line is proportional to the relative speed of the races, and the
+    passages are the crossings of a fault line's phase: where the relative speed
+    changes sign the phase turns back, and at zero it stands still (no passage
+    at all). As :func:`cmtool.model.simulate`, each race alone may pass through
+    zero; unlike it, the relative speed may touch zero (a run-up from rest).
+    """
+    inside = profile.times[(profile.times > 0.0) & (profile.times < duration)]
+    # piecewise linear: zero at the ends and the knots between is zero throughout
+    inner, outer = profile.speed_at(np.concatenate([[0.0, duration], inside]))
+    if not np.any(inner - outer):
+        both = (f"both turn at {inner[0]:.6g} Hz" if np.all(inner == inner[0])
+                else f"over 0-{duration:.6g} s")
+        raise InvalidParameterError(
+            f"The relative speed of the races is zero ({both}); impulse_signal needs the "
+            "elements rolling for a defect to be struck (give the races different speeds).")
+    at = profile.sign_changes("relative", 0.0, duration)
+    if at.size:
+        raise InvalidParameterError(
+            f"The relative speed of the races reaches zero and changes sign at t = "
+            f"{at[0]:.6g} s; impulse_signal needs the elements rolling one way over the "
+            "defect (either race alone may pass through zero; a healthy bearing may reverse).")
+
+
 def _load_factor(angle: NDArray[np.float64], extent: float, exponent: float) -> NDArray[np.float64]:
     """Stribeck load distribution at angle [rad] from the load's direction, peak 1."""
     c = 1.0 - (1.0 - np.cos(angle)) / (2.0 * extent)
@@ -55,6 +82,9 @@ def _load_factor(angle: NDArray[np.float64], extent: float, exponent: float) -> 
 def _event_times(phase: NDArray[np.float64], t: NDArray[np.float64], jitter: float,
                  rng: np.random.Generator) -> NDArray[np.float64]:
     """Passage times: the phase [cycles] advances by ``1 + e_k`` between passages.
+
+    ``abs(phase - phase[0])`` must not decrease: :func:`_check_rolling` refuses a
+    relative speed that changes sign.
 
     ``e_k`` are independent with standard deviation ``jitter`` (a renewal process:
     the passages drift, so lines broaden with the harmonic number, as real slip does).
@@ -94,6 +124,9 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     bearing : BearingGeometry
     speed : OperatingCondition or SpeedProfile
         Signed race speeds (constant or varying); the radial load is fixed in space.
+        With a defect, the relative speed of the races must keep one sign over
+        ``[0, duration]`` and not be zero throughout (it may touch zero, and
+        either race alone may pass through it); a healthy bearing takes any.
     fault : {'healthy', 'inner_race', 'outer_race', 'rolling_element'}
     fs : float
         Sample rate [Hz].
@@ -120,6 +153,14 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     -------
     ndarray, shape (round(duration * fs),)
         The signal, normalised to unit RMS (the chain sets the level).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a parameter is out of its range, or, with a defect, the relative
+        speed of the races changes sign within ``(0, duration)`` (the elements
+        would roll back over the defect, which this generator does not model)
+        or is zero throughout (no element passes the defect).
 
     Notes
     -----
@@ -159,6 +200,8 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     check_finite_number("defect_angle", defect_angle)
     gen = check_rng(rng)
     profile = _as_profile(speed)
+    if fault != "healthy":  # the roughness noise is right at any speeds (a cosine of a phase)
+        _check_rolling(profile, duration)
     n = int(round(duration * fs))
     grid = np.linspace(0.0, duration, max(int(duration * 2000), 16))  # kinematics, cheaply
     ph = fault_phases(bearing, profile, grid)
