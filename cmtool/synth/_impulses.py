@@ -22,7 +22,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_finite_number, check_fs, check_option, check_positive, check_rng
+from .._validation import (
+    check_finite_number,
+    check_fs,
+    check_option,
+    check_positive,
+    check_rng,
+    invalid,
+    refuse_text,
+    shown,
+)
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -45,6 +54,19 @@ def _as_profile(speed: Any) -> SpeedProfile:
         return speed
     raise TypeError(f"speed must be an OperatingCondition or a SpeedProfile, got "
                     f"{type(speed).__name__}")
+
+
+def _unit_interval(name: str, value: Any) -> float:
+    """Return ``value`` as a float in ``[0, 1]``, else raise naming ``name``."""
+    refuse_text(name, value)
+    allowed = "numbers from 0 to 1"
+    try:
+        out = check_finite_number(name, value)
+    except InvalidParameterError:
+        raise invalid(name, allowed, shown(value)) from None
+    if not 0.0 <= out <= 1.0:
+        raise invalid(name, allowed, shown(value))
+    return out
 
 
 def _check_rolling(profile: SpeedProfile, duration: float) -> None:
@@ -131,22 +153,28 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     fs : float
         Sample rate [Hz].
     duration : float
-        Length [s].
+        Length [s]; at least one sample (``round(duration * fs) >= 1``).
     width : float
         Defect width B along the rolling direction [m].
     slip : float
         Relative standard deviation of the interval between passages (0 gives
         strictly periodic passages).
     load_extent : float
-        Stribeck load-zone parameter epsilon (0.5: half the bearing loaded).
+        Stribeck load-zone parameter epsilon, > 0: the loaded arc spans
+        ``+-arccos(1 - 2 epsilon)`` around the load (0.5: half the bearing
+        loaded; 1 or more: all of it).
     entry_ratio : float
-        Amplitude of the entry event relative to the exit impact.
+        Amplitude of the entry event relative to the exit impact, from 0 (no
+        entry event) to 1 (the soft de-stressing is no stronger than the impact).
     amplitude_jitter : float
-        Relative standard deviation of the passage-to-passage amplitude.
+        Relative standard deviation of the passage-to-passage amplitude, from 0
+        to 1 (a log-normal factor ``exp(amplitude_jitter N)``: at 1 the
+        amplitudes already spread over a factor e either way).
     defect_angle : float
         Angle of an outer-race defect from the load direction [rad].
     compliance_depth : float
-        Depth of the healthy roughness modulation at the load-zone rate.
+        Depth of the healthy roughness modulation at the load-zone rate, from 0
+        (none) to 1 (the envelope just reaches zero).
     rng : Generator, int or None
 
     Returns
@@ -198,11 +226,20 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     width = check_positive("width", width)
     slip = check_positive("slip", slip, allow_zero=True)
     check_finite_number("defect_angle", defect_angle)
+    # 0 divided by zero in the load factor (silent zeros), NaN gave an all-NaN signal, a
+    # jitter of 1e3 overflowed in exp
+    load_extent = check_positive("load_extent", load_extent)
+    entry_ratio = _unit_interval("entry_ratio", entry_ratio)
+    amplitude_jitter = _unit_interval("amplitude_jitter", amplitude_jitter)
+    compliance_depth = _unit_interval("compliance_depth", compliance_depth)
+    n = int(round(duration * fs))
+    if n < 1:  # an empty signal, normalised by the mean of nothing
+        raise invalid("duration", f"durations of at least one sample at fs = {fs:g} Hz "
+                      "(round(duration * fs) >= 1)", duration)
     gen = check_rng(rng)
     profile = _as_profile(speed)
     if fault != "healthy":  # the roughness noise is right at any speeds (a cosine of a phase)
         _check_rolling(profile, duration)
-    n = int(round(duration * fs))
     grid = np.linspace(0.0, duration, max(int(duration * 2000), 16))  # kinematics, cheaply
     ph = fault_phases(bearing, profile, grid)
     race = profile.phase_at(grid)  # inner, outer [rev]
@@ -251,6 +288,10 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     _deposit(entry, t_entry[keep], entry_ratio * amp[keep], fs)
     w = max(2, int(min(float(np.median(dt)) / 4, 2e-4) * fs))
     kernel = np.hanning(w + 2)[1:-1]
-    out += np.convolve(entry, kernel / kernel.sum(), mode="same")
+    if n >= w:
+        out += np.convolve(entry, kernel / kernel.sum(), mode="same")
+    else:  # 'same' is as long as the longer input: the centre n samples of the full one
+        full = np.convolve(entry, kernel / kernel.sum(), mode="full")
+        out += full[(w - 1) // 2:(w - 1) // 2 + n]
     rms = np.sqrt(np.mean(out ** 2))
     return out / rms if rms > 0 else out

@@ -1,5 +1,7 @@
 """impulse_signal: refused race speeds and parameters, and what it still takes."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -65,3 +67,62 @@ def test_a_healthy_bearing_may_reverse_or_stand_still():
     for speed in (_ramp((20.0, -20.0)), OperatingCondition(inner_race_hz=0.0)):
         x = impulse_signal(b, speed, "healthy", fs=FS, duration=0.5, rng=1)
         assert x.shape == (10_000,) and np.isclose(np.mean(x ** 2), 1.0)
+
+
+COND = OperatingCondition.from_rpm(1000, -625)
+
+
+@pytest.mark.parametrize("name, value, allowed", [
+    ("load_extent", 0.0, "positive finite numbers"),  # divided by zero: silent zeros
+    ("load_extent", -0.4, "positive finite numbers"),
+    ("load_extent", float("nan"), "positive finite numbers"),
+    ("load_extent", "0.4", "numbers, not text"),  # a bare numpy TypeError
+    ("entry_ratio", float("nan"), "numbers from 0 to 1"),  # an all-NaN signal
+    ("entry_ratio", -0.1, "numbers from 0 to 1"),
+    ("entry_ratio", 1.5, "numbers from 0 to 1"),
+    ("entry_ratio", "x", "numbers, not text"),
+    ("amplitude_jitter", 1e3, "numbers from 0 to 1"),  # exp overflowed: NaN
+    ("amplitude_jitter", float("nan"), "numbers from 0 to 1"),
+    ("amplitude_jitter", -0.1, "numbers from 0 to 1"),
+    ("amplitude_jitter", [0.1], "numbers from 0 to 1"),
+    ("compliance_depth", float("nan"), "numbers from 0 to 1"),  # an all-NaN healthy signal
+    ("compliance_depth", 1.5, "numbers from 0 to 1"),
+    ("compliance_depth", -0.2, "numbers from 0 to 1"),
+])
+@pytest.mark.parametrize("fault", ["healthy", "outer_race"])
+def test_out_of_range_parameters_are_named(fault, name, value, allowed):
+    with pytest.raises(InvalidParameterError, match="^" + re.escape(
+            f"Invalid value for the {name!r} parameter. Allowed values are {allowed}, "
+            f"but got {value!r} instead.") + "$"):
+        impulse_signal(example_bearing(), COND, fault, fs=FS, duration=0.1, rng=1,
+                       **{name: value})
+
+
+@pytest.mark.parametrize("fault", ["healthy", "outer_race"])
+def test_a_duration_below_one_sample_is_refused(fault):
+    # an empty array, with "Mean of empty slice" warnings
+    with pytest.raises(InvalidParameterError, match=(
+            r"^Invalid value for the 'duration' parameter\. Allowed values are durations of "
+            r"at least one sample at fs = 20000 Hz \(round\(duration \* fs\) >= 1\), but got "
+            r"1e-06 instead\.$")):
+        impulse_signal(example_bearing(), COND, fault, fs=FS, duration=1e-6, rng=1)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_a_signal_shorter_than_the_entry_pulse_keeps_its_length(n):
+    # the entry pulse's kernel (2-4 samples here) was longer than the signal: convolve's
+    # 'same' output had the kernel's length and did not fit (a broadcast ValueError)
+    cond = OperatingCondition.from_rpm(3000, -2000)
+    for seed in range(150):
+        x = impulse_signal(example_bearing(), cond, "inner_race", fs=FS, duration=n / FS,
+                           width=2e-3, rng=seed)
+        assert x.shape == (n,) and np.all(np.isfinite(x))
+
+
+def test_the_ranges_edges_are_taken():
+    for kw in ({"entry_ratio": 0.0, "amplitude_jitter": 0.0, "compliance_depth": 0.0},
+               {"entry_ratio": 1.0, "amplitude_jitter": 1.0, "compliance_depth": 1.0},
+               {"load_extent": 1e-3}, {"load_extent": 5.0}):
+        for fault in ("healthy", "outer_race"):
+            x = impulse_signal(example_bearing(), COND, fault, fs=FS, duration=0.2, rng=2, **kw)
+            assert np.all(np.isfinite(x)) and np.mean(x ** 2) <= 1.0 + 1e-12
