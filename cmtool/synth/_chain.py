@@ -19,12 +19,41 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import signal as _signal
 
-from .._validation import check_fs, check_option, check_rng, check_snr_db
+from .._validation import (
+    as_signal,
+    check_finite_number,
+    check_fs,
+    check_int,
+    check_option,
+    check_positive,
+    check_rng,
+    check_snr_db,
+    invalid,
+    refuse_text,
+    shown,
+)
 from ..bearing import BearingGeometry, OperatingCondition
+from ..exceptions import InvalidParameterError
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
 
 __all__ = ["MeasurementChain", "Resonance"]
+
+#: Lowest sample rate [Hz] :meth:`MeasurementChain.random` takes: its resonances lie
+#: from 1 kHz up to 0.4 fs.
+MIN_RANDOM_FS = 2500.0
+
+
+def _in_range(name: str, value: Any, allowed: str, ok: Any) -> float:
+    """Return ``value`` as a finite float for which ``ok`` holds, else raise naming ``name``."""
+    refuse_text(name, value)
+    try:
+        out = check_finite_number(name, value)
+    except InvalidParameterError:
+        raise invalid(name, allowed, shown(value)) from None
+    if not ok(out):
+        raise invalid(name, allowed, shown(value))
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,16 +63,31 @@ class Resonance:
     Attributes
     ----------
     frequency : float
-        Natural frequency [Hz].
+        Natural frequency [Hz], > 0 (a mode at or above 0.49 fs is left out by
+        :meth:`MeasurementChain.structure`).
     damping : float
-        Damping ratio.
+        Damping ratio, above 0 (an undamped mode rings for ever) and up to 1
+        (critical damping).
     gain : float
-        Relative participation of the mode.
+        Relative participation of the mode (finite; its sign is the mode shape's).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a field is out of its range (a negative frequency or damping made
+        the filter unstable, NaN made the output NaN).
     """
 
     frequency: float
     damping: float
     gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "frequency", check_positive("frequency", self.frequency))
+        object.__setattr__(self, "damping", _in_range(
+            "damping", self.damping, "damping ratios above 0 and up to 1",
+            lambda v: 0.0 < v <= 1.0))
+        object.__setattr__(self, "gain", check_finite_number("gain", self.gain))
 
 
 def _pink(n: int, rng: np.random.Generator) -> NDArray[np.float64]:
@@ -64,26 +108,34 @@ class MeasurementChain:
     resonances : tuple of Resonance
         The structural path (accelerance of each mode, summed).
     shaft_harmonics : tuple of float
-        Amplitude of harmonics 1, 2, ... of each turning race, relative to the
-        bearing signal's RMS (the same profile for both races, random phases).
+        Amplitude (>= 0) of harmonics 1, 2, ... of each turning race, relative to
+        the bearing signal's RMS (the same profile for both races, random phases).
     gear_teeth : int
         Teeth of a gear on the inner-race shaft (0: no gear).
     gear_amplitude : float
-        Amplitude of the mesh line relative to the bearing signal's RMS; its
+        Amplitude (>= 0) of the mesh line relative to the bearing signal's RMS; its
         second and third harmonics and sidebands at the shaft speed decay from it.
     mains_hz : float
-        Mains frequency (50 or 60 Hz; 0: none), with harmonics 2, 3 and 5.
+        Mains frequency (50 or 60 Hz; 0: none), >= 0, with harmonics 2, 3 and 5.
     mains_amplitude : float
-        Amplitude of the mains fundamental relative to the bearing signal's RMS.
+        Amplitude (>= 0) of the mains fundamental relative to the bearing signal's RMS.
     noise : {'white', 'pink'}
     snr_db : float
         Bearing signal power over noise power [dB] after the structure, from -300
         to 300 dB (as for :class:`cmtool.model.ModelParameters`).
     unit : {'g', 'm/s^2'}
     gain : float
-        Sensor sensitivity factor applied to the data.
+        Sensor sensitivity factor applied to the data, > 0.
     speed_error : tuple of float
-        Relative error of the (inner, outer) race speed the recording reports.
+        Relative error of the (inner, outer) race speed the recording reports,
+        each between -1 and 1 (exclusive: the reported speed keeps its sign).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a field is out of its range.
+    TypeError
+        If ``resonances`` is not a sequence of :class:`Resonance`.
     """
 
     resonances: tuple[Resonance, ...] = (Resonance(5000.0, 0.05),)
@@ -98,6 +150,37 @@ class MeasurementChain:
     gain: float = 1.0
     speed_error: tuple[float, float] = (0.0, 0.0)
     _extra: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # checked here, not where they are used: NaN gave a NaN signal, gain='2' a numpy
+        # UFuncTypeError, speed_error=0.01 "cannot unpack non-iterable float"
+        res = self.resonances
+        if isinstance(res, Resonance) or not isinstance(res, tuple | list) or \
+                not all(isinstance(r, Resonance) for r in res):
+            raise TypeError(f"resonances must be a tuple of Resonance, got {res!r}")
+        object.__setattr__(self, "resonances", tuple(res))
+        shafts = self.shaft_harmonics
+        if not isinstance(shafts, tuple | list):
+            raise invalid("shaft_harmonics", "tuples of amplitudes >= 0", shafts)
+        object.__setattr__(self, "shaft_harmonics", tuple(
+            check_positive(f"shaft_harmonics[{m}]", a, allow_zero=True)
+            for m, a in enumerate(shafts)))
+        object.__setattr__(self, "gear_teeth", check_int("gear_teeth", self.gear_teeth,
+                                                         minimum=0))
+        for name in ("gear_amplitude", "mains_hz", "mains_amplitude"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name),
+                                                          allow_zero=True))
+        check_option("noise", self.noise, ("white", "pink"))
+        object.__setattr__(self, "snr_db", check_snr_db("snr_db", self.snr_db))
+        check_option("unit", self.unit, ("g", "m/s^2"))
+        object.__setattr__(self, "gain", check_positive("gain", self.gain))
+        errors = self.speed_error
+        allowed = "pairs (inner, outer) of relative errors between -1 and 1 (exclusive)"
+        if not isinstance(errors, tuple | list) or len(errors) != 2:
+            raise invalid("speed_error", allowed, errors)
+        object.__setattr__(self, "speed_error", tuple(
+            _in_range(f"speed_error[{k}]", e, "relative errors between -1 and 1 (exclusive)",
+                      lambda v: -1.0 < v < 1.0) for k, e in enumerate(errors)))
 
     @classmethod
     def random(cls, rng: np.random.Generator | int | None, fs: float, *,
@@ -114,8 +197,25 @@ class MeasurementChain:
         - white or pink noise at ``snr_db`` (uniform in the range);
         - unit g or m/s^2, sensitivity 1e-2 to 1e2 (log-uniform);
         - each race speed reported with an error of up to +-0.5 %.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``fs`` is below :data:`MIN_RANDOM_FS` (2500 Hz: no resonance range
+            from 1 kHz to 0.4 fs), or ``snr_db`` is not a range ``(low, high)``,
+            ``low <= high``, within +-300 dB.
         """
         fs = check_fs(fs)
+        if fs < MIN_RANDOM_FS:  # numpy's "high - low < 0" from the resonance draw
+            raise invalid("fs", f"sample rates of at least {MIN_RANDOM_FS:g} Hz (the chain's "
+                          "resonances lie from 1 kHz up to 0.4 fs)", fs)
+        try:
+            lo, hi = snr_db
+        except (TypeError, ValueError):
+            raise invalid("snr_db", "ranges (low, high) in dB", snr_db) from None
+        lo, hi = check_snr_db("snr_db[0]", lo), check_snr_db("snr_db[1]", hi)
+        if lo > hi:
+            raise invalid("snr_db", "ranges (low, high) with low <= high", snr_db)
         g = check_rng(rng)
         f_hi = min(20_000.0, 0.4 * fs)
         res = tuple(Resonance(float(math.exp(g.uniform(math.log(1000.0), math.log(f_hi)))),
@@ -134,7 +234,7 @@ class MeasurementChain:
                    gear_amplitude=float(g.uniform(0.1, 2.0)) if gear else 0.0,
                    mains_hz=mains, mains_amplitude=float(g.uniform(0.02, 0.5)) if mains else 0.0,
                    noise=str(g.choice(["white", "pink"])),  # type: ignore[arg-type]
-                   snr_db=float(g.uniform(*snr_db)), unit=str(g.choice(["g", "m/s^2"])),  # type: ignore[arg-type]
+                   snr_db=float(g.uniform(lo, hi)), unit=str(g.choice(["g", "m/s^2"])),  # type: ignore[arg-type]
                    gain=float(10 ** g.uniform(-2, 2)),
                    speed_error=(float(g.uniform(-0.005, 0.005)), float(g.uniform(-0.005, 0.005))))
 
@@ -182,7 +282,32 @@ class MeasurementChain:
               speed: OperatingCondition | SpeedProfile, *,
               rng: np.random.Generator | int | None = None,
               through_structure: bool = True) -> NDArray[np.float64]:
-        """Return the measured signal (in ``unit``, times ``gain``) of a bearing source."""
+        """Return the measured signal (in ``unit``, times ``gain``) of a bearing source.
+
+        Parameters
+        ----------
+        source : array_like, shape (n,)
+            One channel of finite samples (at least 2 with pink noise).
+        fs : float
+            Sample rate [Hz].
+        speed : OperatingCondition or SpeedProfile
+            Race speeds, for the shaft and gear lines.
+        rng : Generator, int or None
+        through_structure : bool
+            Filter the source through the resonances (else add it as it is).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``source`` is not one channel of finite samples, or holds a single
+            sample with pink noise (a 1/f spectrum of one bin has no spread).
+        TypeError
+            If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
+        """
         fs = check_fs(fs)
         check_option("noise", self.noise, ("white", "pink"))
         check_option("unit", self.unit, ("g", "m/s^2"))
@@ -190,7 +315,17 @@ class MeasurementChain:
         g = check_rng(rng)
         if isinstance(speed, OperatingCondition):
             speed = SpeedProfile.constant(speed.inner_race_hz, speed.outer_race_hz)
-        x = np.asarray(source, dtype=np.float64)
+        elif not isinstance(speed, SpeedProfile):
+            raise TypeError(f"speed must be an OperatingCondition or a SpeedProfile, got "
+                            f"{type(speed).__name__}")
+        x = as_signal(source, "source")
+        if x.ndim != 1:  # a 2-D source failed in a broadcast with the noise
+            raise invalid("source", "one-dimensional arrays (one channel)",
+                          f"an array of shape {x.shape}")
+        if self.noise == "pink" and x.size < 2:  # _pink divided by a zero std: [inf]
+            raise invalid("source", "arrays of at least 2 samples with pink noise",
+                          f"an array of {x.size} sample")
+        x = np.asarray(x, dtype=np.float64)
         y = self.structure(x, fs) if through_structure else x.copy()
         level = float(np.std(y)) or 1.0
         y += self.interference(y.size, fs, speed, level, g)
@@ -202,6 +337,9 @@ class MeasurementChain:
 
     def reported(self, condition: OperatingCondition) -> OperatingCondition:
         """Return the operating condition as the recording states it (speed error included)."""
+        if not isinstance(condition, OperatingCondition):
+            raise TypeError(f"condition must be an OperatingCondition, got "
+                            f"{type(condition).__name__}")
         ei, eo = self.speed_error
         return OperatingCondition(inner_race_hz=condition.inner_race_hz * (1 + ei),
                                   outer_race_hz=condition.outer_race_hz * (1 + eo),

@@ -1,0 +1,155 @@
+"""MeasurementChain and Resonance: refused fields, draws and sources, and what they take."""
+
+import re
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from cmtool import OperatingCondition, SpeedProfile
+from cmtool.exceptions import InvalidParameterError
+from cmtool.synth import MeasurementChain, Resonance
+
+FS = 20_000.0
+COND = OperatingCondition.from_rpm(1000, -625, radial_load=100)
+SOURCE = np.sin(np.arange(4000.0)) * np.exp(-np.arange(4000.0) % 200 / 20)
+
+
+def _refused(name, allowed, got):
+    return "^" + re.escape(f"Invalid value for the {name!r} parameter. Allowed values are "
+                           f"{allowed}, but got {got!r} instead.") + "$"
+
+
+@pytest.mark.parametrize("fs", [1.0, 2000.0, 2499.0])
+def test_random_refuses_a_sample_rate_below_its_resonance_range(fs):
+    # numpy's "high - low < 0" from the resonance draw, for every fs below 2500 Hz
+    with pytest.raises(InvalidParameterError, match=_refused(
+            "fs", "sample rates of at least 2500 Hz (the chain's resonances lie from 1 kHz "
+            "up to 0.4 fs)", fs)):
+        MeasurementChain.random(1, fs)
+
+
+def test_random_takes_its_lowest_sample_rate():
+    chain = MeasurementChain.random(1, 2500.0)
+    assert all(r.frequency <= 1000.0 + 1e-9 for r in chain.resonances)
+
+
+@pytest.mark.parametrize("snr_db, match", [
+    ((20.0, -5.0), _refused("snr_db", "ranges (low, high) with low <= high", (20.0, -5.0))),
+    (10.0, _refused("snr_db", "ranges (low, high) in dB", 10.0)),
+    ((1.0, 2.0, 3.0), _refused("snr_db", "ranges (low, high) in dB", (1.0, 2.0, 3.0))),
+    ((float("nan"), 5.0), r"^Invalid value for the 'snr_db\[0\]' parameter"),
+    ((-5.0, 400.0), r"^Invalid value for the 'snr_db\[1\]' parameter\. Allowed values are "
+     r"levels from -300 to 300 dB"),
+])
+def test_random_refuses_a_bad_snr_range(snr_db, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        MeasurementChain.random(1, FS, snr_db=snr_db)
+
+
+def test_random_takes_an_empty_snr_range():
+    assert MeasurementChain.random(1, FS, snr_db=(3.0, 3.0)).snr_db == 3.0
+
+
+@pytest.mark.parametrize("kw, name, allowed", [
+    ({"frequency": -5000.0}, "frequency", "positive finite numbers"),  # unstable: overflow
+    ({"frequency": 0.0}, "frequency", "positive finite numbers"),
+    ({"frequency": float("nan")}, "frequency", "positive finite numbers"),
+    ({"damping": float("nan")}, "damping", "damping ratios above 0 and up to 1"),  # NaN out
+    ({"damping": 0.0}, "damping", "damping ratios above 0 and up to 1"),
+    ({"damping": -0.05}, "damping", "damping ratios above 0 and up to 1"),
+    ({"damping": 1.5}, "damping", "damping ratios above 0 and up to 1"),
+    ({"damping": "0.05"}, "damping", "numbers, not text"),
+    ({"gain": float("nan")}, "gain", "finite numbers"),
+    ({"gain": "2"}, "gain", "numbers, not text"),
+])
+def test_a_resonance_names_a_bad_field(kw, name, allowed):
+    fields = {"frequency": 5000.0, "damping": 0.05, **kw}
+    with pytest.raises(InvalidParameterError, match=_refused(name, allowed, kw[name])):
+        Resonance(**fields)
+
+
+@pytest.mark.parametrize("kw, name, allowed, got", [
+    ({"gain": float("nan")}, "gain", "positive finite numbers", float("nan")),  # NaN out
+    ({"gain": "2"}, "gain", "numbers, not text", "2"),  # a numpy UFuncTypeError
+    ({"gain": 0.0}, "gain", "positive finite numbers", 0.0),
+    ({"speed_error": 0.01}, "speed_error",  # "cannot unpack non-iterable float"
+     "pairs (inner, outer) of relative errors between -1 and 1 (exclusive)", 0.01),
+    ({"speed_error": (0.01,)}, "speed_error",
+     "pairs (inner, outer) of relative errors between -1 and 1 (exclusive)", (0.01,)),
+    ({"speed_error": (0.0, -1.0)}, "speed_error[1]",
+     "relative errors between -1 and 1 (exclusive)", -1.0),
+    ({"speed_error": (float("nan"), 0.0)}, "speed_error[0]",
+     "relative errors between -1 and 1 (exclusive)", float("nan")),
+    ({"shaft_harmonics": (0.5, -0.2)}, "shaft_harmonics[1]", "finite numbers >= 0", -0.2),
+    ({"shaft_harmonics": 0.5}, "shaft_harmonics", "tuples of amplitudes >= 0", 0.5),
+    ({"gear_teeth": -3}, "gear_teeth", "integers >= 0", -3),
+    ({"gear_teeth": 2.5}, "gear_teeth", "integers >= 0", 2.5),
+    ({"gear_amplitude": float("inf")}, "gear_amplitude", "finite numbers >= 0", float("inf")),
+    ({"mains_hz": -50.0}, "mains_hz", "finite numbers >= 0", -50.0),
+    ({"mains_amplitude": float("nan")}, "mains_amplitude", "finite numbers >= 0",
+     float("nan")),
+    ({"noise": "brown"}, "noise", "'pink' and 'white'", "brown"),
+    ({"unit": "mm/s"}, "unit", "'g' and 'm/s^2'", "mm/s"),
+])
+def test_a_chain_names_a_bad_field_when_made(kw, name, allowed, got):
+    with pytest.raises(InvalidParameterError, match=_refused(name, allowed, got)):
+        MeasurementChain(**kw)
+    with pytest.raises(InvalidParameterError, match=_refused(name, allowed, got)):
+        replace(MeasurementChain(), **kw)
+
+
+@pytest.mark.parametrize("resonances", [Resonance(5000.0, 0.05), ((5000.0, 0.05),), None])
+def test_resonances_must_be_resonances(resonances):
+    with pytest.raises(TypeError, match=r"^resonances must be a tuple of Resonance, got"):
+        MeasurementChain(resonances=resonances)
+
+
+def test_a_chain_stores_its_checked_fields():
+    chain = MeasurementChain(resonances=[Resonance(5000, 0.05, -1)], shaft_harmonics=[1, 0.5],
+                             gear_teeth=np.int64(23), speed_error=[0.01, -0.02], gain=2)
+    assert chain.resonances == (Resonance(5000.0, 0.05, -1.0),)
+    assert chain.shaft_harmonics == (1.0, 0.5) and chain.speed_error == (0.01, -0.02)
+    assert type(chain.gear_teeth) is int and chain.gain == 2.0
+    assert hash(chain) == hash(replace(chain))  # frozen and hashable: tuples, not lists
+
+
+@pytest.mark.parametrize("source, got", [
+    (np.vstack([SOURCE, SOURCE]), "an array of shape (2, 4000)"),  # a broadcast error
+    (np.array([1.0, np.nan]), "an array holding NaN or Inf"),
+    (np.array([]), "an array of shape (0,)"),
+    (np.float64(1.0), "an array of shape ()"),
+])
+def test_apply_refuses_a_source_that_is_not_one_channel(source, got):
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'source' "
+                       rf"parameter\. .* but got '{re.escape(got)}' instead\.$"):
+        MeasurementChain().apply(source, FS, COND, rng=1)
+
+
+def test_pink_noise_needs_two_samples():
+    # a 1/f spectrum of one bin has no spread: [inf], with a divide warning
+    with pytest.raises(InvalidParameterError, match=_refused(
+            "source", "arrays of at least 2 samples with pink noise", "an array of 1 sample")):
+        MeasurementChain(noise="pink").apply(SOURCE[:1], FS, COND, rng=1)
+    for chain in (MeasurementChain(noise="pink"), MeasurementChain()):
+        y = chain.apply(SOURCE[:2], FS, COND, rng=1)
+        assert y.shape == (2,) and np.all(np.isfinite(y))
+    assert np.all(np.isfinite(MeasurementChain().apply(SOURCE[:1], FS, COND, rng=1)))
+
+
+def test_apply_and_reported_name_a_speed_of_the_wrong_type():
+    with pytest.raises(TypeError, match=r"^speed must be an OperatingCondition or a "
+                       r"SpeedProfile, got float$"):
+        MeasurementChain().apply(SOURCE, FS, 20.0, rng=1)
+    with pytest.raises(TypeError, match=r"^condition must be an OperatingCondition, got "
+                       r"SpeedProfile$"):
+        MeasurementChain().reported(SpeedProfile.constant(20.0, 0.0))
+
+
+def test_a_valid_chain_gives_the_same_samples_from_any_array_type():
+    chain = MeasurementChain.random(3, FS)
+    y = chain.apply(SOURCE, FS, COND, rng=4)
+    assert np.array_equal(chain.apply(SOURCE.tolist(), FS, COND, rng=4), y)
+    assert np.array_equal(chain.apply(SOURCE.astype(np.float32), FS, COND, rng=4),
+                          chain.apply(SOURCE.astype(np.float32).astype(np.float64), FS, COND,
+                                      rng=4))
