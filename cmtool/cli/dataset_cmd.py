@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``cmtool dataset``."""
     from ..dataset import generate_dataset, load_spec
 
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec, out_dir=args.out)  # OUT_DIR and the size: before the plan
     bars: list[Any] = []
 
     def progress(done: int, total: int) -> None:

@@ -7,14 +7,11 @@ import csv
 import hashlib
 import logging
 import os
-import shutil
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 import cmtool
 
@@ -24,6 +21,7 @@ from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from ._manifest import read_manifest
+from ._output import check_free_space
 from ._shards import (
     INT_COLUMNS,
     LABEL_COLUMNS,
@@ -37,7 +35,7 @@ from ._shards import (
     shard_name,
     write_shard,
 )
-from ._spec import N_CHANNELS, DatasetSpec, Sample, estimated_bytes, load_spec
+from ._spec import DatasetSpec, Sample, load_spec
 
 __all__ = ["DatasetResult", "generate_dataset", "read_labels", "verify_dataset"]
 
@@ -217,17 +215,7 @@ def _check_disk(spec: DatasetSpec, out: Path, kept: Mapping[str, Any]) -> None:
     """Refuse, before the manifest is written, shards that cannot fit on the disk of ``out``."""
     todo = sum(len(spec.shard_samples(s)) for s in range(spec.n_shards)
                if shard_name(s) not in kept)
-    need = estimated_bytes(spec, todo)
-    existing = next(p for p in (out, *out.parents) if p.exists())  # before it is created
-    free = shutil.disk_usage(existing).free
-    if need > free:
-        raise InvalidParameterError(
-            f"The dataset needs about {need / 2**30:.3g} GiB for its signals ({todo} samples x "
-            f"{N_CHANNELS} channels x {spec.n_time} time samples x "
-            f"{np.dtype(spec.dtype).itemsize} bytes, before compression), but {str(out)!r} "
-            f"has {free / 2**30:.3g} GiB free; shorten the signals, use fewer samples, or "
-            "choose another disk."
-        )
+    check_free_space(out, todo, spec.n_time, spec.dtype)
 
 
 def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, dict[str, Any]]:
@@ -409,8 +397,11 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
     shards under their final names.
     """
     check_callback("progress", progress, "progress(done, total)")
-    if not isinstance(spec, DatasetSpec):
-        spec = load_spec(spec)
+    if isinstance(out_dir, str) and not out_dir:  # as a Path, "" would be the working folder
+        raise InvalidParameterError(f"The output folder is {out_dir!r}: name a folder.")
+    out = Path(out_dir).resolve()
+    if not isinstance(spec, DatasetSpec):  # its size is checked before its plan is laid out
+        spec = load_spec(spec, out_dir=out)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise InvalidParameterError(
             f"Invalid value for the 'jobs' parameter. Allowed values are integers "
@@ -418,9 +409,6 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
         )
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         scheduler = _engines.normalise_address(scheduler)
-    if isinstance(out_dir, str) and not out_dir:  # as a Path, "" would be the working folder
-        raise InvalidParameterError(f"The output folder is {out_dir!r}: name a folder.")
-    out = Path(out_dir).resolve()
     start = time.perf_counter()
     client, owned = (None, False) if scheduler is None else _engines.dask_client(scheduler)
     try:

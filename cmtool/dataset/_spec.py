@@ -25,6 +25,7 @@ from .._validation import invalid, memory_shortfall, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
+from ._output import check_new_output, signal_bytes
 
 __all__ = ["DatasetSpec", "Sample", "estimated_bytes", "load_spec"]
 
@@ -77,9 +78,9 @@ _DESIGN_STREAM = 0x4C485344  # "LHSD"
 _SPLIT_STREAM = 0x53504C54  # "SPLT"
 # The plan (every sample's labels and seed, each checked by the model before any work) is
 # held in memory: 1e6 samples take about 1.1 GB and 8 minutes on one core to lay out, so a
-# spec that a disk or a deadline cannot take is refused in that time, not in ten times it.
+# spec that a deadline cannot take is refused in that time, not in ten times it. The size
+# and the output folder are checked before that, from the sample count alone.
 MAX_SAMPLES = 1_000_000
-N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
 _NYQUIST_MARGIN = 2.5  # fs must be at least this multiple of the highest resonance
 
 
@@ -239,7 +240,11 @@ class DatasetSpec:
     @property
     def n_time(self) -> int:
         """Number of time samples per channel of each signal."""
-        return int(round(self.duration * self.fs))
+        return _n_time(self.duration, self.fs)
+
+
+def _n_time(duration: float, fs: float) -> int:
+    return int(round(duration * fs))
 
 
 # Parsing -----------------------------------------------------------------------
@@ -414,7 +419,8 @@ def _sample_seed(master: int, index: int) -> int:
 
 
 def load_spec(spec: str | Path | Mapping[str, Any], *,
-              base_dir: str | Path | None = None) -> DatasetSpec:
+              base_dir: str | Path | None = None,
+              out_dir: str | Path | None = None) -> DatasetSpec:
     """Read and check a dataset spec, and lay out every sample it implies.
 
     Parameters
@@ -424,6 +430,12 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
     base_dir : str or Path, optional
         Folder against which bearing geometry files are resolved; default the
         spec file's folder (or the working directory for a mapping).
+    out_dir : str or Path, optional
+        The output folder the dataset is for. As soon as the sample count is
+        known, before the samples are laid out (minutes for a million), a folder
+        whose parent does not exist is refused, and so are signals that cannot
+        fit on its disk when it holds no earlier run (the check
+        :func:`generate_dataset` makes, with the same estimate).
 
     Returns
     -------
@@ -434,7 +446,8 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
     InvalidParameterError
         For an unknown key (named), an empty or inverted range, a value out of
         bounds, an impossible bearing or defect geometry, or a sample rate too
-        low for the transfer-path resonance; the message names the key.
+        low for the transfer-path resonance; the message names the key. With
+        ``out_dir``, for its missing parent folder or a disk too small.
 
     Examples
     --------
@@ -456,7 +469,10 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
     else:
         raise TypeError(f"spec must be a path or a mapping, got {type(spec).__name__}")
     base = None if base_dir is None else Path(base_dir)
-    return _parse(raw, base)
+    if isinstance(out_dir, str) and not out_dir:  # as a Path, "" would be the working folder
+        raise InvalidParameterError(f"The output folder is {out_dir!r}: name a folder.")
+    out = None if out_dir is None else Path(out_dir).resolve()
+    return _parse(raw, base, out)
 
 
 def _table(raw: Mapping[str, Any], key: str, required: bool) -> dict[str, Any]:
@@ -470,7 +486,8 @@ def _table(raw: Mapping[str, Any], key: str, required: bool) -> dict[str, Any]:
     return dict(value)
 
 
-def _parse(raw: Mapping[str, Any], base_dir: Path | None) -> DatasetSpec:
+def _parse(raw: Mapping[str, Any], base_dir: Path | None, out: Path | None = None
+           ) -> DatasetSpec:
     _unknown("", raw, ["dataset", "parameters", "split", "history"])
     ds = _table(raw, "dataset", True)
     params = _table(raw, "parameters", False)
@@ -479,7 +496,7 @@ def _parse(raw: Mapping[str, Any], base_dir: Path | None) -> DatasetSpec:
     _unknown("parameters", params, list(_PARAMETER_KEYS))
     _unknown("split", split_raw, sorted(_SPLIT_KEYS))
     if "history" in raw:
-        return _parse_with_history(raw, ds, params, split_raw, base_dir)
+        return _parse_with_history(raw, ds, params, split_raw, base_dir, out)
     opt = {**_DATASET_KEYS, **ds}
     common = _common_options(ds)
     seed, name, duration, fs = common["seed"], common["name"], common["duration"], common["fs"]
@@ -541,6 +558,10 @@ def _parse(raw: Mapping[str, Any], base_dir: Path | None) -> DatasetSpec:
 
     split, group_by = _parse_split(split_raw)
     _check_physics(bearings, fault_types, axes, fs)
+    if out is not None:  # from the count alone, before the samples are laid out
+        n_planned = count if sampling == "lhs" else _grid_count(
+            tuple(bearings), fault_types, rotations, repeats, axes)
+        check_new_output(out, n_planned, _n_time(duration, fs), dtype)
 
     designs = _design(sampling, seed, count, repeats, tuple(bearings), fault_types, rotations,
                       axes)
@@ -591,7 +612,7 @@ def _common_options(ds: Mapping[str, Any]) -> dict[str, Any]:
 
 def _parse_with_history(raw: Mapping[str, Any], ds: Mapping[str, Any],
                         params: Mapping[str, Any], split_raw: Mapping[str, Any],
-                        base_dir: Path | None) -> DatasetSpec:
+                        base_dir: Path | None, out: Path | None) -> DatasetSpec:
     """Parse a spec with a ``[history]`` table: fixed parameters, assets over time."""
     for key in ("sampling", "count", "repeats"):
         if key in ds:
@@ -631,6 +652,9 @@ def _parse_with_history(raw: Mapping[str, Any], ds: Mapping[str, Any],
     axes = {key: _Axis((fixed[key],)) for key in _NUMERIC}
     axes["fault_size_mm"] = _Axis((widest or fixed["fault_size_mm"],))
     _check_physics(bearings, faults, axes, opt["fs"])
+    if out is not None:  # one recording per asset and time: before they are laid out
+        check_new_output(out, history.count * len(history.assets),
+                         _n_time(opt["duration"], opt["fs"]), opt["dtype"])
     designs = history_designs(history, {k: v for k, v in fixed.items()
                                         if k not in _DEFECT_ONLY}, opt["seed"])
     per_shard = opt["per_shard"]
@@ -697,7 +721,7 @@ def _check_signal_size(duration: float, fs: float) -> None:
 def estimated_bytes(spec: DatasetSpec, n_samples: int | None = None) -> int:
     """Bytes of signals that ``n_samples`` (default all) samples of ``spec`` store, uncompressed."""
     n = spec.n_samples if n_samples is None else n_samples
-    return n * N_CHANNELS * spec.n_time * np.dtype(spec.dtype).itemsize
+    return signal_bytes(n, spec.n_time, spec.dtype)
 
 
 def _check_physics(bearings: Mapping[str, BearingGeometry], fault_types: Sequence[str],
@@ -734,6 +758,68 @@ def _check_physics(bearings: Mapping[str, BearingGeometry], fault_types: Sequenc
         )
 
 
+def _grid_levels(fault: str, rotation: str | None, axes: Mapping[str, _Axis]
+                 ) -> list[tuple[float, ...]]:
+    """Levels of each numeric parameter at one bearing, fault type and rotation of a grid."""
+    levels = []
+    for key in _NUMERIC:
+        if fault == FaultType.NONE and key in _DEFECT_ONLY:
+            levels.append((0.0,))
+        elif rotation == RotationSense.STATIONARY_OUTER and key == "outer_rpm":
+            levels.append((0.0,))
+        else:
+            levels.append(axes[key].grid())
+    return levels
+
+
+def _check_grid_size(bearings: tuple[str, ...], fault_types: tuple[str, ...],
+                     rotations: tuple[str | None, ...], repeats: int,
+                     axes: Mapping[str, _Axis]) -> None:
+    size = len(bearings) * len(fault_types) * len(rotations) * repeats * math.prod(
+        len(axes[key].grid()) for key in _NUMERIC)
+    if size > MAX_SAMPLES:
+        raise InvalidParameterError(
+            f"The grid of the dataset spec has up to {size:.3g} samples, more than "
+            f"{MAX_SAMPLES:.0e}; use fewer levels or sampling = 'lhs'."
+        )
+
+
+def _grid_count(bearings: tuple[str, ...], fault_types: tuple[str, ...],
+                rotations: tuple[str | None, ...], repeats: int,
+                axes: Mapping[str, _Axis]) -> int:
+    """Return the number of samples :func:`_design` lays out for a grid, without laying them out.
+
+    :func:`_design` keeps each distinct row once (times ``repeats``). Rows of
+    different bearings or fault types differ; within one, the rotations change
+    only ``outer_rpm``, by the sign of ``inner_rpm``, so the distinct rows are
+    the product of the distinct levels of the other parameters times the
+    distinct (``inner_rpm``, ``outer_rpm``) pairs over all rotations.
+    """
+    _check_grid_size(bearings, fault_types, rotations, repeats, axes)
+    keys = list(_NUMERIC)
+    i_inner, i_outer = keys.index("inner_rpm"), keys.index("outer_rpm")
+    total = 0
+    for fault in fault_types:
+        per_rotation = [_grid_levels(fault, r, axes) for r in rotations]
+        others = math.prod(len(set(lv)) for k, lv in enumerate(per_rotation[0])
+                           if k not in (i_inner, i_outer))
+        inner = set(per_rotation[0][i_inner])
+        pairs = 0
+        for sign, n_inner in ((1.0, sum(1 for v in inner if v >= 0)),
+                              (-1.0, sum(1 for v in inner if v < 0))):
+            if not n_inner:
+                continue
+            outer: set[float] = set()
+            for rotation, levels in zip(rotations, per_rotation, strict=True):
+                for value in levels[i_outer]:
+                    row = {"inner_rpm": sign, "outer_rpm": value}
+                    _apply_rotation(row, rotation)
+                    outer.add(row["outer_rpm"])
+            pairs += n_inner * len(outer)
+        total += others * pairs
+    return len(bearings) * total * repeats
+
+
 def _design(sampling: str, seed: int, count: int, repeats: int, bearings: tuple[str, ...],
             fault_types: tuple[str, ...], rotations: tuple[str | None, ...],
             axes: Mapping[str, _Axis]) -> list[dict[str, Any]]:
@@ -741,23 +827,10 @@ def _design(sampling: str, seed: int, count: int, repeats: int, bearings: tuple[
     numeric = list(_NUMERIC)
     rows: list[dict[str, Any]] = []
     if sampling == "grid":
-        size = len(bearings) * len(fault_types) * len(rotations) * repeats * math.prod(
-            len(axes[key].grid()) for key in numeric)
-        if size > MAX_SAMPLES:
-            raise InvalidParameterError(
-                f"The grid of the dataset spec has up to {size:.3g} samples, more than "
-                f"{MAX_SAMPLES:.0e}; use fewer levels or sampling = 'lhs'."
-            )
+        _check_grid_size(bearings, fault_types, rotations, repeats, axes)
         seen = set()
         for bearing, fault, rotation in itertools.product(bearings, fault_types, rotations):
-            levels = []
-            for key in numeric:
-                if fault == FaultType.NONE and key in _DEFECT_ONLY:
-                    levels.append((0.0,))
-                elif rotation == RotationSense.STATIONARY_OUTER and key == "outer_rpm":
-                    levels.append((0.0,))
-                else:
-                    levels.append(axes[key].grid())
+            levels = _grid_levels(fault, rotation, axes)
             for point in itertools.product(*levels):
                 values = dict(zip(numeric, point, strict=True))
                 _apply_rotation(values, rotation)
@@ -849,15 +922,22 @@ def _check_samples(samples: Sequence[Sample], bearings: Mapping[str, BearingGeom
     from ._simulate import model_inputs
 
     worst: tuple[float, Sample] | None = None
+    needs: dict[tuple, float] = {}  # model inputs are checked once per distinct combination
     for s in samples:
-        try:
-            condition, defect, params = model_inputs(s, bearings[s.bearing], duration)
-        except InvalidParameterError as exc:
-            raise InvalidParameterError(
-                f"Sample {s.index} of the dataset spec cannot be simulated "
-                f"(parameters {_describe(s)}): {exc}"
-            ) from None
-        need = minimum_sample_rate(bearings[s.bearing], condition, defect, params=params)
+        inputs = (s.bearing, s.fault_type, s.fault_size_mm, s.fault_depth_mm,
+                  s.fault_position_deg, s.inner_rpm, s.outer_rpm, s.load_n, s.slip,
+                  s.resonance_hz, s.resonance_damping, s.snr_db)
+        need = needs.get(inputs)
+        if need is None:  # the first sample of these inputs: the one an error names
+            try:
+                condition, defect, params = model_inputs(s, bearings[s.bearing], duration)
+            except InvalidParameterError as exc:
+                raise InvalidParameterError(
+                    f"Sample {s.index} of the dataset spec cannot be simulated "
+                    f"(parameters {_describe(s)}): {exc}"
+                ) from None
+            need = needs[inputs] = minimum_sample_rate(bearings[s.bearing], condition, defect,
+                                                       params=params)
         if need > 0 and (worst is None or need > worst[0]):
             worst = (need, s)
     if worst is not None and fs <= worst[0]:

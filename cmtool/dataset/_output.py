@@ -1,0 +1,77 @@
+"""The output folder of a dataset: the checks that need no sample plan.
+
+Kept apart from :mod:`._spec` and :mod:`._generate` so that both use them:
+:func:`~cmtool.dataset.load_spec` refuses a folder and a size from what the spec
+says, before it lays out any sample, and the driver checks again once it knows
+the shards an earlier run left.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from .._atomic import PART_SUFFIX
+from ..exceptions import InvalidParameterError
+
+__all__ = ["check_free_space", "check_new_output", "signal_bytes"]
+
+MANIFEST = "manifest.json"
+N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
+
+
+def signal_bytes(n_samples: int, n_time: int, dtype: str) -> int:
+    """Bytes of the signals of ``n_samples`` samples, uncompressed."""
+    return n_samples * N_CHANNELS * n_time * np.dtype(dtype).itemsize
+
+
+def check_free_space(out: Path, n_samples: int, n_time: int, dtype: str, *,
+                     reclaimed: int = 0) -> None:
+    """Refuse ``n_samples`` samples whose signals cannot fit on the disk of ``out``.
+
+    ``reclaimed`` bytes (temporary files the run deletes first) count as free.
+    """
+    need = signal_bytes(n_samples, n_time, dtype)
+    existing = next(p for p in (out, *out.parents) if p.exists())  # before it is created
+    free = shutil.disk_usage(existing).free + reclaimed
+    if need > free:
+        raise InvalidParameterError(
+            f"The dataset needs about {need / 2**30:.3g} GiB for its signals ({n_samples} "
+            f"samples x {N_CHANNELS} channels x {n_time} time samples x "
+            f"{np.dtype(dtype).itemsize} bytes, before compression), but {str(out)!r} "
+            f"has {free / 2**30:.3g} GiB free; shorten the signals, use fewer samples, or "
+            "choose another disk."
+        )
+
+
+def check_new_output(out: Path, n_samples: int, n_time: int, dtype: str) -> None:
+    """Check ``out`` with what needs only the sample count, before the plan is laid out.
+
+    When ``out`` holds nothing to resume
+    (it is missing, or a folder with no manifest and only temporary files, which
+    the run deletes) every sample is still to compute, so its free space is
+    checked as the driver checks it later, with the same numbers. Otherwise the
+    shards to keep are known only once their checksums are, and the driver checks.
+    """
+    if not out.exists():
+        check_free_space(out, n_samples, n_time, dtype)
+        return
+    if not out.is_dir() or (out / MANIFEST).exists():
+        return  # refused, or resumed, by the driver
+    reclaimed = 0
+    try:
+        with os.scandir(out) as entries:
+            for entry in entries:
+                if not entry.name.endswith(PART_SUFFIX):
+                    return  # not empty: refused by the driver
+                with contextlib.suppress(OSError):
+                    if entry.is_file(follow_symlinks=False):
+                        reclaimed += entry.stat(follow_symlinks=False).st_size
+    except OSError:
+        return  # unreadable: the driver says so
+    check_free_space(out, n_samples, n_time, dtype, reclaimed=reclaimed)
+

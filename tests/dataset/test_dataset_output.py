@@ -1,0 +1,165 @@
+"""The output folder: the size and the free space are refused before the plan."""
+
+from __future__ import annotations
+
+import collections
+import copy
+import shutil
+
+import pytest
+
+from cmtool.cli import main
+from cmtool.dataset import _spec, generate_dataset, load_spec
+from cmtool.exceptions import InvalidParameterError
+
+from dataset_helpers import SMALL_SPEC
+
+_Usage = collections.namedtuple("_Usage", "total used free")
+
+# The documented limit: a 1000 x 1000 grid of one-second 50 kHz recordings (about 373 GiB).
+HUGE_GRID = {
+    "dataset": {"seed": 1},
+    "parameters": {"inner_rpm": {"min": 500, "max": 1500, "num": 1000},
+                   "load_n": {"min": 100, "max": 400, "num": 1000},
+                   "fault_type": "outer_race"},
+}
+HUGE_GRID_TOML = """
+[dataset]
+seed = 1
+[parameters]
+inner_rpm = {min=500, max=1500, num=1000}
+load_n = {min=100, max=400, num=1000}
+fault_type = "outer_race"
+"""
+
+
+@pytest.fixture
+def small_disk(monkeypatch):
+    """A disk with 1 MB free, wherever the output is."""
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: _Usage(10**9, 10**9 - 10**6, 10**6))
+
+
+@pytest.fixture
+def no_plan(monkeypatch):
+    """Laying out the samples of a grid, a Latin hypercube or a history fails the test."""
+    def never(*args, **kwargs):
+        raise AssertionError("the samples were laid out before the size was checked")
+
+    monkeypatch.setattr(_spec, "_design", never)
+    monkeypatch.setattr(_spec, "history_designs", never)
+
+
+# 1. Size and disk space: from the sample count, before the plan ---------------------------
+
+def test_a_spec_at_the_size_limit_is_refused_before_its_samples_are_laid_out(
+        tmp_path, small_disk, no_plan):
+    # was: a million Samples built and checked (minutes, 800 MB and more), then refused
+    out = tmp_path / "out"
+    with pytest.raises(InvalidParameterError,
+                       match=r"needs about 373 GiB for its signals \(1000000 samples x 2 "
+                             r"channels x 50000 time samples x 4 bytes"):
+        load_spec(HUGE_GRID, out_dir=out)
+    with pytest.raises(InvalidParameterError, match="needs about 373 GiB"):
+        generate_dataset(HUGE_GRID, out)
+    assert not out.exists()
+
+
+def test_the_cli_refuses_a_spec_at_the_size_limit_in_one_line_before_the_plan(
+        tmp_path, small_disk, no_plan, capsys):
+    spec = tmp_path / "huge.toml"
+    spec.write_text(HUGE_GRID_TOML)
+    out = tmp_path / "out"
+    assert main(["dataset", str(spec), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "needs about 373 GiB" in err and "GiB free" in err
+    assert not out.exists()
+
+
+def test_a_lhs_and_a_history_are_refused_before_their_plan(tmp_path, small_disk, no_plan):
+    lhs = {"dataset": {"seed": 1, "sampling": "lhs", "count": 1_000_000},
+           "parameters": {"inner_rpm": {"min": 500, "max": 1500}}}
+    with pytest.raises(InvalidParameterError, match=r"\(1000000 samples x 2 channels"):
+        load_spec(lhs, out_dir=tmp_path / "a")
+    history = {"dataset": {"seed": 1}, "parameters": {},
+               "history": {"start": "2026-01-01T00:00:00", "count": 1000,
+                           "assets": [{"name": "p1"}, {"name": "p2"}]}}
+    with pytest.raises(InvalidParameterError, match=r"\(2000 samples x 2 channels"):
+        load_spec(history, out_dir=tmp_path / "b")
+
+
+def _refusal(call) -> str:
+    with pytest.raises(InvalidParameterError) as info:
+        call()
+    return str(info.value)
+
+
+@pytest.mark.parametrize("fresh", [True, False], ids=["new folder", "empty folder"])
+def test_the_early_estimate_is_the_drivers(tmp_path, small_disk, fresh):
+    # the same numbers as the check the driver makes once the plan exists
+    raw = copy.deepcopy(SMALL_SPEC)
+    raw["dataset"]["duration_s"] = 1.0
+    out = tmp_path / "out"
+    if not fresh:
+        out.mkdir()
+    spec = load_spec(raw)  # no out_dir: the plan, then the driver's own check
+    late = _refusal(lambda: generate_dataset(spec, out))
+    early = _refusal(lambda: load_spec(raw, out_dir=out))
+    assert early == late and "(10 samples x 2 channels x 50000 time samples x 4 bytes" in late
+    assert (list(out.iterdir()) == []) if not fresh else not out.exists()
+
+
+def test_an_earlier_run_is_left_to_the_driver(tmp_path, small_disk):
+    # the shards kept by --resume are known from their checksums only: no early refusal
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "manifest.json").write_text("{}")
+    assert load_spec(SMALL_SPEC, out_dir=out).n_samples == 10
+
+
+GRIDS = [
+    {"fault_type": ["none", "inner_race"], "fault_size_mm": [0.2, 0.4, 0.6]},
+    {"fault_type": ["none", "outer_race"], "inner_rpm": [-600, 900],
+     "outer_rpm": [0, 300, 500],
+     "rotation": ["co-rotation", "counter-rotation", "stationary outer race"]},
+    {"fault_type": "inner_race", "inner_rpm": [-600, 0, 900], "outer_rpm": [300, 500],
+     "rotation": ["co-rotation", "counter-rotation"]},
+    {"fault_type": "outer_race", "inner_rpm": [-800, -400], "outer_rpm": [0, 250],
+     "rotation": ["counter-rotation", "co-rotation"]},
+    {"fault_type": "outer_race", "outer_rpm": 0, "rotation": ["co-rotation",
+                                                              "counter-rotation"]},
+    # levels closer than a float resolves: linspace repeats some, which the grid keeps once
+    {"fault_type": "none", "load_n": {"min": 100, "max": 100 + 1e-13, "num": 9}},
+    {"bearing": ["nu1004", "skf-6205"], "fault_type": ["none", "rolling_element"],
+     "load_n": {"min": 100, "max": 400, "num": 4}, "snr_db": [10, 20]},
+]
+
+
+@pytest.mark.parametrize("params", GRIDS)
+def test_the_grid_count_is_the_number_of_samples_laid_out(params, monkeypatch):
+    counted = []
+    real = _spec._grid_count
+    monkeypatch.setattr(_spec, "_grid_count", lambda *a: counted.append(real(*a)) or counted[-1])
+    monkeypatch.setattr(_spec, "check_new_output", lambda *a: None)  # the count only
+    raw = {"dataset": {"seed": 3, "duration_s": 0.5, "repeats": 2}, "parameters": params}
+    spec = load_spec(raw, out_dir="out")
+    assert counted == [spec.n_samples]
+
+
+def test_repeated_model_inputs_are_checked_once(monkeypatch):
+    from cmtool.dataset import _simulate
+
+    calls = []
+    real = _simulate.model_inputs
+    monkeypatch.setattr(_simulate, "model_inputs", lambda s, *a: calls.append(s.index)
+                        or real(s, *a))
+    raw = {"dataset": {"seed": 3, "duration_s": 0.5, "repeats": 25},
+           "parameters": {"fault_type": ["none", "inner_race"]}}
+    spec = load_spec(raw)
+    assert spec.n_samples == 50 and calls == [0, 25]
+
+
+def test_a_bad_sample_is_still_named_by_its_first_index():
+    raw = {"dataset": {"seed": 3, "duration_s": 0.5, "repeats": 3},
+           "parameters": {"fault_type": "outer_race", "inner_rpm": [1000, 0.001]}}
+    with pytest.raises(InvalidParameterError, match=r"^Sample 3 of the dataset spec"):
+        load_spec(raw)
