@@ -21,7 +21,7 @@ from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from ._manifest import read_manifest
-from ._output import check_free_space
+from ._output import check_free_space, check_parent
 from ._shards import (
     INT_COLUMNS,
     LABEL_COLUMNS,
@@ -222,7 +222,7 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
     """Check ``out`` against the spec; return the complete shards to keep."""
     manifest_path = out / MANIFEST
     if not out.exists():
-        out.mkdir(parents=True)
+        out.mkdir()  # not its parents: check_parent refused a missing one
         return {}
     if not out.is_dir():
         raise InvalidParameterError(f"Output {str(out)!r} exists and is not a folder.")
@@ -402,6 +402,7 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
     out = Path(out_dir).resolve()
     if not isinstance(spec, DatasetSpec):  # its size is checked before its plan is laid out
         spec = load_spec(spec, out_dir=out)
+    check_parent(out)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise InvalidParameterError(
             f"Invalid value for the 'jobs' parameter. Allowed values are integers "

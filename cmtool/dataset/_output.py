@@ -18,7 +18,7 @@ import numpy as np
 from .._atomic import PART_SUFFIX
 from ..exceptions import InvalidParameterError
 
-__all__ = ["check_free_space", "check_new_output", "signal_bytes"]
+__all__ = ["check_free_space", "check_new_output", "check_parent", "signal_bytes"]
 
 MANIFEST = "manifest.json"
 N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
@@ -27,6 +27,23 @@ N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
 def signal_bytes(n_samples: int, n_time: int, dtype: str) -> int:
     """Bytes of the signals of ``n_samples`` samples, uncompressed."""
     return n_samples * N_CHANNELS * n_time * np.dtype(dtype).itemsize
+
+
+def check_parent(out: Path) -> None:
+    """Refuse an output folder whose parent folder is missing or not a folder.
+
+    The output folder itself is made when missing, but not the folders above it,
+    as other commands' outputs: a mistyped path is a mistake, not a tree to create.
+    """
+    if out.exists():
+        return
+    parent = out.parent
+    if not parent.exists():
+        raise InvalidParameterError(f"Folder {str(parent)!r} of the output {str(out)!r} "
+                                    "does not exist.")
+    if not parent.is_dir():
+        raise InvalidParameterError(f"{str(parent)!r} is not a folder, so the output "
+                                    f"{str(out)!r} cannot be made.")
 
 
 def check_free_space(out: Path, n_samples: int, n_time: int, dtype: str, *,
@@ -51,12 +68,13 @@ def check_free_space(out: Path, n_samples: int, n_time: int, dtype: str, *,
 def check_new_output(out: Path, n_samples: int, n_time: int, dtype: str) -> None:
     """Check ``out`` with what needs only the sample count, before the plan is laid out.
 
-    When ``out`` holds nothing to resume
+    A missing parent folder is refused. When ``out`` holds nothing to resume
     (it is missing, or a folder with no manifest and only temporary files, which
     the run deletes) every sample is still to compute, so its free space is
     checked as the driver checks it later, with the same numbers. Otherwise the
     shards to keep are known only once their checksums are, and the driver checks.
     """
+    check_parent(out)
     if not out.exists():
         check_free_space(out, n_samples, n_time, dtype)
         return

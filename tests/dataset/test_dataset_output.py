@@ -1,4 +1,4 @@
-"""The output folder: the size and the free space are refused before the plan."""
+"""The output folder: the size refused before the plan, no parent folders made."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import shutil
 import pytest
 
 from cmtool.cli import main
-from cmtool.dataset import _spec, generate_dataset, load_spec
+from cmtool.dataset import _spec, generate_dataset, load_spec, verify_dataset
 from cmtool.exceptions import InvalidParameterError
 
 from dataset_helpers import SMALL_SPEC
@@ -163,3 +163,32 @@ def test_a_bad_sample_is_still_named_by_its_first_index():
            "parameters": {"fault_type": "outer_race", "inner_rpm": [1000, 0.001]}}
     with pytest.raises(InvalidParameterError, match=r"^Sample 3 of the dataset spec"):
         load_spec(raw)
+
+
+# 3. The output folder is made, its parents are not ----------------------------------------
+
+def test_a_missing_parent_folder_is_refused_in_one_line(tmp_path, capsys):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(HUGE_GRID_TOML.replace("num=1000", "num=2"))
+    out = tmp_path / "nope" / "deeper" / "out"
+    assert main(["dataset", str(spec), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert f"Folder {str(tmp_path / 'nope' / 'deeper')!r} of the output {str(out)!r} " \
+           "does not exist." in err
+    assert not (tmp_path / "nope").exists()
+    with pytest.raises(InvalidParameterError, match="does not exist"):
+        generate_dataset(load_spec(spec), out)  # a spec laid out already: the same refusal
+    assert not (tmp_path / "nope").exists()
+
+
+def test_a_parent_that_is_a_file_is_refused(tmp_path):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(InvalidParameterError, match="is not a folder"):
+        generate_dataset(SMALL_SPEC, tmp_path / "file" / "out", jobs=1)
+
+
+def test_a_missing_output_folder_is_made(tmp_path):
+    out = tmp_path / "new"
+    generate_dataset(SMALL_SPEC, out, jobs=1)
+    assert verify_dataset(out) == ()
