@@ -6,6 +6,7 @@ import contextlib
 import csv
 import hashlib
 import logging
+import multiprocessing
 import os
 import time
 from collections.abc import Callable, Mapping
@@ -21,7 +22,7 @@ from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from ._manifest import read_manifest
-from ._output import check_free_space, check_parent
+from ._output import check_free_space, check_parent, remove_run_parts
 from ._shards import (
     INT_COLUMNS,
     LABEL_COLUMNS,
@@ -420,6 +421,9 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
         done_shards = _prepare_out_dir(spec, out, resume)
         _check_disk(spec, out, done_shards)  # before the manifest is written
         results, engine, n_workers = _start(spec, out, done_shards, jobs, client, owned)
+        # the pool's processes: ended without their clean-up when the run stops early
+        workers = {p.pid for p in multiprocessing.active_children()} \
+            if engine == "local" else set()
     except BaseException:
         if owned:
             client.close()
@@ -429,6 +433,7 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
     done = sum(int(e["n_samples"]) for e in done_shards.values())
     computed = []
     busy = cpu_total = 0.0
+    stopped = True
     try:
         if progress is not None:
             progress(done, total)
@@ -448,8 +453,11 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
                                    json_bytes(_manifest(spec, done_shards, complete=False)),
                                    overwrite=True)
                 last_write = time.monotonic()
+        stopped = False
     finally:
         results.close()  # stops the pool, or cancels the Dask tasks (closes an owned client)
+        if stopped and workers:  # interrupted, or failed: the ended workers' files
+            _remove_worker_parts(spec, out, done_shards, workers)
         if computed:  # what finished is on record, even when interrupted
             with contextlib.suppress(OSError):
                 write_bytes_atomic(out / MANIFEST, json_bytes(
@@ -514,6 +522,32 @@ def _start(spec: DatasetSpec, out: Path, done_shards: Mapping[str, Any], jobs: i
     else:
         results = _engines.run_serial(fn, work)
     return results, engine, n_workers
+
+
+def _remove_worker_parts(spec: DatasetSpec, out: Path, done: Mapping[str, Any],
+                         workers: set[int]) -> None:
+    """Remove the temporary files that ``workers``, ended early, left of the shards not done.
+
+    A local pool stopped by an interrupt or an error has its workers terminated
+    (:func:`cmtool._engines.run_local`), so a shard or recording one was writing
+    stays as its ``.part`` file; only those of this run's targets and workers go.
+    """
+    if spec.history is None:
+        names = [shard_name(s) for s in range(spec.n_shards) if shard_name(s) not in done]
+        removed = remove_run_parts(out, names, workers)
+    else:
+        from ._history import recording_path
+
+        folders: dict[Path, list[str]] = {}
+        for index in range(spec.n_shards):
+            if batch_name(index) not in done:
+                for sample in spec.shard_samples(index):
+                    path = out / recording_path(sample)
+                    folders.setdefault(path.parent, []).append(path.name)
+        removed = [p for folder, names in folders.items()
+                   for p in remove_run_parts(folder, names, workers)]
+    for path in removed:
+        logger.debug("removed %s of a stopped worker", path.name)
 
 
 def _write_tables(spec: DatasetSpec, out: Path) -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""The output folder of a dataset: the checks that need no sample plan.
+"""The output folder of a dataset: the checks that need no plan, and the run's temporary files.
 
 Kept apart from :mod:`._spec` and :mod:`._generate` so that both use them:
 :func:`~cmtool.dataset.load_spec` refuses a folder and a size from what the spec
@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import shutil
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +20,8 @@ import numpy as np
 from .._atomic import PART_SUFFIX
 from ..exceptions import InvalidParameterError
 
-__all__ = ["check_free_space", "check_new_output", "check_parent", "signal_bytes"]
+__all__ = ["check_free_space", "check_new_output", "check_parent", "remove_run_parts",
+           "signal_bytes"]
 
 MANIFEST = "manifest.json"
 N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
@@ -93,3 +96,32 @@ def check_new_output(out: Path, n_samples: int, n_time: int, dtype: str) -> None
         return  # unreadable: the driver says so
     check_free_space(out, n_samples, n_time, dtype, reclaimed=reclaimed)
 
+
+# The temporary name cmtool._atomic gives a file NAME while it is written:
+# '.NAME.<pid>.<hex>.part' (a digest of NAME for a very long one; no shard or recording has one).
+_PART = re.compile(rf"\.(?P<name>.+)\.(?P<pid>\d+)\.[0-9a-f]+{re.escape(PART_SUFFIX)}")
+
+
+def remove_run_parts(folder: Path, names: Iterable[str], pids: Iterable[int]) -> list[Path]:
+    """Remove the temporary files of targets ``names`` in ``folder`` written by ``pids``.
+
+    For a run stopped early: its workers are ended without their clean-up, and
+    each leaves the ``.part`` file of the shard it was writing. Only files of
+    this run's targets and processes match; anything else in the folder stays.
+    """
+    wanted, owners = set(names), set(pids)
+    removed = []
+    try:
+        with os.scandir(folder) as entries:
+            found = [e.name for e in entries]
+    except OSError:
+        return removed
+    for name in found:
+        match = _PART.fullmatch(name)
+        if match is None or match["name"] not in wanted or int(match["pid"]) not in owners:
+            continue
+        path = folder / name
+        with contextlib.suppress(FileNotFoundError):
+            path.unlink()
+            removed.append(path)
+    return removed

@@ -1,18 +1,24 @@
-"""The output folder: the size refused before the plan, no parent folders made."""
+"""The output folder: size refused before the plan, no .part left by a signal, no parents made."""
 
 from __future__ import annotations
 
 import collections
 import copy
+import os
+import re
 import shutil
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 
 from cmtool.cli import main
-from cmtool.dataset import _spec, generate_dataset, load_spec, verify_dataset
+from cmtool.dataset import _output, _spec, generate_dataset, load_spec, verify_dataset
 from cmtool.exceptions import InvalidParameterError
 
-from dataset_helpers import SMALL_SPEC
+from dataset_helpers import SMALL_SPEC, subprocess_env
 
 _Usage = collections.namedtuple("_Usage", "total used free")
 
@@ -163,6 +169,85 @@ def test_a_bad_sample_is_still_named_by_its_first_index():
            "parameters": {"fault_type": "outer_race", "inner_rpm": [1000, 0.001]}}
     with pytest.raises(InvalidParameterError, match=r"^Sample 3 of the dataset spec"):
         load_spec(raw)
+
+
+# 2. A signal to a parallel run leaves no temporary file -----------------------------------
+
+# 2-sample shards of one-second recordings: each worker is mid-shard for about a second.
+_SIGNAL_SPEC = """
+[dataset]
+name = "sig"
+seed = 5
+duration_s = 1.0
+fs_hz = 50000
+samples_per_shard = 2
+repeats = 12
+[parameters]
+fault_type = ["none", "outer_race"]
+inner_rpm = 1000
+"""
+_PART = re.compile(r"\.shard-\d{5}\.h5\.\d+\.[0-9a-f]+\.part")
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX signals")
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_to_a_parallel_run_leaves_no_part_file(tmp_path, sig, code):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(_SIGNAL_SPEC)
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "cmtool", "dataset", str(spec), "-o",
+                             str(out), "--jobs", "2", "-q"], env=subprocess_env(),
+                            stderr=subprocess.PIPE, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120  # until a worker is writing its shard
+        while proc.poll() is None and time.monotonic() < deadline and not (
+                out.is_dir() and any(_PART.fullmatch(p.name) for p in out.iterdir())):
+            time.sleep(0.01)
+        assert proc.poll() is None, proc.communicate()
+        if sig == signal.SIGINT:
+            os.killpg(proc.pid, sig)  # a terminal's Ctrl-C: the whole group
+        else:
+            proc.send_signal(sig)  # `kill PID`: the driver only
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == code, err.decode()
+    assert [p.name for p in out.iterdir() if p.name.endswith(".part")] == []
+    # what finished is kept: --resume completes the run
+    assert main(["dataset", str(spec), "-o", str(out), "--jobs", "1", "-q", "--resume"]) == 0
+    assert verify_dataset(out) == ()
+
+
+def test_only_this_runs_part_files_are_removed(tmp_path):
+    ours = tmp_path / ".shard-00001.h5.4242.0123456789ab.part"
+    others = [tmp_path / ".shard-00001.h5.999.0123456789ab.part",  # another process
+              tmp_path / ".shard-00009.h5.4242.0123456789ab.part",  # another shard
+              tmp_path / ".notes.txt.4242.0123456789ab.part",  # another file
+              tmp_path / "shard-00001.h5",  # a final name
+              tmp_path / ".shard-00001.h5.4242.xyz.part"]  # not the writer's pattern
+    for p in (ours, *others):
+        p.write_bytes(b"x")
+    removed = _output.remove_run_parts(tmp_path, ["shard-00001.h5", "shard-00002.h5"], {4242})
+    assert removed == [ours] and not ours.exists() and all(p.exists() for p in others)
+
+
+def test_the_part_files_of_a_stopped_history_are_removed(tmp_path):
+    from cmtool.dataset._generate import _remove_worker_parts, batch_name
+    from cmtool.dataset._history import recording_path
+
+    spec = load_spec({"dataset": {"seed": 1, "duration_s": 0.1, "samples_per_shard": 2},
+                      "parameters": {},
+                      "history": {"start": "2026-01-01T00:00:00", "count": 3,
+                                  "assets": [{"name": "p1"}, {"name": "p2"}]}})
+    files = [tmp_path / recording_path(s) for s in spec.samples]
+    parts = [f.with_name(f".{f.name}.4242.0123456789ab.part") for f in files]
+    for p in parts:
+        p.parent.mkdir(exist_ok=True)
+        p.write_bytes(b"x")
+    _remove_worker_parts(spec, tmp_path, {batch_name(0): {}}, {4242})  # batch 0 is done
+    assert [p.exists() for p in parts] == [True, True, False, False, False, False]
 
 
 # 3. The output folder is made, its parents are not ----------------------------------------
