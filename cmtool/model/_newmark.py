@@ -21,6 +21,7 @@ __all__ = ["NewmarkResult", "newmark"]
 logger = logging.getLogger(__name__)
 
 _ROUNDOFF = 8.0 * np.finfo(np.float64).eps  # a correction this small is round-off
+_STALLED = 1e-9  # a correction this small (relative) that fails the tests has stalled
 
 ForceFunction = Callable[[float, NDArray[np.float64], NDArray[np.float64]],
                          tuple[NDArray[np.float64], ...]]
@@ -48,6 +49,37 @@ class NewmarkResult:
     v: NDArray[np.float64]
     a: NDArray[np.float64]
     iterations: NDArray[np.int64]
+
+
+def _roundoff_scale(qn: NDArray[np.float64], vn: NDArray[np.float64],
+                    an: NDArray[np.float64], dt: float) -> float:
+    """Return the displacement [units of q] whose round-off bounds a step's corrections.
+
+    The acceleration ``c0 (q - qn) - vn / (beta dt) - (1/(2 beta) - 1) an`` is a sum
+    of terms of size ``c0 |q|``, ``c0 |qn|``, ``c0 dt |vn|`` and ``c0 dt^2 |an|``
+    that cancel to the (much smaller) acceleration; their rounding, divided by
+    ``c0``, is a few machine epsilons of the largest of ``|q|``, ``|qn|``,
+    ``dt |vn|`` and ``dt^2 |an|``. Near a zero of ``q`` the step's increment
+    ``dt vn`` still sets that floor: no Newton correction can go below it.
+    """
+    return float(max(np.max(np.abs(qn)), dt * np.max(np.abs(vn)),
+                     dt * dt * np.max(np.abs(an))))
+
+
+def _no_convergence(tn: float, max_iter: int, step_size: float, scale: float, c0: float,
+                    tol: float) -> SimulationError:
+    """Return the error of a step whose Newton iteration did not converge, with advice."""
+    head = (f"Newton did not converge at t = {tn:.6g} s after {max_iter} iterations "
+            f"(last correction {step_size:.3g}, which changes the acceleration by "
+            f"{c0 * step_size:.3g} against tol = {tol:.3g})")
+    if step_size <= _STALLED * scale:
+        # within 1e-9 of the state: Newton has converged as far as the force's own
+        # rounding allows; a shorter step would raise c0 and make this worse
+        return SimulationError(
+            f"{head}; the corrections have stalled near the round-off of the "
+            f"displacements (scale {scale:.3g}): raise tol. A shorter time step would not "
+            "help: it raises the acceleration change of such a correction.")
+    return SimulationError(f"{head}; reduce the time step or raise max_iter.")
 
 
 def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayLike,
@@ -78,7 +110,9 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
     tol : float, optional
         Newton stops when the correction changes every acceleration by less
         than ``tol`` (in the units of ``a``), or is at the round-off level of
-        ``q`` (8 machine epsilons).
+        the step (8 machine epsilons of the largest of ``|q|``, ``|q_n|``,
+        ``dt |v_n|`` and ``dt^2 |a_n|``: the terms whose rounding the
+        acceleration carries, so also where ``q`` passes through zero).
     max_iter : int, optional
         Newton iterations per step before a :class:`SimulationError`.
     a0 : array_like or None, optional
@@ -163,6 +197,8 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
         tn = t[step + 1]
         qn, vn, an = q, v, a
         q = qn + dt * vn + 0.5 * dt * dt * an  # predictor: constant acceleration
+        # the displacement scale of the step's round-off (see _roundoff_scale)
+        step_scale = _roundoff_scale(qn, vn, an, dt)
         for it in range(1, max_iter + 1):
             iterations[step] = it
             a = c0 * (q - qn) - vn / (beta * dt) - (0.5 / beta - 1.0) * an
@@ -176,16 +212,14 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
                 raise SimulationError(f"The integration diverged at t = {tn:.6g} s "
                                       "(non-finite displacement).")
             step_size = np.max(np.abs(dq))
-            if c0 * step_size <= tol or step_size <= _ROUNDOFF * np.max(np.abs(q)):
+            scale = max(step_scale, np.max(np.abs(q)))
+            if c0 * step_size <= tol or step_size <= _ROUNDOFF * scale:
                 break
             if correction_bound is not None and \
                     c0 * correction_bound(tn, q_before, dq, c0, c1, v) <= tol:
                 break
         else:
-            raise SimulationError(
-                f"Newton did not converge at t = {tn:.6g} s after {max_iter} iterations "
-                f"(last correction {np.max(np.abs(dq)):.3g}); reduce the time step."
-            )
+            raise _no_convergence(tn, max_iter, step_size, scale, c0, tol)
         a = c0 * (q - qn) - vn / (beta * dt) - (0.5 / beta - 1.0) * an
         v = vn + dt * ((1.0 - gamma) * an + gamma * a)
         out_q[:, step + 1], out_v[:, step + 1], out_a[:, step + 1] = q, v, a

@@ -100,3 +100,37 @@ def test_divergence_raises():
 def test_bad_time_grid_is_rejected():
     with pytest.raises(InvalidParameterError, match="equally spaced"):
         newmark([1.0], [[0.0]], linear(1.0), [0.0, 0.1, 0.3], [1.0], [0.0])
+
+
+@pytest.mark.parametrize("shift", [0.0, 1.3e-7, 2.6e-7])
+def test_linear_newton_converges_where_the_displacement_crosses_zero(shift):
+    # q'' = -1e4 q with dt = 1e-7 across a zero of q: there the round-off of the
+    # acceleration (c0 dt |v| eps ~ 1e-6) is set by the step's increment dt v, not
+    # by |q|, and a correction at that level must count as converged (a linear
+    # force needs one Newton solve and one confirming iteration).
+    w, dt = 100.0, 1e-7
+    t = np.arange(301) * dt
+    phi = np.pi / 2 - 150 * dt * w + shift  # q = cos(w t + phi) is 0 after ~150 steps
+    res = newmark([1.0], [[0.0]], linear(w * w), t, [np.cos(phi)], [-w * np.sin(phi)])
+    assert res.iterations.max() <= 2
+    assert_allclose(res.q[0], np.cos(w * t + phi), rtol=0, atol=1e-12)
+
+
+def test_stalled_newton_advises_a_larger_tol_not_a_shorter_step():
+    # A force whose own error (1e-4 N of jitter) is above tol: the corrections stall
+    # near 1e-11 of the displacement, and a shorter step would not help.
+    rng = np.random.default_rng(0)
+
+    def force(t, q, v):
+        return -1e4 * q + 1e-4 * rng.standard_normal(1), np.array([[1e4]])
+
+    t = np.arange(11) * 1e-3
+    with pytest.raises(SimulationError, match="stalled near the round-off.*raise tol"):
+        newmark([1.0], [[0.0]], force, t, [1.0], [0.0], tol=1e-8)
+
+
+def test_nonconvergence_far_from_round_off_advises_a_shorter_step():
+    t = np.linspace(0.0, 1.0, 11)
+    with pytest.raises(SimulationError, match="reduce the time step or raise max_iter"):
+        newmark([1.0], [[0.0]], lambda t, q, v: (-q**3 * 1e6, np.array([[1e-9]])),
+                t, [1.0], [0.0], max_iter=3)
