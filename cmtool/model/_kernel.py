@@ -200,6 +200,7 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
         # -- Newton on the four bearing coordinates ------------------------------
         for i in range(4):
             q[i] = qn[i] + dt * vn[i] + half_dt2 * an[i]
+        step_scale = _step_scale(qn, vn, an, dt)  # the round-off floor's scale
         converged = False
         it = 0
         corr = 0.0
@@ -258,7 +259,8 @@ def run_chunk(p, offset_cos, offset_sin, defect_ints, defect_vals, slip_eps, sli
             if not corr < q_max:  # also catches NaN
                 return _report(info, total_iter, worst, t, corr, DIVERGED)
             q_size = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])))
-            if c0 * corr <= tol or corr <= _ROUNDOFF * q_size or bound_scale * \
+            if c0 * corr <= tol or corr <= _ROUNDOFF * max(q_size, step_scale) or \
+                    bound_scale * \
                     _next_correction_bound(d0 - d2, d1 - d3, cs, sn, d_prev, loaded, curvature,
                                            n_loaded, free_max) <= tol:
                 converged = True
@@ -353,6 +355,21 @@ def _correction(r0, r1, r2, r3, kxx, kxy, kyy, inv_ab, inv_a,
     kwx = kxx * wxr + kxy * wyr
     kwy = kxy * wxr + kyy * wyr
     return (r0 - kwx) * inv_a, (r1 - kwy) * inv_a, (r2 + kwx) * inv_b, (r3 + kwy) * inv_b
+
+
+@cached_njit(nogil=True, fastmath=_FAST, inline="always")
+def _step_scale(qn, vn, an, dt):  # pragma: no cover - compiled
+    """Largest of ``|q_n|``, ``dt |v_n|`` and ``dt^2 |a_n|`` over the races' coordinates.
+
+    The acceleration of an iterate, ``c0 (q - q_n) - c2 v_n - a_n``, carries the
+    rounding of terms this large (times ``c0``): a correction within a few machine
+    epsilons of it (or of ``|q|``) is round-off, also where the displacement passes
+    through zero (as in :func:`cmtool.model.newmark`).
+    """
+    scale = 0.0
+    for i in range(4):
+        scale = max(scale, abs(qn[i]), dt * abs(vn[i]), dt * dt * abs(an[i]))
+    return scale
 
 
 @cached_njit(nogil=True, fastmath=_FAST, inline="always")

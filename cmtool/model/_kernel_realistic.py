@@ -63,6 +63,7 @@ from ._kernel import (
     _report,
     _rotate,
     _save,
+    _step_scale,
     _unbalance,
 )
 
@@ -292,6 +293,7 @@ def run_chunk_realistic(p, offset_cos, offset_sin, defect_ints, defect_vals, sli
         # -- Newton on the four bearing coordinates ------------------------------
         for i in range(4):
             q[i] = qn[i] + dt * vn[i] + half_dt2 * an[i]
+        step_scale = _step_scale(qn, vn, an, dt)  # the round-off floor's scale
         converged = False
         it = 0
         corr = 0.0
@@ -391,7 +393,7 @@ def run_chunk_realistic(p, offset_cos, offset_sin, defect_ints, defect_vals, sli
             if not corr < q_max:  # also catches NaN
                 return _report(info, total_iter, worst, t, corr, DIVERGED)
             q_size = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])))
-            if c0 * corr <= tol or corr <= _ROUNDOFF * q_size:
+            if c0 * corr <= tol or corr <= _ROUNDOFF * max(q_size, step_scale):
                 converged = True
                 break
             if c0 * _SQRT2 * _general_bound(d0 - d2, d1 - d3, cs, sn, loaded, n_loaded, b_load,
