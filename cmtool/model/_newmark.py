@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_int, check_positive
+from .._validation import check_callback, check_int, check_positive, invalid, refuse_text
 from ..exceptions import InvalidParameterError, SimulationError
 
 __all__ = ["NewmarkResult", "newmark"]
@@ -49,6 +49,80 @@ class NewmarkResult:
     v: NDArray[np.float64]
     a: NDArray[np.float64]
     iterations: NDArray[np.int64]
+
+
+class _Shape(str):
+    """A shape shown in a message as the words it holds (``repr`` without quotes)."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def _shape_of(x: NDArray[np.float64]) -> _Shape:
+    return _Shape(f"an array of shape {x.shape}")
+
+
+def _finite_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """Return ``value`` as a finite float64 array (a copy), else raise naming ``name``."""
+    refuse_text(name, value)
+    try:
+        x = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise invalid(name, "arrays of finite real numbers", value) from None
+    if np.iscomplexobj(value) or not np.all(np.isfinite(x)):
+        raise invalid(name, "arrays of finite real numbers", value)
+    return x
+
+
+def _state_vector(name: str, value: ArrayLike, n: int) -> NDArray[np.float64]:
+    x = _finite_array(name, value)
+    if x.shape != (n,):
+        raise invalid(name, f"arrays of shape ({n},), the shape of q0", _shape_of(x))
+    return x
+
+
+def _mass_matrix(mass: ArrayLike, n: int) -> NDArray[np.float64]:
+    """Return the n x n mass matrix: symmetric positive definite, else raise."""
+    m = _finite_array("mass", mass)
+    allowed = (f"vectors of {n} positive masses and symmetric positive definite {n} x {n} "
+               f"matrices (q0 has {n} degrees of freedom)")
+    if m.ndim == 1:
+        if m.shape != (n,):
+            raise invalid("mass", allowed, _shape_of(m))
+        if not np.all(m > 0.0):
+            raise invalid("mass", allowed, m.tolist())
+        return np.diag(m)
+    if m.shape != (n, n):
+        raise invalid("mass", allowed, _shape_of(m))
+    if np.max(np.abs(m - m.T)) > 1e-12 * np.max(np.abs(m)):
+        raise invalid("mass", allowed, _Shape("a matrix that is not symmetric"))
+    try:
+        np.linalg.cholesky(m)
+    except np.linalg.LinAlgError:
+        raise invalid("mass", allowed,
+                      _Shape("a matrix that is not positive definite")) from None
+    return m
+
+
+def _evaluate(force: ForceFunction, t: float, q: NDArray[np.float64],
+              v: NDArray[np.float64], n: int
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
+    """Return ``(f, k, c or None)`` from ``force(t, q, v)``, checked against ``n`` DOF."""
+    out = force(t, q, v)
+    if not isinstance(out, tuple | list) or len(out) not in (2, 3):
+        raise TypeError(f"force(t, q, v) must return a tuple (f, k) or (f, k, c), got "
+                        f"{type(out).__name__}" + (f" of length {len(out)}"
+                                                    if isinstance(out, tuple | list) else ""))
+    f = np.asarray(out[0], dtype=np.float64)
+    k = np.asarray(out[1], dtype=np.float64)
+    c = None if len(out) == 2 else np.asarray(out[2], dtype=np.float64)
+    for what, x, shape in (("f", f, (n,)), ("k", k, (n, n)), ("c", c, (n, n))):
+        if x is not None and x.shape != shape:
+            raise InvalidParameterError(
+                f"Invalid value for the 'force' parameter: force(t, q, v) must return "
+                f"{what} of shape {shape} (q0 has {n} degrees of freedom), but it "
+                f"returned one of shape {x.shape} at t = {t:.6g} s.")
+    return f, k, c
 
 
 def _roundoff_scale(qn: NDArray[np.float64], vn: NDArray[np.float64],
@@ -92,18 +166,22 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
     Parameters
     ----------
     mass : array_like, shape (n,) or (n, n)
-        Mass matrix M (a vector is its diagonal).
+        Mass matrix M: finite, symmetric and positive definite (a vector is its
+        diagonal, every entry positive). A singular M (a massless degree of
+        freedom) is refused: the initial acceleration solves ``M a0 = ...``.
     damping : array_like, shape (n, n)
-        Damping matrix C (need not be symmetric).
+        Damping matrix C, finite (need not be symmetric).
     force : callable
         ``force(t, q, v) -> (f, k)`` or ``(f, k, c)``: every force but ``-C v``
         (shape (n,)), the tangent stiffness ``k = -df/dq`` and, optionally, the
         tangent damping ``c = -df/dv`` (shape (n, n)) of a velocity-dependent ``f``;
-        without it that dependence is not linearised.
+        without it that dependence is not linearised. Each return is checked
+        against these shapes.
     t : array_like, shape (n_steps + 1,)
         Equally spaced times [s].
     q0, v0 : array_like, shape (n,)
-        Initial displacement and velocity.
+        Initial displacement and velocity, finite; ``q0`` sets the number ``n``
+        of degrees of freedom.
     gamma, beta : float, optional
         Newmark parameters; 1/2 and 1/4 (average acceleration: unconditionally
         stable, second order, no numerical damping).
@@ -115,8 +193,8 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
         acceleration carries, so also where ``q`` passes through zero).
     max_iter : int, optional
         Newton iterations per step before a :class:`SimulationError`.
-    a0 : array_like or None, optional
-        Initial acceleration; None solves ``M a0 = f(t0, q0, v0) - C v0``.
+    a0 : array_like, shape (n,), or None, optional
+        Initial acceleration, finite; None solves ``M a0 = f(t0, q0, v0) - C v0``.
     correction_bound : callable or None, optional
         ``correction_bound(t, q, dq, c0, c1, v) -> float``: an upper bound on the
         largest component of the correction that would follow the update
@@ -134,6 +212,14 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
 
     Raises
     ------
+    InvalidParameterError
+        For a time grid that is not equally spaced and increasing, a mass that is
+        not symmetric positive definite, arrays of the wrong shape or not finite,
+        a ``force`` that returns arrays of the wrong shape, or non-positive
+        ``beta``, ``gamma``, ``tol`` or ``max_iter``.
+    TypeError
+        If ``force`` is not callable or does not return a tuple of two or three,
+        or ``correction_bound`` or ``progress`` is neither None nor callable.
     SimulationError
         If Newton does not converge or the solution stops being finite.
 
@@ -173,19 +259,27 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
     check_positive("gamma", gamma)
     check_positive("tol", tol)
     max_iter = check_int("max_iter", max_iter, minimum=1)
-    q = np.array(q0, dtype=np.float64)
+    if not callable(force):
+        raise TypeError("force must be a callable force(t, q, v) -> (f, k) or (f, k, c), "
+                        f"got {type(force).__name__}")
+    check_callback("correction_bound", correction_bound,
+                   "correction_bound(t, q, dq, c0, c1, v) -> float")
+    check_callback("progress", progress, "progress(done, total)")
+    q = _finite_array("q0", q0)
+    if q.ndim != 1 or q.size == 0:
+        raise invalid("q0", "1-D arrays of at least one displacement", _shape_of(q))
     n = q.size
-    m = np.asarray(mass, dtype=np.float64)
-    m = np.diag(m) if m.ndim == 1 else m
-    c = np.asarray(damping, dtype=np.float64)
-    if m.shape != (n, n) or c.shape != (n, n):
-        raise InvalidParameterError(f"mass and damping must be {n} x {n} for {n} DOF.")
-    v = np.array(v0, dtype=np.float64)
+    m = _mass_matrix(mass, n)
+    c = _finite_array("damping", damping)
+    if c.shape != (n, n):
+        raise invalid("damping", f"{n} x {n} matrices (q0 has {n} degrees of freedom)",
+                      _shape_of(c))
+    v = _state_vector("v0", v0, n)
     if a0 is None:
-        f = force(t[0], q, v)[0]
+        f = _evaluate(force, t[0], q, v, n)[0]
         a = np.linalg.solve(m, f - c @ v)
     else:
-        a = np.array(a0, dtype=np.float64)
+        a = _state_vector("a0", a0, n)
     c0 = 1.0 / (beta * dt * dt)
     c1 = gamma / (beta * dt)
     n_steps = t.size - 1
@@ -203,9 +297,9 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
             iterations[step] = it
             a = c0 * (q - qn) - vn / (beta * dt) - (0.5 / beta - 1.0) * an
             v = vn + dt * ((1.0 - gamma) * an + gamma * a)
-            f, k, *tangent_damping = force(tn, q, v)
+            f, k, tangent_damping = _evaluate(force, tn, q, v, n)
             residual = f - m @ a - c @ v
-            c_newton = c + tangent_damping[0] if tangent_damping else c
+            c_newton = c if tangent_damping is None else c + tangent_damping
             dq = np.linalg.solve(c0 * m + c1 * c_newton + k, residual)
             q_before, q = q, q + dq
             if not np.all(np.isfinite(q)):

@@ -134,3 +134,60 @@ def test_nonconvergence_far_from_round_off_advises_a_shorter_step():
     with pytest.raises(SimulationError, match="reduce the time step or raise max_iter"):
         newmark([1.0], [[0.0]], lambda t, q, v: (-q**3 * 1e6, np.array([[1e-9]])),
                 t, [1.0], [0.0], max_iter=3)
+
+
+T10 = np.arange(11) * 1e-3
+
+
+@pytest.mark.parametrize("mass, match", [
+    ([-1.0], "positive masses"),  # ran and diverged to 1e43 without a word
+    ([0.0], "positive masses"),  # numpy's LinAlgError
+    ([np.nan], "finite"),
+    ([[1.0, 1.0], [1.0, 1.0]], "not positive definite"),
+    ([[1.0, 0.5], [0.0, 1.0]], "not symmetric"),
+    ([1.0, 1.0, 1.0], r"shape \(3,\)"),
+])
+def test_a_mass_that_is_not_positive_definite_is_refused(mass, match):
+    n = 2 if np.ndim(mass) == 2 else 1
+    force = lambda t, q, v: (-q, np.eye(n))  # noqa: E731
+    with pytest.raises(InvalidParameterError, match=f"'mass' parameter.*{match}"):
+        newmark(mass, np.zeros((n, n)), force, T10, np.ones(n), np.zeros(n))
+
+
+def test_wrong_shapes_and_values_of_the_state_are_refused():
+    with pytest.raises(InvalidParameterError, match=r"'a0' parameter.*shape \(1,\)"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, [1.0], [0.0], a0=[1.0, 2.0])
+    with pytest.raises(InvalidParameterError, match=r"'v0' parameter.*shape \(1,\)"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, [1.0], [0.0, 1.0])
+    with pytest.raises(InvalidParameterError, match="'q0' parameter.*finite"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, [np.inf], [0.0])
+    with pytest.raises(InvalidParameterError, match="'q0' parameter.*text"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, "1", [0.0])
+    with pytest.raises(InvalidParameterError, match=r"'damping' parameter.*1 x 1"):
+        newmark([1.0], np.zeros((2, 2)), linear(1.0), T10, [1.0], [0.0])
+
+
+def test_a_force_that_is_no_callable_or_returns_the_wrong_shape_is_named():
+    with pytest.raises(TypeError, match="force must be a callable"):
+        newmark([1.0], [[0.0]], 5, T10, [1.0], [0.0])
+    with pytest.raises(InvalidParameterError,
+                       match=r"'force' parameter.*f of shape \(1,\).*shape \(3,\)"):
+        newmark([1.0], [[0.0]], lambda t, q, v: (np.zeros(3), np.eye(3)), T10, [1.0], [0.0])
+    with pytest.raises(InvalidParameterError, match=r"'force' parameter.*k of shape \(1, 1\)"):
+        newmark([1.0], [[0.0]], lambda t, q, v: (-q, np.eye(2)), T10, [1.0], [0.0],
+                a0=[0.0])
+    with pytest.raises(TypeError, match="must return a tuple"):
+        newmark([1.0], [[0.0]], lambda t, q, v: 0.0, T10, [1.0], [0.0])
+    with pytest.raises(TypeError, match="progress must be a callable"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, [1.0], [0.0], progress=3)
+
+
+def test_a_symmetric_positive_definite_mass_matrix_is_accepted():
+    # Two coupled masses: the full matrix and its eigen-decomposition agree.
+    m = np.array([[2.0, 0.5], [0.5, 1.0]])
+    k = np.array([[3.0, -1.0], [-1.0, 2.0]])
+    res = newmark(m, np.zeros((2, 2)), lambda t, q, v: (-k @ q, k), T10, [1.0, 0.0],
+                  [0.0, 0.0])
+    energy = 0.5 * np.einsum("it,ij,jt->t", res.v, m, res.v) \
+        + 0.5 * np.einsum("it,ij,jt->t", res.q, k, res.q)
+    assert_allclose(energy, energy[0], rtol=1e-12)
