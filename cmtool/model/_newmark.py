@@ -66,10 +66,14 @@ def _finite_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     """Return ``value`` as a finite float64 array (a copy), else raise naming ``name``."""
     refuse_text(name, value)
     try:
-        x = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
+        raw = np.asarray(value)
+    except ValueError:  # a ragged nesting
         raise invalid(name, "arrays of finite real numbers", value) from None
-    if np.iscomplexobj(value) or not np.all(np.isfinite(x)):
+    # not text, not complex (a cast would drop the imaginary part), no objects
+    if raw.dtype.kind not in "iuf":
+        raise invalid(name, "arrays of finite real numbers", value)
+    x = np.array(raw, dtype=np.float64)
+    if not np.all(np.isfinite(x)):
         raise invalid(name, "arrays of finite real numbers", value)
     return x
 

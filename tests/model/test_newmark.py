@@ -163,6 +163,10 @@ def test_wrong_shapes_and_values_of_the_state_are_refused():
         newmark([1.0], [[0.0]], linear(1.0), T10, [np.inf], [0.0])
     with pytest.raises(InvalidParameterError, match="'q0' parameter.*text"):
         newmark([1.0], [[0.0]], linear(1.0), T10, "1", [0.0])
+    with pytest.raises(InvalidParameterError, match="'q0' parameter.*finite real"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, ["1"], [0.0])  # numpy reads "1" as 1.0
+    with pytest.raises(InvalidParameterError, match="'v0' parameter.*finite real"):
+        newmark([1.0], [[0.0]], linear(1.0), T10, [1.0], [1j])
     with pytest.raises(InvalidParameterError, match=r"'damping' parameter.*1 x 1"):
         newmark([1.0], np.zeros((2, 2)), linear(1.0), T10, [1.0], [0.0])
 
