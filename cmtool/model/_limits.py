@@ -73,6 +73,32 @@ def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
     is its highest over ``[0, duration]`` (default: to the profile's last knot)
     and the condition's speeds are not used.
 
+    Parameters
+    ----------
+    bearing : BearingGeometry
+    condition : OperatingCondition
+        Its race speeds set the lines unless ``speed`` is given.
+    defect : LocalizedDefect, sequence of them, or None, optional
+        None: a healthy bearing (0 Hz).
+    params : ModelParameters or None, optional
+        Its ``max_harmonic`` counts; None: the defaults.
+    speed : SpeedProfile or None, optional
+        A time-varying speed, which replaces the condition's.
+    duration : float or None, optional
+        Positive span [s] of ``speed`` to look at; None: to its last knot.
+
+    Returns
+    -------
+    float
+        The rate [Hz] that the output rate must exceed.
+
+    Raises
+    ------
+    TypeError
+        If ``bearing``, ``condition``, ``params`` or ``speed`` is not of its type.
+    InvalidParameterError
+        For a ``duration`` that is not positive and finite.
+
     Examples
     --------
     >>> from cmtool import FaultType, OperatingCondition, example_bearing
@@ -81,7 +107,18 @@ def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
     >>> print(f"{minimum_sample_rate(example_bearing(), c, d):.1f}")
     4134.1
     """
+    if not isinstance(bearing, BearingGeometry):
+        raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
+    if not isinstance(condition, OperatingCondition):
+        raise TypeError(
+            f"condition must be an OperatingCondition, got {type(condition).__name__}")
     params = ModelParameters() if params is None else params
+    if not isinstance(params, ModelParameters):
+        raise TypeError(f"params must be ModelParameters or None, got {type(params).__name__}")
+    if speed is not None and not isinstance(speed, SpeedProfile):
+        raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
+    if duration is not None:
+        duration = check_positive("duration", duration)
     if speed is None:
         ff = fault_frequencies(bearing, condition)
         lines = [ff.of(d.location) for d in as_defects(defect, bearing)]

@@ -44,6 +44,9 @@ def contact_stiffness(bearing: BearingGeometry) -> float:
 
     Raises
     ------
+    TypeError
+        If ``bearing`` is not a :class:`~cmtool.BearingGeometry` (a designation
+        such as ``'nu1004'`` is not looked up: use :func:`cmtool.get_bearing`).
     InvalidParameterError
         For a roller bearing without ``element_length``.
 
@@ -67,6 +70,9 @@ def contact_stiffness(bearing: BearingGeometry) -> float:
     >>> print(f"{contact_stiffness(example_bearing()):.3e}")
     3.953e+08
     """
+    if not isinstance(bearing, BearingGeometry):
+        raise TypeError("bearing must be a BearingGeometry (cmtool.get_bearing() looks one up "
+                        f"by designation), got {type(bearing).__name__}")
     n = bearing.hertz_exponent
     if bearing.element_type == "roller":
         if bearing.element_length is None:

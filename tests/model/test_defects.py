@@ -145,3 +145,35 @@ def test_paper_switches_off_the_realism():
     p = ModelParameters.paper()
     assert (p.slip, p.transfer_path, p.snr_db) == (0.0, False, None)
     assert p.inner_race_mass == 0.3 and p.damping == 200.0
+
+
+@pytest.mark.parametrize("s", ["a", ["0.1"], [0.1 + 1j], [[0.1], [0.2, 0.3]], [None]])
+def test_depth_profile_refuses_angles_that_are_not_real_numbers(s):
+    # "a" died in numpy ("could not convert string to float"), 0.1 + 1j lost its imaginary part
+    with pytest.raises(InvalidParameterError, match="'s' parameter"):
+        defect_depth_profile(s, 0.1, 1e-5)
+
+
+def test_contact_stiffness_names_a_bearing_that_is_no_geometry():
+    with pytest.raises(TypeError, match="bearing must be a BearingGeometry.*get_bearing.*str"):
+        contact_stiffness("nu1004")  # was AttributeError: 'str' has no 'hertz_exponent'
+
+
+def test_minimum_sample_rate_checks_its_arguments():
+    from cmtool import OperatingCondition
+    from cmtool.model import minimum_sample_rate
+
+    b = example_bearing()
+    c = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    d = LocalizedDefect(location="inner_race", width=0.5e-3)
+    with pytest.raises(TypeError, match="speed must be a SpeedProfile or None, got str"):
+        minimum_sample_rate(b, c, d, speed="x")  # was AttributeError
+    with pytest.raises(TypeError, match="bearing must be a BearingGeometry"):
+        minimum_sample_rate("nu1004", c, d)
+    with pytest.raises(TypeError, match="condition must be an OperatingCondition"):
+        minimum_sample_rate(b, (1000, -625), d)
+    with pytest.raises(TypeError, match="params must be ModelParameters"):
+        minimum_sample_rate(b, c, d, params={"max_harmonic": 3})
+    from cmtool import SpeedProfile
+    with pytest.raises(InvalidParameterError, match="'duration' parameter"):
+        minimum_sample_rate(b, c, d, speed=SpeedProfile.constant(10.0), duration=-1.0)
