@@ -182,6 +182,11 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
         return sigma
 
     if method == "decimated":
+        if moved.ndim == 1 and not moved.flags.writeable:
+            # pywt's 1-D transform takes a writeable buffer (a typed memoryview) and copies
+            # only a non-contiguous one itself: a read-only signal (Recording.data) would
+            # fail with "buffer source array is read-only". One copy, of the same values.
+            moved = moved.copy()
         coeffs = pywt.wavedec(moved, w, mode="periodization", level=level, axis=-1)
         sigma = shrink(coeffs)
         y = pywt.waverec(coeffs, w, mode="periodization", axis=-1)[..., :n]

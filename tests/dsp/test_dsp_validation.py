@@ -72,3 +72,16 @@ def test_bad_fs(name, fs):
     with pytest.raises(InvalidParameterError,
                        match="'fs' parameter. Allowed values are positive finite numbers"):
         CALLS[name](np.ones(256), fs)
+
+
+@pytest.mark.parametrize("name", sorted(CALLS))
+def test_read_only_input_gives_the_same_result(name):
+    # Recording.data is read-only: a function must not need to write into its input
+    x = np.random.default_rng(0).standard_normal(256)
+    expected = _numbers(CALLS[name](x, FS))
+    frozen = x.copy()
+    frozen.flags.writeable = False
+    got = _numbers(CALLS[name](frozen, FS))
+    assert len(got) == len(expected)
+    for a, b in zip(got, expected, strict=True):
+        np.testing.assert_array_equal(a, b)

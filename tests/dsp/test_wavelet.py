@@ -65,6 +65,19 @@ def test_zero_and_rows_and_odd_length(rng):
                     atol=1e-12)
 
 
+@pytest.mark.parametrize("n", [999, 1000, 4095, 4096, 4097])
+@pytest.mark.parametrize("threshold", sorted(THRESHOLD_RULES))
+@pytest.mark.parametrize("method", ["decimated", "stationary"])
+def test_read_only_signal_is_denoised_as_a_writeable_one(rng, n, threshold, method):
+    # pywt's 1-D decimated transform failed on a read-only buffer (Recording.data is one)
+    x = rng.standard_normal(n)
+    frozen = x.copy()
+    frozen.flags.writeable = False
+    got = wavelet_denoise(frozen, threshold=threshold, method=method)
+    np.testing.assert_array_equal(got, wavelet_denoise(x, threshold=threshold, method=method))
+    assert not frozen.flags.writeable
+
+
 def test_noise_sigma_is_the_mad_estimate(rng):
     x = 0.7 * rng.standard_normal(200_000)
     d1 = pywt.wavedec(x, "db8", level=1)[-1]
