@@ -8,10 +8,23 @@ from typing import Any
 import numpy as np
 from scipy import signal as _signal
 
-from .._validation import as_signal, check_int, invalid
+from .._validation import as_signal, check_int, invalid, shown
 
-__all__ = ["as_1d_signal", "check_axis", "check_band", "check_bool", "check_segments",
-           "even_exponent", "get_window", "rfft_freqs", "signal_along"]
+__all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "check_axis", "check_band",
+           "check_bool", "check_nfft", "check_segments", "even_exponent", "get_window",
+           "rfft_freqs", "signal_along"]
+
+#: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
+#: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
+#: Hann-windowed signal at the worst offset between bins already shows within 1 % of its
+#: amplitude (0.85 unpadded), and :meth:`Spectrum.peak_near` interpolates the rest.
+MAX_PADDING = 4
+
+#: FFT samples (over all rows) allowed whatever the padding: 2**27 samples, a padded
+#: frame of 1 GiB of float64 and a transform of as much, so that a short signal may
+#: still be padded as finely as one likes. Beyond both bounds an nfft (2**36: a
+#: transform of 1 TiB) would fail in the allocation, or swap, before any check.
+NFFT_ALLOWANCE = 2**27
 
 
 def even_exponent(peak: np.ndarray) -> np.ndarray:
@@ -105,6 +118,32 @@ def check_segments(nperseg: Any, noverlap: Any, n: int, *, minimum: int,
     if noverlap >= nperseg:
         raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)", noverlap)
     return nperseg, noverlap
+
+
+def check_nfft(nfft: Any, n: int, *, rows: int = 1, fine: int = 1,
+               length: str = "signal length") -> int:
+    """Return the FFT length ``nfft`` (``n`` for None) for frames of ``n`` samples, else raise.
+
+    ``n <= nfft <= max(MAX_PADDING * n, NFFT_ALLOWANCE // (rows * fine))``: the
+    transform of ``rows`` frames, each ``fine`` times ``nfft`` samples long (an order
+    spectrum's fine angular grid), holds at most ``MAX_PADDING`` times the samples of
+    its frames, or at most ``NFFT_ALLOWANCE`` samples. ``length`` names ``n`` in the
+    message.
+    """
+    if nfft is None:
+        return n
+    nfft = check_int("nfft", nfft, minimum=n)
+    limit = max(MAX_PADDING * n, NFFT_ALLOWANCE // (rows * fine))
+    if nfft > limit:
+        spread = "" if rows * fine == 1 else (
+            f" over all {rows} rows" if fine == 1 else
+            f" of the {fine} times finer angular grid" if rows == 1 else
+            f" of the {fine} times finer angular grid over all {rows} rows")
+        raise invalid("nfft", f"integers from {n} to {limit} (zero padding to at most "
+                      f"{MAX_PADDING} times the {length}, or to "
+                      f"2**{NFFT_ALLOWANCE.bit_length() - 1} FFT samples{spread}: padding "
+                      "adds no resolution)", shown(nfft))
+    return nfft
 
 
 def rfft_freqs(nfft: int, fs: float) -> np.ndarray:

@@ -21,7 +21,15 @@ from scipy import optimize as _optimize
 
 from .._validation import check_fs, check_int, check_positive, invalid
 from ._angular import Phase, check_resample_options, fine_grid, monotonic, phase_values
-from ._common import check_band, check_bool, check_segments, get_window, rfft_freqs, signal_along
+from ._common import (
+    check_band,
+    check_bool,
+    check_nfft,
+    check_segments,
+    get_window,
+    rfft_freqs,
+    signal_along,
+)
 from ._filters import _gain
 from ._results import Spectrum, SpectrumKind
 from ._spectrum import _amplitude
@@ -136,7 +144,8 @@ def _order_spectrum(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64],
     nperseg = n if cycles_per_segment is None else cycles_per_segment * spc
     nperseg, noverlap = check_segments(nperseg, int(overlap * nperseg), n, minimum=2,
                                        default_overlap=overlap)
-    nfft = _fast_nfft(nperseg, q) if nfft is None else check_int("nfft", nfft, minimum=nperseg)
+    nfft = _fast_nfft(nperseg, q) if nfft is None else check_nfft(
+        nfft, nperseg, rows=y.size // y.shape[-1], fine=q, length="segment length")
     win = _fine_window(window, nperseg, q)
     keep = nfft // 2 + 1
     starts = range(0, n - nperseg + 1, nperseg - noverlap)
@@ -194,6 +203,9 @@ def order_spectrum(x: ArrayLike, fs: float, phase: Phase, *, samples_per_cycle: 
     nfft : int, optional
         FFT length per segment in angular samples, >= the segment length
         (zero padding); default the smallest length >= it that transforms fast.
+        At most 4 times the segment length, or, if that is more, the length whose
+        transform on the fine grid of the Notes takes 2**27 samples over all rows
+        (padding adds no resolution).
     cycles_per_segment : int, optional
         Welch averaging over segments of this many cycles (default: one segment,
         the whole signal; the order resolution is ``1 / cycles``).

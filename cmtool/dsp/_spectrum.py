@@ -10,19 +10,21 @@ from numpy.typing import ArrayLike
 from scipy import fft as _fft
 
 from .._validation import as_signal, check_fs, check_int, invalid
-from ._common import check_band, check_bool, check_segments, get_window, rfft_freqs, signal_along
+from ._common import (
+    check_band,
+    check_bool,
+    check_nfft,
+    check_segments,
+    get_window,
+    rfft_freqs,
+    signal_along,
+)
 from ._envelope import _band_and_hilbert, _magnitude
 from ._results import Spectrum
 
 __all__ = ["amplitude_spectrum", "envelope_spectrum", "envelope_spectrum_welch"]
 
 logger = logging.getLogger(__name__)
-
-
-def _check_nfft(nfft: Any, n: int) -> int:
-    if nfft is None:
-        return n
-    return check_int("nfft", nfft, minimum=n)
 
 
 def _check_envelope_options(fs: Any, band: Any, squared: Any, detrend: Any, order: Any
@@ -60,6 +62,8 @@ def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: i
         (periodic form) or an array of the signal length.
     nfft : int, optional
         FFT length >= the signal length (zero padding); default the signal length.
+        At most 4 times the signal length, or 2**27 over all rows if that is more
+        (padding adds no resolution).
     detrend : bool, optional
         Remove the mean first (default False, so the DC bin shows the mean).
     axis : int, optional
@@ -85,7 +89,7 @@ def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: i
     detrend = check_bool("detrend", detrend)
     moved = np.moveaxis(arr, ax, -1)
     n = moved.shape[-1]
-    nfft = _check_nfft(nfft, n)
+    nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
     if detrend:
         moved = moved - moved.mean(axis=-1, keepdims=True)
@@ -112,7 +116,8 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     window : str, tuple or array_like, optional
         Window applied to the envelope (default ``'hann'``).
     nfft : int, optional
-        FFT length >= the signal length (zero padding).
+        FFT length >= the signal length (zero padding), at most 4 times the signal
+        length, or 2**27 over all rows if that is more (padding adds no resolution).
     detrend : bool, optional
         Remove the mean of the envelope before the window (default True).
     order : int, optional
@@ -145,7 +150,7 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     arr, ax = signal_along(x, axis)
     moved = np.moveaxis(arr, ax, -1)
     n = moved.shape[-1]
-    nfft = _check_nfft(nfft, n)
+    nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
     env = _magnitude(*_band_and_hilbert(moved, fs, lohi, order), squared)
     if detrend:
@@ -200,7 +205,8 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
     window : str, tuple or array_like, optional
         Window of each segment (default ``'hann'``).
     nfft : int, optional
-        FFT length per segment >= ``nperseg``.
+        FFT length per segment >= ``nperseg``, at most ``4 * nperseg`` or 2**27 if
+        that is more (padding adds no resolution).
     detrend : bool, optional
         Remove each segment's envelope mean (default True).
     order : int, optional
@@ -236,7 +242,7 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
     src, n = _check_lazy(x)
     nperseg, noverlap = check_segments(nperseg, noverlap, n, minimum=2, default_overlap=0.5)
     pad = nperseg // 4 if pad is None else check_int("pad", pad, minimum=0)
-    nfft = _check_nfft(nfft, nperseg)
+    nfft = check_nfft(nfft, nperseg, length="segment length nperseg")
     win = get_window(window, nperseg)
     step = nperseg - noverlap
     starts = range(0, n - nperseg + 1, step)
