@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._numba import cached_njit
-from .._validation import check_int, check_option, check_positive, invalid
+from .._validation import check_int, check_option, check_positive, invalid, shown
 from ._common import signal_along
 
 __all__ = [
@@ -47,6 +47,13 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 _SHAPES = ("flat", "triangle", "semicircle")
+
+_MAX_SE_LENGTH = 2**27
+"""Longest structuring element of :func:`structuring_element` [samples]. An SE is as long
+as the pattern it keeps or removes, about one impact response (milliseconds: thousands of
+samples), and never longer than the signal it is used on; 2**27 samples (1 GiB of
+float64, minutes at any sample rate) is far beyond either, while 2**36 would fail in the
+allocation (512 GiB) rather than here."""
 
 
 # --------------------------------------------------------------------------- kernels
@@ -189,7 +196,8 @@ def structuring_element(length: int, shape: Literal["flat", "triangle", "semicir
     Parameters
     ----------
     length : int
-        Number of samples, >= 1.
+        Number of samples, from 1 to 2**27 (an SE is about one impact response long,
+        and no longer than the signal it is used on).
     shape : {'flat', 'triangle', 'semicircle'}, optional
         ``'flat'`` is all zeros (height must be None); ``'triangle'`` rises linearly
         from 0 at both ends to ``height`` at the centre; ``'semicircle'`` is
@@ -211,6 +219,9 @@ def structuring_element(length: int, shape: Literal["flat", "triangle", "semicir
     [0.0, 1.0, 2.0, 1.0, 0.0]
     """
     length = check_int("length", length, minimum=1)
+    if length > _MAX_SE_LENGTH:
+        raise invalid("length", f"integers from 1 to {_MAX_SE_LENGTH} (2**27 samples: an SE "
+                      "is about one impact response long)", shown(length))
     check_option("shape", shape, _SHAPES)
     if shape == "flat":
         if height is not None:

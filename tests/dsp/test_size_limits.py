@@ -16,6 +16,7 @@ from cmtool.dsp import (
     envelope_spectrum,
     envelope_spectrum_welch,
     order_spectrum,
+    structuring_element,
 )
 from cmtool.dsp._common import MAX_PADDING, NFFT_ALLOWANCE, check_nfft
 from cmtool.exceptions import InvalidParameterError
@@ -93,3 +94,11 @@ def test_nfft_bound_is_the_larger_of_the_padding_and_the_allowance():
     assert check_nfft(None, 10) == 10
     with pytest.raises(InvalidParameterError, match=r"'nfft'.*integers >= 10, but got 9"):
         check_nfft(9, 10)
+
+
+@pytest.mark.parametrize("shape", ["flat", "triangle", "semicircle"])
+def test_huge_structuring_element_is_refused(shape):
+    refused_without_allocating(
+        lambda: structuring_element(2**36, shape),
+        r"'length' parameter.*integers from 1 to 134217728 \(2\*\*27 samples.*but got "
+        r"68719476736 instead")
