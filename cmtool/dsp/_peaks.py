@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import logging
+import math
+from collections.abc import Iterator
 
 import numpy as np
 
-from .._validation import check_finite_number, check_int, check_positive, invalid
+from .._validation import check_finite_number, check_int, check_positive, invalid, shown
 from ._results import HarmonicFamily, HarmonicLine, Peak, Spectrum
 
 __all__ = ["harmonic_family"]
@@ -75,6 +77,42 @@ def _noise_floor(freqs: np.ndarray, amp: np.ndarray, freq: float, width: float,
     return float(np.median(amp[keep]))
 
 
+MAX_LINES = 10**6
+"""Most targets ``k f0 + m spacing`` within a spectrum that :func:`harmonic_family` searches:
+each is a peak search and a noise floor, so a million already takes a minute, and no
+spectrum shows as many distinct lines of one family as that (a few tens are typical)."""
+
+
+def _targets_within(f0: float, n_harmonics: int, spacing: float, n_sb: int, low: float,
+                    high: float) -> Iterator[tuple[int, range]]:
+    """Yield ``(k, ms)``, the harmonics and sidebands whose targets may lie in ``[low, high]``.
+
+    In order; the others would be left out anyway.
+
+    The caller still tests every target: the ranges are one wider on each side than
+    their bounds, which are computed in floating point, so no target that passes the
+    test is left out, and the lines are those of trying every ``k`` and ``m``. Raises
+    if more than :data:`MAX_LINES` targets would be searched.
+    """
+    reach = n_sb * spacing  # the farthest sideband of each harmonic from it
+    k_first = max(1.0, math.floor((low - reach) / f0) - 1.0)
+    k_last = min(float(n_harmonics), math.floor((high + reach) / f0) + 1.0)
+    per_k = 1.0 if spacing == 0.0 else min(2.0 * n_sb + 1,
+                                                  max(0.0, high - low) / spacing + 3.0)
+    if (k_last - k_first + 1) * per_k > MAX_LINES:
+        raise invalid("n_harmonics", f"families of at most {MAX_LINES} targets in "
+                      f"[{low:g}, {high:g}] Hz (the spectrum less tol; f0={f0:g} Hz, "
+                      f"n_sidebands={n_sb}, sidebands={spacing:g} Hz)", shown(n_harmonics))
+    for k in range(int(k_first), int(k_last) + 1):
+        if spacing == 0.0:
+            yield k, range(-n_sb, n_sb + 1)
+            continue
+        centre = k * f0
+        m_first = max(-n_sb, math.ceil((low - centre) / spacing) - 1)
+        m_last = min(n_sb, math.floor((high - centre) / spacing) + 1)
+        yield k, range(m_first, m_last + 1)
+
+
 def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol: float,
                     sidebands: float | None = None, n_sidebands: int = 1,
                     floor_width: float | None = None) -> HarmonicFamily:
@@ -91,7 +129,9 @@ def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol:
     f0 : float
         Fundamental in Hz (> 0), e.g. a bearing fault frequency.
     n_harmonics : int, optional
-        Harmonics ``k = 1 .. n_harmonics`` (default 4).
+        Harmonics ``k = 1 .. n_harmonics`` (default 4). Those whose targets all lie
+        beyond the spectrum cost nothing; a family of more than :data:`MAX_LINES`
+        (a million) targets within the spectrum is refused.
     tol : float
         Search half width in Hz (> 0), typically a few bins or a fraction of ``f0``
         that covers the speed uncertainty.
@@ -139,8 +179,8 @@ def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol:
     fmax = float(spectrum.freqs[-1])
     fmin = float(spectrum.freqs[0])
     lines = []
-    for k in range(1, n_harmonics + 1):
-        for m in range(-n_sb, n_sb + 1):
+    for k, ms in _targets_within(f0, n_harmonics, spacing or 0.0, n_sb, fmin + tol, fmax - tol):
+        for m in ms:
             target = k * f0 + m * (spacing or 0.0)
             if target + tol > fmax or target - tol < fmin:
                 logger.debug("harmonic %d sideband %d at %.3f Hz is outside the spectrum",

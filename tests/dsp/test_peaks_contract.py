@@ -304,3 +304,57 @@ def test_documented_example_amplitudes(rng):
     fam = harmonic_family(s, 37.0, n_harmonics=3, tol=1.0)
     assert_allclose(fam.amplitudes, [1.0, 0.5, 1 / 3], rtol=0.04)
     assert np.all(fam.snr > 100)
+
+
+# --- harmonic_family: only the targets within the spectrum are visited ------------------
+
+def brute_force_targets(f0, n_harmonics, spacing, n_sb, fmin, fmax, tol):
+    """The (order, sideband, target) kept by trying every k and m, as before the bound."""
+    out = []
+    for k in range(1, n_harmonics + 1):
+        for m in range(-n_sb, n_sb + 1):
+            target = k * f0 + m * (spacing or 0.0)
+            if not (target + tol > fmax or target - tol < fmin):
+                out.append((k, m, target))
+    return out
+
+
+@pytest.mark.parametrize("f_start", [0.0, 137.0])
+def test_the_lines_are_those_of_trying_every_harmonic_and_sideband(f_start):
+    rng = np.random.default_rng(1)
+    s = spectrum_of(rng.random(500), f_start)
+    for _ in range(40):
+        f0 = float(rng.choice([0.7, 3.0, 10.0, 49.9, 123.4, 600.0])) * rng.uniform(0.9, 1.1)
+        n_h = int(rng.integers(1, 60))
+        tol = float(rng.choice([0.5, 1.0, 7.3]))
+        spacing = None if rng.random() < 0.3 else float(rng.choice([0.9, 5.0, 33.3, 800.0]))
+        n_sb = int(rng.integers(0, 8))
+        fam = harmonic_family(s, f0, n_harmonics=n_h, tol=tol, sidebands=spacing,
+                              n_sidebands=n_sb)
+        expected = brute_force_targets(f0, n_h, spacing, n_sb if spacing else 0,
+                                       float(s.freqs[0]), float(s.freqs[-1]), tol)
+        assert [(ln.order, ln.sideband, ln.target) for ln in fam.lines] == expected
+
+
+def test_harmonics_beyond_the_spectrum_are_not_visited(monkeypatch):
+    # n_harmonics=10**9 ran past 10 minutes, trying each harmonic above the spectrum
+    s = spectrum_of(np.random.default_rng(2).random(1001))
+    visited = []
+    monkeypatch.setattr("cmtool.dsp._peaks.logger.debug",
+                        lambda *args: visited.append(args))
+    few = harmonic_family(s, 50.0, n_harmonics=19, tol=1.0, sidebands=5.0, n_sidebands=2)
+    many = harmonic_family(s, 50.0, n_harmonics=10**5, tol=1.0, sidebands=5.0,
+                           n_sidebands=2)
+    assert [ln.target for ln in few.lines] == [ln.target for ln in many.lines[:len(few.lines)]]
+    assert max(ln.order for ln in many.lines) == 20 and max(ln.order for ln in few.lines) == 19
+    assert len(visited) < 100  # the targets tried and left out, not 10**5 of them
+
+
+def test_a_family_of_too_many_targets_is_refused(monkeypatch):
+    monkeypatch.setattr("cmtool.dsp._peaks.MAX_LINES", 50)
+    s = spectrum_of(np.ones(1001))
+    assert len(harmonic_family(s, 20.0, n_harmonics=49, tol=1.0).lines) == 49
+    with pytest.raises(InvalidParameterError,
+                       match=r"'n_harmonics'.*families of at most 50 targets in \[1, 999\] Hz "
+                             r"\(the spectrum less tol;.*but got 100 instead"):
+        harmonic_family(s, 10.0, n_harmonics=100, tol=1.0)
