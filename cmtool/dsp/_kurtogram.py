@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._numba import cached_njit
-from .._validation import check_fs, check_int, invalid
+from .._validation import check_fs, check_int, invalid, shown
 from ._common import as_1d_signal, check_segments, get_window, rfft_freqs
 from ._results import Band, Kurtogram
 
@@ -20,6 +20,12 @@ __all__ = ["fast_kurtogram", "kurtogram_levels", "spectral_kurtosis"]
 logger = logging.getLogger(__name__)
 
 _TRANSITION = 0.125  # half width of each band's transition, as a fraction of the bandwidth
+
+
+MAX_NLEVEL = 57
+"""Deepest level of :func:`kurtogram_levels`: the ``nlevel <= log2(n) - 5`` of
+:func:`fast_kurtogram` (bands of at least 32 bins; narrower ones, down to less than one
+bin, are meaningless) for the longest signal an array can hold, under 2**63 samples."""
 
 
 def kurtogram_levels(nlevel: int) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -31,7 +37,8 @@ def kurtogram_levels(nlevel: int) -> tuple[NDArray[np.float64], NDArray[np.int64
     Parameters
     ----------
     nlevel : int
-        Deepest binary level (>= 1).
+        Deepest binary level, from 1 to :data:`MAX_NLEVEL` (57: the deepest that
+        :func:`fast_kurtogram` allows for any signal, ``log2(n) - 5``).
 
     Returns
     -------
@@ -46,6 +53,9 @@ def kurtogram_levels(nlevel: int) -> tuple[NDArray[np.float64], NDArray[np.int64
     [0.0, 1.0, 1.58, 2.0] [1, 2, 3, 4]
     """
     nlevel = check_int("nlevel", nlevel, minimum=1)
+    if nlevel > MAX_NLEVEL:
+        raise invalid("nlevel", f"integers from 1 to {MAX_NLEVEL} (log2(n) - 5 for a signal "
+                      "of n < 2**63 samples, as fast_kurtogram allows)", shown(nlevel))
     levels = [0.0]
     n_bands = [1]
     for k in range(1, nlevel + 1):

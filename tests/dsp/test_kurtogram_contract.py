@@ -163,3 +163,17 @@ def test_spectral_kurtosis_of_weak_bins_is_estimated_too(rng):
     assert_allclose(sk, sk_by_hand(x, 64, 16), rtol=1e-7, atol=1e-9)
     assert np.all(sk[20:] != 0.0)
 
+
+
+@pytest.mark.parametrize("nlevel", [58, 63, 10**6, 10**30])
+def test_kurtogram_levels_refuses_levels_no_signal_can_have(nlevel):
+    # 63 and above overflowed int64 (a bare OverflowError); 10**6 ran past 100 s
+    with pytest.raises(InvalidParameterError,
+                       match=r"'nlevel' parameter.*integers from 1 to 57 \(log2\(n\) - 5"):
+        kurtogram_levels(nlevel)
+
+
+def test_kurtogram_levels_up_to_the_deepest_level():
+    levels, n_bands = kurtogram_levels(57)
+    assert levels[-1] == 57.0 and n_bands[-1] == 2**57 and n_bands.dtype == np.int64
+    assert n_bands.size == 2 * 57
