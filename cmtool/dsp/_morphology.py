@@ -236,6 +236,12 @@ def structuring_element(length: int, shape: Literal["flat", "triangle", "semicir
     return h * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
 
 
+def _samples(length: int) -> str:
+    """``'N samples'``, or the size of a huge ``N`` (``'an integer of 100 bits'``)."""
+    described = shown(length)
+    return f"{described} samples" if isinstance(described, int) else repr(described)
+
+
 def _as_se(se: Any, n: int) -> tuple[int | None, np.ndarray | None]:
     """Return ``(flat_length, None)`` or ``(None, values)`` for a user SE; check it fits."""
     if isinstance(se, int | np.integer) and not isinstance(se, bool):
@@ -650,10 +656,12 @@ def multiscale_morphological_filter(
     if not scale_list or nested:
         raise invalid("scales", "non-empty sequences of int SE lengths", scales)
     scale_list = [check_int("scales", s, minimum=1) for s in scale_list]
-    for s in scale_list:
-        if s > n:
-            raise invalid("scales", f"SE lengths no longer than the signal ({n} samples)",
-                          scale_list)
+    too_long = [s for s in scale_list if s > n]
+    if too_long:  # named by the first and the count, not the whole (maybe huge) list
+        more = f" (and {len(too_long) - 1} more of the {len(scale_list)} scales)" \
+            if len(too_long) > 1 else ""
+        raise invalid("scales", f"SE lengths no longer than the signal ({n} samples)",
+                      f"a scale of {_samples(too_long[0])}{more}")
     if shape == "flat" and height is not None:
         raise invalid("height", "None for shape='flat'", height)
     if isinstance(weights, str):

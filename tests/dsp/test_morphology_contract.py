@@ -210,7 +210,8 @@ X10 = np.arange(10.0)
     (lambda: multiscale_morphological_filter(X10, scales=[3.5]),
      r"'scales'.*integers >= 1, but got 3\.5 instead"),
     (lambda: multiscale_morphological_filter(X10, scales=[3, 11]),
-     r"'scales'.*no longer than the signal \(10 samples\), but got \[3, 11\]"),
+     r"'scales'.*no longer than the signal \(10 samples\), but got 'a scale of 11 samples' "
+     r"instead"),
     (lambda: multiscale_morphological_filter(X10, scales=[3], height=1.0),
      r"'height'.*None for shape='flat', but got 1\.0"),
     (lambda: multiscale_morphological_filter(X10, scales=[3], shape="triangle", height=-1.0),
@@ -229,3 +230,16 @@ def test_bad_mmf_weights_are_refused_with_the_rule(weights):
              "sum, but got " + re.escape(repr(weights)))
     with pytest.raises(InvalidParameterError, match=match):
         multiscale_morphological_filter(X10, scales=[3, 5], weights=weights)
+
+
+def test_too_long_scales_are_named_by_the_first_and_the_count():
+    # the whole list was put in the message: 344 574 characters for range(3, 10**5, 2)
+    x = np.zeros(20_000)
+    with pytest.raises(InvalidParameterError) as err:
+        multiscale_morphological_filter(x, scales=range(3, 10**5, 2))
+    assert str(err.value).endswith("but got 'a scale of 20001 samples (and 39999 more of the "
+                                   "49999 scales)' instead.")
+    assert len(str(err.value)) < 300
+    with pytest.raises(InvalidParameterError, match=r"but got 'a scale of an integer of 100 "
+                                                    r"bits' instead"):
+        multiscale_morphological_filter(x, scales=[3, 2**99, 5])
