@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cmtool import Channel, OperatingCondition, Recording, SpeedProfile, get_bearing
-from cmtool.dsp import envelope_spectrum, fast_kurtogram
+from cmtool.dsp import band_envelope, envelope_spectrum, fast_kurtogram
 from cmtool.model import LocalizedDefect, simulate, static_load_distribution
 
 
@@ -33,6 +33,7 @@ def _objects():
         "SpeedProfile": SpeedProfile.from_rpm([0.0, 10.0], [600.0, 1200.0]),
         "Spectrum": envelope_spectrum(x, 1e4),
         "Kurtogram": fast_kurtogram(x, 1e4, nlevel=3),
+        "BandEnvelope": band_envelope(x, 1e4, (1000.0, 3000.0)),
         "SimulationResult": sim,
         "StaticSolution": static_load_distribution(get_bearing("nu1004"), cond),
     }

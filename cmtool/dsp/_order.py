@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 from scipy import optimize as _optimize
 
+from .._frozen import ReadOnlyArrays
 from .._validation import check_fs, check_int, check_positive, invalid
 from ._angular import Phase, check_resample_options, fine_grid, monotonic, phase_values
 from ._common import (
@@ -254,7 +255,7 @@ def order_spectrum(x: ArrayLike, fs: float, phase: Phase, *, samples_per_cycle: 
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class BandEnvelope:
+class BandEnvelope(ReadOnlyArrays):
     """The (squared) envelope of a band, sampled at the rate its bandwidth needs.
 
     Built by :func:`band_envelope`; demodulate once, then order-track the
