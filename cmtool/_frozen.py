@@ -69,7 +69,6 @@ class ReadOnlyArrays:
     Examples
     --------
     >>> import copy, pickle
-    >>> import numpy as np
     >>> from cmtool import SpeedProfile
     >>> p = SpeedProfile.from_rpm([0.0, 1.0], [600.0, 900.0])
     >>> pickle.loads(pickle.dumps(p)).times.flags.writeable

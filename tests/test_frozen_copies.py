@@ -41,7 +41,8 @@ def _objects():
 
 @pytest.mark.parametrize("copier", ["pickle", "deepcopy"])
 def test_the_arrays_of_a_copy_are_read_only(copier):
-    for kind, obj in _objects().items():
+    objects = _objects()
+    for kind, obj in objects.items():
         out = pickle.loads(pickle.dumps(obj)) if copier == "pickle" else copy.deepcopy(obj)
         arrays = dict(_arrays(out))
         assert arrays, kind
@@ -49,7 +50,7 @@ def test_the_arrays_of_a_copy_are_read_only(copier):
             np.testing.assert_array_equal(value, getattr(obj, name))
             assert not value.flags.writeable, (kind, name)
             assert value is not getattr(obj, name), (kind, name)
-    rec = pickle.loads(pickle.dumps(_objects()["Recording"]))
+    rec = pickle.loads(pickle.dumps(objects["Recording"]))
     assert not rec.truth["trace"].flags.writeable  # in a mapping too
     with pytest.raises(ValueError, match="read-only"):
         rec.data[0, 0] = np.nan
