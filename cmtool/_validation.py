@@ -14,7 +14,7 @@ import math
 import os
 import re
 import tomllib
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -109,6 +109,43 @@ def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:
         raise invalid(name, allowed, shown(value)) from None
     if out < 0 or (out == 0 and not allow_zero):
         raise invalid(name, allowed, shown(value))
+    return out
+
+
+def check_in_range(name: str, value: Any, allowed: str, ok: Callable[[float], bool]) -> float:
+    """Return ``value`` as a finite float for which ``ok`` holds, else raise with ``allowed``.
+
+    Examples
+    --------
+    >>> check_in_range("ratio", 0.5, "numbers from 0 to 1", lambda v: 0 <= v <= 1)
+    0.5
+    """
+    refuse_text(name, value)
+    try:
+        out = check_finite_number(name, value)
+    except InvalidParameterError:
+        raise invalid(name, allowed, shown(value)) from None
+    if not ok(out):
+        raise invalid(name, allowed, shown(value))
+    return out
+
+
+def real_array(name: str, value: Any, allowed: str) -> np.ndarray:
+    """Return ``value`` as a finite float64 array (a copy), else raise with ``allowed``.
+
+    Text, complex numbers (a cast would drop the imaginary part), objects and
+    ragged nestings are refused, as numpy would read ``["1"]`` as 1.0.
+    """
+    refuse_text(name, value)
+    try:
+        raw = np.asarray(value)
+    except ValueError:  # a ragged nesting
+        raise invalid(name, allowed, value) from None
+    if raw.dtype.kind not in "iuf":
+        raise invalid(name, allowed, value)
+    out = np.array(raw, dtype=np.float64)
+    if not np.all(np.isfinite(out)):
+        raise invalid(name, allowed, value)
     return out
 
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_number, check_positive, invalid, refuse_text
+from .._validation import check_finite_number, check_positive, invalid, real_array
 from ..bearing import BearingGeometry, FaultType
 from ..exceptions import InvalidParameterError
 
@@ -203,17 +203,7 @@ def defect_depth_profile(s: ArrayLike, angular_width: float, drop: float) -> NDA
     """
     angular_width = check_positive("angular_width", angular_width)
     drop = check_positive("drop", drop, allow_zero=True)
-    refuse_text("s", s)
-    try:
-        raw = np.asarray(s)
-    except ValueError:  # a ragged nesting
-        raise invalid("s", "finite real angles [rad]", s) from None
-    # not text, not complex (a cast would drop the imaginary part), no objects
-    if raw.dtype.kind not in "iuf":
-        raise invalid("s", "finite real angles [rad]", s)
-    s = raw.astype(np.float64)
-    if not np.all(np.isfinite(s)):
-        raise invalid("s", "finite angles [rad]", "NaN or Inf")
+    s = real_array("s", s, "finite real angles [rad]")
     s = np.mod(s, 2.0 * np.pi)
     inside = s <= angular_width
     return np.where(inside, drop * np.sin(np.pi * np.minimum(s, angular_width) / angular_width),

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_callback, check_int, check_positive, invalid, refuse_text
+from .._validation import check_callback, check_int, check_positive, invalid, real_array
 from ..exceptions import InvalidParameterError, SimulationError
 
 __all__ = ["NewmarkResult", "newmark"]
@@ -63,19 +63,7 @@ def _shape_of(x: NDArray[np.float64]) -> _Shape:
 
 
 def _finite_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    """Return ``value`` as a finite float64 array (a copy), else raise naming ``name``."""
-    refuse_text(name, value)
-    try:
-        raw = np.asarray(value)
-    except ValueError:  # a ragged nesting
-        raise invalid(name, "arrays of finite real numbers", value) from None
-    # not text, not complex (a cast would drop the imaginary part), no objects
-    if raw.dtype.kind not in "iuf":
-        raise invalid(name, "arrays of finite real numbers", value)
-    x = np.array(raw, dtype=np.float64)
-    if not np.all(np.isfinite(x)):
-        raise invalid(name, "arrays of finite real numbers", value)
-    return x
+    return real_array(name, value, "arrays of finite real numbers")
 
 
 def _state_vector(name: str, value: ArrayLike, n: int) -> NDArray[np.float64]:

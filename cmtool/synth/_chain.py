@@ -23,17 +23,15 @@ from .._validation import (
     as_signal,
     check_finite_number,
     check_fs,
+    check_in_range,
     check_int,
     check_option,
     check_positive,
     check_rng,
     check_snr_db,
     invalid,
-    refuse_text,
-    shown,
 )
 from ..bearing import BearingGeometry, OperatingCondition
-from ..exceptions import InvalidParameterError
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
 
@@ -42,18 +40,6 @@ __all__ = ["MeasurementChain", "Resonance"]
 #: Lowest sample rate [Hz] :meth:`MeasurementChain.random` takes: its resonances lie
 #: from 1 kHz up to 0.4 fs.
 MIN_RANDOM_FS = 2500.0
-
-
-def _in_range(name: str, value: Any, allowed: str, ok: Any) -> float:
-    """Return ``value`` as a finite float for which ``ok`` holds, else raise naming ``name``."""
-    refuse_text(name, value)
-    try:
-        out = check_finite_number(name, value)
-    except InvalidParameterError:
-        raise invalid(name, allowed, shown(value)) from None
-    if not ok(out):
-        raise invalid(name, allowed, shown(value))
-    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,7 +70,7 @@ class Resonance:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "frequency", check_positive("frequency", self.frequency))
-        object.__setattr__(self, "damping", _in_range(
+        object.__setattr__(self, "damping", check_in_range(
             "damping", self.damping, "damping ratios above 0 and up to 1",
             lambda v: 0.0 < v <= 1.0))
         object.__setattr__(self, "gain", check_finite_number("gain", self.gain))
@@ -179,8 +165,8 @@ class MeasurementChain:
         if not isinstance(errors, tuple | list) or len(errors) != 2:
             raise invalid("speed_error", allowed, errors)
         object.__setattr__(self, "speed_error", tuple(
-            _in_range(f"speed_error[{k}]", e, "relative errors between -1 and 1 (exclusive)",
-                      lambda v: -1.0 < v < 1.0) for k, e in enumerate(errors)))
+            check_in_range(f"speed_error[{k}]", e, "relative errors between -1 and 1 (exclusive)",
+                           lambda v: -1.0 < v < 1.0) for k, e in enumerate(errors)))
 
     @classmethod
     def random(cls, rng: np.random.Generator | int | None, fs: float, *,

@@ -25,12 +25,11 @@ from numpy.typing import NDArray
 from .._validation import (
     check_finite_number,
     check_fs,
+    check_in_range,
     check_option,
     check_positive,
     check_rng,
     invalid,
-    refuse_text,
-    shown,
 )
 from ..bearing import (
     BearingGeometry,
@@ -54,19 +53,6 @@ def _as_profile(speed: Any) -> SpeedProfile:
         return speed
     raise TypeError(f"speed must be an OperatingCondition or a SpeedProfile, got "
                     f"{type(speed).__name__}")
-
-
-def _unit_interval(name: str, value: Any) -> float:
-    """Return ``value`` as a float in ``[0, 1]``, else raise naming ``name``."""
-    refuse_text(name, value)
-    allowed = "numbers from 0 to 1"
-    try:
-        out = check_finite_number(name, value)
-    except InvalidParameterError:
-        raise invalid(name, allowed, shown(value)) from None
-    if not 0.0 <= out <= 1.0:
-        raise invalid(name, allowed, shown(value))
-    return out
 
 
 def _check_rolling(profile: SpeedProfile, duration: float) -> None:
@@ -229,9 +215,10 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     # 0 divided by zero in the load factor (silent zeros), NaN gave an all-NaN signal, a
     # jitter of 1e3 overflowed in exp
     load_extent = check_positive("load_extent", load_extent)
-    entry_ratio = _unit_interval("entry_ratio", entry_ratio)
-    amplitude_jitter = _unit_interval("amplitude_jitter", amplitude_jitter)
-    compliance_depth = _unit_interval("compliance_depth", compliance_depth)
+    entry_ratio, amplitude_jitter, compliance_depth = (
+        check_in_range(name, value, "numbers from 0 to 1", lambda v: 0.0 <= v <= 1.0)
+        for name, value in (("entry_ratio", entry_ratio), ("amplitude_jitter", amplitude_jitter),
+                            ("compliance_depth", compliance_depth)))
     n = int(round(duration * fs))
     if n < 1:  # an empty signal, normalised by the mean of nothing
         raise invalid("duration", f"durations of at least one sample at fs = {fs:g} Hz "
