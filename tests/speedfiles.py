@@ -24,6 +24,11 @@ def speed_ds(values, **attrs):
     return {"speed": (values, {"fs": 10.0, "units": "rpm", **attrs})}
 
 
+def knots(times):
+    """/speed of 3 knots without 'fs', at ``times`` in /speed_time."""
+    return {"speed": (np.full((2, 3), 1000.0), {"units": "rpm"}), "speed_time": (times, {})}
+
+
 def tacho(values, **attrs):
     return {"tacho": (None, {}), "tacho/inner_race": (values, {"pulses_per_rev": 1, **attrs})}
 
@@ -51,6 +56,15 @@ BAD_SPEED = {
     "speed too short": (speed_ds(np.ones((2, 2)), fs=1000.0), "does not cover the recording: "
                                                                "2 samples at 1000 Hz"),
     "speed group": ({"speed": (None, {})}, "'/speed' must be a dataset"),
+    "knot times count": (knots([0.0, 0.1]), "'/speed_time' holds 2 knot time(s) for the 3"),
+    "knot times nan": (knots([0.0, np.nan, 0.1]), "'/speed_time' holds NaN or Inf"),
+    "knot times text": (knots(np.array([b"a", b"b", b"c"])), "'/speed_time' must hold numbers"),
+    "knot times 2-D": (knots(np.zeros((3, 1))), "'/speed_time' must have shape (n,)"),
+    "knot times decreasing": (knots([0.0, 0.05, 0.05]), "must be strictly increasing; value 2 "
+                                                       "(0.05 s) follows 0.05 s"),
+    "knot times short": (knots([0.0, 0.02, 0.05]), "does not cover the recording: its knots "
+                                                  "span 0 to 0.05 s, the samples 0 to 0.099 s"),
+    "knot times late": (knots([0.01, 0.05, 0.1]), "does not cover the recording"),
     "tacho nan": (tacho(np.array([0.0, 0.02, np.nan, 0.06, 0.08, 0.1])),
                   "pulses holds NaN or Inf"),
     "tacho non-increasing": (tacho(np.array([0.0, 0.02, 0.02, 0.06, 0.08, 0.1])),

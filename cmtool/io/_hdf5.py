@@ -632,8 +632,7 @@ def write_attributes(f: h5py.File, ds: h5py.Dataset, rec: Recording) -> None:
             ds.attrs[key] = np.array([np.nan if v is None else v for v in values])
     attach_data_scales(f, ds, [c.name for c in rec.channels])
     if rec.speed is not None:
-        write_speed(f, rec.speed, ds.shape[1], rec.fs)
-        attach_speed_scales(f)
+        attach_speed_scales(f, write_speed(f, rec.speed, ds.shape[1], rec.fs))
     condition = rec.condition
     if rec.speed is not None and condition is not None:
         # the means over the samples written: a streamed file's template holds one sample

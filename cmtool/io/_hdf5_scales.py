@@ -11,7 +11,8 @@ dataset's axes to be HDF5 dimension scales. A v1 file written by cmtool carries:
 - ``/race`` (``inner_race``, ``outer_race``) and ``/speed_time`` (s), the scales
   of ``/speed``'s axes.
 
-cmtool's reader ignores them; a file without them reads the same.
+cmtool's reader ignores them, but for ``/speed_time`` where ``/speed`` has no
+``fs`` attribute: there it holds the knot times (``_hdf5_speed``).
 """
 
 from __future__ import annotations
@@ -43,11 +44,11 @@ def attach_data_scales(f: h5py.File, data: h5py.Dataset, names: list[str]) -> No
     data.dims[1].attach_scale(time)
 
 
-def attach_speed_scales(f: h5py.File) -> None:
-    """Create ``/race`` and ``/speed_time`` and attach them to ``/speed``'s axes."""
+def attach_speed_scales(f: h5py.File, times: np.ndarray) -> None:
+    """Create ``/race`` and ``/speed_time`` (``times``) and attach them to ``/speed``'s axes."""
     speed = f["speed"]
     race = _scale(f, "race", np.array(RACES, dtype=h5py.string_dtype()))
-    times = _scale(f, "speed_time", np.arange(speed.shape[1]) / float(speed.attrs["fs"]))
+    times = _scale(f, "speed_time", np.asarray(times, dtype=np.float64))
     times.attrs["units"] = "s"
     speed.dims[0].attach_scale(race)
     speed.dims[1].attach_scale(times)

@@ -1,10 +1,12 @@
 """Time-varying race speeds in the v1 HDF5 format: ``/speed`` and ``/tacho`` (private).
 
 - ``/speed``: float64, shape (2, m), row 0 inner race, row 1 outer race, signed
-  rpm; attributes ``fs`` (its own sample rate, Hz) and ``units = "rpm"``; sample
-  ``k`` is at ``k / fs`` from the recording's first sample. It must reach the last
-  data sample within one of its own sample intervals (the last value is held over
-  that interval); one sample is a constant speed.
+  rpm; attribute ``units = "rpm"``, and either ``fs`` (its own sample rate, Hz:
+  sample ``k`` is at ``k / fs`` from the recording's first sample; it must reach
+  the last data sample within one of its own sample intervals, over which the
+  last value is held) or, for knots at other times, the dataset ``/speed_time``
+  (m knot times [s], strictly increasing, spanning the recording). One sample is
+  a constant speed.
 - ``/tacho/inner_race``, ``/tacho/outer_race``: pulse times [s], attribute
   ``pulses_per_rev`` (int >= 1) and optional ``sign`` (+1 or -1, default +1). A
   race without pulses keeps the constant speed of ``/operating_condition`` (0
@@ -15,7 +17,6 @@
 from __future__ import annotations
 
 import logging
-import math
 from typing import Any
 
 import h5py
@@ -73,17 +74,26 @@ def _read_speed_dataset(ds: Any, where: str, last: float) -> SpeedProfile:
     if rpm.shape[0] != 2 or rpm.shape[1] == 0:
         raise RecordingError(f"{where} must have shape (2, m) with m >= 1 (row 0 inner race, "
                              f"row 1 outer race), got shape {rpm.shape}.")
-    fs = _attr_number(ds, "fs", where)
-    if fs <= 0:
-        raise RecordingError(f"{where} attribute 'fs' must be positive, got {fs!r}.")
     units = attr_value(ds.attrs, "units", where) if "units" in ds.attrs else None
+    fs = None  # knots at the times of /speed_time
+    if "fs" in ds.attrs or "speed_time" not in ds.file:
+        if "fs" not in ds.attrs:
+            raise RecordingError(f"{where} lacks the 'fs' attribute (its sample rate; or give "
+                                 "its knot times as the dataset '/speed_time').")
+        fs = _attr_number(ds, "fs", where)
+        if fs <= 0:
+            raise RecordingError(f"{where} attribute 'fs' must be positive, got {fs!r}.")
     if units != "rpm":
         raise RecordingError(f"{where} attribute 'units' must be 'rpm', got {units!r}.")
     bad = np.flatnonzero(~np.all(np.isfinite(rpm), axis=0))
     if bad.size:
+        at = "" if fs is None else f", t = {bad[0] / fs:.6g} s"
         raise RecordingError(f"{where} holds NaN or Inf ({bad.size} sample(s); first at sample "
-                             f"{bad[0]}, t = {bad[0] / fs:.6g} s).")
+                             f"{bad[0]}{at}).")
     m = rpm.shape[1]
+    if fs is None:
+        return _read_speed_knots(rpm, ds.file["speed_time"],
+                                 where.replace("'/speed'", "'/speed_time'"), last)
     if m == 1:
         return SpeedProfile.constant(rpm[0, 0] / 60.0, rpm[1, 0] / 60.0)
     if m / fs < last * (1 - 1e-12):
@@ -97,6 +107,28 @@ def _read_speed_dataset(ds: Any, where: str, last: float) -> SpeedProfile:
         times = np.arange(m + 1) / fs
         hz = np.concatenate([hz, hz[:, -1:]], axis=1)
     return SpeedProfile(times=times, inner_race_hz=hz[0], outer_race_hz=hz[1])
+
+
+def _read_speed_knots(rpm: np.ndarray, ds: Any, name: str, last: float) -> SpeedProfile:
+    """Return the profile of a ``/speed`` whose knot times are ``ds`` (``/speed_time``)."""
+    times = _float_dataset(ds, name, 1)
+    if times.size != rpm.shape[1]:
+        raise RecordingError(f"{name} holds {times.size} knot time(s) for the "
+                             f"{rpm.shape[1]} sample(s) of '/speed'.")
+    if not np.all(np.isfinite(times)):
+        raise RecordingError(f"{name} holds NaN or Inf.")
+    if times.size == 1:
+        return SpeedProfile.constant(rpm[0, 0] / 60.0, rpm[1, 0] / 60.0)
+    step = np.flatnonzero(np.diff(times) <= 0)
+    if step.size:
+        raise RecordingError(f"{name} must be strictly increasing; value {step[0] + 1} "
+                             f"({times[step[0] + 1]:.6g} s) follows {times[step[0]]:.6g} s.")
+    profile = SpeedProfile(times=times, inner_race_hz=rpm[0] / 60.0, outer_race_hz=rpm[1] / 60.0)
+    if not profile.covers(0.0, last):
+        raise RecordingError(f"{name} does not cover the recording: its knots span "
+                             f"{times[0]:.6g} to {times[-1]:.6g} s, the samples 0 to "
+                             f"{last:.6g} s.")
+    return profile
 
 
 def _read_tacho(group: Any, where: str, last: float, constant_hz: tuple[float, float]
@@ -192,19 +224,30 @@ def _state_sign_changes(profile: SpeedProfile, name: str, last: float) -> None:
                            "there)", name, what, ", ".join(f"{t:.6g}" for t in times[:5]))
 
 
-def write_speed(f: h5py.File, profile: SpeedProfile, n_samples: int, fs: float) -> None:
-    """Write ``profile`` as ``/speed`` (signed rpm on a uniform grid from t = 0)."""
+def write_speed(f: h5py.File, profile: SpeedProfile, n_samples: int, fs: float
+                ) -> np.ndarray:
+    """Write ``profile`` as ``/speed``; return the knot times written [s].
+
+    Knots ``k / rate`` from t = 0 get the attribute ``fs``; any others are
+    written as they are, with their times in ``/speed_time``, so that what is
+    read back is the speed given from the first sample on (knots before it are
+    replaced by the speed at t = 0).
+    """
     last = (n_samples - 1) / fs
-    if profile.n_knots == 1:
+    if not profile.covers(0.0, last):
+        raise RecordingError(f"The speed profile spans {profile.start:.6g}-{profile.stop:.6g} s "
+                             f"but the recording's samples span 0-{last:.6g} s; it must cover "
+                             "them all.")
+    if profile.n_knots > 1 and profile.start < 0.0:
+        profile = profile.between(0.0, profile.stop) if profile.stop > 0.0 else \
+            SpeedProfile.constant(*profile.speed_at(0.0))
+    rate = profile.sample_rate
+    times = profile.times
+    if profile.n_knots == 1:  # a constant speed: one sample over the recording
         rate, times = 1.0 / max(n_samples / fs, 1e-12), np.zeros(1)
-    elif (rate := profile.sample_rate) is not None:
-        times = profile.times
-    else:
-        # irregular knots: sample at the finest knot spacing (at most the data rate)
-        rate = min(fs, 1.0 / float(np.min(np.diff(profile.times))))
-        times = np.arange(math.floor(last * rate * (1 + 1e-12)) + 2) / rate
-        logger.info("speed profile with irregular knots written at %.6g Hz", rate)
-    hz = profile.speed_at(times)
+    hz = np.stack([profile.inner_race_hz, profile.outer_race_hz])
     ds = f.create_dataset("speed", data=hz * 60.0, dtype=np.float64)
-    ds.attrs["fs"] = float(rate)
+    if rate is not None:
+        ds.attrs["fs"] = float(rate)
     ds.attrs["units"] = "rpm"
+    return times

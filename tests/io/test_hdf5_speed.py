@@ -46,17 +46,43 @@ def test_speed_round_trip_and_means_in_operating_condition(tmp_path):
     assert back.condition.radial_load == 50.0
 
 
-def test_irregular_and_constant_profiles_are_written_on_a_grid(tmp_path):
-    irregular = SpeedProfile(times=[0.0, 0.25, 1.0, 1.999], inner_race_hz=[10, 12, 12, 20],
-                             outer_race_hz=[0, 0, 0, 0])
-    back = read_recording(write_recording(recording(speed=irregular), tmp_path / "i.h5"))
-    assert back.speed.sample_rate == pytest.approx(4.0)  # the finest knot spacing, 0.25 s
-    t = np.linspace(0, 1.999, 50)
-    np.testing.assert_allclose(back.speed.speed_at(t)[0], irregular.speed_at(t)[0], atol=0.02)
+def test_irregular_knots_are_written_as_they_are(tmp_path):
+    # knots off any common grid, one after the last sample: the profile read back is the one
+    # written (sampling it at the finest knot spacing from t = 0 cut the corner at 0.7 s)
+    irregular = SpeedProfile(times=[0.0, 0.3, 0.7, 1.0, 2.4], inner_race_hz=[10, 30, 5, 20, 9],
+                             outer_race_hz=[0, 1, -2, 0, 3])
+    rec = recording(speed=irregular)
+    path = write_recording(rec, tmp_path / "i.h5")
+    with h5py.File(path) as f:
+        assert "fs" not in f["speed"].attrs
+        assert f["speed_time"][()].tolist() == irregular.times.tolist()
+    back = read_recording(path)
+    assert back.speed.times.tolist() == irregular.times.tolist()
+    assert back.speed.inner_race_hz.tolist() == irregular.inner_race_hz.tolist()
+    assert back.speed.outer_race_hz.tolist() == irregular.outer_race_hz.tolist()
+    assert back.condition == rec.condition
+    # from a knot before the first sample, the speed from t = 0 on is kept
+    early = SpeedProfile(times=[-0.5, 0.3, 0.7, 2.0], inner_race_hz=[10, 30, 5, 20],
+                         outer_race_hz=[0, 0, 0, 0])
+    back = read_recording(write_recording(recording(speed=early), tmp_path / "e.h5"))
+    t = np.linspace(0.0, 1.999, 301)
+    np.testing.assert_allclose(back.speed.speed_at(t), early.speed_at(t), rtol=1e-14)
+    assert back.speed.times.tolist() == [0.0, 0.3, 0.7, 2.0]
     constant = read_recording(write_recording(recording(speed=SpeedProfile.constant(7.0, -2.0)),
                                               tmp_path / "c.h5"))
     assert constant.speed.is_constant and constant.speed.n_knots == 1
     assert constant.speed.speed_at(1.5).tolist() == [7.0, -2.0]
+
+
+def test_a_window_written_again_keeps_its_speed(tmp_path):
+    # a part read from a file has knots at its ends and the file's knots inside: not a grid
+    path = write_recording(recording(speed=RAMP), tmp_path / "r.h5")
+    with open_recording(path) as f:
+        part = f.read(start=333, stop=1555)
+    again = read_recording(write_recording(part, tmp_path / "part.h5"))
+    assert again.speed.times.tolist() == part.speed.times.tolist()
+    assert again.speed.inner_race_hz.tolist() == part.speed.inner_race_hz.tolist()
+    assert again.condition == part.condition
 
 
 def test_partial_read_rebases_the_speed(tmp_path):
