@@ -63,3 +63,22 @@ def test_a_shallow_copy_is_the_object_itself():
     rec = Recording(data=np.zeros((1, 8)), fs=8.0, channels=[Channel(name="a", unit="g")],
                     truth=truth)
     assert copy.copy(rec) is rec and truth["trace"].flags.writeable
+
+
+def test_a_diagnosis_hands_out_read_only_spectra(sample_dir):
+    from cmtool.diagnose import diagnose
+    from cmtool.io import read_recording
+
+    result = diagnose(read_recording(sample_dir / "outer_race_stationary_outer.h5"))
+    prediction = result.prediction(duration=0.5)
+    pairs = [(result.spectrum, ("ratio", "floor")), (prediction, ("freqs", "ratio"))]
+    for obj, names in pairs:
+        for out in (obj, pickle.loads(pickle.dumps(obj)), copy.deepcopy(obj)):
+            for name in names:
+                value = getattr(out, name)
+                np.testing.assert_array_equal(value, getattr(obj, name))
+                with pytest.raises(ValueError, match="read-only"):
+                    value[0] = 1.0
+    again = pickle.loads(pickle.dumps(result))
+    assert not again.spectrum.ratio.flags.writeable
+    assert again.to_dict(include_spectrum=True) == result.to_dict(include_spectrum=True)

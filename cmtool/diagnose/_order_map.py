@@ -17,7 +17,10 @@ _LABEL = {"bpfi": "BPFI", "bpfo": "BPFO", "two_bsf": "2xBSF"}
 
 
 class OrderMap(NamedTuple):
-    """A spectrogram in orders of a fault phase (``plot_order_map`` draws it)."""
+    """A spectrogram in orders of a fault phase (``plot_order_map`` draws it).
+
+    Its arrays are read-only, in its copies and pickles too.
+    """
 
     times: np.ndarray
     """Centre of each window [s]."""
@@ -31,6 +34,16 @@ class OrderMap(NamedTuple):
     """Its fault line (``"BPFI"``, ``"BPFO"`` or ``"2xBSF"``)."""
     band_hz: tuple[float, float]
     """The demodulation band [Hz]."""
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        return _frozen_order_map, tuple(self)
+
+
+def _frozen_order_map(*fields: Any) -> OrderMap:
+    # numpy pickles (and deep-copies) an array without its read-only flag
+    for value in fields[:3]:
+        value.setflags(write=False)
+    return OrderMap(*fields)
 
 
 def order_map(recording: Any, result: Any, *, cycles: int = 64,
@@ -101,5 +114,5 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     t_grid = np.linspace(0.0, recording.duration, 2048)
     ph = np.abs(fault_phase(recording.bearing, speed, line, t_grid))
     times = np.interp(cyc[np.minimum(starts + win // 2, cyc.size - 1)], ph, t_grid)
-    return OrderMap(times, orders[keep], db, fault, _LABEL[line],
-                    (float(result.band_hz[0]), float(result.band_hz[1])))
+    return _frozen_order_map(times, orders[keep], db, fault, _LABEL[line],
+                             (float(result.band_hz[0]), float(result.band_hz[1])))

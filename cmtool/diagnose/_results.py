@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._frozen import FrozenMapping
+from .._frozen import FrozenMapping, ReadOnlyArrays
 from .._json import json_float
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 
@@ -221,7 +221,7 @@ class SeverityEstimate:
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class ModelPrediction:
+class ModelPrediction(ReadOnlyArrays):
     """The dynamic model's envelope spectrum for the diagnosed fault, for comparison.
 
     Attributes
@@ -237,6 +237,8 @@ class ModelPrediction:
         Frequencies [Hz].
     ratio : ndarray
         Envelope power over its running median (as the measured spectrum).
+
+    Its arrays are read-only.
     """
 
     fault: str
@@ -245,6 +247,10 @@ class ModelPrediction:
     band_hz: tuple[float, float]
     freqs: np.ndarray
     ratio: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.freqs.setflags(write=False)
+        self.ratio.setflags(write=False)
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)

@@ -29,14 +29,16 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import fft as _fft
 
+from .._frozen import ReadOnlyArrays
+
 __all__ = ["BandSpectrum", "band_spectra", "demodulation_bands", "resampled_band_spectra"]
 
 _EDGE = 0.125  # raised-cosine transition on each side, as a fraction of the bandwidth
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class BandSpectrum:
-    """The squared-envelope spectrum of one demodulation band.
+class BandSpectrum(ReadOnlyArrays):
+    """The squared-envelope spectrum of one demodulation band (its arrays read-only).
 
     Attributes
     ----------
@@ -61,6 +63,11 @@ class BandSpectrum:
     floor: NDArray[np.float64]
     segments: int
     kurtosis: float
+
+    def __post_init__(self) -> None:
+        # a diagnosis hands the deciding one to its user (DiagnosisResult.spectrum)
+        self.ratio.setflags(write=False)
+        self.floor.setflags(write=False)
 
     @property
     def freqs(self) -> NDArray[np.float64]:

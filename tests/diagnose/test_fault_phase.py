@@ -288,3 +288,19 @@ def test_plots_at_varying_speed():
     plot_order_map(m, ax)
     assert "Order" in ax.get_ylabel()
     plt.close(fig)
+
+
+def test_the_order_map_is_read_only_in_its_copies_too():
+    import copy
+    import pickle
+
+    from cmtool.diagnose import order_map
+
+    r = runup("outer_race", -1500.0, 5.0)
+    m = order_map(r, diagnose(r))
+    for out in (m, pickle.loads(pickle.dumps(m)), copy.deepcopy(m), copy.copy(m)):
+        assert out.fault == m.fault and out.band_hz == m.band_hz
+        for name in ("times", "orders", "db"):
+            np.testing.assert_array_equal(getattr(out, name), getattr(m, name))
+            with pytest.raises(ValueError, match="read-only"):
+                getattr(out, name)[0] = 0.0
