@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import warnings
 from typing import Any
 
 import numpy as np
@@ -14,15 +16,44 @@ from ._common import check_band, signal_along
 __all__ = ["bandpass", "zero_phase_gain"]
 
 
+# Largest difference allowed between the designed filter's |H|^2 and its closed form at the
+# band's edges and centre. Measured: within 6.3e-8 for orders 1-100 on 160 bands (lower edge
+# 1e-4 to 0.3 of Nyquist, 1-90 % of Nyquist wide); where float64 cannot hold the poles (at
+# fs = 10 kHz order 100 on 4000-4900 Hz or 1-4999 Hz, order 1000 on 500-2000 Hz; fs = 1e12 Hz
+# for 10-40 Hz) scipy fails or the response is NaN or off by 1.
+_DESIGN_TOLERANCE = 1e-6
+
+
 def _design(fs: float, band: tuple[float | None, float | None], order: int) -> np.ndarray:
+    """Second-order sections of the Butterworth filter, checked against its closed form.
+
+    A high order on a band that is a small fraction of ``fs`` puts the poles within
+    float64's reach of the unit circle: scipy then fails in linear algebra or returns
+    sections that are not the filter asked for.
+    """
     low, high = band
     if low is None:
-        edges, btype = high, "lowpass"
+        edges, btype, probe = high, "lowpass", [0.0, high]
     elif high is None:
-        edges, btype = low, "highpass"
+        edges, btype, probe = low, "highpass", [low, fs / 2]
     else:
-        edges, btype = (low, high), "bandpass"
-    return _signal.butter(order, edges, btype=btype, fs=fs, output="sos")
+        edges, btype, probe = (low, high), "bandpass", [low, math.sqrt(low * high), high]
+    sos = None
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            sos = _signal.butter(order, edges, btype=btype, fs=fs, output="sos")
+            _, h = _signal.sosfreqz(sos, worN=probe, fs=fs)
+            exact = _gain(np.asarray(probe), fs, band, order)
+            accurate = bool(np.all(np.abs(np.abs(h) ** 2 - exact) <= _DESIGN_TOLERANCE))
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+            accurate = False
+    if not accurate:
+        shown = "-".join("..." if e is None else f"{e:g}" for e in band)
+        raise invalid("order", f"orders whose Butterworth filter float64 can compute for the "
+                      f"band {shown} Hz at fs = {fs:g} Hz (lower the order, widen the band or "
+                      "lower the sample rate; envelope() applies this gain exactly)", order)
+    return sos
 
 
 def bandpass(x: ArrayLike, fs: float, band: Any, *, order: int = 4,
@@ -55,6 +86,13 @@ def bandpass(x: ArrayLike, fs: float, band: Any, *, order: int = 4,
     Uses :func:`scipy.signal.sosfiltfilt` with its default odd extension at the ends.
     Its gain is :func:`zero_phase_gain`, the response that :func:`envelope` and
     :func:`envelope_spectrum` apply in the frequency domain.
+
+    An order whose sections float64 cannot compute for the band (scipy fails, or
+    their response departs from the closed form) is refused. High orders on a
+    band that is a small part of ``fs`` also lose accuracy in the recursion
+    itself: a 20 Hz sine through 10-40 Hz at 10 kHz comes out within 3e-12 at
+    order 16, 1.2e-6 at order 64 and 0.12 at order 100; the frequency-domain gain
+    of :func:`envelope` has no such limit.
 
     Examples
     --------

@@ -312,6 +312,12 @@ def _band_bins(m: int, fs: float, band: tuple[float | None, float | None], order
     def excess(f: float) -> float:
         return float(_gain(np.array([f]), fs, band, order)[0]) - _BAND_FLOOR
 
+    # the closed form squares tan(pi f / fs): it underflows below about 1e-154 of fs
+    centre = high / 2 if low is None else (nyquist + low) / 2 if high is None \
+        else math.sqrt(low * high)
+    if not excess(centre) > 0:
+        raise invalid("band", f"bands that float64 can resolve at fs = {fs:g} Hz", band)
+
     f_lo = 0.0 if low is None or excess(0.0) >= 0 else \
         _optimize.brentq(excess, 0.0, low, xtol=1e-9 * fs)
     f_hi = nyquist if high is None or excess(nyquist) >= 0 else \

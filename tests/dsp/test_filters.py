@@ -71,3 +71,23 @@ def test_short_signal_and_bad_order():
         bandpass(np.ones(20), FS, (1000.0, 2000.0))
     with pytest.raises(InvalidParameterError, match="'order'.*integers >= 1"):
         bandpass(np.ones(200), FS, (1000.0, 2000.0), order=0)
+
+
+@pytest.mark.parametrize(("fs", "band", "order"), [
+    (FS, (0.4 * FS, 0.49 * FS), 100),     # poles beyond float64 near Nyquist: NaN sections
+    (FS, (0.05 * FS, 0.2 * FS), 1000),    # scipy's OverflowError
+    (1e12, (10.0, 40.0), 4),              # scipy's LinAlgError
+])
+def test_a_filter_float64_cannot_compute_is_refused_by_name(fs, band, order):
+    with pytest.raises(InvalidParameterError, match="'order'.*float64 can compute") as info:
+        bandpass(np.ones(100_000), fs, band, order=order)
+    assert "\n" not in str(info.value)
+
+
+def test_high_orders_that_can_be_computed_are_taken():
+    # order 64 on a band 0.6 % of Nyquist wide: its design matches the closed form and the
+    # recursion keeps a centre-band sine to 1e-5 (the Notes of bandpass give the figures)
+    fs = 10_000.0
+    x = np.sin(2 * np.pi * 20.0 * np.arange(400_000) / fs)
+    y = bandpass(x, fs, (10.0, 40.0), order=64)
+    assert np.max(np.abs(y[180_000:220_000])) == pytest.approx(1.0, abs=1e-5)

@@ -279,3 +279,9 @@ def test_fmax_lowers_the_envelope_rate_and_keeps_the_low_orders(impacts):
         assert pb.amplitude == pytest.approx(pa.amplitude, rel=0.02)
     with pytest.raises(InvalidParameterError, match="'fmax'"):
         band_envelope(x, fs, (4000.0, 8000.0), fmax=0.0)
+
+
+def test_a_band_float64_cannot_resolve_at_the_sample_rate_is_refused_by_name():
+    # at fs = 1e300 the gain's closed form underflows: scipy's root finder failed inside
+    with pytest.raises(InvalidParameterError, match="'band'.*float64 can resolve at fs = 1e"):
+        band_envelope(np.ones(10_000), 1e300, (10.0, 40.0))
