@@ -69,6 +69,8 @@ class Prepared:
         self.masked = masked if exclude is None else (masked | exclude[None, :])
         self.peak = _max3(self.ratio)
         self.near = _max3(self.masked)
+        # never reference bins, whatever the family: the masked ones and those without power
+        self.blocked = self.masked | ~(self.ratio > 0)
 
     def wide(self, b: int, idx: NDArray[np.intp], half: int) -> NDArray[np.float64]:
         """Band ``b``'s ratio at bins ``idx``, each the maximum over ``2 half + 1`` bins."""
@@ -85,6 +87,7 @@ class Prepared:
         sub.specs, sub.df = [self.specs[b] for b in rows], self.df
         sub.ratio, sub.masked = self.ratio[rows], self.masked[rows]
         sub.peak, sub.near = self.peak[rows], self.near[rows]
+        sub.blocked = self.blocked[rows]
         return sub
 
     def band(self, b: int) -> Prepared:
@@ -252,21 +255,24 @@ class _References:
     """The unexplained bins of each band's spectrum: their count and upper tail.
 
     Every band of a stack is ranked at once: the bins outside the reference
-    are ``-inf`` (below any ratio), one partition gives every band's tail.
+    are ``-inf`` (below any ratio). Each band's bins are sorted once: the tail
+    is the end of the row, and a value's rank one binary search.
     """
 
-    __slots__ = ("r_t", "sizes", "stack", "theta")
+    __slots__ = ("r_t", "sizes", "sorted", "theta")
 
     def __init__(self, stack: NDArray[np.float64]) -> None:
         # stack: (bands, bins), the bins that are not in the reference -inf
-        self.stack = stack if stack.shape[1] else np.full((stack.shape[0], 1), -np.inf)
-        self.sizes = np.count_nonzero(self.stack > -np.inf, axis=1)
+        stack = stack if stack.shape[1] else np.full((stack.shape[0], 1), -np.inf)
+        self.sorted = np.sort(stack, axis=1)
+        width = stack.shape[1]
+        self.sizes = width - np.array([np.searchsorted(row, -np.inf, side="right")
+                                       for row in self.sorted], dtype=np.int64)
         # the top n - t values of each band (t = the 95th percentile's rank), largest first
         n_top = self.sizes - (_TAIL_FROM * self.sizes).astype(np.int64)
-        width = self.stack.shape[1]
         k = int(min(max(n_top.max(), 1), width))
-        top = -np.sort(-np.partition(self.stack, width - k, axis=1)[:, width - k:], axis=1)
-        self.r_t = top[np.arange(self.stack.shape[0]), np.clip(n_top - 1, 0, k - 1)]
+        top = self.sorted[:, ::-1][:, :k]
+        self.r_t = top[np.arange(stack.shape[0]), np.clip(n_top - 1, 0, k - 1)]
         with np.errstate(invalid="ignore"):  # a band without bins: -inf - -inf, not used
             excess = np.where(np.arange(k)[None, :] < n_top[:, None], top - self.r_t[:, None],
                               0.0)
@@ -275,7 +281,7 @@ class _References:
     def row(self, b: int) -> _References:
         """Return band ``b``'s reference alone."""
         one = _References.__new__(_References)
-        one.sizes, one.stack = self.sizes[b:b + 1], self.stack[b:b + 1]
+        one.sizes, one.sorted = self.sizes[b:b + 1], self.sorted[b:b + 1]
         one.r_t, one.theta = self.r_t[b:b + 1], self.theta[b:b + 1]
         return one
 
@@ -294,11 +300,13 @@ class _References:
             body = ~tail & ~np.isnan(values)
             # a value far below the tail would overflow exp(); the rank replaces it below
             p1 = (1 - _TAIL_FROM) * np.exp(-np.maximum(values - r_t, 0.0) / theta)
-        # the rank of a value below the tail: a value in the tail (inf here) passes no bin
+        # the rank of a value below the tail (the reference bins at least as high): a value
+        # in the tail (inf here) passes no bin
         below = np.where(body, values, np.inf)
-        rank = np.zeros(values.shape, dtype=np.int64)
-        for j in range(values.shape[1]):  # one (bands, bins) comparison at a time
-            rank[:, j] = np.count_nonzero(self.stack >= below[:, j, None], axis=1)
+        width = self.sorted.shape[1]
+        rank = width - np.array([np.searchsorted(row, v, side="left")
+                                 for row, v in zip(self.sorted, below, strict=True)],
+                                dtype=np.int64)
         p1 = np.where(body, (rank + 1) / (self.sizes[:, None] + 1), p1)
         p1 = np.clip(p1, _LINE_P, 1.0 - 1e-16)
         out = -np.expm1(window * np.log1p(-p1))
@@ -347,9 +355,9 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     n_b, n = r.shape
     df = prep.df
     f0 = lines.f0
-    masked, near = prep.masked, prep.near
+    blocked, near = prep.blocked, prep.near
     if exclude is not None:
-        masked = masked | exclude[None, :]
+        blocked = blocked | exclude[None, :]
         near = near | _max3(exclude)[None, :]
     k = np.arange(1, n_harmonics + 1)
     steps = max(int(2 * tolerance * n_harmonics * f0 / df * 2), 1)
@@ -358,8 +366,8 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     inside = idx < n - 2
     idx_c = np.minimum(idx, n - 1)
     values = np.where(inside[None] & ~near[:, idx_c], prep.peak[:, idx_c], np.nan)  # (B, K, S)
-    with np.errstate(invalid="ignore"):
-        score = np.nansum(np.log(np.maximum(values, 1.0)), axis=1)
+    # fmax: an untested (NaN) harmonic adds log(1) = 0
+    score = np.log(np.fmax(values, 1.0)).sum(axis=1)
     best = np.argmax(score, axis=1)
     hv_all = values[np.arange(n_b), :, best]  # (B, K)
     lo = int(low_hz / df)
@@ -367,23 +375,23 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     n_scales = max(1.0, len(scales) / 6.0)
     family: dict[tuple[int, int], NDArray[np.bool_]] = {}  # shared by bands of one scale
 
-    def unexplained(rows: NDArray[np.intp], orders: int) -> NDArray[np.float64]:
+    def unexplained(rows: NDArray[np.intp] | slice, orders: int) -> NDArray[np.float64]:
         # the reference bins of each band in ``rows``, the others -inf
-        keys, which = np.unique(best[rows], return_inverse=True)
-        for key in keys:
+        keys = best[rows].tolist()
+        for key in set(keys):
             if (key, orders) not in family:
                 family[key, orders] = family_mask(n, df, lines, float(scales[key]), orders,
                                                   tolerance)
-        explained = np.stack([family[key, orders] for key in keys])[which] | masked[rows]
-        ratio = r[rows, lo:]
-        return np.where(explained[:, lo:] | ~(ratio > 0), -np.inf, ratio)
+        explained = np.stack([family[key, orders][lo:] for key in keys])
+        explained |= blocked[rows, lo:]
+        return np.where(explained, -np.inf, r[rows, lo:])
 
     # A dense family (half orders, a slow modulation, a short recording) can
     # explain nearly every bin.  Its sideband orders are then given back to the
     # reference, the farthest first, until at least _MIN_REFERENCE bins are
     # left: a stricter test (for the sidebands too, then ranked among some of
     # their own) rather than none.
-    stack = unexplained(np.arange(n_b), max(sideband_orders, 0))
+    stack = unexplained(slice(None), max(sideband_orders, 0))
     for orders in range(max(sideband_orders, 0) - 1, -1, -1):
         few = np.flatnonzero(np.count_nonzero(stack > -np.inf, axis=1) < _MIN_REFERENCE)
         if few.size == 0:
