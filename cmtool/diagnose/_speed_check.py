@@ -17,7 +17,9 @@ drift cannot be seen, nor can it smear lines that are not there.
 
 from __future__ import annotations
 
+import functools
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -38,37 +40,76 @@ _MIN_GAIN = 0.2  # ... and this much better than unshifted
 _MEDIAN_HALF = 50  # the floor's half-width [bins]
 
 
-def _pattern(x: NDArray[np.float64], fs: float, grid: NDArray[np.float64],
-             window: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Lines of one segment on the log-frequency grid: dB over the running median, >= 0."""
-    spec = _fft.rfft(x * window)
-    freqs = np.arange(spec.size) * fs / x.size
-    idx = np.clip(np.searchsorted(freqs, grid), 1, spec.size - 1)
-    size = max(3, int(np.ceil(grid[-1] * _STEP * x.size / fs)))
+@dataclass(frozen=True, slots=True)
+class _GridBins:
+    """Where a segment's spectrum is read for the grid: the same for every segment."""
+
+    idx: NDArray[np.intp]  # the bin of each grid step
+    size: int  # the bins one grid step covers at the grid's end
+    top: int  # the bins the filters reach from the grid
+    mains: tuple[NDArray[np.bool_], ...]  # per mains frequency, the grid steps on a harmonic
+
+
+def _grid_bins(fs: float, n: int, grid: NDArray[np.float64]) -> _GridBins:
+    """Return the bins the grid reads in segments of ``n`` samples at ``fs``."""
+    freqs = np.arange(n // 2 + 1) * fs / n
+    idx = np.clip(np.searchsorted(freqs, grid), 1, freqs.size - 1)
+    size = max(3, int(np.ceil(grid[-1] * _STEP * n / fs)))
     # the grid usually ends far below Nyquist: only the bins the filters below reach from
     # it are needed (with a filter's length to spare), and there the values are those of
     # the whole spectrum
     top = int(idx.max()) + 2 * size + 2
-    power = np.abs(spec[:top + _MEDIAN_HALF + 1]) ** 2
+    half = np.maximum(0.005 * grid, 3.0 * fs / n)  # the line's window main lobe and more
+    mains = []
+    for f in MAINS_HZ:
+        k = np.rint(grid / f)
+        mains.append((k >= 1) & (np.abs(grid - k * f) <= half))
+    return _GridBins(idx, size, top, tuple(mains))
+
+
+def _runs(on: NDArray[np.bool_]) -> tuple[NDArray[np.int64], int]:
+    """Return each value's run (consecutive Trues, numbered 1, 2, ...; 0: False), the count."""
+    start = on.copy()
+    start[1:] &= ~on[:-1]
+    return np.cumsum(start) * on, int(np.count_nonzero(start))
+
+
+def _pattern(x: NDArray[np.float64], fs: float, grid: NDArray[np.float64],
+             window: NDArray[np.float64], bins: _GridBins | None = None) -> NDArray[np.float64]:
+    """Lines of one segment on the log-frequency grid: dB over the running median, >= 0.
+
+    ``bins``: :func:`_grid_bins` of the segment's length (computed here when not given).
+    """
+    at = _grid_bins(fs, x.size, grid) if bins is None else bins
+    spec = _fft.rfft(x * window)
+    power = np.abs(spec[:at.top + _MEDIAN_HALF + 1]) ** 2
     db = 10 * np.log10(np.maximum(power, 1e-300))
     # the floor in bins (a median over 2 x 50 bins), so that a line never is its own floor
-    over = (db - ndimage.median_filter(db, size=2 * _MEDIAN_HALF + 1, mode="nearest"))[:top]
+    over = (db - ndimage.median_filter(db, size=2 * _MEDIAN_HALF + 1, mode="nearest"))[:at.top]
     # the maximum of the bins each grid step covers, so that no line falls between steps
-    peak = ndimage.maximum_filter1d(over, size)
+    peak = ndimage.maximum_filter1d(over, at.size)
     # 8 dB over the median: noise (exponential power) reaches it in about 1 % of the bins
-    lines = np.maximum(peak[idx] - 8.0, 0.0)
-    half = np.maximum(0.005 * grid, 3.0 * fs / x.size)  # the line's window main lobe and more
-    for mains in MAINS_HZ:  # the grid's lines hold their frequency whatever the machine does
-        k = np.rint(grid / mains)
-        near = (k >= 1) & (np.abs(grid - k * mains) <= half)
+    lines = np.maximum(peak[at.idx] - 8.0, 0.0)
+    for near in at.mains:  # the grid's lines hold their frequency whatever the machine does
         # with its skirt: the run of line bins that touches the mains harmonic
-        runs = ndimage.label(lines > 0)[0]
-        lines[near | np.isin(runs, np.unique(runs[near & (runs > 0)]))] = 0.0
-    if ndimage.label(lines > 0)[1] < _MIN_LINES:  # too few lines to be a pattern
+        runs, count = _runs(lines > 0)
+        touched = np.zeros(count + 1, dtype=bool)
+        touched[runs[near]] = True
+        touched[0] = False  # not a run: the bins without a line
+        lines[near | touched[runs]] = 0.0
+    if _runs(lines > 0)[1] < _MIN_LINES:  # too few lines to be a pattern
         return np.zeros_like(lines)
     lines -= lines.mean()
     norm = float(np.sqrt(np.sum(lines ** 2)))
     return lines / norm if norm > 0 else lines
+
+
+@functools.lru_cache(maxsize=8)
+def _hanning(n: int) -> NDArray[np.float64]:
+    # the segments' window depends on their length alone: the next call reuses it
+    w = np.hanning(n)
+    w.setflags(write=False)
+    return w
 
 
 def speed_change(x: Any, fs: float, n: int, race_hz: tuple[float, ...],
@@ -103,8 +144,9 @@ def speed_change(x: Any, fs: float, n: int, race_hz: tuple[float, ...],
     if grid.size < 32:
         return None
     x = np.asarray(x, dtype=np.float64)
-    window = np.hanning(seg)
-    patterns = [_pattern(x[k * seg:(k + 1) * seg], fs, grid, window) for k in range(_SEGMENTS)]
+    window, bins = _hanning(seg), _grid_bins(fs, seg, grid)
+    patterns = [_pattern(x[k * seg:(k + 1) * seg], fs, grid, window, bins)
+                for k in range(_SEGMENTS)]
     first = patterns[0]
     if not first.any():
         return None
