@@ -283,6 +283,8 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
     if next(_visits) % 2:
         batches = batches[::-1]
     count = 0
+    # one buffer for every batch (each a view of its start), filled and zero-padded row by row
+    pool = np.empty(max(len(rows) * nd for rows, nd in batches), dtype=np.complex64)
     for block in _segments(x, n, seg):
         if transform is not None:
             block = transform(block)
@@ -292,10 +294,11 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
         count += 1
         for rows, nd in batches:
             # the bands of one envelope length go through the transforms together
-            buf = np.zeros((len(rows), nd), dtype=np.complex64)
+            buf = pool[:len(rows) * nd].reshape(len(rows), nd)
             for r, b in enumerate(rows):
                 i0, i1, _, (n_up, up, n_down, down) = layout[b]
                 buf[r, :i1 - i0 + 1] = spec[i0:i1 + 1]
+                buf[r, i1 - i0 + 1:] = 0.0
                 buf[r, :n_up] *= up
                 buf[r, n_down:i1 - i0 + 1] *= down
             c = _fft.ifft(buf, axis=-1, overwrite_x=True).view(np.float32)
