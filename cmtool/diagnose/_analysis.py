@@ -148,12 +148,12 @@ def analyse_channel(name: str, x: Any, n: int, fs: float, scale: ChannelScale,
             known, load_zone = domains.known[d], domains.load_zone[d]
         tested = [domain_specs[b] for b in rows]
         m_bins, df = tested[0].ratio.size, tested[0].df
-        mask = known_line_mask(np.stack([s.ratio for s in tested]), df, known,
-                               min_ratio=10.0 ** (cfg.shaft_line_db / 10.0))
+        ratio = np.stack([s.ratio for s in tested])
+        mask = known_line_mask(ratio, df, known, min_ratio=10.0 ** (cfg.shaft_line_db / 10.0))
         # the healthy bearing's own load-zone (varying-compliance) line is no defect evidence
         exclude = (line_mask(m_bins, df, [load_zone], load_zone * cfg.speed_tolerance)
                    if load_zone > 0 else None)
-        prep = Prepared(tested, mask, exclude)
+        prep = Prepared(tested, mask, exclude, ratio=ratio)
         for ln in lines:
             b, match = match_family(prep, ln, n_harmonics=cfg.n_harmonics,
                                     tolerance=cfg.tolerance,

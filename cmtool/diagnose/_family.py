@@ -57,14 +57,15 @@ class Prepared:
 
     All bands of a channel have the same resolution and length (up to the
     highest envelope frequency analysed), so every family is tested in every
-    band at once.
+    band at once. ``ratio``: the spectra's ratios already stacked, if at hand.
     """
 
     def __init__(self, specs: list[BandSpectrum], known: NDArray[np.bool_],
-                 exclude: NDArray[np.bool_] | None = None) -> None:
+                 exclude: NDArray[np.bool_] | None = None, *,
+                 ratio: NDArray[np.float64] | None = None) -> None:
         self.specs = specs
         self.df = specs[0].df
-        self.ratio = np.stack([s.ratio for s in specs])
+        self.ratio = np.stack([s.ratio for s in specs]) if ratio is None else ratio
         masked = known
         self.masked = masked if exclude is None else (masked | exclude[None, :])
         self.peak = _max3(self.ratio)
@@ -208,9 +209,12 @@ def known_line_mask(ratio: NDArray[np.float64], df: float,
         present = np.ones(n_b, dtype=bool)
         if anchored:
             present = found[0][1] | (found[1][1] if len(found) > 1 else False)
-        for j, hit in found:
-            for r, jj in zip(rows[hit & present], j[hit & present], strict=True):
-                mask[r, max(0, jj - half_width): jj + half_width + 1] = True
+        # every line found (its band and bin) masked at once, with its neighbours inside
+        band_of = np.concatenate([rows[hit & present] for _, hit in found])
+        bin_of = np.concatenate([at[hit & present] for at, hit in found])
+        cols = bin_of[:, None] + np.arange(-half_width, half_width + 1)[None, :]
+        inside = (cols >= 0) & (cols < n)
+        mask[np.broadcast_to(band_of[:, None], cols.shape)[inside], cols[inside]] = True
     return mask
 
 
