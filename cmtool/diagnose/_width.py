@@ -369,7 +369,9 @@ def _band_power(spec: NDArray[np.complex64], rate: float, f0: float,
     rate_b = m * df
     cut = int(math.ceil(pad * rate_b))
     out = out[:, cut:m - cut]
-    return (out.real.astype(np.float64) ** 2 + out.imag.astype(np.float64) ** 2), rate_b
+    power = np.square(out.real, dtype=np.float64)
+    power += np.square(out.imag, dtype=np.float64)
+    return power, rate_b
 
 
 def _parabolic(d: NDArray[np.float64], j: int) -> float:
