@@ -164,7 +164,7 @@ def channel_scale(x: Any, n: int, to_si: float) -> ChannelScale:
         s2 += float(np.dot(b, b))
         b2 = b * b  # a general power (b ** 4) costs twenty times as much
         s4 += float(np.dot(b2, b2))
-        sq += float(np.sqrt(np.abs(b)).sum())
+        sq += float(np.sqrt(np.abs(b, out=b2), out=b2).sum())  # b2 is not needed any more
     var = s2 / n
     std = math.sqrt(var)
     if std == 0:
