@@ -141,15 +141,17 @@ def _running_median(p: NDArray[np.float64], half: int) -> NDArray[np.float64]:
     med = _block_medians(p, step, len(starts))
     if len(starts) == 1:
         return np.broadcast_to(med, p.shape).copy()
-    # linear between the blocks' centres (a uniform grid), constant beyond the first and last:
-    # np.interp's arithmetic, for every row at once
-    centres = starts + block / 2
-    x = np.arange(n)
-    j = np.clip((x - centres[0]) // step, 0, len(starts) - 2).astype(np.int64)
+    # linear between the blocks' centres, constant beyond the first and last: np.interp's
+    # arithmetic, for every row at once. The centres are bins step, 2 step, ... (a block is
+    # two steps): the bins from centre k on are (blocks, step), each its centre's value plus
+    # the slope times its offset, with no gather
+    k = len(starts)
     slope = np.diff(med, axis=-1) / step
-    out = slope[..., j] * (x - centres[j]) + med[..., j]
-    out[..., x <= centres[0]] = med[..., :1]
-    out[..., x >= centres[-1]] = med[..., -1:]
+    out = np.empty_like(p)
+    inner = slope[..., None] * np.arange(step, dtype=np.float64) + med[..., :-1, None]
+    out[..., step:k * step] = inner.reshape(*p.shape[:-1], (k - 1) * step)
+    out[..., :step + 1] = med[..., :1]
+    out[..., k * step:] = med[..., -1:]
     return out
 
 
@@ -220,7 +222,7 @@ def band_spectra(x: NDArray[np.float64] | object, fs: float, bands: Sequence[tup
 
     def own_spectra(env: NDArray[np.float32]) -> NDArray[np.float64]:
         env *= _hann(env.shape[-1])
-        return (np.abs(_fft.rfft(env, axis=-1)[:, :m]).astype(np.float64) ** 2)[None]
+        return np.square(np.abs(_fft.rfft(env, axis=-1)[:, :m]), dtype=np.float64)[None]
 
     return _spectra(x, fs, bands, f_max, floor_hz, n, seg, transform, own_spectra, 1)[0]
 
@@ -319,7 +321,8 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
     half = max(int(floor_hz / df_x), 10)
     out = []
     for power in sums / count:
-        floor = _running_median(power, half) / math.log(2.0)  # median -> mean of Exp(1)
+        floor = _running_median(power, half)
+        floor /= math.log(2.0)  # median -> mean of Exp(1)
         ratio = np.divide(power, floor, out=np.zeros_like(power), where=floor > 0)
         ratio[:, :2] = 0.0  # DC and the first bin carry the envelope's mean
         out.append([BandSpectrum(band=(lo, hi), df=df_x, ratio=ratio[b], floor=floor[b],
