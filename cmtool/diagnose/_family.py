@@ -396,12 +396,13 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     # left: a stricter test (for the sidebands too, then ranked among some of
     # their own) rather than none.
     stack = unexplained(slice(None), max(sideband_orders, 0))
+    refs = _References(stack)
     for orders in range(max(sideband_orders, 0) - 1, -1, -1):
-        few = np.flatnonzero(np.count_nonzero(stack > -np.inf, axis=1) < _MIN_REFERENCE)
+        few = np.flatnonzero(refs.sizes < _MIN_REFERENCE)
         if few.size == 0:
             break
         stack[few] = unexplained(few, orders)
-    refs = _References(stack)
+        refs = _References(stack)
     hp_all = refs.p_values(hv_all, 3.0)  # a maximum over 3 bins
     levels = -np.log10(np.clip(_fisher(hp_all) * n_scales, _FLOOR_P, 1.0))
     # the harmonics decide the band (the first of equals); the sidebands are read there only
