@@ -163,8 +163,9 @@ def _block_medians(p: NDArray[np.float64], s: int, n_blocks: int) -> NDArray[np.
     found by a binary search over how many of its ``s`` smallest come from
     the first half. Exactly the median (the mean of the two middle values).
     """
-    halves = np.sort(p[..., :(n_blocks + 1) * s].reshape(*p.shape[:-1], n_blocks + 1, s),
-                     axis=-1)
+    # one copy of the half-blocks, sorted in place
+    halves = np.array(p[..., :(n_blocks + 1) * s]).reshape(*p.shape[:-1], n_blocks + 1, s)
+    halves.sort(axis=-1)
     a, b = halves[..., :-1, :], halves[..., 1:, :]
 
     def at(x: NDArray[np.float64], j: NDArray[np.int64]) -> NDArray[np.float64]:
