@@ -307,12 +307,12 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
             c = _fft.ifft(buf, axis=-1, overwrite_x=True).view(np.float32)
             c *= c  # squared real and imaginary parts side by side: one pass, no temporaries
             env = c[:, 0::2] + c[:, 1::2]
+            means = env.mean(axis=1)
             for r, b in enumerate(rows):
-                mean = float(env[r].mean())
-                moments[b] += (mean, float(np.dot(env[r], env[r])) / nd)
+                moments[b] += (float(means[r]), float(np.dot(env[r], env[r])) / nd)
                 if pieces > 1:
                     piece_kurt[b] += _mean_kurtosis(env[r], pieces)
-                env[r] -= mean
+            env -= means[:, None]
             sums[:, rows] += powers(env)
     m1, m2 = (moments / count).T
     with np.errstate(divide="ignore", invalid="ignore"):
