@@ -74,11 +74,13 @@ def add_history_arguments(p: argparse.ArgumentParser) -> None:
                         "not faulty (default 10)")
     p.add_argument("--machine-class", choices=("I", "II", "III", "IV"), default=None,
                    help="ISO 10816-1 machine class: adds the velocity zones (C: warning, "
-                        "D: alarm)")
+                        "D: alarm); replaces the zones of --levels (machine_class and "
+                        "zone_boundaries_mm_s)")
     p.add_argument("--levels", metavar="TOML", default=None,
                    help="trend configuration file (baseline_count, rise_db, "
                         "severity_states, min_confidence, machine_class, "
-                        "zone_boundaries_mm_s; see docs/monitoring.md)")
+                        "zone_boundaries_mm_s; see docs/monitoring.md); --baseline and "
+                        "--machine-class override it")
     p.add_argument("--no-index", action="store_true",
                    help="read every recording, ignoring and not updating the index beside "
                         "the data")
@@ -161,7 +163,12 @@ def check_outputs_not_inputs(args: argparse.Namespace, recordings: list[str],
 
 
 def trend_config(args: argparse.Namespace) -> Any:
-    """Return the TrendConfig of ``--levels``, ``--baseline`` and ``--machine-class``."""
+    """Return the TrendConfig of ``--levels``, ``--baseline`` and ``--machine-class``.
+
+    The options override the file: ``--machine-class`` replaces its zones whole, the
+    class it names and the explicit ``zone_boundaries_mm_s``, which would otherwise be
+    used instead of the class (``TrendConfig.zone_boundaries``).
+    """
     from ..monitor import TrendConfig
 
     config = TrendConfig.from_toml(args.levels) if args.levels is not None \
@@ -171,6 +178,7 @@ def trend_config(args: argparse.Namespace) -> Any:
         changes["baseline_count"] = args.baseline
     if args.machine_class is not None:
         changes["machine_class"] = args.machine_class
+        changes["zone_boundaries_mm_s"] = None
     return config.replace(**changes) if changes else config
 
 

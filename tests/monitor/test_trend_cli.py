@@ -90,6 +90,28 @@ def test_unknown_key_in_the_levels_file(history, capsys, tmp_path):
     assert_one_line_error(code, err, "Unknown key 'baseline_cout'")
 
 
+def test_the_options_override_the_levels_file(history, capsys, tmp_path):
+    # zones of 1-3 um/s put every recording in zone D; --machine-class replaces them whole,
+    # and --baseline the file's baseline_count
+    levels = tmp_path / "levels.toml"
+    levels.write_text("baseline_count = 2\nzone_boundaries_mm_s = [0.001, 0.002, 0.003]\n")
+    fan = str(history / "fan-1")
+
+    def records(*argv):
+        code, out, _ = run(capsys, "trend", fan, "--json", "--jobs", "1", *argv)
+        assert code == 0
+        return [json.loads(line) for line in out.splitlines()]
+
+    from_file = records("--levels", str(levels))
+    assert {r["iso_zone"] for r in from_file} == {"D"}
+    assert sum(r["in_baseline"] for r in from_file) == 2
+    by_class = records("--machine-class", "IV", "--baseline", "4")
+    both = records("--levels", str(levels), "--machine-class", "IV", "--baseline", "4")
+    assert "D" not in {r["iso_zone"] for r in by_class}
+    assert both == by_class
+    assert sum(r["in_baseline"] for r in both) == 4
+
+
 def test_an_empty_folder_is_bad_input(tmp_path, capsys):
     code, _, err = run(capsys, "trend", str(tmp_path))
     assert_one_line_error(code, err, "No recordings")
