@@ -22,6 +22,7 @@ __all__ = [
     "diagnosis_options",
     "exit_code",
     "find_inputs",
+    "history_exit_code",
     "progress_bar",
     "speed_overrides",
     "trend_config",
@@ -260,10 +261,24 @@ def nothing_read(args: argparse.Namespace, collected: Any, outputs: list[Any]) -
         print(one_line(f"cmtool {args.command}: error: no recording could be read "
                        f"({len(collected.errors)} failed); {named} not written."),
               file=sys.stderr)
-        return 2
+        return history_exit_code("ok", None, collected)
     print(one_line(f"cmtool {args.command}: warning: no recording could be read in this run "
                    f"({len(collected.skipped)} skipped); {named} not written."), file=sys.stderr)
-    return exit_code("ok", args.fail_on, collected.bad_input)
+    return history_exit_code("ok", args.fail_on, collected)
+
+
+def history_exit_code(state: Any, fail_on: str | None, collected: Any) -> int:
+    """Return the exit code of trend and report: that of ``diagnose`` for the same failures.
+
+    2 when a recording failed on bad input; else 1 when one failed on an internal
+    error (a bug, reported with its exception type: nothing to fix in the input, but the
+    trend lacks it); else :func:`exit_code` of ``state``. Whatever outputs were asked for.
+    """
+    if collected.bad_input:
+        return 2
+    if collected.errors:
+        return 1
+    return exit_code(state, fail_on, False)
 
 
 def exit_code(state: Any, fail_on: str | None, bad_input: bool) -> int:

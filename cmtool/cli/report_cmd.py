@@ -10,8 +10,8 @@ from ._monitor_args import (
     check_outputs_not_inputs,
     check_scheduler,
     collect_and_assess,
-    exit_code,
     find_inputs,
+    history_exit_code,
     int_at_least,
     nothing_read,
 )
@@ -62,4 +62,4 @@ def run(args: argparse.Namespace) -> int:
         print(f"{out}: {len(result.assets)} asset(s), "
               f"{sum(len(a.points) for a in result.assets)} recording(s), overall state "
               f"{result.state}")
-    return exit_code(result.state, args.fail_on, collected.bad_input)
+    return history_exit_code(result.state, args.fail_on, collected)

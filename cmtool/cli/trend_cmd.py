@@ -15,8 +15,8 @@ from ._monitor_args import (
     check_outputs_not_inputs,
     check_scheduler,
     collect_and_assess,
-    exit_code,
     find_inputs,
+    history_exit_code,
     nothing_read,
 )
 
@@ -35,7 +35,9 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
             "diagnose each and trend its indicators against the asset's baseline; give every "
             "recording a state ok, warning or alarm (see docs/monitoring.md). An index "
             "beside the data makes a second run read only new recordings. Exit code 0 below "
-            "the --fail-on level, 1 at or above it, 2 on bad input."))
+            "the --fail-on level, 1 at or above it or when a recording failed on an "
+            "internal error (a bug, named by its exception type), 2 when one failed on bad "
+            "input (which wins), as for 'cmtool diagnose', whatever outputs are asked for."))
     add_history_arguments(p)
     p.add_argument("--json", action="store_true",
                    help="print one JSON object per recording, in time order within each asset")
@@ -154,4 +156,4 @@ def run(args: argparse.Namespace) -> int:
         write_bytes_atomic(args.csv, csv_text(result).encode())
     if plots:
         _write_plots(result, plots)
-    return exit_code(result.state, args.fail_on, collected.bad_input)
+    return history_exit_code(result.state, args.fail_on, collected)

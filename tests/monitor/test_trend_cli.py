@@ -124,6 +124,31 @@ def test_a_broken_file_is_reported_and_exits_2(history, capsys):
     assert "fan-1 / DE: ok" in out and "broken.h5" in err
 
 
+@pytest.mark.parametrize("command", ["trend", "trend --csv", "report", "diagnose"])
+@pytest.mark.parametrize("good", [True, False], ids=["with-a-good-file", "alone"])
+def test_an_internal_error_exits_1_whatever_the_outputs(history, capsys, monkeypatch,
+                                                        tmp_path, command, good):
+    from cmtool.monitor import _jobs
+
+    first, second = sorted((history / "fan-1").glob("*.h5"))[:2]
+    diagnose = _jobs._diagnose
+
+    def failing(job):
+        if Path(job.path).name == second.name:
+            raise ZeroDivisionError("a bug")
+        return diagnose(job)
+
+    monkeypatch.setattr(_jobs, "_diagnose", failing)  # --jobs 1 runs the jobs here
+    files = [str(first), str(second)] if good else [str(second)]
+    outputs = {"trend": [], "trend --csv": ["--csv", str(tmp_path / "t.csv")],
+               "report": ["-o", str(tmp_path / "r.html"), "--plots-per-asset", "0"],
+               "diagnose": []}[command]
+    extra = [] if command == "diagnose" else ["--no-index"]
+    code, _, err = run(capsys, command.split()[0], *files, *outputs, *extra, "--jobs", "1")
+    assert code == 1, err
+    assert f"{second}: ZeroDivisionError: a bug" in err
+
+
 def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
     busy = new_recording(history / "fan-1")
     with held_open_for_writing(busy):
