@@ -14,10 +14,12 @@ cannot be written to is simply left without an index.
 
 from __future__ import annotations
 
+import errno
 import hashlib
 import json
 import logging
 import os
+import stat
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -72,9 +74,40 @@ class TrendIndex:
         self._dirty = False
         self._load()
 
+    def _read(self) -> str | None:
+        """Return the index's text, or None when it is not a regular file (said so).
+
+        A FIFO is never read: its open would wait for a writer, and its read for
+        data. It is opened without blocking (``O_NONBLOCK``) and examined through
+        the open descriptor, so one put there between a check and the open is
+        refused too; a folder fails as reading it always did.
+        """
+        flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
+        fd = os.open(self.path, flags)
+        try:
+            mode = os.fstat(fd).st_mode
+            if stat.S_ISDIR(mode):
+                raise IsADirectoryError(errno.EISDIR, os.strerror(errno.EISDIR),
+                                        str(self.path))
+            if not stat.S_ISREG(mode):
+                logger.warning("ignoring the trend index %s: not a regular file (a FIFO, "
+                               "socket or device)", self.path)
+                return None
+            os.set_blocking(fd, True)
+            with os.fdopen(fd, "rb") as fh:
+                fd = -1  # closed by fh
+                data = fh.read()
+        finally:
+            if fd >= 0:
+                os.close(fd)
+        return data.decode("utf-8")
+
     def _load(self) -> None:
         try:
-            raw = loads_json(self.path.read_text(encoding="utf-8"))
+            text = self._read()
+            if text is None:
+                return
+            raw = loads_json(text)
         except FileNotFoundError:
             return
         except (OSError, ValueError) as exc:

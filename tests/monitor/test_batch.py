@@ -6,6 +6,8 @@ import json
 import logging
 import os
 import shutil
+import signal
+import stat
 
 import numpy as np
 import pytest
@@ -145,6 +147,35 @@ def test_a_folder_that_cannot_hold_the_index_still_trends(history, caplog):
         again = collect_points([history / "fan-1"], jobs=1)
     assert out.analysed == again.analysed == 8
     assert "cannot write the trend index" in caplog.text
+
+
+@pytest.fixture
+def no_hang():
+    """Fail, instead of blocking the suite, if the run waits on a FIFO."""
+    def fail(signum, frame):
+        raise AssertionError("the run blocked on the FIFO")
+
+    old = signal.signal(signal.SIGALRM, fail)
+    signal.alarm(120)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, old)
+
+
+def test_an_index_that_is_a_fifo_is_ignored_without_blocking(history, tmp_path, caplog,
+                                                             no_hang):
+    folder = tmp_path / "two"
+    folder.mkdir()
+    for f in sorted((history / "fan-1").glob("*.h5"))[:2]:
+        shutil.copy(f, folder / f.name)
+    fifo = folder / INDEX_NAME
+    os.mkfifo(fifo)  # neither read (its open would wait for a writer) nor written
+    with caplog.at_level(logging.WARNING, logger="cmtool"):
+        out = collect_points([folder], jobs=1)
+    assert out.analysed == 2 and not out.errors
+    assert f"ignoring the trend index {fifo}: not a regular file" in caplog.text
+    assert "cannot write the trend index" in caplog.text
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)  # left as it is, like a folder there
 
 
 def test_bad_files_are_reported_and_the_others_go_on(history):
