@@ -111,6 +111,27 @@ def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     assert code == 0 and len(out.splitlines()) == 1 and "pump\\n2" in out
 
 
+@pytest.mark.parametrize("kind", ["csv", "mat", "cwru"])
+def test_convert_writes_a_file_name_that_is_not_utf8_escaped(capsys, tmp_path, kind,
+                                                              real_file):
+    # the name's byte 0xff is a lone surrogate in Python, which no UTF-8 text can hold: the
+    # recording names its source escaped, as stderr shows it, instead of a traceback
+    name = os.fsdecode(b"r\xff." + (b"csv" if kind == "csv" else b"mat"))
+    src = tmp_path / name
+    if kind == "csv":
+        src.write_text("a\n" + "\n".join(str(v) for v in np.sin(np.arange(200.0))) + "\n")
+    elif kind == "mat":
+        scipy.io.savemat(src, {"x": np.sin(np.arange(200.0)), "fs": 1000.0})
+    else:
+        shutil.copy(real_file("cwru_12k_de_105.mat"), src)
+    fs = {"csv": ["--fs", "1000"], "mat": [], "cwru": ["--fs", "12000"]}[kind]
+    code, _, err = run(capsys, "convert", str(src), *fs, "-o", str(tmp_path / "o.h5"))
+    assert code == 0, err
+    rec = read_recording(tmp_path / "o.h5")
+    assert rec.metadata["original_file"] == "r\\udcff." + name.rsplit(".", 1)[1]
+    assert "r\\udcff." in rec.processing[0]
+
+
 @pytest.mark.parametrize(("sep", "option"), [(";", ";"), ("\t", "\\t"), ("|", "|")])
 def test_convert_reads_a_csv_with_the_delimiter_given(capsys, tmp_path, sep, option):
     src = tmp_path / "x.csv"

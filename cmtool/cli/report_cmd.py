@@ -57,7 +57,9 @@ def run(args: argparse.Namespace) -> int:
         return withheld
     text = build_report(result, plots_per_asset=args.plots_per_asset, title=args.title,
                         **options)
-    write_bytes_atomic(out, text.encode("utf-8"))
+    # a file name or --title that is not UTF-8 (bytes kept as lone surrogates) is written
+    # escaped, as stdout and stderr show it: the page stays UTF-8 and complete
+    write_bytes_atomic(out, text.encode("utf-8", "backslashreplace"))
     if not args.quiet:
         print(f"{out}: {len(result.assets)} asset(s), "
               f"{sum(len(a.points) for a in result.assets)} recording(s), overall state "

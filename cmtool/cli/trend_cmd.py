@@ -153,7 +153,9 @@ def run(args: argparse.Namespace) -> int:
     if withheld is not None:  # an existing CSV stays as it is
         return withheld
     if args.csv is not None:
-        write_bytes_atomic(args.csv, csv_text(result).encode())
+        # a file name that is not UTF-8 (its bytes kept as lone surrogates) is written
+        # escaped, as stdout and stderr show it: the table stays UTF-8 and complete
+        write_bytes_atomic(args.csv, csv_text(result).encode("utf-8", "backslashreplace"))
     if plots:
         _write_plots(result, plots)
     return history_exit_code(result.state, args.fail_on, collected)

@@ -14,7 +14,7 @@ from .._validation import check_fs, invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import RecordingError
 from ..recording import Channel, Recording, si_overflow, si_overflow_message
-from ._files import input_file
+from ._files import input_file, name_text
 
 __all__ = ["read_csv"]
 
@@ -102,8 +102,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         return Recording(
             data=data.T, fs=fs, channels=channels,
             bearing=bearing, condition=condition,
-            metadata={"original_file": path.name},
-            processing=(f"imported from CSV {path.name}",),
+            metadata={"original_file": name_text(path)},
+            processing=(f"imported from CSV {name_text(path)}",),
         )
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None

@@ -9,7 +9,24 @@ from pathlib import Path
 from .._validation import memory_shortfall
 from ..exceptions import RecordingError, RecordingLockedError
 
-__all__ = ["check_memory", "input_file", "locked_error"]
+__all__ = ["check_memory", "input_file", "locked_error", "name_text"]
+
+
+def name_text(path: Path) -> str:
+    r"""Return the name of ``path`` as valid text, for what a reader stores about its file.
+
+    A name whose bytes are not UTF-8 reaches Python with lone surrogates
+    (``surrogateescape``: byte 0xff is ``'\udcff'``), which no UTF-8 file can hold;
+    the importers write the name into the recording (``processing``, the
+    ``original_file`` metadata), so such a character is written escaped,
+    ``\udcff``, as stderr and the JSON outputs show it. Other names are unchanged.
+
+    Examples
+    --------
+    >>> print(name_text(Path("d/r\udcff.csv")), name_text(Path("d/ab.csv")))
+    r\udcff.csv ab.csv
+    """
+    return path.name.encode("utf-8", "backslashreplace").decode("utf-8")
 
 
 def input_file(path: str | os.PathLike[str]) -> Path:

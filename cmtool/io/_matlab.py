@@ -26,7 +26,7 @@ from .._validation import check_fs, memory_shortfall
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
-from ._files import check_memory, input_file, locked_error
+from ._files import check_memory, input_file, locked_error, name_text
 from ._hdf5_links import link_problem, virtual_problem
 
 __all__ = [
@@ -701,8 +701,9 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
             data=data, fs=rate,
             channels=tuple(Channel(name=c, unit=unit) for c in channels),
             bearing=geometry, condition=condition,
-            metadata={"original_file": path.name, "variable": names_text},
-            processing=(f"imported from MATLAB file {path.name} (variable {names_text})",),
+            metadata={"original_file": name_text(path), "variable": names_text},
+            processing=(f"imported from MATLAB file {name_text(path)} (variable "
+                        f"{names_text})",),
         )
     except CmtoolError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
@@ -806,8 +807,8 @@ def read_cwru_mat(path: str | Path, *, fs: float,
                            for c in wanted),
             bearing=geometry, condition=condition,
             metadata={"source": "CWRU Bearing Data Center", "record": record,
-                      "original_file": path.name},
-            processing=(f"imported from CWRU record {record} ({path.name})",),
+                      "original_file": name_text(path)},
+            processing=(f"imported from CWRU record {record} ({name_text(path)})",),
         )
     except CmtoolError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
@@ -876,8 +877,8 @@ def read_mfpt_mat(path: str | Path, *,
             condition=OperatingCondition(inner_race_hz=rate, outer_race_hz=0.0,
                                          radial_load=load_n),
             metadata={"source": "MFPT Society bearing fault data set",
-                      "original_file": path.name},
-            processing=(f"imported from MFPT file {path.name}",),
+                      "original_file": name_text(path)},
+            processing=(f"imported from MFPT file {name_text(path)}",),
         )
     except CmtoolError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None

@@ -149,6 +149,27 @@ def test_an_internal_error_exits_1_whatever_the_outputs(history, capsys, monkeyp
     assert f"{second}: ZeroDivisionError: a bug" in err
 
 
+def test_a_name_that_is_not_utf8_is_written_escaped_in_the_csv_and_the_report(
+        history, capsys, tmp_path):
+    # byte 0xff of a file name or of --title is a lone surrogate in Python: written escaped,
+    # as stdout and stderr show it, so the CSV and the report stay UTF-8 and complete
+    folder = tmp_path / "odd"
+    folder.mkdir()
+    odd = folder / os.fsdecode(b"r\xff.h5")
+    shutil.copy(sorted((history / "fan-1").glob("*.h5"))[0], odd)
+    table, page = tmp_path / "t.csv", tmp_path / "r.html"
+    code, _, err = run(capsys, "trend", str(folder), "--csv", str(table), "--jobs", "1")
+    assert code == 0, err
+    shown = f"{folder}/r\\udcff.h5"
+    rows = list(csv.DictReader(table.read_text(encoding="utf-8").splitlines()))
+    assert [r["file"] for r in rows] == [shown]
+    code, _, err = run(capsys, "report", str(folder), "-o", str(page), "--plots-per-asset",
+                       "0", "--title", os.fsdecode(b"pumps \xff"), "--jobs", "1")
+    assert code == 0, err
+    html = page.read_text(encoding="utf-8")
+    assert "<title>pumps \\udcff</title>" in html and "r\\udcff.h5" in html
+
+
 def test_a_file_being_written_is_a_warning_not_bad_input(history, capsys):
     busy = new_recording(history / "fan-1")
     with held_open_for_writing(busy):
