@@ -34,6 +34,8 @@ __all__ = [
     "check_rng",
     "check_snr_db",
     "check_time_range",
+    "fs_too_high",
+    "MAX_FS",
     "MEMORY_FRACTION",
     "invalid",
     "iso_time",
@@ -191,6 +193,31 @@ def check_callback(name: str, value: Any, call: str) -> None:
 def check_fs(fs: Any) -> float:
     """Return the sample rate ``fs`` in Hz as a positive float, else raise."""
     return check_positive("fs", fs)
+
+
+#: Highest sample rate [Hz] that a recording may have. Machine vibration is sampled at kHz
+#: to a few MHz (acoustic emission), so 1 GHz is far above any of it: a larger value is a
+#: unit error. It also keeps every sample count taken from a time finite: over the longest
+#: recording (``recording.MAX_DURATION``, 1e10 s), seconds * fs stays below 1e19, so each
+#: ``int(seconds * fs)`` is an integer, where 1e308 Hz times one minute is inf (an
+#: OverflowError). The command line and the monitor apply it (:func:`fs_too_high`).
+MAX_FS = 1e9
+
+
+def fs_too_high(fs: float) -> str | None:
+    """Return why a sample rate ``fs`` [Hz] above :data:`MAX_FS` is refused, or None.
+
+    Examples
+    --------
+    >>> print(fs_too_high(1e308))
+    The sample rate fs = 1e+308 Hz is too high: cmtool takes at most 1e+09 Hz; give fs in Hz.
+    >>> print(fs_too_high(48000.0))
+    None
+    """
+    if fs <= MAX_FS:
+        return None
+    return (f"The sample rate fs = {fs:g} Hz is too high: cmtool takes at most "
+            f"{MAX_FS:g} Hz; give fs in Hz.")
 
 
 def check_int(name: str, value: Any, *, minimum: int | None = None,

@@ -193,6 +193,29 @@ def test_convert_bad_inputs(capsys, tmp_path):
     assert not (tmp_path / "o.h5").exists()
 
 
+def test_convert_refuses_an_absurd_sample_rate(capsys, tmp_path):
+    src = tmp_path / "x.csv"
+    src.write_text("a\n" + "\n".join(str(v) for v in np.sin(np.arange(200.0))) + "\n")
+    code, _, err = run(capsys, "convert", str(src), "--fs", "1e308", "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "fs = 1e+308 Hz is too high: cmtool takes at most 1e+09 Hz")
+    mat = tmp_path / "x.mat"  # a rate the file stores
+    scipy.io.savemat(mat, {"x": np.sin(np.arange(200.0)), "fs": 1e300})
+    code, _, err = run(capsys, "convert", str(mat), "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "fs = 1e+300 Hz is too high")
+    assert not (tmp_path / "o.h5").exists()
+    code, _, err = run(capsys, "convert", str(src), "--fs", "1e9", "-o", str(tmp_path / "o.h5"))
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("command", ["diagnose", "trend"])
+def test_a_file_with_an_absurd_sample_rate_is_bad_input(capsys, tmp_path, command):
+    rng = np.random.default_rng(1)
+    path = write_valid_h5(tmp_path / "r.h5", fs=1e308, data=rng.standard_normal((2, 2000)))
+    extra = ["--no-index"] if command == "trend" else []
+    code, _, err = run(capsys, command, str(path), "--bearing", "nu1004", "--jobs", "1", *extra)
+    assert_one_line_error(code, err, "r.h5: The sample rate fs = 1e+308 Hz is too high")
+
+
 def test_python_dash_m():
     proc = subprocess.run([sys.executable, "-m", "cmtool", "--version"], capture_output=True,
                           text=True, check=False)

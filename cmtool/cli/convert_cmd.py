@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from .._atomic import check_not_inputs
+from .._validation import fs_too_high
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
@@ -84,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
                                     "sample rate.")
     if fmt in ("cwru", "csv") and args.fs is None:
         raise InvalidParameterError(f"--fs is required for {fmt.upper()} files.")
+    if args.fs is not None and fs_too_high(args.fs):  # before the file is read
+        raise InvalidParameterError(fs_too_high(args.fs))
     if fmt == "cwru":
         rec = read_cwru_mat(args.input, fs=args.fs, bearing=args.bearing or "skf-6205",
                             rpm=args.inner_rpm, radial_load=args.load_n or 0.0,
@@ -105,6 +108,8 @@ def run(args: argparse.Namespace) -> int:
         import dataclasses
 
         rec = dataclasses.replace(rec, condition=condition_from_args(args, rec.condition))
+    if fs_too_high(rec.fs):  # a rate the file stores (MFPT, a .mat variable)
+        raise InvalidParameterError(f"{args.input}: {fs_too_high(rec.fs)}")
     rec = apply_identity(args, rec)
     write_recording(rec, out, overwrite=args.overwrite)
     if not args.quiet:  # -q: warnings and errors only

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._validation import fs_too_high
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError, RecordingLockedError
 from ..speed import SpeedProfile
@@ -117,9 +118,21 @@ def _trend_channel(channels: tuple[Any, ...], wanted: str | None) -> int:
                          "acceleration.")
 
 
-def _indicator_samples(fs: float) -> int:
-    # the first _INDICATOR_SECONDS, and at least the two samples an indicator needs
-    return max(int(_INDICATOR_SECONDS * fs), 2)
+def _indicator_samples(fs: float, n_samples: int) -> int:
+    """Return how many samples the indicators take: the first minute, at least two.
+
+    Counted in floats and bounded by the recording's length before ``int``: a sample
+    rate near the float limit makes a minute of it inf, which ``int`` refuses.
+    """
+    return max(int(min(_INDICATOR_SECONDS * fs, float(n_samples))), 2)
+
+
+def _check_fs(fs: float) -> None:
+    # a file of another writer may store any rate; the diagnosis and the indicators
+    # count samples from it (cmtool._validation.MAX_FS)
+    why = fs_too_high(fs)
+    if why is not None:
+        raise RecordingError(why)
 
 
 def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
@@ -132,6 +145,7 @@ def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
     cfg = DiagnosisConfig() if job.config is None else DiagnosisConfig.from_dict(job.config)
     if detect_format(job.path) == "cmtool-h5":
         with open_recording(job.path) as handle:
+            _check_fs(handle.fs)
             ident = identity_of(handle, job.path)
             row = _trend_channel(handle.channels, job.channel)
             condition = _condition(job, handle.condition)
@@ -141,19 +155,20 @@ def _diagnose(job: FileJob) -> tuple[Any, Any, dict[str, float], str]:
             result = diagnose(source, bearing=job.bearing, condition=condition,
                               channel=job.channel, config=cfg, speed=_speed(job, handle))
             if source is not handle:
-                x = source.channel_si(row)[:_indicator_samples(source.fs)]
+                x = source.channel_si(row)[:_indicator_samples(source.fs, source.n_samples)]
             else:
-                stop = min(handle.n_samples, _indicator_samples(handle.fs))
+                stop = min(handle.n_samples, _indicator_samples(handle.fs, handle.n_samples))
                 x = np.asarray(handle.channel_view(row)[:stop], dtype=np.float64) \
                     * handle.channels[row].to_si
             fs, name = handle.fs, handle.channels[row].name
     else:
         rec = read_recording(job.path)
+        _check_fs(rec.fs)
         ident = identity_of(rec, job.path)
         row = _trend_channel(rec.channels, job.channel)
         result = diagnose(rec, bearing=job.bearing, condition=_condition(job, rec.condition),
                           channel=job.channel, config=cfg, speed=_speed(job, rec))
-        x = rec.channel_si(row)[:_indicator_samples(rec.fs)]
+        x = rec.channel_si(row)[:_indicator_samples(rec.fs, rec.n_samples)]
         fs, name = rec.fs, rec.channels[row].name
     return result, ident, trend_indicators(x, fs), name
 

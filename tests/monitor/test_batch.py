@@ -382,3 +382,12 @@ def test_bad_jobs_are_refused_even_when_the_index_has_every_file(history):
         with pytest.raises(InvalidParameterError, match="'jobs'"):
             trend([history], jobs=jobs)
     assert collect_points([history], jobs=1).reused == 16
+
+
+@pytest.mark.parametrize(("fs", "n", "expected"), [
+    (1e308, 5000, 5000),  # a minute of it is inf: bounded by the recording, no OverflowError
+    (1e3, 10 ** 6, 60000), (1e3, 100, 100), (1e-3, 100, 2)])
+def test_the_indicators_take_the_first_minute_whatever_the_rate(fs, n, expected):
+    from cmtool.monitor._jobs import _indicator_samples
+
+    assert _indicator_samples(fs, n) == expected
