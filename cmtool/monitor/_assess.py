@@ -86,11 +86,11 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
                       f"{zone}: {s_zone}"]
         assessments.append(Assessment(
             state=worst((s_rise, s_fault, s_zone)),
-            reasons=(*r_fault, *r_rise, *r_zone, *p.notes, *notes),
+            reasons=(*r_fault, *r_rise, *r_zone, *p.notes),
             rises_db=rises, zone=zone, in_baseline=p.file in in_base))
     return AssetTrend(asset=points[0].asset, measurement_point=points[0].measurement_point,
                       points=tuple(points), assessments=tuple(assessments), baseline=base,
-                      config=config)
+                      config=config, notes=tuple(notes))
 
 
 def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None = None, *,
@@ -120,7 +120,10 @@ def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None =
     (those without one last, by file name); of two or more with the same
     start time only the first file in sorted path order is kept, with a note
     naming the others (:func:`drop_duplicates`). The baseline is the median of
-    the first ``config.baseline_count`` recordings that are not faulty. Each
+    the first ``config.baseline_count`` recordings that are not faulty (a
+    shorter baseline is noted). The notes about the asset as a whole (a
+    duplicate, a short or missing baseline, recordings without a start time)
+    are its :attr:`~AssetTrend.notes`, not reasons of its recordings. Each
     recording's state is the highest given by three rules: the rise of each
     quantity over the baseline (``config.rise_db``), the fault claimed by its
     diagnosis and its severity (``config.severity_states``), and, when a

@@ -188,6 +188,8 @@ def report_html(result: TrendResult, *, trend_plots: Mapping[str, Sequence[bytes
         parts.append(f"<p class=small>baseline: median of {len(base.files)} recording(s) "
                      f"without a fault (asked for {base.wanted}); warning and alarm levels "
                      "drawn as dashed lines.</p>")
+        if a.notes:  # about the asset, not one of its recordings
+            parts.append("<p class=small>" + "<br>".join(_e(n) for n in a.notes) + "</p>")
         parts.append('<div class="plots">' + "".join(
             _img(png, f"trend of {a.label}") for png in trend_plots.get(a.label, ()))
             + "</div>")

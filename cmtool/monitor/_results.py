@@ -52,7 +52,9 @@ class Assessment:
     ----------
     state : State
     reasons : tuple of str
-        One line per rule that raised the state (empty for ``ok``), plus notes.
+        One line per rule that raised the state (empty for ``ok``), plus the notes
+        of this recording itself (an asset named after its folder); those of the
+        whole asset are :attr:`AssetTrend.notes`.
     rises_db : mapping of str to float
         Rise of each quantity over the asset's baseline [dB] (NaN when undefined).
     zone : str or None
@@ -96,6 +98,10 @@ class AssetTrend:
         One per point.
     baseline : Baseline
     config : TrendConfig
+    notes : tuple of str
+        Notes about the asset as a whole, not one of its recordings: a
+        duplicate recording left out, a baseline shorter than asked for or
+        missing, recordings without a start time.
     """
 
     asset: str
@@ -104,6 +110,10 @@ class AssetTrend:
     assessments: tuple[Assessment, ...]
     baseline: Baseline
     config: TrendConfig
+    notes: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "notes", tuple(self.notes))
 
     @property
     def state(self) -> State:
@@ -169,6 +179,7 @@ class AssetTrend:
             "first_time": time_of(self.points[0]) if self.points else None,
             "last_time": time_of(self.points[-1]) if self.points else None,
             "latest_fault": self.points[-1].fault if self.points else None,
+            "notes": list(self.notes),
             "baseline": {
                 "n_recordings": len(self.baseline.files), "wanted": self.baseline.wanted,
                 "acceleration_rms_m_s2": json_float(base.get("acceleration_rms", math.nan), 4),

@@ -47,7 +47,7 @@ def summary_text(result: TrendResult) -> str:
                      f"first warning {when_text(a.first('warning'))}, first alarm "
                      f"{when_text(a.first('alarm'))})")
         reasons = a.assessments[-1].reasons if a.assessments else ()
-        lines.extend(f"  - {r}" for r in reasons)
+        lines.extend(f"  - {r}" for r in (*reasons, *a.notes))
     for file, error in result.errors.items():
         lines.append(one_line(f"not used: {file}: {error}"))
     for file, reason in result.skipped.items():

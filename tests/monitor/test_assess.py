@@ -157,7 +157,9 @@ def test_no_baseline_no_rise_rule_and_a_note():
     a = trend.assets[0]
     assert not a.baseline.files
     assert all(s.state is State.WARNING for s in a.assessments)
-    assert any("no recording without a fault" in r for r in a.assessments[0].reasons)
+    assert any("no recording without a fault" in n for n in a.notes)  # the asset's
+    assert not any("no recording without a fault" in r for s in a.assessments
+                   for r in s.reasons)
 
 
 def test_times_with_and_without_zones_and_missing_times_order_together():
@@ -170,7 +172,8 @@ def test_times_with_and_without_zones_and_missing_times_order_together():
     a = assess_trends([none, naive, east, point("m", 0)]).assets[0]
     assert [p.file for p in a.points] == ["/d/m/DE-000.h5", "/d/e.h5", "/d/n.h5",
                                          "/d/m/DE-009.h5"]
-    assert any("no start_time" in r for r in a.assessments[0].reasons)
+    assert any("no start_time" in n for n in a.notes)
+    assert not any("no start_time" in r for s in a.assessments for r in s.reasons)
 
 
 def test_a_recording_twice_is_counted_once_and_said_so():
@@ -185,12 +188,14 @@ def test_a_recording_twice_is_counted_once_and_said_so():
     assert [p.file for p in a.points] == [p.file for p in days] + ["/d/pump/DE-007.h5",
                                                                    "/d/pump/x.h5"]
     assert a.baseline.files == tuple(p.file for p in days[:3])  # no slot for the copy
-    reasons = a.assessments[-1].reasons
+    notes = a.notes  # the asset's, not a reason of any recording
     assert ("duplicate recording /d/pump/copy-of-day-1.h5 (same start_time "
             "2026-05-02T06:00:00+00:00 as /d/pump/DE-001.h5, identical values): not counted"
-            in reasons)
+            in notes)
     assert any("/d/pump/zz-day-2.h5" in r and "/d/pump/DE-002.h5" in r
-               and "other values" in r for r in reasons)
+               and "other values" in r for r in notes)
+    assert not any("duplicate" in r for s in a.assessments for r in s.reasons)
+    assert trend.to_dict()["assets"][0]["notes"] == list(notes)
     assert "duplicate recording /d/pump/copy-of-day-1.h5" in summary_text(trend)
 
 

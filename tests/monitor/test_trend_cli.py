@@ -194,6 +194,26 @@ def test_a_copied_recording_is_counted_once(history, capsys):
             f"{first}, identical values): not counted") in out
 
 
+def test_notes_about_the_asset_are_not_reasons_of_its_recordings(history, capsys, tmp_path):
+    # a copy left out and a short baseline concern the asset: the summary says so once, the
+    # JSON and CSV rows of the recordings keep only the reasons of their own state
+    first = sorted((history / "fan-1").glob("*.h5"))[0]
+    shutil.copy(first, history / "fan-1" / "zz-copy.h5")
+    table = tmp_path / "t.csv"
+    argv = ["trend", str(history / "fan-1"), "--baseline", "20", "--jobs", "1"]
+    code, out, _ = run(capsys, *argv, "--json", "--csv", str(table))
+    assert code == 0
+    records = [json.loads(line) for line in out.splitlines()]
+    with open(table, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(records) == len(rows) == 8
+    assert [r["reasons"] for r in records] == [[]] * 8  # all ok: nothing raised a state
+    assert [r["reasons"] for r in rows] == [""] * 8
+    code, text, _ = run(capsys, *argv)
+    assert "  - duplicate recording " in text
+    assert "  - baseline of 8 recording(s), fewer than the 20 asked for" in text
+
+
 def test_an_unreachable_scheduler_fails_at_once(history, capsys):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
