@@ -163,6 +163,16 @@ def test_convert_and_inspect_cwru(capsys, tmp_path, real_file):
     assert out.read_bytes() == before
 
 
+@pytest.mark.parametrize("fs", ["11025", "12000.5", "24000"])
+def test_convert_refuses_a_rate_the_cwru_data_set_does_not_have(capsys, tmp_path, real_file,
+                                                                 fs):
+    code, _, err = run(capsys, "convert", str(real_file("cwru_12k_de_105.mat")), "--fs", fs,
+                       "-o", str(tmp_path / "c.h5"))
+    assert_one_line_error(code, err, "CWRU records are sampled at 12000 or 48000 Hz, not at "
+                                     f"fs = {float(fs):g} Hz")
+    assert not (tmp_path / "c.h5").exists()
+
+
 def test_convert_mfpt(capsys, tmp_path, real_file):
     out = tmp_path / "m.h5"
     code, _, _ = run(capsys, "convert", str(real_file("mfpt_OuterRaceFault_vload_2.mat")),

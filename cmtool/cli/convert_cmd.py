@@ -23,8 +23,9 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p = subparsers.add_parser(
         "convert", parents=parents, help="convert CWRU/MFPT .mat or CSV files to cmtool HDF5",
         description="Convert a real recording to the cmtool HDF5 format v1. CWRU files need "
-                    "--fs (12000 or 48000; normal baselines 97-100 are 48 kHz); their speed "
-                    "comes from the file. MFPT files carry everything. CSV needs --fs.")
+                    "--fs, 12000 or 48000 (the data set's two rates; another is refused; "
+                    "normal baselines 97-100 are 48 kHz); their speed comes from the file. "
+                    "MFPT files carry everything. CSV needs --fs.")
     p.add_argument("input", help=".mat or .csv file")
     p.add_argument("-o", "--output", required=True, metavar="FILE.h5",
                    help="output recording, named .h5 or .hdf5 (the names trend and report "

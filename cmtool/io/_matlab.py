@@ -46,6 +46,9 @@ logger = logging.getLogger(__name__)
 _CWRU_VAR = re.compile(r"^X(\d+)_(DE|FE|BA)_time$")
 _CWRU_LOCATIONS = {"DE": "drive end", "FE": "fan end", "BA": "base"}
 _LBF = 4.4482216152605  # N per pound-force
+# The two sample rates of the CWRU Bearing Data Center [Hz]: its drive-end records were taken
+# at 12 kHz and at 48 kHz, its fan-end records at 12 kHz.
+_CWRU_RATES = (12000.0, 48000.0)
 # Normal-baseline records of the CWRU set are 48 kHz, though often read as 12 kHz.
 _CWRU_48K_BASELINES = {97, 98, 99, 100}
 
@@ -741,8 +744,9 @@ def read_cwru_mat(path: str | Path, *, fs: float,
         A ``.mat`` file with variables ``XNNN_DE_time``, ``XNNN_FE_time``,
         ``XNNN_BA_time`` (acceleration in g) and optionally ``XNNNRPM``.
     fs : float
-        Sample rate [Hz]; the files do not store it (12000 or 48000; the
-        normal baselines 97-100 are 48 kHz).
+        Sample rate [Hz]; the files do not store it. 12000 or 48000, the two
+        rates of the data set (drive-end records at either, fan-end ones at
+        12 kHz, the normal baselines 97-100 at 48 kHz); any other is refused.
     bearing : str, Path or BearingGeometry, optional
         The monitored bearing; default the drive-end SKF 6205.
     rpm : float or None, optional
@@ -758,6 +762,10 @@ def read_cwru_mat(path: str | Path, *, fs: float,
         Channels named ``DE``, ``FE``, ``BA`` in g; outer race stationary.
     """
     fs = check_fs(fs)
+    if fs not in _CWRU_RATES:  # another rate would put every fault frequency off
+        raise InvalidParameterError(
+            f"CWRU records are sampled at 12000 or 48000 Hz, not at fs = {fs:g} Hz; give one "
+            "of those two rates.")
     geometry = get_bearing(bearing)
     path = input_file(path)
     variables = mat_variables(path)
