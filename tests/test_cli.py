@@ -113,7 +113,7 @@ def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
 
 @pytest.mark.parametrize("kind", ["csv", "mat", "cwru"])
 def test_convert_writes_a_file_name_that_is_not_utf8_escaped(capsys, tmp_path, kind,
-                                                              real_file):
+                                                              request):
     # the name's byte 0xff is a lone surrogate in Python, which no UTF-8 text can hold: the
     # recording names its source escaped, as stderr shows it, instead of a traceback
     name = os.fsdecode(b"r\xff." + (b"csv" if kind == "csv" else b"mat"))
@@ -123,7 +123,7 @@ def test_convert_writes_a_file_name_that_is_not_utf8_escaped(capsys, tmp_path, k
     elif kind == "mat":
         scipy.io.savemat(src, {"x": np.sin(np.arange(200.0)), "fs": 1000.0})
     else:
-        shutil.copy(real_file("cwru_12k_de_105.mat"), src)
+        shutil.copy(request.getfixturevalue("real_file")("cwru_12k_de_105.mat"), src)
     fs = {"csv": ["--fs", "1000"], "mat": [], "cwru": ["--fs", "12000"]}[kind]
     code, _, err = run(capsys, "convert", str(src), *fs, "-o", str(tmp_path / "o.h5"))
     assert code == 0, err
