@@ -315,3 +315,16 @@ def test_simulate_refuses_a_defect_shape_without_a_fault(capsys, tmp_path, optio
                        "--load-n", "500", "--duration-s", "0.05", "-o", str(out), option, "1")
     assert_one_line_error(code, err, f"{option} describes a defect: give --fault too.")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("without", ["--no-transfer-path", "--paper"])
+def test_simulate_refuses_a_transfer_frequency_without_the_transfer_path(capsys, tmp_path,
+                                                                          without):
+    # the file said transfer_path=False and --transfer-hz was silently ignored
+    out = tmp_path / "x.h5"
+    code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--load-n", "500", "--duration-s", "0.05", "-o", str(out), without,
+                       "--transfer-hz", "3000")
+    assert_one_line_error(code, err, f"--transfer-hz sets the casing transfer path, which "
+                                     f"{without}")
+    assert not out.exists()

@@ -79,7 +79,8 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.add_argument("--no-transfer-path", action="store_true",
                    help="record the outer race itself, without the casing resonance")
     p.add_argument("--transfer-hz", type=finite_float, default=None, metavar="HZ",
-                   help="natural frequency of the casing transfer path [Hz] (default 4000)")
+                   help="natural frequency of the casing transfer path [Hz] (default 4000; "
+                        "not with --no-transfer-path or --paper, which have no such path)")
     p.add_argument("--paper", action="store_true",
                    help="the seed paper's model: dry undamped Hertz contacts, smooth races, no "
                         "slip, no transfer path, no noise "
@@ -184,6 +185,11 @@ def run(args: argparse.Namespace) -> int:
     # none included, may keep its shape options)
     if args.fault is None and given:
         raise InvalidParameterError(f"{given[0]} describes a defect: give --fault too.")
+    # the model would record without the path, and the frequency would be silently ignored
+    if args.transfer_hz is not None and (args.no_transfer_path or args.paper):
+        without = "--no-transfer-path" if args.no_transfer_path else "--paper (no transfer path)"
+        raise InvalidParameterError(f"--transfer-hz sets the casing transfer path, which "
+                                    f"{without} leaves out: give one of them.")
     if location is not None:
         width = 0.5 if args.defect_width_mm is None else args.defect_width_mm
         position = 0.0 if args.defect_position_deg is None else args.defect_position_deg
