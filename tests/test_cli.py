@@ -1,5 +1,6 @@
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -328,3 +329,18 @@ def test_simulate_refuses_a_transfer_frequency_without_the_transfer_path(capsys,
     assert_one_line_error(code, err, f"--transfer-hz sets the casing transfer path, which "
                                      f"{without}")
     assert not out.exists()
+
+
+@pytest.mark.parametrize(("step", "allowed"), [
+    ("1e-9", "steps of at least 1/10 of the step rule's "),
+    ("3", "steps that divide the output sample period 1/fs = 20 us"),
+    ("-1", "positive finite numbers")])
+def test_simulate_names_a_refused_step_as_given(capsys, tmp_path, step, allowed):
+    # it named the 'time_step' parameter and showed 1e-15 (seconds) for the 1e-9 us typed
+    code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--load-n", "500", "--duration-s", "0.05", "--time-step-us", step,
+                       "-o", str(tmp_path / "x.h5"))
+    assert_one_line_error(code, err, f"Invalid value for --time-step-us [us]. Allowed values "
+                                     f"are {allowed}")
+    assert f"but got {float(step):g} instead." in err and "time_step" not in err
+    assert not re.search(r"\d s\b", err)  # every time in microseconds, as the option

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import re
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 from ..bearing import OperatingCondition
@@ -124,6 +125,30 @@ def _params(args: argparse.Namespace) -> Any:
     return ModelParameters.paper(**values) if args.paper else ModelParameters(**values)
 
 
+_TIME_STEP_ERROR = re.compile(r"Invalid value for the 'time_step' parameter\. Allowed values "
+                              r"are (.*), but got .* instead\.", re.DOTALL)
+_SECONDS = re.compile(r"(?<![\w.])(\d+(?:\.\d*)?(?:e[-+]?\d+)?) s\b")
+
+
+@contextlib.contextmanager
+def _naming_time_step(time_step_us: float | None) -> Iterator[None]:
+    """Say a refused integrator step in the terms of ``--time-step-us``: its name, microseconds.
+
+    The model checks ``time_step`` in seconds (ModelParameters, the step rule); its
+    message would name a parameter the command line does not have and show 1e-15 for
+    the 1e-9 typed.
+    """
+    try:
+        yield
+    except InvalidParameterError as exc:
+        match = _TIME_STEP_ERROR.fullmatch(str(exc))
+        if time_step_us is None or match is None:
+            raise
+        allowed = _SECONDS.sub(lambda m: f"{float(m.group(1)) * 1e6:.3g} us", match.group(1))
+        raise InvalidParameterError(f"Invalid value for --time-step-us [us]. Allowed values "
+                                    f"are {allowed}, but got {time_step_us:g} instead.") from None
+
+
 def _speeds(args: argparse.Namespace) -> tuple[OperatingCondition, Any]:
     """Return the condition (its load; its speeds when constant) and the speed profile.
 
@@ -198,10 +223,6 @@ def run(args: argparse.Namespace) -> int:
             depth=None if args.defect_depth_mm is None else args.defect_depth_mm * 1e-3,
             position=math.radians(math.fmod(position, 360.0)),
         )
-    params = _params(args)
-    check_inputs(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
-                 params=params, speed=speed)
-
     from ..io import write_stream
     from ..model import simulate_stream
 
@@ -214,8 +235,13 @@ def run(args: argparse.Namespace) -> int:
         if reporter is not None:
             reporter.progress(done, total)
 
-    stream = simulate_stream(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
-                             params=params, rng=args.seed, progress=progress, speed=speed)
+    with _naming_time_step(args.time_step_us):
+        params = _params(args)
+        check_inputs(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
+                     params=params, speed=speed)
+        stream = simulate_stream(bearing, condition, defect, duration=args.duration_s,
+                                 fs=args.fs, params=params, rng=args.seed, progress=progress,
+                                 speed=speed)
     if show_progress(args):  # after the checks of simulate_stream: none is left open
         from tqdm import tqdm
 

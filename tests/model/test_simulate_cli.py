@@ -107,7 +107,7 @@ BASE = ["simulate", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm",
     (["--fault", "outer", "--fs", "1000"], "'fs'"),
     (["--slip", "1e300"], "'slip'"),
     (["--transfer-hz", "0"], "transfer_frequency"),
-    (["--time-step-us", "3"], "'time_step'"),
+    (["--time-step-us", "3"], "--time-step-us [us]. Allowed values are steps that divide"),
     (["--time-step-us", "1e-300"], "at least 1/10 of the step rule"),
     (["--time-step-us", "1e-3"], "at least 1/10 of the step rule"),
     # 1e9 integrator steps per simulated second: refused at once, not run for minutes
