@@ -256,6 +256,14 @@ class BearingGeometry:
             )
         for key in _NUMBER_KEYS:  # the constructor refuses text too, but by its own names
             refuse_text(key, values.get(key))
+        # and so it would refuse NaN, 0 or -1: as 'element_diameter', a key the description
+        # does not have; checked here by the description's keys (the lengths in m)
+        for key in ("element_diameter_m", "pitch_diameter_m", "element_length_m",
+                    "bore_diameter_m", "outside_diameter_m"):
+            if values.get(key) is not None:
+                check_positive(key, values[key])
+        check_positive("radial_clearance_m", values.get("radial_clearance_m", 0.0),
+                       allow_zero=True)
 
         def opt(key: str) -> float | None:
             return None if values.get(key) is None else values[key]

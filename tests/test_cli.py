@@ -344,3 +344,16 @@ def test_simulate_names_a_refused_step_as_given(capsys, tmp_path, step, allowed)
                                      f"are {allowed}")
     assert f"but got {float(step):g} instead." in err and "time_step" not in err
     assert not re.search(r"\d s\b", err)  # every time in microseconds, as the option
+
+
+@pytest.mark.parametrize("key", ["element_diameter_m", "pitch_diameter_m", "element_length_m",
+                                 "radial_clearance_m", "bore_diameter_m", "outside_diameter_m"])
+@pytest.mark.parametrize("value", ["nan", "-1.0"])
+def test_a_bad_bearing_file_value_is_named_by_its_key(capsys, tmp_path, key, value):
+    # the message named the geometry's attribute ('element_diameter'), not the file's key
+    keys = {"n_elements": "9", "element_diameter_m": "0.005", "pitch_diameter_m": "0.03",
+            key: value}
+    path = tmp_path / "b.toml"
+    path.write_text("".join(f"{k} = {v}\n" for k, v in keys.items()))
+    code, _, err = run(capsys, "frequencies", "--bearing", str(path), "--inner-rpm", "1000")
+    assert_one_line_error(code, err, f"Invalid value for the '{key}' parameter")

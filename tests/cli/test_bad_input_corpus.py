@@ -408,11 +408,11 @@ OWN = {
         "element_diameter"),
     "frequencies of a bearing JSON with a 401-digit diameter": (
         lambda f: ["frequencies", "--bearing", f["bearing_huge_json"], "--inner-rpm", "1"],
-        "'element_diameter' parameter. Allowed values are positive finite numbers, "
+        "'element_diameter_m' parameter. Allowed values are positive finite numbers, "
         "but got an integer of 1333 bits"),
     "frequencies of a bearing TOML with a negative 401-digit diameter": (
         lambda f: ["frequencies", "--bearing", f["bearing_huge_toml"], "--inner-rpm", "1"],
-        "'pitch_diameter' parameter. Allowed values are positive finite numbers, "
+        "'pitch_diameter_m' parameter. Allowed values are positive finite numbers, "
         "but got a negative integer of 1333 bits"),
     "frequencies with --inner-rpm=-1E3": (
         lambda f: ["frequencies", "--bearing", "nu1004", "--inner-rpm=-1E3", "--json"], OK),
