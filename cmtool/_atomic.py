@@ -39,6 +39,7 @@ from .exceptions import InvalidParameterError
 
 __all__ = [
     "HDF5_SUFFIXES",
+    "OVERWRITE_HINT",
     "PART_SUFFIX",
     "atomic_output",
     "check_not_inputs",
@@ -55,6 +56,8 @@ __all__ = [
 logger = logging.getLogger(__name__)
 
 PART_SUFFIX = ".part"
+OVERWRITE_HINT = "(pass --overwrite, or overwrite=True)"
+"""How a refusal to replace a file says to allow it; the command line shows only its option."""
 HDF5_SUFFIXES = (".h5", ".hdf5")
 """Suffixes of a cmtool recording's name (any case): what ``convert`` and ``simulate`` may
 write to, and what ``trend`` and ``report`` take from a folder. Defined here, in a module
@@ -149,7 +152,7 @@ def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) 
                                     "not a file; refusing to replace it.")
     if (path.exists() or path.is_symlink()) and not overwrite:
         raise InvalidParameterError(f"{_display(path)} exists; refusing to overwrite it "
-                                    "(pass --overwrite, or overwrite=True).")
+                                    f"{OVERWRITE_HINT}.")
     return path
 
 
@@ -334,14 +337,14 @@ def _publish(tmp: Path, path: Path, overwrite: bool) -> None:
         os.link(tmp, path)
     except FileExistsError:
         raise InvalidParameterError(f"{_display(path)} exists; refusing to overwrite it "
-                                    "(pass --overwrite, or overwrite=True).") from None
+                                    f"{OVERWRITE_HINT}.") from None
     except OSError as exc:
         if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EXDEV,
                              errno.EMLINK, errno.ENOSYS):
             raise
         if path.exists():
             raise InvalidParameterError(f"{_display(path)} exists; refusing to overwrite "
-                                        "it (pass --overwrite, or overwrite=True).") from None
+                                        f"it {OVERWRITE_HINT}.") from None
         os.replace(tmp, path)
         return
     tmp.unlink()

@@ -357,3 +357,19 @@ def test_a_bad_bearing_file_value_is_named_by_its_key(capsys, tmp_path, key, val
     path.write_text("".join(f"{k} = {v}\n" for k, v in keys.items()))
     code, _, err = run(capsys, "frequencies", "--bearing", str(path), "--inner-rpm", "1000")
     assert_one_line_error(code, err, f"Invalid value for the '{key}' parameter")
+
+
+@pytest.mark.parametrize("command", ["convert", "simulate", "trend"])
+def test_a_refusal_to_overwrite_names_the_option_only(capsys, tmp_path, command):
+    # it said "(pass --overwrite, or overwrite=True)", the library's keyword too
+    src = tmp_path / "x.csv"
+    src.write_text("a\n" + "\n".join(str(v) for v in np.sin(np.arange(200.0))) + "\n")
+    out = tmp_path / ("t.csv" if command == "trend" else "x.h5")
+    out.write_bytes(b"keep")
+    argv = {"convert": ["convert", str(src), "--fs", "1000", "-o", str(out)],
+            "simulate": ["simulate", "--bearing", "nu1004", "--inner-rpm", "1000", "--load-n",
+                         "500", "--duration-s", "0.05", "-o", str(out)],
+            "trend": ["trend", str(tmp_path), "--csv", str(out)]}[command]
+    code, _, err = run(capsys, *argv)
+    assert_one_line_error(code, err, "exists; refusing to overwrite it (pass --overwrite).")
+    assert "overwrite=True" not in err and out.read_bytes() == b"keep"

@@ -189,8 +189,9 @@ def _run(argv: Sequence[str] | None, command: list[str]) -> int:
         return int(args.run(args))
     except CmtoolError as exc:
         from ..recording import one_line
+        from ._common import cli_message
 
-        print(one_line(f"cmtool {args.command}: error: {exc}"), file=sys.stderr)
+        print(one_line(f"cmtool {args.command}: error: {cli_message(exc)}"), file=sys.stderr)
         return 2
     except BrokenPipeError:
         raise

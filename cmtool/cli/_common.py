@@ -15,6 +15,7 @@ __all__ = [
     "MAX_SEED",
     "add_bearing_arguments",
     "bearing_from_args",
+    "cli_message",
     "condition_from_args",
     "finite_float",
     "image_output",
@@ -26,6 +27,17 @@ __all__ = [
 
 #: Largest seed: seeds are stored as 64-bit signed integers (HDF5 attributes, labels).
 MAX_SEED = 2**63 - 1
+
+
+def cli_message(exc: BaseException) -> str:
+    """Return the message of ``exc`` as the command line says it.
+
+    The library's refusal to replace a file says how to allow it both ways
+    (:data:`cmtool._atomic.OVERWRITE_HINT`); here only the option applies.
+    """
+    from .._atomic import OVERWRITE_HINT
+
+    return str(exc).replace(OVERWRITE_HINT, "(pass --overwrite)")
 
 
 def finite_float(text: str) -> float:

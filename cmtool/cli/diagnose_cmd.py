@@ -11,7 +11,7 @@ from .._atomic import check_not_inputs
 from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
-from ._common import add_bearing_arguments, bearing_from_args, image_output
+from ._common import add_bearing_arguments, bearing_from_args, cli_message, image_output
 from ._monitor_args import (
     add_engine_arguments,
     add_fail_on,
@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 _write_plot(out, plots.get(path), args.overwrite)
             except InvalidParameterError as exc:  # checked first, but a disk fills up
-                plot_error, code = str(exc), 2  # the result is printed all the same
+                plot_error, code = cli_message(exc), 2  # the result is printed all the same
             record = {"file": path, **out["diagnosis"]}
             if "plot" in out:
                 record["plot"] = out["plot"]
