@@ -373,3 +373,19 @@ def test_a_refusal_to_overwrite_names_the_option_only(capsys, tmp_path, command)
     code, _, err = run(capsys, *argv)
     assert_one_line_error(code, err, "exists; refusing to overwrite it (pass --overwrite).")
     assert "overwrite=True" not in err and out.read_bytes() == b"keep"
+
+
+def test_convert_says_variable_is_for_mat_files_to_a_csv(capsys, tmp_path):
+    # it read the CSV as a .mat file: "not a readable MATLAB .mat file (IndexError: ...)"
+    src = tmp_path / "ab.csv"
+    src.write_text("a,b\n1,2\n3,4\n5,6\n7,8\n")
+    code, _, err = run(capsys, "convert", str(src), "--fs", "1000", "--variable", "a", "-o",
+                       str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, f"--variable is for .mat files; {src} is a CSV file")
+    assert "MATLAB" not in err and not (tmp_path / "o.h5").exists()
+    mat = tmp_path / "x.mat"  # a .mat file is still read by the variable named
+    scipy.io.savemat(mat, {"a": np.sin(np.arange(200.0)), "b": np.ones(200)})
+    code, _, err = run(capsys, "convert", str(mat), "--fs", "1000", "--variable", "a", "-o",
+                       str(tmp_path / "o.h5"))
+    assert code == 0, err
+    assert read_recording(tmp_path / "o.h5").n_channels == 1

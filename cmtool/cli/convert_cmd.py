@@ -53,6 +53,17 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.set_defaults(run=run)
 
 
+def _is_csv(path: str) -> bool:
+    """Whether ``path`` is detected as CSV; a file no format fits is left to the .mat reader."""
+    from ..exceptions import RecordingError
+    from ..io import detect_format
+
+    try:
+        return detect_format(path) == "csv"
+    except RecordingError:
+        return False
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     # the readers bring h5py and scipy.io: imported when the command runs, not for --help
@@ -68,6 +79,10 @@ def run(args: argparse.Namespace) -> int:
     out = recording_output(args.output, overwrite=args.overwrite)  # before reading anything
     check_not_inputs([out], [args.input])
     fmt = args.format or ("mat" if args.variable else _DETECTED.get(detect_format(args.input)))
+    if args.variable and args.format is None and _is_csv(args.input):
+        raise InvalidParameterError(f"--variable is for .mat files; {args.input} is a CSV "
+                                    "file, whose columns are the channels (--channels keeps "
+                                    "some).")
     if fmt is None:
         raise InvalidParameterError(f"{args.input}: already a cmtool recording or not a "
                                     ".mat/CSV file; give --format.")
