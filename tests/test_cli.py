@@ -389,3 +389,13 @@ def test_convert_says_variable_is_for_mat_files_to_a_csv(capsys, tmp_path):
                        str(tmp_path / "o.h5"))
     assert code == 0, err
     assert read_recording(tmp_path / "o.h5").n_channels == 1
+
+
+def test_simulate_help_and_parser_require_the_load(capsys, tmp_path):
+    # the usage showed [--load-n N], and the run then refused to go without it
+    code, out, _ = run(capsys, "simulate", "--help")
+    usage = " ".join(out.split("\n\n")[0].split())
+    assert code == 0 and " --load-n N " in usage and "[--load-n N]" not in usage
+    code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "-o", str(tmp_path / "x.h5"))
+    assert_one_line_error(code, err, "the following arguments are required: --load-n")

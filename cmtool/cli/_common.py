@@ -110,11 +110,12 @@ def recording_output(path: str, *, overwrite: bool, option: str = "-o") -> Path:
 
 
 def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool,
-                          ramps: bool = False) -> None:
+                          ramps: bool = False, load_required: bool = False) -> None:
     """Add ``--bearing``, ``--inner-rpm``, ``--outer-rpm`` and ``--load-n``.
 
     With ``ramps`` the speeds may be linear ramps ``FROM:TO`` (:func:`rpm_or_ramp`)
     and ``--inner-rpm`` is optional (the command then checks that speeds are given).
+    With ``load_required`` ``--load-n`` is required (the model needs a load).
     """
     parser.add_argument("--bearing", required=required, metavar="NAME|FILE",
                         help="catalogue name (nu1004, skf-6205, skf-6203, mfpt) or a "
@@ -128,7 +129,9 @@ def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool,
                         help=f"signed outer-race speed [rpm]{ramp}; same sign as the inner "
                              "race = co-rotation, opposite = counter-rotation, 0 = stationary")
     parser.add_argument("--load-n", type=finite_float, metavar="N", default=None,
-                        help="radial load [N]")
+                        required=load_required,
+                        help="radial load [N]" + (" (required, > 0: the model needs it)"
+                                                  if load_required else ""))
 
 
 def bearing_from_args(args: argparse.Namespace) -> BearingGeometry | None:

@@ -51,7 +51,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
                     "them from a CSV file; the recording then holds them in /speed and the "
                     "true race, cage and fault phases at the profile's knots in /truth.",
     )
-    add_bearing_arguments(p, required=True, ramps=True)
+    add_bearing_arguments(p, required=True, ramps=True, load_required=True)
     p._negative_number_matcher = _NEGATIVE_VALUE  # argparse's own test for this (private)
     p.add_argument("--speed-profile", metavar="CSV", default=None,
                    help="race speeds against time instead of --inner-rpm/--outer-rpm: columns "
