@@ -399,3 +399,20 @@ def test_simulate_help_and_parser_require_the_load(capsys, tmp_path):
     code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm", "1000",
                        "-o", str(tmp_path / "x.h5"))
     assert_one_line_error(code, err, "the following arguments are required: --load-n")
+
+
+def test_simulate_help_says_a_one_row_profile_is_a_constant_speed(capsys, tmp_path):
+    # the help said every profile must cover 0 to --duration-s; one row covers any duration
+    code, out, _ = run(capsys, "simulate", "--help")
+    assert code == 0 and "a single row is a constant speed, for any duration" in " ".join(
+        out.split())
+    one, two = tmp_path / "one.csv", tmp_path / "two.csv"
+    one.write_text("t_s,inner_rpm,outer_rpm\n0.05,1000,0\n")
+    two.write_text("t_s,inner_rpm,outer_rpm\n0,1000,0\n0.05,1000,0\n")
+    argv = ["simulate", "--bearing", "nu1004", "--load-n", "500", "--duration-s", "0.1",
+            "--fs", "20000", "-q", "--speed-profile"]
+    code, _, err = run(capsys, *argv, str(one), "-o", str(tmp_path / "one.h5"))
+    assert code == 0, err
+    assert read_recording(tmp_path / "one.h5").condition.inner_race_rpm == pytest.approx(1000)
+    code, _, err = run(capsys, *argv, str(two), "-o", str(tmp_path / "two.h5"))
+    assert_one_line_error(code, err, "must cover it")

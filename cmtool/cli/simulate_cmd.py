@@ -56,7 +56,8 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.add_argument("--speed-profile", metavar="CSV", default=None,
                    help="race speeds against time instead of --inner-rpm/--outer-rpm: columns "
                         "t_s,inner_rpm,outer_rpm (outer_rpm optional: stationary outer race), "
-                        "linear between rows; must cover 0 to --duration-s")
+                        "linear between rows; the rows must cover 0 to --duration-s, but "
+                        "a single row is a constant speed, for any duration")
     p.add_argument("--fault", choices=tuple(_FAULTS), default=None,
                    help="defect location (default: none)")
     p.add_argument("--defect-width-mm", type=finite_float, default=None, metavar="MM",
