@@ -10,7 +10,7 @@ import dataclasses
 import logging
 import math
 import unicodedata
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
 from types import MappingProxyType
@@ -20,14 +20,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._frozen import FrozenMapping, ReadOnlyArrays
-from ._validation import TimeRangeError, check_fs, check_time_range
+from ._validation import TimeRangeError, check_fs, check_time_range, invalid
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
-__all__ = ["IDENTITY_KEYS", "MAX_DURATION", "MAX_DURATION_YEARS", "UNITS", "Channel",
-           "Recording", "channel_row", "check_duration", "check_name", "check_si_range",
-           "control_character", "is_float_samples", "si_overflow", "si_overflow_message"]
+__all__ = ["IDENTITY_KEYS", "MAX_ATTRIBUTE_BYTES", "MAX_DURATION", "MAX_DURATION_YEARS",
+           "UNITS", "Channel", "Recording", "attribute_value", "channel_row", "check_duration",
+           "check_name", "check_processing", "check_si_range", "control_character",
+           "is_float_samples", "si_overflow", "si_overflow_message"]
 
 logger = logging.getLogger(__name__)
 
@@ -128,6 +129,141 @@ def _check_storable(what: str, value: Any) -> None:
     if isinstance(value, list | tuple):
         for item in value:
             _check_storable(what, item)
+
+
+#: Most bytes the values of one ``truth`` or ``metadata`` attribute (with its name and one
+#: 16-byte dimension per level of nesting) may take: an HDF5 attribute must fit its object
+#: header message of 64 KiB (a list of 8000 floats fits, of 8200 does not). Text takes 16
+#: bytes an item there, its characters are kept elsewhere; a single text has no bound.
+MAX_ATTRIBUTE_BYTES = 65000
+
+_INT_RANGE = (-(2**63), 2**64 - 1)  # what an HDF5 attribute holds: int64 and uint64
+
+
+def _kind_of(value: Any) -> str:
+    return "a dict" if isinstance(value, Mapping) else f"of type {type(value).__name__}"
+
+
+def _scalar_value(what: str, value: Any) -> Any:
+    """Return one attribute value (not a list) as stored and read back, else raise."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if value is None:
+        raise RecordingError(f"{what} is None, which a recording file cannot store (NaN "
+                             "marks a missing number).")
+    if isinstance(value, bool):
+        return bool(value)
+    if isinstance(value, int):
+        if not _INT_RANGE[0] <= value <= _INT_RANGE[1]:
+            raise RecordingError(f"{what} is an integer of {int(value).bit_length()} bits, "
+                                 "beyond the 64 bits a recording file stores; store it as "
+                                 "text.")
+        return int(value)
+    if isinstance(value, float):
+        return float(value)
+    if isinstance(value, str):
+        _check_storable(what, value)  # a NUL
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:  # a lone surrogate: stored, it would not read back
+            raise RecordingError(f"{what} is not valid Unicode text (it holds a lone "
+                                 f"surrogate): {value!r}.") from None
+        return str.__str__(value)
+    nested = " (nested mappings are not stored: store it as JSON text)" \
+        if isinstance(value, Mapping) else ""
+    raise RecordingError(f"{what} is {_kind_of(value)}{nested}; a recording file stores "
+                         "numbers, booleans, text and (nested) lists of one of them.")
+
+
+def _leaves(value: Any) -> Iterator[Any]:
+    stack = [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, np.ndarray):
+            item = item.tolist()
+        if isinstance(item, list | tuple):
+            stack.extend(reversed(item))
+        else:
+            yield item
+
+
+def attribute_value(what: str, key: str, value: Any) -> Any:
+    """Return ``value`` as a recording file stores it and reads it back, else raise.
+
+    A ``truth`` or ``metadata`` value is a number (an integer within 64 bits), a
+    boolean, text without a NUL, or a rectangular list (of any nesting) of numbers
+    and booleans or of text; a tuple or numpy array becomes a list, a numpy scalar
+    a Python one, as a read gives them back.
+
+    Parameters
+    ----------
+    what : str
+        Names the value in a message, such as ``"metadata value 'gain'"``.
+    key : str
+        The attribute's name, whose length counts towards :data:`MAX_ATTRIBUTE_BYTES`.
+    value : object
+
+    Returns
+    -------
+    object
+        A bool, int, float, str or list.
+
+    Raises
+    ------
+    RecordingError
+        If a recording file cannot store ``value`` so that it reads back equal:
+        None, a mapping, bytes, a complex number, an integer beyond 64 bits, text
+        mixed with numbers, ragged or too large lists, any other object.
+
+    Examples
+    --------
+    >>> attribute_value("metadata value 'x'", "x", (1, 2.5))
+    [1.0, 2.5]
+    """
+    if isinstance(value, np.ndarray):
+        value = value.tolist()  # a 0-d array gives its scalar
+    if not isinstance(value, list | tuple):
+        return _scalar_value(what, value)
+    leaves = [_scalar_value(f"{what}: an item", leaf) for leaf in _leaves(value)]
+    texts = sum(isinstance(leaf, str) for leaf in leaves)
+    if 0 < texts < len(leaves):
+        raise RecordingError(f"{what} mixes text and numbers; a recording file stores a list "
+                             "of numbers or a list of text.")
+    try:
+        arr = np.asarray(value)
+    except (ValueError, TypeError, OverflowError):  # ragged rows
+        raise RecordingError(f"{what} is a ragged list (its rows have different lengths); "
+                             "a recording file stores rectangular lists only.") from None
+    if arr.dtype.kind == "O" or (arr.dtype.kind == "f" and any(
+            isinstance(leaf, int) and not isinstance(leaf, bool) and float(leaf) != leaf
+            for leaf in leaves)):
+        raise RecordingError(f"{what} mixes integers and numbers that no one 64-bit type "
+                             "holds exactly; store them as floats or as text.")
+    size = arr.size * (16 if texts else arr.dtype.itemsize) + len(key.encode("utf-8")) \
+        + 16 * arr.ndim
+    if size > MAX_ATTRIBUTE_BYTES:
+        raise RecordingError(f"{what} is too large for a recording file: its {arr.size} "
+                             f"items take {size} bytes, and an attribute holds at most "
+                             f"{MAX_ATTRIBUTE_BYTES}; shorten it.")
+    return arr.tolist()
+
+
+def check_processing(processing: Any) -> tuple[str, ...]:
+    """Return the provenance ``processing`` as a tuple of text, else raise.
+
+    Raises
+    ------
+    RecordingError
+        If an entry is not text (``with_data(data, 5)``), holds a NUL or a lone
+        surrogate, which a recording file cannot store.
+    """
+    steps = tuple(processing)
+    for i, step in enumerate(steps):
+        if not isinstance(step, str):
+            raise RecordingError(f"processing step {i} (from 0) is {step!r} "
+                                 f"({type(step).__name__}), not text; each step is a string.")
+        _scalar_value(f"processing step {i} (from 0)", step)
+    return tuple(str.__str__(step) for step in steps)
 
 
 def _check_key(group: str, key: Any) -> None:
@@ -390,10 +526,17 @@ class Recording(ReadOnlyArrays):
         sample). A speed that changes sign is allowed (``speed.changes_sign``).
     truth : mapping, optional
         Ground truth of a simulated recording (fault, defect size, seed, ...).
+        Values as for ``metadata``.
     metadata : mapping, optional
-        Free JSON-safe attributes.
+        Free attributes: text keys, and values that a recording file stores and
+        reads back equal (:func:`attribute_value`): numbers (integers within 64
+        bits), booleans, text, or rectangular lists of numbers or of text. A
+        tuple or array is kept as a list and a numpy scalar as a Python one, as
+        a read gives them back. A key whose value is None is left out (a file
+        has no None). A nested mapping (store it as JSON text), bytes, None in
+        a list, and mixed or ragged lists are refused.
     processing : tuple of str, optional
-        Provenance: one entry per step that produced this data.
+        Provenance: one entry (text) per step that produced this data.
 
     Examples
     --------
@@ -467,21 +610,26 @@ class Recording(ReadOnlyArrays):
             if key in self.metadata:
                 raise RecordingError(f"{key!r} is a field of Recording, not a metadata key; "
                                      f"pass {key}=... instead.")
-        # refused now, not when a long streamed write stores the attributes at its end
+        # refused now, not when a long streamed write stores the attributes at its end;
+        # kept as a read gives them back, so that a written recording reads back equal
+        attributes = {}
         for group in ("truth", "metadata"):
+            values = {}
             for key, value in dict(getattr(self, group)).items():
                 _check_key(group, key)
-                _check_storable(f"{group} value {key!r}", value)
-        _check_storable("processing", list(self.processing))
+                if value is not None:  # None is no value: the key is left out, as in a file
+                    values[key] = attribute_value(f"{group} value {key!r}", key, value)
+            attributes[group] = values
+        processing = check_processing(self.processing)
         if self.speed is not None:
             object.__setattr__(self, "condition", self._checked_speed(data.shape[1] / fs,
                                                                       (data.shape[1] - 1) / fs))
         object.__setattr__(self, "fs", fs)
         object.__setattr__(self, "data", data)
         object.__setattr__(self, "channels", channels)
-        object.__setattr__(self, "truth", FrozenMapping(self.truth))
-        object.__setattr__(self, "metadata", FrozenMapping(self.metadata))
-        object.__setattr__(self, "processing", tuple(self.processing))
+        object.__setattr__(self, "truth", FrozenMapping(attributes["truth"]))
+        object.__setattr__(self, "metadata", FrozenMapping(attributes["metadata"]))
+        object.__setattr__(self, "processing", processing)
 
     def _checked_speed(self, duration: float, last: float) -> OperatingCondition:
         """Check that the profile spans the recording; return the mean-speed condition."""
@@ -542,7 +690,15 @@ class Recording(ReadOnlyArrays):
     def with_data(self, data: Any, step: str, *,
                   channels: tuple[Channel, ...] | None = None,
                   fs: float | None = None) -> Self:
-        """Return a copy holding ``data`` and with ``step`` appended to its provenance."""
+        """Return a copy holding ``data`` and with ``step`` appended to its provenance.
+
+        Raises
+        ------
+        InvalidParameterError
+            If ``step`` is not text.
+        """
+        if not isinstance(step, str):
+            raise invalid("step", "text describing the processing step", step)
         return dataclasses.replace(
             self, data=data, fs=self.fs if fs is None else fs,
             channels=self.channels if channels is None else channels,

@@ -196,3 +196,60 @@ def test_metadata_keys_with_a_slash_or_spaces_are_kept(tmp_path):
     meta = {"a/b": 1, " ": "x", "é": 2.5}
     path = write_recording(make(metadata=meta), tmp_path / "m.h5")
     assert dict(read_recording(path).metadata) == meta
+
+
+@pytest.mark.parametrize(("field", "value", "message"), [
+    ("metadata", [1, "a"], "metadata value 'v' mixes text and numbers"),
+    ("metadata", [[1, 2], [3]], "metadata value 'v' is a ragged list"),
+    ("metadata", [None, 1], "metadata value 'v': an item is None"),
+    ("metadata", 10**30, "metadata value 'v' is an integer of 100 bits, beyond the 64 bits"),
+    ("metadata", [2**63 + 1, 0.5], "metadata value 'v' mixes integers and numbers"),
+    ("metadata", {}, r"metadata value 'v' is a dict \(nested mappings are not stored"),
+    ("truth", {"x": 1}, r"truth value 'v' is a dict \(nested mappings are not stored"),
+    ("metadata", b"x", "metadata value 'v' is of type bytes; a recording file stores numbers"),
+    ("metadata", 1j, "metadata value 'v' is of type complex; a recording file stores numbers"),
+    ("metadata", "a\ud800", "metadata value 'v' is not valid Unicode text"),
+    ("metadata", list(range(9000)), "metadata value 'v' is too large for a recording file"),
+])
+def test_a_value_a_file_cannot_store_is_refused_at_once(field, value, message):
+    # it was refused only when written: a long streamed write failed after its last sample
+    with pytest.raises(RecordingError, match=f"^{message}") as caught:
+        make(**{field: {"v": value}})
+    assert "\n" not in str(caught.value)
+
+
+def test_a_processing_step_that_is_not_text_is_refused_at_once():
+    # h5py's TypeError "Can't implicitly convert non-string objects to strings" came at the end
+    with pytest.raises(RecordingError, match=r"^processing step 1 \(from 0\) is 5 \(int\), "
+                                             "not text"):
+        make(processing=("x", 5))
+    with pytest.raises(ValueError, match="'step' parameter.*but got 5 instead"):
+        make().with_data(np.zeros((2, 10)), 5)
+
+
+def test_every_accepted_value_reads_back_equal(tmp_path):
+    from cmtool.io import read_recording, write_recording
+
+    meta = {"tuple": (1, 2), "f32": np.arange(3.0, dtype=np.float32), "text2d": [["a", "b"],
+            ["c", ""]], "empty": [], "bool": True, "bools": [True, False], "i8": np.int8(3),
+            "u64": 2**64 - 1, "i64": -(2**63), "mixed": [1, 2.5], "zero_d": np.array(5),
+            "nested": [[1, 2], [3, 4]], "texts": ("x",), "text": "é\nx", "number": 0.1,
+            "largest": list(range(8000))}
+    rec = make(metadata=meta, truth={"seed": 2**63 - 1, "fault": "outer_race"},
+               processing=("a", "b"))
+    # kept as the file gives them back: a tuple or array as a list, numpy scalars as Python's
+    assert rec.metadata["tuple"] == [1, 2] and rec.metadata["f32"] == [0.0, 1.0, 2.0]
+    assert type(rec.metadata["i8"]) is int and rec.metadata["zero_d"] == 5
+    back = read_recording(write_recording(rec, tmp_path / "m.h5"))
+    assert dict(back.metadata) == dict(rec.metadata)
+    assert dict(back.truth) == dict(rec.truth) and back.processing == rec.processing
+
+
+def test_a_key_whose_value_is_none_is_left_out_as_in_a_file(tmp_path):
+    # it was kept in memory and dropped by the writer: the file read back differed
+    from cmtool.io import read_recording, write_recording
+
+    rec = make(metadata={"n": None, "gain": 2.5}, truth={"seed": None})
+    assert dict(rec.metadata) == {"gain": 2.5} and dict(rec.truth) == {}
+    back = read_recording(write_recording(rec, tmp_path / "n.h5"))
+    assert dict(back.metadata) == dict(rec.metadata) and dict(back.truth) == {}

@@ -44,6 +44,7 @@ from ..recording import (
     IDENTITY_KEYS,
     Channel,
     Recording,
+    attribute_value,
     channel_row,
     check_duration,
     check_name,
@@ -274,6 +275,8 @@ class RecordingFile:
             if value is not None:
                 check_name(f"{name}: /metadata attribute {key!r}", value)
             setattr(self, key, value)
+        self.truth = self._recordable("truth", self.truth)
+        self.metadata = self._recordable("metadata", self.metadata)
         rpm = None if self.condition is None else (self.condition.inner_race_rpm,
                                                    self.condition.outer_race_rpm)
         self.speed = read_speed(f, name, data.shape[1], fs, rpm)
@@ -312,6 +315,21 @@ class RecordingFile:
             return {}
         attrs = self._file[group].attrs
         return {k: attr_value(attrs, k, f"{self.path.name}: /{group}") for k in attrs}
+
+    def _recordable(self, group: str, values: dict[str, Any]) -> dict[str, Any]:
+        """Return the attributes of ``group`` a Recording holds; skip others with a warning.
+
+        Another program may store what a Recording does not hold (a complex number,
+        an object reference, a ragged or an empty attribute); the samples are read all
+        the same.
+        """
+        kept = {}
+        for key, value in values.items():
+            try:
+                kept[key] = attribute_value(f"/{group} attribute {key!r}", key, value)
+            except RecordingError as exc:
+                logger.warning("%s: %s The attribute is not read.", self.path.name, exc)
+        return kept
 
     @property
     def n_samples(self) -> int:
@@ -544,6 +562,8 @@ def _set_attrs(group: h5py.Group, values: Mapping[str, Any], where: str) -> None
                 value = np.array(value, dtype=h5py.string_dtype())
             elif isinstance(value, list | tuple):
                 value = np.asarray(value)
+                if value.dtype.kind == "U":  # nested lists of text (Recording checked them)
+                    value = value.astype(h5py.string_dtype())
             group.attrs[key] = value
         # h5py's words for what HDF5 cannot hold: an int beyond 64 bits, text mixed with
         # numbers, a lone surrogate, more than an object header's 64 KiB

@@ -251,28 +251,27 @@ def test_a_closed_file_is_said_to_be_closed(tmp_path):
 def test_write_refusals_and_log(recording, tmp_path, caplog):
     with pytest.raises(TypeError, match=r"^recording must be a Recording, got dict$"):
         write_recording({}, tmp_path / "a.h5")
-    bad = Recording(data=np.ones((1, 4)), fs=1.0, channels=[Channel(name="a", unit="g")],
-                    metadata={"thing": {"nested": 1}})
-    with pytest.raises(InvalidParameterError, match=r"^metadata value 'thing' must be a "
-                                                    r"number, string or array, not dict\.$"):
-        write_recording(bad, tmp_path / "b.h5")
-    assert not (tmp_path / "b.h5").exists()
+    with pytest.raises(RecordingError, match=r"^metadata value 'thing' is a dict \(nested "
+                                             r"mappings are not stored: store it as JSON "
+                                             r"text\); a recording file stores numbers, "
+                                             r"booleans, text and \(nested\) lists of one of "
+                                             r"them\.$"):  # refused before any file is made
+        Recording(data=np.ones((1, 4)), fs=1.0, channels=[Channel(name="a", unit="g")],
+                  metadata={"thing": {"nested": 1}})
     with caplog.at_level(logging.INFO, logger="cmtool"):
         write_recording(recording, tmp_path / "c.h5")
     assert f"wrote {tmp_path / 'c.h5'} (3 ch x 70000 samples)" in caplog.text
 
 
 @pytest.mark.parametrize(("value", "words"), [
-    ("\udc80", "surrogates not allowed"), ([1, "a"], "No conversion path"),
-    (2**70, "no native HDF5 equivalent")])
-def test_a_metadata_value_hdf5_cannot_hold_is_refused_by_its_key(tmp_path, value, words):
-    # h5py raised its own UnicodeEncodeError or TypeError from write_recording
-    rec = Recording(data=np.ones((1, 4)), fs=1.0, channels=[Channel(name="a", unit="g")],
-                    metadata={"k": value})
-    with pytest.raises(InvalidParameterError, match=r"^metadata value 'k' cannot be stored in "
-                                                    rf"an HDF5 attribute: .*{words}"):
-        write_recording(rec, tmp_path / "m.h5")
-    assert not list(tmp_path.iterdir())
+    ("\udc80", "is not valid Unicode text"), ([1, "a"], "mixes text and numbers"),
+    (2**70, "is an integer of 71 bits")])
+def test_a_metadata_value_hdf5_cannot_hold_is_refused_by_its_key(value, words):
+    # h5py raised its own UnicodeEncodeError or TypeError from write_recording; now the
+    # Recording refuses it, before a (streamed) write begins
+    with pytest.raises(RecordingError, match=rf"^metadata value 'k' {words}"):
+        Recording(data=np.ones((1, 4)), fs=1.0, channels=[Channel(name="a", unit="g")],
+                  metadata={"k": value})
 
 
 def test_the_most_channels_a_file_holds_are_written_and_one_more_refused(tmp_path):
@@ -357,6 +356,33 @@ def test_zero_dimensional_attributes_are_scalars(tmp_path):
     path = _edit(write_valid_h5(tmp_path / "x.h5"), lambda f: f.create_group("metadata")
                  .attrs.__setitem__("gain", np.array(2.5)))
     assert read_recording(path).metadata["gain"] == 2.5
+
+
+def _exotic(f):
+    meta = f.create_group("metadata")
+    meta.attrs["gain"] = 2.5
+    meta.attrs["z"] = 1 + 2j
+    meta.attrs["ref"] = f["data"].ref
+    meta.attrs["names"] = np.array([["a", "b"], ["c", "d"]], dtype=h5py.string_dtype())
+    f.create_group("truth").attrs["none"] = h5py.Empty("f")
+
+
+def test_an_attribute_a_recording_cannot_hold_is_skipped_with_a_warning(tmp_path, caplog):
+    # another program's complex number, object reference or empty attribute: the samples are
+    # read, the attribute is named in a warning (a Recording holding it could not be written)
+    path = _edit(write_valid_h5(tmp_path / "x.h5"), _exotic)
+    with caplog.at_level(logging.WARNING, logger="cmtool.io"):
+        rec = read_recording(path)
+    assert dict(rec.metadata) == {"gain": 2.5, "names": [["a", "b"], ["c", "d"]]}
+    assert dict(rec.truth) == {}
+    tail = ("; a recording file stores numbers, booleans, text and (nested) lists of one of "
+            "them. The attribute is not read.")
+    assert sorted(r.getMessage() for r in caplog.records) == [
+        f"x.h5: /metadata attribute 'ref' is of type Reference{tail}",
+        f"x.h5: /metadata attribute 'z' is of type complex{tail}",
+        f"x.h5: /truth attribute 'none' is of type Empty{tail}"]
+    back = read_recording(write_recording(rec, tmp_path / "y.h5"))
+    assert dict(back.metadata) == dict(rec.metadata)
 
 
 def test_damaged_metadata_is_a_one_line_error(tmp_path, monkeypatch):
