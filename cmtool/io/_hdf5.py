@@ -441,13 +441,16 @@ class RecordingFile:
                     f"{self.path.name}: the window from sample {start} would start "
                     f"{start / self.fs:g} s after 'start_time' {self.start_time.isoformat()}, "
                     "past 9999-12-31 (UTC), the latest time cmtool can take.") from None
-        return Recording(
-            data=data, fs=self.fs, channels=tuple(self.channels[r] for r in rows),
-            start_time=start_time, asset=self.asset,
-            measurement_point=self.measurement_point, bearing=self.bearing,
-            condition=self.condition, speed=speed, truth=self.truth, metadata=self.metadata,
-            processing=self.processing,
-        )
+        try:
+            return Recording(
+                data=data, fs=self.fs, channels=tuple(self.channels[r] for r in rows),
+                start_time=start_time, asset=self.asset,
+                measurement_point=self.measurement_point, bearing=self.bearing,
+                condition=self.condition, speed=speed, truth=self.truth,
+                metadata=self.metadata, processing=self.processing,
+            )
+        except RecordingError as exc:  # NaN samples, say: the message names no file
+            raise RecordingError(f"{self.path.name}: {exc}") from None
 
     def check_samples(self, block: int = 1 << 20) -> None:
         """Scan every sample block by block; raise if one is NaN or Inf or overflows in SI.

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from .._atomic import atomic_output, check_output_path, raise_if_interrupted
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import Recording
+from ..recording import Channel, Recording, check_si_range
 from ._hdf5 import create_data, write_attributes
 
 __all__ = ["RecordingStream", "estimated_size", "stream_recording", "write_stream"]
@@ -24,19 +24,55 @@ logger = logging.getLogger(__name__)
 
 
 class RecordingStream:
-    """The open ``/data`` of a recording being streamed (see :func:`stream_recording`)."""
+    """The open ``/data`` of a recording being streamed (see :func:`stream_recording`).
 
-    def __init__(self, dataset: h5py.Dataset) -> None:
+    Parameters
+    ----------
+    dataset : h5py.Dataset
+        The ``/data`` being written.
+    channels : tuple of Channel, optional
+        One per row: with them a block whose samples overflow float64 in SI
+        (1e308 g) is refused, as :class:`~cmtool.Recording` refuses it.
+    path : str or Path, optional
+        The file's final name, for the messages.
+    """
+
+    def __init__(self, dataset: h5py.Dataset, channels: tuple[Channel, ...] = (),
+                 path: str | Path | None = None) -> None:
         self._ds = dataset
+        self._channels = tuple(channels)
+        self._path = None if path is None else Path(path)
         self.written = 0
+        self.blocks = 0
+        self.refused: str | None = None
+        """Why a block was refused, or None: after a refusal the file is not kept."""
 
     @property
     def n_samples(self) -> int:
         """Samples the recording will hold."""
         return int(self._ds.shape[1])
 
+    def _refuse(self, reason: str) -> RecordingError:
+        where = "" if self._path is None else f" written to {str(self._path)!r}"
+        self.refused = f"Block {self.blocks} (from 0){where}: {reason}"
+        return RecordingError(f"{self.refused}; the file is not kept.")
+
     def write(self, block: ArrayLike) -> None:
-        """Append ``block`` (n_channels, k) to the samples written so far."""
+        """Append ``block`` (n_channels, k) to the samples written so far.
+
+        Raises
+        ------
+        RecordingError
+            If the block does not fit (shape, more samples than ``n_samples``;
+            nothing is written). If it holds what a recording refuses (a NaN or
+            Inf sample, a value beyond the largest of the file's dtype, such as
+            1e300 into float32 data, or one that overflows float64 in SI), naming
+            the block, channel and sample: nothing of it is written, no block is
+            taken after it, and the file is not kept even if the error is caught.
+        """
+        if self.refused is not None:
+            raise RecordingError(f"{self.refused}; the stream takes no more blocks and the "
+                                 "file is not kept.")
         data = np.asarray(block)
         if data.ndim != 2 or data.shape[0] != self._ds.shape[0]:
             raise RecordingError(f"A block of shape {data.shape} does not fit a recording of "
@@ -44,8 +80,31 @@ class RecordingStream:
         end = self.written + data.shape[1]
         if end > self.n_samples:
             raise RecordingError(f"{end} samples written to a recording of {self.n_samples}.")
-        self._ds[:, self.written:end] = data
+        if data.dtype.kind not in "biuf":
+            raise self._refuse(f"the block holds {data.dtype} values, not samples")
+        with np.errstate(over="ignore", invalid="ignore"):  # 1e300 in float32: refused below
+            samples = data.astype(self._ds.dtype, copy=False)  # as the file stores them
+        finite = np.isfinite(samples)
+        if not finite.all():
+            row, col = (int(i) for i in np.argwhere(~finite)[0])
+            value = data[row, col]
+            name = self._channels[row].name if self._channels else row
+            if np.isfinite(value):
+                reason = (f"{float(value):g}, beyond the largest {self._ds.dtype} "
+                          f"({float(np.finfo(self._ds.dtype).max):g}), the dtype of the "
+                          "template's data; give the template float64 data")
+            else:
+                reason = f"{float(value)!r}; a recording holds finite samples only"
+            raise self._refuse(f"channel {name!r}, sample {self.written + col} (from 0) is "
+                               f"{reason}")
+        if self._channels:
+            try:
+                check_si_range(samples, self._channels, start=self.written)
+            except RecordingError as exc:
+                raise self._refuse(str(exc)[:1].lower() + str(exc)[1:].rstrip(".")) from None
+        self._ds[:, self.written:end] = samples
         self.written = end
+        self.blocks += 1
         raise_if_interrupted()  # Ctrl-C / SIGTERM end the write between blocks
 
 
@@ -57,9 +116,9 @@ def stream_recording(path: str | Path, template: Recording, n_samples: int, *,
 
     Everything but the samples (channels, fs, bearing, condition, truth, ...) comes
     from ``template``, whose own data is not written. The file appears under
-    ``path`` only when the block ends without an exception and every sample was
-    written (:func:`cmtool._atomic.atomic_output`: a hidden ``.part`` file until
-    then, removed on any exception).
+    ``path`` only when the block ends without an exception, no block was refused
+    and every sample was written (:func:`cmtool._atomic.atomic_output`: a hidden
+    ``.part`` file until then, removed on any exception).
 
     Parameters
     ----------
@@ -81,7 +140,10 @@ def stream_recording(path: str | Path, template: Recording, n_samples: int, *,
     Raises
     ------
     RecordingError
-        If fewer or more samples than ``n_samples`` were written.
+        If fewer or more samples than ``n_samples`` were written, or a block was
+        refused (see :meth:`RecordingStream.write`: NaN, Inf, a value beyond the
+        template's dtype), even if that error was caught inside the block. The
+        file is then not kept, and an existing file under ``path`` stays as it was.
 
     Examples
     --------
@@ -104,8 +166,10 @@ def stream_recording(path: str | Path, template: Recording, n_samples: int, *,
     path = Path(path)
     with atomic_output(path, overwrite=overwrite) as tmp, h5py.File(tmp, "w") as f:
         ds = create_data(f, template, int(n_samples), compression)
-        stream = RecordingStream(ds)
+        stream = RecordingStream(ds, template.channels, path)
         yield stream
+        if stream.refused is not None:  # the error was caught inside the block
+            raise RecordingError(f"{stream.refused}; the file is not kept.")
         if stream.written != stream.n_samples:
             raise RecordingError(f"{stream.written} of {stream.n_samples} samples were "
                                  f"written to {str(path)!r}; the file is not kept.")

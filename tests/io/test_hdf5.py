@@ -1,4 +1,5 @@
 import os
+import re
 import subprocess
 import sys
 from datetime import UTC, datetime
@@ -311,3 +312,60 @@ def test_a_second_60_that_is_no_time_is_not_iso_8601(tmp_path):
         f.attrs["start_time"] = "2016-12-31T23:61:60Z"
     with pytest.raises(RecordingError, match=r"^t\.h5: 'start_time' is not ISO 8601: "):
         read_recording(path)
+
+
+def _head(dtype=np.float32):
+    return Recording(data=np.zeros((2, 1), dtype=dtype), fs=100.0,
+                     channels=[Channel(name="a", unit="g"), Channel(name="b", unit="g")])
+
+
+@pytest.mark.parametrize(("bad", "dtype", "reason"), [
+    (np.nan, np.float32, "is nan; a recording holds finite samples only"),
+    (-np.inf, np.float64, "is -inf; a recording holds finite samples only"),
+    (1e300, np.float32, r"is 1e\+300, beyond the largest float32 \(3\.40282e\+38\), the dtype "
+                        r"of the template's data; give the template float64 data"),
+    (1e308, np.float64, r": 1e\+308 g is beyond the largest float64 in m/s\^2; give the "
+                        r"samples in a unit they fit"),
+])
+def test_a_streamed_block_a_recording_refuses_is_refused_and_no_file_is_left(
+        tmp_path, bad, dtype, reason):
+    # the block was written (1e300 as inf in float32), and the file published: read_recording
+    # and diagnose refused it afterwards
+    from cmtool.io import stream_recording
+
+    path = tmp_path / "s.h5"
+    block = np.ones((2, 50))
+    block[1, 7] = bad
+    with pytest.raises(RecordingError) as info:
+        with stream_recording(path, _head(dtype), 100) as out:
+            out.write(np.ones((2, 50)))
+            out.write(block)
+    assert re.fullmatch(rf"Block 1 \(from 0\) written to '{re.escape(str(path))}': channel 'b', "
+                        rf"sample 57 \(from 0\) ?{reason}; the file is not kept\.",
+                        str(info.value)), str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_refused_block_keeps_the_file_out_even_if_caught_and_an_old_file_stays(tmp_path):
+    from cmtool.io import stream_recording
+
+    path = write_recording(_head(np.float64), tmp_path / "s.h5")
+    before = path.read_bytes()
+    with pytest.raises(RecordingError, match=r"^Block 0 \(from 0\) written to .*sample 3 "
+                                             r"\(from 0\) is nan; .*the file is not kept\.$"):
+        with stream_recording(path, _head(), 10, overwrite=True) as out:
+            block = np.zeros((2, 10))
+            block[0, 3] = np.nan
+            with pytest.raises(RecordingError, match="is nan"):
+                out.write(block)
+            with pytest.raises(RecordingError, match="the stream takes no more blocks"):
+                out.write(np.zeros((2, 10)))  # would complete the file
+    assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["s.h5"]
+
+
+def test_reading_nan_samples_names_the_file(tmp_path):
+    path = tmp_path / "n.h5"
+    write_valid_h5(path, data=np.array([[0.0, np.nan, 1.0]]), channels=["a"], units=["g"])
+    with pytest.raises(RecordingError) as info:
+        read_recording(path)
+    assert str(info.value) == "n.h5: Recording data holds NaN or Inf samples."

@@ -328,7 +328,7 @@ def test_check_samples_refuses_samples_that_overflow_in_si_as_read_does(tmp_path
         assert str(info.value) == f"o.h5: {reason}"
         with pytest.raises(RecordingError) as info:
             f.read()
-        assert str(info.value) == reason
+        assert str(info.value) == f"o.h5: {reason}"
     data[1, where] = 1e308  # in m/s^2 it fits
     with open_recording(write_valid_h5(tmp_path / "si.h5", data=data,
                                        units=["g", "m/s^2"])) as f:
