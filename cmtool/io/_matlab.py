@@ -577,21 +577,40 @@ def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
     return arr.astype(np.float64)
 
 
-def _file_fs(path: Path, variables: Sequence[MatVariable]) -> float | None:
+def _file_fs(path: Path, variables: Sequence[MatVariable], given: float | None = None
+             ) -> float | None:
+    """Return the sample rate: ``given``, checked against the file's, or else the file's.
+
+    With ``given``, each of the file's rate variables that holds a positive number
+    must agree with it; one that holds none (0, NaN) is ignored with a warning.
+    """
     found = [v for v in variables if v.kind == "numeric" and v.size == 1
              and v.name.lower().replace("_", "") in _FS_NAMES]
     names = [v.name for v in found]
     if not names:
-        return None
-    if len(names) > 1:
+        return given
+    if len(names) > 1 and given is None:
         raise RecordingError(f"{path.name}: several sample-rate variables ({', '.join(names)}); "
                              "give fs.")
-    value = _read_values(path, found)[names[0]]
-    try:
-        return check_fs(np.asarray(value).ravel()[0])
-    except InvalidParameterError:
-        raise RecordingError(f"{path.name}: the sample rate {names[0]} = {value!r} is not a "
-                             "positive number.") from None
+    values = _read_values(path, found)
+    for name in names:
+        value = values[name]
+        try:
+            rate = check_fs(np.asarray(value).ravel()[0])
+        except InvalidParameterError:
+            if given is None:
+                raise RecordingError(f"{path.name}: the sample rate {name} = {value!r} is not "
+                                     "a positive number.") from None
+            logger.warning("%s: the sample rate %s = %r is not a positive number; it is "
+                           "ignored, fs = %g Hz is used", path.name, name, value, given)
+            continue
+        if given is None:
+            return rate
+        if not math.isclose(given, rate):
+            raise RecordingError(f"{path.name}: fs = {given:g} Hz contradicts the file's sample "
+                                 f"rate {rate:g} Hz" + (f" ({name})" if len(names) > 1 else "")
+                                 + "; leave fs out to use the file's.")
+    return given
 
 
 def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
@@ -614,7 +633,11 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         Sample rate [Hz]. Default: the file's scalar ``fs``,
         ``SampleFrequency``, ``SamplingFrequency``, ``SampleRate`` or
         ``SamplingRate`` variable (any case, underscores ignored); it is an
-        error when the file has none, or when ``fs`` contradicts it.
+        error when the file has none or several. A given ``fs`` is used
+        whatever the file has, but must agree with each of its rate variables
+        that holds a positive number (it is an error when ``fs`` contradicts
+        one); a rate variable that holds none (0, negative, NaN) is ignored,
+        with a logged warning.
     unit : str, optional
         Unit of every channel (default ``'g'``); .mat files rarely say.
     channels : sequence of str, optional
@@ -688,11 +711,7 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
     if len(channels) != data.shape[0]:
         raise RecordingError(f"{path.name}: {len(channels)} channel name(s) for "
                              f"{data.shape[0]} channel(s).")
-    file_fs = _file_fs(path, variables)
-    if fs_given is not None and file_fs is not None and not math.isclose(fs_given, file_fs):
-        raise RecordingError(f"{path.name}: fs = {fs_given:g} Hz contradicts the file's sample "
-                             f"rate {file_fs:g} Hz; leave fs out to use the file's.")
-    rate = fs_given if fs_given is not None else file_fs
+    rate = _file_fs(path, variables, fs_given)
     if rate is None:
         # diagnose and trend take no --fs: convert does
         raise RecordingError(f"{path.name}: the file stores no sample rate; give fs= to the "

@@ -1,6 +1,7 @@
 """Any .mat file (v4-v7.3): a named variable or the only array; v7.3 through h5py."""
 
 import io
+import logging
 
 import hdf5storage
 import numpy as np
@@ -168,6 +169,34 @@ def test_fs_that_contradicts_the_file(tmp_path, signal):
                                              r"rate 20000 Hz"):
         read_mat(path, fs=12000)
     assert read_mat(path, fs=20000).fs == 20000
+
+
+@pytest.mark.parametrize("version", ["5", "7.3"])
+def test_a_given_fs_reads_a_file_of_several_rate_variables(tmp_path, signal, version):
+    # "several sample-rate variables (fs, SampleRate); give fs." even when fs was given
+    path = save(tmp_path / "two.mat", {"x": signal, "fs": 1000.0, "SampleRate": 1000.0}, version)
+    assert read_mat(path, fs=1000.0, variable="x").fs == 1000.0
+    with pytest.raises(RecordingError, match=r"^two\.mat: several sample-rate variables "
+                                             r"\(.*\); give fs\.$"):
+        read_mat(path, variable="x")
+    path = save(tmp_path / "odd.mat", {"x": signal, "fs": 1000.0, "SampleRate": 2000.0}, version)
+    with pytest.raises(RecordingError, match=r"^odd\.mat: fs = 1000 Hz contradicts the file's "
+                                             r"sample rate 2000 Hz \(SampleRate\); leave fs out"):
+        read_mat(path, fs=1000.0, variable="x")
+
+
+@pytest.mark.parametrize("bad", [0.0, -5.0, np.nan])
+def test_a_given_fs_reads_a_file_whose_rate_variable_is_no_rate(tmp_path, signal, bad, caplog):
+    # "the sample rate fs = 0.0 is not a positive number" even with a valid fs given
+    path = save(tmp_path / "z.mat", {"x": signal, "fs": bad}, "5")
+    with caplog.at_level(logging.WARNING, logger="cmtool.io"):
+        assert read_mat(path, fs=500.0).fs == 500.0
+    assert [r.getMessage() for r in caplog.records] == [
+        f"z.mat: the sample rate fs = {bad!r} is not a positive number; it is "
+        "ignored, fs = 500 Hz is used"]
+    with pytest.raises(RecordingError, match=r"^z\.mat: the sample rate fs = .* is not a "
+                                             r"positive number\.$"):
+        read_mat(path)
 
 
 def test_mismatched_lengths_and_names(tmp_path):
