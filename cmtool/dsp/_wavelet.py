@@ -163,9 +163,9 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
     moved = np.moveaxis(arr, ax, -1)
     n = moved.shape[-1]
     max_level = pywt.dwt_max_level(n, w.dec_len)
-    if max_level < 1:
-        raise invalid("x", f"signals of at least {w.dec_len} samples for wavelet {w.name!r}",
-                      f"a signal of {n} samples")
+    if max_level < 1:  # one level needs n >= 2 (dec_len - 1): floor(log2(n / (dec_len - 1)))
+        raise invalid("x", f"signals of at least {2 * (w.dec_len - 1)} samples for wavelet "
+                      f"{w.name!r}", f"a signal of {n} samples")
     if level is None:
         level = min(max_level, _MAX_DEFAULT_LEVEL)
     else:

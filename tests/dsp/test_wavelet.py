@@ -121,5 +121,19 @@ def test_bad_options(kwargs, match):
 
 
 def test_too_short_signal():
-    with pytest.raises(InvalidParameterError, match="'x'.*at least 16 samples"):
+    with pytest.raises(InvalidParameterError, match="'x'.*at least 30 samples"):
         wavelet_denoise(np.ones(10))
+
+
+@pytest.mark.parametrize("wavelet", ["haar", "db2", "db8", "sym5", "coif3"])
+def test_the_shortest_signal_named_is_the_shortest_taken(wavelet):
+    # the message said 16 samples for 'db8' (its filter length), but 16 to 29 were refused too
+    shortest = 2 * (pywt.Wavelet(wavelet).dec_len - 1)
+    assert wavelet_denoise(np.arange(float(shortest)), wavelet=wavelet).shape == (shortest,)
+    if shortest > 2:
+        with pytest.raises(InvalidParameterError) as info:
+            wavelet_denoise(np.arange(shortest - 1.0), wavelet=wavelet)
+        assert str(info.value) == (
+            f"Invalid value for the 'x' parameter. Allowed values are signals of at least "
+            f"{shortest} samples for wavelet {wavelet!r}, but got 'a signal of {shortest - 1} "
+            "samples' instead.")

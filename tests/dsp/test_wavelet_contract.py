@@ -137,7 +137,7 @@ def test_shortest_signals():
                            match="'x'.*arrays with at least 2 samples.*1 samples"):
             wavelet_denoise(x[:1], wavelet=wavelet)
     with pytest.raises(InvalidParameterError,
-                       match="'x'.*at least 16 samples for wavelet 'db8'.*a signal of 10 samples"):
+                       match="'x'.*at least 30 samples for wavelet 'db8'.*a signal of 10 samples"):
         wavelet_denoise(np.ones(10))
 
 
