@@ -146,6 +146,13 @@ class _ChannelView:
             raise InvalidParameterError(f"{self._path.name}: a channel view reads forward only: "
                                         f"the slice step must be an integer >= 1, got "
                                         f"{key.step!r}; reverse the samples read instead.")
+        for what, bound in (("start", key.start), ("stop", key.stop)):
+            if bound is not None and (isinstance(bound, bool) or
+                                      not isinstance(bound, int | np.integer)):
+                # h5py's TypeError would be reported as a corrupt file
+                raise InvalidParameterError(f"{self._path.name}: a channel view takes integer "
+                                            f"slice bounds or None, but the {what} is "
+                                            f"{bound!r}.")
         if not self._dataset.id.valid:
             raise _closed(self._path)
         try:

@@ -234,6 +234,14 @@ def test_window_refusals_and_its_start_time(tmp_path):
             f.channel_view("a")[::-1]
         view = f.channel_view("a")
         assert view[::50].tolist() == [0.0, 50.0]
+        assert view[np.int64(2):5].tolist() == [2.0, 3.0, 4.0]
+        # h5py's TypeError was reported as "cannot read '/data' (truncated or corrupt file?)"
+        for key, what in ((slice(2.0, 5), "start is 2.0"), (slice(2, "5"), "stop is '5'"),
+                          (slice(True, 5), "start is True")):
+            with pytest.raises(InvalidParameterError) as info:
+                view[key]
+            assert str(info.value) == ("r.h5: a channel view takes integer slice bounds or "
+                                       f"None, but the {what}.")
 
 
 def test_a_closed_file_is_said_to_be_closed(tmp_path):
