@@ -36,6 +36,7 @@ from .._validation import (
     UnsupportedTimeError,
     check_int,
     check_time_range,
+    invalid,
     iso_time,
 )
 from ..bearing import BearingGeometry, OperatingCondition
@@ -599,12 +600,21 @@ def write_recording(recording: Recording, path: str | Path, *, overwrite: bool =
     overwrite : bool, optional
         Replace an existing file. Default False: an existing file is an error.
     compression : {'gzip', None}, optional
-        Compression of ``/data`` (chunks of one channel by 65536 samples).
+        Compression of ``/data`` (chunks of one channel by 65536 samples). The
+        other filters of h5py (``'lzf'``, a gzip level from 0 to 9) are passed
+        on; a name h5py does not know is refused.
 
     Returns
     -------
     Path
         The path written.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``compression`` names no filter of h5py, or the file cannot be
+        written (see :func:`cmtool._atomic.atomic_output`); nothing is left
+        under ``path``.
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
@@ -642,8 +652,14 @@ def create_data(f: h5py.File, rec: Recording, n_samples: int, compression: str |
     kwargs: dict[str, Any] = {"chunks": chunks}
     if compression is not None:
         kwargs.update(compression=compression, shuffle=True)
-    return f.create_dataset("data", shape=(rec.n_channels, n_samples), dtype=rec.data.dtype,
-                            **kwargs)
+    try:
+        return f.create_dataset("data", shape=(rec.n_channels, n_samples),
+                                dtype=rec.data.dtype, **kwargs)
+    except (ValueError, TypeError) as exc:  # h5py: 'Compression filter "zip" is unavailable'
+        if compression is None or not ("filter" in str(exc) or isinstance(exc, TypeError)):
+            raise
+        raise invalid("compression", "'gzip', None, and the other filters h5py has ('lzf', a "
+                      "gzip level from 0 to 9)", compression) from None
 
 
 def write_attributes(f: h5py.File, ds: h5py.Dataset, rec: Recording) -> None:

@@ -130,7 +130,7 @@ def stream_recording(path: str | Path, template: Recording, n_samples: int, *,
     overwrite : bool, optional
         Replace an existing file.
     compression : {'gzip', None}, optional
-        Compression of ``/data``.
+        Compression of ``/data``, as in :func:`~cmtool.io.write_recording`.
 
     Yields
     ------

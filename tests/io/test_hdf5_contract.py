@@ -687,3 +687,23 @@ def test_a_sample_rate_whose_duration_is_absurd_is_refused_on_opening(tmp_path, 
                                              r"low: 100 sample\(s\) would last .* s, more than "
                                              r"1e\+10 s"):
         open_recording(path)
+
+
+@pytest.mark.parametrize("compression", ["zip", "GZIP", "", 5.5, [1], 10])
+def test_a_compression_h5py_does_not_know_is_refused_by_name(tmp_path, compression):
+    # h5py's ValueError 'Compression filter "zip" is unavailable' named no parameter
+    rec = Recording(data=np.ones((1, 100)), fs=100.0, channels=[Channel(name="a", unit="g")])
+    with pytest.raises(InvalidParameterError) as info:
+        write_recording(rec, tmp_path / "c.h5", compression=compression)
+    assert str(info.value) == (
+        "Invalid value for the 'compression' parameter. Allowed values are 'gzip', None, and "
+        "the other filters h5py has ('lzf', a gzip level from 0 to 9), but got "
+        f"{compression!r} instead.")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("compression", ["gzip", None, "lzf", 9, True])
+def test_the_compressions_h5py_has_still_write(tmp_path, compression):
+    rec = Recording(data=np.arange(100.0)[None], fs=100.0, channels=[Channel(name="a", unit="g")])
+    back = read_recording(write_recording(rec, tmp_path / "c.h5", compression=compression))
+    np.testing.assert_array_equal(back.data, rec.data)
