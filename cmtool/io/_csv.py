@@ -13,7 +13,7 @@ import numpy as np
 from .._validation import check_fs, invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import RecordingError
-from ..recording import Channel, Recording, si_overflow, si_overflow_message
+from ..recording import UNITS, Channel, Recording, si_overflow, si_overflow_message
 from ._files import input_file, name_text
 
 __all__ = ["read_csv"]
@@ -47,12 +47,18 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     Raises
     ------
     InvalidParameterError
-        If ``fs`` or ``delimiter`` is not valid.
+        If ``fs`` or ``delimiter`` is not valid, or ``unit`` is neither text nor
+        a sequence of text.
     RecordingError
         If the file is missing, unreadable or malformed.
     """
     fs = check_fs(fs)
     _check_delimiter(delimiter)
+    if not isinstance(unit, str) and not (isinstance(unit, Sequence) and
+                                          all(isinstance(u, str) for u in unit)):
+        # unit=None gave a bare "TypeError: 'NoneType' object is not iterable"
+        raise invalid("unit", f"units ({', '.join(map(repr, UNITS))}) or a sequence of them, "
+                      "one per channel", unit)
     path = input_file(path)
     try:
         names, skip, delimiter = _header(path, delimiter)  # an empty file: its own error

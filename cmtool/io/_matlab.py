@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 import scipy.io
 
-from .._validation import check_fs, memory_shortfall
+from .._validation import check_fs, invalid, memory_shortfall
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
@@ -615,7 +615,7 @@ def _file_fs(path: Path, variables: Sequence[MatVariable], given: float | None =
 
 def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
              fs: float | None = None, unit: str = "g",
-             channels: Sequence[str] | None = None,
+             channels: str | Sequence[str] | None = None,
              bearing: str | Path | BearingGeometry | None = None,
              condition: OperatingCondition | None = None) -> Recording:
     """Read the samples of any MATLAB .mat file (v4 to v7.3).
@@ -640,9 +640,9 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         with a logged warning.
     unit : str, optional
         Unit of every channel (default ``'g'``); .mat files rarely say.
-    channels : sequence of str, optional
-        Channel names; default the variable name (``NAME_0``, ``NAME_1``, ...
-        for the columns of a matrix).
+    channels : str or sequence of str, optional
+        Channel names, one per channel (a string is one name); default the
+        variable name (``NAME_0``, ``NAME_1``, ... for the columns of a matrix).
     bearing : str, Path or BearingGeometry, optional
         Catalogue name, geometry file or geometry; attached to the recording.
     condition : OperatingCondition, optional
@@ -707,7 +707,7 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
     if channels is None:
         channels = [v.name if b.shape[0] == 1 else f"{v.name}_{i}"
                     for v, b in zip(chosen, blocks, strict=True) for i in range(b.shape[0])]
-    channels = list(channels)
+    channels = [channels] if isinstance(channels, str) else list(channels)  # not its letters
     if len(channels) != data.shape[0]:
         raise RecordingError(f"{path.name}: {len(channels)} channel name(s) for "
                              f"{data.shape[0]} channel(s).")
@@ -754,7 +754,7 @@ def is_mfpt_mat(path: str | Path) -> bool:
 def read_cwru_mat(path: str | Path, *, fs: float,
                   bearing: str | Path | BearingGeometry = "skf-6205",
                   rpm: float | None = None, radial_load: float = 0.0,
-                  channels: Sequence[str] | None = None) -> Recording:
+                  channels: str | Sequence[str] | None = None) -> Recording:
     """Read a CWRU Bearing Data Center record.
 
     Parameters
@@ -772,8 +772,8 @@ def read_cwru_mat(path: str | Path, *, fs: float,
         Shaft (inner-race) speed [rpm]; default the file's ``XNNNRPM``.
     radial_load : float, optional
         Radial load [N] if known (the data set gives motor load in hp only).
-    channels : sequence of {'DE', 'FE', 'BA'}, optional
-        Channels to keep, in order; default all present.
+    channels : {'DE', 'FE', 'BA'} or a non-empty sequence of them, optional
+        Channels to keep, in order; default all present. A string is one name.
 
     Returns
     -------
@@ -796,8 +796,13 @@ def read_cwru_mat(path: str | Path, *, fs: float,
     if not found:
         raise RecordingError(f"{path.name}: no CWRU variables XNNN_DE_time/_FE_time/_BA_time "
                              f"(found {sorted(v.name for v in variables)}).")
+    if isinstance(channels, str):  # one name, not its letters ("no D channel")
+        channels = [channels]
     wanted = list(channels) if channels is not None else [c for c in ("DE", "FE", "BA")
                                                           if c in found]
+    if not wanted:  # "channels [] have different lengths []"
+        raise invalid("channels", "None (all present) or a non-empty sequence of 'DE', 'FE' "
+                      "and 'BA'", channels)
     for ch in wanted:
         if ch not in found:
             raise RecordingError(f"{path.name}: no {ch} channel; the file has "

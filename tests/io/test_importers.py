@@ -39,6 +39,55 @@ def test_cwru_channel_selection_and_rpm_override(real_file):
         read_cwru_mat(real_file("cwru_normal_097.mat"), fs=48000, channels=["BA"])
 
 
+def _cwru(tmp_path):
+    path = tmp_path / "105.mat"
+    scipy.io.savemat(path, {"X105_DE_time": np.ones((100, 1)), "X105_FE_time": np.zeros((100, 1)),
+                            "X105RPM": 1797.0})
+    return path
+
+
+def test_cwru_channels_given_as_one_name_or_none_at_all(tmp_path):
+    # channels="DE" was split into 'D' and 'E' ("no D channel"); channels=[] was reported as
+    # "channels [] have different lengths []"
+    path = _cwru(tmp_path)
+    rec = read_cwru_mat(path, fs=12000, channels="FE")
+    assert rec.channel_names == ("FE",) and rec.data.tolist() == [[0.0] * 100]
+    with pytest.raises(InvalidParameterError) as info:
+        read_cwru_mat(path, fs=12000, channels=[])
+    assert str(info.value) == ("Invalid value for the 'channels' parameter. Allowed values are "
+                               "None (all present) or a non-empty sequence of 'DE', 'FE' and "
+                               "'BA', but got [] instead.")
+    with pytest.raises(RecordingError, match=r"^105\.mat: no BA channel; the file has DE, FE\.$"):
+        read_cwru_mat(path, fs=12000, channels="BA")
+
+
+def test_mat_channels_given_as_one_name_is_one_name(tmp_path):
+    # channels="xy" silently named the two columns 'x' and 'y'
+    from cmtool.io import read_mat
+
+    path = tmp_path / "m.mat"
+    scipy.io.savemat(path, {"sig": np.ones((100, 2))})
+    assert read_mat(path, fs=100.0, channels=["x", "y"]).channel_names == ("x", "y")
+    with pytest.raises(RecordingError, match=r"^m\.mat: 1 channel name\(s\) for 2 channel\(s\)\.$"):
+        read_mat(path, fs=100.0, channels="xy")
+    scipy.io.savemat(path, {"sig": np.ones(100)})
+    assert read_mat(path, fs=100.0, channels="acc").channel_names == ("acc",)
+
+
+@pytest.mark.parametrize("unit", [None, 5, [None, "g"]])
+def test_csv_unit_that_is_no_text_is_refused_by_name(tmp_path, unit):
+    # unit=None gave a bare "TypeError: 'NoneType' object is not iterable"
+    path = tmp_path / "a.csv"
+    path.write_text("a,b\n1,2\n3,4\n")
+    with pytest.raises(InvalidParameterError) as info:
+        read_csv(path, fs=100.0, unit=unit)
+    assert str(info.value) == (
+        "Invalid value for the 'unit' parameter. Allowed values are units ('g', 'm/s^2', "
+        "'mm/s^2', 'm/s', 'mm/s', 'm', 'mm', 'um') or a sequence of them, one per channel, but "
+        f"got {unit!r} instead.")
+    assert read_csv(path, fs=100.0, unit=["g", "m/s"]).channels[1].unit == "m/s"
+
+
 def test_cwru_baseline_at_wrong_rate_is_logged(real_file, caplog):
     read_cwru_mat(real_file("cwru_normal_097.mat"), fs=12000)
     assert "48 kHz" in caplog.text
