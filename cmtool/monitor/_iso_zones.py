@@ -29,8 +29,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from numbers import Real
+from typing import Any
 
-from .._validation import check_option, invalid
+from .._validation import check_option, invalid, refuse_text
 from ._states import State
 
 __all__ = ["MACHINE_CLASSES", "ZONE_STATES", "iso_zone", "zone_boundaries"]
@@ -47,19 +49,23 @@ ZONE_STATES = {"A": State.OK, "B": State.OK, "C": State.WARNING, "D": State.ALAR
 """State of each zone."""
 
 
+def _checked_boundaries(name: str, custom: Any) -> tuple[float, float, float]:
+    """Return ``custom`` as three increasing positive velocities [mm/s], else raise."""
+    try:
+        values = tuple(float(v) for v in custom)
+    except (TypeError, ValueError):
+        raise invalid(name, "three increasing velocities [mm/s]", custom) from None
+    if (len(values) != 3 or not all(math.isfinite(v) and v > 0 for v in values)
+            or not values[0] < values[1] < values[2]):
+        raise invalid(name, "three increasing velocities [mm/s]", custom)
+    return values  # type: ignore[return-value]
+
+
 def zone_boundaries(machine_class: str | None,
                     custom: Sequence[float] | None = None) -> tuple[float, float, float] | None:
     """Return the A/B, B/C, C/D boundaries [mm/s]: ``custom``, or those of the class."""
     if custom is not None:
-        try:
-            values = tuple(float(v) for v in custom)
-        except (TypeError, ValueError):
-            raise invalid("zone_boundaries_mm_s", "three increasing velocities [mm/s]",
-                          custom) from None
-        if (len(values) != 3 or not all(math.isfinite(v) and v > 0 for v in values)
-                or not values[0] < values[1] < values[2]):
-            raise invalid("zone_boundaries_mm_s", "three increasing velocities [mm/s]", custom)
-        return values  # type: ignore[return-value]
+        return _checked_boundaries("zone_boundaries_mm_s", custom)
     if machine_class is None:
         return None
     return MACHINE_CLASSES[check_option("machine_class", machine_class, MACHINE_CLASSES)]
@@ -70,15 +76,37 @@ def iso_zone(velocity_rms: float, boundaries_mm_s: Sequence[float]) -> str | Non
 
     A value on a boundary belongs to the higher zone.
 
+    Parameters
+    ----------
+    velocity_rms : float
+        Velocity RMS [m/s]; NaN or Inf (unknown) gives None.
+    boundaries_mm_s : sequence of float
+        The A/B, B/C and C/D boundaries [mm/s]: three increasing positive numbers,
+        such as ``MACHINE_CLASSES["I"]``.
+
+    Returns
+    -------
+    str or None
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``velocity_rms`` is not a number, or ``boundaries_mm_s`` is not three
+        increasing positive numbers.
+
     Examples
     --------
     >>> print(iso_zone(2.0e-3, MACHINE_CLASSES["I"]), iso_zone(5e-3, MACHINE_CLASSES["I"]))
     C D
     """
+    bounds = _checked_boundaries("boundaries_mm_s", boundaries_mm_s)
+    refuse_text("velocity_rms", velocity_rms)
+    if isinstance(velocity_rms, bool | complex) or not isinstance(velocity_rms, Real):
+        raise invalid("velocity_rms", "numbers [m/s]", velocity_rms)
     if not math.isfinite(velocity_rms):
         return None
     mm_s = velocity_rms * 1e3
-    for zone, upper in zip("ABC", boundaries_mm_s, strict=True):
+    for zone, upper in zip("ABC", bounds, strict=True):
         if mm_s < upper:
             return zone
     return "D"

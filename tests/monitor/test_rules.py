@@ -90,6 +90,25 @@ class TestIsoZones:
         assert zones == ["A", "B", "B", "C", "C", "D", "D"]
         assert iso_zone(math.nan, b) is None
 
+    @pytest.mark.parametrize("bounds", [[1.0, 2.0], [2.0, 1.0, 3.0], [1.0, 2.0, 3.0, 4.0],
+                                        [0.0, 1.0, 2.0], [1.0, math.nan, 3.0], 5.0])
+    def test_boundaries_that_are_not_three_increasing_velocities_are_refused(self, bounds):
+        # iso_zone(1e-3, [1.0, 2.0]) gave 'B', an unsorted list a zone of its own order
+        with pytest.raises(InvalidParameterError) as info:
+            iso_zone(1e-3, bounds)
+        assert str(info.value) == (
+            "Invalid value for the 'boundaries_mm_s' parameter. Allowed values are three "
+            f"increasing velocities [mm/s], but got {bounds!r} instead.")
+
+    @pytest.mark.parametrize(("value", "allowed"), [("1e-3", "numbers, not text"),
+                                                    (None, "numbers [m/s]")])
+    def test_a_velocity_that_is_no_number_is_refused(self, value, allowed):
+        # a string gave "TypeError: must be real number, not str"
+        with pytest.raises(InvalidParameterError) as info:
+            iso_zone(value, MACHINE_CLASSES["I"])
+        assert str(info.value) == (f"Invalid value for the 'velocity_rms' parameter. Allowed "
+                                   f"values are {allowed}, but got {value!r} instead.")
+
     def test_custom_boundaries_replace_the_class(self):
         cfg = TrendConfig(machine_class="I", zone_boundaries_mm_s=(2.3, 4.5, 7.1))
         assert cfg.zone_boundaries == (2.3, 4.5, 7.1)
