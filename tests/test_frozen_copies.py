@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import pickle
+from collections.abc import Mapping
 
 import numpy as np
 import pytest
 
 from cmtool import Channel, OperatingCondition, Recording, SpeedProfile, get_bearing
+from cmtool._frozen import FrozenMapping, ReadOnlyArrays
 from cmtool.dsp import band_envelope, envelope_spectrum, fast_kurtogram
 from cmtool.model import LocalizedDefect, simulate, static_load_distribution
 
@@ -51,9 +54,23 @@ def test_the_arrays_of_a_copy_are_read_only(copier):
             assert not value.flags.writeable, (kind, name)
             assert value is not getattr(obj, name), (kind, name)
     rec = pickle.loads(pickle.dumps(objects["Recording"]))
-    assert not rec.truth["trace"].flags.writeable  # in a mapping too
+    # a Recording keeps an array of its truth as the file gives it back, a list
+    assert rec.truth["trace"] == [0.0, 1.0, 2.0]
     with pytest.raises(ValueError, match="read-only"):
         rec.data[0, 0] = np.nan
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Holder(ReadOnlyArrays):
+    values: Mapping[str, np.ndarray]
+
+
+def test_an_array_in_a_mapping_field_of_a_copy_is_read_only():
+    # what the truth of a Recording held before it kept its arrays as lists
+    trace = np.arange(3.0)
+    trace.setflags(write=False)
+    out = pickle.loads(pickle.dumps(_Holder(values=FrozenMapping({"trace": trace}))))
+    assert not out.values["trace"].flags.writeable and out.values["trace"] is not trace
 
 
 def test_a_shallow_copy_is_the_object_itself():
