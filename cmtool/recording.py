@@ -224,6 +224,16 @@ def attribute_value(what: str, key: str, value: Any) -> Any:
         value = value.tolist()  # a 0-d array gives its scalar
     if not isinstance(value, list | tuple):
         return _scalar_value(what, value)
+    try:  # the usual list of numbers, checked without a loop in Python
+        arr = np.asarray(value)
+        if arr.dtype.kind in "biuf":
+            out = arr.tolist()
+            # a float list is exact when it equals the values given (2**63 + 1 does not)
+            if arr.dtype.kind != "f" or out == value:
+                _check_size(what, key, arr, 0)
+                return out
+    except (ValueError, TypeError, OverflowError):  # ragged, or arrays inside: looked at below
+        pass
     leaves = [_scalar_value(f"{what}: an item", leaf) for leaf in _leaves(value)]
     texts = sum(isinstance(leaf, str) for leaf in leaves)
     if 0 < texts < len(leaves):
@@ -239,13 +249,17 @@ def attribute_value(what: str, key: str, value: Any) -> Any:
             for leaf in leaves)):
         raise RecordingError(f"{what} mixes integers and numbers that no one 64-bit type "
                              "holds exactly; store them as floats or as text.")
+    _check_size(what, key, arr, texts)
+    return arr.tolist()
+
+
+def _check_size(what: str, key: str, arr: np.ndarray, texts: int) -> None:
     size = arr.size * (16 if texts else arr.dtype.itemsize) + len(key.encode("utf-8")) \
         + 16 * arr.ndim
     if size > MAX_ATTRIBUTE_BYTES:
         raise RecordingError(f"{what} is too large for a recording file: its {arr.size} "
                              f"items take {size} bytes, and an attribute holds at most "
                              f"{MAX_ATTRIBUTE_BYTES}; shorten it.")
-    return arr.tolist()
 
 
 def check_processing(processing: Any) -> tuple[str, ...]:
