@@ -234,6 +234,7 @@ def attribute_value(what: str, key: str, value: Any) -> Any:
                 return out
     except (ValueError, TypeError, OverflowError):  # ragged, or arrays inside: looked at below
         pass
+    _check_storable(what, value)  # a NUL, named as before for a list
     leaves = [_scalar_value(f"{what}: an item", leaf) for leaf in _leaves(value)]
     texts = sum(isinstance(leaf, str) for leaf in leaves)
     if 0 < texts < len(leaves):
@@ -272,6 +273,7 @@ def check_processing(processing: Any) -> tuple[str, ...]:
         surrogate, which a recording file cannot store.
     """
     steps = tuple(processing)
+    _check_storable("processing", list(steps))  # a NUL
     for i, step in enumerate(steps):
         if not isinstance(step, str):
             raise RecordingError(f"processing step {i} (from 0) is {step!r} "
