@@ -163,6 +163,11 @@ def stream_recording(path: str | Path, template: Recording, n_samples: int, *,
     if isinstance(n_samples, bool) or not isinstance(n_samples, int | np.integer) \
             or n_samples < 1:
         raise RecordingError(f"A recording needs at least one sample, not {n_samples!r}.")
+    speed, last = template.speed, (n_samples - 1) / template.fs
+    if speed is not None and not speed.covers(0.0, last):  # before any sample is streamed
+        raise RecordingError(f"The template's speed profile spans {speed.start:.6g}-"
+                             f"{speed.stop:.6g} s but the {n_samples} samples span "
+                             f"0-{last:.6g} s; it must cover them all.")
     path = Path(path)
     with atomic_output(path, overwrite=overwrite) as tmp, h5py.File(tmp, "w") as f:
         ds = create_data(f, template, int(n_samples), compression)

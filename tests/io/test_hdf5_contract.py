@@ -625,6 +625,19 @@ def test_a_streamed_file_stores_the_mean_speeds_of_the_samples_written(tmp_path)
         _assert_ramp_condition(f["operating_condition"].attrs)
 
 
+def test_a_stream_whose_speed_ends_before_its_samples_is_refused_before_any_is_written(
+        tmp_path):
+    from cmtool.io import stream_recording
+
+    template = _ramp_recording(n_samples=1)  # knots to t = 2 s: 201 samples at 100 Hz fit
+    with pytest.raises(RecordingError, match=r"spans -1-2 s but the 202 samples span "
+                                             r"0-2.01 s") as info:
+        with stream_recording(tmp_path / "s.h5", template, 202):
+            pytest.fail("the stream was opened")  # the refusal comes before the first block
+    assert "\n" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_reading_a_speed_gives_its_means_and_the_stored_load(tmp_path):
     path = write_recording(_ramp_recording(), tmp_path / "v.h5")
     with open_recording(path) as f:
