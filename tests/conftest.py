@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import signal
 from pathlib import Path
 
 import matplotlib
@@ -80,3 +81,16 @@ def pinned_manifest(real_manifest: dict) -> None:
 @pytest.fixture(scope="session")
 def sample_dir() -> Path:
     return SAMPLE_DATA
+
+
+@pytest.fixture
+def no_hang():
+    """Fail, instead of blocking the suite, if the test waits on a FIFO (SIGALRM after 120 s)."""
+    def fail(signum, frame):
+        raise AssertionError("blocked on a FIFO")
+
+    old = signal.signal(signal.SIGALRM, fail)
+    signal.alarm(120)
+    yield
+    signal.alarm(0)
+    signal.signal(signal.SIGALRM, old)

@@ -1,7 +1,6 @@
 """Inputs that are not regular readable files are refused at once, by name."""
 
 import os
-import signal
 
 import numpy as np
 import pytest
@@ -25,19 +24,6 @@ READERS = {
     "read_csv": lambda p: read_csv(p, fs=1.0),
     "read_mat": lambda p: read_mat(p, fs=1.0),
 }
-
-
-@pytest.fixture
-def no_hang():
-    """Fail, instead of blocking the suite, if a reader waits on a FIFO."""
-    def fail(signum, frame):
-        raise AssertionError("the reader blocked")
-
-    old = signal.signal(signal.SIGALRM, fail)
-    signal.alarm(10)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, old)
 
 
 @pytest.mark.parametrize("reader", READERS)

@@ -6,7 +6,6 @@ import json
 import logging
 import os
 import shutil
-import signal
 import stat
 
 import numpy as np
@@ -147,19 +146,6 @@ def test_a_folder_that_cannot_hold_the_index_still_trends(history, caplog):
         again = collect_points([history / "fan-1"], jobs=1)
     assert out.analysed == again.analysed == 8
     assert "cannot write the trend index" in caplog.text
-
-
-@pytest.fixture
-def no_hang():
-    """Fail, instead of blocking the suite, if the run waits on a FIFO."""
-    def fail(signum, frame):
-        raise AssertionError("the run blocked on the FIFO")
-
-    old = signal.signal(signal.SIGALRM, fail)
-    signal.alarm(120)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, old)
 
 
 def test_an_index_that_is_a_fifo_is_ignored_without_blocking(history, tmp_path, caplog,
