@@ -278,13 +278,11 @@ def history_exit_code(state: Any, fail_on: str | None, collected: Any) -> int:
         return 2
     if collected.errors:
         return 1
-    return exit_code(state, fail_on, False)
+    return exit_code(state, fail_on)
 
 
-def exit_code(state: Any, fail_on: str | None, bad_input: bool) -> int:
-    """2 on bad input, else 1 when ``state`` reaches ``fail_on``, else 0."""
-    if bad_input:
-        return 2
+def exit_code(state: Any, fail_on: str | None) -> int:
+    """1 when ``state`` reaches ``fail_on``, else 0 (bad input is the caller's: 2)."""
     if fail_on is None:
         return 0
     from ..monitor import State

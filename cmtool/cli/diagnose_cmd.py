@@ -171,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
                                f"{plot_error}"), file=sys.stderr, flush=True)
     if code:
         return code
-    return exit_code(worst, args.fail_on, False)
+    return exit_code(worst, args.fail_on)
 
 
 def _bar(iterable: Any, total: int, enabled: bool) -> Any:
