@@ -266,19 +266,37 @@ def _check_size(what: str, key: str, arr: np.ndarray, texts: int) -> None:
 def check_processing(processing: Any) -> tuple[str, ...]:
     """Return the provenance ``processing`` as a tuple of text, else raise.
 
+    A plain string is one step, as :meth:`Recording.with_data` takes one (not one
+    step per character).
+
     Raises
     ------
     RecordingError
-        If an entry is not text (``with_data(data, 5)``), holds a NUL or a lone
-        surrogate, which a recording file cannot store.
+        If ``processing`` is not a sequence of text, an entry is not text
+        (``with_data(data, 5)``), holds a NUL or a lone surrogate, or the steps
+        are more than one attribute of a recording file holds
+        (:data:`MAX_ATTRIBUTE_BYTES`).
+
+    Examples
+    --------
+    >>> check_processing("band-pass 2-8 kHz")
+    ('band-pass 2-8 kHz',)
     """
-    steps = tuple(processing)
+    if isinstance(processing, str):
+        processing = (processing,)
+    try:
+        steps = tuple(processing)
+    except TypeError:
+        raise RecordingError(f"processing is {_kind_of(processing)}, not a sequence of text "
+                             "(one string per step).") from None
     _check_storable("processing", list(steps))  # a NUL
     for i, step in enumerate(steps):
         if not isinstance(step, str):
             raise RecordingError(f"processing step {i} (from 0) is {step!r} "
                                  f"({type(step).__name__}), not text; each step is a string.")
         _scalar_value(f"processing step {i} (from 0)", step)
+    if steps:  # stored as one attribute: refused now, not when a streamed write ends
+        _check_size("processing", "processing", np.asarray(steps, dtype=object), len(steps))
     return tuple(str.__str__(step) for step in steps)
 
 
@@ -552,7 +570,9 @@ class Recording(ReadOnlyArrays):
         has no None). A nested mapping (store it as JSON text), bytes, None in
         a list, and mixed or ragged lists are refused.
     processing : tuple of str, optional
-        Provenance: one entry (text) per step that produced this data.
+        Provenance: one entry (text) per step that produced this data; a plain
+        string is one step. At most about 4000 steps (:data:`MAX_ATTRIBUTE_BYTES`:
+        a recording file stores them as one attribute).
 
     Examples
     --------

@@ -227,6 +227,32 @@ def test_a_processing_step_that_is_not_text_is_refused_at_once():
         make().with_data(np.zeros((2, 10)), 5)
 
 
+def test_a_plain_string_of_processing_is_one_step_not_one_per_character():
+    # "abc" was split into the three steps 'a', 'b', 'c'
+    rec = make(processing="imported from a.csv")
+    assert rec.processing == ("imported from a.csv",)
+    assert rec.with_data(np.zeros((2, 10)), "doubled").processing == (
+        "imported from a.csv", "doubled")
+    with pytest.raises(RecordingError, match=r"^processing is of type int, not a sequence "
+                                             r"of text \(one string per step\)\.$"):
+        make(processing=5)
+
+
+def test_a_processing_history_too_long_for_its_attribute_is_refused_when_built(tmp_path):
+    # it was refused by HDF5 only when the file was written (for a stream, after every sample)
+    from cmtool.io import read_recording, write_recording
+
+    longest = tuple(f"step {i}" for i in range(4000))  # 16 bytes an item in the file
+    back = read_recording(write_recording(make(processing=longest), tmp_path / "p.h5"))
+    assert back.processing == longest
+    with pytest.raises(RecordingError, match=r"^processing is too large for a recording file: "
+                                             r"its 4100 items take \d+ bytes"):
+        make(processing=tuple(f"step {i}" for i in range(4100)))
+    at_limit = make(processing=tuple(f"step {i}" for i in range(4060)))
+    with pytest.raises(RecordingError, match="^processing is too large"):
+        at_limit.with_data(np.zeros((2, 10)), "one step more")
+
+
 def test_every_accepted_value_reads_back_equal(tmp_path):
     from cmtool.io import read_recording, write_recording
 
