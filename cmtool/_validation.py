@@ -200,7 +200,7 @@ def check_fs(fs: Any) -> float:
 #: unit error. It also keeps every sample count taken from a time finite: over the longest
 #: recording (``recording.MAX_DURATION``, 1e10 s), seconds * fs stays below 1e19, so each
 #: ``int(seconds * fs)`` is an integer, where 1e308 Hz times one minute is inf (an
-#: OverflowError). The command line and the monitor apply it (:func:`fs_too_high`).
+#: OverflowError). :class:`~cmtool.Recording` and the readers apply it (:func:`fs_too_high`).
 MAX_FS = 1e9
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._frozen import FrozenMapping, ReadOnlyArrays
-from ._validation import TimeRangeError, check_fs, check_time_range, invalid
+from ._validation import TimeRangeError, check_fs, check_time_range, fs_too_high, invalid
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
@@ -538,7 +538,8 @@ class Recording(ReadOnlyArrays):
     data : array_like, shape (n_channels, n_samples)
         Samples, float32 or float64; stored read-only.
     fs : float
-        Sample rate [Hz].
+        Sample rate [Hz], at most ``cmtool._validation.MAX_FS`` (1 GHz: a larger
+        value is a unit error).
     channels : sequence of Channel
         One per row of ``data``.
     start_time : datetime or None, optional
@@ -601,6 +602,9 @@ class Recording(ReadOnlyArrays):
             fs = check_fs(self.fs)
         except InvalidParameterError as exc:
             raise RecordingError(str(exc)) from None
+        too_high = fs_too_high(fs)  # a unit error, whose sample counts would overflow later
+        if too_high is not None:
+            raise RecordingError(too_high)
         data = _readonly(self.data)
         if data.ndim != 2:
             raise RecordingError(

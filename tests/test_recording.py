@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from cmtool import Channel, OperatingCondition, Recording, RecordingError
+from cmtool._validation import MAX_FS
 from cmtool.recording import MAX_DURATION
 
 
@@ -144,6 +145,17 @@ def test_a_sample_rate_whose_duration_is_absurd_is_refused(fs, lasts):
         make(data=np.zeros((2, 4)), fs=fs)
     # the bound is on the duration: 4 samples may last up to MAX_DURATION
     assert make(data=np.zeros((2, 4)), fs=4 / MAX_DURATION).duration == MAX_DURATION
+
+
+@pytest.mark.parametrize("fs", [1e308, 1.5e9, np.float64(2e9)])
+def test_a_sample_rate_above_the_limit_is_refused_by_the_recording_itself(fs):
+    # only the command line and the monitor refused it: library users met an overflow later
+    shown = re.escape(f"{fs:g}")
+    with pytest.raises(RecordingError, match=rf"^The sample rate fs = {shown} Hz is too high: "
+                                             r"cmtool takes at most 1e\+09 Hz; give fs in "
+                                             r"Hz\.$"):
+        make(fs=fs)
+    assert make(fs=MAX_FS).fs == MAX_FS
 
 
 @pytest.mark.parametrize("start", [

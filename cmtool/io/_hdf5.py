@@ -36,6 +36,7 @@ from .._validation import (
     UnsupportedTimeError,
     check_int,
     check_time_range,
+    fs_too_high,
     invalid,
     iso_time,
 )
@@ -201,6 +202,8 @@ class RecordingFile:
         fs = attr_number(f.attrs, "fs", f"{name}: root")
         if fs <= 0:
             raise RecordingError(f"{name}: 'fs' must be positive, got {fs!r}.")
+        if fs_too_high(fs) is not None:  # the rule of Recording, named with the file
+            raise RecordingError(f"{name}: {fs_too_high(fs)}")
         self.fs = fs
         for member in _MEMBERS:  # h5py's KeyError for a link to a missing file reads as damage
             problem = link_problem(f, member, self.path) if member in f else None

@@ -369,3 +369,16 @@ def test_reading_nan_samples_names_the_file(tmp_path):
     with pytest.raises(RecordingError) as info:
         read_recording(path)
     assert str(info.value) == "n.h5: Recording data holds NaN or Inf samples."
+
+
+@pytest.mark.parametrize("fs", [1e308, 2e9])
+def test_a_file_of_a_sample_rate_above_the_limit_is_refused_with_its_name(tmp_path, fs):
+    # the lazy reader (inspect) showed 1e+308 Hz; a Recording now refuses such a rate itself
+    path = write_valid_h5(tmp_path / "fast.h5", fs=fs)
+    message = (rf"^fast\.h5: The sample rate fs = {re.escape(f'{fs:g}')} Hz is too high: "
+               r"cmtool takes at most 1e\+09 Hz")
+    with pytest.raises(RecordingError, match=message):
+        read_recording(path)
+    with pytest.raises(RecordingError, match=message):
+        open_recording(path)
+    assert read_recording(write_valid_h5(tmp_path / "ok.h5", fs=1e9)).fs == 1e9
