@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_callback, check_rng
+from .._validation import check_callback, check_rng, invalid
 from ..bearing import BearingGeometry, FaultType, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ..recording import Recording
@@ -396,9 +396,10 @@ def simulate(bearing: BearingGeometry, condition: OperatingCondition,
     params : ModelParameters or None, optional
         Model parameters; None for the defaults.
     rng : numpy.random.Generator, int or None, optional
-        Source of the slip and the sensor noise; an int seed gives bit-identical
-        results and is recorded in the truth. None draws a fresh seed (also
-        recorded); with a Generator the truth has no seed.
+        Source of the slip and the sensor noise; an int seed (0 to 2**64 - 1, as
+        the truth stores it) gives bit-identical results and is recorded in the
+        truth. None draws a fresh seed (also recorded); with a Generator the
+        truth has no seed.
     progress : callable or None, optional
         Called as ``progress(done, total)`` in output samples after each block.
     speed : SpeedProfile or None, optional
@@ -500,6 +501,9 @@ class _Setup:
         return run
 
 
+_MAX_SEED = 2**64 - 1  # an HDF5 attribute holds a uint64 at most (cmtool.recording)
+
+
 def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any, params: Any,
            rng: Any, speed: Any = None) -> _Setup:
     duration, fs, params, defects = check_inputs(bearing, condition, defect, duration=duration,
@@ -512,6 +516,10 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
             inner, outer = (float(v) for v in speed.speed_at(0.0))
         condition = OperatingCondition(inner_race_hz=inner, outer_race_hz=outer,
                                        radial_load=condition.radial_load)
+    if isinstance(rng, int | np.integer) and not isinstance(rng, bool) and rng > _MAX_SEED:
+        # the truth records the seed: refused now, not when the recording is built at the end
+        raise invalid("rng", "None, integer seeds from 0 to 2**64 - 1 (the largest a "
+                      "recording's truth stores), SeedSequences and Generators", int(rng))
     if rng is None:  # draw a seed, so that the truth can regenerate the signal
         rng = int(np.random.default_rng().integers(2**63 - 1))
     seed = int(rng) if isinstance(rng, int | np.integer) and not isinstance(rng, bool) \

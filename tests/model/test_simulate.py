@@ -673,3 +673,24 @@ def test_an_rng_that_is_no_seed_or_generator_is_refused(rng):
     cond = OperatingCondition.from_rpm(1000, 0, radial_load=300)
     with pytest.raises(InvalidParameterError, match="'rng' parameter"):
         simulate(example_bearing(), cond, None, duration=0.02, fs=20000, rng=rng)
+
+
+@pytest.mark.parametrize("stream", [False, True])
+def test_a_seed_beyond_64_bits_is_refused_before_the_run(monkeypatch, stream):
+    # the truth records the seed: it was refused only when the recording was built, after
+    # the whole simulation (for a stream, after every sample was written)
+    import cmtool.model._simulate as module
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("the model ran")
+
+    monkeypatch.setattr(module, "prepare_system", no_run)
+    cond = OperatingCondition.from_rpm(1000, 0, radial_load=300)
+    run = simulate_stream if stream else simulate
+    with pytest.raises(InvalidParameterError, match=r"'rng' parameter\. Allowed values are "
+                                                    r"None, integer seeds from 0 to 2\*\*64 - 1 "
+                                                    r".*but got 18446744073709551616 instead\.$"):
+        run(example_bearing(), cond, None, duration=0.02, fs=20000, rng=2**64)
+    monkeypatch.undo()  # the largest seed runs, and its recording is built
+    res = simulate(example_bearing(), cond, None, duration=0.02, fs=20000, rng=2**64 - 1)
+    assert res.to_recording().truth["seed"] == 2**64 - 1
