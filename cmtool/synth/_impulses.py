@@ -17,6 +17,8 @@ rate elements pass the load zone (the varying compliance), with no impulses.
 
 from __future__ import annotations
 
+import logging
+import math
 from typing import Any
 
 import numpy as np
@@ -41,6 +43,8 @@ from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 
 __all__ = ["impulse_signal"]
+
+logger = logging.getLogger(__name__)
 
 _FAULTS = ("healthy", "inner_race", "outer_race", "rolling_element")
 _TAPS = 8  # windowed-sinc taps of the fractional-delay pulses
@@ -187,6 +191,11 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     radius ``r``, ``pi d BSF`` for a defect on an element. The exponent of the
     Stribeck load distribution is the bearing's Hertz exponent.
 
+    A defect that no element strikes under load gives a signal of zeros, with a
+    warning logged (``cmtool.synth._impulses``): an outer-race defect outside the
+    load zone (``defect_angle`` beyond ``+-arccos(1 - 2 load_extent)``) on a
+    stationary outer race, or a ``duration`` shorter than the first passage.
+
     References
     ----------
     P.D. McFadden, J.D. Smith, "Model for the vibration produced by a single
@@ -253,6 +262,8 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     t_exit = t_exit[(t_exit > 0) & (t_exit < duration)]
     out = np.zeros(n)
     if t_exit.size == 0:
+        logger.warning("impulse_signal: no element passes the %s defect within duration = %.6g s; "
+                       "the signal is all zeros (make it longer)", fault, duration)
         return out
     dt = width / np.maximum(np.interp(t_exit, grid, v), 1e-9)
     # load on the contact: the defect's (or the element's) angle from the load direction
@@ -281,4 +292,21 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         full = np.convolve(entry, kernel / kernel.sum(), mode="full")
         out += full[(w - 1) // 2:(w - 1) // 2 + n]
     rms = np.sqrt(np.mean(out ** 2))
+    if rms == 0:  # every passage is unloaded: valid physics, but say so, not silent zeros
+        _warn_unloaded(fault, profile, duration, defect_angle, load_extent)
     return out / rms if rms > 0 else out
+
+
+def _warn_unloaded(fault: str, profile: SpeedProfile, duration: float, defect_angle: float,
+                   load_extent: float) -> None:
+    """Log why a defect gave no impulse: each of its passages was outside the load zone."""
+    arc = math.acos(1.0 - 2.0 * load_extent) if load_extent < 1.0 else math.pi
+    zone = f"the load zone (+-{arc:.3g} rad around the load for load_extent = {load_extent:g})"
+    _, outer = profile.speed_at(np.array([0.0, duration]))
+    if fault == FaultType.OUTER_RACE and not np.any(outer) and profile.is_constant:
+        why = (f"the outer-race defect at defect_angle = {defect_angle:g} rad lies outside "
+               f"{zone} and the outer race does not turn")
+    else:
+        why = f"every passage of the {fault} defect falls outside {zone}"
+    logger.warning("impulse_signal: %s, so no element strikes it under load; the signal is "
+                   "all zeros", why)

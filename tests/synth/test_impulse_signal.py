@@ -1,5 +1,6 @@
 """impulse_signal: refused race speeds and parameters, and what it still takes."""
 
+import logging
 import re
 
 import numpy as np
@@ -126,3 +127,27 @@ def test_the_ranges_edges_are_taken():
         for fault in ("healthy", "outer_race"):
             x = impulse_signal(example_bearing(), COND, fault, fs=FS, duration=0.2, rng=2, **kw)
             assert np.all(np.isfinite(x)) and np.mean(x ** 2) <= 1.0 + 1e-12
+
+
+def test_an_outer_race_defect_outside_the_load_zone_gives_zeros_with_a_warning(caplog):
+    # a stationary outer race holds the defect at pi from the load: no loaded passage, and the
+    # signal of zeros came without a word
+    cond = OperatingCondition.from_rpm(1000, 0)
+    with caplog.at_level(logging.WARNING, logger="cmtool.synth"):
+        x = impulse_signal(example_bearing(), cond, "outer_race", fs=FS, duration=0.5, rng=1,
+                           defect_angle=np.pi)
+    assert x.shape == (int(0.5 * FS),) and not np.any(x)  # the output itself is unchanged
+    warned = [r.getMessage() for r in caplog.records if r.levelno == logging.WARNING]
+    assert warned == ["impulse_signal: the outer-race defect at defect_angle = 3.14159 rad "
+                      "lies outside the load zone (+-1.37 rad around the load for load_extent "
+                      "= 0.4) and the outer race does not turn, so no element strikes it under "
+                      "load; the signal is all zeros"]
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="cmtool.synth"):
+        x = impulse_signal(example_bearing(), cond, "outer_race", fs=FS, duration=0.001, rng=1)
+    assert not np.any(x) and "no element passes the outer_race defect within duration = " \
+        "0.001 s" in caplog.text
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="cmtool.synth"):
+        x = impulse_signal(example_bearing(), cond, "outer_race", fs=FS, duration=0.5, rng=1)
+    assert np.any(x) and not caplog.records  # in the load zone: impulses, no warning
