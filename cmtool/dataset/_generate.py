@@ -214,8 +214,8 @@ def _check_existing_shard(spec: DatasetSpec, shard: int, path: Path) -> bool:
 
 def _check_disk(spec: DatasetSpec, out: Path, kept: Mapping[str, Any]) -> None:
     """Refuse, before the manifest is written, shards that cannot fit on the disk of ``out``."""
-    todo = sum(len(spec.shard_samples(s)) for s in range(spec.n_shards)
-               if shard_name(s) not in kept)
+    unit = batch_name if spec.history is not None else shard_name  # the keys of ``kept``
+    todo = sum(len(spec.shard_samples(s)) for s in range(spec.n_shards) if unit(s) not in kept)
     check_free_space(out, todo, spec.n_time, spec.dtype)
 
 

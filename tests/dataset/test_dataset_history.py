@@ -239,3 +239,27 @@ def test_an_interrupted_history_run_is_verified_by_batch(history, tmp_path):
                                    "batch-00003 is not recorded in the manifest")
     generate_dataset(history, out, jobs=1, resume=True)
     assert verify_dataset(out) == ()
+
+
+def test_a_resume_counts_only_the_recordings_still_to_compute_against_the_disk(
+        history, tmp_path, monkeypatch):
+    # the kept batches were looked up under shard names: every recording counted as to do
+    from cmtool.dataset import _generate
+
+    out = tmp_path / "out"
+    generate_dataset(history, out, jobs=1)
+    manifest = json.loads((out / "manifest.json").read_text())
+    del manifest["shards"]["batch-00001"]
+    manifest["complete"] = False
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    counted = []
+    real = _generate.check_free_space
+
+    def spy(folder, n_samples, *args, **kwargs):
+        counted.append(n_samples)
+        return real(folder, n_samples, *args, **kwargs)
+
+    monkeypatch.setattr(_generate, "check_free_space", spy)
+    result = generate_dataset(history, out, jobs=1, resume=True)
+    assert result.computed_shards == ("batch-00001",) and counted == [3]
+    assert verify_dataset(out) == ()
