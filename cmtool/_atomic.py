@@ -94,21 +94,36 @@ def check_output(path: str | os.PathLike[str], *, suffixes: Sequence[str] = (),
 
 
 def probe_folder(path: str | os.PathLike[str]) -> None:
-    """Raise unless the folder of ``path`` takes a new file: one is created there and removed.
+    """Raise unless the folder of ``path`` takes a file as :func:`atomic_output` writes one.
 
     ``os.access`` says yes to root whatever the folder's mode, and knows nothing of
-    read-only mounts, quotas or ACLs, so the folder is asked by doing: a uniquely
-    named hidden file (a ``.part`` name of ``path``, which :func:`remove_stale_parts`
-    clears if the process dies before removing it) is created and removed at once.
+    read-only mounts, quotas, ACLs or an append-only folder, so the folder is asked
+    by doing what a write does: a uniquely named hidden file (a ``.part`` name of
+    ``path``, which :func:`remove_stale_parts` clears if the process dies meanwhile)
+    is created, renamed (as the finished file is published) and removed (as a
+    replaced or failed one is).
 
     Raises
     ------
     InvalidParameterError
-        If the file cannot be created; the message names ``path`` and the reason.
+        If the file cannot be created, renamed or removed (an append-only folder
+        takes new files but allows neither); the message names ``path`` and the
+        reason.
     """
-    probe = _create_part(Path(path), 0o600)
-    with contextlib.suppress(OSError):
+    target = Path(path)
+    probe = _create_part(target, 0o600)
+    renamed = _new_part_name(target)
+    try:
+        os.rename(probe, renamed)
+        probe = renamed
         probe.unlink()
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            probe.unlink()
+        raise InvalidParameterError(
+            f"Cannot write {_display(target)}: its folder takes a new file but refuses to "
+            f"rename or remove it ({exc.strerror or exc}), as writing a file does; is the "
+            "folder append-only?") from None
 
 
 def check_output_path(path: str | os.PathLike[str], *, overwrite: bool = False) -> Path:

@@ -1,7 +1,9 @@
 """The one atomic-write helper: complete files only, usual permissions, no leftovers."""
 
+import errno
 import hashlib
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -301,3 +303,35 @@ def test_an_empty_output_path_is_refused_as_empty_not_as_the_current_folder():
         atomic.check_output("", suffixes=(".csv",), what="CSV")
     with pytest.raises(InvalidParameterError, match=r"^The output path is empty; give a file"):
         check_output_path("")
+
+
+def test_the_probe_refuses_a_folder_that_takes_a_file_but_not_its_renaming(tmp_path,
+                                                                            monkeypatch):
+    # an append-only folder takes a new file, so the probe passed; the write failed at its end
+    def refuse(src, dst):
+        raise PermissionError(errno.EPERM, "Operation not permitted")
+
+    monkeypatch.setattr(os, "rename", refuse)
+    with pytest.raises(InvalidParameterError, match=r"^Cannot write '.*a\.csv': its folder "
+                                                    r"takes a new file but refuses to rename or "
+                                                    r"remove it \(Operation not permitted\)"):
+        atomic.check_output(tmp_path / "a.csv")
+    assert not list(tmp_path.iterdir())  # where it can be removed, the probe file is
+    monkeypatch.undo()
+    assert atomic.check_output(tmp_path / "a.csv") == tmp_path / "a.csv"
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.skipif(shutil.which("chattr") is None or os.geteuid() != 0,
+                    reason="needs chattr and root")
+def test_an_append_only_folder_is_refused_by_the_probe(tmp_path):
+    folder = tmp_path / "log"
+    folder.mkdir()
+    if subprocess.run(["chattr", "+a", str(folder)], capture_output=True).returncode != 0:
+        pytest.skip("the file system has no append-only attribute")
+    try:
+        with pytest.raises(InvalidParameterError, match="is the folder append-only"):
+            atomic.check_output(folder / "a.csv")
+        assert not (folder / "a.csv").exists()
+    finally:
+        subprocess.run(["chattr", "-a", str(folder)], check=True)
