@@ -22,7 +22,7 @@ from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from ._manifest import read_manifest
-from ._output import check_free_space, check_parent, remove_run_parts
+from ._output import check_free_space, check_out_dir, check_parent, remove_run_parts
 from ._shards import (
     INT_COLUMNS,
     LABEL_COLUMNS,
@@ -225,22 +225,11 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
     if not out.exists():
         out.mkdir()  # not its parents: check_parent refused a missing one
         return {}
-    if not out.is_dir():
-        raise InvalidParameterError(f"Output {str(out)!r} exists and is not a folder.")
+    check_out_dir(out, resume)  # again: the folder may have changed since load_spec
     entries = list(out.iterdir())
     if not manifest_path.exists():
-        if any(not p.name.endswith(PART_SUFFIX) for p in entries):
-            raise InvalidParameterError(
-                f"Output folder {str(out)!r} is not empty and holds no dataset manifest; "
-                "choose an empty or new folder."
-            )
         old: dict[str, Any] = {"shards": {}}
     else:
-        if not resume:
-            raise InvalidParameterError(
-                f"Output folder {str(out)!r} already holds a dataset; pass --resume "
-                "(resume=True) to complete it, or choose another folder."
-            )
         try:
             old = read_manifest(manifest_path)
         except (OSError, ValueError) as exc:
@@ -401,8 +390,8 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
     if isinstance(out_dir, str) and not out_dir:  # as a Path, "" would be the working folder
         raise InvalidParameterError(f"The output folder is {out_dir!r}: name a folder.")
     out = Path(out_dir).resolve()
-    if not isinstance(spec, DatasetSpec):  # its size is checked before its plan is laid out
-        spec = load_spec(spec, out_dir=out)
+    if not isinstance(spec, DatasetSpec):  # the folder and size: before its plan is laid out
+        spec = load_spec(spec, out_dir=out, resume=resume)
     check_parent(out)
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise InvalidParameterError(

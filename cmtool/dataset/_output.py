@@ -20,8 +20,8 @@ import numpy as np
 from .._atomic import PART_SUFFIX
 from ..exceptions import InvalidParameterError
 
-__all__ = ["check_free_space", "check_new_output", "check_parent", "remove_run_parts",
-           "signal_bytes"]
+__all__ = ["check_free_space", "check_new_output", "check_out_dir", "check_parent",
+           "remove_run_parts", "signal_bytes"]
 
 MANIFEST = "manifest.json"
 N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
@@ -47,6 +47,37 @@ def check_parent(out: Path) -> None:
     if not parent.is_dir():
         raise InvalidParameterError(f"{str(parent)!r} is not a folder, so the output "
                                     f"{str(out)!r} cannot be made.")
+
+
+def check_out_dir(out: Path, resume: bool | None) -> None:
+    """Refuse an existing ``out`` that no run may write to; the first check of a run.
+
+    Refused: a file in the way; a folder that holds something but no dataset
+    manifest (temporary ``.part`` files alone do not count: the run deletes
+    them); and, unless ``resume`` is True or None (not known yet), a folder
+    that holds a dataset. Cheap, so made before the plan is laid out.
+    """
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise InvalidParameterError(f"Output {str(out)!r} exists and is not a folder.")
+    if (out / MANIFEST).exists():
+        if resume is not None and not resume:
+            raise InvalidParameterError(
+                f"Output folder {str(out)!r} already holds a dataset; pass --resume "
+                "(resume=True) to complete it, or choose another folder."
+            )
+        return
+    try:
+        with os.scandir(out) as entries:
+            other = any(not entry.name.endswith(PART_SUFFIX) for entry in entries)
+    except OSError:
+        return  # unreadable: the driver says so when it lists the folder
+    if other:
+        raise InvalidParameterError(
+            f"Output folder {str(out)!r} is not empty and holds no dataset manifest; "
+            "choose an empty or new folder."
+        )
 
 
 def check_free_space(out: Path, n_samples: int, n_time: int, dtype: str, *,

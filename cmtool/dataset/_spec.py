@@ -25,7 +25,7 @@ from .._validation import invalid, memory_shortfall, read_toml
 from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
-from ._output import check_new_output, signal_bytes
+from ._output import check_new_output, check_out_dir, signal_bytes
 
 __all__ = ["DatasetSpec", "Sample", "estimated_bytes", "load_spec"]
 
@@ -420,7 +420,8 @@ def _sample_seed(master: int, index: int) -> int:
 
 def load_spec(spec: str | Path | Mapping[str, Any], *,
               base_dir: str | Path | None = None,
-              out_dir: str | Path | None = None) -> DatasetSpec:
+              out_dir: str | Path | None = None,
+              resume: bool | None = None) -> DatasetSpec:
     """Read and check a dataset spec, and lay out every sample it implies.
 
     Parameters
@@ -435,7 +436,13 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
         known, before the samples are laid out (minutes for a million), a folder
         whose parent does not exist is refused, and so are signals that cannot
         fit on its disk when it holds no earlier run (the check
-        :func:`generate_dataset` makes, with the same estimate).
+        :func:`generate_dataset` makes, with the same estimate). First of all,
+        before the spec is read, an existing ``out_dir`` that is a file or a
+        folder holding something other than a dataset is refused.
+    resume : bool or None, optional
+        Whether the run will resume a dataset in ``out_dir``: with False, a
+        folder that already holds one is refused first of all, as
+        :func:`generate_dataset` refuses it; None (default) leaves it to the run.
 
     Returns
     -------
@@ -447,7 +454,8 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
         For an unknown key (named), an empty or inverted range, a value out of
         bounds, an impossible bearing or defect geometry, or a sample rate too
         low for the transfer-path resonance; the message names the key. With
-        ``out_dir``, for its missing parent folder or a disk too small.
+        ``out_dir``, for its missing parent folder, a disk too small, or a
+        folder that holds something else (or a dataset, with ``resume=False``).
 
     Examples
     --------
@@ -472,6 +480,8 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
     if isinstance(out_dir, str) and not out_dir:  # as a Path, "" would be the working folder
         raise InvalidParameterError(f"The output folder is {out_dir!r}: name a folder.")
     out = None if out_dir is None else Path(out_dir).resolve()
+    if out is not None:  # cheap, and nothing else matters if the folder is refused
+        check_out_dir(out, resume)
     return _parse(raw, base, out)
 
 

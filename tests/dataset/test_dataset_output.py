@@ -277,3 +277,24 @@ def test_a_missing_output_folder_is_made(tmp_path):
     out = tmp_path / "new"
     generate_dataset(SMALL_SPEC, out, jobs=1)
     assert verify_dataset(out) == ()
+
+
+def test_a_folder_that_holds_a_dataset_is_refused_before_the_plan(tmp_path, no_plan):
+    # "already holds a dataset" came only after the samples were laid out (minutes for a
+    # million); so did "not empty and holds no dataset manifest"
+    done = tmp_path / "done"
+    done.mkdir()
+    (done / "manifest.json").write_text("{}")
+    for call in (lambda: generate_dataset(HUGE_GRID, done),
+                 lambda: load_spec(HUGE_GRID, out_dir=done, resume=False)):
+        assert re.fullmatch(r"Output folder '.*done' already holds a dataset; pass --resume "
+                            r"\(resume=True\) to complete it, or choose another folder\.",
+                            _refusal(call))
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    for call in (lambda: generate_dataset(HUGE_GRID, other, resume=True),
+                 lambda: load_spec(HUGE_GRID, out_dir=other)):
+        assert "is not empty and holds no dataset manifest" in _refusal(call)
+    assert sorted(p.name for p in done.iterdir()) == ["manifest.json"]
+    assert (other / "notes.txt").read_text() == "mine"
