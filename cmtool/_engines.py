@@ -409,12 +409,22 @@ def check_workers(client: Any) -> int:
     return len(versions)
 
 
+def _worker_pid() -> int:  # pragma: no cover - runs on the workers
+    return os.getpid()
+
+
 class _DaskRun:
-    """Results of Dask tasks; ``close()`` cancels what is left (and closes an owned client)."""
+    """Results of Dask tasks; ``close()`` cancels what is left (and closes an owned client).
+
+    A cancelled task that is already running goes on (Dask cannot stop it): the
+    process ids of the workers, taken when a run is stopped early, let the caller
+    remove the temporary files those tasks write (:attr:`worker_pids`).
+    """
 
     def __init__(self, client: Any, futures: list[Any], ordered: bool, owned: bool) -> None:
         self._client, self._futures = client, futures
         self._ordered, self._owned = ordered, owned
+        self.worker_pids: set[int] = set()
 
     def __iter__(self) -> Iterator[Any]:
         import distributed
@@ -428,7 +438,15 @@ class _DaskRun:
 
     def close(self) -> None:
         try:
+            stopped = not all(f.done() for f in self._futures)
             self._client.cancel(self._futures)
+            if stopped:  # before an owned client is closed; a worker that is gone has no task
+                try:
+                    self.worker_pids = set(self._client.run(_worker_pid).values())
+                except Exception as exc:  # the run is already stopping: say so, go on
+                    logger.warning("cannot ask the Dask workers for their process ids (%s: "
+                                   "%s); their temporary files stay for --resume",
+                                   type(exc).__name__, exc)
         finally:
             if self._owned:
                 self._client.close()

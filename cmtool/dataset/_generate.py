@@ -445,6 +445,8 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
         stopped = False
     finally:
         results.close()  # stops the pool, or cancels the Dask tasks (closes an owned client)
+        if engine == "dask":  # a cancelled task still running: removing its file stops it
+            workers = results.worker_pids
         if stopped and workers:  # interrupted, or failed: the ended workers' files
             _remove_worker_parts(spec, out, done_shards, workers)
         if computed:  # what finished is on record, even when interrupted
@@ -520,6 +522,8 @@ def _remove_worker_parts(spec: DatasetSpec, out: Path, done: Mapping[str, Any],
     A local pool stopped by an interrupt or an error has its workers terminated
     (:func:`cmtool._engines.run_local`), so a shard or recording one was writing
     stays as its ``.part`` file; only those of this run's targets and workers go.
+    A cancelled Dask task that is running goes on writing: with its file removed
+    it cannot publish it (the rename fails), so it ends leaving nothing.
     """
     if spec.history is None:
         names = [shard_name(s) for s in range(spec.n_shards) if shard_name(s) not in done]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 from cmtool.dataset import generate_dataset, verify_dataset
 
@@ -45,3 +46,38 @@ def test_an_existing_client_is_used_and_left_open(dask_scheduler, small_spec, tm
         assert client.status == "running"
         assert client.submit(sum, [1, 2], pure=False).result() == 3
     assert verify_dataset(tmp_path / "out") == ()
+
+
+def test_a_stopped_dask_run_leaves_no_part_file(dask_scheduler, tmp_path):
+    # a cancelled task that was running went on, its .part file in the folder; it stayed
+    # there for as long as the task ran, for good if its worker was ended meanwhile
+    import distributed
+    import pytest
+
+    spec = {"dataset": {"seed": 1, "sampling": "grid", "duration_s": 0.5,
+                        "samples_per_shard": 1},
+            "parameters": {"fault_type": ["none", "outer_race", "inner_race",
+                                          "rolling_element"], "inner_rpm": 1000}}
+    out = tmp_path / "out"
+
+    def parts():
+        return sorted(p.name for p in out.iterdir() if p.name.endswith(".part"))
+
+    def stop_while_writing(done, total):
+        deadline = time.monotonic() + 120
+        while not parts() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert parts(), "no worker started a shard"
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        generate_dataset(spec, out, scheduler=dask_scheduler, progress=stop_while_writing)
+    assert parts() == []
+    with distributed.Client(dask_scheduler, set_as_default=False) as client:
+        deadline = time.monotonic() + 300  # the cancelled tasks end: their rename fails
+        while any(client.processing().values()) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not any(client.processing().values())
+    assert parts() == []
+    result = generate_dataset(spec, out, scheduler=dask_scheduler, resume=True)
+    assert result.n_samples == 4 and verify_dataset(out) == ()
