@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -19,6 +20,7 @@ __all__ = [
     "condition_from_args",
     "finite_float",
     "image_output",
+    "plain_int",
     "recording_output",
     "rpm_or_ramp",
     "seed_int",
@@ -40,15 +42,36 @@ def cli_message(exc: BaseException) -> str:
     return str(exc).replace(OVERWRITE_HINT, "(pass --overwrite)")
 
 
+# What a number on the command line may look like: float() and int() also take "1_000",
+# " 12 " and "١٢" (other scripts' digits), which no one types as a number on purpose.
+# The words inf and nan pass here so that they are refused as not finite, by name.
+_PLAIN_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?|[-+]?(inf|infinity|nan)",
+                          re.IGNORECASE | re.ASCII)
+_PLAIN_INT = re.compile(r"[-+]?\d+", re.ASCII)
+
+
 def finite_float(text: str) -> float:
-    """Argparse type: a finite float, with a one-line error otherwise."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    """Argparse type: a finite float written plainly, with a one-line error otherwise.
+
+    ``1_000``, surrounding blanks and non-ASCII digits are refused (float() takes
+    them); so are ``inf``, ``nan`` and numbers beyond float range (``1e400``).
+    """
+    if not _PLAIN_FLOAT.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}")
+    value = float(text)
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
     return value
+
+
+def plain_int(text: str) -> int:
+    """Return ``text`` as an int if it is written as plain decimal digits, else raise.
+
+    Raises :class:`argparse.ArgumentTypeError` (``1_0``, ``1.0``, `` 3 `` are refused).
+    """
+    if not _PLAIN_INT.fullmatch(text):
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
+    return int(text)
 
 
 def rpm_or_ramp(text: str) -> float | tuple[float, float]:
@@ -67,10 +90,7 @@ def rpm_or_ramp(text: str) -> float | tuple[float, float]:
 
 def seed_int(text: str) -> int:
     """Argparse type: a seed, an integer from 0 to :data:`MAX_SEED`."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    value = plain_int(text)
     if not 0 <= value <= MAX_SEED:
         raise argparse.ArgumentTypeError(f"a seed is an integer from 0 to 2**63 - 1, got "
                                          f"{text}")

@@ -8,7 +8,7 @@ from collections.abc import Callable
 from typing import Any
 
 from ..recording import one_line
-from ._common import add_bearing_arguments, show_progress
+from ._common import add_bearing_arguments, plain_int, show_progress
 
 __all__ = [
     "add_engine_arguments",
@@ -34,10 +34,7 @@ _STATES = ("warning", "alarm")
 def int_at_least(minimum: int) -> Callable[[str], int]:
     """Argparse type: an integer >= ``minimum``, with a one-line error otherwise."""
     def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        value = plain_int(text)
         if value < minimum:
             raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
         return value

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..recording import one_line
-from ._common import show_progress
+from ._common import plain_int, show_progress
 
 __all__ = ["add_parser", "run"]
 
@@ -14,10 +14,7 @@ NAME = "dataset"
 
 
 def _jobs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    value = plain_int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value

@@ -11,7 +11,13 @@ from .._atomic import check_not_inputs
 from .._json import strict_json
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
-from ._common import add_bearing_arguments, bearing_from_args, cli_message, image_output
+from ._common import (
+    add_bearing_arguments,
+    bearing_from_args,
+    cli_message,
+    image_output,
+    plain_int,
+)
 from ._monitor_args import (
     add_engine_arguments,
     add_fail_on,
@@ -53,7 +59,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
                         "named <PNG stem>_<file stem>.png beside PNG")
     p.add_argument("--overwrite", action="store_true",
                    help="replace existing --plot files")
-    p.add_argument("--jobs", type=int, default=None, metavar="N",
+    p.add_argument("--jobs", type=plain_int, default=None, metavar="N",
                    help="parallel local worker processes (default: one per CPU, at most one "
                         "per file)")
     add_engine_arguments(p, jobs=False)

@@ -8,7 +8,7 @@ from typing import Any
 
 from .._atomic import check_output_path
 from ..exceptions import InvalidParameterError
-from ._common import seed_int, show_progress
+from ._common import plain_int, seed_int, show_progress
 
 
 def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
@@ -25,7 +25,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
                    help="folder for report.md and the figures (default: cmtool-reproduce)")
     p.add_argument("--quick", action="store_true",
                    help="coarser grids and shorter signals (a few seconds)")
-    p.add_argument("--workers", type=int, default=2, metavar="N",
+    p.add_argument("--workers", type=plain_int, default=2, metavar="N",
                    help="worker processes (default 2; 1 runs in this process)")
     p.add_argument("--seed", type=seed_int, default=None, metavar="N",
                    help="root seed of the simulations, 0 to 2**63 - 1 (default 20261213)")

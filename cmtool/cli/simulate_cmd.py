@@ -18,6 +18,7 @@ from ._common import (
     add_bearing_arguments,
     bearing_from_args,
     finite_float,
+    plain_int,
     recording_output,
     seed_int,
     show_progress,
@@ -92,7 +93,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.add_argument("--unbalance-n", type=finite_float, nargs=2, default=None,
                    metavar=("INNER", "OUTER"),
                    help="unbalance force of the inner and outer rotor [N]")
-    p.add_argument("--max-harmonic", type=int, default=None, metavar="N",
+    p.add_argument("--max-harmonic", type=plain_int, default=None, metavar="N",
                    help="fault-line harmonics that --fs must resolve (default 10): fs must "
                         "exceed 2 N times the fault frequency")
     p.add_argument("-o", "--output", required=True, metavar="FILE.h5",

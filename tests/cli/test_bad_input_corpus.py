@@ -436,7 +436,7 @@ OWN = {
     "diagnose --jobs -3": (lambda f: ["diagnose", f["rec"], "--jobs", "-3"],
                            "--jobs must be >= 1"),
     "diagnose --jobs many": (lambda f: ["diagnose", f["rec"], "--jobs", "many"],
-                             "invalid int value: 'many'"),
+                             "argument --jobs: not an integer: 'many'"),
     "diagnose an unknown channel": (lambda f: ["diagnose", f["rec"], "--channel", "z"],
                                     "No channel 'z'"),
     "diagnose a missing config": (lambda f: ["diagnose", f["rec"], "--config",
