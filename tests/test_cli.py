@@ -333,8 +333,7 @@ def test_simulate_refuses_a_transfer_frequency_without_the_transfer_path(capsys,
 
 @pytest.mark.parametrize(("step", "allowed"), [
     ("1e-9", "steps of at least 1/10 of the step rule's "),
-    ("3", "steps that divide the output sample period 1/fs = 20 us"),
-    ("-1", "positive finite numbers")])
+    ("3", "steps that divide the output sample period 1/fs = 20 us")])
 def test_simulate_names_a_refused_step_as_given(capsys, tmp_path, step, allowed):
     # it named the 'time_step' parameter and showed 1e-15 (seconds) for the 1e-9 us typed
     code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm", "1000",

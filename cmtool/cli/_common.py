@@ -7,6 +7,7 @@ import importlib.util
 import math
 import re
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
@@ -16,6 +17,8 @@ __all__ = [
     "MAX_SEED",
     "add_bearing_arguments",
     "bearing_from_args",
+    "bounded_float",
+    "bounded_int",
     "cli_message",
     "condition_from_args",
     "finite_float",
@@ -72,6 +75,46 @@ def plain_int(text: str) -> int:
     if not _PLAIN_INT.fullmatch(text):
         raise argparse.ArgumentTypeError(f"not an integer: {text!r}")
     return int(text)
+
+
+def _bound_text(low: float | None, high: float | None, open_low: bool) -> str:
+    if high is None:
+        return f"{'>' if open_low else '>='} {low:g}"
+    if low is None:
+        return f"<= {high:g}"
+    return f"in ({low:g}, {high:g}]" if open_low else f"from {low:g} to {high:g}"
+
+
+def bounded_float(*, above: float | None = None, at_least: float | None = None,
+                  at_most: float | None = None) -> Callable[[str], float]:
+    """Argparse type: a finite float within bounds; the error names the value as typed.
+
+    The command line checks the bounds the library would (with the option's name,
+    which the library does not know), before anything is computed or imported.
+    """
+    low = above if above is not None else at_least
+
+    def parse(text: str) -> float:
+        value = finite_float(text)
+        if (above is not None and not value > above) or \
+                (at_least is not None and not value >= at_least) or \
+                (at_most is not None and not value <= at_most):
+            raise argparse.ArgumentTypeError(
+                f"must be a number {_bound_text(low, at_most, above is not None)}, got {text!r}")
+        return value
+
+    return parse
+
+
+def bounded_int(minimum: int) -> Callable[[str], int]:
+    """Argparse type: a plain integer >= ``minimum``; the error names the value as typed."""
+    def parse(text: str) -> int:
+        value = plain_int(text)
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}, got {text!r}")
+        return value
+
+    return parse
 
 
 def rpm_or_ramp(text: str) -> float | tuple[float, float]:
@@ -148,7 +191,7 @@ def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool,
                         metavar="RPM", default=None,
                         help=f"signed outer-race speed [rpm]{ramp}; same sign as the inner "
                              "race = co-rotation, opposite = counter-rotation, 0 = stationary")
-    parser.add_argument("--load-n", type=finite_float, metavar="N", default=None,
+    parser.add_argument("--load-n", type=bounded_float(at_least=0.0), metavar="N", default=None,
                         required=load_required,
                         help="radial load [N]" + (" (required, > 0: the model needs it)"
                                                   if load_required else ""))

@@ -9,7 +9,7 @@ from .._validation import fs_too_high
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
-from ._common import condition_from_args, finite_float, recording_output
+from ._common import bounded_float, condition_from_args, finite_float, recording_output
 from ._identity import add_identity_arguments, apply_identity
 
 __all__ = ["add_parser", "run"]
@@ -31,8 +31,8 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
                    help="output recording, named .h5 or .hdf5 (the names trend and report "
                         "find in a folder)")
     p.add_argument("--format", choices=_FORMATS, help="input format (default: detected)")
-    p.add_argument("--fs", type=finite_float, help="sample rate [Hz] (CWRU, CSV, .mat files "
-                                                     "that do not store it)")
+    p.add_argument("--fs", type=bounded_float(above=0.0),
+                   help="sample rate [Hz] (CWRU, CSV, .mat files that do not store it)")
     p.add_argument("--variable", metavar="NAME[,NAME...]",
                    help=".mat variable(s) holding the samples (default: the only array; "
                         "reads any .mat file, CWRU's included, as a plain one)")
@@ -44,7 +44,8 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.add_argument("--inner-rpm", type=finite_float, metavar="RPM",
                    help="inner-race speed [rpm] (default: from the file)")
     p.add_argument("--outer-rpm", type=finite_float, metavar="RPM", help="outer-race speed")
-    p.add_argument("--load-n", type=finite_float, metavar="N", help="radial load [N]")
+    p.add_argument("--load-n", type=bounded_float(at_least=0.0), metavar="N",
+                   help="radial load [N]")
     p.add_argument("--channels", help="comma-separated channels to keep (CWRU: DE,FE,BA)")
     p.add_argument("--unit", help="unit of every channel of a CSV or plain .mat file "
                                   "(default g; CWRU and MFPT files are in g)")

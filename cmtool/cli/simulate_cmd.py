@@ -17,8 +17,9 @@ from ..recording import one_line
 from ._common import (
     add_bearing_arguments,
     bearing_from_args,
+    bounded_float,
+    bounded_int,
     finite_float,
-    plain_int,
     recording_output,
     seed_int,
     show_progress,
@@ -36,6 +37,10 @@ _NEGATIVE_VALUE = re.compile(r"^-\.?\d")
 # steps/s), a minute on a loaded machine (2.6e5 steps/s measured); the default run (1 s at
 # 50 kHz) is 2e5 steps.
 LONG_RUN_STEPS = 10_000_000
+# The bounds of the options that ModelParameters and LocalizedDefect check too: checked
+# here, at parsing, so that a refusal names the option and the value as typed (the model
+# knows its parameters in SI units: 'transfer_frequency', 'width' in m).
+_POSITIVE = bounded_float(above=0.0)
 _WARMUP_S = 2.0  # measured over this long after the first block, whose first call is slower
 _REPORT_EVERY_S = 60.0  # a progress line this often when no progress bar is drawn
 
@@ -61,39 +66,41 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
                         "a single row is a constant speed, for any duration")
     p.add_argument("--fault", choices=tuple(_FAULTS), default=None,
                    help="defect location (default: none)")
-    p.add_argument("--defect-width-mm", type=finite_float, default=None, metavar="MM",
+    p.add_argument("--defect-width-mm", type=_POSITIVE, default=None, metavar="MM",
                    help="circumferential defect width [mm] (default 0.5; with --fault)")
-    p.add_argument("--defect-depth-mm", type=finite_float, default=None, metavar="MM",
+    p.add_argument("--defect-depth-mm", type=_POSITIVE, default=None, metavar="MM",
                    help="defect depth [mm] (default: deeper than the element can drop; with "
                         "--fault)")
     p.add_argument("--defect-position-deg", type=finite_float, default=None, metavar="DEG",
                    help="defect angle at t = 0 [deg] (default 0; with --fault)")
-    p.add_argument("--duration-s", type=finite_float, default=1.0, metavar="S",
+    p.add_argument("--duration-s", type=_POSITIVE, default=1.0, metavar="S",
                    help="simulated length [s] (default 1)")
-    p.add_argument("--fs", type=finite_float, default=50000.0, metavar="HZ",
+    p.add_argument("--fs", type=_POSITIVE, default=50000.0, metavar="HZ",
                    help="output sample rate [Hz] (default 50000)")
     p.add_argument("--seed", type=seed_int, default=None, metavar="N",
                    help="random seed, 0 to 2**63 - 1 (slip, raceway waviness, noise)")
-    p.add_argument("--slip", type=finite_float, default=None, metavar="FRACTION",
+    p.add_argument("--slip", type=bounded_float(at_least=0.0, at_most=0.5), default=None,
+                   metavar="FRACTION",
                    help="cage speed jitter, standard deviation as a fraction (default 0.01; "
                         "0 = none)")
-    p.add_argument("--snr-db", type=finite_float, default=None, metavar="DB",
+    p.add_argument("--snr-db", type=bounded_float(at_least=-300.0, at_most=300.0),
+                   default=None, metavar="DB",
                    help="add white sensor noise at this SNR [dB], -300 to 300 (default: none)")
     p.add_argument("--no-transfer-path", action="store_true",
                    help="record the outer race itself, without the casing resonance")
-    p.add_argument("--transfer-hz", type=finite_float, default=None, metavar="HZ",
+    p.add_argument("--transfer-hz", type=_POSITIVE, default=None, metavar="HZ",
                    help="natural frequency of the casing transfer path [Hz] (default 4000; "
                         "not with --no-transfer-path or --paper, which have no such path)")
     p.add_argument("--paper", action="store_true",
                    help="the seed paper's model: dry undamped Hertz contacts, smooth races, no "
                         "slip, no transfer path, no noise "
                         "(other flags still apply)")
-    p.add_argument("--time-step-us", type=finite_float, default=None, metavar="US",
+    p.add_argument("--time-step-us", type=_POSITIVE, default=None, metavar="US",
                    help="integrator step [us] (default: chosen by the step rule)")
-    p.add_argument("--unbalance-n", type=finite_float, nargs=2, default=None,
+    p.add_argument("--unbalance-n", type=bounded_float(at_least=0.0), nargs=2, default=None,
                    metavar=("INNER", "OUTER"),
                    help="unbalance force of the inner and outer rotor [N]")
-    p.add_argument("--max-harmonic", type=plain_int, default=None, metavar="N",
+    p.add_argument("--max-harmonic", type=bounded_int(1), default=None, metavar="N",
                    help="fault-line harmonics that --fs must resolve (default 10): fs must "
                         "exceed 2 N times the fault frequency")
     p.add_argument("-o", "--output", required=True, metavar="FILE.h5",
@@ -138,7 +145,9 @@ def _naming_time_step(time_step_us: float | None) -> Iterator[None]:
 
     The model checks ``time_step`` in seconds (ModelParameters, the step rule); its
     message would name a parameter the command line does not have and show 1e-15 for
-    the 1e-9 typed.
+    the 1e-9 typed. The other options are checked at parsing, or against the bearing
+    before the model is called (``_check_width``, ``_check_squeeze``); only the step rule's
+    bound needs the model's static solution, so its refusal is said again here.
     """
     try:
         yield
@@ -149,6 +158,45 @@ def _naming_time_step(time_step_us: float | None) -> Iterator[None]:
         allowed = _SECONDS.sub(lambda m: f"{float(m.group(1)) * 1e6:.3g} us", match.group(1))
         raise InvalidParameterError(f"Invalid value for --time-step-us [us]. Allowed values "
                                     f"are {allowed}, but got {time_step_us:g} instead.") from None
+
+
+def _check_width(defect: Any, bearing: Any, width_mm: float) -> None:
+    """Refuse a defect wider than the model takes (LocalizedDefect.check), as --defect-width-mm."""
+    from ..bearing import FaultType
+
+    d = bearing.element_diameter
+    if defect.width >= d:
+        raise InvalidParameterError(f"--defect-width-mm {width_mm:g}: the defect must be narrower "
+                                    f"than the element diameter of the bearing "
+                                    f"({d * 1e3:.4g} mm).")
+    spacing = 2.0 * math.pi / bearing.n_elements
+    if defect.location is not FaultType.ROLLING_ELEMENT and \
+            defect.angular_width(bearing) >= spacing:
+        raise InvalidParameterError(
+            f"--defect-width-mm {width_mm:g}: the defect spans "
+            f"{math.degrees(defect.angular_width(bearing)):.3g} deg of the "
+            f"{defect.location.value.replace('_', ' ')}, more than the "
+            f"element spacing ({math.degrees(spacing):.3g} deg); the model takes a defect that "
+            "holds at most one element.")
+
+
+def _check_squeeze(args: argparse.Namespace, condition: OperatingCondition, params: Any,
+                   bearing: Any) -> None:
+    """Refuse --load-n and --unbalance-n that crush an element, as check_inputs does.
+
+    One element carrying the whole load must not be compressed by more than 10 % of its
+    diameter (cmtool.model._limits.check_inputs); said here with the options' names.
+    """
+    k, n = params.stiffness_for(bearing), params.exponent_for(bearing)
+    unbalance = params.unbalance_inner + params.unbalance_outer
+    for options, force in (("--load-n", condition.radial_load),
+                           ("--load-n and --unbalance-n", condition.radial_load + unbalance)):
+        squeeze = (force / k) ** (1.0 / n)
+        if not squeeze <= 0.1 * bearing.element_diameter:
+            raise InvalidParameterError(
+                f"{options}: {force:g} N would compress one element by {squeeze * 1e3:.3g} mm, "
+                f"more than 10 % of its diameter ({bearing.element_diameter * 1e3:.3g} mm); "
+                "the model does not hold there.")
 
 
 def _speeds(args: argparse.Namespace) -> tuple[OperatingCondition, Any]:
@@ -225,6 +273,7 @@ def run(args: argparse.Namespace) -> int:
             depth=None if args.defect_depth_mm is None else args.defect_depth_mm * 1e-3,
             position=math.radians(math.fmod(position, 360.0)),
         )
+        _check_width(defect, bearing, width)
     from ..io import write_stream
     from ..model import simulate_stream
 
@@ -239,6 +288,7 @@ def run(args: argparse.Namespace) -> int:
 
     with _naming_time_step(args.time_step_us):
         params = _params(args)
+        _check_squeeze(args, condition, params, bearing)
         check_inputs(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
                      params=params, speed=speed)
         stream = simulate_stream(bearing, condition, defect, duration=args.duration_s,

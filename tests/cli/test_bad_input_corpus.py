@@ -314,9 +314,10 @@ OWN = {
         lambda f: ["convert", f["mat_text"], "--fs", "12000", "--unit", "furlong", "-o",
                    f["tmp"] / "o.h5"], "--unit is for CSV and plain .mat files; CWRU files"),
     "convert with --fs 0": (lambda f: ["convert", f["csv"], "--fs", "0", "-o", f["tmp"] / "o.h5"],
-                            "'fs' parameter"),
+                            "argument --fs: must be a number > 0, got '0'"),
     "convert with --fs -5": (lambda f: ["convert", f["csv"], "--fs", "-5", "-o",
-                                        f["tmp"] / "o.h5"], "'fs' parameter"),
+                                        f["tmp"] / "o.h5"],
+                             "argument --fs: must be a number > 0, got '-5'"),
     "convert with --fs nan": (lambda f: ["convert", f["csv"], "--fs", "nan", "-o",
                                          f["tmp"] / "o.h5"], "not a finite number"),
     "convert with --fs -inf": (lambda f: ["convert", f["csv"], "--fs", "-inf", "-o",
@@ -387,7 +388,7 @@ OWN = {
         "not a finite number"),
     "frequencies with a negative load": (
         lambda f: ["frequencies", "--bearing", "nu1004", "--inner-rpm", "1", "--load-n", "-5"],
-        "'radial_load' parameter"),
+        "argument --load-n: must be a number >= 0, got '-5'"),
     "frequencies of an unknown bearing": (
         lambda f: ["frequencies", "--bearing", "nx42", "--inner-rpm", "1"],
         "Unknown bearing 'nx42'"),
