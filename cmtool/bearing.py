@@ -18,11 +18,13 @@ machine with a stationary outer race. With ``r = (d / D) cos(alpha)``:
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from enum import StrEnum
+from functools import partial
 from pathlib import Path
 from typing import Any, Self
 
@@ -106,6 +108,17 @@ _NUMBER_KEYS = ("n_elements", "element_diameter_m", "pitch_diameter_m", "contact
 
 _MAX_ELEMENTS = 10_000
 """Most rolling elements of a geometry: real bearings have a few hundred at most."""
+
+
+def _unique_keys(path: Path, pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """``object_pairs_hook`` of a JSON bearing file: refuse a key given twice, naming it."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise InvalidParameterError(f"Bearing file {str(path)!r} gives the key {key!r} "
+                                        "more than once; give it once.")
+        out[key] = value
+    return out
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -299,10 +312,16 @@ class BearingGeometry:
         else:
             refuse_special_file(path, "bearing file")
             try:
-                values = loads_json(path.read_text(encoding="utf-8-sig"))
+                text = path.read_text(encoding="utf-8-sig")
+                values = loads_json(text)
+                # json keeps the last of a repeated key without a word; TOML refuses it.
+                # Parsed again only once the limits of loads_json have passed.
+                json.loads(text, object_pairs_hook=partial(_unique_keys, path))
             except OSError as exc:
                 raise InvalidParameterError(
                     f"Cannot read bearing file {str(path)!r}: {exc.strerror}.") from None
+            except InvalidParameterError:  # a repeated key (_unique_keys)
+                raise
             except ValueError as exc:  # JSONDecodeError, UnicodeDecodeError, too deep
                 raise parse_error("bearing file", path, exc, "JSON") from None
         if isinstance(values, dict) and isinstance(values.get("bearing"), dict):
