@@ -57,6 +57,12 @@ _MAX_FLOOR_HZ = 1000.0
 _MAX_CYCLES = 10_000.0
 # a segment of an hour is 92 M samples at 25.6 kHz, beyond the memory the segments bound
 _MAX_SEGMENT_S = 3600.0
+# a segment of T seconds resolves 1/T Hz, and the plan needs lines apart by 4 times that
+# (resolution at most a quarter of the lowest fault line): at 1 ms the lowest line must lie
+# at 4 kHz or above, beyond the envelope range of bearing fault lines (a few hundred Hz to
+# about 2 kHz, see _MAX_FLOOR_HZ); a shorter segment can resolve no bearing's lines, and
+# every file would come out inconclusive
+_MIN_SEGMENT_S = 1e-3
 # the complex envelope's excess kurtosis is at least -1 (a steady tone); impacts carrying all of
 # their band's power with a duty cycle d give 1/d - 2, about 100 at d = 1 %
 _KURTOSIS_RANGE = (-1.0, 100.0)
@@ -137,7 +143,8 @@ class DiagnosisConfig:
         10,000.
     segment_seconds : float
         Longest envelope segment [s]: a longer recording is Welch-averaged over
-        segments this long, which bounds the memory. At most 3600 s.
+        segments this long, which bounds the memory. From 0.001 s (a shorter
+        segment resolves no fault line) to 3600 s.
     max_memory_samples : int
         Files with more samples per channel are read segment by segment.
         From 2**12 to 2**34.
@@ -191,6 +198,10 @@ class DiagnosisConfig:
             if value > high:
                 raise invalid(name, f"positive numbers up to {high:g}{unit}", value)
             keep(name, value)
+        if self.segment_seconds < _MIN_SEGMENT_S:
+            raise invalid("segment_seconds", f"segments from {_MIN_SEGMENT_S:g} s (shorter ones "
+                          f"resolve no fault line) up to {_MAX_SEGMENT_S:g} s",
+                          self.segment_seconds)
         speed_tol = check_positive("speed_tolerance", self.speed_tolerance)
         if speed_tol >= _MAX_SPEED_TOLERANCE:
             raise invalid("speed_tolerance", "relative tolerances in "

@@ -322,12 +322,12 @@ def test_verdicts_are_the_documented_classes():
     assert {v.value for v in Verdict} == {*FAULTS, "inconclusive"}
 
 
-def test_a_segment_without_samples_is_inconclusive_not_a_crash(sample_dir):
-    rec = read_recording(sample_dir / "outer_race_co_rotation.h5")
-    r = diagnose(rec, config=DiagnosisConfig(segment_seconds=1e-9))
-    assert r.fault is Verdict.INCONCLUSIVE
-    assert r.notes[-1] == ("inconclusive: a segment of 1e-09 s holds 0 samples at 25600 Hz; "
-                           "at least 2 are needed (segment_seconds)")
+def test_a_segment_too_short_for_any_line_is_refused_by_the_config():
+    # it was taken, and every file came out inconclusive ("holds 0 samples")
+    with pytest.raises(InvalidParameterError, match=r"'segment_seconds' parameter\. Allowed "
+                       r"values are segments from 0\.001 s .* but got 1e-09 instead"):
+        DiagnosisConfig(segment_seconds=1e-9)
+    assert DiagnosisConfig(segment_seconds=0.001).segment_seconds == 0.001
 
 
 def test_the_plot_does_not_mark_the_harmonics_of_a_race_barely_turning(sample_dir):
