@@ -70,7 +70,10 @@ def _verbosity_parent(suppress: bool) -> argparse.ArgumentParser:
     parent.add_argument("-v", "--verbose", action="count", default=default,
                         help="more log output (-vv for debug)")
     parent.add_argument("-q", "--quiet", action="count", default=default,
-                        help="less output: warnings and errors only, no progress bar")
+                        help="quiet: no progress bar, progress lines or 'wrote FILE' "
+                             "lines; the result that diagnose and trend print, warnings "
+                             "and errors still show (report, simulate, convert, dataset: "
+                             "the file written and the exit code are the result)")
     return parent
 
 

@@ -146,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         for record in result.records():
             print(strict_json(record), flush=True)
-    elif not args.quiet and collected.points:
+    elif collected.points:  # the result, printed with -q too (-q drops progress and notes)
         # with no point, the summary would only repeat the errors just printed
         print(summary_text(result), flush=True)
     withheld = nothing_read(args, collected, [] if args.csv is None else [args.csv])

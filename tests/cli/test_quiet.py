@@ -1,6 +1,8 @@
-"""``-q`` leaves warnings and errors only: the commands that write a file say nothing else."""
+"""``-q``: no progress; commands that write a file say nothing else, the others their result."""
 
 from __future__ import annotations
+
+import shutil
 
 import pytest
 
@@ -19,3 +21,40 @@ def test_simulate_and_convert_are_silent_with_q(tmp_path, capsys, quiet):
         out, err = capsys.readouterr()
         assert (out == "") == quiet, out
         assert err == ""
+
+
+@pytest.fixture
+def two_recordings(tmp_path, sample_dir):
+    folder = tmp_path / "pump"
+    folder.mkdir()
+    for name in ("healthy_co_rotation.h5", "outer_race_co_rotation.h5"):
+        shutil.copy(sample_dir / name, folder / name)
+    return folder
+
+
+def test_trend_and_diagnose_print_their_result_with_q(two_recordings, capsys):
+    # trend -q printed nothing at all: -q drops progress and notes, not the result
+    files = sorted(str(p) for p in two_recordings.iterdir())
+    for argv in (["trend", str(two_recordings), "--no-index", "--jobs", "1"],
+                 ["diagnose", *files, "--jobs", "1", "--in-order"]):
+        assert main(argv) == 0
+        loud, _ = capsys.readouterr()
+        assert main([*argv, "-q"]) == 0
+        quiet, err = capsys.readouterr()
+        assert quiet == loud and quiet.strip() and err == "", argv
+    assert quiet.startswith(f"== {files[0]}\nVerdict: ")
+
+
+def test_report_says_nothing_with_q_and_writes_its_file(two_recordings, capsys, tmp_path):
+    out = tmp_path / "report.html"
+    assert main(["report", str(two_recordings), "--no-index", "--jobs", "1", "-o", str(out),
+                 "-q"]) == 0
+    assert capsys.readouterr() == ("", "") and out.stat().st_size > 0
+
+
+def test_the_help_says_what_q_keeps(capsys):
+    for command in ("diagnose", "trend", "report"):
+        assert main([command, "--help"]) == 0
+        text = " ".join(capsys.readouterr().out.split())
+        assert "the result that diagnose and trend print, warnings and errors still show" \
+            in text, command
