@@ -415,3 +415,16 @@ def test_simulate_help_says_a_one_row_profile_is_a_constant_speed(capsys, tmp_pa
     assert read_recording(tmp_path / "one.h5").condition.inner_race_rpm == pytest.approx(1000)
     code, _, err = run(capsys, *argv, str(two), "-o", str(tmp_path / "two.h5"))
     assert_one_line_error(code, err, "must cover it")
+
+
+def test_diagnose_json_has_the_state_with_and_without_fail_on(capsys, sample_dir):
+    # state and state_reasons came only with --fail-on: a script reading them broke without it
+    files = [str(sample_dir / n) for n in ("healthy_co_rotation.h5",
+                                           "outer_race_co_rotation.h5")]
+    argv = ["diagnose", *files, "--json", "--jobs", "1", "--in-order"]
+    code, out, _ = run(capsys, *argv)
+    plain = [json.loads(line) for line in out.splitlines()]
+    assert code == 0 and [r["state"] for r in plain] == ["ok", "warning"]
+    assert plain[0]["state_reasons"] == [] and "outer_race claimed" in plain[1]["state_reasons"][0]
+    code, out, _ = run(capsys, *argv, "--fail-on", "alarm")
+    assert code == 0 and [json.loads(line) for line in out.splitlines()] == plain

@@ -145,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
                         channel=args.channel,
                         config=config, jobs=args.jobs, scheduler=args.scheduler,
                         ordered=args.in_order, retries=args.retries,
-                        point=args.fail_on is not None, diagnosis=True,
+                        point=True, diagnosis=True,
                         plot=args.plot is not None) as batch:
         for out in _bar(batch, len(files), progress):
             path = out["file"]
@@ -165,10 +165,12 @@ def run(args: argparse.Namespace) -> int:
             record = {"file": path, **out["diagnosis"]}
             if "plot" in out:
                 record["plot"] = out["plot"]
-            if args.fail_on is not None:
-                state, reasons = recording_state(RecordingPoint.from_dict(out["point"]))
-                record["state"], record["state_reasons"] = str(state), reasons
-                worst = max(worst, state, key=lambda s: s.rank)
+            # always: a reader of the JSON finds the state whether or not --fail-on decides
+            # the exit code with it (the point costs nothing more: its indicators are
+            # computed for the diagnosis anyway)
+            state, reasons = recording_state(RecordingPoint.from_dict(out["point"]))
+            record["state"], record["state_reasons"] = str(state), reasons
+            worst = max(worst, state, key=lambda s: s.rank)
             if not args.json:
                 record["summary"] = out["summary"]
             _print(record, args.json)
