@@ -20,9 +20,40 @@ Subpackages: :mod:`cmtool.io` (HDF5 format and importers), :mod:`cmtool.dsp`
 :mod:`cmtool.diagnose` (fault diagnosis).
 """
 
-import logging
 
-from .bearing import (
+def _defer_signals_while_loading() -> list[int]:
+    """Hold SIGINT and SIGTERM while the package loads, when it loads as the program.
+
+    ``cmtool`` (the console script) and ``python -m cmtool`` load this package and
+    numpy (about 0.4 s) before any code of the command line runs: Ctrl-C then would
+    print Python's traceback and end the process by the signal. The signals taken
+    here are listed; :func:`cmtool.cli.main` ends the run with them (exit 130 or 143,
+    one line) once it has started. Imported as a library, nothing changes.
+    """
+    import os
+    import signal
+    import sys
+
+    held: list[int] = []
+    argv = getattr(sys, "orig_argv", [])
+    program = os.path.basename(sys.argv[0]) in ("cmtool", "cmtool.exe") or any(
+        argv[i:i + 2] == ["-m", "cmtool"] for i in range(len(argv)))
+    if not program:
+        return held
+    for signum in (signal.SIGINT, signal.SIGTERM):  # an ignored signal stays ignored
+        if signal.getsignal(signum) in (signal.default_int_handler, signal.SIG_DFL):
+            try:
+                signal.signal(signum, lambda signum, frame: held.append(signum))
+            except ValueError:  # not the main thread: Python sets no handler there
+                break
+    return held
+
+
+_signals_while_loading = _defer_signals_while_loading()
+
+import logging  # noqa: E402  (after the signals are held, as every import here)
+
+from .bearing import (  # noqa: E402  (after the signals are held)
     CATALOGUE,
     BearingGeometry,
     FaultFrequencies,
@@ -36,7 +67,7 @@ from .bearing import (
     fault_phases,
     get_bearing,
 )
-from .exceptions import (
+from .exceptions import (  # noqa: E402
     CmtoolError,
     CmtoolWarning,
     InvalidParameterError,
@@ -45,8 +76,8 @@ from .exceptions import (
     ResolutionWarning,
     SimulationError,
 )
-from .recording import Channel, Recording
-from .speed import SpeedProfile
+from .recording import Channel, Recording  # noqa: E402
+from .speed import SpeedProfile  # noqa: E402
 
 __version__ = "0.1.0"
 

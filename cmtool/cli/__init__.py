@@ -9,7 +9,8 @@ Exit codes: 0 when the command ran; 2 for bad input (a one-line message on
 stderr naming the problem, as argparse does for usage errors); the Unix codes
 130 after Ctrl-C (SIGINT), 143 after SIGTERM and 141 when the reader of stdout
 went away (``| head -1``), with no traceback and no file left under its final
-name (see ``_signals``).
+name (see ``_signals``); a signal that comes while the package loads is held until
+:func:`main` starts (``cmtool._defer_signals_while_loading``).
 """
 
 from __future__ import annotations
@@ -159,6 +160,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         # argv None: run as the program (the console script, python -m cmtool), which ends
         # when main returns
         with unix_signals(exiting=argv is None) as received:
+            _raise_held_signal()
             code = _run(argv, command)
     except KeyboardInterrupt:
         return _stopped(command, "interrupted", signal.SIGINT)
@@ -170,6 +172,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     if received:  # a signal whose exception Python dropped; the run went on to its end
         return _stopped(command, "interrupted", received[0])
     return code
+
+
+def _raise_held_signal() -> None:
+    """Raise the first signal taken while the package loaded as the program (see cmtool)."""
+    from .. import _signals_while_loading as held
+
+    if held:
+        signum = held[0]
+        held.clear()
+        raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
 
 
 def _stopped(command: list[str], what: str, signum: int) -> int:

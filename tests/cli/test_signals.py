@@ -204,3 +204,55 @@ def _session(sid: int) -> list[int]:
             if int(fields[3]) == sid:  # the session id, after state, ppid and pgrp
                 pids.append(int(stat.parent.name))
     return pids
+
+
+# Loaded first (sitecustomize): sends the signal to its own process when the package
+# imports numpy, in the middle of `import cmtool`, before any code of cmtool.cli runs.
+_SIGNAL_WHILE_LOADING = textwrap.dedent("""
+    import builtins, os, signal
+    real = builtins.__import__
+    sent = []
+
+    def spy(name, *args, **kwargs):
+        if name == "numpy" and not sent:
+            sent.append(os.kill(os.getpid(), signal.{sig}))
+        return real(name, *args, **kwargs)
+
+    builtins.__import__ = spy
+""")
+
+
+def _program(tmp_path, how):
+    """The command line of ``cmtool --version`` as the console script or ``python -m``."""
+    if how == "-m":
+        return [sys.executable, "-m", "cmtool", "--version"]
+    script = tmp_path / "cmtool"  # what pip writes for [project.scripts]
+    script.write_text("import sys\nfrom cmtool.cli import main\nsys.exit(main())\n")
+    return [sys.executable, str(script), "--version"]
+
+
+@pytest.mark.parametrize("how", ["console script", "-m"])
+@pytest.mark.parametrize(("sig", "code", "word"), [("SIGINT", 130, "interrupted"),
+                                                   ("SIGTERM", 143, "terminated")])
+def test_a_signal_while_the_package_loads(tmp_path, how, sig, code, word):
+    # Ctrl-C during `import cmtool` (0.4 s: numpy) printed Python's traceback and ended the
+    # process by the signal
+    from dataset_helpers import subprocess_env
+
+    (tmp_path / "sitecustomize.py").write_text(_SIGNAL_WHILE_LOADING.format(sig=sig))
+    env = subprocess_env()
+    env["PYTHONPATH"] = os.pathsep.join([str(tmp_path), env["PYTHONPATH"]])
+    proc = subprocess.run(_program(tmp_path, how), capture_output=True, text=True, env=env,
+                          cwd=tmp_path, timeout=120)
+    assert (proc.returncode, proc.stderr, proc.stdout) == (code, f"cmtool: {word}\n", "")
+
+
+def test_the_package_imported_as_a_library_leaves_the_signals_alone(tmp_path):
+    from dataset_helpers import subprocess_env
+
+    code = ("import signal, cmtool\n"
+            "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler,"
+            " signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, cmtool._signals_while_loading)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=subprocess_env(), cwd=tmp_path, timeout=120)
+    assert proc.stdout.strip() == "True True []", proc.stderr
