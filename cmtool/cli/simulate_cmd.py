@@ -199,6 +199,42 @@ def _check_squeeze(args: argparse.Namespace, condition: OperatingCondition, para
                 "the model does not hold there.")
 
 
+def _check_rate(args: argparse.Namespace, bearing: Any, condition: OperatingCondition,
+                defect: Any, params: Any, speed: Any) -> None:
+    """Refuse --fs and --duration-s as check_inputs would, in the options' names.
+
+    The sample count first, then (at constant speeds, after the library's own checks of
+    the speeds, which come first there too) the rate the fault lines need; a speed
+    profile's lines are left to check_inputs, which checks the profile before them.
+    """
+    from ..model._limits import (
+        MAX_SAMPLES,
+        check_race_speeds,
+        check_rolling,
+        minimum_sample_rate,
+    )
+
+    duration, fs = args.duration_s, args.fs
+    if duration * fs < 2.0:
+        raise InvalidParameterError(f"--duration-s {duration:g} at --fs {fs:g} holds fewer than "
+                                    f"two samples: give at least {2.0 / fs:.3g} s.")
+    if round(duration * fs) > MAX_SAMPLES:
+        raise InvalidParameterError(
+            f"--duration-s {duration:g} at --fs {fs:g} is {duration * fs:.3g} samples per "
+            f"channel, more than one simulation holds ({MAX_SAMPLES:.3g}); shorten "
+            "--duration-s or lower --fs.")
+    if speed is not None:
+        return
+    check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
+    check_rolling(condition, bearing, duration, defective=defect is not None)
+    need = minimum_sample_rate(bearing, condition, defect, params=params)
+    if fs <= need:
+        raise InvalidParameterError(
+            f"--fs {fs:g}: the highest fault line is {need / (2.0 * params.max_harmonic):.4g} "
+            f"Hz, and {params.max_harmonic} harmonics of it (--max-harmonic) need --fs above "
+            f"{need:.6g} Hz; raise --fs or lower --max-harmonic.")
+
+
 def _speeds(args: argparse.Namespace) -> tuple[OperatingCondition, Any]:
     """Return the condition (its load; its speeds when constant) and the speed profile.
 
@@ -289,6 +325,7 @@ def run(args: argparse.Namespace) -> int:
     with _naming_time_step(args.time_step_us):
         params = _params(args)
         _check_squeeze(args, condition, params, bearing)
+        _check_rate(args, bearing, condition, defect, params, speed)
         check_inputs(bearing, condition, defect, duration=args.duration_s, fs=args.fs,
                      params=params, speed=speed)
         stream = simulate_stream(bearing, condition, defect, duration=args.duration_s,

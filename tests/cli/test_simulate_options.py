@@ -44,6 +44,13 @@ _MODEL_NAMES = ("transfer_frequency", "radial_load", "'slip'", "snr_db", "time_s
      "--defect-width-mm 6: the defect must be narrower than the element diameter of the "
      "bearing (5.4 mm)"),
     (["--load-n", "1e12"], "--load-n: 1e+12 N would compress one element by"),
+    (["--load-n", "500", "--fault", "inner", "--fs", "100"],
+     "--fs 100: the highest fault line is 127.2 Hz, and 10 harmonics of it (--max-harmonic) "
+     "need --fs above 2544.09 Hz"),
+    (["--load-n", "500", "--duration-s", "1e12"], "--duration-s 1e+12 at --fs 50000 is 5e+16 "
+                                                  "samples per channel"),
+    (["--load-n", "500", "--duration-s", "1e-6"], "--duration-s 1e-06 at --fs 50000 holds "
+                                                  "fewer than two samples"),
     (["--load-n", "500", "--unbalance-n", "1e12", "0"],
      "--load-n and --unbalance-n: 1e+12 N would compress one element by"),
 ], ids=lambda v: " ".join(v) if isinstance(v, list) else None)
