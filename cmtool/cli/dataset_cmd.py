@@ -48,7 +48,8 @@ def run(args: argparse.Namespace) -> int:
     """Run ``cmtool dataset``."""
     from ..dataset import generate_dataset, load_spec
 
-    spec = load_spec(args.spec, out_dir=args.out)  # OUT_DIR and the size: before the plan
+    # OUT_DIR (a dataset there without --resume) and the size: before the plan
+    spec = load_spec(args.spec, out_dir=args.out, resume=args.resume)
     bars: list[Any] = []
 
     def progress(done: int, total: int) -> None:

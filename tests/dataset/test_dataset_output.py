@@ -81,6 +81,19 @@ def test_the_cli_refuses_a_spec_at_the_size_limit_in_one_line_before_the_plan(
     assert not out.exists()
 
 
+def test_the_cli_refuses_a_folder_that_holds_a_dataset_before_the_plan(tmp_path, no_plan,
+                                                                       capsys):
+    spec = tmp_path / "huge.toml"
+    spec.write_text(HUGE_GRID_TOML)
+    done = tmp_path / "done"
+    done.mkdir()
+    (done / "manifest.json").write_text("{}")
+    assert main(["dataset", str(spec), "-o", str(done)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "already holds a dataset; pass --resume" in err
+    assert sorted(p.name for p in done.iterdir()) == ["manifest.json"]
+
+
 def test_a_lhs_and_a_history_are_refused_before_their_plan(tmp_path, small_disk, no_plan):
     lhs = {"dataset": {"seed": 1, "sampling": "lhs", "count": 1_000_000},
            "parameters": {"inner_rpm": {"min": 500, "max": 1500}}}
