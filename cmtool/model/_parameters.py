@@ -211,6 +211,8 @@ class ModelParameters:
         the geometry with :func:`contact_stiffness`.
     hertz_exponent : float or None
         n; None takes ``bearing.hertz_exponent`` (10/9 rollers, 3/2 balls).
+        Another n needs ``contact_stiffness`` too (refused without it: the
+        geometry's K is in the units of the bearing's own exponent).
     outer_support_stiffness, outer_support_damping : float
         Support of the outer race (the outer rotor and its bearings, or the
         housing) [N/m], [N s/m]. It reacts the load; defaults 2e7 and 250.
@@ -315,6 +317,14 @@ class ModelParameters:
             value = getattr(self, name)
             if value is not None or name not in _OPTIONAL:
                 object.__setattr__(self, name, _CHECKS[name](name, value))
+        if self.hertz_exponent is not None and self.contact_stiffness is None:
+            # the geometry's K is in N/m^n of the bearing's own exponent (10/9 or 3/2): with
+            # another n it is a number of the wrong units (1.5 made a roller 41 um softer)
+            raise InvalidParameterError(
+                f"ModelParameters(hertz_exponent={self.hertz_exponent!r}) needs an explicit "
+                "contact_stiffness [N/m^n]: with contact_stiffness=None the stiffness comes "
+                "from the geometry for the bearing's own exponent (10/9 rollers, 3/2 balls); "
+                "set both, or neither.")
 
     @classmethod
     def paper(cls, **changes: Any) -> Self:

@@ -141,6 +141,21 @@ def test_bad_parameters_are_rejected(kwargs, match):
         ModelParameters(**kwargs)
 
 
+@pytest.mark.parametrize("n", [10 / 9, 1.5, 2.0])
+def test_a_hertz_exponent_without_a_stiffness_is_refused(n):
+    # the geometry's K is in N/m^(10/9) for rollers: kept with n = 1.5 it made the NU 1004's
+    # ring approach 47.5 um instead of 7.9 um, and n = 2 "compressed one element by 0.87 mm"
+    with pytest.raises(InvalidParameterError, match=r"hertz_exponent=.*needs an explicit "
+                       r"contact_stiffness.*set both, or neither\.$") as info:
+        ModelParameters(hertz_exponent=n)
+    assert "\n" not in str(info.value)
+    with pytest.raises(InvalidParameterError, match="contact_stiffness"):
+        ModelParameters(hertz_exponent=n, contact_stiffness=1e9).replace(contact_stiffness=None)
+    both = ModelParameters(hertz_exponent=n, contact_stiffness=1e9)  # the explicit pair runs
+    assert (both.exponent_for(example_bearing()), both.stiffness_for(example_bearing())) == \
+        (n, 1e9)
+
+
 def test_paper_switches_off_the_realism():
     p = ModelParameters.paper()
     assert (p.slip, p.transfer_path, p.snr_db) == (0.0, False, None)
