@@ -26,6 +26,24 @@ def _series(k_inner: float, k_outer: float, n: float) -> float:
     return (k_inner ** (-1.0 / n) + k_outer ** (-1.0 / n)) ** (-n)
 
 
+def check_planar(bearing: BearingGeometry) -> None:
+    """Refuse a bearing with a non-zero contact angle: the dynamic model is planar.
+
+    Its 4 degrees of freedom are the radial motions of the rings, its contact
+    deflections, stiffness and forces those of radial contacts; an angular-contact
+    bearing needs the axial motion and the contact angle in the contact law, which
+    the model does not have (the kinematics, :func:`cmtool.fault_frequencies`, do).
+    """
+    if bearing.contact_angle != 0.0:
+        which = "this bearing" if bearing.designation is None \
+            else f"bearing {bearing.designation!r}"
+        raise InvalidParameterError(
+            f"The dynamic model is planar (4 radial degrees of freedom, radial contacts): it "
+            f"cannot simulate the contact angle of {which} "
+            f"({math.degrees(bearing.contact_angle):.6g} deg), only 0; the fault "
+            "frequencies and the diagnosis take it.")
+
+
 def contact_stiffness(bearing: BearingGeometry) -> float:
     """Return the load-deflection coefficient K of one rolling element, both contacts.
 
@@ -48,7 +66,8 @@ def contact_stiffness(bearing: BearingGeometry) -> float:
         If ``bearing`` is not a :class:`~cmtool.BearingGeometry` (a designation
         such as ``'nu1004'`` is not looked up: use :func:`cmtool.get_bearing`).
     InvalidParameterError
-        For a roller bearing without ``element_length``.
+        For a roller bearing without ``element_length``, or a bearing with a
+        non-zero contact angle (the model is planar: :func:`check_planar`).
 
     Notes
     -----
@@ -73,6 +92,7 @@ def contact_stiffness(bearing: BearingGeometry) -> float:
     if not isinstance(bearing, BearingGeometry):
         raise TypeError("bearing must be a BearingGeometry (cmtool.get_bearing() looks one up "
                         f"by designation), got {type(bearing).__name__}")
+    check_planar(bearing)
     n = bearing.hertz_exponent
     if bearing.element_type == "roller":
         if bearing.element_length is None:
@@ -347,7 +367,11 @@ class ModelParameters:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     def stiffness_for(self, bearing: BearingGeometry) -> float:
-        """Return the contact stiffness K used with ``bearing`` [N/m^n]."""
+        """Return the contact stiffness K used with ``bearing`` [N/m^n].
+
+        Refuses a bearing with a non-zero contact angle (:func:`check_planar`).
+        """
+        check_planar(bearing)
         if self.contact_stiffness is not None:
             return self.contact_stiffness
         return contact_stiffness(bearing)

@@ -420,7 +420,8 @@ def simulate(bearing: BearingGeometry, condition: OperatingCondition,
     Raises
     ------
     InvalidParameterError
-        For bad inputs (defect wider than the element or than the element spacing,
+        For bad inputs (a bearing with a non-zero contact angle: the model is
+        planar; defect wider than the element or than the element spacing,
         duration <= 0, fs too low, no radial load, a speed profile that does not
         cover the duration, a defect with the races turning so nearly together that
         fewer than one element passes a point of the outer raceway over the duration,
