@@ -150,7 +150,37 @@ def as_defects(defect: Any, bearing: BearingGeometry) -> tuple[LocalizedDefect, 
         if not isinstance(d, LocalizedDefect):
             raise TypeError(f"defect must hold LocalizedDefect objects, got {type(d).__name__}")
         d.check(bearing)
+    _check_apart(out, bearing)
     return out
+
+
+def _check_apart(defects: tuple[LocalizedDefect, ...], bearing: BearingGeometry) -> None:
+    """Refuse two defects whose angular spans on one surface overlap.
+
+    The kernels add the drops of the defects under an element, so overlapping
+    defects would drop it by more than either defect's depth (below the floor of
+    the deeper one) while the truth records one drop. A surface is a race, or
+    one rolling element. Spans ``[position, position + phi_d]`` are compared on
+    the circle (wrapping at 2 pi); spans that only touch are apart (the half-sine
+    is 0 at its edges).
+    """
+    for j, b in enumerate(defects):
+        for i, a in enumerate(defects[:j]):
+            if a.location is not b.location or (
+                    a.location is FaultType.ROLLING_ELEMENT and a.element != b.element):
+                continue
+            wa, wb = a.angular_width(bearing), b.angular_width(bearing)
+            if (b.position - a.position) % (2.0 * math.pi) < wa or \
+                    (a.position - b.position) % (2.0 * math.pi) < wb:
+                where = a.location.value.replace("_", " ")
+                if a.location is FaultType.ROLLING_ELEMENT:
+                    where += f" {a.element}"
+                raise InvalidParameterError(
+                    f"Defects {i} and {j} overlap on the {where} (from "
+                    f"{math.degrees(a.position):.4g} deg over {math.degrees(wa):.3g} deg, and "
+                    f"from {math.degrees(b.position):.4g} deg over {math.degrees(wb):.3g} deg); "
+                    "the model needs defects on one surface apart (their drops would add): "
+                    "move one, or give a single wider defect.")
 
 
 def pack_defects(defects: Sequence[LocalizedDefect], bearing: BearingGeometry

@@ -7,11 +7,13 @@ force that turns with its race: inputs outside that are refused with one line.
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from cmtool import OperatingCondition, fault_frequencies, get_bearing
 from cmtool.exceptions import InvalidParameterError
 from cmtool.model import (
+    LocalizedDefect,
     ModelParameters,
     contact_stiffness,
     simulate,
@@ -86,3 +88,49 @@ def test_the_command_line_refuses_a_contact_angle_in_one_line(capsys, tmp_path):
     code, out_text, _ = run(capsys, "frequencies", "--bearing", str(path), "--inner-rpm",
                             "3000")
     assert code == 0 and out_text
+
+
+NU = get_bearing("nu1004")
+RUN = dict(duration=0.05, fs=20000, rng=1)
+
+
+def _defect(location, position_deg, width=0.5e-3, element=0):
+    return LocalizedDefect(location=location, width=width, position=math.radians(position_deg),
+                           element=element)
+
+
+@pytest.mark.parametrize(("first", "second", "where"), [
+    (_defect("outer_race", 0.0), _defect("outer_race", 0.0), "outer race"),  # the same place
+    (_defect("outer_race", 10.0), _defect("outer_race", 10.5), "outer race"),  # partly
+    (_defect("inner_race", 359.5), _defect("inner_race", 0.2), "inner race"),  # across 2 pi
+    (_defect("inner_race", 0.2), _defect("inner_race", 359.5), "inner race"),  # either order
+    (_defect("rolling_element", 30.0, element=4), _defect("rolling_element", 32.0, element=4),
+     "rolling element 4"),
+])
+def test_overlapping_defects_on_one_surface_are_refused(first, second, where):
+    # their drops added: two identical outer-race defects dropped the element twice the
+    # sagitta (peak 904 m/s^2 against 578) while the truth recorded one drop
+    c = OperatingCondition.from_rpm(1000, 0, radial_load=300)
+    for call in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError,
+                           match=rf"^Defects 0 and 1 overlap on the {where} \(from ") as info:
+            call(NU, c, [first, second], **RUN)
+        assert "apart" in _one_line(info)
+    with pytest.raises(InvalidParameterError, match="Defects 1 and 2 overlap"):
+        simulate(NU, c, [_defect("outer_race", 180.0), first, second], **RUN)
+
+
+def test_defects_apart_or_on_different_surfaces_are_simulated():
+    c = OperatingCondition.from_rpm(1000, 0, radial_load=300)
+    width = _defect("outer_race", 0.0).angular_width(NU)
+    apart = [
+        [_defect("outer_race", 0.0), _defect("outer_race", math.degrees(width))],  # touching
+        [_defect("inner_race", 357.0), _defect("inner_race", 0.5)],  # 357 deg + 2.24 deg
+        [_defect("outer_race", 0.0), _defect("inner_race", 0.0)],  # two races
+        [_defect("rolling_element", 0.0, element=1), _defect("rolling_element", 0.0, element=2)],
+        [_defect("rolling_element", 0.0), _defect("rolling_element", 180.0)],  # one element
+    ]
+    assert math.degrees(_defect("inner_race", 0.0).angular_width(NU)) < 2.5
+    for defects in apart:
+        res = simulate(NU, c, defects, params=ModelParameters.paper(), **RUN)
+        assert np.isfinite(res.casing_acceleration).all()
