@@ -12,6 +12,7 @@ on.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -32,6 +33,7 @@ from .._validation import (
     invalid,
 )
 from ..bearing import BearingGeometry, OperatingCondition
+from ..exceptions import CmtoolWarning, InvalidParameterError
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
 
@@ -40,6 +42,10 @@ __all__ = ["MeasurementChain", "Resonance"]
 #: Lowest sample rate [Hz] :meth:`MeasurementChain.random` takes: its resonances lie
 #: from 1 kHz up to 0.4 fs.
 MIN_RANDOM_FS = 2500.0
+
+# Highest resonance the structure filters, as a fraction of fs: the bilinear transform
+# pre-warps the mode by tan(pi f / fs), which grows without bound at Nyquist.
+_TOP = 0.49
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,7 +56,8 @@ class Resonance:
     ----------
     frequency : float
         Natural frequency [Hz], > 0 (a mode at or above 0.49 fs is left out by
-        :meth:`MeasurementChain.structure`).
+        :meth:`MeasurementChain.structure`, with a warning; a chain with none
+        below is refused there).
     damping : float
         Damping ratio, above 0 (an undamped mode rings for ever) and up to 1
         (critical damping).
@@ -225,11 +232,31 @@ class MeasurementChain:
                    speed_error=(float(g.uniform(-0.005, 0.005)), float(g.uniform(-0.005, 0.005))))
 
     def structure(self, x: NDArray[np.float64], fs: float) -> NDArray[np.float64]:
-        """Filter a force-like signal through the resonances (accelerance of each mode)."""
+        """Filter a force-like signal through the resonances (accelerance of each mode).
+
+        A mode at or above ``0.49 fs`` is left out (its digital filter would sit at
+        Nyquist), with a :class:`~cmtool.exceptions.CmtoolWarning` naming it.
+
+        Raises
+        ------
+        InvalidParameterError
+            If no resonance lies below ``0.49 fs``: the structure would pass
+            nothing of the bearing signal (and :meth:`apply` would return noise
+            alone, whatever ``snr_db`` asks for).
+        """
+        kept = tuple(r for r in self.resonances if r.frequency < _TOP * fs)
+        out = ", ".join(f"{r.frequency:g} Hz" for r in self.resonances if r not in kept)
+        top = f"{_TOP:g} fs = {_TOP * fs:g} Hz at fs = {fs:g} Hz"
+        if not kept:
+            raise InvalidParameterError(
+                f"The measurement chain has no resonance below {top} (resonances: "
+                f"{out or 'none'}), so its structure would pass nothing of the bearing signal; "
+                "raise fs, give a lower resonance, or apply it with through_structure=False.")
+        if out:
+            warnings.warn(f"The measurement chain leaves out its resonance(s) at or above "
+                          f"{top}: {out}.", CmtoolWarning, stacklevel=2)
         y = np.zeros_like(x)
-        for r in self.resonances:
-            if r.frequency >= 0.49 * fs:
-                continue
+        for r in kept:
             w = 2 * fs * math.tan(math.pi * r.frequency / fs)  # pre-warped: exact peak
             b, a = _signal.bilinear([r.gain, 0.0, 0.0], [1.0, 2 * r.damping * w, w * w], fs)
             y += _signal.lfilter(b, a, x)
@@ -290,7 +317,9 @@ class MeasurementChain:
         ------
         InvalidParameterError
             If ``source`` is not one channel of finite samples, or holds a single
-            sample with pink noise (a 1/f spectrum of one bin has no spread).
+            sample with pink noise (a 1/f spectrum of one bin has no spread), or,
+            through the structure, no resonance lies below ``0.49 fs``
+            (:meth:`structure`; one above is left out with a warning).
         TypeError
             If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
         """

@@ -6,9 +6,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cmtool import OperatingCondition, SpeedProfile
-from cmtool.exceptions import InvalidParameterError
+from cmtool import OperatingCondition, SpeedProfile, get_bearing
+from cmtool.exceptions import CmtoolWarning, InvalidParameterError
 from cmtool.synth import MeasurementChain, Resonance
+from cmtool.synth._chain import MIN_RANDOM_FS
 
 FS = 20_000.0
 COND = OperatingCondition.from_rpm(1000, -625, radial_load=100)
@@ -153,3 +154,44 @@ def test_a_valid_chain_gives_the_same_samples_from_any_array_type():
     assert np.array_equal(chain.apply(SOURCE.astype(np.float32), FS, COND, rng=4),
                           chain.apply(SOURCE.astype(np.float32).astype(np.float64), FS, COND,
                                       rng=4))
+
+
+@pytest.mark.parametrize("resonances, given", [
+    ((Resonance(4900.0, 0.05),), "4900 Hz"),  # at 0.49 fs
+    ((Resonance(6000.0, 0.05), Resonance(9000.0, 0.02)), "6000 Hz, 9000 Hz"),
+    ((), "none"),
+])
+def test_a_chain_with_no_resonance_below_049_fs_is_refused(resonances, given):
+    # every such mode was left out: the structure gave zeros, the level fell back to 1, and
+    # apply() returned Gaussian noise of RMS 10^(-snr/20) (kurtosis 3.00), no bearing signal
+    chain = MeasurementChain(resonances=resonances, snr_db=40.0)
+    fs = 10_000.0
+    match = (r"^The measurement chain has no resonance below 0\.49 fs = 4900 Hz at fs = "
+             rf"10000 Hz \(resonances: {given}\), so its structure would pass nothing")
+    for call in (lambda: chain.apply(SOURCE, fs, COND, rng=1),
+                 lambda: chain.recording(SOURCE, fs, get_bearing("nu1004"), COND, rng=1),
+                 lambda: chain.structure(SOURCE, fs)):
+        with pytest.raises(InvalidParameterError, match=match) as info:
+            call()
+        assert "\n" not in str(info.value)
+    # without the structure the chain has nothing to leave out
+    y = chain.apply(SOURCE, fs, COND, rng=1, through_structure=False)
+    assert np.std(y - SOURCE) < 0.02 * np.std(SOURCE)
+
+
+def test_a_resonance_left_out_is_named_in_a_warning_and_the_others_kept():
+    fs = 10_000.0
+    low = MeasurementChain(resonances=(Resonance(3000.0, 0.05),), snr_db=40.0)
+    both = replace(low, resonances=(Resonance(3000.0, 0.05), Resonance(6000.0, 0.05, 5.0)))
+    with pytest.warns(CmtoolWarning, match=r"leaves out its resonance\(s\) at or above 0\.49 "
+                      r"fs = 4900 Hz at fs = 10000 Hz: 6000 Hz\.$"):
+        y = both.apply(SOURCE, fs, COND, rng=1)
+    assert np.array_equal(y, low.apply(SOURCE, fs, COND, rng=1))  # the kept mode alone
+
+
+def test_random_chains_keep_every_resonance_at_their_lowest_rate():
+    # their modes lie below 0.4 fs: no warning (warnings are errors here), same samples
+    for seed in range(20):
+        chain = MeasurementChain.random(seed, MIN_RANDOM_FS)
+        assert all(r.frequency < 0.4 * MIN_RANDOM_FS for r in chain.resonances)
+        chain.apply(SOURCE, MIN_RANDOM_FS, COND, rng=seed)
