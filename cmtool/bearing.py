@@ -109,6 +109,22 @@ _NUMBER_KEYS = ("n_elements", "element_diameter_m", "pitch_diameter_m", "contact
 _MAX_ELEMENTS = 10_000
 """Most rolling elements of a geometry: real bearings have a few hundred at most."""
 
+# Largest total radial clearance, as a fraction of the element diameter d. Real clearances
+# are a small fraction of d (the NU 1004's 12 um is 0.2 % of its 5.4 mm rollers), and a ball
+# in grooves of radius 0.52 d (the model's assumption) cannot have more than
+# 2 (0.52 + 0.52 - 1) d = 0.08 d at all: the rings would pass over it. A tenth of d is beyond
+# any bearing, worn ones included; a larger value is a unit error (mm given as m) or an
+# input the contact laws do not hold for (1 mm on the NU 1004's rollers ran, and diverged).
+_MAX_CLEARANCE = 0.1
+
+
+def _check_clearance(name: str, clearance: float, element_diameter: float) -> None:
+    """Refuse a radial clearance above :data:`_MAX_CLEARANCE` of the element diameter."""
+    if clearance > _MAX_CLEARANCE * element_diameter:
+        raise invalid(name, f"clearances of at most {_MAX_CLEARANCE:g} of the element diameter "
+                      f"({_MAX_CLEARANCE * element_diameter:.6g} m; real ones are a few "
+                      "tenths of a percent of it)", clearance)
+
 
 def _unique_keys(path: Path, pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     """``object_pairs_hook`` of a JSON bearing file: refuse a key given twice, naming it."""
@@ -138,7 +154,8 @@ class BearingGeometry:
     element_length : float or None, optional
         Effective roller length l [m] (line contact); None for balls.
     radial_clearance : float, optional
-        Total radial internal clearance C_r [m]. Default 0.
+        Total radial internal clearance C_r [m], at most a tenth of
+        ``element_diameter``. Default 0.
     element_type : {'roller', 'ball'}, optional
         Sets the Hertz exponent of the model: 10/9 for rollers, 3/2 for balls.
     designation : str or None, optional
@@ -191,6 +208,7 @@ class BearingGeometry:
             length = check_positive("element_length", self.element_length)
         clearance = check_positive("radial_clearance", self.radial_clearance,
                                    allow_zero=True)
+        _check_clearance("radial_clearance", clearance, d)
         check_option("element_type", self.element_type, ("roller", "ball"))
         for name in ("bore_diameter", "outside_diameter"):
             if getattr(self, name) is not None:
@@ -275,8 +293,10 @@ class BearingGeometry:
                     "bore_diameter_m", "outside_diameter_m"):
             if values.get(key) is not None:
                 check_positive(key, values[key])
-        check_positive("radial_clearance_m", values.get("radial_clearance_m", 0.0),
-                       allow_zero=True)
+        clearance = check_positive("radial_clearance_m", values.get("radial_clearance_m", 0.0),
+                                   allow_zero=True)
+        _check_clearance("radial_clearance_m", clearance,
+                         check_positive("element_diameter_m", values["element_diameter_m"]))
 
         def opt(key: str) -> float | None:
             return None if values.get(key) is None else values[key]

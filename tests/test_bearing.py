@@ -150,6 +150,21 @@ class TestGeometry:
             BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
                             contact_angle=math.pi / 2)
 
+    @pytest.mark.parametrize("clearance", [0.5401e-3, 1e-3, 1.0])
+    def test_a_clearance_beyond_a_tenth_of_the_element_is_refused(self, clearance):
+        # 1 mm on the NU 1004's 5.4 mm rollers was accepted, then "diverged ... reduce the
+        # time step"; 1 m on its 31 mm pitch was accepted too
+        dims = {"n_elements": 13, "element_diameter": 5.4e-3, "pitch_diameter": 31e-3}
+        with pytest.raises(InvalidParameterError, match=r"^Invalid value for the "
+                           r"'radial_clearance' parameter\. Allowed values are clearances of "
+                           r"at most 0\.1 of the element diameter \(0\.00054 m; real ones "
+                           rf".*but got {clearance!r} instead\.$"):
+            BearingGeometry(**dims, radial_clearance=clearance)
+        values = {f"{k}_m" if k != "n_elements" else k: v for k, v in dims.items()}
+        with pytest.raises(InvalidParameterError, match=r"'radial_clearance_m' parameter"):
+            BearingGeometry.from_dict({**values, "radial_clearance_m": clearance})
+        assert BearingGeometry(**dims, radial_clearance=0.54e-3).radial_clearance == 0.54e-3
+
     @pytest.mark.parametrize("degrees", [90, -1, 400])
     def test_a_file_contact_angle_is_refused_in_its_own_degrees(self, degrees):
         # it was refused as 'contact_angle' in radians: a key the file does not have

@@ -493,7 +493,7 @@ class _Setup:
     def run(self, progress: Callable[[int, int], None] | None = None) -> _Run:
         slip = SlipProcess(self.params, copy.deepcopy(self.slip_rng))
         run = _Run(self.system, self.static, slip, dt=self.dt, decim=self.decim,
-                   n_out=self.n_out, q_max=0.1 * self.bearing.element_diameter,
+                   n_out=self.n_out, q_max=_separation_limit(self.bearing),
                    params=self.params, progress=progress)
         if self.varying:
             assert self.speed is not None
@@ -548,6 +548,19 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
     return _Setup(bearing=bearing, condition=condition, defects=defects, params=params, fs=fs,
                   n_out=n_out, seed=seed, system=system, static=static, dt=dt, decim=decim,
                   slip_rng=slip_rng, noise_rng=noise_rng, speed=speed, varying=varying)
+
+
+def _separation_limit(bearing: BearingGeometry) -> float:
+    """Relative motion of the races [m] beyond which the kernels report a divergence.
+
+    A tenth of the element diameter beyond the clearance: the static state alone
+    sits ``C_r / 2`` plus the elements' compression away, so 0.1 d alone reported
+    a large clearance (1 mm on the NU 1004's 5.4 mm rollers) as a divergence
+    blaming the time step; the whole ``C_r``, since the kernels measure the
+    separation as ``|dx| + |dy|``, up to sqrt(2) times the distance. Only a
+    comparison: it changes no result that does not diverge.
+    """
+    return 0.1 * bearing.element_diameter + bearing.radial_clearance
 
 
 _MAX_BUFFER = 256 * 2**20  # bytes of the kernel's full-rate buffer (14 MB at 50 kHz)

@@ -75,8 +75,8 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
         )
     # One element carrying the whole load overestimates the approach: start there,
     # on the stiff side, where Newton on this convex problem converges.
-    approach = float(np.max(system.gaps(t))) + (size / system.stiffness) ** (1.0 / system.exponent)
-    u = approach * target / size
+    gap = float(np.max(system.gaps(t)))
+    squeeze = (size / system.stiffness) ** (1.0 / system.exponent)
     q = np.zeros(6)
 
     def residual(u: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -84,22 +84,32 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
         _, fc, kc, _ = system.contact(q, t)
         return fc - target, kc
 
-    r, kc = residual(u)
-    for _ in range(200):
-        if np.max(np.abs(r)) <= 1e-10 * size:
-            break
-        try:
-            step = np.linalg.solve(kc, -r)
-        except np.linalg.LinAlgError:
-            step = -r / (system.exponent * system.stiffness * approach ** (system.exponent - 1))
-        lam = 1.0
-        while lam > 1e-6:
-            r_new, kc_new = residual(u + lam * step)
-            if np.linalg.norm(r_new) < np.linalg.norm(r):
+    # With a large clearance and the load between two elements that start can leave both
+    # out of contact (u cos(beta) < C_r/2) and Newton stalls; only then (so that every
+    # state solved before is solved the same way), start where the two elements either
+    # side of the load, within 2 pi / Z of it, are compressed.
+    for approach in (gap + squeeze, gap / math.cos(min(2.0 * math.pi / system.n_elements,
+                                                       1.0)) + squeeze):
+        u = approach * target / size
+        r, kc = residual(u)
+        for _ in range(200):
+            if np.max(np.abs(r)) <= 1e-10 * size:
                 break
-            lam *= 0.5
-        u = u + lam * step
-        r, kc = r_new, kc_new
+            try:
+                step = np.linalg.solve(kc, -r)
+            except np.linalg.LinAlgError:
+                step = -r / (system.exponent * system.stiffness * approach ** (system.exponent - 1))
+            lam = 1.0
+            while lam > 1e-6:
+                r_new, kc_new = residual(u + lam * step)
+                if np.linalg.norm(r_new) < np.linalg.norm(r):
+                    break
+                lam *= 0.5
+            u = u + lam * step
+            r, kc = r_new, kc_new
+        else:
+            continue
+        break
     else:
         raise SimulationError(
             f"The static load distribution did not converge under {size:.6g} N (last "

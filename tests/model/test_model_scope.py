@@ -134,3 +134,34 @@ def test_defects_apart_or_on_different_surfaces_are_simulated():
     for defects in apart:
         res = simulate(NU, c, defects, params=ModelParameters.paper(), **RUN)
         assert np.isfinite(res.casing_acceleration).all()
+
+
+@pytest.mark.parametrize("params", [ModelParameters(), ModelParameters.paper()],
+                         ids=["default", "paper"])
+def test_a_clearance_at_its_bound_runs_under_an_oblique_heavy_load(params):
+    # the divergence limit was 0.1 d whatever the clearance, while the races sit C_r / 2 plus
+    # the compression apart at rest: 1 mm on the NU 1004 "diverged ... reduce the time
+    # step" at once, and so did its bound (0.54 mm) at 40 kN along 45 deg (|dx| + |dy|)
+    b = dataclasses.replace(NU, radial_clearance=0.1 * NU.element_diameter)
+    c = OperatingCondition.from_rpm(1000, -625, radial_load=40e3)
+    res = simulate(b, c, None, duration=0.01, fs=40000, rng=1,
+                   params=params.replace(load_angle=math.pi / 4))
+    offset = res.displacement[0:2].mean(axis=1) - res.displacement[2:4].mean(axis=1)
+    assert b.radial_clearance / 2 < np.hypot(*offset) < b.radial_clearance / 2 + 0.3e-3
+    assert abs(offset[0] - offset[1]) < 0.05 * np.hypot(*offset)  # about along the load
+
+
+@pytest.mark.parametrize("degrees", [10.0, 20.0, 30.0, 45.0, 60.0, 90.0])
+def test_the_statics_of_a_large_clearance_are_found_with_the_load_between_elements(degrees):
+    # from a start along the load only the element under it may touch, and with 200 um or
+    # more of clearance the Newton iteration stalled ("did not converge under 300 N")
+    b = dataclasses.replace(NU, radial_clearance=400e-6)
+    c = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    s = static_load_distribution(b, c, params=ModelParameters.paper(
+        load_angle=math.radians(degrees)))
+    angles = s.element_angles
+    load = np.array([np.sum(s.element_loads * np.cos(angles)),
+                     np.sum(s.element_loads * np.sin(angles))])
+    np.testing.assert_allclose(load, 300.0 * np.array([math.cos(math.radians(degrees)),
+                                                       math.sin(math.radians(degrees))]),
+                               rtol=0, atol=1e-6)
