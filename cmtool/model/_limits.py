@@ -265,6 +265,46 @@ def check_rolling(condition: OperatingCondition, bearing: BearingGeometry | None
         _check_passes(bearing, fault_frequencies(bearing, condition).bpfo * duration, duration)
 
 
+def _first_stop(speed: SpeedProfile, row: int, duration: float) -> float | None:
+    """First time in ``[0, duration]`` at which race ``row`` of ``speed`` is at rest, or None."""
+    times = np.sort(_span_times(speed, duration))  # a linear speed: zero at a knot or between
+    v = speed.speed_at(times)[row]
+    for k in range(times.size):
+        if v[k] == 0.0:
+            return float(times[k])
+        if k + 1 < times.size and v[k] * v[k + 1] < 0.0:
+            return float(times[k] - v[k] * (times[k + 1] - times[k]) / (v[k + 1] - v[k]))
+    return None
+
+
+def _check_unbalance(params: ModelParameters, condition: OperatingCondition,
+                     speed: SpeedProfile | None, duration: float) -> None:
+    """Refuse an unbalance on a race that is at rest (at some time, with a profile).
+
+    An unbalance is a force that turns with its rotor, ``m e omega^2`` at the race's
+    speed: none at rest. The model applies ``U cos(phi(t))`` with the given ``U``
+    (over a profile too: it does not scale it with ``omega^2``), so on a race at rest
+    it was a constant side force that moved the static state (100 N: 5 um).
+    """
+    for row, race in enumerate(("inner", "outer")):
+        force = getattr(params, f"unbalance_{race}")
+        if force == 0.0:
+            continue
+        if speed is None:
+            at = 0.0 if getattr(condition, f"{race}_race_hz") == 0.0 else None
+            where = f"the {race} race does not turn"
+        else:
+            at = _first_stop(speed, row, duration)
+            where = f"the {race} race's speed reaches zero at t = {at:.6g} s of the profile" \
+                if at is not None else ""
+        if at is not None:
+            raise InvalidParameterError(
+                f"Invalid value for the 'unbalance_{race}' parameter: {force:g} N, but {where}; "
+                "an unbalance is a force turning with its race at its speed (m e omega^2, "
+                "none at rest), kept at its given magnitude by the model, which on a race at "
+                "rest would be a constant side force: give 0 for that race.")
+
+
 def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition,
               defects: Sequence[LocalizedDefect], params: ModelParameters,
               speed: SpeedProfile | None = None, duration: float = 0.0) -> None:
@@ -340,6 +380,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
     InvalidParameterError, TypeError
         As :func:`simulate` documents: bad types, durations, rates, loads (also
         loads that would compress one element by more than 10 % of its diameter),
+        an unbalance on a race at rest (at any time of a speed profile),
         defects that do not fit the bearing, an ``fs`` below the fault lines'
         needs, or more than :data:`MAX_SAMPLES` samples.
     """
@@ -363,6 +404,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
     else:
         check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
         check_rolling(condition, bearing, duration, defective=bool(defects))
+    _check_unbalance(params, condition, speed, duration)
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
     n_out = round(duration * fs)
     if n_out > MAX_SAMPLES:

@@ -241,7 +241,10 @@ class ModelParameters:
         Default 0 (the paper puts W in the x equations).
     unbalance_inner, unbalance_outer : float
         Amplitude of the rotating unbalance force of each rotor at its operating
-        speed [N], applied to its race. Default 0.
+        speed [N], applied to its race and turning with it; the same magnitude
+        over a speed profile (not scaled with the speed squared). Default 0.
+        :func:`simulate` refuses it on a race at rest (``m e omega^2`` is zero
+        there), also on one whose profile reaches zero speed.
     slip : float
         Standard deviation of the random relative jitter of the cage speed
         (relative to the outer race); 0 switches slip off. Default 0.01 (1 %).

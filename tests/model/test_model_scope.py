@@ -165,3 +165,49 @@ def test_the_statics_of_a_large_clearance_are_found_with_the_load_between_elemen
     np.testing.assert_allclose(load, 300.0 * np.array([math.cos(math.radians(degrees)),
                                                        math.sin(math.radians(degrees))]),
                                rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize(("inner_rpm", "outer_rpm", "race"), [
+    (1000.0, 0.0, "outer"), (0.0, 1000.0, "inner")])
+def test_an_unbalance_on_a_race_at_rest_is_refused(capsys, tmp_path, inner_rpm, outer_rpm, race):
+    # U cos(0 t) was a constant side force: 100 N on the stationary outer race moved the
+    # static state by 5 um, where m e omega^2 is zero
+    c = OperatingCondition.from_rpm(inner_rpm, outer_rpm, radial_load=300)
+    p = ModelParameters.paper(**{f"unbalance_{race}": 100.0})
+    match = (rf"^Invalid value for the 'unbalance_{race}' parameter: 100 N, but the {race} "
+             r"race does not turn; an unbalance is a force turning with its race")
+    for call in (simulate, simulate_stream):
+        with pytest.raises(InvalidParameterError, match=match) as info:
+            call(NU, c, params=p, **RUN)
+        assert "give 0 for that race" in _one_line(info)
+    other = "inner" if race == "outer" else "outer"  # the turning race keeps its unbalance
+    res = simulate(NU, c, params=ModelParameters.paper(**{f"unbalance_{other}": 100.0}), **RUN)
+    assert np.isfinite(res.displacement).all()
+    values = ["100", "0"] if race == "inner" else ["0", "100"]
+    out = tmp_path / "x.h5"
+    code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--inner-rpm",
+                       str(inner_rpm), "--outer-rpm", str(outer_rpm), "--load-n", "300",
+                       "--duration-s", "0.05", "--fs", "20000", "--unbalance-n", *values,
+                       "-o", str(out))
+    assert_one_line_error(code, err, f"unbalance_{race}")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(("outer_rpm", "at"), [
+    ([0.0, 300.0], "0"),  # a run-up from rest
+    ([-200.0, 200.0], "0.025"),  # through zero between the knots
+    ([200.0, 0.0, 0.0], "0.025"),  # to rest at a knot
+])
+def test_an_unbalance_on_a_race_whose_profile_reaches_rest_is_refused(outer_rpm, at):
+    from cmtool import SpeedProfile
+
+    times = np.linspace(0.0, 0.05, len(outer_rpm))
+    speed = SpeedProfile.from_rpm(times, np.full(times.size, 1000.0), outer_rpm)
+    c = OperatingCondition.from_rpm(0, 0, radial_load=300)
+    with pytest.raises(InvalidParameterError, match=r"'unbalance_outer' parameter: 5 N, but "
+                       rf"the outer race's speed reaches zero at t = {at} s of the profile"):
+        simulate(NU, c, params=ModelParameters(unbalance_outer=5.0), speed=speed, **RUN)
+    # a profile on which the outer race keeps turning takes it, and the inner race's too
+    turning = SpeedProfile.from_rpm([0.0, 0.05], [1000.0, 1000.0], [200.0, 400.0])
+    simulate(NU, c, params=ModelParameters(unbalance_outer=5.0), speed=turning, **RUN)
+    simulate(NU, c, params=ModelParameters(unbalance_inner=5.0), speed=speed, **RUN)
