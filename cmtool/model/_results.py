@@ -140,7 +140,9 @@ def simulation_truth(bearing: BearingGeometry, condition: OperatingCondition,
     """Return the ground truth of a simulation (see :meth:`SimulationResult.truth`).
 
     With a speed profile, ``condition`` holds its means (and ``fault_frequency_hz``
-    is the mean line), and the truth adds the true phases at ``phase_times_s``
+    is the mean line; ``modulation_frequency_hz`` is the mean of the modulating
+    rate's magnitude, the same unless that race, or the cage, reverses, when the
+    mean speed would give about 0), and the truth adds the true phases at ``phase_times_s``
     (the profile's knots in ``[0, duration]`` and both ends; at most
     :data:`MAX_PHASE_TIMES`, else that many evenly spaced times): the race
     phases ``inner_race_phase_rev`` and ``outer_race_phase_rev``, the cage's
@@ -171,6 +173,10 @@ def simulation_truth(bearing: BearingGeometry, condition: OperatingCondition,
             out["defect_depth_mm"] = first.depth * 1e3
         out["fault_frequency_hz"] = ff.of(first.location)
         out["modulation_frequency_hz"] = ff.modulation(first.location)
+        if speed is not None:
+            reversing = _mean_abs_rate(bearing, speed, first.location, n_samples / fs)
+            if reversing is not None:
+                out["modulation_frequency_hz"] = reversing
     if seed is not None:
         out["seed"] = seed
     if params.snr_db is not None:
@@ -182,6 +188,33 @@ def simulation_truth(bearing: BearingGeometry, condition: OperatingCondition,
 
 _LINE = {FaultType.INNER_RACE: "bpfi", FaultType.OUTER_RACE: "bpfo",
          FaultType.ROLLING_ELEMENT: "two_bsf"}
+
+
+def _mean_abs_rate(bearing: BearingGeometry, speed: SpeedProfile, location: FaultType,
+                   duration: float) -> float | None:
+    """Mean ``|rate|`` [Hz] over ``[0, duration]`` of what carries a defect through the load.
+
+    The inner race, the outer race or the cage (``FaultFrequencies.modulation``), as
+    the phase it turns in either sense over the duration; None when that rate keeps
+    its sign (the mean of ``|rate|`` is then ``|mean rate|``, the mean-speed line the
+    truth already holds, kept bit for bit). The rate is linear between knots, so it changes sign at
+    knots or at the roots between them.
+    """
+    a, b = {FaultType.INNER_RACE: (1.0, 0.0), FaultType.OUTER_RACE: (0.0, 1.0),
+            FaultType.ROLLING_ELEMENT: fault_line_coefficients(bearing)["ftf"]}[location]
+    knots = speed.times[(speed.times > 0.0) & (speed.times < duration)]
+    times = np.concatenate([[0.0], knots, [duration]])
+    f = speed.speed_at(times)
+    rate = a * f[0] + b * f[1]
+    signs = np.sign(rate[rate != 0.0])
+    if not np.any(signs[1:] != signs[:-1]):  # touching zero without turning back: no change
+        return None
+    flips = np.flatnonzero(rate[:-1] * rate[1:] < 0.0)  # roots between knots (else at knots)
+    roots = times[flips] - rate[flips] * (times[flips + 1] - times[flips]) \
+        / (rate[flips + 1] - rate[flips])
+    cuts = np.sort(np.concatenate([times, roots]))
+    inner, outer = speed.phase_at(cuts)
+    return float(np.sum(np.abs(np.diff(a * inner + b * outer))) / duration)
 
 
 def _phase_truth(bearing: BearingGeometry, speed: SpeedProfile,

@@ -211,3 +211,38 @@ def test_an_unbalance_on_a_race_whose_profile_reaches_rest_is_refused(outer_rpm,
     turning = SpeedProfile.from_rpm([0.0, 0.05], [1000.0, 1000.0], [200.0, 400.0])
     simulate(NU, c, params=ModelParameters(unbalance_outer=5.0), speed=turning, **RUN)
     simulate(NU, c, params=ModelParameters(unbalance_inner=5.0), speed=speed, **RUN)
+
+
+@pytest.mark.parametrize(("location", "inner_rpm", "outer_rpm", "mean_abs_hz"), [
+    ("outer_race", [1000.0, 1000.0], [-200.0, 200.0], 200.0 / 60.0 / 2.0),
+    ("outer_race", [1000.0, 1000.0, 1000.0], [-200.0, 0.0, 200.0], 200.0 / 60.0 / 2.0),
+    ("inner_race", [-300.0, 300.0], [1000.0, 1000.0], 300.0 / 60.0 / 2.0),
+    ("outer_race", [1000.0, 1000.0], [-300.0, 100.0], (300.0**2 + 100.0**2) / 2 / 400 / 60),
+])
+def test_the_truth_modulation_of_a_reversing_race_is_its_mean_absolute_speed(
+        location, inner_rpm, outer_rpm, mean_abs_hz):
+    # the truth took |mean speed|: 5.6e-16 Hz ("no load-zone modulation") for an outer race
+    # going from -200 to +200 rpm, whose mean |f_o| is 1.67 Hz
+    from cmtool import SpeedProfile
+
+    speed = SpeedProfile.from_rpm(np.linspace(0.0, 0.1, len(outer_rpm)), inner_rpm, outer_rpm)
+    c = OperatingCondition.from_rpm(0, 0, radial_load=300)
+    res = simulate(NU, c, _defect(location, 0.0), duration=0.1, fs=20000, rng=1, speed=speed,
+                   params=ModelParameters.paper())
+    assert abs(res.condition.outer_race_hz if location == "outer_race"
+               else res.condition.inner_race_hz) < 0.9 * mean_abs_hz  # the mean speed's line
+    truth = res.truth()
+    assert truth["modulation_frequency_hz"] == pytest.approx(mean_abs_hz, rel=1e-12)
+    assert res.to_recording().truth["modulation_frequency_hz"] == truth["modulation_frequency_hz"]
+
+
+def test_the_truth_modulation_of_a_race_keeping_its_sense_is_the_mean_speed_line():
+    from cmtool import SpeedProfile
+
+    speed = SpeedProfile.from_rpm([0.0, 0.05, 0.1], [1000.0, 1000.0, 1000.0],
+                                  [0.0, 200.0, 0.0])  # touches zero, never reverses
+    c = OperatingCondition.from_rpm(0, 0, radial_load=300)
+    res = simulate(NU, c, _defect("outer_race", 0.0), duration=0.1, fs=20000, rng=1,
+                   speed=speed, params=ModelParameters.paper())
+    assert res.truth()["modulation_frequency_hz"] == \
+        fault_frequencies(NU, res.condition).outer_modulation  # bit for bit, as before
