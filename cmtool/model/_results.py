@@ -141,9 +141,9 @@ def simulation_truth(bearing: BearingGeometry, condition: OperatingCondition,
 
     With a speed profile, ``condition`` holds its means (and ``fault_frequency_hz``
     is the mean line; ``modulation_frequency_hz`` is the mean of the modulating
-    rate's magnitude, the same unless that race, or the cage, reverses, when the
-    mean speed would give about 0), and the truth adds the true phases at ``phase_times_s``
-    (the profile's knots in ``[0, duration]`` and both ends; at most
+    rate's magnitude, the mean-speed line unless that race, or the cage, reverses,
+    where the mean speed would give about 0), and the truth adds the true phases at
+    ``phase_times_s`` (the profile's knots in ``[0, duration]`` and both ends; at most
     :data:`MAX_PHASE_TIMES`, else that many evenly spaced times): the race
     phases ``inner_race_phase_rev`` and ``outer_race_phase_rev``, the cage's
     ``cage_phase_rev`` (rolling without slip, from ``params.cage_angle``), and
@@ -197,8 +197,8 @@ def _mean_abs_rate(bearing: BearingGeometry, speed: SpeedProfile, location: Faul
     The inner race, the outer race or the cage (``FaultFrequencies.modulation``), as
     the phase it turns in either sense over the duration; None when that rate keeps
     its sign (the mean of ``|rate|`` is then ``|mean rate|``, the mean-speed line the
-    truth already holds, kept bit for bit). The rate is linear between knots, so it changes sign at
-    knots or at the roots between them.
+    truth already holds, kept bit for bit). The rate is linear between knots, so it
+    changes sign at knots or at the roots between them.
     """
     a, b = {FaultType.INNER_RACE: (1.0, 0.0), FaultType.OUTER_RACE: (0.0, 1.0),
             FaultType.ROLLING_ELEMENT: fault_line_coefficients(bearing)["ftf"]}[location]
