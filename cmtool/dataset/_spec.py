@@ -56,7 +56,7 @@ _NUMERIC: dict[str, tuple[float | None, tuple[float, float, bool, bool]]] = {
     "inner_rpm": (1000.0, (-math.inf, math.inf, True, True)),
     "outer_rpm": (0.0, (-math.inf, math.inf, True, True)),
     "load_n": (300.0, (0.0, math.inf, True, True)),
-    "slip": (None, (0.0, 1.0, False, True)),
+    "slip": (None, (0.0, 0.5, False, False)),  # the model's bound (ModelParameters.slip)
     "resonance_hz": (None, (0.0, math.inf, True, True)),
     "resonance_damping": (None, (0.0, 1.0, True, True)),
     "snr_db": (None, (-math.inf, math.inf, True, False)),  # inf: no noise
@@ -565,6 +565,7 @@ def _parse(raw: Mapping[str, Any], base_dir: Path | None, out: Path | None = Non
                 "With 'parameters.rotation' set, 'parameters.outer_rpm' gives speed "
                 "magnitudes (>= 0) and the rotation sets the sign; got a negative value."
             )
+        _check_rotation_sign(rotations, axes)
 
     split, group_by = _parse_split(split_raw)
     _check_physics(bearings, fault_types, axes, fs)
@@ -692,7 +693,7 @@ def _parse_split(split_raw: Mapping[str, Any]
     if not math.isclose(total, 1.0, abs_tol=1e-9):
         raise InvalidParameterError(
             f"The fractions 'split.train', 'split.validation' and 'split.test' must add up "
-            f"to 1, but add up to {total:g}."
+            f"to 1, but add up to {total!r}."  # repr: 1.0000001 is not shown as '1'
         )
     group_by = split_raw.get("group_by", list(GROUPABLE))
     if not isinstance(group_by, list) or not group_by:
@@ -766,6 +767,32 @@ def _check_physics(bearings: Mapping[str, BearingGeometry], fault_types: Sequenc
             "'parameters.inner_rpm' and 'parameters.outer_rpm' are both 0: a stationary "
             "bearing gives no fault signal."
         )
+
+
+def _check_rotation_sign(rotations: tuple[str | None, ...], axes: Mapping[str, _Axis]) -> None:
+    """Refuse a co- or counter-rotation that a speed level of 0 cannot have.
+
+    The rotation sets the sign of ``outer_rpm`` relative to ``inner_rpm``: at
+    ``outer_rpm = 0`` there is no sign to set (the sample would be a stationary
+    outer race), and at ``inner_rpm = 0`` no sign to follow (a stationary inner
+    race, whichever sense was asked for). A continuous Latin-hypercube range
+    draws exactly 0 with probability nil, so only levels are checked.
+    """
+    asked = [r for r in rotations
+             if r in (RotationSense.CO_ROTATION, RotationSense.COUNTER_ROTATION)]
+    if not asked:
+        return
+    for key, stands in (("outer_rpm", "a stationary outer race: give it as rotation = "
+                         "'stationary outer race'"),
+                        ("inner_rpm", "a stationary inner race, which 'rotation' cannot ask for: "
+                         "give signed speeds without 'rotation'")):
+        levels = axes[key].values
+        if levels is not None and 0.0 in levels:
+            raise InvalidParameterError(
+                f"'parameters.rotation' = {asked[0]!r} sets the sign of 'parameters.outer_rpm' "
+                f"relative to 'parameters.inner_rpm', but 'parameters.{key}' has a level of 0, "
+                f"where the sense is undefined ({stands})."
+            )
 
 
 def _grid_levels(fault: str, rotation: str | None, axes: Mapping[str, _Axis]

@@ -119,6 +119,8 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
     ({"compression": "zstd"}, {}, r"'dataset\.compression'"),
     ({}, {"load_n": -5}, r"'parameters\.load_n'"),
     ({}, {"slip": 1.0}, r"'parameters\.slip'"),
+    # the model's bound, named at the key (it failed later, at the per-sample check)
+    ({}, {"slip": 0.7}, r"'parameters\.slip'.*numbers in \[0, 0\.5\]"),
     ({}, {"fault_type": ["none", "cage"]}, r"'parameters\.fault_type\[1\]'"),
     ({}, {"load_n": "heavy"}, r"'parameters\.load_n'"),
     ({}, {"bearing": "nu9999"}, r"'parameters\.bearing'.*Unknown bearing"),
@@ -175,6 +177,8 @@ def test_missing_seed_is_named():
 
 @pytest.mark.parametrize(("split", "match"), [
     ({"train": 0.5, "test": 0.4}, r"add up to 1"),
+    # the total was printed with 6 digits: "must add up to 1, but add up to 1."
+    ({"train": 0.5, "validation": 0.5, "test": 1e-7}, r"but add up to 1\.0000001\.$"),
     ({"train": 1.2, "test": -0.2}, r"'split\.train'"),
     ({"train": 1.0, "group_by": ["id"]}, r"'split\.group_by\[0\]'"),
     ({"train": 1.0, "group_by": []}, r"'split\.group_by'"),
@@ -226,6 +230,34 @@ def test_rotation_sets_the_sign_of_the_outer_race():
     assert by[(1000.0, "stationary outer race")] == 0.0
     # 2 inner speeds x 3 senses x 4 fault types
     assert spec.n_samples == 24
+
+
+@pytest.mark.parametrize(("sampling", "parameters", "key"), [
+    # outer_rpm at its default 0: neither sense asked for could be simulated
+    ({}, {"rotation": ["co-rotation", "counter-rotation"]}, "outer_rpm"),
+    ({}, {"rotation": "counter-rotation", "outer_rpm": [300, 0]}, "outer_rpm"),
+    ({}, {"rotation": "co-rotation", "outer_rpm": {"min": 0, "max": 600, "num": 3}},
+     "outer_rpm"),
+    # inner_rpm 0: labelled "stationary inner race", a value rotation cannot ask for
+    ({}, {"rotation": ["counter-rotation", "co-rotation"], "inner_rpm": [0, 1000],
+          "outer_rpm": 300}, "inner_rpm"),
+    ({"sampling": "lhs", "count": 4}, {"rotation": "co-rotation", "inner_rpm": [0, 1000],
+                                       "outer_rpm": 300}, "inner_rpm"),
+])
+def test_rotation_with_a_speed_of_0_is_refused_naming_both_keys(sampling, parameters, key):
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'parameters\.rotation'.*'parameters\.outer_rpm'.*"
+                             rf"'parameters\.inner_rpm', but 'parameters\.{key}' has a level of 0"):
+        load_spec(spec_with(dataset=sampling, parameters=parameters))
+
+
+def test_rotation_without_a_sense_takes_any_speed():
+    # "stationary outer race" sets outer_rpm to 0 itself; a continuous range is not refused
+    spec = load_spec(spec_with(parameters={"rotation": "stationary outer race"}))
+    assert {(s.outer_rpm, s.rotation) for s in spec.samples} == {(0.0, "stationary outer race")}
+    spec = load_spec(spec_with(dataset={"sampling": "lhs", "count": 8}, parameters={
+        "rotation": ["co-rotation", "counter-rotation"], "outer_rpm": {"min": 0, "max": 600}}))
+    assert {s.rotation for s in spec.samples} == {"co-rotation", "counter-rotation"}
 
 
 def test_latin_hypercube_puts_one_sample_in_each_stratum():
@@ -342,3 +374,16 @@ def test_bearing_file_is_read_relative_to_the_spec(tmp_path):
     assert set(spec.bearings) == {"mine", "nu1004"}
     assert spec.bearings["mine"].n_elements == 14
     assert {s.bearing for s in spec.samples} == {"mine", "nu1004"}
+
+
+def test_docs_state_the_model_defaults_and_bounds_the_spec_uses():
+    # docs/dataset.md said 6000 Hz (the model's default is 4000) and slip in [0, 1)
+    from cmtool.model import ModelParameters
+    text = (REPO / "docs" / "dataset.md").read_text()
+    p = ModelParameters()
+    assert f"| `resonance_hz` | model default ({p.transfer_frequency:g}) |" in text
+    assert f"| `resonance_damping` | model default ({p.transfer_damping:g}) |" in text
+    assert f"| `slip` | model default ({p.slip:g}) | [0, 0.5] |" in text
+    with pytest.raises(InvalidParameterError):
+        ModelParameters(slip=0.5000001)
+    assert load_spec(spec_with(parameters={"slip": 0.5})).samples[0].slip == 0.5
