@@ -8,6 +8,7 @@ implies, before any simulation starts, and names the offending key.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -22,7 +23,14 @@ import numpy as np
 
 from .._json import strict_json
 from .._validation import invalid, memory_shortfall, read_toml
-from ..bearing import BearingGeometry, FaultType, OperatingCondition, RotationSense, get_bearing
+from ..bearing import (
+    CATALOGUE,
+    BearingGeometry,
+    FaultType,
+    OperatingCondition,
+    RotationSense,
+    get_bearing,
+)
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
 from ._output import check_new_output, check_out_dir, signal_bytes
@@ -393,10 +401,30 @@ def _bearings(value: Any, base_dir: Path | None) -> dict[str, BearingGeometry]:
                 raise invalid(name, "catalogue names, geometry files or tables", item)
         except InvalidParameterError as exc:
             raise InvalidParameterError(f"Impossible or unknown bearing {name!r}: {exc}") from None
+        _check_catalogue_label(name, label, geometry)
         if label in out:
             raise InvalidParameterError(f"Repeated bearing {label!r} in {key!r}.")
         out[label] = geometry
     return out
+
+
+def _check_catalogue_label(name: str, label: str, geometry: BearingGeometry) -> None:
+    """Refuse a table or file that takes a catalogue designation for another geometry.
+
+    The label names the bearing in ``labels.csv`` and is what ``group_by`` and a
+    join with another dataset go by: a 10-roller geometry labelled ``nu1004``
+    would pass for the catalogue's 13 rollers. The bore and outside diameters
+    are descriptive only (no model uses them), so they may differ.
+    """
+    make = CATALOGUE.get(label.strip().lower())
+    if make is None:
+        return
+    ignore = {"designation": label, "bore_diameter": None, "outside_diameter": None}
+    if dataclasses.replace(geometry, **ignore) != dataclasses.replace(make(), **ignore):
+        raise InvalidParameterError(
+            f"Bearing {name!r} has the catalogue designation {label!r} but another geometry "
+            f"than the catalogue's {label!r}: give it a designation of its own (or none, "
+            "for a 'custom-N' label), or give the catalogue name alone.")
 
 
 def _model_defaults() -> dict[str, float]:

@@ -387,3 +387,23 @@ def test_docs_state_the_model_defaults_and_bounds_the_spec_uses():
     with pytest.raises(InvalidParameterError):
         ModelParameters(slip=0.5000001)
     assert load_spec(spec_with(parameters={"slip": 0.5})).samples[0].slip == 0.5
+
+
+def test_a_catalogue_designation_on_another_geometry_is_refused(tmp_path):
+    # it was labelled "nu1004" though it has 10 rollers on 40 mm (the catalogue's: 13 on 31 mm)
+    other = {"designation": "nu1004", "n_elements": 10, "element_diameter_m": 5e-3,
+             "pitch_diameter_m": 40e-3, "element_length_m": 5e-3}
+    with pytest.raises(InvalidParameterError,
+                       match=r"'parameters\.bearing\[0\]' has the catalogue designation 'nu1004' "
+                             r"but another geometry"):
+        load_spec(spec_with(parameters={"bearing": [other], "fault_type": "none"}))
+    (tmp_path / "nu1004.toml").write_text(  # a file stem is a label too
+        "n_elements = 10\nelement_diameter_m = 0.005\npitch_diameter_m = 0.04\n")
+    with pytest.raises(InvalidParameterError, match=r"catalogue designation 'nu1004'"):
+        load_spec(spec_with(parameters={"bearing": "nu1004.toml"}), base_dir=tmp_path)
+    # the catalogue's own geometry written out in full keeps its name; another name is free
+    from cmtool.bearing import get_bearing
+    same = get_bearing("nu1004").to_dict()
+    assert load_spec(spec_with(parameters={"bearing": [same]})).samples[0].bearing == "nu1004"
+    mine = {**other, "designation": "nu1004-mod"}
+    assert load_spec(spec_with(parameters={"bearing": [mine]})).samples[0].bearing == "nu1004-mod"
