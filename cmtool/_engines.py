@@ -27,6 +27,7 @@ import socket
 import sys
 import threading
 import time
+import weakref
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -191,23 +192,69 @@ def _stop(pool: cf.ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True)
 
 
+def _release(pool: cf.ProcessPoolExecutor, futures: list[cf.Future]) -> None:
+    """Join a pool whose jobs are done, or stop one whose results are no one's."""
+    if all(f.done() for f in futures):
+        pool.shutdown(wait=True)
+    else:
+        _stop(pool)
+
+
+# Finalisers of the local runs not yet released. At interpreter exit concurrent.futures
+# joins every pool it knows, after letting its queued jobs run to their end (minutes of a
+# batch no one reads); a run still referenced then is released first, by this hook.
+_LIVE_RUNS: weakref.WeakSet[_LocalRun] = weakref.WeakSet()
+_AT_EXIT_LOCK = threading.Lock()
+_at_exit_registered = False
+
+
+def _release_all_at_exit() -> None:
+    for run in list(_LIVE_RUNS):
+        run.close()
+
+
+def _register_at_exit() -> None:
+    global _at_exit_registered
+    with _AT_EXIT_LOCK:
+        if _at_exit_registered:
+            return
+        # threading's exit hooks run in reverse order of registration, before the atexit
+        # ones (where weakref.finalize runs, too late): registered after concurrent.futures'
+        # own (it registers when its process module is imported), this one runs first
+        register = getattr(threading, "_register_atexit", None)
+        if register is not None:
+            register(_release_all_at_exit)
+        _at_exit_registered = True
+
+
 class _LocalRun:
-    """Results of a local pool; ``close()`` stops and joins the pool."""
+    """Results of a local pool; ``close()`` stops and joins the pool.
+
+    Nothing but this object takes the results, so the pool is released (as by
+    ``close()``) once they have all been iterated, and when the object is
+    dropped (garbage collected, or at interpreter exit) before: the queued jobs
+    are then cancelled and the running ones ended, not left to run for no one.
+    """
 
     def __init__(self, pool: cf.ProcessPoolExecutor, futures: list[cf.Future],
                  ordered: bool) -> None:
         self._pool, self._futures, self._ordered = pool, futures, ordered
+        # the finaliser holds the pool and the futures, never the run itself
+        self._finalizer = weakref.finalize(self, _release, pool, futures)
+        self._finalizer.atexit = False  # the threading hook does it, in time
+        _LIVE_RUNS.add(self)
+        _register_at_exit()
 
     def __iter__(self) -> Iterator[Any]:
         done = self._futures if self._ordered else cf.as_completed(self._futures)
         for future in done:
             yield future.result()
+        self.close()  # every result taken: the idle workers are of no more use
 
     def close(self) -> None:
-        if all(f.done() for f in self._futures):
-            self._pool.shutdown(wait=True)
-        else:  # stopped early: the results still to come are no one's
-            _stop(self._pool)
+        """Join the pool, or stop it if results are still to come (they are no one's)."""
+        self._finalizer()  # runs once: a second close(), or the finaliser after it, is a no-op
+        _LIVE_RUNS.discard(self)
 
 
 def normalise_address(address: Any) -> str:

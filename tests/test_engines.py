@@ -87,6 +87,73 @@ def test_local_results_as_they_complete(tmp_path):
         run.close()
 
 
+def _mark(job: tuple[int, str]) -> int:
+    """Sleep a little, then leave a marker: how many jobs ran is the number of markers."""
+    index, folder = job
+    time.sleep(0.2)
+    open(os.path.join(folder, f"job-{index}"), "w").close()
+    return index
+
+
+def _wait_gone(workers, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while any(w.is_alive() for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return [w for w in workers if w.is_alive()]
+
+
+def test_a_dropped_run_cancels_its_queued_jobs(tmp_path):
+    # a run dropped without close() (a consumer that stops reading, or raises) went on running
+    # every queued job at full CPU, for results no one would read
+    import gc
+    run = _engines.run_local(_mark, [(i, str(tmp_path)) for i in range(40)], 2)
+    workers = list(run._pool._processes.values())
+    assert next(iter(run)) in range(40)
+    del run
+    gc.collect()
+    assert _wait_gone(workers) == []
+    ran = len(os.listdir(tmp_path))
+    time.sleep(0.5)  # nothing runs on after the workers are ended
+    assert len(os.listdir(tmp_path)) == ran < 40
+
+
+def test_a_consumed_run_ends_its_idle_workers():
+    # a run kept referenced after its last result kept its idle workers (and the pool's
+    # threads) until close()
+    run = _engines.run_local(_square, [0, 1, 2], 2)
+    workers = list(run._pool._processes.values())
+    assert sorted(run) == [0, 1, 4]
+    assert _wait_gone(workers, timeout=5.0) == []
+    assert sorted(run) == [0, 1, 4]  # the results stay; close() is then a no-op
+    run.close()
+
+
+def test_a_referenced_run_does_not_hold_up_interpreter_exit(tmp_path):
+    # at exit concurrent.futures joins a live pool after its queued jobs have all run
+    # (here 40 x 0.5 s on one worker); the run is released before that
+    import subprocess
+    import textwrap
+    script = textwrap.dedent("""
+        import time
+        from cmtool import _engines
+        def job(x):
+            time.sleep(0.5)
+            return x
+        if __name__ == "__main__":
+            run = _engines.run_local(job, list(range(40)), 1)
+            assert next(iter(run)) == 0
+            print("taken", flush=True)
+    """)
+    repo = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = {**os.environ, "PYTHONPATH": repo}
+    start = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          env=env, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == "taken\n"
+    assert time.monotonic() - start < 15.0  # 20 s of queued jobs were not run
+
+
 def test_spawned_workers_log_through_the_drivers_formatter(capfd, monkeypatch):
     # a forked worker inherits the handlers of the 'cmtool' logger (the CLI's escapes control
     # characters); a spawned one had only the package's NullHandler: its warnings were lost
