@@ -32,6 +32,7 @@ from .._validation import (
     check_positive,
     check_rng,
     invalid,
+    memory_shortfall,
 )
 from ..bearing import (
     BearingGeometry,
@@ -46,8 +47,20 @@ __all__ = ["impulse_signal"]
 
 logger = logging.getLogger(__name__)
 
-_FAULTS = ("healthy", "inner_race", "outer_race", "rolling_element")
+# "none" is FaultType.NONE, the name every other API gives the healthy case; "healthy" is
+# this function's own (kept: scripts and the robustness benchmark pass it)
+_FAULTS = ("healthy", "none", "inner_race", "outer_race", "rolling_element")
 _TAPS = 8  # windowed-sinc taps of the fractional-delay pulses
+_GRID_RATE = 2000.0  # points per second of the kinematic grid
+_BLOCK = 1 << 16  # grid points whose kinematics are computed at once
+# Bytes held per grid point, output sample and passage at the peak (measured with
+# tracemalloc, rounded up): the grid's phases, speeds and contact speed; the output, the
+# entry pulses and their convolution; a passage's times, amplitudes and its 8 pulse taps.
+_BYTES_PER_POINT, _BYTES_PER_SAMPLE, _BYTES_PER_PASSAGE = 72, 48, 480
+# The relative standard deviation of the interval between passages: as the model's slip,
+# at most 0.5 (the intervals are clipped at 0.05 of the mean, which beyond it would no
+# longer be a rare tail but a good part of the draws)
+_MAX_SLIP = 0.5
 
 
 def _as_profile(speed: Any) -> SpeedProfile:
@@ -83,6 +96,68 @@ def _check_rolling(profile: SpeedProfile, duration: float) -> None:
             f"The relative speed of the races reaches zero and changes sign at t = "
             f"{at[0]:.6g} s; impulse_signal needs the elements rolling one way over the "
             "defect (either race alone may pass through zero; a healthy bearing may reverse).")
+
+
+def _kinematics(bearing: BearingGeometry, profile: SpeedProfile, grid: NDArray[np.float64],
+                lines: tuple[str, ...], rates: tuple[str, ...] = ()
+                ) -> tuple[dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]],
+                           NDArray[np.float64]]:
+    """Phases of ``lines``, frequencies of ``rates`` and race phases on ``grid``, by blocks.
+
+    :func:`cmtool.bearing.fault_phases` computes every line (two arrays of the
+    grid's size each, about 20 in all); each value depends on its time alone,
+    so blocks of the grid give the same values while only the lines asked for
+    are held whole.
+    """
+    phases = {name: np.empty(grid.size) for name in lines}
+    freqs = {name: np.empty(grid.size) for name in rates}
+    race = np.empty((2, grid.size))
+    for start in range(0, grid.size, _BLOCK):
+        part = slice(start, start + _BLOCK)
+        ph = fault_phases(bearing, profile, grid[part], lines=sorted({*lines, *rates}))
+        for name in lines:
+            phases[name][part] = ph.phases[name]
+        for name in rates:
+            freqs[name][part] = ph.frequencies[name]
+        race[:, part] = profile.phase_at(grid[part])
+    return phases, freqs, race
+
+
+def _check_size(bearing: BearingGeometry, profile: SpeedProfile, fault: str, n: int,
+                grid_size: int, duration: float, slip: float) -> None:
+    """Refuse, before any allocation, a signal whose work cannot be held in memory."""
+    passages = 0.0
+    if fault != "healthy":  # the phase's magnitude grows monotonically (_check_rolling)
+        line = {FaultType.OUTER_RACE: "bpfo", FaultType.INNER_RACE: "bpfi"}.get(fault, "two_bsf")
+        span = abs(float(fault_phases(bearing, profile, [0.0, duration],
+                                      lines=[line]).phases[line][-1]))
+        passages = span * (1 + 4 * slip) + 2
+    need = (_BYTES_PER_POINT * float(grid_size) + _BYTES_PER_SAMPLE * float(n)
+            + _BYTES_PER_PASSAGE * passages)
+    short = memory_shortfall(need)
+    if short is not None:
+        raise InvalidParameterError(
+            f"impulse_signal cannot hold this signal's work: {short} ({n} samples, a "
+            f"kinematic grid of {grid_size} points over duration = {duration:.6g} s"
+            + (f", {passages:.3g} passages of the {fault} defect" if passages else "")
+            + "); give a shorter duration" + (" or lower race speeds" if passages else "")
+            + ".")
+
+
+def _check_width(bearing: BearingGeometry, width: float) -> float:
+    """Refuse a defect at least as wide as the element or the element pitch."""
+    width = check_positive("width", width)
+    # As the model and the dataset: wider than the element, it would fall to the floor;
+    # wider than the pitch on the inner raceway, two elements would be in it at once,
+    # while each passage here is one element's entry and exit.
+    limit = min(bearing.element_diameter,
+                math.pi * (bearing.pitch_diameter - bearing.element_diameter)
+                / bearing.n_elements)
+    if width >= limit:
+        raise invalid("width", f"defect widths below {limit:.4g} m on this bearing (the "
+                      "rolling-element diameter and the element pitch on the inner raceway)",
+                      width)
+    return width
 
 
 def _load_factor(angle: NDArray[np.float64], extent: float, exponent: float) -> NDArray[np.float64]:
@@ -139,16 +214,20 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         With a defect, the relative speed of the races must keep one sign over
         ``[0, duration]`` and not be zero throughout (it may touch zero, and
         either race alone may pass through it); a healthy bearing takes any.
-    fault : {'healthy', 'inner_race', 'outer_race', 'rolling_element'}
+    fault : {'healthy', 'none', 'inner_race', 'outer_race', 'rolling_element'}
+        ``'none'`` (the name of :class:`~cmtool.bearing.FaultType` and of the other
+        APIs) and ``'healthy'`` are the same: no defect.
     fs : float
         Sample rate [Hz].
     duration : float
         Length [s]; at least one sample (``round(duration * fs) >= 1``).
     width : float
-        Defect width B along the rolling direction [m].
+        Defect width B along the rolling direction [m], narrower than the rolling
+        element and than the element pitch on the inner raceway
+        (``pi (D - d) / Z``), as in the dynamic model.
     slip : float
-        Relative standard deviation of the interval between passages (0 gives
-        strictly periodic passages).
+        Relative standard deviation of the interval between passages, from 0
+        (strictly periodic passages) to 0.5, as the model's slip.
     load_extent : float
         Stribeck load-zone parameter epsilon, > 0: the loaded arc spans
         ``+-arccos(1 - 2 epsilon)`` around the load (0.5: half the bearing
@@ -178,7 +257,8 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         If a parameter is out of its range, or, with a defect, the relative
         speed of the races changes sign within ``(0, duration)`` (the elements
         would roll back over the defect, which this generator does not model)
-        or is zero throughout (no element passes the defect).
+        or is zero throughout (no element passes the defect), or if the work
+        cannot be held in memory (see Notes).
 
     Notes
     -----
@@ -190,6 +270,13 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     the defective surface: ``2 pi r |f_race - f_c|`` for a race of raceway
     radius ``r``, ``pi d BSF`` for a defect on an element. The exponent of the
     Stribeck load distribution is the bearing's Hertz exponent.
+
+    The kinematics are computed on a grid of 2000 points per second whatever
+    ``fs``, and every passage is drawn: the memory grows with ``duration`` and
+    with the number of passages (the race speeds times ``duration``), about
+    72 bytes per grid point, 48 per output sample and 480 per passage. A call
+    whose estimate exceeds half the machine's physical memory (the bound of
+    every memory check of cmtool) is refused before any work.
 
     A defect that no element strikes under load gives a signal of zeros, with a
     warning logged (``cmtool.synth._impulses``): an outer-race defect outside the
@@ -218,8 +305,10 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     fs = check_fs(fs)
     duration = check_positive("duration", duration)
     check_option("fault", fault, _FAULTS)
-    width = check_positive("width", width)
-    slip = check_positive("slip", slip, allow_zero=True)
+    fault = "healthy" if fault == "none" else str(fault)
+    width = _check_width(bearing, width)
+    slip = check_in_range("slip", slip, f"numbers from 0 to {_MAX_SLIP:g}",
+                          lambda v: 0.0 <= v <= _MAX_SLIP)
     check_finite_number("defect_angle", defect_angle)
     # 0 divided by zero in the load factor (silent zeros), NaN gave an all-NaN signal, a
     # jitter of 1e3 overflowed in exp
@@ -236,28 +325,29 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     profile = _as_profile(speed)
     if fault != "healthy":  # the roughness noise is right at any speeds (a cosine of a phase)
         _check_rolling(profile, duration)
-    grid = np.linspace(0.0, duration, max(int(duration * 2000), 16))  # kinematics, cheaply
-    ph = fault_phases(bearing, profile, grid)
-    race = profile.phase_at(grid)  # inner, outer [rev]
-    cage = ph.phases["ftf"]
+    grid_size = max(int(duration * _GRID_RATE), 16)
+    _check_size(bearing, profile, fault, n, grid_size, duration, slip)
+    grid = np.linspace(0.0, duration, grid_size)  # kinematics, cheaply
     if fault == "healthy":
         # roughness noise, smoothly modulated as elements pass the load direction
+        load_zone = _kinematics(bearing, profile, grid, ("load_zone",))[0]["load_zone"]
         mod = 1.0 + compliance_depth * np.cos(
-            2 * np.pi * np.interp(np.arange(n) / fs, grid, ph.phases["load_zone"]))
+            2 * np.pi * np.interp(np.arange(n) / fs, grid, load_zone))
         out = gen.standard_normal(n) * mod
         return out / np.sqrt(np.mean(out ** 2))
+    line = {FaultType.OUTER_RACE: "bpfo", FaultType.INNER_RACE: "bpfi"}.get(fault, "two_bsf")
+    phases, freqs, race = _kinematics(bearing, profile, grid, ("ftf", line),
+                                      ("bsf",) if line == "two_bsf" else ())
+    cage, passage = phases["ftf"], phases[line]
     if fault == FaultType.OUTER_RACE:
-        passage = ph.phases["bpfo"]
         v = np.pi * (bearing.pitch_diameter + bearing.element_diameter) * np.abs(
             np.gradient(cage - race[1], grid))
     elif fault == FaultType.INNER_RACE:
-        passage = ph.phases["bpfi"]
         v = np.pi * (bearing.pitch_diameter - bearing.element_diameter) * np.abs(
             np.gradient(race[0] - cage, grid))
     else:
         # the defect on one element meets the outer and the inner race once per spin each
-        passage = ph.phases["two_bsf"]
-        v = np.pi * bearing.element_diameter * np.abs(ph.frequencies["bsf"])
+        v = np.pi * bearing.element_diameter * np.abs(freqs["bsf"])
     t_exit = _event_times(passage, grid, slip, gen)
     t_exit = t_exit[(t_exit > 0) & (t_exit < duration)]
     out = np.zeros(n)

@@ -151,3 +151,66 @@ def test_an_outer_race_defect_outside_the_load_zone_gives_zeros_with_a_warning(c
     with caplog.at_level(logging.WARNING, logger="cmtool.synth"):
         x = impulse_signal(example_bearing(), cond, "outer_race", fs=FS, duration=0.5, rng=1)
     assert np.any(x) and not caplog.records  # in the load zone: impulses, no warning
+
+
+def test_slip_is_bounded_as_the_models():
+    # slip=1e300 sized an array of 1e300 passages: "Maximum allowed dimension exceeded"
+    for slip in (0.5000001, 1e300, float("nan"), -0.01):
+        with pytest.raises(InvalidParameterError, match=re.escape(
+                "Invalid value for the 'slip' parameter. Allowed values are numbers from 0 "
+                "to 0.5")):
+            impulse_signal(example_bearing(), COND, "outer_race", fs=FS, duration=0.1, rng=1,
+                           slip=slip)
+    x = impulse_signal(example_bearing(), COND, "outer_race", fs=FS, duration=0.1, rng=1,
+                       slip=0.5)
+    assert np.all(np.isfinite(x))
+
+
+@pytest.mark.parametrize("fault", ["healthy", "outer_race", "rolling_element"])
+def test_a_defect_wider_than_the_element_or_its_pitch_is_refused(fault):
+    # width=1.0 m (wider than the bearing) was taken; the limit is the model's and the dataset's
+    b = example_bearing()  # NU 1004: d = 5.4 mm, pitch on the inner raceway 6.19 mm
+    for width in (1.0, b.element_diameter):
+        with pytest.raises(InvalidParameterError, match=re.escape(
+                "Invalid value for the 'width' parameter. Allowed values are defect widths "
+                "below 0.0054 m on this bearing (the rolling-element diameter and the element "
+                "pitch on the inner raceway)")):
+            impulse_signal(b, COND, fault, fs=FS, duration=0.1, rng=1, width=width)
+    assert impulse_signal(b, COND, fault, fs=FS, duration=0.1, rng=1, width=5.3e-3).size == 2000
+
+
+def test_none_is_the_healthy_case_as_in_every_other_api():
+    from cmtool import FaultType
+    x = impulse_signal(example_bearing(), COND, "healthy", fs=FS, duration=0.2, rng=4)
+    for name in ("none", FaultType.NONE):
+        y = impulse_signal(example_bearing(), COND, name, fs=FS, duration=0.2, rng=4)
+        assert np.array_equal(x, y)
+
+
+def test_what_cannot_be_held_in_memory_is_refused_in_one_line():
+    # a race at 1e12 Hz: 5e10 passages, a raw MemoryError (416 GiB) after the grid was built;
+    # 1e7 s at fs = 1: a 2e10-point kinematic grid (149 GiB)
+    fast = OperatingCondition(inner_race_hz=1e12)
+    with pytest.raises(InvalidParameterError, match=(
+            r"^impulse_signal cannot hold this signal's work: .* GiB of memory, more than .*"
+            r"passages of the outer_race defect\); give a shorter duration or lower race "
+            r"speeds\.$")):
+        impulse_signal(example_bearing(), fast, "outer_race", fs=FS, duration=0.01, rng=1)
+    with pytest.raises(InvalidParameterError, match=(
+            r"^impulse_signal cannot hold this signal's work: .* a kinematic grid of "
+            r"20000000000 points over duration = 1e\+07 s\); give a shorter duration\.$")):
+        impulse_signal(example_bearing(), COND, "healthy", fs=1.0, duration=1e7, rng=1)
+
+
+def test_the_memory_follows_the_lines_used_not_every_line():
+    # 1 h at 1 kHz, healthy: 2.07 GB at the peak for 29 MB of output (every kinematic line on
+    # a 2000-point-per-second grid); 10 minutes then took about 345 MB
+    import tracemalloc
+    tracemalloc.start()
+    try:
+        x = impulse_signal(example_bearing(), COND, "healthy", fs=1000.0, duration=600.0, rng=1)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert x.size == 600_000
+    assert peak < 120e6
