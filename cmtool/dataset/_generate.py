@@ -9,10 +9,13 @@ import logging
 import multiprocessing
 import os
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+import h5py
+import numpy as np
 
 import cmtool
 
@@ -200,16 +203,61 @@ def _shard_header(spec: DatasetSpec, shard: int) -> dict[str, Any]:
 
 
 def _check_existing_shard(spec: DatasetSpec, shard: int, path: Path) -> bool:
-    """Tell whether an unrecorded shard file is this spec's shard, whole."""
+    """Tell whether an unrecorded shard file is this spec's shard, whole.
+
+    Such a shard was finished after the manifest's last update, so there is no
+    checksum to compare it with. What is checked instead, for about the cost of
+    one sample: the header and every label are the spec's; the signals have the
+    spec's shape and type and each sample decodes to finite values (a truncated
+    or damaged compressed chunk fails there); the features are there exactly
+    when the spec asks for them; and the first sample is bit for bit a fresh
+    simulation of it (its seed alone decides it). Damage to another sample
+    that leaves it finite is not seen: it would take recomputing the shard.
+    """
+    samples = spec.shard_samples(shard)
     try:
         data = read_shard(path, signals=False)
-    except (RecordingError, OSError, KeyError, ValueError):
+        attrs = data.attrs
+        expected_attrs = {**_shard_header(spec, shard), "n_samples": len(samples)}
+        if attrs.get("spec_sha256") not in spec.digests or any(
+                attrs.get(k) != v for k, v in expected_attrs.items() if k != "spec_sha256"):
+            return False
+        for col, values in _label_columns_of(samples).items():
+            have = data.labels.get(col)
+            if have is None or len(have) != len(values) or any(
+                    a != b for a, b in zip(have.tolist(), values, strict=True)):
+                return False
+        if bool(data.features) != spec.features:
+            return False
+        with h5py.File(path, "r") as f:
+            ds = f["signals"]
+            if ds.ndim != 3 or ds.shape[0] != len(samples) or ds.shape[2] != spec.n_time \
+                    or ds.dtype != np.dtype(spec.dtype):
+                return False
+            for j in range(len(samples)):  # one sample in memory at a time, as written
+                x = ds[j]
+                if not np.all(np.isfinite(x)):
+                    return False
+                if j == 0:
+                    first = x
+        return _resimulates(spec, samples[0], first)
+    except (RecordingError, OSError, KeyError, ValueError, TypeError):
         return False
-    attrs = data.attrs
-    ids = [int(i) for i in data.labels.get("id", [])]
-    expected = [s.index for s in spec.shard_samples(shard)]
-    return (attrs.get("spec_sha256") in spec.digests and attrs.get("shard") == shard
-            and attrs.get("cmtool_version") == _version() and ids == expected)
+
+
+def _label_columns_of(samples: Sequence[Sample]) -> dict[str, list[Any]]:
+    rows = [label_row(s) for s in samples]
+    return {col: [row[col] for row in rows] for col in LABEL_COLUMNS}
+
+
+def _resimulates(spec: DatasetSpec, sample: Sample, stored: np.ndarray) -> bool:
+    """Tell whether ``stored`` is what simulating ``sample`` writes, bit for bit."""
+    from ._simulate import simulate_sample
+
+    rec = simulate_sample(sample, spec.bearings[sample.bearing], duration=spec.duration,
+                          fs=spec.fs)
+    fresh = rec.data.astype(spec.dtype, copy=False)
+    return fresh.shape == stored.shape and fresh.tobytes() == stored.tobytes()
 
 
 def _check_disk(spec: DatasetSpec, out: Path, kept: Mapping[str, Any]) -> None:

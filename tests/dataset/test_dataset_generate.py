@@ -169,6 +169,51 @@ def test_resume_keeps_a_shard_finished_after_the_last_manifest_update(reference,
     assert folder_digest(out) == folder_digest(src)
 
 
+def _rewrite_shard(path, edit):
+    """Change a shard in place with h5py (outside damage that keeps it a valid HDF5 file)."""
+    import h5py
+    with h5py.File(path, "r+") as f:
+        edit(f)
+
+
+@pytest.mark.parametrize("damage", ["first sample", "last sample NaN", "label", "truncated",
+                                    "shape"])
+def test_resume_checks_the_data_of_a_shard_missing_from_the_manifest(reference, tmp_path,
+                                                                     damage):
+    # such a shard was kept on its header and ids alone: one with a changed sample was then
+    # recorded in the manifest, and passed verify_dataset
+    import h5py
+    src, _, _ = reference
+    out, manifest = copy_dataset(src, tmp_path / "out")
+    del manifest["shards"]["shard-00002.h5"]
+    manifest["complete"] = False
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    path = out / "shard-00002.h5"
+    if damage == "first sample":
+        _rewrite_shard(path, lambda f: f["signals"].__setitem__((0, 0, 5), 1e6))
+    elif damage == "last sample NaN":
+        _rewrite_shard(path, lambda f: f["signals"].__setitem__((-1, 1, 7), np.nan))
+    elif damage == "label":
+        _rewrite_shard(path, lambda f: f["labels/load_n"].__setitem__(0, 1.0))
+    elif damage == "truncated":
+        data = path.read_bytes()
+        path.write_bytes(data[: len(data) * 3 // 4])
+    else:
+        def reshape(f):
+            x = f["signals"][:, :, :-1]
+            attrs = dict(f["signals"].attrs)
+            del f["signals"]
+            f.create_dataset("signals", data=x)
+            f["signals"].attrs.update(attrs)
+        _rewrite_shard(path, reshape)
+    with h5py.File(src / "shard-00002.h5") as f:
+        assert f["signals"].shape[0] == 2  # the last sample is not the first
+    result = generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
+    assert result.computed_shards == ("shard-00002.h5",)
+    assert folder_digest(out) == folder_digest(src)
+    assert verify_dataset(out) == ()
+
+
 def test_resume_refuses_another_spec(reference, tmp_path, small_spec):
     out = tmp_path / "out"
     small_spec["dataset"]["count"] = 2
