@@ -665,9 +665,45 @@ def verify_dataset(out_dir: str | Path) -> tuple[str, ...]:
         entry = manifest.get(key)
         if entry is not None:
             problems.extend(_check_file(out, entry["file"], entry["sha256"]))
-    extra = sorted(p.name for p in out.iterdir() if p.name.endswith(PART_SUFFIX))
-    problems.extend(f"temporary file {n} left behind" for n in extra)
+    problems.extend(_foreign_entries(out, manifest))
     return tuple(problems)
+
+
+def _foreign_entries(out: Path, manifest: Mapping[str, Any]) -> list[str]:
+    """Name what the folder holds beyond the dataset: temporary files, then anything else.
+
+    A file that does not belong would pass unseen (and ``cmtool trend`` would take a
+    recording dropped into an asset's folder for one of the asset's). The dataset is
+    the manifest, the files it records, the shards its plan names (an unfinished run's
+    are reported above), the asset folders of a history, and the index ``cmtool
+    trend`` keeps in a folder of recordings.
+    """
+    from ..monitor._index import INDEX_NAME
+
+    known = {MANIFEST}
+    folders = set()
+    if "history" in manifest:
+        folders = {str(a) for a in manifest["history"]["assets"]}
+        for entry in manifest["shards"].values():
+            known.update(entry.get("files", {}))
+    else:
+        known.update(shard_name(k) for k in range(manifest["n_shards"]))
+    known.update(manifest[key]["file"] for key in ("labels", "features") if key in manifest)
+    parts, others = [], []
+    for folder in ("", *sorted(folders)):
+        where = out / folder if folder else out
+        if folder and not where.is_dir():
+            continue  # a missing recording is reported by its batch
+        with contextlib.suppress(OSError):
+            for p in sorted(where.iterdir()):
+                rel = f"{folder}/{p.name}" if folder else p.name
+                if p.name.endswith(PART_SUFFIX):
+                    parts.append(rel)
+                elif not (p.name == INDEX_NAME or rel in known
+                          or (not folder and p.name in folders)):
+                    others.append(rel + ("/" if p.is_dir() else ""))
+    return ([f"temporary file {n} left behind" for n in parts]
+            + [f"{n} does not belong to the dataset (not in its manifest)" for n in others])
 
 
 def _check_file(out: Path, rel: str, sha256: str) -> list[str]:

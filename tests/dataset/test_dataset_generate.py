@@ -508,3 +508,15 @@ def test_resume_refuses_a_shard_that_is_not_a_file(reference, tmp_path, kind):
         generate_dataset(load_spec(manifest["spec"]), out, jobs=1, resume=True)
     if kind == "folder":
         assert (out / "shard-00003.h5" / "mine.txt").read_text() == "keep"
+
+
+def test_verify_lists_files_that_do_not_belong(reference, tmp_path):
+    # only .part files were reported: a file dropped beside the shards passed unseen
+    src, _, _ = reference
+    out, _ = copy_dataset(src, tmp_path / "out")
+    shutil.copyfile(out / "shard-00000.h5", out / "shard-00000 (copy).h5")
+    (out / ".shard-00001.h5.1234.abcd.part").write_bytes(b"half")
+    assert verify_dataset(out) == (
+        "temporary file .shard-00001.h5.1234.abcd.part left behind",
+        "shard-00000 (copy).h5 does not belong to the dataset (not in its manifest)",
+    )

@@ -6,6 +6,7 @@ import copy
 import json
 import math
 import re
+import shutil
 from datetime import UTC, datetime
 
 import numpy as np
@@ -262,4 +263,25 @@ def test_a_resume_counts_only_the_recordings_still_to_compute_against_the_disk(
     monkeypatch.setattr(_generate, "check_free_space", spy)
     result = generate_dataset(history, out, jobs=1, resume=True)
     assert result.computed_shards == ("batch-00001",) and counted == [3]
+    assert verify_dataset(out) == ()
+
+
+def test_verify_lists_what_does_not_belong_to_the_dataset(history, tmp_path):
+    # an extra.h5 dropped into an asset folder passed verify_dataset (and trend would read it)
+    out = tmp_path / "out"
+    generate_dataset(history, out, jobs=1)
+    one = next((out / "m1").glob("*.h5"))
+    shutil.copyfile(one, out / "m1" / "extra.h5")
+    (out / "notes.txt").write_text("mine")
+    (out / "stray").mkdir()
+    (out / "m2" / ".cmtool-trend-index.json").write_text("{}")  # what cmtool trend keeps
+    (out / ".cmtool-trend-index.json").write_text("{}")
+    assert verify_dataset(out) == (
+        "notes.txt does not belong to the dataset (not in its manifest)",
+        "stray/ does not belong to the dataset (not in its manifest)",
+        "m1/extra.h5 does not belong to the dataset (not in its manifest)",
+    )
+    for p in (out / "m1" / "extra.h5", out / "notes.txt"):
+        p.unlink()
+    (out / "stray").rmdir()
     assert verify_dataset(out) == ()
