@@ -137,15 +137,15 @@ def test_an_earlier_run_is_left_to_the_driver(tmp_path, small_disk):
 
 GRIDS = [
     {"fault_type": ["none", "inner_race"], "fault_size_mm": [0.2, 0.4, 0.6]},
+    # (a co- or counter-rotation with a speed level of 0 is refused: no merged 0-rpm rows)
     {"fault_type": ["none", "outer_race"], "inner_rpm": [-600, 900],
-     "outer_rpm": [0, 300, 500],
+     "outer_rpm": [300, 500],
      "rotation": ["co-rotation", "counter-rotation", "stationary outer race"]},
-    {"fault_type": "inner_race", "inner_rpm": [-600, 0, 900], "outer_rpm": [300, 500],
+    {"fault_type": "inner_race", "inner_rpm": [-600, 900], "outer_rpm": [300, 500],
      "rotation": ["co-rotation", "counter-rotation"]},
-    {"fault_type": "outer_race", "inner_rpm": [-800, -400], "outer_rpm": [0, 250],
+    {"fault_type": "outer_race", "inner_rpm": [-800, -400], "outer_rpm": [250],
      "rotation": ["counter-rotation", "co-rotation"]},
-    {"fault_type": "outer_race", "outer_rpm": 0, "rotation": ["co-rotation",
-                                                              "counter-rotation"]},
+    {"fault_type": "outer_race", "outer_rpm": [0, 250], "rotation": ["stationary outer race"]},
     # levels closer than a float resolves: linspace repeats some, which the grid keeps once
     {"fault_type": "none", "load_n": {"min": 100, "max": 100 + 1e-13, "num": 9}},
     {"bearing": ["nu1004", "skf-6205"], "fault_type": ["none", "rolling_element"],
