@@ -2,7 +2,11 @@
 
 matplotlib is imported inside each function, so importing cmtool stays light
 and services that never plot never load it. Each plotting function takes
-``ax=None`` (a new figure when None) and returns the axes it drew on.
+``ax=None`` and returns the axes it drew on. With None it draws on a new
+:class:`matplotlib.figure.Figure` that pyplot never sees (``ax.figure.savefig``
+writes it; nothing to close, no global state, as matplotlib advises for
+servers); to show a plot in a window, pass axes of ``plt.subplots()``. No
+function imports pyplot.
 
 Functions
 ---------

@@ -113,8 +113,6 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     matplotlib.axes.Axes
         The axes of the measured spectrum.
     """
-    import matplotlib.pyplot as plt
-
     tracked = result.speed is not None and any(e.domain != "time" for e in result.evidence)
     # at varying speed the model (constant speeds) has no counterpart: the speeds instead
     pred = (result.prediction() if (prediction and ax is None and result.is_faulty
@@ -122,8 +120,11 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     own = ax is None
     if own:
         rows = 2 if (pred is not None or tracked) else 1
-        fig, axes = plt.subplots(rows, 1, figsize=(10, 4.2 * rows), squeeze=False,
-                                 sharex=not tracked)
+        # a figure pyplot does not hold on to (see _render); none at all with an ax
+        from ._render import new_axes
+
+        fig, axes = new_axes(rows, 1, figsize=(10, 4.2 * rows), squeeze=False,
+                             sharex=not tracked)
         ax = axes[0, 0]
     ff = result.fault_frequencies
     unit = 1.0

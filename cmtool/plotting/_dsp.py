@@ -16,10 +16,10 @@ _YLABELS = {
 
 
 def _axes(ax: Any) -> Any:
-    if ax is None:
-        import matplotlib.pyplot as plt
+    if ax is None:  # a figure pyplot does not hold on to (see _render)
+        from ._render import new_axes
 
-        _, ax = plt.subplots()
+        _, ax = new_axes()
     return ax
 
 

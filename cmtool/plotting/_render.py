@@ -1,4 +1,11 @@
-"""A figure drawn off-screen straight into PNG bytes (no pyplot, no global state)."""
+"""Figures without pyplot: new axes for a plot, and PNG bytes drawn off-screen.
+
+matplotlib advises against pyplot in a server ("Embedding in a web application
+server"): every pyplot figure stays registered until it is closed, so a service
+that plots each recording grows without bound, and pyplot's state is not
+thread-safe. A plotting function given ``ax=None`` draws on :func:`new_axes`,
+a plain :class:`~matplotlib.figure.Figure` that is freed with its axes.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +13,23 @@ import io
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["render_png"]
+__all__ = ["new_axes", "render_png"]
+
+
+def new_axes(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Any, Any]:
+    """Return ``(figure, axes)`` as ``plt.subplots`` does, on a figure pyplot never sees.
+
+    ``figsize`` goes to the :class:`~matplotlib.figure.Figure` (default the rcParams',
+    as for pyplot), the other keywords to :meth:`~matplotlib.figure.Figure.subplots`.
+    The figure has an Agg canvas: ``ax.figure.savefig(...)`` writes it; to show it
+    in a window, draw on axes of ``plt.subplots()`` (``ax=``) instead.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=kwargs.pop("figsize", None))
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10.0, 5.0),

@@ -25,10 +25,10 @@ _ACC = "m/s$^2$"
 
 
 def _axes(ax: Any) -> Any:
-    if ax is None:
-        import matplotlib.pyplot as plt
+    if ax is None:  # a figure pyplot does not hold on to (see _render)
+        from ._render import new_axes
 
-        _, ax = plt.subplots()
+        _, ax = new_axes()
     return ax
 
 

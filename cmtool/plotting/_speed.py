@@ -9,10 +9,10 @@ import numpy as np
 __all__ = ["plot_order_map", "plot_speed_profile"]
 
 def _axes(ax: Any) -> Any:
-    if ax is None:
-        import matplotlib.pyplot as plt
+    if ax is None:  # a figure pyplot does not hold on to (see _render)
+        from ._render import new_axes
 
-        _, ax = plt.subplots(figsize=(10, 3))
+        _, ax = new_axes(figsize=(10, 3))
     return ax
 
 

@@ -75,10 +75,10 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
         from .._validation import check_option
 
         check_option("quantity", quantity, _LABELS)
-    if ax is None:
-        import matplotlib.pyplot as plt
+    if ax is None:  # a figure pyplot does not hold on to (see _render)
+        from ._render import new_axes
 
-        _, ax = plt.subplots(figsize=(10, 4))
+        _, ax = new_axes(figsize=(10, 4))
     name, unit, scale = _LABELS[quantity]
     x, dated = _times(trend)
     y = np.array([p.value(quantity) for p in trend.points], dtype=float) * scale
