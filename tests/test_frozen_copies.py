@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import pickle
 from collections.abc import Mapping
 
@@ -99,3 +100,65 @@ def test_a_diagnosis_hands_out_read_only_spectra(sample_dir):
     again = pickle.loads(pickle.dumps(result))
     assert not again.spectrum.ratio.flags.writeable
     assert again.to_dict(include_spectrum=True) == result.to_dict(include_spectrum=True)
+
+
+def test_a_diagnosis_is_equal_to_its_copies_and_frozen_all_through(sample_dir):
+    from cmtool.diagnose import diagnose
+    from cmtool.io import read_recording
+
+    # at varying speed metadata["speed_range_hz"] was a dict of lists: the result changed
+    result = diagnose(read_recording(sample_dir / "outer_race_stationary_outer.h5"),
+                      speed=SpeedProfile.from_rpm([0, 2], [1490, 1510], [0, 0]))
+    ranges = result.metadata["speed_range_hz"]
+    with pytest.raises(TypeError, match="does not support item assignment"):
+        ranges["inner_race"][0] = -999.0
+    with pytest.raises(TypeError, match="does not support item assignment"):
+        ranges["outer_race"] = [0.0, 0.0]
+    # written as before: a mapping of lists of full-precision speeds
+    d = result.to_dict()
+    assert list(d["metadata"]["speed_range_hz"]) == ["inner_race", "outer_race"]
+    assert d["metadata"]["speed_range_hz"]["outer_race"] == [0.0, 0.0]
+    assert isinstance(d["metadata"]["speed_range_hz"]["inner_race"], list)
+    # a frozen result is a value: a copy equals it, also where a line was not tested (NaN)
+    assert any(math.isnan(m.snr_db) for ev in result.evidence for m in ev.harmonics)
+    for out in (pickle.loads(pickle.dumps(result)), copy.deepcopy(result)):
+        assert out == result and out is not result
+        assert [e == o for e, o in zip(result.evidence, out.evidence, strict=True)] == [True] * 3
+        assert {hash(e) for e in result.evidence} == {hash(e) for e in out.evidence}
+        assert out.severity == result.severity and hash(out.severity) == hash(result.severity)
+    other = diagnose(read_recording(sample_dir / "outer_race_stationary_outer.h5"))
+    assert other != result  # other speeds, other evidence
+    with pytest.raises(TypeError, match="unhashable"):
+        hash(result)  # it holds arrays
+
+
+def test_frozen_values_compare_with_nan_equal_to_nan():
+    from cmtool._frozen import same_value, value_hash
+    from cmtool.diagnose import LineMatch
+
+    nan = float("nan")
+    line = LineMatch(label="1x", expected_hz=10.0, found_hz=10.0, snr_db=nan, p_value=nan)
+    twin = pickle.loads(pickle.dumps(line))
+    assert line == twin and hash(line) == hash(twin) and len({line, twin}) == 1
+    assert line != dataclasses.replace(line, p_value=0.5)
+    assert FrozenMapping({"a": nan}) == {"a": float("nan")} and FrozenMapping({"a": 1.0}) != {}
+    assert hash(FrozenMapping({"a": nan})) == hash(FrozenMapping({"a": float("nan")}))
+    assert same_value(np.array([1.0, nan]), np.array([1.0, nan]))
+    assert not same_value(np.array([1.0, nan]), np.array([1.0, 2.0]))
+    assert not same_value(np.zeros(2), np.zeros(3)) and not same_value(np.zeros(2), [0.0, 0.0])
+    with pytest.raises(TypeError, match="unhashable"):
+        value_hash({"a": np.zeros(2)})
+
+
+def test_an_inconclusive_diagnosis_keeps_the_documented_indicator_keys():
+    from cmtool.diagnose import diagnose
+
+    rec = Recording(data=np.zeros((1, 51200)), fs=25600.0,
+                    channels=[Channel(name="a", unit="m/s^2")], bearing=get_bearing("nu1004"),
+                    condition=OperatingCondition.from_rpm(1000, -625))
+    result = diagnose(rec)
+    assert str(result.fault) == "inconclusive"
+    assert list(result.indicators) == ["rms", "peak", "crest_factor", "kurtosis", "sr"]
+    assert all(math.isnan(v) for v in result.indicators.values())
+    assert result.to_dict()["indicators"] == dict.fromkeys(
+        ["rms", "peak", "crest_factor", "kurtosis", "sr"])

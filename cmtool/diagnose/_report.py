@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._frozen import thawed
 from .._json import json_float
 
 if TYPE_CHECKING:
@@ -38,7 +39,7 @@ def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[
         "indicators": {k: json_float(v) for k, v in result.indicators.items()},
         "channels": dict(result.channels),
         "notes": list(result.notes),
-        "metadata": {k: (json_float(v) if isinstance(v, float) else v)
+        "metadata": {k: (json_float(v) if isinstance(v, float) else thawed(v))
                      for k, v in result.metadata.items()},
     }
     if include_spectrum and result.spectrum is not None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -9,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._frozen import FrozenMapping, ReadOnlyArrays
+from .._frozen import FrozenMapping, FrozenValue, ReadOnlyArrays, deep_frozen
 from .._json import json_float
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 
@@ -25,6 +26,10 @@ __all__ = [
     "SeverityLevel",
     "Verdict",
 ]
+
+
+_INDICATOR_KEYS = ("rms", "peak", "crest_factor", "kurtosis", "sr")
+"""Keys of :attr:`DiagnosisResult.indicators`, always present (NaN when not measured)."""
 
 
 class Verdict(StrEnum):
@@ -46,8 +51,10 @@ class SeverityLevel(StrEnum):
     SEVERE = "severe"
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class LineMatch:
+# the frozen results compare as values (FrozenValue): a pickled copy is equal to its
+# original, also where a line was not tested and its fields are NaN
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class LineMatch(FrozenValue):
     """One predicted spectral line and what was found there.
 
     Attributes
@@ -84,8 +91,8 @@ class LineMatch:
                 "p_value": json_float(self.p_value, 3), "detected": self.detected}
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class FaultEvidence:
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class FaultEvidence(FrozenValue):
     """The evidence for one fault family, where it was strongest.
 
     Attributes
@@ -175,8 +182,8 @@ class FaultEvidence:
         }
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class SeverityEstimate:
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class SeverityEstimate(FrozenValue):
     """Severity of the diagnosed defect.
 
     Attributes
@@ -254,7 +261,7 @@ class ModelPrediction(ReadOnlyArrays):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class DiagnosisResult:
+class DiagnosisResult(FrozenValue):
     """What :func:`~cmtool.diagnose.diagnose` found.
 
     Attributes
@@ -276,7 +283,8 @@ class DiagnosisResult:
         The envelope spectrum of that band (``freqs``, ``ratio``, ``floor``).
     indicators : mapping of str to float
         ``rms``, ``peak``, ``crest_factor``, ``kurtosis``, ``sr`` of the deciding
-        channel (SI units; kurtosis 3 for Gaussian noise).
+        channel (SI units; kurtosis 3 for Gaussian noise); each key is always
+        there, NaN when no channel was measured (an inconclusive result).
     notes : tuple of str
         What was checked, noticed, or why the result is inconclusive.
     channels : mapping of str to str
@@ -291,6 +299,15 @@ class DiagnosisResult:
     speed : SpeedProfile or None
         The race speeds against time the families were order-tracked on (None:
         constant speeds).
+
+    Notes
+    -----
+    A result is frozen all through: its mappings, the values nested in
+    ``metadata`` (``speed_range_hz``: tuples) and its arrays are read-only. It
+    compares as a value: equal to a result with the same fields, such as its
+    pickled copy, where NaN equals NaN and arrays compare whole
+    (:func:`cmtool._frozen.same_value`); it holds arrays, so it is not hashable.
+    Its evidence, line matches and severity compare the same way and are hashable.
     """
 
     fault: Verdict
@@ -310,10 +327,16 @@ class DiagnosisResult:
     metadata: Mapping[str, Any] = field(default_factory=dict)
     speed: Any = None
 
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays (the spectrum)
+
     def __post_init__(self) -> None:
-        object.__setattr__(self, "indicators", FrozenMapping(self.indicators))
+        # the documented keys, NaN where no channel was measured (to_dict writes null)
+        indicators = dict(self.indicators)
+        indicators.update({k: math.nan for k in _INDICATOR_KEYS if k not in indicators})
+        object.__setattr__(self, "indicators", FrozenMapping(indicators))
         object.__setattr__(self, "channels", FrozenMapping(self.channels))
-        object.__setattr__(self, "metadata", FrozenMapping(self.metadata))
+        # frozen all through: speed_range_hz is a mapping of lists
+        object.__setattr__(self, "metadata", deep_frozen(self.metadata))
 
     @property
     def is_faulty(self) -> bool:
