@@ -10,11 +10,12 @@ from ._baseline import baseline
 from ._config import RISE_QUANTITIES, TrendConfig
 from ._fault_rule import fault_state
 from ._identity import time_key
+from ._indicators import TREND_INDICATORS
 from ._iso_zones import ZONE_STATES, iso_zone
 from ._latch_rule import latched_state
 from ._point import RecordingPoint
 from ._results import Assessment, AssetTrend, TrendResult
-from ._rise_rule import rise_db, rise_state
+from ._rise_rule import overflow_state, rise_db, rise_state
 from ._states import State, worst
 
 __all__ = ["assess_trends"]
@@ -36,7 +37,7 @@ def drop_duplicates(points: list[RecordingPoint]) -> tuple[list[RecordingPoint],
     the trend and its baseline, each with a note naming both files.
     Recordings without a start time are never taken as duplicates.
     """
-    kept: dict[tuple[int, float], RecordingPoint] = {}
+    kept: dict[tuple[int, int], RecordingPoint] = {}
     out, notes = [], []
     for p in sorted(points, key=lambda p: p.file):
         if p.start_time is None:
@@ -72,6 +73,7 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
         rises = {q: rise_db(q, p.value(q), base.values.get(q, math.nan))
                  for q in RISE_QUANTITIES}
         s_rise, r_rise = rise_state(rises, config) if base.files else (State.OK, [])
+        s_over, r_over = overflow_state(p.indicators, TREND_INDICATORS)
         s_fault, r_fault = fault_state(p, config)
         if config.latch:
             s_latch, r_latch = latched_state(p, latched, config.min_confidence)
@@ -85,8 +87,8 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
             r_zone = [f"velocity {p.indicators['velocity_rms'] * 1e3:.2f} mm/s in ISO zone "
                       f"{zone}: {s_zone}"]
         assessments.append(Assessment(
-            state=worst((s_rise, s_fault, s_zone)),
-            reasons=(*r_fault, *r_rise, *r_zone, *p.notes),
+            state=worst((s_rise, s_fault, s_zone, s_over)),
+            reasons=(*r_fault, *r_rise, *r_over, *r_zone, *p.notes),
             rises_db=rises, zone=zone, in_baseline=p.file in in_base))
     return AssetTrend(asset=points[0].asset, measurement_point=points[0].measurement_point,
                       points=tuple(points), assessments=tuple(assessments), baseline=base,

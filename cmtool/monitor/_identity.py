@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -96,14 +96,20 @@ def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
                     asset_from_file=from_file)
 
 
-def time_key(start: datetime | None) -> tuple[int, float]:
+_EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
+_MICROSECOND = timedelta(microseconds=1)
+
+
+def time_key(start: datetime | None) -> tuple[int, int]:
     """Sort key of a start time: known times first, in time order.
 
     A time without a zone is taken as UTC, so that files with and without a
-    zone can be ordered together.
+    zone can be ordered together. The instant is counted in whole
+    microseconds, the resolution of a ``datetime``: a float timestamp would
+    make two times 1 us apart equal after about the year 2240.
     """
     if start is None:
-        return (1, 0.0)
+        return (1, 0)
     if start.tzinfo is None:
         start = start.replace(tzinfo=UTC)
-    return (0, start.timestamp())
+    return (0, (start - _EPOCH) // _MICROSECOND)

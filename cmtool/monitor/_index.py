@@ -140,7 +140,8 @@ class TrendIndex:
         try:
             point = RecordingPoint.from_dict({**entry["point"], "file": name})
         except (KeyError, TypeError, ValueError) as exc:
-            logger.debug("index entry of %s unusable: %s", path, exc)
+            # an entry edited or damaged on disk: the file is analysed again
+            logger.warning("ignoring the trend index entry of %s: %s", path, exc)
             return None
         return point
 

@@ -79,7 +79,7 @@ def iso_zone(velocity_rms: float, boundaries_mm_s: Sequence[float]) -> str | Non
     Parameters
     ----------
     velocity_rms : float
-        Velocity RMS [m/s]; NaN or Inf (unknown) gives None.
+        Velocity RMS [m/s], >= 0; NaN or Inf (unknown) gives None.
     boundaries_mm_s : sequence of float
         The A/B, B/C and C/D boundaries [mm/s]: three increasing positive numbers,
         such as ``MACHINE_CLASSES["I"]``.
@@ -91,7 +91,8 @@ def iso_zone(velocity_rms: float, boundaries_mm_s: Sequence[float]) -> str | Non
     Raises
     ------
     InvalidParameterError
-        If ``velocity_rms`` is not a number, or ``boundaries_mm_s`` is not three
+        If ``velocity_rms`` is not a number or is negative (an RMS never is, so it
+        is no velocity RMS), or ``boundaries_mm_s`` is not three
         increasing positive numbers.
 
     Examples
@@ -103,6 +104,8 @@ def iso_zone(velocity_rms: float, boundaries_mm_s: Sequence[float]) -> str | Non
     refuse_text("velocity_rms", velocity_rms)
     if isinstance(velocity_rms, bool | complex) or not isinstance(velocity_rms, Real):
         raise invalid("velocity_rms", "numbers [m/s]", velocity_rms)
+    if velocity_rms < 0:
+        raise invalid("velocity_rms", "velocities RMS >= 0 [m/s]", velocity_rms)
     if not math.isfinite(velocity_rms):
         return None
     mm_s = velocity_rms * 1e3

@@ -6,9 +6,10 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
+from numbers import Real
 from typing import Any
 
-from .._frozen import FrozenMapping
+from .._frozen import FrozenMapping, FrozenValue
 from .._validation import check_time_range
 from ..exceptions import RecordingError
 from ..recording import control_character
@@ -24,12 +25,48 @@ _VERDICTS = ("healthy", *_FAULTS, "inconclusive")
 _LEVELS = SEVERITY_LEVELS
 
 
-def _finite_or_nan(value: Any) -> float:
-    return math.nan if value is None else float(value)
+def _number(name: str, value: Any) -> float:
+    """Return ``value`` as a float (None as NaN), else refuse it by ``name``."""
+    if value is None:
+        return math.nan
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise RecordingError(f"Malformed trend record: {name} {value!r} is not a number.")
+    return float(value)
 
 
-@dataclass(frozen=True, slots=True, kw_only=True)
-class RecordingPoint:
+# the columns of the trend's table and JSON (TrendResult.records) that carry a unit in
+# their name: a service feeding those back gets the point's own key named, not NaN
+_TABLE_NAMES = {"acceleration_rms_m_s2": ("acceleration_rms", "m/s^2"),
+                "velocity_rms_mm_s": ("velocity_rms", "m/s, not mm/s"),
+                "sr_m_s2": ("sr", "m/s^2")}
+
+
+def _known_keys(what: str, values: Mapping[str, Any], allowed: tuple[str, ...]) -> None:
+    """Refuse a key of ``values`` that is none of ``allowed``, by name."""
+    for key in values:
+        if key in allowed:
+            continue
+        if key in _TABLE_NAMES:
+            right, unit = _TABLE_NAMES[key]
+            raise RecordingError(f"Malformed trend record: {what} {key!r} is a column of the "
+                                 f"trend's table; give {right!r} [{unit}].")
+        raise RecordingError(f"Malformed trend record: unknown {what} {key!r}; allowed "
+                             f"are {', '.join(allowed)}.")
+
+
+def _width(name: str, value: Any) -> float | None:
+    """Return a width [mm]: None (not estimated; NaN too), else a finite number >= 0."""
+    width = _number(name, value)
+    if math.isnan(width):
+        return None
+    if not 0.0 <= width < math.inf:
+        raise RecordingError(f"Malformed trend record: {name} {width!r} is not a finite "
+                             "width >= 0.")
+    return width
+
+
+@dataclass(frozen=True, slots=True, kw_only=True, eq=False)
+class RecordingPoint(FrozenValue):
     """The per-recording values of a trend (SI units).
 
     Attributes
@@ -58,6 +95,12 @@ class RecordingPoint:
         The trended channel (the first acceleration channel).
     notes : tuple of str
         What the trend should know (asset taken from the folder name, ...).
+
+    Notes
+    -----
+    A point is a frozen value: equal to a point of the same fields (its
+    pickled copy, or :meth:`from_dict` of its :meth:`to_dict`), a NaN equal to
+    a NaN, and hashable, so it can be a dict key.
     """
 
     file: str
@@ -76,24 +119,52 @@ class RecordingPoint:
 
     def __post_init__(self) -> None:
         # a point may come from a trend index on disk: what it cannot be is refused
+        if self.start_time is not None:
+            if not isinstance(self.start_time, datetime):
+                raise RecordingError(f"Malformed trend record: start_time "
+                                     f"{self.start_time!r} is not a datetime.")
+            # a time past the years 1 to 9999 in UTC cannot be sorted or drawn
+            try:
+                check_time_range(self.start_time)
+            except ValueError as exc:
+                raise RecordingError(f"Malformed trend record: start_time {exc}.") from None
         if self.fault not in _VERDICTS:
             raise RecordingError(f"Malformed trend record: fault {self.fault!r} is none of "
                                  f"{', '.join(_VERDICTS)}.")
         if self.severity_level not in _LEVELS:
             raise RecordingError(f"Malformed trend record: severity level "
                                  f"{self.severity_level!r} is none of {', '.join(_LEVELS)}.")
-        confidence = _finite_or_nan(self.confidence)
+        confidence = _number("confidence", self.confidence)
         if not (math.isnan(confidence) or 0.0 <= confidence <= 1.0):
             raise RecordingError(f"Malformed trend record: confidence {confidence!r} "
                                  "is not in [0, 1].")
-        indicators = {k: _finite_or_nan(self.indicators.get(k)) for k in TREND_INDICATORS}
+        # a claim always has a confidence (the diagnosis gives one): NaN would pass any
+        # TrendConfig.min_confidence, as no comparison with NaN is true
+        if math.isnan(confidence) and self.fault in _FAULTS:
+            raise RecordingError(f"Malformed trend record: {self.fault} claimed without a "
+                                 "confidence (NaN).")
+        for name in ("defect_width_mm", "width_uncertainty_mm"):
+            object.__setattr__(self, name, _width(name, getattr(self, name)))
+        if not isinstance(self.indicators, Mapping) or not isinstance(self.strengths_db,
+                                                                      Mapping):
+            raise RecordingError("Malformed trend record: indicators and strengths_db "
+                                 "must be mappings.")
+        _known_keys("indicator", self.indicators, TREND_INDICATORS)
+        _known_keys("strength", self.strengths_db, FAMILIES)
+        indicators = {k: _number(f"indicator {k}", self.indicators.get(k))
+                      for k in TREND_INDICATORS}
         # each is a level (an overflowing recording may give inf): none is negative
         bad = [k for k, v in indicators.items() if v < 0.0]
         if bad:
             raise RecordingError(f"Malformed trend record: indicator {bad[0]} = "
                                  f"{indicators[bad[0]]!r} (a level is >= 0).")
+        if not (isinstance(self.notes, tuple | list)
+                and all(isinstance(n, str) for n in self.notes)):
+            raise RecordingError(f"Malformed trend record: notes {self.notes!r} is not a "
+                                 "sequence of texts.")
+        object.__setattr__(self, "confidence", confidence)
         object.__setattr__(self, "strengths_db", FrozenMapping(
-            {f: _finite_or_nan(self.strengths_db.get(f)) for f in FAMILIES}))
+            {f: _number(f"strength {f}", self.strengths_db.get(f)) for f in FAMILIES}))
         object.__setattr__(self, "indicators", FrozenMapping(indicators))
         object.__setattr__(self, "notes", tuple(self.notes))
 
@@ -140,19 +211,18 @@ class RecordingPoint:
                                      f"holds the control character {bad}.")
         try:
             start = values["start_time"]
-            # a time past the years 1 to 9999 in UTC cannot be sorted or drawn: an edited entry
-            start = None if start is None else check_time_range(datetime.fromisoformat(start))
+            start = None if start is None else datetime.fromisoformat(start)
             return cls(
                 file=str(values["file"]), asset=str(values["asset"]),
                 measurement_point=str(values["measurement_point"]),
                 start_time=start,
-                fault=str(values["fault"]), confidence=_finite_or_nan(values["confidence"]),
+                fault=str(values["fault"]), confidence=values["confidence"],
                 severity_level=str(values["severity_level"]),
                 defect_width_mm=values["defect_width_mm"],
                 width_uncertainty_mm=values["width_uncertainty_mm"],
                 strengths_db=dict(values["strengths_db"]),
                 indicators=dict(values["indicators"]),
-                channel=values.get("channel"), notes=tuple(values.get("notes", ())),
+                channel=values.get("channel"), notes=values.get("notes", ()),
             )
         except RecordingError:
             raise

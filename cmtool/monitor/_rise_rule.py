@@ -6,17 +6,21 @@ level in dB over the recording's own floor, rises by ``value - baseline``.
 Each quantity of ``TrendConfig.rise_db`` gives ``warning`` from its first
 step and ``alarm`` from its second (a quantity without a second step never
 gives more than ``warning``).
+
+An infinite indicator (a recording whose level exceeds float64, as samples of
+1e200 m/s^2 give) has no rise and no ISO zone: it gives ``warning``, said so,
+rather than passing as ``ok``.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 from ._config import FAMILIES, TrendConfig
 from ._states import State
 
-__all__ = ["rise_db", "rise_state"]
+__all__ = ["overflow_state", "rise_db", "rise_state"]
 
 
 def rise_db(quantity: str, value: float, reference: float) -> float:
@@ -49,3 +53,11 @@ def rise_state(rises: Mapping[str, float], config: TrendConfig) -> tuple[State, 
         if level.rank > state.rank:
             state = level
     return state, reasons
+
+
+def overflow_state(indicators: Mapping[str, float],
+                   names: Iterable[str]) -> tuple[State, list[str]]:
+    """Return ``warning`` and a reason per infinite indicator of ``names``, else ``ok``."""
+    reasons = [f"{name} overflowed (inf), its rise and zone unknown: {State.WARNING}"
+               for name in names if math.isinf(indicators.get(name, math.nan))]
+    return (State.WARNING if reasons else State.OK), reasons

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 from ._config import TrendConfig
 from ._fault_rule import fault_state
+from ._indicators import TREND_INDICATORS
 from ._iso_zones import ZONE_STATES, iso_zone
 from ._point import RecordingPoint
+from ._rise_rule import overflow_state
 from ._states import State, worst
 
 __all__ = ["recording_state"]
@@ -15,9 +17,10 @@ def recording_state(point: RecordingPoint, config: TrendConfig | None = None
                     ) -> tuple[State, list[str]]:
     """Return the state of one recording without a baseline, and the reasons.
 
-    The fault claimed by the diagnosis with its severity, and the ISO zone of
-    the velocity RMS when ``config`` gives a machine class; the rise rule
-    needs an asset history (:func:`~cmtool.monitor.assess_trends`).
+    The fault claimed by the diagnosis with its severity, an infinite
+    (overflowed) indicator, and the ISO zone of the velocity RMS when
+    ``config`` gives a machine class; the rise rule needs an asset history
+    (:func:`~cmtool.monitor.assess_trends`).
 
     Examples
     --------
@@ -30,6 +33,8 @@ def recording_state(point: RecordingPoint, config: TrendConfig | None = None
     """
     config = TrendConfig() if config is None else config
     state, reasons = fault_state(point, config)
+    s_over, r_over = overflow_state(point.indicators, TREND_INDICATORS)
+    state, reasons = worst((state, s_over)), [*reasons, *r_over]
     bounds = config.zone_boundaries
     if bounds is not None:
         zone = iso_zone(point.indicators["velocity_rms"], bounds)

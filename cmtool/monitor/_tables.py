@@ -13,6 +13,19 @@ from ._results import CSV_COLUMNS, TrendResult, when_text
 __all__ = ["csv_text", "summary_text"]
 
 
+# a cell a spreadsheet would run as a formula (=, +, -, @, or a tab or carriage return
+# before one): OWASP's advice for CSV injection is a leading apostrophe, shown as text
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+
+
+def _cell(value: Any) -> Any:
+    if value is None:
+        return ""
+    if isinstance(value, str) and value.startswith(_FORMULA_START):
+        return "'" + value
+    return value
+
+
 def _row(record: dict[str, Any]) -> dict[str, Any]:
     row = {k: record[k] for k in ("asset", "measurement_point", "start_time", "file",
                                   "state", "fault", "confidence", "iso_zone", "in_baseline")}
@@ -23,11 +36,17 @@ def _row(record: dict[str, Any]) -> dict[str, Any]:
     row.update({f"strength_db_{f}": record["strength_db"][f] for f in FAMILIES})
     row.update({f"rise_db_{q}": record["rise_db"][q] for q in RISE_QUANTITIES})
     row["reasons"] = "; ".join(record["reasons"])
-    return {k: "" if v is None else v for k, v in row.items()}
+    return {k: _cell(v) for k, v in row.items()}
 
 
 def csv_text(result: TrendResult) -> str:
-    """Return one CSV row per recording (columns :data:`CSV_COLUMNS`), time order per asset."""
+    """Return one CSV row per recording (columns :data:`CSV_COLUMNS`), time order per asset.
+
+    A text cell that a spreadsheet would take for a formula (it starts with
+    ``=``, ``+``, ``-``, ``@``, a tab or a carriage return: an asset named
+    ``=1+1``) is written with a leading apostrophe, as OWASP advises against
+    CSV injection; numbers are written as they are.
+    """
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=CSV_COLUMNS, lineterminator="\n")
     writer.writeheader()

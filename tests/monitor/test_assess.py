@@ -257,12 +257,98 @@ def test_identity_from_metadata_or_the_folder(tmp_path):
     ({"measurement_point": "de\t"}, "measurement point holds the control character U+0009"),
     # the trend could neither sort nor draw it
     ({"start_time": "0001-01-01T00:00:00+05:00"},
-     "TimeRangeError: '0001-01-01T00:00:00+05:00' lies before 0001-01-01 in UTC"),
+     "start_time '0001-01-01T00:00:00+05:00' lies before 0001-01-01 in UTC"),
+    # an edited width would have crashed the trend of every asset in its fault rule
+    ({"fault": "outer_race", "defect_width_mm": "abc"}, "defect_width_mm 'abc' is not a number"),
+    ({"defect_width_mm": -5.0}, "defect_width_mm -5.0 is not a finite width >= 0"),
+    ({"width_uncertainty_mm": [1]}, "width_uncertainty_mm [1] is not a number"),
+    ({"width_uncertainty_mm": True}, "width_uncertainty_mm True is not a number"),
+    ({"notes": "abc"}, "notes 'abc' is not a sequence of texts"),
+    ({"confidence": "0.9"}, "confidence '0.9' is not a number"),
+    # null is how to_dict writes NaN: a claim without a confidence would pass min_confidence
+    ({"fault": "outer_race", "confidence": None}, "outer_race claimed without a confidence"),
+    ({"indicators": {"velocity_rms_mm_s": 4.5}},
+     "indicator 'velocity_rms_mm_s' is a column of the trend's table; give 'velocity_rms' "
+     "[m/s, not mm/s]"),
+    ({"indicators": {"vel_rms": 4.5e-3}}, "unknown indicator 'vel_rms'; allowed are "
+                                          "acceleration_rms, velocity_rms, kurtosis"),
+    ({"strengths_db": {"cage": 3.0}}, "unknown strength 'cage'; allowed are inner_race"),
 ])
 def test_a_stored_point_that_cannot_be_is_refused(change, words):
     # a trend index on disk is read through from_dict: a well-formed but impossible entry
     with pytest.raises(RecordingError, match=f"^Malformed trend record: {re.escape(words)}"):
         RecordingPoint.from_dict({**point("m", 0).to_dict(), **change})
+
+
+def test_the_constructor_refuses_what_from_dict_refuses():
+    # a service builds points itself: a misnamed key or an impossible time is not dropped
+    with pytest.raises(RecordingError, match="'acceleration_rms_m_s2' is a column of the "
+                                             "trend's table; give 'acceleration_rms'"):
+        dataclasses.replace(point("m", 0), indicators={"acceleration_rms_m_s2": 1.0})
+    east = timezone(timedelta(hours=5))
+    with pytest.raises(RecordingError, match="start_time '0001-01-01T00:30:00[+]05:00' lies "
+                                             "before 0001-01-01 in UTC"):
+        dataclasses.replace(point("m", 0), start_time=datetime(1, 1, 1, 0, 30, tzinfo=east))
+    with pytest.raises(RecordingError, match="start_time '2026' is not a datetime"):
+        dataclasses.replace(point("m", 0), start_time="2026")
+    # a width not estimated may be given as NaN: it is None, as to_dict and from_dict give it
+    p = dataclasses.replace(point("m", 0, fault="outer_race"), defect_width_mm=math.nan)
+    assert p.defect_width_mm is None and RecordingPoint.from_dict(p.to_dict()) == p
+
+
+def test_a_corrupt_index_entry_is_ignored_with_a_warning(tmp_path, caplog):
+    from cmtool.monitor._index import INDEX_NAME, TrendIndex, stamp_of
+
+    path = tmp_path / "r.h5"
+    path.write_bytes(b"x")
+    index = TrendIndex(tmp_path, "key")
+    index.put(path, point("m", 0, fault="outer_race", level="severe"), stamp_of(path))
+    index.save()
+    raw = json.loads((tmp_path / INDEX_NAME).read_text())
+    raw["entries"]["r.h5"]["point"]["defect_width_mm"] = "abc"
+    (tmp_path / INDEX_NAME).write_text(json.dumps(raw))
+    with caplog.at_level("WARNING", logger="cmtool.monitor._index"):
+        assert TrendIndex(tmp_path, "key").get(path) is None  # analysed again
+    assert "ignoring the trend index entry of" in caplog.text
+    assert "defect_width_mm 'abc' is not a number" in caplog.text
+
+
+def test_an_overflowing_level_gives_a_warning_with_its_reason():
+    # inf has neither a rise nor a zone: it was ok without a word
+    pts = [point("m", d) for d in range(2)]
+    pts.append(dataclasses.replace(point("m", 2), indicators={
+        **pts[0].indicators, "velocity_rms": math.inf, "sr": math.inf}))
+    last = assess_trends(pts, TrendConfig(baseline_count=2, machine_class="II")).assets[0]
+    last = last.assessments[-1]
+    assert last.state is State.WARNING and last.zone is None
+    assert [r for r in last.reasons if "overflowed" in r] == [
+        "velocity_rms overflowed (inf), its rise and zone unknown: warning",
+        "sr overflowed (inf), its rise and zone unknown: warning"]
+    state, reasons = recording_state(pts[-1])
+    assert state is State.WARNING and len(reasons) == 2
+    assert recording_state(pts[0]) == (State.OK, [])
+
+
+def test_start_times_one_microsecond_apart_are_distinct_in_any_year():
+    # a float timestamp has a resolution coarser than 1 us after about the year 2240
+    t = datetime(9000, 1, 1, tzinfo=UTC)
+    pts = [dataclasses.replace(point("m", 0), file=f"/d/m/r{i}.h5",
+                               start_time=t + timedelta(microseconds=1 - i)) for i in range(2)]
+    a = assess_trends(pts).assets[0]
+    assert not any("duplicate" in n for n in a.notes)
+    assert [p.file for p in a.points] == ["/d/m/r1.h5", "/d/m/r0.h5"]  # in time order
+
+
+def test_csv_cells_that_a_spreadsheet_would_run_are_quoted_as_text():
+    pts = [dataclasses.replace(point("m", d), asset="=1+1", measurement_point=mp,
+                               file=f"/d/{d}.h5")
+           for d, mp in enumerate(["+A1", "-2+3", "@SUM(A1)", "\tx", "DE-1"])]
+    rows = list(csv.DictReader(io.StringIO(csv_text(assess_trends(pts)))))
+    assert {r["asset"] for r in rows} == {"'=1+1"}
+    assert sorted(r["measurement_point"] for r in rows) == sorted(
+        ["'+A1", "'-2+3", "'@SUM(A1)", "'\tx", "DE-1"])
+    # numbers are numbers: a negative rise stays a number
+    assert all(not r["velocity_rms_mm_s"].startswith("'") for r in rows)
 
 
 def test_an_overflowing_level_and_a_missing_confidence_are_kept():
@@ -289,3 +375,19 @@ def test_importing_the_monitor_does_not_import_the_diagnosis():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=120).stdout
     assert out.strip() == "False"
+
+
+def test_configs_and_points_are_values_that_can_be_dict_keys():
+    import pickle
+
+    # frozen, yet hash() raised: a FrozenMapping was unhashable
+    cfg = TrendConfig(machine_class="II", rise_db={"velocity_rms": (6.0, 12.0)})
+    assert hash(cfg) == hash(pickle.loads(pickle.dumps(cfg)))
+    assert {cfg: 1}[TrendConfig.from_dict(cfg.to_dict())] == 1
+    assert cfg != TrendConfig(machine_class="I", rise_db={"velocity_rms": (6.0, 12.0)})
+    # a point's NaN (no confidence, no strength) made it unequal to its pickled copy
+    p = dataclasses.replace(point("m", 0), confidence=None)
+    twin = pickle.loads(pickle.dumps(p))
+    assert math.isnan(p.confidence) and twin == p and hash(twin) == hash(p)
+    assert len({p, twin, RecordingPoint.from_dict(p.to_dict())}) == 1
+    assert p != dataclasses.replace(p, confidence=0.5)

@@ -101,7 +101,10 @@ class TestIsoZones:
             f"increasing velocities [mm/s], but got {bounds!r} instead.")
 
     @pytest.mark.parametrize(("value", "allowed"), [("1e-3", "numbers, not text"),
-                                                    (None, "numbers [m/s]")])
+                                                    (None, "numbers [m/s]"),
+                                                    # an RMS is never negative: zone A was
+                                                    (-1e-3, "velocities RMS >= 0 [m/s]"),
+                                                    (-math.inf, "velocities RMS >= 0 [m/s]")])
     def test_a_velocity_that_is_no_number_is_refused(self, value, allowed):
         # a string gave "TypeError: must be real number, not str"
         with pytest.raises(InvalidParameterError) as info:
