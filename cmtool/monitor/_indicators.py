@@ -68,8 +68,9 @@ def velocity_rms(x: ArrayLike, fs: float, *, band: Any = ISO_BAND_HZ,
     Raises
     ------
     InvalidParameterError
-        A bad band, or a signal too short to resolve the band's lower edge
-        (it must last at least ``4 / band[0]`` seconds).
+        A bad band, a sample rate below 2 kHz without a band (the ISO band does
+        not fit), or a signal too short to resolve the band's lower edge (it
+        must last at least ``4 / band[0]`` seconds).
 
     Notes
     -----
@@ -95,6 +96,10 @@ def velocity_rms(x: ArrayLike, fs: float, *, band: Any = ISO_BAND_HZ,
     1.1254 mm/s, expected 1.1254
     """
     fs = check_fs(fs)
+    if band is ISO_BAND_HZ and fs / 2 < ISO_BAND_HZ[1]:
+        # the caller gave no band: the rate is what does not fit, not the band
+        raise invalid("fs", f"sample rates of at least {2 * ISO_BAND_HZ[1]:g} Hz for the "
+                      f"ISO band {ISO_BAND_HZ[0]:g}-{ISO_BAND_HZ[1]:g} Hz (or give a band)", fs)
     lo, hi = _check_band(band, fs)
     arr = as_signal(x, "x", min_samples=2)
     arr = np.moveaxis(arr, axis, -1)

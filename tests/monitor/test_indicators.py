@@ -66,6 +66,16 @@ def test_bad_bands_name_the_parameter(kwargs, match):
         velocity_rms(_sine(100.0), FS, **kwargs)
 
 
+def test_a_rate_too_low_for_the_iso_band_names_the_rate_not_the_band():
+    # it named the 'band' parameter, which the caller never gave
+    with pytest.raises(InvalidParameterError) as info:
+        velocity_rms(_sine(100.0), 1538.0)
+    assert str(info.value) == (
+        "Invalid value for the 'fs' parameter. Allowed values are sample rates of at least "
+        "2000 Hz for the ISO band 10-1000 Hz (or give a band), but got 1538.0 instead.")
+    assert velocity_rms(_sine(100.0), 1538.0, band=(10.0, 700.0)) > 0  # a band that fits
+
+
 def test_a_signal_too_short_for_the_band_is_refused():
     with pytest.raises(InvalidParameterError, match="at least 0.4 s"):
         velocity_rms(_sine(100.0, seconds=0.3), FS)
