@@ -43,6 +43,10 @@ from ._spec import DatasetSpec, Sample, load_spec
 
 __all__ = ["DatasetResult", "generate_dataset", "read_labels", "verify_dataset"]
 
+# the index cmtool trend keeps in a folder of recordings (cmtool.monitor's INDEX_NAME;
+# named here, as the dataset layer sits below the monitor)
+TREND_INDEX = ".cmtool-trend-index.json"
+
 logger = logging.getLogger(__name__)
 
 
@@ -678,8 +682,6 @@ def _foreign_entries(out: Path, manifest: Mapping[str, Any]) -> list[str]:
     are reported above), the asset folders of a history, and the index ``cmtool
     trend`` keeps in a folder of recordings.
     """
-    from ..monitor._index import INDEX_NAME
-
     known = {MANIFEST}
     folders = set()
     if "history" in manifest:
@@ -699,7 +701,7 @@ def _foreign_entries(out: Path, manifest: Mapping[str, Any]) -> list[str]:
                 rel = f"{folder}/{p.name}" if folder else p.name
                 if p.name.endswith(PART_SUFFIX):
                     parts.append(rel)
-                elif not (p.name == INDEX_NAME or rel in known
+                elif not (p.name == TREND_INDEX or rel in known
                           or (not folder and p.name in folders)):
                     others.append(rel + ("/" if p.is_dir() else ""))
     return ([f"temporary file {n} left behind" for n in parts]

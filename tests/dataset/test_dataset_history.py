@@ -274,8 +274,11 @@ def test_verify_lists_what_does_not_belong_to_the_dataset(history, tmp_path):
     shutil.copyfile(one, out / "m1" / "extra.h5")
     (out / "notes.txt").write_text("mine")
     (out / "stray").mkdir()
-    (out / "m2" / ".cmtool-trend-index.json").write_text("{}")  # what cmtool trend keeps
-    (out / ".cmtool-trend-index.json").write_text("{}")
+    # what cmtool trend keeps, under the monitor's own name for it
+    from cmtool.monitor._index import INDEX_NAME
+
+    (out / "m2" / INDEX_NAME).write_text("{}")
+    (out / INDEX_NAME).write_text("{}")
     assert verify_dataset(out) == (
         "notes.txt does not belong to the dataset (not in its manifest)",
         "stray/ does not belong to the dataset (not in its manifest)",
