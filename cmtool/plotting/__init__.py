@@ -2,11 +2,11 @@
 
 matplotlib is imported inside each function, so importing cmtool stays light
 and services that never plot never load it. Each plotting function takes
-``ax=None`` and returns the axes it drew on. With None it draws on a new
-:class:`matplotlib.figure.Figure` that pyplot never sees (``ax.figure.savefig``
-writes it; nothing to close, no global state, as matplotlib advises for
-servers); to show a plot in a window, pass axes of ``plt.subplots()``. No
-function imports pyplot.
+``ax=None`` and returns the axes it drew on. With None it draws on a new pyplot
+figure (``plt.show()`` and notebooks show it; ``plt.close`` frees it); a service
+passes axes of a :class:`matplotlib.figure.Figure` of its own, or uses
+:func:`render_png`, and pyplot is then never imported (it keeps every figure
+until closed and is not thread-safe).
 
 Functions
 ---------

@@ -120,7 +120,7 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     own = ax is None
     if own:
         rows = 2 if (pred is not None or tracked) else 1
-        # a figure pyplot does not hold on to (see _render); none at all with an ax
+        # pyplot only for a figure of its own (see _render)
         from ._render import new_axes
 
         fig, axes = new_axes(rows, 1, figsize=(10, 4.2 * rows), squeeze=False,

@@ -16,7 +16,7 @@ _YLABELS = {
 
 
 def _axes(ax: Any) -> Any:
-    if ax is None:  # a figure pyplot does not hold on to (see _render)
+    if ax is None:  # a pyplot figure of its own (see _render)
         from ._render import new_axes
 
         _, ax = new_axes()

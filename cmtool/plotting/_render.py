@@ -1,10 +1,12 @@
-"""Figures without pyplot: new axes for a plot, and PNG bytes drawn off-screen.
+"""New axes for a plot of one's own, and PNG bytes drawn off-screen without pyplot.
 
-matplotlib advises against pyplot in a server ("Embedding in a web application
-server"): every pyplot figure stays registered until it is closed, so a service
-that plots each recording grows without bound, and pyplot's state is not
-thread-safe. A plotting function given ``ax=None`` draws on :func:`new_axes`,
-a plain :class:`~matplotlib.figure.Figure` that is freed with its axes.
+A plotting function given ``ax=None`` draws on :func:`new_axes`: a pyplot figure,
+as ``plt.subplots`` makes, so that ``plt.show()`` and a notebook show it (the
+convention of scikit-learn's and MNE's plots). pyplot keeps such a figure until
+it is closed and its state is not thread-safe, so matplotlib advises against it
+in a server ("Embedding in a web application server"): there, draw on axes of
+a :class:`~matplotlib.figure.Figure` of one's own (``ax=``), or use
+:func:`render_png`; given axes, no plotting function imports pyplot.
 """
 
 from __future__ import annotations
@@ -17,19 +19,10 @@ __all__ = ["new_axes", "render_png"]
 
 
 def new_axes(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Any, Any]:
-    """Return ``(figure, axes)`` as ``plt.subplots`` does, on a figure pyplot never sees.
+    """Return ``(figure, axes)`` of ``plt.subplots``: a pyplot figure, until ``plt.close``."""
+    import matplotlib.pyplot as plt
 
-    ``figsize`` goes to the :class:`~matplotlib.figure.Figure` (default the rcParams',
-    as for pyplot), the other keywords to :meth:`~matplotlib.figure.Figure.subplots`.
-    The figure has an Agg canvas: ``ax.figure.savefig(...)`` writes it; to show it
-    in a window, draw on axes of ``plt.subplots()`` (``ax=``) instead.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=kwargs.pop("figsize", None))
-    FigureCanvasAgg(fig)
-    return fig, fig.subplots(nrows, ncols, **kwargs)
+    return plt.subplots(nrows, ncols, **kwargs)
 
 
 def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10.0, 5.0),

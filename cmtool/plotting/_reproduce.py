@@ -25,7 +25,7 @@ _ACC = "m/s$^2$"
 
 
 def _axes(ax: Any) -> Any:
-    if ax is None:  # a figure pyplot does not hold on to (see _render)
+    if ax is None:  # a pyplot figure of its own (see _render)
         from ._render import new_axes
 
         _, ax = new_axes()

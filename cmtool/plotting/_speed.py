@@ -9,7 +9,7 @@ import numpy as np
 __all__ = ["plot_order_map", "plot_speed_profile"]
 
 def _axes(ax: Any) -> Any:
-    if ax is None:  # a figure pyplot does not hold on to (see _render)
+    if ax is None:  # a pyplot figure of its own (see _render)
         from ._render import new_axes
 
         _, ax = new_axes(figsize=(10, 3))

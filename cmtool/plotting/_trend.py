@@ -75,7 +75,7 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
         from .._validation import check_option
 
         check_option("quantity", quantity, _LABELS)
-    if ax is None:  # a figure pyplot does not hold on to (see _render)
+    if ax is None:  # a pyplot figure of its own (see _render)
         from ._render import new_axes
 
         _, ax = new_axes(figsize=(10, 4))

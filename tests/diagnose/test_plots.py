@@ -1,4 +1,4 @@
-"""The plots leave no pyplot state: a service plotting every recording neither leaks nor races."""
+"""Plots on a service's own axes never touch pyplot; plots of their own are pyplot figures."""
 
 from __future__ import annotations
 
@@ -26,30 +26,36 @@ x = np.random.default_rng(0).standard_normal(4096)
 png = render_png(lambda ax: plot_diagnosis(res, ax=ax), figsize=(4, 2), dpi=40)
 assert png.startswith(b"\x89PNG")
 assert "matplotlib.pyplot" not in sys.modules, "pyplot imported for given axes"
-# 22 new figures: pyplot warned at 21 ("More than 20 figures") and kept every one
+# on axes of a Figure of one's own (a service): every plot, and pyplot is never imported
 axes = []
 for _ in range(11):
-    axes += [res.plot(prediction=False), plot_spectrum(dsp.envelope_spectrum(x, 1e4))]
-axes += [res.plot(), tracked.plot(), plot_speed_profile(speed, duration=rec.duration),
-         plot_order_map(order_map(rec, tracked)),
-         plot_kurtogram(dsp.fast_kurtogram(x, 1e4, nlevel=3))]
+    axes += [res.plot(Figure().subplots(), prediction=False),
+             plot_spectrum(dsp.envelope_spectrum(x, 1e4), ax=Figure().subplots())]
+axes += [res.plot(Figure().subplots()), tracked.plot(Figure().subplots()),
+         plot_speed_profile(speed, duration=rec.duration, ax=Figure().subplots()),
+         plot_order_map(order_map(rec, tracked), ax=Figure().subplots()),
+         plot_kurtogram(dsp.fast_kurtogram(x, 1e4, nlevel=3), ax=Figure().subplots())]
 pts = [RecordingPoint(file=f"r{i}.h5", asset="fan", measurement_point="", start_time=None,
                       fault="healthy", confidence=0.9, severity_level="none",
                       defect_width_mm=None, width_uncertainty_mm=None,
                       indicators={"velocity_rms": v}) for i, v in enumerate([1e-3, 2e-3])]
-axes.append(plot_trend(assess_trends(pts).assets[0]))
-assert all(type(ax.figure) is Figure for ax in axes)
-assert len(res.plot().figure.axes) == 2  # the model's panel, as before
-assert "matplotlib.pyplot" not in sys.modules, "pyplot imported for a new figure"
-import io
-buf = io.BytesIO()
-axes[0].figure.savefig(buf, format="png")  # a new figure can be saved as before
-assert buf.getvalue().startswith(b"\x89PNG")
+trend = assess_trends(pts).assets[0]
+axes.append(plot_trend(trend, ax=Figure().subplots()))
+assert "matplotlib.pyplot" not in sys.modules, "pyplot imported for given axes"
+# with no axes, a pyplot figure, as plt.subplots makes (plt.show and notebooks show it)
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+own = [res.plot(), plot_spectrum(dsp.envelope_spectrum(x, 1e4)), plot_trend(trend),
+       plot_speed_profile(speed, duration=rec.duration)]
+assert plt.get_fignums() == [ax.figure.number for ax in own]
+assert len(own[0].figure.axes) == 2  # the model's panel, as before
+plt.close("all")
 print("ok")
 """
 
 
-def test_plots_build_their_figures_without_pyplot(sample_dir):
+def test_plots_on_given_axes_never_import_pyplot(sample_dir):
     out = subprocess.run([sys.executable, "-c", _CODE,
                           str(sample_dir / "outer_race_stationary_outer.h5")],
                          capture_output=True, text=True, timeout=600)
