@@ -32,7 +32,7 @@ from ._common import (
     signal_along,
 )
 from ._filters import _gain
-from ._results import Spectrum, SpectrumKind
+from ._results import Spectrum, SpectrumKind, _number
 from ._spectrum import _amplitude
 
 __all__ = ["BandEnvelope", "OrderSpectrum", "band_envelope", "envelope_order_spectrum",
@@ -101,11 +101,11 @@ class OrderSpectrum(Spectrum):
         return ax
 
     def to_dict(self) -> dict[str, Any]:
-        """Return a JSON-safe dict (orders instead of freqs)."""
+        """Return a JSON-safe dict (orders instead of freqs; None for a NaN rate or count)."""
         out = Spectrum.to_dict(self)
         out["orders"] = out.pop("freqs")
         out["samples_per_cycle"] = out.pop("fs")
-        out.update(mean_rate_hz=self.mean_rate_hz, n_cycles=self.n_cycles)
+        out.update(mean_rate_hz=_number(self.mean_rate_hz), n_cycles=_number(self.n_cycles))
         return out
 
     def __repr__(self) -> str:

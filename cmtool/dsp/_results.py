@@ -9,12 +9,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._frozen import ReadOnlyArrays
+from .._json import json_float
 from .._validation import check_finite_number, check_positive, invalid
 
 __all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
 
 SpectrumKind = Literal["amplitude", "envelope", "squared_envelope"]
 _KINDS = ("amplitude", "envelope", "squared_envelope")
+
+
+def _number(value: float | None) -> float | None:
+    """Return a float for JSON: None for NaN and Inf (strict JSON has neither), else exact.
+
+    17 significant digits give back every float64, so finite values are not rounded.
+    """
+    return json_float(value, 17)
 
 
 def _readonly(values: Any) -> NDArray[np.float64]:
@@ -43,8 +52,9 @@ class Peak:
     index: int
 
     def to_dict(self) -> dict[str, Any]:
-        """Return a JSON-safe dict."""
-        return {"freq": self.freq, "amplitude": self.amplitude, "index": self.index}
+        """Return a JSON-safe dict (None for a NaN or infinite number)."""
+        return {"freq": _number(self.freq), "amplitude": _number(self.amplitude),
+                "index": self.index}
 
 
 @dataclass(frozen=True, slots=True)
@@ -247,9 +257,9 @@ class Band:
         return (self.center - self.bandwidth / 2, self.center + self.bandwidth / 2)
 
     def to_dict(self) -> dict[str, Any]:
-        """Return a JSON-safe dict."""
+        """Return a JSON-safe dict (None for a NaN or infinite number)."""
         return {"center": self.center, "bandwidth": self.bandwidth, "level": self.level,
-                "kurtosis": self.kurtosis, "band": list(self.band)}
+                "kurtosis": _number(self.kurtosis), "band": list(self.band)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -342,9 +352,15 @@ class HarmonicLine:
             return float(20 * np.log10(self.snr))
 
     def to_dict(self) -> dict[str, Any]:
-        """Return a JSON-safe dict."""
+        """Return a JSON-safe dict.
+
+        ``floor`` and ``snr`` are None where they are NaN (no bin left for the floor,
+        or no line over a zero floor) or infinite (a line over a zero floor): strict
+        JSON has no such numbers.
+        """
         return {"order": self.order, "sideband": self.sideband, "target": self.target,
-                "peak": self.peak.to_dict(), "floor": self.floor, "snr": self.snr}
+                "peak": self.peak.to_dict(), "floor": _number(self.floor),
+                "snr": _number(self.snr)}
 
 
 @dataclass(frozen=True, slots=True)

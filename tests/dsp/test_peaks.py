@@ -109,6 +109,22 @@ class TestHarmonicFamily:
         assert d["lines"][0]["peak"]["amplitude"] == pytest.approx(1.0, rel=1e-6)
         assert d["lines"][0]["snr"] > 1e6 > d["lines"][1]["snr"]  # the line, then no line
 
+    def test_to_dict_of_a_silent_channel_is_strict_json(self):
+        import json
+
+        # a zero floor: NaN snr where there is no line, inf where there is one
+        fam = harmonic_family(amplitude_spectrum(np.zeros(4096), 10_000.0), 100.0, tol=2.0)
+        amp = np.zeros(200)
+        amp[50] = 0.5
+        line, = harmonic_family(spectrum_of(amp), 50.0, n_harmonics=1, tol=2.0).lines
+        assert np.isnan(fam.lines[0].snr) and line.snr == float("inf")
+        for d in (fam.to_dict(), line.to_dict()):
+            assert json.loads(json.dumps(d, allow_nan=False)) == d
+        assert [ln["snr"] for ln in fam.to_dict()["lines"]] == [None] * len(fam.lines)
+        assert line.to_dict()["snr"] is None and line.to_dict()["floor"] == 0.0
+        # finite values are written exactly, not rounded
+        assert fam.to_dict()["lines"][0]["peak"]["freq"] == fam.lines[0].peak.freq
+
     @pytest.mark.parametrize(("kwargs", "match"), [
         ({"f0": 0.0, "tol": 1.0}, r"'f0'.*positive"),
         ({"f0": 10.0, "tol": 0.0}, r"'tol'.*positive"),

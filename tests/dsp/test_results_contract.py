@@ -158,3 +158,21 @@ def test_to_dicts_have_exactly_the_documented_keys_and_values():
                               "peak": peak.to_dict(), "floor": 0.05, "snr": 5.0}
     fam = HarmonicFamily(f0=13.0, spacing=1.0, tol=0.5, lines=(line,))
     assert fam.to_dict() == {"f0": 13.0, "spacing": 1.0, "tol": 0.5, "lines": [line.to_dict()]}
+
+
+def test_to_dicts_write_nan_and_inf_numbers_as_none():
+    import json
+
+    from cmtool.dsp import OrderSpectrum
+
+    nan, inf = float("nan"), float("inf")
+    peak = Peak(freq=nan, amplitude=inf, index=3)
+    band = Band(center=150.0, bandwidth=100.0, level=1.0, kurtosis=nan)
+    line = HarmonicLine(order=1, sideband=0, target=25.0, peak=peak, floor=nan, snr=inf)
+    orders = OrderSpectrum(np.arange(3.0), [1.0, 2.0, 3.0], "envelope", 4.0, 4)  # rate NaN
+    for d in (peak.to_dict(), band.to_dict(), line.to_dict(), orders.to_dict()):
+        assert json.loads(json.dumps(d, allow_nan=False)) == d
+    assert peak.to_dict() == {"freq": None, "amplitude": None, "index": 3}
+    assert band.to_dict()["kurtosis"] is None
+    assert line.to_dict()["floor"] is None and line.to_dict()["snr"] is None
+    assert orders.to_dict()["mean_rate_hz"] is None and orders.to_dict()["n_cycles"] is None
