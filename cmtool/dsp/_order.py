@@ -164,10 +164,18 @@ def _order_spectrum(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64],
 def _fast_nfft(nperseg: int, q: int) -> int:
     """Return the smallest ``nfft >= nperseg`` whose fine length ``nfft * q`` is a fast FFT size.
 
-    A length with a large prime factor costs pocketfft several times more.
+    A length with a large prime factor costs pocketfft several times more. Fast
+    real lengths have no prime factor above 5, so when ``q`` has one (7, 11, ...) no
+    ``nfft`` makes ``nfft * q`` fast: ``nfft`` times the 2-3-5 part of ``q`` is made
+    fast instead (the same ``nfft`` when ``q`` has no other factor).
     """
+    smooth = 1
+    for p in (2, 3, 5):
+        while q % p == 0:
+            q //= p
+            smooth *= p
     nfft = nperseg
-    while _fft.next_fast_len(nfft * q, real=True) != nfft * q:
+    while _fft.next_fast_len(nfft * smooth, real=True) != nfft * smooth:
         nfft += 1
     return nfft
 

@@ -509,3 +509,26 @@ def test_the_refusal_of_a_band_between_bins_names_the_bin_spacing_and_the_band()
             "bands holding a frequency bin of the 2-point spectrum (bins 512 Hz apart), "
             "but got (100.0, 300.0) instead.")):
         band_envelope(np.ones(2), 1024.0, (100.0, 300.0))
+
+
+@pytest.mark.parametrize("q", [7, 21, 22])
+def test_a_fine_grid_with_a_prime_factor_above_5_does_not_hang(q):
+    # q = fs / (samples_per_cycle * rate): no nfft makes nfft * q a fast (5-smooth) length
+    import signal
+
+    def hung(signum, frame):
+        raise AssertionError("order_spectrum hung looking for a fast FFT length")
+
+    spc, n = 16, 4096
+    old = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(60)
+    try:
+        x = np.random.default_rng(0).standard_normal(n)
+        s = order_spectrum(x, FS, np.arange(n) / (spc * q), samples_per_cycle=spc)
+        e = envelope_order_spectrum(x, FS, np.arange(n) / (spc * q), band=(100.0, 300.0),
+                                    samples_per_cycle=spc)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    assert s.nfft >= n // q and s.n_cycles == pytest.approx(s.nfft / spc, rel=0.1)
+    assert np.all(np.isfinite(s.amplitude)) and np.all(np.isfinite(e.amplitude))
