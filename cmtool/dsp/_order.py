@@ -48,7 +48,7 @@ peak at most, while the -80 dB skirts would need a quarter more samples."""
 
 # order spectra -----------------------------------------------------------------------
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, eq=False)  # identity, as Spectrum
 class OrderSpectrum(Spectrum):
     """A :class:`Spectrum` over orders of a phase instead of Hz.
 

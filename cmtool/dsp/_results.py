@@ -57,7 +57,7 @@ class Peak:
                 "index": self.index}
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, eq=False)  # arrays: see Notes
 class Spectrum(ReadOnlyArrays):
     """A one-sided amplitude spectrum (plain, envelope or squared envelope).
 
@@ -82,6 +82,14 @@ class Spectrum(ReadOnlyArrays):
         FFT length (samples per segment, after zero padding).
     n_averages : int
         Number of segments averaged (1 unless Welch-averaged).
+
+    Notes
+    -----
+    Equality is identity, as for every cmtool result that holds arrays (the
+    spectra, :class:`Kurtogram`, :class:`~cmtool.SpeedProfile`): an element-wise
+    ``==`` of arrays has no single truth value. Compare two spectra with
+    ``a.to_dict() == b.to_dict()`` or ``np.array_equal`` on the arrays. A spectrum
+    is hashable (by identity) and pickles to an equal-valued copy.
     """
 
     freqs: NDArray[np.float64]
@@ -262,7 +270,7 @@ class Band:
                 "kurtosis": _number(self.kurtosis), "band": list(self.band)}
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, eq=False)  # arrays: see Notes
 class Kurtogram(ReadOnlyArrays):
     """Fast kurtogram (Antoni 2007): spectral kurtosis over the 1/3-binary tree of bands.
 
@@ -279,6 +287,10 @@ class Kurtogram(ReadOnlyArrays):
         The band of largest kurtosis (ties: the coarsest level, then lowest frequency).
     fs : float
         Sample rate in Hz.
+
+    Notes
+    -----
+    Equality is identity, as for :class:`Spectrum`.
     """
 
     levels: NDArray[np.float64]

@@ -176,3 +176,25 @@ def test_to_dicts_write_nan_and_inf_numbers_as_none():
     assert band.to_dict()["kurtosis"] is None
     assert line.to_dict()["floor"] is None and line.to_dict()["snr"] is None
     assert orders.to_dict()["mean_rate_hz"] is None and orders.to_dict()["n_cycles"] is None
+
+
+
+def test_array_results_compare_by_identity_and_scalar_results_by_value():
+    import pickle
+
+    from cmtool.dsp import amplitude_spectrum, band_envelope, harmonic_family, order_spectrum
+
+    x = np.random.default_rng(0).standard_normal(4096)
+    spectrum = amplitude_spectrum(x, 1e4)
+    kg = fast_kurtogram(x, 1e4, nlevel=3)
+    orders = order_spectrum(x, 1e4, 30.0 * np.arange(4096) / 1e4, samples_per_cycle=16)
+    for r in (spectrum, kg, orders, band_envelope(x, 1e4, (1000.0, 2000.0))):
+        copy = pickle.loads(pickle.dumps(r))
+        assert r == r and not r != r  # no "truth value of an array is ambiguous"
+        assert r != copy and len({r, copy, r}) == 2  # identity, and hashable by it
+    for r in (spectrum, kg, orders):
+        assert pickle.loads(pickle.dumps(r)).to_dict() == r.to_dict()  # values: to_dict
+    fam = harmonic_family(spectrum, 100.0, n_harmonics=2, tol=2.0)
+    for r in (fam, fam.lines[0], fam.lines[0].peak, kg.best_band):
+        copy = pickle.loads(pickle.dumps(r))
+        assert r == copy and hash(r) == hash(copy)
