@@ -172,6 +172,11 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
         raise invalid("phase", "phases that turn at least 2 steps of 1/samples_per_cycle",
                       f"a phase turning {phi[-1] - phi[0]:.4g} cycles")
     if count > _MAX_UPSAMPLING * n + (1 << 20):
+        per_sample = (phi[-1] - phi[0]) / (n - 1)
+        if per_sample > 0.5:  # order 1 above fs/2: no samples_per_cycle is to blame
+            raise invalid("phase", "phases turning at most 0.5 cycles per input sample on "
+                          "average (order 1 below fs/2; a phase is in cycles, not radians)",
+                          f"a phase turning {per_sample:.4g} cycles per input sample")
         raise invalid("samples_per_cycle", f"values giving at most {_MAX_UPSAMPLING} angular "
                       "samples per input sample", spc)
     lead = x.shape[:-1]

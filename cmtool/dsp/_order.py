@@ -499,7 +499,12 @@ def envelope_order_spectrum(x: ArrayLike, fs: float, phase: Phase, *, band: Any,
     >>> print(f"{s.peak_near(1.0, 0.2).freq:.3f}")
     1.000
     """
-    env = band_envelope(x, fs, band, squared=squared, fmax=fmax, order=order, axis=axis)
+    arr, _ = signal_along(x, axis, min_samples=4)  # the angular resampling needs 4
+    env = band_envelope(arr, fs, band, squared=squared, fmax=fmax, order=order, axis=axis)
+    if env.values.shape[-1] < 4:  # the band's rate is so low that 4 samples hold fewer
+        raise invalid("x", "signals long enough for 4 samples of the band envelope",
+                      f"a signal of {arr.shape[axis]} samples, whose envelope at "
+                      f"{env.fs:.4g} Hz holds {env.values.shape[-1]}")
     if not callable(phase):  # sampled with x: carry it to the envelope's times
         t = np.arange(np.shape(x)[axis]) / float(fs)  # x and fs were checked above
         phase = np.interp(env.times(), t, phase_values(phase, t))

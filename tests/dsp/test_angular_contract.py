@@ -206,6 +206,13 @@ MESSAGES = {
     "upsampling": (dict(SMALL, phase=np.arange(4) / 3, samples_per_cycle=1048833), _message(
         "samples_per_cycle", "values giving at most 64 angular samples per input sample",
         "1048833")),
+    # radians for cycles: no samples_per_cycle is at fault (it once said "at most 64 ...,
+    # but got 64")
+    "phase too fast": (dict(x=TONE[:4096], phase=2 * np.pi * 1e4 * np.arange(4096) / FS,
+                            samples_per_cycle=64), _message(
+        "phase", "phases turning at most 0.5 cycles per input sample on average (order 1 "
+        "below fs/2; a phase is in cycles, not radians)",
+        "'a phase turning 12.57 cycles per input sample'")),
 }
 
 

@@ -532,3 +532,16 @@ def test_a_fine_grid_with_a_prime_factor_above_5_does_not_hang(q):
         signal.signal(signal.SIGALRM, old)
     assert s.nfft >= n // q and s.n_cycles == pytest.approx(s.nfft / spc, rel=0.1)
     assert np.all(np.isfinite(s.amplitude)) and np.all(np.isfinite(e.amplitude))
+
+
+@pytest.mark.parametrize(("n", "band", "got"), [
+    (3, (3000.0, 4000.0), "'an array of 3 samples'"),  # once "a signal of 2 samples"
+    (8, (2400.0, 2600.0), "'a signal of 8 samples, whose envelope at 2500 Hz holds 2'"),
+])
+def test_envelope_order_spectrum_names_the_length_of_its_input(n, band, got):
+    allowed = ("arrays with at least 4 samples" if n < 4 else
+               "signals long enough for 4 samples of the band envelope")
+    with pytest.raises(InvalidParameterError, match=re.escape(
+            f"'x' parameter. Allowed values are {allowed}, but got {got} instead.") + "$"):
+        envelope_order_spectrum(np.ones(n), 1e4, 0.3 * np.arange(n), band=band,
+                                samples_per_cycle=4)
