@@ -6,6 +6,7 @@ import functools
 from typing import Any
 
 import numpy as np
+from scipy import fft as _fft
 from scipy import signal as _signal
 
 from .._validation import as_signal, check_int, invalid, shown
@@ -127,8 +128,8 @@ def check_nfft(nfft: Any, n: int, *, rows: int = 1, fine: int = 1,
     ``n <= nfft <= max(MAX_PADDING * n, NFFT_ALLOWANCE // (rows * fine))``: the
     transform of ``rows`` frames, each ``fine`` times ``nfft`` samples long (an order
     spectrum's fine angular grid), holds at most ``MAX_PADDING`` times the samples of
-    its frames, or at most ``NFFT_ALLOWANCE`` samples. ``length`` names ``n`` in the
-    message.
+    its frames, or at most ``NFFT_ALLOWANCE`` samples; beyond ``MAX_PADDING * n`` only a
+    fast length (no prime factor above 5). ``length`` names ``n`` in the message.
     """
     if nfft is None:
         return n
@@ -143,6 +144,13 @@ def check_nfft(nfft: Any, n: int, *, rows: int = 1, fine: int = 1,
                       f"{MAX_PADDING} times the {length}, or to "
                       f"2**{NFFT_ALLOWANCE.bit_length() - 1} FFT samples{spread}: padding "
                       "adds no resolution)", shown(nfft))
+    if nfft > MAX_PADDING * n and _fft.next_fast_len(nfft, real=True) != nfft:
+        # a large prime factor means Bluestein's algorithm: a transform of over twice
+        # nfft complex samples, several GiB near the allowance (10**8 + 7: out of memory)
+        raise invalid("nfft", f"lengths with no prime factor above 5 (e.g. "
+                      f"{_fft.next_fast_len(nfft, real=True)}) when padding beyond "
+                      f"{MAX_PADDING} times the {length}: another length needs several "
+                      "times the memory", shown(nfft))
     return nfft
 
 

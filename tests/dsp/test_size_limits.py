@@ -102,3 +102,15 @@ def test_huge_structuring_element_is_refused(shape):
         lambda: structuring_element(2**36, shape),
         r"'length' parameter.*integers from 1 to 134217728 \(2\*\*27 samples.*but got "
         r"68719476736 instead")
+
+
+def test_padding_beyond_the_signal_needs_a_fast_length():
+    # 10**8 + 7 is prime: Bluestein's transform took GiBs for a 4096-sample signal
+    x = np.ones(4096)
+    with pytest.raises(InvalidParameterError, match=r"'nfft'.*no prime factor above 5 \(e\.g\. "
+                       r"100663296\) when padding beyond 4 times the signal length.*100000007"):
+        amplitude_spectrum(x, FS, nfft=10**8 + 7)
+    with pytest.raises(InvalidParameterError, match=r"'nfft'.*segment length nperseg"):
+        envelope_spectrum_welch(x, FS, nperseg=256, nfft=1031)
+    assert amplitude_spectrum(x, FS, nfft=16381).nfft == 16381  # within 4 times: any length
+    assert amplitude_spectrum(x, FS, nfft=2**20).nfft == 2**20
