@@ -13,7 +13,7 @@ from .._validation import as_signal, check_int, invalid, shown
 
 __all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "check_axis", "check_band",
            "check_bool", "check_nfft", "check_segments", "even_exponent", "get_window",
-           "rfft_freqs", "signal_along"]
+           "rfft_freqs", "safe_exponent", "signal_along", "unscale"]
 
 #: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
 #: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
@@ -37,6 +37,46 @@ def even_exponent(peak: np.ndarray) -> np.ndarray:
     """
     _, e = np.frexp(peak)
     return e + (e & 1)
+
+
+#: Signals whose peak lies within ``2**-SAFE_EXPONENT .. 2**SAFE_EXPONENT`` (1e-120 to
+#: 1e120) are transformed as given; squares, fourth powers and sums over 2**30 samples of
+#: them stay far from float64's limits. Outside, :func:`safe_exponent` scales them first.
+SAFE_EXPONENT = 400
+
+
+def safe_exponent(x: np.ndarray) -> np.ndarray | None:
+    """Per-row even exponents ``e`` (shape ``(..., 1)``) to scale ``x`` by ``2**-e``, or None.
+
+    None when every row's peak is zero or within the safe range: ordinary signals are
+    left untouched (their results stay bit-identical). Else rows outside the range get
+    the :func:`even_exponent` of their peak, the others 0; ``np.ldexp(x, -e)`` is exact
+    (a power of two) and a result linear (quadratic) in ``x`` is scaled back by ``e``
+    (``2 e``).
+    """
+    peak = np.max(np.abs(x), axis=-1, keepdims=True)
+    outside = (peak > 2.0**SAFE_EXPONENT) | ((peak < 2.0**-SAFE_EXPONENT) & (peak > 0))
+    if not outside.any():
+        return None
+    return np.where(outside, even_exponent(peak), 0)
+
+
+def unscale(values: np.ndarray, exponent: np.ndarray | None, power: int,
+            what: str) -> np.ndarray:
+    """Return ``values * 2**(power * exponent)``; refuse a result float64 cannot hold.
+
+    ``values`` were computed on the scaled signal; ``power`` is 1 for a result linear in
+    the signal, 2 for a quadratic one. ``what`` names the result in the refusal.
+    """
+    if exponent is None:
+        return values
+    with np.errstate(over="ignore"):
+        out = np.ldexp(values, power * exponent)
+    if not np.all(np.isfinite(out)):
+        raise invalid("x", f"signals whose {what} float64 can hold",
+                      "a signal whose peak is beyond 1e154 in magnitude" if power == 2 else
+                      "a signal too large")
+    return out
 
 
 def check_axis(x: np.ndarray, axis: Any) -> int:

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._validation import check_fs, check_int, invalid
-from ._common import check_band, check_bool, signal_along
+from ._common import check_band, check_bool, safe_exponent, signal_along, unscale
 from ._filters import _gain
 
 __all__ = ["analytic_signal", "envelope"]
@@ -146,5 +146,11 @@ def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,
     fs, lohi, order = _check_fs_band(fs, band, order)
     squared = check_bool("squared", squared)
     arr, ax = signal_along(x, axis)
-    xb, h = _band_and_hilbert(np.moveaxis(arr, ax, -1), fs, lohi, order)
-    return np.moveaxis(_magnitude(xb, h, squared), -1, ax)
+    moved = np.moveaxis(arr, ax, -1)
+    exponent = safe_exponent(moved)  # None for ordinary amplitudes
+    if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
+        moved = np.ldexp(moved, -exponent)
+    xb, h = _band_and_hilbert(moved, fs, lohi, order)
+    env = unscale(_magnitude(xb, h, squared), exponent, 2 if squared else 1,
+                  "squared envelope")
+    return np.moveaxis(env, -1, ax)

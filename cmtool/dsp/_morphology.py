@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._numba import cached_njit
 from .._validation import check_int, check_option, check_positive, invalid, shown
-from ._common import signal_along
+from ._common import safe_exponent, signal_along
 
 __all__ = [
     "MORPHOLOGICAL_OPERATORS",
@@ -707,6 +707,9 @@ def multiscale_morphological_filter(
     for i, s in enumerate(scale_list):
         outputs[i] = scale_output(s)
     centred = outputs - outputs.mean(axis=-1, keepdims=True)
+    exponent = safe_exponent(centred)  # the kurtosis is scale-free: scale where m4 would
+    if exponent is not None:           # overflow (1e77) or underflow, exactly (2**-e)
+        centred = np.ldexp(centred, -exponent)
     m2 = np.mean(centred ** 2, axis=-1)
     m4 = np.mean(centred ** 4, axis=-1)
     kurt = np.where(m2 > 0, m4 / np.where(m2 > 0, m2, 1.0) ** 2, 0.0)

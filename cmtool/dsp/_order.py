@@ -29,7 +29,9 @@ from ._common import (
     check_segments,
     get_window,
     rfft_freqs,
+    safe_exponent,
     signal_along,
+    unscale,
 )
 from ._filters import _gain
 from ._results import Spectrum, SpectrumKind, _number
@@ -137,6 +139,9 @@ def _order_spectrum(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64],
     times ``spc`` per cycle) and transformed there; keeping the orders up to
     ``spc / 2`` is then an ideal anti-alias filter, with no FIR to run.
     """
+    exponent = safe_exponent(x)  # the power sum below overflows above 1e154: scale exactly
+    if exponent is not None:
+        x = np.ldexp(x, -exponent)
     y, q, _, mean = fine_grid(x, fs, phi, spc, spline, multiple=True)
     n = y.shape[-1] // q  # whole coarse samples
     if cycles_per_segment is not None and cycles_per_segment * spc > n:
@@ -156,7 +161,7 @@ def _order_spectrum(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64],
         if detrend:
             seg = seg - seg.mean(axis=-1, keepdims=True)
         acc += _amplitude(seg, win, nfft * q)[..., :keep] ** 2
-    amp = np.sqrt(acc / len(starts))
+    amp = unscale(np.sqrt(acc / len(starts)), exponent, 1, "order spectrum")
     return OrderSpectrum(rfft_freqs(nfft, spc), amp, kind, float(spc), nfft, len(starts),
                          mean, nperseg / spc)
 
@@ -408,6 +413,9 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
     m = _fft.next_fast_len(n, real=True)
     lo, gain = _band_bins(m, fs, lohi, order)
     k = gain.size
+    exponent = safe_exponent(moved)  # squares of 1e160 overflow, of 1e-170 underflow
+    if exponent is not None:
+        moved = np.ldexp(moved, -exponent)
     spec = _fft.rfft(moved, m, axis=-1)[..., lo:lo + k] * gain
     # analytic signal: positive bins doubled, DC and Nyquist (no Hilbert part) not
     weight = np.full(k, 2.0)
@@ -429,6 +437,7 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
             * (short / length)
         fs_env *= short / length
     keep = math.floor((n - 1) / fs * fs_env * (1 + 1e-12)) + 1  # up to the last input sample
+    env = unscale(env, exponent, 2 if squared else 1, "squared envelope")
     values = np.ascontiguousarray(env[..., :keep])
     values.setflags(write=False)
     return BandEnvelope(values, fs_env, lohi, squared)

@@ -17,7 +17,9 @@ from ._common import (
     check_segments,
     get_window,
     rfft_freqs,
+    safe_exponent,
     signal_along,
+    unscale,
 )
 from ._envelope import _band_and_hilbert, _magnitude
 from ._results import Spectrum
@@ -25,6 +27,10 @@ from ._results import Spectrum
 __all__ = ["amplitude_spectrum", "envelope_spectrum", "envelope_spectrum_welch"]
 
 logger = logging.getLogger(__name__)
+
+#: Peaks of a Welch chunk (other than 0) accepted: the running power sum of a squared
+#: envelope spectrum holds the 4th power of the samples, summed over the segments.
+_WELCH_RANGE = (1e-60, 1e60)
 
 
 def _check_envelope_options(fs: Any, band: Any, squared: Any, detrend: Any, order: Any
@@ -152,11 +158,16 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
+    exponent = safe_exponent(moved)  # None for ordinary amplitudes
+    if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
+        moved = np.ldexp(moved, -exponent)
     env = _magnitude(*_band_and_hilbert(moved, fs, lohi, order), squared)
     if detrend:
         env -= env.mean(axis=-1, keepdims=True)
-    return Spectrum(rfft_freqs(nfft, fs), _amplitude(env, win, nfft),
-                    "squared_envelope" if squared else "envelope", fs, nfft, 1)
+    amp = unscale(_amplitude(env, win, nfft), exponent, 2 if squared else 1,
+                  "squared envelope spectrum")
+    return Spectrum(rfft_freqs(nfft, fs), amp, "squared_envelope" if squared else "envelope",
+                    fs, nfft, 1)
 
 
 def _check_lazy(x: Any) -> tuple[Any, int]:
@@ -258,6 +269,11 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
         if not np.all(np.isfinite(chunk)):
             raise invalid("x", "signals of finite samples",
                           f"NaN or Inf in samples {a} to {b}")
+        peak = float(np.max(np.abs(chunk)))
+        if not (peak == 0.0 or _WELCH_RANGE[0] <= peak <= _WELCH_RANGE[1]):
+            raise invalid("x", "signals whose samples stay within 1e-60 and 1e60 in magnitude "
+                          "(the power average of a squared envelope holds their 4th power)",
+                          f"a peak of {peak:.3g} in samples {a} to {b}")
         xb, h = _band_and_hilbert(chunk, fs, lohi, order, gains)
         lo = start - a
         seg = _magnitude(xb[lo:lo + nperseg], h[lo:lo + nperseg], squared)

@@ -1,0 +1,90 @@
+"""Finite signals of extreme amplitude: computed exactly scaled by a power of two, or refused.
+
+Squares of 1e160 overflow float64 and squares of 1e-170 underflow; the functions scale
+such a signal by an exact power of two first, so the result is the ordinary one scaled
+(to rounding), and refuse by name a result float64 cannot hold. Amplitudes within
+1e-120..1e120 are computed as before (bit-identical).
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from cmtool import InvalidParameterError, dsp
+
+FS = 10_000.0
+X = np.random.default_rng(0).standard_normal(4096)
+PHASE = 30.0 * np.arange(4096) / FS
+
+
+@pytest.fixture(autouse=True)
+def no_warnings():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow RuntimeWarning on stderr
+        yield
+
+
+def close(got, want, scale, power=1):
+    assert np.all(np.isfinite(got))
+    err = np.max(np.abs(got / scale**power - want)) / np.max(np.abs(want))
+    assert err < 1e-13, err
+
+
+@pytest.mark.parametrize("scale", [1e160, 1e300, 1e-170, 1e-300])
+def test_envelopes_scale_with_the_signal(scale):
+    close(dsp.envelope(X * scale), dsp.envelope(X), scale)
+    close(dsp.envelope(X * scale, FS, band=(1000.0, 3000.0)),
+          dsp.envelope(X, FS, band=(1000.0, 3000.0)), scale)
+    close(dsp.envelope_spectrum(X * scale, FS, squared=False).amplitude,
+          dsp.envelope_spectrum(X, FS, squared=False).amplitude, scale)
+    close(dsp.band_envelope(X * scale, FS, (1000.0, 3000.0), squared=False).values,
+          dsp.band_envelope(X, FS, (1000.0, 3000.0), squared=False).values, scale)
+    close(dsp.order_spectrum(X * scale, FS, PHASE, samples_per_cycle=64).amplitude,
+          dsp.order_spectrum(X, FS, PHASE, samples_per_cycle=64).amplitude, scale)
+
+
+@pytest.mark.parametrize("scale", [1e130, 1e-130])
+def test_squared_envelopes_scale_with_the_square_where_float64_holds_it(scale):
+    close(dsp.envelope(X * scale, squared=True), dsp.envelope(X, squared=True), scale, 2)
+    close(dsp.envelope_spectrum(X * scale, FS).amplitude, dsp.envelope_spectrum(X, FS).amplitude,
+          scale, 2)
+    close(dsp.band_envelope(X * scale, FS, (1000.0, 3000.0)).values,
+          dsp.band_envelope(X, FS, (1000.0, 3000.0)).values, scale, 2)
+
+
+def test_an_unrepresentable_squared_envelope_is_refused_by_name():
+    message = r"'x' parameter.*squared envelope.*float64 can hold.*beyond 1e154"
+    for call in (lambda x: dsp.envelope(x, squared=True),
+                 lambda x: dsp.envelope_spectrum(x, FS),
+                 lambda x: dsp.band_envelope(x, FS, (1000.0, 3000.0))):
+        with pytest.raises(InvalidParameterError, match=message):
+            call(X * 1e160)
+
+
+@pytest.mark.parametrize("scale", [1e100, 1e-100])
+def test_welch_refuses_amplitudes_whose_fourth_power_float64_cannot_sum(scale):
+    with pytest.raises(InvalidParameterError, match=r"'x'.*within 1e-60 and 1e60.*samples 0 to"):
+        dsp.envelope_spectrum_welch(X * scale, FS, nperseg=1024)
+    assert dsp.envelope_spectrum_welch(X * 1e50, FS, nperseg=1024).amplitude.max() > 0
+
+
+@pytest.mark.parametrize("scale", [1e150, 1e-150])
+def test_kurtosis_weights_are_scale_free(scale):
+    x = X.copy()
+    x[::500] += 8
+    kw = dict(scales=[3, 5, 7], weights="kurtosis")
+    close(dsp.multiscale_morphological_filter(x * scale, **kw),
+          dsp.multiscale_morphological_filter(x, **kw), scale)
+
+
+def test_cepstrum_of_a_subnormal_signal():
+    y = dsp.cepstrum_prewhiten(X * 1e-310)  # |X| of such a signal underflows
+    close(y, dsp.cepstrum_prewhiten(X), 1.0)
+
+
+def test_ordinary_amplitudes_are_computed_as_given():
+    for scale in (1e-100, 1e100):  # inside the safe range: no scaling at all
+        x = X * scale
+        assert np.array_equal(dsp.envelope(x), dsp._envelope._magnitude(
+            *dsp._envelope._band_and_hilbert(x, None, None, 1), False))
