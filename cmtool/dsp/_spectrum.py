@@ -32,6 +32,9 @@ logger = logging.getLogger(__name__)
 #: envelope spectrum holds the 4th power of the samples, summed over the segments.
 _WELCH_RANGE = (1e-60, 1e60)
 
+#: Samples read and transformed at a time by the Welch envelope spectrum (2 MiB of float64).
+_WELCH_BLOCK = 2**18
+
 
 def _check_envelope_options(fs: Any, band: Any, squared: Any, detrend: Any, order: Any
                             ) -> tuple[float, tuple | None, bool, bool, int]:
@@ -259,27 +262,54 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
     starts = range(0, n - nperseg + 1, step)
     acc = np.zeros(nfft // 2 + 1)
     gains: dict[int, np.ndarray] = {}
-    for start in starts:
-        a = max(0, start - pad)
-        b = min(n, start + nperseg + pad)
-        chunk = np.asarray(src[a:b], dtype=np.float64)
-        if chunk.shape != (b - a,):
-            raise invalid("x", "1-D sliceable objects whose x[a:b] returns b - a samples",
-                          f"a slice of shape {chunk.shape}")
-        if not np.all(np.isfinite(chunk)):
-            raise invalid("x", "signals of finite samples",
-                          f"NaN or Inf in samples {a} to {b}")
-        peak = float(np.max(np.abs(chunk)))
-        if not (peak == 0.0 or _WELCH_RANGE[0] <= peak <= _WELCH_RANGE[1]):
-            raise invalid("x", "signals whose samples stay within 1e-60 and 1e60 in magnitude "
-                          "(the power average of a squared envelope holds their 4th power)",
-                          f"a peak of {peak:.3g} in samples {a} to {b}")
-        xb, h = _band_and_hilbert(chunk, fs, lohi, order, gains)
-        lo = start - a
-        seg = _magnitude(xb[lo:lo + nperseg], h[lo:lo + nperseg], squared)
+    width = nperseg + 2 * pad  # a chunk away from the ends of the recording
+    # the chunks are transformed in batches of about _WELCH_BLOCK samples in all: the
+    # Python overhead of one transform per segment made a small nperseg slow
+    batch = max(1, _WELCH_BLOCK // width)
+    k = 0
+    while k < len(starts):
+        start = starts[k]
+        first, last = start - pad, start + nperseg + pad
+        if first < 0 or last > n:  # an end chunk, shorter: on its own
+            group = [start]
+        else:
+            stop = min(len(starts), k + batch)
+            while stop > k + 1 and starts[stop - 1] + nperseg + pad > n:
+                stop -= 1
+            group = list(starts[k:stop])
+        k += len(group)
+        frames = np.empty((len(group), min(n, group[0] + nperseg + pad)
+                           - max(0, group[0] - pad)))
+        for row, g in zip(frames, group, strict=True):  # one padded segment read at a time
+            a, b = max(0, g - pad), min(n, g + nperseg + pad)
+            chunk = np.asarray(src[a:b], dtype=np.float64)
+            if chunk.shape != (b - a,):
+                raise invalid("x", "1-D sliceable objects whose x[a:b] returns b - a samples",
+                              f"a slice of shape {chunk.shape}")
+            row[:] = chunk
+        finite = np.isfinite(frames).all(axis=-1)
+        with np.errstate(invalid="ignore"):
+            peaks = np.where(finite, np.abs(np.where(np.isfinite(frames), frames, 0.0)
+                                            ).max(axis=-1), 0.0)
+        extreme = (peaks != 0.0) & ((peaks < _WELCH_RANGE[0]) | (peaks > _WELCH_RANGE[1]))
+        bad = ~finite | extreme
+        if bad.any():  # named by the first segment's chunk, as read one by one
+            i = int(np.argmax(bad))
+            ga, gb = max(0, group[i] - pad), min(n, group[i] + nperseg + pad)
+            if not finite[i]:
+                raise invalid("x", "signals of finite samples",
+                              f"NaN or Inf in samples {ga} to {gb}")
+            raise invalid("x", "signals whose samples stay within 1e-60 and 1e60 in "
+                          "magnitude (the power average of a squared envelope holds "
+                          "their 4th power)",
+                          f"a peak of {peaks[i]:.3g} in samples {ga} to {gb}")
+        xb, h = _band_and_hilbert(frames, fs, lohi, order, gains)
+        lo = group[0] - max(0, group[0] - pad)
+        seg = _magnitude(xb[:, lo:lo + nperseg], h[:, lo:lo + nperseg], squared)
         if detrend:
-            seg -= seg.mean()
-        acc += _amplitude(seg, win, nfft) ** 2
+            seg -= seg.mean(axis=-1, keepdims=True)
+        for power in _amplitude(seg, win, nfft) ** 2:  # summed in order, as one by one
+            acc += power
     count = len(starts)
     amp = np.sqrt(acc / count)
     logger.debug("Welch envelope spectrum: %d segments of %d samples", count, nperseg)

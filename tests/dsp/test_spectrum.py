@@ -106,6 +106,34 @@ class TestWelch:
         ref = envelope_spectrum_welch(x, FS, nperseg=4096, band=(2500.0, 3500.0))
         assert_allclose(s.amplitude, ref.amplitude, rtol=0, atol=0)
 
+    def test_small_segments_are_transformed_in_batches_with_the_same_result(
+            self, rng, monkeypatch):
+        # one transform per segment took 178 s for nperseg=2 on 409,600 samples
+        from cmtool.dsp import _envelope, _spectrum
+
+        x = rng.standard_normal(20_000)
+        kw = dict(nperseg=64, band=(2500.0, 3500.0))
+        calls = []
+
+        def counting(frames, *args):
+            calls.append(frames.shape)
+            return _envelope._band_and_hilbert(frames, *args)
+
+        monkeypatch.setattr(_spectrum, "_band_and_hilbert", counting)
+        s = envelope_spectrum_welch(x, FS, **kw)
+        assert s.n_averages == 624 and len(calls) <= 4  # the two end chunks, one batch
+        # the segment-by-segment definition, bit for bit
+        acc = np.zeros(s.freqs.size)
+        win = _spectrum.get_window("hann", 64)
+        for start in range(0, x.size - 64 + 1, 32):
+            a, b = max(0, start - 16), min(x.size, start + 64 + 16)
+            xb, h = _envelope._band_and_hilbert(x[a:b], FS, (2500.0, 3500.0), 4, {})
+            seg = _envelope._magnitude(xb[start - a:start - a + 64],
+                                       h[start - a:start - a + 64], True)
+            seg -= seg.mean()
+            acc += _spectrum._amplitude(seg, win, 64) ** 2
+        assert np.array_equal(s.amplitude, np.sqrt(acc / 624))
+
     def test_streams_from_hdf5(self, tmp_path):
         x = am(100_000, phase=0.3)
         path = tmp_path / "long.h5"
