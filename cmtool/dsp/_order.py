@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 from scipy import optimize as _optimize
 
-from .._frozen import ReadOnlyArrays
+from .._frozen import FrozenValue, ReadOnlyArrays
 from .._validation import check_fs, check_int, check_positive, invalid
 from ._angular import Phase, check_resample_options, fine_grid, monotonic, phase_values
 from ._common import (
@@ -50,7 +50,7 @@ peak at most, while the -80 dB skirts would need a quarter more samples."""
 
 # order spectra -----------------------------------------------------------------------
 
-@dataclass(frozen=True, slots=True, eq=False)  # identity, as Spectrum
+@dataclass(frozen=True, slots=True, eq=False)  # a value, as Spectrum
 class OrderSpectrum(Spectrum):
     """A :class:`Spectrum` over orders of a phase instead of Hz.
 
@@ -267,8 +267,8 @@ def order_spectrum(x: ArrayLike, fs: float, phase: Phase, *, samples_per_cycle: 
     return _order_spectrum(moved, fs, phi, spc, spline, "amplitude", *opts)
 
 
-@dataclass(frozen=True, slots=True, eq=False)
-class BandEnvelope(ReadOnlyArrays):
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class BandEnvelope(ReadOnlyArrays, FrozenValue):
     """The (squared) envelope of a band, sampled at the rate its bandwidth needs.
 
     Built by :func:`band_envelope`; demodulate once, then order-track the
@@ -285,6 +285,8 @@ class BandEnvelope(ReadOnlyArrays):
     squared : bool
         Squared envelope (True) or envelope.
     """
+
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays
 
     values: NDArray[np.float64]
     fs: float

@@ -8,7 +8,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .._frozen import ReadOnlyArrays
+from .._frozen import FrozenValue, ReadOnlyArrays
 from .._json import json_float
 from .._validation import check_finite_number, check_positive, invalid
 
@@ -33,8 +33,8 @@ def _readonly(values: Any) -> NDArray[np.float64]:
     return arr
 
 
-@dataclass(frozen=True, slots=True)
-class Peak:
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class Peak(FrozenValue):
     """A spectral peak located by quadratic interpolation.
 
     Attributes
@@ -57,8 +57,8 @@ class Peak:
                 "index": self.index}
 
 
-@dataclass(frozen=True, slots=True, eq=False)  # arrays: see Notes
-class Spectrum(ReadOnlyArrays):
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class Spectrum(ReadOnlyArrays, FrozenValue):
     """A one-sided amplitude spectrum (plain, envelope or squared envelope).
 
     Scaling: a sinusoidal component ``A cos(2 pi f t)`` (in the plain signal, the
@@ -85,12 +85,12 @@ class Spectrum(ReadOnlyArrays):
 
     Notes
     -----
-    Equality is identity, as for every cmtool result that holds arrays (the
-    spectra, :class:`Kurtogram`, :class:`~cmtool.SpeedProfile`): an element-wise
-    ``==`` of arrays has no single truth value. Compare two spectra with
-    ``a.to_dict() == b.to_dict()`` or ``np.array_equal`` on the arrays. A spectrum
-    is hashable (by identity) and pickles to an equal-valued copy.
+    A spectrum is a value, as every cmtool result is: equal to a spectrum with
+    the same fields (arrays compared whole, NaN equal to NaN), such as its pickled
+    copy. It holds arrays, so it is not hashable.
     """
+
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays
 
     freqs: NDArray[np.float64]
     amplitude: NDArray[np.float64]
@@ -238,8 +238,8 @@ class Spectrum(ReadOnlyArrays):
                 f"fs={self.fs:g}, nfft={self.nfft}, n_averages={self.n_averages})")
 
 
-@dataclass(frozen=True, slots=True)
-class Band:
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class Band(FrozenValue):
     """A frequency band of the kurtogram.
 
     Attributes
@@ -270,8 +270,8 @@ class Band:
                 "kurtosis": _number(self.kurtosis), "band": list(self.band)}
 
 
-@dataclass(frozen=True, slots=True, eq=False)  # arrays: see Notes
-class Kurtogram(ReadOnlyArrays):
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class Kurtogram(ReadOnlyArrays, FrozenValue):
     """Fast kurtogram (Antoni 2007): spectral kurtosis over the 1/3-binary tree of bands.
 
     Attributes
@@ -290,8 +290,10 @@ class Kurtogram(ReadOnlyArrays):
 
     Notes
     -----
-    Equality is identity, as for :class:`Spectrum`.
+    A value, not hashable, as :class:`Spectrum`.
     """
+
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays
 
     levels: NDArray[np.float64]
     freqs: NDArray[np.float64]
@@ -330,8 +332,8 @@ class Kurtogram(ReadOnlyArrays):
                 f"kurtosis={b.kurtosis:.3g}))")
 
 
-@dataclass(frozen=True, slots=True)
-class HarmonicLine:
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class HarmonicLine(FrozenValue):
     """One line of a harmonic family: a harmonic (``sideband == 0``) or a sideband.
 
     Attributes
@@ -375,8 +377,8 @@ class HarmonicLine:
                 "snr": _number(self.snr)}
 
 
-@dataclass(frozen=True, slots=True)
-class HarmonicFamily:
+@dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
+class HarmonicFamily(FrozenValue):
     """Harmonics of ``f0`` (and sidebands spaced by ``spacing``) found in a spectrum.
 
     Attributes

@@ -179,7 +179,8 @@ def test_to_dicts_write_nan_and_inf_numbers_as_none():
 
 
 
-def test_array_results_compare_by_identity_and_scalar_results_by_value():
+def test_results_are_values_equal_to_their_copies_even_with_nan_fields():
+    import dataclasses
     import pickle
 
     from cmtool.dsp import amplitude_spectrum, band_envelope, harmonic_family, order_spectrum
@@ -190,11 +191,15 @@ def test_array_results_compare_by_identity_and_scalar_results_by_value():
     orders = order_spectrum(x, 1e4, 30.0 * np.arange(4096) / 1e4, samples_per_cycle=16)
     for r in (spectrum, kg, orders, band_envelope(x, 1e4, (1000.0, 2000.0))):
         copy = pickle.loads(pickle.dumps(r))
-        assert r == r and not r != r  # no "truth value of an array is ambiguous"
-        assert r != copy and len({r, copy, r}) == 2  # identity, and hashable by it
-    for r in (spectrum, kg, orders):
-        assert pickle.loads(pickle.dumps(r)).to_dict() == r.to_dict()  # values: to_dict
+        assert r == copy and not r != copy  # == raised "truth value of an array is ambiguous"
+        with pytest.raises(TypeError, match="unhashable"):
+            hash(r)  # it holds arrays
+    other = dataclasses.replace(spectrum, amplitude=spectrum.amplitude * 2)
+    assert other != spectrum and orders != spectrum  # another value, another type
     fam = harmonic_family(spectrum, 100.0, n_harmonics=2, tol=2.0)
-    for r in (fam, fam.lines[0], fam.lines[0].peak, kg.best_band):
+    silent = harmonic_family(amplitude_spectrum(np.zeros(4096), 1e4), 100.0, n_harmonics=2,
+                             tol=2.0)  # every line's snr is NaN
+    for r in (fam, fam.lines[0], fam.lines[0].peak, kg.best_band, silent, silent.lines[0]):
         copy = pickle.loads(pickle.dumps(r))
         assert r == copy and hash(r) == hash(copy)
+    assert fam != silent
