@@ -4,16 +4,14 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 from typing import Any
 
 from ..recording import one_line
-from ._common import add_bearing_arguments, plain_int, show_progress
+from ._common import add_bearing_arguments, bounded_int, show_progress
 
 __all__ = [
     "add_engine_arguments",
     "collect_and_assess",
-    "int_at_least",
     "check_scheduler",
     "nothing_read",
     "add_fail_on",
@@ -31,17 +29,6 @@ __all__ = [
 _STATES = ("warning", "alarm")
 
 
-def int_at_least(minimum: int) -> Callable[[str], int]:
-    """Argparse type: an integer >= ``minimum``, with a one-line error otherwise."""
-    def parse(text: str) -> int:
-        value = plain_int(text)
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
-        return value
-
-    return parse
-
-
 def add_fail_on(p: argparse.ArgumentParser) -> None:
     """Add ``--fail-on warning|alarm``."""
     p.add_argument("--fail-on", choices=_STATES, default=None,
@@ -52,13 +39,13 @@ def add_fail_on(p: argparse.ArgumentParser) -> None:
 def add_engine_arguments(p: argparse.ArgumentParser, *, jobs: bool = True) -> None:
     """Add ``--jobs``, ``--scheduler`` and ``--retries``."""
     if jobs:
-        p.add_argument("--jobs", type=int_at_least(1), default=None, metavar="N",
+        p.add_argument("--jobs", type=bounded_int(1), default=None, metavar="N",
                        help="parallel local worker processes (default: one per CPU, at most "
                             "one per file; 1 runs in this process)")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run on the Dask cluster at ADDRESS ([tcp://]HOST:PORT); the workers "
                         "need this cmtool version and the files at the same absolute paths")
-    p.add_argument("--retries", type=int_at_least(0), default=0, metavar="N",
+    p.add_argument("--retries", type=bounded_int(0), default=0, metavar="N",
                    help="with --scheduler, retry a task whose worker died N times "
                         "(default 0)")
 
@@ -67,7 +54,7 @@ def add_history_arguments(p: argparse.ArgumentParser) -> None:
     """Add the inputs, the diagnosis overrides and the trend levels of trend/report."""
     p.add_argument("paths", nargs="+", metavar="FILES_OR_DIRS",
                    help="recordings, or folders searched recursively for *.h5 recordings")
-    p.add_argument("--baseline", type=int_at_least(1), default=None, metavar="N",
+    p.add_argument("--baseline", type=bounded_int(1), default=None, metavar="N",
                    help="baseline: median of the first N recordings of each asset that are "
                         "not faulty (default 10)")
     p.add_argument("--machine-class", choices=("I", "II", "III", "IV"), default=None,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ._common import bounded_int
 from ._monitor_args import (
     add_history_arguments,
     check_outputs_not_inputs,
@@ -12,7 +13,6 @@ from ._monitor_args import (
     collect_and_assess,
     find_inputs,
     history_exit_code,
-    int_at_least,
     nothing_read,
 )
 
@@ -32,7 +32,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     add_history_arguments(p)
     p.add_argument("-o", "--out", required=True, metavar="HTML", help="the report file")
     p.add_argument("--overwrite", action="store_true", help="replace an existing report")
-    p.add_argument("--plots-per-asset", type=int_at_least(0), default=6, metavar="N",
+    p.add_argument("--plots-per-asset", type=bounded_int(0), default=6, metavar="N",
                    help="diagnosis plots per asset: the state changes and the latest "
                         "(default 6; 0 for none)")
     p.add_argument("--title", default="cmtool condition monitoring report",

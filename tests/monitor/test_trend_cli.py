@@ -72,7 +72,7 @@ def test_csv_and_plots(history, capsys, tmp_path):
     (["{dir}", "--csv", "{dir}/x.json"], "must end in .csv"),
     (["{dir}", "--plot", "{dir}/absent/p.png"], "does not exist"),
     (["{dir}", "--levels", "{dir}/none.toml"], "Cannot read trend configuration"),
-    (["{dir}", "--baseline", "0"], "must be >= 1"),
+    (["{dir}", "--baseline", "0"], "must be an integer >= 1"),
     (["{dir}", "--machine-class", "V"], "invalid choice"),
     (["{dir}", "--bearing", "nosuch"], "nosuch"),
     (["{dir}", "--scheduler", "not-an-address"], "'scheduler'"),
