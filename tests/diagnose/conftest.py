@@ -31,8 +31,10 @@ def recording(fault: str, rotation: str = "stationary", *, bearing: str = "skf-6
     cond = OperatingCondition.from_rpm(inner, outer, radial_load=300.0)
     source = impulse_signal(b, cond, fault, fs=fs, duration=duration, width=width_mm * 1e-3,
                             slip=slip, rng=seed)
-    chain = MeasurementChain(resonances=(Resonance(6500.0, 0.04),), snr_db=snr_db, unit=unit,
-                             gain=gain)
+    # 6500 Hz, or lower where fs is too low to hold it (the chain refuses a structure
+    # with no resonance below 0.49 fs)
+    chain = MeasurementChain(resonances=(Resonance(min(6500.0, 0.3 * fs), 0.04),),
+                             snr_db=snr_db, unit=unit, gain=gain)
     return chain.recording(source, fs, b, cond, rng=seed + 1)
 
 
