@@ -238,6 +238,23 @@ class BearingGeometry:
         """Load-deflection exponent: 10/9 for line (roller), 3/2 for point (ball) contact."""
         return 10.0 / 9.0 if self.element_type == "roller" else 1.5
 
+    @property
+    def max_defect_width(self) -> float:
+        """Widest localized defect [m] a generator takes on any surface of this bearing.
+
+        Narrower than a rolling element (which would else fall to the floor of the
+        defect) and than the element pitch on the inner raceway, ``pi (D - d) / Z``
+        (two elements would else be in it at once).
+
+        Examples
+        --------
+        >>> from cmtool import get_bearing
+        >>> print(f"{get_bearing('skf-6205').max_defect_width * 1e3:.2f} mm")
+        7.94 mm
+        """
+        pitch = math.pi * (self.pitch_diameter - self.element_diameter) / self.n_elements
+        return min(self.element_diameter, pitch)
+
     def to_dict(self) -> dict[str, Any]:
         """Return the geometry with the keys of geometry files and HDF5 attributes."""
         out: dict[str, Any] = {

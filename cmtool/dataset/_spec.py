@@ -777,10 +777,7 @@ def _check_physics(bearings: Mapping[str, BearingGeometry], fault_types: Sequenc
     if faulty:
         _, width_mm = _extremes(axes["fault_size_mm"])
         for label, b in bearings.items():
-            # The defect must be narrower than the rolling element that enters it
-            # (its sagitta is then defined) and than the element pitch.
-            limit = min(b.element_diameter, math.pi * (b.pitch_diameter - b.element_diameter)
-                        / b.n_elements) * 1e3
+            limit = b.max_defect_width * 1e3
             if width_mm >= limit:
                 raise InvalidParameterError(
                     f"Impossible defect geometry: 'parameters.fault_size_mm' reaches "

@@ -147,12 +147,7 @@ def _check_size(bearing: BearingGeometry, profile: SpeedProfile, fault: str, n: 
 def _check_width(bearing: BearingGeometry, width: float) -> float:
     """Refuse a defect at least as wide as the element or the element pitch."""
     width = check_positive("width", width)
-    # As the model and the dataset: wider than the element, it would fall to the floor;
-    # wider than the pitch on the inner raceway, two elements would be in it at once,
-    # while each passage here is one element's entry and exit.
-    limit = min(bearing.element_diameter,
-                math.pi * (bearing.pitch_diameter - bearing.element_diameter)
-                / bearing.n_elements)
+    limit = bearing.max_defect_width  # each passage is one element's entry and exit
     if width >= limit:
         raise invalid("width", f"defect widths below {limit:.4g} m on this bearing (the "
                       "rolling-element diameter and the element pitch on the inner raceway)",
