@@ -4,6 +4,7 @@ Usage (from the repository root)::
 
     python bench/bench_runup.py                 # 3 cases per rotation x class x direction
     python bench/bench_runup.py --per-cell 5 --generator model
+    python bench/bench_runup.py --dev           # the development seeds
     python bench/bench_runup.py --speed         # 10 s, 2 ch, 51.2 kHz run-up on one core
 
 Each case: both spools ramp from 40 % to 100 % of their top speeds in 10 s,
@@ -25,6 +26,9 @@ mean speed.
 Seeds from 7,700,000 (impulses) and 7,800,000 (model) on (``SEEDS``): used
 nowhere else. The development of the order tracking looked at other draws of
 the impulse generator; the model's run-ups were added after it was done.
+``--dev`` draws the same cases from the development seeds (``DEV_SEEDS``:
+7,300,000 and 7,400,000), on which the order tracking's constants are
+measured (``docs/diagnosis.md``, "Constants").
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ from cmtool.synth import MeasurementChain, impulse_signal
 import tables
 
 SEEDS = {"impulses": 7_700_000, "model": 7_800_000}
+DEV_SEEDS = {"impulses": 7_300_000, "model": 7_400_000}
 SEED = SEEDS["impulses"]
 ROTATIONS = ("co_rotation", "counter_rotation", "stationary_outer")
 CLASSES = ("healthy", "inner_race", "outer_race", "rolling_element")
@@ -204,11 +209,15 @@ def main(argv=None) -> int:
     ap.add_argument("--generator", choices=("impulses", "model"), action="append")
     ap.add_argument("--first-seed", type=int, default=None,
                     help="other draws of the same kind (default: SEEDS)")
+    ap.add_argument("--dev", action="store_true", help="the development seeds (DEV_SEEDS)")
     ap.add_argument("--speed", action="store_true", help="only the speed figure")
     a = ap.parse_args(argv)
     if a.speed:
         return 0 if bench_speed() else 1
-    ok = [bench_accuracy(a.per_cell, g, a.first_seed) for g in a.generator or ("impulses", "model")]
+    if a.dev and a.first_seed is not None:
+        ap.error("--dev and --first-seed both choose the seeds: give one")
+    ok = [bench_accuracy(a.per_cell, g, DEV_SEEDS[g] if a.dev else a.first_seed)
+          for g in a.generator or ("impulses", "model")]
     return 0 if all(ok) else 1
 
 
