@@ -6,9 +6,11 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._validation import check_in_range, check_int
 from ..bearing import fault_phase
 from ..dsp import angular_resample, band_envelope
 from ..exceptions import InvalidParameterError
+from ..recording import Recording
 
 __all__ = ["OrderMap", "order_map"]
 
@@ -61,9 +63,13 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
         The recording diagnosed, with its speed profile (``recording.speed``) or
         the result's.
     result : DiagnosisResult
+        Its bearing is the one diagnosed (``bearing=`` of ``diagnose``), else the
+        recording's.
     cycles : int, optional
-        Fault-phase cycles per window (the order resolution is ``1 / cycles``).
+        Fault-phase cycles per window, at least 1 (the order resolution is
+        ``1 / cycles``).
     max_order : float, optional
+        Highest order mapped, above 0.25 (two samples per cycle of the phase).
 
     Returns
     -------
@@ -72,8 +78,10 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     Raises
     ------
     InvalidParameterError
-        Without a speed profile or a demodulation band, or when the recording
-        holds fewer than ``2 * cycles`` cycles.
+        Without a speed profile or a demodulation band, a bad ``cycles`` or
+        ``max_order``, or when the recording holds fewer than ``2 * cycles`` cycles.
+    TypeError
+        If ``recording`` is not a Recording.
 
     Examples
     --------
@@ -82,6 +90,12 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     >>> m = order_map(recording, diagnose(recording))  # doctest: +SKIP
     >>> plot_order_map(m)                               # doctest: +SKIP
     """
+    if not isinstance(recording, Recording):
+        raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
+    cycles = check_int("cycles", cycles, minimum=1)
+    # fewer than 2 samples per cycle of the phase would resolve no order at all
+    max_order = check_in_range("max_order", max_order, "orders above 0.25",
+                               lambda v: v > 0.25)
     speed = result.speed if result.speed is not None else recording.speed
     if speed is None or result.band_hz is None:
         raise InvalidParameterError("The order map needs a speed profile and a demodulation "
@@ -89,6 +103,8 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     fault = str(result.fault) if result.is_faulty else max(
         result.evidence, key=lambda e: e.log10_p).fault
     line = _LINE[fault]
+    # the bearing diagnosed: given to diagnose() it need not be the recording's
+    bearing = result.bearing if result.bearing is not None else recording.bearing
     x = recording.channel_si(result.channel)
     top = float(np.max(np.abs(speed.speed_at(np.linspace(0, recording.duration, 256))))) or 1.0
     ff = result.fault_frequencies
@@ -97,7 +113,7 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     env = band_envelope(x, recording.fs, result.band_hz, fmax=2 * max_order * rate * top)
     spc = int(2 ** np.ceil(np.log2(4 * max_order)))
     y, cyc = angular_resample(env.values, env.fs,
-                              lambda t: fault_phase(recording.bearing, speed, line, t),
+                              lambda t: fault_phase(bearing, speed, line, t),
                               samples_per_cycle=spc)
     win = cycles * spc
     if y.size < 2 * win:
@@ -112,7 +128,7 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
                        / np.median(power[:, keep], axis=1, keepdims=True))
     # each window's centre, from the phase back to time
     t_grid = np.linspace(0.0, recording.duration, 2048)
-    ph = np.abs(fault_phase(recording.bearing, speed, line, t_grid))
+    ph = np.abs(fault_phase(bearing, speed, line, t_grid))
     times = np.interp(cyc[np.minimum(starts + win // 2, cyc.size - 1)], ph, t_grid)
     return _frozen_order_map(times, orders[keep], db, fault, _LABEL[line],
                              (float(result.band_hz[0]), float(result.band_hz[1])))

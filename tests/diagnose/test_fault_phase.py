@@ -304,3 +304,31 @@ def test_the_order_map_is_read_only_in_its_copies_too():
             np.testing.assert_array_equal(getattr(out, name), getattr(m, name))
             with pytest.raises(ValueError, match="read-only"):
                 getattr(out, name)[0] = 0.0
+
+
+def test_the_order_map_uses_the_bearing_diagnosed():
+    from cmtool.diagnose import order_map
+
+    r = runup("outer_race", -1500.0, 5.0)
+    bare = Recording(data=r.data, fs=r.fs, channels=r.channels, speed=r.speed)  # no bearing
+    res = diagnose(bare, bearing=r.bearing)
+    m = order_map(bare, res)
+    reference = order_map(r, diagnose(r))
+    np.testing.assert_array_equal(m.db, reference.db)
+
+
+@pytest.mark.parametrize("kwargs,name", [
+    ({"cycles": 0}, "cycles"), ({"cycles": -3}, "cycles"), ({"cycles": 2.5}, "cycles"),
+    ({"cycles": True}, "cycles"), ({"cycles": "8"}, "cycles"), ({"max_order": 0.0}, "max_order"),
+    ({"max_order": -1.0}, "max_order"), ({"max_order": 0.25}, "max_order"),
+    ({"max_order": math.nan}, "max_order"),
+])
+def test_the_order_map_refuses_bad_options_by_name(kwargs, name):
+    from cmtool.diagnose import order_map
+
+    r = runup("outer_race", -1500.0, 5.0)
+    res = diagnose(r)
+    with pytest.raises(InvalidParameterError, match=f"'{name}'"):
+        order_map(r, res, **kwargs)
+    with pytest.raises(TypeError, match="recording must be a Recording"):
+        order_map(None, res)
