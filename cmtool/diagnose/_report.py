@@ -64,7 +64,8 @@ def summary(result: DiagnosisResult) -> str:
         width = (f"defect width {sev.defect_width_mm:.2f} +- "
                  f"{sev.width_uncertainty_mm:.2f} mm")
     elif sev.method == "none":
-        width = "no defect"
+        # an inconclusive verdict has not ruled a defect out
+        width = "no defect" if result.fault == "healthy" else "no fault decided"
     else:
         width = "no width"
     idx = "" if sev.index is None else f", index {sev.index:.1f} dB"

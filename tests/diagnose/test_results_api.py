@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cmtool.diagnose import diagnose
 from cmtool.diagnose._inputs import channel_scale
 
 
@@ -17,3 +18,14 @@ def test_a_channel_is_clipped_beyond_the_documented_count_on_its_extremes(at_edg
     x[at_edge // 2:at_edge] = -1.0
     problem = channel_scale(x, n, 1.0).problem
     assert (problem is not None and problem.startswith("clipped")) == skipped, problem
+
+
+def test_the_summary_of_an_inconclusive_result_does_not_say_no_defect():
+    from .conftest import recording
+
+    short = recording("outer_race", duration=0.05)  # too few periods: inconclusive
+    res = diagnose(short)
+    assert res.fault == "inconclusive"
+    assert "no defect" not in res.summary()
+    assert "Severity: none (no fault decided;" in res.summary()
+    assert "Severity: none (no defect;" in diagnose(recording("healthy")).summary()
