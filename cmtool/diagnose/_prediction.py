@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._validation import check_positive
 from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
 from ..exceptions import CmtoolError
 from ._analysis import plan
@@ -51,7 +52,15 @@ def _simulated(bearing: BearingGeometry, condition: OperatingCondition, fault: s
 
 
 def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPrediction | None:
-    """Simulate the diagnosed fault and read its envelope spectrum (None if none or failed)."""
+    """Simulate the diagnosed fault and read its envelope spectrum (None if none or failed).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``duration`` is not a positive finite number of seconds (a bad argument
+        is the caller's, not a model that cannot run).
+    """
+    duration = check_positive("duration", duration)
     if not result.is_faulty or result.bearing is None or result.condition is None:
         return None
     fault = str(result.fault)

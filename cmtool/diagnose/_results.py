@@ -369,7 +369,8 @@ class DiagnosisResult(FrozenValue):
         width (0.5 mm when none was estimated), and its envelope spectrum is
         read like the measurement's. Only its *shape* is comparable: the
         model's transfer path is not the machine's. None for a verdict
-        without a fault or when the model cannot run.
+        without a fault or when the model cannot run; a ``duration`` [s] that
+        is not a positive finite number raises InvalidParameterError.
         """
         from ._prediction import predict
 

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from cmtool.diagnose import diagnose
 from cmtool.diagnose._inputs import channel_scale
+from cmtool.exceptions import InvalidParameterError
 
 
 @pytest.mark.parametrize(("at_edge", "skipped"), [(6, False), (7, False), (8, True)])
@@ -29,3 +32,13 @@ def test_the_summary_of_an_inconclusive_result_does_not_say_no_defect():
     assert "no defect" not in res.summary()
     assert "Severity: none (no fault decided;" in res.summary()
     assert "Severity: none (no defect;" in diagnose(recording("healthy")).summary()
+
+
+@pytest.mark.parametrize("duration", [0.0, -1.0, math.nan, math.inf, True, "2"])
+def test_a_bad_prediction_duration_is_an_error_not_a_missing_prediction(duration):
+    from .conftest import recording
+
+    res = diagnose(recording("outer_race"))
+    assert res.is_faulty
+    with pytest.raises(InvalidParameterError, match="'duration'"):
+        res.prediction(duration=duration)
