@@ -505,6 +505,14 @@ def _frozen(arr: np.ndarray) -> bool:
 
 
 def _readonly(data: Any) -> NDArray[np.floating]:
+    if isinstance(data, np.ma.MaskedArray):
+        # np.asarray drops the mask: the samples marked invalid would be read as valid
+        masked = int(np.count_nonzero(np.ma.getmaskarray(data)))
+        if masked:
+            raise RecordingError(f"Recording data is a masked array with {masked} masked "
+                                 "sample(s), which a recording cannot hold; fill them "
+                                 "(data.filled(value)) or cut them out.")
+        data = np.ma.getdata(data)
     try:
         arr = np.asarray(data)
     except ValueError as exc:  # numpy's own message names no parameter
@@ -536,7 +544,8 @@ class Recording(ReadOnlyArrays):
     Parameters
     ----------
     data : array_like, shape (n_channels, n_samples)
-        Samples, float32 or float64; stored read-only.
+        Samples, float32 or float64; stored read-only. A masked array is
+        refused where any sample is masked.
     fs : float
         Sample rate [Hz], at most ``cmtool._validation.MAX_FS`` (1 GHz: a larger
         value is a unit error).

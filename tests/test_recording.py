@@ -291,3 +291,12 @@ def test_a_key_whose_value_is_none_is_left_out_as_in_a_file(tmp_path):
     assert dict(rec.metadata) == {"gain": 2.5} and dict(rec.truth) == {}
     back = read_recording(write_recording(rec, tmp_path / "n.h5"))
     assert dict(back.metadata) == dict(rec.metadata) and dict(back.truth) == {}
+
+
+def test_a_masked_array_with_masked_samples_is_refused_not_read_unmasked():
+    data = np.ma.masked_array(np.arange(20.0).reshape(2, 10), mask=np.zeros((2, 10), bool))
+    data[1, 3] = np.ma.masked
+    with pytest.raises(RecordingError, match="masked array with 1 masked sample"):
+        make(data)
+    data.mask[:] = False  # nothing masked: the values are the samples
+    np.testing.assert_array_equal(make(data).data, np.arange(20.0).reshape(2, 10))
