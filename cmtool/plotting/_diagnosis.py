@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import math
+import textwrap
 from typing import Any
 
 import numpy as np
 
+from ..recording import one_line
 from ._text import drawn_name
 
 __all__ = ["plot_diagnosis"]
 
 _COLOURS = {"inner_race": "tab:red", "outer_race": "tab:blue", "rolling_element": "tab:green"}
 _LINE = {"inner_race": "BPFI", "outer_race": "BPFO", "rolling_element": "2xBSF"}
+_NOTE_CHARS, _NOTE_LINES = 70, 6  # the reason drawn where there is no spectrum
 
 
 def _db(ratio: np.ndarray) -> np.ndarray:
@@ -142,8 +145,14 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     else:
         top, bottom = 10.0, -3.0
         ax.set_xlim(0, fmax)
-        ax.text(0.5, 0.5, "no spectrum: " + (result.notes[-1] if result.notes else ""),
-                transform=ax.transAxes, ha="center", va="center", fontsize="small")
+        ax.set_ylim(bottom, top)
+        # the note quotes channel names: drawn as text ('$' is no mathtext), wrapped and
+        # bounded inside the axes however long they are
+        why = textwrap.fill(one_line("no spectrum: " + (result.notes[-1] if result.notes
+                                                        else "")),
+                            width=_NOTE_CHARS, max_lines=_NOTE_LINES, placeholder=" ...")
+        ax.text(0.5, 0.5, why, transform=ax.transAxes, ha="center", va="center",
+                fontsize="small", parse_math=False)
     _families(ax, result, top, fmax, unit)
     if not tracked:  # shaft harmonics are lines only at constant speeds
         _shafts(ax, result, fmax, bottom)
@@ -153,8 +162,10 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     band = ("" if result.band_hz is None else
             f"demodulated {result.band_hz[0]:.0f}-{result.band_hz[1]:.0f} Hz, ")
     domain = "" if not tracked else f"envelope order spectrum on the {_LINE[lead.fault]} phase, "
+    channel = ("no channel decided" if result.channel is None
+               else f"channel {drawn_name(result.channel)}")
     ax.set_title(f"{result.fault} (confidence {result.confidence:.2f}), severity "
-                 f"{sev.level}{width}\n{domain}{band}channel {drawn_name(result.channel)}",
+                 f"{sev.level}{width}\n{domain}{band}{channel}",
                  fontsize="medium", parse_math=False)
     _legend(ax)
     if tracked:

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from cmtool import Channel, OperatingCondition, Recording, get_bearing
 from cmtool.diagnose import diagnose
 from cmtool.diagnose._inputs import channel_scale
 from cmtool.exceptions import InvalidParameterError
@@ -42,3 +43,35 @@ def test_a_bad_prediction_duration_is_an_error_not_a_missing_prediction(duration
     assert res.is_faulty
     with pytest.raises(InvalidParameterError, match="'duration'"):
         res.prediction(duration=duration)
+
+
+def _moving_lines_recording(name):
+    """Shaft harmonics moving by 83 %: inconclusive, the note quoting the channel's name."""
+    rng = np.random.default_rng(5)
+    fs, dur = 20_000.0, 10.0
+    t = np.arange(int(fs * dur)) / fs
+    phase = 20.0 * t + t * t
+    x = sum(np.cos(2 * np.pi * h * phase + rng.uniform(0, 2 * np.pi)) / h
+            for h in range(1, 11)) + rng.normal(0.0, 1.0, t.size)
+    return Recording(data=x[None], fs=fs, channels=[Channel(name=name, unit="m/s^2")],
+                     bearing=get_bearing("skf-6205"),
+                     condition=OperatingCondition.from_rpm(1800))
+
+
+@pytest.mark.parametrize("name", ["$\\frac{a}$ sensor", "DE $1 and $2", "x" * 300])
+def test_the_reason_drawn_without_a_spectrum_is_text_bounded_inside_the_axes(name):
+    pytest.importorskip("matplotlib")
+    from cmtool.plotting import render_png
+
+    res = diagnose(_moving_lines_recording(name))
+    assert res.fault == "inconclusive" and res.spectrum is None
+    assert repr(name) in res.notes[-1]
+    drawn = []
+    png = render_png(lambda ax: drawn.append(res.plot(ax)))  # a '$' pair raised in mathtext
+    assert png.startswith(b"\x89PNG")
+    (ax,) = drawn
+    (text,) = [t for t in ax.texts if t.get_text().startswith("no spectrum")]
+    assert text.get_parse_math() is False  # 'DE $1 and $2' was set as mathematics
+    lines = text.get_text().splitlines()
+    assert 1 < len(lines) <= 6 and max(map(len, lines)) <= 70  # one line beyond the figure
+    assert "None" not in ax.get_title() and "no channel decided" in ax.get_title()
