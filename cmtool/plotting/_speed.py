@@ -6,6 +6,9 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import check_positive
+from ..speed import SpeedProfile
+
 __all__ = ["plot_order_map", "plot_speed_profile"]
 
 def _axes(ax: Any) -> Any:
@@ -24,14 +27,24 @@ def plot_speed_profile(speed: Any, ax: Any = None, *, duration: float | None = N
     speed : SpeedProfile
     ax : matplotlib Axes or None, optional
     duration : float, optional
-        Time span to draw [s] (default the profile's knots).
+        Time span to draw [s], positive (default the profile's knots).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``duration`` is not a positive finite number.
+    TypeError
+        If ``speed`` is not a SpeedProfile.
 
     Returns
     -------
     matplotlib.axes.Axes
     """
+    if not isinstance(speed, SpeedProfile):
+        raise TypeError(f"speed must be a SpeedProfile, got {type(speed).__name__}")
+    # checked before any axes are made: 0 or -1 drew an empty nanosecond, NaN named 't'
+    stop = speed.stop if duration is None else check_positive("duration", duration)
     ax = _axes(ax)
-    stop = speed.stop if duration is None else duration
     t = np.linspace(0.0, max(stop, 1e-9), 512)
     inner, outer = speed.speed_at(t) * 60.0
     ax.plot(t, inner, color="tab:red", label="inner race")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cmtool import Channel, OperatingCondition, Recording, get_bearing
+from cmtool import Channel, OperatingCondition, Recording, SpeedProfile, get_bearing
 from cmtool.diagnose import diagnose
 from cmtool.diagnose._inputs import channel_scale
 from cmtool.exceptions import InvalidParameterError
@@ -75,3 +75,20 @@ def test_the_reason_drawn_without_a_spectrum_is_text_bounded_inside_the_axes(nam
     lines = text.get_text().splitlines()
     assert 1 < len(lines) <= 6 and max(map(len, lines)) <= 70  # one line beyond the figure
     assert "None" not in ax.get_title() and "no channel decided" in ax.get_title()
+
+
+@pytest.mark.parametrize("duration", [0.0, -1.0, math.nan, math.inf, "3", True])
+def test_the_speed_plot_refuses_a_duration_that_is_no_time_span(duration):
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from cmtool.plotting import plot_speed_profile
+
+    speed = SpeedProfile(times=[0.0, 4.0], inner_race_hz=[28.0, 32.0], outer_race_hz=[0.0, 0.0])
+    ax = Figure().subplots()
+    with pytest.raises(InvalidParameterError, match="'duration'"):
+        plot_speed_profile(speed, ax, duration=duration)
+    assert not ax.lines  # nothing drawn
+    with pytest.raises(TypeError, match="speed must be a SpeedProfile"):
+        plot_speed_profile(None, ax)
+    assert plot_speed_profile(speed, ax, duration=2.0).get_xlim()[1] == pytest.approx(2.1)
