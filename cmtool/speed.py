@@ -38,10 +38,29 @@ Race = Literal["inner_race", "outer_race", "relative"]
 _Knots = tuple[NDArray[np.float64], NDArray[np.float64]]
 
 
+def _not_a_number(value: Any) -> bool:
+    """Whether ``value`` is text, a truth value, a complex number or None (which numpy casts)."""
+    return value is None or isinstance(value, str | bytes | bool | np.bool_ | complex
+                                       | np.complexfloating)
+
+
 def _float_array(name: str, values: Any) -> NDArray[np.float64]:
-    """Return ``values`` as a 1-D float64 array, else raise naming ``name``."""
+    """Return ``values`` as a 1-D float64 array, else raise naming ``name``.
+
+    Text (numpy would read ``["1"]`` as 1.0), booleans, complex numbers and None
+    (read as NaN) are refused, as everywhere else a number is asked for.
+    """
     try:
-        arr = np.array(values, dtype=np.float64, ndmin=1)
+        raw = np.asarray(values)
+    except (TypeError, ValueError):  # a ragged nesting
+        raise invalid(name, "1-D arrays of numbers", type(values).__name__) from None
+    bad = next(filter(_not_a_number, raw.ravel().tolist()), 0) if raw.dtype.kind == "O" else 0
+    if raw.dtype.kind in "USbcVMm" or _not_a_number(bad):
+        raise invalid(name, "1-D arrays of numbers (not text, booleans or complex numbers)",
+                      f"{bad!r} among the values" if raw.dtype.kind == "O"
+                      else f"values of dtype {raw.dtype}")
+    try:
+        arr = np.array(raw, dtype=np.float64, ndmin=1)
     except (TypeError, ValueError):
         raise invalid(name, "1-D arrays of numbers", type(values).__name__) from None
     if arr.ndim != 1 or arr.size == 0:

@@ -255,3 +255,17 @@ def test_a_trailing_comma_from_a_spreadsheet_is_read(tmp_path):
     path.write_text("t_s,inner_rpm,outer_rpm,\n0,600,0,\n1,1200,0,\n")
     prof = SpeedProfile.from_csv(path)
     np.testing.assert_allclose(prof.inner_race_hz, [10.0, 20.0])
+
+
+@pytest.mark.parametrize("field, value", [
+    ("times", ["0", "1"]), ("inner_race_hz", ["10", "12"]), ("outer_race_hz", np.array(["0", "0"])),
+    ("times", [False, True]), ("inner_race_hz", [10.0, None]), ("outer_race_hz", [0.0, 1j]),
+    ("inner_race_hz", None),
+])
+def test_numbers_written_as_text_or_other_non_numbers_are_refused(field, value):
+    # numpy reads ["1"] as 1.0, True as 1 and None as NaN: none is a number given
+    kwargs = dict(times=[0.0, 1.0], inner_race_hz=[10.0, 12.0], outer_race_hz=[0.0, 0.0])
+    kwargs[field] = value
+    with pytest.raises(InvalidParameterError, match=f"'{field}' parameter.*numbers"):
+        SpeedProfile(**kwargs)
+
