@@ -200,6 +200,11 @@ class SpeedProfile(ReadOnlyArrays):
         inner = _float_array("inner_rpm", inner_rpm) / 60.0
         outer = np.zeros_like(inner) if outer_rpm is None else \
             _float_array("outer_rpm", outer_rpm) / 60.0
+        n = _float_array("times", times).size
+        for name, values in (("inner_rpm", inner), ("outer_rpm", outer)):
+            if values.size != n:  # named as given, not as the constructor's rev/s
+                raise invalid(name, f"arrays of {n} value(s), one per time",
+                              f"{values.size} value(s)")
         return cls(times=times, inner_race_hz=inner, outer_race_hz=outer)
 
     @classmethod

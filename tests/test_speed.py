@@ -269,3 +269,11 @@ def test_numbers_written_as_text_or_other_non_numbers_are_refused(field, value):
     with pytest.raises(InvalidParameterError, match=f"'{field}' parameter.*numbers"):
         SpeedProfile(**kwargs)
 
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(inner_rpm=[600.0, 900.0], outer_rpm=0.0), "outer_rpm"),
+    (dict(inner_rpm=[600.0], outer_rpm=[0.0, 0.0]), "inner_rpm"),
+])
+def test_from_rpm_names_the_rpm_argument_of_the_wrong_length(kwargs, name):
+    with pytest.raises(InvalidParameterError, match=f"'{name}' parameter.*2 value"):
+        SpeedProfile.from_rpm([0.0, 1.0], **kwargs)
