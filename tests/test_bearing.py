@@ -1,5 +1,6 @@
 import json
 import math
+import re
 
 import pytest
 
@@ -259,3 +260,17 @@ def test_a_bearing_file_that_writes_a_number_as_text_is_refused(tmp_path, key, t
                        rf"for the '{key}' parameter\. Allowed values are numbers, not text, "
                        rf"but got '{text}' instead\.$"):
         get_bearing(path)
+
+
+@pytest.mark.parametrize("designation, shown", [(5, "5"), ("a\nb", "U+000A"),
+                                                ("a\0b", "U+0000"), ("pump\t1", "U+0009")])
+def test_a_designation_that_is_no_one_line_text_is_refused(designation, shown):
+    # 5 was written to a file as '5' and read back unequal; a NUL failed only at the write;
+    # a newline broke the one-line output of cmtool inspect and frequencies
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'designation' parameter.*{re.escape(shown)}"):
+        BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
+                        designation=designation)
+    for kept in ("nu1004", "6205-2RS JEM", None):
+        assert BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
+                               designation=kept).designation == kept
