@@ -133,6 +133,20 @@ def _si(value: float, factor: float) -> float:
     return out if math.isfinite(out) else math.nan
 
 
+def _fewer_distinct(x: Any, n: int, k: int) -> bool:
+    """Whether the whole channel holds fewer than ``k`` distinct values (read until ``k`` are).
+
+    The whole channel, not its start: a recording that begins with seconds of silence
+    has its signal after them.
+    """
+    seen = np.empty(0)
+    for a in range(0, n, _BLOCK):
+        seen = np.union1d(seen, np.asarray(x[a:a + _BLOCK], dtype=np.float64))
+        if seen.size >= k:
+            return False
+    return True
+
+
 def channel_scale(x: Any, n: int, to_si: float) -> ChannelScale:
     """Scale and indicators of a channel (an array or a lazy sliceable), block by block.
 
@@ -150,7 +164,7 @@ def channel_scale(x: Any, n: int, to_si: float) -> ChannelScale:
     peak = max(abs(lo), abs(hi))
     if peak == 0 or lo == hi:
         return ChannelScale(0.0, 1.0, 1.0, {}, "the channel is constant")
-    if np.unique(first).size < 8 and np.unique(np.asarray(x[:min(n, 1 << 16)])).size < 8:
+    if np.unique(first).size < 8 and _fewer_distinct(x, n, 8):
         return ChannelScale(0.0, 1.0, 1.0, {}, "fewer than 8 distinct values")
     s1 = s2 = s4 = sq = 0.0
     at_edge = 0

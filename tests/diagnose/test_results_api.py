@@ -92,3 +92,22 @@ def test_the_speed_plot_refuses_a_duration_that_is_no_time_span(duration):
     with pytest.raises(TypeError, match="speed must be a SpeedProfile"):
         plot_speed_profile(None, ax)
     assert plot_speed_profile(speed, ax, duration=2.0).get_xlim()[1] == pytest.approx(2.1)
+
+
+def test_a_channel_that_starts_with_silence_is_read_for_its_signal_after_it():
+    from .conftest import recording
+
+    base = recording("outer_race", duration=8.0)
+    x = np.asarray(base.data[0]).copy()
+    x[:70_000] = 0.0  # 2.7 s of silence first: it was 'fewer than 8 distinct values'
+    rec = Recording(data=x[None], fs=base.fs, channels=base.channels, bearing=base.bearing,
+                    condition=base.condition)
+    res = diagnose(rec)
+    assert not res.channels["acc0"].startswith("skipped"), res.channels
+    assert res.fault == "outer_race"
+    # a channel of few values all through is still refused
+    n = 200_000
+    assert channel_scale(np.arange(n) % 5, n, 1.0).problem == "fewer than 8 distinct values"
+    late = np.zeros(n)
+    late[150_000:] = np.arange(50_000) % 9  # nine values, all after the first 64 Ki samples
+    assert channel_scale(late, n, 1.0).problem != "fewer than 8 distinct values"
