@@ -353,7 +353,7 @@ class Channel:
         if not isinstance(self.name, str) or not self.name.strip():
             raise RecordingError(f"Channel name must be a non-empty string, got {self.name!r}.")
         check_name("Channel name", self.name)
-        if self.unit not in UNITS:
+        if not isinstance(self.unit, str) or self.unit not in UNITS:  # a list is unhashable
             raise RecordingError(
                 f"Unknown unit {self.unit!r} for channel {self.name!r}; known units are "
                 f"{', '.join(repr(u) for u in UNITS)}."
@@ -623,7 +623,11 @@ class Recording(ReadOnlyArrays):
         if data.shape[0] == 0 or data.shape[1] == 0:
             raise RecordingError(f"Recording data is empty (shape {data.shape}).")
         check_duration(data.shape[1], fs)
-        channels = tuple(self.channels)
+        try:
+            channels = tuple(self.channels)
+        except TypeError:  # None, a number, one Channel
+            raise TypeError("channels must be a sequence of Channel, got "
+                            f"{type(self.channels).__name__}") from None
         if not all(isinstance(c, Channel) for c in channels):
             raise TypeError("channels must be a sequence of Channel")
         if len(channels) != data.shape[0]:
@@ -649,6 +653,13 @@ class Recording(ReadOnlyArrays):
                 check_time_range(self.start_time)
             except TimeRangeError as exc:
                 raise RecordingError(f"start_time {exc}.") from None
+        given = {}
+        for group in ("truth", "metadata"):
+            try:  # a mapping, or what dict() takes; None or a number named, not "not iterable"
+                given[group] = dict(getattr(self, group))
+            except (TypeError, ValueError):
+                raise TypeError(f"{group} must be a mapping of text keys to values, got "
+                                f"{type(getattr(self, group)).__name__}") from None
         for key in IDENTITY_KEYS:
             value = getattr(self, key)
             if value is not None and (not isinstance(value, str) or not value.strip()):
@@ -656,7 +667,7 @@ class Recording(ReadOnlyArrays):
                                      f"{value!r}.")
             if value is not None:
                 check_name(key, value)
-            if key in self.metadata:
+            if key in given["metadata"]:
                 raise RecordingError(f"{key!r} is a field of Recording, not a metadata key; "
                                      f"pass {key}=... instead.")
         # refused now, not when a long streamed write stores the attributes at its end;
@@ -664,7 +675,7 @@ class Recording(ReadOnlyArrays):
         attributes = {}
         for group in ("truth", "metadata"):
             values = {}
-            for key, value in dict(getattr(self, group)).items():
+            for key, value in given[group].items():
                 _check_key(group, key)
                 if value is not None:  # None is no value: the key is left out, as in a file
                     values[key] = attribute_value(f"{group} value {key!r}", key, value)

@@ -300,3 +300,23 @@ def test_a_masked_array_with_masked_samples_is_refused_not_read_unmasked():
         make(data)
     data.mask[:] = False  # nothing masked: the values are the samples
     np.testing.assert_array_equal(make(data).data, np.arange(20.0).reshape(2, 10))
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("channels", None, "channels must be a sequence of Channel, got NoneType"),
+    ("channels", Channel(name="x", unit="g"),
+     "channels must be a sequence of Channel, got Channel"),
+    ("metadata", None, "metadata must be a mapping of text keys to values, got NoneType"),
+    ("truth", 5, "truth must be a mapping of text keys to values, got int"),
+])
+def test_a_field_of_the_wrong_type_is_named(field, value, message):
+    # they were "'NoneType' object is not iterable" and the like
+    kwargs = {"data": np.zeros((1, 10)), "fs": 100.0, "channels": [Channel(name="x", unit="g")],
+              field: value}
+    with pytest.raises(TypeError, match=f"^{re.escape(message)}$"):
+        Recording(**kwargs)
+
+
+def test_a_unit_that_is_no_text_is_an_unknown_unit():
+    with pytest.raises(RecordingError, match=r"Unknown unit \['g'\] for channel 'x'"):
+        Channel(name="x", unit=["g"])  # was "unhashable type: 'list'"
