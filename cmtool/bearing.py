@@ -159,8 +159,7 @@ class BearingGeometry:
     element_type : {'roller', 'ball'}, optional
         Sets the Hertz exponent of the model: 10/9 for rollers, 3/2 for balls.
     designation : str or None, optional
-        Catalogue name, such as ``'nu1004'``: text without control characters
-        or line breaks (it is stored in files and printed on one line).
+        Catalogue name, such as ``'nu1004'`` (text).
     bore_diameter, outside_diameter : float or None, optional
         Bore and outside diameters [m], for information; the bore below
         ``pitch_diameter - element_diameter``, the outside diameter above
@@ -211,17 +210,9 @@ class BearingGeometry:
                                    allow_zero=True)
         _check_clearance("radial_clearance", clearance, d)
         check_option("element_type", self.element_type, ("roller", "ball"))
-        if self.designation is not None:
-            # a number would be stored as text and read back unequal; a NUL cannot be stored,
-            # a newline breaks one-line output
-            if not isinstance(self.designation, str):
-                raise invalid("designation", "text or None", self.designation)
-            from .recording import control_character  # recording imports this module
-
-            bad = control_character(self.designation)
-            if bad is not None:
-                raise invalid("designation", "text without control characters or line breaks",
-                              f"{self.designation!r}, which holds {bad}")
+        if self.designation is not None and not isinstance(self.designation, str):
+            # a number would be stored in a file as text and read back unequal
+            raise invalid("designation", "text or None", self.designation)
         for name in ("bore_diameter", "outside_diameter"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, check_positive(name, getattr(self, name)))

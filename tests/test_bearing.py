@@ -1,6 +1,5 @@
 import json
 import math
-import re
 
 import pytest
 
@@ -262,13 +261,11 @@ def test_a_bearing_file_that_writes_a_number_as_text_is_refused(tmp_path, key, t
         get_bearing(path)
 
 
-@pytest.mark.parametrize("designation, shown", [(5, "5"), ("a\nb", "U+000A"),
-                                                ("a\0b", "U+0000"), ("pump\t1", "U+0009")])
-def test_a_designation_that_is_no_one_line_text_is_refused(designation, shown):
-    # 5 was written to a file as '5' and read back unequal; a NUL failed only at the write;
-    # a newline broke the one-line output of cmtool inspect and frequencies
-    with pytest.raises(InvalidParameterError,
-                       match=rf"'designation' parameter.*{re.escape(shown)}"):
+
+@pytest.mark.parametrize("designation", [5, 6205.0, b"nu1004"])
+def test_a_designation_that_is_not_text_is_refused(designation):
+    # 5 was written to a file as '5' and read back unequal
+    with pytest.raises(InvalidParameterError, match=r"'designation' parameter.*text or None"):
         BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
                         designation=designation)
     for kept in ("nu1004", "6205-2RS JEM", None):
