@@ -6,6 +6,8 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import check_positive
+
 __all__ = ["plot_kurtogram", "plot_spectrum"]
 
 _YLABELS = {
@@ -34,7 +36,7 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     ax : matplotlib.axes.Axes, optional
         Axes to draw on (default: a new figure).
     fmax : float, optional
-        Upper frequency limit in Hz.
+        Upper frequency limit in Hz, positive (default the last bin).
     markers : dict of str to float, optional
         Labelled vertical lines, e.g. ``{"BPFO": 107.4}``.
     **kwargs
@@ -43,6 +45,11 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     Returns
     -------
     matplotlib.axes.Axes
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``fmax`` is not a positive finite number.
 
     Examples
     --------
@@ -56,6 +63,8 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     >>> print(ax.get_title(), "|", ax.get_xlabel())
     amplitude spectrum | frequency [Hz]
     """
+    if fmax is not None:  # before any axes: 0 warned, -5 reversed the axis, NaN raised late
+        fmax = check_positive("fmax", fmax)
     ax = _axes(ax)
     amp = np.atleast_2d(spectrum.amplitude)
     amp = amp.reshape(-1, amp.shape[-1])
@@ -65,7 +74,9 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
         ax.axvline(freq, color="k", linestyle="--", linewidth=0.6)
         ax.annotate(label, (freq, 1.0), xycoords=("data", "axes fraction"),
                     ha="left", va="top", fontsize="small")
-    ax.set_xlim(0, spectrum.freqs[-1] if fmax is None else fmax)
+    right = float(spectrum.freqs[-1]) if fmax is None else fmax
+    if right > 0:  # a spectrum of one bin (0 Hz) has no span to show
+        ax.set_xlim(0, right)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel(_YLABELS.get(spectrum.kind, "amplitude"))
     title = spectrum.kind.replace("_", " ") + " spectrum"

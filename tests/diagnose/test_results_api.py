@@ -111,3 +111,22 @@ def test_a_channel_that_starts_with_silence_is_read_for_its_signal_after_it():
     late = np.zeros(n)
     late[150_000:] = np.arange(50_000) % 9  # nine values, all after the first 64 Ki samples
     assert channel_scale(late, n, 1.0).problem != "fewer than 8 distinct values"
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("fmax", [0.0, -5.0, math.nan, math.inf, "100", True])
+def test_the_spectrum_plot_refuses_an_upper_frequency_that_is_no_frequency(fmax):
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from cmtool import dsp
+    from cmtool.plotting import plot_spectrum
+
+    spectrum = dsp.envelope_spectrum(np.random.default_rng(0).standard_normal(4096), 1e4)
+    ax = Figure().subplots()
+    # 0 warned of a singular axis, -5 reversed it, NaN and inf raised in matplotlib
+    with pytest.raises(InvalidParameterError, match="'fmax'"):
+        plot_spectrum(spectrum, ax, fmax=fmax)
+    assert plot_spectrum(spectrum, ax, fmax=100.0).get_xlim() == (0.0, 100.0)
+    # a spectrum of one bin draws without a warning of identical limits
+    plot_spectrum(dsp.amplitude_spectrum(np.ones(1), 1e4), Figure().subplots())
