@@ -15,7 +15,18 @@ import io
 from collections.abc import Callable
 from typing import Any
 
+from .._validation import check_int, check_positive, invalid
+
 __all__ = ["new_axes", "render_png"]
+
+
+def _pair(name: str, value: Any, check: Callable[[str, Any], Any]) -> tuple[Any, Any]:
+    """Return ``value`` as two values, each passing ``check``, else raise naming ``name``."""
+    try:
+        first, second = value
+    except (TypeError, ValueError):
+        raise invalid(name, "pairs of two values", value) from None
+    return check(name, first), check(name, second)
 
 
 def new_axes(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Any, Any]:
@@ -48,18 +59,27 @@ def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10
     -------
     bytes
 
+    Raises
+    ------
+    InvalidParameterError
+        If ``grid`` is not two integers >= 1, or ``figsize`` and ``dpi`` are not
+        positive finite numbers.
+
     Examples
     --------
     >>> png = render_png(lambda ax: ax.plot([0, 1], [1, 0]), figsize=(2, 1), dpi=50)
     >>> print(png[:4] == bytes([0x89]) + b"PNG")
     True
     """
+    # checked here: a grid of (0, 0) drew an empty image, a figsize of (0, 0) warned
+    rows, cols = _pair("grid", grid, lambda name, v: check_int(name, v, minimum=1))
+    figsize = _pair("figsize", figsize, check_positive)
+    dpi = check_positive("dpi", dpi)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
-    rows, cols = grid
     if rows * cols == 1:
         draw(fig.add_subplot())
     else:

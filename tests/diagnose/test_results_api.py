@@ -130,3 +130,21 @@ def test_the_spectrum_plot_refuses_an_upper_frequency_that_is_no_frequency(fmax)
     assert plot_spectrum(spectrum, ax, fmax=100.0).get_xlim() == (0.0, 100.0)
     # a spectrum of one bin draws without a warning of identical limits
     plot_spectrum(dsp.amplitude_spectrum(np.ones(1), 1e4), Figure().subplots())
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("kwargs, name", [
+    ({"grid": (0, 0)}, "grid"), ({"grid": (-1, 2)}, "grid"), ({"grid": 2}, "grid"),
+    ({"figsize": (0, 0)}, "figsize"), ({"figsize": 5}, "figsize"), ({"dpi": 0}, "dpi"),
+])
+def test_render_png_refuses_a_grid_or_size_that_draws_nothing(kwargs, name):
+    pytest.importorskip("matplotlib")
+    from cmtool.plotting import render_png
+
+    drawn = []
+    # a grid of (0, 0) handed draw an empty list and gave an empty image; (0, 0) inches warned
+    with pytest.raises(InvalidParameterError, match=f"'{name}'"):
+        render_png(drawn.append, **kwargs)
+    assert not drawn
+    assert render_png(drawn.append, figsize=(2, 1), dpi=20, grid=(1, 2)).startswith(b"\x89PNG")
+    assert len(drawn[0]) == 2
