@@ -367,6 +367,10 @@ class Channel:
                 raise RecordingError(f"Channel {self.name!r}: {key} must be a positive "
                                      f"finite number or None, got {value!r}.")
             object.__setattr__(self, key, float(value))
+        if self.location is not None and not isinstance(self.location, str):
+            # a number failed only in the writer, a list wrote a file that cannot be read
+            raise RecordingError(f"Channel {self.name!r}: location must be text or None, got "
+                                 f"{self.location!r}.")
         if self.axis is not None and (not isinstance(self.axis, str) or not self.axis.strip()):
             raise RecordingError(f"Channel {self.name!r}: axis must be a non-empty string or "
                                  f"None, got {self.axis!r}.")

@@ -320,3 +320,11 @@ def test_a_field_of_the_wrong_type_is_named(field, value, message):
 def test_a_unit_that_is_no_text_is_an_unknown_unit():
     with pytest.raises(RecordingError, match=r"Unknown unit \['g'\] for channel 'x'"):
         Channel(name="x", unit=["g"])  # was "unhashable type: 'list'"
+
+
+@pytest.mark.parametrize("location", [5, ["a"], b"DE"])
+def test_a_channel_location_that_is_not_text_is_refused_before_any_file(location):
+    # 5 failed in h5py's writer; ['a'] was written, and the file could not be read back
+    with pytest.raises(RecordingError, match=r"Channel 'x': location must be text or None"):
+        Channel(name="x", unit="g", location=location)
+    assert Channel(name="x", unit="g", location="bearing housing").location == "bearing housing"
