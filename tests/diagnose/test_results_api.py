@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from cmtool import Channel, OperatingCondition, Recording, SpeedProfile, get_bearing
-from cmtool.diagnose import diagnose
+from cmtool.diagnose import DiagnosisConfig, diagnose
 from cmtool.diagnose._inputs import channel_scale
 from cmtool.exceptions import InvalidParameterError
 
@@ -148,3 +149,15 @@ def test_render_png_refuses_a_grid_or_size_that_draws_nothing(kwargs, name):
     assert not drawn
     assert render_png(drawn.append, figsize=(2, 1), dpi=20, grid=(1, 2)).startswith(b"\x89PNG")
     assert len(drawn[0]) == 2
+
+
+def test_a_recording_in_memory_is_read_whole_above_max_memory_samples():
+    # docs/diagnosis.md, Limits: the segment-by-segment reading is for files only
+    from .conftest import recording
+
+    rec = recording("outer_race")
+    small = DiagnosisConfig(max_memory_samples=1 << 12)
+    assert rec.n_samples > small.max_memory_samples
+    res = diagnose(rec, config=small)
+    assert not any("read in segments" in n for n in res.notes)
+    assert dataclasses.replace(res, config=DiagnosisConfig()) == diagnose(rec)
