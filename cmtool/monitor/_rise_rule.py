@@ -37,7 +37,10 @@ def rise_db(quantity: str, value: float, reference: float) -> float:
         return value - reference
     if value <= 0 or reference <= 0:
         return math.nan
-    return 20.0 * math.log10(value / reference)
+    ratio = value / reference
+    if ratio == 0 or math.isinf(ratio):  # 1e-300 over 1e300 underflows: the logs do not
+        return 20.0 * (math.log10(value) - math.log10(reference))
+    return 20.0 * math.log10(ratio)
 
 
 def rise_state(rises: Mapping[str, float], config: TrendConfig) -> tuple[State, list[str]]:

@@ -194,3 +194,14 @@ class TestConfig:
             TrendConfig.from_toml(path)
         with pytest.raises(InvalidParameterError, match="Cannot read trend configuration"):
             TrendConfig.from_toml(tmp_path / "absent.toml")
+
+
+@pytest.mark.parametrize(("value", "reference", "expected"),
+                         [(1e-300, 1e300, -12000.0), (1e300, 1e-300, 12000.0)])
+def test_a_rise_whose_ratio_leaves_float64_is_still_its_rise(value, reference, expected):
+    # the quotient underflowed to 0 (math domain error, a traceback out of trend) or
+    # overflowed to inf (a rise that gave no state at all)
+    assert rise_db("velocity_rms", value, reference) == pytest.approx(expected)
+    state, reasons = rise_state({"velocity_rms": rise_db("velocity_rms", value, reference)},
+                                TrendConfig(rise_db={"velocity_rms": (6.0, 12.0)}))
+    assert state is (State.ALARM if expected > 0 else State.OK)
