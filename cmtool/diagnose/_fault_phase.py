@@ -41,7 +41,7 @@ from scipy import fft as _fft
 
 from ..bearing import BearingGeometry, fault_line_coefficients
 from ..speed import SpeedProfile
-from ._lines import Comb, FaultLines
+from ._lines import LINE_LABELS, Comb, FaultLines
 
 __all__ = ["PhaseDomains", "Warp", "phase_domains"]
 
@@ -196,13 +196,13 @@ def phase_domains(bearing: BearingGeometry, speed: SpeedProfile, duration: float
         rates[ln.fault] = r
         mean = float(np.mean(r))
         if mean <= 0:
-            problem = f"the {ln.line.upper()} line does not turn"
+            problem = f"the {LINE_LABELS[ln.line]} line does not turn"
             continue
         lo, hi = float(r.min() / mean), float(r.max() / mean)
         spread = max(spread, hi - lo)
         if lo < _MIN_RATIO:
-            problem = (f"the {ln.line.upper()} rate falls to {100 * lo:.0f} % of its mean during "
-                       "the recording: its phase cannot be tracked")
+            problem = (f"the {LINE_LABELS[ln.line]} rate falls to {100 * lo:.0f} % of its mean "
+                       "during the recording: its phase cannot be tracked")
         for d, w in enumerate(warps):  # the same phase as a warp already made?
             _, s = _apparent(r, _rate(w.coefficients, speeds))
             if s <= 1e-9:

@@ -25,14 +25,16 @@ from typing import NamedTuple
 
 from ..bearing import FaultFrequencies
 
-__all__ = ["FAULTS", "MAINS_HZ", "Comb", "FaultLines", "fault_lines", "healthy_lines",
-           "speed_error_note", "speed_error_reach"]
+__all__ = ["FAULTS", "LINE_LABELS", "MAINS_HZ", "Comb", "FaultLines", "fault_lines",
+           "healthy_lines", "speed_error_note", "speed_error_reach"]
 
 MAINS_HZ = (50.0, 60.0)
 _MAINS_TOLERANCE = 0.001  # grids hold their frequency to about 0.1 %
 _CAGE_TOLERANCE = 0.01  # the load-zone rate follows the cage, which slips
 
 FAULTS = ("inner_race", "outer_race", "rolling_element")
+# each fault line as the user reads it in notes and plots
+LINE_LABELS = {"bpfi": "BPFI", "bpfo": "BPFO", "two_bsf": "2xBSF"}
 
 
 @dataclass(frozen=True, slots=True)

@@ -11,11 +11,11 @@ from ..bearing import fault_phase
 from ..dsp import angular_resample, band_envelope
 from ..exceptions import InvalidParameterError
 from ..recording import Recording
+from ._lines import LINE_LABELS
 
 __all__ = ["OrderMap", "order_map"]
 
 _LINE = {"inner_race": "bpfi", "outer_race": "bpfo", "rolling_element": "two_bsf"}
-_LABEL = {"bpfi": "BPFI", "bpfo": "BPFO", "two_bsf": "2xBSF"}
 
 
 class OrderMap(NamedTuple):
@@ -130,5 +130,5 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     t_grid = np.linspace(0.0, recording.duration, 2048)
     ph = np.abs(fault_phase(bearing, speed, line, t_grid))
     times = np.interp(cyc[np.minimum(starts + win // 2, cyc.size - 1)], ph, t_grid)
-    return _frozen_order_map(times, orders[keep], db, fault, _LABEL[line],
+    return _frozen_order_map(times, orders[keep], db, fault, LINE_LABELS[line],
                              (float(result.band_hz[0]), float(result.band_hz[1])))

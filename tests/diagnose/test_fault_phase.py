@@ -332,3 +332,14 @@ def test_the_order_map_refuses_bad_options_by_name(kwargs, name):
         order_map(r, res, **kwargs)
     with pytest.raises(TypeError, match="recording must be a Recording"):
         order_map(None, res)
+
+
+def test_an_untrackable_line_is_named_as_the_user_reads_it():
+    # the note said "the TWO_BSF rate falls ...", the code's name of the line
+    from .conftest import recording
+
+    res = diagnose(recording("outer_race"), speed=SpeedProfile.from_rpm([0.0, 4.0],
+                                                                        [60.0, 1500.0]))
+    assert res.fault == "inconclusive"
+    assert any("the 2xBSF rate falls to 8 % of its mean" in n for n in res.notes)
+    assert not any("TWO_BSF" in n for n in res.notes)
