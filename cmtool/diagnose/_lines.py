@@ -164,8 +164,11 @@ def speed_error_note(ff: FaultFrequencies, speed_tolerance: float, tolerance: fl
     if not tolerance < reach < float("inf"):
         return None
     slow, fast = sorted((abs(ff.inner_race_hz), abs(ff.outer_race_hz)))
-    return (f"the races co-rotate at close speeds (the slower at {100 * slow / fast:.0f} % of "
-            f"the faster): an error of {100 * speed_tolerance:g} % in each stated speed moves "
+    # only co-rotation amplifies the error; otherwise a speed_tolerance above the tolerance
+    # reaches beyond it by itself
+    why = (f"the races co-rotate at close speeds (the slower at {100 * slow / fast:.0f} % of "
+           "the faster): " if ff.inner_race_hz * ff.outer_race_hz > 0 else "")
+    return (f"{why}an error of {100 * speed_tolerance:g} % in each stated speed moves "
             f"every fault line by up to {100 * reach:.1f} %, beyond the {100 * tolerance:g} % "
             "searched around it, and a defect can be missed; measured speeds (speed=, on the "
             "command line --speed-profile FILE.csv) leave less doubt")

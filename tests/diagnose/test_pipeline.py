@@ -420,3 +420,17 @@ def test_close_co_rotation_says_how_far_a_speed_error_moves_the_lines():
     measured = SpeedProfile.constant(close.inner_race_hz, close.outer_race_hz)
     assert caution(speed=measured) == []
     assert caution(condition=OperatingCondition.from_rpm(1500.0, -1200.0)) == []
+
+
+@pytest.mark.parametrize("outer_rpm", [-900.0, 0.0])
+def test_a_wide_speed_tolerance_is_not_blamed_on_a_co_rotation_there_is_not(outer_rpm):
+    # with speed_tolerance above the tolerance every rotation got the caution, which said
+    # "the races co-rotate at close speeds (the slower at 60 % ...)" of a counter-rotation
+    cond = OperatingCondition.from_rpm(1500.0, outer_rpm, radial_load=300.0)
+    cfg = DiagnosisConfig(speed_tolerance=0.05)
+    notes = [n for n in diagnose(recording("outer_race"), condition=cond, config=cfg).notes
+             if "in each stated speed" in n]
+    assert notes == [
+        "an error of 5 % in each stated speed moves every fault line by up to 5.0 %, beyond "
+        "the 2 % searched around it, and a defect can be missed; measured speeds (speed=, "
+        "on the command line --speed-profile FILE.csv) leave less doubt"]
