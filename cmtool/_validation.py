@@ -14,6 +14,7 @@ import math
 import os
 import re
 import tomllib
+import unicodedata
 from collections.abc import Callable, Iterable, Iterator
 from datetime import UTC, datetime
 from pathlib import Path
@@ -26,6 +27,7 @@ from .exceptions import InvalidParameterError
 __all__ = [
     "as_signal",
     "check_callback",
+    "control_character",
     "check_finite_number",
     "check_fs",
     "check_int",
@@ -42,6 +44,7 @@ __all__ = [
     "LeapSecondError",
     "loads_json",
     "MAX_NESTING",
+    "one_line",
     "MAX_SNR_DB",
     "ParseLimitError",
     "TimeRangeError",
@@ -544,3 +547,41 @@ def naming_file(what: str, path: str | Path) -> Iterator[None]:
             raise
         raise InvalidParameterError(f"{what[:1].upper()}{what[1:]} {shown_path}: "
                                     f"{message}") from None
+
+
+# control characters (C0 with tab and NUL, DEL, C1) and the separators str.splitlines() breaks at
+_CONTROL_CATEGORIES = ("Cc", "Zl", "Zp")
+
+
+def control_character(text: str) -> str | None:
+    r"""Return the first control character or line break of ``text`` as ``'U+XXXX'``, or None.
+
+    Names (asset, measurement point, channel name, location, axis) go into files,
+    CSV rows and one-line text output: a newline, carriage return or tab breaks
+    those, and HDF5 cannot store a NUL.
+
+    Examples
+    --------
+    >>> print(control_character("pump 1"), control_character("pump\r1"))
+    None U+000D
+    """
+    for ch in text:
+        if unicodedata.category(ch) in _CONTROL_CATEGORIES:
+            return f"U+{ord(ch):04X}"
+    return None
+
+
+def one_line(text: str) -> str:
+    r"""Return ``text`` with each control character or line break escaped (``\r``, ``\x00``).
+
+    For messages that must stay one line whatever file names they quote.
+
+    Examples
+    --------
+    >>> print(one_line("pump\r2/a.h5: no data"))
+    pump\r2/a.h5: no data
+    """
+    if control_character(text) is None:
+        return text
+    return "".join(repr(ch)[1:-1] if unicodedata.category(ch) in _CONTROL_CATEGORIES else ch
+                   for ch in text)

@@ -37,6 +37,7 @@ from ._validation import (
     check_int,
     check_option,
     check_positive,
+    control_character,
     invalid,
     loads_json,
     naming_file,
@@ -213,6 +214,10 @@ class BearingGeometry:
         if self.designation is not None and not isinstance(self.designation, str):
             # a number would be stored in a file as text and read back unequal
             raise invalid("designation", "text or None", self.designation)
+        if self.designation is not None and control_character(self.designation):
+            # a line break splits one-line output, a NUL cannot be stored in a file
+            raise invalid("designation", "text without control characters (tab, newline, "
+                          "NUL, ...)", self.designation)
         for name in ("bore_diameter", "outside_diameter"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, check_positive(name, getattr(self, name)))

@@ -9,7 +9,6 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-import unicodedata
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -20,7 +19,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._frozen import FrozenMapping, ReadOnlyArrays
-from ._validation import TimeRangeError, check_fs, check_time_range, fs_too_high, invalid
+from ._validation import (
+    TimeRangeError,
+    check_fs,
+    check_time_range,
+    control_character,
+    fs_too_high,
+    invalid,
+    one_line,
+)
 from .bearing import BearingGeometry, OperatingCondition
 from .exceptions import InvalidParameterError, RecordingError
 from .speed import SpeedProfile
@@ -28,7 +35,7 @@ from .speed import SpeedProfile
 __all__ = ["IDENTITY_KEYS", "MAX_ATTRIBUTE_BYTES", "MAX_DURATION", "MAX_DURATION_YEARS",
            "UNITS", "Channel", "Recording", "attribute_value", "channel_row", "check_duration",
            "check_name", "check_processing", "check_si_range", "control_character",
-           "is_float_samples", "si_overflow", "si_overflow_message"]
+           "is_float_samples", "one_line", "si_overflow", "si_overflow_message"]
 
 logger = logging.getLogger(__name__)
 
@@ -60,44 +67,6 @@ MAX_DURATION_YEARS = MAX_DURATION / (365.25 * 86400.0)
 
 IDENTITY_KEYS = ("asset", "measurement_point")
 """Identity fields of a recording, stored as ``/metadata`` attributes of the same names."""
-
-# control characters (C0 with tab and NUL, DEL, C1) and the separators str.splitlines() breaks at
-_CONTROL_CATEGORIES = ("Cc", "Zl", "Zp")
-
-
-def control_character(text: str) -> str | None:
-    r"""Return the first control character or line break of ``text`` as ``'U+XXXX'``, or None.
-
-    Names (asset, measurement point, channel name, location, axis) go into files,
-    CSV rows and one-line text output: a newline, carriage return or tab breaks
-    those, and HDF5 cannot store a NUL.
-
-    Examples
-    --------
-    >>> print(control_character("pump 1"), control_character("pump\r1"))
-    None U+000D
-    """
-    for ch in text:
-        if unicodedata.category(ch) in _CONTROL_CATEGORIES:
-            return f"U+{ord(ch):04X}"
-    return None
-
-
-def one_line(text: str) -> str:
-    r"""Return ``text`` with each control character or line break escaped (``\r``, ``\x00``).
-
-    For messages that must stay one line whatever file names they quote.
-
-    Examples
-    --------
-    >>> print(one_line("pump\r2/a.h5: no data"))
-    pump\r2/a.h5: no data
-    """
-    if control_character(text) is None:
-        return text
-    return "".join(repr(ch)[1:-1] if unicodedata.category(ch) in _CONTROL_CATEGORIES else ch
-                   for ch in text)
-
 
 def check_duration(n_samples: int, fs: float) -> None:
     """Raise :class:`RecordingError` if ``n_samples`` at ``fs`` [Hz] outlast :data:`MAX_DURATION`.

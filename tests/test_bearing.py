@@ -271,3 +271,12 @@ def test_a_designation_that_is_not_text_is_refused(designation):
     for kept in ("nu1004", "6205-2RS JEM", None):
         assert BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
                                designation=kept).designation == kept
+
+
+@pytest.mark.parametrize("designation", ["pump\nDE", "a\x00b", "6205\t2RS", "x\u2028y"])
+def test_a_designation_with_a_control_character_is_refused(designation):
+    # a newline split the one-line output of cmtool frequencies and inspect; a NUL was
+    # refused only when a file was written
+    with pytest.raises(InvalidParameterError, match=r"'designation'.*control characters"):
+        BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
+                        designation=designation)
