@@ -55,7 +55,10 @@ def safe_exponent(x: np.ndarray) -> np.ndarray | None:
     (``2 e``).
     """
     peak = np.max(np.abs(x), axis=-1, keepdims=True)
-    outside = (peak > 2.0**SAFE_EXPONENT) | ((peak < 2.0**-SAFE_EXPONENT) & (peak > 0))
+    # float64 bounds: as Python floats they would be cast to a float32 signal's dtype,
+    # where 2**400 overflows (a RuntimeWarning on every call)
+    high, low = np.float64(2.0**SAFE_EXPONENT), np.float64(2.0**-SAFE_EXPONENT)
+    outside = (peak > high) | ((peak < low) & (peak > 0))
     if not outside.any():
         return None
     return np.where(outside, even_exponent(peak), 0)

@@ -88,3 +88,15 @@ def test_ordinary_amplitudes_are_computed_as_given():
         x = X * scale
         assert np.array_equal(dsp.envelope(x), dsp._envelope._magnitude(
             *dsp._envelope._band_and_hilbert(x, None, None, 1), False))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float16])
+def test_single_precision_signals_give_no_overflow_warning(dtype):
+    # the safe range was compared in the signal's own dtype, where 2**400 overflows
+    x = X.astype(dtype)
+    dsp.envelope(x)
+    dsp.envelope(x, FS, band=(1000.0, 3000.0), squared=True)
+    dsp.envelope_spectrum(x, FS)
+    dsp.band_envelope(x, FS, (1000.0, 3000.0))
+    dsp.envelope_order_spectrum(x, FS, PHASE, band=(1000.0, 3000.0))
+    dsp.cepstrum_prewhiten(x)
