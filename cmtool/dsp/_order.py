@@ -20,7 +20,7 @@ from scipy import fft as _fft
 from scipy import optimize as _optimize
 
 from .._frozen import FrozenValue, ReadOnlyArrays
-from .._validation import check_fs, check_int, check_positive, invalid
+from .._validation import as_signal, check_fs, check_int, check_positive, invalid
 from ._angular import Phase, check_resample_options, fine_grid, monotonic, phase_values
 from ._common import (
     check_band,
@@ -34,7 +34,7 @@ from ._common import (
     unscale,
 )
 from ._filters import _gain
-from ._results import Spectrum, SpectrumKind, _number
+from ._results import Spectrum, SpectrumKind, _number, _readonly
 from ._spectrum import _amplitude
 
 __all__ = ["BandEnvelope", "OrderSpectrum", "band_envelope", "envelope_order_spectrum",
@@ -277,7 +277,8 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
     Attributes
     ----------
     values : ndarray, shape (..., m)
-        Envelope samples at ``t = k / fs`` from the signal's first sample; read-only.
+        Envelope samples at ``t = k / fs`` from the signal's first sample; a read-only
+        float64 copy of what is given (finite, at least one sample).
     fs : float
         Sample rate of the envelope [Hz].
     band : (float or None, float or None)
@@ -292,6 +293,14 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
     fs: float
     band: tuple[float | None, float | None]
     squared: bool
+
+    def __post_init__(self) -> None:
+        # built by hand too: an envelope of NaN, of long doubles (which the spline
+        # prefilter refuses) or a list would fail, or give NaN, only in order_spectrum
+        values = _readonly(as_signal(self.values, "values"))
+        object.__setattr__(self, "values", values)
+        object.__setattr__(self, "fs", check_positive("fs", self.fs))
+        object.__setattr__(self, "squared", check_bool("squared", self.squared))
 
     def times(self) -> NDArray[np.float64]:
         """Sample times [s] from the signal's first sample."""
@@ -440,9 +449,7 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
         fs_env *= short / length
     keep = math.floor((n - 1) / fs * fs_env * (1 + 1e-12)) + 1  # up to the last input sample
     env = unscale(env, exponent, 2 if squared else 1, "squared envelope")
-    values = np.ascontiguousarray(env[..., :keep])
-    values.setflags(write=False)
-    return BandEnvelope(values, fs_env, lohi, squared)
+    return BandEnvelope(env[..., :keep], fs_env, lohi, squared)
 
 
 def envelope_order_spectrum(x: ArrayLike, fs: float, phase: Phase, *, band: Any,

@@ -10,6 +10,7 @@ from scipy import signal as sps
 
 from cmtool import InvalidParameterError
 from cmtool.dsp import (
+    BandEnvelope,
     OrderSpectrum,
     Spectrum,
     band_envelope,
@@ -384,6 +385,35 @@ def test_band_envelope_refuses_a_single_sample(n, match):
 def test_band_envelope_of_two_samples_is_a_valid_envelope():
     env = band_envelope(np.array([1.0, -1.0]), FS, (400.0, None))
     assert env.values.shape[-1] >= 1 and np.all(np.isfinite(env.values))
+
+
+def test_band_envelope_of_long_doubles_is_order_tracked_in_float64():
+    # its values were long doubles, which the spline prefilter of order_spectrum refused
+    # with "RuntimeError: array type dtype('float128') not supported"
+    x = np.random.default_rng(3).standard_normal(4096)
+    wide = band_envelope(x.astype(np.longdouble), FS, (100.0, 200.0))
+    env = band_envelope(x, FS, (100.0, 200.0))
+    assert wide.values.dtype == np.float64
+    np.testing.assert_allclose(wide.values, env.values, rtol=1e-12, atol=1e-12)
+    phase = 20.0 * env.times()
+    assert np.all(np.isfinite(wide.order_spectrum(phase).amplitude))
+    assert envelope_order_spectrum(x.astype(np.longdouble), FS, 20.0 * np.arange(4096) / FS,
+                                   band=(100.0, 200.0)).amplitude.shape[-1] > 1
+
+
+def test_a_band_envelope_built_by_hand_is_checked_and_frozen():
+    env = BandEnvelope([1.0, 2.0, 4.0, 3.0, 1.0], 100.0, (10.0, 20.0), True)
+    assert env.values.dtype == np.float64 and not env.values.flags.writeable
+    given = np.arange(8.0)
+    env = BandEnvelope(given, 100.0, (10.0, 20.0), True)
+    given[0] = 99.0  # a copy: the caller's array does not reach into the result
+    assert env.values[0] == 0.0 and not env.values.flags.writeable
+    with pytest.raises(InvalidParameterError, match="'values'.*finite"):
+        BandEnvelope(np.array([1.0, np.nan, 2.0, 3.0]), 100.0, (10.0, 20.0), True)
+    with pytest.raises(InvalidParameterError, match="'fs'"):
+        BandEnvelope(np.ones(8), 0.0, (10.0, 20.0), True)
+    with pytest.raises(InvalidParameterError, match="'squared'"):
+        BandEnvelope(np.ones(8), 100.0, (10.0, 20.0), "yes")
 
 
 # envelope order spectrum -----------------------------------------------------------------------
