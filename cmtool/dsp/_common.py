@@ -227,25 +227,47 @@ def rfft_freqs(nfft: int, fs: float) -> np.ndarray:
     return np.arange(nfft // 2 + 1) * (fs / nfft)
 
 
-@functools.lru_cache(maxsize=8)
-def _named_window(window: str | tuple, n: int) -> np.ndarray:
-    """Cache of named windows (read-only): computing a 1M-sample cosine costs ~10 ms."""
-    out = np.asarray(_signal.get_window(window, n, fftbins=True), dtype=np.float64)
+def _window_values(window: str | tuple, n: int) -> np.ndarray:
+    with np.errstate(all="ignore"):  # ('gaussian', 0.0) divides by zero: refused below
+        out = np.asarray(_signal.get_window(window, n, fftbins=True), dtype=np.float64)
     out.setflags(write=False)
     return out
 
 
+@functools.lru_cache(maxsize=8)
+def _named_window(window: str | tuple, n: int) -> np.ndarray:
+    """Cache of named windows (read-only): computing a 1M-sample cosine costs ~10 ms."""
+    return _window_values(window, n)
+
+
 def get_window(window: Any, n: int, *, name: str = "window") -> np.ndarray:
-    """Return a periodic (DFT-even) window of length ``n`` from a name, tuple or array."""
+    """Return a periodic (DFT-even) window of length ``n`` from a name, tuple or array.
+
+    A named window must come out finite with a positive sum, as an array must be:
+    ``('gaussian', nan)`` gives NaN, which would make the whole spectrum NaN.
+    """
     if isinstance(window, str | tuple):
         try:
-            return _named_window(window, n)
+            try:
+                out = _named_window(window, n)
+            except TypeError:  # unhashable parameters, ('general_cosine', [0.5, 0.5])
+                out = _window_values(window, n)
         except (ValueError, TypeError) as exc:
             raise invalid(name, "window names known to scipy.signal.get_window "
                           "(e.g. 'hann', 'boxcar', ('kaiser', 8.0)) or a 1-D array of the "
                           "segment length", window) from exc
-    arr = np.asarray(window, dtype=np.float64)
+        if not np.all(np.isfinite(out)) or not out.sum() > 0:
+            raise invalid(name, "windows whose values are finite with a positive sum",
+                          window)
+        return out
+    allowed = f"window names or finite 1-D arrays of length {n} with a positive sum"
+    try:
+        raw = np.asarray(window)
+    except (TypeError, ValueError):  # a ragged nesting
+        raise invalid(name, allowed, type(window).__name__) from None
+    if raw.dtype.kind not in "fiub":  # complex (a cast drops the imaginary part), text, objects
+        raise invalid(name, allowed, f"an array of dtype {raw.dtype}")
+    arr = raw.astype(np.float64, copy=False)
     if arr.ndim != 1 or arr.shape[0] != n or not np.all(np.isfinite(arr)) or arr.sum() <= 0:
-        raise invalid(name, f"window names or finite 1-D arrays of length {n} with a "
-                      "positive sum", f"an array of shape {arr.shape}")
+        raise invalid(name, allowed, f"an array of shape {arr.shape}")
     return arr

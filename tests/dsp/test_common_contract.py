@@ -1,6 +1,7 @@
 """The shared DSP checks seen through the public functions: axis, band, bool, segment, window."""
 
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -228,3 +229,38 @@ def test_bad_array_window_message_states_the_rule_and_the_shape(window, shape):
                              r"arrays of length 100 with a positive sum, but got "
                              rf"'an array of shape {re.escape(shape)}' instead"):
         amplitude_spectrum(np.ones(100), FS, window=window)
+
+
+@pytest.mark.parametrize("window", [("gaussian", np.nan), ("gaussian", 0.0), ("kaiser", np.inf),
+                                    ("general_gaussian", 1.0, np.nan)])
+def test_a_named_window_that_is_not_finite_is_refused(window):
+    # scipy returns NaN for these: every bin of the spectrum was NaN, without a word
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError,
+                           match=r"'window' parameter. Allowed values are windows whose "
+                                 r"values are finite with a positive sum"):
+            amplitude_spectrum(np.ones(100), FS, window=window)
+
+
+def test_a_named_window_with_list_parameters_is_taken():
+    # ('general_cosine', [0.5, 0.5]) is hann to scipy; the cache could not hash it
+    x = np.random.default_rng(6).standard_normal(100)
+    assert_allclose(amplitude_spectrum(x, FS, window=("general_cosine", [0.5, 0.5])).amplitude,
+                    amplitude_spectrum(x, FS).amplitude, rtol=1e-12)
+
+
+@pytest.mark.parametrize(("window", "got"), [
+    (np.ones(100) + 1j, "'an array of dtype complex128'"),  # was cast, imaginary part lost
+    (["hann"], "'an array of dtype <U4'"),                  # was a ValueError of numpy
+    (object(), "'an array of dtype object'"),                # was a TypeError of float()
+    ([[1.0], [1.0, 2.0]], "'list'"),                         # ragged
+])
+def test_a_window_array_that_is_not_real_numbers_is_refused_by_name(window, got):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError,
+                           match=r"'window' parameter. Allowed values are window names or "
+                                 rf"finite 1-D arrays of length 100 with a positive sum, but "
+                                 rf"got {re.escape(got)} instead"):
+            amplitude_spectrum(np.ones(100), FS, window=window)
