@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal as _signal
 
-from .._validation import check_fs, check_int, invalid
+from .._validation import check_fs, check_int, invalid, real_array
 from ._common import check_band, signal_along
 
 __all__ = ["bandpass", "zero_phase_gain"]
@@ -129,7 +129,7 @@ def zero_phase_gain(freqs: ArrayLike, fs: float, band: Any, *,
     Parameters
     ----------
     freqs : array_like
-        Frequencies in Hz, in ``[0, fs/2]`` (values outside are clipped to it).
+        Finite frequencies in Hz, in ``[0, fs/2]`` (values outside are clipped to it).
     fs : float
         Sample rate in Hz.
     band : (float or None, float or None)
@@ -151,7 +151,9 @@ def zero_phase_gain(freqs: ArrayLike, fs: float, band: Any, *,
     fs = check_fs(fs)
     low, high = check_band(band, fs)
     order = check_int("order", order, minimum=1)
-    return _gain(np.asarray(freqs, dtype=np.float64), fs, (low, high), order)
+    # NaN was clipped to NaN and its gain set to 0; complex and text failed in the cast
+    f = real_array("freqs", freqs, "finite real frequencies in Hz (clipped to [0, fs/2])")
+    return _gain(f, fs, (low, high), order)
 
 
 def _gain(f: np.ndarray, fs: float, band: tuple[float | None, float | None],

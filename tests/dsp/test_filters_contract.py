@@ -101,3 +101,17 @@ def test_lowpass_gain_below_a_quarter_of_fs_matches_the_design():
     _, h = signal.sosfreqz(sos, worN=f, fs=FS)
     assert_allclose(zero_phase_gain(f, FS, (None, 1000.0), order=2), np.abs(h) ** 2, rtol=0,
                     atol=1e-12)
+
+
+@pytest.mark.parametrize(("freqs", "got"), [
+    ([np.nan], r"\[nan\]"),             # was a gain of 0
+    (None, "None"),                     # was a gain of 0, as NaN
+    ([np.inf], r"\[inf\]"),
+    ([1000.0 + 1j], r"\[\(1000\+1j\)\]"),  # was float()'s TypeError
+    (["1000"], r"\['1000'\]"),          # was numpy's ValueError
+])
+def test_gain_refuses_frequencies_that_are_not_finite_real_numbers(freqs, got):
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'freqs' parameter. Allowed values are finite real frequencies "
+                             rf"in Hz \(clipped to \[0, fs/2\]\), but got {got} instead"):
+        zero_phase_gain(freqs, FS, (1000.0, 3000.0))
