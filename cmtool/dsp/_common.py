@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -145,12 +146,18 @@ def check_band(band: Any, fs: float, *, name: str = "band") -> tuple[float | Non
     """
     nyq = fs / 2
     allowed = f"pairs (low, high) with 0 < low < high < fs/2 = {nyq:g} Hz (one edge may be None)"
+    # unpacking took a dict's keys, a set's in any order and the characters of "ab"
+    if isinstance(band, str | bytes | Mapping | set | frozenset):
+        raise invalid(name, allowed, band)
     try:
         low, high = band
     except (TypeError, ValueError):
         raise invalid(name, allowed, band) from None
     if low is None and high is None:
         raise invalid(name, allowed, band)
+    for edge in (low, high):  # float() reads True as 1 and "100" as 100 Hz
+        if isinstance(edge, bool | np.bool_ | str | bytes):
+            raise invalid(name, allowed, band)
     try:
         low = None if low is None else float(low)
         high = None if high is None else float(high)

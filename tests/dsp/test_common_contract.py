@@ -109,6 +109,26 @@ def test_bad_band_message_names_the_rule_and_repeats_the_value(band):
         envelope(np.ones(256), FS, band=band)
 
 
+@pytest.mark.parametrize("band", [
+    {100.0: 0.0, 200.0: 0.0},  # was its keys: the band 100-200 Hz
+    {100.0, 200.0},            # unordered
+    ("100", "200"),            # was read as 100-200 Hz
+    (True, 200.0),             # was read as 1-200 Hz
+    (np.True_, 300.0),
+])
+def test_a_band_that_is_not_a_pair_of_numbers_is_refused(band):
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'band' parameter. Allowed values are {BAND_ALLOWED}, but got "):
+        envelope(np.ones(256), FS, band=band)
+
+
+def test_a_band_given_as_an_array_or_a_list_is_taken():
+    x = np.random.default_rng(2).standard_normal(512)
+    want = envelope(x, FS, band=(100.0, 2000.0))
+    assert np.array_equal(envelope(x, FS, band=np.array([100.0, 2000.0])), want)
+    assert np.array_equal(envelope(x, FS, band=[100, 2000]), want)
+
+
 def test_band_edges_below_one_hertz_are_valid():
     x = np.random.default_rng(1).standard_normal(2048)
     env = envelope(x, FS, band=(0.5, 4000.0))
