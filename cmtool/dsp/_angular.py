@@ -99,7 +99,9 @@ def check_resample_options(fs: Any, samples_per_cycle: Any, spline_order: Any
     """Validate ``fs``, ``samples_per_cycle`` and ``spline_order``."""
     fs = check_fs(fs)
     spc = check_int("samples_per_cycle", samples_per_cycle, minimum=2)
-    if spline_order not in _SPLINE_ORDERS or isinstance(spline_order, bool):
+    # an array is compared element by element by ``in``: "truth value is ambiguous"
+    if (isinstance(spline_order, bool) or np.ndim(spline_order) != 0
+            or spline_order not in _SPLINE_ORDERS):
         raise invalid("spline_order", "1 (linear) and 3 (cubic B-spline)", spline_order)
     return fs, spc, int(spline_order)
 

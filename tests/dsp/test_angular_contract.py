@@ -191,6 +191,9 @@ MESSAGES = {
                                  "t = 2 s'")),
     "spline 2": (dict(spline_order=2), _message(
         "spline_order", "1 (linear) and 3 (cubic B-spline)", "2")),
+    # an array was compared element by element: numpy's "truth value ... is ambiguous"
+    "spline array": (dict(spline_order=np.array([3, 3])), _message(
+        "spline_order", "1 (linear) and 3 (cubic B-spline)", "array([3, 3])")),
     "x of 3": (dict(x=np.ones(3), fs=1.0, phase=np.arange(3.0)), _message(
         "x", "signals of at least 4 samples", "'a signal of 3 samples'")),
     "x of 2": (dict(x=np.ones(2), fs=1.0, phase=np.arange(2.0)), _message(
