@@ -120,6 +120,8 @@ def _spectrum_options(window: Any, nfft: Any, cycles_per_segment: Any, overlap: 
                       detrend: Any) -> tuple[Any, Any, Any, float, bool]:
     if cycles_per_segment is not None:
         cycles_per_segment = check_int("cycles_per_segment", cycles_per_segment, minimum=1)
+    if isinstance(overlap, bool | np.bool_ | str | bytes):  # float() reads "0.5" and False
+        raise invalid("overlap", "fractions in [0, 1)", overlap)
     try:
         overlap = float(overlap)
     except (TypeError, ValueError):

@@ -226,7 +226,9 @@ def test_short_signals_are_refused_naming_the_limit(n, match):
 
 # option checks ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("overlap, got", [("half", "'half'"), (1.0, "1.0"), (-0.25, "-0.25")])
+@pytest.mark.parametrize("overlap, got", [("half", "'half'"), (1.0, "1.0"), (-0.25, "-0.25"),
+                                          ("0.5", "'0.5'"),  # was read as 0.5
+                                          (False, "False")])  # was read as 0
 def test_overlap_outside_zero_to_one_is_refused(overlap, got):
     n = 64
     msg = (r"'overlap' parameter. Allowed values are fractions in \[0, 1\), but got "
