@@ -181,6 +181,10 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
 
 def _check_lazy(x: Any) -> tuple[Any, int]:
     """Accept a 1-D ndarray or a lazily sliceable 1-D object; return it and its length."""
+    if isinstance(x, np.ndarray) and x.ndim == 1 and x.size and x.dtype.kind in "fiub":
+        # read a chunk at a time as any source: converting a memmap of int16 counts whole
+        # took 4 times its size in float64 (and its finiteness check a bool per sample)
+        return x, x.shape[0]
     if isinstance(x, np.ndarray) or not hasattr(x, "shape"):
         arr = as_signal(x, "x")
         if arr.ndim != 1:

@@ -275,3 +275,23 @@ def test_welch_names_the_samples_of_a_non_finite_slice():
                        match=r"'x' parameter. Allowed values are signals of finite samples, but "
                              r"got 'NaN or Inf in samples 1750 to 3250' instead"):
         envelope_spectrum_welch(Lazy(data), FS, nperseg=1000)
+
+
+def test_welch_converts_an_integer_array_a_chunk_at_a_time():
+    # an int16 array (a memmap of raw counts) was converted whole to float64: 4 times its
+    # size, growing with the recording, where a lazy source of it used a fixed amount
+    import tracemalloc
+
+    x = np.round(1000 * am(4_000_000)).astype(np.int16)  # 8 MB; 32 MB in float64
+    tracemalloc.start()
+    try:
+        s = envelope_spectrum_welch(x, FS, nperseg=4096)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 16e6, peak
+    head = x[:100_000]
+    assert np.array_equal(envelope_spectrum_welch(head, FS, nperseg=4096).amplitude,
+                          envelope_spectrum_welch(head.astype(np.float64), FS,
+                                                  nperseg=4096).amplitude)
+    assert s.n_averages == (x.size - 4096) // 2048 + 1
