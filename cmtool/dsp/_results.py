@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from .._frozen import FrozenValue, ReadOnlyArrays
 from .._json import json_float
-from .._validation import check_finite_number, check_positive, invalid
+from .._validation import check_finite_number, check_int, check_positive, invalid
 
 __all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
 
@@ -123,7 +123,11 @@ class Spectrum(ReadOnlyArrays, FrozenValue):
 
     def select(self, index: int | tuple[int, ...]) -> Spectrum:
         """Return the 1-D spectrum of one signal of a multichannel spectrum."""
-        amp = self.amplitude[index]
+        try:
+            amp = self.amplitude[index]
+        except (IndexError, TypeError):  # beyond the channels, or not an index (numpy's)
+            raise invalid("index", f"indices that select one spectrum of the "
+                          f"{self.amplitude.shape[:-1]} signals", index) from None
         if amp.ndim != 1:
             raise invalid("index", "indices that select one spectrum", index)
         return Spectrum(self.freqs, amp, self.kind, self.fs, self.nfft, self.n_averages)
@@ -307,6 +311,8 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
 
     def level_bands(self, row: int) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
         """Band centres (Hz), bandwidth (Hz) and kurtosis of the bands of row ``row``."""
+        rows = self.levels.size  # an IndexError of numpy beyond them; True read as row 1
+        row = check_int("row", row, minimum=-rows, maximum=rows - 1)
         level = float(self.levels[row])
         n_bands = int(round(2 ** level))
         bandwidth = self.fs / 2 / n_bands

@@ -203,3 +203,25 @@ def test_results_are_values_equal_to_their_copies_even_with_nan_fields():
         copy = pickle.loads(pickle.dumps(r))
         assert r == copy and hash(r) == hash(copy)
     assert fam != silent
+
+
+@pytest.mark.parametrize("index", [2, -3, "a", 0.5, (0, 1, 2)])
+def test_select_of_no_signal_is_refused_by_name(index):
+    # numpy's IndexError came through
+    s = Spectrum(np.arange(11.0), np.ones((2, 11)), "amplitude", 20.0, 20)
+    with pytest.raises(InvalidParameterError,
+                       match=r"^Invalid value for the 'index' parameter\. Allowed values are "
+                             r"indices that select one spectrum of the \(2,\) signals, but got "):
+        s.select(index)
+    assert_array_equal(s.select(-2).amplitude, s.amplitude[0])
+
+
+@pytest.mark.parametrize("row, got", [(6, "6"), (-7, "-7"), ("a", "'a'"), (True, "True"),
+                                      (1.5, "1.5")])
+def test_level_bands_of_no_row_is_refused_by_name(rng, row, got):
+    kg = fast_kurtogram(rng.standard_normal(4096), 1000.0, nlevel=3)  # 6 rows
+    with pytest.raises(InvalidParameterError,
+                       match=rf"^Invalid value for the 'row' parameter\. Allowed values are "
+                             rf"integers from -6 to 5, but got {got} instead\.$"):
+        kg.level_bands(row)
+    assert_array_equal(kg.level_bands(-1)[2], kg.level_bands(5)[2])
