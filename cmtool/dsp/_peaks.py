@@ -142,7 +142,8 @@ def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol:
         Sidebands ``m = 1 .. n_sidebands`` on each side of each harmonic.
     floor_width : float, optional
         Total width in Hz of the noise-floor band (default ``max(f0, 20 df)``); the
-        centre ``+- max(tol, 3 df)`` is excluded.
+        centre ``+- max(tol, 3 df)`` is excluded. A width (given or default) of at most
+        twice that exclusion, which would leave no bin, is widened to four times it.
 
     Returns
     -------
