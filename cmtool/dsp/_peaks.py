@@ -70,11 +70,15 @@ def _noise_floor(freqs: np.ndarray, amp: np.ndarray, freq: float, width: float,
     width = check_positive("width", width)
     step = float(freqs[1] - freqs[0]) if freqs.size > 1 else 0.0
     exclude = 3 * step if exclude is None else check_positive("exclude", exclude, allow_zero=True)
-    dist = np.abs(freqs - freq)
+    # only the bins near the band (a bin more each side for the rounding of its edges):
+    # the distances to every bin cost O(n) a line, a minute for a family in a long spectrum
+    lo = max(0, int(np.searchsorted(freqs, freq - width / 2, side="left")) - 1)
+    hi = int(np.searchsorted(freqs, freq + width / 2, side="right")) + 1
+    dist = np.abs(freqs[lo:hi] - freq)
     keep = (dist <= width / 2) & (dist > exclude)
     if not np.any(keep):
         return float("nan")
-    return float(np.median(amp[keep]))
+    return float(np.median(amp[lo:hi][keep]))
 
 
 MAX_LINES = 10**6

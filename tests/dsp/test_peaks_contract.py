@@ -5,6 +5,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from cmtool.dsp import Spectrum, amplitude_spectrum, harmonic_family
+from cmtool.dsp._peaks import _noise_floor
 from cmtool.exceptions import InvalidParameterError
 
 
@@ -358,3 +359,27 @@ def test_a_family_of_too_many_targets_is_refused(monkeypatch):
                        match=r"'n_harmonics'.*families of at most 50 targets in \[1, 999\] Hz "
                              r"\(the spectrum less tol;.*but got 100 instead"):
         harmonic_family(s, 10.0, n_harmonics=100, tol=1.0)
+
+
+class _Touched(np.ndarray):
+    """Frequencies that record how many of them each arithmetic operation reads."""
+
+    sizes: list = []
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        _Touched.sizes.append(max(np.size(a) for a in inputs))
+        plain = [np.asarray(a) if isinstance(a, _Touched) else a for a in inputs]
+        return getattr(ufunc, method)(*plain, **kwargs)
+
+
+def test_the_noise_floor_reads_only_the_bins_near_its_band():
+    # it took the distance to every bin, O(n) a line: 500 harmonics in a spectrum of 4 M
+    # bins took 12.5 s (100 s with two sidebands), now 0.15 s
+    n = 2**20
+    freqs = (np.arange(n) * 0.01).view(_Touched)
+    amp = np.random.default_rng(7).rayleigh(size=n)
+    _Touched.sizes = []
+    floor = _noise_floor(freqs, amp, 5000.0, 2.0, 0.05)
+    assert max(_Touched.sizes) < 1000
+    dist = np.abs(np.asarray(freqs) - 5000.0)
+    assert floor == np.median(amp[(dist <= 1.0) & (dist > 0.05)])
