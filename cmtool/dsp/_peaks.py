@@ -45,8 +45,9 @@ def _peak_near(freqs: np.ndarray, amp: np.ndarray, freq: float, tol: float) -> P
                       "(+- tol)", freq)
     lo = int(np.searchsorted(freqs, freq - tol, side="left"))
     hi = int(np.searchsorted(freqs, freq + tol, side="right"))
-    if hi <= lo:  # window narrower than a bin: take the nearest bin
-        lo = int(np.argmin(np.abs(freqs - freq)))
+    if hi <= lo:  # window narrower than a bin: take the nearest bin (the lower on a tie)
+        near = np.arange(max(0, lo - 1), min(freqs.size, lo + 1))  # not O(n) a line
+        lo = int(near[np.argmin(np.abs(freqs[near] - freq))])
         hi = lo + 1
     idx = np.arange(lo, hi)
     left = amp[np.maximum(idx - 1, 0)]

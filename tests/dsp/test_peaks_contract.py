@@ -5,7 +5,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from cmtool.dsp import Spectrum, amplitude_spectrum, harmonic_family
-from cmtool.dsp._peaks import _noise_floor
+from cmtool.dsp._peaks import _noise_floor, _peak_near
 from cmtool.exceptions import InvalidParameterError
 
 
@@ -383,3 +383,15 @@ def test_the_noise_floor_reads_only_the_bins_near_its_band():
     assert max(_Touched.sizes) < 1000
     dist = np.abs(np.asarray(freqs) - 5000.0)
     assert floor == np.median(amp[(dist <= 1.0) & (dist > 0.05)])
+
+
+def test_a_tolerance_below_a_bin_reads_only_the_two_bins_around_the_target():
+    # the nearest bin was the argmin of the distance to every bin, O(n) a line
+    n = 2**20
+    freqs = (np.arange(n) * 0.01).view(_Touched)
+    amp = np.random.default_rng(8).rayleigh(size=n)
+    _Touched.sizes = []
+    pk = _peak_near(freqs, amp, 5000.0037, 0.001)
+    assert max(_Touched.sizes) < 1000
+    assert pk.index == 500000  # 5000.00 is nearer than 5000.01
+    assert _peak_near(freqs, amp, 5000.005, 0.001).index == 500000  # a tie: the lower
