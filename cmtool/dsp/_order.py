@@ -369,8 +369,8 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
     fs : float
         Sample rate in Hz.
     band : (float or None, float or None)
-        Demodulation band in Hz, as for :func:`envelope` (e.g. a kurtogram's best
-        band).
+        Demodulation band in Hz, as for :func:`envelope` (e.g. a kurtogram's
+        ``demodulation_band``, unless that is None: the whole spectrum).
     squared : bool, optional
         Squared envelope (default True) or envelope.
     fmax : float, optional

@@ -288,7 +288,8 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
     kurtosis : ndarray, shape (n_levels, n_columns)
         Spectral kurtosis; each band's value is repeated over the columns it covers.
     best_band : Band
-        The band of largest kurtosis (ties: the coarsest level, then lowest frequency).
+        The band of largest kurtosis (ties: the coarsest level, then lowest frequency);
+        :attr:`demodulation_band` gives it as the ``band`` of the envelope spectra.
     fs : float
         Sample rate in Hz.
 
@@ -308,6 +309,31 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
     def __post_init__(self) -> None:
         for name in ("levels", "freqs", "kurtosis"):
             object.__setattr__(self, name, _readonly(getattr(self, name)))
+
+    @property
+    def demodulation_band(self) -> tuple[float | None, float | None] | None:
+        """The best band as the ``band`` of :func:`envelope_spectrum` and its peers.
+
+        :attr:`Band.band` of a band at either end of the spectrum has an edge at 0 or at
+        ``fs / 2`` (a hair above it, by rounding), which a Butterworth band-pass cannot
+        have and ``band`` refuses: such an edge is None here (a high-pass or low-pass),
+        and the whole spectrum (level 0) is None, no band-pass at all.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from cmtool.dsp import Band, Kurtogram
+        >>> kg = Kurtogram(np.zeros(2), np.zeros(6), np.zeros((2, 6)),
+        ...                Band(center=375.0, bandwidth=250.0, level=1.0, kurtosis=2.0), 1000.0)
+        >>> kg.best_band.band, kg.demodulation_band
+        ((250.0, 500.0), (250.0, None))
+        """
+        b = self.best_band
+        n_bands = round(self.fs / 2 / b.bandwidth)
+        index = round(b.center / b.bandwidth - 0.5)
+        low, high = b.band
+        edges = (None if index <= 0 else low, None if index >= n_bands - 1 else high)
+        return None if edges == (None, None) else edges
 
     def level_bands(self, row: int) -> tuple[NDArray[np.float64], float, NDArray[np.float64]]:
         """Band centres (Hz), bandwidth (Hz) and kurtosis of the bands of row ``row``."""

@@ -122,8 +122,8 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     fs : float
         Sample rate in Hz.
     band : (float or None, float or None), optional
-        Demodulation band in Hz (see :func:`envelope`), e.g. the best band of
-        :func:`fast_kurtogram`.
+        Demodulation band in Hz (see :func:`envelope`), e.g. the
+        ``demodulation_band`` of :func:`fast_kurtogram` (its best band).
     squared : bool, optional
         Transform the squared envelope (default True; Antoni's squared envelope
         spectrum) or the envelope.

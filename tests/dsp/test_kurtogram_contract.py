@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from cmtool.dsp import fast_kurtogram, kurtogram_levels, spectral_kurtosis
+from cmtool.dsp import (
+    Band,
+    Kurtogram,
+    envelope_spectrum,
+    fast_kurtogram,
+    kurtogram_levels,
+    spectral_kurtosis,
+)
 from cmtool.exceptions import InvalidParameterError
 
 N = 4096
@@ -177,3 +184,38 @@ def test_kurtogram_levels_up_to_the_deepest_level():
     levels, n_bands = kurtogram_levels(57)
     assert levels[-1] == 57.0 and n_bands[-1] == 2**57 and n_bands.dtype == np.int64
     assert n_bands.size == 2 * 57
+
+
+def test_the_demodulation_band_of_every_best_band_is_taken_by_the_envelope_spectrum():
+    # the documented kg.best_band.band of a band at either end of the spectrum has an edge
+    # at 0 or fs/2 (or a hair above it), which envelope_spectrum refuses: the example of
+    # docs/dsp.md failed with (6400.0, 12800.0) at fs = 25.6 kHz
+    rng = np.random.default_rng(9)
+    x = rng.standard_normal(4096)
+    for fs in (25_600.0, 44_100.0, 12_345.678):
+        for level, n_bands in zip(*kurtogram_levels(5), strict=True):
+            bw = fs / 2 / n_bands
+            for i in range(n_bands):
+                best = Band(center=float((i + 0.5) * bw), bandwidth=float(bw),
+                            level=float(level), kurtosis=1.0)
+                kg = Kurtogram(np.zeros(1), np.zeros(1), np.zeros((1, 1)), best, fs)
+                band = kg.demodulation_band
+                low, high = best.band
+                if n_bands == 1:
+                    assert band is None
+                    continue
+                assert band == (None if i == 0 else low, None if i == n_bands - 1 else high)
+                envelope_spectrum(x, fs, band=band)
+
+
+def test_the_example_of_the_docs_runs():
+    # docs/dsp.md: morphology, kurtogram, envelope spectrum of its best band, family
+    from cmtool import dsp
+
+    fs = 25_600.0
+    x = np.random.default_rng(0).standard_normal(2**18)
+    y = dsp.multiscale_morphological_filter(x, scales=range(3, 35, 4))
+    kg = dsp.fast_kurtogram(y, fs, nlevel=7)
+    ses = dsp.envelope_spectrum(y, fs, band=kg.demodulation_band)
+    fam = dsp.harmonic_family(ses, 107.4, n_harmonics=4, tol=1.0)
+    assert fam.amplitudes.shape == (4,) and np.all(np.isfinite(fam.snr))
