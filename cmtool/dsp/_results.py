@@ -110,6 +110,10 @@ class Spectrum(ReadOnlyArrays, FrozenValue):
         object.__setattr__(self, "freqs", freqs)
         object.__setattr__(self, "amplitude", amplitude)
         object.__setattr__(self, "fs", check_positive("fs", self.fs))
+        # an nfft of 0 made df (and repr) divide by zero; numpy ints are no JSON numbers
+        object.__setattr__(self, "nfft", check_int("nfft", self.nfft, minimum=1))
+        object.__setattr__(self, "n_averages", check_int("n_averages", self.n_averages,
+                                                         minimum=1))
 
     @property
     def df(self) -> float:

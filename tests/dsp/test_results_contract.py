@@ -1,5 +1,7 @@
 """Result types: field validation and its messages, select/band/level_bands, plot hooks, to_dict."""
 
+import json
+
 import numpy as np
 import pytest
 from numpy.testing import assert_array_equal
@@ -50,6 +52,26 @@ def test_spectrum_shape_and_kind_messages_name_what_was_given():
 def test_spectrum_rejects_a_non_positive_sample_rate_by_name(fs):
     with pytest.raises(InvalidParameterError, match=r"'fs' parameter.*positive finite"):
         Spectrum(np.arange(3.0), np.ones(3), "amplitude", fs, 4)
+
+
+@pytest.mark.parametrize(("fields", "name", "got"), [
+    (dict(nfft=0), "nfft", "0"),          # df divided by zero (repr too)
+    (dict(nfft=-4), "nfft", "-4"),        # a negative df
+    (dict(nfft=2.5), "nfft", "2.5"),
+    (dict(nfft="4"), "nfft", "'4'"),      # a TypeError in df
+    (dict(nfft=4, n_averages=0), "n_averages", "0"),
+])
+def test_spectrum_rejects_an_fft_length_or_average_count_below_one_by_name(fields, name, got):
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'{name}' parameter\. Allowed values are integers >= 1, but got "
+                             rf"{got} instead"):
+        Spectrum(np.arange(3.0), np.ones(3), "amplitude", 10.0, **fields)
+
+
+def test_spectrum_counts_given_as_numpy_integers_are_json_numbers():
+    s = Spectrum(np.arange(3.0), np.ones(3), "amplitude", 10.0, np.int64(4),
+                 n_averages=np.int64(2))
+    assert json.loads(json.dumps(s.to_dict()))["n_averages"] == 2 and s.df == 2.5
 
 
 def test_multichannel_spectrum_refuses_one_channel_methods_with_a_hint():
