@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._validation import check_fs, check_int, invalid
-from ._common import check_band, check_bool, safe_exponent, signal_along, squarable, unscale
+from ._common import check_band, check_bool, safe_exponent, signal_along, unscale
 from ._filters import _gain
 
 __all__ = ["analytic_signal", "envelope"]
@@ -97,15 +97,8 @@ def analytic_signal(x: ArrayLike, *, axis: int = -1) -> NDArray[np.complex128]:
     """
     arr, ax = signal_along(x, axis)
     moved = np.moveaxis(arr, ax, -1)
-    exponent = safe_exponent(moved)  # None for ordinary amplitudes
-    if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
-        moved = np.ldexp(moved, -exponent)
     xb, h = _band_and_hilbert(moved, None, None, 1)
-    z = xb + 1j * h
-    if exponent is not None:
-        z = (unscale(z.real, exponent, 1, "analytic signal")
-             + 1j * unscale(z.imag, exponent, 1, "analytic signal"))
-    return np.moveaxis(z, -1, ax)
+    return np.moveaxis(xb + 1j * h, -1, ax)
 
 
 def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,
@@ -153,7 +146,7 @@ def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,
     fs, lohi, order = _check_fs_band(fs, band, order)
     squared = check_bool("squared", squared)
     arr, ax = signal_along(x, axis)
-    moved = squarable(np.moveaxis(arr, ax, -1))
+    moved = np.moveaxis(arr, ax, -1)
     exponent = safe_exponent(moved)  # None for ordinary amplitudes
     if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
         moved = np.ldexp(moved, -exponent)

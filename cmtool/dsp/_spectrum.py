@@ -19,7 +19,6 @@ from ._common import (
     rfft_freqs,
     safe_exponent,
     signal_along,
-    squarable,
     unscale,
 )
 from ._envelope import _band_and_hilbert, _magnitude
@@ -101,13 +100,9 @@ def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: i
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
-    exponent = safe_exponent(moved)  # None for ordinary amplitudes
-    if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
-        moved = np.ldexp(moved, -exponent)
     if detrend:
         moved = moved - moved.mean(axis=-1, keepdims=True)
-    amp = unscale(_amplitude(moved, win, nfft), exponent, 1, "amplitude spectrum")
-    return Spectrum(rfft_freqs(nfft, fs), amp, "amplitude", fs, nfft, 1)
+    return Spectrum(rfft_freqs(nfft, fs), _amplitude(moved, win, nfft), "amplitude", fs, nfft, 1)
 
 
 def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: bool = True,
@@ -166,7 +161,6 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
-    moved = squarable(moved)
     exponent = safe_exponent(moved)  # None for ordinary amplitudes
     if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
         moved = np.ldexp(moved, -exponent)
