@@ -34,7 +34,7 @@ from ._common import (
     unscale,
 )
 from ._filters import _gain
-from ._results import Spectrum, SpectrumKind, _number, _readonly
+from ._results import Spectrum, SpectrumKind, _number
 from ._spectrum import _amplitude
 
 __all__ = ["BandEnvelope", "OrderSpectrum", "band_envelope", "envelope_order_spectrum",
@@ -141,6 +141,8 @@ def _order_spectrum(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64],
     times ``spc`` per cycle) and transformed there; keeping the orders up to
     ``spc / 2`` is then an ideal anti-alias filter, with no FIR to run.
     """
+    # the spline prefilter takes no long doubles (a band envelope of a long-double signal)
+    x = np.asarray(x, dtype=np.float64)
     exponent = safe_exponent(x)  # the power sum below overflows above 1e154: scale exactly
     if exponent is not None:
         x = np.ldexp(x, -exponent)
@@ -280,7 +282,7 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
     ----------
     values : ndarray, shape (..., m)
         Envelope samples at ``t = k / fs`` from the signal's first sample; a read-only
-        float64 copy of what is given (finite, at least one sample).
+        copy of what is given (finite, at least one sample; integers as float64).
     fs : float
         Sample rate of the envelope [Hz].
     band : (float or None, float or None)
@@ -297,9 +299,10 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
     squared: bool
 
     def __post_init__(self) -> None:
-        # built by hand too: an envelope of NaN, of long doubles (which the spline
-        # prefilter refuses) or a list would fail, or give NaN, only in order_spectrum
-        values = _readonly(as_signal(self.values, "values"))
+        # built by hand too: a list failed in times() and NaN gave a NaN order spectrum;
+        # a copy, so that the caller's array cannot change under the frozen result
+        values = np.array(as_signal(self.values, "values"), copy=True)
+        values.setflags(write=False)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "fs", check_positive("fs", self.fs))
         object.__setattr__(self, "squared", check_bool("squared", self.squared))

@@ -390,15 +390,14 @@ def test_band_envelope_of_two_samples_is_a_valid_envelope():
 
 
 def test_band_envelope_of_long_doubles_is_order_tracked_in_float64():
-    # its values were long doubles, which the spline prefilter of order_spectrum refused
+    # its values are long doubles, which the spline prefilter of order_spectrum refused
     # with "RuntimeError: array type dtype('float128') not supported"
     x = np.random.default_rng(3).standard_normal(4096)
     wide = band_envelope(x.astype(np.longdouble), FS, (100.0, 200.0))
-    env = band_envelope(x, FS, (100.0, 200.0))
-    assert wide.values.dtype == np.float64
-    np.testing.assert_allclose(wide.values, env.values, rtol=1e-12, atol=1e-12)
-    phase = 20.0 * env.times()
-    assert np.all(np.isfinite(wide.order_spectrum(phase).amplitude))
+    phase = 20.0 * wide.times()
+    got = wide.order_spectrum(phase)
+    as_double = BandEnvelope(wide.values.astype(np.float64), wide.fs, wide.band, True)
+    assert np.array_equal(got.amplitude, as_double.order_spectrum(phase).amplitude)
     assert envelope_order_spectrum(x.astype(np.longdouble), FS, 20.0 * np.arange(4096) / FS,
                                    band=(100.0, 200.0)).amplitude.shape[-1] > 1
 
@@ -406,6 +405,7 @@ def test_band_envelope_of_long_doubles_is_order_tracked_in_float64():
 def test_a_band_envelope_built_by_hand_is_checked_and_frozen():
     env = BandEnvelope([1.0, 2.0, 4.0, 3.0, 1.0], 100.0, (10.0, 20.0), True)
     assert env.values.dtype == np.float64 and not env.values.flags.writeable
+    assert env.times().tolist() == [0.0, 0.01, 0.02, 0.03, 0.04]
     given = np.arange(8.0)
     env = BandEnvelope(given, 100.0, (10.0, 20.0), True)
     given[0] = 99.0  # a copy: the caller's array does not reach into the result
