@@ -89,10 +89,13 @@ def bandpass(x: ArrayLike, fs: float, band: Any, *, order: int = 4,
 
     An order whose sections float64 cannot compute for the band (scipy fails, or
     their response departs from the closed form) is refused. High orders on a
-    band that is a small part of ``fs`` also lose accuracy in the recursion
-    itself: a 20 Hz sine through 10-40 Hz at 10 kHz comes out within 3e-12 at
-    order 16, 1.2e-6 at order 64 and 0.12 at order 100; the frequency-domain gain
-    of :func:`envelope` has no such limit.
+    band that is a small part of ``fs`` also lose accuracy in the recursion, and
+    their response takes far longer to settle than the ``3 (2 sections + 1)``
+    samples of odd extension at each end: a unit 20 Hz sine through 10-40 Hz at
+    10 kHz departs from its gain times the input, in the middle 80 % of a 100 s
+    signal, by 7e-12 at order 16, 2e-5 at order 64 and 0.19 at order 100, and of
+    a 1 s signal by 0.42, 1.1 and 5500. The frequency-domain gain of
+    :func:`envelope` has no such limit.
 
     Examples
     --------
