@@ -182,6 +182,8 @@ def harmonic_family(spectrum: Spectrum, f0: float, *, n_harmonics: int = 4, tol:
     exclude = max(tol, 3 * df)
     if width / 2 <= exclude:
         width = 4 * exclude
+    if spectrum.freqs.size == 0:  # a band() beyond the spectrum: every target is outside
+        return HarmonicFamily(f0=f0, spacing=spacing, tol=tol, lines=())
     fmax = float(spectrum.freqs[-1])
     fmin = float(spectrum.freqs[0])
     lines = []

@@ -395,3 +395,13 @@ def test_a_tolerance_below_a_bin_reads_only_the_two_bins_around_the_target():
     assert max(_Touched.sizes) < 1000
     assert pk.index == 500000  # 5000.00 is nearer than 5000.01
     assert _peak_near(freqs, amp, 5000.005, 0.001).index == 500000  # a tie: the lower
+
+
+def test_a_family_in_an_empty_spectrum_has_no_lines():
+    # an IndexError on freqs[-1]: a band() beyond the spectrum holds no bin, so every
+    # target lies outside it and is left out, as documented
+    s = amplitude_spectrum(np.random.default_rng(9).standard_normal(1000), 1000.0)
+    empty = s.band(600.0, 700.0)
+    fam = harmonic_family(empty, 10.0, tol=1.0, sidebands=2.0)
+    assert fam.lines == () and fam.amplitudes.size == 0 and fam.total_amplitude == 0.0
+    assert (fam.f0, fam.spacing, fam.tol) == (10.0, 2.0, 1.0)
