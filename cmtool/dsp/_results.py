@@ -33,6 +33,16 @@ def _readonly(values: Any) -> NDArray[np.float64]:
     return arr
 
 
+def _real(name: str, value: Any) -> float:
+    """Return ``value`` as a float that may be NaN or infinite (text and bools refused)."""
+    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:
+        raise invalid(name, "real numbers", value)
+    try:
+        return float(value)
+    except (TypeError, ValueError):  # complex, None, objects
+        raise invalid(name, "real numbers", value) from None
+
+
 @dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
 class Peak(FrozenValue):
     """A spectral peak located by quadratic interpolation.
@@ -50,6 +60,12 @@ class Peak(FrozenValue):
     freq: float
     amplitude: float
     index: int
+
+    def __post_init__(self) -> None:
+        # built by hand too: numpy numbers are no JSON numbers in to_dict()
+        object.__setattr__(self, "freq", _real("freq", self.freq))
+        object.__setattr__(self, "amplitude", _real("amplitude", self.amplitude))
+        object.__setattr__(self, "index", check_int("index", self.index, minimum=0))
 
     def to_dict(self) -> dict[str, Any]:
         """Return a JSON-safe dict (None for a NaN or infinite number)."""
@@ -267,6 +283,13 @@ class Band(FrozenValue):
     level: float
     kurtosis: float
 
+    def __post_init__(self) -> None:
+        # built by hand too: a bandwidth of 0 divided by zero, numpy numbers failed in json
+        object.__setattr__(self, "center", check_finite_number("center", self.center))
+        object.__setattr__(self, "bandwidth", check_positive("bandwidth", self.bandwidth))
+        object.__setattr__(self, "level", check_finite_number("level", self.level))
+        object.__setattr__(self, "kurtosis", _real("kurtosis", self.kurtosis))
+
     @property
     def band(self) -> tuple[float, float]:
         """``(low, high)`` edges in Hz."""
@@ -313,6 +336,9 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
     def __post_init__(self) -> None:
         for name in ("levels", "freqs", "kurtosis"):
             object.__setattr__(self, name, _readonly(getattr(self, name)))
+        if not isinstance(self.best_band, Band):
+            raise invalid("best_band", "Band objects", type(self.best_band).__name__)
+        object.__setattr__(self, "fs", check_positive("fs", self.fs))
 
     @property
     def demodulation_band(self) -> tuple[float | None, float | None] | None:

@@ -247,3 +247,35 @@ def test_level_bands_of_no_row_is_refused_by_name(rng, row, got):
                              rf"integers from -6 to 5, but got {got} instead\.$"):
         kg.level_bands(row)
     assert_array_equal(kg.level_bands(-1)[2], kg.level_bands(5)[2])
+
+
+def test_scalar_results_built_from_numpy_numbers_are_json_numbers():
+    # numpy numbers were kept: json.dumps(to_dict()) raised "not JSON serializable"
+    band = Band(center=np.float32(375.0), bandwidth=np.float64(250.0), level=np.int64(1),
+                kurtosis=np.float32(2.5))
+    peak = Peak(freq=np.float32(12.5), amplitude=np.float64(0.25), index=np.int64(12))
+    assert json.loads(json.dumps(band.to_dict()))["band"] == [250.0, 500.0]
+    assert json.loads(json.dumps(peak.to_dict())) == {"freq": 12.5, "amplitude": 0.25,
+                                                      "index": 12}
+    assert band == Band(375.0, 250.0, 1.0, 2.5) and hash(peak) == hash(Peak(12.5, 0.25, 12))
+
+
+@pytest.mark.parametrize(("make", "name"), [
+    (lambda: Band(375.0, 0.0, 1.0, 2.5), "bandwidth"),     # divided by zero later
+    (lambda: Band(375.0, -250.0, 1.0, 2.5), "bandwidth"),  # a band (500, 250)
+    (lambda: Band("a", 250.0, 1.0, 2.5), "center"),        # a TypeError in .band
+    (lambda: Band(375.0, 250.0, 1.0, "high"), "kurtosis"),
+    (lambda: Peak(12.5, 0.25, -1), "index"),
+    (lambda: Peak(12.5, True, 1), "amplitude"),
+    (lambda: Kurtogram(np.zeros(1), np.zeros(1), np.zeros((1, 1)), None, 10.0), "best_band"),
+    (lambda: Kurtogram(np.zeros(1), np.zeros(1), np.zeros((1, 1)),
+                       Band(375.0, 250.0, 1.0, 2.5), 0.0), "fs"),
+])
+def test_scalar_results_and_kurtograms_built_by_hand_are_checked(make, name):
+    with pytest.raises(InvalidParameterError, match=rf"'{name}' parameter"):
+        make()
+
+
+def test_nan_kurtosis_and_peak_amplitude_stay_allowed():
+    assert np.isnan(Band(375.0, 250.0, 1.0, float("nan")).kurtosis)
+    assert Peak(12.5, float("inf"), 0).to_dict()["amplitude"] is None
