@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike
 from scipy import fft as _fft
 
 from .._validation import as_signal, check_fs, check_int, invalid
+from ..exceptions import InvalidParameterError
 from ._common import (
     check_band,
     check_bool,
@@ -185,13 +186,20 @@ def _check_lazy(x: Any) -> tuple[Any, int]:
             raise invalid("x", "1-D arrays or 1-D lazily sliceable objects (h5py datasets)",
                           f"an array of shape {arr.shape}")
         return arr, arr.shape[0]
-    shape = tuple(x.shape)
+    allowed = "1-D arrays or 1-D lazily sliceable objects (h5py datasets)"
+    try:
+        shape = tuple(x.shape)
+    except TypeError:  # a shape of 100 or None: "'int' object is not iterable"
+        raise invalid("x", allowed, f"an object of shape {x.shape!r}") from None
     if len(shape) != 1:
-        raise invalid("x", "1-D arrays or 1-D lazily sliceable objects (h5py datasets)",
-                      f"an object of shape {shape}")
-    if shape[0] == 0:
+        raise invalid("x", allowed, f"an object of shape {shape}")
+    try:
+        length = check_int("x", shape[0], minimum=0)
+    except InvalidParameterError:  # int() took ('a',) for a ValueError, (-5,) for a length
+        raise invalid("x", allowed, f"an object of shape {shape}") from None
+    if length == 0:
         raise invalid("x", "non-empty signals", "an object of shape (0,)")
-    return x, int(shape[0])
+    return x, length
 
 
 def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | None = None,

@@ -295,3 +295,20 @@ def test_welch_converts_an_integer_array_a_chunk_at_a_time():
                           envelope_spectrum_welch(head.astype(np.float64), FS,
                                                   nperseg=4096).amplitude)
     assert s.n_averages == (x.size - 4096) // 2048 + 1
+
+
+@pytest.mark.parametrize(("shape", "got"), [
+    (100, "100"),         # was "TypeError: 'int' object is not iterable"
+    (("a",), r"\('a',\)"),  # was int()'s ValueError
+    ((-5,), r"\(-5,\)"),    # was taken for a length, then named as nperseg's range
+])
+def test_welch_refuses_an_object_whose_shape_is_no_length_by_name(shape, got):
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'x' parameter. Allowed values are {WELCH_X}, but got "
+                             rf".an object of shape {got}. instead"):
+        envelope_spectrum_welch(Lazy(np.ones(100), shape=shape), FS, nperseg=10)
+
+
+def test_welch_takes_an_object_whose_length_is_a_numpy_integer():
+    s = envelope_spectrum_welch(Lazy(np.ones(100), shape=(np.int64(100),)), FS, nperseg=10)
+    assert s.n_averages == 19
