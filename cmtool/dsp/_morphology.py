@@ -249,10 +249,14 @@ def _as_se(se: Any, n: int) -> tuple[int | None, np.ndarray | None]:
         values = None
     else:
         try:
-            values = np.asarray(se, dtype=np.float64)
-        except (TypeError, ValueError):
+            raw = np.asarray(se)
+        except (TypeError, ValueError):  # a ragged nesting
             raise invalid("se", "positive int lengths or 1-D finite arrays",
                           type(se).__name__) from None
+        if raw.dtype.kind not in "fiub":  # a cast reads text as numbers, drops imaginary parts
+            raise invalid("se", "positive int lengths or 1-D finite arrays",
+                          type(se).__name__)
+        values = raw.astype(np.float64)
         if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
             raise invalid("se", "positive int lengths or non-empty 1-D finite arrays",
                           f"an array of shape {values.shape}")
@@ -672,9 +676,12 @@ def multiscale_morphological_filter(
         allowed = (f"'equal', 'kurtosis' or {len(scale_list)} non-negative finite numbers "
                    "with a positive sum")
         try:
-            w_fixed = np.asarray(weights, dtype=np.float64)
-        except (TypeError, ValueError):
+            raw = np.asarray(weights)
+        except (TypeError, ValueError):  # a ragged nesting
             raise invalid("weights", allowed, weights) from None
+        if raw.dtype.kind not in "fiub":  # a cast reads text as numbers, drops imaginary parts
+            raise invalid("weights", allowed, weights)
+        w_fixed = raw.astype(np.float64)
         if (w_fixed.shape != (len(scale_list),) or not np.all(np.isfinite(w_fixed))
                 or np.any(w_fixed < 0) or w_fixed.sum() <= 0):
             raise invalid("weights", allowed, weights)

@@ -183,6 +183,15 @@ X10 = np.arange(10.0)
     (lambda: erosion(X10, "abc"),
      r"'se'.*positive int lengths or 1-D finite arrays, but got 'str'"),
     (lambda: erosion(X10, ["a", "b"]), r"'se'.*1-D finite arrays, but got 'list'"),
+    # numbers written as text were read as numbers, complex values lost their imaginary
+    # part with only a ComplexWarning
+    (lambda: erosion(X10, ["1", "2"]), r"'se'.*1-D finite arrays, but got 'list'"),
+    (lambda: erosion(X10, np.array([1j, 0.0, 1.0])),
+     r"'se'.*1-D finite arrays, but got 'ndarray'"),
+    (lambda: multiscale_morphological_filter(X10, scales=[3, 5], weights=["1", "2"]),
+     r"'weights'.*2 non-negative finite numbers with a positive sum, but got \['1', '2'\]"),
+    (lambda: multiscale_morphological_filter(X10, scales=[3, 5], weights=np.array([1j, 1.0])),
+     r"'weights'.*2 non-negative finite numbers with a positive sum, but got array"),
     (lambda: erosion(X10, [[1.0]]),
      r"'se'.*non-empty 1-D finite arrays, but got 'an array of shape \(1, 1\)'"),
     (lambda: erosion(X10, []), r"'se'.*non-empty 1-D.*shape \(0,\)"),
