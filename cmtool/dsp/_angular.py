@@ -67,12 +67,11 @@ def phase_values(phase: Any, t: NDArray[np.float64]) -> NDArray[np.float64]:
         what = f"1-D arrays of {t.size} finite phases (one per sample)"
     if np.iscomplexobj(values):  # a cast to float would keep the real part, with only a warning
         raise invalid("phase", what, "complex phases")
-    try:
-        values = values.astype(np.float64, copy=False)
-    except (TypeError, ValueError):
-        kind = {"U": "text", "S": "bytes", "O": "Python objects"}.get(values.dtype.kind,
-                                                                      str(values.dtype))
-        raise invalid("phase", what, f"phases of {kind}") from None
+    kind = {"U": "text", "S": "bytes", "O": "Python objects"}.get(values.dtype.kind,
+                                                                  str(values.dtype))
+    if values.dtype.kind not in "fiub":  # the cast would read ["1.5", ...] as numbers
+        raise invalid("phase", what, f"phases of {kind}")
+    values = values.astype(np.float64, copy=False)
     if values.shape != t.shape:
         raise invalid("phase", what, f"shape {values.shape}")
     if not np.all(np.isfinite(values)):

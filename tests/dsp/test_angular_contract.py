@@ -168,6 +168,9 @@ MESSAGES = {
         "phase", "1-D arrays of 20000 finite phases (one per sample)", "'phases of text'")),
     "callable returning text": (dict(phase=lambda t: ["x"] * t.size), _message(
         "phase", "callables returning one finite phase per time", "'phases of text'")),
+    # numbers written as text were cast to the phase they spell
+    "numeric text phase": (dict(phase=CHIRP.astype(str)), _message(
+        "phase", "1-D arrays of 20000 finite phases (one per sample)", "'phases of text'")),
     "bytes phase": (dict(phase=np.full(T.size, b"x")), _message(
         "phase", "1-D arrays of 20000 finite phases (one per sample)", "'phases of bytes'")),
     "record phase": (dict(phase=np.zeros(T.size, dtype=[("a", "f8"), ("b", "f8")])), _message(
