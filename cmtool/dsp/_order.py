@@ -311,6 +311,11 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
         """Sample times [s] from the signal's first sample."""
         return np.arange(self.values.shape[-1]) / self.fs
 
+    def to_dict(self) -> dict[str, Any]:
+        """Return a JSON-safe dict (lists of floats), as every result has."""
+        return {"fs": self.fs, "band": list(self.band), "squared": self.squared,
+                "values": np.asarray(self.values, dtype=np.float64).tolist()}
+
     def order_spectrum(self, phase: Phase, *, samples_per_cycle: int = 64,
                        window: Any = "hann", nfft: int | None = None,
                        cycles_per_segment: int | None = None, overlap: float = 0.5,

@@ -577,3 +577,11 @@ def test_envelope_order_spectrum_names_the_length_of_its_input(n, band, got):
             f"'x' parameter. Allowed values are {allowed}, but got {got} instead.") + "$"):
         envelope_order_spectrum(np.ones(n), 1e4, 0.3 * np.arange(n), band=band,
                                 samples_per_cycle=4)
+
+
+def test_a_band_envelope_has_a_strict_json_dict_as_every_result():
+    # docs/dsp.md: "Every result's to_dict() is strict JSON"; BandEnvelope had none
+    env = band_envelope(np.random.default_rng(4).standard_normal(512), FS, (100.0, None))
+    d = json.loads(json.dumps(env.to_dict(), allow_nan=False))
+    assert d == {"fs": env.fs, "band": [100.0, None], "squared": True,
+                 "values": env.values.tolist()}
