@@ -14,7 +14,7 @@ from .._validation import as_signal, check_int, invalid, shown
 
 __all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "check_axis", "check_band",
            "check_bool", "check_nfft", "check_segments", "even_exponent", "get_window",
-           "rfft_freqs", "safe_exponent", "signal_along", "unscale"]
+           "rfft_freqs", "safe_exponent", "signal_along", "squarable", "unscale"]
 
 #: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
 #: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
@@ -63,6 +63,31 @@ def safe_exponent(x: np.ndarray) -> np.ndarray | None:
     if not outside.any():
         return None
     return np.where(outside, even_exponent(peak), 0)
+
+
+#: Peaks of a float32 signal (other than 0) whose envelope is computed in float32:
+#: squares of ``2**48`` leave ``2**32`` of headroom below float32's overflow (for the
+#: Hilbert transform's excess over the peak), and squares of ``2**-48`` stay normal.
+_SINGLE_RANGE = (2.0**-48, 2.0**48)
+
+
+def squarable(x: np.ndarray) -> np.ndarray:
+    """Return ``x``, or ``x`` in float64 where its own precision cannot hold its squares.
+
+    The FFTs keep a float32 signal in float32 (float16 in float32, as scipy.fft does),
+    so its squared envelope is formed there: beyond about 1e19 the squares overflow
+    to inf, below about 1e-19 they underflow to 0. Such a signal is computed in
+    float64 (where :func:`safe_exponent` takes over); within :data:`_SINGLE_RANGE`,
+    a float32 signal is computed as given.
+    """
+    if x.dtype.kind != "f" or x.dtype.itemsize >= 8:
+        return x
+    if x.dtype.itemsize < 4:
+        x = x.astype(np.float32)
+    peak = float(np.max(np.abs(x)))
+    if peak > _SINGLE_RANGE[1] or 0 < peak < _SINGLE_RANGE[0]:
+        return x.astype(np.float64)
+    return x
 
 
 def unscale(values: np.ndarray, exponent: np.ndarray | None, power: int,

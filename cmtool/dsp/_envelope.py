@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._validation import check_fs, check_int, invalid
-from ._common import check_band, check_bool, safe_exponent, signal_along, unscale
+from ._common import check_band, check_bool, safe_exponent, signal_along, squarable, unscale
 from ._filters import _gain
 
 __all__ = ["analytic_signal", "envelope"]
@@ -146,7 +146,7 @@ def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,
     fs, lohi, order = _check_fs_band(fs, band, order)
     squared = check_bool("squared", squared)
     arr, ax = signal_along(x, axis)
-    moved = np.moveaxis(arr, ax, -1)
+    moved = squarable(np.moveaxis(arr, ax, -1))
     exponent = safe_exponent(moved)  # None for ordinary amplitudes
     if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
         moved = np.ldexp(moved, -exponent)

@@ -20,6 +20,7 @@ from ._common import (
     rfft_freqs,
     safe_exponent,
     signal_along,
+    squarable,
     unscale,
 )
 from ._envelope import _band_and_hilbert, _magnitude
@@ -162,6 +163,7 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
+    moved = squarable(moved)
     exponent = safe_exponent(moved)  # None for ordinary amplitudes
     if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
         moved = np.ldexp(moved, -exponent)

@@ -100,3 +100,37 @@ def test_single_precision_signals_give_no_overflow_warning(dtype):
     dsp.band_envelope(x, FS, (1000.0, 3000.0))
     dsp.envelope_order_spectrum(x, FS, PHASE, band=(1000.0, 3000.0))
     dsp.cepstrum_prewhiten(x)
+
+
+@pytest.mark.parametrize("scale", [1e20, 1e-25])
+def test_float32_signals_whose_squares_float32_cannot_hold_are_computed_in_float64(scale):
+    # the FFTs keep float32, so the squared envelope of 1e20 was inf (a NaN spectrum)
+    # and that of 1e-25 zero
+    x = (X * scale).astype(np.float32)
+    wide = x.astype(np.float64)
+    for squared in (False, True):
+        got = dsp.envelope(x, FS, band=(1000.0, 3000.0), squared=squared)
+        assert np.array_equal(got, dsp.envelope(wide, FS, band=(1000.0, 3000.0),
+                                                squared=squared))
+        assert np.array_equal(dsp.envelope_spectrum(x, FS, squared=squared).amplitude,
+                              dsp.envelope_spectrum(wide, FS, squared=squared).amplitude)
+    assert dsp.envelope_spectrum(x, FS).amplitude.max() > 0
+
+
+def test_float16_squared_envelopes_are_formed_in_float32():
+    x = (300 * X).astype(np.float16)  # squares above 65504 overflowed float16
+    got = dsp.envelope(x, squared=True)
+    assert got.dtype == np.float32
+    assert np.array_equal(got, dsp.envelope(x.astype(np.float32), squared=True))
+    assert np.all(np.isfinite(dsp.envelope_spectrum(x, FS).amplitude))
+
+
+def test_ordinary_float32_signals_are_computed_in_float32_as_given():
+    x = X.astype(np.float32)
+    for scale in (1e-12, 1.0, 1e12):
+        xs = x * np.float32(scale)
+        want = dsp._envelope._magnitude(*dsp._envelope._band_and_hilbert(xs, None, None, 1),
+                                        True)
+        got = dsp.envelope(xs, squared=True)
+        assert got.dtype == np.float32
+        assert np.array_equal(got, want)
