@@ -97,8 +97,15 @@ def analytic_signal(x: ArrayLike, *, axis: int = -1) -> NDArray[np.complex128]:
     """
     arr, ax = signal_along(x, axis)
     moved = np.moveaxis(arr, ax, -1)
+    exponent = safe_exponent(moved)  # None for ordinary amplitudes
+    if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
+        moved = np.ldexp(moved, -exponent)
     xb, h = _band_and_hilbert(moved, None, None, 1)
-    return np.moveaxis(xb + 1j * h, -1, ax)
+    z = xb + 1j * h
+    if exponent is not None:
+        z = (unscale(z.real, exponent, 1, "analytic signal")
+             + 1j * unscale(z.imag, exponent, 1, "analytic signal"))
+    return np.moveaxis(z, -1, ax)
 
 
 def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,

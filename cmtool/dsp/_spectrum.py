@@ -102,9 +102,13 @@ def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: i
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
+    exponent = safe_exponent(moved)  # None for ordinary amplitudes
+    if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
+        moved = np.ldexp(moved, -exponent)
     if detrend:
         moved = moved - moved.mean(axis=-1, keepdims=True)
-    return Spectrum(rfft_freqs(nfft, fs), _amplitude(moved, win, nfft), "amplitude", fs, nfft, 1)
+    amp = unscale(_amplitude(moved, win, nfft), exponent, 1, "amplitude spectrum")
+    return Spectrum(rfft_freqs(nfft, fs), amp, "amplitude", fs, nfft, 1)
 
 
 def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: bool = True,

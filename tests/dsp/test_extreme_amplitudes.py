@@ -134,3 +134,33 @@ def test_ordinary_float32_signals_are_computed_in_float32_as_given():
         got = dsp.envelope(xs, squared=True)
         assert got.dtype == np.float32
         assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("peak", [1e308, 1.7e308])
+def test_linear_transforms_of_a_signal_near_the_largest_float64_are_finite(peak):
+    # the FFT sums the samples: at 1e308 the amplitude spectrum and the analytic signal
+    # were inf and NaN, though every value of them fits float64
+    x = X / np.max(np.abs(X))
+    y = x * peak
+    close(dsp.amplitude_spectrum(y, FS).amplitude, dsp.amplitude_spectrum(x, FS).amplitude,
+          peak)
+    close(dsp.amplitude_spectrum(y, FS, detrend=True).amplitude,
+          dsp.amplitude_spectrum(x, FS, detrend=True).amplitude, peak)
+    z = dsp.analytic_signal(y)
+    close(z.real, dsp.analytic_signal(x).real, peak)
+    close(z.imag, dsp.analytic_signal(x).imag, peak)
+
+
+@pytest.mark.parametrize("peak", [1e308, 1e-300])
+def test_spectral_kurtosis_is_scale_free_up_to_the_largest_float64(peak):
+    # the mean of samples near 1e308 overflowed: every band's kurtosis came out 0 and the
+    # best band was the whole spectrum
+    x = X.copy()
+    x[::300] += 6.0
+    x /= np.max(np.abs(x))
+    kg = dsp.fast_kurtogram(x * peak, FS, nlevel=4)
+    want = dsp.fast_kurtogram(x, FS, nlevel=4)
+    assert kg.best_band == want.best_band and kg.best_band.kurtosis > 1
+    assert np.array_equal(kg.kurtosis, want.kurtosis)
+    _, sk = dsp.spectral_kurtosis(x * peak, FS, nperseg=64)
+    np.testing.assert_allclose(sk, dsp.spectral_kurtosis(x, FS, nperseg=64)[1], atol=1e-12)
