@@ -12,7 +12,7 @@ import pywt
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_int, check_option, invalid
-from ._common import signal_along
+from ._common import safe_exponent, signal_along, unscale
 
 __all__ = ["THRESHOLD_RULES", "noise_sigma", "wavelet_denoise"]
 
@@ -174,6 +174,9 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
             raise invalid("level", f"integers in [1, {max_level}] for {n} samples and "
                           f"wavelet {w.name!r}", level)
     rule = _RULES[threshold]
+    exponent = safe_exponent(moved)  # the filters' sums of samples near 1e308 overflow: the
+    if exponent is not None:         # shrinkage scales with the signal, so scale it exactly
+        moved = np.ldexp(moved, -exponent)
 
     def shrink(coeffs: list[np.ndarray]) -> np.ndarray:
         """Threshold the details ``coeffs[1:]`` in place; return the noise sigma per row."""
@@ -202,6 +205,7 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
         y = pywt.iswt(coeffs, w, axis=-1)[..., left:left + n]
     logger.debug("wavelet_denoise: %s level %d, %s %s threshold, sigma %s", w.name, level,
                  threshold, mode, np.round(np.ravel(sigma)[:4], 6).tolist())
+    y = unscale(y, exponent, 1, "denoised signal")
     return np.moveaxis(np.ascontiguousarray(y), -1, ax)
 
 

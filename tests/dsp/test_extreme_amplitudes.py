@@ -164,3 +164,15 @@ def test_spectral_kurtosis_is_scale_free_up_to_the_largest_float64(peak):
     assert np.array_equal(kg.kurtosis, want.kurtosis)
     _, sk = dsp.spectral_kurtosis(x * peak, FS, nperseg=64)
     np.testing.assert_allclose(sk, dsp.spectral_kurtosis(x, FS, nperseg=64)[1], atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["decimated", "stationary"])
+@pytest.mark.parametrize("threshold", ["universal", "sure"])
+def test_wavelet_denoising_of_a_signal_near_the_largest_float64(method, threshold):
+    # the stationary transform's sums overflowed to inf and NaN at 1.7e308, the
+    # decimated one warned of an overflow at 1e308; the shrinkage scales with the signal
+    x = X / np.max(np.abs(X)) * 1.5
+    scale = 2.0**1023  # exact: the result is the ordinary one times it
+    kw = dict(method=method, threshold=threshold)
+    got = dsp.wavelet_denoise(x * scale, **kw)
+    assert np.array_equal(got / scale, dsp.wavelet_denoise(x, **kw))
