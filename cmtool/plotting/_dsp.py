@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_positive
+from ..exceptions import InvalidParameterError
 
 __all__ = ["plot_kurtogram", "plot_spectrum"]
 
@@ -49,7 +50,7 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     Raises
     ------
     InvalidParameterError
-        If ``fmax`` is not a positive finite number.
+        If ``fmax`` is not a positive finite number, or the spectrum holds no bin.
 
     Examples
     --------
@@ -65,6 +66,9 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     """
     if fmax is not None:  # before any axes: 0 warned, -5 reversed the axis, NaN raised late
         fmax = check_positive("fmax", fmax)
+    if spectrum.freqs.size == 0:  # numpy's "cannot reshape" named nothing
+        raise InvalidParameterError("The spectrum holds no frequency bin (a band beyond its "
+                                    "range?): there is nothing to draw.")
     ax = _axes(ax)
     amp = np.atleast_2d(spectrum.amplitude)
     amp = amp.reshape(-1, amp.shape[-1])

@@ -161,3 +161,19 @@ def test_a_recording_in_memory_is_read_whole_above_max_memory_samples():
     res = diagnose(rec, config=small)
     assert not any("read in segments" in n for n in res.notes)
     assert dataclasses.replace(res, config=DiagnosisConfig()) == diagnose(rec)
+
+
+def test_the_spectrum_plot_of_an_empty_band_names_it():
+    # a band beyond the spectrum raised numpy's "cannot reshape array of size 0"
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from cmtool import dsp
+    from cmtool.plotting import plot_spectrum
+
+    empty = dsp.amplitude_spectrum(np.random.default_rng(0).standard_normal(4096),
+                                   1000.0).band(600.0, 700.0)
+    with pytest.raises(InvalidParameterError, match="no frequency bin"):
+        plot_spectrum(empty, Figure().subplots())
+    with pytest.raises(InvalidParameterError, match="no frequency bin"):
+        empty.plot(Figure().subplots())
