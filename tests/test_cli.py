@@ -183,6 +183,30 @@ def test_convert_mfpt(capsys, tmp_path, real_file):
     assert "48828 Hz" in text and "mfpt" in text
 
 
+def _mfpt_like(path):
+    """An MFPT-style file: struct 'bearing' with gs [g], sr [Hz], rate [Hz] and load [lbf]."""
+    gs = np.sin(np.arange(20000.0))[:, None]
+    scipy.io.savemat(path, {"bearing": {"gs": gs, "sr": 48828.0, "rate": 25.0, "load": 50.0}})
+    return path
+
+
+def test_convert_mfpt_takes_the_speed_given_alone(capsys, tmp_path):
+    # --inner-rpm alone was dropped without a word (the file's 1500 rpm was written); with
+    # --outer-rpm beside it, it was used
+    mat = _mfpt_like(tmp_path / "m.mat")
+    for extra in ([], ["--outer-rpm", "0"]):
+        out = tmp_path / f"m{len(extra)}.h5"
+        code, _, err = run(capsys, "convert", str(mat), "--inner-rpm", "3000", *extra,
+                           "-o", str(out))
+        assert code == 0, err
+        rec = read_recording(out)
+        assert rec.condition.inner_race_rpm == pytest.approx(3000.0)
+        assert rec.condition.radial_load == pytest.approx(50.0 * 4.4482216152605)
+    code, _, _ = run(capsys, "convert", str(mat), "-o", str(tmp_path / "file.h5"))
+    assert code == 0 and read_recording(tmp_path / "file.h5").condition.inner_race_rpm == \
+        pytest.approx(1500.0)
+
+
 def test_convert_bad_inputs(capsys, tmp_path):
     mat = tmp_path / "x.mat"
     scipy.io.savemat(mat, {"foo": np.ones(3), "bar": np.ones(3)})

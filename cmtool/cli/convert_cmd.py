@@ -121,7 +121,10 @@ def run(args: argparse.Namespace) -> int:
                      condition=condition_from_args(args), **extra)
         if channels:
             rec = rec.select(*channels)
-    if fmt in ("cwru", "mfpt") and (args.outer_rpm is not None or args.load_n is not None):
+    # the file's speed and load, with those given here in their place (--inner-rpm alone
+    # was dropped for MFPT, whose reader takes no speed)
+    if fmt in ("cwru", "mfpt") and (args.inner_rpm is not None or args.outer_rpm is not None
+                                    or args.load_n is not None):
         import dataclasses
 
         rec = dataclasses.replace(rec, condition=condition_from_args(args, rec.condition))
