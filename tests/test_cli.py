@@ -207,6 +207,18 @@ def test_convert_mfpt_takes_the_speed_given_alone(capsys, tmp_path):
         pytest.approx(1500.0)
 
 
+def test_convert_mfpt_keeps_only_channels_it_has(capsys, tmp_path):
+    # --channels was dropped without a word for MFPT files: 'nope' wrote the file
+    mat = _mfpt_like(tmp_path / "m.mat")
+    code, _, err = run(capsys, "convert", str(mat), "--channels", "nope", "-o",
+                       str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "No channel 'nope'; the recording has 'gs'")
+    assert not (tmp_path / "o.h5").exists()
+    code, _, _ = run(capsys, "convert", str(mat), "--channels", "gs", "-o",
+                     str(tmp_path / "o.h5"))
+    assert code == 0 and read_recording(tmp_path / "o.h5").channel_names == ("gs",)
+
+
 def test_convert_bad_inputs(capsys, tmp_path):
     mat = tmp_path / "x.mat"
     scipy.io.savemat(mat, {"foo": np.ones(3), "bar": np.ones(3)})

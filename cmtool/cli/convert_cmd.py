@@ -110,6 +110,8 @@ def run(args: argparse.Namespace) -> int:
                             channels=channels)
     elif fmt == "mfpt":
         rec = read_mfpt_mat(args.input, bearing=args.bearing or "mfpt")
+        if channels:  # its one channel, gs: a name it lacks is refused, as for the others
+            rec = rec.select(*channels)
     else:
         reader = read_csv if fmt == "csv" else read_mat
         extra = {"variable": args.variable.split(",")} if fmt == "mat" and args.variable \
