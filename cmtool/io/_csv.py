@@ -31,6 +31,11 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     An error names the file's line as an editor numbers it (from 1, the
     header and the skipped lines counted).
 
+    With the comma found as the separator (``delimiter`` None), two columns
+    of integers of which one is written as ``-0`` or with a leading zero
+    (``0,05``) are numbers with a decimal comma, which is an error: read as
+    two columns they were the integer and the fraction digits.
+
     Parameters
     ----------
     path : str or Path
@@ -50,7 +55,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         If ``fs`` or ``delimiter`` is not valid, or ``unit`` is neither text nor
         a sequence of text.
     RecordingError
-        If the file is missing, unreadable or malformed.
+        If the file is missing, unreadable or malformed, or it holds numbers
+        with a decimal comma.
     """
     fs = check_fs(fs)
     _check_delimiter(delimiter)
@@ -60,6 +66,7 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         raise invalid("unit", f"units ({', '.join(map(repr, UNITS))}) or a sequence of them, "
                       "one per channel", unit)
     path = input_file(path)
+    comma_found = delimiter is None
     try:
         names, skip, delimiter = _header(path, delimiter)  # an empty file: its own error
     except (OSError, UnicodeDecodeError) as exc:
@@ -79,6 +86,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         raise RecordingError(f"{path.name}: non-numeric or ragged CSV data {where}.") from None
     if data.size == 0:
         raise RecordingError(f"{path.name}: no samples.")
+    if comma_found and delimiter == ",":
+        _refuse_decimal_commas(path, skip, data)
     n_ch = data.shape[1]
     names = names or [f"ch{i}" for i in range(n_ch)]
     if len(names) != n_ch:
@@ -113,6 +122,25 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         )
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+
+
+def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray) -> None:
+    """Raise if two integer columns split at ',' are numbers written with a decimal comma.
+
+    An integer part ``-0`` or fraction digits with a leading zero (``05``) are
+    what an integer column never holds; only a file of two integer columns is
+    read again to look for them.
+    """
+    if data.shape[1] != 2 or not np.array_equal(data, np.round(data)):
+        return
+    for number, text in _data_lines(path, skip):
+        whole, fraction = (f.strip() for f in text.split(","))
+        if whole in ("-0", "+0") or re.fullmatch(r"0\d+", fraction):
+            raise RecordingError(
+                f"{path.name}: line {number} ({text.strip()!r}) reads as the two columns "
+                f"{whole} and {fraction}: a number with a decimal comma? cmtool reads decimal "
+                "points only; write the numbers with points, or give the comma as the "
+                "delimiter (delimiter=',', --delimiter ,) if these are two columns of integers.")
 
 
 def _check_delimiter(delimiter: object) -> None:

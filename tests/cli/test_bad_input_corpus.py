@@ -102,6 +102,8 @@ def files(tmp_path, sample_dir):
                        "blank": "\n\n   \n"}.items():
         f[f"csv_{name}"] = tmp_path / f"{name}.csv"
         f[f"csv_{name}"].write_text(text)
+    f["csv_decimal_comma"] = tmp_path / "decimal_comma.csv"
+    f["csv_decimal_comma"].write_text("0,5\n-0,25\n1,75\n")
     f["csv_binary"] = tmp_path / "binary.csv"
     f["csv_binary"].write_bytes(bytes(range(256)) * 4)
     f["mat_text"] = tmp_path / "cwru_text.mat"
@@ -336,6 +338,10 @@ OWN = {
                                                     "-o", f["tmp"] / "o.h5"], "no samples"),
     "convert a binary CSV": (lambda f: ["convert", f["csv_binary"], "--fs", "1", "-o",
                                         f["tmp"] / "o.h5"], "binary.csv"),
+    # a column written with decimal commas was two channels: integer part, fraction digits
+    "convert a column of numbers with decimal commas": (
+        lambda f: ["convert", f["csv_decimal_comma"], "--fs", "1000", "-o", f["tmp"] / "o.h5"],
+        "line 2 ('-0,25') reads as the two columns -0 and 25: a number with a decimal comma?"),
     "convert a CSV without --fs": (lambda f: ["convert", f["csv"], "-o", f["tmp"] / "o.h5"],
                                    "--fs is required"),
     "convert a CSV with an unknown unit": (

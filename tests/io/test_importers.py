@@ -221,3 +221,27 @@ def test_a_delimiter_numpy_cannot_take_is_refused_by_name(tmp_path, delimiter):
                                                     r"character other than '#'"):
         read_csv(path, fs=100.0, delimiter=delimiter)
     np.testing.assert_array_equal(read_csv(path, fs=100.0, delimiter=";").data, [[1, 3], [2, 4]])
+
+
+def test_a_column_of_numbers_with_decimal_commas_is_refused(tmp_path):
+    # "-0,5370" was read as two channels, 0 and 5370: the integer part and the fraction digits
+    path = tmp_path / "de.csv"
+    values = [0.1257, 0.3, -0.537, 1.05]
+    path.write_text("".join(f"{v:.4f}\n".replace(".", ",") for v in values))
+    with pytest.raises(RecordingError, match=r"^de\.csv: line 3 \('-0,5370'\) reads as the two "
+                                             r"columns -0 and 5370: a number with a decimal "
+                                             r"comma\?"):
+        read_csv(path, fs=100.0)
+    path.write_text("0,1257\n1,05\n")  # a fraction with a leading zero
+    with pytest.raises(RecordingError, match=r"line 2 \('1,05'\) reads as the two columns 1 "
+                                             r"and 05"):
+        read_csv(path, fs=100.0)
+    # the comma given as the separator: two columns of integers, as written
+    np.testing.assert_array_equal(read_csv(path, fs=100.0, delimiter=",").data,
+                                  [[0, 1], [1257, 5]])
+
+
+def test_two_columns_of_integers_are_still_read(tmp_path):
+    path = tmp_path / "counts.csv"
+    path.write_text("12,-40\n0,7\n-3,100\n")
+    np.testing.assert_array_equal(read_csv(path, fs=100.0).data, [[12, 0, -3], [-40, 7, 100]])
