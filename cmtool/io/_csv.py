@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import itertools
+import logging
+import math
 import re
 import warnings
 from collections.abc import Iterator, Sequence
@@ -18,6 +20,8 @@ from ._files import input_file, name_text
 
 __all__ = ["read_csv"]
 
+logger = logging.getLogger(__name__)
+
 
 def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
              bearing: BearingGeometry | None = None,
@@ -30,6 +34,11 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     start with ``#`` are skipped. The numbers are parsed by :func:`numpy.loadtxt`.
     An error names the file's line as an editor numbers it (from 1, the
     header and the skipped lines counted).
+
+    A first column named as a time axis (``t``, ``time``, ``Time [s]``,
+    ``time_ms``, ...) whose values rise is the time of each line, not a
+    channel: it is left out, with a logged warning, when its rate agrees with
+    ``fs``, and is an error otherwise.
 
     With the comma found as the separator (``delimiter`` None), two columns
     of integers of which one is written as ``-0`` or with a leading zero
@@ -55,8 +64,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         If ``fs`` or ``delimiter`` is not valid, or ``unit`` is neither text nor
         a sequence of text.
     RecordingError
-        If the file is missing, unreadable or malformed, or it holds numbers
-        with a decimal comma.
+        If the file is missing, unreadable or malformed, its time column
+        contradicts ``fs``, or it holds numbers with a decimal comma.
     """
     fs = check_fs(fs)
     _check_delimiter(delimiter)
@@ -113,6 +122,12 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             raise RecordingError(f"{path.name}: line {_data_line(path, skip, row)[0]}, column "
                                  f"{channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
+    if _is_time_axis(names[0], data[:, 0]):
+        _check_time_axis(path, names[0], data[:, 0], fs)
+        if n_ch == 1:
+            raise RecordingError(f"{path.name}: column {names[0]!r} is the time axis; the "
+                                 "file holds no other column, no samples.")
+        data, channels = data[:, 1:], channels[1:]
     try:
         return Recording(
             data=data.T, fs=fs, channels=channels,
@@ -122,6 +137,31 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         )
     except RecordingError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+
+
+# the name of a time axis: 't' or 'time' (a few languages), then perhaps its unit, s or ms
+_TIME_NAME = re.compile(r"(t|times?|timestamp|zeit|temps|tiempo)[ _]*"
+                        r"(?:[\[(]?(?P<unit>s|sec|seconds?|ms)[\])]?)?", re.IGNORECASE)
+
+
+def _is_time_axis(name: str, values: np.ndarray) -> bool:
+    """Whether the column ``name`` holding ``values`` is the time of each line."""
+    return (_TIME_NAME.fullmatch(name.strip()) is not None and values.size > 1
+            and bool(np.all(np.diff(values) >= 0)) and values[-1] > values[0])
+
+
+def _check_time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> None:
+    """Raise unless the time column ``name`` runs at ``fs``; log that it is left out."""
+    unit = _TIME_NAME.fullmatch(name.strip()).group("unit")
+    seconds = 1e-3 if unit is not None and unit.lower() == "ms" else 1.0
+    rate = (values.size - 1) / ((values[-1] - values[0]) * seconds)
+    if not math.isclose(rate, fs, rel_tol=1e-3):
+        raise RecordingError(
+            f"{path.name}: the time column {name!r} runs at {rate:g} Hz ({values.size} lines "
+            f"from {values[0]:g} to {values[-1]:g} {'ms' if seconds < 1 else 's'}), but fs is "
+            f"{fs:g} Hz; give the rate the file was recorded at.")
+    logger.warning("%s: column %r is the time axis (%g Hz, as fs), not a channel; it is "
+                   "left out", path.name, name, rate)
 
 
 def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray) -> None:

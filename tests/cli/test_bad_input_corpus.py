@@ -104,6 +104,8 @@ def files(tmp_path, sample_dir):
         f[f"csv_{name}"].write_text(text)
     f["csv_decimal_comma"] = tmp_path / "decimal_comma.csv"
     f["csv_decimal_comma"].write_text("0,5\n-0,25\n1,75\n")
+    f["csv_time"] = tmp_path / "daq.csv"
+    f["csv_time"].write_text("Time [s],x\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(200)))
     f["csv_binary"] = tmp_path / "binary.csv"
     f["csv_binary"].write_bytes(bytes(range(256)) * 4)
     f["mat_text"] = tmp_path / "cwru_text.mat"
@@ -342,6 +344,13 @@ OWN = {
     "convert a column of numbers with decimal commas": (
         lambda f: ["convert", f["csv_decimal_comma"], "--fs", "1000", "-o", f["tmp"] / "o.h5"],
         "line 2 ('-0,25') reads as the two columns -0 and 25: a number with a decimal comma?"),
+    # a time column was a channel in g, which trend took as the first acceleration channel
+    "convert a CSV whose time column contradicts --fs": (
+        lambda f: ["convert", f["csv_time"], "--fs", "2000", "-o", f["tmp"] / "o.h5"],
+        "the time column 'Time [s]' runs at 1000 Hz (200 lines from 0 to 0.199 s), but fs is "
+        "2000 Hz"),
+    "convert a CSV with a time column": (
+        lambda f: ["convert", f["csv_time"], "--fs", "1000", "-o", f["tmp"] / "o.h5"], OK),
     "convert a CSV without --fs": (lambda f: ["convert", f["csv"], "-o", f["tmp"] / "o.h5"],
                                    "--fs is required"),
     "convert a CSV with an unknown unit": (

@@ -245,3 +245,37 @@ def test_two_columns_of_integers_are_still_read(tmp_path):
     path = tmp_path / "counts.csv"
     path.write_text("12,-40\n0,7\n-3,100\n")
     np.testing.assert_array_equal(read_csv(path, fs=100.0).data, [[12, 0, -3], [-40, 7, 100]])
+
+
+@pytest.mark.parametrize("name, step", [("time", 1e-3), ("Time [s]", 1e-3), ("t", 1e-3),
+                                        ("time_ms", 1.0)])
+def test_a_time_column_is_left_out_when_it_runs_at_fs(tmp_path, caplog, name, step):
+    # the time of each line was read as a channel in g: diagnose and trend (which takes the
+    # first acceleration channel) analysed the time axis
+    path = tmp_path / "daq.csv"
+    acc = np.sin(np.arange(300.0))
+    path.write_text(f"{name},acc\n" + "".join(f"{i * step:.6g},{a!r}\n"
+                                               for i, a in enumerate(acc.tolist())))
+    rec = read_csv(path, fs=1000.0)
+    assert rec.channel_names == ("acc",)
+    np.testing.assert_array_equal(rec.data[0], acc)
+    assert f"column {name!r} is the time axis (1000 Hz, as fs), not a channel" in caplog.text
+
+
+def test_a_time_column_that_contradicts_fs_is_refused(tmp_path):
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(300)))
+    with pytest.raises(RecordingError, match=r"^daq\.csv: the time column 'time' runs at 1000 "
+                                             r"Hz \(300 lines from 0 to 0\.299 s\), but fs is "
+                                             r"2000 Hz"):
+        read_csv(path, fs=2000.0)
+    path.write_text("time\n0\n0.001\n0.002\n")
+    with pytest.raises(RecordingError, match="column 'time' is the time axis; the file holds no "
+                                             "other column"):
+        read_csv(path, fs=1000.0)
+
+
+def test_a_column_named_time_that_does_not_rise_is_a_channel(tmp_path):
+    path = tmp_path / "odd.csv"
+    path.write_text("time,acc\n0.5,1\n0.2,2\n0.9,3\n")
+    assert read_csv(path, fs=1000.0).channel_names == ("time", "acc")
