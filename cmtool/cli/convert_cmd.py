@@ -37,8 +37,9 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
                    help=".mat variable(s) holding the samples (default: the only array; "
                         "reads any .mat file, CWRU's included, as a plain one)")
     p.add_argument("--delimiter", metavar="CHAR",
-                   help="CSV column separator, one character ('\\t' for a tab; default: ',' "
-                        "if the first line has one, else white space)")
+                   help="CSV column separator, one character ('\\t' for a tab; default: ';' "
+                        "if the first two lines have one, else ',' if the first line has one, "
+                        "else white space)")
     p.add_argument("--bearing", metavar="NAME|FILE",
                    help="bearing (default: skf-6205 for CWRU, mfpt for MFPT)")
     p.add_argument("--inner-rpm", type=finite_float, metavar="RPM",

@@ -56,7 +56,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         Attached to the recording.
     delimiter : str or None, optional
         Column separator, one character other than ``'#'`` (comments) and a line
-        break; default: ``','`` if the first line has one, else white space.
+        break; default: ``';'`` if the first two lines have one, else ``','``
+        if the first line has one, else white space.
 
     Raises
     ------
@@ -248,8 +249,10 @@ def _bad_line(path: Path, skip: int, delimiter: str | None,
             for column, field in enumerate(fields, start=1):
                 if not _is_number(field):
                     name = f" ({names[column - 1]!r})" if names and column <= len(names) else ""
+                    comma = (" (a decimal comma? cmtool reads decimal points only)"
+                             if _is_number(field.replace(",", ".", 1)) else "")
                     return (f"at line {number}, column {column}{name}: {_shown(field)} is not "
-                            "a number")
+                            f"a number{comma}")
     except (OSError, UnicodeDecodeError):
         return None
     return None
@@ -263,15 +266,20 @@ def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, s
     """
     with open(path, encoding="utf-8-sig") as fh:  # a BOM (Excel) is not part of a name
         lines = (raw.split("#", 1)[0] for raw in fh)
-        found = next(((i, ln) for i, ln in enumerate(lines) if ln.strip()), None)
+        content = ((i, ln) for i, ln in enumerate(lines) if ln.strip())
+        found = next(content, None)
+        following = next(content, (0, ""))[1]
     if found is None:
         raise RecordingError(f"{path.name}: the file is empty.")
     number, line = found
     if delimiter is None:
-        delimiter = "," if "," in line else None
+        # a spreadsheet whose decimal separator is the comma separates columns by ';' (a
+        # file split at ',' or white space holds no ';' in its data)
+        delimiter = ";" if ";" in line and ";" in following else \
+            "," if "," in line else None
     first = [c.strip().strip('"') for c in line.split(delimiter)]
-    try:
-        [float(c) for c in first]
+    try:  # numbers with a decimal comma are data, not names: refused at their line as such
+        [float(c.replace(",", ".", 1) if delimiter != "," else c) for c in first]
     except ValueError:
         return first, number + 1, delimiter
     return None, number, delimiter

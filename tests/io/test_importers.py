@@ -279,3 +279,29 @@ def test_a_column_named_time_that_does_not_rise_is_a_channel(tmp_path):
     path = tmp_path / "odd.csv"
     path.write_text("time,acc\n0.5,1\n0.2,2\n0.9,3\n")
     assert read_csv(path, fs=1000.0).channel_names == ("time", "acc")
+
+
+def test_columns_separated_by_semicolons_are_found(tmp_path):
+    # the export of a spreadsheet whose decimal separator is the comma; white space was taken
+    # as the separator: "'1.5;2.5' is not a number" at column 1 ('a;b')
+    path = tmp_path / "excel.csv"
+    path.write_text("a;b\n1.5;2.5\n3;4\n")
+    rec = read_csv(path, fs=100.0)
+    assert rec.channel_names == ("a", "b")
+    np.testing.assert_array_equal(rec.data, [[1.5, 3], [2.5, 4]])
+    path.write_text("acc;x\n1\n2\n")  # a ';' in the one name of a column, none in the data
+    assert read_csv(path, fs=100.0).channel_names == ("acc;x",)
+
+
+@pytest.mark.parametrize("text, where", [
+    ("a;b\n0,5;1,25\n", r"line 2, column 1 \('a'\): '0,5'"),
+    ("0,5;1,25\n0,75;1\n", r"line 1, column 1: '0,5'"),  # no header: numbers are no names
+])
+def test_numbers_with_a_decimal_comma_between_semicolons_are_named_as_such(tmp_path, text,
+                                                                           where):
+    path = tmp_path / "excel.csv"
+    path.write_text(text)
+    with pytest.raises(RecordingError, match=rf"^excel\.csv: non-numeric or ragged CSV data at "
+                                             rf"{where} is not a number \(a decimal comma\? "
+                                             r"cmtool reads decimal points only\)\.$"):
+        read_csv(path, fs=100.0)
