@@ -103,6 +103,22 @@ def test_inspect_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     assert out.splitlines()[0].startswith(str(folder).replace("\n", "\\n") + "/g.h5: ")
 
 
+def test_inspect_escapes_the_designation_and_truth_a_file_holds(capsys, tmp_path):
+    # both were printed as stored: a newline forged a line, an ESC drove the terminal
+    path = write_valid_h5(tmp_path / "r.h5", bearing={
+        "designation": "my\x1b[2Jbearing\n  truth: fault=none", "n_elements": 9,
+        "element_diameter_m": 0.005, "pitch_diameter_m": 0.04})
+    with h5py.File(path, "a") as f:
+        f.create_group("truth").attrs["fault"] = "inner\x1b[2J"
+    code, out, _ = run(capsys, "inspect", str(path))
+    assert code == 0 and "\x1b" not in out
+    lines = out.splitlines()
+    assert "  bearing: my\\x1b[2Jbearing\\n  truth: fault=none, 9 rollers of 5.000 mm on a " \
+           "40.000 mm pitch circle" in lines
+    assert lines[-1] == "  truth: fault=inner\\x1b[2J"
+    assert [ln for ln in lines if ln.startswith("  truth:")] == [lines[-1]]
+
+
 def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     folder = tmp_path / "pump\n2"
     folder.mkdir()

@@ -56,41 +56,59 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             print(strict_json(info))
             return 0
-        print(one_line(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
-                       f"{f.duration:.3f} s at {f.fs:g} Hz"))  # a path may hold a newline
+        # a path, a bearing's designation or a truth value from the file may hold a newline
+        # or ESC: each line is one line, escaped as on stderr
+        line = _Lines()
+        line(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
+             f"{f.duration:.3f} s at {f.fs:g} Hz")
         for c in f.channels:
-            print(f"  channel {c.name!r} [{c.unit}]" + (f" at {c.location}" if c.location else "")
-                  + _sensor_text(c))
+            line(f"  channel {c.name!r} [{c.unit}]" + (f" at {c.location}" if c.location else "")
+                 + _sensor_text(c))
         for label, value in (("asset", f.asset), ("measurement point", f.measurement_point),
                              ("start time", f.start_time and f.start_time.isoformat())):
             if value:
-                print(f"  {label}: {value}")
+                line(f"  {label}: {value}")
         if info["speed"] is not None:
-            print(_speed_text(info["speed"]))
+            line.block(_speed_text(info["speed"]))
         if f.condition is not None:
-            print(f"  speeds: inner {f.condition.inner_race_rpm:g} rpm, outer "
-                  f"{f.condition.outer_race_rpm:g} rpm ({f.condition.rotation}); radial load "
-                  f"{f.condition.radial_load:g} N")
+            line(f"  speeds: inner {f.condition.inner_race_rpm:g} rpm, outer "
+                 f"{f.condition.outer_race_rpm:g} rpm ({f.condition.rotation}); radial load "
+                 f"{f.condition.radial_load:g} N")
         else:
-            print("  speeds: not recorded (give --inner-rpm/--outer-rpm to diagnose)")
+            line("  speeds: not recorded (give --inner-rpm/--outer-rpm to diagnose)")
         if f.speed is not None and f.condition is not None:
-            print("  (the speeds above are the means of the time-varying speed)")
+            line("  (the speeds above are the means of the time-varying speed)")
         if f.bearing is not None:
             b = f.bearing
-            print(f"  bearing: {b.designation or 'custom'}, {b.n_elements} {b.element_type}s of "
-                  f"{b.element_diameter * 1e3:.3f} mm on a {b.pitch_diameter * 1e3:.3f} mm "
-                  "pitch circle")
+            line(f"  bearing: {b.designation or 'custom'}, {b.n_elements} {b.element_type}s of "
+                 f"{b.element_diameter * 1e3:.3f} mm on a {b.pitch_diameter * 1e3:.3f} mm "
+                 "pitch circle")
         else:
-            print("  bearing: not recorded (give --bearing to diagnose)")
+            line("  bearing: not recorded (give --bearing to diagnose)")
         if ff is not None:
-            print("  expected fault frequencies" + (" (at the mean speeds):" if f.speed is not None
+            line("  expected fault frequencies" + (" (at the mean speeds):" if f.speed is not None
                                                    else ":"))
-            print(format_frequencies(ff))
+            line.block(format_frequencies(ff))
         # long entries (model parameters, defect lists) are for --json and regeneration
         short = {k: v for k, v in f.truth.items() if len(str(v)) <= 40}
         if short:
-            print("  truth: " + ", ".join(f"{k}={v}" for k, v in short.items()))
+            line("  truth: " + ", ".join(f"{k}={v}" for k, v in short.items()))
     return 0
+
+
+class _Lines:
+    """Print each line given as one line (:func:`one_line`), a block line by line."""
+
+    def __call__(self, text: str) -> None:
+        print(one_line(text))
+
+    def block(self, text: str) -> None:
+        """Print the lines of ``text``, which cmtool wrote, split at newlines only.
+
+        splitlines() also breaks at the separators one_line escapes.
+        """
+        for part in text.split("\n"):
+            self(part)
 
 
 def _speed_info(speed, duration: float) -> dict | None:
