@@ -37,6 +37,17 @@ def test_frequencies_text(capsys):
     assert "33.548 Hz" in out and "47.702 Hz" in out and "co-rotation" in out
 
 
+def test_frequencies_escape_the_designation_of_a_geometry_file(capsys, tmp_path):
+    # printed as written: the ESC sequence drove the terminal, the newline made a line
+    geometry = tmp_path / "b.toml"
+    geometry.write_text('designation = "my\\u001b[2Jb\\nfake"\nn_elements = 9\n'
+                        "element_diameter_m = 0.005\npitch_diameter_m = 0.04\n")
+    code, out, _ = run(capsys, "frequencies", "--bearing", str(geometry), "--inner-rpm", "1000")
+    assert code == 0 and "\x1b" not in out
+    assert out.splitlines()[0] == ("my\\x1b[2Jb\\nfake: inner 1000 rpm, outer 0 rpm "
+                                   "(stationary outer race)")
+
+
 @pytest.mark.parametrize("speeds", [["--inner-rpm", "1.7e308"],
                                     ["--inner-rpm", "1e-300", "--outer-rpm", "1000"]])
 def test_frequencies_orders_of_absurd_speeds_stay_readable(capsys, speeds):
