@@ -105,6 +105,13 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     units = [unit] * n_ch if isinstance(unit, str) else list(unit)
     if len(units) != n_ch:
         raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} channel(s).")
+    unnamed = next((i for i, n in enumerate(names) if not n), None)
+    if unnamed is not None:  # Channel would say "got ''", naming no column
+        index = unnamed == 0 and np.array_equal(data[:, 0], np.arange(len(data)))
+        raise RecordingError(
+            f"{path.name}: column {unnamed + 1} of the header line {skip} has no name"
+            + ("; its values 0, 1, 2, ... are a row index, not samples (pandas writes one "
+               "unless to_csv(..., index=False))" if index else "") + ".")
     try:
         channels = tuple(Channel(name=n, unit=u) for n, u in zip(names, units, strict=True))
     except RecordingError as exc:

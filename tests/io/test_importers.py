@@ -305,3 +305,17 @@ def test_numbers_with_a_decimal_comma_between_semicolons_are_named_as_such(tmp_p
                                              rf"{where} is not a number \(a decimal comma\? "
                                              r"cmtool reads decimal points only\)\.$"):
         read_csv(path, fs=100.0)
+
+
+def test_a_column_without_a_name_is_named_by_its_number(tmp_path):
+    # "Channel name must be a non-empty string, got ''" named no column
+    path = tmp_path / "frame.csv"
+    path.write_text(",a,b\n" + "".join(f"{i},{i % 3}.5,{-i}.25\n" for i in range(5)))
+    with pytest.raises(RecordingError, match=r"^frame\.csv: column 1 of the header line 1 has no "
+                                             r"name; its values 0, 1, 2, \.\.\. are a row index, "
+                                             r"not samples \(pandas writes one unless"):
+        read_csv(path, fs=100.0)
+    path.write_text("# exported\n\na,,b\n1,2,3\n")
+    with pytest.raises(RecordingError, match=r"^frame\.csv: column 2 of the header line 3 has no "
+                                             r"name\.$"):
+        read_csv(path, fs=100.0)
