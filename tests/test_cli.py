@@ -246,6 +246,31 @@ def test_convert_mfpt_keeps_only_channels_it_has(capsys, tmp_path):
     assert code == 0 and read_recording(tmp_path / "o.h5").channel_names == ("gs",)
 
 
+def test_convert_says_what_an_hdf5_file_that_is_no_recording_is(capsys, tmp_path):
+    # an HDF5 file that h5py wrote, named .mat or .h5, was "already a cmtool recording or not
+    # a .mat/CSV file; give --format", and with --format mat "Unknown mat file type, version
+    # 0, 0"; a truncated recording was said to be a recording too
+    for name in ("plain.mat", "plain.h5"):
+        with h5py.File(tmp_path / name, "w") as f:
+            f["d"] = np.ones((1, 500))
+        code, _, err = run(capsys, "convert", str(tmp_path / name), "-o", str(tmp_path / "o.h5"))
+        assert_one_line_error(code, err, f"{name}: an HDF5 file, but neither a cmtool recording "
+                                         "(no 'cmtool_schema' root attribute) nor a MATLAB v7.3 "
+                                         "file (its first bytes are not MATLAB's header")
+        code, _, err = run(capsys, "convert", str(tmp_path / name), "--format", "mat", "--fs",
+                           "1000", "-o", str(tmp_path / "o.h5"))
+        assert_one_line_error(code, err, f"{name}: a MATLAB v7.3 file without MATLAB's header "
+                                         "(an HDF5 file); save it again with MATLAB")
+    recording = write_valid_h5(tmp_path / "r.h5")
+    code, _, err = run(capsys, "convert", str(recording), "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "r.h5: already a cmtool recording; nothing to convert.")
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(recording.read_bytes()[:1500])
+    code, _, err = run(capsys, "convert", str(cut), "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "cut.h5 is a truncated or corrupt HDF5 file")
+    assert not (tmp_path / "o.h5").exists()
+
+
 def test_convert_bad_inputs(capsys, tmp_path):
     mat = tmp_path / "x.mat"
     scipy.io.savemat(mat, {"foo": np.ones(3), "bar": np.ones(3)})

@@ -66,6 +66,29 @@ def _is_csv(path: str) -> bool:
         return False
 
 
+def _not_convertible(path: str) -> str:
+    """Why ``path``, detected as a cmtool HDF5 file, has no format to convert from."""
+    import h5py
+
+    from ..exceptions import RecordingError
+    from ..io import open_recording
+
+    try:
+        with h5py.File(path, "r") as f:
+            if "cmtool_schema" in f.attrs:
+                return f"{path}: already a cmtool recording; nothing to convert."
+    except OSError:  # locked, truncated, corrupt: as the reader of recordings says it
+        try:
+            with open_recording(path):
+                pass
+        except RecordingError as exc:
+            return str(exc)
+    # an HDF5 file that h5py or Octave wrote, or a v7.3 .mat file stripped of its header
+    return (f"{path}: an HDF5 file, but neither a cmtool recording (no 'cmtool_schema' root "
+            "attribute) nor a MATLAB v7.3 file (its first bytes are not MATLAB's header "
+            "'MATLAB 7.3 MAT-file'); save it with MATLAB (save -v7.3) or as a CSV file.")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     # the readers bring h5py and scipy.io: imported when the command runs, not for --help
@@ -86,8 +109,7 @@ def run(args: argparse.Namespace) -> int:
                                     "file, whose columns are the channels (--channels keeps "
                                     "some).")
     if fmt is None:
-        raise InvalidParameterError(f"{args.input}: already a cmtool recording or not a "
-                                    ".mat/CSV file; give --format.")
+        raise InvalidParameterError(_not_convertible(args.input))
     if args.variable and fmt != "mat":
         raise InvalidParameterError(f"--variable is for .mat files read as plain ones, not "
                                     f"--format {fmt}.")

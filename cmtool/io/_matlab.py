@@ -27,6 +27,7 @@ from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import Channel, Recording
 from ._files import check_memory, input_file, locked_error, name_text
+from ._hdf5 import is_hdf5
 from ._hdf5_links import link_problem, virtual_problem
 
 __all__ = [
@@ -481,10 +482,13 @@ def mat_variables(path: str | Path) -> list[MatVariable]:
                 for name, shape, mclass in scipy.io.whosmat(path)]
     except RecordingError:
         raise
-    except NotImplementedError:
-        raise RecordingError(f"{path.name}: a MATLAB v7.3 file without MATLAB's header; "
-                             "save it again with MATLAB or hdf5storage.") from None
     except Exception as exc:  # scipy and h5py raise many kinds on a corrupt file
+        # scipy reads an HDF5 file without MATLAB's header as a v4 or v5 one: NotImplementedError,
+        # or "Unknown mat file type, version 0, 0" (one that h5py wrote, say)
+        if isinstance(exc, NotImplementedError) or is_hdf5(path):
+            raise RecordingError(f"{path.name}: a MATLAB v7.3 file without MATLAB's header "
+                                 "(an HDF5 file); save it again with MATLAB or "
+                                 "hdf5storage.") from None
         raise locked_error(path, exc) or _not_mat(path, exc) from None
 
 
