@@ -793,10 +793,12 @@ def read_cwru_mat(path: str | Path, *, fs: float,
     path = input_file(path)
     variables = mat_variables(path)
     found: dict[str, tuple[int, MatVariable]] = {}
+    rpm_vars = [v for v in variables if re.fullmatch(r"X\d+RPM", v.name)]
+    record = _cwru_record(path, variables, rpm_vars, rpm)
     for var in variables:
         m = _CWRU_VAR.match(var.name)
-        if m:
-            found.setdefault(m.group(2), (int(m.group(1)), var))
+        if m and int(m.group(1)) == record:
+            found.setdefault(m.group(2), (record, var))
     if not found:
         raise RecordingError(f"{path.name}: no CWRU variables XNNN_DE_time/_FE_time/_BA_time "
                              f"(found {sorted(v.name for v in variables)}).")
@@ -811,7 +813,8 @@ def read_cwru_mat(path: str | Path, *, fs: float,
         if ch not in found:
             raise RecordingError(f"{path.name}: no {ch} channel; the file has "
                                  f"{', '.join(sorted(found))}.")
-    rpm_vars = [v for v in variables if re.fullmatch(r"X\d+RPM", v.name)]
+    # the record's own speed where the file has several (XNNNRPM of its number)
+    rpm_vars = [v for v in rpm_vars if int(v.name[1:-3]) == record] or rpm_vars
     read_rpm = rpm is None and bool(rpm_vars)
     values = _read_values(path, [found[c][1] for c in wanted]
                           + ([rpm_vars[0]] if read_rpm else []))
@@ -823,7 +826,6 @@ def read_cwru_mat(path: str | Path, *, fs: float,
         raise RecordingError(f"{path.name}: channels {wanted} have different lengths "
                              f"{lengths}.")
     data = np.vstack(blocks)
-    record = found[wanted[0]][0]
     if rpm is None:
         if not rpm_vars:
             raise RecordingError(f"{path.name}: no XNNNRPM variable; give the speed (rpm).")
@@ -848,6 +850,31 @@ def read_cwru_mat(path: str | Path, *, fs: float,
         )
     except CmtoolError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+
+
+def _cwru_record(path: Path, variables: Sequence[MatVariable],
+                 rpm_vars: Sequence[MatVariable], rpm: float | None) -> int | None:
+    """Return the number of the CWRU record to read (None: the file has no CWRU variable).
+
+    A file may hold the variables of two records: the channels of one with the
+    speed of the other would be read as one record. The record with the only
+    XNNNRPM variable is read then, with a warning; it is an error when that does
+    not single one out.
+    """
+    records = sorted({int(m.group(1)) for v in variables if (m := _CWRU_VAR.match(v.name))})
+    if len(records) <= 1:
+        return records[0] if records else None
+    timed = [(int(v.name[1:-3]), v.name) for v in rpm_vars if int(v.name[1:-3]) in records]
+    if rpm is None and len(timed) == 1:
+        logger.warning("%s: the file holds the variables of CWRU records %s; record %d, the "
+                       "one with a speed (%s), is read", path.name,
+                       ", ".join(map(str, records)), *timed[0])
+        return timed[0][0]
+    raise RecordingError(
+        f"{path.name}: the file holds the variables of {len(records)} CWRU records "
+        f"({', '.join(map(str, records))}), and its speed variables do not say which one it "
+        "is; read one as a plain .mat file (variable=, --variable X..._DE_time) with its "
+        "speed.")
 
 
 def _field(struct: dict[str, Any], name: str, path: Path) -> Any:

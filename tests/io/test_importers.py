@@ -88,6 +88,26 @@ def test_csv_unit_that_is_no_text_is_refused_by_name(tmp_path, unit):
     assert read_csv(path, fs=100.0, unit=["g", "m/s"]).channels[1].unit == "m/s"
 
 
+def test_a_cwru_file_holding_two_records_reads_one_of_them_whole(tmp_path, caplog):
+    # the channels of the first record were read with the speed of the other (X099RPM): the
+    # data of record 98 went out as record 99 at 1750 rpm
+    x = np.sin(np.arange(6000.0))[:, None]
+    path = tmp_path / "99.mat"
+    two = {"X098_DE_time": x, "X098_FE_time": x, "X099_DE_time": 2 * x, "X099_FE_time": 2 * x}
+    scipy.io.savemat(path, {**two, "X099RPM": np.array([[1750]], dtype=np.uint16)})
+    rec = read_cwru_mat(path, fs=48000.0)
+    assert rec.metadata["record"] == 99 and rec.condition.inner_race_rpm == 1750.0
+    np.testing.assert_array_equal(rec.data, 2 * x.T[[0, 0]])
+    assert "holds the variables of CWRU records 98, 99; record 99, the one with a speed " \
+           "(X099RPM), is read" in caplog.text
+    for speeds in ({}, {"X098RPM": 1772.0, "X099RPM": 1750.0}):
+        scipy.io.savemat(path, {**two, **speeds})
+        with pytest.raises(RecordingError, match=r"^99\.mat: the file holds the variables of 2 "
+                                                 r"CWRU records \(98, 99\), and its speed "
+                                                 r"variables do not say which one it is"):
+            read_cwru_mat(path, fs=48000.0)
+
+
 def test_cwru_baseline_at_wrong_rate_is_logged(real_file, caplog):
     read_cwru_mat(real_file("cwru_normal_097.mat"), fs=12000)
     assert "48 kHz" in caplog.text
