@@ -568,6 +568,10 @@ def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
         raise RecordingError(f"{where} holds {arr.dtype} values, not samples.")
     if arr.size < 2:
         raise RecordingError(f"{where} holds {arr.size} value(s), not a signal.")
+    if arr.dtype.kind == "f" and not np.isfinite(arr).all():  # the Recording names no place
+        at = tuple(int(i) + 1 for i in np.argwhere(~np.isfinite(arr))[0])
+        raise RecordingError(f"{where} holds {arr[tuple(i - 1 for i in at)]} at "
+                             f"{var.name}({', '.join(map(str, at))}), not a finite sample.")
     if arr.ndim == 1:
         return arr.astype(np.float64)[np.newaxis, :]
     if arr.ndim != 2:

@@ -146,7 +146,7 @@ def test_v73_is_not_taken_for_a_cmtool_file(tmp_path, signal):
     ({"a": np.array([1 + 2j, 3, 4])}, "complex numbers"),
     ({"a": np.array([True, False, True])}, "is a logical"),
     ({"a": {"x": np.ones(3)}}, "is a struct"),
-    ({"a": np.array([np.nan, 1.0, 2.0])}, r"x\.mat: Recording data holds NaN"),
+    ({"a": np.array([np.nan, 1.0, 2.0])}, r"x\.mat: variable 'a' holds nan at a\(1\)"),
 ])
 def test_bad_variables_named(tmp_path, content, match):
     path = save(tmp_path / "x.mat", content, "5")
@@ -467,3 +467,18 @@ def test_what_is_no_array_of_samples_is_worded_for_its_kind(tmp_path):
     with pytest.raises(RecordingError, match=r"^c\.mat: variable 'c' is a cell array, not an "
                                              r"array of samples\.$"):
         read_mat(path, fs=1.0, variable="c")
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_sample_that_is_not_finite_is_named_by_variable_and_index(tmp_path, signal, version):
+    # "Recording data holds NaN or Inf samples." named neither the variable nor the place
+    matrix = np.column_stack([signal, signal])
+    matrix[2999, 1] = -np.inf
+    path = save(tmp_path / "m.mat", {"acc": matrix, "fs": 1000.0}, version)
+    with pytest.raises(RecordingError, match=r"^m\.mat: variable 'acc' holds -inf at "
+                                             r"acc\(3000, 2\), not a finite sample\.$"):
+        read_mat(path)
+    signal[10] = np.nan
+    path = save(tmp_path / "v.mat", {"acc": signal[:, None], "fs": 1000.0}, version)
+    with pytest.raises(RecordingError, match=r"holds nan at acc\(11\), not a finite sample"):
+        read_mat(path)
