@@ -164,10 +164,12 @@ def _check_time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> No
     seconds = 1e-3 if unit is not None and unit.lower() == "ms" else 1.0
     rate = (values.size - 1) / ((values[-1] - values[0]) * seconds)
     if not math.isclose(rate, fs, rel_tol=1e-3):
+        in_ms = unit is None and math.isclose(rate * 1e3, fs, rel_tol=1e-3)
         raise RecordingError(
             f"{path.name}: the time column {name!r} runs at {rate:g} Hz ({values.size} lines "
             f"from {values[0]:g} to {values[-1]:g} {'ms' if seconds < 1 else 's'}), but fs is "
-            f"{fs:g} Hz; give the rate the file was recorded at.")
+            f"{fs:g} Hz; give the rate the file was recorded at"
+            + (f" (a time in ms: name the column '{name.strip()}_ms')" if in_ms else "") + ".")
     logger.warning("%s: column %r is the time axis (%g Hz, as fs), not a channel; it is "
                    "left out", path.name, name, rate)
 

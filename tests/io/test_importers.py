@@ -289,6 +289,10 @@ def test_a_time_column_that_contradicts_fs_is_refused(tmp_path):
                                              r"Hz \(300 lines from 0 to 0\.299 s\), but fs is "
                                              r"2000 Hz"):
         read_csv(path, fs=2000.0)
+    with pytest.raises(RecordingError, match=r"runs at 1000 Hz .* but fs is 1e\+06 Hz; give "
+                                             r"the rate the file was recorded at \(a time in "
+                                             r"ms: name the column 'time_ms'\)\.$"):
+        read_csv(path, fs=1e6)
     path.write_text("time\n0\n0.001\n0.002\n")
     with pytest.raises(RecordingError, match="column 'time' is the time axis; the file holds no "
                                              "other column"):
