@@ -101,7 +101,13 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     n_ch = data.shape[1]
     names = names or [f"ch{i}" for i in range(n_ch)]
     if len(names) != n_ch:
-        raise RecordingError(f"{path.name}: {len(names)} header name(s) for {n_ch} column(s).")
+        # split at white space, a name holding a space is two ('Time (s)<TAB>Accel X (g)')
+        spaced = delimiter is None and len(names) > n_ch
+        raise RecordingError(
+            f"{path.name}: {len(names)} header name(s) for {n_ch} column(s)"
+            + ("; the columns are split at white space, so a name holding a space is several: "
+               "give the separator (delimiter=, --delimiter '\\t' for a tab)" if spaced else "")
+            + ".")
     units = [unit] * n_ch if isinstance(unit, str) else list(unit)
     if len(units) != n_ch:
         raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} channel(s).")

@@ -343,3 +343,16 @@ def test_a_column_without_a_name_is_named_by_its_number(tmp_path):
     with pytest.raises(RecordingError, match=r"^frame\.csv: column 2 of the header line 3 has no "
                                              r"name\.$"):
         read_csv(path, fs=100.0)
+
+
+def test_names_holding_spaces_split_at_white_space_say_to_give_the_separator(tmp_path):
+    # "5 header name(s) for 2 column(s)." did not say why: a tab-separated export whose names
+    # hold spaces is split at every blank
+    path = tmp_path / "export.txt"
+    path.write_text("Time (s)\tAccel X (g)\n" + "".join(f"{i / 1000}\t{i % 7}\n" for i in range(9)))
+    with pytest.raises(RecordingError, match=r"^export\.txt: 5 header name\(s\) for 2 column\(s\); "
+                                             r"the columns are split at white space, so a name "
+                                             r"holding a space is several: give the separator"):
+        read_csv(path, fs=1000.0)
+    rec = read_csv(path, fs=1000.0, delimiter="\t")
+    assert rec.channel_names == ("Accel X (g)",)
