@@ -108,14 +108,21 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             + ("; the columns are split at white space, so a name holding a space is several: "
                "give the separator (delimiter=, --delimiter '\\t' for a tab)" if spaced else "")
             + ".")
+    first = 0  # the time axis, left out before the units count: they are the channels'
+    if _is_time_axis(names[0], data[:, 0]):
+        _check_time_axis(path, names[0], data[:, 0], fs)
+        if n_ch == 1:
+            raise RecordingError(f"{path.name}: column {names[0]!r} is the time axis; the "
+                                 "file holds no other column, no samples.")
+        first, data, names, n_ch = 1, data[:, 1:], names[1:], n_ch - 1
     units = [unit] * n_ch if isinstance(unit, str) else list(unit)
     if len(units) != n_ch:
         raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} channel(s).")
     unnamed = next((i for i, n in enumerate(names) if not n), None)
     if unnamed is not None:  # Channel would say "got ''", naming no column
-        index = unnamed == 0 and np.array_equal(data[:, 0], np.arange(len(data)))
+        index = unnamed + first == 0 and np.array_equal(data[:, 0], np.arange(len(data)))
         raise RecordingError(
-            f"{path.name}: column {unnamed + 1} of the header line {skip} has no name"
+            f"{path.name}: column {unnamed + first + 1} of the header line {skip} has no name"
             + ("; its values 0, 1, 2, ... are a row index, not samples (pandas writes one "
                "unless to_csv(..., index=False))" if index else "") + ".")
     try:
@@ -126,7 +133,7 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     if bad.size:  # 'nan', 'inf' or a number beyond 1.8e308 that numpy read as inf
         row, column = bad[0]
         line, text = _data_line(path, skip, row)
-        fields = text.split(delimiter)
+        fields = text.split(delimiter)[first:]
         field = _shown(fields[column]) if column < len(fields) else ""
         raise RecordingError(f"{path.name}: line {line}, column {channels[column].name!r}: "
                              f"{field} is read as {data[row, column]:g}, not a finite sample.")
@@ -136,12 +143,6 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             raise RecordingError(f"{path.name}: line {_data_line(path, skip, row)[0]}, column "
                                  f"{channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
-    if _is_time_axis(names[0], data[:, 0]):
-        _check_time_axis(path, names[0], data[:, 0], fs)
-        if n_ch == 1:
-            raise RecordingError(f"{path.name}: column {names[0]!r} is the time axis; the "
-                                 "file holds no other column, no samples.")
-        data, channels = data[:, 1:], channels[1:]
     try:
         return Recording(
             data=data.T, fs=fs, channels=channels,

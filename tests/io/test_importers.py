@@ -356,3 +356,18 @@ def test_names_holding_spaces_split_at_white_space_say_to_give_the_separator(tmp
         read_csv(path, fs=1000.0)
     rec = read_csv(path, fs=1000.0, delimiter="\t")
     assert rec.channel_names == ("Accel X (g)",)
+
+
+def test_the_units_given_are_those_of_the_channels_a_time_column_is_not_one(tmp_path):
+    # with the time column left out last, one unit per channel was "1 unit(s) for 2
+    # channel(s)"; a sample that is not finite was named by the field left of it
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(9)))
+    assert read_csv(path, fs=1000.0, unit=["m/s^2"]).channels[0].unit == "m/s^2"
+    path.write_text("time,acc,b\n0,1,2\n0.001,nan,3\n0.002,1,2\n")
+    with pytest.raises(RecordingError, match=r"^daq\.csv: line 3, column 'acc': 'nan' is read as "
+                                             r"nan, not a finite sample\.$"):
+        read_csv(path, fs=1000.0)
+    path.write_text("time,,b\n0,1,2\n0.001,1,3\n0.002,1,2\n")
+    with pytest.raises(RecordingError, match=r"column 2 of the header line 1 has no name\.$"):
+        read_csv(path, fs=1000.0)
