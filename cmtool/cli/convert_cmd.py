@@ -48,8 +48,9 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.add_argument("--load-n", type=bounded_float(at_least=0.0), metavar="N",
                    help="radial load [N]")
     p.add_argument("--channels", help="comma-separated channels to keep (CWRU: DE,FE,BA)")
-    p.add_argument("--unit", help="unit of every channel of a CSV or plain .mat file "
-                                  "(default g; CWRU and MFPT files are in g)")
+    p.add_argument("--unit", help="unit of every channel of a CSV or plain .mat file, or of "
+                                  "each channel of a CSV file, comma-separated (default g; "
+                                  "CWRU and MFPT files are in g)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output")
     add_identity_arguments(p)
     p.set_defaults(run=run)
@@ -141,7 +142,10 @@ def run(args: argparse.Namespace) -> int:
             else {}
         if fmt == "csv" and args.delimiter is not None:
             extra = {"delimiter": "\t" if args.delimiter == "\\t" else args.delimiter}
-        rec = reader(args.input, fs=args.fs, unit=args.unit or "g",
+        unit = args.unit or "g"
+        if fmt == "csv" and "," in unit:  # one per channel
+            unit = unit.split(",")
+        rec = reader(args.input, fs=args.fs, unit=unit,
                      bearing=get_bearing(args.bearing) if args.bearing else None,
                      condition=condition_from_args(args), **extra)
         if channels:

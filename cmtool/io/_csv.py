@@ -33,7 +33,9 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     the channels are named ``ch0``, ``ch1``, ... Blank lines and lines that
     start with ``#`` are skipped. The numbers are parsed by :func:`numpy.loadtxt`.
     An error names the file's line as an editor numbers it (from 1, the
-    header and the skipped lines counted).
+    header and the skipped lines counted). A header name that ends with a
+    known unit in brackets (``acc [m/s^2]``, ``Accel X (g)``) must agree with
+    ``unit``: read in g, a column in m/s^2 would be 9.81 times too large.
 
     A first column named as a time axis (``t``, ``time``, ``Time [s]``,
     ``time_ms``, ...) whose values rise is the time of each line, not a
@@ -66,7 +68,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         a sequence of text.
     RecordingError
         If the file is missing, unreadable or malformed, its time column
-        contradicts ``fs``, or it holds numbers with a decimal comma.
+        contradicts ``fs``, a header name's unit contradicts ``unit``, or it
+        holds numbers with a decimal comma.
     """
     fs = check_fs(fs)
     _check_delimiter(delimiter)
@@ -118,6 +121,13 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     units = [unit] * n_ch if isinstance(unit, str) else list(unit)
     if len(units) != n_ch:
         raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} channel(s).")
+    for name, given in zip(names, units, strict=True):
+        named = _named_unit(name)
+        if named is not None and named != given:  # off by 9.81 (g, m/s^2) or 1000 (m, mm)
+            raise RecordingError(
+                f"{path.name}: column {name!r} names its unit {named}, but the unit given is "
+                f"{given} (g when none is given); give unit={named!r} (--unit {named}, or "
+                "one unit per channel, comma-separated).")
     unnamed = next((i for i, n in enumerate(names) if not n), None)
     if unnamed is not None:  # Channel would say "got ''", naming no column
         index = unnamed + first == 0 and np.array_equal(data[:, 0], np.arange(len(data)))
@@ -179,6 +189,27 @@ def _check_time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> No
             + (f" (a time in ms: name the column '{name.strip()}_ms')" if in_ms else "") + ".")
     logger.warning("%s: column %r is the time axis (%g Hz, as fs), not a channel; it is "
                    "left out", path.name, name, rate)
+
+
+# a unit in brackets at the end of a header name: 'acc [m/s^2]', 'Accel X (g)'
+_NAME_UNIT = re.compile(r"[\[(]\s*([^\[\]()]+?)\s*[\])]\s*$")
+
+
+def _named_unit(name: str) -> str | None:
+    """Return the unit of :data:`UNITS` that the header name ``name`` ends with, or None.
+
+    Spelt as people write them too: ``m/s²``, ``m/s2``, ``µm``, ``G``. A bracket
+    holding anything else (``(s)``, ``[front]``) names no unit.
+    """
+    match = _NAME_UNIT.search(name)
+    if match is None:
+        return None
+    text = match.group(1).replace("²", "^2").replace("µ", "u").replace("μ", "u")
+    text = re.sub(r"/s2$", "/s^2", text)
+    for candidate in (text, text.lower()):
+        if candidate in UNITS:
+            return candidate
+    return None
 
 
 def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray) -> None:

@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 import scipy.io
@@ -371,3 +373,37 @@ def test_the_units_given_are_those_of_the_channels_a_time_column_is_not_one(tmp_
     path.write_text("time,,b\n0,1,2\n0.001,1,3\n0.002,1,2\n")
     with pytest.raises(RecordingError, match=r"column 2 of the header line 1 has no name\.$"):
         read_csv(path, fs=1000.0)
+
+
+@pytest.mark.parametrize("name, unit", [("acc [m/s^2]", "m/s^2"), ("acc (m/s²)", "m/s^2"),
+                                        ("acc [m/s2]", "m/s^2"), ("v[mm/s]", "mm/s"),
+                                        ("x (µm)", "um")])
+def test_a_unit_in_a_header_name_that_contradicts_the_unit_given_is_refused(tmp_path, name,
+                                                                            unit):
+    # read in g (the default), a column in m/s^2 was 9.81 times too large, without a word
+    path = tmp_path / "u.csv"
+    path.write_text(f"{name},b (G)\n1,2\n3,4\n")
+    with pytest.raises(RecordingError, match=rf"^u\.csv: column {re.escape(repr(name))} names "
+                                             rf"its unit {re.escape(unit)}, but the unit given "
+                                             r"is g \(g when none is given\)"):
+        read_csv(path, fs=100.0)
+    rec = read_csv(path, fs=100.0, unit=[unit, "g"])
+    assert [c.unit for c in rec.channels] == [unit, "g"]
+
+
+def test_a_bracket_that_names_no_unit_is_part_of_the_name(tmp_path):
+    path = tmp_path / "u.csv"
+    path.write_text("acc [front],acc (g)\n1,2\n3,4\n")
+    assert read_csv(path, fs=100.0).channel_names == ("acc [front]", "acc (g)")
+
+
+def test_convert_takes_one_unit_per_csv_channel(tmp_path, capsys):
+    from cmtool.cli import main
+
+    path = tmp_path / "u.csv"
+    path.write_text("acc (g),vel [mm/s]\n1,2\n3,4\n")
+    out = tmp_path / "u.h5"
+    assert main(["convert", str(path), "--fs", "100", "-o", str(out)]) == 2
+    assert "column 'vel [mm/s]' names its unit mm/s" in capsys.readouterr().err
+    assert main(["convert", str(path), "--fs", "100", "--unit", "g,mm/s", "-o", str(out)]) == 0
+    assert [c.unit for c in read_recording(out).channels] == ["g", "mm/s"]
