@@ -22,6 +22,7 @@ __all__ = [
     "find_inputs",
     "history_exit_code",
     "progress_bar",
+    "refuse_jobs_with_scheduler",
     "speed_overrides",
     "trend_config",
 ]
@@ -79,12 +80,23 @@ def add_history_arguments(p: argparse.ArgumentParser) -> None:
     add_fail_on(p)
 
 
+def refuse_jobs_with_scheduler(args: argparse.Namespace) -> None:
+    """Raise if ``--jobs`` is given with ``--scheduler``: it would be silently ignored."""
+    if getattr(args, "jobs", None) is not None and getattr(args, "scheduler", None) is not None:
+        from ..exceptions import InvalidParameterError
+
+        raise InvalidParameterError(f"--jobs {args.jobs} is for local runs; with --scheduler "
+                                    "the cluster's workers run the tasks. Drop one of them.")
+
+
 def check_scheduler(args: argparse.Namespace) -> None:
     """Fail at once on a scheduler address nobody listens at, before any heavy import.
 
     ``--retries N`` (N > 0) without ``--scheduler`` is a usage error: local
-    workers are never retried, so it would be silently ignored.
+    workers are never retried, so it would be silently ignored; so is ``--jobs``
+    with ``--scheduler``, whose workers are the cluster's.
     """
+    refuse_jobs_with_scheduler(args)
     if getattr(args, "retries", 0) and getattr(args, "scheduler", None) is None:
         from ..exceptions import InvalidParameterError
 

@@ -47,7 +47,9 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool dataset``."""
     from ..dataset import generate_dataset, load_spec
+    from ._monitor_args import refuse_jobs_with_scheduler
 
+    refuse_jobs_with_scheduler(args)
     # OUT_DIR (a dataset there without --resume) and the size: before the plan
     spec = load_spec(args.spec, out_dir=args.out, resume=args.resume)
     bars: list[Any] = []

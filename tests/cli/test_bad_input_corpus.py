@@ -271,6 +271,20 @@ OWN = {
     "report --retries without --scheduler": (
         lambda f: ["report", f["rec"], "--no-index", "-o", f["tmp"] / "r.html", "--retries",
                    "1"], "--retries 1 is for --scheduler runs"),
+    # --jobs was silently ignored with --scheduler (the cluster's workers run the tasks); the
+    # refusal comes before the scheduler is asked for, so no cluster is needed here
+    "diagnose --jobs with --scheduler": (
+        lambda f: ["diagnose", f["rec"], "--jobs", "2", "--scheduler", "tcp://127.0.0.1:1"],
+        "--jobs 2 is for local runs; with --scheduler the cluster's workers run the tasks"),
+    "trend --jobs with --scheduler": (
+        lambda f: ["trend", f["rec"], "--no-index", "--jobs", "1", "--scheduler",
+                   "tcp://127.0.0.1:1"], "--jobs 1 is for local runs"),
+    "report --jobs with --scheduler": (
+        lambda f: ["report", f["rec"], "--no-index", "-o", f["tmp"] / "r.html", "--jobs", "1",
+                   "--scheduler", "tcp://127.0.0.1:1"], "--jobs 1 is for local runs"),
+    "dataset --jobs with --scheduler": (
+        lambda f: ["dataset", f["spec_ok"], "-o", f["tmp"] / "ds", "--jobs", "2", "--scheduler",
+                   "tcp://127.0.0.1:1"], "--jobs 2 is for local runs"),
     "diagnose --retries 0 without --scheduler (the default)": (
         lambda f: ["diagnose", f["rec"], "--retries", "0", "--json"], OK),
     "--plot out.pdf (the plot is a PNG)": (
