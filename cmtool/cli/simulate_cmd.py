@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable, Iterator
 from typing import Any
 
+from .._atomic import check_not_inputs
 from ..bearing import OperatingCondition
 from ..exceptions import InvalidParameterError
 from ..recording import one_line
@@ -287,6 +288,8 @@ def run(args: argparse.Namespace) -> int:
     if condition.radial_load <= 0.0:
         raise InvalidParameterError("The model needs a radial load: give --load-n > 0.")
     out = recording_output(args.output, overwrite=args.overwrite)
+    # --overwrite replaced the speed profile it had read when -o named that file
+    check_not_inputs([out], [f for f in (args.speed_profile, args.bearing) if f is not None])
     location = _FAULTS[args.fault or "none"]
     defect = None
     shape = {"--defect-width-mm": args.defect_width_mm, "--defect-depth-mm": args.defect_depth_mm,

@@ -1,9 +1,10 @@
 """No output of a command replaces one of its input recordings, even with --overwrite.
 
 ``convert`` refused its own input from the start; diagnose --plot, trend --csv
-and --plot and report -o go through the same check (cmtool._atomic.check_not_inputs):
-the same file by any name, through a symbolic link either way, is refused with one
-line and exit 2, before any output is written. trend's per-asset --plot names are
+and --plot, report -o and simulate -o (against its --speed-profile) go through the
+same check (cmtool._atomic.check_not_inputs): the same file by any name, through a
+symbolic link either way, is refused with one line and exit 2, before any output is
+written. trend's per-asset --plot names are
 known only once the recordings are read (their assets): they are checked then, still
 before any output is written (the trend index beside the data is saved by then).
 """
@@ -146,3 +147,19 @@ def test_the_folders_are_walked_once_for_the_checks_and_the_collection(
     code, _, err = run(capsys, command, str(folder), "--no-index", *outputs)
     assert (code, err) == (0, "")
     assert walks == [str(folder)]  # the folder as given
+
+
+@pytest.mark.parametrize("spelling", ["same", "link"])
+def test_simulate_does_not_replace_its_speed_profile(tmp_path, capsys, spelling):
+    # with --overwrite, the profile it had just read was replaced by the recording
+    profile = tmp_path / "profile.h5"
+    profile.write_text("t_s,inner_rpm\n0,1000\n1,1000\n")
+    out = profile
+    if spelling == "link":
+        out = tmp_path / "link.h5"
+        out.symlink_to(profile.name)
+    code, _, err = run(capsys, "simulate", "--bearing", "nu1004", "--fault", "inner",
+                       "--load-n", "300", "--duration-s", "0.05", "--fs", "20000", "--seed", "1",
+                       "--speed-profile", str(profile), "-o", str(out), "--overwrite")
+    assert_one_line_error(code, err, "the output is the input file")
+    assert profile.read_text() == "t_s,inner_rpm\n0,1000\n1,1000\n"
