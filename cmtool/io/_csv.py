@@ -305,16 +305,28 @@ def _bad_line(path: Path, skip: int, delimiter: str | None,
     return None
 
 
+# Excel's first line naming the separator: sep=; or sep=, (perhaps quoted)
+_EXCEL_SEP = re.compile(r'"?sep=([^\s#"])"?', re.IGNORECASE)
+
+
 def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, str | None]:
     """Return the header's names (or None), the lines before the data, and the separator.
 
     The header is the first line that is neither blank nor a ``#`` comment,
-    if it is not numeric.
+    if it is not numeric. A first line ``sep=;`` (Excel writes it to name the
+    separator) names the separator, unless one is given, and is passed over.
     """
     with open(path, encoding="utf-8-sig") as fh:  # a BOM (Excel) is not part of a name
         lines = (raw.split("#", 1)[0] for raw in fh)
         content = ((i, ln) for i, ln in enumerate(lines) if ln.strip())
         found = next(content, None)
+        excel = None if found is None else _EXCEL_SEP.fullmatch(found[1].strip())
+        if excel is not None:
+            found = next(content, None)
+            if found is None:
+                raise RecordingError(f"{path.name}: the file holds only the line "
+                                     f"{excel.group(0)!r}, no samples.")
+            delimiter = delimiter if delimiter is not None else excel.group(1)
         following = next(content, (0, ""))[1]
     if found is None:
         raise RecordingError(f"{path.name}: the file is empty.")

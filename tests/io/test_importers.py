@@ -407,3 +407,18 @@ def test_convert_takes_one_unit_per_csv_channel(tmp_path, capsys):
     assert "column 'vel [mm/s]' names its unit mm/s" in capsys.readouterr().err
     assert main(["convert", str(path), "--fs", "100", "--unit", "g,mm/s", "-o", str(out)]) == 0
     assert [c.unit for c in read_recording(out).channels] == ["g", "mm/s"]
+
+
+def test_excels_sep_line_names_the_separator(tmp_path):
+    # 'sep=;' was taken as the header: "column 1 ('sep='): 'a' is not a number"
+    path = tmp_path / "excel.csv"
+    path.write_text("sep=;\na;b\n1.5;2\n3;4\n")
+    rec = read_csv(path, fs=100.0)
+    assert rec.channel_names == ("a", "b")
+    np.testing.assert_array_equal(rec.data, [[1.5, 3], [2, 4]])
+    path.write_text("sep=;\na;b\n1.5;x\n")  # lines are counted as the editor does
+    with pytest.raises(RecordingError, match=r"at line 3, column 2 \('b'\): 'x' is not a number"):
+        read_csv(path, fs=100.0)
+    path.write_text("sep=;\n")
+    with pytest.raises(RecordingError, match=r"holds only the line 'sep=;', no samples"):
+        read_csv(path, fs=100.0)
