@@ -38,6 +38,7 @@ __all__ = [
     "connect_dask",
     "dask_client",
     "is_dask_client",
+    "local_workers",
     "normalise_address",
     "probe_scheduler",
     "run_dask",
@@ -69,6 +70,24 @@ class _SerialRun:
 
     def close(self) -> None:
         """Nothing to stop."""
+
+
+def local_workers(requested: int | None, n_tasks: int) -> int:
+    """Return the size of a local pool for ``n_tasks`` tasks.
+
+    ``requested`` (default: the CPUs), but no more than one worker per task and
+    twice the CPUs they share: a pool starts every worker at once (``--jobs
+    100000`` started one process per file).
+
+    Examples
+    --------
+    >>> local_workers(4, 2), local_workers(3, 0)
+    (2, 1)
+    >>> local_workers(10**5, 10**5) == 2 * (os.cpu_count() or 1)
+    True
+    """
+    cpus = os.cpu_count() or 1
+    return max(1, min(requested or cpus, n_tasks, 2 * cpus))
 
 
 def run_serial(fn: Callable[[Any], Any], jobs: Sequence[Any]) -> _SerialRun:

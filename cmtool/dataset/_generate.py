@@ -7,7 +7,6 @@ import csv
 import hashlib
 import logging
 import multiprocessing
-import os
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -533,7 +532,7 @@ def _start(spec: DatasetSpec, out: Path, done_shards: Mapping[str, Any], jobs: i
         engine = "dask"
         n_workers = len(client.scheduler_info().get("workers", {}))
     else:
-        n_workers = min(jobs or os.cpu_count() or 1, max(len(todo), 1))
+        n_workers = _engines.local_workers(jobs, len(todo))
         engine = "serial" if n_workers == 1 else "local"
     fn: Any
     work: list[Any]

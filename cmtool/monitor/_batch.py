@@ -170,7 +170,7 @@ def diagnose_files(paths: str | os.PathLike[str] | Sequence[str | os.PathLike[st
                 client.close()
             raise
         return BatchRun(results, "dask", n_workers, names)
-    n_workers = min(n_jobs or os.cpu_count() or 1, max(len(work), 1))
+    n_workers = _engines.local_workers(n_jobs, len(work))
     if n_workers == 1:
         return BatchRun(_engines.run_serial(run_job, work), "serial", 1, names)
     return BatchRun(_engines.run_local(run_job, work, n_workers, preload=_PRELOAD,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import datetime
 import logging
 import math
-import os
 import time
 from collections.abc import Callable
 from typing import Any
@@ -13,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
+from .._engines import local_workers
 from .._validation import check_callback, check_int
 from ..bearing import fault_frequencies
 from ..model import LocalizedDefect
@@ -181,9 +181,8 @@ def run_reproduction(config: ReproduceConfig | None = None, *, workers: int = 2,
     groups = _tasks(config)
     # Longest simulations first, so that the two workers finish together.
     tasks = sorted((t for g in groups.values() for t in g), key=lambda t: -t.duration)
-    # a fork pool starts every worker at once: no more than there are simulations, nor
-    # than twice the CPUs they share (workers=1000 started 1000 processes for 54 of them)
-    workers = min(workers, len(tasks), 2 * (os.cpu_count() or 1))
+    # workers=1000 started 1000 processes for 54 simulations
+    workers = local_workers(workers, len(tasks))
     logger.info("reproduce: %d simulations on %d worker(s)", len(tasks), workers)
     outs = {o["index"]: o for o in run_tasks(config, tasks, workers=workers,
                                              progress=progress)}

@@ -520,3 +520,12 @@ def test_verify_lists_files_that_do_not_belong(reference, tmp_path):
         "temporary file .shard-00001.h5.1234.abcd.part left behind",
         "shard-00000 (copy).h5 does not belong to the dataset (not in its manifest)",
     )
+
+
+def test_a_huge_jobs_count_starts_at_most_twice_the_cpus(reference, tmp_path, monkeypatch):
+    # jobs=100000 started a process per shard, however few CPUs shared them
+    out, _, _ = reference
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    result = generate_dataset(SMALL_SPEC, tmp_path / "many", jobs=100_000)
+    assert result.engine == "local" and result.n_workers == 2
+    assert folder_digest(tmp_path / "many") == folder_digest(out)

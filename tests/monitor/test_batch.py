@@ -377,3 +377,14 @@ def test_the_indicators_take_the_first_minute_whatever_the_rate(fs, n, expected)
     from cmtool.monitor._jobs import _indicator_samples
 
     assert _indicator_samples(fs, n) == expected
+
+
+def test_a_huge_jobs_count_starts_at_most_twice_the_cpus(history, monkeypatch):
+    # jobs=100000 started a process per file, however few CPUs shared them
+    files = sorted(history.rglob("*.h5"))[:3]
+    with diagnose_files(files, jobs=2, diagnosis=True, ordered=True) as run:
+        expected = [o["diagnosis"] for o in run]
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    with diagnose_files(files, jobs=100_000, diagnosis=True, ordered=True) as run:
+        assert run.engine == "local" and run.n_workers == 2
+        assert [o["diagnosis"] for o in run] == expected
