@@ -116,7 +116,10 @@ def run(args: argparse.Namespace) -> int:
                                     f"--format {fmt}.")
     if args.delimiter is not None and fmt != "csv":
         raise InvalidParameterError(f"--delimiter is for CSV files, not --format {fmt}.")
-    channels = args.channels.split(",") if args.channels else None
+    channels = None if args.channels is None else [c.strip() for c in args.channels.split(",")]
+    if channels is not None and not all(channels):  # "" kept every channel, "DE,,FE" named ''
+        raise InvalidParameterError(f"--channels: give channel names separated by commas, got "
+                                    f"{args.channels!r}.")
     # what these formats carry themselves: an option that would be silently ignored is refused
     if fmt in ("cwru", "mfpt") and args.unit is not None:
         raise InvalidParameterError(f"--unit is for CSV and plain .mat files; {fmt.upper()} "

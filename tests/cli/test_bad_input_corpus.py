@@ -373,6 +373,13 @@ OWN = {
     "convert a CSV keeping an unknown channel": (
         lambda f: ["convert", f["csv"], "--fs", "1", "--channels", "z", "-o",
                    f["tmp"] / "o.h5"], "No channel 'z'"),
+    # an empty list kept every channel; an empty name among others was looked for as ''
+    "convert a CSV keeping no channel": (
+        lambda f: ["convert", f["csv"], "--fs", "1", "--channels", "", "-o",
+                   f["tmp"] / "o.h5"], "--channels: give channel names"),
+    "convert a CSV keeping an empty channel name": (
+        lambda f: ["convert", f["csv"], "--fs", "1", "--channels", "a,,b", "-o",
+                   f["tmp"] / "o.h5"], "--channels: give channel names"),
     "convert with an unknown bearing": (
         lambda f: ["convert", f["csv"], "--fs", "1", "--bearing", "nx42", "-o",
                    f["tmp"] / "o.h5"], "Unknown bearing 'nx42'"),
