@@ -53,6 +53,8 @@ class _Stats:
     """
 
     def __init__(self, x: np.ndarray, axis: int) -> None:
+        if x.dtype.itemsize < 4:  # products of float16 keep 3 digits: a kurtosis 2 % off
+            x = x.astype(np.float32)
         peak = np.max(np.abs(x), axis=axis, keepdims=True)
         exponent = even_exponent(peak)
         self.x, self.axis = np.ldexp(x, -exponent), axis

@@ -35,3 +35,14 @@ def test_a_non_zero_signal_whose_denominator_would_underflow_gives_its_true_rati
     assert value == 1000.0
     assert both[0] == 1000.0 and np.isnan(both[1])
     assert both.dtype == np.float64
+
+
+def test_half_precision_signals_are_reduced_in_single_precision():
+    # products of float16 keep about 3 digits: the kurtosis of an impulsive signal was 2 % off
+    g = np.random.default_rng(0)
+    x = g.standard_normal(20_000)
+    x[::500] *= 12
+    half = x.astype(np.float16)
+    got, wide = indicators(half), indicators(half.astype(np.float64))
+    for name in INDICATOR_NAMES:
+        assert_allclose(got[name], wide[name], rtol=1e-5, err_msg=name)
