@@ -37,15 +37,15 @@ def test_frequencies_text(capsys):
     assert "33.548 Hz" in out and "47.702 Hz" in out and "co-rotation" in out
 
 
-def test_frequencies_escape_the_designation_of_a_geometry_file(capsys, tmp_path):
+def test_frequencies_refuse_a_geometry_file_whose_designation_holds_control_characters(
+        capsys, tmp_path):
     # printed as written: the ESC sequence drove the terminal, the newline made a line
     geometry = tmp_path / "b.toml"
     geometry.write_text('designation = "my\\u001b[2Jb\\nfake"\nn_elements = 9\n'
                         "element_diameter_m = 0.005\npitch_diameter_m = 0.04\n")
-    code, out, _ = run(capsys, "frequencies", "--bearing", str(geometry), "--inner-rpm", "1000")
-    assert code == 0 and "\x1b" not in out
-    assert out.splitlines()[0] == ("my\\x1b[2Jb\\nfake: inner 1000 rpm, outer 0 rpm "
-                                   "(stationary outer race)")
+    code, out, err = run(capsys, "frequencies", "--bearing", str(geometry), "--inner-rpm", "1000")
+    assert code == 2 and out == "" and "\x1b" not in err and len(err.splitlines()) == 1
+    assert "'designation'" in err and "control characters" in err
 
 
 @pytest.mark.parametrize("speeds", [["--inner-rpm", "1.7e308"],
@@ -114,20 +114,23 @@ def test_inspect_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     assert out.splitlines()[0].startswith(str(folder).replace("\n", "\\n") + "/g.h5: ")
 
 
-def test_inspect_escapes_the_designation_and_truth_a_file_holds(capsys, tmp_path):
+def test_inspect_escapes_the_truth_a_file_holds_and_refuses_a_forged_designation(capsys,
+                                                                                tmp_path):
     # both were printed as stored: a newline forged a line, an ESC drove the terminal
-    path = write_valid_h5(tmp_path / "r.h5", bearing={
-        "designation": "my\x1b[2Jbearing\n  truth: fault=none", "n_elements": 9,
-        "element_diameter_m": 0.005, "pitch_diameter_m": 0.04})
+    path = write_valid_h5(tmp_path / "r.h5")
     with h5py.File(path, "a") as f:
         f.create_group("truth").attrs["fault"] = "inner\x1b[2J"
     code, out, _ = run(capsys, "inspect", str(path))
     assert code == 0 and "\x1b" not in out
     lines = out.splitlines()
-    assert "  bearing: my\\x1b[2Jbearing\\n  truth: fault=none, 9 rollers of 5.000 mm on a " \
-           "40.000 mm pitch circle" in lines
     assert lines[-1] == "  truth: fault=inner\\x1b[2J"
     assert [ln for ln in lines if ln.startswith("  truth:")] == [lines[-1]]
+    forged = write_valid_h5(tmp_path / "b.h5", bearing={
+        "designation": "my\x1b[2Jbearing\n  truth: fault=none", "n_elements": 9,
+        "element_diameter_m": 0.005, "pitch_diameter_m": 0.04})
+    code, out, err = run(capsys, "inspect", str(forged))
+    assert code == 2 and "\x1b" not in err and len(err.splitlines()) == 1
+    assert "'designation'" in err
 
 
 def test_convert_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):

@@ -146,8 +146,8 @@ def run(args: argparse.Namespace) -> int:
         if fmt == "csv" and args.delimiter is not None:
             extra = {"delimiter": "\t" if args.delimiter == "\\t" else args.delimiter}
         unit = args.unit or "g"
-        if fmt == "csv" and "," in unit:  # one per channel
-            unit = unit.split(",")
+        if fmt == "csv" and "," in unit:  # one per channel, 'g, m/s^2' as 'g,m/s^2'
+            unit = [u.strip() for u in unit.split(",")]
         rec = reader(args.input, fs=args.fs, unit=unit,
                      bearing=get_bearing(args.bearing) if args.bearing else None,
                      condition=condition_from_args(args), **extra)

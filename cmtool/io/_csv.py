@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import logging
-import math
 import re
 import warnings
 from collections.abc import Iterator, Sequence
@@ -109,25 +108,32 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         raise RecordingError(
             f"{path.name}: {len(names)} header name(s) for {n_ch} column(s)"
             + ("; the columns are split at white space, so a name holding a space is several: "
-               "give the separator (delimiter=, --delimiter '\\t' for a tab)" if spaced else "")
+               "give the separator (delimiter='\\t', --delimiter '\\t' for a tab)"
+               if spaced else "")
             + ".")
     first = 0  # the time axis, left out before the units count: they are the channels'
-    if _is_time_axis(names[0], data[:, 0]):
-        _check_time_axis(path, names[0], data[:, 0], fs)
+    time_name = names[0]
+    if _time_axis(path, time_name, data[:, 0], fs):
         if n_ch == 1:
-            raise RecordingError(f"{path.name}: column {names[0]!r} is the time axis; the "
+            raise RecordingError(f"{path.name}: column {time_name!r} is the time axis; the "
                                  "file holds no other column, no samples.")
         first, data, names, n_ch = 1, data[:, 1:], names[1:], n_ch - 1
     units = [unit] * n_ch if isinstance(unit, str) else list(unit)
     if len(units) != n_ch:
-        raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} channel(s).")
+        left_out = f" (column {time_name!r}, the time axis, is no channel)" if first else ""
+        raise RecordingError(f"{path.name}: {len(units)} unit(s) for {n_ch} "
+                             f"channel(s){left_out}.")
+    for given in units:  # before they are compared with the header's
+        if given not in UNITS:
+            raise RecordingError(f"{path.name}: unknown unit {given!r}; known units are "
+                                 f"{', '.join(map(repr, UNITS))}.")
     for name, given in zip(names, units, strict=True):
         named = _named_unit(name)
         if named is not None and named != given:  # off by 9.81 (g, m/s^2) or 1000 (m, mm)
             raise RecordingError(
                 f"{path.name}: column {name!r} names its unit {named}, but the unit given is "
-                f"{given} (g when none is given); give unit={named!r} (--unit {named}, or "
-                "one unit per channel, comma-separated).")
+                f"{given}{' (the default when none is given)' if given == 'g' else ''}; give "
+                f"unit={named!r} (--unit {named}, or one unit per channel, comma-separated).")
     unnamed = next((i for i, n in enumerate(names) if not n), None)
     if unnamed is not None:  # Channel would say "got ''", naming no column
         index = unnamed + first == 0 and np.array_equal(data[:, 0], np.arange(len(data)))
@@ -153,6 +159,9 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             raise RecordingError(f"{path.name}: line {_data_line(path, skip, row)[0]}, column "
                                  f"{channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
+    if first:  # said only of a file that is read
+        logger.warning("%s: column %r is the time axis (at fs, %g Hz), not a channel; it is "
+                       "left out", path.name, time_name, fs)
     try:
         return Recording(
             data=data.T, fs=fs, channels=channels,
@@ -164,31 +173,55 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         raise RecordingError(f"{path.name}: {exc}") from None
 
 
-# the name of a time axis: 't' or 'time' (a few languages), then perhaps its unit, s or ms
-_TIME_NAME = re.compile(r"(t|times?|timestamp|zeit|temps|tiempo)[ _]*"
+# the name of a time axis, perhaps with its unit (s or ms)
+_TIME_NAME = re.compile(r"(?P<word>t|time|timestamp)[ _]*"
                         r"(?:[\[(]?(?P<unit>s|sec|seconds?|ms)[\])]?)?", re.IGNORECASE)
 
 
-def _is_time_axis(name: str, values: np.ndarray) -> bool:
-    """Whether the column ``name`` holding ``values`` is the time of each line."""
-    return (_TIME_NAME.fullmatch(name.strip()) is not None and values.size > 1
-            and bool(np.all(np.diff(values) >= 0)) and values[-1] > values[0])
+def _written_step(values: np.ndarray) -> float:
+    """Return the decimal resolution the values are written in (0.001 for ``%.3f``), or 0."""
+    for digits in range(13):
+        q = 10.0 ** -digits
+        scaled = values / q
+        if np.all(np.abs(scaled - np.round(scaled)) <= 1e-6 * np.maximum(1.0, np.abs(scaled))):
+            return q
+    return 0.0
 
 
-def _check_time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> None:
-    """Raise unless the time column ``name`` runs at ``fs``; log that it is left out."""
-    unit = _TIME_NAME.fullmatch(name.strip()).group("unit")
-    seconds = 1e-3 if unit is not None and unit.lower() == "ms" else 1.0
-    rate = (values.size - 1) / ((values[-1] - values[0]) * seconds)
-    if not math.isclose(rate, fs, rel_tol=1e-3):
-        in_ms = unit is None and math.isclose(rate * 1e3, fs, rel_tol=1e-3)
-        raise RecordingError(
-            f"{path.name}: the time column {name!r} runs at {rate:g} Hz ({values.size} lines "
-            f"from {values[0]:g} to {values[-1]:g} {'ms' if seconds < 1 else 's'}), but fs is "
-            f"{fs:g} Hz; give the rate the file was recorded at"
-            + (f" (a time in ms: name the column '{name.strip()}_ms')" if in_ms else "") + ".")
-    logger.warning("%s: column %r is the time axis (%g Hz, as fs), not a channel; it is "
-                   "left out", path.name, name, rate)
+def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> bool:
+    """Whether the first column, ``name``, is the time of each line at ``fs`` (left out).
+
+    It is, where its name is a time axis's and every value lies on the grid
+    ``t0 + k / fs``, to the decimal resolution it is written in and a tenth of a
+    sample (``%.3f`` of a 25.6 kHz record holds each time to 1 ms): in seconds,
+    or milliseconds, as the name says, else as agrees. A column named ``time`` or
+    ``timestamp`` that rises off that grid contradicts ``fs`` (a gap, an uneven
+    step, another rate): an error naming its first line off it. Anything else is
+    a channel, ``T`` of a temperature say.
+    """
+    match = _TIME_NAME.fullmatch(name.strip())
+    if match is None or values.size < 2 or not np.all(np.isfinite(values)):
+        return False
+    if np.any(np.diff(values) < 0) or not values[-1] > values[0]:
+        return False
+    unit = (match.group("unit") or "").lower()
+    k = np.arange(values.size)
+    written = _written_step(values)
+    row, seconds = 0, unit != "ms"  # the reading that holds longest, for the message
+    for scale in ((1e-3,) if unit == "ms" else (1.0,) if unit else (1.0, 1e-3)):
+        step = 1.0 / (fs * scale)  # a sample, in the column's unit
+        off = np.flatnonzero(np.abs(values - (values[0] + k * step)) > written + 0.1 * step)
+        if off.size == 0:
+            return True
+        if off[0] > row:
+            row, seconds = int(off[0]), scale == 1.0
+    if match.group("word").lower() == "t":  # also a temperature's name: a channel
+        return False
+    raise RecordingError(
+        f"{path.name}: the time column {name!r} does not run at fs = {fs:g} Hz: its value "
+        f"{values[row]:g} at data row {row + 1} is off the grid of 1/fs from {values[0]:g} "
+        f"({'s' if seconds else 'ms'}), a gap, an uneven step or another rate; give the "
+        "rate it was recorded at, or leave the column out of the file.")
 
 
 # a unit in brackets at the end of a header name: 'acc [m/s^2]', 'Accel X (g)'
@@ -213,22 +246,31 @@ def _named_unit(name: str) -> str | None:
 
 
 def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray) -> None:
-    """Raise if two integer columns split at ',' are numbers written with a decimal comma.
+    """Raise if two integer columns split at ',' look like numbers with a decimal comma.
 
-    An integer part ``-0`` or fraction digits with a leading zero (``05``) are
-    what an integer column never holds; only a file of two integer columns is
-    read again to look for them.
+    A heuristic: fraction digits with a leading zero (``0,05``), or an integer
+    part ``-0``, are what a column of counts does not hold, unless the file pads
+    its integer parts with zeros too (fixed-width counts, ``01511,03392``). Only
+    a file of two integer columns is read again to look; a single column without
+    a header whose every number has a decimal comma and no zero after it
+    (``1,5``) is not caught.
     """
     if data.shape[1] != 2 or not np.array_equal(data, np.round(data)):
         return
+    suspect = None
     for number, text in _data_lines(path, skip):
         whole, fraction = (f.strip() for f in text.split(","))
-        if whole in ("-0", "+0") or re.fullmatch(r"0\d+", fraction):
-            raise RecordingError(
-                f"{path.name}: line {number} ({text.strip()!r}) reads as the two columns "
-                f"{whole} and {fraction}: a number with a decimal comma? cmtool reads decimal "
-                "points only; write the numbers with points, or give the comma as the "
-                "delimiter (delimiter=',', --delimiter ,) if these are two columns of integers.")
+        if re.fullmatch(r"[+-]?0\d+", whole):  # padded: counts of a fixed width
+            return
+        if suspect is None and (whole in ("-0", "+0") or re.fullmatch(r"0\d+", fraction)):
+            suspect = number, text, whole, fraction
+    if suspect is not None:
+        number, text, whole, fraction = suspect
+        raise RecordingError(
+            f"{path.name}: line {number} ({text.strip()!r}) reads as the two columns "
+            f"{whole} and {fraction}: a number with a decimal comma? cmtool reads decimal "
+            "points only; write the numbers with points, or give the comma as the "
+            "delimiter (delimiter=',', --delimiter ,) if these are two columns of integers.")
 
 
 def _check_delimiter(delimiter: object) -> None:

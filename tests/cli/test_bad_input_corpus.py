@@ -361,8 +361,7 @@ OWN = {
     # a time column was a channel in g, which trend took as the first acceleration channel
     "convert a CSV whose time column contradicts --fs": (
         lambda f: ["convert", f["csv_time"], "--fs", "2000", "-o", f["tmp"] / "o.h5"],
-        "the time column 'Time [s]' runs at 1000 Hz (200 lines from 0 to 0.199 s), but fs is "
-        "2000 Hz"),
+        "the time column 'Time [s]' does not run at fs = 2000 Hz"),
     "convert a CSV with a time column": (
         lambda f: ["convert", f["csv_time"], "--fs", "1000", "-o", f["tmp"] / "o.h5"], OK),
     "convert a CSV without --fs": (lambda f: ["convert", f["csv"], "-o", f["tmp"] / "o.h5"],

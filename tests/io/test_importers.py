@@ -281,24 +281,78 @@ def test_a_time_column_is_left_out_when_it_runs_at_fs(tmp_path, caplog, name, st
     rec = read_csv(path, fs=1000.0)
     assert rec.channel_names == ("acc",)
     np.testing.assert_array_equal(rec.data[0], acc)
-    assert f"column {name!r} is the time axis (1000 Hz, as fs), not a channel" in caplog.text
+    assert f"column {name!r} is the time axis (at fs, 1000 Hz), not a channel" in caplog.text
 
 
 def test_a_time_column_that_contradicts_fs_is_refused(tmp_path):
     path = tmp_path / "daq.csv"
     path.write_text("time,acc\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(300)))
-    with pytest.raises(RecordingError, match=r"^daq\.csv: the time column 'time' runs at 1000 "
-                                             r"Hz \(300 lines from 0 to 0\.299 s\), but fs is "
-                                             r"2000 Hz"):
+    with pytest.raises(RecordingError, match=r"^daq\.csv: the time column 'time' does not run at "
+                                             r"fs = 2000 Hz: its value 0\.003 at data row 4 is "
+                                             r"off the grid of 1/fs from 0 \(s\), a gap, an "
+                                             r"uneven step or another rate; give the rate it was "
+                                             r"recorded at, or leave the column out"):
         read_csv(path, fs=2000.0)
-    with pytest.raises(RecordingError, match=r"runs at 1000 Hz .* but fs is 1e\+06 Hz; give "
-                                             r"the rate the file was recorded at \(a time in "
-                                             r"ms: name the column 'time_ms'\)\.$"):
-        read_csv(path, fs=1e6)
+    assert read_csv(path, fs=1e6).channel_names == ("acc",)  # its values in ms agree
     path.write_text("time\n0\n0.001\n0.002\n")
     with pytest.raises(RecordingError, match="column 'time' is the time axis; the file holds no "
                                              "other column"):
         read_csv(path, fs=1000.0)
+
+
+@pytest.mark.parametrize("times, row", [
+    ([0.1 * i + 0.05 * (i % 2) for i in range(1001)], 2),  # steps of 0.15 and 0.05 s, fs 10 Hz
+    ([0.1 * i + (10.0 if i >= 500 else 0.0) for i in range(1001)], 501),  # 100 samples missing
+])
+def test_a_time_column_with_an_uneven_step_or_a_gap_is_refused_at_its_line(tmp_path, times,
+                                                                           row):
+    # only the mean rate was compared: uneven steps passed as uniform samples, and a gap was
+    # told to "give the rate the file was recorded at"
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n" + "".join(f"{t:.4f},{i % 7}\n" for i, t in enumerate(times)))
+    with pytest.raises(RecordingError, match=rf"does not run at fs = 10 Hz: its value \S+ at data "
+                                             rf"row {row} is off the grid"):
+        read_csv(path, fs=10.0)
+
+
+def test_a_time_column_written_to_the_millisecond_is_on_its_grid(tmp_path, caplog):
+    # LabVIEW writes %.3f: the last time of a short 25.6 kHz record is 0.2 % off its rate
+    path = tmp_path / "lv.csv"
+    path.write_text("Time,acc\n" + "".join(f"{i / 25_600:.3f},{i % 7}\n" for i in range(200)))
+    assert read_csv(path, fs=25_600.0).channel_names == ("acc",)
+    path.write_text("t,acc\n" + "".join(f"{i / 25.6:.6f},{i % 7}\n" for i in range(200)))
+    assert read_csv(path, fs=25_600.0).channel_names == ("acc",)  # in ms, as agrees
+
+
+@pytest.mark.parametrize("name", ["T", "t", "Temps", "TS"])
+def test_a_column_named_t_that_is_no_time_axis_is_a_channel(tmp_path, name):
+    # a temperature 'T' rising 40.0 ... 41.0 was refused as a time axis at 1999 Hz
+    path = tmp_path / "temp.csv"
+    temps = np.repeat(np.arange(40.0, 41.05, 0.1), 200)[:2000]
+    path.write_text(f"{name},acc\n" + "".join(f"{t:.1f},{i % 7}\n" for i, t in
+                                               enumerate(temps)))
+    assert read_csv(path, fs=25_600.0).channel_names == (name, "acc")
+
+
+def test_a_time_column_that_is_not_finite_is_named_at_its_line(tmp_path, caplog):
+    # "runs at 0 Hz (3 lines from 0 to inf s)"; the warning that it was left out came first
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n0,1\n0.001,2\ninf,3\n")
+    with pytest.raises(RecordingError, match=r"^daq\.csv: line 4, column 'time': 'inf' is read as "
+                                             r"inf, not a finite sample\.$"):
+        read_csv(path, fs=1000.0)
+    path.write_text("time,acc\n0,1\n0.001,nan\n0.002,3\n")
+    with pytest.raises(RecordingError, match="'nan' is read as nan"):
+        read_csv(path, fs=1000.0)
+    assert "left out" not in caplog.text
+
+
+def test_the_unit_count_names_the_time_column_left_out(tmp_path):
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(9)))
+    with pytest.raises(RecordingError, match=r"2 unit\(s\) for 1 channel\(s\) \(column 'time', "
+                                             r"the time axis, is no channel\)\.$"):
+        read_csv(path, fs=1000.0, unit=["g", "g"])
 
 
 def test_a_column_named_time_that_does_not_rise_is_a_channel(tmp_path):
@@ -385,7 +439,7 @@ def test_a_unit_in_a_header_name_that_contradicts_the_unit_given_is_refused(tmp_
     path.write_text(f"{name},b (G)\n1,2\n3,4\n")
     with pytest.raises(RecordingError, match=rf"^u\.csv: column {re.escape(repr(name))} names "
                                              rf"its unit {re.escape(unit)}, but the unit given "
-                                             r"is g \(g when none is given\)"):
+                                             r"is g \(the default when none is given\)"):
         read_csv(path, fs=100.0)
     rec = read_csv(path, fs=100.0, unit=[unit, "g"])
     assert [c.unit for c in rec.channels] == [unit, "g"]
@@ -405,8 +459,8 @@ def test_convert_takes_one_unit_per_csv_channel(tmp_path, capsys):
     out = tmp_path / "u.h5"
     assert main(["convert", str(path), "--fs", "100", "-o", str(out)]) == 2
     assert "column 'vel [mm/s]' names its unit mm/s" in capsys.readouterr().err
-    assert main(["convert", str(path), "--fs", "100", "--unit", "g,mm/s", "-o", str(out)]) == 0
-    assert [c.unit for c in read_recording(out).channels] == ["g", "mm/s"]
+    assert main(["convert", str(path), "--fs", "100", "--unit", "g, mm/s", "-o", str(out)]) == 0
+    assert [c.unit for c in read_recording(out).channels] == ["g", "mm/s"]  # spaces around
 
 
 def test_excels_sep_line_names_the_separator(tmp_path):
@@ -422,3 +476,21 @@ def test_excels_sep_line_names_the_separator(tmp_path):
     path.write_text("sep=;\n")
     with pytest.raises(RecordingError, match=r"holds only the line 'sep=;', no samples"):
         read_csv(path, fs=100.0)
+
+
+def test_zero_padded_counts_are_no_decimal_commas(tmp_path):
+    # fixed-width ADC counts '01511,03392' were refused as numbers with a decimal comma
+    path = tmp_path / "adc.csv"
+    path.write_text("01511,03392\n00020,-0007\n12000,00001\n")
+    np.testing.assert_array_equal(read_csv(path, fs=100.0).data,
+                                  [[1511, 20, 12000], [3392, -7, 1]])
+
+
+def test_an_unknown_unit_is_named_before_the_header_is_compared_with_it(tmp_path):
+    # "names its unit g, but the unit given is xyz": xyz is no unit at all
+    path = tmp_path / "u.csv"
+    path.write_text("acc (g),b\n1,2\n3,4\n")
+    with pytest.raises(RecordingError, match=r"^u\.csv: unknown unit 'xyz'; known units are "):
+        read_csv(path, fs=100.0, unit="xyz")
+    with pytest.raises(RecordingError, match=r"^u\.csv: unknown unit ''"):
+        read_csv(path, fs=100.0, unit=["g", ""])
