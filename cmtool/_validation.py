@@ -92,7 +92,7 @@ def check_finite_number(name: str, value: Any) -> float:
     """Return ``value`` as a finite float, else raise (text, too: it is no number)."""
     refuse_text(name, value)
     # float() would drop an imaginary part
-    if isinstance(value, bool | complex | np.complexfloating) or \
+    if isinstance(value, bool | np.bool_ | complex | np.complexfloating) or \
             getattr(getattr(value, "dtype", None), "kind", "") == "c":
         raise invalid(name, "finite numbers", value)
     try:

@@ -7,6 +7,7 @@ import pytest
 
 from cmtool import Channel, OperatingCondition, Recording, RecordingError
 from cmtool._validation import MAX_FS
+from cmtool.exceptions import InvalidParameterError
 from cmtool.recording import MAX_DURATION
 
 
@@ -328,3 +329,14 @@ def test_a_channel_location_that_is_not_text_is_refused_before_any_file(location
     with pytest.raises(RecordingError, match=r"Channel 'x': location must be text or None"):
         Channel(name="x", unit="g", location=location)
     assert Channel(name="x", unit="g", location="bearing housing").location == "bearing housing"
+
+
+@pytest.mark.parametrize("value", [True, np.True_, np.False_])
+def test_a_truth_value_is_no_number(value):
+    # np.False_ passed as 0.0 where False was refused
+    from cmtool._validation import check_finite_number, check_positive
+
+    with pytest.raises(InvalidParameterError, match="'x' parameter"):
+        check_finite_number("x", value)
+    with pytest.raises(InvalidParameterError, match="'x' parameter"):
+        check_positive("x", value, allow_zero=True)
