@@ -24,7 +24,11 @@ are fields of :class:`DiagnosisConfig` with their sources.
    by ``ambiguity_log10_p`` decades, that family wins, however the shared
    lines rank them; otherwise the stronger wins by that lead, or the verdict
    is ``inconclusive``.
-4. **Nothing found** is ``healthy``, with the strongest near miss in the notes.
+4. **Nothing found** is ``healthy``, with the strongest near miss in the notes,
+   unless a family's first two harmonics could not be tested (on lines of the
+   healthy machine) in an impulsive band: it cannot be ruled out, and the
+   verdict is ``inconclusive``. In no impulsive band such a family could not
+   be claimed with those lines tested either (rule 1): no doubt.
 
 The confidence of a claim is ``1 - 10^-(L - T)``: how many decades the
 winner's evidence ``L`` stands above the threshold ``T``, less each rival's
@@ -156,8 +160,14 @@ def decide(best: Mapping[str, FamilyMatch], *, correction: float,
             if untested:
                 notes.append(f"{f}: {' and '.join(untested)} could not be tested: on a line of "
                              f"the healthy machine (race-speed, mains or load-zone harmonic)")
-            if len(untested) == 2:
+            if len(untested) == 2 and impulsive[f]:
                 hidden.append(f)
+            elif len(untested) == 2:
+                # rule 1: in no impulsive band no family is claimed, whatever its lines, so
+                # lines it could not test leave no doubt
+                notes.append(f"{f}: in no impulsive band (envelope excess kurtosis "
+                             f"{m.kurtosis:.2f} < {cfg.min_kurtosis:g}): not claimable with "
+                             "those lines tested either, so not in doubt")
         if hidden:
             notes.append(f"inconclusive: {', '.join(hidden)} cannot be ruled out (its first two "
                          f"lines cannot be told from those of the healthy machine at these speeds)")

@@ -52,6 +52,20 @@ def test_a_family_whose_first_lines_are_race_harmonics_is_not_ruled_out():
     assert d.verdict is Verdict.HEALTHY and "outer_race: 1x could not be tested" in d.notes[-1]
 
 
+def test_a_hidden_family_in_no_impulsive_band_leaves_no_doubt():
+    # its first two lines on race harmonics, but nothing impulsive anywhere: rule 1 would not
+    # claim it with those lines tested either, so the verdict is healthy
+    families = [fam("inner_race", 2.0, kurtosis=0.1), fam("outer_race", 1.0, kurtosis=0.1,
+                                                          untested=(1, 2))]
+    d = run(families, impulsive={"inner_race": False, "outer_race": False})
+    assert d.verdict is Verdict.HEALTHY
+    assert "outer_race: 1x and 2x could not be tested" in " ".join(d.notes)
+    assert "outer_race: in no impulsive band (envelope excess kurtosis 0.10 < 0.5)" in d.notes[-1]
+    # in an impulsive band the same family is still in doubt
+    d = run(families, impulsive={"inner_race": True, "outer_race": True})
+    assert d.verdict is Verdict.INCONCLUSIVE
+
+
 def test_a_family_found_is_claimed_with_its_margin_as_confidence():
     d = run([fam("outer_race", 5.0), fam("inner_race", 1.0), fam("rolling_element", 0.0)])
     assert d.verdict is Verdict.OUTER_RACE
