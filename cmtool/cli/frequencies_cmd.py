@@ -7,7 +7,6 @@ import argparse
 from .. import __version__
 from .._json import strict_json
 from ..bearing import fault_frequencies, fault_line_coefficients
-from ..recording import one_line
 from ._common import add_bearing_arguments, bearing_from_args, condition_from_args
 
 __all__ = ["add_parser", "format_frequencies", "format_orders", "line_orders", "run"]
@@ -102,9 +101,7 @@ def run(args: argparse.Namespace) -> int:
                           inner_race_rpm, "outer_race_rpm": condition.outer_race_rpm,
                           "rotation": str(condition.rotation), **ff.to_dict(), **extra}))
     else:
-        # the designation of a geometry file may hold a newline or ESC: escaped, one line
-        print(one_line(f"{bearing.designation or 'bearing'}: inner "
-                       f"{condition.inner_race_rpm:g} rpm, outer "
-                       f"{condition.outer_race_rpm:g} rpm ({condition.rotation})"))
+        print(f"{bearing.designation or 'bearing'}: inner {condition.inner_race_rpm:g} rpm, "
+              f"outer {condition.outer_race_rpm:g} rpm ({condition.rotation})")
         print(format_frequencies(ff) if orders is None else format_orders(orders))
     return 0

@@ -58,57 +58,51 @@ def run(args: argparse.Namespace) -> int:
             return 0
         # a path, a bearing's designation or a truth value from the file may hold a newline
         # or ESC: each line is one line, escaped as on stderr
-        line = _Lines()
-        line(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
+        _say(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
              f"{f.duration:.3f} s at {f.fs:g} Hz")
         for c in f.channels:
-            line(f"  channel {c.name!r} [{c.unit}]" + (f" at {c.location}" if c.location else "")
+            _say(f"  channel {c.name!r} [{c.unit}]" + (f" at {c.location}" if c.location else "")
                  + _sensor_text(c))
         for label, value in (("asset", f.asset), ("measurement point", f.measurement_point),
                              ("start time", f.start_time and f.start_time.isoformat())):
             if value:
-                line(f"  {label}: {value}")
+                _say(f"  {label}: {value}")
         if info["speed"] is not None:
-            line.block(_speed_text(info["speed"]))
+            _say(_speed_text(info["speed"]), block=True)
         if f.condition is not None:
-            line(f"  speeds: inner {f.condition.inner_race_rpm:g} rpm, outer "
+            _say(f"  speeds: inner {f.condition.inner_race_rpm:g} rpm, outer "
                  f"{f.condition.outer_race_rpm:g} rpm ({f.condition.rotation}); radial load "
                  f"{f.condition.radial_load:g} N")
         else:
-            line("  speeds: not recorded (give --inner-rpm/--outer-rpm to diagnose)")
+            _say("  speeds: not recorded (give --inner-rpm/--outer-rpm to diagnose)")
         if f.speed is not None and f.condition is not None:
-            line("  (the speeds above are the means of the time-varying speed)")
+            _say("  (the speeds above are the means of the time-varying speed)")
         if f.bearing is not None:
             b = f.bearing
-            line(f"  bearing: {b.designation or 'custom'}, {b.n_elements} {b.element_type}s of "
+            _say(f"  bearing: {b.designation or 'custom'}, {b.n_elements} {b.element_type}s of "
                  f"{b.element_diameter * 1e3:.3f} mm on a {b.pitch_diameter * 1e3:.3f} mm "
                  "pitch circle")
         else:
-            line("  bearing: not recorded (give --bearing to diagnose)")
+            _say("  bearing: not recorded (give --bearing to diagnose)")
         if ff is not None:
-            line("  expected fault frequencies" + (" (at the mean speeds):" if f.speed is not None
+            _say("  expected fault frequencies" + (" (at the mean speeds):" if f.speed is not None
                                                    else ":"))
-            line.block(format_frequencies(ff))
+            _say(format_frequencies(ff), block=True)
         # long entries (model parameters, defect lists) are for --json and regeneration
         short = {k: v for k, v in f.truth.items() if len(str(v)) <= 40}
         if short:
-            line("  truth: " + ", ".join(f"{k}={v}" for k, v in short.items()))
+            _say("  truth: " + ", ".join(f"{k}={v}" for k, v in short.items()))
     return 0
 
 
-class _Lines:
-    """Print each line given as one line (:func:`one_line`), a block line by line."""
+def _say(text: str, *, block: bool = False) -> None:
+    """Print ``text`` as one line, escaped (:func:`one_line`).
 
-    def __call__(self, text: str) -> None:
-        print(one_line(text))
-
-    def block(self, text: str) -> None:
-        """Print the lines of ``text``, which cmtool wrote, split at newlines only.
-
-        splitlines() also breaks at the separators one_line escapes.
-        """
-        for part in text.split("\n"):
-            self(part)
+    A ``block`` (text cmtool wrote) is printed line by line, split at newlines only:
+    splitlines() also breaks at what one_line escapes.
+    """
+    for part in text.split("\n") if block else (text,):
+        print(one_line(part))
 
 
 def _speed_info(speed, duration: float) -> dict | None:
