@@ -56,8 +56,8 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             print(strict_json(info))
             return 0
-        # a path, a bearing's designation or a truth value from the file may hold a newline
-        # or ESC: each line is one line, escaped as on stderr
+        # a path or a truth value from the file may hold a newline or ESC: each line is one
+        # line, escaped as on stderr
         _say(f"{args.file}: {len(f.channels)} channel(s), {f.n_samples} samples, "
              f"{f.duration:.3f} s at {f.fs:g} Hz")
         for c in f.channels:
