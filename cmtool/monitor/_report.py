@@ -148,7 +148,13 @@ def _evidence_table(diagnosis: Mapping[str, Any]) -> str:
             f"channel {_e(diagnosis.get('channel'))}</p>")
 
 
-def report_html(result: TrendResult, *, trend_plots: Mapping[str, Sequence[bytes]],
+def _plots_of(trend_plots: Mapping[Any, Sequence[bytes]], asset: AssetTrend
+              ) -> Sequence[bytes]:
+    key = (asset.asset, asset.measurement_point)
+    return trend_plots[key] if key in trend_plots else trend_plots.get(asset.label, ())
+
+
+def report_html(result: TrendResult, *, trend_plots: Mapping[Any, Sequence[bytes]],
                 diagnoses: Mapping[str, Mapping[str, Any]], title: str = "cmtool report"
                 ) -> str:
     """Return the report as one HTML document.
@@ -156,8 +162,11 @@ def report_html(result: TrendResult, *, trend_plots: Mapping[str, Sequence[bytes
     Parameters
     ----------
     result : TrendResult
-    trend_plots : mapping of str to sequence of bytes
-        Per asset label, its trend plots as PNG bytes.
+    trend_plots : mapping of tuple or str to sequence of bytes
+        Per asset, its trend plots as PNG bytes, keyed by ``(asset,
+        measurement_point)``; a key of the asset's label (``asset / point``) is
+        taken too, but the label of asset ``'a / b'`` is also that of asset
+        ``'a'`` at ``'b'``.
     diagnoses : mapping of str to mapping
         Per file, ``{"diagnosis": DiagnosisResult.to_dict(), "png": bytes}``
         of the recordings to show in full (see :func:`plot_selection`).
@@ -191,7 +200,7 @@ def report_html(result: TrendResult, *, trend_plots: Mapping[str, Sequence[bytes
         if a.notes:  # about the asset, not one of its recordings
             parts.append("<p class=small>" + "<br>".join(_e(n) for n in a.notes) + "</p>")
         parts.append('<div class="plots">' + "".join(
-            _img(png, f"trend of {a.label}") for png in trend_plots.get(a.label, ()))
+            _img(png, f"trend of {a.label}") for png in _plots_of(trend_plots, a))
             + "</div>")
         parts.append(_recording_table(a))
         for p in a.points:
@@ -248,9 +257,10 @@ def build_report(result: TrendResult, *, plots_per_asset: int = 6, dpi: float = 
 
     # before any drawing; plot_selection alone would take a negative count for 0
     plots_per_asset = check_int("plots_per_asset", plots_per_asset, minimum=0)
-    trend_plots = {}
+    trend_plots: dict[tuple[str, str], list[bytes]] = {}
     for a in result.assets:
-        trend_plots[a.label] = [
+        # not by label: asset 'a / b' and asset 'a' at 'b' share one
+        trend_plots[(a.asset, a.measurement_point)] = [
             render_png(lambda ax, q=q, a=a: a.plot(ax, quantity=q), figsize=(7.0, 3.6),
                        dpi=dpi) for q in TREND_PLOTS]
     options = {**result.options, **options}

@@ -143,3 +143,19 @@ def test_a_bad_plot_count_is_refused_before_any_drawing(history_points, monkeypa
     result = assess_trends(history_points, TrendConfig(baseline_count=BASELINE))
     with pytest.raises(InvalidParameterError, match=r"'plots_per_asset' parameter"):
         build_report(result, plots_per_asset=count, jobs=1)
+
+
+def test_assets_of_one_label_get_their_own_trend_plots(history_points):
+    # asset 'a / b' and asset 'a' at point 'b' are both labelled 'a / b': each shows its plots
+    from dataclasses import replace
+
+    names = {"fan-1": ("a / b", ""), "fan-2": ("a", "b")}
+    points = [replace(p, asset=names[p.asset][0], measurement_point=names[p.asset][1])
+              for p in history_points]
+    trend = assess_trends(points, TrendConfig(baseline_count=BASELINE))
+    assert [a.label for a in trend.assets] == ["a / b", "a / b"]
+    html = build_report(trend, plots_per_asset=0, jobs=1, dpi=30)
+    first, second = html.split('id="asset-0"')[1].split('id="asset-1"')
+    images = [re.findall(r'src="(data:image/png[^"]*)"', part) for part in (first, second)]
+    assert len(images[0]) == len(images[1]) == 6
+    assert images[0] != images[1]
