@@ -15,7 +15,7 @@ import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from datetime import date
+from datetime import date, time
 from pathlib import Path
 from typing import Any
 
@@ -501,7 +501,7 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
         if base_dir is None:
             base_dir = path.parent
     elif isinstance(spec, Mapping):
-        raw = json.loads(json.dumps(spec))  # a JSON-safe deep copy
+        raw = _plain_copy(spec)
     else:
         raise TypeError(f"spec must be a path or a mapping, got {type(spec).__name__}")
     base = None if base_dir is None else Path(base_dir)
@@ -511,6 +511,27 @@ def load_spec(spec: str | Path | Mapping[str, Any], *,
     if out is not None:  # cheap, and nothing else matters if the folder is refused
         check_out_dir(out, resume)
     return _parse(raw, base, out)
+
+
+def _plain_copy(value: Any) -> Any:
+    """Return a deep copy of a spec mapping as :func:`read_toml` gives a file's tables.
+
+    Values as JSON takes them (a tuple is a list, a type JSON has not is a
+    TypeError), except the dates and times that TOML has: a mapping read by
+    ``tomllib`` (``history.start = 2026-01-01T06:00:00Z``) is read as its file is.
+    """
+    if isinstance(value, Mapping):
+        return {_plain_key(k): _plain_copy(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain_copy(v) for v in value]
+    if isinstance(value, date | time) or type(value) in (str, int, float, bool) \
+            or value is None:
+        return value
+    return json.loads(json.dumps(value))
+
+
+def _plain_key(key: Any) -> Any:
+    return key if isinstance(key, str) else next(iter(json.loads(json.dumps({key: 0}))))
 
 
 def _table(raw: Mapping[str, Any], key: str, required: bool) -> dict[str, Any]:

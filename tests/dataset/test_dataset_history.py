@@ -55,6 +55,25 @@ def test_the_recordings_of_each_asset_in_time_order(history):
     assert all(s.fault_size_mm == 0 and s.fault_type == "none" for s in m1)
 
 
+def test_a_mapping_read_by_tomllib_is_the_spec_of_its_file(history, tmp_path):
+    # TOML gives history.start as a datetime: the tables tomllib reads are the file's spec
+    import tomllib
+
+    path = tmp_path / "history.toml"
+    path.write_text('[dataset]\nseed = 11\nduration_s = 0.1\nfs_hz = 25600\n'
+                    '[parameters]\ninner_rpm = 1000\nouter_rpm = -625\n'
+                    '[history]\nstart = 2026-04-01T06:00:00+02:00\ncount = 2\n'
+                    '[[history.assets]]\nname = "m1"\n', encoding="utf-8")
+    tables = tomllib.loads(path.read_text(encoding="utf-8"))
+    assert isinstance(tables["history"]["start"], datetime)
+    spec = load_spec(tables)
+    assert spec.digest == load_spec(path).digest
+    assert datetime.fromisoformat(spec.samples[0].start_time) == datetime(2026, 4, 1, 4, tzinfo=UTC)
+    tables["dataset"]["name"] = tables["history"]["start"]
+    with pytest.raises(InvalidParameterError, match=r"'dataset.name' parameter"):
+        load_spec(tables)
+
+
 def test_the_exponential_law(history):
     history["history"]["assets"][1]["growth"] = "exponential"
     widths = [s.fault_size_mm for s in load_spec(history).samples[7:]]
