@@ -330,7 +330,9 @@ def history_designs(history: HistorySpec, fixed: Mapping[str, Any], seed: int
 
 def recording_path(sample: Any) -> str:
     """Path of a history recording, relative to the output folder (POSIX separators)."""
-    stamp = datetime.fromisoformat(sample.start_time).astimezone(UTC).strftime("%Y%m%dT%H%M%SZ")
+    when = datetime.fromisoformat(sample.start_time).astimezone(UTC)
+    # the year by hand: strftime's %Y does not pad a year before 1000 to four digits on glibc
+    stamp = f"{when.year:04d}{when:%m%dT%H%M%SZ}"
     point = f"_{sample.measurement_point}" if sample.measurement_point else ""
     return f"{sample.asset}/{sample.asset}{point}_{stamp}.h5"
 

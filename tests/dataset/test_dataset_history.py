@@ -74,6 +74,14 @@ def test_a_mapping_read_by_tomllib_is_the_spec_of_its_file(history, tmp_path):
         load_spec(tables)
 
 
+def test_a_recording_before_the_year_1000_is_named_by_four_digits_of_year(history):
+    from cmtool.dataset._history import recording_path
+
+    history["history"].update(start="0999-12-31T12:00:00Z", count=3)
+    names = [recording_path(s) for s in load_spec(history).samples[:2]]
+    assert names == ["m1/m1_DE_09991231T120000Z.h5", "m1/m1_DE_10000101T000000Z.h5"]
+
+
 def test_the_exponential_law(history):
     history["history"]["assets"][1]["growth"] = "exponential"
     widths = [s.fault_size_mm for s in load_spec(history).samples[7:]]
