@@ -297,6 +297,11 @@ def history_designs(history: HistorySpec, fixed: Mapping[str, Any], seed: int
     with a phase per asset and ``z`` standard normal per recording, both drawn
     from the master seed; both race speeds take the same factor, so the
     rotation sense and the speed ratio stay.
+
+    Raises
+    ------
+    InvalidParameterError
+        If drift and scatter take the load of a recording to 0 or below.
     """
     rng = np.random.default_rng(np.random.SeedSequence([seed, _DRIFT_STREAM]))
     rows = []
@@ -311,6 +316,12 @@ def history_designs(history: HistorySpec, fixed: Mapping[str, Any], seed: int
                        + history.speed_scatter * float(z_speed[k]))
             f_load = (1.0 + history.load_drift * math.sin(angle + phase_load)
                       + history.load_scatter * float(z_load[k]))
+            if f_load <= 0.0:  # the model needs a load to hold the inner race
+                raise InvalidParameterError(
+                    f"Recording {k} of asset {asset.name!r} ({history.time_of(k).isoformat()}) "
+                    f"would have no load: 'history.load_drift' and 'history.load_scatter' "
+                    f"take 'parameters.load_n' to {f_load:.3g} times its value there, and the "
+                    "model needs a positive load; lower them.")
             width = asset.width_mm(day, history.last_day)
             faulty = width > 0
             rows.append({

@@ -82,6 +82,21 @@ def test_a_recording_before_the_year_1000_is_named_by_four_digits_of_year(histor
     assert names == ["m1/m1_DE_09991231T120000Z.h5", "m1/m1_DE_10000101T000000Z.h5"]
 
 
+def test_a_load_that_drift_and_scatter_take_to_zero_is_refused_before_any_work():
+    # both at their bounds: this seed takes recording 152 of 400 to no load, where the model
+    # refused it; the run stopped there, after writing the recordings before it
+    spec = {"dataset": {"seed": 1, "duration_s": 0.05, "fs_hz": 25600},
+            "parameters": {"inner_rpm": 1000, "outer_rpm": -600, "load_n": 300},
+            "history": {"start": "2026-01-01T06:00:00Z", "count": 400, "load_drift": 0.9,
+                        "load_scatter": 0.3, "assets": [{"name": "p1"}]}}
+    with pytest.raises(InvalidParameterError,
+                       match=r"Recording 152 of asset 'p1' \(2026-06-02T06:00:00\+00:00\) "
+                             r"would have no load: 'history.load_drift'"):
+        load_spec(spec)
+    spec["history"].update(load_drift=0.5, load_scatter=0.1)
+    assert min(s.load_n for s in load_spec(spec).samples) > 0
+
+
 def test_the_exponential_law(history):
     history["history"]["assets"][1]["growth"] = "exponential"
     widths = [s.fault_size_mm for s in load_spec(history).samples[7:]]
