@@ -67,6 +67,15 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
                      f"{base.wanted} asked for")
     if any(p.start_time is None for p in points):
         notes.append("some recordings have no start_time: they come last, by file name")
+    channels: dict[str, int] = {}
+    for p in points:
+        if p.channel is not None:
+            channels[p.channel] = channels.get(p.channel, 0) + 1
+    if len(channels) > 1:  # each file's first acceleration channel: another sensor, maybe
+        counts = ", ".join(f"{c!r} in {n}" for c, n in sorted(channels.items()))
+        notes.append(f"the recordings trend different channels ({counts}): their rises may "
+                     "compare different sensors; name one with --channel")
+        logger.warning("%s / %s: %s", points[0].asset, points[0].measurement_point, notes[-1])
     assessments = []
     latched: str | None = None  # the fault whose claim raised an alarm
     for p in points:
@@ -124,7 +133,8 @@ def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None =
     naming the others (:func:`drop_duplicates`). The baseline is the median of
     the first ``config.baseline_count`` recordings that are not faulty (a
     shorter baseline is noted). The notes about the asset as a whole (a
-    duplicate, a short or missing baseline, recordings without a start time)
+    duplicate, a short or missing baseline, recordings without a start time, channels of
+    different names)
     are its :attr:`~AssetTrend.notes`, not reasons of its recordings. Each
     recording's state is the highest given by three rules: the rise of each
     quantity over the baseline (``config.rise_db``), the fault claimed by its

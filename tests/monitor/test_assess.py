@@ -199,6 +199,19 @@ def test_a_recording_twice_is_counted_once_and_said_so():
     assert "duplicate recording /d/pump/copy-of-day-1.h5" in summary_text(trend)
 
 
+def test_recordings_of_one_asset_that_trend_different_channels_are_noted(caplog):
+    # each file's first acceleration channel: a file of another sensor raised an alarm on
+    # its rise over a baseline of the first sensor without a word
+    pts = [dataclasses.replace(point("pump", d), channel="casing_x") for d in range(3)]
+    pts.append(dataclasses.replace(point("pump", 3, vel=8.0), channel="fan_end"))
+    trend = assess_trends(pts, TrendConfig(baseline_count=3))
+    note = ("the recordings trend different channels ('casing_x' in 3, 'fan_end' in 1): "
+            "their rises may compare different sensors; name one with --channel")
+    assert trend.assets[0].notes == (note,) and note in caplog.text
+    same = assess_trends(pts[:3], TrendConfig(baseline_count=3))
+    assert same.assets[0].notes == ()
+
+
 def test_recording_state_without_history():
     state, reasons = recording_state(point("m", 0, fault="rolling_element", level="severe"))
     assert state is State.ALARM and reasons
