@@ -24,7 +24,15 @@ from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
 from ._manifest import read_manifest
-from ._output import check_free_space, check_out_dir, check_parent, remove_run_parts
+from ._output import (
+    FEATURES,
+    LABELS,
+    MANIFEST,
+    check_free_space,
+    check_out_dir,
+    check_parent,
+    remove_run_parts,
+)
 from ._shards import (
     INT_COLUMNS,
     LABEL_COLUMNS,
@@ -54,9 +62,6 @@ def _version() -> str:
     return cmtool.__version__
 
 
-MANIFEST = "manifest.json"
-LABELS = "labels.csv"
-FEATURES = "features.csv"
 _MANIFEST_EVERY_S = 2.0  # shards found on disk but not yet in the manifest are verified
 _HISTORY_TEXT = ("asset", "measurement_point", "start_time", "file")  # text label columns
 

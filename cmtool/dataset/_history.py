@@ -26,6 +26,7 @@ import numpy as np
 from .._validation import LeapSecondError, TimeRangeError, invalid, iso_time
 from ..bearing import FaultType
 from ..exceptions import InvalidParameterError
+from ._output import FEATURES, LABELS, MANIFEST
 
 __all__ = ["HISTORY_COLUMNS", "AssetHistory", "HistorySpec", "history_designs",
            "parse_history", "recording_path", "write_history_batch"]
@@ -41,7 +42,9 @@ _GROWTH = ("linear", "exponential")
 _DRIFT_STREAM = 0x48495354  # "HIST": the drift phases and scatter, apart from any sample seed
 _NOISE_STREAM = 0x4E4F4953  # "NOIS": the background of one recording, from its sample seed
 _MIN_INTERVAL_H = 1.0 / 3600.0  # one second: the resolution of the file names
-_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")  # fullmatch: '$' passes a final newline
+_NAME_MAX = 255  # bytes of a file name (NAME_MAX of Linux, macOS and Windows)
+_STAMP_LEN = len("20261231T060000Z")
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
@@ -193,12 +196,22 @@ def _asset(i: int, raw: Any, defaults: Mapping[str, float], last_day: float) -> 
             f"Unknown key '{where}.{extra[0]}' in the dataset spec; allowed keys are "
             f"{', '.join(repr(k) for k in sorted(_ASSET_KEYS))}.")
     name = raw.get("name")
-    if not isinstance(name, str) or not _NAME.match(name):
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
         raise invalid(f"{where}.name", "names of letters, digits, '.', '_' and '-'", name)
+    if name.casefold() in (MANIFEST, LABELS, FEATURES):  # its folder would take their place
+        raise InvalidParameterError(
+            f"'{where}.name' = {name!r} is the name of a file of the dataset; the asset's "
+            "folder cannot have it. Rename the asset.")
     point = raw.get("measurement_point", "")
-    if not isinstance(point, str) or (point and not _NAME.match(point)):
+    if not isinstance(point, str) or (point and not _NAME.fullmatch(point)):
         raise invalid(f"{where}.measurement_point",
                       "names of letters, digits, '.', '_' and '-'", point)
+    # <asset>_<point>_<stamp>.h5 (recording_path), which the file system must take
+    length = len(name) + (len(point) + 1 if point else 0) + 1 + _STAMP_LEN + len(".h5")
+    if length > _NAME_MAX:
+        raise InvalidParameterError(
+            f"'{where}.name' and 'measurement_point' make recording file names of {length} "
+            f"characters, more than the {_NAME_MAX} a file system takes; shorten them.")
     fault = raw.get("fault_type", FaultType.NONE.value)
     allowed = [f.value for f in FaultType]
     if fault not in allowed:

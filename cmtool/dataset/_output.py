@@ -24,6 +24,8 @@ __all__ = ["check_free_space", "check_new_output", "check_out_dir", "check_paren
            "remove_run_parts", "signal_bytes"]
 
 MANIFEST = "manifest.json"
+LABELS = "labels.csv"
+FEATURES = "features.csv"
 N_CHANNELS = 2  # the model's casing_x and casing_y, as every sample stores them
 
 

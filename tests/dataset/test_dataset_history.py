@@ -97,6 +97,28 @@ def test_a_load_that_drift_and_scatter_take_to_zero_is_refused_before_any_work()
     assert min(s.load_n for s in load_spec(spec).samples) > 0
 
 
+@pytest.mark.parametrize(("name", "point", "match"), [
+    # each was accepted, then failed once the output folder and manifest were made (or, for
+    # labels.csv, once every recording was written)
+    ("p1\n", "DE", r"'history.assets\[0\].name' parameter"),
+    ("m1", "DE\n", r"'history.assets\[0\].measurement_point' parameter"),
+    ("manifest.json", "", r"'manifest.json' is the name of a file of the dataset"),
+    ("Labels.CSV", "", r"'Labels.CSV' is the name of a file of the dataset"),
+    ("a" * 240, "DE", r"file names of 263 characters, more than the 255"),
+])
+def test_an_asset_name_that_cannot_be_its_folder_or_file_is_refused(history, tmp_path, name,
+                                                                     point, match):
+    history["history"]["assets"][0].update(name=name, measurement_point=point)
+    with pytest.raises(InvalidParameterError, match=match):
+        load_spec(history, out_dir=tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_asset_name_of_the_longest_file_name_is_taken(history):
+    history["history"]["assets"][0].update(name="a" * 232, measurement_point="DE")
+    assert load_spec(history).n_samples == 10
+
+
 def test_the_exponential_law(history):
     history["history"]["assets"][1]["growth"] = "exponential"
     widths = [s.fault_size_mm for s in load_spec(history).samples[7:]]
