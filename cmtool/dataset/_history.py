@@ -283,7 +283,7 @@ def parse_history(raw: Mapping[str, Any], defaults: Mapping[str, float]) -> Hist
     if count * len(assets_raw) > MAX_SAMPLES:
         raise InvalidParameterError(
             f"'history.count' = {count} recordings for each of {len(assets_raw)} assets is "
-            f"{count * len(assets_raw):.3g} recordings, more than {MAX_SAMPLES:.0e}; record "
+            f"{count * len(assets_raw)} recordings, more than {MAX_SAMPLES:.0e}; record "
             "fewer times or split the assets over several specs.")
     assets = tuple(_asset(i, a, defaults, last_day) for i, a in enumerate(assets_raw))
     keys = [(a.name, a.measurement_point) for a in assets]

@@ -860,9 +860,9 @@ def _check_grid_size(bearings: tuple[str, ...], fault_types: tuple[str, ...],
                      axes: Mapping[str, _Axis]) -> None:
     size = len(bearings) * len(fault_types) * len(rotations) * repeats * math.prod(
         len(axes[key].grid()) for key in _NUMERIC)
-    if size > MAX_SAMPLES:
+    if size > MAX_SAMPLES:  # the size exact: 1002001 in 3 digits read '1e+06, more than 1e+06'
         raise InvalidParameterError(
-            f"The grid of the dataset spec has up to {size:.3g} samples, more than "
+            f"The grid of the dataset spec has up to {size} samples, more than "
             f"{MAX_SAMPLES:.0e}; use fewer levels or sampling = 'lhs'."
         )
 

@@ -145,6 +145,20 @@ def test_bad_values_name_their_key(dataset, parameters, match):
         load_spec(spec_with(dataset=dataset, parameters=parameters))
 
 
+def test_a_grid_or_history_just_over_the_limit_gives_its_exact_size():
+    # '1e+06 samples, more than 1e+06' said nothing of how far over the limit it was
+    levels = {"min": 1, "max": 2, "num": 1001}
+    with pytest.raises(InvalidParameterError, match=r"has up to 1002001 samples, more than"):
+        load_spec(spec_with(parameters={"load_n": levels, "inner_rpm": levels,
+                                        "fault_type": "none"}))
+    history = {"dataset": {"seed": 1, "duration_s": 0.05, "fs_hz": 25600},
+               "parameters": {"inner_rpm": 1000, "outer_rpm": -600},
+               "history": {"start": "2026-01-01", "count": 500001, "interval_h": 0.01,
+                           "assets": [{"name": "a"}, {"name": "b"}]}}
+    with pytest.raises(InvalidParameterError, match=r"is 1000002 recordings, more than"):
+        load_spec(history)
+
+
 def test_a_healthy_sample_below_one_element_pass_is_accepted():
     # the element-pass bound is for a defect that would never be struck: a healthy sample
     # is valid at any relative speed but zero, as simulate() takes it
