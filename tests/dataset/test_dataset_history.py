@@ -164,7 +164,7 @@ def test_speed_and_load_drift_keep_the_rotation_and_stay_in_bounds(history):
     # refused up front, not after building 1e8 recordings (or a raw OverflowError)
     (lambda h: h["history"].update(count=10**8), "'history.count'"),
     (lambda h: h["history"].update(count=10**11), "'history.count'"),
-    (lambda h: h["history"].update(count=6 * 10**5, interval_h=1), "1.2e+06 recordings"),
+    (lambda h: h["history"].update(count=6 * 10**5, interval_h=1), "1200000 recordings"),
     (lambda h: h["history"].update(interval_h=1e9), "beyond the calendar"),
     (lambda h: h["history"].update(interval_h=1e300), "beyond the calendar"),
     (lambda h: h["history"].update(start="9999-12-31T23:00:00Z", interval_h=24, count=3),
