@@ -260,10 +260,16 @@ def _label_columns_of(samples: Sequence[Sample]) -> dict[str, list[Any]]:
 
 def _resimulates(spec: DatasetSpec, sample: Sample, stored: np.ndarray) -> bool:
     """Tell whether ``stored`` is what simulating ``sample`` writes, bit for bit."""
-    from ._simulate import simulate_sample
+    if spec.history is not None:  # with its background, as write_history_batch writes it
+        from ._history import _recording
 
-    rec = simulate_sample(sample, spec.bearings[sample.bearing], duration=spec.duration,
-                          fs=spec.fs)
+        rec = _recording(sample, spec.bearings[sample.bearing], duration=spec.duration,
+                         fs=spec.fs, noise_rms=spec.history.noise_rms_m_s2, dtype=spec.dtype)
+    else:
+        from ._simulate import simulate_sample
+
+        rec = simulate_sample(sample, spec.bearings[sample.bearing], duration=spec.duration,
+                              fs=spec.fs)
     fresh = rec.data.astype(spec.dtype, copy=False)
     return fresh.shape == stored.shape and fresh.tobytes() == stored.tobytes()
 
@@ -308,7 +314,7 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
                 p.unlink()
     recorded = old["shards"]
     if spec.history is not None:
-        return _keep_batches(spec, out, recorded)
+        return _check_kept(spec, out, _keep_batches(spec, out, recorded))
     keep: dict[str, dict[str, Any]] = {}
     for shard in range(spec.n_shards):
         name = shard_name(shard)
@@ -328,6 +334,38 @@ def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, di
         else:
             logger.warning("shard %s fails its checksum; recomputing it", name)
             path.unlink()
+    return _check_kept(spec, out, keep)
+
+
+def _check_kept(spec: DatasetSpec, out: Path, keep: dict[str, dict[str, Any]]
+                ) -> dict[str, dict[str, Any]]:
+    """Return ``keep`` if its first sample is what the spec simulates now, else refuse.
+
+    The spec's digest covers its text, not the files it names: a bearing file
+    edited since the earlier run leaves the digest as it was, and the shards
+    computed now would join shards of the old geometry. One sample's
+    simulation (the first kept one) tells the two apart.
+    """
+    if not keep:
+        return keep
+    name = next(iter(keep))
+    index = int(keep[name]["first_id"])
+    sample = spec.samples[index]
+    if spec.history is not None:
+        from ._history import recording_path
+
+        path = out / recording_path(sample)
+        with h5py.File(path, "r") as f:
+            stored = f["data"][...]
+    else:
+        path = out / name
+        with h5py.File(path, "r") as f:
+            stored = f["signals"][0]
+    if not _resimulates(spec, sample, stored):
+        raise InvalidParameterError(
+            f"{str(path)!r}, kept from the earlier run, is not what this spec simulates now "
+            "(a bearing file it names changed since?); resume with the files of that run, "
+            "or start a new folder.")
     return keep
 
 

@@ -226,6 +226,54 @@ def test_resume_refuses_another_spec(reference, tmp_path, small_spec):
         generate_dataset(small_spec, out, jobs=1)
 
 
+_GEOMETRY = ('designation = "my-brg"\nn_elements = {n}\nelement_diameter_m = 0.0054\n'
+             'pitch_diameter_m = 0.031\nelement_length_m = 0.006\nelement_type = "roller"\n')
+
+
+@pytest.mark.parametrize("history", [False, True], ids=["shards", "history"])
+def test_resume_refuses_kept_files_of_a_bearing_file_changed_since(tmp_path, history):
+    # the spec's digest is of its text: with 13 elements in the file, then 11, a resume kept
+    # the shards of 13 and computed the missing ones with 11, one dataset of two bearings
+    (tmp_path / "brg.toml").write_text(_GEOMETRY.format(n=13), encoding="utf-8")
+    spec = {"dataset": {"seed": 3, "duration_s": 0.05, "samples_per_shard": 1},
+            "parameters": {"bearing": "brg.toml", "inner_rpm": 1000}}
+    if history:
+        spec["parameters"]["outer_rpm"] = -600
+        spec["history"] = {"start": "2026-01-01", "count": 3, "assets": [{"name": "m"}]}
+    else:
+        spec["dataset"].update(sampling="lhs", count=3)
+        spec["parameters"]["fault_type"] = "outer_race"
+    path = tmp_path / "spec.toml"
+    path.write_text(json_to_toml(spec), encoding="utf-8")
+    out = tmp_path / "out"
+    generate_dataset(path, out, jobs=1)
+    lost = sorted(p for p in out.rglob("*.h5"))[-1]
+    lost.unlink()
+    (tmp_path / "brg.toml").write_text(_GEOMETRY.format(n=11), encoding="utf-8")
+    with pytest.raises(InvalidParameterError, match=r"kept from the earlier run, is not what "
+                                                    r"this spec simulates now"):
+        generate_dataset(path, out, jobs=1, resume=True)
+    assert not lost.exists()
+    (tmp_path / "brg.toml").write_text(_GEOMETRY.format(n=13), encoding="utf-8")
+    result = generate_dataset(path, out, jobs=1, resume=True)
+    assert len(result.computed_shards) == 1 and verify_dataset(out) == ()
+
+
+def json_to_toml(spec):
+    """The spec's tables as TOML (values of str, int and float, and lists of tables)."""
+    lines = []
+    for table, values in spec.items():
+        plain = {k: v for k, v in values.items() if not isinstance(v, list)}
+        lines.append(f"[{table}]")
+        lines.extend(f"{k} = {json.dumps(v)}" for k, v in plain.items())
+        for k, v in values.items():
+            if isinstance(v, list):
+                for item in v:
+                    lines.append(f"[[{table}.{k}]]")
+                    lines.extend(f"{a} = {json.dumps(b)}" for a, b in item.items())
+    return "\n".join(lines) + "\n"
+
+
 @pytest.mark.parametrize(("content", "why"), [
     ("[" * 100000, "nested more than 100 levels deep"),
     ("[1, 2]", "it holds a JSON list, not an object"),
