@@ -133,6 +133,10 @@ class TrendIndex:
         name = os.fspath(path)
         path = Path(name)
         entry = self._entries.get(path.name)
+        if entry is not None and not isinstance(entry, dict):
+            # an entry edited or damaged on disk: the file is analysed again
+            logger.warning("ignoring the trend index entry of %s: not a JSON object", path)
+            return None
         stamp = stamp_of(path)
         if entry is None or stamp is None or [entry.get("size"), entry.get("mtime_ns")] \
                 != list(stamp):

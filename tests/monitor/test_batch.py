@@ -103,6 +103,24 @@ def test_an_entry_changed_by_hand_is_analysed_again(history):
     assert {p.asset for p in out.points} == {"fan-1"}
 
 
+@pytest.mark.parametrize("entry", [5, [1], "x", None])
+def test_an_entry_that_is_not_an_object_is_analysed_again(history, caplog, entry):
+    # an entry of a number or a list raised AttributeError: a traceback, exit code 1
+    collect_points([history / "fan-1"], jobs=1)
+    path = history / "fan-1" / INDEX_NAME
+    index = json.loads(path.read_text())
+    name = sorted(index["entries"])[0]
+    index["entries"][name] = entry
+    path.write_text(json.dumps(index))
+    with caplog.at_level(logging.WARNING, logger="cmtool"):
+        out = collect_points([history / "fan-1"], jobs=1)
+    assert (out.analysed, out.reused) == (1, 7) and len(out.points) == 8
+    if entry is not None:  # null is no entry at all
+        assert f"ignoring the trend index entry of {history / 'fan-1' / name}: not a JSON " \
+               "object" in caplog.text
+    assert isinstance(json.loads(path.read_text())["entries"][name], dict)
+
+
 @pytest.mark.parametrize("text", ["[" * 100000, "[" * 500 + "]" * 500])
 def test_a_too_deeply_nested_index_is_ignored_and_rewritten(history, caplog, text):
     (history / "fan-1" / INDEX_NAME).write_text(text)
