@@ -32,7 +32,7 @@ from ._results import LineMatch
 from ._spectra import BandSpectrum
 
 __all__ = ["FamilyMatch", "Prepared", "family_mask", "known_line_mask",
-           "line_mask", "match_family", "reference_orders"]
+           "line_mask", "match_family"]
 
 _FLOOR_P = 1e-300
 _TAIL_FROM = 0.95  # the reference's tail above this quantile is modelled as exponential
@@ -41,9 +41,6 @@ _TAIL_FROM = 0.95  # the reference's tail above this quantile is modelled as exp
 _LINE_P = 1e-5
 _SLIP_SPREAD = 0.01  # a line's skirt: random slip spreads harmonic k over about +-1 % of k f0
 _MIN_REFERENCE = 20  # fewer unexplained bins leave nothing to rank a line against
-# a sideband order m is placed to m fm tolerance: from m tolerance = 1/4 on, the windows of
-# neighbouring orders would cover half the bins between them, and order m is no line apart
-_PLACED_ORDERS = 0.25
 
 
 def _max3(a: NDArray[Any]) -> NDArray[Any]:
@@ -221,47 +218,6 @@ def known_line_mask(ratio: NDArray[np.float64], df: float,
     return mask
 
 
-def reference_orders(lines: FaultLines, sideband_orders: int, tolerance: float) -> int:
-    """Sideband orders a family keeps out of its own reference.
-
-    The load zone modulates a race or element defect's impacts with a window
-    of its angular extent, whose spectrum spreads over about ``pi / psi``
-    orders of the modulation for a zone of half-angle ``psi`` (3 at 60
-    degrees, 4.5 at 40): a strongly modulated defect's lines beyond order
-    ``sideband_orders`` are its own, and ranked among them its harmonics look
-    ordinary. So every order the hypothesis predicts between two harmonics is
-    left out: up to half-way to the next harmonic (half order for an element
-    defect), beyond which the next harmonic's own orders take over, and only
-    while an order's position is known to better than a quarter of the
-    spacing (``m tolerance < 1/4``, 12 orders at 2 %). At least
-    ``sideband_orders``; the sidebands tested are not changed.
-
-    Parameters
-    ----------
-    lines : FaultLines
-    sideband_orders : int
-        The orders that belong to the family in every case (``DiagnosisConfig``).
-    tolerance : float
-        Relative half-range of the family's scale (a sideband of order ``m`` is
-        searched within ``m fm tolerance``).
-
-    Examples
-    --------
-    >>> from cmtool.diagnose._lines import FaultLines
-    >>> reference_orders(FaultLines("inner_race", 500.0, 38.0), 3, 0.02)
-    6
-    >>> reference_orders(FaultLines("outer_race", 26.0, 28.0), 3, 0.02)
-    3
-    """
-    orders = max(sideband_orders, 0)
-    if lines.modulation <= 0:
-        return orders
-    step = 0.5 if lines.half_orders else 1.0
-    half_way = int(step * lines.f0 / (2.0 * lines.modulation))
-    placed = int(_PLACED_ORDERS / tolerance)
-    return max(orders, min(half_way, placed))
-
-
 def _intervals(n: int, centres: NDArray[np.float64], halves: NDArray[np.int64], df: float
                ) -> NDArray[np.bool_]:
     idx = np.rint(centres / df).astype(np.int64)
@@ -385,8 +341,7 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     tolerance : float
         Relative half-range of the family's common scale.
     sideband_orders : int
-        Sideband orders that belong to the family (excluded from the reference,
-        with those :func:`reference_orders` adds).
+        Sideband orders that belong to the family (excluded from the reference).
     low_hz : float
         Lowest frequency of the reference bins [Hz].
     exclude : ndarray of bool, optional
@@ -440,10 +395,9 @@ def match_family(prep: Prepared, lines: FaultLines, *, n_harmonics: int, toleran
     # reference, the farthest first, until at least _MIN_REFERENCE bins are
     # left: a stricter test (for the sidebands too, then ranked among some of
     # their own) rather than none.
-    own = reference_orders(lines, sideband_orders, tolerance)
-    stack = unexplained(slice(None), own)
+    stack = unexplained(slice(None), max(sideband_orders, 0))
     refs = _References(stack)
-    for orders in range(own - 1, -1, -1):
+    for orders in range(max(sideband_orders, 0) - 1, -1, -1):
         few = np.flatnonzero(refs.sizes < _MIN_REFERENCE)
         if few.size == 0:
             break

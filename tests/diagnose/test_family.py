@@ -11,7 +11,6 @@ from cmtool.diagnose._family import (
     known_line_mask,
     line_mask,
     match_family,
-    reference_orders,
 )
 from cmtool.diagnose._lines import Comb, FaultLines
 from cmtool.diagnose._spectra import BandSpectrum
@@ -91,38 +90,6 @@ def test_sidebands_are_tested_where_the_modulation_predicts_them(rng):
     m = match(r, inner)
     assert m.sideband_log10_p > 8 and len(m.sidebands) == 10
     assert match(plant(noise(rng), 162.2, [60, 50, 40, 30, 25]), inner).sideband_log10_p < 2
-
-
-def test_a_strongly_modulated_family_is_not_ranked_among_its_own_far_sidebands(rng):
-    # a narrow load zone spreads the modulation over more than 3 orders: at 12 Hz around
-    # harmonics 162.2 Hz apart, orders 4 to 6 lie before half-way to the next harmonic and
-    # are the family's lines too, not the noise its harmonics are ranked against
-    inner = FaultLines("inner_race", 162.2, 12.0)
-    harmonics = plant(noise(rng), 162.2, [12, 12, 12, 12, 12])
-    modulated = harmonics.copy()
-    for k in range(1, 6):
-        for c in (-6, -5, -4, -3, -2, -1, 1, 2, 3, 4, 5, 6):
-            modulated[int(round((k * 162.2 + c * 12.0) / DF))] = 30.0
-    alone, with_sidebands = match(harmonics, inner), match(modulated, inner)
-    assert alone.log10_p > 10
-    assert with_sidebands.log10_p == pytest.approx(alone.log10_p, abs=0.5)
-
-
-def test_the_orders_kept_out_of_the_reference():
-    # half-way to the next harmonic: 500 / (2 x 38) = 6.6 -> 6 orders
-    assert reference_orders(FaultLines("inner_race", 500.0, 38.0), 3, 0.02) == 6
-    # an element family's harmonics are half orders of 2 x BSF: half-way is 100 / (2 x 8)
-    ball = FaultLines("rolling_element", 200.0, 8.0, half_orders=True)
-    assert reference_orders(ball, 3, 0.02) == 6
-    # a slow cage: orders placed to better than a quarter of their spacing, m < 1 / (4 x 2 %)
-    assert reference_orders(FaultLines("rolling_element", 400.0, 1.6, half_orders=True),
-                            3, 0.02) == 12
-    assert reference_orders(FaultLines("rolling_element", 400.0, 1.6, half_orders=True),
-                            3, 0.05) == 5
-    # never fewer than the family's own sideband orders, none where nothing modulates
-    assert reference_orders(FaultLines("outer_race", 26.0, 28.0), 3, 0.02) == 3
-    assert reference_orders(FaultLines("inner_race", 500.0, 38.0), 8, 0.02) == 8
-    assert reference_orders(OUTER, 3, 0.02) == 3
 
 
 def test_family_mask_covers_harmonics_half_orders_and_sidebands():
