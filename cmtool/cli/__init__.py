@@ -136,9 +136,9 @@ class _StderrHandler(logging.StreamHandler):  # type: ignore[type-arg]
         pass
 
 
-def _configure_logging(verbose: int, quiet: int) -> None:
-    level = logging.WARNING - 10 * verbose + 10 * quiet
-    level = min(max(level, logging.DEBUG), logging.ERROR)
+def _configure_logging(verbose: int) -> None:
+    # -q silences progress and 'wrote FILE' lines, never a warning (its help says so)
+    level = max(logging.WARNING - 10 * verbose, logging.DEBUG)
     logger = logging.getLogger("cmtool")
     logger.setLevel(level)
     if not any(getattr(h, "_cmtool_cli", False) for h in logger.handlers):
@@ -199,7 +199,7 @@ def _run(argv: Sequence[str] | None, command: list[str]) -> int:
     except SystemExit as exc:  # usage errors (2), --help and --version (0)
         return exc.code if isinstance(exc.code, int) else 0
     command.append(args.command)
-    _configure_logging(args.verbose, args.quiet)
+    _configure_logging(args.verbose)
     try:
         return int(args.run(args))
     except CmtoolError as exc:

@@ -58,3 +58,14 @@ def test_the_help_says_what_q_keeps(capsys):
         text = " ".join(capsys.readouterr().out.split())
         assert "the result that diagnose and trend print, warnings and errors still show" \
             in text, command
+
+
+def test_warnings_still_show_with_q(tmp_path, capsys):
+    # -q set the log level to ERROR: every warning (a time column left out, a damaged index
+    # entry, recordings of different channels in one trend) vanished, though -q's help and
+    # the README say that warnings still show
+    src = tmp_path / "daq.csv"
+    src.write_text("time,acc\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(300)))
+    assert main(["convert", str(src), "--fs", "1000", "-q", "-o", str(tmp_path / "o.h5")]) == 0
+    out, err = capsys.readouterr()
+    assert out == "" and "cmtool: WARNING: daq.csv: column 'time' is the time axis" in err
