@@ -76,7 +76,8 @@ def diagnose(recording: Recording | str | os.PathLike[str] | Any, *,
         the recording's profile, if any. When a fault line's rate changes by
         more than ``config.speed_tolerance`` over the recording, each family is
         read on its own fault phase (order tracking, see
-        :mod:`cmtool.diagnose._fault_phase`).
+        :mod:`cmtool.diagnose._fault_phase`). Given with ``condition``, the
+        speeds are the profile's: only the condition's load is used.
 
     Returns
     -------
