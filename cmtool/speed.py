@@ -54,11 +54,11 @@ def _float_array(name: str, values: Any) -> NDArray[np.float64]:
         raw = np.asarray(values)
     except (TypeError, ValueError):  # a ragged nesting
         raise invalid(name, "1-D arrays of numbers", type(values).__name__) from None
-    bad = next(filter(_not_a_number, raw.ravel().tolist()), 0) if raw.dtype.kind == "O" else 0
-    if raw.dtype.kind in "USbcVMm" or _not_a_number(bad):
+    # an object array is read element by element: [1.0, "2"] or [0.0, None]
+    bad = [v for v in raw.ravel().tolist() if _not_a_number(v)] if raw.dtype.kind == "O" else []
+    if bad or raw.dtype.kind in "USbcVMm":
         raise invalid(name, "1-D arrays of numbers (not text, booleans or complex numbers)",
-                      f"{bad!r} among the values" if raw.dtype.kind == "O"
-                      else f"values of dtype {raw.dtype}")
+                      f"{bad[0]!r} among the values" if bad else f"values of dtype {raw.dtype}")
     try:
         arr = np.array(raw, dtype=np.float64, ndmin=1)
     except (TypeError, ValueError):
