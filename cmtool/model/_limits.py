@@ -27,7 +27,8 @@ from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
 __all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MIN_ELEMENT_PASSES",
-           "check_inputs", "check_profile_span", "check_race_speeds", "check_result_memory",
+           "check_compression", "check_inputs", "check_profile_span", "check_race_speeds",
+           "check_result_memory",
            "check_rolling", "check_speed", "minimum_sample_rate", "peak_lines",
            "result_bytes"]
 
@@ -346,6 +347,29 @@ def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
     return duration, fs, params
 
 
+def check_compression(bearing: BearingGeometry, condition: OperatingCondition,
+                      params: ModelParameters, *, unbalance: bool = True) -> None:
+    """Refuse a load under which one element would be compressed by over 10 % of its diameter.
+
+    One element carrying the whole load (with ``unbalance``, the load and both
+    unbalance forces) must stay within that: beyond it the contact laws (and the
+    rigid rings) mean nothing.
+    """
+    k, n = params.stiffness_for(bearing), params.exponent_for(bearing)
+    loads = [("radial_load", condition.radial_load)]
+    if unbalance:
+        loads.append(("unbalance", condition.radial_load + params.unbalance_inner
+                      + params.unbalance_outer))
+    for name, force in loads:
+        squeeze = (force / k) ** (1.0 / n)
+        if not squeeze <= 0.1 * bearing.element_diameter:
+            raise InvalidParameterError(
+                f"Invalid value for the {name!r} parameter: {force:g} N (load and unbalance) "
+                f"would compress one element by {squeeze * 1e3:.3g} mm, more than 10 % of "
+                f"its diameter ({bearing.element_diameter * 1e3:.3g} mm); the model does "
+                "not hold there.")
+
+
 def result_bytes(n_samples: float) -> float:
     """Bytes that :func:`simulate` holds for a result of ``n_samples`` samples per channel."""
     return _RESULT_ROWS * 8.0 * n_samples
@@ -385,19 +409,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
         needs, or more than :data:`MAX_SAMPLES` samples.
     """
     duration, fs, params = _normalise(bearing, condition, duration, fs, params)
-    # one element carrying the whole load must not be compressed by more than 10 % of its
-    # diameter: beyond that the contact laws (and the rigid rings) mean nothing
-    k, n = params.stiffness_for(bearing), params.exponent_for(bearing)
-    for name, force in (("radial_load", condition.radial_load),
-                        ("unbalance", condition.radial_load + params.unbalance_inner
-                         + params.unbalance_outer)):
-        squeeze = (force / k) ** (1.0 / n)
-        if not squeeze <= 0.1 * bearing.element_diameter:
-            raise InvalidParameterError(
-                f"Invalid value for the {name!r} parameter: {force:g} N (load and unbalance) "
-                f"would compress one element by {squeeze * 1e3:.3g} mm, more than 10 % of "
-                f"its diameter ({bearing.element_diameter * 1e3:.3g} mm); the model does "
-                "not hold there.")
+    check_compression(bearing, condition, params)
     defects = as_defects(defect, bearing)
     if speed is not None:
         speed = check_speed(speed, duration, bearing, defective=bool(defects))

@@ -16,6 +16,7 @@ from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ._equations import BearingSystem, build_system
+from ._limits import check_compression, check_race_speeds
 from ._parameters import ModelParameters
 
 __all__ = ["StaticSolution", "check_contact_damping", "contact_damping_bound",
@@ -279,6 +280,15 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
     -------
     StaticSolution
 
+    Raises
+    ------
+    TypeError
+        If ``bearing``, ``condition`` or ``params`` is not of its type.
+    InvalidParameterError
+        For no radial load, a load that would compress one element by more than
+        10 % of its diameter, race speeds beyond the model's (as :func:`simulate`
+        refuses them), or a bearing with a non-zero contact angle.
+
     Examples
     --------
     >>> from cmtool import example_bearing, OperatingCondition
@@ -291,12 +301,23 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
     >>> print(s.n_loaded, f"{s.max_load:.1f} N")  # the film takes up some clearance
     3 158.4 N
     """
+    # as simulate checks them: a string or None failed deep inside with an AttributeError,
+    # 1e12 N returned a 50 km displacement, 1e9 rpm blamed the contact damping
+    if not isinstance(bearing, BearingGeometry):
+        raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
+    if not isinstance(condition, OperatingCondition):
+        raise TypeError(
+            f"condition must be an OperatingCondition, got {type(condition).__name__}")
     params = ModelParameters() if params is None else params
+    if not isinstance(params, ModelParameters):
+        raise TypeError(f"params must be ModelParameters or None, got {type(params).__name__}")
     if condition.radial_load <= 0.0:
         raise InvalidParameterError(
             "Invalid value for the 'radial_load' parameter. Allowed values are "
             f"positive loads [N], but got {condition.radial_load!r} instead."
         )
+    check_compression(bearing, condition, params, unbalance=False)
+    check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
     slip = (1.0, np.zeros(4), np.zeros(4))
     system = build_system(bearing, condition, (), params, slip)
 

@@ -79,3 +79,30 @@ def test_stribeck_constant_for_zero_clearance_point_contact():
 def test_no_load_is_rejected():
     with pytest.raises(InvalidParameterError, match="'radial_load'"):
         static_load_distribution(example_bearing(), OperatingCondition(inner_race_hz=10.0))
+
+
+@pytest.mark.parametrize(("args", "what"), [
+    (("nu1004", OperatingCondition(inner_race_hz=10.0, radial_load=300.0)), "bearing"),
+    ((example_bearing(), None), "condition"),
+    ((example_bearing(), OperatingCondition(inner_race_hz=10.0, radial_load=300.0), {}),
+     "params"),
+])
+def test_wrong_types_are_a_type_error_naming_the_argument(args, what):
+    # they failed deep inside with an AttributeError ('str' object has no attribute ...)
+    bearing, condition, *params = args
+    with pytest.raises(TypeError, match=f"^{what} must be"):
+        static_load_distribution(bearing, condition, params=params[0] if params else None)
+
+
+def test_load_beyond_the_contact_law_is_refused_as_simulate_refuses_it():
+    # 1e12 N returned a static state 50 km away (the dry paper model), without a word
+    cond = OperatingCondition(inner_race_hz=10.0, radial_load=1e12)
+    with pytest.raises(InvalidParameterError, match="'radial_load'.*10 % of its diameter"):
+        static_load_distribution(example_bearing(), cond, params=ModelParameters.paper())
+
+
+def test_race_speed_beyond_the_model_is_refused_naming_the_speed():
+    # 1e9 rpm was refused as a contact damping without a static state
+    cond = OperatingCondition.from_rpm(1e9, radial_load=300.0)
+    with pytest.raises(InvalidParameterError, match="race speeds reach"):
+        static_load_distribution(example_bearing(), cond)
