@@ -9,11 +9,19 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_callback, check_int, check_positive, invalid, real_array
+from .._validation import (
+    check_callback,
+    check_int,
+    check_positive,
+    invalid,
+    real_array,
+    refuse_text,
+)
 from ..exceptions import InvalidParameterError, SimulationError
 
 __all__ = ["NewmarkResult", "newmark"]
@@ -96,6 +104,19 @@ def _mass_matrix(mass: ArrayLike, n: int) -> NDArray[np.float64]:
     return m
 
 
+def _returned(what: str, value: Any, t: float) -> NDArray[np.float64]:
+    """Return ``value``, a return of ``force``, as float64; refuse text and complex numbers.
+
+    A cast would read ``"1"`` as 1.0 and drop an imaginary part (with a warning only).
+    """
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf":
+        raise InvalidParameterError(
+            f"Invalid value for the 'force' parameter: force(t, q, v) must return real "
+            f"numbers, but its {what} at t = {t:.6g} s holds values of type {raw.dtype}.")
+    return raw.astype(np.float64, copy=False)
+
+
 def _evaluate(force: ForceFunction, t: float, q: NDArray[np.float64],
               v: NDArray[np.float64], n: int
               ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
@@ -105,9 +126,9 @@ def _evaluate(force: ForceFunction, t: float, q: NDArray[np.float64],
         raise TypeError(f"force(t, q, v) must return a tuple (f, k) or (f, k, c), got "
                         f"{type(out).__name__}" + (f" of length {len(out)}"
                                                     if isinstance(out, tuple | list) else ""))
-    f = np.asarray(out[0], dtype=np.float64)
-    k = np.asarray(out[1], dtype=np.float64)
-    c = None if len(out) == 2 else np.asarray(out[2], dtype=np.float64)
+    f = _returned("f", out[0], t)
+    k = _returned("k", out[1], t)
+    c = None if len(out) == 2 else _returned("c", out[2], t)
     for what, x, shape in (("f", f, (n,)), ("k", k, (n, n)), ("c", c, (n, n))):
         if x is not None and x.shape != shape:
             raise InvalidParameterError(
@@ -205,10 +226,11 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
     Raises
     ------
     InvalidParameterError
-        For a time grid that is not equally spaced and increasing, a mass that is
-        not symmetric positive definite, arrays of the wrong shape or not finite,
-        a ``force`` that returns arrays of the wrong shape, or non-positive
-        ``beta``, ``gamma``, ``tol`` or ``max_iter``.
+        For a time grid that is not real numbers, equally spaced and increasing, a
+        mass that is not symmetric positive definite, arrays of the wrong shape or
+        not finite, a ``force`` that returns arrays of the wrong shape or of no
+        real numbers (text, complex), or non-positive ``beta``, ``gamma``, ``tol``
+        or ``max_iter``.
     TypeError
         If ``force`` is not callable or does not return a tuple of two or three,
         or ``correction_bound`` or ``progress`` is neither None nor callable.
@@ -240,7 +262,11 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
     >>> print(f"{abs(res.q[0, -1] - np.cos(10.0)):.1e}")
     1.1e-05
     """
-    t = np.asarray(t, dtype=np.float64)
+    refuse_text("t", t)  # "0.1" is no time; a cast would also drop an imaginary part
+    t = np.asarray(t)
+    if t.dtype.kind not in "iuf":
+        raise invalid("t", "arrays of real times [s]", _Shape(f"an array of type {t.dtype}"))
+    t = t.astype(np.float64, copy=False)
     if t.ndim != 1 or t.size < 2:
         raise InvalidParameterError("'t' must be a 1-D array of at least two times.")
     dt = float(t[1] - t[0])

@@ -195,3 +195,22 @@ def test_a_symmetric_positive_definite_mass_matrix_is_accepted():
     energy = 0.5 * np.einsum("it,ij,jt->t", res.v, m, res.v) \
         + 0.5 * np.einsum("it,ij,jt->t", res.q, k, res.q)
     assert_allclose(energy, energy[0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("t", [["0", "0.1", "0.2"], np.array([0.0, 0.1, 0.2]) + 1e-3j,
+                               [0.0, None, 0.2]])
+def test_times_that_are_no_real_numbers_are_refused(t):
+    # text was read as times, the imaginary part dropped with a warning, None made a NaN step
+    with pytest.raises(InvalidParameterError, match="'t' parameter.*real times"):
+        newmark([1.0], [[0.0]], linear(1.0), t, [1.0], [0.0])
+
+
+@pytest.mark.parametrize(("force", "what"), [
+    (lambda t, q, v: ("1.0", np.eye(1)), "f"),  # was numpy's "could not convert string"
+    (lambda t, q, v: (-q + 1e-3j, np.eye(1)), "f"),  # the imaginary part was dropped
+    (lambda t, q, v: (-q, np.eye(1), np.array([["0"]])), "c"),
+])
+def test_a_force_that_returns_no_real_numbers_is_named(force, what):
+    with pytest.raises(InvalidParameterError, match=rf"'force' parameter.*real numbers.*its "
+                                                    rf"{what} at t = 0 s"):
+        newmark([1.0], [[0.0]], force, T10, [1.0], [0.0])
