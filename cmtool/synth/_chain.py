@@ -276,7 +276,10 @@ class MeasurementChain:
                                                         + rng.uniform(0, 2 * np.pi))
         if self.gear_teeth:
             mesh = self.gear_teeth * phase[0]
-            f_mesh = self.gear_teeth * float(np.max(np.abs(speed.speed_at(t[[0, -1]])[0])))
+            # the fastest mesh over the signal: a speed peaks at a knot inside it, too (the
+            # ends alone let a harmonic beyond Nyquist through at the top of a run-up and down)
+            (low, high), _ = speed.speed_range(float(t[0]), float(t[-1]))
+            f_mesh = self.gear_teeth * max(abs(low), abs(high))
             for h in (1, 2, 3):
                 if h * f_mesh >= 0.45 * fs:
                     break

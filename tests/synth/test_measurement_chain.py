@@ -195,3 +195,18 @@ def test_random_chains_keep_every_resonance_at_their_lowest_rate():
         chain = MeasurementChain.random(seed, MIN_RANDOM_FS)
         assert all(r.frequency < 0.4 * MIN_RANDOM_FS for r in chain.resonances)
         chain.apply(SOURCE, MIN_RANDOM_FS, COND, rng=seed)
+
+
+def test_gear_harmonics_beyond_nyquist_are_left_out_at_the_top_of_a_run_up_and_down():
+    # The mesh (61 teeth) peaks at 6100 Hz at the middle knot; its 2nd and 3rd harmonics
+    # (12.2, 18.3 kHz) lie beyond 0.45 fs. Judged by the speeds at the ends (101.7 Hz mesh)
+    # they were kept and aliased to 7.8 and 1.7 kHz.
+    profile = SpeedProfile.from_rpm([0.0, 0.5, 1.0], [100.0, 6000.0, 100.0], [0.0, 0.0, 0.0])
+    chain = MeasurementChain(gear_teeth=61, gear_amplitude=1.0)
+    y = chain.interference(20_000, FS, profile, 1.0, np.random.default_rng(1))
+    top = y[9000:11000] * np.hanning(2000)  # 0.45-0.55 s: mesh 5950-6100 Hz
+    spec = np.abs(np.fft.rfft(top))
+    f = np.fft.rfftfreq(top.size, 1.0 / FS)
+    mesh = spec[(f > 5500.0) & (f < 6500.0)].max()
+    for lo, hi in ((7000.0, 8500.0), (1200.0, 2200.0)):  # where the aliases fell
+        assert spec[(f > lo) & (f < hi)].max() < 1e-3 * mesh
