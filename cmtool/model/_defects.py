@@ -73,8 +73,11 @@ class LocalizedDefect:
             object.__setattr__(self, "depth", check_positive("depth", self.depth))
         # any finite angle, reduced to [0, 2 pi): the kernels need it of moderate size
         position = math.fmod(check_finite_number("position", self.position), 2.0 * math.pi)
-        object.__setattr__(self, "position", position + 2.0 * math.pi if position < 0.0
-                           else position)
+        if position < 0.0:
+            position += 2.0 * math.pi
+            if position >= 2.0 * math.pi:  # -1e-20 + 2 pi rounds to 2 pi: the angle is 0
+                position = 0.0
+        object.__setattr__(self, "position", position)
         if isinstance(self.element, bool) or not isinstance(self.element, int | np.integer) \
                 or self.element < 0:
             raise invalid("element", "integers >= 0", self.element)

@@ -192,3 +192,13 @@ def test_minimum_sample_rate_checks_its_arguments():
     from cmtool import SpeedProfile
     with pytest.raises(InvalidParameterError, match="'duration' parameter"):
         minimum_sample_rate(b, c, d, speed=SpeedProfile.constant(10.0), duration=-1.0)
+
+
+@pytest.mark.parametrize(("given", "kept"), [(-1e-20, 0.0), (-2.0 * math.pi, 0.0),
+                                             (-0.5, 2.0 * math.pi - 0.5), (7.0, 7.0 - 2 * math.pi)])
+def test_position_is_kept_within_zero_to_two_pi(given, kept):
+    # a tiny negative angle plus 2 pi rounded to 2 pi itself, outside the documented range
+    # (and so in the truth's defects)
+    d = LocalizedDefect(location="outer_race", width=0.5e-3, position=given)
+    assert 0.0 <= d.position < 2.0 * math.pi
+    assert d.position == pytest.approx(kept, abs=1e-15)
