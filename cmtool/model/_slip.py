@@ -77,7 +77,8 @@ class SlipProcess:
         are dropped.
         """
         if first < self._first:
-            raise ValueError("the slip grid before index {first} was dropped")
+            raise ValueError(f"the slip grid before index {self._first} was dropped "
+                             f"(asked from {first})")
         self._extend(end)
         drop = first - self._first
         if drop > 0:
