@@ -89,6 +89,21 @@ class SimulationResult(ReadOnlyArrays):
         """Simulated length [s]."""
         return self.t.size / self.fs
 
+    def __repr__(self) -> str:
+        # the generated repr printed every array (16 kB for 1000 samples), as Recording's
+        # does not
+        name = self.bearing.designation or "bearing"
+        if self.speed is not None and not self.speed.is_constant:
+            (imin, imax), (omin, omax) = self.speed.speed_range(0.0, self.duration)
+            speeds = (f"inner {imin * 60:g}..{imax * 60:g} rpm, "
+                      f"outer {omin * 60:g}..{omax * 60:g} rpm")
+        else:
+            speeds = (f"inner {self.condition.inner_race_rpm:g} rpm, "
+                      f"outer {self.condition.outer_race_rpm:g} rpm")
+        return (f"<SimulationResult {name}, {self.fault}, {self.t.size} samples, "
+                f"fs {self.fs:g} Hz, {self.duration:.3g} s, {speeds}, "
+                f"{self.condition.radial_load:g} N, dt {self.time_step * 1e6:.3g} us>")
+
     @property
     def fault(self) -> str:
         """Fault label: ``'none'``, a :class:`FaultType` value, or several joined by '+'."""

@@ -67,6 +67,16 @@ def test_result_carries_the_profile_and_the_mean_speeds(runup):
     assert_allclose(rec.condition.inner_race_rpm, 650.0)
 
 
+def test_the_repr_is_one_line_naming_the_run_not_its_arrays(runup):
+    # the generated repr printed every array and every input (about 16 kB per 1000 samples)
+    text = repr(runup)
+    assert text == ("<SimulationResult nu1004, outer_race, 40000 samples, fs 20000 Hz, 2 s, "
+                    "inner 300..1000 rpm, outer -625..-200 rpm, 300 N, dt 5 us>")
+    still = simulate(runup.bearing, COND, duration=0.01, fs=20000.0, rng=0)
+    assert repr(still) == ("<SimulationResult nu1004, none, 200 samples, fs 20000 Hz, 0.01 s, "
+                           "inner 1000 rpm, outer -625 rpm, 300 N, dt 5 us>")
+
+
 def test_truth_holds_the_phases_at_the_knots(runup, nu1004):
     import json
 
