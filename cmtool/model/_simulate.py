@@ -681,9 +681,10 @@ class SimulationStream:
     template: Recording
     n_samples: int
     time_step: float
-    _setup: _Setup
-    _rows: tuple[int, ...]
-    _progress: Callable[[int, int], None] | None
+    # private: their repr printed the whole prepared system (some 5 kB of arrays)
+    _setup: _Setup = dataclasses.field(repr=False)
+    _rows: tuple[int, ...] = dataclasses.field(repr=False)
+    _progress: Callable[[int, int], None] | None = dataclasses.field(repr=False)
 
     @property
     def passes(self) -> int:

@@ -306,6 +306,15 @@ def test_a_stream_counts_its_steps_and_reports_progress_over_both_runs_of_sensor
         assert_array_equal(data, whole.casing_acceleration)  # the numbers are untouched
 
 
+def test_a_stream_repr_leaves_out_the_prepared_system(nu1004):
+    # it printed the private setup: the system's arrays, the statics, the generators (4.8 kB)
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    stream = simulate_stream(nu1004, cond, duration=0.05, fs=20000, rng=1)
+    assert repr(stream) == (
+        "SimulationStream(template=<Recording 2 ch x 1 samples, fs 20000 Hz, 5e-05 s, "
+        "inner 1000 rpm, outer -625 rpm>, n_samples=1000, time_step=5e-06)")
+
+
 def test_anti_aliasing_removes_content_above_the_output_nyquist(nu1004):
     # The casing resonance at 9 kHz is above the 4 kHz Nyquist of fs = 8 kHz: with
     # proper anti-aliasing nothing folds into the alias-free band (0.8 of Nyquist),
