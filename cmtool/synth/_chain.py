@@ -36,6 +36,7 @@ from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolWarning, InvalidParameterError
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
+from ._impulses import _as_profile
 
 __all__ = ["MeasurementChain", "Resonance"]
 
@@ -242,8 +243,12 @@ class MeasurementChain:
         InvalidParameterError
             If no resonance lies below ``0.49 fs``: the structure would pass
             nothing of the bearing signal (and :meth:`apply` would return noise
-            alone, whatever ``snr_db`` asks for).
+            alone, whatever ``snr_db`` asks for), or ``x`` is not finite numbers
+            or ``fs`` not a positive number.
         """
+        # fs '20000' failed in a multiplication, -1 was reported as no resonance below -0.49 Hz
+        fs = check_fs(fs)
+        x = as_signal(x, "x")
         kept = tuple(r for r in self.resonances if r.frequency < _TOP * fs)
         out = ", ".join(f"{r.frequency:g} Hz" for r in self.resonances if r not in kept)
         top = f"{_TOP:g} fs = {_TOP * fs:g} Hz at fs = {fs:g} Hz"
@@ -262,9 +267,37 @@ class MeasurementChain:
             y += _signal.lfilter(b, a, x)
         return y
 
-    def interference(self, n: int, fs: float, speed: SpeedProfile, level: float,
-                     rng: np.random.Generator) -> NDArray[np.float64]:
-        """Shaft harmonics of both races, the gear mesh and mains, at ``level`` RMS units."""
+    def interference(self, n: int, fs: float, speed: OperatingCondition | SpeedProfile,
+                     level: float, rng: np.random.Generator | int | None
+                     ) -> NDArray[np.float64]:
+        """Shaft harmonics of both races, the gear mesh and mains, at ``level`` RMS units.
+
+        Parameters
+        ----------
+        n : int
+            Samples, >= 1.
+        fs : float
+            Sample rate [Hz].
+        speed : OperatingCondition or SpeedProfile
+            Race speeds.
+        level : float
+            RMS unit of the amplitudes (the bearing signal's), >= 0.
+        rng : Generator, int or None
+
+        Raises
+        ------
+        InvalidParameterError
+            For an ``n``, ``fs``, ``level`` or ``rng`` out of its range.
+        TypeError
+            If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
+        """
+        # checked: n = 0 failed with an IndexError, an int rng or a condition with an
+        # AttributeError, fs = 0 in the profile's time check, a NaN level gave NaN
+        n = check_int("n", n, minimum=1)
+        fs = check_fs(fs)
+        speed = _as_profile(speed)
+        level = check_positive("level", level, allow_zero=True)
+        rng = check_rng(rng)
         t = np.arange(n) / fs
         phase = speed.phase_at(t)  # [rev] of the inner and the outer race
         out = np.zeros(n)
@@ -331,11 +364,7 @@ class MeasurementChain:
         check_option("unit", self.unit, ("g", "m/s^2"))
         snr_db = check_snr_db("snr_db", self.snr_db)  # -1e6 dB overflowed 10 ** (-snr_db / 20)
         g = check_rng(rng)
-        if isinstance(speed, OperatingCondition):
-            speed = SpeedProfile.constant(speed.inner_race_hz, speed.outer_race_hz)
-        elif not isinstance(speed, SpeedProfile):
-            raise TypeError(f"speed must be an OperatingCondition or a SpeedProfile, got "
-                            f"{type(speed).__name__}")
+        speed = _as_profile(speed)
         x = as_signal(source, "source")
         if x.ndim != 1:  # a 2-D source failed in a broadcast with the noise
             raise invalid("source", "one-dimensional arrays (one channel)",

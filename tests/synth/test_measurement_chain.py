@@ -210,3 +210,28 @@ def test_gear_harmonics_beyond_nyquist_are_left_out_at_the_top_of_a_run_up_and_d
     mesh = spec[(f > 5500.0) & (f < 6500.0)].max()
     for lo, hi in ((7000.0, 8500.0), (1200.0, 2200.0)):  # where the aliases fell
         assert spec[(f > lo) & (f < hi)].max() < 1e-3 * mesh
+
+
+@pytest.mark.parametrize(("call", "name"), [
+    (lambda c: c.structure(SOURCE, "20000"), "fs"),  # failed in a multiplication
+    (lambda c: c.structure(SOURCE, -1.0), "fs"),  # was "no resonance below -0.49 Hz"
+    (lambda c: c.structure(["1", "2"], FS), "x"),  # scipy's NotImplementedError
+    (lambda c: c.interference(0, FS, COND, 1.0, 1), "n"),  # IndexError
+    (lambda c: c.interference(-3, FS, COND, 1.0, 1), "n"),  # negative dimensions
+    (lambda c: c.interference(100, 0.0, COND, 1.0, 1), "fs"),  # blamed the profile's 't'
+    (lambda c: c.interference(100, FS, COND, float("nan"), 1), "level"),  # all NaN
+])
+def test_structure_and_interference_name_a_bad_argument(call, name):
+    chain = MeasurementChain(gear_teeth=20, gear_amplitude=1.0, shaft_harmonics=(1.0,))
+    with pytest.raises(InvalidParameterError, match=f"^Invalid value for the '{name}' "):
+        call(chain)
+
+
+def test_interference_takes_a_condition_and_a_seed_as_apply_does():
+    # an OperatingCondition or an int rng failed with an AttributeError
+    chain = MeasurementChain(gear_teeth=20, gear_amplitude=1.0, shaft_harmonics=(1.0,))
+    profile = SpeedProfile.constant(COND.inner_race_hz, COND.outer_race_hz)
+    expected = chain.interference(500, FS, profile, 2.0, np.random.default_rng(4))
+    np.testing.assert_array_equal(chain.interference(500, FS, COND, 2.0, 4), expected)
+    with pytest.raises(TypeError, match="speed must be an OperatingCondition or a SpeedProfile"):
+        chain.interference(500, FS, 10.0, 2.0, 4)
