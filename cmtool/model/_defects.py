@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_finite_number, check_positive, invalid, real_array
-from ..bearing import BearingGeometry, FaultType
+from ..bearing import BearingGeometry, FaultType, _check_bearing
 from ..exceptions import InvalidParameterError
 
 __all__ = ["LocalizedDefect", "defect_depth_profile"]
@@ -84,7 +84,12 @@ class LocalizedDefect:
         object.__setattr__(self, "element", int(self.element))
 
     def check(self, bearing: BearingGeometry) -> None:
-        """Raise :class:`InvalidParameterError` if the defect does not fit ``bearing``."""
+        """Raise :class:`InvalidParameterError` if the defect does not fit ``bearing``.
+
+        A ``bearing`` that is no :class:`~cmtool.BearingGeometry` is a TypeError, here
+        and in the other methods that take one.
+        """
+        _check_bearing(bearing)
         d = bearing.element_diameter
         if self.width >= d:
             which = ("the bearing" if bearing.designation is None
@@ -109,6 +114,7 @@ class LocalizedDefect:
 
     def sagitta(self, bearing: BearingGeometry) -> float:
         """``H_e = d/2 - sqrt((d/2)^2 - (B/2)^2)`` [m] (eq. 9 of the paper)."""
+        _check_bearing(bearing)
         r = 0.5 * bearing.element_diameter
         half = 0.5 * self.width
         return r - math.sqrt(max(r * r - half * half, 0.0))
@@ -124,6 +130,7 @@ class LocalizedDefect:
         Width over the raceway radius: ``(D - d)/2`` for the inner race,
         ``(D + d)/2`` for the outer race, ``d/2`` on a rolling element.
         """
+        _check_bearing(bearing)
         d, dm = bearing.element_diameter, bearing.pitch_diameter
         radius = {FaultType.INNER_RACE: 0.5 * (dm - d), FaultType.OUTER_RACE: 0.5 * (dm + d),
                   FaultType.ROLLING_ELEMENT: 0.5 * d}[self.location]

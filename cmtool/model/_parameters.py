@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Any, Self
 
 from .._validation import check_finite_number, check_int, check_positive, check_snr_db, invalid
-from ..bearing import BearingGeometry
+from ..bearing import BearingGeometry, _check_bearing
 from ..exceptions import InvalidParameterError
 from ._hertz import contacts
 
@@ -372,13 +372,16 @@ class ModelParameters:
     def stiffness_for(self, bearing: BearingGeometry) -> float:
         """Return the contact stiffness K used with ``bearing`` [N/m^n].
 
-        Refuses a bearing with a non-zero contact angle (:func:`check_planar`).
+        Refuses a bearing with a non-zero contact angle (:func:`check_planar`); one
+        that is no :class:`~cmtool.BearingGeometry` is a TypeError.
         """
+        _check_bearing(bearing)
         check_planar(bearing)
         if self.contact_stiffness is not None:
             return self.contact_stiffness
         return contact_stiffness(bearing)
 
     def exponent_for(self, bearing: BearingGeometry) -> float:
-        """Return the Hertz exponent n used with ``bearing``."""
+        """Return the Hertz exponent n used with ``bearing`` (a TypeError if it is none)."""
+        _check_bearing(bearing)
         return bearing.hertz_exponent if self.hertz_exponent is None else self.hertz_exponent

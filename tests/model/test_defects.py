@@ -202,3 +202,17 @@ def test_position_is_kept_within_zero_to_two_pi(given, kept):
     d = LocalizedDefect(location="outer_race", width=0.5e-3, position=given)
     assert 0.0 <= d.position < 2.0 * math.pi
     assert d.position == pytest.approx(kept, abs=1e-15)
+
+
+@pytest.mark.parametrize("method", [
+    lambda b: LocalizedDefect(location="outer_race", width=1e-4).check(b),
+    lambda b: LocalizedDefect(location="outer_race", width=1e-4).displacement(b),
+    lambda b: LocalizedDefect(location="inner_race", width=1e-4).angular_width(b),
+    lambda b: ModelParameters().stiffness_for(b),
+    lambda b: ModelParameters().exponent_for(b),
+])
+@pytest.mark.parametrize("bearing", ["nu1004", None])
+def test_methods_taking_a_bearing_refuse_another_type(method, bearing):
+    # each failed with an AttributeError ('str' object has no attribute 'element_diameter')
+    with pytest.raises(TypeError, match="^bearing must be a BearingGeometry, got "):
+        method(bearing)
