@@ -38,6 +38,7 @@ from ..bearing import (
     BearingGeometry,
     FaultType,
     OperatingCondition,
+    _check_bearing,
     fault_phases,
 )
 from ..exceptions import InvalidParameterError
@@ -248,6 +249,9 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
 
     Raises
     ------
+    TypeError
+        If ``bearing`` is not a :class:`~cmtool.BearingGeometry` or ``speed`` neither
+        an OperatingCondition nor a SpeedProfile.
     InvalidParameterError
         If a parameter is out of its range, or, with a defect, the relative
         speed of the races changes sign within ``(0, duration)`` (the elements
@@ -297,6 +301,7 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     >>> print(x.shape, f"{float((x ** 2).mean()):.2f}")
     (10000,) 1.00
     """
+    _check_bearing(bearing)  # a designation failed with an AttributeError
     fs = check_fs(fs)
     duration = check_positive("duration", duration)
     check_option("fault", fault, _FAULTS)

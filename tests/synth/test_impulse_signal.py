@@ -214,3 +214,12 @@ def test_the_memory_follows_the_lines_used_not_every_line():
         tracemalloc.stop()
     assert x.size == 600_000
     assert peak < 120e6
+
+
+@pytest.mark.parametrize("fault", ["healthy", "outer_race"])
+@pytest.mark.parametrize("bearing", ["nu1004", None])
+def test_a_bearing_that_is_no_geometry_is_a_type_error(bearing, fault):
+    # it failed with an AttributeError ('str' object has no attribute 'max_defect_width')
+    with pytest.raises(TypeError, match="^bearing must be a BearingGeometry, got "):
+        impulse_signal(bearing, OperatingCondition(inner_race_hz=10.0), fault, fs=20_000.0,
+                       duration=0.1, rng=0)
