@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from enum import StrEnum
 from functools import partial
@@ -288,7 +288,11 @@ class BearingGeometry:
 
         A mapping with only ``designation`` returns that catalogue bearing; with
         more keys, they override nothing and must describe the whole geometry.
+        Anything but a mapping is a TypeError.
         """
+        if not isinstance(values, Mapping):  # a list was told it lacked the keys
+            raise TypeError(f"values must be a mapping of bearing keys, got "
+                            f"{type(values).__name__}")
         unknown = set(values) - _FILE_KEYS
         if unknown:
             raise InvalidParameterError(
@@ -835,6 +839,8 @@ def fault_phases(bearing: BearingGeometry, speed: SpeedProfile | OperatingCondit
     if lines is None:
         names = FAULT_LINES
     else:
+        if not isinstance(lines, str) and not isinstance(lines, Iterable):
+            raise invalid("lines", "None, a line name or a sequence of them", lines)
         names = tuple(lines) if not isinstance(lines, str) else (lines,)
         for name in names:
             check_option("lines", name, FAULT_LINES)

@@ -10,6 +10,7 @@ from cmtool import (
     RotationSense,
     example_bearing,
     fault_frequencies,
+    fault_phases,
     get_bearing,
 )
 
@@ -280,3 +281,17 @@ def test_a_designation_with_a_control_character_is_refused(designation):
     with pytest.raises(InvalidParameterError, match=r"'designation'.*control characters"):
         BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
                         designation=designation)
+
+
+@pytest.mark.parametrize("values", [None, [], "nu1004"])
+def test_from_dict_of_no_mapping_is_a_type_error(values):
+    # a list was told it lacked the geometry's keys, None was 'not iterable'
+    with pytest.raises(TypeError, match="^values must be a mapping of bearing keys, got "):
+        BearingGeometry.from_dict(values)
+
+
+def test_fault_phases_names_lines_that_are_no_sequence():
+    # lines=5 failed with "'int' object is not iterable"
+    with pytest.raises(InvalidParameterError, match="'lines' parameter.*got 5 instead"):
+        fault_phases(example_bearing(), OperatingCondition(inner_race_hz=10.0), [0.0, 1.0],
+                     lines=5)
