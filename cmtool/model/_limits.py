@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_fs, check_positive, memory_shortfall
+from .._validation import check_fs, check_positive, invalid, memory_shortfall
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -26,9 +26,9 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MIN_ELEMENT_PASSES",
-           "check_compression", "check_inputs", "check_profile_span", "check_race_speeds",
-           "check_result_memory",
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MAX_SUPPORT_SAG",
+           "MIN_ELEMENT_PASSES", "check_compression", "check_inputs", "check_profile_span",
+           "check_race_speeds", "check_result_memory", "check_support",
            "check_rolling", "check_speed", "minimum_sample_rate", "peak_lines",
            "result_bytes"]
 
@@ -370,6 +370,33 @@ def check_compression(bearing: BearingGeometry, condition: OperatingCondition,
                 "not hold there.")
 
 
+#: Largest static displacement of the outer race on its support, ``W / k_s`` [m]. The
+#: kernels integrate absolute race positions, whose float64 rounding (about 2e-16 of them)
+#: enters the accelerations times 4 / dt^2, while the contact deflections are micrometres:
+#: on the NU 1004 under 300 N the casing RMS was the same to 4 digits from a sag of 0.3 mm
+#: to 3 km, 16 % low at 300 km and exactly 0 at 3e5 km (k_s = 1e-6 N/m). A metre is far
+#: beyond any support of a bearing and well within the sags that come out right.
+MAX_SUPPORT_SAG = 1.0
+
+
+def check_support(condition: OperatingCondition, params: ModelParameters, *,
+                  unbalance: bool = True) -> None:
+    """Refuse an outer-race support under which the load moves the race by over a metre.
+
+    The bound is :data:`MAX_SUPPORT_SAG`. With ``unbalance`` the load and both
+    unbalance forces count, as in :func:`check_compression`.
+    """
+    force = condition.radial_load
+    if unbalance:
+        force += params.unbalance_inner + params.unbalance_outer
+    stiffness = params.outer_support_stiffness
+    if not force / stiffness <= MAX_SUPPORT_SAG:
+        raise invalid("outer_support_stiffness", f"stiffnesses of at least {force:g} N / "
+                      f"{MAX_SUPPORT_SAG:g} m = {force / MAX_SUPPORT_SAG:.3g} N/m for this load "
+                      "(softer, the load moves the outer race by more than that, and the "
+                      "rounding of its position swamps the contact deflections)", stiffness)
+
+
 def result_bytes(n_samples: float) -> float:
     """Bytes that :func:`simulate` holds for a result of ``n_samples`` samples per channel."""
     return _RESULT_ROWS * 8.0 * n_samples
@@ -410,6 +437,7 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
     """
     duration, fs, params = _normalise(bearing, condition, duration, fs, params)
     check_compression(bearing, condition, params)
+    check_support(condition, params)
     defects = as_defects(defect, bearing)
     if speed is not None:
         speed = check_speed(speed, duration, bearing, defective=bool(defects))

@@ -16,7 +16,7 @@ from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ._equations import BearingSystem, build_system
-from ._limits import check_compression, check_race_speeds
+from ._limits import check_compression, check_race_speeds, check_support
 from ._parameters import ModelParameters
 
 __all__ = ["StaticSolution", "check_contact_damping", "contact_damping_bound",
@@ -286,8 +286,9 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
         If ``bearing``, ``condition`` or ``params`` is not of its type.
     InvalidParameterError
         For no radial load, a load that would compress one element by more than
-        10 % of its diameter, race speeds beyond the model's (as :func:`simulate`
-        refuses them), or a bearing with a non-zero contact angle.
+        10 % of its diameter or move the outer race on its support by more than
+        a metre, race speeds beyond the model's (as :func:`simulate` refuses
+        them), or a bearing with a non-zero contact angle.
 
     Examples
     --------
@@ -317,6 +318,7 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
             f"positive loads [N], but got {condition.radial_load!r} instead."
         )
     check_compression(bearing, condition, params, unbalance=False)
+    check_support(condition, params, unbalance=False)
     check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
     slip = (1.0, np.zeros(4), np.zeros(4))
     system = build_system(bearing, condition, (), params, slip)

@@ -612,6 +612,16 @@ def test_absurd_loads_are_refused_before_the_simulation(nu1004):
         simulate(nu1004, cond, None, duration=0.05, fs=20000, params=p)
 
 
+def test_a_support_too_soft_for_the_output_is_refused_before_the_simulation(nu1004):
+    # k_s = 1e-6 N/m gave casing channels of exactly 0 (the rounding of a 3e8 m position)
+    p = ModelParameters(outer_support_stiffness=1e-6)
+    with pytest.raises(InvalidParameterError, match="'outer_support_stiffness'.*300 N/m"):
+        simulate(nu1004, COND, None, duration=0.05, fs=20000, params=p)
+    p = ModelParameters(outer_support_stiffness=250.0, unbalance_inner=10.0)  # 310 N / 250
+    with pytest.raises(InvalidParameterError, match="'outer_support_stiffness'.*310 N/m"):
+        simulate(nu1004, COND, None, duration=0.05, fs=20000, params=p)
+
+
 def test_divergence_raises_simulation_error(nu1004):
     # The kernel's divergence guard (races further apart than its limit) ends in a
     # SimulationError naming the time: here with a limit of 1 nm.

@@ -106,3 +106,15 @@ def test_race_speed_beyond_the_model_is_refused_naming_the_speed():
     cond = OperatingCondition.from_rpm(1e9, radial_load=300.0)
     with pytest.raises(InvalidParameterError, match="race speeds reach"):
         static_load_distribution(example_bearing(), cond)
+
+
+def test_a_support_that_lets_the_load_move_the_outer_race_a_metre_is_refused():
+    # k_s = 1e-6 N/m put the outer race 3e8 m away and the casing channels at exactly 0
+    cond = OperatingCondition(inner_race_hz=10.0, radial_load=300.0)
+    soft = ModelParameters(outer_support_stiffness=1e-6)
+    with pytest.raises(InvalidParameterError, match="'outer_support_stiffness'.*at least "
+                                                    "300 N / 1 m = 300 N/m"):
+        static_load_distribution(example_bearing(), cond, params=soft)
+    s = static_load_distribution(example_bearing(), cond,
+                                 params=ModelParameters(outer_support_stiffness=300.0))
+    assert s.displacement[2] == pytest.approx(1.0, rel=1e-9)  # the bound itself is taken
