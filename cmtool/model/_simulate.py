@@ -315,8 +315,10 @@ class _Run:
         while next_out < n_out:
             n = min(chunk, total_steps - done)
             if n > 0:
-                # the slip grid points this chunk reads (one spare either side)
-                k0 = max(0, int((done + 1) * dt / h) - 1)
+                # the slip grid points this chunk reads (one spare either side), from the
+                # chunk's start: the time-varying kinematics read it there (from its first
+                # step, with a grid finer than the step, they read the window at index -1)
+                k0 = max(0, int(done * dt / h) - 1)
                 eps, s_int = self.slip.window(k0, int((done + n) * dt / h) + 3)
                 p[_kernel.P_SLIPK0] = k0
                 kin = _NO_KIN if self.kinematics is None else \

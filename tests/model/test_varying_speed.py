@@ -313,3 +313,42 @@ def test_the_profile_span_is_the_longest_recording():
     assert MAX_PROFILE_TIME == MAX_DURATION
     with pytest.raises(InvalidParameterError, match=r"knots within 1e\+10 s \(about 317 years\)"):
         check_profile_span(SpeedProfile.from_rpm([0.0, 2 * MAX_DURATION], [1000.0, 1000.0]))
+
+
+def test_the_first_step_of_a_chunk_reads_the_slip_at_its_start(nu1004, monkeypatch):
+    # With a slip grid finer than the step (correlation time 20 us: h = 2.5 us, dt = 5 us)
+    # the window began after the chunk's start, and the kinematics read its point -1 (the
+    # window's last) for the trapezoid of the first step: the cage angle was 1.3e-6 rad off.
+    import copy
+
+    from cmtool.bearing import fault_line_coefficients
+    from cmtool.model import _simulate, _varying
+    from cmtool.model._slip import slip_process
+
+    params = ModelParameters(slip=0.05, slip_correlation_time=2e-5)
+    profile = SpeedProfile.from_rpm([0.0, 0.05], [1000.0, 1200.0], [-625.0, -700.0])
+    first = []
+    chunk = _varying.StepKinematics.chunk
+
+    def spy(self, done, n, k0, eps):
+        kin = chunk(self, done, n, k0, eps)
+        if not first:
+            first.append(kin[:, 0].copy())
+        return kin
+
+    monkeypatch.setattr(_varying.StepKinematics, "chunk", spy)
+    setup = _simulate._setup(nu1004, COND, None, duration=0.05, fs=20000.0, params=params,
+                             rng=3, speed=profile)
+    for _ in setup.run().blocks():
+        pass
+    dt = setup.dt
+    h, eps, _ = slip_process(0.06, params, copy.deepcopy(setup.slip_rng))
+    assert h < dt
+    a, b = fault_line_coefficients(nu1004)["ftf"]
+    tt = np.array([0.0, dt])
+    w, phase = profile.speed_at(tt) * 2 * np.pi, profile.phase_at(tt) * 2 * np.pi
+    jitter = np.interp(tt, np.arange(eps.size) * h, eps)
+    rel = (a * w[0] + b * w[1]) - w[1]  # the cage relative to the outer race
+    cage = setup.system.cage_angle0 + a * phase[0, 1] + b * phase[1, 1] \
+        + 0.5 * dt * np.sum(rel * jitter)
+    assert first[0][0] == pytest.approx(cage, rel=1e-12)
