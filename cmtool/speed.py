@@ -358,9 +358,12 @@ class SpeedProfile(ReadOnlyArrays):
             text = path.read_text(encoding="utf-8-sig")  # Excel writes a BOM
         except FileNotFoundError:
             raise InvalidParameterError(f"No such file: the {where}.") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            reason = getattr(exc, "strerror", None) or type(exc).__name__
-            raise InvalidParameterError(f"Cannot read the {where}: {reason}.") from None
+        except UnicodeDecodeError as exc:  # its type alone named neither the byte nor the fix
+            raise InvalidParameterError(f"Cannot read the {where} as UTF-8 text ({exc}); save "
+                                        "it as UTF-8.") from None
+        except OSError as exc:
+            raise InvalidParameterError(f"Cannot read the {where}: {exc.strerror or exc}.") \
+                from None
         rows = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
                 if line.strip() and not line.lstrip().startswith("#")]
         if not rows:

@@ -277,3 +277,16 @@ def test_numbers_written_as_text_or_other_non_numbers_are_refused(field, value):
 def test_from_rpm_names_the_rpm_argument_of_the_wrong_length(kwargs, name):
     with pytest.raises(InvalidParameterError, match=f"'{name}' parameter.*2 value"):
         SpeedProfile.from_rpm([0.0, 1.0], **kwargs)
+
+
+@pytest.mark.parametrize("raw, byte", [
+    (b"t_s,inner_rpm,outer_rpm\n0,600,0\n10,1200,\xb2\n", "0xb2"),  # Latin-1 superscript 2
+    ("t_s,inner_rpm\n0,600\n".encode("utf-16"), "0xff"),  # Excel's 'Unicode text'
+], ids=["latin-1", "utf-16"])
+def test_a_profile_that_is_not_utf8_is_refused_naming_the_byte(tmp_path, raw, byte):
+    # the message was "Cannot read the speed profile '...': UnicodeDecodeError."
+    path = tmp_path / "speeds.csv"
+    path.write_bytes(raw)
+    with pytest.raises(InvalidParameterError, match=f"as UTF-8 text .*byte {byte} in position "
+                                                    ".*; save it as UTF-8"):
+        SpeedProfile.from_csv(path)
