@@ -58,13 +58,14 @@ def finite_float(text: str) -> float:
 
     ``1_000``, surrounding blanks and non-ASCII digits are refused (float() takes
     them); so are ``inf``, ``nan`` and numbers beyond float range (``1e400``).
+    ``-0`` is zero: its sign would be printed back (``inner -0 rpm``).
     """
     if not _PLAIN_FLOAT.fullmatch(text):
         raise argparse.ArgumentTypeError(f"not a number: {text!r}")
     value = float(text)
     if not math.isfinite(value):
         raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return value
+    return value + 0.0  # -0.0 + 0.0 is 0.0; any other value is unchanged
 
 
 def plain_int(text: str) -> int:

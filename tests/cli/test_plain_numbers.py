@@ -41,3 +41,14 @@ def test_plain_numbers_are_still_taken(capsys, text):
     code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
                        "--outer-rpm", text, "--json")
     assert code == 0 and json.loads(out)["outer_race_rpm"] == float(text)
+
+
+@pytest.mark.parametrize("text", ["-0", "-0.0", "-0e5", "-.0"])
+def test_minus_zero_is_zero_and_printed_without_its_sign(capsys, text):
+    # it printed "inner -0 rpm" and "inner_race_rpm": -0.0
+    code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", text,
+                       "--outer-rpm", "100")
+    assert code == 0 and out.startswith("nu1004: inner 0 rpm, outer 100 rpm (stationary inner ")
+    code, out, _ = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "100",
+                       "--outer-rpm", text, "--json")
+    assert code == 0 and '"outer_race_rpm": 0.0,' in out and "-0.0" not in out
