@@ -647,7 +647,9 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         one); a rate variable that holds none (0, negative, NaN) is ignored,
         with a logged warning.
     unit : str, optional
-        Unit of every channel (default ``'g'``); .mat files rarely say.
+        Unit of every channel (default ``'g'``); .mat files rarely say. A
+        variable of an integer class (``int16``, ...) is read in it as it is,
+        with a logged warning: such values are often a converter's raw counts.
     channels : str or sequence of str, optional
         Channel names, one per channel (a string is one name); default the
         variable name (``NAME_0``, ``NAME_1``, ... for the columns of a matrix).
@@ -707,6 +709,12 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         chosen = [by_name[n] for n in names]
     values = _read_values(path, chosen)
     blocks = [_samples(path, v, values.get(v.name)) for v in chosen]
+    for v in chosen:  # an ADC's counts, read as g they are thousands of g, without a word
+        kind = np.asarray(values.get(v.name)).dtype
+        if kind.kind in "iu":
+            logger.warning("%s: variable %r holds integers (%s), read as samples in %s as they "
+                           "are; if they are raw counts of a converter, scale them to %s first",
+                           path.name, v.name, kind, unit, unit)
     lengths = [b.shape[1] for b in blocks]  # in the order of the names, to line up with them
     if len(set(lengths)) != 1:
         raise RecordingError(f"{path.name}: the variables {[v.name for v in chosen]} have "

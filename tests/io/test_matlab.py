@@ -482,3 +482,24 @@ def test_a_sample_that_is_not_finite_is_named_by_variable_and_index(tmp_path, si
     path = save(tmp_path / "v.mat", {"acc": signal[:, None], "fs": 1000.0}, version)
     with pytest.raises(RecordingError, match=r"holds nan at acc\(11\), not a finite sample"):
         read_mat(path)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+@pytest.mark.parametrize("dtype", [np.int16, np.uint8, np.int32])
+def test_integer_samples_are_read_as_they_are_with_a_warning(tmp_path, version, dtype, caplog):
+    # an ADC's counts were read as g without a word: 2000 counts became 2000 g
+    counts = (np.arange(4000) % 200).astype(dtype)
+    path = save(tmp_path / "adc.mat", {"x": counts[:, None], "fs": 1000.0}, version)
+    with caplog.at_level(logging.WARNING, logger="cmtool.io"):
+        rec = read_mat(path, unit="m/s^2")
+    np.testing.assert_array_equal(rec.channel("x"), counts.astype(np.float64))
+    assert [r.getMessage() for r in caplog.records] == [
+        f"adc.mat: variable 'x' holds integers ({np.dtype(dtype)}), read as samples in m/s^2 "
+        "as they are; if they are raw counts of a converter, scale them to m/s^2 first"]
+
+
+def test_float_samples_are_read_without_a_warning(tmp_path, signal, caplog):
+    path = save(tmp_path / "f.mat", {"x": signal.astype(np.float32), "fs": 1000.0}, "5")
+    with caplog.at_level(logging.WARNING, logger="cmtool.io"):
+        read_mat(path)
+    assert caplog.records == []
