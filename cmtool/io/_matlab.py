@@ -127,6 +127,24 @@ def _is_v4(path: Path) -> bool:
     return False
 
 
+def _read_as_v5(path: Path) -> bool:
+    """Whether scipy reads ``path`` as a v5 file, as its ``_get_matfile_version`` decides.
+
+    Not by MATLAB's header text: that is free text, and a file another writer
+    labelled otherwise is read as v5 all the same, by its version bytes 124-127
+    (damaged, it crashed the interpreter past :func:`_check_v5`).
+    """
+    with open(path, "rb") as fh:
+        head = fh.read(128)
+    if len(head) < 20 or 0 in head[:4]:  # scipy: too short, or a v4 file
+        return False
+    version = head[124:128]
+    if len(version) < 4:
+        return True  # scipy fails to read it; _check_v5 says it is cut short
+    major = version[1] if version[2] == ord("I") else version[0]
+    return major == 1
+
+
 def is_mat(path: str | Path) -> bool:
     """Return True if ``path`` is a MATLAB file (v5-v7.3 by the header, v4 by its first matrix)."""
     path = Path(path)
@@ -476,7 +494,7 @@ def mat_variables(path: str | Path) -> list[MatVariable]:
                         shape = (0, 0)
                     out.append(MatVariable(name, shape, _kind_v73(obj)))
                 return out
-        if _header(path) == _HEADER_V5:  # v4 files have no header and other elements
+        if _read_as_v5(path):  # v4 files have no header and other elements
             _check_v5(path)
         return [MatVariable(name, tuple(shape), _kind_v5(mclass))
                 for name, shape, mclass in scipy.io.whosmat(path)]

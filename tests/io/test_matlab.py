@@ -258,6 +258,35 @@ def test_damage_that_crashed_scipy_is_refused_first(tmp_path, changes, match):
         read_mat(path, fs=1.0, variable="sig")
 
 
+@pytest.mark.parametrize("changes, match", [
+    ({"data type": (176, 159)}, "2400 bytes of type 159"),
+    ({"complex flag": (145, 0x08)}, "an array of class 6 with 1 data parts"),
+])
+def test_damage_in_a_v5_file_of_another_writer_is_refused_first(tmp_path, changes, match):
+    # scipy reads a file as v5 by its version bytes, whatever its header text says; one
+    # not labelled 'MATLAB 5.0 MAT-file' skipped the walk, and its damage was a SIGSEGV
+    raw = bytearray(_edit(_v5_bytes(), **changes))
+    raw[:19] = b"Written by MyLogger"
+    path = tmp_path / "d.mat"
+    path.write_bytes(raw)
+    with pytest.raises(RecordingError, match=match):
+        read_mat(path, fs=1.0, variable="sig")
+    raw[:] = _v5_bytes()
+    raw[:19] = b"Written by MyLogger"
+    path.write_bytes(raw)  # undamaged, it is read as before
+    np.testing.assert_array_equal(read_mat(path, variable="sig").channel("sig"),
+                                  np.arange(300.0))
+
+
+def test_a_short_file_read_as_mat_is_said_to_be_cut_short(tmp_path):
+    # scipy's own words were "(IndexError: index out of range)"
+    path = tmp_path / "t.csv"
+    path.write_text("time,a\n0,1\n0.001,2\n0.002,3\n")  # 20 to 127 bytes
+    with pytest.raises(RecordingError, match=r"^t\.csv is not a readable MATLAB \.mat file "
+                                             r"\(the header is cut short\)\.$"):
+        read_mat(path, fs=1000.0)
+
+
 @pytest.mark.parametrize("complex_data", [False, True])
 def test_a_v4_file_is_detected_by_its_first_matrix(tmp_path, complex_data):
     x = np.sin(np.arange(3000.0))
