@@ -727,12 +727,8 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         chosen = [by_name[n] for n in names]
     values = _read_values(path, chosen)
     blocks = [_samples(path, v, values.get(v.name)) for v in chosen]
-    for v in chosen:  # an ADC's counts, read as g they are thousands of g, without a word
-        kind = np.asarray(values.get(v.name)).dtype
-        if kind.kind in "iu":
-            logger.warning("%s: variable %r holds integers (%s), read as samples in %s as they "
-                           "are; if they are raw counts of a converter, scale them to %s first",
-                           path.name, v.name, kind, unit, unit)
+    integers = [(v.name, np.asarray(values.get(v.name)).dtype) for v in chosen
+                if np.asarray(values.get(v.name)).dtype.kind in "iu"]
     lengths = [b.shape[1] for b in blocks]  # in the order of the names, to line up with them
     if len(set(lengths)) != 1:
         raise RecordingError(f"{path.name}: the variables {[v.name for v in chosen]} have "
@@ -753,7 +749,7 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
                              f"{path.name} --fs VALUE -o OUT.h5'.")
     names_text = ", ".join(v.name for v in chosen)
     try:
-        return Recording(
+        recording = Recording(
             data=data, fs=rate,
             channels=tuple(Channel(name=c, unit=unit) for c in channels),
             bearing=geometry, condition=condition,
@@ -763,6 +759,11 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         )
     except CmtoolError as exc:
         raise RecordingError(f"{path.name}: {exc}") from None
+    for name, kind in integers:  # an ADC's counts read as g are thousands of g, without a word
+        logger.warning("%s: variable %r holds integers (%s), read as samples in %s as they "
+                       "are; if they are raw counts of a converter, scale them to %s first",
+                       path.name, name, kind, unit, unit)
+    return recording
 
 
 def is_cwru_mat(path: str | Path) -> bool:

@@ -532,3 +532,11 @@ def test_float_samples_are_read_without_a_warning(tmp_path, signal, caplog):
     with caplog.at_level(logging.WARNING, logger="cmtool.io"):
         read_mat(path)
     assert caplog.records == []
+
+
+def test_integer_samples_refused_for_another_reason_are_not_warned_of(tmp_path, caplog):
+    path = save(tmp_path / "adc.mat", {"x": np.arange(4000, dtype=np.int16), "fs": 1.0}, "5")
+    with caplog.at_level(logging.WARNING, logger="cmtool.io"), \
+            pytest.raises(RecordingError, match="Unknown unit 'parsec'"):
+        read_mat(path, unit="parsec")
+    assert caplog.records == []
