@@ -177,6 +177,20 @@ def test_convert_reads_a_csv_with_the_delimiter_given(capsys, tmp_path, sep, opt
     assert_one_line_error(code, err, "--delimiter is for CSV files, not --format mat")
 
 
+@pytest.mark.parametrize("name", ["x.csv", "x.mat"])
+def test_convert_refuses_an_empty_unit(capsys, tmp_path, name):
+    # --unit "" was taken for no --unit: the samples were written in g without a word
+    src = tmp_path / name
+    if name.endswith(".csv"):
+        src.write_text("a\n" + "".join(f"{v}\n" for v in range(50)))
+    else:
+        scipy.io.savemat(src, {"a": np.arange(50.0)})
+    code, _, err = run(capsys, "convert", str(src), "--fs", "1000", "-o",
+                       str(tmp_path / "x.h5"), "--unit", "")
+    assert_one_line_error(code, err, "nknown unit ''")
+    assert not (tmp_path / "x.h5").exists()
+
+
 def test_convert_and_inspect_cwru(capsys, tmp_path, real_file):
     out = tmp_path / "105.h5"
     code, text, _ = run(capsys, "convert", str(real_file("cwru_12k_de_105.mat")),

@@ -145,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
             else {}
         if fmt == "csv" and args.delimiter is not None:
             extra = {"delimiter": "\t" if args.delimiter == "\\t" else args.delimiter}
-        unit = args.unit or "g"
+        unit = "g" if args.unit is None else args.unit  # --unit "" is no unit, not g
         if fmt == "csv" and "," in unit:  # one per channel, 'g, m/s^2' as 'g,m/s^2'
             unit = [u.strip() for u in unit.split(",")]
         rec = reader(args.input, fs=args.fs, unit=unit,
