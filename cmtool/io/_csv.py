@@ -37,7 +37,7 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     ``unit``: read in g, a column in m/s^2 would be 9.81 times too large.
 
     A first column named as a time axis (``t``, ``time``, ``Time [s]``,
-    ``time_ms``, ...) whose values rise is the time of each line, not a
+    ``time_ms``, ``time [us]``, ...) whose values rise is the time of each line, not a
     channel: it is left out, with a logged warning, when its rate agrees with
     ``fs``, and is an error otherwise.
 
@@ -173,9 +173,13 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         raise RecordingError(f"{path.name}: {exc}") from None
 
 
-# the name of a time axis, perhaps with its unit (s or ms)
+# the name of a time axis, perhaps with its unit (s, ms or us)
 _TIME_NAME = re.compile(r"(?P<word>t|time|timestamp)[ _]*"
-                        r"(?:[\[(]?(?P<unit>s|sec|seconds?|ms)[\])]?)?", re.IGNORECASE)
+                        r"(?:[\[(]?(?P<unit>s|sec|seconds?|ms|us|\u00b5s|\u03bcs)[\])]?)?",
+                        re.IGNORECASE)
+# a time unit's seconds, and how a message writes it (micro as u, as in the units of UNITS)
+_TIME_UNITS = {"ms": (1e-3, "ms"), "us": (1e-6, "us"), "\u00b5s": (1e-6, "us"),
+               "\u03bcs": (1e-6, "us")}
 
 
 def _written_step(values: np.ndarray) -> float:
@@ -194,7 +198,8 @@ def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> bool:
     It is, where its name is a time axis's and every value lies on the grid
     ``t0 + k / fs``, to the decimal resolution it is written in and a tenth of a
     sample (``%.3f`` of a 25.6 kHz record holds each time to 1 ms): in seconds,
-    or milliseconds, as the name says, else as agrees. A column named ``time`` or
+    milliseconds or microseconds, as the name says, else in seconds or
+    milliseconds, as agrees. A column named ``time`` or
     ``timestamp`` that rises off that grid contradicts ``fs`` (a gap, an uneven
     step, another rate): an error naming its first line off it. Anything else is
     a channel, ``T`` of a temperature say.
@@ -207,20 +212,21 @@ def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> bool:
     unit = (match.group("unit") or "").lower()
     k = np.arange(values.size)
     written = _written_step(values)
-    row, seconds = 0, unit != "ms"  # the reading that holds longest, for the message
-    for scale in ((1e-3,) if unit == "ms" else (1.0,) if unit else (1.0, 1e-3)):
+    named = _TIME_UNITS.get(unit, (1.0, "s"))
+    row, shown = 0, named[1]  # the reading that holds longest, for the message
+    for scale, text in ((named,) if unit else ((1.0, "s"), _TIME_UNITS["ms"])):
         step = 1.0 / (fs * scale)  # a sample, in the column's unit
         off = np.flatnonzero(np.abs(values - (values[0] + k * step)) > written + 0.1 * step)
         if off.size == 0:
             return True
         if off[0] > row:
-            row, seconds = int(off[0]), scale == 1.0
+            row, shown = int(off[0]), text
     if match.group("word").lower() == "t":  # also a temperature's name: a channel
         return False
     raise RecordingError(
         f"{path.name}: the time column {name!r} does not run at fs = {fs:g} Hz: its value "
         f"{values[row]:g} at data row {row + 1} is off the grid of 1/fs from {values[0]:g} "
-        f"({'s' if seconds else 'ms'}), a gap, an uneven step or another rate; give the "
+        f"({shown}), a gap, an uneven step or another rate; give the "
         "rate it was recorded at, or leave the column out of the file.")
 
 

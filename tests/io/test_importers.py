@@ -284,6 +284,26 @@ def test_a_time_column_is_left_out_when_it_runs_at_fs(tmp_path, caplog, name, st
     assert f"column {name!r} is the time axis (at fs, 1000 Hz), not a channel" in caplog.text
 
 
+@pytest.mark.parametrize("name", ["time_us", "Time [us]", "time (\u00b5s)", "t_\u03bcs"])
+def test_a_time_column_in_microseconds_is_left_out_when_it_runs_at_fs(tmp_path, caplog, name):
+    # it was read as an acceleration channel in g: diagnose analysed the time axis
+    path = tmp_path / "daq.csv"
+    acc = np.sin(np.arange(300.0))
+    path.write_text(f"{name},acc\n" + "".join(f"{i * 1e6 / 25_600:.4f},{a!r}\n"
+                                               for i, a in enumerate(acc.tolist())),
+                    encoding="utf-8")
+    rec = read_csv(path, fs=25_600.0)
+    assert rec.channel_names == ("acc",)
+    np.testing.assert_array_equal(rec.data[0], acc)
+    assert f"column {name!r} is the time axis (at fs, 25600 Hz), not a channel" in caplog.text
+    if name.startswith("t_"):
+        return  # 't' may name a temperature: off the grid, a channel
+    with pytest.raises(RecordingError, match=r"does not run at fs = 12800 Hz: its value 39\.0625 "
+                                             r"at data row 2 is off the grid of 1/fs from 0 "
+                                             r"\(us\)"):
+        read_csv(path, fs=12_800.0)
+
+
 def test_a_time_column_that_contradicts_fs_is_refused(tmp_path):
     path = tmp_path / "daq.csv"
     path.write_text("time,acc\n" + "".join(f"{i / 1000},{i % 7}\n" for i in range(300)))
