@@ -690,7 +690,16 @@ def pulse_speed(pulses: ArrayLike, *, pulses_per_rev: int = 1, sign: float = 1.0
     if isinstance(sign, bool) or sign not in (1, -1):
         raise invalid("sign", "+1 and -1", sign)
     intervals = np.diff(times)
-    return 0.5 * (times[1:] + times[:-1]), float(sign) / (ppr * intervals)
+    with np.errstate(over="ignore", divide="ignore"):  # said below, by the pulses' name
+        speeds = float(sign) / (ppr * intervals)
+    beyond = np.flatnonzero(~np.isfinite(speeds))
+    if beyond.size:  # it was a RuntimeWarning, then "speed holds NaN or Inf"
+        k = int(beyond[0])
+        raise InvalidParameterError(
+            f"{name.capitalize()} value {k} ({times[k]:g} s) and value {k + 1} "
+            f"({times[k + 1]:g} s) are too close: the speed 1 / (pulses_per_rev x their "
+            "interval) is beyond the largest float64.")
+    return 0.5 * (times[1:] + times[:-1]), speeds
 
 
 def _check_pulses_cover(label: str, pulses: NDArray[np.float64], span: Sequence[float]) -> None:

@@ -12,7 +12,7 @@ from cmtool.io import read_recording, write_recording
 
 from badfiles import write_valid_h5
 from cli_helpers import assert_one_line_error, run
-from speedfiles import BAD_SPEED, with_content
+from speedfiles import BAD_SPEED, tacho, with_content
 
 
 @pytest.fixture
@@ -66,6 +66,16 @@ def test_bad_speed_and_tacho_are_one_line_errors(capsys, tmp_path, command, cont
     path = with_content(tmp_path / "bad.h5", **content)
     code, _, err = run(capsys, command, str(path))
     assert_one_line_error(code, err, match)
+
+
+@pytest.mark.parametrize("command", ["inspect", "diagnose"])
+def test_tacho_pulses_too_close_for_a_float_speed_are_one_line(capsys, tmp_path, command):
+    # numpy's "RuntimeWarning: overflow encountered in divide" and its source line came first
+    pulses = np.array([0.0, 5e-324, *np.arange(0.01, 0.11, 0.01)])
+    path = with_content(tmp_path / "bad.h5", **tacho(pulses))
+    code, _, err = run(capsys, command, str(path))
+    assert_one_line_error(code, err, "pulses value 0 (0 s) and value 1 (4.94066e-324 s) are too "
+                                     "close")
 
 
 def test_frequencies_orders(capsys):

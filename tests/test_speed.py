@@ -1,5 +1,7 @@
 """SpeedProfile: interpolation, exact phases, summaries, constructors and bad input."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -290,3 +292,19 @@ def test_a_profile_that_is_not_utf8_is_refused_naming_the_byte(tmp_path, raw, by
     with pytest.raises(InvalidParameterError, match=f"as UTF-8 text .*byte {byte} in position "
                                                     ".*; save it as UTF-8"):
         SpeedProfile.from_csv(path)
+
+
+def test_pulses_too_close_for_a_float_speed_are_named_without_a_warning():
+    # numpy warned "overflow encountered in divide" on stderr, then the profile was said to
+    # hold NaN or Inf, which neither the pulses nor a file's /tacho held
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=r"^Inner-race pulses value 1 \(1e-310 s\) "
+                                                        r"and value 2 \(2e-310 s\) are too "
+                                                        r"close: the speed 1 / \(pulses_per_rev "
+                                                        r"x their interval\) is beyond the "
+                                                        r"largest float64\.$"):
+            SpeedProfile.from_pulses([-0.1, 1e-310, 2e-310, 0.1])
+        with pytest.raises(InvalidParameterError, match=r"^Tacho value 0 \(0 s\) and value 1 "
+                                                        r"\(4\.94066e-324 s\) are too close"):
+            pulse_speed([0.0, 5e-324, 1.0], name="tacho")
