@@ -79,7 +79,8 @@ def _check_finite(name: str, values: NDArray[np.float64], times: NDArray[np.floa
 
 
 def _check_increasing(name: str, times: NDArray[np.float64]) -> None:
-    steps = np.diff(times)
+    with np.errstate(over="ignore"):  # -1e308 to 1e308 is an infinite step, and a rise
+        steps = np.diff(times)
     bad = np.flatnonzero(~(steps > 0))
     if bad.size:
         k = int(bad[0])
@@ -689,8 +690,8 @@ def pulse_speed(pulses: ArrayLike, *, pulses_per_rev: int = 1, sign: float = 1.0
     ppr = check_int("pulses_per_rev", pulses_per_rev, minimum=1)
     if isinstance(sign, bool) or sign not in (1, -1):
         raise invalid("sign", "+1 and -1", sign)
-    intervals = np.diff(times)
     with np.errstate(over="ignore", divide="ignore"):  # said below, by the pulses' name
+        intervals = np.diff(times)  # an infinite one is a speed of 0
         speeds = float(sign) / (ppr * intervals)
     beyond = np.flatnonzero(~np.isfinite(speeds))
     if beyond.size:  # it was a RuntimeWarning, then "speed holds NaN or Inf"
@@ -705,7 +706,8 @@ def pulse_speed(pulses: ArrayLike, *, pulses_per_rev: int = 1, sign: float = 1.0
 def _check_pulses_cover(label: str, pulses: NDArray[np.float64], span: Sequence[float]) -> None:
     """Each end of ``span`` lies within one pulse interval of the nearest pulse."""
     lo, hi = span
-    first, last = pulses[1] - pulses[0], pulses[-1] - pulses[-2]
+    with np.errstate(over="ignore"):  # an infinite interval covers any span
+        first, last = pulses[1] - pulses[0], pulses[-1] - pulses[-2]
     if pulses[0] - lo > first:
         raise InvalidParameterError(
             f"The {label} pulses do not cover the recording: the first pulse comes "

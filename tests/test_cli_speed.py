@@ -137,3 +137,12 @@ def test_simulate_sets_identity(capsys, tmp_path):
     rec = read_recording(out)
     assert (rec.asset, rec.measurement_point) == ("rig-1", "casing")
     assert rec.start_time == datetime(2026, 1, 1)
+
+
+def test_a_speed_profile_whose_knot_step_overflows_is_one_line(capsys, tmp_path, sample_dir):
+    # numpy's "RuntimeWarning: overflow encountered in subtract" and its source line came first
+    profile = tmp_path / "speeds.csv"
+    profile.write_text("t_s,inner_rpm,outer_rpm\n-1e308,600,0\n1e308,600,0\n")
+    code, _, err = run(capsys, "diagnose", str(sample_dir / "outer_race_co_rotation.h5"),
+                       "--speed-profile", str(profile))
+    assert_one_line_error(code, err, "speeds.csv': The speed profile's phase overflows")

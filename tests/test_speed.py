@@ -308,3 +308,15 @@ def test_pulses_too_close_for_a_float_speed_are_named_without_a_warning():
         with pytest.raises(InvalidParameterError, match=r"^Tacho value 0 \(0 s\) and value 1 "
                                                         r"\(4\.94066e-324 s\) are too close"):
             pulse_speed([0.0, 5e-324, 1.0], name="tacho")
+
+
+def test_times_whose_step_overflows_give_no_warning():
+    # numpy's "RuntimeWarning: overflow encountered in subtract" came before the refusal
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match="phase overflows"):
+            SpeedProfile(times=[-1e308, 1e308], inner_race_hz=[10.0, 10.0],
+                         outer_race_hz=[0.0, 0.0])
+        # two pulses an infinite interval apart: a race at rest over any span
+        still = SpeedProfile.from_pulses([-1e308, 1e308], span=(0.0, 1.0))
+    assert still.speed_range() == ((0.0, 0.0), (0.0, 0.0))
