@@ -105,6 +105,26 @@ def test_inspect_not_hdf5_and_truncated(capsys, tmp_path):
     assert_one_line_error(*run(capsys, "inspect", str(cut))[::2], "corrupt")
 
 
+@pytest.mark.parametrize("name", ["r.csv", "r.mat", "r73.h5"])
+def test_inspect_says_a_file_it_does_not_read_needs_convert(capsys, tmp_path, name):
+    # "r.mat is not an HDF5 file" named no way on, though diagnose reads the file
+    path = tmp_path / name
+    if name.endswith(".csv"):
+        path.write_text("a\n" + "".join(f"{v}\n" for v in range(50)))
+    elif name.endswith(".mat"):
+        scipy.io.savemat(path, {"a": np.arange(50.0), "fs": 1000.0})
+    else:  # a MATLAB v7.3 file is HDF5 with MATLAB's header
+        import hdf5storage
+        hdf5storage.savemat(str(tmp_path / "r73.mat"), {"a": np.arange(50.0)}, format="7.3",
+                            matlab_compatible=True, store_python_metadata=False)
+        (tmp_path / "r73.mat").rename(path)  # hdf5storage adds .mat to another name
+    what = "a CSV" if name.endswith(".csv") else "a MATLAB .mat"
+    code, _, err = run(capsys, "inspect", str(path))
+    assert_one_line_error(code, err, f"It is {what} file, which inspect does not read: convert "
+                                     f"it first, cmtool convert {path} -o OUT.h5")
+    assert ("not a cmtool recording" if name.endswith(".h5") else "is not an HDF5 file") in err
+
+
 def test_inspect_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     folder = tmp_path / "pump\n2"
     folder.mkdir()

@@ -25,11 +25,33 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
     p.set_defaults(run=run)
 
 
+def _opened(path: str):
+    """Open ``path`` as a cmtool recording; a file of another format is said to need convert.
+
+    ``diagnose`` reads .mat and CSV files, ``inspect`` only recordings: "x.mat is not an
+    HDF5 file" named no way on.
+    """
+    from ..exceptions import RecordingError
+    from ..io import detect_format, open_recording  # h5py and scipy.io: when the command runs
+
+    try:
+        return open_recording(path)
+    except RecordingError as exc:
+        try:
+            kind = detect_format(path)
+        except RecordingError:
+            raise exc from None
+        if kind == "cmtool-h5":
+            raise
+        what = "a CSV" if kind == "csv" else "a MATLAB .mat"
+        raise RecordingError(f"{exc} It is {what} file, which inspect does not read: convert "
+                             f"it first, cmtool convert {path} -o OUT.h5 (CSV and CWRU files "
+                             "need --fs).") from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool inspect``."""
-    from ..io import open_recording  # h5py and scipy.io: when the command runs
-
-    with open_recording(args.file) as f:
+    with _opened(args.file) as f:
         f.check_samples()
         ff = (fault_frequencies(f.bearing, f.condition)
               if f.bearing is not None and f.condition is not None else None)
