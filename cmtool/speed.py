@@ -351,6 +351,9 @@ class SpeedProfile(ReadOnlyArrays):
         >>> print(p.n_knots, f"{p.speed_at(5.0)[0] * 60:.0f}", f"{p.speed_at(5.0)[1] * 60:.0f}")
         2 7000 -4375
         """
+        if isinstance(path, str | os.PathLike) and os.fspath(path) == "":
+            # Path('') is '.': the error named a folder no one gave
+            raise InvalidParameterError("The speed profile path is empty; give a file name.")
         path = Path(path)
         where = f"speed profile {str(path)!r}"
         try:

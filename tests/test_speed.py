@@ -320,3 +320,10 @@ def test_times_whose_step_overflows_give_no_warning():
         # two pulses an infinite interval apart: a race at rest over any span
         still = SpeedProfile.from_pulses([-1e308, 1e308], span=(0.0, 1.0))
     assert still.speed_range() == ((0.0, 0.0), (0.0, 0.0))
+
+
+def test_an_empty_profile_path_is_refused_as_empty():
+    # Path('') is '.': "Cannot read the speed profile '.': not a regular file."
+    with pytest.raises(InvalidParameterError, match=r"^The speed profile path is empty; give a "
+                                                    r"file name\.$"):
+        SpeedProfile.from_csv("")

@@ -504,6 +504,12 @@ OWN = {
                                         "The configuration file path is empty"),
     "trend with an empty --levels": (lambda f: ["trend", f["rec"], "--levels", ""],
                                      "The trend configuration path is empty"),
+    "diagnose with an empty --speed-profile": (
+        lambda f: ["diagnose", f["rec"], "--speed-profile", ""],
+        "The speed profile path is empty"),
+    "simulate with an empty --speed-profile": (
+        lambda f: ["simulate", "--bearing", "nu1004", "--load-n", "300", "--speed-profile", "",
+                   "-o", f["tmp"] / "sim.h5"], "The speed profile path is empty"),
     "diagnose an unknown bearing": (lambda f: ["diagnose", f["rec"], "--bearing", "nx42"],
                                     "Unknown bearing 'nx42'"),
     "diagnose --plot without a suffix": (
