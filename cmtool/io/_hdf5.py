@@ -478,19 +478,65 @@ class RecordingFile:
         """
         self.check_open()
         try:
-            for start in range(0, self.n_samples, block):
-                part = self._data[:, start:start + block]
-                if not np.isfinite(part).all():
-                    raise RecordingError(f"{self.path.name}: '/data' holds NaN or Inf samples.")
-                try:
-                    check_si_range(part, tuple(self.channels), start=start)
-                except RecordingError as exc:
-                    raise RecordingError(f"{self.path.name}: {exc}") from None
+            starts, unwritten = self._stored_blocks(block)
+            for start in starts:
+                if unwritten is not None and unwritten < start:  # in sample order
+                    self._check_part(self._fill_sample(), unwritten)
+                    unwritten = None
+                self._check_part(self._data[:, start:start + block], start)
+            if unwritten is not None:
+                self._check_part(self._fill_sample(), unwritten)
         except RecordingError:
             raise
         except _H5PY_ERRORS as exc:
             raise RecordingError(f"{self.path.name}: cannot read '/data' (truncated or "
                                  f"corrupt file?): {_first_line(exc)}") from None
+
+    def _check_part(self, part: np.ndarray, start: int) -> None:
+        if not np.isfinite(part).all():
+            raise RecordingError(f"{self.path.name}: '/data' holds NaN or Inf samples.")
+        try:
+            check_si_range(part, tuple(self.channels), start=start)
+        except RecordingError as exc:
+            raise RecordingError(f"{self.path.name}: {exc}") from None
+
+    def _fill_sample(self) -> np.ndarray:
+        """One sample of every channel as a chunk never written holds it: the fill value."""
+        return np.full((self._data.shape[0], 1), self._data.fillvalue, dtype=self._dtype)
+
+    def _stored_blocks(self, block: int) -> tuple[Sequence[int], int | None]:
+        """Return the blocks to read and the first sample of a chunk never written, or None.
+
+        The blocks (their first samples, ``block`` samples each) are those that hold
+        written chunks. A chunk never written holds the fill value: a file of a few kB
+        may declare 1e11 samples of it, and scanning them block by block took hours.
+        Those samples are checked as one; a file whose every chunk is written is
+        scanned block by block.
+        """
+        ds, n = self._data, self.n_samples
+        every = range(0, n, block)
+        if ds.is_virtual or ds.external:  # the samples live elsewhere
+            return every, None
+        if ds.chunks is None:  # contiguous: stored whole, or never written
+            return (every, None) if ds.id.get_storage_size() else ([], 0)
+        rows, width = ds.chunks
+        offsets: list[tuple[int, int]] = []
+        try:
+            ds.id.chunk_iter(lambda info: offsets.append(info.chunk_offset))
+        except (AttributeError, NotImplementedError):  # HDF5 before 1.12.3 lists none
+            return every, None
+        bands = math.ceil(ds.shape[0] / rows)
+        if len(offsets) == bands * math.ceil(n / width):
+            return every, None
+        written: dict[int, int] = {}
+        for _, column in offsets:
+            written[column] = written.get(column, 0) + 1
+        unwritten = 0
+        while written.get(unwritten) == bands:
+            unwritten += width
+        starts = sorted({s for column in written
+                         for s in range(column // block * block, min(column + width, n), block)})
+        return starts, (unwritten if unwritten < n else None)
 
     def channel_view(self, channel: str | int) -> _ChannelView:
         """Return a lazy 1-D view of one channel (float64 slices, read on demand).

@@ -322,6 +322,61 @@ def test_check_samples_scans_every_block(tmp_path, where):
         f.check_samples(block=3)
 
 
+def _declared(path, n, fill=0.0, write=(), contiguous=False):
+    """A recording of 2 x ``n`` samples of which only ``write`` (row, start, values) is stored."""
+    write_valid_h5(path, delete=["data"])
+    with h5py.File(path, "a") as f:
+        layout = {} if contiguous else {"chunks": (1, 1 << 16)}
+        d = f.create_dataset("data", shape=(2, n), dtype="f8", fillvalue=fill, **layout)
+        d.attrs["channels"], d.attrs["units"] = ["a", "b"], ["g", "g"]
+        for row, start, values in write:
+            d[row, start:start + len(values)] = values
+    return path
+
+
+class _Counting:
+    """A '/data' that counts the samples read from it."""
+
+    def __init__(self, data):
+        self._data, self.read = data, 0
+
+    def __getattr__(self, name):
+        return getattr(self._data, name)
+
+    def __getitem__(self, key):
+        part = self._data[key]
+        self.read += part.size
+        return part
+
+
+@pytest.mark.parametrize("contiguous", [False, True])
+def test_check_samples_does_not_scan_samples_never_written(tmp_path, monkeypatch, contiguous):
+    # a 15 kB file declaring 1e11 samples of its fill value kept inspect and diagnose
+    # scanning them block by block for hours
+    path = _declared(tmp_path / "d.h5", 10**7, contiguous=contiguous)
+    with open_recording(path) as f:
+        counting = _Counting(f._data)
+        monkeypatch.setattr(f, "_data", counting)
+        f.check_samples()
+    assert counting.read == 0
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"fill": np.nan}, "holds NaN or Inf samples"),
+    ({"fill": 1e308}, r"Channel 'a', sample 0 \(from 0\): 1e\+308 g is beyond"),
+    ({"write": [(0, 5 * 10**8, [0.0, np.inf])]}, "holds NaN or Inf samples"),  # after a gap
+    ({"fill": 1e308, "write": [(0, 0, [1.0] * 131_072), (1, 0, [1.0] * 131_072)]},
+     r"Channel 'a', sample 131072 \(from 0\)"),  # the first chunk never written
+    ({"fill": 1e308, "write": [(0, 0, [1.0] * 70_000), (1, 0, [2e307] * 10 + [1e308])]},
+     r"Channel 'a', sample 70000 \(from 0\)"),  # a stored block reads its fill values too
+    ({"contiguous": True, "fill": np.nan}, "holds NaN or Inf samples"),
+])
+def test_check_samples_checks_the_fill_value_of_chunks_never_written(tmp_path, kwargs, match):
+    with open_recording(_declared(tmp_path / "d.h5", 10**9, **kwargs)) as f, \
+            pytest.raises(RecordingError, match=match):
+        f.check_samples()
+
+
 @pytest.mark.parametrize("where", [0, 4, 9])
 def test_check_samples_refuses_samples_that_overflow_in_si_as_read_does(tmp_path, where):
     # check_samples looked for NaN/Inf only: 1e308 g (inf in m/s^2) passed, read() refused it
@@ -552,6 +607,9 @@ class _Failing:
 
     def __init__(self, data, exc):
         self.shape, self.dtype, self._exc = data.shape, data.dtype, exc
+        # how its storage is laid out, as the real dataset's: only the reads fail
+        self.is_virtual, self.external, self.chunks = data.is_virtual, data.external, data.chunks
+        self.id, self.fillvalue = data.id, data.fillvalue
 
     def __getitem__(self, key):
         raise self._exc
