@@ -19,7 +19,7 @@ from typing import Any
 
 from .._validation import check_int
 from ._config import FAMILIES
-from ._results import AssetTrend, TrendResult, when_text
+from ._results import AssetTrend, TrendResult, shown_labels, when_text
 
 __all__ = ["TREND_PLOTS", "build_report", "plot_selection", "report_html"]
 
@@ -191,8 +191,9 @@ def report_html(result: TrendResult, *, trend_plots: Mapping[Any, Sequence[bytes
     if result.skipped:
         parts.append("<h2>Recordings skipped in this run</h2><ul>" + "".join(
             f"<li>{_e(f)}: {_e(why)}</li>" for f, why in result.skipped.items()) + "</ul>")
-    for i, a in enumerate(result.assets):
-        parts.append(f'<h2 id="asset-{i}">{_e(a.label)} {_badge(str(a.state))}</h2>')
+    for i, (a, label) in enumerate(zip(result.assets, shown_labels(result.assets),
+                                       strict=True)):
+        parts.append(f'<h2 id="asset-{i}">{_e(label)} {_badge(str(a.state))}</h2>')
         base = a.baseline
         parts.append(f"<p class=small>baseline: median of {len(base.files)} recording(s) "
                      f"without a fault (asked for {base.wanted}); warning and alarm levels "
@@ -200,7 +201,7 @@ def report_html(result: TrendResult, *, trend_plots: Mapping[Any, Sequence[bytes
         if a.notes:  # about the asset, not one of its recordings
             parts.append("<p class=small>" + "<br>".join(_e(n) for n in a.notes) + "</p>")
         parts.append('<div class="plots">' + "".join(
-            _img(png, f"trend of {a.label}") for png in _plots_of(trend_plots, a))
+            _img(png, f"trend of {label}") for png in _plots_of(trend_plots, a))
             + "</div>")
         parts.append(_recording_table(a))
         for p in a.points:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping
+from collections import Counter
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from typing import Any
@@ -15,7 +16,7 @@ from ._config import FAMILIES, RISE_QUANTITIES, TrendConfig
 from ._point import RecordingPoint
 from ._states import State, worst
 
-__all__ = ["CSV_COLUMNS", "SCHEMA", "Assessment", "AssetTrend", "TrendResult"]
+__all__ = ["CSV_COLUMNS", "SCHEMA", "Assessment", "AssetTrend", "TrendResult", "shown_labels"]
 
 SCHEMA = 1
 """Version of the JSON and CSV records of the trend (``schema`` key)."""
@@ -28,7 +29,8 @@ def _version() -> str:
 
 
 def _db(value: float) -> float | None:
-    return round(value, 1) if math.isfinite(value) else None
+    # + 0.0 makes the -0.0 of a fall below 0.05 dB (or of -0.0 itself) a plain 0.0
+    return round(value, 1) + 0.0 if math.isfinite(value) else None
 
 
 def _iso(t: datetime | None) -> str | None:
@@ -197,6 +199,20 @@ class AssetTrend:
         from ..plotting import plot_trend
 
         return plot_trend(self, ax=ax, quantity=quantity)
+
+
+def shown_labels(assets: Sequence[AssetTrend]) -> list[str]:
+    """Return the label of each asset for text, telling apart assets that share one.
+
+    The label of asset ``'a / b'`` is also that of asset ``'a'`` at ``'b'``:
+    those are shown as ``asset 'a / b'`` and ``asset 'a' at 'b'``; every other
+    asset by its plain label.
+    """
+    count = Counter(a.label for a in assets)
+    return [a.label if count[a.label] == 1 else
+            f"asset {a.asset!r}" + (f" at {a.measurement_point!r}" if a.measurement_point
+                                    else "")
+            for a in assets]
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)

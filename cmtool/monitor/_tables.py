@@ -8,7 +8,7 @@ from typing import Any
 
 from ..recording import one_line
 from ._config import FAMILIES, RISE_QUANTITIES
-from ._results import CSV_COLUMNS, TrendResult, when_text
+from ._results import CSV_COLUMNS, TrendResult, shown_labels, when_text
 
 __all__ = ["csv_text", "summary_text"]
 
@@ -58,10 +58,10 @@ def csv_text(result: TrendResult) -> str:
 def summary_text(result: TrendResult) -> str:
     """Return one line per asset: state, since when, recordings and the latest verdict."""
     lines = []
-    for a in result.assets:
+    for a, label in zip(result.assets, shown_labels(result.assets), strict=True):
         d = a.to_dict()
         # a recording without a start time is named by its file, and said so
-        lines.append(f"{a.label}: {d['state']} since {when_text(a.since())} "
+        lines.append(f"{label}: {d['state']} since {when_text(a.since())} "
                      f"({d['n_recordings']} recording(s); latest verdict {d['latest_fault']}; "
                      f"first warning {when_text(a.first('warning'))}, first alarm "
                      f"{when_text(a.first('alarm'))})")

@@ -404,3 +404,27 @@ def test_configs_and_points_are_values_that_can_be_dict_keys():
     assert math.isnan(p.confidence) and twin == p and hash(twin) == hash(p)
     assert len({p, twin, RecordingPoint.from_dict(p.to_dict())}) == 1
     assert p != dataclasses.replace(p, confidence=0.5)
+
+
+def test_a_fall_below_a_twentieth_of_a_db_is_a_plain_zero_rise():
+    # round(-0.04, 1) is -0.0, which JSON and the CSV wrote as "-0.0"
+    pts = [point("pump", d, vel=v) for d, v in enumerate([1.0, 1.0, 1.0, 0.999])]
+    record = list(assess_trends(pts, TrendConfig(baseline_count=3)).records())[-1]
+    assert json.dumps(record["rise_db"]["velocity_rms"]) == "0.0"
+    row = list(csv.DictReader(io.StringIO(csv_text(
+        assess_trends(pts, TrendConfig(baseline_count=3))))))[-1]
+    assert row["rise_db_velocity_rms"] == "0.0"
+
+
+def test_assets_that_share_a_label_are_told_apart_in_the_summary():
+    # asset 'a / b' and asset 'a' at 'b' both have the label 'a / b'
+    pts = ([point("a / b", d, mp="") for d in range(2)]
+           + [point("a", d, mp="b", fault="inner_race", level="severe") for d in range(2)])
+    lines = [ln for ln in summary_text(assess_trends(pts)).splitlines()
+             if not ln.startswith("  ")]
+    assert lines[0].startswith("asset 'a' at 'b': alarm since")
+    assert lines[1].startswith("asset 'a / b': ok since")
+    # an asset whose label is its own keeps it
+    alone = summary_text(assess_trends(pts[:2] + [point("c", 0)])).splitlines()
+    assert alone[0].startswith("a / b: ok since") and any(
+        ln.startswith("c / DE: ok since") for ln in alone)

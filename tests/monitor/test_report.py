@@ -159,3 +159,6 @@ def test_assets_of_one_label_get_their_own_trend_plots(history_points):
     images = [re.findall(r'src="(data:image/png[^"]*)"', part) for part in (first, second)]
     assert len(images[0]) == len(images[1]) == 6
     assert images[0] != images[1]
+    # and each heading says which of the two it is
+    assert first.startswith(">asset &#x27;a&#x27; at &#x27;b&#x27; <span")
+    assert second.startswith(">asset &#x27;a / b&#x27; <span")
