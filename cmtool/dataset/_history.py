@@ -246,6 +246,36 @@ def _asset(i: int, raw: Any, defaults: Mapping[str, float], last_day: float) -> 
                         growth=growth, fault_depth_mm=depth, fault_position_deg=position)
 
 
+def _check_distinct(assets: Sequence[AssetHistory]) -> None:
+    """Refuse assets that would write one folder or one file, here or where case is ignored.
+
+    A file system that ignores case (macOS, Windows) takes asset ``Pump`` and
+    asset ``pump`` for one folder, and points ``DE`` and ``de`` of one asset
+    for one file name: one history would overwrite the other.
+    """
+    names: dict[str, tuple[int, str]] = {}
+    keys: dict[tuple[str, str], tuple[int, AssetHistory]] = {}
+    for i, a in enumerate(assets):
+        j, name = names.setdefault(a.name.casefold(), (i, a.name))
+        if name != a.name:
+            raise InvalidParameterError(
+                f"'history.assets[{j}].name' = {name!r} and 'history.assets[{i}].name' = "
+                f"{a.name!r} differ only in case: a file system that ignores case (macOS, "
+                "Windows) takes their folders for one. Rename one of them.")
+        j, b = keys.setdefault((a.name.casefold(), a.measurement_point.casefold()), (i, a))
+        if b is a:
+            continue
+        if b.measurement_point == a.measurement_point:
+            raise InvalidParameterError(
+                f"Repeated asset and measurement point in 'history.assets': [{j}] and "
+                f"[{i}] are both asset {a.name!r} at {a.measurement_point!r}.")
+        raise InvalidParameterError(
+            f"'history.assets[{j}].measurement_point' = {b.measurement_point!r} and "
+            f"'history.assets[{i}].measurement_point' = {a.measurement_point!r} of asset "
+            f"{a.name!r} differ only in case: a file system that ignores case (macOS, "
+            "Windows) takes their recordings' names for one. Rename one of them.")
+
+
 def parse_history(raw: Mapping[str, Any], defaults: Mapping[str, float]) -> HistorySpec:
     """Check a ``[history]`` table; ``defaults`` give the fixed defect depth and position.
 
@@ -286,9 +316,7 @@ def parse_history(raw: Mapping[str, Any], defaults: Mapping[str, float]) -> Hist
             f"{count * len(assets_raw)} recordings, more than {MAX_SAMPLES:.0e}; record "
             "fewer times or split the assets over several specs.")
     assets = tuple(_asset(i, a, defaults, last_day) for i, a in enumerate(assets_raw))
-    keys = [(a.name, a.measurement_point) for a in assets]
-    if len(set(keys)) != len(keys):
-        raise InvalidParameterError("Repeated asset and measurement point in 'history.assets'.")
+    _check_distinct(assets)
     return HistorySpec(
         start=start, interval_h=interval, count=count,
         speed_drift=_num("history.speed_drift", raw.get("speed_drift", 0.0), 0.0, 0.5),

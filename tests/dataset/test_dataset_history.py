@@ -149,7 +149,15 @@ def test_speed_and_load_drift_keep_the_rotation_and_stay_in_bounds(history):
     (lambda h: h["history"].update(noise_rms_m_s2=-1), "'history.noise_rms_m_s2'"),
     (lambda h: h["history"].update(assets=[]), "'history.assets'"),
     (lambda h: h["history"]["assets"].append({"name": "m1", "measurement_point": "DE"}),
-     "Repeated asset"),
+     "Repeated asset and measurement point in 'history.assets': [0] and [2] are both "
+     "asset 'm1' at 'DE'"),
+    # one folder, or one file name, where case is ignored (macOS, Windows)
+    (lambda h: h["history"]["assets"].append({"name": "M1", "measurement_point": "NDE"}),
+     "'history.assets[0].name' = 'm1' and 'history.assets[2].name' = 'M1' differ "
+     "only in case"),
+    (lambda h: h["history"]["assets"].append({"name": "m1", "measurement_point": "de"}),
+     "'history.assets[0].measurement_point' = 'DE' and "
+     "'history.assets[2].measurement_point' = 'de' of asset 'm1' differ only in case"),
     (lambda h: h["history"]["assets"][0].update(name="bad name"), "'history.assets[0].name'"),
     (lambda h: h["history"]["assets"][0].update(width_start_mm=0.1),
      "'history.assets[0].width_start_mm' needs a 'fault_type'"),
