@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .._json import strict_json
-from .._validation import invalid, memory_shortfall, read_toml
+from .._validation import control_character, invalid, memory_shortfall, read_toml
 from ..bearing import (
     CATALOGUE,
     BearingGeometry,
@@ -651,6 +651,10 @@ def _common_options(ds: Mapping[str, Any]) -> dict[str, Any]:
     name = opt["name"]
     if not isinstance(name, str) or not name:
         raise invalid("dataset.name", "non-empty strings", name)
+    bad = control_character(name)
+    if bad is not None:  # the progress bar and the log show it on one line
+        raise InvalidParameterError(f"'dataset.name' = {name!r} holds the control character "
+                                    f"{bad}; the name is shown on one line.")
     duration = _number("dataset.duration_s", opt["duration_s"], (0.0, math.inf, True, True))
     # the model refuses integrator steps more than 10 times finer than its own rule, which
     # allows at least 1 MHz for every catalogue bearing: refused here, before any work

@@ -104,6 +104,8 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
 
 @pytest.mark.parametrize(("dataset", "parameters", "match"), [
     ({"seed": -1}, {}, r"'dataset\.seed'"),
+    # the progress bar and the log show the name on one line
+    ({"name": "a\nb"}, {}, r"'dataset\.name' = 'a\\nb' holds the control character U\+000A"),
     ({"seed": 1.5}, {}, r"'dataset\.seed'"),
     ({"duration_s": 0}, {}, r"'dataset\.duration_s'"),
     ({"duration_s": 0.001}, {}, r"'dataset\.duration_s' x 'dataset\.fs_hz'"),
