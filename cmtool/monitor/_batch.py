@@ -257,9 +257,10 @@ def collect_points(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[st
                        "speeds": dict(options.get("speeds") or {}),
                        "channel": options.get("channel"),
                        "config": dict(options.get("config") or {}) or None})
-    # one index per folder, however its files are named ('d/x.h5', './d/y.h5', absolute);
-    # it is named (in its warnings) as the first of them names the folder
-    folder = {f: Path(os.path.abspath(f)).parent for f in files}
+    # one index per folder, however its files are named ('d/x.h5', './d/y.h5', absolute,
+    # through a link to the folder: two would each save only their own entries); it is
+    # named (in its warnings) as the first of them names the folder
+    folder = {f: Path(os.path.realpath(os.path.dirname(os.path.abspath(f)))) for f in files}
     indexes: dict[Path, TrendIndex] = {}
     points: dict[str, RecordingPoint] = {}
     todo = []

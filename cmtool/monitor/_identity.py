@@ -18,7 +18,7 @@ from typing import Any
 from ..exceptions import RecordingError
 from ..recording import control_character
 
-__all__ = ["Identity", "identity_of", "time_key"]
+__all__ = ["Identity", "folder_asset", "folder_note", "identity_of", "time_key"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,6 +45,32 @@ class Identity:
 
 def _text(value: Any) -> str:
     return "" if value is None else str(value).strip()
+
+
+def folder_asset(path: str | os.PathLike[str]) -> str:
+    """Return the asset of a file that names none: the name of the folder it is found in.
+
+    For a symbolic link, the folder holding the link, not its target's, as the
+    file is reported by its path.
+
+    Raises
+    ------
+    RecordingError
+        If the folder's name holds a control character.
+    """
+    asset = Path(os.path.abspath(path)).parent.name
+    # a name goes into CSV rows and one-line summaries, which a line break would split
+    bad = control_character(asset)
+    if bad is not None:
+        raise RecordingError(f"the file names no asset and its folder's name, {asset!r}, "
+                             f"holds the control character {bad}; give the recording "
+                             f"an asset")
+    return asset
+
+
+def folder_note(asset: str) -> str:
+    """Return the note of a trend point whose asset is the folder name ``asset``."""
+    return f"the file names no asset: the folder name {asset!r} stands in"
 
 
 def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
@@ -82,14 +108,7 @@ def identity_of(recording: Any, path: str | Path | None = None) -> Identity:
     point = _text(getattr(recording, "measurement_point", None))
     from_file = not asset
     if from_file:
-        # the folder the file is found in: a link's own, as the file is reported by its path
-        asset = Path(os.path.abspath(path)).parent.name if path is not None else "unknown"
-        # a name goes into CSV rows and one-line summaries, which a line break would split
-        bad = control_character(asset)
-        if bad is not None:
-            raise RecordingError(f"the file names no asset and its folder's name, {asset!r}, "
-                                 f"holds the control character {bad}; give the recording "
-                                 f"an asset")
+        asset = folder_asset(path) if path is not None else "unknown"
     start = getattr(recording, "start_time", None)
     return Identity(asset=asset, measurement_point=point,
                     start_time=start if isinstance(start, datetime) else None,

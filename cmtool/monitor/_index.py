@@ -6,10 +6,12 @@ modification time (ns), both taken before it was read, and its trend point. A
 file whose size or time changed is analysed again (one replaced during its
 analysis too); an entry whose file has vanished is dropped at the
 next write. The whole index is ignored when it was made by another cmtool
-version, with other options (diagnosis settings, bearing geometry, speeds, channel) or
-in a folder of another name (the asset of a recording that names none), or
+version or with other options (diagnosis settings, bearing geometry, speeds, channel), or
 when it cannot be read; it is rewritten atomically, and a folder that
-cannot be written to is simply left without an index.
+cannot be written to is simply left without an index. A recording that names
+no asset is the folder's asset, named after the folder as it is reached now
+(a renamed folder, or one reached through a link of another name, names it
+anew), so one index serves every spelling of its folder.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from pathlib import Path
 from typing import Any
 
 from .._validation import loads_json
-from ..exceptions import CmtoolError
+from ..exceptions import CmtoolError, RecordingError
+from ._identity import folder_asset, folder_note
 from ._output import write_bytes_atomic
 from ._point import RecordingPoint
 
@@ -60,15 +63,33 @@ def stamp_of(path: str | os.PathLike[str]) -> tuple[int, int] | None:
     return st.st_size, st.st_mtime_ns
 
 
+def _named_anew(stored: Any, path: str) -> dict[str, Any]:
+    """Return the asset and notes a stored point takes from its folder now ({} if none).
+
+    Raises
+    ------
+    RecordingError
+        If the folder's name, as ``path`` reaches it, cannot stand in for the asset.
+    """
+    if not isinstance(stored, dict):
+        return {}  # a damaged entry: from_dict names what is wrong
+    asset, notes = stored.get("asset"), stored.get("notes")
+    if not (isinstance(asset, str) and isinstance(notes, list)) \
+            or folder_note(asset) not in notes:
+        return {}
+    new = folder_asset(path)
+    return {"asset": new,
+            "notes": [folder_note(new) if n == folder_note(asset) else n for n in notes]}
+
+
 class TrendIndex:
     """The index of one folder (load, look up, update, save)."""
 
     def __init__(self, folder: Path, key: str) -> None:
-        # a recording without an asset of its own is the folder's asset, named after it: a
-        # renamed folder's entries would keep the old name
-        name = Path(os.path.abspath(folder)).name
+        # not keyed by the folder's name: the asset a recording takes from it is set anew
+        # by get(), so a folder reached through a link of another name keeps its index
         self.folder = folder
-        self.key = hashlib.sha256(f"{key}\0{name}".encode()).hexdigest()
+        self.key = hashlib.sha256(key.encode()).hexdigest()
         self.path = folder / INDEX_NAME
         self._entries: dict[str, dict[str, Any]] = {}
         self._dirty = False
@@ -119,9 +140,8 @@ class TrendIndex:
                            self.path, _SCHEMA)
             return
         if raw.get("key") != self.key:
-            logger.info("trend index %s was made with other options, another cmtool "
-                        "version or under another folder name: every recording is analysed "
-                        "again", self.path)
+            logger.info("trend index %s was made with other options or another cmtool "
+                        "version: every recording is analysed again", self.path)
             return
         self._entries = raw["entries"]
 
@@ -142,7 +162,11 @@ class TrendIndex:
                 != list(stamp):
             return None
         try:
-            point = RecordingPoint.from_dict({**entry["point"], "file": name})
+            stored = _named_anew(entry.get("point"), name)
+        except RecordingError:
+            return None  # the folder's name cannot stand in: the analysis says so
+        try:
+            point = RecordingPoint.from_dict({**entry["point"], **stored, "file": name})
         except (KeyError, TypeError, ValueError) as exc:
             # an entry edited or damaged on disk: the file is analysed again
             logger.warning("ignoring the trend index entry of %s: %s", path, exc)

@@ -19,7 +19,7 @@ from .._validation import fs_too_high
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError, RecordingLockedError
 from ..speed import SpeedProfile
-from ._identity import identity_of
+from ._identity import folder_note, identity_of
 from ._indicators import trend_indicators
 from ._point import RecordingPoint
 
@@ -178,7 +178,7 @@ def _point(path: str, result: Any, ident: Any, indicators: dict[str, float],
     sev = result.severity
     notes = []
     if ident.asset_from_file:
-        notes.append(f"the file names no asset: the folder name {ident.asset!r} stands in")
+        notes.append(folder_note(ident.asset))
     return RecordingPoint(
         file=path, asset=ident.asset, measurement_point=ident.measurement_point,
         start_time=ident.start_time, fault=str(result.fault),

@@ -320,8 +320,40 @@ def test_a_renamed_folder_names_its_recordings_anew(tmp_path, sample_dir):
     assert {p.asset for p in collect_points([old], jobs=1).points} == {"pA"}
     new = old.rename(tmp_path / "pB")
     out = collect_points([new], jobs=1)
-    assert {p.asset for p in out.points} == {"pB"} and out.analysed == 2
-    assert collect_points([new], jobs=1).reused == 2
+    # named anew from the index: the files themselves did not change
+    assert {p.asset for p in out.points} == {"pB"} and out.reused == 2
+
+
+def test_a_folder_reached_through_a_link_of_another_name_keeps_its_index(tmp_path, sample_dir):
+    # the index was keyed by the folder's name: each spelling threw away the other's index,
+    # and files named through both in one run each kept only their own folder's entries
+    real = tmp_path / "pA"
+    real.mkdir()
+    names = ("healthy_co_rotation.h5", "outer_race_co_rotation.h5")
+    for name in names:
+        shutil.copy(sample_dir / name, real / name)
+    alias = tmp_path / "alias"
+    alias.symlink_to(real)
+    first = collect_points([real], jobs=1)
+    assert first.analysed == 2
+    through = collect_points([alias], jobs=1)
+    assert (through.analysed, through.reused) == (0, 2)
+    # a recording that names no asset is the folder's, as it is reached now
+    assert {p.asset for p in through.points} == {"alias"}
+    assert all(p.notes == ("the file names no asset: the folder name 'alias' stands in",)
+               for p in through.points)
+    again = collect_points([real], jobs=1)
+    assert (again.reused, {p.asset for p in again.points}) == (2, {"pA"})
+    assert [p.indicators for p in again.points] == [p.indicators for p in first.points]
+    mixed = [real / names[0], alias / names[1]]
+    (real / INDEX_NAME).unlink()
+    assert collect_points(mixed, jobs=1).analysed == 2
+    assert collect_points(mixed, jobs=1).reused == 2
+    # a spelling whose name cannot stand in is analysed, and refused, as without an index
+    bad = tmp_path / "p\nA"
+    bad.symlink_to(real)
+    out = collect_points([bad / names[0]], jobs=1)
+    assert not out.points and "control character U+000A" in out.errors[str(bad / names[0])]
 
 
 def test_a_file_replaced_during_its_analysis_is_analysed_again(history, monkeypatch):
