@@ -160,7 +160,7 @@ class TrendConfig:
             if isinstance(pair, str | bytes) or any(isinstance(v, bool | str) for v in pair):
                 raise TypeError
             values = [None if v is None else float(v) for v in pair]
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # OverflowError: an int past float
             raise invalid(key, allowed, pair) from None
         if len(values) == 1:
             values.append(None)

@@ -53,7 +53,7 @@ def _checked_boundaries(name: str, custom: Any) -> tuple[float, float, float]:
     """Return ``custom`` as three increasing positive velocities [mm/s], else raise."""
     try:
         values = tuple(float(v) for v in custom)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int past float
         raise invalid(name, "three increasing velocities [mm/s]", custom) from None
     if (len(values) != 3 or not all(math.isfinite(v) and v > 0 for v in values)
             or not values[0] < values[1] < values[2]):

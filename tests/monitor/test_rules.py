@@ -91,7 +91,8 @@ class TestIsoZones:
         assert iso_zone(math.nan, b) is None
 
     @pytest.mark.parametrize("bounds", [[1.0, 2.0], [2.0, 1.0, 3.0], [1.0, 2.0, 3.0, 4.0],
-                                        [0.0, 1.0, 2.0], [1.0, math.nan, 3.0], 5.0])
+                                        [0.0, 1.0, 2.0], [1.0, math.nan, 3.0], 5.0,
+                                        [1, 2, 10**400]])
     def test_boundaries_that_are_not_three_increasing_velocities_are_refused(self, bounds):
         # iso_zone(1e-3, [1.0, 2.0]) gave 'B', an unsorted list a zone of its own order
         with pytest.raises(InvalidParameterError) as info:
@@ -167,6 +168,9 @@ class TestConfig:
         ({"rise_db": {"sr": [0]}}, "'rise_db.sr'"),
         ({"rise_db": {"sr": [6, 12, 18]}}, "'rise_db.sr'"),
         ({"rise_db": {"sr": "6"}}, "'rise_db.sr'"),
+        # TOML integers are unbounded: one past float gave a bare OverflowError
+        ({"rise_db": {"sr": [10**400]}}, "'rise_db.sr'"),
+        ({"zone_boundaries_mm_s": [1, 2, 10**400]}, "'zone_boundaries_mm_s'"),
         ({"severity_states": {"huge": "alarm"}}, "'severity_states'"),
         ({"severity_states": {"severe": "panic"}}, "'severity_states.severe'"),
         ({"severity_states": {"none": "panic"}}, "'severity_states.none'"),

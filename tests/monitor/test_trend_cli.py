@@ -90,6 +90,14 @@ def test_unknown_key_in_the_levels_file(history, capsys, tmp_path):
     assert_one_line_error(code, err, "Unknown key 'baseline_cout'")
 
 
+def test_a_step_past_float_in_the_levels_file_is_one_line(history, capsys, tmp_path):
+    # a TOML integer past float gave a traceback (OverflowError) and exit code 1
+    levels = tmp_path / "levels.toml"
+    levels.write_text(f"rise_db = {{ velocity_rms = [{10**400}] }}\n")
+    code, _, err = run(capsys, "trend", str(history), "--levels", str(levels))
+    assert_one_line_error(code, err, "'rise_db.velocity_rms'")
+
+
 def test_the_options_override_the_levels_file(history, capsys, tmp_path):
     # zones of 1-3 um/s put every recording in zone D; --machine-class replaces them whole,
     # and --baseline the file's baseline_count
