@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -138,7 +139,10 @@ class HistorySpec:
 
 def _num(key: str, value: Any, lo: float, hi: float = math.inf, *, lo_open: bool = False
          ) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    # an int past float (TOML integers are unbounded) is no finite number either
+    if isinstance(value, bool) or not isinstance(value, int | float) or (
+            abs(value) > sys.float_info.max if isinstance(value, int)
+            else not math.isfinite(value)):
         raise invalid(key, "finite numbers", value)
     value = float(value)
     if value < lo or value > hi or (lo_open and value == lo):

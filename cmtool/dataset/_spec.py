@@ -13,6 +13,7 @@ import hashlib
 import itertools
 import json
 import math
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import date, time
@@ -38,6 +39,7 @@ from ._output import check_new_output, check_out_dir, signal_bytes
 __all__ = ["DatasetSpec", "Sample", "estimated_bytes", "load_spec"]
 
 _MAX_FS_HZ = 1e6  # [Hz]
+_FLOAT_MAX = sys.float_info.max
 
 # Keys of each table, with their defaults (None: required or derived).
 _DATASET_KEYS: dict[str, Any] = {
@@ -272,6 +274,8 @@ def _number(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None
     """``value`` of ``key`` as a float within ``bounds``; finite unless ``infinite``."""
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise invalid(key, "numbers", value)
+    if isinstance(value, int) and abs(value) > _FLOAT_MAX:  # TOML integers are unbounded
+        raise invalid(key, "finite numbers", value)
     value = float(value)
     if math.isnan(value) or (math.isinf(value) and not infinite):
         raise invalid(key, "finite numbers", value)

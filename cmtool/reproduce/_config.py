@@ -56,7 +56,7 @@ _QUICK_LOADS = (100.0, 400.0, 700.0, 1000.0)
 def _as_grid(name: str, values: Any) -> tuple[float, ...]:
     try:
         grid = tuple(float(v) for v in values)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int past float
         raise invalid(name, "sequences of positive numbers", values) from None
     if len(grid) < 2 or not all(np.isfinite(v) and v > 0 for v in grid) \
             or any(b <= a for a, b in zip(grid, grid[1:], strict=False)):

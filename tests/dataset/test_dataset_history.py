@@ -147,6 +147,8 @@ def test_speed_and_load_drift_keep_the_rotation_and_stay_in_bounds(history):
     (lambda h: h["history"].update(interval_h=0), "'history.interval_h'"),
     (lambda h: h["history"].update(speed_scatter=0.5), "'history.speed_scatter'"),
     (lambda h: h["history"].update(noise_rms_m_s2=-1), "'history.noise_rms_m_s2'"),
+    # an integer past float (TOML integers are unbounded) gave a bare OverflowError
+    (lambda h: h["history"].update(noise_rms_m_s2=10**400), "'history.noise_rms_m_s2'"),
     (lambda h: h["history"].update(assets=[]), "'history.assets'"),
     (lambda h: h["history"]["assets"].append({"name": "m1", "measurement_point": "DE"}),
      "Repeated asset and measurement point in 'history.assets': [0] and [2] are both "

@@ -106,6 +106,10 @@ def test_fs_too_low_for_the_fault_harmonics_is_rejected_before_work():
     ({"seed": -1}, {}, r"'dataset\.seed'"),
     # the progress bar and the log show the name on one line
     ({"name": "a\nb"}, {}, r"'dataset\.name' = 'a\\nb' holds the control character U\+000A"),
+    # TOML integers are unbounded: one past float gave a bare OverflowError
+    ({"fs_hz": 10**400}, {}, r"'dataset\.fs_hz'.*finite numbers"),
+    ({}, {"load_n": [300, -10**400]}, r"'parameters\.load_n\[1\]'.*finite numbers"),
+    ({}, {"load_n": {"min": 1, "max": 10**400, "num": 3}}, r"'parameters\.load_n\.max'"),
     ({"seed": 1.5}, {}, r"'dataset\.seed'"),
     ({"duration_s": 0}, {}, r"'dataset\.duration_s'"),
     ({"duration_s": 0.001}, {}, r"'dataset\.duration_s' x 'dataset\.fs_hz'"),

@@ -243,3 +243,10 @@ def test_cli_contact_choice_is_checked(capsys, tmp_path):
                        str(tmp_path / "r"))
     assert_one_line_error(code, err, "--contact")
     assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("widths", [(0.5e-3,), (1e-3, 0.5e-3), (0.5e-3, 10**400)])
+def test_widths_that_are_no_increasing_grid_are_refused_by_name(widths):
+    # an integer past float gave a bare OverflowError
+    with pytest.raises(InvalidParameterError, match="'widths'"):
+        ReproduceConfig.quick(widths=widths)
