@@ -28,6 +28,7 @@ from ._output import (
     FEATURES,
     LABELS,
     MANIFEST,
+    RunLock,
     check_free_space,
     check_out_dir,
     check_parent,
@@ -281,12 +282,15 @@ def _check_disk(spec: DatasetSpec, out: Path, kept: Mapping[str, Any]) -> None:
     check_free_space(out, todo, spec.n_time, spec.dtype)
 
 
-def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool) -> dict[str, dict[str, Any]]:
-    """Check ``out`` against the spec; return the complete shards to keep."""
+def _prepare_out_dir(spec: DatasetSpec, out: Path, resume: bool, lock: RunLock
+                     ) -> dict[str, dict[str, Any]]:
+    """Lock ``out`` and check it against the spec; return the complete shards to keep."""
     manifest_path = out / MANIFEST
     if not out.exists():
         out.mkdir()  # not its parents: check_parent refused a missing one
+        lock.acquire(out)
         return {}
+    lock.acquire(out)  # before anything in it is deleted: another run may be writing it
     check_out_dir(out, resume)  # again: the folder may have changed since load_spec
     entries = list(out.iterdir())
     if not manifest_path.exists():
@@ -494,6 +498,16 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
         )
     if scheduler is not None and not _engines.is_dask_client(scheduler):
         scheduler = _engines.normalise_address(scheduler)
+    lock = RunLock()
+    try:
+        return _generate(spec, out, jobs, scheduler, resume, progress, lock)
+    finally:
+        lock.release()
+
+
+def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, resume: bool,
+              progress: Callable[[int, int], None] | None, lock: RunLock) -> DatasetResult:
+    """Run :func:`generate_dataset` on checked arguments; ``lock`` is released by the caller."""
     start = time.perf_counter()
     client, owned = (None, False) if scheduler is None else _engines.dask_client(scheduler)
     try:
@@ -501,7 +515,7 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
             _engines.check_workers(client)
         if not out.exists():  # refused before the folder is made
             _check_disk(spec, out, {})
-        done_shards = _prepare_out_dir(spec, out, resume)
+        done_shards = _prepare_out_dir(spec, out, resume, lock)
         _check_disk(spec, out, done_shards)  # before the manifest is written
         results, engine, n_workers = _start(spec, out, done_shards, jobs, client, owned)
         # the pool's processes: ended without their clean-up when the run stops early

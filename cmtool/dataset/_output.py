@@ -20,7 +20,7 @@ import numpy as np
 from .._atomic import PART_SUFFIX
 from ..exceptions import InvalidParameterError
 
-__all__ = ["check_free_space", "check_new_output", "check_out_dir", "check_parent",
+__all__ = ["RunLock", "check_free_space", "check_new_output", "check_out_dir", "check_parent",
            "remove_run_parts", "signal_bytes"]
 
 MANIFEST = "manifest.json"
@@ -80,6 +80,62 @@ def check_out_dir(out: Path, resume: bool | None) -> None:
             f"Output folder {str(out)!r} is not empty and holds no dataset manifest; "
             "choose an empty or new folder."
         )
+
+
+class RunLock:
+    """The lock a run holds on its output folder, from its first change to its end.
+
+    A second run on the folder (``--resume`` while the first still writes)
+    deleted the first run's temporary files, which then could not be published,
+    and both rewrote the manifest. The lock is an exclusive ``flock`` of the
+    folder itself (no file is added to it), released when the run ends or its
+    process dies. Where there are no such locks (Windows, a file system that
+    refuses them) the run goes on without one.
+    """
+
+    def __init__(self) -> None:
+        self._fd: int | None = None
+
+    def acquire(self, out: Path) -> None:
+        """Take the lock of ``out``.
+
+        Raises
+        ------
+        InvalidParameterError
+            If another run holds it.
+        """
+        try:
+            import fcntl
+        except ImportError:  # Windows
+            return
+        try:
+            fd = os.open(out, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0)
+                         | getattr(os, "O_CLOEXEC", 0))
+        except OSError:
+            return  # the run says what is wrong with the folder when it lists it
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise InvalidParameterError(
+                f"Output folder {str(out)!r} is being written by another dataset run; let "
+                "it end (or stop it), then resume.") from None
+        except OSError:
+            os.close(fd)  # a file system without locks
+            return
+        self._fd = fd
+
+    def release(self) -> None:
+        """Release the lock, if held; a forked worker's copy of it releases too."""
+        if self._fd is None:
+            return
+        import fcntl
+
+        fd, self._fd = self._fd, None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_UN)
+        finally:
+            os.close(fd)
 
 
 def check_free_space(out: Path, n_samples: int, n_time: int, dtype: str, *,

@@ -263,6 +263,39 @@ def test_the_part_files_of_a_stopped_history_are_removed(tmp_path):
     assert [p.exists() for p in parts] == [True, True, False, False, False, False]
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="no flock")
+def test_a_run_on_a_folder_another_run_writes_is_refused_and_changes_nothing(tmp_path,
+                                                                              capsys):
+    # a --resume beside a running run deleted that run's .part files, and the running one
+    # failed with "Cannot write 'shard-00017.h5': No such file or directory"
+    spec = tmp_path / "spec.toml"
+    spec.write_text('[dataset]\nseed = 7\nduration_s = 0.05\nsamples_per_shard = 1\n'
+                    '[parameters]\nfault_type = ["none", "inner_race", "outer_race"]\n')
+    out = tmp_path / "out"
+    generate_dataset(spec, out, jobs=1)
+    (out / "shard-00001.h5").unlink()
+    live = out / f".shard-00001.h5.{os.getpid()}.0123456789ab.part"  # the other run's
+    live.write_bytes(b"x")
+    other = _output.RunLock()
+    other.acquire(out)  # the running run (a lock is its open file, in any process)
+    try:
+        with pytest.raises(InvalidParameterError,
+                           match=r"is being written by another dataset run; let it end"):
+            generate_dataset(spec, out, jobs=1, resume=True)
+        assert main(["dataset", str(spec), "-o", str(out), "--resume", "--jobs", "1"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "being written by another dataset run" in err
+        assert live.exists() and not (out / "shard-00001.h5").exists()
+    finally:
+        other.release()
+    result = generate_dataset(spec, out, jobs=1, resume=True)  # once it has ended
+    assert result.computed_shards == ("shard-00001.h5",) and verify_dataset(out) == ()
+    # and the lock is released with the run: another run takes it
+    again = _output.RunLock()
+    again.acquire(out)
+    again.release()
+
+
 # 3. The output folder is made, its parents are not ----------------------------------------
 
 def test_a_missing_parent_folder_is_refused_in_one_line(tmp_path, capsys):
