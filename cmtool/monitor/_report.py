@@ -73,9 +73,10 @@ def plot_selection(asset: AssetTrend, limit: int) -> list[str]:
                if i == 0 or asset.assessments[i].state is not asset.assessments[i - 1].state]
     picked = [asset.points[-1].file]
     for f in reversed(changes):
+        if len(picked) >= limit:  # a long history of changes: the search stays short
+            break
         if f not in picked:
             picked.append(f)
-    picked = picked[:limit]
     order = {p.file: i for i, p in enumerate(asset.points)}
     return sorted(picked, key=order.__getitem__)
 

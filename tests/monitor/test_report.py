@@ -71,6 +71,29 @@ def test_the_diagnosis_plots_show_the_state_changes_and_the_latest(history_point
     assert plot_selection(faulty, 0) == []
 
 
+def test_choosing_the_plots_of_a_long_history_of_changes_takes_no_time():
+    # every change was searched for in the whole list of changes picked so far (O(n^2)):
+    # 20000 recordings alternating ok and warning took about 10 s, for 6 plots
+    import time
+    from datetime import UTC, datetime, timedelta
+
+    from cmtool.monitor import RecordingPoint
+
+    t0 = datetime(2026, 1, 1, tzinfo=UTC)
+    points = [RecordingPoint(
+        file=f"/d/m/{i:05d}.h5", asset="m", measurement_point="DE",
+        start_time=t0 + timedelta(hours=i), fault="inner_race" if i % 2 else "healthy",
+        confidence=0.9, severity_level="incipient" if i % 2 else "none",
+        defect_width_mm=None, width_uncertainty_mm=None,
+        indicators={"velocity_rms": 1e-3, "acceleration_rms": 1.0, "sr": 0.5,
+                    "kurtosis": 3.0, "crest_factor": 4.0}) for i in range(20000)]
+    asset = assess_trends(points, TrendConfig(latch=False)).assets[0]
+    start = time.perf_counter()
+    picked = plot_selection(asset, 6)
+    assert time.perf_counter() - start < 1.0
+    assert picked == [f"/d/m/{i:05d}.h5" for i in range(19994, 20000)]
+
+
 def _pixels(png: bytes) -> np.ndarray:
     import matplotlib.image
 
