@@ -77,17 +77,33 @@ def local_workers(requested: int | None, n_tasks: int) -> int:
 
     ``requested`` (default: the CPUs), but no more than one worker per task and
     twice the CPUs they share: a pool starts every worker at once (``--jobs
-    100000`` started one process per file).
+    100000`` started one process per file). The CPUs are those this process may
+    run on (:func:`usable_cpus`).
 
     Examples
     --------
     >>> local_workers(4, 2), local_workers(3, 0)
     (2, 1)
-    >>> local_workers(10**5, 10**5) == 2 * (os.cpu_count() or 1)
+    >>> local_workers(10**5, 10**5) == 2 * usable_cpus()
     True
     """
-    cpus = os.cpu_count() or 1
+    cpus = usable_cpus()
     return max(1, min(requested or cpus, n_tasks, 2 * cpus))
+
+
+def usable_cpus() -> int:
+    """Return the number of CPUs this process may run on (at least 1).
+
+    Not ``os.cpu_count()``, the machine's: a process confined to some of them
+    (``taskset``, a batch scheduler's cpuset) started one worker per CPU of the
+    machine, each with its own memory, on the few it may use.
+    """
+    if hasattr(os, "sched_getaffinity"):
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except OSError:
+            pass
+    return os.cpu_count() or 1
 
 
 def run_serial(fn: Callable[[Any], Any], jobs: Sequence[Any]) -> _SerialRun:

@@ -198,3 +198,20 @@ def test_a_client_is_recognised_without_importing_distributed():
     assert not _engines.is_dask_client("tcp://127.0.0.1:8786")
     client = Client()
     assert _engines.dask_client(client) == (client, False)
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_getaffinity"), reason="no CPU affinity")
+def test_the_default_pool_has_one_worker_per_cpu_the_process_may_use(monkeypatch):
+    # a process confined to 2 CPUs of a 64-CPU machine (taskset, a batch scheduler's
+    # cpuset) started 64 workers by default, each with its own memory
+    monkeypatch.setattr(os, "cpu_count", lambda: 64)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {3, 7})
+    assert _engines.local_workers(None, 100) == 2
+    assert _engines.local_workers(10**5, 10**5) == 4  # at most twice the usable CPUs
+    assert _engines.local_workers(3, 100) == 3
+
+
+def test_the_machine_s_cpus_count_where_affinity_is_unknown(monkeypatch):
+    monkeypatch.setattr(os, "cpu_count", lambda: 6)
+    monkeypatch.delattr(os, "sched_getaffinity", raising=False)
+    assert _engines.local_workers(None, 100) == 6
