@@ -43,9 +43,8 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool report``."""
     check_scheduler(args)
-    from .._atomic import check_output
+    from .._atomic import check_output, write_bytes_atomic
     from ..monitor import build_report
-    from ..monitor._output import write_bytes_atomic
 
     out = check_output(args.out, suffixes=(".html", ".htm"), overwrite=args.overwrite,
                        what="report")
@@ -58,8 +57,10 @@ def run(args: argparse.Namespace) -> int:
     text = build_report(result, plots_per_asset=args.plots_per_asset, title=args.title,
                         **options)
     # a file name or --title that is not UTF-8 (bytes kept as lone surrogates) is written
-    # escaped, as stdout and stderr show it: the page stays UTF-8 and complete
-    write_bytes_atomic(out, text.encode("utf-8", "backslashreplace"))
+    # escaped, as stdout and stderr show it: the page stays UTF-8 and complete. Without
+    # --overwrite, a file made under its name during the run (another run's) is kept.
+    write_bytes_atomic(out, text.encode("utf-8", "backslashreplace"),
+                       overwrite=args.overwrite)
     if not args.quiet:
         print(f"{out}: {len(result.assets)} asset(s), "
               f"{sum(len(a.points) for a in result.assets)} recording(s), overall state "

@@ -109,8 +109,8 @@ def _checked_plot_paths(result: Any, plot: str, overwrite: bool) -> list[Path]:
     return paths
 
 
-def _write_plots(result: Any, paths: list[Path]) -> None:
-    from ..monitor._output import write_bytes_atomic
+def _write_plots(result: Any, paths: list[Path], overwrite: bool) -> None:
+    from .._atomic import write_bytes_atomic
     from ..plotting import render_png
 
     for asset, path in zip(result.assets, paths, strict=True):
@@ -118,15 +118,15 @@ def _write_plots(result: Any, paths: list[Path]) -> None:
             for ax, quantity in zip(axes, _PANELS, strict=True):
                 asset.plot(ax, quantity=quantity)
 
-        write_bytes_atomic(path, render_png(draw, figsize=(18.0, 8.0), dpi=90, grid=(2, 3)))
+        write_bytes_atomic(path, render_png(draw, figsize=(18.0, 8.0), dpi=90, grid=(2, 3)),
+                           overwrite=overwrite)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool trend``."""
     check_scheduler(args)
-    from .._atomic import check_output
+    from .._atomic import check_output, write_bytes_atomic
     from ..monitor import csv_text, summary_text
-    from ..monitor._output import write_bytes_atomic
 
     if args.csv is not None:  # checked before any work
         check_output(args.csv, suffixes=(".csv", ".txt"), overwrite=args.overwrite, what="CSV")
@@ -154,8 +154,10 @@ def run(args: argparse.Namespace) -> int:
         return withheld
     if args.csv is not None:
         # a file name that is not UTF-8 (its bytes kept as lone surrogates) is written
-        # escaped, as stdout and stderr show it: the table stays UTF-8 and complete
-        write_bytes_atomic(args.csv, csv_text(result).encode("utf-8", "backslashreplace"))
+        # escaped, as stdout and stderr show it: the table stays UTF-8 and complete.
+        # Without --overwrite, a file made under its name during the run is kept.
+        write_bytes_atomic(args.csv, csv_text(result).encode("utf-8", "backslashreplace"),
+                           overwrite=args.overwrite)
     if plots:
-        _write_plots(result, plots)
+        _write_plots(result, plots, args.overwrite)
     return history_exit_code(result.state, args.fail_on, collected)

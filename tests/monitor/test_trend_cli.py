@@ -67,6 +67,39 @@ def test_csv_and_plots(history, capsys, tmp_path):
     assert_one_line_error(code, err, "exists; refusing to overwrite")
 
 
+@pytest.mark.parametrize(("command", "output", "name", "when"), [
+    ("trend", "--csv", "t.csv", "assess_trends"), ("trend", "--plot", "t.png", "render_png"),
+    ("report", "-o", "r.html", "assess_trends")])
+def test_an_output_made_by_another_process_during_the_run_is_kept(history, capsys,
+                                                                  monkeypatch, tmp_path,
+                                                                  command, output, name, when):
+    # checked before the work, the output was then written with overwrite=True: a file
+    # another run (or the user) put under its name meanwhile was replaced without --overwrite
+    import cmtool.monitor
+    import cmtool.plotting
+
+    target = tmp_path / name
+    module = cmtool.plotting if when == "render_png" else cmtool.monitor
+    real = getattr(module, when)
+
+    def another_run_writes_meanwhile(*a, **k):
+        if not target.exists():
+            target.write_bytes(b"another run's")
+        return real(*a, **k)
+
+    monkeypatch.setattr(module, when, another_run_writes_meanwhile)
+    extra = ["--plots-per-asset", "0"] if command == "report" else ["-q"]
+    code, _, err = run(capsys, command, str(history / "fan-1"), output, str(target), *extra,
+                       *B)
+    assert_one_line_error(code, err, "exists; refusing to overwrite")
+    assert target.read_bytes() == b"another run's"
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".part")] == []
+    # with --overwrite it is replaced, as asked
+    code, _, _ = run(capsys, command, str(history / "fan-1"), output, str(target), *extra,
+                     "--overwrite", *B)
+    assert code == 0 and target.read_bytes() != b"another run's"
+
+
 @pytest.mark.parametrize(("args", "match"), [
     (["nowhere"], "No such file or folder"),
     (["{dir}", "--csv", "{dir}/x.json"], "must end in .csv"),
