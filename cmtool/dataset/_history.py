@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .._atomic import PART_SUFFIX
 from .._validation import LeapSecondError, TimeRangeError, invalid, iso_time
 from ..bearing import FaultType
 from ..exceptions import InvalidParameterError
@@ -206,6 +207,11 @@ def _asset(i: int, raw: Any, defaults: Mapping[str, float], last_day: float) -> 
         raise InvalidParameterError(
             f"'{where}.name' = {name!r} is the name of a file of the dataset; the asset's "
             "folder cannot have it. Rename the asset.")
+    if name.casefold().endswith(PART_SUFFIX):  # taken for a temporary file of a run
+        raise InvalidParameterError(
+            f"'{where}.name' = {name!r} ends in {PART_SUFFIX!r}, the suffix of the temporary "
+            "files of a run: its folder would be taken for one (verify_dataset says it was "
+            "left behind). Rename the asset.")
     point = raw.get("measurement_point", "")
     if not isinstance(point, str) or (point and not _NAME.fullmatch(point)):
         raise invalid(f"{where}.measurement_point",

@@ -161,6 +161,9 @@ def test_speed_and_load_drift_keep_the_rotation_and_stay_in_bounds(history):
      "'history.assets[0].measurement_point' = 'DE' and "
      "'history.assets[2].measurement_point' = 'de' of asset 'm1' differ only in case"),
     (lambda h: h["history"]["assets"][0].update(name="bad name"), "'history.assets[0].name'"),
+    # its folder was taken for a temporary file: verify_dataset said it was left behind
+    (lambda h: h["history"]["assets"][0].update(name="m1.PART"),
+     "'history.assets[0].name' = 'm1.PART' ends in '.part'"),
     (lambda h: h["history"]["assets"][0].update(width_start_mm=0.1),
      "'history.assets[0].width_start_mm' needs a 'fault_type'"),
     (lambda h: h["history"]["assets"][1].pop("width_end_mm"), "no 'width_end_mm'"),
