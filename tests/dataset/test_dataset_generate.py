@@ -574,6 +574,8 @@ def test_a_huge_jobs_count_starts_at_most_twice_the_cpus(reference, tmp_path, mo
     # jobs=100000 started a process per shard, however few CPUs shared them
     out, _, _ = reference
     monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    # the CPUs this process may run on, which the pool counts where the platform says
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(1)), raising=False)
     result = generate_dataset(SMALL_SPEC, tmp_path / "many", jobs=100_000)
     assert result.engine == "local" and result.n_workers == 2
     assert folder_digest(tmp_path / "many") == folder_digest(out)

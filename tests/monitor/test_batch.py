@@ -435,6 +435,8 @@ def test_a_huge_jobs_count_starts_at_most_twice_the_cpus(history, monkeypatch):
     with diagnose_files(files, jobs=2, diagnosis=True, ordered=True) as run:
         expected = [o["diagnosis"] for o in run]
     monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    # the CPUs this process may run on, which the pool counts where the platform says
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(1)), raising=False)
     with diagnose_files(files, jobs=100_000, diagnosis=True, ordered=True) as run:
         assert run.engine == "local" and run.n_workers == 2
         assert [o["diagnosis"] for o in run] == expected

@@ -144,6 +144,8 @@ def test_the_report_of_a_trend_diagnoses_with_the_trends_options(history, monkey
     monkeypatch.setattr(_engines, "run_local", no_pool)
     # as on a machine of several cores, where two files would go to a pool of two
     monkeypatch.setattr(os, "cpu_count", lambda: 4)
+    # the CPUs this process may run on, which the pool counts where the platform says
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(4)), raising=False)
     files = sorted((history / "fan-1").glob("*.h5"))[:2]
     result = trend(files, TrendConfig(baseline_count=1), index=False, jobs=1)
     html = build_report(result, plots_per_asset=2, dpi=30)
