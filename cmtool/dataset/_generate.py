@@ -510,12 +510,14 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
     """Run :func:`generate_dataset` on checked arguments; ``lock`` is released by the caller."""
     start = time.perf_counter()
     client, owned = (None, False) if scheduler is None else _engines.dask_client(scheduler)
+    prepared = False
     try:
         if client is not None:
             _engines.check_workers(client)
         if not out.exists():  # refused before the folder is made
             _check_disk(spec, out, {})
         done_shards = _prepare_out_dir(spec, out, resume, lock)
+        prepared = True
         _check_disk(spec, out, done_shards)  # before the manifest is written
         results, engine, n_workers = _start(spec, out, done_shards, jobs, client, owned)
         # the pool's processes: ended without their clean-up when the run stops early
@@ -524,6 +526,11 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
     except BaseException:
         if owned:
             client.close()
+        if prepared:
+            # stopped while the jobs were handed to a pool (Ctrl-C): it ended its workers
+            # before they were known here, and each left the .part file it was writing
+            with contextlib.suppress(Exception):
+                _remove_worker_parts(spec, out, done_shards, None)
         raise
     reused = tuple(sorted(done_shards))
     total = spec.n_samples
@@ -624,8 +631,10 @@ def _start(spec: DatasetSpec, out: Path, done_shards: Mapping[str, Any], jobs: i
 
 
 def _remove_worker_parts(spec: DatasetSpec, out: Path, done: Mapping[str, Any],
-                         workers: set[int]) -> None:
+                         workers: set[int] | None) -> None:
     """Remove the temporary files that ``workers``, ended early, left of the shards not done.
+
+    ``workers`` None: those of any process that is gone.
 
     A local pool stopped by an interrupt or an error has its workers terminated
     (:func:`cmtool._engines.run_local`), so a shard or recording one was writing

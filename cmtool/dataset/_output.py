@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import PART_SUFFIX
+from .._atomic import _process_alive as process_alive
 from ..exceptions import InvalidParameterError
 
 __all__ = ["RunLock", "check_free_space", "check_new_output", "check_out_dir", "check_parent",
@@ -191,14 +192,18 @@ def check_new_output(out: Path, n_samples: int, n_time: int, dtype: str) -> None
 _PART = re.compile(rf"\.(?P<name>.+)\.(?P<pid>\d+)\.[0-9a-f]+{re.escape(PART_SUFFIX)}")
 
 
-def remove_run_parts(folder: Path, names: Iterable[str], pids: Iterable[int]) -> list[Path]:
+def remove_run_parts(folder: Path, names: Iterable[str], pids: Iterable[int] | None
+                     ) -> list[Path]:
     """Remove the temporary files of targets ``names`` in ``folder`` written by ``pids``.
 
     For a run stopped early: its workers are ended without their clean-up, and
     each leaves the ``.part`` file of the shard it was writing. Only files of
     this run's targets and processes match; anything else in the folder stays.
+    ``pids`` None: any process that is gone (a pool stopped before its workers
+    were known).
     """
-    wanted, owners = set(names), set(pids)
+    wanted = set(names)
+    owners = None if pids is None else set(pids)
     removed = []
     try:
         with os.scandir(folder) as entries:
@@ -207,7 +212,10 @@ def remove_run_parts(folder: Path, names: Iterable[str], pids: Iterable[int]) ->
         return removed
     for name in found:
         match = _PART.fullmatch(name)
-        if match is None or match["name"] not in wanted or int(match["pid"]) not in owners:
+        if match is None or match["name"] not in wanted:
+            continue
+        pid = int(match["pid"])
+        if (pid not in owners) if owners is not None else process_alive(pid):
             continue
         path = folder / name
         with contextlib.suppress(FileNotFoundError):

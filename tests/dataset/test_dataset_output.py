@@ -233,6 +233,37 @@ def test_a_signal_to_a_parallel_run_leaves_no_part_file(tmp_path, sig, code):
     assert verify_dataset(out) == ()
 
 
+def test_an_interrupt_while_the_jobs_are_handed_out_leaves_no_part_file(tmp_path,
+                                                                          monkeypatch):
+    # the workers start on the first job while the driver hands out the others: a Ctrl-C
+    # then stopped the pool before its workers were known, and their .part files stayed
+    import concurrent.futures as cf
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(_SIGNAL_SPEC)
+    out = tmp_path / "out"
+    real = cf.ProcessPoolExecutor.submit
+    calls = []
+
+    def submit(pool, *a, **k):
+        calls.append(1)
+        if len(calls) == 3:  # two jobs handed out: wait until a worker writes, then Ctrl-C
+            deadline = time.monotonic() + 120
+            while not any(_PART.fullmatch(p.name) for p in out.iterdir()):
+                assert time.monotonic() < deadline, "no worker started writing"
+                time.sleep(0.01)
+            raise KeyboardInterrupt
+        return real(pool, *a, **k)
+
+    monkeypatch.setattr(cf.ProcessPoolExecutor, "submit", submit)
+    with pytest.raises(KeyboardInterrupt):
+        generate_dataset(spec, out, jobs=2)
+    assert [p.name for p in out.iterdir() if p.name.endswith(".part")] == []
+    monkeypatch.undo()
+    generate_dataset(spec, out, jobs=1, resume=True)
+    assert verify_dataset(out) == ()
+
+
 def test_only_this_runs_part_files_are_removed(tmp_path):
     ours = tmp_path / ".shard-00001.h5.4242.0123456789ab.part"
     others = [tmp_path / ".shard-00001.h5.999.0123456789ab.part",  # another process
