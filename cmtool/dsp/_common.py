@@ -14,7 +14,7 @@ from .._validation import as_signal, check_int, invalid, shown
 
 __all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "check_axis", "check_band",
            "check_bool", "check_nfft", "check_segments", "even_exponent", "get_window",
-           "rfft_freqs", "safe_exponent", "signal_along", "squarable", "unscale"]
+           "rfft_freqs", "safe_exponent", "signal_along", "squarable", "summable", "unscale"]
 
 #: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
 #: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
@@ -86,6 +86,28 @@ def squarable(x: np.ndarray) -> np.ndarray:
         x = x.astype(np.float32)
     peak = float(np.max(np.abs(x)))
     if peak > _SINGLE_RANGE[1] or 0 < peak < _SINGLE_RANGE[0]:
+        return x.astype(np.float64)
+    return x
+
+
+#: Peaks of a float32 signal (other than 0) that a linear transform (FFT, filter bank,
+#: mean) computes in float32: a sum of up to 2**31 samples of ``2**96`` stays below
+#: float32's overflow near ``2**128``, and ``2**-96`` over 2**30 stays normal.
+_SUM_RANGE = (2.0**-96, 2.0**96)
+
+
+def summable(x: np.ndarray) -> np.ndarray:
+    """Return ``x``, or a float32 ``x`` in float64 where its sums would overflow or underflow.
+
+    The FFTs keep a float32 signal in float32, where :func:`safe_exponent` (bounds for
+    float64) does not scale it: sums of samples near 1e38 overflow to inf (an analytic
+    signal of NaN), and the spectrum of samples near 1e-40 (subnormal) divides by
+    zero. Such a signal is computed in float64; within :data:`_SUM_RANGE`, as given.
+    """
+    if x.dtype.kind != "f" or x.dtype.itemsize != 4:
+        return x  # float16 cannot reach the bounds; float64 is scaled by safe_exponent
+    peak = float(np.max(np.abs(x)))
+    if peak > _SUM_RANGE[1] or 0 < peak < _SUM_RANGE[0]:
         return x.astype(np.float64)
     return x
 

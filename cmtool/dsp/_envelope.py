@@ -9,7 +9,15 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
 from .._validation import check_fs, check_int, invalid
-from ._common import check_band, check_bool, safe_exponent, signal_along, squarable, unscale
+from ._common import (
+    check_band,
+    check_bool,
+    safe_exponent,
+    signal_along,
+    squarable,
+    summable,
+    unscale,
+)
 from ._filters import _gain
 
 __all__ = ["analytic_signal", "envelope"]
@@ -96,7 +104,7 @@ def analytic_signal(x: ArrayLike, *, axis: int = -1) -> NDArray[np.complex128]:
     1.000
     """
     arr, ax = signal_along(x, axis)
-    moved = np.moveaxis(arr, ax, -1)
+    moved = summable(np.moveaxis(arr, ax, -1))
     exponent = safe_exponent(moved)  # None for ordinary amplitudes
     if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
         moved = np.ldexp(moved, -exponent)

@@ -12,7 +12,14 @@ from scipy import fft as _fft
 
 from .._numba import cached_njit
 from .._validation import check_fs, check_int, invalid, shown
-from ._common import as_1d_signal, check_segments, get_window, rfft_freqs, safe_exponent
+from ._common import (
+    as_1d_signal,
+    check_segments,
+    get_window,
+    rfft_freqs,
+    safe_exponent,
+    summable,
+)
 from ._results import Band, Kurtogram
 
 __all__ = ["fast_kurtogram", "kurtogram_levels", "spectral_kurtosis"]
@@ -130,6 +137,7 @@ def _centred(arr: np.ndarray) -> np.ndarray:
     Kurtosis has no scale, and fourth powers of very small or very large samples would
     underflow or overflow.
     """
+    arr = summable(arr)  # a float32 mean of samples near 1e38 overflows too
     exponent = safe_exponent(arr)  # the mean of samples near 1e308 overflows: scale
     if exponent is not None:       # exactly first (kurtosis has no scale)
         arr = np.ldexp(arr, -exponent)

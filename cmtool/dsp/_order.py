@@ -31,6 +31,7 @@ from ._common import (
     rfft_freqs,
     safe_exponent,
     signal_along,
+    summable,
     unscale,
 )
 from ._filters import _gain
@@ -434,6 +435,7 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
     m = _fft.next_fast_len(n, real=True)
     lo, gain = _band_bins(m, fs, lohi, order)
     k = gain.size
+    moved = summable(moved)  # a float32 FFT of samples near 1e38 overflows
     exponent = safe_exponent(moved)  # squares of 1e160 overflow, of 1e-170 underflow
     if exponent is not None:
         moved = np.ldexp(moved, -exponent)

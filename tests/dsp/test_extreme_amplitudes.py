@@ -176,3 +176,29 @@ def test_wavelet_denoising_of_a_signal_near_the_largest_float64(method, threshol
     kw = dict(method=method, threshold=threshold)
     got = dsp.wavelet_denoise(x * scale, **kw)
     assert np.array_equal(got / scale, dsp.wavelet_denoise(x, **kw))
+
+
+@pytest.mark.parametrize("peak", [3e38, 1e-40])
+def test_float32_signals_whose_sums_float32_cannot_hold_are_computed_in_float64(peak):
+    # the FFTs keep float32, where the bounds of safe_exponent (float64's) never scaled:
+    # at 3e38 the analytic signal was NaN, the kurtogram's and spectral kurtosis' bands
+    # all 0, the SURE denoising NaN and band_envelope blamed a 'values' parameter; the
+    # cepstrum of a subnormal float32 signal was NaN
+    x = (X / np.max(np.abs(X)) * peak).astype(np.float32)
+    wide = x.astype(np.float64)
+    calls = [dsp.analytic_signal, dsp.cepstrum_prewhiten,
+             lambda s: dsp.fast_kurtogram(s, FS, nlevel=4).kurtosis,
+             lambda s: dsp.spectral_kurtosis(s, FS, nperseg=64)[1],
+             lambda s: dsp.wavelet_denoise(s, threshold="sure", method="stationary"),
+             lambda s: dsp.wavelet_denoise(s),
+             lambda s: dsp.band_envelope(s, FS, (1000.0, 3000.0), squared=False).values]
+    for call in calls:
+        got = call(x)
+        assert np.all(np.isfinite(got))
+        assert np.array_equal(got, call(wide))
+
+
+def test_ordinary_float32_signals_keep_float32_in_linear_transforms():
+    x = X.astype(np.float32) * np.float32(1e20)  # sums far below float32's overflow
+    assert dsp.analytic_signal(x).dtype == np.complex64
+    assert dsp.cepstrum_prewhiten(x).dtype == np.float32
