@@ -135,11 +135,12 @@ def check_in_range(name: str, value: Any, allowed: str, ok: Callable[[float], bo
     return out
 
 
-def real_array(name: str, value: Any, allowed: str) -> np.ndarray:
+def real_array(name: str, value: Any, allowed: str, *, finite: bool = True) -> np.ndarray:
     """Return ``value`` as a finite float64 array (a copy), else raise with ``allowed``.
 
     Text, complex numbers (a cast would drop the imaginary part), objects and
-    ragged nestings are refused, as numpy would read ``["1"]`` as 1.0.
+    ragged nestings are refused, as numpy would read ``["1"]`` as 1.0 and
+    ``[None]`` as NaN. With ``finite=False``, NaN and infinities are kept.
     """
     refuse_text(name, value)
     try:
@@ -149,7 +150,7 @@ def real_array(name: str, value: Any, allowed: str) -> np.ndarray:
     if raw.dtype.kind not in "iuf":
         raise invalid(name, allowed, value)
     out = np.array(raw, dtype=np.float64)
-    if not np.all(np.isfinite(out)):
+    if finite and not np.all(np.isfinite(out)):
         raise invalid(name, allowed, value)
     return out
 

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from .._frozen import FrozenValue, ReadOnlyArrays
 from .._json import json_float
-from .._validation import check_finite_number, check_int, check_positive, invalid
+from .._validation import check_finite_number, check_int, check_positive, invalid, real_array
 
 __all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
 
@@ -26,9 +26,13 @@ def _number(value: float | None) -> float | None:
     return json_float(value, 17)
 
 
-def _readonly(values: Any) -> NDArray[np.float64]:
-    """Return a read-only float64 copy, so that a frozen result cannot change under its user."""
-    arr = np.array(values, dtype=np.float64, copy=True)
+def _readonly(name: str, values: Any) -> NDArray[np.float64]:
+    """Return a read-only float64 copy, so that a frozen result cannot change under its user.
+
+    Built by hand too: text (``['1']``) and None were read as numbers and NaN, complex
+    values and ragged lists raised numpy's own TypeError and ValueError.
+    """
+    arr = real_array(name, values, "arrays of real numbers", finite=False)
     arr.setflags(write=False)
     return arr
 
@@ -116,8 +120,8 @@ class Spectrum(ReadOnlyArrays, FrozenValue):
     n_averages: int = 1
 
     def __post_init__(self) -> None:
-        freqs = _readonly(self.freqs)
-        amplitude = _readonly(self.amplitude)
+        freqs = _readonly("freqs", self.freqs)
+        amplitude = _readonly("amplitude", self.amplitude)
         if freqs.ndim != 1 or amplitude.ndim < 1 or amplitude.shape[-1] != freqs.shape[0]:
             raise invalid("amplitude", "arrays whose last axis matches freqs",
                           f"shapes {amplitude.shape} and {freqs.shape}")
@@ -335,7 +339,7 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
 
     def __post_init__(self) -> None:
         for name in ("levels", "freqs", "kurtosis"):
-            object.__setattr__(self, name, _readonly(getattr(self, name)))
+            object.__setattr__(self, name, _readonly(name, getattr(self, name)))
         if not isinstance(self.best_band, Band):
             raise invalid("best_band", "Band objects", type(self.best_band).__name__)
         object.__setattr__(self, "fs", check_positive("fs", self.fs))

@@ -279,3 +279,22 @@ def test_scalar_results_and_kurtograms_built_by_hand_are_checked(make, name):
 def test_nan_kurtosis_and_peak_amplitude_stay_allowed():
     assert np.isnan(Band(375.0, 250.0, 1.0, float("nan")).kurtosis)
     assert Peak(12.5, float("inf"), 0).to_dict()["amplitude"] is None
+
+
+@pytest.mark.parametrize(("name", "freqs", "amplitude"), [
+    ("freqs", ["0", "1", "2"], [1.0, 2.0, 3.0]),  # text was read as numbers
+    ("amplitude", [0.0, 1.0, 2.0], [None, 1.0, 2.0]),  # None was read as NaN
+    ("amplitude", [0.0, 1.0, 2.0], [1 + 1j, 2.0, 3.0]),  # numpy's TypeError
+    ("freqs", [0.0, [1.0], 2.0], [1.0, 2.0, 3.0]),  # numpy's ValueError
+])
+def test_results_built_by_hand_refuse_arrays_of_no_real_numbers(name, freqs, amplitude):
+    with pytest.raises(InvalidParameterError, match=rf"'{name}'.*arrays of real numbers"):
+        Spectrum(freqs, amplitude, "amplitude", 10.0, 4)
+    with pytest.raises(InvalidParameterError, match=r"'kurtosis'.*arrays of real numbers"):
+        Kurtogram([0.0], [1.0, 2.0, 3.0], [amplitude if name == "amplitude" else freqs],
+                  Band(1.0, 1.0, 0.0, 0.0), 10.0)
+
+
+def test_results_keep_nan_and_infinite_values():
+    s = Spectrum([0.0, 1.0, 2.0], [np.nan, np.inf, 1.0], "amplitude", 10.0, 4)
+    assert np.isnan(s.amplitude[0]) and np.isinf(s.amplitude[1])
