@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from .._validation import check_positive
+from .._validation import check_finite_number, check_positive, invalid
 from ..exceptions import InvalidParameterError
 
 __all__ = ["plot_kurtogram", "plot_spectrum"]
@@ -39,7 +40,7 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     fmax : float, optional
         Upper frequency limit in Hz, positive (default the last bin).
     markers : dict of str to float, optional
-        Labelled vertical lines, e.g. ``{"BPFO": 107.4}``.
+        Labelled vertical lines at finite frequencies in Hz, e.g. ``{"BPFO": 107.4}``.
     **kwargs
         Passed to ``Axes.plot``.
 
@@ -50,7 +51,8 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     Raises
     ------
     InvalidParameterError
-        If ``fmax`` is not a positive finite number, or the spectrum holds no bin.
+        If ``fmax`` is not a positive finite number, ``markers`` not a mapping of
+        labels to finite numbers, or the spectrum holds no bin.
 
     Examples
     --------
@@ -66,6 +68,13 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     """
     if fmax is not None:  # before any axes: 0 warned, -5 reversed the axis, NaN raised late
         fmax = check_positive("fmax", fmax)
+    # matplotlib drew a frequency of '50' as text, none at NaN, and raised its own
+    # TypeError for None or a list of pairs
+    if markers is not None and not isinstance(markers, Mapping):
+        raise invalid("markers", "mappings of labels to frequencies in Hz",
+                      type(markers).__name__)
+    lines = {label: check_finite_number(f"markers[{label!r}]", freq)
+             for label, freq in (markers or {}).items()}
     if spectrum.freqs.size == 0:  # numpy's "cannot reshape" named nothing
         raise InvalidParameterError("The spectrum holds no frequency bin (a band beyond its "
                                     "range?): there is nothing to draw.")
@@ -74,7 +83,7 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     amp = amp.reshape(-1, amp.shape[-1])
     for row in amp:
         ax.plot(spectrum.freqs, row, **{"linewidth": 0.8, **kwargs})
-    for label, freq in (markers or {}).items():
+    for label, freq in lines.items():
         ax.axvline(freq, color="k", linestyle="--", linewidth=0.6)
         ax.annotate(label, (freq, 1.0), xycoords=("data", "axes fraction"),
                     ha="left", va="top", fontsize="small")

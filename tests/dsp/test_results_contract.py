@@ -298,3 +298,25 @@ def test_results_built_by_hand_refuse_arrays_of_no_real_numbers(name, freqs, amp
 def test_results_keep_nan_and_infinite_values():
     s = Spectrum([0.0, 1.0, 2.0], [np.nan, np.inf, 1.0], "amplitude", 10.0, 4)
     assert np.isnan(s.amplitude[0]) and np.isinf(s.amplitude[1])
+
+
+@pytest.mark.parametrize(("markers", "message"), [
+    ({"f0": "50"}, r"\"markers\['f0'\]\".*numbers, not text"),  # drawn as text
+    ({"f0": np.nan}, r"\"markers\['f0'\]\".*finite numbers"),  # nothing drawn
+    ({"f0": None}, r"\"markers\['f0'\]\".*finite numbers"),  # matplotlib's TypeError
+    ([("f0", 50.0)], r"'markers'.*mappings of labels to frequencies in Hz, but got 'list'"),
+])
+def test_spectrum_plot_refuses_markers_that_are_no_frequencies(markers, message):
+    from matplotlib.figure import Figure
+
+    ax = Figure().subplots()
+    with pytest.raises(InvalidParameterError, match=message):
+        ramp_spectrum().plot(ax, markers=markers)
+    assert not ax.lines  # refused before anything was drawn
+
+
+def test_spectrum_plot_draws_numpy_markers():
+    from matplotlib.figure import Figure
+
+    ax = ramp_spectrum().plot(Figure().subplots(), markers={"f0": np.float32(4.0)})
+    assert list(ax.lines[-1].get_xdata()) == [4.0, 4.0]
