@@ -340,6 +340,13 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
     def __post_init__(self) -> None:
         for name in ("levels", "freqs", "kurtosis"):
             object.__setattr__(self, name, _readonly(name, getattr(self, name)))
+        # built by hand too: a 1-D kurtosis failed only in plot(), in matplotlib's
+        # "Invalid shape", and in level_bands(), in numpy's IndexError
+        levels, freqs, kurtosis = self.levels, self.freqs, self.kurtosis
+        if levels.ndim != 1 or freqs.ndim != 1 or kurtosis.shape != (levels.size, freqs.size):
+            raise invalid("kurtosis", "arrays of shape (levels.size, freqs.size), with levels "
+                          "and freqs 1-D", f"shapes {kurtosis.shape}, {levels.shape} and "
+                          f"{freqs.shape}")
         if not isinstance(self.best_band, Band):
             raise invalid("best_band", "Band objects", type(self.best_band).__name__)
         object.__setattr__(self, "fs", check_positive("fs", self.fs))

@@ -320,3 +320,14 @@ def test_spectrum_plot_draws_numpy_markers():
 
     ax = ramp_spectrum().plot(Figure().subplots(), markers={"f0": np.float32(4.0)})
     assert list(ax.lines[-1].get_xdata()) == [4.0, 4.0]
+
+
+@pytest.mark.parametrize(("levels", "freqs", "kurtosis"), [
+    (np.zeros(2), np.zeros(6), np.zeros(12)),  # plot: matplotlib's "Invalid shape"
+    (np.zeros(2), np.zeros(6), np.zeros((2, 5))),
+    (np.zeros((2, 1)), np.zeros(6), np.zeros((2, 6))),
+])
+def test_kurtogram_refuses_arrays_whose_shapes_do_not_agree(levels, freqs, kurtosis):
+    with pytest.raises(InvalidParameterError, match=r"'kurtosis'.*shape \(levels.size, "
+                                                    r"freqs.size\).*but got 'shapes \("):
+        Kurtogram(levels, freqs, kurtosis, Band(375.0, 250.0, 1.0, 2.0), 1000.0)
