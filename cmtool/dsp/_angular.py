@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage as _ndimage
 from scipy import signal as _signal
 
-from .._validation import check_fs, check_int, invalid
+from .._validation import check_fs, check_int, invalid, shown
 from ._common import signal_along
 
 __all__ = ["angular_resample"]
@@ -179,7 +179,7 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
                           "average (order 1 below fs/2; a phase is in cycles, not radians)",
                           f"a phase turning {per_sample:.4g} cycles per input sample")
         raise invalid("samples_per_cycle", f"values giving at most {_MAX_UPSAMPLING} angular "
-                      "samples per input sample", spc)
+                      "samples per input sample", shown(spc))
     lead = x.shape[:-1]
     rows = x.reshape(-1, n)
     coef = rows if spline == 1 else _ndimage.spline_filter1d(rows, order=3, axis=-1,

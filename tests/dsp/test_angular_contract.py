@@ -278,3 +278,11 @@ def test_complex_phases_are_refused_as_phase_errors(phase):
                            r"finite phases \(one per sample\)|callables returning one finite "
                            "phase per time), but got 'complex phases'"):
             angular_resample(np.ones(4), 1.0, phase, samples_per_cycle=2)
+
+
+def test_a_huge_samples_per_cycle_is_shown_by_its_size():
+    # the message held all 31 digits of 10**30
+    with pytest.raises(InvalidParameterError, match=r"'samples_per_cycle'.*64 angular samples "
+                                                    r"per input sample, but got an integer of "
+                                                    r"100 bits instead"):
+        angular_resample(np.ones(8), 8.0, np.arange(8.0) / 3, samples_per_cycle=10**30)
