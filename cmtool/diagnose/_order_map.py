@@ -6,12 +6,13 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .._validation import check_in_range, check_int
+from .._validation import check_in_range, check_int, invalid
 from ..bearing import fault_phase
 from ..dsp import angular_resample, band_envelope
 from ..exceptions import InvalidParameterError
 from ..recording import Recording
 from ._lines import LINE_LABELS
+from ._results import DiagnosisResult
 
 __all__ = ["OrderMap", "order_map"]
 
@@ -81,7 +82,7 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
         Without a speed profile or a demodulation band, a bad ``cycles`` or
         ``max_order``, or when the recording holds fewer than ``2 * cycles`` cycles.
     TypeError
-        If ``recording`` is not a Recording.
+        If ``recording`` is not a Recording or ``result`` not a DiagnosisResult.
 
     Examples
     --------
@@ -92,6 +93,8 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
+    if not isinstance(result, DiagnosisResult):  # else an AttributeError: no 'speed'
+        raise TypeError(f"result must be a DiagnosisResult, got {type(result).__name__}")
     cycles = check_int("cycles", cycles, minimum=1)
     # fewer than 2 samples per cycle of the phase would resolve no order at all
     max_order = check_in_range("max_order", max_order, "orders above 0.25",
@@ -112,9 +115,16 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
                                                   1e-9)
     env = band_envelope(x, recording.fs, result.band_hz, fmax=2 * max_order * rate * top)
     spc = int(2 ** np.ceil(np.log2(4 * max_order)))
-    y, cyc = angular_resample(env.values, env.fs,
-                              lambda t: fault_phase(bearing, speed, line, t),
-                              samples_per_cycle=spc)
+    try:
+        y, cyc = angular_resample(env.values, env.fs,
+                                  lambda t: fault_phase(bearing, speed, line, t),
+                                  samples_per_cycle=spc)
+    except InvalidParameterError as exc:
+        # spc follows from max_order alone: name the parameter the caller gave
+        if not str(exc).startswith("Invalid value for the 'samples_per_cycle' parameter"):
+            raise
+        raise invalid("max_order", "orders above 0.25 that the band's envelope resolves "
+                      "(at most 64 angular samples per envelope sample)", max_order) from None
     win = cycles * spc
     if y.size < 2 * win:
         raise InvalidParameterError(f"The recording holds {cyc[-1] - cyc[0]:.0f} cycles of "

@@ -1,0 +1,30 @@
+"""order_map: what it refuses, and by which name."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from cmtool.diagnose import diagnose, order_map
+from cmtool.exceptions import InvalidParameterError
+
+from .test_fault_phase import runup
+
+
+def test_a_result_that_is_no_diagnosis_is_a_type_error():
+    r = runup("outer_race", -1500.0, 5.0)
+    for result in (None, {"fault": "outer_race"}):  # AttributeError: no 'speed'
+        with pytest.raises(TypeError, match="result must be a DiagnosisResult"):
+            order_map(r, result)
+
+
+@pytest.mark.parametrize("max_order", [1e3, 1e300])
+def test_a_max_order_the_envelope_cannot_resolve_is_named_max_order(max_order):
+    # the error named 'samples_per_cycle', which order_map derives from max_order and the
+    # caller never gave, and showed it with 61 digits at 1e300
+    r = runup("outer_race", -1500.0, 5.0)
+    got = re.escape(repr(max_order))
+    with pytest.raises(InvalidParameterError,
+                       match=rf"'max_order'.*envelope resolves.*but got {got} instead"):
+        order_map(r, diagnose(r), max_order=max_order)
