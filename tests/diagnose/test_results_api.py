@@ -177,3 +177,25 @@ def test_the_spectrum_plot_of_an_empty_band_names_it():
         plot_spectrum(empty, Figure().subplots())
     with pytest.raises(InvalidParameterError, match="no frequency bin"):
         empty.plot(Figure().subplots())
+
+
+@pytest.mark.parametrize("inner_hz", [1e307, 1.7e308])
+def test_the_plot_of_a_result_at_race_speeds_near_the_largest_float_draws(inner_hz):
+    # the 5th harmonic of such a race (with the plot's 4 % margin) is inf: set_xlim raised
+    # matplotlib's "Axis limits cannot be NaN or Inf"
+    import io
+
+    import matplotlib.pyplot as plt
+
+    x = np.random.default_rng(0).standard_normal((1, 20_000))
+    r = Recording(data=x, fs=10_000.0, channels=[Channel(name="a", unit="m/s^2")],
+                  bearing=get_bearing("skf-6205"),
+                  condition=OperatingCondition(inner_race_hz=inner_hz, outer_race_hz=0.0))
+    res = diagnose(r)
+    assert res.fault == "inconclusive"
+    ax = res.plot()
+    try:
+        assert all(np.isfinite(ax.get_xlim()))
+        ax.figure.savefig(io.BytesIO(), format="png")
+    finally:
+        plt.close(ax.figure)
