@@ -88,6 +88,11 @@ each is a peak search and a noise floor, so a million already takes a minute, an
 spectrum shows as many distinct lines of one family as that (a few tens are typical)."""
 
 
+def _floor(value: float) -> float:
+    """``math.floor`` of a finite value; an infinite one as it is."""
+    return float(math.floor(value)) if math.isfinite(value) else value
+
+
 def _targets_within(f0: float, n_harmonics: int, spacing: float, n_sb: int, low: float,
                     high: float) -> Iterator[tuple[int, range]]:
     """Yield ``(k, ms)``, the harmonics and sidebands whose targets may lie in ``[low, high]``.
@@ -100,14 +105,18 @@ def _targets_within(f0: float, n_harmonics: int, spacing: float, n_sb: int, low:
     if more than :data:`MAX_LINES` targets would be searched.
     """
     reach = n_sb * spacing  # the farthest sideband of each harmonic from it
-    k_first = max(1.0, math.floor((low - reach) / f0) - 1.0)
-    k_last = min(float(n_harmonics), math.floor((high + reach) / f0) + 1.0)
+    # a reach of 3 sidebands of 1e308 Hz, or a band over f0 = 5e-324 Hz, is inf, which
+    # math.floor cannot take (an OverflowError): every harmonic may then be in reach
+    k_first = max(1.0, _floor((low - reach) / f0) - 1.0)
+    k_last = min(float(n_harmonics), _floor((high + reach) / f0) + 1.0)
     per_k = 1.0 if spacing == 0.0 else min(2.0 * n_sb + 1,
                                                   max(0.0, high - low) / spacing + 3.0)
     if (k_last - k_first + 1) * per_k > MAX_LINES:
         raise invalid("n_harmonics", f"families of at most {MAX_LINES} targets in "
                       f"[{low:g}, {high:g}] Hz (the spectrum less tol; f0={f0:g} Hz, "
                       f"n_sidebands={n_sb}, sidebands={spacing:g} Hz)", shown(n_harmonics))
+    if k_first > k_last:  # also where k_first is inf: no harmonic reaches the band
+        return
     for k in range(int(k_first), int(k_last) + 1):
         if spacing == 0.0:
             yield k, range(-n_sb, n_sb + 1)

@@ -405,3 +405,13 @@ def test_a_family_in_an_empty_spectrum_has_no_lines():
     fam = harmonic_family(empty, 10.0, tol=1.0, sidebands=2.0)
     assert fam.lines == () and fam.amplitudes.size == 0 and fam.total_amplitude == 0.0
     assert (fam.f0, fam.spacing, fam.tol) == (10.0, 2.0, 1.0)
+
+
+def test_families_whose_reach_is_beyond_float64_are_searched_not_an_overflow():
+    # 3 sidebands of 1e308 Hz reach inf, and so does a band over f0 = 5e-324 Hz: both
+    # raised OverflowError (cannot convert float infinity to integer) in math.floor
+    s = amplitude_spectrum(np.random.default_rng(0).standard_normal(4096), 1000.0)
+    fam = harmonic_family(s, 50.0, tol=0.5, sidebands=1e308, n_sidebands=3)
+    assert [(line.order, line.sideband) for line in fam.lines] == [(k, 0) for k in range(1, 5)]
+    assert fam.amplitudes.tolist() == harmonic_family(s, 50.0, tol=0.5).amplitudes.tolist()
+    assert harmonic_family(s, 5e-324, tol=0.5).lines == ()  # its harmonics lie below 0.5 Hz
