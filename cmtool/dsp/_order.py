@@ -35,7 +35,7 @@ from ._common import (
     unscale,
 )
 from ._filters import _gain
-from ._results import Spectrum, SpectrumKind, _number
+from ._results import Spectrum, SpectrumKind, _number, _real
 from ._spectrum import _amplitude
 
 __all__ = ["BandEnvelope", "OrderSpectrum", "band_envelope", "envelope_order_spectrum",
@@ -72,6 +72,13 @@ class OrderSpectrum(Spectrum):
 
     mean_rate_hz: float = math.nan
     n_cycles: float = math.nan
+
+    def __post_init__(self) -> None:
+        Spectrum.__post_init__(self)  # no zero-argument super() in a slotted dataclass
+        # built by hand too: a rate of '5' failed only in repr() ("Unknown format code
+        # 'g' for object of type 'str'"), None there too; a complex rate was kept
+        for name in ("mean_rate_hz", "n_cycles"):
+            object.__setattr__(self, name, _real(name, getattr(self, name)))
 
     @property
     def orders(self) -> NDArray[np.float64]:

@@ -1,6 +1,7 @@
 """Order spectra, band envelopes and their result objects against independent computations."""
 
 import json
+import math
 import re
 
 import numpy as np
@@ -585,3 +586,18 @@ def test_a_band_envelope_has_a_strict_json_dict_as_every_result():
     d = json.loads(json.dumps(env.to_dict(), allow_nan=False))
     assert d == {"fs": env.fs, "band": [100.0, None], "squared": True,
                  "values": env.values.tolist()}
+
+
+@pytest.mark.parametrize("name", ["mean_rate_hz", "n_cycles"])
+@pytest.mark.parametrize("value", ["5", None, 1j, True])
+def test_an_order_spectrum_built_by_hand_refuses_a_rate_or_count_of_no_real_number(name, value):
+    # '5' and None failed only in repr() (format code 'g'), a complex rate was kept
+    kw = {"mean_rate_hz": 10.0, "n_cycles": 3.0, name: value}
+    with pytest.raises(InvalidParameterError, match=rf"'{name}'.*real numbers"):
+        OrderSpectrum([0.0, 1.0], [1.0, 2.0], "amplitude", 4.0, 2, 1, **kw)
+
+
+def test_an_order_spectrum_keeps_its_nan_rate_and_numpy_numbers_as_floats():
+    s = OrderSpectrum([0.0, 1.0], [1.0, 2.0], "amplitude", 4.0, 2, 1, np.float32(2.5))
+    assert type(s.mean_rate_hz) is float and s.mean_rate_hz == 2.5
+    assert math.isnan(s.n_cycles) and "mean_rate_hz=2.5" in repr(s)
