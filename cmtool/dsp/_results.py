@@ -26,6 +26,13 @@ def _number(value: float | None) -> float | None:
     return json_float(value, 17)
 
 
+def _numbers(values: NDArray[np.float64]) -> list[Any]:
+    """Return ``values`` as (nested) lists for JSON: None for NaN and Inf, as :func:`_number`."""
+    if np.all(np.isfinite(values)):
+        return values.tolist()
+    return np.where(np.isfinite(values), values, None).tolist()
+
+
 def _readonly(name: str, values: Any) -> NDArray[np.float64]:
     """Return a read-only float64 copy, so that a frozen result cannot change under its user.
 
@@ -256,10 +263,10 @@ class Spectrum(ReadOnlyArrays, FrozenValue):
         return plot_spectrum(self, ax=ax, **kwargs)
 
     def to_dict(self) -> dict[str, Any]:
-        """Return a JSON-safe dict (lists of floats)."""
+        """Return a JSON-safe dict (lists of floats; None for a NaN or infinite value)."""
         return {"kind": self.kind, "fs": self.fs, "nfft": self.nfft,
-                "n_averages": self.n_averages, "freqs": self.freqs.tolist(),
-                "amplitude": self.amplitude.tolist()}
+                "n_averages": self.n_averages, "freqs": _numbers(self.freqs),
+                "amplitude": _numbers(self.amplitude)}
 
     def __repr__(self) -> str:
         return (f"Spectrum(kind={self.kind!r}, n_freqs={self.freqs.size}, df={self.df:.4g} Hz, "
@@ -394,9 +401,9 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
         return plot_kurtogram(self, ax=ax, **kwargs)
 
     def to_dict(self) -> dict[str, Any]:
-        """Return a JSON-safe dict."""
-        return {"fs": self.fs, "levels": self.levels.tolist(), "freqs": self.freqs.tolist(),
-                "kurtosis": self.kurtosis.tolist(), "best_band": self.best_band.to_dict()}
+        """Return a JSON-safe dict (None for a NaN or infinite value)."""
+        return {"fs": self.fs, "levels": _numbers(self.levels), "freqs": _numbers(self.freqs),
+                "kurtosis": _numbers(self.kurtosis), "best_band": self.best_band.to_dict()}
 
     def __repr__(self) -> str:
         b = self.best_band

@@ -331,3 +331,21 @@ def test_kurtogram_refuses_arrays_whose_shapes_do_not_agree(levels, freqs, kurto
     with pytest.raises(InvalidParameterError, match=r"'kurtosis'.*shape \(levels.size, "
                                                     r"freqs.size\).*but got 'shapes \("):
         Kurtogram(levels, freqs, kurtosis, Band(375.0, 250.0, 1.0, 2.0), 1000.0)
+
+
+def test_to_dict_of_results_holding_nan_or_inf_is_strict_json():
+    # tolist() kept NaN and inf, which json.dumps(..., allow_nan=False) refuses
+    s = Spectrum([0.0, 1.0, 2.0], [[np.nan, 1.0, np.inf], [1.0, 2.0, 3.0]], "amplitude",
+                 4.0, 4)
+    out = json.loads(json.dumps(s.to_dict(), allow_nan=False))
+    assert out["amplitude"] == [[None, 1.0, None], [1.0, 2.0, 3.0]]
+    kg = Kurtogram([0.0, 1.0], [1.0, 2.0], [[np.nan, 1.0], [2.0, -np.inf]],
+                   Band(375.0, 250.0, 1.0, 2.0), 1000.0)
+    assert json.loads(json.dumps(kg.to_dict(), allow_nan=False))["kurtosis"] == [
+        [None, 1.0], [2.0, None]]
+
+
+def test_to_dict_of_finite_results_is_the_lists_of_their_arrays():
+    s = ramp_spectrum()
+    assert s.to_dict()["amplitude"] == s.amplitude.tolist()
+    assert all(type(v) is float for v in s.to_dict()["freqs"])
