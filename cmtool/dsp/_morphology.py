@@ -683,9 +683,14 @@ def multiscale_morphological_filter(
             raise invalid("weights", allowed, weights)
         w_fixed = raw.astype(np.float64)
         if (w_fixed.shape != (len(scale_list),) or not np.all(np.isfinite(w_fixed))
-                or np.any(w_fixed < 0) or w_fixed.sum() <= 0):
+                or np.any(w_fixed < 0) or not w_fixed.max(initial=0.0) > 0):
             raise invalid("weights", allowed, weights)
-        w_fixed = w_fixed / w_fixed.sum()
+        with np.errstate(over="ignore"):
+            total = w_fixed.sum()
+        if not np.isfinite(total):  # weights of 1e308 sum to inf: every weight was 0
+            w_fixed = w_fixed / w_fixed.max()
+            total = w_fixed.sum()
+        w_fixed = w_fixed / total
     if height is not None:
         height = check_positive("height", height)
 

@@ -1,6 +1,7 @@
 """Morphology contract: SE edge cases, dtype, MMF weights and heights, validation messages."""
 
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -252,3 +253,15 @@ def test_too_long_scales_are_named_by_the_first_and_the_count():
     with pytest.raises(InvalidParameterError, match=r"but got 'a scale of an integer of 100 "
                                                     r"bits' instead"):
         multiscale_morphological_filter(x, scales=[3, 2**99, 5])
+
+
+def test_weights_whose_sum_overflows_weigh_as_their_ratios():
+    # [1e308, 1e308] summed to inf: each weight became 0 and the output all zeros
+    x = np.random.default_rng(0).standard_normal(1000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nor an overflow warning
+        got = multiscale_morphological_filter(x, scales=[3, 5], weights=[1e308, 1e308])
+        uneven = multiscale_morphological_filter(x, scales=[3, 5], weights=[1.6e308, 0.8e308])
+    assert np.array_equal(got, multiscale_morphological_filter(x, scales=[3, 5]))
+    np.testing.assert_allclose(uneven, multiscale_morphological_filter(
+        x, scales=[3, 5], weights=[2.0, 1.0]), rtol=0, atol=1e-15)
