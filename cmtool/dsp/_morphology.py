@@ -582,6 +582,19 @@ def morphological_filter(x: ArrayLike, se: int | ArrayLike, *,
     return _apply(x, se, axis, operator)
 
 
+def _std(row: np.ndarray) -> float:
+    """Return the standard deviation of ``row``, scaled exactly where its squares cannot hold.
+
+    The squares of samples of 1e300 overflow (an infinite height, refused as if the
+    caller had given it), their sum at 1.7e308 too (NaN: a flat SE), and those of 1e-300
+    underflow (0: a flat SE). Rows within the safe range are computed as given.
+    """
+    exponent = safe_exponent(row)
+    if exponent is None:
+        return float(np.std(row))
+    return float(np.ldexp(np.std(np.ldexp(row, -exponent)), exponent[0]))
+
+
 def multiscale_morphological_filter(
     x: ArrayLike, *, scales: Any, operator: str = "average",
     shape: Literal["flat", "triangle", "semicircle"] = "flat",
@@ -703,7 +716,7 @@ def multiscale_morphological_filter(
             return _combine(x2d, s, None, operator, work)
         out = np.empty_like(x2d)
         for r in range(x2d.shape[0]):
-            h = height if height is not None else 0.1 * float(np.std(x2d[r]))
+            h = height if height is not None else 0.1 * _std(x2d[r])
             g = structuring_element(s, shape, height=h) if h > 0 else None
             out[r] = _combine(x2d[r:r + 1], s if g is None else None, g, operator)[0]
         return out

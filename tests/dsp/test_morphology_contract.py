@@ -265,3 +265,16 @@ def test_weights_whose_sum_overflows_weigh_as_their_ratios():
     assert np.array_equal(got, multiscale_morphological_filter(x, scales=[3, 5]))
     np.testing.assert_allclose(uneven, multiscale_morphological_filter(
         x, scales=[3, 5], weights=[2.0, 1.0]), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("scale", [2.0**1000, 2.0**1023, 2.0**-1000])
+def test_the_default_height_of_shaped_scales_follows_the_signal_at_any_amplitude(scale):
+    # 0.1 std of the signal: its squares overflowed at 1e301 ('height' refused, a parameter
+    # never given), their sum at 9e307 (NaN: a flat SE), and underflowed at 1e-301 (0: flat)
+    x = np.random.default_rng(0).standard_normal(1000)
+    x /= np.max(np.abs(x))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = multiscale_morphological_filter(x * scale, scales=[3, 5], shape="triangle")
+    want = multiscale_morphological_filter(x, scales=[3, 5], shape="triangle")
+    assert np.array_equal(got / scale, want)
