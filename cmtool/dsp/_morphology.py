@@ -315,7 +315,21 @@ def _apply(x: ArrayLike, se: Any, axis: int, operator: str) -> np.ndarray:
     arr, ax = signal_along(x, axis)
     flat, values = _as_se(se, arr.shape[ax])
     x2d, shape = _rows(arr, ax)
-    return _unrows(_combine(x2d, flat, values, operator), shape, ax)
+    with np.errstate(over="ignore", invalid="ignore"):  # refused by _held instead
+        out = _combine(x2d, flat, values, operator)
+    return _unrows(_held(out, operator), shape, ax)
+
+
+def _held(out: np.ndarray, operator: str) -> np.ndarray:
+    """Return ``out``, or refuse a result beyond float64 (an inf, or NaN of inf - inf).
+
+    The gradient of samples of +-1e308 is 2e308, an erosion by an SE of 1e308 of
+    samples of -1e308 too: such results were inf with an overflow warning.
+    """
+    if not np.all(np.isfinite(out)):
+        raise invalid("x", f"signals and SEs whose {operator} float64 can hold",
+                      f"a signal whose {operator} is beyond 1.8e308 in magnitude")
+    return out
 
 
 def erosion(x: ArrayLike, se: int | ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
@@ -723,14 +737,17 @@ def multiscale_morphological_filter(
 
     if w_fixed is not None:
         y = np.zeros_like(x2d)
-        for s, w_s in zip(scale_list, w_fixed, strict=True):
-            out_s = scale_output(s)
-            out_s *= w_s  # the work buffers are rewritten by the next scale anyway
-            y += out_s
-        return _unrows(y, shp, ax)
+        with np.errstate(over="ignore", invalid="ignore"):  # refused by _held instead
+            for s, w_s in zip(scale_list, w_fixed, strict=True):
+                out_s = scale_output(s)
+                out_s *= w_s  # the work buffers are rewritten by the next scale anyway
+                y += out_s
+        return _unrows(_held(y, operator), shp, ax)
     outputs = np.empty((len(scale_list),) + x2d.shape)
-    for i, s in enumerate(scale_list):
-        outputs[i] = scale_output(s)
+    with np.errstate(over="ignore", invalid="ignore"):  # refused by _held instead
+        for i, s in enumerate(scale_list):
+            outputs[i] = scale_output(s)
+    _held(outputs, operator)
     centred = outputs - outputs.mean(axis=-1, keepdims=True)
     exponent = safe_exponent(centred)  # the kurtosis is scale-free: scale where m4 would
     if exponent is not None:           # overflow (1e77) or underflow, exactly (2**-e)

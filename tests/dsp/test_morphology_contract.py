@@ -278,3 +278,27 @@ def test_the_default_height_of_shaped_scales_follows_the_signal_at_any_amplitude
         got = multiscale_morphological_filter(x * scale, scales=[3, 5], shape="triangle")
     want = multiscale_morphological_filter(x, scales=[3, 5], shape="triangle")
     assert np.array_equal(got / scale, want)
+
+
+@pytest.mark.parametrize("operator", ["gradient", "blackhat", "difference"])
+def test_a_result_beyond_float64_is_refused_not_inf(operator):
+    # the gradient of samples of +-1.7e308 is 3.4e308: it was inf, with an overflow warning
+    x = np.random.default_rng(0).standard_normal(1000)
+    x *= 1.7e308 / np.max(np.abs(x))
+    message = rf"'x'.*whose {operator} float64 can hold.*beyond 1.8e308"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=message):
+            morphological_filter(x, 5, operator=operator)
+        with pytest.raises(InvalidParameterError, match=message):
+            multiscale_morphological_filter(x, scales=[3, 5], operator=operator)
+        with pytest.raises(InvalidParameterError, match=message):
+            multiscale_morphological_filter(x, scales=[3, 5], operator=operator,
+                                            weights="kurtosis")
+        assert np.all(np.isfinite(morphological_filter(x, 5, operator="average")))
+
+
+def test_an_erosion_beyond_float64_is_refused_not_inf():
+    x = -np.full(50, 1e308)
+    with pytest.raises(InvalidParameterError, match=r"'x'.*whose erosion float64 can hold"):
+        erosion(x, structuring_element(5, "triangle", height=1e308))
