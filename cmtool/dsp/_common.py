@@ -281,7 +281,8 @@ def get_window(window: Any, n: int, *, name: str = "window") -> np.ndarray:
                 out = _named_window(window, n)
             except TypeError:  # unhashable parameters, ('general_cosine', [0.5, 0.5])
                 out = _window_values(window, n)
-        except (ValueError, TypeError) as exc:
+        # scipy raises IndexError for (), OverflowError for ('chebwin', 1e6)
+        except (ValueError, TypeError, IndexError, OverflowError) as exc:
             raise invalid(name, "window names known to scipy.signal.get_window "
                           "(e.g. 'hann', 'boxcar', ('kaiser', 8.0)) or a 1-D array of the "
                           "segment length", window) from exc
@@ -297,6 +298,14 @@ def get_window(window: Any, n: int, *, name: str = "window") -> np.ndarray:
     if raw.dtype.kind not in "fiub":  # complex (a cast drops the imaginary part), text, objects
         raise invalid(name, allowed, f"an array of dtype {raw.dtype}")
     arr = raw.astype(np.float64, copy=False)
-    if arr.ndim != 1 or arr.shape[0] != n or not np.all(np.isfinite(arr)) or arr.sum() <= 0:
+    if arr.ndim != 1 or arr.shape[0] != n or not np.all(np.isfinite(arr)):
+        raise invalid(name, allowed, f"an array of shape {arr.shape}")
+    # a spectrum divides by the window's sum, so its scale is free: values near 1e308 summed
+    # to inf (a spectrum of NaN), of 5e-324 to a sum whose inverse is inf; scale such a
+    # window exactly by a power of two (an ordinary one is returned as given)
+    exponent = safe_exponent(arr)
+    if exponent is not None:
+        arr = np.ldexp(arr, -exponent)
+    if not arr.sum() > 0:
         raise invalid(name, allowed, f"an array of shape {arr.shape}")
     return arr

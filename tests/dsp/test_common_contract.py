@@ -284,3 +284,21 @@ def test_a_window_array_that_is_not_real_numbers_is_refused_by_name(window, got)
                                  rf"finite 1-D arrays of length 100 with a positive sum, but "
                                  rf"got {re.escape(got)} instead"):
             amplitude_spectrum(np.ones(100), FS, window=window)
+
+
+@pytest.mark.parametrize("window", [(), ("chebwin", 1e6)])
+def test_windows_scipy_cannot_make_are_refused_by_name(window):
+    # scipy raised IndexError for () and OverflowError (Numerical result out of range)
+    with pytest.raises(InvalidParameterError, match=r"'window'.*scipy.signal.get_window"):
+        amplitude_spectrum(np.ones(64), 100.0, window=window)
+
+
+@pytest.mark.parametrize("value", [2.0**1023, 2.0**-1074])
+def test_a_window_array_of_extreme_values_gives_the_spectrum_of_its_shape(value):
+    # a spectrum divides by the window's sum: 64 * 2**1023 summed to inf (NaN bins, an
+    # overflow warning), 64 * 2**-1074 to a sum whose inverse overflowed
+    x = np.random.default_rng(0).standard_normal(64)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = amplitude_spectrum(x, 100.0, window=np.full(64, value)).amplitude
+    assert np.array_equal(got, amplitude_spectrum(x, 100.0, window="boxcar").amplitude)
