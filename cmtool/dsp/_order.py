@@ -21,6 +21,7 @@ from scipy import optimize as _optimize
 
 from .._frozen import FrozenValue, ReadOnlyArrays
 from .._validation import as_signal, check_fs, check_int, check_positive, invalid
+from ..exceptions import InvalidParameterError
 from ._angular import Phase, check_resample_options, fine_grid, monotonic, phase_values
 from ._common import (
     check_band,
@@ -313,6 +314,7 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
         values.setflags(write=False)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "fs", check_positive("fs", self.fs))
+        object.__setattr__(self, "band", _band_edges(self.band))
         object.__setattr__(self, "squared", check_bool("squared", self.squared))
 
     def times(self) -> NDArray[np.float64]:
@@ -338,6 +340,27 @@ class BandEnvelope(ReadOnlyArrays, FrozenValue):
         phi = monotonic(phase_values(phase, self.times()), self.fs)
         kind: SpectrumKind = "squared_envelope" if self.squared else "envelope"
         return _order_spectrum(self.values, self.fs, phi, spc, spline, kind, *opts)
+
+
+def _band_edges(band: Any) -> tuple[float | None, float | None]:
+    """Return ``band`` as ``(low, high)``: positive finite Hz or None, ``low < high``.
+
+    A band envelope built by hand took ``'ab'`` for a band and NaN edges, which its
+    ``to_dict`` wrote as no JSON. Its band is in the signal's Hz, above the envelope's
+    own Nyquist frequency, so it is not checked against ``fs`` (as ``check_band`` does).
+    """
+    allowed = "pairs (low, high) of positive finite frequencies in Hz, low < high (one may be None)"
+    edges = band.tolist() if isinstance(band, np.ndarray) and band.ndim == 1 else band
+    if not isinstance(edges, tuple | list) or len(edges) != 2:
+        raise invalid("band", allowed, band)
+    try:
+        low, high = (None if e is None else check_positive("band", e) for e in edges)
+    except InvalidParameterError:
+        raise invalid("band", allowed, band) from None
+    if (low is None and high is None) or (low is not None and high is not None
+                                          and not low < high):
+        raise invalid("band", allowed, band)
+    return low, high
 
 
 def _band_bins(m: int, fs: float, band: tuple[float | None, float | None], order: int

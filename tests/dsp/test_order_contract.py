@@ -601,3 +601,17 @@ def test_an_order_spectrum_keeps_its_nan_rate_and_numpy_numbers_as_floats():
     s = OrderSpectrum([0.0, 1.0], [1.0, 2.0], "amplitude", 4.0, 2, 1, np.float32(2.5))
     assert type(s.mean_rate_hz) is float and s.mean_rate_hz == 2.5
     assert math.isnan(s.n_cycles) and "mean_rate_hz=2.5" in repr(s)
+
+
+@pytest.mark.parametrize("band", ["ab", (np.nan, 2.0), (None, None), (3.0, 2.0), (1.0,),
+                                  (True, 2.0), ("1", 2.0), ((1.0, 2.0), 3.0)])
+def test_a_band_envelope_built_by_hand_refuses_a_band_of_no_frequencies(band):
+    # 'ab' was kept as the band, a NaN edge made to_dict() no JSON
+    with pytest.raises(InvalidParameterError, match=r"'band'.*pairs \(low, high\) of positive"):
+        BandEnvelope(np.ones(10), 100.0, band, True)
+
+
+def test_a_band_envelope_keeps_a_band_above_its_own_nyquist_frequency():
+    env = BandEnvelope(np.ones(10), 100.0, [3000, None], True)  # the signal's Hz, not fs/2
+    assert env.band == (3000.0, None)
+    assert json.loads(json.dumps(env.to_dict(), allow_nan=False))["band"] == [3000.0, None]
