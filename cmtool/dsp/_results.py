@@ -439,6 +439,16 @@ class HarmonicLine(FrozenValue):
     floor: float
     snr: float
 
+    def __post_init__(self) -> None:
+        # built by hand too: numpy numbers are no JSON numbers in to_dict(), a peak of
+        # None failed there (AttributeError) and an snr of '2' in snr_db (numpy's TypeError)
+        object.__setattr__(self, "order", check_int("order", self.order, minimum=1))
+        object.__setattr__(self, "sideband", check_int("sideband", self.sideband))
+        for name in ("target", "floor", "snr"):
+            object.__setattr__(self, name, _real(name, getattr(self, name)))
+        if not isinstance(self.peak, Peak):
+            raise invalid("peak", "Peak objects", type(self.peak).__name__)
+
     @property
     def snr_db(self) -> float:
         """``20 log10(snr)``."""
@@ -478,6 +488,23 @@ class HarmonicFamily(FrozenValue):
     spacing: float | None
     tol: float
     lines: tuple[HarmonicLine, ...]
+
+    def __post_init__(self) -> None:
+        # built by hand too: a float32 f0 is no JSON number in to_dict(), and a line that
+        # is no HarmonicLine failed there (AttributeError)
+        object.__setattr__(self, "f0", check_positive("f0", self.f0))
+        if self.spacing is not None:
+            object.__setattr__(self, "spacing", check_positive("spacing", self.spacing))
+        object.__setattr__(self, "tol", check_positive("tol", self.tol))
+        if isinstance(self.lines, str | bytes) or not hasattr(self.lines, "__iter__"):
+            raise invalid("lines", "sequences of HarmonicLine objects",
+                          type(self.lines).__name__)
+        lines = tuple(self.lines)
+        bad = next((line for line in lines if not isinstance(line, HarmonicLine)), None)
+        if bad is not None:
+            raise invalid("lines", "sequences of HarmonicLine objects",
+                          f"a sequence holding {type(bad).__name__}")
+        object.__setattr__(self, "lines", lines)
 
     @property
     def harmonics(self) -> tuple[HarmonicLine, ...]:

@@ -349,3 +349,28 @@ def test_to_dict_of_finite_results_is_the_lists_of_their_arrays():
     s = ramp_spectrum()
     assert s.to_dict()["amplitude"] == s.amplitude.tolist()
     assert all(type(v) is float for v in s.to_dict()["freqs"])
+
+
+def test_harmonic_results_built_by_hand_with_numpy_numbers_are_json():
+    # np.int64 and np.float32 fields made json.dumps(to_dict()) a TypeError
+    peak = Peak(25.0, 0.5, 25)
+    line = HarmonicLine(order=np.int64(2), sideband=np.int32(-1), target=np.float32(25.0),
+                        peak=peak, floor=np.float64(0.05), snr=np.float32(10.0))
+    fam = HarmonicFamily(f0=np.float32(13.0), spacing=np.float32(1.0), tol=0.5, lines=[line])
+    out = json.loads(json.dumps(fam.to_dict(), allow_nan=False))
+    assert out["f0"] == 13.0 and out["lines"][0]["order"] == 2 and fam.lines == (line,)
+
+
+@pytest.mark.parametrize(("build", "name"), [
+    (lambda p: HarmonicLine(order=1, sideband=0, target=1.0, peak=None, floor=1.0, snr=2.0),
+     "peak"),  # AttributeError in to_dict()
+    (lambda p: HarmonicLine(order=1, sideband=0, target=1.0, peak=p, floor=1.0, snr="2"),
+     "snr"),  # numpy's TypeError in snr_db
+    (lambda p: HarmonicLine(order=0, sideband=0, target=1.0, peak=p, floor=1.0, snr=2.0),
+     "order"),
+    (lambda p: HarmonicFamily(f0=13.0, spacing=None, tol=0.5, lines=(1, 2)), "lines"),
+    (lambda p: HarmonicFamily(f0="13", spacing=None, tol=0.5, lines=()), "f0"),
+])
+def test_harmonic_results_built_by_hand_refuse_bad_fields_by_name(build, name):
+    with pytest.raises(InvalidParameterError, match=rf"'{name}'"):
+        build(Peak(1.0, 2.0, 3))
