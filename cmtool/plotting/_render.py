@@ -15,9 +15,12 @@ import io
 from collections.abc import Callable
 from typing import Any
 
-from .._validation import check_int, check_positive, invalid
+from .._validation import check_int, check_positive, invalid, memory_shortfall
+from ..exceptions import InvalidParameterError
 
 __all__ = ["new_axes", "render_png"]
+
+_MAX_SIDE = 2**23  # pixels: matplotlib's Agg canvas refuses a side of 2**23 or more
 
 
 def _pair(name: str, value: Any, check: Callable[[str, Any], Any]) -> tuple[Any, Any]:
@@ -62,8 +65,11 @@ def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10
     Raises
     ------
     InvalidParameterError
-        If ``grid`` is not two integers >= 1, or ``figsize`` and ``dpi`` are not
-        positive finite numbers.
+        If ``grid`` is not two integers >= 1, ``figsize`` and ``dpi`` are not
+        positive finite numbers, or the image they make (``figsize * dpi``
+        pixels) has a side of 2**23 pixels or more or does not fit in memory.
+    TypeError
+        If ``draw`` is not callable.
 
     Examples
     --------
@@ -75,6 +81,20 @@ def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10
     rows, cols = _pair("grid", grid, lambda name, v: check_int(name, v, minimum=1))
     figsize = _pair("figsize", figsize, check_positive)
     dpi = check_positive("dpi", dpi)
+    if not callable(draw):  # else "'int' object is not callable" once the figure is made
+        raise TypeError(f"draw must be a callable draw(ax), got {type(draw).__name__}")
+    # before drawing: matplotlib refused dpi=1e6 only at the end (its own ValueError), and
+    # figsize=(1e4, 1e4) at 100 dpi failed in the allocation (MemoryError: std::bad_alloc)
+    width, height = figsize[0] * dpi, figsize[1] * dpi
+    if max(width, height) >= _MAX_SIDE:
+        raise InvalidParameterError(
+            f"A figure of figsize={figsize} in at dpi={dpi:g} is {width:.3g} x {height:.3g} "
+            f"pixels; matplotlib draws fewer than 2**23 = {_MAX_SIDE} a side.")
+    short = memory_shortfall(4.0 * width * height)  # RGBA bytes of the canvas
+    if short is not None:
+        raise InvalidParameterError(
+            f"A figure of figsize={figsize} in at dpi={dpi:g} is {width:.3g} x {height:.3g} "
+            f"pixels, which needs {short}; lower figsize or dpi.")
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 

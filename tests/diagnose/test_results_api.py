@@ -199,3 +199,25 @@ def test_the_plot_of_a_result_at_race_speeds_near_the_largest_float_draws(inner_
         ax.figure.savefig(io.BytesIO(), format="png")
     finally:
         plt.close(ax.figure)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    # failed in the allocation (MemoryError: std::bad_alloc), after the figure was made
+    ({"figsize": (1e4, 1e4)}, r"1e\+06 x 1e\+06 pixels, which needs .* of memory"),
+    # matplotlib's own ValueError at the end ("Image size ... is too large")
+    ({"dpi": 1e6}, r"1e\+07 x 5e\+06 pixels; matplotlib draws fewer than 2\*\*23"),
+])
+def test_render_png_refuses_an_image_too_large_before_drawing(kwargs, message):
+    from cmtool.plotting import render_png
+
+    drawn = []
+    with pytest.raises(InvalidParameterError, match=message):
+        render_png(drawn.append, **kwargs)
+    assert not drawn
+
+
+def test_render_png_refuses_a_draw_that_is_not_callable():
+    from cmtool.plotting import render_png
+
+    with pytest.raises(TypeError, match="draw must be a callable draw\\(ax\\), got int"):
+        render_png(5)
