@@ -71,7 +71,8 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
     -------
     matplotlib.axes.Axes
     """
-    if quantity not in _LABELS:
+    # a list or dict made the lookup in _LABELS a TypeError (unhashable type)
+    if not isinstance(quantity, str) or quantity not in _LABELS:
         from .._validation import check_option
 
         check_option("quantity", quantity, _LABELS)

@@ -221,3 +221,12 @@ def test_render_png_refuses_a_draw_that_is_not_callable():
 
     with pytest.raises(TypeError, match="draw must be a callable draw\\(ax\\), got int"):
         render_png(5)
+
+
+@pytest.mark.parametrize("quantity", [["sr"], {"sr": 1}])
+def test_plot_trend_refuses_an_unhashable_quantity_by_name(quantity):
+    # the lookup of the quantity raised TypeError: unhashable type: 'list'
+    from cmtool.plotting import plot_trend
+
+    with pytest.raises(InvalidParameterError, match="'quantity' parameter"):
+        plot_trend(None, quantity=quantity)
