@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_finite_number, check_positive, invalid
+from ..dsp._common import check_bool
 from ..exceptions import InvalidParameterError
 
 __all__ = ["plot_kurtogram", "plot_spectrum"]
@@ -109,8 +110,9 @@ def plot_kurtogram(kurtogram: Any, ax: Any = None, *, cmap: str = "viridis",
         The kurtogram to draw.
     ax : matplotlib.axes.Axes, optional
         Axes to draw on (default: a new figure).
-    cmap : str, optional
-        Colormap name.
+    cmap : str or matplotlib.colors.Colormap, optional
+        Colormap, or the name of one of ``matplotlib.colormaps`` (default
+        ``'viridis'``; None: matplotlib's default).
     colorbar : bool, optional
         Add a colour bar (default True).
     **kwargs
@@ -130,7 +132,22 @@ def plot_kurtogram(kurtogram: Any, ax: Any = None, *, cmap: str = "viridis",
     >>> ax = plot_kurtogram(kg, Figure().subplots())
     >>> print(len(ax.get_yticks()), ax.get_ylabel())
     6 level
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``cmap`` names no colormap or ``colorbar`` is not a bool.
     """
+    from matplotlib import colormaps
+    from matplotlib.colors import Colormap
+
+    # before any axes: colorbar='no' drew a colour bar, an unknown cmap raised
+    # matplotlib's ValueError after the figure was made
+    colorbar = check_bool("colorbar", colorbar)
+    if not (cmap is None or isinstance(cmap, Colormap)
+            or (isinstance(cmap, str) and cmap in colormaps)):
+        raise invalid("cmap", "names of matplotlib.colormaps (e.g. 'viridis'), Colormaps "
+                      "and None (matplotlib's default)", cmap)
     ax = _axes(ax)
     nyq = kurtogram.fs / 2
     n_rows = kurtogram.levels.size

@@ -374,3 +374,27 @@ def test_harmonic_results_built_by_hand_with_numpy_numbers_are_json():
 def test_harmonic_results_built_by_hand_refuse_bad_fields_by_name(build, name):
     with pytest.raises(InvalidParameterError, match=rf"'{name}'"):
         build(Peak(1.0, 2.0, 3))
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"colorbar": "no"}, "colorbar"),  # a truthy text drew a colour bar
+    ({"cmap": "nope"}, "cmap"),  # matplotlib's ValueError, after the figure was made
+    ({"cmap": 5}, "cmap"),
+])
+def test_kurtogram_plot_refuses_bad_options_before_drawing(rng, kwargs, name):
+    from matplotlib.figure import Figure
+
+    kg = fast_kurtogram(rng.standard_normal(4096), 1000.0, nlevel=3)
+    ax = Figure().subplots()
+    with pytest.raises(InvalidParameterError, match=rf"'{name}'"):
+        kg.plot(ax, **kwargs)
+    assert not ax.images
+
+
+def test_kurtogram_plot_takes_colormaps_and_none():
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
+
+    kg = fast_kurtogram(np.random.default_rng(0).standard_normal(4096), 1000.0, nlevel=3)
+    for cmap in (None, "magma_r", colormaps["gray"]):
+        assert kg.plot(Figure().subplots(), cmap=cmap, colorbar=np.True_).images
