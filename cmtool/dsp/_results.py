@@ -357,6 +357,13 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
         if not isinstance(self.best_band, Band):
             raise invalid("best_band", "Band objects", type(self.best_band).__name__)
         object.__setattr__(self, "fs", check_positive("fs", self.fs))
+        # built by hand too: a band beyond [0, fs/2] (centre -375 Hz, or 1e308 Hz at
+        # fs = 1000 Hz) gave a demodulation_band that the envelope spectra refuse
+        low, high = self.best_band.band
+        hair = 1e-9 * self.fs  # fast_kurtogram's edges at 0 and fs/2, to rounding
+        if not (-hair <= low and high <= self.fs / 2 + hair):
+            raise invalid("best_band", f"bands within [0, fs/2] = [0, {self.fs / 2:g}] Hz",
+                          self.best_band)
 
     @property
     def demodulation_band(self) -> tuple[float | None, float | None] | None:
@@ -377,9 +384,12 @@ class Kurtogram(ReadOnlyArrays, FrozenValue):
         ((250.0, 500.0), (250.0, None))
         """
         b = self.best_band
-        n_bands = round(self.fs / 2 / b.bandwidth)
-        index = round(b.center / b.bandwidth - 0.5)
         low, high = b.band
+        n_bands = self.fs / 2 / b.bandwidth
+        if not np.isfinite(n_bands):  # a bandwidth of 1e-320 Hz (round() of inf raised)
+            return low, high  # a band of no width is at neither end
+        n_bands = round(n_bands)
+        index = round(b.center / b.bandwidth - 0.5)
         edges = (None if index <= 0 else low, None if index >= n_bands - 1 else high)
         return None if edges == (None, None) else edges
 

@@ -398,3 +398,18 @@ def test_kurtogram_plot_takes_colormaps_and_none():
     kg = fast_kurtogram(np.random.default_rng(0).standard_normal(4096), 1000.0, nlevel=3)
     for cmap in (None, "magma_r", colormaps["gray"]):
         assert kg.plot(Figure().subplots(), cmap=cmap, colorbar=np.True_).images
+
+
+@pytest.mark.parametrize("band", [Band(-375.0, 250.0, 1.0, 2.0), Band(1e308, 1.0, 1.0, 2.0),
+                                  Band(375.0, 1e308, 1.0, 2.0)])
+def test_kurtogram_refuses_a_best_band_beyond_half_the_sample_rate(band):
+    # its demodulation_band was (None, -250.0) or (1e308, None): bands the spectra refuse
+    with pytest.raises(InvalidParameterError, match=r"'best_band'.*within \[0, fs/2\]"):
+        Kurtogram(np.zeros(2), np.zeros(6), np.zeros((2, 6)), band, 1000.0)
+
+
+def test_the_demodulation_band_of_a_band_of_almost_no_width_is_its_edges():
+    # round(fs / 2 / 1e-320) raised OverflowError (cannot convert float infinity)
+    kg = Kurtogram(np.zeros(2), np.zeros(6), np.zeros((2, 6)), Band(375.0, 1e-320, 1.0, 2.0),
+                   1000.0)
+    assert kg.demodulation_band == kg.best_band.band
