@@ -208,6 +208,22 @@ def _check_lazy(x: Any) -> tuple[Any, int]:
     return x, length
 
 
+def _accumulate(acc: np.ndarray, transformed: tuple[np.ndarray, np.ndarray], lo: int,
+                nperseg: int, squared: bool, detrend: bool, win: np.ndarray,
+                nfft: int) -> None:
+    """Add to ``acc``, in order, the power spectra of the segments at ``lo`` of chunks.
+
+    ``transformed`` holds the band-passed chunks and their Hilbert transforms, one row
+    per segment.
+    """
+    xb, h = transformed
+    seg = _magnitude(xb[:, lo:lo + nperseg], h[:, lo:lo + nperseg], squared)
+    if detrend:
+        seg -= seg.mean(axis=-1, keepdims=True)
+    for power in _amplitude(seg, win, nfft) ** 2:  # summed in order, as one by one
+        acc += power
+
+
 def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | None = None,
                             band: Any = None, squared: bool = True, window: Any = "hann",
                             nfft: int | None = None, detrend: bool = True, order: int = 4,
@@ -284,6 +300,9 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
     # the chunks are transformed in batches of about _WELCH_BLOCK samples in all: the
     # Python overhead of one transform per segment made a small nperseg slow
     batch = max(1, _WELCH_BLOCK // width)
+    # with pad >= n - nperseg every chunk is the whole signal: read and transformed once
+    # (it was once per segment, quadratic in the length), the same values each time
+    whole: tuple[np.ndarray, np.ndarray] | None = None
     k = 0
     while k < len(starts):
         start = starts[k]
@@ -296,6 +315,10 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
                 stop -= 1
             group = list(starts[k:stop])
         k += len(group)
+        is_whole = len(group) == 1 and group[0] - pad <= 0 and group[0] + nperseg + pad >= n
+        if is_whole and whole is not None:
+            _accumulate(acc, whole, group[0], nperseg, squared, detrend, win, nfft)
+            continue
         frames = np.empty((len(group), min(n, group[0] + nperseg + pad)
                            - max(0, group[0] - pad)))
         for row, g in zip(frames, group, strict=True):  # one padded segment read at a time
@@ -322,12 +345,10 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
                           "their 4th power)",
                           f"a peak of {peaks[i]:.3g} in samples {ga} to {gb}")
         xb, h = _band_and_hilbert(frames, fs, lohi, order, gains)
-        lo = group[0] - max(0, group[0] - pad)
-        seg = _magnitude(xb[:, lo:lo + nperseg], h[:, lo:lo + nperseg], squared)
-        if detrend:
-            seg -= seg.mean(axis=-1, keepdims=True)
-        for power in _amplitude(seg, win, nfft) ** 2:  # summed in order, as one by one
-            acc += power
+        if is_whole:
+            whole = (xb, h)
+        _accumulate(acc, (xb, h), group[0] - max(0, group[0] - pad), nperseg, squared,
+                    detrend, win, nfft)
     count = len(starts)
     amp = np.sqrt(acc / count)
     logger.debug("Welch envelope spectrum: %d segments of %d samples", count, nperseg)

@@ -312,3 +312,35 @@ def test_welch_refuses_an_object_whose_shape_is_no_length_by_name(shape, got):
 def test_welch_takes_an_object_whose_length_is_a_numpy_integer():
     s = envelope_spectrum_welch(Lazy(np.ones(100), shape=(np.int64(100),)), FS, nperseg=10)
     assert s.n_averages == 19
+
+
+class _CountingSource:
+    """A lazily sliceable 1-D signal that counts its reads."""
+
+    def __init__(self, x):
+        self.x, self.reads = x, 0
+        self.shape = x.shape
+
+    def __len__(self):
+        return self.x.shape[0]
+
+    def __getitem__(self, key):
+        self.reads += 1
+        return self.x[key]
+
+
+@pytest.mark.parametrize("pad", [4000 - 256, 10**9])
+def test_welch_with_a_pad_over_the_whole_signal_reads_and_transforms_it_once(pad):
+    # every chunk is then the whole signal: it was read and transformed once per segment,
+    # quadratic in the length (200 000 samples took 20 s, now 0.1 s)
+    from cmtool.dsp import envelope
+
+    x = np.random.default_rng(0).standard_normal(4000)
+    src = _CountingSource(x)
+    got = envelope_spectrum_welch(src, 1000.0, nperseg=256, pad=pad, band=(100.0, 300.0))
+    assert src.reads == 1 and got.n_averages == 30
+    # each segment is a slice of the squared envelope of the whole signal
+    env = envelope(x, 1000.0, band=(100.0, 300.0), squared=True)
+    power = [amplitude_spectrum(env[g:g + 256], 1000.0, detrend=True).amplitude ** 2
+             for g in range(0, 4000 - 256 + 1, 128)]
+    np.testing.assert_allclose(got.amplitude, np.sqrt(np.mean(power, axis=0)), rtol=1e-12)
