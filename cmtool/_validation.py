@@ -26,6 +26,7 @@ from .exceptions import InvalidParameterError
 
 __all__ = [
     "as_signal",
+    "check_bool",
     "check_callback",
     "control_character",
     "check_finite_number",
@@ -86,6 +87,13 @@ def refuse_text(name: str, value: Any) -> None:
     if isinstance(value, str | bytes) or \
             getattr(getattr(value, "dtype", None), "kind", "") in ("U", "S"):
         raise invalid(name, "numbers, not text", value)
+
+
+def check_bool(name: str, value: Any) -> bool:
+    """Return ``value`` as a bool if it is one (numpy bools too), else raise."""
+    if not isinstance(value, bool | np.bool_):
+        raise invalid(name, "True and False", value)
+    return bool(value)
 
 
 def check_finite_number(name: str, value: Any) -> float:

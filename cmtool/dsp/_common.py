@@ -10,7 +10,7 @@ import numpy as np
 from scipy import fft as _fft
 from scipy import signal as _signal
 
-from .._validation import as_signal, check_int, invalid, shown
+from .._validation import as_signal, check_bool, check_int, invalid, shown
 
 __all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "check_axis", "check_band",
            "check_bool", "check_nfft", "check_segments", "even_exponent", "get_window",
@@ -191,13 +191,6 @@ def check_band(band: Any, fs: float, *, name: str = "band") -> tuple[float | Non
     if low is not None and high is not None and not low < high:
         raise invalid(name, allowed, band)
     return low, high
-
-
-def check_bool(name: str, value: Any) -> bool:
-    """Return ``value`` as a bool if it is one (numpy bools too), else raise."""
-    if not isinstance(value, bool | np.bool_):
-        raise invalid(name, "True and False", value)
-    return bool(value)
 
 
 def check_segments(nperseg: Any, noverlap: Any, n: int, *, minimum: int,

@@ -7,8 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import check_finite_number, check_positive, invalid
-from ..dsp._common import check_bool
+from .._validation import check_bool, check_finite_number, check_positive, invalid
 from ..exceptions import InvalidParameterError
 
 __all__ = ["plot_kurtogram", "plot_spectrum"]
