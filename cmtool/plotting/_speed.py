@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import check_positive
+from .._validation import check_positive, invalid
 from ..speed import SpeedProfile
 
 __all__ = ["plot_order_map", "plot_speed_profile"]
@@ -67,11 +67,27 @@ def plot_order_map(order_map: Any, ax: Any = None) -> Any:
     Returns
     -------
     matplotlib.axes.Axes
+
+    Raises
+    ------
+    TypeError
+        If ``order_map`` is not an OrderMap.
+    InvalidParameterError
+        If its ``db`` is not of shape ``(len(times), len(orders))``.
     """
     m = order_map
+    # before any axes: None raised AttributeError, a map built by hand with its axes
+    # swapped matplotlib's TypeError, one of lists an AttributeError (no .T)
+    if not all(hasattr(m, a) for a in ("times", "orders", "db", "fault", "line", "band_hz")):
+        raise TypeError(f"order_map must be an OrderMap (cmtool.diagnose.order_map), got "
+                        f"{type(m).__name__}")
+    times, orders, db = (np.asarray(v, dtype=np.float64) for v in (m.times, m.orders, m.db))
+    if times.ndim != 1 or orders.ndim != 1 or db.shape != (times.size, orders.size):
+        raise invalid("order_map", "OrderMaps whose db is of shape (len(times), len(orders))",
+                      f"shapes {db.shape}, {times.shape} and {orders.shape}")
     ax = _axes(ax)
-    mesh = ax.pcolormesh(m.times, m.orders, m.db.T, shading="nearest", cmap="magma",
-                         vmin=0.0, vmax=max(10.0, float(np.percentile(m.db, 99.5))))
+    mesh = ax.pcolormesh(times, orders, db.T, shading="nearest", cmap="magma",
+                         vmin=0.0, vmax=max(10.0, float(np.percentile(db, 99.5))))
     ax.figure.colorbar(mesh, ax=ax, label="dB over the window's median")
     ax.set_xlabel("Time [s]")
     ax.set_ylabel(f"Order of the {m.line} phase")

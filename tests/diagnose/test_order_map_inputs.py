@@ -28,3 +28,23 @@ def test_a_max_order_the_envelope_cannot_resolve_is_named_max_order(max_order):
     with pytest.raises(InvalidParameterError,
                        match=rf"'max_order'.*envelope resolves.*but got {got} instead"):
         order_map(r, diagnose(r), max_order=max_order)
+
+
+def test_plot_order_map_refuses_what_is_no_order_map_before_drawing():
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from cmtool.diagnose import OrderMap
+    from cmtool.plotting import plot_order_map
+
+    ax = Figure().subplots()
+    with pytest.raises(TypeError, match="order_map must be an OrderMap"):  # AttributeError
+        plot_order_map(None, ax)
+    swapped = OrderMap(np.arange(3.0), np.arange(4.0), np.zeros((4, 3)), "outer_race", "BPFO",
+                       (1.0, 2.0))  # matplotlib's TypeError (Dimensions of C ...)
+    with pytest.raises(InvalidParameterError, match=r"'order_map'.*shape \(len\(times\)"):
+        plot_order_map(swapped, ax)
+    assert not ax.collections
+    lists = OrderMap([0.0, 1.0], [0.0, 1.0], [[1.0, 2.0], [3.0, 4.0]], "outer_race", "BPFO",
+                     (1.0, 2.0))  # AttributeError: 'list' object has no attribute 'T'
+    assert plot_order_map(lists, ax).collections
