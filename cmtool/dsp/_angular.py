@@ -15,7 +15,7 @@ from scipy import ndimage as _ndimage
 from scipy import signal as _signal
 
 from .._validation import check_fs, check_int, invalid, shown
-from ._common import signal_along
+from ._common import safe_exponent, signal_along, unscale
 
 __all__ = ["angular_resample"]
 
@@ -266,9 +266,15 @@ def angular_resample(x: ArrayLike, fs: float, phase: Phase, *, samples_per_cycle
     moved = np.moveaxis(arr, ax, -1).astype(np.float64, copy=False)
     t = np.arange(moved.shape[-1]) / fs
     phi = monotonic(phase_values(phase, t), fs)
+    # the cubic prefilter and the anti-alias filter sum samples: near 1e308 every output
+    # was inf or NaN, silently; both are linear, so scale exactly by a power of two
+    exponent = safe_exponent(moved)
+    if exponent is not None:
+        moved = np.ldexp(moved, -exponent)
     y, q, first, _ = fine_grid(moved, fs, phi, spc, spline)
     cycles = (first + np.arange(y.shape[-1])) / (spc * q)
     if q > 1:
         y = _signal.resample_poly(y, 1, q, axis=-1, window=_antialias_fir(q), padtype="line")
         cycles = cycles[::q]
+    y = unscale(y, exponent, 1, "angular resampling")
     return np.moveaxis(y, -1, ax), cycles

@@ -286,3 +286,18 @@ def test_a_huge_samples_per_cycle_is_shown_by_its_size():
                                                     r"per input sample, but got an integer of "
                                                     r"100 bits instead"):
         angular_resample(np.ones(8), 8.0, np.arange(8.0) / 3, samples_per_cycle=10**30)
+
+
+@pytest.mark.parametrize("scale", [2.0**1023, 2.0**-1000])
+@pytest.mark.parametrize("rate", [10.0, 0.5])  # 0.5 cycles/s: the anti-alias filter too
+def test_angular_resampling_scales_with_a_signal_near_the_float64_limits(scale, rate):
+    # the cubic prefilter's sums of samples near 1e308 made every output inf or NaN,
+    # without a word (order_spectrum scaled, angular_resample did not)
+    x = np.random.default_rng(0).standard_normal(1024)
+    x /= np.max(np.abs(x))
+    want, cycles = angular_resample(x, 1000.0, lambda t: rate * t, samples_per_cycle=16)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got, got_cycles = angular_resample(x * scale, 1000.0, lambda t: rate * t,
+                                           samples_per_cycle=16)
+    assert np.array_equal(got / scale, want) and np.array_equal(got_cycles, cycles)
