@@ -469,7 +469,12 @@ class RecordingFile:
         What :meth:`read` refuses, refused without reading the whole file: a NaN
         or Inf sample, or one that is inf once converted to SI (1e308 g), named
         by channel, sample and unit as :class:`~cmtool.recording.Recording` does.
-        Memory stays bounded by ``block`` samples per channel, whatever the length.
+        Memory stays bounded by ``block`` samples per channel, whatever the length,
+        plus, for a chunked file some of whose chunks were never written, a few
+        bytes per column of chunks written. Chunks never written all read as one
+        value (the fill value, or 0), so one sample of them is read per row of
+        chunks, in its place in sample order: a file of a few kB may declare 1e11
+        such samples.
 
         Raises
         ------
@@ -478,65 +483,65 @@ class RecordingFile:
         """
         self.check_open()
         try:
-            starts, unwritten = self._stored_blocks(block)
+            starts, probes = self._stored_blocks(block)
             for start in starts:
-                if unwritten is not None and unwritten < start:  # in sample order
-                    self._check_part(self._fill_sample(), unwritten)
-                    unwritten = None
-                self._check_part(self._data[:, start:start + block], start)
-            if unwritten is not None:
-                self._check_part(self._fill_sample(), unwritten)
+                while probes and probes[0][0] < start:
+                    self._check_part(*probes.pop(0))
+                self._check_part(start, slice(None), block)
+            for probe in probes:
+                self._check_part(*probe)
         except RecordingError:
             raise
         except _H5PY_ERRORS as exc:
             raise RecordingError(f"{self.path.name}: cannot read '/data' (truncated or "
                                  f"corrupt file?): {_first_line(exc)}") from None
 
-    def _check_part(self, part: np.ndarray, start: int) -> None:
+    def _check_part(self, start: int, rows: slice, length: int = 1) -> None:
+        part = self._data[rows, start:start + length]
         if not np.isfinite(part).all():
             raise RecordingError(f"{self.path.name}: '/data' holds NaN or Inf samples.")
         try:
-            check_si_range(part, tuple(self.channels), start=start)
+            check_si_range(part, tuple(self.channels[rows]), start=start)
         except RecordingError as exc:
             raise RecordingError(f"{self.path.name}: {exc}") from None
 
-    def _fill_sample(self) -> np.ndarray:
-        """One sample of every channel as a chunk never written holds it: the fill value."""
-        return np.full((self._data.shape[0], 1), self._data.fillvalue, dtype=self._dtype)
+    def _stored_blocks(self, block: int) -> tuple[Sequence[int], list[tuple[int, slice]]]:
+        """Return the blocks to read and one sample to read of each row of unwritten chunks.
 
-    def _stored_blocks(self, block: int) -> tuple[Sequence[int], int | None]:
-        """Return the blocks to read and the first sample of a chunk never written, or None.
-
-        The blocks (their first samples, ``block`` samples each) are those that hold
-        written chunks. A chunk never written holds the fill value: a file of a few kB
-        may declare 1e11 samples of it, and scanning them block by block took hours.
-        Those samples are checked as one; a file whose every chunk is written is
-        scanned block by block.
+        The blocks (their first samples, ``block`` samples each) are every block,
+        or, where some chunks were never written, those that hold a written one.
+        Each probe ``(start, rows)`` is the first sample of the first chunk never
+        written in those rows of ``/data``, sorted by ``start``.
         """
         ds, n = self._data, self.n_samples
         every = range(0, n, block)
         if ds.is_virtual or ds.external:  # the samples live elsewhere
-            return every, None
+            return every, []
         if ds.chunks is None:  # contiguous: stored whole, or never written
-            return (every, None) if ds.id.get_storage_size() else ([], 0)
+            return (every, []) if ds.id.get_storage_size() else ([], [(0, slice(None))])
         rows, width = ds.chunks
-        offsets: list[tuple[int, int]] = []
+        bands, columns = math.ceil(ds.shape[0] / rows), math.ceil(n / width)
+        written: dict[int, int] = {}  # column of chunks -> bit mask of its written bands
+
+        def seen(info: Any) -> None:
+            band, column = info.chunk_offset[0] // rows, info.chunk_offset[1] // width
+            written[column] = written.get(column, 0) | 1 << band
+
         try:
-            ds.id.chunk_iter(lambda info: offsets.append(info.chunk_offset))
+            if ds.id.get_num_chunks() == bands * columns:
+                return every, []
+            ds.id.chunk_iter(seen)
         except (AttributeError, NotImplementedError):  # HDF5 before 1.12.3 lists none
-            return every, None
-        bands = math.ceil(ds.shape[0] / rows)
-        if len(offsets) == bands * math.ceil(n / width):
-            return every, None
-        written: dict[int, int] = {}
-        for _, column in offsets:
-            written[column] = written.get(column, 0) + 1
-        unwritten = 0
-        while written.get(unwritten) == bands:
-            unwritten += width
-        starts = sorted({s for column in written
-                         for s in range(column // block * block, min(column + width, n), block)})
-        return starts, (unwritten if unwritten < n else None)
+            return every, []
+        probes = []
+        for band in range(bands):
+            column = next((c for c in range(columns) if not written.get(c, 0) >> band & 1), None)
+            if column is not None:
+                probes.append((column * width, slice(band * rows, (band + 1) * rows)))
+        starts = sorted({s for c in written
+                         for s in range(c * width // block * block, min((c + 1) * width, n),
+                                        block)})
+        return starts, sorted(probes, key=lambda probe: probe[0])
 
     def channel_view(self, channel: str | int) -> _ChannelView:
         """Return a lazy 1-D view of one channel (float64 slices, read on demand).

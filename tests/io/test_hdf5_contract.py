@@ -322,13 +322,13 @@ def test_check_samples_scans_every_block(tmp_path, where):
         f.check_samples(block=3)
 
 
-def _declared(path, n, fill=0.0, write=(), contiguous=False):
+def _declared(path, n, fill=0.0, write=(), contiguous=False, units=("g", "g"), **layout):
     """A recording of 2 x ``n`` samples of which only ``write`` (row, start, values) is stored."""
     write_valid_h5(path, delete=["data"])
     with h5py.File(path, "a") as f:
-        layout = {} if contiguous else {"chunks": (1, 1 << 16)}
+        layout = layout if contiguous else {"chunks": (1, 1 << 16), **layout}
         d = f.create_dataset("data", shape=(2, n), dtype="f8", fillvalue=fill, **layout)
-        d.attrs["channels"], d.attrs["units"] = ["a", "b"], ["g", "g"]
+        d.attrs["channels"], d.attrs["units"] = ["a", "b"], list(units)
         for row, start, values in write:
             d[row, start:start + len(values)] = values
     return path
@@ -358,7 +358,7 @@ def test_check_samples_does_not_scan_samples_never_written(tmp_path, monkeypatch
         counting = _Counting(f._data)
         monkeypatch.setattr(f, "_data", counting)
         f.check_samples()
-    assert counting.read == 0
+    assert counting.read <= 2  # one sample of each row of chunks
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -375,6 +375,21 @@ def test_check_samples_checks_the_fill_value_of_chunks_never_written(tmp_path, k
     with open_recording(_declared(tmp_path / "d.h5", 10**9, **kwargs)) as f, \
             pytest.raises(RecordingError, match=match):
         f.check_samples()
+
+
+@pytest.mark.parametrize("kwargs", [
+    # the fill of channel b (1e308 m/s^2) was checked in g, as channel a's, whose every
+    # chunk is written: a file read() takes was refused, naming a
+    {"fill": 1e308, "units": ("g", "m/s^2"),
+     "write": [(0, 0, [1.0] * 400_000), (1, 0, [1.0] * 70_000)]},
+    # chunks never written read as 0 where the fill value is never written: not NaN
+    {"fill": np.nan, "fill_time": "never", "compression": "gzip",
+     "write": [(0, 0, [1.0] * 70_000), (1, 0, [1.0] * 70_000)]},
+])
+def test_check_samples_takes_chunks_never_written_as_read_takes_them(tmp_path, kwargs):
+    with open_recording(_declared(tmp_path / "d.h5", 400_000, **kwargs)) as f:
+        f.check_samples()
+        assert np.isfinite(f.read().data).all()
 
 
 @pytest.mark.parametrize("where", [0, 4, 9])
