@@ -90,6 +90,8 @@ class TrendIndex:
         # by get(), so a folder reached through a link of another name keeps its index
         self.folder = folder
         self.key = hashlib.sha256(key.encode()).hexdigest()
+        # the key an index written before this one held: the folder's name came into it
+        self._named_key = hashlib.sha256(f"{key}\0{folder.name}".encode()).hexdigest()
         self.path = folder / INDEX_NAME
         self._entries: dict[str, dict[str, Any]] = {}
         self._dirty = False
@@ -139,7 +141,9 @@ class TrendIndex:
             logger.warning("ignoring the trend index %s: not a trend index of schema %d",
                            self.path, _SCHEMA)
             return
-        if raw.get("key") != self.key:
+        if raw.get("key") == self._named_key:  # its entries hold; it is saved anew
+            self._dirty = True
+        elif raw.get("key") != self.key:
             logger.info("trend index %s was made with other options or another cmtool "
                         "version: every recording is analysed again", self.path)
             return

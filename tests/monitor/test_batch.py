@@ -440,3 +440,35 @@ def test_a_huge_jobs_count_starts_at_most_twice_the_cpus(history, monkeypatch):
     with diagnose_files(files, jobs=100_000, diagnosis=True, ordered=True) as run:
         assert run.engine == "local" and run.n_workers == 2
         assert [o["diagnosis"] for o in run] == expected
+
+
+def test_an_index_written_with_the_folder_name_in_its_key_is_still_used(tmp_path, sample_dir,
+                                                                        monkeypatch):
+    # the folder's name left the key: every index written before was thrown away once,
+    # each folder's recordings all analysed again
+    import hashlib
+    import json
+
+    from cmtool.monitor import _index
+
+    folder = tmp_path / "pA"
+    folder.mkdir()
+    for name in ("healthy_co_rotation.h5", "outer_race_co_rotation.h5"):
+        shutil.copy(sample_dir / name, folder / name)
+    options = []
+    real_init = _index.TrendIndex.__init__
+    monkeypatch.setattr(_index.TrendIndex, "__init__", lambda self, where, key: (
+        options.append(key), real_init(self, where, key))[-1])
+    assert collect_points([folder], jobs=1).analysed == 2
+    index = json.loads((folder / INDEX_NAME).read_text())
+    assert index["key"] == hashlib.sha256(options[0].encode()).hexdigest()
+    # as it was written before: the options and, after a NUL, the folder's name
+    index["key"] = hashlib.sha256(f"{options[0]}\0pA".encode()).hexdigest()
+    (folder / INDEX_NAME).write_text(json.dumps(index))
+    out = collect_points([folder], jobs=1)
+    assert (out.analysed, out.reused) == (0, 2)
+    assert json.loads((folder / INDEX_NAME).read_text())["key"] == \
+        hashlib.sha256(options[0].encode()).hexdigest()  # saved with the key of now
+    index["key"] = hashlib.sha256(f"{options[0]}\0pB".encode()).hexdigest()
+    (folder / INDEX_NAME).write_text(json.dumps(index))
+    assert collect_points([folder], jobs=1).analysed == 2  # another folder's: not this one's
