@@ -87,7 +87,9 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    report = write_report(result, args.output, figures=not args.no_figures, compare=compare)
+    # without --overwrite, a file made under one of the names during the run is kept
+    report = write_report(result, args.output, figures=not args.no_figures, compare=compare,
+                          overwrite=args.overwrite)
     if not args.quiet:
         n = result.n_simulations + (0 if compare is None else compare.n_simulations)
         seconds = result.run_time + (0.0 if compare is None else compare.run_time)

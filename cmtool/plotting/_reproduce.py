@@ -130,15 +130,20 @@ def plot_sr_sweep(sweep: Any, location: str, ax: Any = None) -> Any:
     return ax
 
 
-def _save(fig: Any, path: str | Path) -> Path:
+def _save(fig: Any, path: str | Path, overwrite: bool) -> Path:
     path = Path(path)
-    with atomic_output(path, overwrite=True) as tmp:  # the name ends in .part: say the format
+    with atomic_output(path, overwrite=overwrite) as tmp:  # the name ends in .part: say the format
         fig.savefig(tmp, dpi=110, format=path.suffix.lstrip(".").lower() or "png")
     return path
 
 
-def save_case_figure(case: Any, path: str | Path, *, title: str | None = None) -> Path:
-    """Write the time signal and envelope spectrum of a case as a PNG; return the path."""
+def save_case_figure(case: Any, path: str | Path, *, title: str | None = None,
+                     overwrite: bool = True) -> Path:
+    """Write the time signal and envelope spectrum of a case as a PNG; return the path.
+
+    An existing file is replaced; with ``overwrite=False`` it is kept and
+    :class:`~cmtool.InvalidParameterError` raised instead.
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(10.0, 7.0), layout="constrained")
@@ -147,11 +152,15 @@ def save_case_figure(case: Any, path: str | Path, *, title: str | None = None) -
     plot_case_spectrum(case, ax_spec)
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return _save(fig, path, overwrite)
 
 
-def save_sweep_figure(sweep: Any, path: str | Path, *, title: str | None = None) -> Path:
-    """Write the SR sweep as a PNG, (a) outer and (b) inner race; return the path."""
+def save_sweep_figure(sweep: Any, path: str | Path, *, title: str | None = None,
+                      overwrite: bool = True) -> Path:
+    """Write the SR sweep as a PNG, (a) outer and (b) inner race; return the path.
+
+    ``overwrite`` as in :func:`save_case_figure`.
+    """
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11.0, 4.5), layout="constrained")
@@ -161,4 +170,4 @@ def save_sweep_figure(sweep: Any, path: str | Path, *, title: str | None = None)
         ax.set_title(f"({tag}) " + ax.get_title(), fontsize="medium")
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return _save(fig, path, overwrite)

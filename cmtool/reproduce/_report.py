@@ -292,18 +292,23 @@ def render_report(result: ReproductionResult, *, figures: bool = True,
 
 
 def write_report(result: ReproductionResult, out_dir: str | os.PathLike[str], *,
-                 figures: bool = True, compare: ReproductionResult | None = None) -> Path:
+                 figures: bool = True, compare: ReproductionResult | None = None,
+                 overwrite: bool = True) -> Path:
     """Write ``report.md`` (and the PNG figures) of a reproduction into ``out_dir``.
 
     Parameters
     ----------
     result : ReproductionResult
     out_dir : path-like
-        Folder, created if missing; existing files of the same names are replaced.
+        Folder, created if missing.
     figures : bool, optional
         Whether to draw the figures of ``result`` (default True).
     compare : ReproductionResult or None, optional
         The same reproduction with the realistic contact (see :func:`render_report`).
+    overwrite : bool, optional
+        Whether existing files of the same names are replaced (default True). If
+        False, such a file (one made while the figures are drawn, too) is kept and
+        :class:`~cmtool.InvalidParameterError` is raised.
 
     Returns
     -------
@@ -324,12 +329,13 @@ def write_report(result: ReproductionResult, out_dir: str | os.PathLike[str], *,
         for c in result.cases:
             name, caption = FIGURES[(c.location, c.sense)]
             save_case_figure(c, out / name, title=f"{caption} ({c.load:g} N, "
-                                                  f"{c.width * 1e3:g} mm defect)")
+                                                  f"{c.width * 1e3:g} mm defect)",
+                             overwrite=overwrite)
         for key, sweep in (("width", result.width_sweep), ("load", result.load_sweep)):
             name, caption = FIGURES[key]
-            save_sweep_figure(sweep, out / name, title=caption)
+            save_sweep_figure(sweep, out / name, title=caption, overwrite=overwrite)
     report = out / "report.md"
     write_text_atomic(report, render_report(result, figures=figures, compare=compare),
-                      overwrite=True)
+                      overwrite=overwrite)
     logger.info("reproduce: wrote %s", report)
     return report

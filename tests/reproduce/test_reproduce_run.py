@@ -250,3 +250,27 @@ def test_widths_that_are_no_increasing_grid_are_refused_by_name(widths):
     # an integer past float gave a bare OverflowError
     with pytest.raises(InvalidParameterError, match="'widths'"):
         ReproduceConfig.quick(widths=widths)
+
+
+@pytest.mark.parametrize("name", ["report.md", "fig13_sr_vs_load.png"])
+def test_cli_keeps_an_output_made_during_the_run(capsys, tmp_path, monkeypatch, name):
+    # the names were checked before the simulations, then written with replacing: a
+    # file put there meanwhile (another run's) was lost without --overwrite
+    import cmtool.reproduce as reproduce
+
+    real = reproduce.run_reproduction
+
+    def stand_in(config, **kwargs):
+        (tmp_path / name).write_text("theirs")
+        return real(config.replace(widths=(0.5e-3, 1.0e-3), loads=(200.0, 400.0),
+                                   validation_duration=1.0, sweep_duration=0.2), **kwargs)
+
+    monkeypatch.setattr(reproduce, "run_reproduction", stand_in)
+    args = ["reproduce", "--quick", "-q", "--workers", "1", "-o", str(tmp_path)]
+    assert main(args + (["--no-figures"] if name == "report.md" else [])) == 2
+    err = capsys.readouterr().err
+    assert "exists; refusing to overwrite" in err and len(err.strip().splitlines()) == 1
+    assert (tmp_path / name).read_text() == "theirs"
+    assert not [p for p in tmp_path.iterdir() if p.name.endswith(".part")]
+    assert main(args + ["--overwrite"]) == 0  # --overwrite still replaces it
+    assert (tmp_path / name).read_bytes() != b"theirs"
