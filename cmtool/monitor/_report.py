@@ -57,7 +57,8 @@ def _img(png: bytes, alt: str, cls: str = "") -> str:
 def _num(value: float | None, fmt: str) -> str:
     if value is None or not math.isfinite(value):
         return ""
-    return format(value, fmt)
+    # 'z': a value that rounds to zero from below (a strength of -0.04 dB) is shown 0.0
+    return format(value, "z" + fmt)
 
 
 def plot_selection(asset: AssetTrend, limit: int) -> list[str]:

@@ -187,3 +187,25 @@ def test_assets_of_one_label_get_their_own_trend_plots(history_points):
     # and each heading says which of the two it is
     assert first.startswith(">asset &#x27;a&#x27; at &#x27;b&#x27; <span")
     assert second.startswith(">asset &#x27;a / b&#x27; <span")
+
+
+def test_a_strength_just_below_zero_is_shown_as_0_0():
+    # a strength of -0.04 dB was formatted '-0.0' in the recordings table
+    from datetime import UTC, datetime, timedelta
+
+    from cmtool.monitor import RecordingPoint
+
+    t0 = datetime(2026, 1, 1, tzinfo=UTC)
+    points = [RecordingPoint(
+        file=f"/d/m/{i}.h5", asset="m", measurement_point="DE",
+        start_time=t0 + timedelta(hours=i), fault="healthy", confidence=0.9,
+        severity_level="none", defect_width_mm=None, width_uncertainty_mm=None,
+        indicators={"velocity_rms": 1e-3, "acceleration_rms": 1.0, "sr": 0.5,
+                    "kurtosis": 3.0, "crest_factor": 4.0},
+        strengths_db={"inner_race": -0.04, "outer_race": -0.06, "rolling_element": 2.0})
+        for i in range(3)]
+    html = build_report(assess_trends(points, TrendConfig(baseline_count=2)),
+                        plots_per_asset=0, jobs=1, dpi=30)
+    cells = re.findall(r"<td class=num>([^<]*)</td>", html)
+    assert cells.count("0.0") == 3 and cells.count("-0.1") == 3 and cells.count("2.0") == 3
+    assert "-0.0<" not in html
