@@ -7,9 +7,16 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_positive, invalid
+from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 
 __all__ = ["plot_order_map", "plot_speed_profile"]
+
+# Largest speed drawn [rpm]. Past float64's range the rpm is inf and the line is left out
+# without a word; within 40 times below it the axis' margins and tick steps (up to ten
+# times its scale) already overflow. A hundredth of the range leaves both room.
+_MAX_RPM = float(np.finfo(np.float64).max) / 100.0
+
 
 def _axes(ax: Any) -> Any:
     if ax is None:  # a pyplot figure of its own (see _render)
@@ -32,7 +39,8 @@ def plot_speed_profile(speed: Any, ax: Any = None, *, duration: float | None = N
     Raises
     ------
     InvalidParameterError
-        If ``duration`` is not a positive finite number.
+        If ``duration`` is not a positive finite number, or a race turns faster
+        than about 3e304 Hz within it (too fast to draw in rpm).
     TypeError
         If ``speed`` is not a SpeedProfile.
 
@@ -44,9 +52,15 @@ def plot_speed_profile(speed: Any, ax: Any = None, *, duration: float | None = N
         raise TypeError(f"speed must be a SpeedProfile, got {type(speed).__name__}")
     # checked before any axes are made: 0 or -1 drew an empty nanosecond, NaN named 't'
     stop = speed.stop if duration is None else check_positive("duration", duration)
-    ax = _axes(ax)
     t = np.linspace(0.0, max(stop, 1e-9), 512)
-    inner, outer = speed.speed_at(t) * 60.0
+    hz = speed.speed_at(t)
+    fastest = np.abs(hz).max(axis=1)
+    if fastest.max() > _MAX_RPM / 60.0:
+        race = ("inner", "outer")[int(fastest.argmax())]
+        raise InvalidParameterError(f"The {race} race turns at {fastest.max():g} Hz, too "
+                                    f"fast to plot in rpm (at most {_MAX_RPM / 60.0:.3g} Hz).")
+    ax = _axes(ax)
+    inner, outer = hz * 60.0
     ax.plot(t, inner, color="tab:red", label="inner race")
     ax.plot(t, outer, color="tab:blue", label="outer race")
     ax.axhline(0.0, color="0.7", lw=0.5)

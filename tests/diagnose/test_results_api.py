@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import io
 import math
 
 import numpy as np
@@ -93,6 +94,32 @@ def test_the_speed_plot_refuses_a_duration_that_is_no_time_span(duration):
     with pytest.raises(TypeError, match="speed must be a SpeedProfile"):
         plot_speed_profile(None, ax)
     assert plot_speed_profile(speed, ax, duration=2.0).get_xlim()[1] == pytest.approx(2.1)
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("inner, outer, race", [
+    (3e306, 0.0, "inner"), (0.0, -1e308, "outer"), (5e304, 1.0, "inner")])
+def test_the_speed_plot_refuses_a_race_too_fast_to_draw_in_rpm(inner, outer, race):
+    # 3e306 Hz is inf rpm: the line was left out without a word; 5e304 Hz (3e306 rpm)
+    # is finite, and drew, but 1.4e306 Hz overflowed the axis' tick steps
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    from cmtool.plotting import plot_speed_profile
+
+    speed = SpeedProfile(times=[0.0, 1.0], inner_race_hz=[inner, 0.0],
+                         outer_race_hz=[outer, 0.0])
+    ax = Figure().subplots()
+    with pytest.raises(InvalidParameterError, match=f"The {race} race turns at .* Hz, too "
+                                                    "fast to plot in rpm"):
+        plot_speed_profile(speed, ax)
+    assert not ax.lines
+    speed = SpeedProfile(times=[0.0, 1.0], inner_race_hz=[2.9e304, 0.0],
+                         outer_race_hz=[-2.9e304, 0.0])
+    lines = plot_speed_profile(speed, ax).lines[:2]  # just below the bound: both drawn
+    assert [ln.get_label() for ln in lines] == ["inner race", "outer race"]
+    assert all(np.isfinite(ln.get_ydata()).all() for ln in lines)
+    ax.figure.savefig(io.BytesIO(), format="png")
 
 
 def test_a_channel_that_starts_with_silence_is_read_for_its_signal_after_it():
