@@ -511,6 +511,7 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
     start = time.perf_counter()
     client, owned = (None, False) if scheduler is None else _engines.dask_client(scheduler)
     prepared = False
+    results: Any = None
     try:
         if client is not None:
             _engines.check_workers(client)
@@ -524,6 +525,10 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
         workers = {p.pid for p in multiprocessing.active_children()} \
             if engine == "local" else set()
     except BaseException:
+        # the pool had started: stop it now, not once the traceback holding it is freed
+        if results is not None:
+            with contextlib.suppress(Exception):
+                results.close()
         if owned:
             client.close()
         if prepared:

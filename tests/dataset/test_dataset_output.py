@@ -264,6 +264,41 @@ def test_an_interrupt_while_the_jobs_are_handed_out_leaves_no_part_file(tmp_path
     assert verify_dataset(out) == ()
 
 
+def test_an_interrupt_once_the_pool_has_started_stops_it(tmp_path, monkeypatch):
+    # a Ctrl-C after the pool started but before its workers' ids were read left the
+    # pool running (its workers went on writing shards after the run had stopped, the
+    # folder's lock released), until the traceback holding it was freed
+    import multiprocessing
+
+    from cmtool import _engines
+    from cmtool.dataset import _generate
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(_SIGNAL_SPEC)
+    out = tmp_path / "out"
+    runs = []
+    real_run = _engines.run_local
+
+    def run_local(*a, **k):
+        runs.append(real_run(*a, **k))
+        return runs[-1]
+
+    def active_children():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(_engines, "run_local", run_local)
+    monkeypatch.setattr(_generate.multiprocessing, "active_children", active_children)
+    with pytest.raises(KeyboardInterrupt) as stopped:
+        generate_dataset(spec, out, jobs=2)
+    monkeypatch.undo()
+    assert stopped.traceback  # the frames, and the run in them, are still referenced
+    assert len(runs) == 1 and not runs[0]._finalizer.alive  # closed: the pool stopped
+    assert multiprocessing.active_children() == []
+    assert [p.name for p in out.iterdir() if p.name.endswith(".part")] == []
+    generate_dataset(spec, out, jobs=1, resume=True)
+    assert verify_dataset(out) == ()
+
+
 def test_only_this_runs_part_files_are_removed(tmp_path):
     ours = tmp_path / ".shard-00001.h5.4242.0123456789ab.part"
     others = [tmp_path / ".shard-00001.h5.999.0123456789ab.part",  # another process
