@@ -12,6 +12,7 @@ a :class:`~matplotlib.figure.Figure` of one's own (``ax=``), or use
 from __future__ import annotations
 
 import io
+import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -21,6 +22,10 @@ from ..exceptions import InvalidParameterError
 __all__ = ["new_axes", "render_png"]
 
 _MAX_SIDE = 2**23  # pixels: matplotlib's Agg canvas refuses a side of 2**23 or more
+# Largest magnitude drawn on an axis. Within 40 times below float64's largest value
+# matplotlib's axis margins and tick steps (up to ten times the axis' scale) overflow:
+# the axis collapses to +-1e-12 and the line is lost. A hundredth of it leaves room.
+MAX_DRAWN = sys.float_info.max / 100.0
 
 
 def _pair(name: str, value: Any, check: Callable[[str, Any], Any]) -> tuple[Any, Any]:

@@ -9,13 +9,10 @@ import numpy as np
 from .._validation import check_positive, invalid
 from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
+from ._render import MAX_DRAWN
 
 __all__ = ["plot_order_map", "plot_speed_profile"]
 
-# Largest speed drawn [rpm]. Past float64's range the rpm is inf and the line is left out
-# without a word; within 40 times below it the axis' margins and tick steps (up to ten
-# times its scale) already overflow. A hundredth of the range leaves both room.
-_MAX_RPM = float(np.finfo(np.float64).max) / 100.0
 
 
 def _axes(ax: Any) -> Any:
@@ -55,10 +52,10 @@ def plot_speed_profile(speed: Any, ax: Any = None, *, duration: float | None = N
     t = np.linspace(0.0, max(stop, 1e-9), 512)
     hz = speed.speed_at(t)
     fastest = np.abs(hz).max(axis=1)
-    if fastest.max() > _MAX_RPM / 60.0:
+    if fastest.max() > MAX_DRAWN / 60.0:  # past float64, inf rpm: a line not drawn
         race = ("inner", "outer")[int(fastest.argmax())]
         raise InvalidParameterError(f"The {race} race turns at {fastest.max():g} Hz, too "
-                                    f"fast to plot in rpm (at most {_MAX_RPM / 60.0:.3g} Hz).")
+                                    f"fast to plot in rpm (at most {MAX_DRAWN / 60.0:.3g} Hz).")
     ax = _axes(ax)
     inner, outer = hz * 60.0
     ax.plot(t, inner, color="tab:red", label="inner race")

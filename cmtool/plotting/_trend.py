@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ._render import MAX_DRAWN
 from ._text import drawn_name
 
 __all__ = ["plot_trend"]
@@ -99,9 +100,15 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
                                            ("warning", "alarm"), strict=True):
                 if step is None:
                     continue
-                level = base + step if quantity in _FAMILIES else base * 10 ** (step / 20)
-                ax.axhline(level, color=colour, lw=0.8, ls="--",
-                           label=f"{label} level (+{step:g} dB)")
+                try:
+                    level = base + step if quantity in _FAMILIES else base * 10 ** (step / 20)
+                except OverflowError:  # 10 ** 350: a level past float64
+                    level = math.inf
+                text = f"{label} level (+{step:g} dB)"
+                if abs(level) > MAX_DRAWN:  # no axis reaches it (nor any value); say so
+                    ax.plot([], [], color=colour, lw=0.8, ls="--", label=f"{text}, off scale")
+                    continue
+                ax.axhline(level, color=colour, lw=0.8, ls="--", label=text)
     bounds = trend.config.zone_boundaries
     if quantity == "velocity_rms" and bounds is not None:
         for b, zone in zip(bounds, ("A/B", "B/C", "C/D"), strict=True):

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import base64
 import dataclasses
+import io
 import re
 from datetime import UTC, datetime, timedelta
 
+import numpy as np
 import pytest
 
 from cmtool.monitor import TrendConfig, assess_trends, build_report
@@ -96,3 +98,32 @@ def test_the_report_names_an_asset_in_full_and_its_plots_stay_bounded(history_po
     widths = [_png_size(base64.b64decode(src))[0]
               for src in re.findall(r'src="data:image/png;base64,([^"]*)"', html)]
     assert max(widths) < 2 * 7.0 * 30
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("quantity, steps", [
+    ("velocity_rms", (6.0, 7000.0)), ("sr", (7000.0,)), ("inner_race", (1e308,))])
+def test_a_level_past_what_an_axis_can_draw_is_named_off_scale(quantity, steps):
+    # base * 10 ** (7000 / 20) raised OverflowError (a traceback from 'cmtool trend
+    # --plot' with such --levels); a family level of base + 1e308 overflowed the axis
+    from matplotlib.figure import Figure
+
+    from cmtool.monitor import RecordingPoint
+    from cmtool.plotting import plot_trend
+
+    points = [RecordingPoint(
+        file=f"r{i}.h5", asset="fan", measurement_point="", start_time=None,
+        fault="healthy", confidence=0.9, severity_level="none", defect_width_mm=None,
+        width_uncertainty_mm=None, indicators={"velocity_rms": v, "sr": v},
+        strengths_db={"inner_race": 3.0}) for i, v in enumerate([1e-3, 2e-3, 1e-3])]
+    config = TrendConfig(baseline_count=2, rise_db={quantity: steps})
+    ax = plot_trend(assess_trends(points, config).assets[0], Figure().subplots(),
+                    quantity=quantity)
+    labels = ax.get_legend_handles_labels()[1]
+    assert f"warning level (+{steps[0]:g} dB)" + (", off scale" if len(steps) == 1 else "") \
+        in labels
+    if len(steps) == 2:
+        assert f"alarm level (+{steps[1]:g} dB), off scale" in labels
+    low, high = ax.get_ylim()
+    assert 0 < high < 1e3 and np.isfinite(low)  # the recordings' scale, not the level's
+    ax.figure.savefig(io.BytesIO(), format="png")
