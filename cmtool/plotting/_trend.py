@@ -112,6 +112,10 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
     bounds = trend.config.zone_boundaries
     if quantity == "velocity_rms" and bounds is not None:
         for b, zone in zip(bounds, ("A/B", "B/C", "C/D"), strict=True):
+            if b > MAX_DRAWN:  # as a level past it
+                ax.plot([], [], color="k", lw=0.6, ls=":", label=f"ISO {zone} ({b:g} mm/s), "
+                                                                 "off scale")
+                continue
             ax.axhline(b, color="k", lw=0.6, ls=":")
             ax.annotate(f"ISO {zone}", (1.0, b), xycoords=("axes fraction", "data"),
                         fontsize="x-small", ha="right", va="bottom")

@@ -127,3 +127,25 @@ def test_a_level_past_what_an_axis_can_draw_is_named_off_scale(quantity, steps):
     low, high = ax.get_ylim()
     assert 0 < high < 1e3 and np.isfinite(low)  # the recordings' scale, not the level's
     ax.figure.savefig(io.BytesIO(), format="png")
+
+
+@pytest.mark.filterwarnings("error")
+def test_an_iso_boundary_past_what_an_axis_can_draw_is_named_off_scale():
+    # a C/D boundary of 1e308 mm/s overflowed matplotlib's axis (a RuntimeWarning, and
+    # the velocity axis lost)
+    from matplotlib.figure import Figure
+
+    from cmtool.monitor import RecordingPoint
+    from cmtool.plotting import plot_trend
+
+    points = [RecordingPoint(
+        file=f"r{i}.h5", asset="fan", measurement_point="", start_time=None,
+        fault="healthy", confidence=0.9, severity_level="none", defect_width_mm=None,
+        width_uncertainty_mm=None, indicators={"velocity_rms": v})
+        for i, v in enumerate([1e-3, 2e-3, 1e-3])]
+    config = TrendConfig(baseline_count=2, zone_boundaries_mm_s=(1.0, 2.0, 1e308))
+    ax = plot_trend(assess_trends(points, config).assets[0], Figure().subplots())
+    assert "ISO C/D (1e+308 mm/s), off scale" in ax.get_legend_handles_labels()[1]
+    assert [t.get_text() for t in ax.texts] == ["ISO A/B", "ISO B/C"]
+    assert 0 < ax.get_ylim()[1] < 1e3
+    ax.figure.savefig(io.BytesIO(), format="png")
