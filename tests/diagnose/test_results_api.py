@@ -257,3 +257,22 @@ def test_plot_trend_refuses_an_unhashable_quantity_by_name(quantity):
 
     with pytest.raises(InvalidParameterError, match="'quantity' parameter"):
         plot_trend(None, quantity=quantity)
+
+
+def test_render_png_refuses_an_image_too_large_to_hold_before_drawing(monkeypatch):
+    # the canvas, 4 bytes a pixel, is checked against the memory before drawing: a
+    # 40 x 30 in image at 100 dpi (48 MB) is refused on a machine of 64 MiB, and an
+    # infinite one anywhere
+    pytest.importorskip("matplotlib")
+    from cmtool import _validation
+    from cmtool.plotting import render_png
+
+    monkeypatch.setattr(_validation, "physical_memory", lambda: 64 * 2**20)
+    drawn = []
+    with pytest.raises(InvalidParameterError, match=r"4e\+03 x 3e\+03 pixels, which needs "
+                                                    r"0\.0447 GiB of memory, more than"):
+        render_png(drawn.append, figsize=(40, 30), dpi=100)
+    with pytest.raises(InvalidParameterError, match="inf x 100 pixels"):  # inf bytes
+        render_png(drawn.append, figsize=(1e308, 1), dpi=100)
+    assert not drawn
+    assert render_png(drawn.append, figsize=(10, 5), dpi=100).startswith(b"\x89PNG")
