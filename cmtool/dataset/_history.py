@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import re
-import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -28,6 +27,7 @@ from .._atomic import PART_SUFFIX
 from .._validation import LeapSecondError, TimeRangeError, invalid, iso_time
 from ..bearing import FaultType
 from ..exceptions import InvalidParameterError
+from ._numbers import spec_number
 from ._output import FEATURES, LABELS, MANIFEST
 
 __all__ = ["HISTORY_COLUMNS", "AssetHistory", "HistorySpec", "history_designs",
@@ -140,16 +140,7 @@ class HistorySpec:
 
 def _num(key: str, value: Any, lo: float, hi: float = math.inf, *, lo_open: bool = False
          ) -> float:
-    # an int past float (TOML integers are unbounded) is no finite number either
-    if isinstance(value, bool) or not isinstance(value, int | float) or (
-            abs(value) > sys.float_info.max if isinstance(value, int)
-            else not math.isfinite(value)):
-        raise invalid(key, "finite numbers", value)
-    value = float(value)
-    if value < lo or value > hi or (lo_open and value == lo):
-        left = "(" if lo_open else "["
-        raise invalid(key, f"numbers in {left}{lo:g}, {hi:g}]", value)
-    return value
+    return spec_number(key, value, (lo, hi, lo_open, False))
 
 
 def _start(value: Any) -> datetime:

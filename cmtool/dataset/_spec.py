@@ -13,7 +13,6 @@ import hashlib
 import itertools
 import json
 import math
-import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import date, time
@@ -34,12 +33,12 @@ from ..bearing import (
 )
 from ..exceptions import InvalidParameterError
 from ._history import HistorySpec, history_designs, parse_history
+from ._numbers import spec_number
 from ._output import check_new_output, check_out_dir, signal_bytes
 
 __all__ = ["DatasetSpec", "Sample", "estimated_bytes", "load_spec"]
 
 _MAX_FS_HZ = 1e6  # [Hz]
-_FLOAT_MAX = sys.float_info.max
 
 # Keys of each table, with their defaults (None: required or derived).
 _DATASET_KEYS: dict[str, Any] = {
@@ -269,29 +268,10 @@ def _unknown(where: str, keys: Any, allowed: Sequence[str]) -> None:
         )
 
 
-def _number(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None = None,
-            *, infinite: bool = False) -> float:
-    """``value`` of ``key`` as a float within ``bounds``; finite unless ``infinite``."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise invalid(key, "numbers", value)
-    if isinstance(value, int) and abs(value) > _FLOAT_MAX:  # TOML integers are unbounded
-        raise invalid(key, "finite numbers", value)
-    value = float(value)
-    if math.isnan(value) or (math.isinf(value) and not infinite):
-        raise invalid(key, "finite numbers", value)
-    if bounds is not None:
-        lo, hi, lo_open, hi_open = bounds
-        if value < lo or value > hi or (lo_open and value == lo) or (hi_open and value == hi):
-            left = "(" if lo_open else "["
-            right = ")" if hi_open else "]"
-            raise invalid(key, f"numbers in {left}{lo:g}, {hi:g}{right}", value)
-    return value
-
-
 def _snr_db(key: str, value: Any, bounds: tuple[float, float, bool, bool] | None = None
             ) -> float:
     """One value of ``snr_db``: it may be inf (no noise), which a manifest writes as null."""
-    return _number(key, math.inf if value is None else value, bounds, infinite=True)
+    return spec_number(key, math.inf if value is None else value, bounds, infinite=True)
 
 
 # How one fixed value of a numeric parameter is read (a list or a range stays finite)
@@ -324,14 +304,14 @@ class _Axis:
 
 def _numeric_axis(key: str, value: Any, sampling: str,
                   bounds: tuple[float, float, bool, bool],
-                  one: Callable[..., float] = _number) -> _Axis:
+                  one: Callable[..., float] = spec_number) -> _Axis:
     if isinstance(value, Mapping):
         _unknown(key, value, sorted(_RANGE_KEYS))
         for k in ("min", "max"):
             if k not in value:
                 raise InvalidParameterError(f"Range {key!r} lacks its {k!r} key.")
-        low = _number(f"{key}.min", value["min"], bounds)
-        high = _number(f"{key}.max", value["max"], bounds)
+        low = spec_number(f"{key}.min", value["min"], bounds)
+        high = spec_number(f"{key}.max", value["max"], bounds)
         if low > high:
             raise InvalidParameterError(
                 f"Inverted range {key!r}: min ({low:g}) is greater than max ({high:g})."
@@ -361,7 +341,7 @@ def _numeric_axis(key: str, value: Any, sampling: str,
     if isinstance(value, list):
         if not value:
             raise InvalidParameterError(f"Empty range {key!r}: the list of values is empty.")
-        levels = [_number(f"{key}[{i}]", v, bounds) for i, v in enumerate(value)]
+        levels = [spec_number(f"{key}[{i}]", v, bounds) for i, v in enumerate(value)]
         if len(set(levels)) != len(levels):
             raise InvalidParameterError(f"Repeated values in {key!r}: {levels}.")
         return _Axis(tuple(levels))
@@ -603,7 +583,7 @@ def _parse(raw: Mapping[str, Any], base_dir: Path | None, out: Path | None = Non
     for key, (default, bounds) in _NUMERIC.items():
         if key in params:
             axes[key] = _numeric_axis(f"parameters.{key}", params[key], sampling, bounds,
-                                      _ONE_VALUE.get(key, _number))
+                                      _ONE_VALUE.get(key, spec_number))
         else:
             if default is None:
                 if model_defaults is None:
@@ -659,10 +639,10 @@ def _common_options(ds: Mapping[str, Any]) -> dict[str, Any]:
     if bad is not None:  # the progress bar and the log show it on one line
         raise InvalidParameterError(f"'dataset.name' = {name!r} holds the control character "
                                     f"{bad}; the name is shown on one line.")
-    duration = _number("dataset.duration_s", opt["duration_s"], (0.0, math.inf, True, True))
+    duration = spec_number("dataset.duration_s", opt["duration_s"], (0.0, math.inf, True, True))
     # the model refuses integrator steps more than 10 times finer than its own rule, which
     # allows at least 1 MHz for every catalogue bearing: refused here, before any work
-    fs = _number("dataset.fs_hz", opt["fs_hz"], (0.0, _MAX_FS_HZ, True, False))
+    fs = spec_number("dataset.fs_hz", opt["fs_hz"], (0.0, _MAX_FS_HZ, True, False))
     if duration * fs < 64:
         raise InvalidParameterError(
             f"'dataset.duration_s' x 'dataset.fs_hz' gives {duration * fs:.0f} samples per "
@@ -709,7 +689,7 @@ def _parse_with_history(raw: Mapping[str, Any], ds: Mapping[str, Any],
             raise InvalidParameterError(
                 f"'parameters.{key}' must be one value with [history]; the history varies "
                 "speed and load itself ('history.speed_drift', ...).")
-        fixed[key] = _ONE_VALUE.get(key, _number)(f"parameters.{key}", value, bounds)
+        fixed[key] = _ONE_VALUE.get(key, spec_number)(f"parameters.{key}", value, bounds)
     history_raw = dict(_table(raw, "history", True))
     if isinstance(history_raw.get("start"), date):  # TOML dates: keep the source JSON-safe
         history_raw["start"] = history_raw["start"].isoformat()
@@ -744,7 +724,7 @@ def _parse_split(split_raw: Mapping[str, Any]
         return None, ()
     fractions = {}
     for key in SPLITS:
-        fractions[key] = _number(f"split.{key}", split_raw.get(key, 0.0),
+        fractions[key] = spec_number(f"split.{key}", split_raw.get(key, 0.0),
                                  (0.0, 1.0, False, False))
     total = sum(fractions.values())
     if not math.isclose(total, 1.0, abs_tol=1e-9):

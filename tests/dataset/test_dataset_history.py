@@ -365,3 +365,12 @@ def test_verify_lists_what_does_not_belong_to_the_dataset(history, tmp_path):
         p.unlink()
     (out / "stray").rmdir()
     assert verify_dataset(out) == ()
+
+
+@pytest.mark.parametrize("value", [10**400, -10**5000], ids=["400 digits", "5000 digits"])
+def test_an_integer_past_float_is_named_by_its_size_not_its_digits(history, value):
+    # as in the dataset table: all the digits printed, or Python's ValueError for 5000
+    history["history"]["interval_h"] = value
+    with pytest.raises(InvalidParameterError, match=r"'history\.interval_h'") as info:
+        load_spec(history)
+    assert len(str(info.value)) < 200 and "bits" in str(info.value)

@@ -427,3 +427,12 @@ def test_a_catalogue_designation_on_another_geometry_is_refused(tmp_path):
     assert load_spec(spec_with(parameters={"bearing": [same]})).samples[0].bearing == "nu1004"
     mine = {**other, "designation": "nu1004-mod"}
     assert load_spec(spec_with(parameters={"bearing": [mine]})).samples[0].bearing == "nu1004-mod"
+
+
+@pytest.mark.parametrize("value", [10**400, -10**5000], ids=["400 digits", "5000 digits"])
+def test_an_integer_past_float_is_named_by_its_size_not_its_digits(value):
+    # the message printed all 401 digits, and 10**5000 raised Python's own ValueError
+    # (the limit of digits an integer may be printed with) while it was made
+    with pytest.raises(InvalidParameterError, match=r"'dataset\.fs_hz'") as info:
+        load_spec(spec_with(dataset={"fs_hz": value}))
+    assert len(str(info.value)) < 200 and "bits" in str(info.value)
