@@ -26,10 +26,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .._atomic import write_bytes_atomic
 from .._validation import loads_json
 from ..exceptions import CmtoolError, RecordingError
 from ._identity import folder_asset, folder_note
-from ._output import write_bytes_atomic
 from ._point import RecordingPoint
 
 __all__ = ["INDEX_NAME", "TrendIndex", "options_key", "stamp_of"]
@@ -202,7 +202,7 @@ class TrendIndex:
                    "entries": dict(sorted(alive.items()))}
         try:
             write_bytes_atomic(self.path, (json.dumps(payload, separators=(",", ":"))
-                                            + "\n").encode())
+                                            + "\n").encode(), overwrite=True)
         except (OSError, CmtoolError) as exc:
             logger.warning("cannot write the trend index %s (%s); the next run reads every "
                            "recording again", self.path, exc)
