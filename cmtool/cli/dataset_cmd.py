@@ -34,7 +34,8 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.add_argument("-o", "--out", required=True, metavar="OUT_DIR",
                    help="output folder: new, empty, or an interrupted run with --resume")
     p.add_argument("--jobs", type=_jobs, default=None, metavar="N",
-                   help="local worker processes (default: number of cores; 1 = in process)")
+                   help="local worker processes (default: the CPUs this process may use; "
+                        "1 = in process)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on the Dask distributed cluster at ADDRESS "
                         "(tcp://HOST:PORT); OUT_DIR must be visible to its workers")

@@ -450,7 +450,7 @@ def generate_dataset(spec: DatasetSpec | str | Path | Mapping[str, Any],
         Output folder: new, empty, or (with ``resume``) an earlier run of the
         same spec. With a Dask cluster the workers must see it at the same path.
     jobs : int, optional
-        Local worker processes; default the number of cores. 1 runs in this
+        Local worker processes; default the CPUs this process may use. 1 runs in this
         process. Ignored with ``scheduler``.
     scheduler : str or distributed.Client, optional
         Address of a Dask distributed scheduler (``'tcp://host:port'``) to run
