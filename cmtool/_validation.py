@@ -560,6 +560,15 @@ def naming_file(what: str, path: str | Path) -> Iterator[None]:
 
 # control characters (C0 with tab and NUL, DEL, C1) and the separators str.splitlines() breaks at
 _CONTROL_CATEGORIES = ("Cc", "Zl", "Zp")
+# The bidirectional controls (format characters, Cf): U+202E shows "pump\u202e1ed" as "pumpde1"
+# in a terminal, a report or a CSV viewer, so a name would read as another. Other format
+# characters (the joiners U+200C/U+200D) belong to the spelling of some scripts and emoji.
+_BIDI_CONTROLS = frozenset("\u061c\u200e\u200f\u202a\u202b\u202c\u202d\u202e"
+                           "\u2066\u2067\u2068\u2069")
+
+
+def _is_control(ch: str) -> bool:
+    return unicodedata.category(ch) in _CONTROL_CATEGORIES or ch in _BIDI_CONTROLS
 
 
 def control_character(text: str) -> str | None:
@@ -567,7 +576,10 @@ def control_character(text: str) -> str | None:
 
     Names (asset, measurement point, channel name, location, axis) go into files,
     CSV rows and one-line text output: a newline, carriage return or tab breaks
-    those, and HDF5 cannot store a NUL.
+    those, and HDF5 cannot store a NUL. The bidirectional controls (U+061C,
+    U+200E, U+200F, U+202A to U+202E, U+2066 to U+2069) count as control
+    characters: they reorder the text shown after them, so that one name reads
+    as another.
 
     Examples
     --------
@@ -575,13 +587,13 @@ def control_character(text: str) -> str | None:
     None U+000D
     """
     for ch in text:
-        if unicodedata.category(ch) in _CONTROL_CATEGORIES:
+        if _is_control(ch):
             return f"U+{ord(ch):04X}"
     return None
 
 
 def one_line(text: str) -> str:
-    r"""Return ``text`` with each control character or line break escaped (``\r``, ``\x00``).
+    r"""Return ``text`` with each control character or line break escaped (``\r``, ``\u202e``).
 
     For messages that must stay one line whatever file names they quote.
 
@@ -592,5 +604,4 @@ def one_line(text: str) -> str:
     """
     if control_character(text) is None:
         return text
-    return "".join(repr(ch)[1:-1] if unicodedata.category(ch) in _CONTROL_CATEGORIES else ch
-                   for ch in text)
+    return "".join(repr(ch)[1:-1] if _is_control(ch) else ch for ch in text)

@@ -7,7 +7,16 @@ from datetime import UTC, datetime
 import numpy as np
 import pytest
 
-from cmtool import Channel, OperatingCondition, Recording, RecordingError, SpeedProfile
+from cmtool import (
+    BearingGeometry,
+    Channel,
+    InvalidParameterError,
+    OperatingCondition,
+    Recording,
+    RecordingError,
+    SpeedProfile,
+)
+from cmtool.recording import one_line
 
 
 def make(**kw):
@@ -78,6 +87,27 @@ def test_names_with_control_characters_are_refused(char):
                {"name": "x", "axis": f"{char}z"}):
         with pytest.raises(RecordingError, match=f"must not hold control characters.* {code}"):
             Channel(unit="g", **kw)
+
+
+@pytest.mark.parametrize("char", ["\u202e", "\u202a", "\u200f", "\u2066", "\u2069", "\u061c"])
+def test_names_with_bidi_controls_are_refused(char):
+    # U+202E showed the asset "pump\u202e1ed" as "pumpde1" in a report: one name read as another
+    code = f"U\\+{ord(char):04X}"
+    with pytest.raises(RecordingError, match=rf"^asset must not hold control characters.* "
+                                             rf"holds {code}\.$"):
+        make(asset=f"pump{char}1ed")
+    with pytest.raises(RecordingError, match=f"must not hold control characters.* {code}"):
+        Channel(name=f"x{char}", unit="g")
+    with pytest.raises(InvalidParameterError, match=r"'designation'.*control characters"):
+        BearingGeometry(n_elements=9, element_diameter=0.005, pitch_diameter=0.03,
+                        designation=f"6205{char}")
+    assert one_line(f"a{char}b") == f"a\\u{ord(char):04x}b"
+
+
+def test_names_may_hold_joiners():
+    # U+200C and U+200D (format characters, as the bidi controls) spell Persian words and emoji
+    for name in ("\u0645\u06cc\u200c\u062e\u0648\u0627\u0647\u0645", "\U0001f468\u200d\U0001f527"):
+        assert make(asset=name).asset == name
 
 
 def test_free_text_may_span_lines_but_not_hold_a_nul():
