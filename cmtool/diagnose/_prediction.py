@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._validation import check_positive
+from .._validation import check_positive, invalid
 from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
 from ..exceptions import CmtoolError
 from ._analysis import plan
@@ -27,6 +27,7 @@ from ._results import ModelPrediction
 from ._spectra import band_spectra
 
 if TYPE_CHECKING:
+    from ..model import LocalizedDefect, ModelParameters
     from ._results import DiagnosisResult
 
 __all__ = ["predict"]
@@ -38,17 +39,32 @@ _DEFAULT_WIDTH_MM = 0.5
 _DEFAULT_LOAD_N = 200.0  # the model needs a load to hold the inner race; the plot says so
 
 
+def _model(fault: str, width_mm: float) -> tuple[LocalizedDefect, ModelParameters]:
+    from ..model import LocalizedDefect, ModelParameters
+
+    return (LocalizedDefect(location=fault, width=width_mm * 1e-3),
+            ModelParameters(snr_db=None))
+
+
+def _rate(bearing: BearingGeometry, condition: OperatingCondition, fault: str,
+          width_mm: float, fs: float) -> float:
+    """Return the model's output rate [Hz]: the recording's, or above the model's bound."""
+    from ..model import minimum_sample_rate
+
+    defect, params = _model(fault, width_mm)
+    return float(max(fs, 1.05 * minimum_sample_rate(bearing, condition, defect,
+                                                     params=params)))
+
+
 @functools.lru_cache(maxsize=16)
 def _simulated(bearing: BearingGeometry, condition: OperatingCondition, fault: str,
-               width_mm: float, fs: float, duration: float) -> tuple[np.ndarray, float]:
-    from ..model import LocalizedDefect, ModelParameters, minimum_sample_rate, simulate
+               width_mm: float, rate: float, duration: float) -> np.ndarray:
+    from ..model import simulate
 
-    defect = LocalizedDefect(location=fault, width=width_mm * 1e-3)
-    params = ModelParameters(snr_db=None)
-    rate = max(fs, 1.05 * minimum_sample_rate(bearing, condition, defect, params=params))
+    defect, params = _model(fault, width_mm)
     sim = simulate(bearing, condition, defect, duration=duration, fs=rate, params=params,
                    rng=_SEED)
-    return np.asarray(sim.casing_acceleration[0], dtype=np.float64), float(rate)
+    return np.asarray(sim.casing_acceleration[0], dtype=np.float64)
 
 
 def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPrediction | None:
@@ -57,8 +73,9 @@ def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPredictio
     Raises
     ------
     InvalidParameterError
-        If ``duration`` is not a positive finite number of seconds (a bad argument
-        is the caller's, not a model that cannot run).
+        If ``duration`` is not a positive finite number of seconds, or, for a
+        fault, shorter than two samples of the model (a bad argument is the
+        caller's, not a model that cannot run).
     """
     duration = check_positive("duration", duration)
     if not result.is_faulty or result.bearing is None or result.condition is None:
@@ -72,9 +89,18 @@ def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPredictio
         condition = OperatingCondition(inner_race_hz=condition.inner_race_hz,
                                        outer_race_hz=condition.outer_race_hz,
                                        radial_load=_DEFAULT_LOAD_N)
+    width = round(width, 2)
     try:
-        x, fs = _simulated(result.bearing, condition, fault, round(width, 2),
-                           float(result.metadata.get("fs", 50_000.0)), float(duration))
+        fs = _rate(result.bearing, condition, fault, width,
+                   float(result.metadata.get("fs", 50_000.0)))
+    except (CmtoolError, ValueError, RuntimeError) as exc:  # the plot goes on without it
+        logger.warning("no model prediction: %s", exc)
+        return None
+    if duration * fs < 2.0:  # simulate() would refuse it, and a warning would hide that
+        raise invalid("duration", f"durations of at least two samples of the model (2 / "
+                      f"{fs:.6g} Hz = {2.0 / fs:.3g} s)", duration)
+    try:
+        x = _simulated(result.bearing, condition, fault, width, fs, duration)
     except (CmtoolError, ValueError, RuntimeError) as exc:  # the plot goes on without it
         logger.warning("no model prediction: %s", exc)
         return None
@@ -92,6 +118,6 @@ def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPredictio
                            tolerance=cfg.tolerance, sideband_orders=cfg.sideband_orders,
                            low_hz=p.low_hz)
     spec = specs[best]
-    return ModelPrediction(fault=fault, defect_width_mm=float(round(width, 2)),
+    return ModelPrediction(fault=fault, defect_width_mm=float(width),
                            radial_load=condition.radial_load, band_hz=spec.band,
                            freqs=spec.freqs, ratio=spec.ratio)

@@ -369,8 +369,10 @@ class DiagnosisResult(FrozenValue):
         width (0.5 mm when none was estimated), and its envelope spectrum is
         read like the measurement's. Only its *shape* is comparable: the
         model's transfer path is not the machine's. None for a verdict
-        without a fault or when the model cannot run; a ``duration`` [s] that
-        is not a positive finite number raises InvalidParameterError.
+        without a fault or when the model cannot run (a warning says why: too
+        long a ``duration`` for memory, or too short for one element pass); a
+        ``duration`` [s] that is not a positive finite number, or for a fault
+        shorter than two samples of the model, raises InvalidParameterError.
         """
         from ._prediction import predict
 

@@ -47,6 +47,19 @@ def test_a_bad_prediction_duration_is_an_error_not_a_missing_prediction(duration
         res.prediction(duration=duration)
 
 
+@pytest.mark.parametrize("duration", [1e-9, 7e-5])
+def test_a_prediction_duration_shorter_than_two_samples_of_the_model_is_an_error(duration):
+    # 1e-9 s gave None and a warning, where the docstring says a bad duration raises
+    from .conftest import recording
+
+    res = diagnose(recording("outer_race"))
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'duration' "
+                       r"parameter\. Allowed values are durations of at least two samples of "
+                       r"the model \(2 / 25600 Hz = 7\.81e-05 s\), but got "):
+        res.prediction(duration=duration)
+    assert res.prediction(duration=0.5) is not None  # a duration the model runs still predicts
+
+
 def _moving_lines_recording(name):
     """Shaft harmonics moving by 83 %: inconclusive, the note quoting the channel's name."""
     rng = np.random.default_rng(5)
