@@ -34,6 +34,7 @@ __all__ = [
     "check_int",
     "check_option",
     "check_positive",
+    "check_real",
     "check_rng",
     "check_snr_db",
     "check_time_range",
@@ -110,6 +111,16 @@ def check_finite_number(name: str, value: Any) -> float:
     if not math.isfinite(out):
         raise invalid(name, "finite numbers", value)
     return out
+
+
+def check_real(name: str, value: Any) -> float:
+    """Return ``value`` as a float that may be NaN or infinite (text and bools refused)."""
+    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:
+        raise invalid(name, "real numbers", value)
+    try:
+        return float(value)
+    except (TypeError, ValueError):  # complex, None, objects
+        raise invalid(name, "real numbers", value) from None
 
 
 def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from .._frozen import FrozenValue, ReadOnlyArrays
 from .._json import json_float
 from .._validation import check_finite_number, check_int, check_positive, invalid, real_array
+from .._validation import check_real as _real
 
 __all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
 
@@ -42,16 +43,6 @@ def _readonly(name: str, values: Any) -> NDArray[np.float64]:
     arr = real_array(name, values, "arrays of real numbers", finite=False)
     arr.setflags(write=False)
     return arr
-
-
-def _real(name: str, value: Any) -> float:
-    """Return ``value`` as a float that may be NaN or infinite (text and bools refused)."""
-    if isinstance(value, bool | np.bool_ | str | bytes) or np.ndim(value) != 0:
-        raise invalid(name, "real numbers", value)
-    try:
-        return float(value)
-    except (TypeError, ValueError):  # complex, None, objects
-        raise invalid(name, "real numbers", value) from None
 
 
 @dataclass(frozen=True, slots=True, eq=False)  # a value: FrozenValue
