@@ -12,6 +12,7 @@ import numpy as np
 
 from .._frozen import FrozenMapping, FrozenValue, ReadOnlyArrays, deep_frozen
 from .._json import json_float
+from .._validation import check_finite_number, check_option, check_positive, check_real, invalid
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 
 if TYPE_CHECKING:
@@ -30,6 +31,25 @@ __all__ = [
 
 _INDICATOR_KEYS = ("rms", "peak", "crest_factor", "kurtosis", "sr")
 """Keys of :attr:`DiagnosisResult.indicators`, always present (NaN when not measured)."""
+
+_FAULTS = ("inner_race", "outer_race", "rolling_element")
+
+
+def _check_text(name: str, value: Any) -> None:
+    if not isinstance(value, str):
+        raise invalid(name, "text", value)
+
+
+def _check_matches(name: str, value: Any) -> tuple[LineMatch, ...]:
+    """Return ``value`` as a tuple of LineMatch, else raise."""
+    if isinstance(value, str | bytes) or not hasattr(value, "__iter__"):
+        raise invalid(name, "sequences of LineMatch objects", type(value).__name__)
+    matches = tuple(value)
+    bad = next((m for m in matches if not isinstance(m, LineMatch)), None)
+    if bad is not None:
+        raise invalid(name, "sequences of LineMatch objects",
+                      f"a sequence holding {type(bad).__name__}")
+    return matches
 
 
 class Verdict(StrEnum):
@@ -78,6 +98,16 @@ class LineMatch(FrozenValue):
     found_hz: float
     snr_db: float
     p_value: float
+
+    def __post_init__(self) -> None:
+        # built by hand too: checked, not converted (diagnose() builds Python floats)
+        _check_text("label", self.label)
+        check_finite_number("expected_hz", self.expected_hz)
+        check_finite_number("found_hz", self.found_hz)
+        check_real("snr_db", self.snr_db)
+        p = check_real("p_value", self.p_value)
+        if not (math.isnan(p) or 0.0 <= p <= 1.0):
+            raise invalid("p_value", "numbers from 0 to 1 and NaN (not tested)", self.p_value)
 
     @property
     def detected(self) -> bool:
@@ -138,6 +168,30 @@ class FaultEvidence(FrozenValue):
     strength_db: float
     kurtosis: float
     domain: str = "time"
+
+    def __post_init__(self) -> None:
+        # built by hand too: an expected_hz of 0 was a ZeroDivisionError in to_dict()
+        check_option("fault", self.fault, _FAULTS)
+        check_positive("expected_hz", self.expected_hz)
+        check_positive("scale", self.scale)
+        _check_text("channel", self.channel)
+        band = self.band_hz
+        if not (isinstance(band, tuple) and len(band) == 2
+                and all(isinstance(b, float | int) and not isinstance(b, bool)
+                        and math.isfinite(b) for b in band) and 0 <= band[0] < band[1]):
+            raise invalid("band_hz", "pairs (low, high) of finite frequencies, 0 <= low < high",
+                          band)
+        object.__setattr__(self, "harmonics", _check_matches("harmonics", self.harmonics))
+        object.__setattr__(self, "sidebands", _check_matches("sidebands", self.sidebands))
+        for name in ("log10_p", "sideband_log10_p"):
+            check_finite_number(name, getattr(self, name))
+        check_real("strength_db", self.strength_db)
+        check_real("kurtosis", self.kurtosis)
+        if self.modulation_confirmed is not None and not isinstance(self.modulation_confirmed,
+                                                                    bool):  # JSON's own
+            raise invalid("modulation_confirmed", "True, False and None",
+                          self.modulation_confirmed)
+        check_option("domain", self.domain, ("time", "fault phase"))
 
     @property
     def n_detected(self) -> int:
@@ -217,6 +271,18 @@ class SeverityEstimate(FrozenValue):
     index: float | None
     method: str
     note: str = ""
+
+    def __post_init__(self) -> None:
+        # built by hand too: checked, not converted
+        check_option("level", self.level, list(SeverityLevel))
+        for name in ("defect_width_mm", "width_uncertainty_mm", "resolvable_mm"):
+            if getattr(self, name) is not None:
+                check_positive(name, getattr(self, name), allow_zero=True)
+        check_real("sr", self.sr)
+        if self.index is not None:
+            check_real("index", self.index)
+        check_option("method", self.method, ("duration", "relative", "none"))
+        _check_text("note", self.note)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the severity as JSON-safe values."""

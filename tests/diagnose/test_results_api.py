@@ -289,3 +289,68 @@ def test_render_png_refuses_an_image_too_large_to_hold_before_drawing(monkeypatc
         render_png(drawn.append, figsize=(1e308, 1), dpi=100)
     assert not drawn
     assert render_png(drawn.append, figsize=(10, 5), dpi=100).startswith(b"\x89PNG")
+
+
+def _line(**kw):
+    from cmtool.diagnose import LineMatch
+
+    return LineMatch(**{"label": "1x", "expected_hz": 100.0, "found_hz": 100.5,
+                        "snr_db": 12.0, "p_value": 0.001, **kw})
+
+
+def _evidence(**kw):
+    from cmtool.diagnose import FaultEvidence
+
+    return FaultEvidence(**{"fault": "outer_race", "expected_hz": 100.0, "scale": 1.005,
+                            "channel": "x", "band_hz": (1000.0, 3000.0),
+                            "harmonics": (_line(),), "sidebands": (), "log10_p": 8.0,
+                            "sideband_log10_p": 0.0, "modulation_confirmed": None,
+                            "strength_db": 12.0, "kurtosis": 1.5, **kw})
+
+
+def _severity(**kw):
+    from cmtool.diagnose import SeverityEstimate, SeverityLevel
+
+    return SeverityEstimate(**{"level": SeverityLevel.INCIPIENT, "defect_width_mm": 0.2,
+                               "width_uncertainty_mm": 0.05, "resolvable_mm": 0.1, "sr": 0.3,
+                               "index": 12.0, "method": "duration", **kw})
+
+
+def test_results_built_by_hand_with_their_documented_values_are_taken():
+    import json
+
+    ev = _evidence(sidebands=[_line(label="1x-1fm", snr_db=math.nan, p_value=math.nan)])
+    assert ev.sidebands[0].label == "1x-1fm"
+    assert json.loads(json.dumps(ev.to_dict()))["harmonics"][0]["order"] == 1.005
+    assert _severity(defect_width_mm=None, width_uncertainty_mm=None, resolvable_mm=None,
+                     index=None, sr=math.nan, method="relative").to_dict()["sr"] is None
+
+
+@pytest.mark.parametrize(("build", "kw", "name"), [
+    (_evidence, {"expected_hz": 0.0}, "expected_hz"),  # was a ZeroDivisionError in to_dict
+    (_evidence, {"expected_hz": math.nan}, "expected_hz"),
+    (_evidence, {"scale": -1.0}, "scale"),
+    (_evidence, {"fault": "cage"}, "fault"),
+    (_evidence, {"channel": 0}, "channel"),
+    (_evidence, {"band_hz": (3000.0, 1000.0)}, "band_hz"),
+    (_evidence, {"band_hz": [1000.0, 3000.0]}, "band_hz"),
+    (_evidence, {"harmonics": ({"label": "1x"},)}, "harmonics"),
+    (_evidence, {"sidebands": "1x"}, "sidebands"),
+    (_evidence, {"log10_p": "8"}, "log10_p"),
+    (_evidence, {"modulation_confirmed": 1}, "modulation_confirmed"),
+    (_evidence, {"domain": "order"}, "domain"),
+    (_line, {"expected_hz": math.inf}, "expected_hz"),
+    (_line, {"found_hz": None}, "found_hz"),
+    (_line, {"snr_db": "12"}, "snr_db"),
+    (_line, {"p_value": 1.5}, "p_value"),
+    (_line, {"label": None}, "label"),
+    (_severity, {"level": "bad"}, "level"),
+    (_severity, {"defect_width_mm": -0.2}, "defect_width_mm"),
+    (_severity, {"resolvable_mm": math.inf}, "resolvable_mm"),
+    (_severity, {"sr": True}, "sr"),
+    (_severity, {"method": "guess"}, "method"),
+    (_severity, {"note": None}, "note"),
+])
+def test_results_built_by_hand_check_their_fields(build, kw, name):
+    with pytest.raises(InvalidParameterError, match=f"^Invalid value for the '{name}' "):
+        build(**kw)
