@@ -9,6 +9,7 @@ import numpy as np
 
 from .._frozen import thawed
 from .._json import json_float
+from ._results import hz_text
 
 if TYPE_CHECKING:
     from ._results import DiagnosisResult
@@ -57,9 +58,9 @@ def summary(result: DiagnosisResult) -> str:
     if result.band_hz is not None:
         lines.append(f"Channel: {result.channel}, band {result.band_hz[0]:.0f}-"
                      f"{result.band_hz[1]:.0f} Hz")
-    lines.append(f"Fault lines: BPFO {ff.bpfo:.2f} Hz, BPFI {ff.bpfi:.2f} Hz, "
-                 f"2xBSF {ff.two_bsf:.2f} Hz, FTF {ff.ftf:.2f} Hz, "
-                 f"load zone {ff.load_zone:.2f} Hz")
+    lines.append(f"Fault lines: BPFO {hz_text(ff.bpfo)} Hz, BPFI {hz_text(ff.bpfi)} Hz, "
+                 f"2xBSF {hz_text(ff.two_bsf)} Hz, FTF {hz_text(ff.ftf)} Hz, "
+                 f"load zone {hz_text(ff.load_zone)} Hz")
     if sev.defect_width_mm is not None:
         width = (f"defect width {sev.defect_width_mm:.2f} +- "
                  f"{sev.width_uncertainty_mm:.2f} mm")

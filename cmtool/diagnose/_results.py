@@ -12,7 +12,14 @@ import numpy as np
 
 from .._frozen import FrozenMapping, FrozenValue, ReadOnlyArrays, deep_frozen
 from .._json import json_float
-from .._validation import check_finite_number, check_option, check_positive, check_real, invalid
+from .._validation import (
+    MAX_FS,
+    check_finite_number,
+    check_option,
+    check_positive,
+    check_real,
+    invalid,
+)
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 
 if TYPE_CHECKING:
@@ -33,6 +40,20 @@ _INDICATOR_KEYS = ("rms", "peak", "crest_factor", "kurtosis", "sr")
 """Keys of :attr:`DiagnosisResult.indicators`, always present (NaN when not measured)."""
 
 _FAULTS = ("inner_race", "outer_race", "rolling_element")
+
+
+def hz_text(value: float) -> str:
+    """Return a frequency [Hz] for a summary: to 0.01 Hz, or 6 digits above any sample rate.
+
+    A line above :data:`~cmtool._validation.MAX_FS` is measured by no recording, and
+    1e308 rpm would print a BPFO of over 300 digits.
+
+    Examples
+    --------
+    >>> hz_text(107.36456), hz_text(5.97e306)
+    ('107.36', '5.97e+306')
+    """
+    return f"{value:.2f}" if abs(value) <= MAX_FS else f"{value:.6g}"
 
 
 def _check_text(name: str, value: Any) -> None:
@@ -204,9 +225,9 @@ class FaultEvidence(FrozenValue):
         sb = ("no sidebands predicted" if self.modulation_confirmed is None else
               f"sidebands {'seen' if self.modulation_confirmed else 'not seen'} "
               f"({self.sideband_log10_p:.1f})")
-        line = (f"{self.expected_hz * self.scale:.2f} Hz" if self.domain == "time" else
+        line = (f"{hz_text(self.expected_hz * self.scale)} Hz" if self.domain == "time" else
                 f"order {self.scale:.3f} of the fault phase (mean "
-                f"{self.expected_hz * self.scale:.2f} Hz)")
+                f"{hz_text(self.expected_hz * self.scale)} Hz)")
         return (f"{self.fault}: {self.n_detected}/{len(self.harmonics)} harmonics of "
                 f"{line} stand out "
                 f"({', '.join(found) or 'none'}), evidence {self.log10_p:.1f}, {sb}, "

@@ -354,3 +354,17 @@ def test_results_built_by_hand_with_their_documented_values_are_taken():
 def test_results_built_by_hand_check_their_fields(build, kw, name):
     with pytest.raises(InvalidParameterError, match=f"^Invalid value for the '{name}' "):
         build(**kw)
+
+
+def test_the_summary_of_a_file_stating_1e308_rpm_shows_its_lines_by_6_digits():
+    # BPFO was printed with its 307 digits ("5974625894599869597900...00.00 Hz")
+    x = np.random.default_rng(0).normal(size=20_000)
+    rec = Recording(data=x[None], fs=20_000.0, channels=[Channel(name="x", unit="g")],
+                    bearing=get_bearing("skf-6205"),
+                    condition=OperatingCondition.from_rpm(1e308))
+    text = diagnose(rec).summary()
+    assert ("Fault lines: BPFO 5.97463e+306 Hz, BPFI 9.02537e+306 Hz, 2xBSF 7.85574e+306 Hz, "
+            "FTF 6.63847e+305 Hz, load zone 5.97463e+306 Hz") in text.splitlines()
+    # a line any recording can hold keeps its two decimals
+    res = diagnose(dataclasses.replace(rec, condition=OperatingCondition.from_rpm(1800.0)))
+    assert "Fault lines: BPFO 107.54 Hz, BPFI 162.46 Hz, " in res.summary()
