@@ -100,9 +100,11 @@ def check_bool(name: str, value: Any) -> bool:
 def check_finite_number(name: str, value: Any) -> float:
     """Return ``value`` as a finite float, else raise (text, too: it is no number)."""
     refuse_text(name, value)
-    # float() would drop an imaginary part
+    # float() would drop an imaginary part; numpy before 2.4 took a 1-element array for its
+    # element (with a DeprecationWarning), so [fs] passed where fs was meant
     if isinstance(value, bool | np.bool_ | complex | np.complexfloating) or \
-            getattr(getattr(value, "dtype", None), "kind", "") == "c":
+            getattr(getattr(value, "dtype", None), "kind", "") == "c" or \
+            getattr(value, "ndim", 0) != 0:
         raise invalid(name, "finite numbers", value)
     try:
         out = float(value)

@@ -340,3 +340,25 @@ def test_a_truth_value_is_no_number(value):
         check_finite_number("x", value)
     with pytest.raises(InvalidParameterError, match="'x' parameter"):
         check_positive("x", value, allow_zero=True)
+
+
+class _Numpy23Array(np.ndarray):
+    """An array whose float() is numpy's before 2.4: a 1-element array's element."""
+
+    def __float__(self):
+        return float(self.reshape(-1)[0])
+
+
+@pytest.mark.parametrize("value", [np.array([48_000.0]), np.array([[48_000.0]]),
+                                   np.array([48_000.0]).view(_Numpy23Array)])
+def test_a_one_element_array_is_no_number(value):
+    # numpy < 2.4 (cmtool takes numpy >= 2.0) converted it with a DeprecationWarning only,
+    # so Recording(fs=np.array([48000.0])) was taken
+    from cmtool._validation import check_finite_number
+
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'x' parameter\. "
+                                                    r"Allowed values are finite numbers, "):
+        check_finite_number("x", value)
+    with pytest.raises(RecordingError, match="'fs' parameter"):
+        Recording(data=np.zeros((1, 100)), fs=value, channels=[Channel(name="x", unit="g")])
+    assert check_finite_number("x", np.array(48_000.0)) == 48_000.0  # 0-d: a number
