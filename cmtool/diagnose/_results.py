@@ -299,6 +299,10 @@ class SeverityEstimate(FrozenValue):
         for name in ("defect_width_mm", "width_uncertainty_mm", "resolvable_mm"):
             if getattr(self, name) is not None:
                 check_positive(name, getattr(self, name), allow_zero=True)
+        if (self.width_uncertainty_mm is None) != (self.defect_width_mm is None):
+            # a width without its uncertainty was a TypeError in summary()
+            raise invalid("width_uncertainty_mm", "numbers >= 0 with a defect_width_mm and "
+                          "None without one", self.width_uncertainty_mm)
         check_real("sr", self.sr)
         if self.index is not None:
             check_real("index", self.index)

@@ -349,6 +349,8 @@ def test_results_built_by_hand_with_their_documented_values_are_taken():
     (_severity, {"resolvable_mm": math.inf}, "resolvable_mm"),
     (_severity, {"sr": True}, "sr"),
     (_severity, {"method": "guess"}, "method"),
+    (_severity, {"width_uncertainty_mm": None}, "width_uncertainty_mm"),  # summary()'s TypeError
+    (_severity, {"defect_width_mm": None, "method": "relative"}, "width_uncertainty_mm"),
     (_severity, {"note": None}, "note"),
 ])
 def test_results_built_by_hand_check_their_fields(build, kw, name):
