@@ -13,6 +13,7 @@ from hypothesis.extra.numpy import arrays
 
 from cmtool import Channel, Recording, RecordingError
 from cmtool.io import read_csv, read_mat, read_recording, write_recording
+from cmtool.recording import control_character
 
 SETTINGS = settings(max_examples=40, deadline=None, database=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -22,9 +23,10 @@ SETTINGS = settings(max_examples=40, deadline=None, database=None, derandomize=T
 _FITS_IN_G = float(np.finfo(np.float64).max) / 9.80665
 finite = st.floats(-_FITS_IN_G, _FITS_IN_G, allow_nan=False, allow_infinity=False, width=64)
 signals = arrays(np.float64, st.tuples(st.integers(1, 3), st.integers(2, 60)), elements=finite)
-# a channel name is one line: no control character or line separator, not only blanks
+# a channel name is one line: no control character (bidi controls too) or line separator,
+# not only blanks
 names = st.text(st.characters(codec="utf-8", exclude_categories=("Cc", "Zl", "Zp")), min_size=1,
-                max_size=12).filter(str.strip)
+                max_size=12).filter(lambda s: s.strip() and control_character(s) is None)
 
 
 def _one_line(exc):
