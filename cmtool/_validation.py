@@ -42,6 +42,7 @@ __all__ = [
     "MAX_FS",
     "MEMORY_FRACTION",
     "invalid",
+    "is_plain_number",
     "iso_time",
     "LeapSecondError",
     "loads_json",
@@ -603,6 +604,22 @@ def control_character(text: str) -> str | None:
         if _is_control(ch):
             return f"U+{ord(ch):04X}"
     return None
+
+
+def is_plain_number(text: str) -> bool:
+    """Whether ``text`` is a number as numpy.loadtxt reads one, blanks around it aside.
+
+    float() also takes ``'6_00'`` (as 600) and other scripts' digits (``'\u0666'``),
+    which the CSV reader refuses: files of numbers are read by this one rule.
+    """
+    text = text.strip()
+    if not text.isascii() or "_" in text:
+        return False
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def one_line(text: str) -> str:

@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._frozen import ReadOnlyArrays
-from ._validation import check_finite_number, check_int, invalid
+from ._validation import check_finite_number, check_int, invalid, is_plain_number
 from .exceptions import InvalidParameterError
 
 __all__ = ["RACES", "SpeedProfile", "pulse_speed"]
@@ -398,12 +398,13 @@ class SpeedProfile(ReadOnlyArrays):
                 if name not in cols:
                     values[k, j] = 0.0
                     continue
-                try:
-                    values[k, j] = float(fields[cols[name]])
-                except ValueError:
+                text = fields[cols[name]]
+                if is_plain_number(text):  # as the CSV reader: float() takes '6_00' too
+                    values[k, j] = float(text)
+                else:
                     raise InvalidParameterError(
-                        f"Line {i} of the {where}: {name} = {fields[cols[name]]!r} is not a "
-                        "number.") from None
+                        f"Line {i} of the {where}: {name} = {text!r} is not a "
+                        "number.")
         try:
             return cls.from_rpm(values[:, 0], values[:, 1], values[:, 2])
         except InvalidParameterError as exc:

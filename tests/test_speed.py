@@ -327,3 +327,20 @@ def test_an_empty_profile_path_is_refused_as_empty():
     with pytest.raises(InvalidParameterError, match=r"^The speed profile path is empty; give a "
                                                     r"file name\.$"):
         SpeedProfile.from_csv("")
+
+
+@pytest.mark.parametrize("field", ["6_00", "\u0666\u0660\u0660", "\uff16\uff10\uff10"])
+def test_a_profile_number_the_csv_reader_refuses_is_refused(tmp_path, field):
+    # float() read '6_00' as 600 rpm and Arabic-Indic digits as digits, which read_csv and
+    # the command line's number options refuse
+    path = tmp_path / "speeds.csv"
+    path.write_text(f"t_s,inner_rpm\n0,{field}\n", encoding="utf-8")
+    with pytest.raises(InvalidParameterError, match=f"Line 2 of .*: inner_rpm = {field!r} is not "
+                                                    "a number"):
+        SpeedProfile.from_csv(path)
+
+
+def test_a_profile_number_with_blanks_around_it_is_still_read(tmp_path):
+    path = tmp_path / "speeds.csv"
+    path.write_text("t_s,inner_rpm\n 0 , 600 \n")
+    assert SpeedProfile.from_csv(path).inner_race_hz[0] == 10.0

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import check_fs, invalid
+from .._validation import check_fs, invalid, is_plain_number
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import RecordingError
 from ..recording import UNITS, Channel, Recording, si_overflow, si_overflow_message
@@ -306,18 +306,6 @@ def _data_line(path: Path, skip: int, row: int) -> tuple[int, str]:
     return next(itertools.islice(_data_lines(path, skip), row, None))
 
 
-def _is_number(text: str) -> bool:
-    """Whether numpy.loadtxt reads ``text`` as a float (float() also takes '1_0' and '١')."""
-    text = text.strip()
-    if not text.isascii() or "_" in text:
-        return False
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
 def _shown(field: str) -> str:
     """``field`` quoted for a message, its first 40 characters when longer."""
     text = field.strip()
@@ -342,10 +330,10 @@ def _bad_line(path: Path, skip: int, delimiter: str | None,
                 return (f"at line {number}: {len(fields)} column(s), where line {first} has "
                         f"{width}")
             for column, field in enumerate(fields, start=1):
-                if not _is_number(field):
+                if not is_plain_number(field):
                     name = f" ({names[column - 1]!r})" if names and column <= len(names) else ""
                     comma = (" (a decimal comma? cmtool reads decimal points only)"
-                             if _is_number(field.replace(",", ".", 1)) else "")
+                             if is_plain_number(field.replace(",", ".", 1)) else "")
                     return (f"at line {number}, column {column}{name}: {_shown(field)} is not "
                             f"a number{comma}")
     except (OSError, UnicodeDecodeError):
