@@ -61,6 +61,16 @@ def test_frequencies_orders_of_absurd_speeds_stay_readable(capsys, speeds):
     assert "BPFI                              127.204     7.6323" in out  # ordinary: as before
 
 
+def test_frequencies_refuse_a_load_they_would_ignore(capsys):
+    # --load-n 500 was read, listed in the help as the radial load, and ignored
+    code, out, err = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
+                         "--load-n", "500")
+    assert_one_line_error(code, err, "--load-n 500: the fault frequencies are kinematic")
+    assert out == ""
+    code, out, _ = run(capsys, "frequencies", "--help")
+    assert code == 0 and "--load-n" not in out
+
+
 @pytest.mark.parametrize("argv", [
     ["-q", "frequencies", "--bearing", "mfpt", "--inner-rpm", "1500"],
     ["frequencies", "-v", "--bearing", "mfpt", "--inner-rpm", "1500"],

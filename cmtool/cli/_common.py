@@ -174,12 +174,15 @@ def recording_output(path: str, *, overwrite: bool, option: str = "-o") -> Path:
 
 
 def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool,
-                          ramps: bool = False, load_required: bool = False) -> None:
+                          ramps: bool = False, load_required: bool = False,
+                          load: bool = True) -> None:
     """Add ``--bearing``, ``--inner-rpm``, ``--outer-rpm`` and ``--load-n``.
 
     With ``ramps`` the speeds may be linear ramps ``FROM:TO`` (:func:`rpm_or_ramp`)
     and ``--inner-rpm`` is optional (the command then checks that speeds are given).
-    With ``load_required`` ``--load-n`` is required (the model needs a load).
+    With ``load_required`` ``--load-n`` is required (the model needs a load). Without
+    ``load`` the command uses no load: ``--load-n`` is left out of its help, and the
+    command refuses it rather than ignore it.
     """
     parser.add_argument("--bearing", required=required, metavar="NAME|FILE",
                         help="catalogue name (nu1004, skf-6205, skf-6203, mfpt) or a "
@@ -194,8 +197,8 @@ def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool,
                              "race = co-rotation, opposite = counter-rotation, 0 = stationary")
     parser.add_argument("--load-n", type=bounded_float(at_least=0.0), metavar="N", default=None,
                         required=load_required,
-                        help="radial load [N]" + (" (required, > 0: the model needs it)"
-                                                  if load_required else ""))
+                        help=argparse.SUPPRESS if not load else "radial load [N]" + (
+                            " (required, > 0: the model needs it)" if load_required else ""))
 
 
 def bearing_from_args(args: argparse.Namespace) -> BearingGeometry | None:

@@ -7,6 +7,7 @@ import argparse
 from .. import __version__
 from .._json import strict_json
 from ..bearing import fault_frequencies, fault_line_coefficients
+from ..exceptions import InvalidParameterError
 from ._common import add_bearing_arguments, bearing_from_args, condition_from_args
 
 __all__ = ["add_parser", "format_frequencies", "format_orders", "line_orders", "run"]
@@ -30,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction, parents: list) -> None:
         "frequencies", parents=parents, help="fault frequencies for given race speeds",
         description="Print the cage, BPFO, BPFI and BSF frequencies (Hz) of a bearing whose "
                     "races turn at the given signed speeds.")
-    add_bearing_arguments(p, required=True)
+    add_bearing_arguments(p, required=True, load=False)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--orders", action="store_true",
                    help="also give each line as an order of each spool (per revolution of "
@@ -89,6 +90,10 @@ def format_orders(orders: dict[str, dict]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool frequencies``."""
+    if args.load_n is not None:  # it was read and silently ignored
+        raise InvalidParameterError(f"--load-n {args.load_n:g}: the fault frequencies are "
+                                    "kinematic, set by the geometry and the race speeds alone; "
+                                    "leave out --load-n.")
     bearing = bearing_from_args(args)
     condition = condition_from_args(args)
     ff = fault_frequencies(bearing, condition)
