@@ -379,6 +379,31 @@ def test_a_file_name_the_terminal_cannot_show_is_printed_escaped(tmp_path, sampl
     assert "\\xfc \\xf1.h5: 2 channel(s)" in proc.stdout
 
 
+def _closed_stdout():
+    os.close(1)
+
+
+def test_a_closed_stdout_is_an_error_not_silence(tmp_path, sample_dir):
+    # inspect x.h5 >&- exited 0 having printed nothing: Python's print() drops every line
+    # when sys.stdout is None
+    proc = subprocess.run([sys.executable, "-m", "cmtool", "inspect",
+                           str(sample_dir / "outer_race_co_rotation.h5")], stdout=None,
+                          stderr=subprocess.PIPE, text=True, timeout=120,
+                          preexec_fn=_closed_stdout, check=False)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [
+        "cmtool inspect: error: standard output is closed (>&-): nothing can be printed; give "
+        "the command a standard output or redirect it to a file"]
+    # a command that prints nothing still runs
+    csv = tmp_path / "x.csv"
+    csv.write_text("".join(f"{np.sin(k):.6f}\n" for k in range(64)))
+    proc = subprocess.run([sys.executable, "-m", "cmtool", "-q", "convert", str(csv), "--fs",
+                           "1000", "-o", str(tmp_path / "x.h5")], stderr=subprocess.PIPE,
+                          text=True, timeout=120, preexec_fn=_closed_stdout, check=False)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    assert read_recording(tmp_path / "x.h5").n_samples == 64
+
+
 def test_a_warning_quoting_a_file_name_stays_one_line(tmp_path):
     # a newline or ESC in a name must not forge a log line or reach the terminal raw
     path = write_valid_h5(tmp_path / "rev\ncmtool: ERROR: forged\x1b[2J.h5")

@@ -16,8 +16,10 @@ name (see ``_signals``); a signal that comes while the package loads is held unt
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import logging
+import os
 import re
 import signal
 import sys
@@ -148,10 +150,39 @@ def _configure_logging(verbose: int) -> None:
         logger.addHandler(handler)
 
 
+class _ClosedStdout:
+    """``sys.stdout`` of a program started with its standard output closed (``>&-``).
+
+    Python sets it to None then, and print() drops every line without a word: a
+    command would exit 0 having shown nothing. Writing raises EBADF instead, said in
+    one line with exit code 2; a command that prints nothing (``-q``) still runs.
+    """
+
+    encoding, errors = "utf-8", "backslashreplace"
+
+    def write(self, text: str) -> int:
+        raise OSError(errno.EBADF, "standard output is closed (>&-): nothing can be printed; "
+                                   "give the command a standard output or redirect it to a file")
+
+    def flush(self) -> None:
+        pass
+
+
+def _check_stdout() -> None:
+    if sys.stdout is not None:
+        return
+    try:  # takes descriptor 1, on which a file opened later would receive C-level output
+        os.open(os.devnull, os.O_WRONLY)
+    except OSError:
+        pass
+    sys.stdout = _ClosedStdout()  # type: ignore[assignment]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``cmtool`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
     command = ["cmtool"]
     received: list[int] = []
+    _check_stdout()
     try:
         # a name the terminal's encoding cannot show is written escaped, as on stderr
         # (only where it would raise: surrogateescape keeps undecodable names as bytes)
