@@ -514,3 +514,19 @@ def test_an_unknown_unit_is_named_before_the_header_is_compared_with_it(tmp_path
         read_csv(path, fs=100.0, unit="xyz")
     with pytest.raises(RecordingError, match=r"^u\.csv: unknown unit ''"):
         read_csv(path, fs=100.0, unit=["g", ""])
+
+
+def test_the_format_doc_names_every_time_unit_a_time_column_is_read_in():
+    # docs/recording-format.md said "in seconds or milliseconds as its name says" once
+    # time_us was read too
+    from pathlib import Path
+
+    from cmtool.io._csv import _TIME_UNITS
+
+    doc = " ".join((Path(__file__).parents[2] / "docs" / "recording-format.md")
+                   .read_text(encoding="utf-8").split())
+    named = re.search(r"it is left out, with a warning, in ([^.]*?) as its name says", doc)
+    assert named is not None
+    words = {1.0: "seconds", 1e-3: "milliseconds", 1e-6: "microseconds"}
+    for scale in {1.0} | {s for s, _ in _TIME_UNITS.values()}:
+        assert words[scale] in named.group(1), named.group(1)
