@@ -30,7 +30,9 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
 
     A first line that is not numeric is taken as the channel names; otherwise
     the channels are named ``ch0``, ``ch1``, ... Blank lines and lines that
-    start with ``#`` are skipped. The numbers are parsed by :func:`numpy.loadtxt`.
+    start with ``#`` are skipped. An empty last field on every line (each ends
+    with the separator, an export habit) is left out. The numbers are parsed by
+    :func:`numpy.loadtxt`.
     An error names the file's line as an editor numbers it (from 1, the
     header and the skipped lines counted). A header name that ends with a
     known unit in brackets (``acc [m/s^2]``, ``Accel X (g)``) must agree with
@@ -83,23 +85,29 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         names, skip, delimiter = _header(path, delimiter)  # an empty file: its own error
     except (OSError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path.name}: cannot read as text ({exc}).") from None
+    trailing = False  # an empty last field on every line, an export habit: left out
     try:
-        with warnings.catch_warnings():
-            # a header without rows is reported below as "no samples"
-            warnings.filterwarnings("ignore", "loadtxt: input contained no data")
-            data = np.loadtxt(path, dtype=np.float64, delimiter=delimiter, skiprows=skip,
-                              ndmin=2, encoding="utf-8-sig")
+        try:
+            data = _load(path, skip, delimiter, None)
+        except ValueError:
+            width = _empty_last_field(path, skip, delimiter)
+            if width is None:
+                raise
+            trailing = True
+            data = _load(path, skip, delimiter, range(width - 1))
+            if names is not None and len(names) == width and not names[-1]:
+                names = names[:-1]
     except (OSError, UnicodeDecodeError) as exc:
         raise RecordingError(f"{path.name}: cannot read as text ({exc}).") from None
     except ValueError as exc:
-        where = _bad_line(path, skip, delimiter, names)
+        where = _bad_line(path, skip, delimiter, names, trailing)
         if where is None:  # numpy's own words, less its row: counted from 0, or 1, in data rows
             where = f"({re.sub(r' at row [0-9]+(, column [0-9]+)?', '', str(exc))})"
         raise RecordingError(f"{path.name}: non-numeric or ragged CSV data {where}.") from None
     if data.size == 0:
         raise RecordingError(f"{path.name}: no samples.")
     if comma_found and delimiter == ",":
-        _refuse_decimal_commas(path, skip, data)
+        _refuse_decimal_commas(path, skip, data, trailing)
     n_ch = data.shape[1]
     names = names or [f"ch{i}" for i in range(n_ch)]
     if len(names) != n_ch:
@@ -251,7 +259,34 @@ def _named_unit(name: str) -> str | None:
     return None
 
 
-def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray) -> None:
+def _load(path: Path, skip: int, delimiter: str | None, usecols: range | None) -> np.ndarray:
+    """Return the numbers of the data lines as numpy.loadtxt reads them (its errors raised)."""
+    with warnings.catch_warnings():
+        # a header without rows is reported by read_csv as "no samples"
+        warnings.filterwarnings("ignore", "loadtxt: input contained no data")
+        return np.loadtxt(path, dtype=np.float64, delimiter=delimiter, skiprows=skip,
+                          ndmin=2, encoding="utf-8-sig", usecols=usecols)
+
+
+def _empty_last_field(path: Path, skip: int, delimiter: str | None) -> int | None:
+    """Return the field count of the data lines if each ends in an empty field, else None.
+
+    A spreadsheet or logger that ends each line with the separator (``0.1,0.2,``)
+    writes one: the column it opens holds nothing. Read only after numpy failed.
+    """
+    if delimiter is None:  # white space: a blank at the end of a line opens no field
+        return None
+    width = None
+    for _, text in _data_lines(path, skip):
+        fields = text.split(delimiter)
+        if fields[-1].strip() or len(fields) < 2 or width not in (None, len(fields)):
+            return None
+        width = len(fields)
+    return width
+
+
+def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray,
+                           trailing: bool = False) -> None:
     """Raise if two integer columns split at ',' look like numbers with a decimal comma.
 
     A heuristic: fraction digits with a leading zero (``0,05``), or an integer
@@ -265,7 +300,8 @@ def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray) -> None:
         return
     suspect = None
     for number, text in _data_lines(path, skip):
-        whole, fraction = (f.strip() for f in text.split(","))
+        fields = text.split(",")
+        whole, fraction = (f.strip() for f in (fields[:-1] if trailing else fields))
         if re.fullmatch(r"[+-]?0\d+", whole):  # padded: counts of a fixed width
             return
         if suspect is None and (whole in ("-0", "+0") or re.fullmatch(r"0\d+", fraction)):
@@ -313,7 +349,7 @@ def _shown(field: str) -> str:
 
 
 def _bad_line(path: Path, skip: int, delimiter: str | None,
-              names: list[str] | None) -> str | None:
+              names: list[str] | None, trailing: bool = False) -> str | None:
     """Say where the data that numpy refused goes wrong (``at line N, ...``), or None.
 
     numpy counts rows of data, from 0 or from 1 depending on the error; the
@@ -324,6 +360,8 @@ def _bad_line(path: Path, skip: int, delimiter: str | None,
     try:
         for number, text in _data_lines(path, skip):
             fields = text.split(delimiter)
+            if trailing:  # the empty last field of every line, left out
+                fields = fields[:-1]
             if not width:
                 width, first = len(fields), number
             elif len(fields) != width:
@@ -373,8 +411,10 @@ def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, s
         delimiter = ";" if ";" in line and ";" in following else \
             "," if "," in line else None
     first = [c.strip().strip('"') for c in line.split(delimiter)]
+    # a line ending in the separator ('1,') has an empty last field, which is no name
+    fields = first[:-1] if len(first) > 1 and not first[-1] and delimiter is not None else first
     try:  # numbers with a decimal comma are data, not names: refused at their line as such
-        [float(c.replace(",", ".", 1) if delimiter != "," else c) for c in first]
+        [float(c.replace(",", ".", 1) if delimiter != "," else c) for c in fields]
     except ValueError:
         return first, number + 1, delimiter
     return None, number, delimiter

@@ -530,3 +530,36 @@ def test_the_format_doc_names_every_time_unit_a_time_column_is_read_in():
     words = {1.0: "seconds", 1e-3: "milliseconds", 1e-6: "microseconds"}
     for scale in {1.0} | {s for s, _ in _TIME_UNITS.values()}:
         assert words[scale] in named.group(1), named.group(1)
+
+
+@pytest.mark.parametrize("text, names, data", [
+    ("acc,\n0.1,\n0.2,\n0.3,\n", ("acc",), [[0.1, 0.2, 0.3]]),
+    ("0.1,\n0.2,\n0.3,\n", ("ch0",), [[0.1, 0.2, 0.3]]),  # '0.1,' was taken as a header
+    ("a,b,\n0.1,1,\n0.2,2,\n", ("a", "b"), [[0.1, 0.2], [1.0, 2.0]]),
+    ("a,b\n0.1,1,\n0.2,2,\n", ("a", "b"), [[0.1, 0.2], [1.0, 2.0]]),
+    ("a;b;\n0,1;1;\n0,2;2;\n", ("a", "b"), None),  # decimal commas: refused as before
+], ids=["header", "no-header", "two", "data-only", "semicolon"])
+def test_an_empty_last_field_on_every_line_is_left_out(tmp_path, text, names, data):
+    # an export that ends each line with the separator was refused ("'' is not a number")
+    path = tmp_path / "export.csv"
+    path.write_text(text)
+    if data is None:
+        with pytest.raises(RecordingError, match="decimal comma"):
+            read_csv(path, fs=1000.0)
+        return
+    rec = read_csv(path, fs=1000.0)
+    assert rec.channel_names == names
+    np.testing.assert_array_equal(rec.data, data)
+
+
+def test_an_empty_last_field_does_not_hide_a_bad_number_further_on(tmp_path):
+    path = tmp_path / "export.csv"
+    path.write_text("a,b,\n0.1,1,\n0.2,x,\n0.3,3,\n")
+    with pytest.raises(RecordingError, match=r"at line 3, column 2 \('b'\): 'x' is not a number"):
+        read_csv(path, fs=1000.0)
+    path.write_text("1,5,\n2,05,\n")  # two integer columns: the decimal-comma check sees two
+    with pytest.raises(RecordingError, match=r"line 2 \('2,05,'\) reads as the two columns"):
+        read_csv(path, fs=1000.0)
+    path.write_text("a,b,\n0.1,1,2\n0.2,2,\n")  # not empty on every line: a third column
+    with pytest.raises(RecordingError, match=r"at line 3, column 3 \(''\): '' is not a number"):
+        read_csv(path, fs=1000.0)
