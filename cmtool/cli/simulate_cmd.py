@@ -148,17 +148,43 @@ def _naming_time_step(time_step_us: float | None) -> Iterator[None]:
     message would name a parameter the command line does not have and show 1e-15 for
     the 1e-9 typed. The other options are checked at parsing, or against the bearing
     before the model is called (``_check_width``, ``_check_squeeze``); only the step rule's
-    bound needs the model's static solution, so its refusal is said again here.
+    bound needs the model's static solution, so its refusal is said again here; so are
+    the step rule's refusals of fs and transfer_frequency (:func:`_in_option_terms`).
     """
     try:
         yield
     except InvalidParameterError as exc:
         match = _TIME_STEP_ERROR.fullmatch(str(exc))
+        said = _in_option_terms(str(exc))
+        if said is not None:
+            raise InvalidParameterError(said) from None
         if time_step_us is None or match is None:
             raise
         allowed = _SECONDS.sub(lambda m: f"{float(m.group(1)) * 1e6:.3g} us", match.group(1))
         raise InvalidParameterError(f"Invalid value for --time-step-us [us]. Allowed values "
                                     f"are {allowed}, but got {time_step_us:g} instead.") from None
+
+
+# The model's words for fs and transfer_frequency, which it checks against the step rule
+# (the refinement bound, the anti-alias buffer, a speed profile's fault lines), and the
+# options' (the command line has no 'fs' parameter: --fs, --transfer-hz).
+_OPTION_TERMS = (("Invalid value for the 'fs' parameter", "Invalid value for --fs"),
+                 ("Invalid value for the 'transfer_frequency' parameter",
+                  "Invalid value for --transfer-hz"),
+                 ("raise fs ", "raise --fs "), ("use fs of", "use --fs of"),
+                 ("at fs = ", "at --fs "),
+                 ("lower transfer_frequency", "lower --transfer-hz"),
+                 ("lower ModelParameters.max_harmonic", "lower --max-harmonic"))
+
+
+def _in_option_terms(message: str) -> str | None:
+    """Return a refusal of fs or transfer_frequency said in the options' names, else None."""
+    if not message.startswith(("Invalid value for the 'fs' parameter",
+                               "Invalid value for the 'transfer_frequency' parameter")):
+        return None
+    for model, option in _OPTION_TERMS:
+        message = message.replace(model, option)
+    return message
 
 
 def _check_width(defect: Any, bearing: Any, width_mm: float) -> None:

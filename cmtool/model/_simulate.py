@@ -537,7 +537,9 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
     dt_dynamics, dt_defect = _step_limits(bearing, system, static, defects, params,
                                           speed if varying else None, duration)
     dt, decim = _choose_step(fs, dt_dynamics, dt_defect, params)
-    _check_buffer(fs, dt, decim)
+    path_sets_step = params.transfer_path and dt_dynamics <= dt_defect and \
+        params.transfer_frequency > _STIFFENING * float(static.natural_frequencies[-1])
+    _check_buffer(fs, dt, decim, params.transfer_frequency if path_sets_step else None)
     if params.slip_correlation_time < dt:
         # the slip grid has 8 points per correlation time: a shorter one is white noise
         # to the integrator, and its grid would grow without bound per kernel chunk
@@ -568,19 +570,32 @@ def _separation_limit(bearing: BearingGeometry) -> float:
 _MAX_BUFFER = 256 * 2**20  # bytes of the kernel's full-rate buffer (14 MB at 50 kHz)
 
 
-def _check_buffer(fs: float, dt: float, decim: int) -> None:
+def _check_buffer(fs: float, dt: float, decim: int, transfer: float | None = None) -> None:
     """Refuse output rates so low against the integrator's that its buffer would not fit.
 
     The anti-alias filter spans ``2 * 8 decim`` full-rate steps (``2 * 10 decim``
     beyond decim 128), held with the kernel's chunk for every output channel.
+    ``transfer`` is the transfer path's frequency [Hz] when it sets the step: the
+    parameter to blame then.
     """
     delay = (anti_alias_taps(decim).size - 1) // 2 if decim <= 4096 else 10 * decim
     need = _kernel.N_OUT * 8 * (_CHUNK + 2 * delay + 5 * decim)
     if need > _MAX_BUFFER:
+        # the most steps per sample that fit (beyond 4096, where the buffer fails)
+        most = (_MAX_BUFFER // (_kernel.N_OUT * 8) - _CHUNK) // 25
+        low = 1.0 / (dt * most)  # rounded up to 3 digits: the rate shown must fit
+        unit = 10.0 ** (math.floor(math.log10(low)) - 2)
+        lowest = f"raise fs to at least {math.ceil(low / unit) * unit:.3g} Hz"
+        steps = (f"{decim:.3g} integrator steps (dt {dt * 1e6:.3g} us) per output sample, and "
+                 f"the anti-alias buffer would take about {need / 2**20:.3g} MB (at most "
+                 f"{_MAX_BUFFER / 2**20:.0f} MB)")
+        if transfer is None:
+            raise InvalidParameterError(f"Invalid value for the 'fs' parameter: {fs:g} Hz is "
+                                        f"{steps}; {lowest}.")
         raise InvalidParameterError(
-            f"Invalid value for the 'fs' parameter: {fs:g} Hz is {decim:.3g} integrator steps "
-            f"(dt {dt * 1e6:.3g} us) per output sample, and the anti-alias buffer would take "
-            f"about {need / 2**20:.0f} MB (at most {_MAX_BUFFER / 2**20:.0f} MB); raise fs.")
+            f"Invalid value for the 'transfer_frequency' parameter: {transfer:g} Hz sets the "
+            f"integrator step: at fs = {fs:g} Hz that is {steps}; lower transfer_frequency, "
+            f"or {lowest}.")
 
 
 class _Noise:

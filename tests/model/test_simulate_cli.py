@@ -97,7 +97,8 @@ BASE = ["simulate", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm",
     (["--fs", "nan"], "--fs"),
     (["--fs", "-5"], "argument --fs: must be a number > 0, got '-5'"),
     (["--fs", "1e300"], "samples"),
-    (["--fs", "1", "--duration-s", "10"], "raise fs"),
+    (["--fs", "1", "--duration-s", "10"], "Invalid value for --fs: 1 Hz is 1.91e+05 "
+                                          "integrator steps"),
     (["--duration-s", "1e-300"], "--duration-s 1e-300 at --fs 20000 holds fewer than two"),
     (["--duration-s", "inf"], "--duration-s"),
     (["--duration-s", "1e30"], "samples"),
@@ -332,3 +333,23 @@ def test_the_summary_keeps_a_path_with_a_newline_on_one_line(capsys, tmp_path):
     folder.mkdir()
     code, out, _ = run(capsys, *ISSUE_ARGS, "--duration-s", "0.05", "-o", str(folder / "x.h5"))
     assert code == 0 and len(out.splitlines()) == 1 and "run\\n2" in out
+
+
+@pytest.mark.parametrize(("extra", "match"), [
+    # said "the 'fs' parameter" and "raise fs", which the command line does not have
+    (["--fs", "1e9"], "Invalid value for --fs: 1e+09 Hz needs integrator steps of at most "
+                      "1/fs = 1e-09 s"),
+    (["--fs", "1", "--duration-s", "10"], "about 523 MB (at most 256 MB); raise --fs to at "
+                                          "least 2.11 Hz."),
+    # blamed fs, and printed the buffer as a 300-digit number of MB
+    (["--transfer-hz", "1e300"], "Invalid value for --transfer-hz: 1e+300 Hz sets the "
+                                 "integrator step: at --fs 20000 Hz that is 1.25e+297 "
+                                 "integrator steps"),
+])
+def test_a_rate_the_step_rule_refuses_is_said_in_the_options_names(capsys, tmp_path, extra,
+                                                                     match):
+    code, _, err = run(capsys, *BASE, *extra, "-o", str(tmp_path / "x.h5"))
+    assert_one_line_error(code, err, match)
+    assert "'fs'" not in err and "transfer_frequency" not in err and " fs " not in err
+    assert len(err) < 400, err
+
