@@ -704,7 +704,9 @@ def pulse_speed(pulses: ArrayLike, *, pulses_per_rev: int = 1, sign: float = 1.0
             f"{name.capitalize()} value {k} ({times[k]:g} s) and value {k + 1} "
             f"({times[k + 1]:g} s) are too close: the speed 1 / (pulses_per_rev x their "
             "interval) is beyond the largest float64.")
-    return 0.5 * (times[1:] + times[:-1]), speeds
+    # halves first: the sum of two times near 1e308 overflows (halving is exact, so the
+    # midpoints are those of 0.5 * (a + b) wherever that is finite)
+    return 0.5 * times[1:] + 0.5 * times[:-1], speeds
 
 
 def _check_pulses_cover(label: str, pulses: NDArray[np.float64], span: Sequence[float]) -> None:

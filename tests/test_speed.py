@@ -344,3 +344,16 @@ def test_a_profile_number_with_blanks_around_it_is_still_read(tmp_path):
     path = tmp_path / "speeds.csv"
     path.write_text("t_s,inner_rpm\n 0 , 600 \n")
     assert SpeedProfile.from_csv(path).inner_race_hz[0] == 10.0
+
+
+def test_pulse_midpoints_near_the_largest_float_are_finite_and_give_no_warning():
+    # the midpoints summed two times first: 'overflow encountered in add', midpoints inf,
+    # and from_pulses then said the times held NaN or Inf, which the pulses did not
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        t, speeds = pulse_speed([1e308, 1.5e308, 1.7e308])
+    assert np.array_equal(t, [1.25e308, 1.6e308])
+    assert np.allclose(speeds, [1 / 0.5e308, 1 / 0.2e308], rtol=1e-12)
+    rng = np.random.default_rng(3)  # elsewhere the midpoints are those of 0.5 (a + b)
+    times = np.cumsum(rng.uniform(1e-3, 1.0, 1000))
+    assert np.array_equal(pulse_speed(times)[0], 0.5 * (times[1:] + times[:-1]))
