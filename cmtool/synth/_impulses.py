@@ -317,6 +317,9 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         check_in_range(name, value, "numbers from 0 to 1", lambda v: 0.0 <= v <= 1.0)
         for name, value in (("entry_ratio", entry_ratio), ("amplitude_jitter", amplitude_jitter),
                             ("compliance_depth", compliance_depth)))
+    if not math.isfinite(duration * fs):  # round(inf) raised an OverflowError
+        raise invalid("duration", f"durations with a finite number of samples at fs = {fs:g} Hz",
+                      duration)
     n = int(round(duration * fs))
     if n < 1:  # an empty signal, normalised by the mean of nothing
         raise invalid("duration", f"durations of at least one sample at fs = {fs:g} Hz "
