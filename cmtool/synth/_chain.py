@@ -18,7 +18,6 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import signal as _signal
 
 from .._validation import (
     as_signal,
@@ -260,6 +259,9 @@ class MeasurementChain:
         if out:
             warnings.warn(f"The measurement chain leaves out its resonance(s) at or above "
                           f"{top}: {out}.", CmtoolWarning, stacklevel=2)
+        # scipy.signal takes about a second to import: paid here, not by `import cmtool.synth`
+        from scipy import signal as _signal
+
         y = np.zeros_like(x)
         for r in kept:
             w = 2 * fs * math.tan(math.pi * r.frequency / fs)  # pre-warped: exact peak
