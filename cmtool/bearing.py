@@ -574,6 +574,15 @@ class OperatingCondition:
         same = (fi > 0) == (fo > 0)
         return RotationSense.CO_ROTATION if same else RotationSense.COUNTER_ROTATION
 
+    def to_dict(self) -> dict[str, Any]:
+        """Return the condition with the keys of HDF5 attributes (JSON-safe).
+
+        The speeds in rpm, as the files hold them, the load in N and the sense of
+        rotation.
+        """
+        return {"inner_race_rpm": self.inner_race_rpm, "outer_race_rpm": self.outer_race_rpm,
+                "radial_load_n": self.radial_load, "rotation": self.rotation.value}
+
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class FaultFrequencies:

@@ -122,6 +122,37 @@ class SimulationResult(ReadOnlyArrays):
                                 seed=self.seed, n_samples=self.t.size, fs=self.fs,
                                 time_step=self.time_step, speed=self.speed)
 
+    def to_dict(self, *, include_signals: bool = False) -> dict[str, Any]:
+        """Return the result as JSON-safe values (SI units, the inputs as their ``to_dict``).
+
+        Parameters
+        ----------
+        include_signals : bool, optional
+            Also the sample times ``t_s`` and the signals ``displacement``,
+            ``velocity``, ``acceleration`` and ``casing_acceleration`` (nested
+            lists, one per row); by default only their size.
+        """
+        out: dict[str, Any] = {
+            "fault": self.fault,
+            "n_samples": int(self.t.size),
+            "fs": float(self.fs),
+            "duration_s": self.duration,
+            "time_step_s": float(self.time_step),
+            "seed": self.seed,
+            "newton_iterations": float(self.newton_iterations),
+            "bearing": self.bearing.to_dict(),
+            "condition": self.condition.to_dict(),
+            "speed": None if self.speed is None else self.speed.to_dict(),
+            "params": self.params.to_dict(),
+            "defects": [d.to_dict() for d in self.defects],
+            "static": self.static.to_dict(),
+        }
+        if include_signals:
+            out["t_s"] = self.t.tolist()
+            for name in ("displacement", "velocity", "acceleration", "casing_acceleration"):
+                out[name] = getattr(self, name).tolist()
+        return out
+
     def to_recording(self, *, channels: tuple[str, ...] = ("x", "y")) -> Recording:
         """Return the casing accelerations as a v1 :class:`~cmtool.Recording`.
 

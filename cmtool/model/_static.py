@@ -6,7 +6,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import NoReturn, TypeVar
+from typing import Any, NoReturn, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,6 +57,14 @@ class StaticSolution(ReadOnlyArrays):
     def __post_init__(self) -> None:
         for name in ("displacement", "element_angles", "element_loads", "natural_frequencies"):
             getattr(self, name).setflags(write=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Return the solution as JSON-safe values (lists of floats, SI units)."""
+        return {"displacement_m": self.displacement.tolist(),
+                "element_angles_rad": self.element_angles.tolist(),
+                "element_loads_n": self.element_loads.tolist(),
+                "n_loaded": int(self.n_loaded), "max_load_n": float(self.max_load),
+                "natural_frequencies_hz": self.natural_frequencies.tolist()}
 
 
 def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
