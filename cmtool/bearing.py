@@ -438,13 +438,14 @@ def _mfpt() -> BearingGeometry:
     )
 
 
-CATALOGUE = {
+# read-only: one thread or caller adding or removing a name would change every other's
+CATALOGUE = FrozenMapping({
     "nu1004": _nu1004,
     "skf-6205": _skf_6205,
     "skf-6203": _skf_6203,
     "mfpt": _mfpt,
-}
-"""Catalogue bearings by name; each factory's docstring gives its source."""
+})
+"""Catalogue bearings by name (read-only); each factory's docstring gives its source."""
 
 
 def get_bearing(name_or_path: str | Path | BearingGeometry) -> BearingGeometry:
