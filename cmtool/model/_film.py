@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..bearing import BearingGeometry, OperatingCondition
+from ..exceptions import InvalidParameterError
 from ._hertz import E_PRIME, Contact, contacts
 
 __all__ = ["FilmLaw", "central_film_thickness", "entrainment_speed", "film_law"]
@@ -204,6 +205,10 @@ def film_law(bearing: BearingGeometry, condition: OperatingCondition, stiffness:
              exponent: float, viscosity: float, pressure_viscosity: float) -> FilmLaw | None:
     """Tabulate the element law for ``condition``; None when the races do not roll.
 
+    Also None without a film: a pressure-viscosity coefficient of 0 gives a film of
+    zero thickness at every load, the Hertz law alone (its limit as the
+    coefficient goes to 0).
+
     Parameters
     ----------
     bearing, condition : the bearing and its speeds and load (``radial_load`` > 0).
@@ -218,6 +223,13 @@ def film_law(bearing: BearingGeometry, condition: OperatingCondition, stiffness:
     inner, outer = contacts(bearing)
     h1 = float(sum(central_film_thickness(c, 1.0, speed, viscosity, pressure_viscosity)
                    for c in (inner, outer)))  # both contacts at Q = 1 N
+    if h1 == 0.0:  # the node spacing below divided by the film: a ZeroDivisionError
+        return None
+    if not math.isfinite(h1):  # a NaN node count: "cannot convert float NaN to integer"
+        raise InvalidParameterError(
+            f"The lubricant film of lubricant_viscosity = {viscosity:g} Pa s and "
+            f"pressure_viscosity = {pressure_viscosity:g} 1/Pa has no finite thickness; "
+            "give the oil's values in Pa s and 1/Pa.")
     a = 0.166 if inner.line else 0.067
     k, n = stiffness, exponent
 

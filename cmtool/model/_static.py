@@ -134,7 +134,15 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
     k[0:2, 2:4] = k[2:4, 0:2] = -kc
     k[2:4, 2:4] = kc + system.support_stiffness * np.eye(2)
     scale = 1.0 / np.sqrt(system.mass[:4])  # K x = w^2 M x with M diagonal
-    eig = np.linalg.eigvalsh(scale[:, None] * k * scale[None, :])
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+        scaled = scale[:, None] * k * scale[None, :]
+    if not np.all(np.isfinite(scaled)):  # eigvalsh raised numpy's LinAlgError
+        raise InvalidParameterError(
+            "The linearised stiffness over the masses overflows (inner_race_mass = "
+            f"{system.mass[0]:g} kg, outer_race_mass = {system.mass[2]:g} kg, "
+            f"outer_support_stiffness = {system.support_stiffness:g} N/m); give masses "
+            "in kg and stiffnesses in N/m.")
+    eig = np.linalg.eigvalsh(scaled)
     freqs = np.sqrt(np.maximum(eig, 0.0)) / (2.0 * math.pi)
     return StaticSolution(
         displacement=disp,

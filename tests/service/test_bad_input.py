@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -27,3 +29,40 @@ def test_catalogue_is_read_only():
         CATALOGUE.pop("skf-6205")  # type: ignore[attr-defined]
     assert list(CATALOGUE) == ["nu1004", "skf-6205", "skf-6203", "mfpt"]
     assert get_bearing("SKF-6205").n_elements == 9
+
+
+_COND = OperatingCondition.from_rpm(1000, 625, radial_load=300)
+
+
+def test_zero_pressure_viscosity_is_the_dry_hertz_law():
+    # the film of alpha = 0 is zero at every load: the node spacing divided by it raised
+    # a ZeroDivisionError; its law is the dry one, bit for bit
+    from cmtool.model import LocalizedDefect, ModelParameters, simulate
+
+    defect = LocalizedDefect(location="outer_race", width=0.5e-3)
+    runs = [simulate(example_bearing(), _COND, defect, duration=0.05, fs=20000, rng=1,
+                     params=ModelParameters(**changes))
+            for changes in ({"pressure_viscosity": 0.0}, {"lubricant_viscosity": None})]
+    assert np.array_equal(runs[0].casing_acceleration, runs[1].casing_acceleration)
+
+
+def test_a_film_of_no_finite_thickness_is_refused():
+    # pressure_viscosity = 1e308: "cannot convert float NaN to integer" escaped
+    from cmtool.model import ModelParameters, static_load_distribution
+
+    with pytest.raises(InvalidParameterError, match="pressure_viscosity = 1e"):
+        static_load_distribution(example_bearing(), _COND,
+                                 params=ModelParameters(pressure_viscosity=1e308))
+
+
+@pytest.mark.parametrize("changes", [{"inner_race_mass": 1e-308},
+                                     {"outer_support_stiffness": 1e308}])
+def test_a_static_solution_whose_stiffness_overflows_is_refused(changes):
+    # numpy's LinAlgError "Eigenvalues did not converge" escaped, after an overflow warning
+    from cmtool.model import ModelParameters, static_load_distribution
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match="overflows"):
+            static_load_distribution(example_bearing(), _COND,
+                                     params=ModelParameters(**changes))
