@@ -285,7 +285,8 @@ class ModelParameters:
         contacts (the Hertz law alone). Default 0.0275 (ISO VG 32 mineral oil at
         40 C). Sets the EHL film in series with Hertz (``_film.py``).
     pressure_viscosity : float
-        Pressure-viscosity coefficient of the oil [1/Pa]. Default 2e-8.
+        Pressure-viscosity coefficient of the oil [1/Pa]. Default 2e-8; 0 gives a
+        film of zero thickness, the Hertz law alone (as ``lubricant_viscosity=None``).
     contact_damping : float
         Hunt-Crossley coefficient alpha [s/m]: each element's force is
         ``Q (1 + alpha d(delta)/dt)``, so the damping vanishes with the load.
