@@ -36,7 +36,8 @@ def _defer_signals_while_loading() -> list[int]:
 
     held: list[int] = []
     argv = getattr(sys, "orig_argv", [])
-    program = os.path.basename(sys.argv[0]) in ("cmtool", "cmtool.exe") or any(
+    script = (getattr(sys, "argv", None) or [""])[0]  # an embedding host may leave no argv
+    program = os.path.basename(str(script)) in ("cmtool", "cmtool.exe") or any(
         argv[i:i + 2] == ["-m", "cmtool"] for i in range(len(argv)))
     if not program:
         return held
