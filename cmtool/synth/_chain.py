@@ -29,7 +29,9 @@ from .._validation import (
     check_positive,
     check_rng,
     check_snr_db,
+    fs_too_high,
     invalid,
+    memory_shortfall,
 )
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolWarning, InvalidParameterError
@@ -38,6 +40,18 @@ from ..speed import SpeedProfile
 from ._impulses import _as_profile
 
 __all__ = ["MeasurementChain", "Resonance"]
+
+# what interference() holds per sample: the times, both race phases, the sum and a term
+_BYTES_PER_INTERFERENCE_SAMPLE = 6 * 8
+
+
+def _check_rate(fs: Any) -> float:
+    """Return ``fs`` [Hz] as a float; refuse one no recording may have (a unit error)."""
+    fs = check_fs(fs)
+    too_high = fs_too_high(fs)  # 1e308 Hz gave NaN filter coefficients
+    if too_high is not None:
+        raise InvalidParameterError(too_high)
+    return fs
 
 #: Lowest sample rate [Hz] :meth:`MeasurementChain.random` takes: its resonances lie
 #: from 1 kHz up to 0.4 fs.
@@ -246,7 +260,7 @@ class MeasurementChain:
             or ``fs`` not a positive number.
         """
         # fs '20000' failed in a multiplication, -1 was reported as no resonance below -0.49 Hz
-        fs = check_fs(fs)
+        fs = _check_rate(fs)
         x = as_signal(x, "x")
         kept = tuple(r for r in self.resonances if r.frequency < _TOP * fs)
         out = ", ".join(f"{r.frequency:g} Hz" for r in self.resonances if r not in kept)
@@ -289,14 +303,19 @@ class MeasurementChain:
         Raises
         ------
         InvalidParameterError
-            For an ``n``, ``fs``, ``level`` or ``rng`` out of its range.
+            For an ``n``, ``fs``, ``level`` or ``rng`` out of its range (``fs`` at
+            most 1 GHz; ``n`` samples that memory can hold).
         TypeError
             If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
         """
         # checked: n = 0 failed with an IndexError, an int rng or a condition with an
         # AttributeError, fs = 0 in the profile's time check, a NaN level gave NaN
         n = check_int("n", n, minimum=1)
-        fs = check_fs(fs)
+        fs = _check_rate(fs)
+        short = memory_shortfall(_BYTES_PER_INTERFERENCE_SAMPLE * float(n))
+        if short is not None:  # numpy's MemoryError or "Maximum allowed size exceeded"
+            raise InvalidParameterError(f"MeasurementChain.interference cannot hold n = {n} "
+                                        f"samples: {short}; ask for fewer.")
         speed = _as_profile(speed)
         level = check_positive("level", level, allow_zero=True)
         rng = check_rng(rng)
@@ -354,14 +373,16 @@ class MeasurementChain:
         Raises
         ------
         InvalidParameterError
-            If ``source`` is not one channel of finite samples, or holds a single
+            If ``fs`` is not a sample rate (> 0, at most ``MAX_FS`` = 1 GHz), if
+            ``source`` is not one channel of finite samples (of a finite RMS after
+            the structure), or holds a single
             sample with pink noise (a 1/f spectrum of one bin has no spread), or,
             through the structure, no resonance lies below ``0.49 fs``
             (:meth:`structure`; one above is left out with a warning).
         TypeError
             If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
         """
-        fs = check_fs(fs)
+        fs = _check_rate(fs)
         check_option("noise", self.noise, ("white", "pink"))
         check_option("unit", self.unit, ("g", "m/s^2"))
         snr_db = check_snr_db("snr_db", self.snr_db)  # -1e6 dB overflowed 10 ** (-snr_db / 20)
@@ -376,7 +397,11 @@ class MeasurementChain:
                           f"an array of {x.size} sample")
         x = np.asarray(x, dtype=np.float64)
         y = self.structure(x, fs) if through_structure else x.copy()
-        level = float(np.std(y)) or 1.0
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+            level = float(np.std(y)) or 1.0
+        if not math.isfinite(level):  # was refused as a NaN 'level' of interference()
+            raise invalid("source", "signals whose RMS (after the structure) is a finite "
+                          "number", f"an RMS of {level}")
         y += self.interference(y.size, fs, speed, level, g)
         noise = _pink(y.size, g) if self.noise == "pink" else g.standard_normal(y.size)
         y += noise * level * 10 ** (-snr_db / 20)

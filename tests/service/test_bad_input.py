@@ -66,3 +66,35 @@ def test_a_static_solution_whose_stiffness_overflows_is_refused(changes):
         with pytest.raises(InvalidParameterError, match="overflows"):
             static_load_distribution(example_bearing(), _COND,
                                      params=ModelParameters(**changes))
+
+
+def _chain():
+    from cmtool.synth import MeasurementChain
+
+    return MeasurementChain.random(1, 20000.0)
+
+
+def test_chain_refuses_a_sample_rate_no_recording_may_have():
+    # fs = 1e308 gave NaN filter coefficients, then an error about an internal 'level'
+    x = np.random.default_rng(0).normal(size=2000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for call in (lambda: _chain().apply(x, 1e308, _COND, rng=1),
+                     lambda: _chain().structure(x, 1e308),
+                     lambda: _chain().interference(100, 1e308, _COND, 1.0, 1)):
+            with pytest.raises(InvalidParameterError, match="fs = 1e\\+308 Hz is too high"):
+                call()
+
+
+def test_chain_refuses_a_source_whose_rms_overflows():
+    # finite samples near 1e308: np.std overflowed and the error named 'level'
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match="'source'"):
+            _chain().apply(np.full(100, 1e308), 20000.0, _COND, rng=1)
+
+
+def test_chain_interference_refuses_more_samples_than_memory_holds():
+    # n = 10**12: numpy's MemoryError (7 TiB) escaped
+    with pytest.raises(InvalidParameterError, match="cannot hold n = 1000000000000"):
+        _chain().interference(10**12, 20000.0, _COND, 1.0, 1)
