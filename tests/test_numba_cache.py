@@ -13,12 +13,14 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "cmtool"
 
-# compiles a cached kernel of the dsp package (the model's use the same decorator)
+# compiles cached kernels of the dsp package (the model's use the same decorator); the
+# order tracking's kernel was cached by numba itself, beside its source
 _COMPILE = """
 import numpy as np
-from cmtool.dsp import erosion
+from cmtool.dsp import angular_resample, erosion
 import cmtool.model
 erosion(np.arange(64.0), 5)
+angular_resample(np.sin(np.arange(2000.0)), 1000.0, lambda t: 10.0 * t, samples_per_cycle=16)
 """
 
 
@@ -47,6 +49,7 @@ def test_the_cache_is_written_outside_the_package(tmp_path, variable):
     _run({variable: str(tmp_path), "HOME": str(tmp_path)})
     written = _cache_files(tmp_path)
     assert any(p.name.startswith("_morphology.") for p in written), written
+    assert any(p.name.startswith("_angular.") for p in written), written
     if variable == "XDG_CACHE_HOME":
         assert all(p.is_relative_to(tmp_path / "numba") for p in written)
     assert _package_stamp() == before  # nothing new or rewritten beside the sources

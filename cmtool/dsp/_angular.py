@@ -8,12 +8,12 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage as _ndimage
 from scipy import signal as _signal
 
+from .._numba import cached_njit
 from .._validation import check_fs, check_int, invalid, shown
 from ._common import safe_exponent, signal_along, unscale
 
@@ -105,7 +105,7 @@ def check_resample_options(fs: Any, samples_per_cycle: Any, spline_order: Any
     return fs, spc, int(spline_order)
 
 
-@numba.njit(cache=True, nogil=True)
+@cached_njit(nogil=True)
 def _walk(coef: np.ndarray, phi: np.ndarray, first: int, fine: int, count: int,
           cubic: bool) -> np.ndarray:  # pragma: no cover - compiled
     """Values at the phases ``(first + k) / fine``: one pass along the increasing ``phi``.
