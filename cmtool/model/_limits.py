@@ -446,8 +446,8 @@ def check_inputs(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs
         check_rolling(condition, bearing, duration, defective=bool(defects))
     _check_unbalance(params, condition, speed, duration)
     _check_fs(fs, bearing, condition, defects, params, speed, duration)
-    n_out = round(duration * fs)
-    if n_out > MAX_SAMPLES:
+    n_out = duration * fs  # inf past float64 (1e308 s): round() of it raised OverflowError
+    if not n_out <= MAX_SAMPLES:
         raise InvalidParameterError(
             f"Invalid value for the 'duration' parameter: {duration:g} s at {fs:g} Hz is "
             f"{n_out:.3g} samples per channel, more than one simulation holds "

@@ -69,6 +69,12 @@ def _step_limits(bearing: BearingGeometry, system: BearingSystem, static: Static
     if params.transfer_path:
         f_high = max(f_high, params.transfer_frequency)
     dt_dynamics = 1.0 / (params.steps_per_period * f_high)
+    if not dt_dynamics > 0.0:  # 0 once the product passes float64: a division by 0 later
+        name = ("transfer_frequency" if params.transfer_path
+                and f_high == params.transfer_frequency else "steps_per_period")
+        raise InvalidParameterError(
+            f"Invalid value for the {name!r} parameter: {params.steps_per_period:g} integrator "
+            f"steps per period of {f_high:g} Hz is a step of 0 s in float64.")
     dt_defect = math.inf
     if speed is None:
         rates = {FaultType.INNER_RACE: abs(system.omega_cage - system.omega_inner),

@@ -713,3 +713,19 @@ def test_a_seed_beyond_64_bits_is_refused_before_the_run(monkeypatch, stream):
     monkeypatch.undo()  # the largest seed runs, and its recording is built
     res = simulate(example_bearing(), cond, None, duration=0.02, fs=20000, rng=2**64 - 1)
     assert res.to_recording().truth["seed"] == 2**64 - 1
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    # round() of an infinite sample count: OverflowError
+    ({"duration": 1e308}, r"'duration' parameter: 1e\+308 s at 20000 Hz is inf samples"),
+    # a step of 1 / inf = 0 s: ZeroDivisionError in the choice of the step
+    ({"params": ModelParameters(transfer_frequency=1e308)},
+     r"'transfer_frequency' parameter: 25 integrator steps per period of 1e\+308 Hz"),
+    ({"params": ModelParameters(steps_per_period=1e308)}, r"'steps_per_period' parameter"),
+])
+@pytest.mark.parametrize("run", [simulate, simulate_stream])
+def test_numbers_whose_step_or_length_pass_float64_are_refused_by_name(run, kwargs, match):
+    bearing, condition = example_bearing(), OperatingCondition.from_rpm(1000, -625,
+                                                                        radial_load=300)
+    with pytest.raises(InvalidParameterError, match=match):
+        run(bearing, condition, None, **{"duration": 0.1, "fs": 20_000, **kwargs})
