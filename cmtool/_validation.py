@@ -74,7 +74,8 @@ def invalid(name: str, allowed: str, got: Any) -> InvalidParameterError:
 def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
     """Return ``value`` if it is one of ``allowed``, else raise."""
     allowed = list(allowed)
-    if value in allowed:
+    # an array is compared element by element by ``in``: "truth value is ambiguous"
+    if np.ndim(value) == 0 and value in allowed:
         return value
     names = [repr(a) for a in sorted(allowed, key=str)]
     listed = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]

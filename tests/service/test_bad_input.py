@@ -7,8 +7,9 @@ import warnings
 import numpy as np
 import pytest
 
-from cmtool import InvalidParameterError, OperatingCondition, example_bearing
-from cmtool.synth import impulse_signal
+from cmtool import InvalidParameterError, OperatingCondition, example_bearing, get_bearing
+from cmtool.bearing import fault_phase
+from cmtool.synth import MeasurementChain, impulse_signal
 
 
 @pytest.mark.parametrize("duration", [1e308, np.finfo(float).max])
@@ -98,3 +99,18 @@ def test_chain_interference_refuses_more_samples_than_memory_holds():
     # n = 10**12: numpy's MemoryError (7 TiB) escaped
     with pytest.raises(InvalidParameterError, match="cannot hold n = 1000000000000"):
         _chain().interference(10**12, 20000.0, _COND, 1.0, 1)
+
+
+@pytest.mark.parametrize("call", [
+    lambda b, c: fault_phase(b, c, np.array(["bpfo", "bpfi"]), 1.0),
+    lambda b, c: impulse_signal(b, c, np.array(["outer_race", "none"]), fs=20_000.0,
+                                duration=0.1),
+    lambda b, c: MeasurementChain(unit=np.array(["g", "m/s^2"])),
+], ids=["fault_phase line", "impulse_signal fault", "chain unit"])
+def test_an_array_where_one_option_goes_is_refused_by_name(call):
+    # the option check compared the array element by element: numpy's bare ValueError
+    # "The truth value of an array with more than one element is ambiguous"
+    bearing = get_bearing("nu1004")
+    condition = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    with pytest.raises(InvalidParameterError, match="Allowed values are"):
+        call(bearing, condition)
