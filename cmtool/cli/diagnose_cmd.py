@@ -40,9 +40,8 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
             "rolling_element or inconclusive, with the spectral evidence and a severity. "
             "Speeds and bearing come from the file unless given. Several files are "
             "processed in parallel; a file that fails reports its error and the others go on. "
-            "Exit code 2 if any file failed on bad input (or out of memory), else 1 if one failed "
-            "on an internal "
-            "error (a bug, named by its exception type)."))
+            "Exit code 2 if any file failed on bad input (or out of memory), else 1 if one "
+            "failed on an internal error (a bug, named by its exception type)."))
     p.add_argument("files", nargs="+", metavar="FILE", help="recording files (v1 HDF5, ...)")
     add_bearing_arguments(p, required=False)
     p.add_argument("--speed-profile", metavar="CSV", default=None,
