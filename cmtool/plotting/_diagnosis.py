@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..recording import one_line
+from ._render import MAX_DRAWN
 from ._text import drawn_name
 
 __all__ = ["plot_diagnosis"]
@@ -16,7 +17,6 @@ __all__ = ["plot_diagnosis"]
 _COLOURS = {"inner_race": "tab:red", "outer_race": "tab:blue", "rolling_element": "tab:green"}
 _LINE = {"inner_race": "BPFI", "outer_race": "BPFO", "rolling_element": "2xBSF"}
 _NOTE_CHARS, _NOTE_LINES = 70, 6  # the reason drawn where there is no spectrum
-_MAX_AXIS = 1e306  # an axis whose tick steps (up to 100 times its scale) stay finite
 
 
 def _db(ratio: np.ndarray) -> np.ndarray:
@@ -139,10 +139,10 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     top_line = max((h.expected_hz for ev in result.evidence for h in ev.harmonics
                     if not math.isnan(h.expected_hz)), default=5 * max(ff.bpfi, ff.bpfo, 1.0))
     fmax = 1.04 * top_line / unit
-    if not fmax < 1e308:
+    if not fmax <= MAX_DRAWN:
         # race speeds near 1e308 put the 5th harmonic (and its 4 % margin) at inf, which
-        # matplotlib refuses as a limit, and its tick steps overflow from 1e308 on
-        fmax = _MAX_AXIS
+        # matplotlib refuses as a limit, and its tick steps overflow well before that
+        fmax = MAX_DRAWN
     spectrum = result.spectrum
     if spectrum is not None:
         top, bottom = _spectrum_panel(ax, np.asarray(spectrum.freqs) / unit,
