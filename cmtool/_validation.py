@@ -75,7 +75,7 @@ def check_option(name: str, value: Any, allowed: Iterable[Any]) -> Any:
     """Return ``value`` if it is one of ``allowed``, else raise."""
     allowed = list(allowed)
     # an array is compared element by element by ``in``: "truth value is ambiguous"
-    if np.ndim(value) == 0 and value in allowed:
+    if getattr(value, "ndim", 0) == 0 and value in allowed:
         return value
     names = [repr(a) for a in sorted(allowed, key=str)]
     listed = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
@@ -575,11 +575,12 @@ def naming_file(what: str, path: str | Path) -> Iterator[None]:
 
 # control characters (C0 with tab and NUL, DEL, C1) and the separators str.splitlines() breaks at
 _CONTROL_CATEGORIES = ("Cc", "Zl", "Zp")
-# The bidirectional controls (format characters, Cf): U+202E shows "pump\u202e1ed" as "pumpde1"
-# in a terminal, a report or a CSV viewer, so a name would read as another. Other format
-# characters (the joiners U+200C/U+200D) belong to the spelling of some scripts and emoji.
-_BIDI_CONTROLS = frozenset("\u061c\u200e\u200f\u202a\u202b\u202c\u202d\u202e"
-                           "\u2066\u2067\u2068\u2069")
+# The bidirectional embeddings, overrides and isolates (format characters, Cf): U+202E shows
+# "pump\u202e1ed" as "pumpde1" in a terminal, a report or a CSV viewer, so a name would read
+# as another. The marks (U+200E, U+200F, U+061C), which Hebrew and Arabic input and exports
+# put into ordinary text, and the joiners (U+200C/U+200D) of some scripts and emoji, reorder
+# nothing after them: they stay.
+_BIDI_CONTROLS = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
 
 
 def _is_control(ch: str) -> bool:
@@ -591,10 +592,10 @@ def control_character(text: str) -> str | None:
 
     Names (asset, measurement point, channel name, location, axis) go into files,
     CSV rows and one-line text output: a newline, carriage return or tab breaks
-    those, and HDF5 cannot store a NUL. The bidirectional controls (U+061C,
-    U+200E, U+200F, U+202A to U+202E, U+2066 to U+2069) count as control
+    those, and HDF5 cannot store a NUL. The bidirectional embeddings, overrides
+    and isolates (U+202A to U+202E, U+2066 to U+2069) count as control
     characters: they reorder the text shown after them, so that one name reads
-    as another.
+    as another. The bidirectional marks (U+200E, U+200F, U+061C) do not.
 
     Examples
     --------

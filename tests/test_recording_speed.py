@@ -89,7 +89,7 @@ def test_names_with_control_characters_are_refused(char):
             Channel(unit="g", **kw)
 
 
-@pytest.mark.parametrize("char", ["\u202e", "\u202a", "\u200f", "\u2066", "\u2069", "\u061c"])
+@pytest.mark.parametrize("char", ["\u202e", "\u202a", "\u202c", "\u2066", "\u2069"])
 def test_names_with_bidi_controls_are_refused(char):
     # U+202E showed the asset "pump\u202e1ed" as "pumpde1" in a report: one name read as another
     code = f"U\\+{ord(char):04X}"
@@ -104,10 +104,14 @@ def test_names_with_bidi_controls_are_refused(char):
     assert one_line(f"a{char}b") == f"a\\u{ord(char):04x}b"
 
 
-def test_names_may_hold_joiners():
-    # U+200C and U+200D (format characters, as the bidi controls) spell Persian words and emoji
-    for name in ("\u0645\u06cc\u200c\u062e\u0648\u0627\u0647\u0645", "\U0001f468\u200d\U0001f527"):
+def test_names_may_hold_joiners_and_bidi_marks():
+    # U+200C and U+200D (format characters, as the bidi controls) spell Persian words and emoji;
+    # the marks U+200F, U+200E and U+061C come with Hebrew and Arabic text and reorder nothing
+    # after them (a channel name ending in U+200F was read before the bidi controls were refused)
+    for name in ("\u0645\u06cc\u200c\u062e\u0648\u0627\u0647\u0645", "\U0001f468\u200d\U0001f527",
+                 "\u05d7\u05d9\u05d9\u05e9\u05df X\u200f", "a\u200eb", "\u0628\u061c1"):
         assert make(asset=name).asset == name
+        assert Channel(name=name, unit="g").name == name
 
 
 def test_free_text_may_span_lines_but_not_hold_a_nul():

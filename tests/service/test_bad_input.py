@@ -114,3 +114,12 @@ def test_an_array_where_one_option_goes_is_refused_by_name(call):
     condition = OperatingCondition.from_rpm(1000, -625, radial_load=300)
     with pytest.raises(InvalidParameterError, match="Allowed values are"):
         call(bearing, condition)
+
+
+def test_a_ragged_list_where_one_option_goes_is_refused_by_name():
+    # np.ndim() of it raised numpy's own "inhomogeneous shape" ValueError (a TOML value can
+    # be such a list)
+    from cmtool.monitor import TrendConfig
+
+    with pytest.raises(InvalidParameterError, match="Allowed values are"):
+        TrendConfig(severity_states={"severe": [[1], [1, 2]]})
