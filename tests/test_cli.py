@@ -379,8 +379,9 @@ def test_a_file_name_the_terminal_cannot_show_is_printed_escaped(tmp_path, sampl
     assert "\\xfc \\xf1.h5: 2 channel(s)" in proc.stdout
 
 
+@pytest.mark.parametrize("command", ["diagnose", "trend"])
 @pytest.mark.parametrize("error", [MemoryError("std::bad_alloc"), MemoryError()])
-def test_diagnose_out_of_memory_says_so_in_one_line(capsys, monkeypatch, sample_dir, error):
+def test_out_of_memory_is_said_in_one_line(capsys, monkeypatch, sample_dir, error, command):
     # under ulimit -v it said 'MemoryError: std::bad_alloc', an internal error, exit 1
     import cmtool.monitor._jobs as jobs
 
@@ -389,11 +390,16 @@ def test_diagnose_out_of_memory_says_so_in_one_line(capsys, monkeypatch, sample_
 
     monkeypatch.setattr(jobs, "_run", fail)
     path = sample_dir / "outer_race_co_rotation.h5"
-    code, out, err = run(capsys, "diagnose", str(path), "--jobs", "1")
+    extra = ["--no-index"] if command == "trend" else []
+    code, out, err = run(capsys, command, str(path), "--jobs", "1", *extra)
     size = path.stat().st_size / 2**20
-    assert_one_line_error(code, err, f"{path}: out of memory: diagnosing it needs more memory "
-                                     f"than this process may take (the file holds {size:.3g} MiB")
-    assert "free memory or raise the limit" in err and out == ""
+    assert code == 2 and "Traceback" not in err, err
+    assert (f"{path}: out of memory: analysing it needs more memory than this process may "
+            f"take (the file holds {size:.3g} MiB") in err
+    assert "free memory or raise the limit" in err
+    if command == "diagnose":
+        assert_one_line_error(code, err, "out of memory")
+        assert out == ""
 
 
 def _closed_stdout():

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
-import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -95,22 +93,6 @@ def _print(out: dict[str, Any], as_json: bool) -> None:
         print("\n".join(one_line(line) for line in lines) + "\n", flush=True)
 
 
-# a worker's MemoryError, as the batch reports an exception it did not expect (numpy raises
-# its subclass _ArrayMemoryError; h5py and the C++ of scipy 'MemoryError: std::bad_alloc')
-_MEMORY_ERROR = re.compile(r"_?\w*MemoryError\b")
-
-
-def _out_of_memory(path: str) -> str:
-    """Say that ``path`` could not be diagnosed in the memory this process may take."""
-    try:
-        size = f"the file holds {os.path.getsize(path) / 2**20:.3g} MiB; "
-    except OSError:
-        size = ""
-    return (f"out of memory: diagnosing it needs more memory than this process may take "
-            f"({size}a memory limit such as ulimit -v counts every copy made); free memory or "
-            "raise the limit, or split the recording into shorter files.")
-
-
 def _write_plot(out: dict[str, Any], path: str | None, overwrite: bool) -> None:
     """Write the PNG a worker returned, here where the command runs."""
     png = out.pop("png", None)
@@ -170,8 +152,6 @@ def run(args: argparse.Namespace) -> int:
             if "error" in out:
                 # a locked file cannot be read now: bad input to whoever named it (exit 2)
                 bad = out["bad_input"] or out.get("locked", False)
-                if not bad and _MEMORY_ERROR.match(out["error"]):  # a limit, not a bug
-                    out["error"], out["bad_input"], bad = _out_of_memory(path), True, True
                 code = max(code, 2 if bad else 1)
                 out = {"file": path, "error": out["error"], "bad_input": bad,
                        **({"locked": True} if out.get("locked") else {})}

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -225,14 +226,26 @@ def _without_file(message: str, path: str) -> str:
     return message.replace(f": {quoted}", "").replace(f" {quoted}", "")
 
 
+def _out_of_memory(path: str) -> str:
+    """Say that ``path`` could not be analysed in the memory this process may take."""
+    try:
+        size = f"the file holds {os.path.getsize(path) / 2**20:.3g} MiB; "
+    except OSError:
+        size = ""
+    return (f"out of memory: analysing it needs more memory than this process may take "
+            f"({size}a memory limit such as ulimit -v counts every copy made); free memory or "
+            "raise the limit, or split the recording into shorter files.")
+
+
 def run_job(job: FileJob) -> dict[str, Any]:
     """Run one job; never raises: a failure is returned as ``error`` and ``bad_input``.
 
-    ``bad_input`` is True for a cmtool error (bad file, missing speeds, ...) or
-    an unreadable file, and False for anything else (a bug, reported with its
-    type). A file locked by another process (being written) cannot be read
-    now but is not bad: it has ``locked`` True and ``bad_input`` False, so that
-    a trend skips it in this run and a caller can try it again later.
+    ``bad_input`` is True for a cmtool error (bad file, missing speeds, ...),
+    an unreadable file or running out of memory (a limit, said so), and False
+    for anything else (a bug, reported with its type). A file locked by another
+    process (being written) cannot be read now but is not bad: it has ``locked``
+    True and ``bad_input`` False, so that a trend skips it in this run and a
+    caller can try it again later.
     """
     try:
         return _run(job)
@@ -244,6 +257,8 @@ def run_job(job: FileJob) -> dict[str, Any]:
     except OSError as exc:
         return {"file": job.path, "error": _without_file(f"cannot read: {exc}", job.path),
                 "bad_input": True}
+    except MemoryError:  # a limit of this machine or process, not a bug (numpy's subclass too)
+        return {"file": job.path, "error": _out_of_memory(job.path), "bad_input": True}
     except Exception as exc:  # reported per file; the other files go on
         logger.debug("job %s failed", job.path, exc_info=True)
         return {"file": job.path, "error": f"{type(exc).__name__}: {exc}", "bad_input": False}
