@@ -91,7 +91,9 @@ class TrendIndex:
         self.folder = folder
         self.key = hashlib.sha256(key.encode()).hexdigest()
         # the key an index written before this one held: the folder's name came into it
-        self._named_key = hashlib.sha256(f"{key}\0{folder.name}".encode()).hexdigest()
+        # (of its absolute path: the folder of 'x.h5' is '.', whose name is '')
+        name = Path(os.path.abspath(folder)).name
+        self._named_key = hashlib.sha256(f"{key}\0{name}".encode()).hexdigest()
         self.path = folder / INDEX_NAME
         self._entries: dict[str, dict[str, Any]] = {}
         self._dirty = False

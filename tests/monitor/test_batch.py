@@ -469,6 +469,11 @@ def test_an_index_written_with_the_folder_name_in_its_key_is_still_used(tmp_path
     assert (out.analysed, out.reused) == (0, 2)
     assert json.loads((folder / INDEX_NAME).read_text())["key"] == \
         hashlib.sha256(options[0].encode()).hexdigest()  # saved with the key of now
+    (folder / INDEX_NAME).write_text(json.dumps(index))  # the files named from inside it
+    monkeypatch.chdir(folder)
+    out = collect_points(["healthy_co_rotation.h5", "outer_race_co_rotation.h5"], jobs=1)
+    assert (out.analysed, out.reused) == (0, 2)
+    monkeypatch.chdir(tmp_path)
     index["key"] = hashlib.sha256(f"{options[0]}\0pB".encode()).hexdigest()
     (folder / INDEX_NAME).write_text(json.dumps(index))
     assert collect_points([folder], jobs=1).analysed == 2  # another folder's: not this one's
