@@ -61,12 +61,15 @@ def test_frequencies_orders_of_absurd_speeds_stay_readable(capsys, speeds):
     assert "BPFI                              127.204     7.6323" in out  # ordinary: as before
 
 
-def test_frequencies_refuse_a_load_they_would_ignore(capsys):
-    # --load-n 500 was read, listed in the help as the radial load, and ignored
-    code, out, err = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
-                         "--load-n", "500")
-    assert_one_line_error(code, err, "--load-n 500: the fault frequencies are kinematic")
-    assert out == ""
+def test_frequencies_say_a_load_has_no_effect(capsys):
+    # --load-n 500 was read, listed in the help as the radial load, and silently ignored;
+    # scripts pass one set of options to diagnose, simulate and frequencies: a warning
+    args = ("frequencies", "--bearing", "nu1004", "--inner-rpm", "1000")
+    code, out, err = run(capsys, *args, "--load-n", "500")
+    assert code == 0 and err.strip() == (
+        "cmtool: WARNING: --load-n 500 has no effect here: the fault frequencies are "
+        "kinematic, set by the geometry and the race speeds alone")
+    assert out == run(capsys, *args)[1]
     code, out, _ = run(capsys, "frequencies", "--help")
     assert code == 0 and "--load-n" not in out
 

@@ -182,7 +182,7 @@ def add_bearing_arguments(parser: argparse.ArgumentParser, *, required: bool,
     and ``--inner-rpm`` is optional (the command then checks that speeds are given).
     With ``load_required`` ``--load-n`` is required (the model needs a load). Without
     ``load`` the command uses no load: ``--load-n`` is left out of its help, and the
-    command refuses it rather than ignore it.
+    command says it has no effect rather than ignore it silently.
     """
     parser.add_argument("--bearing", required=required, metavar="NAME|FILE",
                         help="catalogue name (nu1004, skf-6205, skf-6203, mfpt) or a "

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import logging
 
 from .. import __version__
 from .._json import strict_json
 from ..bearing import fault_frequencies, fault_line_coefficients
-from ..exceptions import InvalidParameterError
 from ._common import add_bearing_arguments, bearing_from_args, condition_from_args
 
 __all__ = ["add_parser", "format_frequencies", "format_orders", "line_orders", "run"]
@@ -90,10 +90,10 @@ def format_orders(orders: dict[str, dict]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool frequencies``."""
-    if args.load_n is not None:  # it was read and silently ignored
-        raise InvalidParameterError(f"--load-n {args.load_n:g}: the fault frequencies are "
-                                    "kinematic, set by the geometry and the race speeds alone; "
-                                    "leave out --load-n.")
+    if args.load_n is not None:  # it was read and silently ignored; scripts share it
+        logging.getLogger(__name__).warning(
+            "--load-n %g has no effect here: the fault frequencies are kinematic, set by the "
+            "geometry and the race speeds alone", args.load_n)
     bearing = bearing_from_args(args)
     condition = condition_from_args(args)
     ff = fault_frequencies(bearing, condition)
