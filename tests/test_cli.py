@@ -614,3 +614,21 @@ def test_diagnose_json_has_the_state_with_and_without_fail_on(capsys, sample_dir
     assert plain[0]["state_reasons"] == [] and "outer_race claimed" in plain[1]["state_reasons"][0]
     code, out, _ = run(capsys, *argv, "--fail-on", "alarm")
     assert code == 0 and [json.loads(line) for line in out.splitlines()] == plain
+
+
+def _closed_stdin_and_stdout():
+    os.close(0)
+    os.close(1)
+
+
+def test_with_stdin_closed_too_no_file_opened_later_takes_descriptor_1(tmp_path):
+    # devnull took descriptor 0, the lowest free one, and the next file opened took 1,
+    # where C-level output of any library would have gone into it
+    script = ("import os, sys; from cmtool.cli import _check_stdout; _check_stdout(); "
+              f"fd = os.open({str(tmp_path / 'f')!r}, os.O_WRONLY | os.O_CREAT); "
+              "sys.stderr.write(str(fd))")
+    proc = subprocess.run([sys.executable, "-c", script], stdin=None, stdout=None,
+                          stderr=subprocess.PIPE, text=True, timeout=120,
+                          preexec_fn=_closed_stdin_and_stdout, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert int(proc.stderr) != 1

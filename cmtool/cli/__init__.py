@@ -171,8 +171,11 @@ class _ClosedStdout:
 def _check_stdout() -> None:
     if sys.stdout is not None:
         return
-    try:  # takes descriptor 1, on which a file opened later would receive C-level output
-        os.open(os.devnull, os.O_WRONLY)
+    try:  # hold descriptor 1, on which a file opened later would receive C-level output
+        fd = os.open(os.devnull, os.O_WRONLY)
+        if fd != 1:  # stdin closed too: the lowest free descriptor was 0
+            os.dup2(fd, 1)
+            os.close(fd)
     except OSError:
         pass
     sys.stdout = _ClosedStdout()  # type: ignore[assignment]
@@ -182,7 +185,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``cmtool`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
     command = ["cmtool"]
     received: list[int] = []
-    _check_stdout()
+    if argv is None:  # the program; a host calling main() keeps its own sys.stdout
+        _check_stdout()
     try:
         # a name the terminal's encoding cannot show is written escaped, as on stderr
         # (only where it would raise: surrogateescape keeps undecodable names as bytes)
