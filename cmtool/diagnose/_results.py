@@ -350,6 +350,24 @@ class ModelPrediction(ReadOnlyArrays):
         self.freqs.setflags(write=False)
         self.ratio.setflags(write=False)
 
+    def to_dict(self) -> dict[str, Any]:
+        """Return the prediction as JSON-safe values (the arrays as lists of floats).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> p = ModelPrediction(fault="outer_race", defect_width_mm=0.5, radial_load=200.0,
+        ...                     band_hz=(2000.0, 4000.0), freqs=np.array([0.0, 1.0]),
+        ...                     ratio=np.array([1.0, 2.5]))
+        >>> p.to_dict()["ratio"]
+        [1.0, 2.5]
+        """
+        return {"fault": self.fault, "defect_width_mm": json_float(self.defect_width_mm),
+                "radial_load": json_float(self.radial_load),
+                "band_hz": [json_float(b) for b in self.band_hz],
+                "freqs": [json_float(f, 17) for f in self.freqs.tolist()],
+                "ratio": [json_float(r, 17) for r in self.ratio.tolist()]}
+
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
 class DiagnosisResult(FrozenValue):

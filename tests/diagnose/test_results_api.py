@@ -370,3 +370,16 @@ def test_the_summary_of_a_file_stating_1e308_rpm_shows_its_lines_by_6_digits():
     # a line any recording can hold keeps its two decimals
     res = diagnose(dataclasses.replace(rec, condition=OperatingCondition.from_rpm(1800.0)))
     assert "Fault lines: BPFO 107.54 Hz, BPFI 162.46 Hz, " in res.summary()
+
+
+def test_a_prediction_is_json_as_every_public_result():
+    # ModelPrediction had no to_dict (AttributeError), unlike the result it comes from
+    import json
+
+    from .conftest import recording
+
+    pred = diagnose(recording("outer_race")).prediction(duration=0.5)
+    out = json.loads(json.dumps(pred.to_dict(), allow_nan=False))
+    assert out["fault"] == pred.fault == "outer_race"
+    assert out["band_hz"] == pytest.approx(list(pred.band_hz), rel=1e-5)  # 6 digits, as evidence
+    assert np.array_equal(out["freqs"], pred.freqs) and np.array_equal(out["ratio"], pred.ratio)
