@@ -36,6 +36,7 @@ __all__ = [
     "check_positive",
     "check_real",
     "check_rng",
+    "check_sequence_of",
     "check_snr_db",
     "check_time_range",
     "fs_too_high",
@@ -125,6 +126,26 @@ def check_real(name: str, value: Any) -> float:
         return float(value)
     except (TypeError, ValueError):  # complex, None, objects
         raise invalid(name, "real numbers", value) from None
+
+
+def check_sequence_of(name: str, value: Any, kind: type) -> tuple[Any, ...]:
+    """Return ``value`` as a tuple whose items are all ``kind``, else raise.
+
+    Text is no sequence of items here. Used by results built by hand.
+
+    Examples
+    --------
+    >>> check_sequence_of("lines", [1, 2], int)
+    (1, 2)
+    """
+    allowed = f"sequences of {kind.__name__} objects"
+    if isinstance(value, str | bytes) or not hasattr(value, "__iter__"):
+        raise invalid(name, allowed, type(value).__name__)
+    items = tuple(value)
+    bad = next((item for item in items if not isinstance(item, kind)), None)
+    if bad is not None:
+        raise invalid(name, allowed, f"a sequence holding {type(bad).__name__}")
+    return items
 
 
 def check_positive(name: str, value: Any, *, allow_zero: bool = False) -> float:

@@ -18,6 +18,7 @@ from .._validation import (
     check_option,
     check_positive,
     check_real,
+    check_sequence_of,
     invalid,
 )
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
@@ -59,18 +60,6 @@ def hz_text(value: float) -> str:
 def _check_text(name: str, value: Any) -> None:
     if not isinstance(value, str):
         raise invalid(name, "text", value)
-
-
-def _check_matches(name: str, value: Any) -> tuple[LineMatch, ...]:
-    """Return ``value`` as a tuple of LineMatch, else raise."""
-    if isinstance(value, str | bytes) or not hasattr(value, "__iter__"):
-        raise invalid(name, "sequences of LineMatch objects", type(value).__name__)
-    matches = tuple(value)
-    bad = next((m for m in matches if not isinstance(m, LineMatch)), None)
-    if bad is not None:
-        raise invalid(name, "sequences of LineMatch objects",
-                      f"a sequence holding {type(bad).__name__}")
-    return matches
 
 
 class Verdict(StrEnum):
@@ -202,8 +191,8 @@ class FaultEvidence(FrozenValue):
                         and math.isfinite(b) for b in band) and 0 <= band[0] < band[1]):
             raise invalid("band_hz", "pairs (low, high) of finite frequencies, 0 <= low < high",
                           band)
-        object.__setattr__(self, "harmonics", _check_matches("harmonics", self.harmonics))
-        object.__setattr__(self, "sidebands", _check_matches("sidebands", self.sidebands))
+        for name in ("harmonics", "sidebands"):
+            object.__setattr__(self, name, check_sequence_of(name, getattr(self, name), LineMatch))
         for name in ("log10_p", "sideband_log10_p"):
             check_finite_number(name, getattr(self, name))
         check_real("strength_db", self.strength_db)

@@ -10,7 +10,14 @@ from numpy.typing import NDArray
 
 from .._frozen import FrozenValue, ReadOnlyArrays
 from .._json import json_float
-from .._validation import check_finite_number, check_int, check_positive, invalid, real_array
+from .._validation import (
+    check_finite_number,
+    check_int,
+    check_positive,
+    check_sequence_of,
+    invalid,
+    real_array,
+)
 from .._validation import check_real as _real
 
 __all__ = ["Band", "HarmonicFamily", "HarmonicLine", "Kurtogram", "Peak", "Spectrum"]
@@ -497,15 +504,7 @@ class HarmonicFamily(FrozenValue):
         if self.spacing is not None:
             object.__setattr__(self, "spacing", check_positive("spacing", self.spacing))
         object.__setattr__(self, "tol", check_positive("tol", self.tol))
-        if isinstance(self.lines, str | bytes) or not hasattr(self.lines, "__iter__"):
-            raise invalid("lines", "sequences of HarmonicLine objects",
-                          type(self.lines).__name__)
-        lines = tuple(self.lines)
-        bad = next((line for line in lines if not isinstance(line, HarmonicLine)), None)
-        if bad is not None:
-            raise invalid("lines", "sequences of HarmonicLine objects",
-                          f"a sequence holding {type(bad).__name__}")
-        object.__setattr__(self, "lines", lines)
+        object.__setattr__(self, "lines", check_sequence_of("lines", self.lines, HarmonicLine))
 
     @property
     def harmonics(self) -> tuple[HarmonicLine, ...]:
