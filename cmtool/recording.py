@@ -53,7 +53,7 @@ UNITS: Mapping[str, tuple[str, float]] = MappingProxyType({
 })
 """Known channel units: quantity and the factor that converts to SI."""
 
-_FINITE_CHECK_BLOCK = 1 << 22  # samples; bounds the temporary mask of the NaN check
+FINITE_CHECK_BLOCK = 1 << 22  # samples; bounds the temporary mask of the NaN check
 
 #: Longest recording [s], about 317 years, and the latest speed-profile knot the model
 #: takes (``cmtool.model._limits.MAX_PROFILE_TIME`` is this bound): no machine runs that
@@ -611,8 +611,8 @@ class Recording(ReadOnlyArrays):
         if len(set(names)) != len(names):
             raise RecordingError(f"Channel names must be unique, got {names}.")
         flat = data.reshape(-1)
-        for start in range(0, flat.size, _FINITE_CHECK_BLOCK):
-            if not np.isfinite(flat[start:start + _FINITE_CHECK_BLOCK]).all():
+        for start in range(0, flat.size, FINITE_CHECK_BLOCK):
+            if not np.isfinite(flat[start:start + FINITE_CHECK_BLOCK]).all():
                 raise RecordingError("Recording data holds NaN or Inf samples.")
         check_si_range(data, channels)
         if self.bearing is not None and not isinstance(self.bearing, BearingGeometry):

@@ -25,7 +25,7 @@ import scipy.io
 from .._validation import check_fs, invalid, memory_shortfall
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
-from ..recording import Channel, Recording
+from ..recording import FINITE_CHECK_BLOCK, Channel, Recording
 from ._files import check_memory, input_file, locked_error, name_text
 from ._hdf5 import is_hdf5
 from ._hdf5_links import link_problem, virtual_problem
@@ -571,6 +571,21 @@ _KIND_PHRASES = {
 }
 
 
+def _first_not_finite(arr: np.ndarray) -> tuple[int, ...] | None:
+    """Return the MATLAB index (from 1) of the first NaN or Inf of ``arr``, or None.
+
+    Checked a block of rows at a time, as a Recording checks its samples: a mask of
+    the whole variable would cost a byte per sample.
+    """
+    rows = max(1, FINITE_CHECK_BLOCK // max(1, arr[:1].size))
+    for start in range(0, arr.shape[0], rows):
+        part = arr[start:start + rows]
+        if not np.isfinite(part).all():
+            first = np.argwhere(~np.isfinite(part))[0]
+            return (start + int(first[0]) + 1, *(int(i) + 1 for i in first[1:]))
+    return None
+
+
 def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
     """Return the samples of ``var`` as float64, shape (n_channels, n_samples)."""
     where = f"{path.name}: variable {var.name!r}"
@@ -586,8 +601,8 @@ def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
         raise RecordingError(f"{where} holds {arr.dtype} values, not samples.")
     if arr.size < 2:
         raise RecordingError(f"{where} holds {arr.size} value(s), not a signal.")
-    if arr.dtype.kind == "f" and not np.isfinite(arr).all():  # the Recording names no place
-        at = tuple(int(i) + 1 for i in np.argwhere(~np.isfinite(arr))[0])
+    at = _first_not_finite(arr) if arr.dtype.kind == "f" else None
+    if at is not None:  # the Recording names no place
         raise RecordingError(f"{where} holds {arr[tuple(i - 1 for i in at)]} at "
                              f"{var.name}({', '.join(map(str, at))}), not a finite sample.")
     if arr.ndim == 1:
@@ -727,8 +742,8 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         chosen = [by_name[n] for n in names]
     values = _read_values(path, chosen)
     blocks = [_samples(path, v, values.get(v.name)) for v in chosen]
-    integers = [(v.name, np.asarray(values.get(v.name)).dtype) for v in chosen
-                if np.asarray(values.get(v.name)).dtype.kind in "iu"]
+    dtypes = [(v.name, np.asarray(values.get(v.name)).dtype) for v in chosen]
+    integers = [(name, dtype) for name, dtype in dtypes if dtype.kind in "iu"]
     lengths = [b.shape[1] for b in blocks]  # in the order of the names, to line up with them
     if len(set(lengths)) != 1:
         raise RecordingError(f"{path.name}: the variables {[v.name for v in chosen]} have "

@@ -540,3 +540,20 @@ def test_integer_samples_refused_for_another_reason_are_not_warned_of(tmp_path, 
             pytest.raises(RecordingError, match="Unknown unit 'parsec'"):
         read_mat(path, unit="parsec")
     assert caplog.records == []
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_a_sample_that_is_not_finite_is_found_block_by_block(tmp_path, signal, version,
+                                                            monkeypatch):
+    # the whole variable was masked at once, a byte per sample beside the Recording's own
+    # block-by-block check: blocks of rows name the same place, in a later block too
+    from cmtool.io import _matlab
+
+    monkeypatch.setattr(_matlab, "FINITE_CHECK_BLOCK", 6)  # 3 rows of 2 channels
+    matrix = np.column_stack([signal, signal])
+    matrix[2999, 1] = np.inf
+    matrix[3000, 0] = np.nan
+    path = save(tmp_path / "m.mat", {"acc": matrix, "fs": 1000.0}, version)
+    with pytest.raises(RecordingError, match=r"holds inf at acc\(3000, 2\), not a finite"):
+        read_mat(path)
+    assert _matlab._first_not_finite(matrix[:2999]) is None
