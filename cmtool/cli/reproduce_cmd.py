@@ -24,7 +24,7 @@ def add_parser(subparsers: Any, parents: list[argparse.ArgumentParser]) -> None:
     p.add_argument("-o", "--output", default="cmtool-reproduce", metavar="DIR",
                    help="folder for report.md and the figures (default: cmtool-reproduce)")
     p.add_argument("--quick", action="store_true",
-                   help="coarser grids and shorter signals (a few seconds)")
+                   help="coarser grids and shorter signals (about 10 s on 2 cores)")
     p.add_argument("--workers", type=plain_int, default=2, metavar="N",
                    help="worker processes (default 2; 1 runs in this process)")
     p.add_argument("--seed", type=seed_int, default=None, metavar="N",

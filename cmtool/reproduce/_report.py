@@ -54,14 +54,15 @@ def _open_parameters(result: ReproductionResult) -> list[tuple[str, str, str]]:
          "stiffness)"),
         ("contact stiffness K (one roller, both contacts in series)",
          f"{notes['contact_stiffness']:.4g} N/m^{notes['hertz_exponent']:.4g}",
-         "Palmgren 8.06e4 l^(8/9) N/mm^(10/9) per contact, two in series (model-notes 3)"),
+         "Palmgren 8.06e4 l^(8/9) N/mm^(10/9) per contact, two in series "
+         "(docs/model.md, deviation 3)"),
         ("clearance per roller", f"{b.radial_clearance / 2 * 1e6:g} um",
-         "C_r = 12 um read as the total radial clearance, gap C_r/2 (model-notes 4)"),
+         "C_r = 12 um read as the total radial clearance, gap C_r/2 (docs/model.md, deviation 4)"),
         ("outer-race support stiffness / damping",
          f"{p.outer_support_stiffness:.3g} N/m / {p.outer_support_damping:g} N s/m",
-         "the paper gives the outer race no support (model-notes 2); cmtool default"),
+         "the paper gives the outer race no support (docs/model.md, deviation 2); cmtool default"),
         ("load application", f"W on the inner race along {p.load_angle:g} rad (x), reacted "
-                             "by the supported outer race", "model-notes 2"),
+                             "by the supported outer race", "docs/model.md, deviation 2"),
         ("measured signal", f"outer-race acceleration, {cfg.channel} direction",
          "transfer path and sensor noise off, so no casing resonance; x is the load "
          "direction"),
@@ -180,7 +181,7 @@ def render_report(result: ReproductionResult, *, figures: bool = True,
         "",
         "Tian et al., *Dynamic modeling and simulation of inter-shaft bearings with localized "
         "defects excited by time-varying displacement* "
-        "(the seed paper, `../shared/paper/` beside the checkout): Table 2, Figs. 9-13 and "
+        "(the seed paper): Table 2, Figs. 9-13 and "
         "the conclusions of sections 3-5, recomputed with `cmtool.model.simulate`.",
         "",
         f"- cmtool {result.version}, Python {platform.python_version()}, numpy "

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 import re
-import time
 
 import matplotlib.image
 import numpy as np
@@ -38,21 +37,14 @@ def table_after(text: str, heading: str) -> list[list[str]]:
 
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
+    # its run time is measured by bench/bench_reproduce.py, not here
     out = tmp_path_factory.mktemp("reproduce")
-    t0 = time.perf_counter()
-    code = main(["reproduce", "--quick", "-q", "-o", str(out)])
-    elapsed = time.perf_counter() - t0
-    assert code == 0
-    return out, (out / "report.md").read_text(), elapsed
-
-
-def test_quick_run_is_quick(quick_report):
-    _, _, elapsed = quick_report
-    assert elapsed < 60.0  # the issue allows 2 minutes on 2 cores; it takes about 10 s
+    assert main(["reproduce", "--quick", "-q", "-o", str(out)]) == 0
+    return out, (out / "report.md").read_text()
 
 
 def test_table2_kinematics_column_is_the_kinematics(quick_report):
-    _, text, _ = quick_report
+    _, text = quick_report
     rows = table_after(text, TABLE2_HEADING)
     assert len(rows) == 4
     bearing = example_bearing()
@@ -68,7 +60,7 @@ def test_table2_kinematics_column_is_the_kinematics(quick_report):
 
 def test_table2_hand_values(quick_report):
     # model-notes: co 47.702 / 33.548 Hz, counter 206.707 / 145.376 Hz
-    _, text, _ = quick_report
+    _, text = quick_report
     kin = {(SENSE[r[0]], LOCATION[r[1]]): float(r[2])
            for r in table_after(text, TABLE2_HEADING)}
     assert kin == {("co", "inner_race"): 47.702, ("co", "outer_race"): 33.548,
@@ -76,7 +68,7 @@ def test_table2_hand_values(quick_report):
 
 
 def test_table2_simulated_peaks_match_the_kinematics(quick_report):
-    _, text, _ = quick_report
+    _, text = quick_report
     df = 1.0 / (ReproduceConfig.quick().validation_duration - ReproduceConfig.quick().settle)
     for row in table_after(text, TABLE2_HEADING):
         kin, sim = float(row[2]), float(row[3])
@@ -90,7 +82,7 @@ def test_table2_simulated_peaks_match_the_kinematics(quick_report):
 
 
 def test_table2_paper_column_and_errata(quick_report):
-    _, text, _ = quick_report
+    _, text = quick_report
     rows = table_after(text, TABLE2_HEADING)
     marked = {}
     for row in rows:
@@ -105,7 +97,7 @@ def test_table2_paper_column_and_errata(quick_report):
 
 
 def test_figures_are_written_and_open(quick_report):
-    out, text, _ = quick_report
+    out, text = quick_report
     for name, _caption in FIGURES.values():
         img = matplotlib.image.imread(out / name)
         assert img.shape[0] > 300 and img.shape[1] > 600
@@ -114,7 +106,7 @@ def test_figures_are_written_and_open(quick_report):
 
 
 def test_claims_table_has_every_claim_with_a_verdict(quick_report):
-    _, text, _ = quick_report
+    _, text = quick_report
     rows = table_after(text, "## 5. Claims of the paper against the model")
     assert len(rows) == 7
     for row in rows:
@@ -127,12 +119,19 @@ def test_claims_table_has_every_claim_with_a_verdict(quick_report):
 
 
 def test_report_states_open_parameters_version_and_run_time(quick_report):
-    _, text, _ = quick_report
+    _, text = quick_report
     for words in ("roller length", "support stiffness", "defect depth", "simulated duration",
                   "output sample rate", "slip, the casing transfer path and sensor noise are "
                   "switched off", "cmtool 0.", "run time", "--quick"):
         assert words in text
     assert re.search(r"run time \d+\.\d s for \d+ simulations on 2 worker", text)
+
+
+def test_report_cites_nothing_outside_the_repository(quick_report):
+    # a user's report named the seed paper's folder beside a development checkout
+    _, text = quick_report
+    assert "../" not in text and "model-notes" not in text
+    assert "docs/model.md, deviation 3" in text
 
 
 def test_workers_do_not_change_the_result():
@@ -203,10 +202,8 @@ def test_a_progress_that_is_not_callable_is_refused_at_the_entry():
 
 
 @pytest.mark.slow
-def test_full_run_within_ten_minutes(tmp_path):
-    t0 = time.perf_counter()
+def test_full_run_table2_and_sweep(tmp_path):
     assert main(["reproduce", "-q", "-o", str(tmp_path)]) == 0
-    assert time.perf_counter() - t0 < 600.0
     text = (tmp_path / "report.md").read_text()
     for row in table_after(text, TABLE2_HEADING):
         assert abs(float(row[3]) - float(row[2])) / float(row[2]) < 0.001
