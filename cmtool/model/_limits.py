@@ -26,9 +26,9 @@ from ..speed import SpeedProfile
 from ._defects import LocalizedDefect, as_defects
 from ._parameters import ModelParameters
 
-__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MAX_SUPPORT_SAG",
-           "MIN_ELEMENT_PASSES", "check_compression", "check_inputs", "check_profile_span",
-           "check_race_speeds", "check_result_memory", "check_support",
+__all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MAX_STIFF_LOAD", "MAX_SUPPORT_SAG",
+           "MIN_ELEMENT_PASSES", "STIFF_COMPRESSION", "check_compression", "check_inputs",
+           "check_profile_span", "check_race_speeds", "check_result_memory", "check_support",
            "check_rolling", "check_speed", "minimum_sample_rate", "peak_lines",
            "result_bytes"]
 
@@ -347,15 +347,35 @@ def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
     return duration, fs, params
 
 
+#: Largest load [N] of one element compressed by :data:`STIFF_COMPRESSION` that the
+#: contact stiffness may give: the NU 1004's carries 85 N there, a large slewing ring's
+#: rollers some 1e3 N. Far stiffer (K = 1e300) the contact forces and stiffnesses
+#: overflowed and the static load distribution failed after some 5 s with "did not
+#: converge", naming no cause.
+MAX_STIFF_LOAD = 1e9
+STIFF_COMPRESSION = 1e-6  # m
+
+
 def check_compression(bearing: BearingGeometry, condition: OperatingCondition,
                       params: ModelParameters, *, unbalance: bool = True) -> None:
     """Refuse a load under which one element would be compressed by over 10 % of its diameter.
 
     One element carrying the whole load (with ``unbalance``, the load and both
     unbalance forces) must stay within that: beyond it the contact laws (and the
-    rigid rings) mean nothing.
+    rigid rings) mean nothing. A contact stiffness under which one element would
+    carry more than :data:`MAX_STIFF_LOAD` at :data:`STIFF_COMPRESSION` is refused
+    too.
     """
     k, n = params.stiffness_for(bearing), params.exponent_for(bearing)
+    with np.errstate(over="ignore"):  # inf: refused all the same
+        stiff_load = k * STIFF_COMPRESSION ** n
+    if not stiff_load <= MAX_STIFF_LOAD:
+        raise InvalidParameterError(
+            f"Invalid value for the 'contact_stiffness' parameter: {k:g} N/m^{n:.4g} would make "
+            f"one element carry {stiff_load:.3g} N at a compression of "
+            f"{STIFF_COMPRESSION * 1e6:g} um; the model takes stiffnesses up to "
+            f"{MAX_STIFF_LOAD:.0e} N there (the NU 1004's roller carries 85 N): give K in "
+            "N/m^n, or None for the geometry's.")
     loads = [("radial_load", condition.radial_load)]
     if unbalance:
         loads.append(("unbalance", condition.radial_load + params.unbalance_inner

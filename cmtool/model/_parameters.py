@@ -142,6 +142,37 @@ def _waviness(name: str, value: Any) -> float:
     return out
 
 
+# Largest inlet viscosity [Pa s] and pressure-viscosity coefficient [1/Pa] of a lubricant:
+# bearing oils run at 1e-3 to 1 Pa s (a heavy gear oil cold at some 10) and have 0.3e-8
+# (water glycol) to 4e-8 1/Pa (traction fluids). Far beyond (1e30 of either) the film at
+# the load was metres thick and the static load distribution failed after some 5 s with
+# "did not converge", naming neither.
+_MAX_VISCOSITY = 1e3
+_MAX_PRESSURE_VISCOSITY = 1e-7
+
+
+def _lubricant_viscosity(name: str, value: Any) -> float:
+    out = check_positive(name, value)
+    if out > _MAX_VISCOSITY:
+        raise InvalidParameterError(
+            f"Invalid value for the {name!r} parameter: lubricant_viscosity = {out:g} Pa s is "
+            f"beyond any lubricant (bearing oils run at 1e-3 to 1 Pa s); the model takes up to "
+            f"{_MAX_VISCOSITY:g} Pa s: give the dynamic viscosity in Pa s (not mPa s), or None "
+            "for dry contacts.")
+    return out
+
+
+def _pressure_viscosity(name: str, value: Any) -> float:
+    out = check_positive(name, value, allow_zero=True)
+    if out > _MAX_PRESSURE_VISCOSITY:
+        raise InvalidParameterError(
+            f"Invalid value for the {name!r} parameter: pressure_viscosity = {out:g} 1/Pa is "
+            "beyond any lubricant (0.3e-8 for water glycol to 4e-8 1/Pa for traction "
+            f"fluids); the model takes 0 to {_MAX_PRESSURE_VISCOSITY:g} 1/Pa: give it in 1/Pa "
+            "(not 1/GPa).")
+    return out
+
+
 def _snr_db(name: str, value: Any) -> float:
     return check_snr_db(name, value, none_allowed=True)  # None is taken before the check
 
@@ -202,8 +233,8 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "max_iter": _integer(2),
     "max_harmonic": _integer(1),
     "cage_angle": _angle,
-    "lubricant_viscosity": check_positive,
-    "pressure_viscosity": _non_negative,
+    "lubricant_viscosity": _lubricant_viscosity,
+    "pressure_viscosity": _pressure_viscosity,
     "contact_damping": _non_negative,
     "waviness": _waviness,
 }
@@ -228,7 +259,9 @@ class ModelParameters:
         Viscous damping of each race to ground [N s/m]. Paper: 200.
     contact_stiffness : float or None
         K of one element, both contacts in series [N/m^n]; None computes it from
-        the geometry with :func:`contact_stiffness`.
+        the geometry with :func:`contact_stiffness`. :func:`simulate` refuses a K
+        under which one element would carry more than 1e9 N at a compression of
+        1 um (the NU 1004's carries 85 N).
     hertz_exponent : float or None
         n; None takes ``bearing.hertz_exponent`` (10/9 rollers, 3/2 balls).
         Another n needs ``contact_stiffness`` too (refused without it: the
@@ -283,10 +316,12 @@ class ModelParameters:
     lubricant_viscosity : float or None
         Dynamic viscosity of the oil at the contact inlet [Pa s]; None for dry
         contacts (the Hertz law alone). Default 0.0275 (ISO VG 32 mineral oil at
-        40 C). Sets the EHL film in series with Hertz (``_film.py``).
+        40 C), at most 1e3 (bearing oils run at 1e-3 to 1 Pa s). Sets the EHL film
+        in series with Hertz (``_film.py``).
     pressure_viscosity : float
-        Pressure-viscosity coefficient of the oil [1/Pa]. Default 2e-8; 0 gives a
-        film of zero thickness, the Hertz law alone (as ``lubricant_viscosity=None``).
+        Pressure-viscosity coefficient of the oil [1/Pa]. Default 2e-8, at most 1e-7
+        (lubricants have 0.3e-8 to 4e-8); 0 gives a film of zero thickness, the
+        Hertz law alone (as ``lubricant_viscosity=None``).
     contact_damping : float
         Hunt-Crossley coefficient alpha [s/m]: each element's force is
         ``Q (1 + alpha d(delta)/dt)``, so the damping vanishes with the load.

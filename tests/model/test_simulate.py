@@ -729,3 +729,11 @@ def test_numbers_whose_step_or_length_pass_float64_are_refused_by_name(run, kwar
                                                                         radial_load=300)
     with pytest.raises(InvalidParameterError, match=match):
         run(bearing, condition, None, **{"duration": 0.1, "fs": 20_000, **kwargs})
+
+
+def test_simulate_refuses_a_contact_stiffness_beyond_any_bearing():
+    # K = 1e300: "The static load distribution did not converge" after some 5 s
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    with pytest.raises(InvalidParameterError, match="'contact_stiffness'"):
+        simulate(example_bearing(), cond, duration=0.01, fs=20000,
+                 params=ModelParameters(contact_stiffness=1e300), rng=1)

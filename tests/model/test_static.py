@@ -118,3 +118,32 @@ def test_a_support_that_lets_the_load_move_the_outer_race_a_metre_is_refused():
     s = static_load_distribution(example_bearing(), cond,
                                  params=ModelParameters(outer_support_stiffness=300.0))
     assert s.displacement[2] == pytest.approx(1.0, rel=1e-9)  # the bound itself is taken
+
+
+@pytest.mark.parametrize("changes, match", [
+    ({"lubricant_viscosity": 1e30}, r"'lubricant_viscosity'.*up to 1000 Pa s"),
+    ({"pressure_viscosity": 1e30}, r"'pressure_viscosity'.*0 to 1e-07 1/Pa"),
+])
+def test_a_lubricant_beyond_any_oil_is_refused_naming_its_range(changes, match):
+    # 1e30 of either made the film metres thick: "did not converge" after some 5 s
+    with pytest.raises(InvalidParameterError, match=match):
+        ModelParameters(**changes)
+    name, = changes
+    edge = {"lubricant_viscosity": 1e3, "pressure_viscosity": 1e-7}[name]
+    assert getattr(ModelParameters(**{name: edge}), name) == edge  # the bound is taken
+
+
+def test_a_contact_stiffness_beyond_any_bearing_is_refused_before_the_statics():
+    # K = 1e300 overflowed the contact forces: "did not converge" after some 5 s, no cause
+    import time
+
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    start = time.monotonic()
+    with pytest.raises(InvalidParameterError, match=r"'contact_stiffness'.*1e\+300 N/m\^1.111 "
+                                                    r".*up to 1e\+09 N there"):
+        static_load_distribution(example_bearing(), cond,
+                                 params=ModelParameters(contact_stiffness=1e300))
+    assert time.monotonic() - start < 1.0
+    k = 1e9 / 1e-6 ** (10 / 9)  # the bound itself is taken
+    assert static_load_distribution(example_bearing(), cond,
+                                    params=ModelParameters(contact_stiffness=k)).max_load > 0
