@@ -37,7 +37,7 @@ from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolWarning, InvalidParameterError
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
-from ._impulses import _as_profile
+from ._speeds import as_profile, check_covers
 
 __all__ = ["MeasurementChain", "Resonance"]
 
@@ -295,7 +295,7 @@ class MeasurementChain:
         fs : float
             Sample rate [Hz].
         speed : OperatingCondition or SpeedProfile
-            Race speeds.
+            Race speeds; a profile must cover the signal, ``[0, n / fs]``.
         level : float
             RMS unit of the amplitudes (the bearing signal's), >= 0.
         rng : Generator, int or None
@@ -304,7 +304,8 @@ class MeasurementChain:
         ------
         InvalidParameterError
             For an ``n``, ``fs``, ``level`` or ``rng`` out of its range (``fs`` at
-            most 1 GHz; ``n`` samples that memory can hold).
+            most 1 GHz; ``n`` samples that memory can hold), or a speed profile
+            that does not cover ``[0, n / fs]``.
         TypeError
             If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
         """
@@ -316,7 +317,8 @@ class MeasurementChain:
         if short is not None:  # numpy's MemoryError or "Maximum allowed size exceeded"
             raise InvalidParameterError(f"MeasurementChain.interference cannot hold n = {n} "
                                         f"samples: {short}; ask for fewer.")
-        speed = _as_profile(speed)
+        speed = as_profile(speed)
+        check_covers(speed, n / fs)  # its last speed was held beyond its last knot
         level = check_positive("level", level, allow_zero=True)
         rng = check_rng(rng)
         t = np.arange(n) / fs
@@ -361,7 +363,8 @@ class MeasurementChain:
         fs : float
             Sample rate [Hz].
         speed : OperatingCondition or SpeedProfile
-            Race speeds, for the shaft and gear lines.
+            Race speeds, for the shaft and gear lines; a profile must cover the
+            signal, ``[0, n / fs]`` (as for :func:`cmtool.model.simulate`).
         rng : Generator, int or None
         through_structure : bool
             Filter the source through the resonances (else add it as it is).
@@ -378,7 +381,8 @@ class MeasurementChain:
             the structure), or holds a single
             sample with pink noise (a 1/f spectrum of one bin has no spread), or,
             through the structure, no resonance lies below ``0.49 fs``
-            (:meth:`structure`; one above is left out with a warning).
+            (:meth:`structure`; one above is left out with a warning), or a speed
+            profile does not cover the signal, ``[0, n / fs]``.
         TypeError
             If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
         """
@@ -387,7 +391,7 @@ class MeasurementChain:
         check_option("unit", self.unit, ("g", "m/s^2"))
         snr_db = check_snr_db("snr_db", self.snr_db)  # -1e6 dB overflowed 10 ** (-snr_db / 20)
         g = check_rng(rng)
-        speed = _as_profile(speed)
+        speed = as_profile(speed)
         x = as_signal(source, "source")
         if x.ndim != 1:  # a 2-D source failed in a broadcast with the noise
             raise invalid("source", "one-dimensional arrays (one channel)",
@@ -396,6 +400,7 @@ class MeasurementChain:
             raise invalid("source", "arrays of at least 2 samples with pink noise",
                           f"an array of {x.size} sample")
         x = np.asarray(x, dtype=np.float64)
+        check_covers(speed, x.size / fs)  # before the structure's filtering
         y = self.structure(x, fs) if through_structure else x.copy()
         with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
             level = float(np.std(y)) or 1.0

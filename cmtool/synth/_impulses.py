@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +42,7 @@ from ..bearing import (
 )
 from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
+from ._speeds import as_profile, check_covers
 
 __all__ = ["impulse_signal"]
 
@@ -62,15 +62,6 @@ _BYTES_PER_POINT, _BYTES_PER_SAMPLE, _BYTES_PER_PASSAGE = 72, 48, 480
 # at most 0.5 (the intervals are clipped at 0.05 of the mean, which beyond it would no
 # longer be a rare tail but a good part of the draws)
 _MAX_SLIP = 0.5
-
-
-def _as_profile(speed: Any) -> SpeedProfile:
-    if isinstance(speed, OperatingCondition):
-        return SpeedProfile.constant(speed.inner_race_hz, speed.outer_race_hz)
-    if isinstance(speed, SpeedProfile):
-        return speed
-    raise TypeError(f"speed must be an OperatingCondition or a SpeedProfile, got "
-                    f"{type(speed).__name__}")
 
 
 def _check_rolling(profile: SpeedProfile, duration: float) -> None:
@@ -207,6 +198,7 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     bearing : BearingGeometry
     speed : OperatingCondition or SpeedProfile
         Signed race speeds (constant or varying); the radial load is fixed in space.
+        A profile must cover ``[0, duration]``, as for :func:`cmtool.model.simulate`.
         With a defect, the relative speed of the races must keep one sign over
         ``[0, duration]`` and not be zero throughout (it may touch zero, and
         either race alone may pass through it); a healthy bearing takes any.
@@ -253,7 +245,8 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         If ``bearing`` is not a :class:`~cmtool.BearingGeometry` or ``speed`` neither
         an OperatingCondition nor a SpeedProfile.
     InvalidParameterError
-        If a parameter is out of its range, or, with a defect, the relative
+        If a parameter is out of its range, a speed profile does not cover
+        ``[0, duration]``, or, with a defect, the relative
         speed of the races changes sign within ``(0, duration)`` (the elements
         would roll back over the defect, which this generator does not model)
         or is zero throughout (no element passes the defect), or if the work
@@ -325,7 +318,8 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         raise invalid("duration", f"durations of at least one sample at fs = {fs:g} Hz "
                       "(round(duration * fs) >= 1)", duration)
     gen = check_rng(rng)
-    profile = _as_profile(speed)
+    profile = as_profile(speed)
+    check_covers(profile, duration)  # its last speed was held beyond its last knot
     if fault != "healthy":  # the roughness noise is right at any speeds (a cosine of a phase)
         _check_rolling(profile, duration)
     grid_size = max(int(duration * _GRID_RATE), 16)

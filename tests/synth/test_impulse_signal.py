@@ -223,3 +223,14 @@ def test_a_bearing_that_is_no_geometry_is_a_type_error(bearing, fault):
     with pytest.raises(TypeError, match="^bearing must be a BearingGeometry, got "):
         impulse_signal(bearing, OperatingCondition(inner_race_hz=10.0), fault, fs=20_000.0,
                        duration=0.1, rng=0)
+
+
+@pytest.mark.parametrize("fault", ["healthy", "outer_race"])
+def test_a_speed_profile_shorter_than_the_signal_is_refused_naming_both_spans(fault):
+    # the profile's last speed was held over the rest of the signal, which simulate refuses
+    with pytest.raises(InvalidParameterError, match=r"^The speed profile spans 0-0\.25 s but "
+                                                    r"the signal 0-0\.5 s; it must cover it\.$"):
+        impulse_signal(example_bearing(), _ramp((10.0, 20.0), stop=0.25), fault, fs=FS,
+                       duration=0.5, rng=1)
+    assert impulse_signal(example_bearing(), _ramp((10.0, 20.0)), fault, fs=FS, duration=0.5,
+                          rng=1).size == 0.5 * FS

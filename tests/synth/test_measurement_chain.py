@@ -235,3 +235,20 @@ def test_interference_takes_a_condition_and_a_seed_as_apply_does():
     np.testing.assert_array_equal(chain.interference(500, FS, COND, 2.0, 4), expected)
     with pytest.raises(TypeError, match="speed must be an OperatingCondition or a SpeedProfile"):
         chain.interference(500, FS, 10.0, 2.0, 4)
+
+
+def test_a_speed_profile_shorter_than_the_signal_is_refused_naming_both_spans():
+    # the profile's last speed was held over the rest of the signal, which simulate refuses
+    short = SpeedProfile(times=[0.0, 0.1], inner_race_hz=[10.0, 20.0], outer_race_hz=[0.0, 0.0])
+    chain = MeasurementChain()
+    spans = r"^The speed profile spans 0-0\.1 s but the signal 0-0\.2 s; it must cover it\.$"
+    with pytest.raises(InvalidParameterError, match=spans):
+        chain.apply(SOURCE, FS, short, rng=1)
+    with pytest.raises(InvalidParameterError, match=spans):
+        chain.interference(SOURCE.size, FS, short, 1.0, 1)
+    late = SpeedProfile(times=[0.05, 0.2], inner_race_hz=[10.0, 20.0],
+                        outer_race_hz=[0.0, 0.0])  # its first speed was held before t = 0.05
+    with pytest.raises(InvalidParameterError, match="spans 0.05-0.2 s"):
+        chain.apply(SOURCE, FS, late, rng=1)
+    whole = SpeedProfile(times=[0.0, 0.2], inner_race_hz=[10.0, 20.0], outer_race_hz=[0.0, 0.0])
+    assert chain.apply(SOURCE, FS, whole, rng=1).shape == SOURCE.shape

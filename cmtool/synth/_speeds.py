@@ -1,0 +1,39 @@
+"""The race speeds of a synthetic signal: a constant condition or a profile over the signal."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..bearing import OperatingCondition
+from ..exceptions import InvalidParameterError
+from ..speed import SpeedProfile
+
+__all__ = ["as_profile", "check_covers"]
+
+
+def as_profile(speed: Any) -> SpeedProfile:
+    """Return ``speed`` as a :class:`~cmtool.speed.SpeedProfile` (a condition: constant).
+
+    Raises
+    ------
+    TypeError
+        If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
+    """
+    if isinstance(speed, OperatingCondition):
+        return SpeedProfile.constant(speed.inner_race_hz, speed.outer_race_hz)
+    if isinstance(speed, SpeedProfile):
+        return speed
+    raise TypeError(f"speed must be an OperatingCondition or a SpeedProfile, got "
+                    f"{type(speed).__name__}")
+
+
+def check_covers(profile: SpeedProfile, duration: float) -> None:
+    """Refuse a profile whose knots do not span the signal's ``[0, duration]`` [s].
+
+    As :func:`cmtool.model.simulate` does: beyond its knots a profile holds its
+    first or last speed, which no measured run-up does.
+    """
+    if not profile.covers(0.0, duration):
+        raise InvalidParameterError(
+            f"The speed profile spans {profile.start:.6g}-{profile.stop:.6g} s but the signal "
+            f"0-{duration:.6g} s; it must cover it.")
