@@ -179,7 +179,11 @@ def _snr_db(name: str, value: Any) -> float:
 
 def _fraction(name: str, value: Any) -> float:
     out = check_positive(name, value, allow_zero=True)
-    if out > 0.5:  # a jitter of the cage speed, relative: beyond 50 % the cage runs backwards
+    # The jitter eps of the cage speed relative to the outer race is Gaussian: the cage runs
+    # backwards relative to it (1 + eps < 0) a fraction Phi(-1 / slip) of the time, at any
+    # slip above 0: 3e-7 at 0.2, 2.3 % at the bound 0.5 (the step rule's 4 standard
+    # deviations of headroom then triple the steps); real cage slip is 1-2 %.
+    if out > 0.5:
         raise invalid(name, "fractions from 0 to 0.5", out)
     return out
 
