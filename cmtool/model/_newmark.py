@@ -16,11 +16,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import (
     check_callback,
+    check_in_range,
     check_int,
     check_positive,
     invalid,
     real_array,
-    refuse_text,
 )
 from ..exceptions import InvalidParameterError, SimulationError
 
@@ -197,7 +197,9 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
         of degrees of freedom.
     gamma, beta : float, optional
         Newmark parameters; 1/2 and 1/4 (average acceleration: unconditionally
-        stable, second order, no numerical damping).
+        stable, second order, no numerical damping). ``0 < gamma <= 1`` and
+        ``0 < beta <= 1/2``: the weights of the step's two accelerations in the
+        velocity and displacement updates.
     tol : float, optional
         Newton stops when the correction changes every acceleration by less
         than ``tol`` (in the units of ``a``), or is at the round-off level of
@@ -229,8 +231,8 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
         For a time grid that is not real numbers, equally spaced and increasing, a
         mass that is not symmetric positive definite, arrays of the wrong shape or
         not finite, a ``force`` that returns arrays of the wrong shape or of no
-        real numbers (text, complex), or non-positive ``beta``, ``gamma``, ``tol``
-        or ``max_iter``.
+        real numbers (text, complex), ``beta`` or ``gamma`` out of their ranges, or
+        non-positive ``tol`` or ``max_iter``.
     TypeError
         If ``force`` is not callable or does not return a tuple of two or three,
         or ``correction_bound`` or ``progress`` is neither None nor callable.
@@ -262,19 +264,20 @@ def newmark(mass: ArrayLike, damping: ArrayLike, force: ForceFunction, t: ArrayL
     >>> print(f"{abs(res.q[0, -1] - np.cos(10.0)):.1e}")
     1.1e-05
     """
-    refuse_text("t", t)  # "0.1" is no time; a cast would also drop an imaginary part
-    t = np.asarray(t)
-    if t.dtype.kind not in "iuf":
-        raise invalid("t", "arrays of real times [s]", _Shape(f"an array of type {t.dtype}"))
-    t = t.astype(np.float64, copy=False)
+    # "0.1" is no time, a cast would drop an imaginary part; a ragged list raised numpy's
+    # "inhomogeneous shape" ValueError
+    t = real_array("t", t, "arrays of finite real times [s]")
     if t.ndim != 1 or t.size < 2:
         raise InvalidParameterError("'t' must be a 1-D array of at least two times.")
     dt = float(t[1] - t[0])
     check_positive("dt", dt)
     if not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
         raise InvalidParameterError("'t' must be equally spaced.")
-    check_positive("beta", beta)
-    check_positive("gamma", gamma)
+    # the updates weigh the step's two accelerations, (1 - gamma, gamma) and
+    # (1/2 - beta, beta): beyond 1 and 1/2 they extrapolate (gamma = 1e308 overflowed to
+    # inf with a warning, then "diverged")
+    check_in_range("beta", beta, "numbers above 0 and at most 0.5", lambda b: 0.0 < b <= 0.5)
+    check_in_range("gamma", gamma, "numbers above 0 and at most 1", lambda g: 0.0 < g <= 1.0)
     check_positive("tol", tol)
     max_iter = check_int("max_iter", max_iter, minimum=1)
     if not callable(force):

@@ -1,5 +1,7 @@
 """The generic Newmark integrator against closed-form solutions."""
 
+import warnings
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -214,3 +216,32 @@ def test_a_force_that_returns_no_real_numbers_is_named(force, what):
     with pytest.raises(InvalidParameterError, match=rf"'force' parameter.*real numbers.*its "
                                                     rf"{what} at t = 0 s"):
         newmark([1.0], [[0.0]], force, T10, [1.0], [0.0])
+
+
+@pytest.mark.parametrize("t", [[0.0, [0.1, 0.2]], [0.0, np.nan, 0.2]])
+def test_ragged_or_nan_times_are_refused_naming_t(t):
+    # a ragged list raised numpy's "inhomogeneous shape" ValueError; NaN was blamed on 'dt'
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 't' parameter\. "
+                                                    r"Allowed values are arrays of finite real "
+                                                    r"times \[s\]"):
+        newmark([1.0], [[0.0]], linear(1.0), t, [1.0], [0.0])
+
+
+@pytest.mark.parametrize(("name", "value", "allowed"), [
+    ("gamma", 1e308, "numbers above 0 and at most 1"),
+    ("gamma", 1.5, "numbers above 0 and at most 1"),
+    ("beta", 1e308, "numbers above 0 and at most 0.5"),
+    ("beta", 0.0, "numbers above 0 and at most 0.5"),
+])
+def test_newmark_parameters_beyond_their_family_are_refused_without_a_warning(name, value,
+                                                                              allowed):
+    # gamma = 1e308 overflowed to inf with a RuntimeWarning, then "the integration diverged"
+    t = np.linspace(0.0, 1.0, 11)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=rf"'{name}' parameter\. Allowed values "
+                                                        rf"are {allowed}, but got"):
+            newmark([1.0], [[0.0]], linear(1.0), t, [1.0], [0.0], **{name: value})
+    edge = {"gamma": 1.0, "beta": 0.5}[name]  # the bounds are taken
+    assert np.all(np.isfinite(newmark([1.0], [[0.0]], linear(1.0), t, [1.0], [0.0],
+                                      **{name: edge}).q))
