@@ -854,10 +854,12 @@ def fault_phases(bearing: BearingGeometry, speed: SpeedProfile | OperatingCondit
         names = tuple(lines) if not isinstance(lines, str) else (lines,)
         for name in names:
             check_option("lines", name, FAULT_LINES)
-    phase = speed.phase_at(t).reshape(2, -1)  # validates t
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+        phase = speed.phase_at(t).reshape(2, -1)  # validates t
+        all_phases = _signed_lines(bearing, phase[0], phase[1])
     tt = np.array(t, dtype=np.float64).ravel()
+    _check_phases(tt, (all_phases[n] for n in names))
     rate = speed.speed_at(tt)
-    all_phases = _signed_lines(bearing, phase[0], phase[1])
     all_rates = _signed_lines(bearing, rate[0], rate[1])
     tt.setflags(write=False)
     return FaultPhases(
@@ -904,8 +906,21 @@ def fault_phase(bearing: BearingGeometry, speed: SpeedProfile | OperatingConditi
         raise TypeError(f"speed must be a SpeedProfile or an OperatingCondition, got "
                         f"{type(speed).__name__}")
     a, b = fault_line_coefficients(bearing)[line]
-    inner, outer = speed.phase_at(t)
-    return a * inner + b * outer
+    with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+        inner, outer = speed.phase_at(t)
+        out = a * inner + b * outer
+    _check_phases(np.asarray(t, dtype=np.float64), (out,))
+    return out
+
+
+def _check_phases(t: Any, phases: Iterable[Any]) -> None:
+    """Refuse times at which a phase overflows float64 (1e308 s gave inf with a warning)."""
+    for phase in phases:
+        bad = ~np.isfinite(np.asarray(phase))
+        if np.any(bad):
+            at = float(np.broadcast_to(t, bad.shape)[bad].flat[0])
+            raise invalid("t", "times [s] at which the phases of the lines are finite "
+                          f"(at {at:.3g} s a phase exceeds float64's 1.8e308 cycles)", at)
 
 
 def _frozen(values: Any, like: Any) -> Any:

@@ -1,6 +1,7 @@
 """Fault phases for two time-varying race speeds (cmtool.bearing.fault_phases)."""
 
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -187,3 +188,18 @@ def test_condition_from_speed_over_a_window_and_its_defaults():
 def test_the_nu1004_has_rollers():
     nu = get_bearing("nu1004")
     assert nu.element_type == "roller" and nu.hertz_exponent == pytest.approx(10 / 9)
+
+
+@pytest.mark.parametrize("call", [
+    lambda b, c: fault_phase(b, c, "bpfo", 1e308),
+    lambda b, c: fault_phase(b, c, "bpfo", [0.0, 1.0, 1e308]),
+    lambda b, c: fault_phases(b, c, [0.0, 1e308], lines=["bpfi"]),
+])
+def test_a_time_whose_phase_overflows_is_refused_without_a_warning(call):
+    # 1e308 s returned a phase of inf, with numpy's "overflow encountered in multiply"
+    cond = OperatingCondition.from_rpm(1000, -625)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=r"'t' parameter.*at 1e\+308 s a phase "
+                                                        r"exceeds float64"):
+            call(example_bearing(), cond)
