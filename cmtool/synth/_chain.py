@@ -32,6 +32,7 @@ from .._validation import (
     fs_too_high,
     invalid,
     memory_shortfall,
+    shown,
 )
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolWarning, InvalidParameterError
@@ -313,41 +314,51 @@ class MeasurementChain:
         # AttributeError, fs = 0 in the profile's time check, a NaN level gave NaN
         n = check_int("n", n, minimum=1)
         fs = _check_rate(fs)
-        short = memory_shortfall(_BYTES_PER_INTERFERENCE_SAMPLE * float(n))
+        # an int product: float(10**400) raised an OverflowError
+        short = memory_shortfall(_BYTES_PER_INTERFERENCE_SAMPLE * n)
         if short is not None:  # numpy's MemoryError or "Maximum allowed size exceeded"
-            raise InvalidParameterError(f"MeasurementChain.interference cannot hold n = {n} "
-                                        f"samples: {short}; ask for fewer.")
+            # n = 10**300 printed all 301 digits; beyond float64, its size in bits
+            count = f"{n:.15g}" if n < 1e300 else shown(n)
+            raise InvalidParameterError(f"MeasurementChain.interference cannot hold "
+                                        f"n = {count} samples: {short}; ask for fewer.")
         speed = as_profile(speed)
         check_covers(speed, n / fs)  # its last speed was held beyond its last knot
         level = check_positive("level", level, allow_zero=True)
         rng = check_rng(rng)
         t = np.arange(n) / fs
         phase = speed.phase_at(t)  # [rev] of the inner and the outer race
-        out = np.zeros(n)
-        for row in (0, 1):
-            if not np.any(phase[row]):
-                continue
-            for m, a in enumerate(self.shaft_harmonics, start=1):
-                out += level * a * math.sqrt(2) * np.cos(2 * np.pi * m * phase[row]
-                                                        + rng.uniform(0, 2 * np.pi))
-        if self.gear_teeth:
-            mesh = self.gear_teeth * phase[0]
-            # the fastest mesh over the signal: a speed peaks at a knot inside it, too (the
-            # ends alone let a harmonic beyond Nyquist through at the top of a run-up and down)
-            (low, high), _ = speed.speed_range(float(t[0]), float(t[-1]))
-            f_mesh = self.gear_teeth * max(abs(low), abs(high))
-            for h in (1, 2, 3):
-                if h * f_mesh >= 0.45 * fs:
-                    break
-                amp = level * self.gear_amplitude * math.sqrt(2) / h
-                for s in (-2, -1, 0, 1, 2):
-                    out += amp * (0.3 ** abs(s)) * np.cos(
-                        2 * np.pi * (h * mesh + s * phase[0]) + rng.uniform(0, 2 * np.pi))
-        if self.mains_hz:
-            for h, a in ((1, 1.0), (2, 0.3), (3, 0.5), (5, 0.2)):
-                if h * self.mains_hz < 0.45 * fs:
-                    out += level * self.mains_amplitude * a * math.sqrt(2) * np.cos(
-                        2 * np.pi * h * self.mains_hz * t + rng.uniform(0, 2 * np.pi))
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+            out = np.zeros(n)
+            for row in (0, 1):
+                if not np.any(phase[row]):
+                    continue
+                for m, a in enumerate(self.shaft_harmonics, start=1):
+                    out += level * a * math.sqrt(2) * np.cos(2 * np.pi * m * phase[row]
+                                                            + rng.uniform(0, 2 * np.pi))
+            if self.gear_teeth:
+                mesh = self.gear_teeth * phase[0]
+                # the fastest mesh over the signal: a speed peaks at a knot inside it, too (the
+                # ends alone let a harmonic beyond Nyquist through at the top of a run-up and down)
+                (low, high), _ = speed.speed_range(float(t[0]), float(t[-1]))
+                f_mesh = self.gear_teeth * max(abs(low), abs(high))
+                for h in (1, 2, 3):
+                    if h * f_mesh >= 0.45 * fs:
+                        break
+                    amp = level * self.gear_amplitude * math.sqrt(2) / h
+                    for s in (-2, -1, 0, 1, 2):
+                        out += amp * (0.3 ** abs(s)) * np.cos(
+                            2 * np.pi * (h * mesh + s * phase[0]) + rng.uniform(0, 2 * np.pi))
+            if self.mains_hz:
+                for h, a in ((1, 1.0), (2, 0.3), (3, 0.5), (5, 0.2)):
+                    if h * self.mains_hz < 0.45 * fs:
+                        out += level * self.mains_amplitude * a * math.sqrt(2) * np.cos(
+                            2 * np.pi * h * self.mains_hz * t + rng.uniform(0, 2 * np.pi))
+        if not np.all(np.isfinite(out)):  # 1e308 gave inf and NaN with RuntimeWarnings
+            raise InvalidParameterError(
+                f"The measurement chain's interference overflows float64: shaft_harmonics "
+                f"{list(self.shaft_harmonics)}, gear_amplitude {self.gear_amplitude:g} and "
+                f"mains_amplitude {self.mains_amplitude:g} times the level {level:.3g}; give "
+                "the amplitudes relative to the bearing signal's RMS.")
         return out
 
     def apply(self, source: NDArray[np.float64], fs: float,
@@ -412,7 +423,14 @@ class MeasurementChain:
         y += noise * level * 10 ** (-snr_db / 20)
         if self.unit == "g":
             y /= STANDARD_GRAVITY
-        return y * self.gain
+        with np.errstate(over="ignore"):  # refused below, not warned
+            out = y * self.gain
+        if not np.all(np.isfinite(out)):  # gain = 1e308 gave inf with a RuntimeWarning
+            peak = float(np.max(np.abs(y)))
+            raise invalid("gain", f"sensitivities under which the measured signal is finite "
+                          f"(its peak before the gain is {peak:.3g} {self.unit}: at most "
+                          f"{np.finfo(np.float64).max / peak:.3g})", self.gain)
+        return out
 
     def reported(self, condition: OperatingCondition) -> OperatingCondition:
         """Return the operating condition as the recording states it (speed error included)."""

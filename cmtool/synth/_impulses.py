@@ -129,8 +129,9 @@ def _check_size(bearing: BearingGeometry, profile: SpeedProfile, fault: str, n: 
     short = memory_shortfall(need)
     if short is not None:
         raise InvalidParameterError(
-            f"impulse_signal cannot hold this signal's work: {short} ({n} samples, a "
-            f"kinematic grid of {grid_size} points over duration = {duration:.6g} s"
+            # counts to 15 digits: duration = 1e300 s printed a 301-digit number of samples
+            f"impulse_signal cannot hold this signal's work: {short} ({n:.15g} samples, a "
+            f"kinematic grid of {grid_size:.15g} points over duration = {duration:.6g} s"
             + (f", {passages:.3g} passages of the {fault} defect" if passages else "")
             + "); give a shorter duration" + (" or lower race speeds" if passages else "")
             + ".")

@@ -234,3 +234,10 @@ def test_a_speed_profile_shorter_than_the_signal_is_refused_naming_both_spans(fa
                        duration=0.5, rng=1)
     assert impulse_signal(example_bearing(), _ramp((10.0, 20.0)), fault, fs=FS, duration=0.5,
                           rng=1).size == 0.5 * FS
+
+
+def test_an_impossible_signal_is_refused_with_its_counts_in_few_digits():
+    # duration = 1e300 s printed the sample count and the grid size with some 300 digits each
+    with pytest.raises(InvalidParameterError, match=r"\(1e\+300 samples, a kinematic grid of "
+                                                    r"2e\+303 points over duration = 1e\+300 s"):
+        impulse_signal(example_bearing(), COND, "outer_race", fs=1.0, duration=1e300, rng=1)

@@ -1,6 +1,7 @@
 """MeasurementChain and Resonance: refused fields, draws and sources, and what they take."""
 
 import re
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -252,3 +253,33 @@ def test_a_speed_profile_shorter_than_the_signal_is_refused_naming_both_spans():
         chain.apply(SOURCE, FS, late, rng=1)
     whole = SpeedProfile(times=[0.0, 0.2], inner_race_hz=[10.0, 20.0], outer_race_hz=[0.0, 0.0])
     assert chain.apply(SOURCE, FS, whole, rng=1).shape == SOURCE.shape
+
+
+def test_a_gain_under_which_the_signal_overflows_is_refused_without_a_warning():
+    # gain = 1e308 returned inf with numpy's "overflow encountered in multiply"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=r"'gain' parameter\. Allowed values are "
+                                                        r"sensitivities under which the measured "
+                                                        r"signal is finite .*1e\+308 instead"):
+            MeasurementChain(gain=1e308).apply(1e3 * SOURCE, FS, COND, rng=1)
+
+
+@pytest.mark.parametrize("changes", [{"shaft_harmonics": (1e308,)},
+                                     {"gear_teeth": 20, "gear_amplitude": 1e308},
+                                     {"mains_hz": 50.0, "mains_amplitude": 1e308}])
+def test_interference_that_overflows_is_refused_without_a_warning(changes):
+    # amplitudes of 1e308 gave inf and NaN with numpy's "invalid value encountered in add"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match="interference overflows float64"):
+            MeasurementChain(**changes).apply(1e3 * SOURCE, FS, COND, rng=1)
+
+
+@pytest.mark.parametrize(("n", "shown"), [(10**300, r"1e\+300"),
+                                         (10**400, "an integer of 1329 bits")],
+                         ids=["1e300", "1e400"])
+def test_an_impossible_sample_count_is_refused_in_few_digits(n, shown):
+    # 10**300 printed all 301 digits, 10**400 raised an OverflowError in float(n)
+    with pytest.raises(InvalidParameterError, match=rf"cannot hold n = {shown} samples: "):
+        MeasurementChain().interference(n, FS, COND, 1.0, 1)
