@@ -28,7 +28,8 @@ from ._parameters import ModelParameters
 
 __all__ = ["MAX_NDM", "MAX_PROFILE_TIME", "MAX_SAMPLES", "MAX_STIFF_LOAD", "MAX_SUPPORT_SAG",
            "MIN_ELEMENT_PASSES", "STIFF_COMPRESSION", "check_compression", "check_inputs",
-           "check_profile_span", "check_race_speeds", "check_result_memory", "check_support",
+           "check_profile_span", "check_race_speeds", "check_radial_load", "check_result_memory",
+           "check_support", "check_types",
            "check_rolling", "check_speed", "minimum_sample_rate", "peak_lines",
            "result_bytes"]
 
@@ -108,14 +109,7 @@ def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
     >>> print(f"{minimum_sample_rate(example_bearing(), c, d):.1f}")
     4134.1
     """
-    if not isinstance(bearing, BearingGeometry):
-        raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
-    if not isinstance(condition, OperatingCondition):
-        raise TypeError(
-            f"condition must be an OperatingCondition, got {type(condition).__name__}")
-    params = ModelParameters() if params is None else params
-    if not isinstance(params, ModelParameters):
-        raise TypeError(f"params must be ModelParameters or None, got {type(params).__name__}")
+    params = check_types(bearing, condition, params)
     if speed is not None and not isinstance(speed, SpeedProfile):
         raise TypeError(f"speed must be a SpeedProfile or None, got {type(speed).__name__}")
     if duration is not None:
@@ -321,8 +315,8 @@ def _check_fs(fs: float, bearing: BearingGeometry, condition: OperatingCondition
         )
 
 
-def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
-               ) -> tuple[float, float, ModelParameters]:
+def check_types(bearing: Any, condition: Any, params: Any) -> ModelParameters:
+    """Refuse a bearing, condition or params of another type; return the params (None: defaults)."""
     if not isinstance(bearing, BearingGeometry):
         raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
     if not isinstance(condition, OperatingCondition):
@@ -331,6 +325,22 @@ def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
     params = ModelParameters() if params is None else params
     if not isinstance(params, ModelParameters):
         raise TypeError(f"params must be ModelParameters or None, got {type(params).__name__}")
+    return params
+
+
+def check_radial_load(condition: OperatingCondition) -> None:
+    """Refuse a condition without a positive radial load: the model needs one."""
+    if condition.radial_load <= 0.0:
+        raise InvalidParameterError(
+            "Invalid value for the 'radial_load' parameter of the condition. Allowed values "
+            f"are positive loads [N] (the model needs one to hold the inner race), but got "
+            f"{condition.radial_load!r} instead."
+        )
+
+
+def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
+               ) -> tuple[float, float, ModelParameters]:
+    params = check_types(bearing, condition, params)
     duration = check_positive("duration", duration)
     fs = check_fs(fs)
     if duration * fs < 2.0:
@@ -338,12 +348,7 @@ def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
             f"Invalid value for the 'duration' parameter. Allowed values are durations of at "
             f"least two samples (2 / fs = {2.0 / fs:.3g} s), but got {duration!r} instead."
         )
-    if condition.radial_load <= 0.0:
-        raise InvalidParameterError(
-            "Invalid value for the 'radial_load' parameter of the condition. Allowed values "
-            f"are positive loads [N] (the model needs one to hold the inner race), but got "
-            f"{condition.radial_load!r} instead."
-        )
+    check_radial_load(condition)
     return duration, fs, params
 
 

@@ -16,7 +16,13 @@ from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ._equations import BearingSystem, build_system
-from ._limits import check_compression, check_race_speeds, check_support
+from ._limits import (
+    check_compression,
+    check_race_speeds,
+    check_radial_load,
+    check_support,
+    check_types,
+)
 from ._parameters import ModelParameters
 
 __all__ = ["StaticSolution", "check_contact_damping", "contact_damping_bound",
@@ -320,19 +326,8 @@ def static_load_distribution(bearing: BearingGeometry, condition: OperatingCondi
     """
     # as simulate checks them: a string or None failed deep inside with an AttributeError,
     # 1e12 N returned a 50 km displacement, 1e9 rpm blamed the contact damping
-    if not isinstance(bearing, BearingGeometry):
-        raise TypeError(f"bearing must be a BearingGeometry, got {type(bearing).__name__}")
-    if not isinstance(condition, OperatingCondition):
-        raise TypeError(
-            f"condition must be an OperatingCondition, got {type(condition).__name__}")
-    params = ModelParameters() if params is None else params
-    if not isinstance(params, ModelParameters):
-        raise TypeError(f"params must be ModelParameters or None, got {type(params).__name__}")
-    if condition.radial_load <= 0.0:
-        raise InvalidParameterError(
-            "Invalid value for the 'radial_load' parameter. Allowed values are "
-            f"positive loads [N], but got {condition.radial_load!r} instead."
-        )
+    params = check_types(bearing, condition, params)
+    check_radial_load(condition)
     check_compression(bearing, condition, params, unbalance=False)
     check_support(condition, params, unbalance=False)
     check_race_speeds(bearing, condition.inner_race_hz, condition.outer_race_hz)
