@@ -29,7 +29,6 @@ from .._validation import (
     check_positive,
     check_rng,
     check_snr_db,
-    fs_too_high,
     invalid,
     memory_shortfall,
     shown,
@@ -38,21 +37,13 @@ from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import CmtoolWarning, InvalidParameterError
 from ..recording import STANDARD_GRAVITY, Channel, Recording
 from ..speed import SpeedProfile
-from ._speeds import as_profile, check_covers
+from ._inputs import as_profile, check_covers, check_rate
 
 __all__ = ["MeasurementChain", "Resonance"]
 
 # what interference() holds per sample: the times, both race phases, the sum and a term
 _BYTES_PER_INTERFERENCE_SAMPLE = 6 * 8
 
-
-def _check_rate(fs: Any) -> float:
-    """Return ``fs`` [Hz] as a float; refuse one no recording may have (a unit error)."""
-    fs = check_fs(fs)
-    too_high = fs_too_high(fs)  # 1e308 Hz gave NaN filter coefficients
-    if too_high is not None:
-        raise InvalidParameterError(too_high)
-    return fs
 
 #: Lowest sample rate [Hz] :meth:`MeasurementChain.random` takes: its resonances lie
 #: from 1 kHz up to 0.4 fs.
@@ -261,7 +252,7 @@ class MeasurementChain:
             or ``fs`` not a positive number.
         """
         # fs '20000' failed in a multiplication, -1 was reported as no resonance below -0.49 Hz
-        fs = _check_rate(fs)
+        fs = check_rate(fs)
         x = as_signal(x, "x")
         kept = tuple(r for r in self.resonances if r.frequency < _TOP * fs)
         out = ", ".join(f"{r.frequency:g} Hz" for r in self.resonances if r not in kept)
@@ -313,7 +304,7 @@ class MeasurementChain:
         # checked: n = 0 failed with an IndexError, an int rng or a condition with an
         # AttributeError, fs = 0 in the profile's time check, a NaN level gave NaN
         n = check_int("n", n, minimum=1)
-        fs = _check_rate(fs)
+        fs = check_rate(fs)
         # an int product: float(10**400) raised an OverflowError
         short = memory_shortfall(_BYTES_PER_INTERFERENCE_SAMPLE * n)
         if short is not None:  # numpy's MemoryError or "Maximum allowed size exceeded"
@@ -397,7 +388,7 @@ class MeasurementChain:
         TypeError
             If ``speed`` is neither an OperatingCondition nor a SpeedProfile.
         """
-        fs = _check_rate(fs)
+        fs = check_rate(fs)
         check_option("noise", self.noise, ("white", "pink"))
         check_option("unit", self.unit, ("g", "m/s^2"))
         snr_db = check_snr_db("snr_db", self.snr_db)  # -1e6 dB overflowed 10 ** (-snr_db / 20)

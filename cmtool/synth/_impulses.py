@@ -25,7 +25,6 @@ from numpy.typing import NDArray
 
 from .._validation import (
     check_finite_number,
-    check_fs,
     check_in_range,
     check_option,
     check_positive,
@@ -42,7 +41,7 @@ from ..bearing import (
 )
 from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
-from ._speeds import as_profile, check_covers
+from ._inputs import as_profile, check_covers, check_rate
 
 __all__ = ["impulse_signal"]
 
@@ -207,7 +206,7 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
         ``'none'`` (the name of :class:`~cmtool.bearing.FaultType` and of the other
         APIs) and ``'healthy'`` are the same: no defect.
     fs : float
-        Sample rate [Hz].
+        Sample rate [Hz], at most 1 GHz (as every sample rate of cmtool).
     duration : float
         Length [s]; at least one sample (``round(duration * fs) >= 1``).
     width : float
@@ -296,7 +295,7 @@ def impulse_signal(bearing: BearingGeometry, speed: OperatingCondition | SpeedPr
     (10000,) 1.00
     """
     _check_bearing(bearing)  # a designation failed with an AttributeError
-    fs = check_fs(fs)
+    fs = check_rate(fs)  # 1e300 Hz let a 1e-299 s signal divide by zero on its grid
     duration = check_positive("duration", duration)
     check_option("fault", fault, _FAULTS)
     fault = "healthy" if fault == "none" else str(fault)

@@ -2,6 +2,7 @@
 
 import logging
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -241,3 +242,13 @@ def test_an_impossible_signal_is_refused_with_its_counts_in_few_digits():
     with pytest.raises(InvalidParameterError, match=r"\(1e\+300 samples, a kinematic grid of "
                                                     r"2e\+303 points over duration = 1e\+300 s"):
         impulse_signal(example_bearing(), COND, "outer_race", fs=1.0, duration=1e300, rng=1)
+
+
+def test_a_sample_rate_beyond_any_recording_is_refused_as_the_chain_refuses_it():
+    # fs = 1e300 Hz with a 1e-299 s signal divided by zero on the kinematic grid (a warning)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=r"^The sample rate fs = 1e\+300 Hz is too "
+                                                        r"high: cmtool takes at most 1e\+09 Hz"):
+            impulse_signal(example_bearing(), COND, "outer_race", fs=1e300, duration=1e-299,
+                           rng=1)

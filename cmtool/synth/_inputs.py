@@ -1,14 +1,24 @@
-"""The race speeds of a synthetic signal: a constant condition or a profile over the signal."""
+"""Inputs every generator of :mod:`cmtool.synth` checks alike: its sample rate and speeds."""
 
 from __future__ import annotations
 
 from typing import Any
 
+from .._validation import check_fs, fs_too_high
 from ..bearing import OperatingCondition
 from ..exceptions import InvalidParameterError
 from ..speed import SpeedProfile
 
-__all__ = ["as_profile", "check_covers"]
+__all__ = ["as_profile", "check_covers", "check_rate"]
+
+
+def check_rate(fs: Any) -> float:
+    """Return ``fs`` [Hz] as a float; refuse one no recording may have (a unit error)."""
+    fs = check_fs(fs)
+    too_high = fs_too_high(fs)  # 1e308 Hz gave NaN filter coefficients
+    if too_high is not None:
+        raise InvalidParameterError(too_high)
+    return fs
 
 
 def as_profile(speed: Any) -> SpeedProfile:
