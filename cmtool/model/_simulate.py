@@ -59,19 +59,20 @@ _NO_KIN = np.zeros((_kernel.N_KIN, 0))  # constant speeds: the kernels compute t
 def _step_limits(bearing: BearingGeometry, system: BearingSystem, static: StaticSolution,
                  defects: Sequence[LocalizedDefect], params: ModelParameters,
                  speed: SpeedProfile | None = None, duration: float = 0.0
-                 ) -> tuple[float, float]:
-    """Return ``(dt_dynamics, dt_defect)``, the two bounds of the step rule [s].
+                 ) -> tuple[float, float, bool]:
+    """Return ``(dt_dynamics, dt_defect, path_sets_dynamics)``: the step rule's bounds [s].
 
-    With a time-varying ``speed`` the defect passages are those at the highest
-    relative speeds over ``[0, duration]``.
+    ``path_sets_dynamics`` tells whether the transfer path's frequency, not the
+    contact's, sets ``dt_dynamics``. With a time-varying ``speed`` the defect
+    passages are those at the highest relative speeds over ``[0, duration]``.
     """
     f_high = _STIFFENING * float(static.natural_frequencies[-1])
-    if params.transfer_path:
-        f_high = max(f_high, params.transfer_frequency)
+    path_sets_dynamics = params.transfer_path and params.transfer_frequency > f_high
+    if path_sets_dynamics:
+        f_high = params.transfer_frequency
     dt_dynamics = 1.0 / (params.steps_per_period * f_high)
     if not dt_dynamics > 0.0:  # 0 once the product passes float64: a division by 0 later
-        name = ("transfer_frequency" if params.transfer_path
-                and f_high == params.transfer_frequency else "steps_per_period")
+        name = "transfer_frequency" if path_sets_dynamics else "steps_per_period"
         raise InvalidParameterError(
             f"Invalid value for the {name!r} parameter: {params.steps_per_period:g} integrator "
             f"steps per period of {f_high:g} Hz is a step of 0 s in float64.")
@@ -91,7 +92,7 @@ def _step_limits(bearing: BearingGeometry, system: BearingSystem, static: Static
         if rate > 0.0:
             passage = d.angular_width(bearing) / (rate * (1.0 + 4.0 * params.slip))
             dt_defect = min(dt_defect, passage / params.steps_per_defect)
-    return dt_dynamics, dt_defect
+    return dt_dynamics, dt_defect, path_sets_dynamics
 
 
 def _check_refinement(dt: float, dt_max: float, fs: float, params: ModelParameters) -> None:
@@ -540,11 +541,10 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
     h = first.h
     system, static = prepare_system(bearing, condition, defects, params,
                                     (h, *first.window(0, 4)), surface_rng)
-    dt_dynamics, dt_defect = _step_limits(bearing, system, static, defects, params,
-                                          speed if varying else None, duration)
+    dt_dynamics, dt_defect, path_sets_dynamics = _step_limits(
+        bearing, system, static, defects, params, speed if varying else None, duration)
     dt, decim = _choose_step(fs, dt_dynamics, dt_defect, params)
-    path_sets_step = params.transfer_path and dt_dynamics <= dt_defect and \
-        params.transfer_frequency > _STIFFENING * float(static.natural_frequencies[-1])
+    path_sets_step = path_sets_dynamics and dt_dynamics <= dt_defect
     _check_buffer(fs, dt, decim, params.transfer_frequency if path_sets_step else None)
     if params.slip_correlation_time < dt:
         # the slip grid has 8 points per correlation time: a shorter one is white noise
