@@ -106,29 +106,35 @@ def solve_static(system: BearingSystem, t: float = 0.0) -> StaticSolution:
     for approach in (gap + squeeze, gap / math.cos(min(2.0 * math.pi / system.n_elements,
                                                        1.0)) + squeeze):
         u = approach * target / size
-        r, kc = residual(u)
-        for _ in range(200):
-            if np.max(np.abs(r)) <= 1e-10 * size:
-                break
-            try:
-                step = np.linalg.solve(kc, -r)
-            except np.linalg.LinAlgError:
-                step = -r / (system.exponent * system.stiffness * approach ** (system.exponent - 1))
-            lam = 1.0
-            while lam > 1e-6:
-                r_new, kc_new = residual(u + lam * step)
-                if np.linalg.norm(r_new) < np.linalg.norm(r):
+        # a residual beyond float64 (contact_damping = 1e300) leaked numpy's overflow
+        # warning from the norms before the failure below, which names the cause
+        with np.errstate(over="ignore", invalid="ignore"):
+            r, kc = residual(u)
+            for _ in range(200):
+                if np.max(np.abs(r)) <= 1e-10 * size:
                     break
-                lam *= 0.5
-            u = u + lam * step
-            r, kc = r_new, kc_new
-        else:
-            continue
+                try:
+                    step = np.linalg.solve(kc, -r)
+                except np.linalg.LinAlgError:
+                    step = -r / (system.exponent * system.stiffness
+                                 * approach ** (system.exponent - 1))
+                lam = 1.0
+                while lam > 1e-6:
+                    r_new, kc_new = residual(u + lam * step)
+                    if np.linalg.norm(r_new) < np.linalg.norm(r):
+                        break
+                    lam *= 0.5
+                u = u + lam * step
+                r, kc = r_new, kc_new
+            else:
+                continue
         break
     else:
+        with np.errstate(over="ignore", invalid="ignore"):
+            last = float(np.linalg.norm(r))
         raise SimulationError(
             f"The static load distribution did not converge under {size:.6g} N (last "
-            f"residual {np.linalg.norm(r):.3g} N); check the stiffness and the load."
+            f"residual {last:.3g} N); check the stiffness and the load."
         )
     q[0:2], q[2:4] = u, 0.0
     loads, fc, kc, _ = system.contact(q, t)

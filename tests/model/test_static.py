@@ -147,3 +147,18 @@ def test_a_contact_stiffness_beyond_any_bearing_is_refused_before_the_statics():
     k = 1e9 / 1e-6 ** (10 / 9)  # the bound itself is taken
     assert static_load_distribution(example_bearing(), cond,
                                     params=ModelParameters(contact_stiffness=k)).max_load > 0
+
+
+def test_a_contact_damping_without_statics_is_refused_without_a_warning():
+    # contact_damping = 1e300: the refusal naming its bound came after numpy's "overflow
+    # encountered in dot" from the norms of the failed static iteration
+    import warnings
+
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidParameterError, match=r"'contact_damping' parameter\. Allowed "
+                                                        r"values are Hunt-Crossley coefficients "
+                                                        r"of at most"):
+            static_load_distribution(example_bearing(), cond,
+                                     params=ModelParameters(contact_damping=1e300))
