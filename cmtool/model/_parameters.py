@@ -202,8 +202,16 @@ def _hertz_exponent(name: str, value: Any) -> float:
     return out
 
 
-def _integer(minimum: int) -> Callable[[str, Any], int]:
-    return lambda name, value: check_int(name, value, minimum=minimum)
+def _integer(minimum: int, maximum: int | None = None) -> Callable[[str, Any], int]:
+    return lambda name, value: check_int(name, value, minimum=minimum, maximum=maximum)
+
+
+# Most Newton iterations per step and harmonics of a fault line: far beyond use (the
+# default 30 iterations converge in 2-3; 10 harmonics), and within what the kernels read:
+# they hold max_iter as a float64 cast to int64, so 1e19 iterations were none ("did not
+# converge" at the first step), and max_harmonic = 10**400 overflowed float64 (an
+# OverflowError).
+_MAX_COUNT = 10**6
 
 
 def _boolean(name: str, value: Any) -> bool:
@@ -234,8 +242,8 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
     "steps_per_period": _at_least(8),
     "steps_per_defect": _at_least(4),
     "newton_tol": check_positive,
-    "max_iter": _integer(2),
-    "max_harmonic": _integer(1),
+    "max_iter": _integer(2, _MAX_COUNT),
+    "max_harmonic": _integer(1, _MAX_COUNT),
     "cage_angle": _angle,
     "lubricant_viscosity": _lubricant_viscosity,
     "pressure_viscosity": _pressure_viscosity,
@@ -310,10 +318,11 @@ class ModelParameters:
         Newton stops when the correction changes the acceleration of every
         degree of freedom by less than this [m/s^2].
     max_iter : int
-        Newton iterations per step before a :class:`SimulationError`.
+        Newton iterations per step before a :class:`SimulationError`, from 2 to
+        1e6.
     max_harmonic : int
         Highest harmonic of a fault line that ``fs`` must resolve: simulate
-        refuses ``fs <= 2 max_harmonic f_fault``.
+        refuses ``fs <= 2 max_harmonic f_fault``. From 1 to 1e6.
     cage_angle : float
         Angle of the first element from the x axis at t = 0 [rad]; reduced to
         ``(-2 pi, 2 pi)`` (``math.fmod``, exact within it).

@@ -216,3 +216,16 @@ def test_methods_taking_a_bearing_refuse_another_type(method, bearing):
     # each failed with an AttributeError ('str' object has no attribute 'element_diameter')
     with pytest.raises(TypeError, match="^bearing must be a BearingGeometry, got "):
         method(bearing)
+
+
+@pytest.mark.parametrize(("name", "value", "allowed"), [
+    ("max_iter", 10**19, "integers from 2 to 1000000"),
+    ("max_harmonic", 10**400, "integers from 1 to 1000000"),
+])
+def test_counts_beyond_what_the_kernels_hold_are_refused(name, value, allowed):
+    # max_iter = 1e19 became no iteration in the kernel ("did not converge" at the first
+    # step); max_harmonic = 10**400 raised an OverflowError in the sample-rate check
+    with pytest.raises(InvalidParameterError, match=rf"'{name}' parameter\. Allowed values are "
+                                                    rf"{allowed}, but got"):
+        ModelParameters(**{name: value})
+    assert getattr(ModelParameters(**{name: 10**6}), name) == 10**6  # the bound is taken
