@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_number, check_positive, invalid, real_array
+from .._validation import check_finite_number, check_positive, invalid, real_array, shown
 from ..bearing import BearingGeometry, FaultType, _check_bearing
 from ..exceptions import InvalidParameterError
 
@@ -80,7 +80,7 @@ class LocalizedDefect:
         object.__setattr__(self, "position", position)
         if isinstance(self.element, bool) or not isinstance(self.element, int | np.integer) \
                 or self.element < 0:
-            raise invalid("element", "integers >= 0", self.element)
+            raise invalid("element", "integers >= 0", shown(self.element))  # not 400 digits
         object.__setattr__(self, "element", int(self.element))
 
     def check(self, bearing: BearingGeometry) -> None:
@@ -110,7 +110,8 @@ class LocalizedDefect:
                 "defect that holds at most one element."
             )
         if self.location is FaultType.ROLLING_ELEMENT and self.element >= bearing.n_elements:
-            raise invalid("element", f"integers in [0, {bearing.n_elements - 1}]", self.element)
+            raise invalid("element", f"integers in [0, {bearing.n_elements - 1}]",
+                          shown(self.element))
 
     def sagitta(self, bearing: BearingGeometry) -> float:
         """``H_e = d/2 - sqrt((d/2)^2 - (B/2)^2)`` [m] (eq. 9 of the paper)."""

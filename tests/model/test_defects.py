@@ -229,3 +229,15 @@ def test_counts_beyond_what_the_kernels_hold_are_refused(name, value, allowed):
                                                     rf"{allowed}, but got"):
         ModelParameters(**{name: value})
     assert getattr(ModelParameters(**{name: 10**6}), name) == 10**6  # the bound is taken
+
+
+@pytest.mark.parametrize(("element", "allowed"), [(10**400, r"integers in \[0, 12\]"),
+                                                  (-10**400, "integers >= 0")],
+                         ids=["1e400", "-1e400"])
+def test_a_huge_element_index_is_refused_by_its_size_not_its_digits(element, allowed):
+    # the message printed all 401 digits of the index
+    with pytest.raises(InvalidParameterError, match=rf"'element' parameter\. Allowed values are "
+                                                    rf"{allowed}, but got an? (negative )?"
+                                                    rf"integer of 1329 bits instead\.$"):
+        LocalizedDefect(location="rolling_element", width=1e-3,
+                        element=element).check(example_bearing())
