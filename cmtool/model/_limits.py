@@ -99,7 +99,8 @@ def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
     TypeError
         If ``bearing``, ``condition``, ``params`` or ``speed`` is not of its type.
     InvalidParameterError
-        For a ``duration`` that is not positive and finite.
+        For a ``duration`` that is not positive and finite, or that ``speed`` does
+        not cover (as :func:`simulate` refuses it).
 
     Examples
     --------
@@ -118,6 +119,11 @@ def minimum_sample_rate(bearing: BearingGeometry, condition: OperatingCondition,
         ff = fault_frequencies(bearing, condition)
         lines = [ff.of(d.location) for d in as_defects(defect, bearing)]
     else:
+        if duration is not None and not speed.covers(0.0, duration):
+            # its last speed was held beyond its last knot, which simulate refuses
+            raise InvalidParameterError(
+                f"The speed profile spans {speed.start:.6g}-{speed.stop:.6g} s but the "
+                f"duration 0-{duration:.6g} s; it must cover it.")
         peak = peak_lines(bearing, speed, max(speed.stop, 0.0) if duration is None
                           else duration)
         lines = [peak[_LINE[d.location]] for d in as_defects(defect, bearing)]

@@ -241,3 +241,20 @@ def test_a_huge_element_index_is_refused_by_its_size_not_its_digits(element, all
                                                     rf"integer of 1329 bits instead\.$"):
         LocalizedDefect(location="rolling_element", width=1e-3,
                         element=element).check(example_bearing())
+
+
+def test_minimum_sample_rate_refuses_a_duration_its_speed_profile_does_not_cover():
+    # a 0.05 s profile over 0.1 s: the rate as if its last speed held on, which simulate
+    # refuses
+    from cmtool import OperatingCondition, SpeedProfile
+    from cmtool.model import minimum_sample_rate
+
+    b = example_bearing()
+    c = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    d = LocalizedDefect(location="outer_race", width=0.5e-3)
+    p = SpeedProfile(times=[0.0, 0.05], inner_race_hz=[10.0, 20.0], outer_race_hz=[-5.0, -10.0])
+    with pytest.raises(InvalidParameterError, match=r"^The speed profile spans 0-0\.05 s but the "
+                                                    r"duration 0-0\.1 s; it must cover it\.$"):
+        minimum_sample_rate(b, c, d, speed=p, duration=0.1)
+    assert minimum_sample_rate(b, c, d, speed=p, duration=0.05) == minimum_sample_rate(b, c, d,
+                                                                                       speed=p)
