@@ -663,6 +663,11 @@ def fault_frequencies(bearing: BearingGeometry,
     -------
     FaultFrequencies
 
+    Raises
+    ------
+    InvalidParameterError
+        If a line of the speeds overflows float64 (speeds near 1e308 Hz).
+
     Notes
     -----
     Rolling without slip, with ``r = (d/D) cos(alpha)``, the cage turns at
@@ -690,6 +695,11 @@ def fault_frequencies(bearing: BearingGeometry,
         )
     fi, fo = condition.inner_race_hz, condition.outer_race_hz
     lines = {name: abs(value) for name, value in _signed_lines(bearing, fi, fo).items()}
+    over = [name for name, value in lines.items() if not math.isfinite(value)]
+    if over:  # 1e308 Hz returned lines of inf without a word
+        raise InvalidParameterError(
+            f"The fault lines of race speeds {fi:g} Hz (inner) and {fo:g} Hz (outer) overflow "
+            f"float64 ({', '.join(over)}); give the speeds in Hz (rev/s).")
     return FaultFrequencies(**lines, inner_race_hz=fi, outer_race_hz=fo)
 
 

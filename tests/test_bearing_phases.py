@@ -203,3 +203,12 @@ def test_a_time_whose_phase_overflows_is_refused_without_a_warning(call):
         with pytest.raises(InvalidParameterError, match=r"'t' parameter.*at 1e\+308 s a phase "
                                                         r"exceeds float64"):
             call(example_bearing(), cond)
+
+
+def test_fault_frequencies_refuse_speeds_whose_lines_overflow():
+    # 1e308 Hz returned BPFO, BPFI and BSF of inf without a word
+    cond = OperatingCondition(inner_race_hz=1e308)
+    with pytest.raises(InvalidParameterError, match=r"^The fault lines of race speeds 1e\+308 Hz "
+                                                    r"\(inner\) and 0 Hz \(outer\) overflow "
+                                                    r"float64 \(bpfo, bpfi, bsf"):
+        fault_frequencies(example_bearing(), cond)
