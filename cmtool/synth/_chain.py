@@ -248,8 +248,9 @@ class MeasurementChain:
         InvalidParameterError
             If no resonance lies below ``0.49 fs``: the structure would pass
             nothing of the bearing signal (and :meth:`apply` would return noise
-            alone, whatever ``snr_db`` asks for), or ``x`` is not finite numbers
-            or ``fs`` not a positive number.
+            alone, whatever ``snr_db`` asks for), ``x`` is not finite numbers
+            or ``fs`` not a positive number, or the filtered signal overflows
+            float64 (a participation near 1e308).
         """
         # fs '20000' failed in a multiplication, -1 was reported as no resonance below -0.49 Hz
         fs = check_rate(fs)
@@ -269,10 +270,17 @@ class MeasurementChain:
         from scipy import signal as _signal
 
         y = np.zeros_like(x)
-        for r in kept:
-            w = 2 * fs * math.tan(math.pi * r.frequency / fs)  # pre-warped: exact peak
-            b, a = _signal.bilinear([r.gain, 0.0, 0.0], [1.0, 2 * r.damping * w, w * w], fs)
-            y += _signal.lfilter(b, a, x)
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+            for r in kept:
+                w = 2 * fs * math.tan(math.pi * r.frequency / fs)  # pre-warped: exact peak
+                b, a = _signal.bilinear([r.gain, 0.0, 0.0], [1.0, 2 * r.damping * w, w * w], fs)
+                y += _signal.lfilter(b, a, x)
+        if not np.all(np.isfinite(y)):  # a participation of 1e308 returned NaN without a word
+            gains = ", ".join(f"{r.gain:g}" for r in kept)
+            raise InvalidParameterError(
+                f"The measurement chain's structure overflows float64 on this signal (peak "
+                f"{float(np.max(np.abs(x))):.3g}; resonance gains {gains}): give the "
+                "participations relative to one another (of order 1).")
         return y
 
     def interference(self, n: int, fs: float, speed: OperatingCondition | SpeedProfile,

@@ -283,3 +283,16 @@ def test_an_impossible_sample_count_is_refused_in_few_digits(n, shown):
     # 10**300 printed all 301 digits, 10**400 raised an OverflowError in float(n)
     with pytest.raises(InvalidParameterError, match=rf"cannot hold n = {shown} samples: "):
         MeasurementChain().interference(n, FS, COND, 1.0, 1)
+
+
+def test_a_structure_that_overflows_is_refused_naming_its_gains():
+    # Resonance(gain=1e308): structure() returned NaN without a word, and apply() blamed the
+    # source ("an RMS of nan")
+    chain = MeasurementChain(resonances=(Resonance(3000.0, 0.05, 1e308),))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for call in (lambda: chain.structure(SOURCE, FS), lambda: chain.apply(SOURCE, FS, COND,
+                                                                              rng=1)):
+            with pytest.raises(InvalidParameterError, match=r"structure overflows float64 .*"
+                                                            r"resonance gains 1e\+308\)"):
+                call()
