@@ -22,7 +22,6 @@ from numpy.typing import NDArray
 from .._validation import (
     as_signal,
     check_finite_number,
-    check_fs,
     check_in_range,
     check_int,
     check_option,
@@ -201,10 +200,10 @@ class MeasurementChain:
         ------
         InvalidParameterError
             If ``fs`` is below :data:`MIN_RANDOM_FS` (2500 Hz: no resonance range
-            from 1 kHz to 0.4 fs), or ``snr_db`` is not a range ``(low, high)``,
-            ``low <= high``, within +-300 dB.
+            from 1 kHz to 0.4 fs) or above 1 GHz (as :meth:`apply`), or ``snr_db``
+            is not a range ``(low, high)``, ``low <= high``, within +-300 dB.
         """
-        fs = check_fs(fs)
+        fs = check_rate(fs)  # 1e308 Hz drew a chain that apply() then refused
         if fs < MIN_RANDOM_FS:  # numpy's "high - low < 0" from the resonance draw
             raise invalid("fs", f"sample rates of at least {MIN_RANDOM_FS:g} Hz (the chain's "
                           "resonances lie from 1 kHz up to 0.4 fs)", fs)

@@ -296,3 +296,10 @@ def test_a_structure_that_overflows_is_refused_naming_its_gains():
             with pytest.raises(InvalidParameterError, match=r"structure overflows float64 .*"
                                                             r"resonance gains 1e\+308\)"):
                 call()
+
+
+def test_random_refuses_a_sample_rate_that_apply_refuses():
+    # fs = 1e308 drew a chain, which apply() at that rate then refused
+    with pytest.raises(InvalidParameterError, match=r"^The sample rate fs = 1e\+308 Hz is too "
+                                                    r"high"):
+        MeasurementChain.random(1, 1e308)
