@@ -300,9 +300,12 @@ def casing_rows(channels: Any) -> list[int]:
     """Rows of the casing directions ``channels`` ('x', 'y'), checked."""
     if isinstance(channels, str):
         channels = (channels,)
+    allowed = "non-empty tuples of distinct 'x' and 'y'"
+    if not isinstance(channels, tuple | list):  # 5 or None: "'int' object is not iterable"
+        raise invalid("channels", allowed, channels)
     rows = [_AXES.index(check_option("channels", c, _AXES)) for c in channels]
-    if not rows:
-        raise invalid("channels", "non-empty tuples of 'x' and 'y'", channels)
+    if not rows or len(set(rows)) < len(rows):  # ('x', 'x') failed in Recording, unnamed
+        raise invalid("channels", allowed, channels)
     return rows
 
 

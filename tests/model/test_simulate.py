@@ -737,3 +737,16 @@ def test_simulate_refuses_a_contact_stiffness_beyond_any_bearing():
     with pytest.raises(InvalidParameterError, match="'contact_stiffness'"):
         simulate(example_bearing(), cond, duration=0.01, fs=20000,
                  params=ModelParameters(contact_stiffness=1e300), rng=1)
+
+
+@pytest.mark.parametrize("channels", [("x", "x"), 5, None], ids=["twice", "int", "none"])
+def test_casing_channels_that_are_no_tuple_of_distinct_axes_are_refused(channels):
+    # ('x', 'x') failed in Recording ("Channel names must be unique"), naming no parameter;
+    # 5 and None raised "'int' object is not iterable"
+    from cmtool.model import simulate_stream
+
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    with pytest.raises(InvalidParameterError, match=r"'channels' parameter\. Allowed values are "
+                                                    r"non-empty tuples of distinct 'x' and 'y'"):
+        simulate_stream(example_bearing(), cond, duration=0.01, fs=20000, rng=1,
+                        channels=channels)
