@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_fs, check_positive, invalid, memory_shortfall
+from .._validation import check_fs, check_positive, fs_too_high, invalid, memory_shortfall
 from ..bearing import (
     BearingGeometry,
     FaultType,
@@ -349,6 +349,9 @@ def _normalise(bearing: Any, condition: Any, duration: Any, fs: Any, params: Any
     params = check_types(bearing, condition, params)
     duration = check_positive("duration", duration)
     fs = check_fs(fs)
+    too_high = fs_too_high(fs)  # 2e9 Hz ran, then its recording was refused
+    if too_high is not None:
+        raise InvalidParameterError(too_high)
     if duration * fs < 2.0:
         raise InvalidParameterError(
             f"Invalid value for the 'duration' parameter. Allowed values are durations of at "

@@ -750,3 +750,13 @@ def test_casing_channels_that_are_no_tuple_of_distinct_axes_are_refused(channels
                                                     r"non-empty tuples of distinct 'x' and 'y'"):
         simulate_stream(example_bearing(), cond, duration=0.01, fs=20000, rng=1,
                         channels=channels)
+
+
+def test_simulate_refuses_a_sample_rate_no_recording_may_have():
+    # fs = 2e9 Hz (with a step rule fine enough for it) ran, and the result's to_recording()
+    # was then refused; simulate_stream refused it up front, as a RecordingError
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    fine = ModelParameters(steps_per_period=1e5)
+    with pytest.raises(InvalidParameterError, match=r"^The sample rate fs = 2e\+09 Hz is too "
+                                                    r"high: cmtool takes at most 1e\+09 Hz"):
+        simulate(example_bearing(), cond, duration=2e-6, fs=2e9, params=fine, rng=1)
