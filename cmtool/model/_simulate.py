@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_callback, check_rng, invalid
+from .._validation import MAX_FS, check_callback, check_rng, invalid
 from ..bearing import BearingGeometry, FaultType, OperatingCondition
 from ..exceptions import InvalidParameterError, SimulationError
 from ..recording import Recording
@@ -545,7 +545,14 @@ def _setup(bearing: Any, condition: Any, defect: Any, *, duration: Any, fs: Any,
         bearing, system, static, defects, params, speed if varying else None, duration)
     dt, decim = _choose_step(fs, dt_dynamics, dt_defect, params)
     path_sets_step = path_sets_dynamics and dt_dynamics <= dt_defect
-    _check_buffer(fs, dt, decim, params.transfer_frequency if path_sets_step else None)
+    if dt_defect < dt_dynamics:
+        rule = (f"steps_per_defect = {params.steps_per_defect:g} steps across the shortest "
+                f"defect passage ({dt_defect * params.steps_per_defect:.3g} s) set the step; "
+                "lower steps_per_defect, or give a wider defect")
+    else:
+        rule = (f"steps_per_period = {params.steps_per_period:g} steps per period of the "
+                "highest natural frequency set the step; lower steps_per_period")
+    _check_buffer(fs, dt, decim, params.transfer_frequency if path_sets_step else None, rule)
     if params.slip_correlation_time < dt:
         # the slip grid has 8 points per correlation time: a shorter one is white noise
         # to the integrator, and its grid would grow without bound per kernel chunk
@@ -576,13 +583,15 @@ def _separation_limit(bearing: BearingGeometry) -> float:
 _MAX_BUFFER = 256 * 2**20  # bytes of the kernel's full-rate buffer (14 MB at 50 kHz)
 
 
-def _check_buffer(fs: float, dt: float, decim: int, transfer: float | None = None) -> None:
+def _check_buffer(fs: float, dt: float, decim: int, transfer: float | None = None,
+                  rule: str = "") -> None:
     """Refuse output rates so low against the integrator's that its buffer would not fit.
 
     The anti-alias filter spans ``2 * 8 decim`` full-rate steps (``2 * 10 decim``
     beyond decim 128), held with the kernel's chunk for every output channel.
     ``transfer`` is the transfer path's frequency [Hz] when it sets the step: the
-    parameter to blame then.
+    parameter to blame then. ``rule`` says what else sets the step, for when no
+    output rate up to :data:`~cmtool._validation.MAX_FS` would fit.
     """
     delay = (anti_alias_taps(decim).size - 1) // 2 if decim <= 4096 else 10 * decim
     need = _kernel.N_OUT * 8 * (_CHUNK + 2 * delay + 5 * decim)
@@ -591,17 +600,21 @@ def _check_buffer(fs: float, dt: float, decim: int, transfer: float | None = Non
         most = (_MAX_BUFFER // (_kernel.N_OUT * 8) - _CHUNK) // 25
         low = 1.0 / (dt * most)  # rounded up to 3 digits: the rate shown must fit
         unit = 10.0 ** (math.floor(math.log10(low)) - 2)
-        lowest = f"raise fs to at least {math.ceil(low / unit) * unit:.3g} Hz"
+        lowest = math.ceil(low / unit) * unit
         steps = (f"{decim:.3g} integrator steps (dt {dt * 1e6:.3g} us) per output sample, and "
                  f"the anti-alias buffer would take about {need / 2**20:.3g} MB (at most "
                  f"{_MAX_BUFFER / 2**20:.0f} MB)")
+        # simulate takes fs up to MAX_FS: beyond, "raise fs to at least 8.23e+298 Hz" (a
+        # step rule of steps_per_period = 1e300, a defect 1e-300 m wide) was no way out
+        raise_fs = f"raise fs to at least {lowest:.3g} Hz" if lowest <= MAX_FS else ""
         if transfer is None:
+            way = raise_fs or f"no output rate up to {MAX_FS:g} Hz fits: {rule}"
             raise InvalidParameterError(f"Invalid value for the 'fs' parameter: {fs:g} Hz is "
-                                        f"{steps}; {lowest}.")
+                                        f"{steps}; {way}.")
         raise InvalidParameterError(
             f"Invalid value for the 'transfer_frequency' parameter: {transfer:g} Hz sets the "
-            f"integrator step: at fs = {fs:g} Hz that is {steps}; lower transfer_frequency, "
-            f"or {lowest}.")
+            f"integrator step: at fs = {fs:g} Hz that is {steps}; lower transfer_frequency"
+            + (f", or {raise_fs}." if raise_fs else "."))
 
 
 class _Noise:

@@ -760,3 +760,21 @@ def test_simulate_refuses_a_sample_rate_no_recording_may_have():
     with pytest.raises(InvalidParameterError, match=r"^The sample rate fs = 2e\+09 Hz is too "
                                                     r"high: cmtool takes at most 1e\+09 Hz"):
         simulate(example_bearing(), cond, duration=2e-6, fs=2e9, params=fine, rng=1)
+
+
+@pytest.mark.parametrize(("defect", "changes", "way"), [
+    (None, {"steps_per_period": 1e300}, r"no output rate up to 1e\+09 Hz fits: "
+                                        r"steps_per_period = 1e\+300 steps per period .*; lower "
+                                        r"steps_per_period\.$"),
+    (LocalizedDefect(location="outer_race", width=1e-300), {},
+     r"no output rate up to 1e\+09 Hz fits: steps_per_defect = 10 steps across the shortest "
+     r"defect passage .*; lower steps_per_defect, or give a wider defect\.$"),
+    (None, {"transfer_frequency": 1e300}, r"1e\+300 Hz sets the integrator step: .*; lower "
+                                          r"transfer_frequency\.$"),
+], ids=["steps_per_period", "width", "transfer_frequency"])
+def test_a_step_no_output_rate_can_hold_names_what_sets_it(defect, changes, way):
+    # "raise fs to at least 8.23e+298 Hz": beyond the 1 GHz simulate takes, no way out
+    cond = OperatingCondition.from_rpm(1000, -625, radial_load=300)
+    with pytest.raises(InvalidParameterError, match=way):
+        simulate(example_bearing(), cond, defect, duration=0.01, fs=20000,
+                 params=ModelParameters(**changes), rng=1)
