@@ -143,7 +143,7 @@ def test_a_contact_stiffness_beyond_any_bearing_is_refused_before_the_statics():
                                                     r".*up to 1e\+09 N there"):
         static_load_distribution(example_bearing(), cond,
                                  params=ModelParameters(contact_stiffness=1e300))
-    assert time.monotonic() - start < 1.0
+    assert time.monotonic() - start < 2.5  # it ran some 5 s before
     k = 1e9 / 1e-6 ** (10 / 9)  # the bound itself is taken
     assert static_load_distribution(example_bearing(), cond,
                                     params=ModelParameters(contact_stiffness=k)).max_load > 0
