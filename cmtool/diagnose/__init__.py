@@ -18,10 +18,10 @@ order_map, OrderMap
     (``cmtool.plotting.plot_order_map`` draws it).
 """
 
+from typing import TYPE_CHECKING, Any
+
 from ._config import PREPROCESS_CHAINS, DiagnosisConfig
 from ._features import FEATURE_NAMES, diagnosis_features
-from ._order_map import OrderMap, order_map
-from ._pipeline import diagnose
 from ._results import (
     DiagnosisResult,
     FaultEvidence,
@@ -31,6 +31,10 @@ from ._results import (
     SeverityLevel,
     Verdict,
 )
+
+if TYPE_CHECKING:
+    from ._order_map import OrderMap, order_map
+    from ._pipeline import diagnose
 
 __all__ = [
     "FEATURE_NAMES",
@@ -48,3 +52,21 @@ __all__ = [
     "diagnosis_features",
     "order_map",
 ]
+
+# the analysis and the order map load cmtool.dsp, hence scipy.signal (about a second): the
+# configuration and the results (read by the command line and the monitor) come without it
+_LAZY = {"diagnose": "._pipeline", "order_map": "._order_map", "OrderMap": "._order_map"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
