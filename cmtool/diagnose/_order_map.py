@@ -9,6 +9,7 @@ import numpy as np
 from .._validation import check_in_range, check_int, invalid
 from ..bearing import fault_phase
 from ..dsp import angular_resample, band_envelope
+from ..dsp._angular import UpsamplingError
 from ..exceptions import InvalidParameterError
 from ..recording import Recording
 from ._lines import LINE_LABELS
@@ -119,10 +120,8 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
         y, cyc = angular_resample(env.values, env.fs,
                                   lambda t: fault_phase(bearing, speed, line, t),
                                   samples_per_cycle=spc)
-    except InvalidParameterError as exc:
+    except UpsamplingError:
         # spc follows from max_order alone: name the parameter the caller gave
-        if not str(exc).startswith("Invalid value for the 'samples_per_cycle' parameter"):
-            raise
         raise invalid("max_order", "orders above 0.25 that the band's envelope resolves "
                       "(at most 64 angular samples per envelope sample)", max_order) from None
     win = cycles * spc

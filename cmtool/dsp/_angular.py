@@ -15,6 +15,7 @@ from scipy import signal as _signal
 
 from .._numba import cached_njit
 from .._validation import check_fs, check_int, invalid, shown
+from ..exceptions import InvalidParameterError
 from ._common import safe_exponent, signal_along, unscale
 
 __all__ = ["angular_resample"]
@@ -32,6 +33,14 @@ _MAX_UPSAMPLING = 64
 """Largest ratio of angular to input samples (a samples_per_cycle far above need)."""
 
 _SPLINE_ORDERS = (1, 3)
+
+
+class UpsamplingError(InvalidParameterError):
+    """A ``samples_per_cycle`` too fine for the signal (private to cmtool).
+
+    More than :data:`_MAX_UPSAMPLING` angular samples per input sample: a caller that
+    derives ``samples_per_cycle`` from a parameter of its own names that one instead.
+    """
 
 # anti-alias FIR of the decimation by q in the order domain: 24 q + 1 taps, Kaiser beta 7
 # (-70 dB), cut-off 0.9 of the output Nyquist order: flat to about 0.7 of it, and what
@@ -178,8 +187,9 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
             raise invalid("phase", "phases turning at most 0.5 cycles per input sample on "
                           "average (order 1 below fs/2; a phase is in cycles, not radians)",
                           f"a phase turning {per_sample:.4g} cycles per input sample")
-        raise invalid("samples_per_cycle", f"values giving at most {_MAX_UPSAMPLING} angular "
-                      "samples per input sample", shown(spc))
+        raise UpsamplingError(*invalid("samples_per_cycle", f"values giving at most "
+                                       f"{_MAX_UPSAMPLING} angular samples per input sample",
+                                       shown(spc)).args)
     lead = x.shape[:-1]
     rows = x.reshape(-1, n)
     coef = rows if spline == 1 else _ndimage.spline_filter1d(rows, order=3, axis=-1,

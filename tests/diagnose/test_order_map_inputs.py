@@ -30,6 +30,28 @@ def test_a_max_order_the_envelope_cannot_resolve_is_named_max_order(max_order):
         order_map(r, diagnose(r), max_order=max_order)
 
 
+def test_the_too_fine_resampling_is_known_by_its_type_not_its_message(monkeypatch):
+    # order_map recognised angular_resample's refusal by the first words of its message
+    from cmtool.diagnose import _order_map
+    from cmtool.dsp._angular import UpsamplingError
+
+    def refuse(*args, **kwargs):
+        raise UpsamplingError("worded otherwise")
+
+    r = runup("outer_race", -1500.0, 5.0)
+    res = diagnose(r)
+    monkeypatch.setattr(_order_map, "angular_resample", refuse)
+    with pytest.raises(InvalidParameterError, match=r"'max_order'.*but got 6\.5 instead"):
+        order_map(r, res)
+
+    def other(*args, **kwargs):
+        raise InvalidParameterError("Invalid value for the 'samples_per_cycle' parameter.")
+
+    monkeypatch.setattr(_order_map, "angular_resample", other)
+    with pytest.raises(InvalidParameterError, match="'samples_per_cycle'"):
+        order_map(r, res)  # another refusal passes as it is
+
+
 def test_plot_order_map_refuses_what_is_no_order_map_before_drawing():
     import numpy as np
     from matplotlib.figure import Figure

@@ -10,7 +10,7 @@ from scipy import ndimage
 
 from cmtool import InvalidParameterError
 from cmtool.dsp import angular_resample, order_spectrum
-from cmtool.dsp._angular import fine_grid
+from cmtool.dsp._angular import UpsamplingError, fine_grid
 
 FS = 5000.0
 T = np.arange(20_000) / FS
@@ -102,7 +102,7 @@ def test_upsampling_limit_is_64_per_input_sample_plus_2_to_the_20():
     limit = 64 * 4 + (1 << 20)
     y, cycles = angular_resample(np.ones(4), 1.0, phase, samples_per_cycle=limit - 1)
     assert y.shape == (limit,) and cycles[-1] == 1.0
-    with pytest.raises(InvalidParameterError, match="'samples_per_cycle'"):
+    with pytest.raises(UpsamplingError, match="'samples_per_cycle'"):
         angular_resample(np.ones(4), 1.0, phase, samples_per_cycle=limit)
 
 
