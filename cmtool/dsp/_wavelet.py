@@ -135,7 +135,9 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
     Returns
     -------
     ndarray
-        Denoised signal, same shape as ``x``.
+        Denoised signal, same shape as ``x``: float32 for a float32 (or float16) signal
+        within ``2**-96..2**96``, as pywt transforms it, whatever the rule and mode;
+        else float64.
 
     References
     ----------
@@ -211,7 +213,12 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
 
 
 def _threshold(d: np.ndarray, thr: np.ndarray, mode: str) -> np.ndarray:
-    """Soft or hard thresholding with a per-row threshold ``thr`` (broadcast on the last axis)."""
+    """Soft or hard thresholding with a per-row threshold ``thr`` (broadcast on the last axis).
+
+    In the coefficients' dtype: a float64 threshold made the soft shrinkage of float32
+    coefficients float64 (the hard rule kept float32), so the output's dtype hung on the rule.
+    """
+    thr = np.asarray(thr).astype(d.dtype, copy=False)
     mag = np.abs(d)
     if mode == "hard":
         return np.where(mag > thr, d, 0.0)

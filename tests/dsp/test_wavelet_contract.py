@@ -177,3 +177,16 @@ def test_noise_sigma_of_one_row_is_a_float_and_of_rows_an_array(rng):
 def test_noise_sigma_errors_name_detail():
     with pytest.raises(InvalidParameterError, match="'detail'.*non-empty"):
         noise_sigma([])
+
+
+@pytest.mark.parametrize("rule", ["universal", "sure", "minimax"])
+@pytest.mark.parametrize("mode", ["soft", "hard"])
+@pytest.mark.parametrize("method", ["decimated", "stationary"])
+def test_a_float32_signal_is_denoised_in_float32_whatever_the_rule(rng, rule, mode, method):
+    # soft 'universal' and 'minimax' thresholds came out float64, 'sure' and hard float32
+    x = rng.standard_normal(2048)
+    kw = {"threshold": rule, "mode": mode, "method": method}
+    single = wavelet_denoise(x.astype(np.float32), **kw)
+    assert single.dtype == np.float32
+    assert wavelet_denoise(x.astype(np.float16), **kw).dtype == np.float32
+    assert_allclose(single, wavelet_denoise(x, **kw), atol=1e-4 * np.std(x))
