@@ -6,7 +6,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -15,6 +15,7 @@ from .._json import json_float
 from .._validation import (
     MAX_FS,
     check_finite_number,
+    check_in_range,
     check_option,
     check_positive,
     check_real,
@@ -22,9 +23,8 @@ from .._validation import (
     invalid,
 )
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
-
-if TYPE_CHECKING:
-    from ._config import DiagnosisConfig
+from ..speed import SpeedProfile
+from ._config import DiagnosisConfig
 
 __all__ = [
     "DiagnosisResult",
@@ -60,6 +60,19 @@ def hz_text(value: float) -> str:
 def _check_text(name: str, value: Any) -> None:
     if not isinstance(value, str):
         raise invalid(name, "text", value)
+
+
+def _check_band(band: Any) -> None:
+    if not (isinstance(band, tuple) and len(band) == 2
+            and all(isinstance(b, float | int) and not isinstance(b, bool)
+                    and math.isfinite(b) for b in band) and 0 <= band[0] < band[1]):
+        raise invalid("band_hz", "pairs (low, high) of finite frequencies, 0 <= low < high",
+                      band)
+
+
+def _check_instance(name: str, value: Any, kind: type | tuple[type, ...], what: str) -> None:
+    if not isinstance(value, kind):
+        raise invalid(name, what, type(value).__name__)
 
 
 class Verdict(StrEnum):
@@ -185,12 +198,7 @@ class FaultEvidence(FrozenValue):
         check_positive("expected_hz", self.expected_hz)
         check_positive("scale", self.scale)
         _check_text("channel", self.channel)
-        band = self.band_hz
-        if not (isinstance(band, tuple) and len(band) == 2
-                and all(isinstance(b, float | int) and not isinstance(b, bool)
-                        and math.isfinite(b) for b in band) and 0 <= band[0] < band[1]):
-            raise invalid("band_hz", "pairs (low, high) of finite frequencies, 0 <= low < high",
-                          band)
+        _check_band(self.band_hz)
         for name in ("harmonics", "sidebands"):
             object.__setattr__(self, name, check_sequence_of(name, getattr(self, name), LineMatch))
         for name in ("log10_p", "sideband_log10_p"):
@@ -428,6 +436,41 @@ class DiagnosisResult(FrozenValue):
     __hash__ = None  # type: ignore[assignment]  # it holds arrays (the spectrum)
 
     def __post_init__(self) -> None:
+        # built by hand too: checked, not converted (a confidence of "high", an evidence of
+        # dicts or a config of None failed only later, in summary(), to_dict() or plot())
+        check_option("fault", self.fault, list(Verdict))
+        check_in_range("confidence", self.confidence, "numbers from 0 to 1",
+                       lambda v: 0.0 <= v <= 1.0)
+        _check_instance("severity", self.severity, SeverityEstimate, "SeverityEstimate objects")
+        object.__setattr__(self, "evidence",
+                           check_sequence_of("evidence", self.evidence, FaultEvidence))
+        _check_instance("fault_frequencies", self.fault_frequencies, FaultFrequencies,
+                        "FaultFrequencies objects")
+        if self.channel is not None:
+            _check_text("channel", self.channel)
+        if self.band_hz is not None:
+            _check_band(self.band_hz)
+        _check_instance("indicators", self.indicators, Mapping,
+                        "mappings of indicator names to numbers")
+        for key, value in self.indicators.items():
+            _check_text("indicators", key)
+            check_real(f"indicators[{key!r}]", value)
+        object.__setattr__(self, "notes", check_sequence_of("notes", self.notes, str))
+        _check_instance("channels", self.channels, Mapping,
+                        "mappings of channel names to text")
+        for key, value in self.channels.items():
+            _check_text("channels", key)
+            _check_text(f"channels[{key!r}]", value)
+        _check_instance("config", self.config, DiagnosisConfig, "DiagnosisConfig objects")
+        if self.bearing is not None:
+            _check_instance("bearing", self.bearing, BearingGeometry,
+                            "BearingGeometry objects and None")
+        if self.condition is not None:
+            _check_instance("condition", self.condition, OperatingCondition,
+                            "OperatingCondition objects and None")
+        _check_instance("metadata", self.metadata, Mapping, "mappings")
+        if self.speed is not None:
+            _check_instance("speed", self.speed, SpeedProfile, "SpeedProfile objects and None")
         # the documented keys, NaN where no channel was measured (to_dict writes null)
         indicators = dict(self.indicators)
         indicators.update({k: math.nan for k in _INDICATOR_KEYS if k not in indicators})

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import math
+import re
 
 import numpy as np
 import pytest
@@ -356,6 +357,58 @@ def test_results_built_by_hand_with_their_documented_values_are_taken():
 def test_results_built_by_hand_check_their_fields(build, kw, name):
     with pytest.raises(InvalidParameterError, match=f"^Invalid value for the '{name}' "):
         build(**kw)
+
+
+def _result(**kw):
+    from cmtool import fault_frequencies
+    from cmtool.diagnose import DiagnosisResult, Verdict
+
+    b = get_bearing("skf-6205")
+    cond = OperatingCondition.from_rpm(1800.0)
+    return DiagnosisResult(**{
+        "fault": Verdict.OUTER_RACE, "confidence": 0.9, "severity": _severity(),
+        "evidence": (_evidence(),), "fault_frequencies": fault_frequencies(b, cond),
+        "channel": "x", "band_hz": (1000.0, 3000.0), "spectrum": None,
+        "indicators": {"rms": 1.0}, "notes": ("a note",), "channels": {"x": "analysed"},
+        "config": DiagnosisConfig(), "bearing": b, "condition": cond, **kw})
+
+
+def test_a_diagnosis_result_built_by_hand_with_documented_values_is_taken():
+    import json
+
+    res = _result(evidence=[_evidence()], notes=["a", "b"], fault="outer_race",
+                  channel=None, band_hz=None, indicators={}, confidence=0)
+    assert isinstance(res.evidence, tuple) and res.notes == ("a", "b")
+    assert json.loads(json.dumps(res.to_dict()))["fault"] == "outer_race"
+    assert "Verdict: outer_race (confidence 0.00)" in res.summary()
+
+
+@pytest.mark.parametrize(("kw", "name"), [
+    # each passed, to fail later in summary(), to_dict() or order_map (or never)
+    ({"fault": "cage"}, "fault"),
+    ({"confidence": 1.5}, "confidence"),
+    ({"confidence": math.nan}, "confidence"),
+    ({"confidence": "high"}, "confidence"),
+    ({"severity": None}, "severity"),
+    ({"evidence": ({"fault": "outer_race"},)}, "evidence"),
+    ({"evidence": None}, "evidence"),
+    ({"fault_frequencies": (1.0, 2.0)}, "fault_frequencies"),
+    ({"channel": 0}, "channel"),
+    ({"band_hz": (3000.0, 1000.0)}, "band_hz"),
+    ({"indicators": {"rms": "1"}}, "indicators['rms']"),
+    ({"indicators": [("rms", 1.0)]}, "indicators"),
+    ({"notes": "one note"}, "notes"),
+    ({"channels": {"x": None}}, "channels['x']"),
+    ({"config": None}, "config"),
+    ({"bearing": "skf-6205"}, "bearing"),
+    ({"condition": (1800.0, 0.0)}, "condition"),
+    ({"metadata": None}, "metadata"),
+    ({"speed": 30.0}, "speed"),
+])
+def test_a_diagnosis_result_built_by_hand_checks_its_fields(kw, name):
+    start = f"^Invalid value for the {re.escape(repr(name))} "
+    with pytest.raises(InvalidParameterError, match=start):
+        _result(**kw)
 
 
 def test_the_summary_of_a_file_stating_1e308_rpm_shows_its_lines_by_6_digits():
