@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from scipy import fft as _fft
 
 from .._frozen import ReadOnlyArrays
+from ..dsp._common import array_cache
 
 __all__ = ["BandSpectrum", "band_spectra", "demodulation_bands", "resampled_band_spectra"]
 
@@ -123,7 +124,12 @@ def _edge_gains(i0: int, i1: int, df: float, lo: float, hi: float
     return n_up, g_up, start, g_down
 
 
-@functools.lru_cache(maxsize=64)
+#: Bytes of Hann windows kept (16 MiB): the 13 envelope lengths of a long recording's
+#: segments take 15.6 MB, reused by each segment; 64 entries alone kept 23 MB after four.
+_HANN_CACHE_BYTES = 16 << 20
+
+
+@array_cache(_HANN_CACHE_BYTES, 64)
 def _hann(n: int) -> NDArray[np.float32]:
     w = np.hanning(n).astype(np.float32)
     w.setflags(write=False)

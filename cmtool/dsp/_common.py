@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import functools
-from collections.abc import Mapping
+import threading
+from collections import OrderedDict
+from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
 import numpy as np
@@ -12,9 +14,10 @@ from scipy import signal as _signal
 
 from .._validation import as_signal, check_bool, check_int, invalid, shown
 
-__all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "check_axis", "check_band",
-           "check_bool", "check_nfft", "check_segments", "even_exponent", "get_window",
-           "rfft_freqs", "safe_exponent", "signal_along", "squarable", "summable", "unscale"]
+__all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "array_cache", "check_axis",
+           "check_band", "check_bool", "check_nfft", "check_segments", "even_exponent",
+           "get_window", "rfft_freqs", "safe_exponent", "signal_along", "squarable", "summable",
+           "unscale"]
 
 #: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
 #: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
@@ -249,6 +252,51 @@ def rfft_freqs(nfft: int, fs: float) -> np.ndarray:
     return np.arange(nfft // 2 + 1) * (fs / nfft)
 
 
+def array_cache(max_bytes: int, maxsize: int) -> Callable[[Callable[..., np.ndarray]],
+                                                          Callable[..., np.ndarray]]:
+    """Least-recently-used cache of a function's arrays, bounded by their bytes and count.
+
+    ``functools.lru_cache`` bounds the entries alone: a few windows of long recordings
+    hold tens of MB, and one of ``2**27`` samples 1 GiB, for the life of the process.
+    The arrays must be read-only (they are shared); one larger than ``max_bytes`` is
+    returned without being kept. Thread-safe; the arguments must be hashable (else a
+    TypeError, as ``lru_cache``). ``cache_clear()`` empties it, ``cache_nbytes()``
+    returns the bytes it holds.
+    """
+    def decorate(func: Callable[..., np.ndarray]) -> Callable[..., np.ndarray]:
+        entries: OrderedDict[tuple[Hashable, ...], np.ndarray] = OrderedDict()
+        lock = threading.Lock()
+        held = [0]
+
+        @functools.wraps(func)
+        def cached(*args: Hashable) -> np.ndarray:
+            with lock:
+                if args in entries:
+                    entries.move_to_end(args)
+                    return entries[args]
+            value = func(*args)  # outside the lock: another length need not wait
+            if value.nbytes > max_bytes:
+                return value
+            with lock:
+                if args not in entries:  # another thread may have added it meanwhile
+                    entries[args] = value
+                    held[0] += value.nbytes
+                    while held[0] > max_bytes or len(entries) > maxsize:
+                        held[0] -= entries.popitem(last=False)[1].nbytes
+                return entries[args]
+
+        def cache_clear() -> None:
+            with lock:
+                entries.clear()
+                held[0] = 0
+
+        cached.cache_clear = cache_clear  # type: ignore[attr-defined]
+        cached.cache_nbytes = lambda: held[0]  # type: ignore[attr-defined]
+        return cached
+
+    return decorate
+
+
 def _window_values(window: str | tuple, n: int) -> np.ndarray:
     with np.errstate(all="ignore"):  # ('gaussian', 0.0) divides by zero: refused below
         out = np.asarray(_signal.get_window(window, n, fftbins=True), dtype=np.float64)
@@ -256,7 +304,11 @@ def _window_values(window: str | tuple, n: int) -> np.ndarray:
     return out
 
 
-@functools.lru_cache(maxsize=8)
+#: Bytes of named windows kept: 8 windows of 2**19 samples (float64).
+_WINDOW_CACHE_BYTES = 32 << 20
+
+
+@array_cache(_WINDOW_CACHE_BYTES, 8)
 def _named_window(window: str | tuple, n: int) -> np.ndarray:
     """Cache of named windows (read-only): computing a 1M-sample cosine costs ~10 ms."""
     return _window_values(window, n)

@@ -116,3 +116,25 @@ def test_running_median_is_the_median_of_half_overlapping_blocks(rng, shape, hal
     short = p[:, :block]
     np.testing.assert_array_equal(_running_median(short, half),
                                   np.broadcast_to(np.median(short, axis=1)[:, None], short.shape))
+
+
+def test_the_hann_cache_is_bounded_by_its_bytes():
+    # 64 entries, whatever their size: the windows of four long recordings held 23 MB
+    import gc
+    import weakref
+
+    from cmtool.diagnose import _spectra
+
+    _spectra._hann.cache_clear()
+    n = 1 << 20  # 4 MiB of float32 each
+    first = _spectra._hann(n)
+    np.testing.assert_array_equal(first, np.hanning(n).astype(np.float32))
+    assert _spectra._hann(n) is first  # kept
+    alive = weakref.ref(first)
+    del first
+    for k in range(1, 6):
+        _spectra._hann(n + k)
+    gc.collect()
+    assert alive() is None  # the oldest window was let go
+    assert _spectra._hann.cache_nbytes() <= _spectra._HANN_CACHE_BYTES
+    _spectra._hann.cache_clear()

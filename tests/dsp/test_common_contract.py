@@ -302,3 +302,63 @@ def test_a_window_array_of_extreme_values_gives_the_spectrum_of_its_shape(value)
         warnings.simplefilter("error")
         got = amplitude_spectrum(x, 100.0, window=np.full(64, value)).amplitude
     assert np.array_equal(got, amplitude_spectrum(x, 100.0, window="boxcar").amplitude)
+
+
+def test_the_array_cache_keeps_the_recent_arrays_within_its_bytes():
+    import threading
+
+    from cmtool.dsp._common import array_cache
+
+    made = []
+
+    @array_cache(100, 3)
+    def values(n):
+        made.append(n)
+        out = np.zeros(n, dtype=np.uint8)
+        out.setflags(write=False)
+        return out
+
+    a = values(40)
+    assert values(40) is a and made == [40]
+    values(50)
+    values(40)  # the most recent now: 50 goes first
+    values(30)  # 120 bytes: over the bound
+    assert values.cache_nbytes() == 70
+    values(40)
+    values(50)
+    assert made == [40, 50, 30, 50]
+    values(200)  # larger than the bound: returned, not kept
+    values(200)
+    assert made[-2:] == [200, 200] and values.cache_nbytes() <= 100
+    for n in (1, 2, 3, 4):
+        values(n)
+    assert values.cache_nbytes() == 2 + 3 + 4  # at most 3 entries
+    with pytest.raises(TypeError):
+        values([1])  # unhashable, as functools.lru_cache
+    got = []
+    threads = [threading.Thread(target=lambda: got.append(values(7))) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len({id(g) for g in got}) == 1 and got[0].size == 7  # the one kept
+    values.cache_clear()
+    assert values.cache_nbytes() == 0
+
+
+def test_named_windows_are_not_kept_beyond_the_cache_bytes():
+    # 8 entries: a Hann window of 2**27 samples kept 1 GiB, eight 8 GiB
+    import gc
+    import weakref
+
+    from cmtool.dsp import _common
+
+    _common._named_window.cache_clear()
+    n = 1 << 20  # 8 MiB each
+    alive = weakref.ref(_common.get_window("hann", n))
+    for k in range(1, 6):
+        _common.get_window("hann", n + k)
+    gc.collect()
+    assert alive() is None
+    assert _common._named_window.cache_nbytes() <= _common._WINDOW_CACHE_BYTES
+    _common._named_window.cache_clear()
