@@ -16,7 +16,7 @@ from scipy import signal as _signal
 from .._numba import cached_njit
 from .._validation import check_fs, check_int, invalid, shown
 from ..exceptions import InvalidParameterError
-from ._common import safe_exponent, signal_along, unscale
+from ._common import scaled, signal_along, unscale
 
 __all__ = ["angular_resample"]
 
@@ -278,9 +278,7 @@ def angular_resample(x: ArrayLike, fs: float, phase: Phase, *, samples_per_cycle
     phi = monotonic(phase_values(phase, t), fs)
     # the cubic prefilter and the anti-alias filter sum samples: near 1e308 every output
     # was inf or NaN, silently; both are linear, so scale exactly by a power of two
-    exponent = safe_exponent(moved)
-    if exponent is not None:
-        moved = np.ldexp(moved, -exponent)
+    moved, exponent = scaled(moved)
     y, q, first, _ = fine_grid(moved, fs, phi, spc, spline)
     cycles = (first + np.arange(y.shape[-1])) / (spc * q)
     if q > 1:

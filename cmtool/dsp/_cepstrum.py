@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import fft as _fft
 
-from ._common import safe_exponent, signal_along, summable
+from ._common import scaled, signal_along, summable
 
 __all__ = ["cepstrum_prewhiten"]
 
@@ -52,11 +52,9 @@ def cepstrum_prewhiten(x: ArrayLike, *, axis: int = -1) -> NDArray[np.float64]:
     """
     arr, ax = signal_along(x, axis)
     n = arr.shape[ax]
-    moved = summable(np.moveaxis(arr, ax, -1))
+    # X / |X| is scale-free: scale a subnormal signal, whose |X| underflows, exactly
+    moved, _ = scaled(np.moveaxis(arr, ax, -1), summable)
     arr = np.moveaxis(moved, -1, ax)
-    exponent = safe_exponent(moved)  # X / |X| is scale-free: scale a subnormal signal,
-    if exponent is not None:         # whose |X| underflows, exactly by a power of two
-        arr = np.moveaxis(np.ldexp(moved, -exponent), -1, ax)
     spec = _fft.rfft(arr, axis=ax)
     mag = np.abs(spec)
     spec = np.divide(spec, mag, out=np.zeros_like(spec), where=mag > 0)

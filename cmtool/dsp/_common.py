@@ -16,8 +16,8 @@ from .._validation import as_signal, check_bool, check_int, invalid, shown
 
 __all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "array_cache", "check_axis",
            "check_band", "check_bool", "check_nfft", "check_segments", "even_exponent",
-           "get_window", "rfft_freqs", "safe_exponent", "signal_along", "squarable", "summable",
-           "unscale"]
+           "get_window", "rfft_freqs", "safe_exponent", "scaled", "signal_along", "squarable",
+           "summable", "unscale"]
 
 #: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
 #: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
@@ -49,16 +49,21 @@ def even_exponent(peak: np.ndarray) -> np.ndarray:
 SAFE_EXPONENT = 400
 
 
-def safe_exponent(x: np.ndarray) -> np.ndarray | None:
+def _row_peaks(x: np.ndarray) -> np.ndarray:
+    return np.max(np.abs(x), axis=-1, keepdims=True)
+
+
+def safe_exponent(x: np.ndarray, peak: np.ndarray | None = None) -> np.ndarray | None:
     """Per-row even exponents ``e`` (shape ``(..., 1)``) to scale ``x`` by ``2**-e``, or None.
 
     None when every row's peak is zero or within the safe range: ordinary signals are
     left untouched (their results stay bit-identical). Else rows outside the range get
     the :func:`even_exponent` of their peak, the others 0; ``np.ldexp(x, -e)`` is exact
     (a power of two) and a result linear (quadratic) in ``x`` is scaled back by ``e``
-    (``2 e``).
+    (``2 e``). ``peak``: the rows' peaks ``max |x|`` (shape ``(..., 1)``), if known.
     """
-    peak = np.max(np.abs(x), axis=-1, keepdims=True)
+    if peak is None:
+        peak = _row_peaks(x)
     # float64 bounds: as Python floats they would be cast to a float32 signal's dtype,
     # where 2**400 overflows (a RuntimeWarning on every call)
     high, low = np.float64(2.0**SAFE_EXPONENT), np.float64(2.0**-SAFE_EXPONENT)
@@ -74,20 +79,21 @@ def safe_exponent(x: np.ndarray) -> np.ndarray | None:
 _SINGLE_RANGE = (2.0**-48, 2.0**48)
 
 
-def squarable(x: np.ndarray) -> np.ndarray:
+def squarable(x: np.ndarray, peak: float | None = None) -> np.ndarray:
     """Return ``x``, or ``x`` in float64 where its own precision cannot hold its squares.
 
     The FFTs keep a float32 signal in float32 (float16 in float32, as scipy.fft does),
     so its squared envelope is formed there: beyond about 1e19 the squares overflow
     to inf, below about 1e-19 they underflow to 0. Such a signal is computed in
     float64 (where :func:`safe_exponent` takes over); within :data:`_SINGLE_RANGE`,
-    a float32 signal is computed as given.
+    a float32 signal is computed as given. ``peak``: ``max |x|``, if known.
     """
     if x.dtype.kind != "f" or x.dtype.itemsize >= 8:
         return x
     if x.dtype.itemsize < 4:
         x = x.astype(np.float32)
-    peak = float(np.max(np.abs(x)))
+    if peak is None:
+        peak = float(np.max(np.abs(x)))
     if peak > _SINGLE_RANGE[1] or 0 < peak < _SINGLE_RANGE[0]:
         return x.astype(np.float64)
     return x
@@ -99,20 +105,40 @@ def squarable(x: np.ndarray) -> np.ndarray:
 _SUM_RANGE = (2.0**-96, 2.0**96)
 
 
-def summable(x: np.ndarray) -> np.ndarray:
+def summable(x: np.ndarray, peak: float | None = None) -> np.ndarray:
     """Return ``x``, or a float32 ``x`` in float64 where its sums would overflow or underflow.
 
     The FFTs keep a float32 signal in float32, where :func:`safe_exponent` (bounds for
     float64) does not scale it: sums of samples near 1e38 overflow to inf (an analytic
     signal of NaN), and the spectrum of samples near 1e-40 (subnormal) divides by
     zero. Such a signal is computed in float64; within :data:`_SUM_RANGE`, as given.
+    ``peak``: ``max |x|``, if known.
     """
     if x.dtype.kind != "f" or x.dtype.itemsize != 4:
         return x  # float16 cannot reach the bounds; float64 is scaled by safe_exponent
-    peak = float(np.max(np.abs(x)))
+    if peak is None:
+        peak = float(np.max(np.abs(x)))
     if peak > _SUM_RANGE[1] or 0 < peak < _SUM_RANGE[0]:
         return x.astype(np.float64)
     return x
+
+
+def scaled(x: np.ndarray, guard: Callable[[np.ndarray, float], np.ndarray] | None = None
+           ) -> tuple[np.ndarray, np.ndarray | None]:
+    """Return ``x`` ready for a transform, and its :func:`safe_exponent` (None: as given).
+
+    ``guard`` (:func:`summable` or :func:`squarable`) first takes a float32 signal
+    beyond its own precision's range to float64; then rows beyond float64's safe range
+    are scaled exactly by ``2**-e`` (undo with :func:`unscale`). The peaks are measured
+    once, for both (the conversions are exact: the same peaks).
+    """
+    peak = _row_peaks(x)
+    if guard is not None:
+        x = guard(x, float(np.max(peak)))
+    exponent = safe_exponent(x, peak)
+    if exponent is not None:
+        x = np.ldexp(x, -exponent)
+    return x, exponent
 
 
 def unscale(values: np.ndarray, exponent: np.ndarray | None, power: int,

@@ -12,7 +12,7 @@ from .._validation import check_fs, check_int, invalid
 from ._common import (
     check_band,
     check_bool,
-    safe_exponent,
+    scaled,
     signal_along,
     squarable,
     summable,
@@ -104,10 +104,8 @@ def analytic_signal(x: ArrayLike, *, axis: int = -1) -> NDArray[np.complex128]:
     1.000
     """
     arr, ax = signal_along(x, axis)
-    moved = summable(np.moveaxis(arr, ax, -1))
-    exponent = safe_exponent(moved)  # None for ordinary amplitudes
-    if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
-        moved = np.ldexp(moved, -exponent)
+    # the FFT's sums of samples near 1e308 overflow: scale exactly (none for ordinary ones)
+    moved, exponent = scaled(np.moveaxis(arr, ax, -1), summable)
     xb, h = _band_and_hilbert(moved, None, None, 1)
     z = xb + 1j * h
     if exponent is not None:
@@ -161,10 +159,8 @@ def envelope(x: ArrayLike, fs: float | None = None, *, band: Any = None,
     fs, lohi, order = _check_fs_band(fs, band, order)
     squared = check_bool("squared", squared)
     arr, ax = signal_along(x, axis)
-    moved = squarable(np.moveaxis(arr, ax, -1))
-    exponent = safe_exponent(moved)  # None for ordinary amplitudes
-    if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
-        moved = np.ldexp(moved, -exponent)
+    # squares of 1e160 overflow, of 1e-170 underflow: scale exactly (none for ordinary ones)
+    moved, exponent = scaled(np.moveaxis(arr, ax, -1), squarable)
     xb, h = _band_and_hilbert(moved, fs, lohi, order)
     env = unscale(_magnitude(xb, h, squared), exponent, 2 if squared else 1,
                   "squared envelope")

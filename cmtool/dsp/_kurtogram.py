@@ -17,7 +17,7 @@ from ._common import (
     check_segments,
     get_window,
     rfft_freqs,
-    safe_exponent,
+    scaled,
     summable,
 )
 from ._results import Band, Kurtogram
@@ -137,10 +137,8 @@ def _centred(arr: np.ndarray) -> np.ndarray:
     Kurtosis has no scale, and fourth powers of very small or very large samples would
     underflow or overflow.
     """
-    arr = summable(arr)  # a float32 mean of samples near 1e38 overflows too
-    exponent = safe_exponent(arr)  # the mean of samples near 1e308 overflows: scale
-    if exponent is not None:       # exactly first (kurtosis has no scale)
-        arr = np.ldexp(arr, -exponent)
+    # the mean of samples near 1e308 overflows (of float32 ones near 1e38 too): scale
+    arr, _ = scaled(arr, summable)  # exactly first (kurtosis has no scale)
     centred = arr - arr.mean()
     peak = float(np.max(np.abs(centred)))
     return centred / peak if peak > 0 else centred

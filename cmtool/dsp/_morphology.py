@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._numba import cached_njit
 from .._validation import check_int, check_option, check_positive, invalid, shown
-from ._common import safe_exponent, signal_along
+from ._common import safe_exponent, scaled, signal_along
 
 __all__ = [
     "MORPHOLOGICAL_OPERATORS",
@@ -749,9 +749,8 @@ def multiscale_morphological_filter(
             outputs[i] = scale_output(s)
     _held(outputs, operator)
     centred = outputs - outputs.mean(axis=-1, keepdims=True)
-    exponent = safe_exponent(centred)  # the kurtosis is scale-free: scale where m4 would
-    if exponent is not None:           # overflow (1e77) or underflow, exactly (2**-e)
-        centred = np.ldexp(centred, -exponent)
+    # the kurtosis is scale-free: scale where m4 would overflow (1e77) or underflow, exactly
+    centred, _ = scaled(centred)
     m2 = np.mean(centred ** 2, axis=-1)
     m4 = np.mean(centred ** 4, axis=-1)
     kurt = np.where(m2 > 0, m4 / np.where(m2 > 0, m2, 1.0) ** 2, 0.0)

@@ -30,7 +30,7 @@ from ._common import (
     check_segments,
     get_window,
     rfft_freqs,
-    safe_exponent,
+    scaled,
     signal_along,
     summable,
     unscale,
@@ -152,9 +152,7 @@ def _order_spectrum(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64],
     """
     # the spline prefilter takes no long doubles (a band envelope of a long-double signal)
     x = np.asarray(x, dtype=np.float64)
-    exponent = safe_exponent(x)  # the power sum below overflows above 1e154: scale exactly
-    if exponent is not None:
-        x = np.ldexp(x, -exponent)
+    x, exponent = scaled(x)  # the power sum below overflows above 1e154: scale exactly
     y, q, _, mean = fine_grid(x, fs, phi, spc, spline, multiple=True)
     n = y.shape[-1] // q  # whole coarse samples
     if cycles_per_segment is not None and cycles_per_segment * spc > n:
@@ -465,10 +463,9 @@ def band_envelope(x: ArrayLike, fs: float, band: Any, *, squared: bool = True,
     m = _fft.next_fast_len(n, real=True)
     lo, gain = _band_bins(m, fs, lohi, order)
     k = gain.size
-    moved = summable(moved)  # a float32 FFT of samples near 1e38 overflows
-    exponent = safe_exponent(moved)  # squares of 1e160 overflow, of 1e-170 underflow
-    if exponent is not None:
-        moved = np.ldexp(moved, -exponent)
+    # a float32 FFT of samples near 1e38 overflows; squares of 1e160 overflow, of 1e-170
+    # underflow
+    moved, exponent = scaled(moved, summable)
     spec = _fft.rfft(moved, m, axis=-1)[..., lo:lo + k] * gain
     # analytic signal: positive bins doubled, DC and Nyquist (no Hilbert part) not
     weight = np.full(k, 2.0)

@@ -18,7 +18,7 @@ from ._common import (
     check_segments,
     get_window,
     rfft_freqs,
-    safe_exponent,
+    scaled,
     signal_along,
     squarable,
     unscale,
@@ -102,9 +102,8 @@ def amplitude_spectrum(x: ArrayLike, fs: float, *, window: Any = "hann", nfft: i
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
-    exponent = safe_exponent(moved)  # None for ordinary amplitudes
-    if exponent is not None:  # the FFT's sums of samples near 1e308 overflow: scale exactly
-        moved = np.ldexp(moved, -exponent)
+    # the FFT's sums of samples near 1e308 overflow: scale exactly (none for ordinary ones)
+    moved, exponent = scaled(moved)
     if detrend:
         moved = moved - moved.mean(axis=-1, keepdims=True)
     amp = unscale(_amplitude(moved, win, nfft), exponent, 1, "amplitude spectrum")
@@ -167,10 +166,8 @@ def envelope_spectrum(x: ArrayLike, fs: float, *, band: Any = None, squared: boo
     n = moved.shape[-1]
     nfft = check_nfft(nfft, n, rows=moved.size // n)
     win = get_window(window, n)
-    moved = squarable(moved)
-    exponent = safe_exponent(moved)  # None for ordinary amplitudes
-    if exponent is not None:  # squares of 1e160 overflow, of 1e-170 underflow
-        moved = np.ldexp(moved, -exponent)
+    # squares of 1e160 overflow, of 1e-170 underflow: scale exactly (none for ordinary ones)
+    moved, exponent = scaled(moved, squarable)
     env = _magnitude(*_band_and_hilbert(moved, fs, lohi, order), squared)
     if detrend:
         env -= env.mean(axis=-1, keepdims=True)

@@ -12,7 +12,7 @@ import pywt
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_int, check_option, invalid
-from ._common import safe_exponent, signal_along, summable, unscale
+from ._common import scaled, signal_along, summable, unscale
 
 __all__ = ["THRESHOLD_RULES", "noise_sigma", "wavelet_denoise"]
 
@@ -176,10 +176,9 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
             raise invalid("level", f"integers in [1, {max_level}] for {n} samples and "
                           f"wavelet {w.name!r}", level)
     rule = _RULES[threshold]
-    moved = summable(moved)
-    exponent = safe_exponent(moved)  # the filters' sums of samples near 1e308 overflow: the
-    if exponent is not None:         # shrinkage scales with the signal, so scale it exactly
-        moved = np.ldexp(moved, -exponent)
+    # the filters' sums of samples near 1e308 overflow: the shrinkage scales with the
+    # signal, so scale it exactly
+    moved, exponent = scaled(moved, summable)
 
     def shrink(coeffs: list[np.ndarray]) -> np.ndarray:
         """Threshold the details ``coeffs[1:]`` in place; return the noise sigma per row."""

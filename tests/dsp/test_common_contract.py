@@ -362,3 +362,23 @@ def test_named_windows_are_not_kept_beyond_the_cache_bytes():
     assert alive() is None
     assert _common._named_window.cache_nbytes() <= _common._WINDOW_CACHE_BYTES
     _common._named_window.cache_clear()
+
+
+@pytest.mark.parametrize("dtype", [np.float16, np.float32, np.float64])
+@pytest.mark.parametrize("peak", [0.0, 1e-300, 1e-40, 3.0, 1e30, 1e200])
+def test_scaled_is_the_guard_then_the_exact_scaling_with_one_peak(dtype, peak):
+    # the seven transforms spelled these three steps out, each measuring the peak twice
+    from cmtool.dsp._common import safe_exponent, scaled, squarable, summable
+
+    with np.errstate(over="ignore", under="ignore"):
+        x = (peak * np.array([[1.0, -0.5, 0.25], [0.5, 0.0, -1.0]])).astype(dtype)
+    for guard in (None, summable, squarable):
+        ref = x if guard is None else guard(x)
+        e = safe_exponent(ref)
+        ref = ref if e is None else np.ldexp(ref, -e)
+        got, exponent = scaled(x, guard)
+        assert got.dtype == ref.dtype
+        np.testing.assert_array_equal(got, ref)
+        assert (exponent is None) == (e is None)
+        if e is not None:
+            np.testing.assert_array_equal(exponent, e)
