@@ -172,6 +172,11 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
                       "mean (trim the recording where the speed is near zero)",
                       f"a rate falling to {lowest:.4g} cycles/s against a mean of "
                       f"{mean:.4g}")
+    per_sample = (phi[-1] - phi[0]) / (n - 1)
+    if per_sample > 0.5:  # order 1 above fs/2, as a phase in radians turns 2 pi times faster
+        raise invalid("phase", "phases turning at most 0.5 cycles per input sample on "
+                      "average (order 1 below fs/2; a phase is in cycles, not radians)",
+                      f"a phase turning {per_sample:.4g} cycles per input sample")
     q = max(1, math.ceil(fs / (spc * lowest) * (1.0 - 1e-12)))
     fine = spc * q
     first = math.ceil(phi[0] * spc - 1e-9) * q
@@ -182,11 +187,6 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
         raise invalid("phase", "phases that turn at least 2 steps of 1/samples_per_cycle",
                       f"a phase turning {phi[-1] - phi[0]:.4g} cycles")
     if count > _MAX_UPSAMPLING * n + (1 << 20):
-        per_sample = (phi[-1] - phi[0]) / (n - 1)
-        if per_sample > 0.5:  # order 1 above fs/2: no samples_per_cycle is to blame
-            raise invalid("phase", "phases turning at most 0.5 cycles per input sample on "
-                          "average (order 1 below fs/2; a phase is in cycles, not radians)",
-                          f"a phase turning {per_sample:.4g} cycles per input sample")
         raise UpsamplingError(*invalid("samples_per_cycle", f"values giving at most "
                                        f"{_MAX_UPSAMPLING} angular samples per input sample",
                                        shown(spc)).args)
@@ -238,8 +238,9 @@ def angular_resample(x: ArrayLike, fs: float, phase: Phase, *, samples_per_cycle
     ------
     InvalidParameterError
         A phase that is not strictly monotonic (the time where it stalls or
-        reverses is named), not finite or of the wrong shape, or whose rate
-        falls below 1/64 of its mean.
+        reverses is named), not finite or of the wrong shape, whose rate
+        falls below 1/64 of its mean, or that turns more than 0.5 cycles per
+        input sample on average (order 1 above ``fs / 2``: radians given for cycles).
 
     Notes
     -----

@@ -83,10 +83,12 @@ def test_two_samples_per_cycle_is_allowed():
 # --- limits ---------------------------------------------------------------------------------
 
 def test_a_rate_at_exactly_one_64th_of_its_mean_is_accepted():
-    phase = np.array([0.0, 1.0, 96.0, 192.0])  # lowest rate 1, mean 192 / 3 = 64
+    # lowest rate 1/128, mean 1.5 / 3 = 0.5 cycles per sample (more is refused: order 1
+    # above fs/2)
+    phase = np.array([0.0, 1.0, 96.0, 192.0]) / 128
     y, cycles = angular_resample(np.arange(4.0), 1.0, phase, samples_per_cycle=2)
-    assert y.shape == (385,)
-    np.testing.assert_allclose(cycles, np.arange(385) / 2)
+    assert y.shape == (4,)
+    np.testing.assert_allclose(cycles, np.arange(4) / 2)
 
 
 def test_a_phase_turning_exactly_two_coarse_steps_of_the_fine_grid_is_accepted():
@@ -219,7 +221,32 @@ MESSAGES = {
         "phase", "phases turning at most 0.5 cycles per input sample on average (order 1 "
         "below fs/2; a phase is in cycles, not radians)",
         "'a phase turning 12.57 cycles per input sample'")),
+    # radians for cycles with few samples per cycle: the grid stayed small, so the phase
+    # passed and its order 1 lay above fs/2 (a map of aliases)
+    "radians, 2 per cycle": (dict(x=TONE[:4096], phase=2 * np.pi * 0.1 * np.arange(4096),
+                                  samples_per_cycle=2), _message(
+        "phase", "phases turning at most 0.5 cycles per input sample on average (order 1 "
+        "below fs/2; a phase is in cycles, not radians)",
+        "'a phase turning 0.6283 cycles per input sample'")),
 }
+
+
+@pytest.mark.parametrize("call", ["angular_resample", "order_spectrum", "band_envelope"])
+def test_a_phase_in_radians_is_refused_however_coarse_the_grid(call):
+    phase = 2 * np.pi * 0.1 * np.arange(4096)  # 0.1 cycles per sample, given in radians
+    x = TONE[:4096]
+    with pytest.raises(InvalidParameterError, match="'phase'.*cycles, not radians"):
+        if call == "angular_resample":
+            angular_resample(x, FS, phase, samples_per_cycle=2)
+        elif call == "order_spectrum":
+            order_spectrum(x, FS, phase, samples_per_cycle=4)
+        else:
+            from cmtool.dsp import band_envelope
+            band_envelope(x, FS, (None, 0.4 * FS)).order_spectrum(
+                lambda t: 2 * np.pi * 0.1 * FS * t, samples_per_cycle=2)
+    # in cycles it is taken, and 0.5 cycles per sample (order 1 at fs/2) too
+    angular_resample(x, FS, phase / (2 * np.pi), samples_per_cycle=2)
+    angular_resample(x, FS, 0.5 * np.arange(4096), samples_per_cycle=2)
 
 
 @pytest.mark.parametrize("kwargs, message", MESSAGES.values(), ids=MESSAGES.keys())
