@@ -21,6 +21,7 @@ from .._validation import (
     check_real,
     check_sequence_of,
     invalid,
+    real_array,
 )
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 from ..speed import SpeedProfile
@@ -316,7 +317,7 @@ class SeverityEstimate(FrozenValue):
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
-class ModelPrediction(ReadOnlyArrays):
+class ModelPrediction(ReadOnlyArrays, FrozenValue):
     """The dynamic model's envelope spectrum for the diagnosed fault, for comparison.
 
     Attributes
@@ -333,8 +334,11 @@ class ModelPrediction(ReadOnlyArrays):
     ratio : ndarray
         Envelope power over its running median (as the measured spectrum).
 
-    Its arrays are read-only.
+    Its arrays are read-only copies of those given. It compares as a value (equal to
+    its pickled copy, arrays compared whole); it holds arrays, so it is not hashable.
     """
+
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays
 
     fault: str
     defect_width_mm: float
@@ -344,8 +348,20 @@ class ModelPrediction(ReadOnlyArrays):
     ratio: np.ndarray
 
     def __post_init__(self) -> None:
-        self.freqs.setflags(write=False)
-        self.ratio.setflags(write=False)
+        # built by hand too: the caller's own arrays were made read-only, a list was an
+        # AttributeError, and a fault of 'bogus' or a load of 'x' passed
+        check_option("fault", self.fault, _FAULTS)
+        check_positive("defect_width_mm", self.defect_width_mm)
+        check_positive("radial_load", self.radial_load, allow_zero=True)
+        _check_band(self.band_hz)
+        arrays = {name: real_array(name, getattr(self, name), "1-D arrays of real numbers",
+                                   finite=False) for name in ("freqs", "ratio")}
+        if arrays["freqs"].ndim != 1 or arrays["ratio"].shape != arrays["freqs"].shape:
+            raise invalid("ratio", "1-D arrays of one value per frequency",
+                          f"shapes {arrays['ratio'].shape} and {arrays['freqs'].shape}")
+        for name, arr in arrays.items():
+            arr.setflags(write=False)
+            object.__setattr__(self, name, arr)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the prediction as JSON-safe values (the arrays as lists of floats).

@@ -436,3 +436,36 @@ def test_a_prediction_is_json_as_every_public_result():
     assert out["fault"] == pred.fault == "outer_race"
     assert out["band_hz"] == pytest.approx(list(pred.band_hz), rel=1e-5)  # 6 digits, as evidence
     assert np.array_equal(out["freqs"], pred.freqs) and np.array_equal(out["ratio"], pred.ratio)
+
+
+def _prediction(**kw):
+    from cmtool.diagnose import ModelPrediction
+
+    return ModelPrediction(**{"fault": "outer_race", "defect_width_mm": 0.5,
+                              "radial_load": 200.0, "band_hz": (2000.0, 4000.0),
+                              "freqs": np.array([0.0, 1.0]), "ratio": np.array([1.0, 2.5]),
+                              **kw})
+
+
+def test_a_prediction_built_by_hand_keeps_the_callers_arrays_and_is_a_value():
+    import pickle
+
+    freqs = np.array([0.0, 1.0])
+    p = _prediction(freqs=freqs, ratio=[1.0, 2.5])  # a list was an AttributeError
+    assert freqs.flags.writeable  # the caller's own array was made read-only
+    freqs[0] = 5.0
+    assert p.freqs[0] == 0.0 and not p.freqs.flags.writeable and not p.ratio.flags.writeable
+    assert pickle.loads(pickle.dumps(p)) == p != _prediction(ratio=np.array([1.0, 3.0]))
+
+
+@pytest.mark.parametrize(("kw", "name"), [
+    ({"fault": "bogus"}, "fault"),
+    ({"defect_width_mm": -1.0}, "defect_width_mm"),
+    ({"radial_load": "x"}, "radial_load"),  # a ValueError of float() in to_dict()
+    ({"band_hz": None}, "band_hz"),
+    ({"freqs": ["0", "1"]}, "freqs"),
+    ({"ratio": np.zeros(3)}, "ratio"),
+])
+def test_a_prediction_built_by_hand_checks_its_fields(kw, name):
+    with pytest.raises(InvalidParameterError, match=f"^Invalid value for the '{name}' "):
+        _prediction(**kw)
