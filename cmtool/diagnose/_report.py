@@ -40,7 +40,7 @@ def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[
         "indicators": {k: json_float(v) for k, v in result.indicators.items()},
         "channels": dict(result.channels),
         "notes": list(result.notes),
-        "metadata": {k: (json_float(v) if isinstance(v, float) else thawed(v))
+        "metadata": {k: (json_float(v) if isinstance(v, float) else _finite(thawed(v)))
                      for k, v in result.metadata.items()},
     }
     if include_spectrum and result.spectrum is not None:
@@ -48,6 +48,17 @@ def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[
                            "ratio_db": (10 * np.log10(np.maximum(result.spectrum.ratio, 1e-12))
                                         ).tolist()}
     return out
+
+
+def _finite(value: Any) -> Any:
+    """Return JSON ``value`` with None for its nested NaN and Inf (strict JSON has neither)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def summary(result: DiagnosisResult) -> str:

@@ -22,6 +22,7 @@ from .._validation import (
     check_sequence_of,
     invalid,
     real_array,
+    shown,
 )
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
 from ..speed import SpeedProfile
@@ -74,6 +75,21 @@ def _check_band(band: Any) -> None:
 def _check_instance(name: str, value: Any, kind: type | tuple[type, ...], what: str) -> None:
     if not isinstance(value, kind):
         raise invalid(name, what, type(value).__name__)
+
+
+def _check_json(name: str, value: Any) -> None:
+    """Refuse what ``to_dict()`` could not write as JSON (numpy ints, bytes, objects)."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            if not isinstance(key, str):
+                raise invalid(name, "mappings of text keys to JSON values", shown(key))
+            _check_json(name, item)
+    elif isinstance(value, list | tuple):
+        for item in value:
+            _check_json(name, item)
+    elif value is not None and not isinstance(value, bool | int | float | str):
+        raise invalid(name, "mappings of text keys to JSON values (None, bools, ints, floats, "
+                      "text, and lists and mappings of them)", f"a {type(value).__name__}")
 
 
 class Verdict(StrEnum):
@@ -485,6 +501,7 @@ class DiagnosisResult(FrozenValue):
             _check_instance("condition", self.condition, OperatingCondition,
                             "OperatingCondition objects and None")
         _check_instance("metadata", self.metadata, Mapping, "mappings")
+        _check_json("metadata", self.metadata)
         if self.speed is not None:
             _check_instance("speed", self.speed, SpeedProfile, "SpeedProfile objects and None")
         # the documented keys, NaN where no channel was measured (to_dict writes null)

@@ -404,6 +404,11 @@ def test_a_diagnosis_result_built_by_hand_with_documented_values_is_taken():
     ({"condition": (1800.0, 0.0)}, "condition"),
     ({"metadata": None}, "metadata"),
     ({"speed": 30.0}, "speed"),
+    # to_dict() is JSON: these made json.dumps fail
+    ({"metadata": {"fs": np.float32(1.0)}}, "metadata"),
+    ({"metadata": {"n": np.int64(3)}}, "metadata"),
+    ({"metadata": {1: "x"}}, "metadata"),
+    ({"metadata": {"a": [b"x"]}}, "metadata"),
 ])
 def test_a_diagnosis_result_built_by_hand_checks_its_fields(kw, name):
     start = f"^Invalid value for the {re.escape(repr(name))} "
@@ -469,3 +474,13 @@ def test_a_prediction_built_by_hand_keeps_the_callers_arrays_and_is_a_value():
 def test_a_prediction_built_by_hand_checks_its_fields(kw, name):
     with pytest.raises(InvalidParameterError, match=f"^Invalid value for the '{name}' "):
         _prediction(**kw)
+
+
+def test_the_json_of_a_result_built_by_hand_holds_no_nan_in_its_metadata():
+    import json
+
+    res = _result(metadata={"fs": math.inf, "speed_range_hz": {"inner_race": [1.0, math.nan]},
+                            "list": (math.inf, 2.0)})
+    out = json.loads(json.dumps(res.to_dict(), allow_nan=False))["metadata"]
+    assert out == {"fs": None, "speed_range_hz": {"inner_race": [1.0, None]},
+                   "list": [None, 2.0]}
