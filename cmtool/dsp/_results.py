@@ -130,6 +130,11 @@ class Spectrum(ReadOnlyArrays, FrozenValue):
         if freqs.ndim != 1 or amplitude.ndim < 1 or amplitude.shape[-1] != freqs.shape[0]:
             raise invalid("amplitude", "arrays whose last axis matches freqs",
                           f"shapes {amplitude.shape} and {freqs.shape}")
+        # built by hand too: peak_near, noise_floor and band search the bins by bisection,
+        # so descending or NaN frequencies gave a wrong peak or a wrong refusal silently
+        if not (np.all(np.isfinite(freqs)) and np.all(freqs[1:] > freqs[:-1])):
+            raise invalid("freqs", "finite frequencies in increasing order",
+                          f"an array of shape {freqs.shape} that is not")
         if self.kind not in _KINDS:
             raise invalid("kind", ", ".join(repr(k) for k in _KINDS), self.kind)
         object.__setattr__(self, "freqs", freqs)

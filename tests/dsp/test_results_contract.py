@@ -413,3 +413,13 @@ def test_the_demodulation_band_of_a_band_of_almost_no_width_is_its_edges():
     kg = Kurtogram(np.zeros(2), np.zeros(6), np.zeros((2, 6)), Band(375.0, 1e-320, 1.0, 2.0),
                    1000.0)
     assert kg.demodulation_band == kg.best_band.band
+
+
+@pytest.mark.parametrize("freqs", [[2.0, 1.0, 0.0], [0.0, 1.0, 1.0], [0.0, np.nan, 2.0],
+                                   [0.0, 1.0, np.inf]])
+def test_a_spectrum_built_by_hand_needs_increasing_finite_frequencies(freqs):
+    # bisected by peak_near: descending bins refused 40 Hz as outside "[99, 0] Hz"
+    with pytest.raises(InvalidParameterError,
+                       match="'freqs'.*finite frequencies in increasing order"):
+        Spectrum(freqs, [1.0, 2.0, 3.0], "amplitude", 10.0, 4)
+    assert Spectrum([], [], "amplitude", 10.0, 4).freqs.size == 0  # an empty band() is one
