@@ -38,9 +38,11 @@ def _interpolate(amp: np.ndarray, i: int) -> tuple[float, float]:
 def _peak_near(freqs: np.ndarray, amp: np.ndarray, freq: float, tol: float) -> Peak:
     freq = check_finite_number("freq", freq)
     tol = check_positive("tol", tol)
-    fmax = float(freqs[-1]) if freqs.size else 0.0
-    if freqs.size == 0 or not float(freqs[0]) - tol <= freq <= fmax + tol:
-        fmin = float(freqs[0]) if freqs.size else 0.0
+    if freqs.size == 0:  # a band() beyond the spectrum: "within [0, 0] Hz" named no cause
+        raise invalid("freq", "frequencies of a spectrum with bins (this one holds none: a "
+                      "band() outside its frequencies)", freq)
+    fmin, fmax = float(freqs[0]), float(freqs[-1])
+    if not fmin - tol <= freq <= fmax + tol:
         raise invalid("freq", f"frequencies within the spectrum [{fmin:g}, {fmax:g}] Hz "
                       "(+- tol)", freq)
     lo = int(np.searchsorted(freqs, freq - tol, side="left"))

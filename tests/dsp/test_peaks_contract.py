@@ -143,9 +143,14 @@ def test_the_search_range_is_the_spectrum_widened_by_tol_on_both_sides():
 
 
 def test_an_empty_spectrum_has_no_peak_to_search():
+    # it said "frequencies within the spectrum [0, 0] Hz", a spectrum it was not
     s = Spectrum(np.empty(0), np.empty(0), "amplitude", 1000.0, 1000)
-    with pytest.raises(InvalidParameterError, match=r"'freq'.*\[0, 0\] Hz"):
+    with pytest.raises(InvalidParameterError, match=r"'freq'.*a spectrum with bins \(this one "
+                       r"holds none: a band\(\) outside its frequencies\), but got 0\.0"):
         s.peak_near(0.0, 1.0)
+    band = amplitude_spectrum(np.ones(100), 100.0).band(20.2, 20.8)  # how one comes about
+    with pytest.raises(InvalidParameterError, match=r"'freq'.*holds none"):
+        band.peak_near(20.5, 1.0)
 
 
 def test_a_one_bin_spectrum_has_that_bin_as_peak_and_floor():
@@ -415,3 +420,4 @@ def test_families_whose_reach_is_beyond_float64_are_searched_not_an_overflow():
     assert [(line.order, line.sideband) for line in fam.lines] == [(k, 0) for k in range(1, 5)]
     assert fam.amplitudes.tolist() == harmonic_family(s, 50.0, tol=0.5).amplitudes.tolist()
     assert harmonic_family(s, 5e-324, tol=0.5).lines == ()  # its harmonics lie below 0.5 Hz
+
