@@ -256,6 +256,10 @@ def _as_se(se: Any, n: int) -> tuple[int | None, np.ndarray | None]:
         if raw.dtype.kind not in "fiub":  # a cast reads text as numbers, drops imaginary parts
             raise invalid("se", "positive int lengths or 1-D finite arrays",
                           type(se).__name__)
+        if raw.dtype.kind == "b":  # scipy.ndimage's footprint: read as heights 1 and 0
+            raise invalid("se", "positive int lengths or 1-D finite arrays of heights (a "
+                          "boolean footprint is none: give the length of a flat SE)",
+                          f"an array of {raw.size} booleans")
         values = raw.astype(np.float64)
         if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
             raise invalid("se", "positive int lengths or non-empty 1-D finite arrays",

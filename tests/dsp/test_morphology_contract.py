@@ -193,6 +193,12 @@ X10 = np.arange(10.0)
      r"'weights'.*2 non-negative finite numbers with a positive sum, but got \['1', '2'\]"),
     (lambda: multiscale_morphological_filter(X10, scales=[3, 5], weights=np.array([1j, 1.0])),
      r"'weights'.*2 non-negative finite numbers with a positive sum, but got array"),
+    # a boolean footprint (scipy.ndimage's) was read as heights: [True] * 3 dilated by +1,
+    # and a False position still took part
+    (lambda: dilation(X10, np.array([True, False, True])),
+     r"'se'.*a boolean footprint is none: give the length of a flat SE\), but got 'an array "
+     r"of 3 booleans'"),
+    (lambda: erosion(X10, [True, True]), r"'se'.*boolean footprint"),
     (lambda: erosion(X10, [[1.0]]),
      r"'se'.*non-empty 1-D finite arrays, but got 'an array of shape \(1, 1\)'"),
     (lambda: erosion(X10, []), r"'se'.*non-empty 1-D.*shape \(0,\)"),
