@@ -12,7 +12,6 @@ decision.
 
 from __future__ import annotations
 
-import functools
 import logging
 from typing import TYPE_CHECKING
 
@@ -20,6 +19,7 @@ import numpy as np
 
 from .._validation import check_positive, invalid
 from ..bearing import BearingGeometry, OperatingCondition, fault_frequencies
+from ..dsp._common import array_cache
 from ..exceptions import CmtoolError
 from ._analysis import plan
 from ._family import Prepared, known_line_mask, match_family
@@ -56,7 +56,12 @@ def _rate(bearing: BearingGeometry, condition: OperatingCondition, fault: str,
                                                      params=params)))
 
 
-@functools.lru_cache(maxsize=16)
+#: Bytes of simulations kept for the next prediction or plot of the same fault (64 MiB):
+#: 16 entries alone could keep 16 predictions of a minute at 1 MHz, 7.7 GB.
+_SIMULATED_CACHE_BYTES = 64 << 20
+
+
+@array_cache(_SIMULATED_CACHE_BYTES, 16)
 def _simulated(bearing: BearingGeometry, condition: OperatingCondition, fault: str,
                width_mm: float, rate: float, duration: float) -> np.ndarray:
     from ..model import simulate
@@ -64,7 +69,9 @@ def _simulated(bearing: BearingGeometry, condition: OperatingCondition, fault: s
     defect, params = _model(fault, width_mm)
     sim = simulate(bearing, condition, defect, duration=duration, fs=rate, params=params,
                    rng=_SEED)
-    return np.asarray(sim.casing_acceleration[0], dtype=np.float64)
+    out = np.array(sim.casing_acceleration[0], dtype=np.float64)  # its own: it is shared
+    out.setflags(write=False)
+    return out
 
 
 def predict(result: DiagnosisResult, *, duration: float = 2.0) -> ModelPrediction | None:

@@ -484,3 +484,33 @@ def test_the_json_of_a_result_built_by_hand_holds_no_nan_in_its_metadata():
     out = json.loads(json.dumps(res.to_dict(), allow_nan=False))["metadata"]
     assert out == {"fs": None, "speed_range_hz": {"inner_race": [1.0, None]},
                    "list": [None, 2.0]}
+
+
+def test_the_simulations_kept_for_predictions_are_bounded_by_their_bytes(monkeypatch):
+    # 16 entries whatever their size (16 predictions of a minute at 1 MHz: 7.7 GB), each
+    # a view that kept the simulation's whole output alive
+    import gc
+    import types
+    import weakref
+
+    import cmtool.model
+    from cmtool.diagnose import _prediction
+
+    def fake(bearing, condition, defect, *, duration, fs, params, rng):
+        n = int(duration * fs)
+        return types.SimpleNamespace(casing_acceleration=np.ones((2, n)))
+
+    monkeypatch.setattr(cmtool.model, "simulate", fake)
+    _prediction._simulated.cache_clear()
+    b, cond = get_bearing("skf-6205"), OperatingCondition.from_rpm(1800.0)
+    first = _prediction._simulated(b, cond, "outer_race", 0.5, 1e6, 2.0)  # 16 MB
+    assert first.size == 2_000_000 and not first.flags.writeable
+    assert _prediction._simulated(b, cond, "outer_race", 0.5, 1e6, 2.0) is first
+    alive = weakref.ref(first)
+    del first
+    for duration in (2.1, 2.2, 2.3, 2.4):
+        _prediction._simulated(b, cond, "outer_race", 0.5, 1e6, duration)
+    gc.collect()
+    assert alive() is None
+    assert _prediction._simulated.cache_nbytes() <= _prediction._SIMULATED_CACHE_BYTES
+    _prediction._simulated.cache_clear()
