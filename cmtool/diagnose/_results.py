@@ -482,6 +482,11 @@ class DiagnosisResult(FrozenValue):
             _check_text("channel", self.channel)
         if self.band_hz is not None:
             _check_band(self.band_hz)
+        if self.spectrum is not None and not all(hasattr(self.spectrum, a)
+                                                 for a in ("freqs", "ratio")):
+            # to_dict(include_spectrum=True) and plot() read them: an AttributeError there
+            raise invalid("spectrum", "None and spectra with freqs and ratio",
+                          f"a {type(self.spectrum).__name__}")
         _check_instance("indicators", self.indicators, Mapping,
                         "mappings of indicator names to numbers")
         for key, value in self.indicators.items():

@@ -395,6 +395,7 @@ def test_a_diagnosis_result_built_by_hand_with_documented_values_is_taken():
     ({"fault_frequencies": (1.0, 2.0)}, "fault_frequencies"),
     ({"channel": 0}, "channel"),
     ({"band_hz": (3000.0, 1000.0)}, "band_hz"),
+    ({"spectrum": np.zeros(3)}, "spectrum"),  # an AttributeError in to_dict() and plot()
     ({"indicators": {"rms": "1"}}, "indicators['rms']"),
     ({"indicators": [("rms", 1.0)]}, "indicators"),
     ({"notes": "one note"}, "notes"),
