@@ -104,6 +104,9 @@ def order_map(recording: Any, result: Any, *, cycles: int = 64,
     if speed is None or result.band_hz is None:
         raise InvalidParameterError("The order map needs a speed profile and a demodulation "
                                     "band (a result read on the fault phase).")
+    if not result.is_faulty and not result.evidence:  # built by hand: max() of nothing
+        raise InvalidParameterError("The order map needs a decided fault or the evidence of "
+                                    "a fault family (the result holds neither).")
     fault = str(result.fault) if result.is_faulty else max(
         result.evidence, key=lambda e: e.log10_p).fault
     line = _LINE[fault]

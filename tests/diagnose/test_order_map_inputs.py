@@ -52,6 +52,19 @@ def test_the_too_fine_resampling_is_known_by_its_type_not_its_message(monkeypatc
         order_map(r, res)  # another refusal passes as it is
 
 
+def test_a_result_without_fault_or_evidence_is_refused_by_a_sentence():
+    # a result built by hand so: "max() arg is an empty sequence", numpy's ValueError
+    import dataclasses
+
+    from cmtool.diagnose import Verdict
+
+    r = runup("outer_race", -1500.0, 5.0)
+    res = dataclasses.replace(diagnose(r), fault=Verdict.HEALTHY, evidence=())
+    with pytest.raises(InvalidParameterError, match=r"^The order map needs a decided fault "
+                       r"or the evidence of a fault family \(the result holds neither\)\.$"):
+        order_map(r, res)
+
+
 def test_plot_order_map_refuses_what_is_no_order_map_before_drawing():
     import numpy as np
     from matplotlib.figure import Figure
