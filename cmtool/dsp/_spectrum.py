@@ -320,10 +320,14 @@ def envelope_spectrum_welch(x: Any, fs: float, *, nperseg: int, noverlap: int | 
                            - max(0, group[0] - pad)))
         for row, g in zip(frames, group, strict=True):  # one padded segment read at a time
             a, b = max(0, g - pad), min(n, g + nperseg + pad)
-            chunk = np.asarray(src[a:b], dtype=np.float64)
+            chunk = np.asarray(src[a:b])
             if chunk.shape != (b - a,):
                 raise invalid("x", "1-D sliceable objects whose x[a:b] returns b - a samples",
                               f"a slice of shape {chunk.shape}")
+            if chunk.dtype.kind not in "fiub":  # the cast dropped imaginary parts (a
+                # ComplexWarning only), read text as numbers and None as NaN
+                raise invalid("x", "1-D sliceable objects of real numbers",
+                              f"a slice of dtype {chunk.dtype} (samples {a} to {b})")
             row[:] = chunk
         finite = np.isfinite(frames).all(axis=-1)
         with np.errstate(invalid="ignore"):

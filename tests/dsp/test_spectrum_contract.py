@@ -268,6 +268,22 @@ def test_welch_refuses_a_source_whose_slices_have_the_wrong_shape(slicer, got):
         envelope_spectrum_welch(src, FS, nperseg=1000)
 
 
+@pytest.mark.parametrize(("data", "dtype"), [
+    (np.ones(5000) + 1j, "complex128"),  # the imaginary part was dropped, with a warning
+    (np.ones(5000).astype(str), "<U32"),  # read as numbers
+    (np.array([1.0] * 5000, dtype=object), "object"),
+])
+def test_welch_refuses_a_source_of_no_real_numbers(data, dtype):
+    with pytest.raises(InvalidParameterError,
+                       match=r"'x' parameter. Allowed values are 1-D sliceable objects of real "
+                             rf"numbers, but got 'a slice of dtype {re.escape(dtype)} \(samples "
+                             r"0 to 1250\)'"):
+        envelope_spectrum_welch(Lazy(data), FS, nperseg=1000)
+    ints = Lazy(np.arange(5000) % 7)  # integers and booleans are numbers
+    assert envelope_spectrum_welch(ints, FS, nperseg=1000) == envelope_spectrum_welch(
+        (np.arange(5000) % 7).astype(float), FS, nperseg=1000)
+
+
 def test_welch_names_the_samples_of_a_non_finite_slice():
     data = np.ones(5000)
     data[3000] = np.inf
