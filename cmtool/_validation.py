@@ -13,6 +13,7 @@ import json
 import math
 import os
 import re
+import sys
 import tomllib
 import unicodedata
 from collections.abc import Callable, Iterable, Iterator
@@ -373,7 +374,8 @@ def memory_shortfall(need_bytes: float) -> str | None:
     The one memory check of cmtool: a simulation's result, a dataset's sample, a
     file read whole, each compared with :func:`memory_limit` before anything is
     allocated. The text reads ``'N GiB of memory, more than M GiB (50% of this
-    machine's Z GiB)'``, for the caller to put in its own message. Where the OS
+    machine's Z GiB)'``, ``'over 1.8e+308 bytes of memory (the size overflows float64),
+    ...'`` for a size that overflowed, for the caller to put in its own message. Where the OS
     does not tell the memory, a finite need is let through.
     """
     try:
@@ -389,7 +391,10 @@ def memory_shortfall(need_bytes: float) -> str | None:
         return None
     where = ("any machine has" if memory is None or limit is None else
              f"{_gib(limit)} ({MEMORY_FRACTION:.0%} of this machine's {_gib(memory)})")
-    return f"{_gib(need)} of memory, more than {where}"
+    # "inf GiB" said nothing of where the infinity came from
+    what = (f"{_gib(need)} of memory" if math.isfinite(need) else
+            f"over {sys.float_info.max:.2g} bytes of memory (the size overflows float64)")
+    return f"{what}, more than {where}"
 
 
 def refuse_special_file(path: Path, what: str) -> None:

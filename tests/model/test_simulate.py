@@ -432,11 +432,14 @@ def test_one_memory_check_words_every_refusal_alike(monkeypatch):
     assert _validation.memory_shortfall(4 * 2**30) is None
     assert _validation.memory_shortfall(6 * 2**30) == (
         "6 GiB of memory, more than 4 GiB (50% of this machine's 8 GiB)")
-    assert _validation.memory_shortfall(10**400) == (  # an int beyond float
-        "inf GiB of memory, more than 4 GiB (50% of this machine's 8 GiB)")
+    # an int beyond float: it read "inf GiB of memory"
+    assert _validation.memory_shortfall(10**400) == (
+        "over 1.8e+308 bytes of memory (the size overflows float64), more than 4 GiB (50% of "
+        "this machine's 8 GiB)")
     monkeypatch.setattr(_validation, "physical_memory", lambda: None)  # unknown memory
     assert _validation.memory_shortfall(1e300) is None  # a finite need is let through
-    assert _validation.memory_shortfall(math.inf) == "inf GiB of memory, more than any machine has"
+    assert _validation.memory_shortfall(math.inf) == (
+        "over 1.8e+308 bytes of memory (the size overflows float64), more than any machine has")
 
 
 def test_the_dataset_spec_and_simulate_share_one_memory_check(nu1004, monkeypatch):
