@@ -446,10 +446,17 @@ class SpeedProfile(ReadOnlyArrays):
     def phase_at(self, t: ArrayLike) -> NDArray[np.float64]:
         """Race phases [rev] turned since ``t = 0``: shape ``(2, *t.shape)``.
 
-        The exact integral of :meth:`speed_at`; signed like the speeds.
+        The exact integral of :meth:`speed_at`; signed like the speeds. A time at which a
+        phase exceeds float64 (1e308 s) is refused.
         """
         tt = self._times_arg(t)
-        out = self._phase_from_knots(self.times, self._speeds, self._knot_phase, tt.ravel())
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
+            out = self._phase_from_knots(self.times, self._speeds, self._knot_phase, tt.ravel())
+        bad = ~np.isfinite(out)
+        if np.any(bad):  # it was inf with numpy's "overflow encountered in multiply"
+            at = float(tt.ravel()[np.any(bad, axis=0)][0])
+            raise invalid("t", "times [s] at which the race phases are finite (at "
+                          f"{at:.3g} s a phase exceeds float64's 1.8e308 revolutions)", at)
         return out.reshape((2, *tt.shape))
 
     def race_phase(self, race: Race, t: ArrayLike) -> NDArray[np.float64]:
@@ -614,9 +621,22 @@ class SpeedProfile(ReadOnlyArrays):
         }
 
     def __repr__(self) -> str:
-        (imin, imax), (omin, omax) = self.speed_range()
+        # start -> end, not min..max: a range showed a run-down like a run-up
         return (f"<SpeedProfile {self.n_knots} knot(s) {self.start:g}-{self.stop:g} s, inner "
-                f"{imin * 60:g}..{imax * 60:g} rpm, outer {omin * 60:g}..{omax * 60:g} rpm>")
+                f"{_course_rpm(self._speeds[0])}, outer {_course_rpm(self._speeds[1])}>")
+
+
+def _course_rpm(knots: NDArray[np.float64]) -> str:
+    """One race's speed [rpm] from its first knot to its last, with its extremes if it turns."""
+    with np.errstate(over="ignore"):  # beyond 3e306 rev/s: inf rpm, as a float says it
+        rpm = knots * 60
+    if np.all(rpm == rpm[0]):
+        return f"{rpm[0]:g} rpm"
+    text = f"{rpm[0]:g} -> {rpm[-1]:g} rpm"
+    steps = np.diff(rpm)
+    if np.all(steps >= 0) or np.all(steps <= 0):
+        return text
+    return f"{text} (min {rpm.min():g}, max {rpm.max():g})"
 
 
 def _check_race(race: Any) -> str:

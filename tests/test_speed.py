@@ -1,5 +1,6 @@
 """SpeedProfile: interpolation, exact phases, summaries, constructors and bad input."""
 
+import functools
 import warnings
 
 import numpy as np
@@ -357,3 +358,30 @@ def test_pulse_midpoints_near_the_largest_float_are_finite_and_give_no_warning()
     rng = np.random.default_rng(3)  # elsewhere the midpoints are those of 0.5 (a + b)
     times = np.cumsum(rng.uniform(1e-3, 1.0, 1000))
     assert np.array_equal(pulse_speed(times)[0], 0.5 * (times[1:] + times[:-1]))
+
+
+def test_repr_shows_each_speed_from_start_to_end():
+    # a min..max range ("outer -900..-300 rpm") showed a run-down like a run-up
+    down = SpeedProfile.from_rpm([0.0, 10.0], [300.0, 900.0], [-300.0, -900.0])
+    assert repr(down) == ("<SpeedProfile 2 knot(s) 0-10 s, inner 300 -> 900 rpm, "
+                          "outer -300 -> -900 rpm>")
+    up_down = SpeedProfile.from_rpm([0.0, 5.0, 10.0], [300.0, 900.0, 600.0], [0.0, 0.0, 0.0])
+    assert repr(up_down) == ("<SpeedProfile 3 knot(s) 0-10 s, inner 300 -> 600 rpm "
+                             "(min 300, max 900), outer 0 rpm>")
+    assert repr(SpeedProfile.constant(10.0, -4.0)) == (
+        "<SpeedProfile 1 knot(s) 0-0 s, inner 600 rpm, outer -240 rpm>")
+
+
+@pytest.mark.parametrize("t", [1e308, [0.0, 1.0, 1e308], -1e308])
+def test_a_time_whose_phase_overflows_is_refused_without_a_warning(t):
+    # phase_at(1e308) returned inf with numpy's "overflow encountered in multiply"
+    for p in (SpeedProfile.constant(10.0, -4.0),
+              SpeedProfile.from_rpm([0.0, 10.0], [300.0, 900.0], [0.0, -60.0])):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            for call in (p.phase_at, functools.partial(p.race_phase, "relative")):
+                with pytest.raises(InvalidParameterError,
+                                   match=r"'t' parameter.*at [-]?1e\+308 s a phase exceeds "
+                                         r"float64"):
+                    call(t)
+    assert SpeedProfile.constant(10.0).phase_at(1e300)[0] == 1e301  # finite: as before
