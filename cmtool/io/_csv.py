@@ -41,7 +41,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     A first column named as a time axis (``t``, ``time``, ``Time [s]``,
     ``time_ms``, ``time [us]``, ...) whose values rise is the time of each line, not a
     channel: it is left out, with a logged warning, when its rate agrees with
-    ``fs``, and is an error otherwise.
+    ``fs``, and is an error otherwise, or when it runs as well at half or twice
+    ``fs`` (a few lines whose times are written coarser than a sample).
 
     With the comma found as the separator (``delimiter`` None), two columns
     of integers of which one is written as ``-0`` or with a leading zero
@@ -121,10 +122,12 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             + ".")
     first = 0  # the time axis, left out before the units count: they are the channels'
     time_name = names[0]
-    if _time_axis(path, time_name, data[:, 0], fs):
+    scale = _time_axis(path, time_name, data[:, 0], fs)
+    if scale is not None:
         if n_ch == 1:
             raise RecordingError(f"{path.name}: column {time_name!r} is the time axis; the "
                                  "file holds no other column, no samples.")
+        times = data[:, 0]
         first, data, names, n_ch = 1, data[:, 1:], names[1:], n_ch - 1
     units = [unit] * n_ch if isinstance(unit, str) else list(unit)
     if len(units) != n_ch:
@@ -167,7 +170,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             raise RecordingError(f"{path.name}: line {_data_line(path, skip, row)[0]}, column "
                                  f"{channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
-    if first:  # said only of a file that is read
+    if first:  # said only of a file that is read; the errors above name its lines first
+        _check_rate_shown(path, time_name, times, fs, scale)
         logger.warning("%s: column %r is the time axis (at fs, %g Hz), not a channel; it is "
                        "left out", path.name, time_name, fs)
     try:
@@ -200,8 +204,10 @@ def _written_step(values: np.ndarray) -> float:
     return 0.0
 
 
-def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> bool:
-    """Whether the first column, ``name``, is the time of each line at ``fs`` (left out).
+def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> float | None:
+    """Return the seconds per unit of the first column, ``name``, if it is the time at ``fs``.
+
+    None if it is not a time axis (a channel); a time axis is left out.
 
     It is, where its name is a time axis's and every value lies on the grid
     ``t0 + k / fs``, to the decimal resolution it is written in and a tenth of a
@@ -214,28 +220,56 @@ def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> bool:
     """
     match = _TIME_NAME.fullmatch(name.strip())
     if match is None or values.size < 2 or not np.all(np.isfinite(values)):
-        return False
+        return None
     if np.any(np.diff(values) < 0) or not values[-1] > values[0]:
-        return False
+        return None
     unit = (match.group("unit") or "").lower()
-    k = np.arange(values.size)
     written = _written_step(values)
     named = _TIME_UNITS.get(unit, (1.0, "s"))
     row, shown = 0, named[1]  # the reading that holds longest, for the message
     for scale, text in ((named,) if unit else ((1.0, "s"), _TIME_UNITS["ms"])):
-        step = 1.0 / (fs * scale)  # a sample, in the column's unit
-        off = np.flatnonzero(np.abs(values - (values[0] + k * step)) > written + 0.1 * step)
-        if off.size == 0:
-            return True
-        if off[0] > row:
-            row, shown = int(off[0]), text
+        off = _off_grid(values, written, fs * scale)
+        if off is None:
+            return scale
+        if off > row:
+            row, shown = off, text
     if match.group("word").lower() == "t":  # also a temperature's name: a channel
-        return False
+        return None
     raise RecordingError(
         f"{path.name}: the time column {name!r} does not run at fs = {fs:g} Hz: its value "
         f"{values[row]:g} at data row {row + 1} is off the grid of 1/fs from {values[0]:g} "
         f"({shown}), a gap, an uneven step or another rate; give the "
         "rate it was recorded at, or leave the column out of the file.")
+
+
+def _off_grid(values: np.ndarray, written: float, rate: float) -> int | None:
+    """Return the first row of ``values`` off the grid ``values[0] + k / rate``, or None.
+
+    A value may be off it by the resolution it is ``written`` in and a tenth of a step.
+    """
+    step = 1.0 / rate  # a sample, in the column's unit
+    k = np.arange(values.size)
+    off = np.flatnonzero(np.abs(values - (values[0] + k * step)) > written + 0.1 * step)
+    return int(off[0]) if off.size else None
+
+
+def _check_rate_shown(path: Path, name: str, values: np.ndarray, fs: float,
+                      scale: float) -> None:
+    """Refuse a time column, on the grid of ``fs``, that is as much on that of half or twice it.
+
+    Such a column (a few lines, times written coarser than a sample) cannot tell
+    ``fs`` from another rate: ``0, 0.001, 0.002`` lies on the grid of 2000 Hz to
+    its resolution of 1 ms, and is that of 1000 Hz. Left out, it would have
+    confirmed a rate it does not show.
+    """
+    written = _written_step(values)
+    for other in (fs / 2.0, fs * 2.0):
+        if _off_grid(values, written, other * scale) is None:
+            raise RecordingError(
+                f"{path.name}: the time column {name!r} cannot confirm fs = {fs:g} Hz: its "
+                f"{values.size} values, written to {written * scale:g} s, run as well at "
+                f"{other:g} Hz; give the rate it was recorded at in a longer file, or leave "
+                "the column out of the file.")
 
 
 # a unit in brackets at the end of a header name: 'acc [m/s^2]', 'Accel X (g)'

@@ -320,6 +320,21 @@ def test_a_time_column_that_contradicts_fs_is_refused(tmp_path):
         read_csv(path, fs=1000.0)
 
 
+def test_a_short_time_column_that_runs_as_well_at_another_rate_is_refused(tmp_path, caplog):
+    # 0, 1, 2 ms at fs = 2000 Hz lay on the 0.5 ms grid to the 1 ms they are written to: the
+    # column was left out as confirming 2000 Hz, which it contradicts
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n0,1\n0.001,2\n0.002,3\n")
+    for fs, other in ((2000.0, 1000), (1000.0, 2000)):
+        with pytest.raises(RecordingError, match=rf"^daq\.csv: the time column 'time' cannot "
+                                                 rf"confirm fs = {fs:g} Hz: its 3 values, written "
+                                                 rf"to 0\.001 s, run as well at {other} Hz; "):
+            read_csv(path, fs=fs)
+    assert "left out" not in caplog.text
+    path.write_text("time,acc\n0,1\n0.0005,2\n0.0010,3\n")  # finer than a sample: it shows fs
+    assert read_csv(path, fs=2000.0).channel_names == ("acc",)
+
+
 @pytest.mark.parametrize("times, row", [
     ([0.1 * i + 0.05 * (i % 2) for i in range(1001)], 2),  # steps of 0.15 and 0.05 s, fs 10 Hz
     ([0.1 * i + (10.0 if i >= 500 else 0.0) for i in range(1001)], 501),  # 100 samples missing
