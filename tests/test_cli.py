@@ -430,6 +430,19 @@ def test_a_closed_stdout_is_an_error_not_silence(tmp_path, sample_dir):
     assert read_recording(tmp_path / "x.h5").n_samples == 64
 
 
+@pytest.mark.parametrize("argv, prog", [(["--help"], "cmtool"), (["--version"], "cmtool"),
+                                        (["inspect", "--help"], "cmtool inspect")])
+def test_help_and_version_with_a_closed_stdout_are_an_error_too(argv, prog):
+    # argparse drops a failed write of its help: exit 0 having printed nothing, where every
+    # command says that its standard output is closed
+    proc = subprocess.run([sys.executable, "-m", "cmtool", *argv], stderr=subprocess.PIPE,
+                          text=True, timeout=120, preexec_fn=_closed_stdout, check=False)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [
+        f"{prog}: error: standard output is closed (>&-): nothing can be printed; give the "
+        "command a standard output or redirect it to a file"]
+
+
 def test_a_warning_quoting_a_file_name_stays_one_line(tmp_path):
     # a newline or ESC in a name must not forge a log line or reach the terminal raw
     path = write_valid_h5(tmp_path / "rev\ncmtool: ERROR: forged\x1b[2J.h5")

@@ -64,6 +64,12 @@ class _Parser(argparse.ArgumentParser):
 
         self.exit(2, one_line(f"{self.prog}: error: {message}") + "\n")
 
+    def _print_message(self, message: str, file: Any = None) -> None:
+        # argparse drops a failed write: --help and --version exited 0 having shown nothing
+        if message and isinstance(file, _ClosedStdout):
+            self.exit(2, f"{self.prog}: error: {_ClosedStdout.MESSAGE}\n")
+        super()._print_message(message, file)
+
 
 def _verbosity_parent(suppress: bool) -> argparse.ArgumentParser:
     # -v/-q are accepted before and after the subcommand name; the subparser copy
@@ -159,10 +165,11 @@ class _ClosedStdout:
     """
 
     encoding, errors = "utf-8", "backslashreplace"
+    MESSAGE = ("standard output is closed (>&-): nothing can be printed; give the command a "
+               "standard output or redirect it to a file")
 
     def write(self, text: str) -> int:
-        raise OSError(errno.EBADF, "standard output is closed (>&-): nothing can be printed; "
-                                   "give the command a standard output or redirect it to a file")
+        raise OSError(errno.EBADF, self.MESSAGE)
 
     def flush(self) -> None:
         pass
