@@ -645,3 +645,21 @@ def test_with_stdin_closed_too_no_file_opened_later_takes_descriptor_1(tmp_path)
                           preexec_fn=_closed_stdin_and_stdout, check=False)
     assert proc.returncode == 0, proc.stderr
     assert int(proc.stderr) != 1
+
+
+@pytest.mark.parametrize("command", ["diagnose", "trend", "report"])
+def test_a_mat_file_that_needs_an_option_of_convert_says_to_convert_it(tmp_path, capsys,
+                                                                       command):
+    # "name the variable (variable=NAME, or --variable NAME)": an option these commands do
+    # not have; only inspect and convert said to convert the file first
+    path = tmp_path / "two.mat"
+    scipy.io.savemat(path, {"a": np.arange(500.0), "b": np.arange(500.0), "fs": 1000.0})
+    extra = ["-o", str(tmp_path / "r.html")] if command == "report" else []
+    code, _, err = run(capsys, command, str(path), "--bearing", "skf-6205", "--inner-rpm",
+                       "1000", *extra)
+    assert code == 2, err
+    assert ("two.mat: 2 arrays (a (1x500 numeric), b (1x500 numeric)) could be the samples; "
+            "name the variable") in err
+    assert ("; on the command line, convert it with 'cmtool convert two.mat --variable NAME "
+            "-o OUT.h5'.") in err
+    assert "Traceback" not in err

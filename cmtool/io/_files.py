@@ -9,7 +9,12 @@ from pathlib import Path
 from .._validation import memory_shortfall
 from ..exceptions import RecordingError, RecordingLockedError
 
-__all__ = ["check_memory", "input_file", "locked_error", "name_text"]
+__all__ = ["CONVERT_OPTIONS", "check_memory", "convert_hint", "input_file", "locked_error",
+           "name_text"]
+
+#: Options of the readers that the command line gives to ``cmtool convert`` only (diagnose,
+#: trend and report read a file without them), with the value each takes.
+CONVERT_OPTIONS = {"fs": "VALUE", "variable": "NAME", "unit": "UNIT", "delimiter": "CHAR"}
 
 
 def name_text(path: Path) -> str:
@@ -27,6 +32,19 @@ def name_text(path: Path) -> str:
     r\udcff.csv ab.csv
     """
     return path.name.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def convert_hint(path: str | os.PathLike[str], options: list[str]) -> str:
+    """Say how the command line reads ``path`` with the reader ``options``: convert it first.
+
+    Examples
+    --------
+    >>> print(convert_hint("d/x.mat", ["fs"]))
+    on the command line, convert it with 'cmtool convert x.mat --fs VALUE -o OUT.h5'
+    """
+    given = " ".join(f"--{o} {CONVERT_OPTIONS[o]}" for o in options)
+    return (f"on the command line, convert it with 'cmtool convert {Path(path).name} {given} "
+            "-o OUT.h5'")
 
 
 def input_file(path: str | os.PathLike[str]) -> Path:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -9,7 +10,7 @@ from typing import Any
 from ..exceptions import RecordingError
 from ..recording import Recording
 from ._csv import read_csv
-from ._files import input_file
+from ._files import CONVERT_OPTIONS, convert_hint, input_file
 from ._hdf5 import HDF5_SUFFIXES, is_hdf5, read_cmtool_hdf5
 from ._matlab import (
     is_cwru_mat,
@@ -92,10 +93,17 @@ def read_recording(path: str | Path, *, format: str | None = None,
     reader = FORMATS[name][1]
     if name in _REQUIRED and _REQUIRED[name][0] not in options:
         option, why = _REQUIRED[name]
-        raise RecordingError(
-            f"{Path(path).name}: {why}; give {option}= to the reader or, on the command line, "
-            f"convert it with 'cmtool convert {Path(path).name} --{option} VALUE -o OUT.h5'.")
+        raise RecordingError(f"{Path(path).name}: {why}; give {option}= to the reader or, "
+                             f"{convert_hint(path, [option])}.")
     try:
         return reader(Path(path), **options)
     except TypeError as exc:
         raise RecordingError(f"{Path(path).name} ({name}): {exc}") from None
+    except RecordingError as exc:
+        # the remedy such a reader names is one of its options, which on the command line
+        # only convert takes: diagnose, trend and report read the file without them
+        named = [o for o in CONVERT_OPTIONS if re.search(rf"(?<![\w-])--{o}\b", str(exc))]
+        if not named or name == "cmtool-h5" or "cmtool convert" in str(exc):
+            raise
+        raise type(exc)(f"{str(exc).rstrip('.')}; {convert_hint(path, named)}.") from None
+

@@ -26,7 +26,7 @@ from .._validation import check_fs, invalid, memory_shortfall
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import FINITE_CHECK_BLOCK, Channel, Recording
-from ._files import check_memory, input_file, locked_error, name_text
+from ._files import check_memory, convert_hint, input_file, locked_error, name_text
 from ._hdf5 import is_hdf5
 from ._hdf5_links import link_problem, virtual_problem
 
@@ -760,8 +760,7 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
     if rate is None:
         # diagnose and trend take no --fs: convert does
         raise RecordingError(f"{path.name}: the file stores no sample rate; give fs= to the "
-                             "reader or, on the command line, convert it with 'cmtool convert "
-                             f"{path.name} --fs VALUE -o OUT.h5'.")
+                             f"reader or, {convert_hint(path, ['fs'])}.")
     names_text = ", ".join(v.name for v in chosen)
     try:
         recording = Recording(
