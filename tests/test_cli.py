@@ -663,3 +663,36 @@ def test_a_mat_file_that_needs_an_option_of_convert_says_to_convert_it(tmp_path,
     assert ("; on the command line, convert it with 'cmtool convert two.mat --variable NAME "
             "-o OUT.h5'.") in err
     assert "Traceback" not in err
+
+
+def test_convert_refuses_a_csv_of_one_row_that_diagnose_would_refuse(tmp_path, capsys):
+    # it was written, and diagnose then said the recording holds 1 sample per channel
+    path = tmp_path / "one.csv"
+    path.write_text("acc\n0.5\n")
+    out = tmp_path / "one.h5"
+    code, _, err = run(capsys, "convert", str(path), "--fs", "1000", "-o", str(out))
+    assert_one_line_error(code, err, f"cmtool convert: error: {path}: it holds 1 sample per "
+                                     "channel: no signal; diagnose and trend need at least 2.")
+    assert not out.exists()
+    path.write_text("acc\n0.5\n0.25\n")
+    assert run(capsys, "convert", str(path), "--fs", "1000", "-o", str(out))[0] == 0
+
+
+def test_convert_channels_naming_the_time_axis_says_it_is_the_time_axis(tmp_path, capsys):
+    # "No channel 'Time [s]'; the recording has 'a', 'b'": the column is in the file
+    path = tmp_path / "daq.csv"
+    path.write_text("Time [s],a,b\n" + "".join(f"{i / 1000:.3f},{i % 7},{i % 5}\n"
+                                               for i in range(100)))
+    out = tmp_path / "daq.h5"
+    code, _, err = run(capsys, "convert", str(path), "--fs", "1000", "--channels", "a,Time [s]",
+                       "-o", str(out))
+    assert code == 2 and not out.exists()
+    assert err.splitlines()[-1] == (
+        f"cmtool convert: error: --channels: 'Time [s]' is the time axis of {path} (left out: "
+        "it runs at --fs), not a channel; the channels are 'a', 'b'.")
+    code, _, err = run(capsys, "convert", str(path), "--fs", "1000", "--channels", "c",
+                       "-o", str(out))
+    assert code == 2 and "No channel 'c'; the recording has 'a', 'b'." in err
+    assert run(capsys, "convert", str(path), "--fs", "1000", "--channels", "b", "-o",
+               str(out))[0] == 0
+    assert read_recording(out).channel_names == ("b",)

@@ -90,6 +90,19 @@ def _not_convertible(path: str) -> str:
             "'MATLAB 7.3 MAT-file'); save it with MATLAB (save -v7.3) or as a CSV file.")
 
 
+def _check_not_time_axis(path: str, channels: list[str], names: tuple[str, ...],
+                         delimiter: str | None) -> None:
+    """Refuse ``--channels`` naming the CSV column that was read as the time axis."""
+    from ..io._csv import csv_header
+
+    header = csv_header(path, delimiter=delimiter)
+    time_axis = header[0] if header and header[0] not in names else None
+    if time_axis is not None and time_axis in channels:  # "No channel 'time'" named no why
+        raise InvalidParameterError(
+            f"--channels: {time_axis!r} is the time axis of {path} (left out: it runs at "
+            f"--fs), not a channel; the channels are {', '.join(map(repr, names))}.")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     # the readers bring h5py and scipy.io: imported when the command runs, not for --help
@@ -152,6 +165,9 @@ def run(args: argparse.Namespace) -> int:
                      bearing=get_bearing(args.bearing) if args.bearing else None,
                      condition=condition_from_args(args), **extra)
         if channels:
+            if fmt == "csv":
+                _check_not_time_axis(args.input, channels, rec.channel_names,
+                                     extra.get("delimiter"))
             rec = rec.select(*channels)
     # the file's speed and load, with those given here in their place (--inner-rpm alone
     # was dropped for MFPT, whose reader takes no speed)
@@ -162,6 +178,9 @@ def run(args: argparse.Namespace) -> int:
         rec = dataclasses.replace(rec, condition=condition_from_args(args, rec.condition))
     if fs_too_high(rec.fs):  # a rate the file stores (MFPT, a .mat variable)
         raise InvalidParameterError(f"{args.input}: {fs_too_high(rec.fs)}")
+    if rec.n_samples < 2:  # written, it was refused by diagnose and trend
+        raise InvalidParameterError(f"{args.input}: it holds {rec.n_samples} sample per "
+                                    "channel: no signal; diagnose and trend need at least 2.")
     rec = apply_identity(args, rec)
     write_recording(rec, out, overwrite=args.overwrite)
     if not args.quiet:  # -q: warnings and errors only

@@ -413,6 +413,20 @@ def _bad_line(path: Path, skip: int, delimiter: str | None,
     return None
 
 
+def csv_header(path: str | Path, *, delimiter: str | None = None) -> list[str] | None:
+    """Return the column names of the header of a CSV file, as :func:`read_csv` reads them.
+
+    None when the file has no header line. The first is that of the time axis
+    where :func:`read_csv` left one out.
+    """
+    _check_delimiter(delimiter)
+    path = input_file(path)
+    try:
+        return _header(path, delimiter)[0]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RecordingError(f"{path.name}: cannot read as text ({exc}).") from None
+
+
 # Excel's first line naming the separator: sep=; or sep=, (perhaps quoted)
 _EXCEL_SEP = re.compile(r'"?sep=([^\s#"])"?', re.IGNORECASE)
 
