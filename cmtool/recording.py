@@ -29,11 +29,12 @@ from ._validation import (
     one_line,
 )
 from .bearing import BearingGeometry, OperatingCondition
-from .exceptions import InvalidParameterError, RecordingError
+from .exceptions import CmtoolError, InvalidParameterError, RecordingError
 from .speed import SpeedProfile
 
 __all__ = ["IDENTITY_KEYS", "MAX_ATTRIBUTE_BYTES", "MAX_DURATION", "MAX_DURATION_YEARS",
            "UNITS", "Channel", "Recording", "attribute_value", "channel_row", "check_duration",
+           "check_sample_rate",
            "check_name", "check_processing", "check_si_range", "control_character",
            "is_float_samples", "one_line", "si_overflow", "si_overflow_message"]
 
@@ -67,6 +68,34 @@ MAX_DURATION_YEARS = MAX_DURATION / (365.25 * 86400.0)
 
 IDENTITY_KEYS = ("asset", "measurement_point")
 """Identity fields of a recording, stored as ``/metadata`` attributes of the same names."""
+
+def check_sample_rate(fs: Any, *, where: str = "",
+               error: type[CmtoolError] = RecordingError) -> float:
+    """Return ``fs`` [Hz] as a float if a recording may have that sample rate, else raise.
+
+    Positive and finite (:func:`cmtool._validation.check_fs`) and at most
+    ``cmtool._validation.MAX_FS`` (:func:`cmtool._validation.fs_too_high`: a higher
+    one is a unit error), in one place for :class:`Recording`, the readers and the
+    command line.
+
+    Parameters
+    ----------
+    fs : object
+    where : str, optional
+        Put before the message, such as a file's name and ``': '``.
+    error : type, optional
+        The error raised (:class:`RecordingError`; an option's value is an
+        :class:`InvalidParameterError`).
+    """
+    try:
+        fs = check_fs(fs)
+    except InvalidParameterError as exc:
+        raise error(f"{where}{exc}") from None
+    too_high = fs_too_high(fs)  # a unit error, whose sample counts would overflow later
+    if too_high is not None:
+        raise error(f"{where}{too_high}")
+    return fs
+
 
 def check_duration(n_samples: int, fs: float) -> None:
     """Raise :class:`RecordingError` if ``n_samples`` at ``fs`` [Hz] outlast :data:`MAX_DURATION`.
@@ -580,13 +609,7 @@ class Recording(ReadOnlyArrays):
     processing: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        try:
-            fs = check_fs(self.fs)
-        except InvalidParameterError as exc:
-            raise RecordingError(str(exc)) from None
-        too_high = fs_too_high(fs)  # a unit error, whose sample counts would overflow later
-        if too_high is not None:
-            raise RecordingError(too_high)
+        fs = check_sample_rate(self.fs)
         data = _readonly(self.data)
         if data.ndim != 2:
             raise RecordingError(

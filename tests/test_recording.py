@@ -362,3 +362,21 @@ def test_a_one_element_array_is_no_number(value):
     with pytest.raises(RecordingError, match="'fs' parameter"):
         Recording(data=np.zeros((1, 100)), fs=value, channels=[Channel(name="x", unit="g")])
     assert check_finite_number("x", np.array(48_000.0)) == 48_000.0  # 0-d: a number
+
+
+def test_one_check_of_the_sample_rate_for_recordings_files_and_options():
+    # the check of fs and then of fs_too_high was written out in Recording, the HDF5 reader
+    # and convert; one helper says it, with the place before the message
+    from cmtool.recording import check_sample_rate
+
+    assert check_sample_rate(48000) == 48000.0 and check_sample_rate(MAX_FS) == MAX_FS
+    high = ("The sample rate fs = 1e+12 Hz is too high: cmtool takes at most 1e+09 Hz; give fs "
+            "in Hz.")
+    with pytest.raises(RecordingError, match=f"^x.h5: {re.escape(high)}$"):
+        check_sample_rate(1e12, where="x.h5: ")
+    with pytest.raises(InvalidParameterError, match=f"^{re.escape(high)}$"):
+        check_sample_rate(1e12, error=InvalidParameterError)
+    with pytest.raises(RecordingError, match=r"^Invalid value for the 'fs' parameter"):
+        check_sample_rate(-1.0)
+    with pytest.raises(RecordingError, match=f"^{re.escape(high)}$"):
+        Recording(data=np.zeros((1, 4)), fs=1e12, channels=[Channel(name="a", unit="g")])

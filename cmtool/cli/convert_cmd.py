@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 
 from .._atomic import check_not_inputs
-from .._validation import fs_too_high
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
-from ..recording import one_line
+from ..recording import check_sample_rate, one_line
 from ._common import bounded_float, condition_from_args, finite_float, recording_output
 from ._identity import add_identity_arguments, apply_identity
 
@@ -142,8 +141,8 @@ def run(args: argparse.Namespace) -> int:
                                     "sample rate.")
     if fmt in ("cwru", "csv") and args.fs is None:
         raise InvalidParameterError(f"--fs is required for {fmt.upper()} files.")
-    if args.fs is not None and fs_too_high(args.fs):  # before the file is read
-        raise InvalidParameterError(fs_too_high(args.fs))
+    if args.fs is not None:  # before the file is read
+        check_sample_rate(args.fs, error=InvalidParameterError)
     if fmt == "cwru":
         rec = read_cwru_mat(args.input, fs=args.fs, bearing=args.bearing or "skf-6205",
                             rpm=args.inner_rpm, radial_load=args.load_n or 0.0,
@@ -176,8 +175,6 @@ def run(args: argparse.Namespace) -> int:
         import dataclasses
 
         rec = dataclasses.replace(rec, condition=condition_from_args(args, rec.condition))
-    if fs_too_high(rec.fs):  # a rate the file stores (MFPT, a .mat variable)
-        raise InvalidParameterError(f"{args.input}: {fs_too_high(rec.fs)}")
     if rec.n_samples < 2:  # written, it was refused by diagnose and trend
         raise InvalidParameterError(f"{args.input}: it holds {rec.n_samples} sample per "
                                     "channel: no signal; diagnose and trend need at least 2.")

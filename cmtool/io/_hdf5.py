@@ -36,7 +36,6 @@ from .._validation import (
     UnsupportedTimeError,
     check_int,
     check_time_range,
-    fs_too_high,
     invalid,
     iso_time,
 )
@@ -50,6 +49,7 @@ from ..recording import (
     channel_row,
     check_duration,
     check_name,
+    check_sample_rate,
     check_si_range,
     is_float_samples,
     one_line,
@@ -202,9 +202,8 @@ class RecordingFile:
         fs = attr_number(f.attrs, "fs", f"{name}: root")
         if fs <= 0:
             raise RecordingError(f"{name}: 'fs' must be positive, got {fs!r}.")
-        if fs_too_high(fs) is not None:  # the rule of Recording, named with the file
-            raise RecordingError(f"{name}: {fs_too_high(fs)}")
-        self.fs = fs
+        # the rule of Recording, named with the file (its own words for fs <= 0, an attribute)
+        self.fs = check_sample_rate(fs, where=f"{name}: ")
         for member in _MEMBERS:  # h5py's KeyError for a link to a missing file reads as damage
             problem = link_problem(f, member, self.path) if member in f else None
             if problem is not None:
