@@ -586,8 +586,30 @@ def _first_not_finite(arr: np.ndarray) -> tuple[int, ...] | None:
     return None
 
 
+def _refused(path: Path, exc: CmtoolError, read: Sequence[tuple[MatVariable, Any]]
+             ) -> RecordingError:
+    """Return the error for the Recording of variables ``read`` that refused with ``exc``.
+
+    A NaN or Inf sample is named by its variable and MATLAB index, which the
+    Recording does not know; it is looked for only once the Recording refused, so
+    that the samples of a file that is read are checked once, by the Recording.
+    """
+    for var, value in read:
+        arr = np.asarray(value)
+        at = _first_not_finite(arr) if arr.dtype.kind == "f" else None
+        if at is not None:
+            return RecordingError(f"{path.name}: variable {var.name!r} holds "
+                                  f"{arr[tuple(i - 1 for i in at)]} at "
+                                  f"{var.name}({', '.join(map(str, at))}), not a finite "
+                                  "sample.")
+    return RecordingError(f"{path.name}: {exc}")
+
+
 def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
-    """Return the samples of ``var`` as float64, shape (n_channels, n_samples)."""
+    """Return the samples of ``var`` as float64, shape (n_channels, n_samples).
+
+    Not checked for NaN and Inf: the Recording made of them is (see :func:`_refused`).
+    """
     where = f"{path.name}: variable {var.name!r}"
     if var.kind == "text" or isinstance(value, str):
         raise RecordingError(f"{where} holds text, not samples.")
@@ -601,10 +623,6 @@ def _samples(path: Path, var: MatVariable, value: Any) -> np.ndarray:
         raise RecordingError(f"{where} holds {arr.dtype} values, not samples.")
     if arr.size < 2:
         raise RecordingError(f"{where} holds {arr.size} value(s), not a signal.")
-    at = _first_not_finite(arr) if arr.dtype.kind == "f" else None
-    if at is not None:  # the Recording names no place
-        raise RecordingError(f"{where} holds {arr[tuple(i - 1 for i in at)]} at "
-                             f"{var.name}({', '.join(map(str, at))}), not a finite sample.")
     if arr.ndim == 1:
         return arr.astype(np.float64)[np.newaxis, :]
     if arr.ndim != 2:
@@ -772,7 +790,7 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
                         f"{names_text})",),
         )
     except CmtoolError as exc:
-        raise RecordingError(f"{path.name}: {exc}") from None
+        raise _refused(path, exc, [(v, values.get(v.name)) for v in chosen]) from None
     for name, kind in integers:  # an ADC's counts read as g are thousands of g, without a word
         logger.warning("%s: variable %r holds integers (%s), read as samples in %s as they "
                        "are; if they are raw counts of a converter, scale them to %s first",
@@ -894,7 +912,8 @@ def read_cwru_mat(path: str | Path, *, fs: float,
             processing=(f"imported from CWRU record {record} ({name_text(path)})",),
         )
     except CmtoolError as exc:
-        raise RecordingError(f"{path.name}: {exc}") from None
+        raise _refused(path, exc, [(found[c][1], values.get(found[c][1].name))
+                                   for c in wanted]) from None
 
 
 def _cwru_record(path: Path, variables: Sequence[MatVariable],
@@ -989,4 +1008,4 @@ def read_mfpt_mat(path: str | Path, *,
             processing=(f"imported from MFPT file {name_text(path)}",),
         )
     except CmtoolError as exc:
-        raise RecordingError(f"{path.name}: {exc}") from None
+        raise _refused(path, exc, [(gs_var, _field(struct, "gs", path))]) from None

@@ -513,6 +513,31 @@ def test_a_sample_that_is_not_finite_is_named_by_variable_and_index(tmp_path, si
         read_mat(path)
 
 
+def test_the_samples_of_a_mat_file_are_checked_for_nan_once(tmp_path, signal, monkeypatch):
+    # each variable was searched for NaN and Inf to name the place, and the Recording made of
+    # them searched all of them again; the place is looked for only once the Recording refused
+    import cmtool.io._matlab as matlab
+
+    searched = []
+
+    def counted(arr):
+        searched.append(arr.shape)
+        return first_not_finite(arr)
+
+    first_not_finite = matlab._first_not_finite
+    monkeypatch.setattr(matlab, "_first_not_finite", counted)
+    path = save(tmp_path / "m.mat", {"acc": np.column_stack([signal, signal]), "fs": 1000.0},
+                "5")
+    assert read_mat(path).n_channels == 2
+    assert searched == []
+    signal[10] = np.inf
+    path = save(tmp_path / "v.mat", {"acc": signal, "fs": 1000.0}, "5")
+    with pytest.raises(RecordingError, match=r"^v\.mat: variable 'acc' holds inf at "
+                                             r"acc\(11\), not a finite sample\.$"):
+        read_mat(path)
+    assert len(searched) == 1
+
+
 @pytest.mark.parametrize("version", VERSIONS)
 @pytest.mark.parametrize("dtype", [np.int16, np.uint8, np.int32])
 def test_integer_samples_are_read_as_they_are_with_a_warning(tmp_path, version, dtype, caplog):
