@@ -696,3 +696,15 @@ def test_convert_channels_naming_the_time_axis_says_it_is_the_time_axis(tmp_path
     assert run(capsys, "convert", str(path), "--fs", "1000", "--channels", "b", "-o",
                str(out))[0] == 0
     assert read_recording(out).channel_names == ("b",)
+
+
+def test_convert_channels_naming_one_twice_names_the_option(tmp_path, capsys):
+    # "Channel names must be unique, got ['a', 'a']": no option named
+    path = tmp_path / "ab.csv"
+    path.write_text("a,b\n1,2\n3,4\n5,6\n")
+    out = tmp_path / "ab.h5"
+    code, _, err = run(capsys, "convert", str(path), "--fs", "1000", "--channels", "a,b,a",
+                       "-o", str(out))
+    assert_one_line_error(code, err, "cmtool convert: error: --channels: 'a' is named twice; "
+                                     "name each channel once.")
+    assert not out.exists()

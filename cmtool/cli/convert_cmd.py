@@ -132,6 +132,10 @@ def run(args: argparse.Namespace) -> int:
     if channels is not None and not all(channels):  # "" kept every channel, "DE,,FE" named ''
         raise InvalidParameterError(f"--channels: give channel names separated by commas, got "
                                     f"{args.channels!r}.")
+    twice = next((c for i, c in enumerate(channels or ()) if c in channels[:i]), None)
+    if twice is not None:  # the Recording said "Channel names must be unique", naming no option
+        raise InvalidParameterError(f"--channels: {twice!r} is named twice; name each channel "
+                                    "once.")
     # what these formats carry themselves: an option that would be silently ignored is refused
     if fmt in ("cwru", "mfpt") and args.unit is not None:
         raise InvalidParameterError(f"--unit is for CSV and plain .mat files; {fmt.upper()} "
