@@ -708,3 +708,23 @@ def test_convert_channels_naming_one_twice_names_the_option(tmp_path, capsys):
     assert_one_line_error(code, err, "cmtool convert: error: --channels: 'a' is named twice; "
                                      "name each channel once.")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("name", ["data.dat", "data.h5"])
+def test_convert_of_a_file_no_format_fits_says_to_name_its_format(tmp_path, capsys, name):
+    # "unknown recording format; tried cmtool-h5, ..., csv": a CSV file is known by its
+    # suffix only, and --format csv, which reads it, was not named
+    path = tmp_path / name
+    path.write_text("a,b\n1,2\n3,4\n5,6\n")
+    out = tmp_path / "out.h5"
+    code, _, err = run(capsys, "convert", str(path), "--fs", "1000", "-o", str(out))
+    assert_one_line_error(code, err, "; if it is one of the formats convert reads, name it: "
+                                     "--format cwru, mfpt, mat or csv.")
+    assert not out.exists()
+    assert run(capsys, "convert", str(path), "--format", "csv", "--fs", "1000", "-o",
+               str(out))[0] == 0
+    assert read_recording(out).channel_names == ("a", "b")
+    code, _, err = run(capsys, "convert", str(tmp_path / "none.csv"), "--fs", "1000", "-o",
+                       str(tmp_path / "x.h5"))
+    assert_one_line_error(code, err, "No such file")
+    assert "--format" not in err

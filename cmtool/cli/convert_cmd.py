@@ -66,6 +66,25 @@ def _is_csv(path: str) -> bool:
         return False
 
 
+def _detected(path: str) -> str | None:
+    """Return the format of ``path`` as ``--format`` names it (None: a cmtool recording).
+
+    A file no format fits is said to be one that ``--format`` can name: a CSV file
+    is known by its suffix only (``.csv``, ``.txt``), and ``data.dat`` is one.
+    """
+    from ..exceptions import RecordingError
+    from ..io import detect_format
+    from ..io._files import input_file
+
+    input_file(path)  # missing, a folder, unreadable: said as it is
+    try:
+        return _DETECTED.get(detect_format(path))
+    except RecordingError as exc:
+        raise RecordingError(f"{str(exc).rstrip('.')}; if it is one of the formats convert "
+                             f"reads, name it: --format {', '.join(_FORMATS[:-1])} or "
+                             f"{_FORMATS[-1]}.") from None
+
+
 def _not_convertible(path: str) -> str:
     """Why ``path``, detected as a cmtool HDF5 file, has no format to convert from."""
     import h5py
@@ -106,7 +125,6 @@ def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     # the readers bring h5py and scipy.io: imported when the command runs, not for --help
     from ..io import (
-        detect_format,
         read_csv,
         read_cwru_mat,
         read_mat,
@@ -116,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = recording_output(args.output, overwrite=args.overwrite)  # before reading anything
     check_not_inputs([out], [args.input])
-    fmt = args.format or ("mat" if args.variable else _DETECTED.get(detect_format(args.input)))
+    fmt = args.format or ("mat" if args.variable else _detected(args.input))
     if args.variable and args.format is None and _is_csv(args.input):
         raise InvalidParameterError(f"--variable is for .mat files; {args.input} is a CSV "
                                     "file, whose columns are the channels (--channels keeps "
