@@ -195,11 +195,17 @@ _TIME_UNITS = {"ms": (1e-3, "ms"), "us": (1e-6, "us"), "\u00b5s": (1e-6, "us"),
 
 
 def _written_step(values: np.ndarray) -> float:
-    """Return the decimal resolution the values are written in (0.001 for ``%.3f``), or 0."""
+    """Return the decimal resolution the values are written in (0.001 for ``%.3f``), or 0.
+
+    A multiple of the resolution is one to the rounding of its parsing and scaling,
+    a few units in the last place: a tolerance relative to the value (1e-6 was) took
+    epoch times, ``1702900000.000039``, for whole seconds.
+    """
     for digits in range(13):
         q = 10.0 ** -digits
         scaled = values / q
-        if np.all(np.abs(scaled - np.round(scaled)) <= 1e-6 * np.maximum(1.0, np.abs(scaled))):
+        ulps = 8.0 * np.finfo(np.float64).eps * np.maximum(1.0, np.abs(scaled))
+        if np.all(np.abs(scaled - np.round(scaled)) <= ulps):
             return q
     return 0.0
 

@@ -335,6 +335,18 @@ def test_a_short_time_column_that_runs_as_well_at_another_rate_is_refused(tmp_pa
     assert read_csv(path, fs=2000.0).channel_names == ("acc",)
 
 
+def test_a_time_column_of_epoch_times_is_held_to_its_written_resolution(tmp_path, caplog):
+    # 1702900000.000039 was taken as written to whole seconds (a tolerance relative to the
+    # value): a second of 25.6 kHz samples passed as well at 12.8 and 51.2 kHz
+    path = tmp_path / "daq.csv"
+    path.write_text("timestamp,acc\n" + "".join(f"{1702900000 + k / 25_600:.6f},{k % 7}\n"
+                                                 for k in range(25_600)))
+    assert read_csv(path, fs=25_600.0).channel_names == ("acc",)
+    for fs in (12_800.0, 51_200.0):
+        with pytest.raises(RecordingError, match=rf"does not run at fs = {fs:g} Hz: its value "):
+            read_csv(path, fs=fs)
+
+
 @pytest.mark.parametrize("times, row", [
     ([0.1 * i + 0.05 * (i % 2) for i in range(1001)], 2),  # steps of 0.15 and 0.05 s, fs 10 Hz
     ([0.1 * i + (10.0 if i >= 500 else 0.0) for i in range(1001)], 501),  # 100 samples missing
