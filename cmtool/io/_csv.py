@@ -243,9 +243,17 @@ def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> float | 
         return None
     raise RecordingError(
         f"{path.name}: the time column {name!r} does not run at fs = {fs:g} Hz: its value "
-        f"{values[row]:g} at data row {row + 1} is off the grid of 1/fs from {values[0]:g} "
-        f"({shown}), a gap, an uneven step or another rate; give the "
+        f"{_number_text(values[row])} at data row {row + 1} is off the grid of 1/fs from "
+        f"{_number_text(values[0])} ({shown}), a gap, an uneven step or another rate; give the "
         "rate it was recorded at, or leave the column out of the file.")
+
+
+def _number_text(value: float) -> str:
+    """``value`` as a file writes it (shortest text that reads back), ``0`` for 0.0.
+
+    ``:g`` keeps 6 digits: every epoch time of a file was ``1.7029e+09``.
+    """
+    return repr(float(value)).removesuffix(".0")
 
 
 def _off_grid(values: np.ndarray, written: float, rate: float) -> int | None:

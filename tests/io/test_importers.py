@@ -345,6 +345,10 @@ def test_a_time_column_of_epoch_times_is_held_to_its_written_resolution(tmp_path
     for fs in (12_800.0, 51_200.0):
         with pytest.raises(RecordingError, match=rf"does not run at fs = {fs:g} Hz: its value "):
             read_csv(path, fs=fs)
+    # each value as the file writes it: with :g every one was 1.7029e+09
+    with pytest.raises(RecordingError, match=r"its value 1702900000\.000039 at data row 2 is "
+                                             r"off the grid of 1/fs from 1702900000 \(s\)"):
+        read_csv(path, fs=51_200.0)
 
 
 @pytest.mark.parametrize("times, row", [
