@@ -32,7 +32,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     the channels are named ``ch0``, ``ch1``, ... Blank lines and lines that
     start with ``#`` are skipped. An empty last field on every line (each ends
     with the separator, an export habit) is left out. The numbers are parsed by
-    :func:`numpy.loadtxt`.
+    :func:`numpy.loadtxt`; one in double quotes (``"0.5"``, as spreadsheets and
+    pandas' ``QUOTE_ALL`` write every field) is read as the number.
     An error names the file's line as an editor numbers it (from 1, the
     header and the skipped lines counted). A header name that ends with a
     known unit in brackets (``acc [m/s^2]``, ``Accel X (g)``) must agree with
@@ -312,8 +313,10 @@ def _load(path: Path, skip: int, delimiter: str | None, usecols: range | None) -
     with warnings.catch_warnings():
         # a header without rows is reported by read_csv as "no samples"
         warnings.filterwarnings("ignore", "loadtxt: input contained no data")
+        # quotechar: a spreadsheet or pandas (QUOTE_ALL) quotes every field, "0.5" too; the
+        # header's names are read without their quotes
         return np.loadtxt(path, dtype=np.float64, delimiter=delimiter, skiprows=skip,
-                          ndmin=2, encoding="utf-8-sig", usecols=usecols)
+                          ndmin=2, encoding="utf-8-sig", usecols=usecols, quotechar='"')
 
 
 def _empty_last_field(path: Path, skip: int, delimiter: str | None) -> int | None:
@@ -390,6 +393,12 @@ def _data_line(path: Path, skip: int, row: int) -> tuple[int, str]:
     return next(itertools.islice(_data_lines(path, skip), row, None))
 
 
+def _unquoted(field: str) -> str:
+    """``field`` without its blanks and the double quotes around it, if it has both."""
+    text = field.strip()
+    return text[1:-1] if len(text) >= 2 and text[0] == text[-1] == '"' else text
+
+
 def _shown(field: str) -> str:
     """``field`` quoted for a message, its first 40 characters when longer."""
     text = field.strip()
@@ -416,10 +425,11 @@ def _bad_line(path: Path, skip: int, delimiter: str | None,
                 return (f"at line {number}: {len(fields)} column(s), where line {first} has "
                         f"{width}")
             for column, field in enumerate(fields, start=1):
-                if not is_plain_number(field):
+                bare = _unquoted(field)  # numpy reads "0.5" as 0.5
+                if not is_plain_number(bare):
                     name = f" ({names[column - 1]!r})" if names and column <= len(names) else ""
                     comma = (" (a decimal comma? cmtool reads decimal points only)"
-                             if is_plain_number(field.replace(",", ".", 1)) else "")
+                             if is_plain_number(bare.replace(",", ".", 1)) else "")
                     return (f"at line {number}, column {column}{name}: {_shown(field)} is not "
                             f"a number{comma}")
     except (OSError, UnicodeDecodeError):

@@ -263,6 +263,20 @@ def test_a_column_of_numbers_with_decimal_commas_is_refused(tmp_path):
                                   [[0, 1], [1257, 5]])
 
 
+def test_numbers_in_double_quotes_are_read(tmp_path):
+    # pandas (quoting=QUOTE_ALL) and spreadsheets quote every field: '"1"' was refused as
+    # "not a number", though the header's quotes were taken off
+    path = tmp_path / "q.csv"
+    path.write_text('"a","b"\n"1.5","-2"\n"3",4e-3\n')
+    rec = read_csv(path, fs=100.0)
+    assert rec.channel_names == ("a", "b")
+    np.testing.assert_array_equal(rec.data, [[1.5, 3.0], [-2.0, 4e-3]])
+    path.write_text('"a";"b"\n"1,5";"2"\n"3";"4"\n')
+    with pytest.raises(RecordingError, match=r"at line 2, column 1 \('a'\): '\"1,5\"' is not a "
+                                             r"number \(a decimal comma\?"):
+        read_csv(path, fs=100.0)
+
+
 def test_two_columns_of_integers_are_still_read(tmp_path):
     path = tmp_path / "counts.csv"
     path.write_text("12,-40\n0,7\n-3,100\n")
