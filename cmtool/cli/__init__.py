@@ -9,8 +9,10 @@ Exit codes: 0 when the command ran; 2 for bad input (a one-line message on
 stderr naming the problem, as argparse does for usage errors); the Unix codes
 130 after Ctrl-C (SIGINT), 143 after SIGTERM and 141 when the reader of stdout
 went away (``| head -1``), with no traceback and no file left under its final
-name (see ``_signals``); a signal that comes while the package loads is held until
-:func:`main` starts (``cmtool._defer_signals_while_loading``).
+name (see ``_signals``), buffered output and --help's too; output that cannot be
+written otherwise (a full disk, stdout closed) is an error (2); a signal that comes
+while the package loads is held until :func:`main` starts
+(``cmtool._defer_signals_while_loading``).
 """
 
 from __future__ import annotations
@@ -66,9 +68,18 @@ class _Parser(argparse.ArgumentParser):
 
     def _print_message(self, message: str, file: Any = None) -> None:
         # argparse drops a failed write: --help and --version exited 0 having shown nothing
-        if message and isinstance(file, _ClosedStdout):
-            self.exit(2, f"{self.prog}: error: {_ClosedStdout.MESSAGE}\n")
-        super()._print_message(message, file)
+        # (stdout closed, a full disk, the reader gone); a failed write to stderr is dropped
+        if not message or file is not sys.stdout:
+            super()._print_message(message, file)
+            return
+        try:
+            file.write(message)
+        except BrokenPipeError:
+            raise  # exit 141, as for every command
+        except OSError as exc:
+            from ..recording import one_line
+
+            self.exit(2, one_line(f"{self.prog}: error: {exc.strerror or exc}") + "\n")
 
 
 def _verbosity_parent(suppress: bool) -> argparse.ArgumentParser:
@@ -165,11 +176,10 @@ class _ClosedStdout:
     """
 
     encoding, errors = "utf-8", "backslashreplace"
-    MESSAGE = ("standard output is closed (>&-): nothing can be printed; give the command a "
-               "standard output or redirect it to a file")
 
     def write(self, text: str) -> int:
-        raise OSError(errno.EBADF, self.MESSAGE)
+        raise OSError(errno.EBADF, "standard output is closed (>&-): nothing can be printed; "
+                                   "give the command a standard output or redirect it to a file")
 
     def flush(self) -> None:
         pass
@@ -204,6 +214,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         with unix_signals(exiting=argv is None) as received:
             _raise_held_signal()
             code = _run(argv, command)
+            if argv is None:
+                code = _flushed(command, code)
     except KeyboardInterrupt:
         return _stopped(command, "interrupted", signal.SIGINT)
     except Terminated:
@@ -213,6 +225,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BROKEN_PIPE
     if received:  # a signal whose exception Python dropped; the run went on to its end
         return _stopped(command, "interrupted", received[0])
+    return code
+
+
+def _flushed(command: list[str], code: int) -> int:
+    """Flush the program's stdout; return ``code``, or 2 if the write failed (a full disk).
+
+    Output to a pipe or a file is buffered: flushed only as the interpreter exits, a
+    reader gone (``| head -0``) or a full disk gave Python's "Exception ignored" lines
+    and exit code 120. A reader gone is raised (exit 141).
+    """
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        from ..recording import one_line
+
+        silence_stdout()  # the exit's own flush would fail again
+        print(one_line(f"{' '.join(command)}: error: {exc.strerror or exc}"), file=sys.stderr)
+        return 2
     return code
 
 

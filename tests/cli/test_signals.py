@@ -83,7 +83,7 @@ def test_kill_9_leaves_no_final_file_and_the_next_run_cleans_up(tmp_path):
     (["frequencies", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm", "-625"], 141),
     (["frequencies", "--bearing", "nu1004", "--inner-rpm", "1000", "--json"], 141),
     (["inspect", "sample_data/outer_race_co_rotation.h5"], 141),
-    (["diagnose", "--help"], 0),  # argparse itself ignores a failed write of the help
+    (["diagnose", "--help"], 141),  # argparse itself dropped a failed write of the help: 0
 ])
 def test_a_closed_stdout_is_exit_141_without_a_word(argv, code):
     read, write = os.pipe()
@@ -97,6 +97,50 @@ def test_a_closed_stdout_is_exit_141_without_a_word(argv, code):
         os.close(write)
     assert proc.returncode == code, proc.stderr.decode()
     assert proc.stderr == b""
+
+
+_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def _buffered(argv, stdout):
+    """Run cmtool with its stdout buffered, as without PYTHONUNBUFFERED (a user's shell)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    return subprocess.run([sys.executable, "-m", "cmtool", *argv], stdout=stdout,
+                          stderr=subprocess.PIPE, timeout=120, cwd=_ROOT, env=env)
+
+
+@pytest.mark.parametrize("argv", [["inspect", "sample_data/outer_race_co_rotation.h5"],
+                                  ["frequencies", "--bearing", "nu1004", "--inner-rpm", "1000"],
+                                  ["--help"]])
+def test_buffered_output_whose_reader_is_gone_is_exit_141_without_a_word(argv):
+    # the buffer was written as the interpreter exited: Python's "Exception ignored ...
+    # BrokenPipeError" lines and exit code 120
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        proc = _buffered(argv, write)
+    finally:
+        os.close(write)
+    assert proc.returncode == 141, proc.stderr.decode()
+    assert proc.stderr == b""
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("argv, prog", [
+    (["inspect", "sample_data/outer_race_co_rotation.h5"], "cmtool inspect"),
+    (["--version"], "cmtool")])
+def test_output_to_a_full_disk_is_a_one_line_error(argv, prog):
+    # buffered: "Exception ignored ... OSError: [Errno 28]" and exit 120; unbuffered,
+    # --help and --version exited 0 (argparse drops a failed write)
+    with open("/dev/full", "w") as full:
+        proc = _buffered(argv, full)
+    assert proc.returncode == 2, proc.stderr.decode()
+    assert proc.stderr.decode().splitlines() == [f"{prog}: error: No space left on device"]
+    with open("/dev/full", "w") as full:
+        unbuffered = subprocess.run([sys.executable, "-m", "cmtool", "--help"], stdout=full,
+                                    stderr=subprocess.PIPE, timeout=120, cwd=_ROOT)
+    assert unbuffered.returncode == 2
+    assert unbuffered.stderr.decode() == "cmtool: error: No space left on device\n"
 
 
 def _drop_an_interrupt():
