@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import unicodedata
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -478,7 +479,14 @@ def channel_row(channels: tuple[Channel, ...], name: str | int) -> int:
     names = [c.name for c in channels]
     if name not in names:
         listed = ", ".join(map(repr, names))
-        raise RecordingError(f"No channel {name!r}; the recording has {listed}.")
+        # 'é' typed (U+00E9) and 'é' in a file written on macOS (e + U+0301) look the same
+        twin = next((n for n in names if isinstance(name, str) and
+                     unicodedata.normalize("NFC", n) == unicodedata.normalize("NFC", name)),
+                    None)
+        same = "" if twin is None else (
+            f"; {twin!r} is the same text in another Unicode form ({ascii(twin)}, not "
+            f"{ascii(name)}): give the name as the recording writes it")
+        raise RecordingError(f"No channel {name!r}; the recording has {listed}{same}.")
     return names.index(name)
 
 

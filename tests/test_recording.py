@@ -380,3 +380,19 @@ def test_one_check_of_the_sample_rate_for_recordings_files_and_options():
         check_sample_rate(-1.0)
     with pytest.raises(RecordingError, match=f"^{re.escape(high)}$"):
         Recording(data=np.zeros((1, 4)), fs=1e12, channels=[Channel(name="a", unit="g")])
+
+
+def test_a_channel_named_in_another_unicode_form_is_said_to_be_one():
+    # "No channel 'acc_é'; the recording has 'acc_é'": a name written on macOS (e + U+0301)
+    # and the same name typed (U+00E9) look alike
+    rec = Recording(data=np.zeros((2, 4)), fs=10.0,
+                    channels=[Channel(name="acc_e\u0301", unit="g"), Channel(name="b", unit="g")])
+    with pytest.raises(RecordingError, match=re.escape(
+            "No channel 'acc_\u00e9'; the recording has 'acc_e\u0301', 'b'; 'acc_e\u0301' is "
+            "the same text in another Unicode form ('acc_e\\u0301', not 'acc_\\xe9'): give the "
+            "name as the recording writes it.")):
+        rec.select("acc_\u00e9")
+    with pytest.raises(RecordingError, match=r"^No channel 'c'; the recording has 'acc_e\u0301', "
+                                             r"'b'\.$"):
+        rec.channel("c")
+    assert rec.select("acc_e\u0301").channel_names == ("acc_e\u0301",)
