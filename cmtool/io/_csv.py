@@ -211,6 +211,25 @@ def _written_step(values: np.ndarray) -> float:
     return 0.0
 
 
+def _resolution(values: np.ndarray) -> np.ndarray:
+    """Return, per value, the decimal resolution it may be off its time by when written.
+
+    That of its decade (the values of one power of ten), at least that of the first
+    value, from which the grid runs: ``%g`` writes six significant digits, so a time
+    of 1.00006 s is written to 1e-5 s and one of 0.000039 s to 1e-10 s, where one
+    resolution for all (the finest) refused a 25.6 kHz record of 3 s. Written with
+    a fixed number of decimals (``%.3f``), every decade has that resolution. A time
+    of 0 has the resolution of all values: ``%.3f`` writes 0.000039 s as 0.000.
+    """
+    res = np.full(values.size, _written_step(values))
+    nonzero = np.flatnonzero(values != 0)
+    decades = np.floor(np.log10(np.abs(values[nonzero])))
+    for decade in np.unique(decades):
+        members = nonzero[decades == decade]
+        res[members] = _written_step(values[members])
+    return np.maximum(res, res[0])
+
+
 def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> float | None:
     """Return the seconds per unit of the first column, ``name``, if it is the time at ``fs``.
 
@@ -231,7 +250,7 @@ def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> float | 
     if np.any(np.diff(values) < 0) or not values[-1] > values[0]:
         return None
     unit = (match.group("unit") or "").lower()
-    written = _written_step(values)
+    written = _resolution(values)
     named = _TIME_UNITS.get(unit, (1.0, "s"))
     row, shown = 0, named[1]  # the reading that holds longest, for the message
     for scale, text in ((named,) if unit else ((1.0, "s"), _TIME_UNITS["ms"])):
@@ -257,10 +276,11 @@ def _number_text(value: float) -> str:
     return repr(float(value)).removesuffix(".0")
 
 
-def _off_grid(values: np.ndarray, written: float, rate: float) -> int | None:
+def _off_grid(values: np.ndarray, written: np.ndarray, rate: float) -> int | None:
     """Return the first row of ``values`` off the grid ``values[0] + k / rate``, or None.
 
-    A value may be off it by the resolution it is ``written`` in and a tenth of a step.
+    A value may be off it by the resolution it is ``written`` in (:func:`_resolution`)
+    and a tenth of a step.
     """
     step = 1.0 / rate  # a sample, in the column's unit
     k = np.arange(values.size)
@@ -277,12 +297,12 @@ def _check_rate_shown(path: Path, name: str, values: np.ndarray, fs: float,
     its resolution of 1 ms, and is that of 1000 Hz. Left out, it would have
     confirmed a rate it does not show.
     """
-    written = _written_step(values)
+    written = _resolution(values)
     for other in (fs / 2.0, fs * 2.0):
         if _off_grid(values, written, other * scale) is None:
             raise RecordingError(
                 f"{path.name}: the time column {name!r} cannot confirm fs = {fs:g} Hz: its "
-                f"{values.size} values, written to {written * scale:g} s, run as well at "
+                f"{values.size} values, written to {written.max() * scale:g} s, run as well at "
                 f"{other:g} Hz; give the rate it was recorded at in a longer file, or leave "
                 "the column out of the file.")
 

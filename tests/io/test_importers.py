@@ -349,6 +349,17 @@ def test_a_short_time_column_that_runs_as_well_at_another_rate_is_refused(tmp_pa
     assert read_csv(path, fs=2000.0).channel_names == ("acc",)
 
 
+def test_a_time_column_written_with_g_is_on_its_grid(tmp_path, caplog):
+    # %g writes six significant digits: 1.00006 s to 1e-5 s, 3.90625e-05 s to 1e-10 s; held
+    # to the finest for all, a 3 s record at 25.6 kHz was "off the grid" at row 25606
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n" + "".join(f"{k / 25_600:g},{k % 7}\n" for k in range(76_800)))
+    assert read_csv(path, fs=25_600.0).channel_names == ("acc",)
+    for fs in (12_800.0, 25_625.6):  # another rate, or one 0.1 % off, is still refused
+        with pytest.raises(RecordingError, match=rf"does not run at fs = {fs:g} Hz"):
+            read_csv(path, fs=fs)
+
+
 def test_a_time_column_of_epoch_times_is_held_to_its_written_resolution(tmp_path, caplog):
     # 1702900000.000039 was taken as written to whole seconds (a tolerance relative to the
     # value): a second of 25.6 kHz samples passed as well at 12.8 and 51.2 kHz
