@@ -52,12 +52,30 @@ def _clamp_dates(ax: Any) -> None:
     ax.set_xlim(left, right)
 
 
+def _off_scale(ax: Any, x: list[Any], y: np.ndarray, off: np.ndarray, states: list[str],
+               unit: str) -> None:
+    """Mark the values past what an axis draws at its top (bottom if negative) edge.
+
+    Placed in axes coordinates, so the axis keeps the scale of the other values.
+    """
+    index = np.flatnonzero(off)
+    n = len(index)
+    text = (f"{n} value{'s' if n > 1 else ''} off scale (|value| > {MAX_DRAWN:.2g}"
+            f"{' ' + unit if unit else ''}, or inf)")
+    ax.scatter([x[i] for i in index], [0.0 if y[i] < 0 else 1.0 for i in index],
+               transform=ax.get_xaxis_transform(), clip_on=False, s=24, zorder=3,
+               marker="^", color=[_STATE_COLOURS.get(states[i], "0.3") for i in index],
+               label=text)
+
+
 def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") -> Any:
     """Plot one trended quantity of a :class:`~cmtool.monitor.AssetTrend` over time.
 
     The points are coloured by their state; the baseline and its warning and
     alarm levels (``config.rise_db``) are drawn as horizontal lines, and for
-    the velocity RMS the ISO zone boundaries when a machine class is set.
+    the velocity RMS the ISO zone boundaries when a machine class is set. A
+    value no axis can draw (past ``MAX_DRAWN``, or inf) is marked at the top
+    edge and counted in the legend as off scale.
 
     Parameters
     ----------
@@ -83,14 +101,21 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
         _, ax = new_axes(figsize=(10, 4))
     name, unit, scale = _LABELS[quantity]
     x, dated = _times(trend)
-    y = np.array([p.value(quantity) for p in trend.points], dtype=float) * scale
+    with np.errstate(over="ignore"):  # 1e306 m/s in mm/s: inf, marked off scale below
+        y = np.array([p.value(quantity) for p in trend.points], dtype=float) * scale
     states = [str(a.state) for a in trend.assessments]
-    ax.plot(x, y, color="0.6", lw=0.8, zorder=1)
+    # past MAX_DRAWN (an overflowing recording's inf included) no axis can draw a value:
+    # matplotlib overflowed on it, or left it out unsaid; it is marked at the edge instead
+    off = np.abs(y) > MAX_DRAWN
+    drawn = np.where(off, np.nan, y) if off.any() else y
+    ax.plot(x, drawn, color="0.6", lw=0.8, zorder=1)
     for state, colour in _STATE_COLOURS.items():
         keep = [i for i, s in enumerate(states) if s == state]
         if keep:
-            ax.scatter([x[i] for i in keep], y[keep], s=12, color=colour, zorder=2,
+            ax.scatter([x[i] for i in keep], drawn[keep], s=12, color=colour, zorder=2,
                        label=state)
+    if off.any():
+        _off_scale(ax, x, y, off, states, unit)
     base = trend.baseline.values.get(quantity, math.nan) * scale
     steps = trend.config.rise_db.get(quantity)
     if math.isfinite(base):

@@ -149,3 +149,33 @@ def test_an_iso_boundary_past_what_an_axis_can_draw_is_named_off_scale():
     assert [t.get_text() for t in ax.texts] == ["ISO A/B", "ISO B/C"]
     assert 0 < ax.get_ylim()[1] < 1e3
     ax.figure.savefig(io.BytesIO(), format="png")
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("quantity, big", [
+    ("velocity_rms", 1e305), ("velocity_rms", 1e306), ("velocity_rms", float("inf")),
+    ("sr", 1.7e308)])
+def test_a_value_past_what_an_axis_can_draw_is_marked_at_the_edge(quantity, big):
+    # a velocity of 1e305 m/s is 1e308 mm/s: matplotlib's axis overflowed (a RuntimeWarning,
+    # or LinAlgError when drawn) and an inf (an overflowing recording) was left out unsaid
+    from matplotlib.figure import Figure
+
+    from cmtool.monitor import RecordingPoint
+    from cmtool.plotting import plot_trend
+
+    values = [1e-3, 2e-3, 1e-3, big, 1.5e-3]
+    points = [RecordingPoint(
+        file=f"r{i}.h5", asset="fan", measurement_point="", start_time=None,
+        fault="healthy", confidence=0.9, severity_level="none", defect_width_mm=None,
+        width_uncertainty_mm=None, indicators={"velocity_rms": v, "sr": v})
+        for i, v in enumerate(values)]
+    asset = assess_trends(points, TrendConfig(baseline_count=2)).assets[0]
+    ax = plot_trend(asset, Figure().subplots(), quantity=quantity)
+    labels = ax.get_legend_handles_labels()[1]
+    [text] = [t for t in labels if "off scale" in t]
+    assert text.startswith("1 value off scale")
+    [marks] = [c for c in ax.collections if c.get_label() == text]
+    assert marks.get_offsets().tolist() == [[3.0, 1.0]]  # its recording, at the top edge
+    low, high = ax.get_ylim()
+    assert np.isfinite(low) and 0 < high < 1e3  # the other recordings' scale
+    ax.figure.savefig(io.BytesIO(), format="png")
