@@ -47,6 +47,7 @@ __all__ = [
     "check_output_path",
     "part_files",
     "probe_folder",
+    "process_alive",
     "raise_if_interrupted",
     "remove_stale_parts",
     "write_bytes_atomic",
@@ -275,7 +276,22 @@ def part_files(path: str | os.PathLike[str]) -> list[Path]:
     return sorted(path.with_name(e.name) for e in entries if pattern.fullmatch(e.name))
 
 
-def _process_alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
+    """Return whether process ``pid`` may still run on this machine, so its files stay.
+
+    Only a pid that surely names no process gives False; a pid of another user's
+    process, one that cannot be asked about, and one no ``.part`` name holds
+    (0 or less) give True, as a file must not be removed on a guess.
+
+    Parameters
+    ----------
+    pid : int
+        The pid in a temporary file's name.
+
+    Returns
+    -------
+    bool
+    """
     if pid <= 0:
         return True  # not a pid this module writes: leave the file alone
     try:
@@ -307,7 +323,7 @@ def remove_stale_parts(path: str | os.PathLike[str]) -> list[Path]:
     removed = []
     for part in part_files(path):
         match = pattern.fullmatch(part.name)
-        if match is None or _process_alive(int(match.group(1))):
+        if match is None or process_alive(int(match.group(1))):
             continue
         try:
             part.unlink()

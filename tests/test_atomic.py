@@ -335,3 +335,13 @@ def test_an_append_only_folder_is_refused_by_the_probe(tmp_path):
         assert not (folder / "a.csv").exists()
     finally:
         subprocess.run(["chattr", "-a", str(folder)], check=True)
+
+
+def test_process_alive_is_a_public_helper_of_the_module():
+    # the dataset's clean-up imported the private _atomic._process_alive
+    assert "process_alive" in atomic.__all__
+    assert atomic.process_alive(os.getpid())
+    assert atomic.process_alive(0)  # not a pid a temporary name holds: keep its file
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()  # reaped: its pid is free
+    assert not atomic.process_alive(child.pid)

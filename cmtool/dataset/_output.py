@@ -17,8 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._atomic import PART_SUFFIX
-from .._atomic import _process_alive as process_alive
+from .._atomic import PART_SUFFIX, process_alive
 from ..exceptions import InvalidParameterError
 
 __all__ = ["RunLock", "check_free_space", "check_new_output", "check_out_dir", "check_parent",
