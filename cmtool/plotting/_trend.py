@@ -116,10 +116,14 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
                        label=state)
     if off.any():
         _off_scale(ax, x, y, off, states, unit)
-    base = trend.baseline.values.get(quantity, math.nan) * scale
+    raw = trend.baseline.values.get(quantity, math.nan)  # finite, or NaN when there is none
+    base = raw * scale  # inf past float64 in the plotted unit
     steps = trend.config.rise_db.get(quantity)
-    if math.isfinite(base):
-        ax.axhline(base, color="tab:blue", lw=0.8, ls="-", label="baseline")
+    if math.isfinite(raw):
+        if abs(base) > MAX_DRAWN:  # as a value past it (and so are its levels)
+            ax.plot([], [], color="tab:blue", lw=0.8, ls="-", label="baseline, off scale")
+        else:
+            ax.axhline(base, color="tab:blue", lw=0.8, ls="-", label="baseline")
         if steps is not None:
             for step, colour, label in zip(steps, ("tab:orange", "tab:red"),
                                            ("warning", "alarm"), strict=True):

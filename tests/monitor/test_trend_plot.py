@@ -179,3 +179,27 @@ def test_a_value_past_what_an_axis_can_draw_is_marked_at_the_edge(quantity, big)
     low, high = ax.get_ylim()
     assert np.isfinite(low) and 0 < high < 1e3  # the other recordings' scale
     ax.figure.savefig(io.BytesIO(), format="png")
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("quantity, values", [
+    ("velocity_rms", [1e305] * 4),  # 1e308 mm/s: savefig raised ValueError (arange)
+    ("velocity_rms", [1e306] * 4),  # inf in mm/s: the baseline was left out unsaid
+    ("inner_race", [-1e308, 3.0, 4.0, 5.0])])  # a baseline of -1e308 dB: RuntimeWarning
+def test_a_baseline_past_what_an_axis_can_draw_is_named_off_scale(quantity, values):
+    from matplotlib.figure import Figure
+
+    from cmtool.monitor import RecordingPoint
+    from cmtool.plotting import plot_trend
+
+    points = [RecordingPoint(
+        file=f"r{i}.h5", asset="fan", measurement_point="", start_time=None,
+        fault="healthy", confidence=0.9, severity_level="none", defect_width_mm=None,
+        width_uncertainty_mm=None, indicators={"velocity_rms": v if v > 0 else 1e-3},
+        strengths_db={"inner_race": v}) for i, v in enumerate(values)]
+    asset = assess_trends(points, TrendConfig(baseline_count=1)).assets[0]
+    ax = plot_trend(asset, Figure().subplots(), quantity=quantity)
+    labels = ax.get_legend_handles_labels()[1]
+    assert "baseline, off scale" in labels and "baseline" not in labels
+    assert all(np.isfinite(ax.get_ylim()))
+    ax.figure.savefig(io.BytesIO(), format="png")
