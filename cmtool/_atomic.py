@@ -48,6 +48,7 @@ __all__ = [
     "part_files",
     "probe_folder",
     "process_alive",
+    "publish_guard",
     "raise_if_interrupted",
     "remove_stale_parts",
     "write_bytes_atomic",
@@ -439,6 +440,40 @@ def _raise_noted(noted: dict[int, Callable[..., Any]]) -> None:
         handler(signum, None)  # raises again what was raised (and perhaps dropped) before
 
 
+# The guards of the atomic writes of each thread (see publish_guard), innermost last.
+_GUARDS = threading.local()
+
+
+@contextlib.contextmanager
+def publish_guard(guard: Callable[[], contextlib.AbstractContextManager[Any]]
+                  ) -> Iterator[None]:
+    """Publish the files this thread writes atomically during the block only inside ``guard()``.
+
+    Every :func:`atomic_output` of this thread, in the block, renames its finished
+    file into place inside ``with guard():``. A guard that raises stops the file
+    from being published (its temporary file is removed); one that holds a lock
+    lets another thread, taking the same lock, wait for a rename in progress. So a
+    task whose run was stopped elsewhere (a cancelled Dask task, which Dask cannot
+    end) publishes nothing after the stop, whichever writer it calls.
+
+    Parameters
+    ----------
+    guard : callable
+        Returns a context manager; called once per file, just before its rename.
+    """
+    stack = _GUARDS.__dict__.setdefault("stack", [])
+    stack.append(guard)
+    try:
+        yield
+    finally:
+        stack.remove(guard)
+
+
+def _guarded() -> contextlib.AbstractContextManager[Any]:
+    stack = _GUARDS.__dict__.get("stack")
+    return stack[-1]() if stack else contextlib.nullcontext()
+
+
 @contextlib.contextmanager
 def atomic_output(path: str | os.PathLike[str], *, overwrite: bool = False
                   ) -> Iterator[Path]:
@@ -487,7 +522,8 @@ def atomic_output(path: str | os.PathLike[str], *, overwrite: bool = False
                 yield tmp
                 _fsync_file(tmp)
                 _raise_noted(noted)
-                _publish(tmp, path, overwrite)
+                with _guarded():
+                    _publish(tmp, path, overwrite)
         except OSError as exc:
             if isinstance(exc, IsADirectoryError) and path.is_dir():
                 raise InvalidParameterError(f"Output {_display(path)} is an existing "

@@ -345,3 +345,25 @@ def test_process_alive_is_a_public_helper_of_the_module():
     child = subprocess.Popen([sys.executable, "-c", "pass"])
     child.wait()  # reaped: its pid is free
     assert not atomic.process_alive(child.pid)
+
+
+def test_a_publish_guard_that_raises_publishes_nothing_and_leaves_no_part(tmp_path):
+    import contextlib
+    import threading
+
+    @contextlib.contextmanager
+    def stopped():
+        raise InvalidParameterError("stopped")
+        yield
+
+    target = tmp_path / "a.bin"
+    with atomic.publish_guard(stopped), pytest.raises(InvalidParameterError, match="stopped"):
+        atomic.write_bytes_atomic(target, b"1")
+    assert sorted(tmp_path.iterdir()) == []
+    with atomic.publish_guard(stopped):  # the guard is this thread's alone
+        worker = threading.Thread(target=atomic.write_bytes_atomic, args=(target, b"2"))
+        worker.start()
+        worker.join()
+    assert target.read_bytes() == b"2"
+    atomic.write_bytes_atomic(target, b"3", overwrite=True)  # outside the block: no guard
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bin"]

@@ -7,8 +7,10 @@ import csv
 import hashlib
 import logging
 import multiprocessing
+import secrets
+import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,7 +21,7 @@ import numpy as np
 import cmtool
 
 from .. import _engines
-from .._atomic import PART_SUFFIX, write_bytes_atomic
+from .._atomic import PART_SUFFIX, publish_guard, write_bytes_atomic
 from .._validation import check_callback
 from ..bearing import BearingGeometry
 from ..exceptions import InvalidParameterError, RecordingError
@@ -143,6 +145,39 @@ class _Job:
     features: bool
     header: Mapping[str, Any]
     noise_rms: float = 0.0  # histories: the background added to every recording [m/s^2]
+    run: str = ""  # the run's token, which a stopped Dask run tells its workers
+
+
+# Worker side, per process: the tokens of the Dask runs stopped early. A cancelled task
+# that is running goes on (Dask cannot end it); its writes are published under the lock
+# only while its run is not among these, so nothing of it appears once the run is stopped.
+_STOPPED_RUNS: set[str] = set()
+_STOP_LOCK = threading.Lock()
+
+
+def _stop_run(run: str) -> None:
+    """Worker side: no file of ``run`` is published from now on (one being renamed, first)."""
+    with _STOP_LOCK:
+        _STOPPED_RUNS.add(run)
+
+
+@contextlib.contextmanager
+def _unless_stopped(run: str) -> Iterator[None]:
+    with _STOP_LOCK:
+        if run in _STOPPED_RUNS:
+            raise InvalidParameterError("The dataset run was stopped; this task's file is "
+                                        "not published.")
+        yield
+
+
+def _stop_dask_run(client: Any, run: str) -> None:
+    """Tell every Dask worker that ``run`` is stopped; return once none publishes for it."""
+    try:
+        client.run(_stop_run, run)
+    except Exception as exc:  # the run is already stopping: say so, go on
+        logger.warning("cannot tell the Dask workers that the run stopped (%s: %s); a "
+                       "cancelled task may still write a file of it (--resume checks it)",
+                       type(exc).__name__, exc)
 
 
 def _build_shard(job: _Job) -> dict[str, Any]:
@@ -158,8 +193,9 @@ def _build_shard(job: _Job) -> dict[str, Any]:
                                fs=job.fs)
 
     features = _feature_function() if job.features else None
-    write_shard(path, job.samples, one, header=job.header, dtype=job.dtype,
-                compression=job.compression, features=features)
+    with publish_guard(lambda: _unless_stopped(job.run)):
+        write_shard(path, job.samples, one, header=job.header, dtype=job.dtype,
+                    compression=job.compression, features=features)
     return {"shard": job.shard, "name": path.name, "sha256": file_sha256(path),
             "bytes": path.stat().st_size, "seconds": time.perf_counter() - start,
             "cpu_seconds": time.process_time() - cpu}
@@ -430,8 +466,10 @@ def _build_batch(job: _Job) -> dict[str, Any]:
     """Worker side: simulate and write one batch of history recordings."""
     from ._history import write_history_batch
 
-    res = write_history_batch(job.out_dir, job.samples, job.bearings, duration=job.duration,
-                              fs=job.fs, noise_rms=job.noise_rms, dtype=job.dtype)
+    with publish_guard(lambda: _unless_stopped(job.run)):
+        res = write_history_batch(job.out_dir, job.samples, job.bearings,
+                                  duration=job.duration, fs=job.fs, noise_rms=job.noise_rms,
+                                  dtype=job.dtype)
     return {"shard": job.shard, "name": batch_name(job.shard), **res}
 
 
@@ -512,6 +550,7 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
     client, owned = (None, False) if scheduler is None else _engines.dask_client(scheduler)
     prepared = False
     results: Any = None
+    run = secrets.token_hex(8)
     try:
         if client is not None:
             _engines.check_workers(client)
@@ -520,13 +559,15 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
         done_shards = _prepare_out_dir(spec, out, resume, lock)
         prepared = True
         _check_disk(spec, out, done_shards)  # before the manifest is written
-        results, engine, n_workers = _start(spec, out, done_shards, jobs, client, owned)
+        results, engine, n_workers = _start(spec, out, done_shards, jobs, client, owned, run)
         # the pool's processes: ended without their clean-up when the run stops early
         workers = {p.pid for p in multiprocessing.active_children()} \
             if engine == "local" else set()
     except BaseException:
         # the pool had started: stop it now, not once the traceback holding it is freed
         if results is not None:
+            if client is not None:
+                _stop_dask_run(client, run)
             with contextlib.suppress(Exception):
                 results.close()
         if owned:
@@ -564,6 +605,8 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
                 last_write = time.monotonic()
         stopped = False
     finally:
+        if stopped and engine == "dask":  # before its client is closed
+            _stop_dask_run(client, run)
         results.close()  # stops the pool, or cancels the Dask tasks (closes an owned client)
         if engine == "dask":  # a cancelled task still running: removing its file stops it
             workers = results.worker_pids
@@ -590,7 +633,7 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
 
 
 def _start(spec: DatasetSpec, out: Path, done_shards: Mapping[str, Any], jobs: int | None,
-           client: Any, owned: bool) -> tuple[Any, str, int]:
+           client: Any, owned: bool, run: str) -> tuple[Any, str, int]:
     """Write the first manifest and start the missing shards; return (results, engine, n)."""
     write_bytes_atomic(out / MANIFEST, json_bytes(_manifest(spec, done_shards, complete=False)),
                        overwrite=True)
@@ -613,7 +656,7 @@ def _start(spec: DatasetSpec, out: Path, done_shards: Mapping[str, Any], jobs: i
                            for b in {x.bearing for x in spec.shard_samples(s)}},
                  duration=spec.duration, fs=spec.fs, dtype=spec.dtype,
                  compression=spec.compression, features=spec.features,
-                 header=_shard_header(spec, s))
+                 header=_shard_header(spec, s), run=run)
             for s in todo
         ]
     else:
@@ -621,7 +664,7 @@ def _start(spec: DatasetSpec, out: Path, done_shards: Mapping[str, Any], jobs: i
         work = [_Job(out_dir=str(out), shard=s, samples=spec.shard_samples(s),
                      bearings=dict(spec.bearings), duration=spec.duration, fs=spec.fs,
                      dtype=spec.dtype, compression=spec.compression, features=False, header={},
-                     noise_rms=spec.history.noise_rms_m_s2)
+                     noise_rms=spec.history.noise_rms_m_s2, run=run)
                 for s in todo]
     logger.info("dataset %r: %d samples in %d shards; %d shard(s) to compute (%s)",
                 spec.name, spec.n_samples, spec.n_shards, len(todo), engine)
@@ -644,8 +687,9 @@ def _remove_worker_parts(spec: DatasetSpec, out: Path, done: Mapping[str, Any],
     A local pool stopped by an interrupt or an error has its workers terminated
     (:func:`cmtool._engines.run_local`), so a shard or recording one was writing
     stays as its ``.part`` file; only those of this run's targets and workers go.
-    A cancelled Dask task that is running goes on writing: with its file removed
-    it cannot publish it (the rename fails), so it ends leaving nothing.
+    A cancelled Dask task that is running goes on writing: told that its run is
+    stopped (:func:`_stop_dask_run`) it publishes nothing more, and with its file
+    removed it ends leaving nothing.
     """
     if spec.history is None:
         names = [shard_name(s) for s in range(spec.n_shards) if shard_name(s) not in done]

@@ -81,3 +81,46 @@ def test_a_stopped_dask_run_leaves_no_part_file(dask_scheduler, tmp_path):
     assert parts() == []
     result = generate_dataset(spec, out, scheduler=dask_scheduler, resume=True)
     assert result.n_samples == 4 and verify_dataset(out) == ()
+
+
+def test_a_stopped_dask_history_run_publishes_no_recording_afterwards(dask_scheduler, tmp_path):
+    # a cancelled batch task went on to its next recordings and published them after the
+    # run had stopped: files no manifest records appeared in the asset folders
+    import distributed
+    import pytest
+
+    spec = {"dataset": {"name": "h", "seed": 11, "duration_s": 0.5, "fs_hz": 25600,
+                        "samples_per_shard": 4},
+            "parameters": {"inner_rpm": 1000, "outer_rpm": -625, "load_n": 300},
+            "history": {"start": "2026-04-01T06:00:00+02:00", "interval_h": 12, "count": 4,
+                        "noise_rms_m_s2": 0.5,
+                        "assets": [{"name": "m1", "measurement_point": "DE"},
+                                   {"name": "m2", "measurement_point": "DE"}]}}
+    out = tmp_path / "out"
+
+    def files(suffix):
+        return sorted(str(p.relative_to(out)) for p in out.rglob(f"*{suffix}"))
+
+    def stop_within_a_batch(done, total):
+        # a batch's first recording is written: its task simulates the next one now
+        deadline = time.monotonic() + 120
+        while not files(".h5") and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert files(".h5"), "no worker wrote a recording"
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        generate_dataset(spec, out, scheduler=dask_scheduler, progress=stop_within_a_batch)
+    left = files(".h5")
+
+    def running(dask_worker):  # a cancelled task is still executing on its worker
+        return len(dask_worker.state.executing) + len(dask_worker.state.long_running)
+
+    with distributed.Client(dask_scheduler, set_as_default=False) as client:
+        deadline = time.monotonic() + 300  # the cancelled tasks end
+        while any(client.run(running).values()) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not any(client.run(running).values())
+    assert files(".h5") == left and files(".part") == []
+    result = generate_dataset(spec, out, scheduler=dask_scheduler, resume=True)
+    assert result.n_samples == 8 and verify_dataset(out) == ()
