@@ -4,14 +4,16 @@ Each folder of recordings gets a hidden JSON file, ``.cmtool-trend-index.json``,
 that maps the name of every recording already analysed to its size, its
 modification time (ns), both taken before it was read, and its trend point. A
 file whose size or time changed is analysed again (one replaced during its
-analysis too); an entry whose file has vanished is dropped at the
-next write. The whole index is ignored when it was made by another cmtool
-version or with other options (diagnosis settings, bearing geometry, speeds, channel), or
-when it cannot be read; it is rewritten atomically, and a folder that
-cannot be written to is simply left without an index. A recording that names
-no asset is the folder's asset, named after the folder as it is reached now
-(a renamed folder, or one reached through a link of another name, names it
-anew), so one index serves every spelling of its folder.
+analysis too); an entry whose file has vanished is dropped at the next write.
+The index is read again just before it is written, so that the entries another
+run on the same folder saved meanwhile are kept. The whole index is ignored when
+it was made by another cmtool version or with other options (diagnosis
+settings, bearing geometry, speeds, channel), or when it cannot be read; it is
+rewritten atomically, and a folder that cannot be written to is simply left
+without an index. A recording that names no asset is the folder's asset, named
+after the folder as it is reached now (a renamed folder, or one reached through
+a link of another name, names it anew), so one index serves every spelling of
+its folder.
 """
 
 from __future__ import annotations
@@ -96,6 +98,7 @@ class TrendIndex:
         self._named_key = hashlib.sha256(f"{key}\0{name}".encode()).hexdigest()
         self.path = folder / INDEX_NAME
         self._entries: dict[str, dict[str, Any]] = {}
+        self._put: set[str] = set()  # the names this run analysed
         self._dirty = False
         self._load()
 
@@ -127,29 +130,39 @@ class TrendIndex:
                 os.close(fd)
         return data.decode("utf-8")
 
-    def _load(self) -> None:
+    def _on_disk(self, quiet: bool = False) -> tuple[dict[str, Any], bool]:
+        """Return the entries of the index file that hold for this key, and if it is old.
+
+        ``quiet``: say nothing of a file that cannot be used (it was said when loaded).
+        """
+        warn = logger.debug if quiet else logger.warning
         try:
             text = self._read()
             if text is None:
-                return
+                return {}, False
             raw = loads_json(text)
         except FileNotFoundError:
-            return
+            return {}, False
         except (OSError, ValueError) as exc:
-            logger.warning("ignoring the trend index %s: %s", self.path, exc)
-            return
+            warn("ignoring the trend index %s: %s", self.path, exc)
+            return {}, False
         if not (isinstance(raw, dict) and raw.get("format") == _FORMAT
                 and raw.get("schema") == _SCHEMA and isinstance(raw.get("entries"), dict)):
-            logger.warning("ignoring the trend index %s: not a trend index of schema %d",
-                           self.path, _SCHEMA)
-            return
+            warn("ignoring the trend index %s: not a trend index of schema %d",
+                 self.path, _SCHEMA)
+            return {}, False
         if raw.get("key") == self._named_key:  # its entries hold; it is saved anew
-            self._dirty = True
-        elif raw.get("key") != self.key:
-            logger.info("trend index %s was made with other options or another cmtool "
-                        "version: every recording is analysed again", self.path)
-            return
-        self._entries = raw["entries"]
+            return raw["entries"], True
+        if raw.get("key") != self.key:
+            (logger.debug if quiet else logger.info)(
+                "trend index %s was made with other options or another cmtool version: "
+                "every recording is analysed again", self.path)
+            return {}, False
+        return raw["entries"], False
+
+    def _load(self) -> None:
+        self._entries, old = self._on_disk()
+        self._dirty = self._dirty or old
 
     def get(self, path: str | os.PathLike[str]) -> RecordingPoint | None:
         """Return the stored point of ``path`` if the file is unchanged, else None.
@@ -193,13 +206,22 @@ class TrendIndex:
         # not its path: that is how a run names the file (get() sets it), not the file's
         stored = {k: v for k, v in point.to_dict().items() if k != "file"}
         self._entries[path.name] = {"size": stamp[0], "mtime_ns": stamp[1], "point": stored}
+        self._put.add(path.name)
         self._dirty = True
 
     def save(self) -> None:
-        """Write the index if anything changed; drop entries whose file is gone."""
+        """Write the index if anything changed; drop entries whose file is gone.
+
+        The file is read again first: what another run saved since this one loaded
+        it is kept, and this run's own points replace those of the same files.
+        """
         alive = {n: e for n, e in self._entries.items() if (self.folder / n).is_file()}
         if not self._dirty and len(alive) == len(self._entries):
             return
+        # another run on the folder (or an earlier save of this one) wrote it meanwhile
+        disk, _ = self._on_disk(quiet=True)
+        alive.update({n: e for n, e in disk.items()
+                      if n not in self._put and (self.folder / n).is_file()})
         payload = {"format": _FORMAT, "schema": _SCHEMA, "key": self.key,
                    "entries": dict(sorted(alive.items()))}
         try:

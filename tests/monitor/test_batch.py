@@ -477,3 +477,20 @@ def test_an_index_written_with_the_folder_name_in_its_key_is_still_used(tmp_path
     index["key"] = hashlib.sha256(f"{options[0]}\0pB".encode()).hexdigest()
     (folder / INDEX_NAME).write_text(json.dumps(index))
     assert collect_points([folder], jobs=1).analysed == 2  # another folder's: not this one's
+
+
+def test_two_runs_on_one_folder_keep_each_other_s_index_entries(history):
+    # each run saved the index it had loaded plus its own points: the run that saved last
+    # dropped the points the other had saved meanwhile, which the next run read again
+    files = sorted(str(p) for p in (history / "fan-1").glob("*.h5"))
+    first, second = files[:4], files[4:]
+    calls = []
+
+    def meanwhile(done, total):  # the first run has loaded its index: the second runs now
+        if not calls:
+            calls.append(collect_points(second, jobs=1))
+
+    collect_points(first, jobs=1, progress=meanwhile)
+    assert calls[0].analysed == len(second)
+    again = collect_points(files, jobs=1)
+    assert again.analysed == 0 and again.reused == len(files)
