@@ -9,6 +9,7 @@ import numpy as np
 
 from .._validation import check_bool, check_finite_number, check_positive, invalid
 from ..exceptions import InvalidParameterError
+from ._render import MAX_DRAWN
 
 __all__ = ["plot_kurtogram", "plot_spectrum"]
 
@@ -52,7 +53,9 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     ------
     InvalidParameterError
         If ``fmax`` is not a positive finite number, ``markers`` not a mapping of
-        labels to finite numbers, or the spectrum holds no bin.
+        labels to finite numbers, the spectrum holds no bin, or ``fmax``, a
+        marker or an amplitude is past what an axis can draw (``MAX_DRAWN``,
+        about 1.8e306).
 
     Examples
     --------
@@ -78,9 +81,20 @@ def plot_spectrum(spectrum: Any, ax: Any = None, *, fmax: float | None = None,
     if spectrum.freqs.size == 0:  # numpy's "cannot reshape" named nothing
         raise InvalidParameterError("The spectrum holds no frequency bin (a band beyond its "
                                     "range?): there is nothing to draw.")
-    ax = _axes(ax)
+    # past MAX_DRAWN matplotlib's axis overflowed: a RuntimeWarning, or, for an amplitude,
+    # a ValueError from its tick locator once the figure was saved
+    for name, value in (("fmax", fmax), *((f"markers[{k!r}]", f) for k, f in lines.items())):
+        if value is not None and abs(value) > MAX_DRAWN:
+            raise InvalidParameterError(f"{name} = {value:g} Hz is past the {MAX_DRAWN:.3g} "
+                                        "an axis can draw.")
     amp = np.atleast_2d(spectrum.amplitude)
     amp = amp.reshape(-1, amp.shape[-1])
+    finite = np.abs(amp[np.isfinite(amp)])
+    if finite.size and finite.max() > MAX_DRAWN:
+        raise InvalidParameterError(
+            f"The spectrum reaches {finite.max():.3g}, past the {MAX_DRAWN:.3g} an axis can "
+            "draw; scale the signal down (another unit) to plot it.")
+    ax = _axes(ax)
     for row in amp:
         ax.plot(spectrum.freqs, row, **{"linewidth": 0.8, **kwargs})
     for label, freq in lines.items():
