@@ -84,7 +84,9 @@ def plot_order_map(order_map: Any, ax: Any = None) -> Any:
     TypeError
         If ``order_map`` is not an OrderMap.
     InvalidParameterError
-        If its ``db`` is not of shape ``(len(times), len(orders))``.
+        If its ``db`` is not of shape ``(len(times), len(orders))``, it holds no
+        window or no order, or a time or order is not finite or is past what
+        an axis can draw.
     """
     m = order_map
     # before any axes: None raised AttributeError, a map built by hand with its axes
@@ -96,6 +98,15 @@ def plot_order_map(order_map: Any, ax: Any = None) -> Any:
     if times.ndim != 1 or orders.ndim != 1 or db.shape != (times.size, orders.size):
         raise invalid("order_map", "OrderMaps whose db is of shape (len(times), len(orders))",
                       f"shapes {db.shape}, {times.shape} and {orders.shape}")
+    # an empty map raised IndexError (its percentile); a time past MAX_DRAWN broke the
+    # figure when saved, a NaN one was matplotlib's ValueError after the axes were made
+    for name, values, what in (("times", times, "window"), ("orders", orders, "order")):
+        if values.size == 0:
+            raise InvalidParameterError(f"The order map holds no {what}: there is nothing "
+                                        "to draw.")
+        if not np.all(np.abs(values) <= MAX_DRAWN):
+            raise InvalidParameterError(f"The order map's {name} must be finite numbers "
+                                        f"within +-{MAX_DRAWN:.3g}, which an axis can draw.")
     ax = _axes(ax)
     mesh = ax.pcolormesh(times, orders, db.T, shading="nearest", cmap="magma",
                          vmin=0.0, vmax=max(10.0, float(np.percentile(db, 99.5))))
