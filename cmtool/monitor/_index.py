@@ -220,8 +220,8 @@ class TrendIndex:
             return
         # another run on the folder (or an earlier save of this one) wrote it meanwhile
         disk, _ = self._on_disk(quiet=True)
-        alive.update({n: e for n, e in disk.items()
-                      if n not in self._put and (self.folder / n).is_file()})
+        alive.update({n: e for n, e in disk.items()  # each file examined once
+                      if n not in self._put and (n in alive or (self.folder / n).is_file())})
         payload = {"format": _FORMAT, "schema": _SCHEMA, "key": self.key,
                    "entries": dict(sorted(alive.items()))}
         try:
