@@ -566,10 +566,12 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
     except BaseException:
         # the pool had started: stop it now, not once the traceback holding it is freed
         if results is not None:
-            if client is not None:
-                _stop_dask_run(client, run)
-            with contextlib.suppress(Exception):
-                results.close()
+            try:
+                if client is not None:
+                    _stop_dask_run(client, run)
+            finally:
+                with contextlib.suppress(Exception):
+                    results.close()
         if owned:
             client.close()
         if prepared:
@@ -605,9 +607,11 @@ def _generate(spec: DatasetSpec, out: Path, jobs: int | None, scheduler: Any, re
                 last_write = time.monotonic()
         stopped = False
     finally:
-        if stopped and engine == "dask":  # before its client is closed
-            _stop_dask_run(client, run)
-        results.close()  # stops the pool, or cancels the Dask tasks (closes an owned client)
+        try:
+            if stopped and engine == "dask":  # before its client is closed
+                _stop_dask_run(client, run)
+        finally:  # a second Ctrl-C meanwhile: the pool or the tasks are stopped all the same
+            results.close()  # stops the pool, or cancels the Dask tasks (closes an owned client)
         if engine == "dask":  # a cancelled task still running: removing its file stops it
             workers = results.worker_pids
         if stopped and workers:  # interrupted, or failed: the ended workers' files
