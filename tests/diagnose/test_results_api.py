@@ -220,7 +220,16 @@ def test_the_spectrum_plot_of_an_empty_band_names_it():
         empty.plot(Figure().subplots())
 
 
-@pytest.mark.parametrize("inner_hz", [1e307, 1.7e308])
+def test_race_speeds_whose_fault_lines_overflow_are_refused_by_the_diagnosis():
+    x = np.random.default_rng(0).standard_normal((1, 20_000))
+    r = Recording(data=x, fs=10_000.0, channels=[Channel(name="a", unit="m/s^2")],
+                  bearing=get_bearing("skf-6205"),
+                  condition=OperatingCondition(inner_race_hz=1.7e308, outer_race_hz=0.0))
+    with pytest.raises(InvalidParameterError, match="overflow float64"):
+        diagnose(r)
+
+
+@pytest.mark.parametrize("inner_hz", [1e307, 3e307])
 def test_the_plot_of_a_result_at_race_speeds_near_the_largest_float_draws(inner_hz):
     # the 5th harmonic of such a race (with the plot's 4 % margin) is inf: set_xlim raised
     # matplotlib's "Axis limits cannot be NaN or Inf"
