@@ -45,6 +45,17 @@ def test_noise_ratio_is_about_one_and_kurtosis_about_zero(rng):
     assert abs(s.kurtosis) < 0.05
 
 
+@pytest.mark.parametrize("band", [(18_000.0, 20_000.0), (2000.0, 2400.0)])
+def test_the_jump_from_a_segments_end_to_its_start_is_no_impulse(rng, band):
+    # a signal that ends far from where it began (a drift, a simulation started from rest):
+    # the band-pass sees a step where the segment wraps round, which rang at both ends of
+    # the envelope and read a kurtosis of hundreds for Gaussian noise
+    fs = 50_000.0
+    x = 1e-3 * rng.standard_normal(50_000) + np.linspace(0.0, 1.0, 50_000)
+    (s,) = band_spectra(x, fs, [band], f_max=300.0, floor_hz=5.0)
+    assert abs(s.kurtosis) < 0.2
+
+
 def test_segments_average_and_a_lazy_sliceable_gives_the_same(rng):
     x = rng.standard_normal(100_000)
 
