@@ -517,6 +517,15 @@ def estimate_width(y: NDArray[np.float64], fs: float, band: tuple[float, float],
         return WidthEstimate(None, None, None, limit,
                              f"too few passages ({n / (period * fs):.0f}; "
                              f"{_MIN_PASSAGES} are needed)")
+    if len(bands) < _MIN_BANDS:
+        # ten fault lines up lies at or beyond the top of the deciding band's tree band
+        # (a slow fault line at a low sample rate): nothing is left that could agree
+        if master[1] <= master[0]:
+            limit = width_for_delay(max(_RESOLUTION_CYCLES / (band[1] - band[0]), 2.0 / fs), v)
+        return WidthEstimate(None, None, None, limit,
+                             f"fewer than {_MIN_BANDS} bands between ten fault lines "
+                             f"({10.0 / period:.0f} Hz) and {master[1]:.0f} Hz to read the "
+                             "delay in")
     (zd, rd, _), (zm, rm, f0) = _envelopes(x, fs, [(bands[1], True), (master, False)])
     e = zd.real ** 2 + zd.imag ** 2
     peaks, _ = _signal.find_peaks(e, distance=max(1, int(0.7 * period * rd)))

@@ -165,6 +165,18 @@ def test_a_deciding_band_below_the_carrier_limit_is_left_out():
     assert est.width is None or est.width > 0
 
 
+def test_no_width_where_ten_fault_lines_lie_above_the_deciding_band():
+    # 12 kHz, a 3.1 ms period: ten fault lines up is 3.22 kHz, above the deciding band
+    # 0.74-3 kHz and its tree band 0-3 kHz, so no band is left to read the delay in (the
+    # impulse generator's development draw 7,283,017 raised IndexError in diagnose)
+    fs, period = 12_000.0, 0.0031046
+    y = pulse_pairs(0.3e-3, seed=TEST_SEED + 7, fs=fs, period=period, modes=((2_000.0, 0.03),))
+    est = estimate_width(y, fs, (741.6, 3_000.0), period, V, element_diameter=D_ELEMENT)
+    assert est.width is None and est.dt is None
+    assert "fewer than 2 bands" in est.note
+    assert 0 < est.resolvable < math.inf
+
+
 def test_the_uncertainty_covers_the_truth():
     # 12 recordings of random delays, entries, slips and noise: the truth within 2 sigma of
     # at least 10 (a 95 % coverage makes fewer than 10 a 2 % event)
