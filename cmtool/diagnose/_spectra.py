@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from scipy import fft as _fft
 
 from .._frozen import ReadOnlyArrays
-from ..dsp._common import array_cache
+from ..dsp._common import array_cache, wrap_margin
 
 __all__ = ["BandSpectrum", "band_spectra", "demodulation_bands", "resampled_band_spectra"]
 
@@ -267,22 +267,6 @@ def resampled_band_spectra(x: NDArray[np.float64], fs: float,
                     f_envelope=f_envelope, pieces=_KURTOSIS_PIECES)
 
 
-# The band-pass works on the segment as if it repeated, so the jump from its last sample to
-# its first (a signal that starts from rest and ends moving, or any real record) rings at
-# both ends of the envelope: a 1 s healthy simulation read an envelope kurtosis of 1197 in a
-# band whose interior reads 0.4. That ringing's power falls below 1e-4 of its peak within
-# 1.15 / W of the ends, W the two raised-cosine transitions (2 _EDGE of the bandwidth; a
-# ramp's wrap-around through bands of 100 Hz to 3 kHz); twice that is left out of the
-# kurtosis, at most a tenth of the segment at each end.
-_EDGE_MARGIN = 2.3
-
-
-def _edge_margin(lo: float, hi: float, nd: int, fs: float, seg: int) -> int:
-    """Envelope samples at each end of a segment left out of its kurtosis."""
-    seconds = _EDGE_MARGIN / (2.0 * _EDGE * (hi - lo))
-    return min(int(math.ceil(seconds * nd * fs / seg)), nd // 10)
-
-
 def _mean_kurtosis(env: NDArray[np.float32], pieces: int) -> float:
     """Mean excess kurtosis of a complex envelope's power over consecutive pieces."""
     k = []
@@ -305,7 +289,8 @@ def _spectra(x: Any, fs: float, bands: Sequence[tuple[float, float]], f_max: flo
     layout = _layout(float(fs), seg, tuple(map(tuple, bands)),
                      float(f_max if f_envelope is None else max(f_max, f_envelope)))
     batches = _batches(layout)
-    margins = [_edge_margin(lo, hi, nd, fs, seg)
+    # the ringing of the segment's wrap-around is no impulse: left out of the kurtosis
+    margins = [wrap_margin(2.0 * _EDGE * (hi - lo), nd, seg / fs)
                for (lo, hi), (_, _, nd, _) in zip(bands, layout, strict=True)]
     if next(_visits) % 2:
         batches = batches[::-1]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Hashable, Mapping
@@ -17,7 +18,7 @@ from .._validation import as_signal, check_bool, check_int, invalid, shown
 __all__ = ["MAX_PADDING", "NFFT_ALLOWANCE", "as_1d_signal", "array_cache", "check_axis",
            "check_band", "check_bool", "check_nfft", "check_segments", "even_exponent",
            "get_window", "rfft_freqs", "safe_exponent", "scaled", "signal_along", "squarable",
-           "summable", "unscale"]
+           "summable", "unscale", "wrap_margin"]
 
 #: Largest zero padding ``nfft / n`` of a long signal or segment. Padding adds no
 #: resolution, it only samples the same spectrum more densely: at 4 times, a line of a
@@ -271,6 +272,30 @@ def check_nfft(nfft: Any, n: int, *, rows: int = 1, fine: int = 1,
                       f"{MAX_PADDING} times the {length}: another length needs several "
                       "times the memory", shown(nfft))
     return nfft
+
+
+#: A band signal made with one FFT of the whole record treats the record as periodic, so the
+#: jump from its last sample to its first (a signal starting from rest and ending moving, a
+#: drift, any real record) rings at both ends of the band signal. With raised-cosine or sine
+#: transitions of total width ``W`` that ringing's power falls below 1e-4 of its peak within
+#: ``1.2 / W`` of the ends (measured on a ramp's wrap-around through bands of 100 Hz to 6 kHz,
+#: both shapes); twice that is left out of statistics such as the kurtosis.
+WRAP_RINGING = 2.3
+
+
+def wrap_margin(transition_hz: float, n: int, duration: float) -> int:
+    """Return the samples at each end of a band signal that ring from the wrap-around.
+
+    The band signal has ``n`` samples over ``duration`` [s]; ``transition_hz`` is the
+    total width of the band's two transitions. At most a tenth of the signal is given at
+    each end.
+
+    Examples
+    --------
+    >>> wrap_margin(250.0, 10_000, 1.0)  # 2.3 / 250 Hz = 9.2 ms of 1 s
+    92
+    """
+    return min(int(math.ceil(WRAP_RINGING / transition_hz * n / duration)), n // 10)
 
 
 def rfft_freqs(nfft: int, fs: float) -> np.ndarray:

@@ -19,6 +19,7 @@ from ._common import (
     rfft_freqs,
     scaled,
     summable,
+    wrap_margin,
 )
 from ._results import Band, Kurtogram
 
@@ -117,17 +118,19 @@ def _band_layout(n: int, n_bands: int, margin: int) -> tuple[np.ndarray, np.ndar
     return starts, np.sin(0.5 * np.pi * np.minimum(up, down)).astype(np.float32)
 
 
-def _band_kurtosis(spec: np.ndarray, starts: np.ndarray, gain: np.ndarray) -> np.ndarray:
+def _band_kurtosis(spec: np.ndarray, starts: np.ndarray, gain: np.ndarray,
+                   edge: int) -> np.ndarray:
     """Kurtosis ``E|c|^4 / (E|c|^2)^2 - 2`` of the complex envelope of each band.
 
     ``spec`` is the padded one-sided spectrum (complex64); each band's weighted bins
-    are inverse transformed at the reduced rate.
+    are inverse transformed at the reduced rate; ``edge`` samples at each end, which
+    ring from the signal's wrap-around, are left out.
     """
     sub = np.empty((starts.size, gain.size), dtype=np.complex64)
     _gather(spec, starts, gain, sub)
     c = _fft.ifft(sub, axis=-1, overwrite_x=True)
     out = np.empty(starts.size)
-    _envelope_kurtosis(c, out)
+    _envelope_kurtosis(np.ascontiguousarray(c[:, edge:c.shape[1] - edge]), out)
     return out
 
 
@@ -178,7 +181,10 @@ def fast_kurtogram(x: ArrayLike, fs: float, *, nlevel: int = 7) -> Kurtogram:
     bandwidth on each side). This equals band-pass filtering with those gains and
     decimation to a rate just above the bandwidth; it costs O(n log n) per level and
     gives sharper band edges than the 16-tap filters of the original code. The signal
-    is treated as periodic. The band signals are computed in single precision (the
+    is treated as periodic, so the jump from its last sample to its first rings at both
+    ends of every band signal; those ends (:data:`~cmtool.dsp._common.WRAP_RINGING` over
+    the width of the band's transitions) are left out of its kurtosis, which they would
+    otherwise dominate in a quiet band. The band signals are computed in single precision (the
     kurtosis sums in double), which changes the kurtosis by less than 1e-5.
 
     References
@@ -223,7 +229,8 @@ def fast_kurtogram(x: ArrayLike, fs: float, *, nlevel: int = 7) -> Kurtogram:
     kurt = np.empty((levels.size, ncols))
     best = (-np.inf, 0, 0)
     for row, (nb, (starts, gain)) in enumerate(zip(n_bands, layouts, strict=True)):
-        values = _band_kurtosis(padded, starts, gain)
+        transition = 2 * _TRANSITION * fs / 2 / nb  # Hz, both sides of a band
+        values = _band_kurtosis(padded, starts, gain, wrap_margin(transition, gain.size, n / fs))
         kurt[row] = np.repeat(values, ncols // nb)
         i = int(np.argmax(values))
         if values[i] > best[0]:

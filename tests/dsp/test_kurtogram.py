@@ -45,6 +45,15 @@ def test_gaussian_noise_has_zero_spectral_kurtosis(rng):
     assert np.abs(kg.kurtosis).max() < 0.3
 
 
+def test_the_jump_from_the_last_sample_to_the_first_is_no_impulse(rng):
+    # noise on a drift ends far from where it began: the filter bank, which treats the
+    # signal as periodic, saw a step there, and the bands above the drift read kurtosis of
+    # thousands (9449 at level 1) at their ends
+    x = 1e-3 * rng.standard_normal(2 ** 16) + np.linspace(0.0, 1.0, 2 ** 16)
+    kg = fast_kurtogram(x, FS, nlevel=6)
+    assert np.abs(kg.kurtosis[1:]).max() < 2.0  # level 0 holds the drift itself
+
+
 def test_pure_tone_has_spectral_kurtosis_minus_one():
     # constant complex envelope: E|c|^4 / (E|c|^2)^2 = 1, so SK = -1 in the tone's band
     t = np.arange(2 ** 15) / FS

@@ -44,8 +44,11 @@ def test_level_1_bands_have_raised_cosine_edges_of_one_eighth_bandwidth(probe):
     kg = fast_kurtogram(tones(512.0, probe, 1536.0), FS, nlevel=2)
     row = kg.kurtosis[1]
     g0, g1 = edge_gain(1024.0 - probe), edge_gain(probe - 1024.0)
-    assert_allclose(row[0], two_tone_kurtosis(1.0, g0), atol=1e-4)
-    assert_allclose(row[-1], two_tone_kurtosis(1.0, g1), atol=1e-4)
+    # the kurtosis leaves out the band signal's ends (the wrap-around's ringing), so the
+    # beat of the two tones is averaged over all but about 2 % of the record: within 1e-3
+    # (a gain of g**2 instead of g would be off by 0.1 or more here)
+    assert_allclose(row[0], two_tone_kurtosis(1.0, g0), atol=1e-3)
+    assert_allclose(row[-1], two_tone_kurtosis(1.0, g1), atol=1e-3)
 
 
 def test_a_tone_far_outside_the_transition_is_not_seen():
