@@ -252,6 +252,39 @@ _CHECKS: dict[str, Callable[[str, Any], Any]] = {
 }
 _OPTIONAL = ("contact_stiffness", "hertz_exponent", "snr_db", "time_step", "lubricant_viscosity")
 
+# The SI unit of every field ("1": a dimensionless number, a ratio or a count; the flag
+# transfer_path has none), the one source of the units that tables of parameters print
+# (ModelParameters.units). n in N/m^n is the Hertz exponent.
+_UNITS: dict[str, str] = {
+    "inner_race_mass": "kg",
+    "outer_race_mass": "kg",
+    "damping": "N s/m",
+    "contact_stiffness": "N/m^n",
+    "hertz_exponent": "1",
+    "outer_support_stiffness": "N/m",
+    "outer_support_damping": "N s/m",
+    "load_angle": "rad",
+    "unbalance_inner": "N",
+    "unbalance_outer": "N",
+    "slip": "1",
+    "slip_correlation_time": "s",
+    "transfer_path": "-",
+    "transfer_frequency": "Hz",
+    "transfer_damping": "1",
+    "snr_db": "dB",
+    "time_step": "s",
+    "steps_per_period": "1",
+    "steps_per_defect": "1",
+    "newton_tol": "m/s^2",
+    "max_iter": "1",
+    "max_harmonic": "1",
+    "cage_angle": "rad",
+    "lubricant_viscosity": "Pa s",
+    "pressure_viscosity": "1/Pa",
+    "contact_damping": "s/m",
+    "waviness": "m",
+}
+
 
 @dataclass(frozen=True, slots=True, kw_only=True)
 class ModelParameters:
@@ -417,6 +450,21 @@ class ModelParameters:
     def to_dict(self) -> dict[str, Any]:
         """Return the parameters by name (JSON-safe; None where unset)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def units(cls) -> dict[str, str]:
+        """Return the SI unit of every parameter by name, in the order of :meth:`to_dict`.
+
+        ``'1'`` marks a dimensionless number (a ratio, a fraction, a count), ``'-'``
+        the flag ``transfer_path``; ``n`` in ``'N/m^n'`` is the Hertz exponent.
+
+        Examples
+        --------
+        >>> u = ModelParameters.units()
+        >>> print(u["inner_race_mass"], u["damping"], u["contact_damping"])
+        kg N s/m s/m
+        """
+        return {f.name: _UNITS[f.name] for f in dataclasses.fields(cls)}
 
     def stiffness_for(self, bearing: BearingGeometry) -> float:
         """Return the contact stiffness K used with ``bearing`` [N/m^n].

@@ -213,9 +213,10 @@ def render_report(result: ReproductionResult, *, figures: bool = True,
         _row("---", "---", "---"),
     ]
     out += [_row(*r) for r in _open_parameters(result)]
-    out += ["", "### All model parameters (`ModelParameters`)", "", _row("name", "value"),
-            _row("---", "---")]
-    out += [_row(k, v) for k, v in cfg.params.to_dict().items()]
+    out += ["", "### All model parameters (`ModelParameters`)", "",
+            _row("name", "value", "unit"), _row("---", "---", "---")]
+    units = cfg.params.units()
+    out += [_row(k, v, units[k]) for k, v in cfg.params.to_dict().items()]
     out += [
         "",
         TABLE2_HEADING,

@@ -781,3 +781,14 @@ def test_a_step_no_output_rate_can_hold_names_what_sets_it(defect, changes, way)
     with pytest.raises(InvalidParameterError, match=way):
         simulate(example_bearing(), cond, defect, duration=0.01, fs=20000,
                  params=ModelParameters(**changes), rng=1)
+
+
+def test_every_parameter_has_its_si_unit_in_one_place():
+    # the report of `cmtool reproduce` printed 0.3 and 200.0 without units; the units
+    # are one mapping beside the class, which must cover every field (and no other name)
+    units = ModelParameters.units()
+    assert list(units) == list(ModelParameters().to_dict())
+    assert all(isinstance(u, str) and u for u in units.values())
+    assert units["inner_race_mass"] == "kg" and units["damping"] == "N s/m"
+    assert units["contact_stiffness"] == "N/m^n" and units["waviness"] == "m"
+    assert units["transfer_frequency"] == "Hz" and units["pressure_viscosity"] == "1/Pa"

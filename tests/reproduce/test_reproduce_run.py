@@ -43,6 +43,18 @@ def quick_report(tmp_path_factory):
     return out, (out / "report.md").read_text()
 
 
+def test_the_parameter_table_gives_every_model_parameter_its_unit(quick_report):
+    # the table printed values without units (inner_race_mass 0.3, damping 200.0)
+    from cmtool.model import ModelParameters
+
+    _, text, _ = quick_report
+    rows = table_after(text, "### All model parameters (`ModelParameters`)")
+    units = ModelParameters.units()
+    assert [r[0] for r in rows] == list(units)
+    assert all(len(r) == 3 and r[2] == units[r[0]] for r in rows)
+    assert {r[0]: r[2] for r in rows}["damping"] == "N s/m"
+
+
 def test_table2_kinematics_column_is_the_kinematics(quick_report):
     _, text = quick_report
     rows = table_after(text, TABLE2_HEADING)
