@@ -239,6 +239,10 @@ class MeasurementChain:
     def structure(self, x: NDArray[np.float64], fs: float) -> NDArray[np.float64]:
         """Filter a force-like signal through the resonances (accelerance of each mode).
 
+        The filters start in the steady state of the first sample (as if the signal
+        had stood there before), not at rest: a first sample away from zero rings
+        nothing.
+
         A mode at or above ``0.49 fs`` is left out (its digital filter would sit at
         Nyquist), with a :class:`~cmtool.exceptions.CmtoolWarning` naming it.
 
@@ -268,12 +272,17 @@ class MeasurementChain:
         # scipy.signal takes about a second to import: paid here, not by `import cmtool.synth`
         from scipy import signal as _signal
 
+        # A recording starts on a running machine, mid-motion: filtered from rest, the
+        # resonances rang with the step from 0 to the first sample (a model source's
+        # 1e-2 m/s^2 of low-frequency motion, 100 times its band at 4.6 kHz). Each filter
+        # starts as if the signal had stood at its first value before (the steady state
+        # of that value: no output from the accelerance, no step).
         y = np.zeros_like(x)
         with np.errstate(over="ignore", invalid="ignore"):  # refused below, not warned
             for r in kept:
                 w = 2 * fs * math.tan(math.pi * r.frequency / fs)  # pre-warped: exact peak
                 b, a = _signal.bilinear([r.gain, 0.0, 0.0], [1.0, 2 * r.damping * w, w * w], fs)
-                y += _signal.lfilter(b, a, x)
+                y += _signal.lfilter(b, a, x, zi=_signal.lfilter_zi(b, a) * x[0])[0]
         if not np.all(np.isfinite(y)):  # a participation of 1e308 returned NaN without a word
             gains = ", ".join(f"{r.gain:g}" for r in kept)
             raise InvalidParameterError(

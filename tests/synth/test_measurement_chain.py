@@ -303,3 +303,17 @@ def test_random_refuses_a_sample_rate_that_apply_refuses():
     with pytest.raises(InvalidParameterError, match=r"^The sample rate fs = 1e\+308 Hz is too "
                                                     r"high"):
         MeasurementChain.random(1, 1e308)
+
+
+def test_an_offset_of_the_source_rings_no_resonance():
+    # The resonances were filtered from rest, so a source that does not start at zero (a
+    # model signal starts mid-motion: 1e-2 m/s^2 below 1 kHz, 1e-4 at 4-8 kHz) rang them
+    # with the step to its first sample, though a constant carries no acceleration (the
+    # accelerance is zero at 0 Hz). The filters start in the steady state of the first
+    # sample: an offset adds nothing.
+    fs = 51_200.0
+    s = np.random.default_rng(0).standard_normal(int(0.2 * fs))
+    chain = MeasurementChain(resonances=(Resonance(frequency=4613.3, damping=0.029, gain=1.0),
+                                         Resonance(frequency=1712.7, damping=0.014, gain=0.3)))
+    y = chain.structure(s, fs)
+    assert np.max(np.abs(chain.structure(s + 100.0, fs) - y)) < 1e-9 * np.std(y) * 100.0
