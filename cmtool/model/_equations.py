@@ -64,7 +64,12 @@ class BearingSystem:
 
     # -- kinematics ------------------------------------------------------------
     def slip_integral(self, t: float) -> float:
-        """Integral of the speed jitter from 0 to ``t`` (exact for linear pieces)."""
+        """Integral of the speed jitter from 0 to ``t`` (exact for linear pieces).
+
+        Before t = 0 (the run-in) the jitter is held at its value at t = 0.
+        """
+        if t < 0.0:
+            return float(self.slip_eps[0]) * t
         h = self.slip_h
         k = int(t / h)
         tau = t - k * h
@@ -72,7 +77,9 @@ class BearingSystem:
         return self.slip_int[k] + e0 * tau + (e1 - e0) * tau * tau / (2.0 * h)
 
     def slip_rate(self, t: float) -> float:
-        """Return the speed jitter ``eps(t)`` (linear between the grid points)."""
+        """Return the speed jitter ``eps(t)`` (linear between the grid points; held before 0)."""
+        if t < 0.0:
+            return float(self.slip_eps[0])
         h = self.slip_h
         k = int(t / h)
         tau = t - k * h

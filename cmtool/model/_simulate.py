@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import MAX_FS, check_callback, check_rng, invalid
-from ..bearing import BearingGeometry, FaultType, OperatingCondition
+from ..bearing import BearingGeometry, FaultType, OperatingCondition, fault_line_coefficients
 from ..exceptions import InvalidParameterError, SimulationError
 from ..recording import Recording
 from ..speed import SpeedProfile
@@ -248,11 +248,50 @@ def _initial_state(static: StaticSolution, system: BearingSystem) -> NDArray[np.
     return state
 
 
-def _full_rate_row(state: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return the output row (``N_OUT`` values) of the state at rest, before t = 0."""
-    row = np.zeros(_kernel.N_OUT)
-    row[0:4] = state[0:4]  # velocities and accelerations are zero at rest
-    return row
+# Simulated time before t = 0, discarded: the start from the static equilibrium at rest
+# rings the system's modes (the running bearing's races are not at rest: NU 1004, 1881 rpm,
+# 383 N, the inner race moves at 1.6e-4 m/s as the elements roll), and that ringing filled
+# the first 4 ms of every output (4-8 kHz: 5.7e-3 m/s^2, 50-100 times a smooth-race run).
+# 16 decay times of the slowest mode (NU 1004: 857 Hz, 6 % damping: 3 ms each).
+RUN_IN = 0.05
+
+
+def _run_in_steps(dt: float, delay: int) -> int:
+    """Integrator steps of the run-in: at least the anti-alias filter's half-width."""
+    return max(int(math.ceil(RUN_IN / dt - 1e-9)), delay + 1)
+
+
+def _run_in_system(system: BearingSystem, speeds: tuple[float, float, float, float] | None
+                   ) -> BearingSystem:
+    """Return the system of the run-in: at the speeds of t = 0 (a speed profile's first)."""
+    if speeds is None:
+        return system
+    w_i, w_o, w_c, w_s = speeds
+    return dataclasses.replace(system, omega_inner=w_i, omega_outer=w_o, omega_cage=w_c,
+                               omega_spin=w_s)
+
+
+def _run_in_kinematics(system: BearingSystem, eps0: float, step0: int, n: int, dt: float
+                       ) -> NDArray[np.float64]:
+    """Return the kernels' ``kin`` rows for steps ``step0 + 1 .. step0 + n`` (t <= 0).
+
+    Constant speeds (``system``'s), the slip held at its value at t = 0: the angles
+    are those the kernels compute at t = 0 continued backwards.
+    """
+    t = (step0 + 1 + np.arange(n)) * dt
+    w_i, w_o = system.omega_inner, system.omega_outer
+    om_c = w_o + (system.omega_cage - w_o) * (1.0 + eps0)
+    om_s = system.omega_spin * (1.0 + eps0)
+    kin = np.empty((_kernel.N_KIN, n))
+    kin[_kernel.K_CAGE] = system.cage_angle0 + om_c * t
+    kin[_kernel.K_OMC] = om_c
+    kin[_kernel.K_PHI_I] = w_i * t
+    kin[_kernel.K_PHI_O] = w_o * t
+    kin[_kernel.K_OMI] = w_i
+    kin[_kernel.K_OMO] = w_o
+    kin[_kernel.K_SPIN] = om_s * t
+    kin[_kernel.K_OMS] = om_s
+    return kin
 
 
 def _total_steps(n_out: int, decim: int) -> int:
@@ -291,6 +330,8 @@ class _Run:
         self.dt, self.decim, self.n_out, self.q_max = dt, decim, n_out, q_max
         self.params, self.progress = params, progress
         self.kinematics: StepKinematics | None = None  # set for time-varying speeds
+        # (omega_i, omega_o, omega_c, omega_s) at t = 0 of a speed profile, for the run-in
+        self.start_speeds: tuple[float, float, float, float] | None = None
         self.iterations = 0.0  # Newton iterations, summed over the steps done
 
     @property
@@ -303,7 +344,6 @@ class _Run:
         delay = (taps.size - 1) // 2  # full-rate samples, a multiple of decim
         total_steps = self.total_steps
         run_chunk, p, oc, osn, *tables = _kernel_inputs(system, dt, self.q_max, self.params)
-        state = _initial_state(self.static, system)
         info = np.zeros(4)
         # full-rate output by phase (column col at [:, col % decim, col // decim]): the FIR
         # then reads contiguous rows; zeros, since it reads up to three columns past the end
@@ -311,9 +351,7 @@ class _Run:
         width = chunk + 2 * delay + 2 * decim + 1
         buf = np.zeros((_kernel.N_OUT, decim, -(-width // decim) + 3))
         block = np.empty((_kernel.N_OUT, width // decim + 2))
-        rest = _full_rate_row(state)
-        for col in range(delay + 1):  # at rest before t = 0
-            buf[:, col % decim, col // decim] = rest
+        state = self._run_in(run_chunk, p, oc, osn, tables, buf, delay, chunk)
         base = -delay  # absolute step of buf column 0; stays a multiple of decim
         filled = delay + 1
         done = 0
@@ -354,6 +392,35 @@ class _Run:
             if self.progress is not None:
                 self.progress(next_out, n_out)
 
+    def _run_in(self, run_chunk: Any, p: NDArray[np.float64], oc: NDArray[np.float64],
+                osn: NDArray[np.float64], tables: list[Any], buf: NDArray[np.float64],
+                delay: int, chunk: int) -> NDArray[np.float64]:
+        """Integrate from rest at ``-RUN_IN`` to t = 0; return the state at t = 0.
+
+        The last ``delay + 1`` steps (to t = 0) are left in ``buf``'s first columns,
+        where the anti-alias filter reads them; the rest of ``buf`` is zero again.
+        """
+        system, dt = _run_in_system(self.system, self.start_speeds), self.dt
+        n_run = _run_in_steps(dt, delay)
+        eps, s_int = self.slip.window(0, 2)
+        eps0 = float(eps[0])
+        static = solve_static(system, -n_run * dt)
+        state = _initial_state(static, system)
+        info = np.zeros(4)
+        done = -n_run
+        while done < 0:
+            # the last piece is the filter's half-width and t = 0, into columns 0 .. delay
+            n = min(chunk, -done - (delay + 1)) if -done > delay + 1 else -done
+            kin = _run_in_kinematics(system, eps0, done, n, dt)
+            code = run_chunk(p, oc, osn, system.defect_ints, system.defect_vals, eps, s_int,
+                             kin, *tables, state, done, n, buf, 0, info)
+            if code != _kernel.OK:
+                _raise_failure(code, info, self.params)
+            done += n
+        cols = np.arange(buf.shape[1] * buf.shape[2]).reshape(buf.shape[2], buf.shape[1]).T
+        buf[:, cols > delay] = 0.0
+        return state
+
 
 def integrate_reference(system: BearingSystem, static: StaticSolution, *, dt: float,
                         decim: int, n_out: int, params: ModelParameters
@@ -365,19 +432,20 @@ def integrate_reference(system: BearingSystem, static: StaticSolution, *, dt: fl
     taps = anti_alias_taps(decim)
     delay = (taps.size - 1) // 2
     total_steps = _total_steps(n_out, decim)
-    q0 = _initial_state(static, system)[0:6]
-    t = np.arange(total_steps + 1) * dt
+    n_run = _run_in_steps(dt, delay)
+    q0 = _initial_state(solve_static(system, -n_run * dt), system)[0:6]
+    t = np.arange(-n_run, total_steps + 1) * dt
     res = newmark(system.mass, system.damping, system.force, t, q0, np.zeros(6),
                   tol=params.newton_tol, max_iter=params.max_iter, a0=np.zeros(6),
                   correction_bound=system.next_correction_bound)
     casing = res.a[4:6] if system.transfer else res.a[2:4]
     full = np.concatenate([res.q[0:4], res.v[0:4], res.a[0:4], casing])
-    padded = np.concatenate([np.repeat(full[:, :1], delay, axis=1), full], axis=1)
+    padded = full[:, n_run - delay:]  # from step -delay: the filter reads the run-in
     out = np.empty((full.shape[0], n_out))
     for row in range(full.shape[0]):
         filtered = np.convolve(padded[row], taps[::-1], mode="valid")  # index i <-> step i
         out[row] = filtered[: (n_out - 1) * decim + 1: decim]
-    return out, float(res.iterations.mean())
+    return out, float(res.iterations[n_run:].mean())
 
 
 def simulate(bearing: BearingGeometry, condition: OperatingCondition,
@@ -508,7 +576,17 @@ class _Setup:
             assert self.speed is not None
             run.kinematics = StepKinematics(self.bearing, self.speed, self.system.cage_angle0,
                                             self.dt, slip.h)
+            run.start_speeds = _start_speeds(self.bearing, self.speed)
         return run
+
+
+def _start_speeds(bearing: BearingGeometry, speed: SpeedProfile
+                  ) -> tuple[float, float, float, float]:
+    """Race, cage and spin speeds [rad/s] of a speed profile at t = 0."""
+    lines = fault_line_coefficients(bearing)
+    w_i, w_o = (2.0 * math.pi * float(v) for v in speed.speed_at(0.0))
+    (ac, bc), (asp, bsp) = lines["ftf"], lines["bsf"]
+    return w_i, w_o, ac * w_i + bc * w_o, asp * w_i + bsp * w_o
 
 
 _MAX_SEED = 2**64 - 1  # an HDF5 attribute holds a uint64 at most (cmtool.recording)

@@ -792,3 +792,23 @@ def test_every_parameter_has_its_si_unit_in_one_place():
     assert units["inner_race_mass"] == "kg" and units["damping"] == "N s/m"
     assert units["contact_stiffness"] == "N/m^n" and units["waviness"] == "m"
     assert units["transfer_frequency"] == "Hz" and units["pressure_viscosity"] == "1/Pa"
+
+
+@pytest.mark.parametrize("params", [ModelParameters(slip=0.0, transfer_path=False, waviness=0.0),
+                                    ModelParameters.paper()], ids=["smooth-film", "paper"])
+def test_the_output_starts_on_the_running_bearing_not_at_rest(nu1004, params):
+    # A run whose cage starts where another's is 20 ms later is that run 20 ms later, if
+    # both start on the running bearing's path. They started from the static equilibrium
+    # at rest, and the ringing of that start was in the output: 40 times the signal's RMS
+    # over the first 5 ms (0.4 times later on) with the film on smooth races, 3.6 times
+    # with the paper's contact; a robustness case (7140011 of the development seeds, with
+    # waviness 0) had an envelope kurtosis of 944 from it. The run-in before t = 0 is
+    # simulated and discarded.
+    cond = OperatingCondition.from_rpm(1881.31, 0.0, radial_load=382.56)  # outer race at rest
+    fs, shift = 51_200.0, 1024
+    cage = 2.0 * math.pi * fault_frequencies(nu1004, cond).ftf
+    a = simulate(nu1004, cond, None, duration=0.1, fs=fs, params=params,
+                 rng=1).casing_acceleration[0]
+    b = simulate(nu1004, cond, None, duration=0.1 - shift / fs, fs=fs,
+                 params=params.replace(cage_angle=cage * shift / fs), rng=1).casing_acceleration[0]
+    assert np.max(np.abs(b - a[shift:shift + b.size])) < 1e-5 * np.std(a)
