@@ -30,8 +30,8 @@ def speed_file(tmp_path):
 def test_inspect_shows_each_race_speed_range(capsys, speed_file):
     code, out, _ = run(capsys, "inspect", str(speed_file))
     assert code == 0
-    assert "inner race         400 .. 1000       rpm (mean 700)" in out
-    assert "outer race        -625 .. -250       rpm (mean -437.5)" in out
+    assert "inner race         400 -> 1000       rpm (mean 700)" in out
+    assert "outer race        -250 -> -625       rpm (mean -437.5)" in out
     assert "asset: engine-7" in out and "measurement point: #3 radial" in out
     assert "start time: 2026-03-01T06:00:00+00:00" in out
     assert "(axis radial, sensitivity 0.0102 V/SI unit)" in out
@@ -39,8 +39,38 @@ def test_inspect_shows_each_race_speed_range(capsys, speed_file):
     code, out, _ = run(capsys, "inspect", str(speed_file), "--json")
     info = json.loads(out)
     assert info["speed"]["inner_race"]["min_rpm"] == pytest.approx(400.0)
+    assert info["speed"]["outer_race"]["start_rpm"] == pytest.approx(-250.0)
+    assert info["speed"]["outer_race"]["end_rpm"] == pytest.approx(-625.0)
     assert info["speed"]["outer_race"]["mean_rpm"] == pytest.approx(-437.5)
     assert info["asset"] == "engine-7" and info["channels"][0]["axis"] == "radial"
+
+
+def test_inspect_tells_a_run_up_from_a_run_down(capsys, tmp_path):
+    # "-625 .. -200 rpm" was printed for an outer race running from -200 to -625 rpm and
+    # for one running from -625 to -200 rpm alike: a range has no direction
+    texts = {}
+    for name, outer in (("up", [-200.0, -625.0]), ("down", [-625.0, -200.0])):
+        rec = Recording(data=np.zeros((1, 1000)), fs=1000.0, channels=[Channel(name="a", unit="g")],
+                        speed=SpeedProfile.from_rpm([0.0, 1.0], [600.0, 600.0], outer))
+        code, out, _ = run(capsys, "inspect", str(write_recording(rec, tmp_path / f"{name}.h5")))
+        assert code == 0
+        texts[name] = out
+    assert "outer race        -200 -> -625       rpm (mean -412.5)" in texts["up"]
+    assert "outer race        -625 -> -200       rpm (mean -412.5)" in texts["down"]
+    assert "not monotonic" not in texts["up"] + texts["down"]
+
+
+def test_inspect_gives_the_range_of_a_speed_that_turns_back(capsys, tmp_path):
+    rec = Recording(data=np.zeros((1, 2000)), fs=1000.0, channels=[Channel(name="a", unit="g")],
+                    speed=SpeedProfile.from_rpm([0.0, 1.0, 2.0], [600.0, 1200.0, 600.0],
+                                                [0.0, 0.0, 0.0]))
+    path = write_recording(rec, tmp_path / "updown.h5")
+    code, out, _ = run(capsys, "inspect", str(path))
+    assert code == 0
+    assert "inner race         600 -> 600        rpm, not monotonic: 600 .. 1200 rpm" in out
+    code, out, _ = run(capsys, "inspect", str(path), "--json")
+    inner = json.loads(out)["speed"]["inner_race"]
+    assert inner["monotonic"] is False and inner["max_rpm"] == pytest.approx(1200.0)
 
 
 def test_inspect_states_a_sign_change(capsys, caplog, tmp_path):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
 from .._json import strict_json
 from .._units import rpm
 from ..bearing import fault_frequencies
@@ -128,14 +130,25 @@ def _say(text: str, *, block: bool = False) -> None:
 
 
 def _speed_info(speed, duration: float) -> dict | None:
-    """Range, mean and sign changes [rpm, s] of each race over the recording."""
+    """Start, end, range, mean and sign changes [rpm, s] of each race over the recording.
+
+    ``monotonic``: whether the speed only rises or only falls (or holds), so that start
+    and end say its whole course; a range alone does not tell a run-up from a run-down.
+    """
     if speed is None:
         return None
     ranges = speed.speed_range(0.0, duration)
     means = speed.mean_hz(0.0, duration)
+    # the extremes of a piecewise-linear speed lie at its knots or at the ends
+    times = np.concatenate([[0.0], speed.times[(speed.times > 0.0) & (speed.times < duration)],
+                            [duration]])
+    course = speed.speed_at(times)
     out: dict = {"n_knots": speed.n_knots}
-    for race, (lo, hi), mean in zip(RACES, ranges, means, strict=True):
-        out[race] = {"min_rpm": rpm(lo), "max_rpm": rpm(hi), "mean_rpm": rpm(mean),
+    for race, (lo, hi), mean, values in zip(RACES, ranges, means, course, strict=True):
+        steps = np.diff(values)
+        out[race] = {"start_rpm": rpm(values[0]), "end_rpm": rpm(values[-1]),
+                     "min_rpm": rpm(lo), "max_rpm": rpm(hi), "mean_rpm": rpm(mean),
+                     "monotonic": bool(np.all(steps >= 0) or np.all(steps <= 0)),
                      "sign_changes_s": speed.sign_changes(race, 0.0, duration).tolist()}
     return out
 
@@ -144,8 +157,11 @@ def _speed_text(info: dict) -> str:
     lines = ["  time-varying speed:"]
     for race in RACES:
         r = info[race]
-        text = (f"    {race.replace('_', ' '):<11s} {r['min_rpm']:10.4g} .. {r['max_rpm']:<10.4g} "
-                f"rpm (mean {r['mean_rpm']:.6g})")
+        text = (f"    {race.replace('_', ' '):<11s} {r['start_rpm']:10.4g} -> "
+                f"{r['end_rpm']:<10.4g} rpm")
+        if not r["monotonic"]:
+            text += f", not monotonic: {r['min_rpm']:.4g} .. {r['max_rpm']:.4g} rpm"
+        text += f" (mean {r['mean_rpm']:.6g})"
         if r["sign_changes_s"]:
             text += " changes sign at " + ", ".join(f"{t:.4g}" for t in r["sign_changes_s"]) \
                 + " s"
