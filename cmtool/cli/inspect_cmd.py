@@ -8,6 +8,7 @@ import numpy as np
 
 from .._json import strict_json
 from .._units import rpm
+from .._validation import loads_json
 from ..bearing import fault_frequencies
 from ..recording import one_line
 from ..speed import RACES
@@ -71,11 +72,13 @@ def run(args: argparse.Namespace) -> int:
             "speed": _speed_info(f.speed, f.duration),
             "inner_race_rpm": f.condition.inner_race_rpm if f.condition else None,
             "outer_race_rpm": f.condition.outer_race_rpm if f.condition else None,
-            "radial_load_n": f.condition.radial_load if f.condition else None,
+            # a file records an unknown load as 0 (or not at all): no bearing runs unloaded
+            "radial_load_n": f.condition.radial_load if f.condition and
+            f.condition.radial_load > 0 else None,
             "rotation": str(f.condition.rotation) if f.condition else None,
             "bearing": f.bearing.to_dict() if f.bearing else None,
             "fault_frequencies_hz": ff.to_dict() if ff else None,
-            "truth": dict(f.truth),
+            "truth": {k: _json_text(v) for k, v in f.truth.items()},
         }
         if args.json:
             print(strict_json(info))
@@ -94,9 +97,10 @@ def run(args: argparse.Namespace) -> int:
         if info["speed"] is not None:
             _say(_speed_text(info["speed"]), block=True)
         if f.condition is not None:
+            load = info["radial_load_n"]
             _say(f"  speeds: inner {f.condition.inner_race_rpm:g} rpm, outer "
                  f"{f.condition.outer_race_rpm:g} rpm ({f.condition.rotation}); radial load "
-                 f"{f.condition.radial_load:g} N")
+                 + ("unknown" if load is None else f"{load:g} N"))
         else:
             _say("  speeds: not recorded (give --inner-rpm/--outer-rpm to diagnose)")
         if f.speed is not None and f.condition is not None:
@@ -127,6 +131,20 @@ def _say(text: str, *, block: bool = False) -> None:
     """
     for part in text.split("\n") if block else (text,):
         print(one_line(part))
+
+
+def _json_text(value):
+    """Return a truth value stored as JSON text (an object or a list) as that JSON.
+
+    A recording keeps no nested value, so the simulator stores its defect list and model
+    parameters as JSON text; ``--json`` gave them as strings inside the JSON.
+    """
+    if isinstance(value, str) and value.lstrip()[:1] in ("[", "{"):
+        try:
+            return loads_json(value)
+        except ValueError:
+            pass  # free text that merely starts with a bracket
+    return value
 
 
 def _speed_info(speed, duration: float) -> dict | None:
