@@ -74,6 +74,35 @@ def test_frequencies_say_a_load_has_no_effect(capsys):
     assert code == 0 and "--load-n" not in out
 
 
+@pytest.mark.parametrize("json_flag", [[], ["--json"]])
+def test_frequencies_refuse_two_still_races_as_diagnose_does(capsys, json_flag):
+    # every line 0.000 Hz "(stationary)" and exit 0, where diagnose refused with exit 2
+    code, out, err = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "0",
+                         "--outer-rpm", "0", *json_flag)
+    assert_one_line_error(code, err, "Both race speeds are 0: nothing turns, so there is no "
+                                     "fault line; give the speed of a turning race, "
+                                     "--inner-rpm or --outer-rpm.")
+    assert out == ""
+
+
+def test_frequencies_say_that_races_turning_together_make_no_fault_line(capsys):
+    # 1000/1000 rpm: BPFO, BPFI and BSF 0 but a load-zone line of 216.667 Hz, with no word
+    # that the races do not turn against each other (diagnose: inconclusive)
+    args = ("frequencies", "--bearing", "nu1004", "--inner-rpm", "1000", "--outer-rpm", "1000")
+    code, out, err = run(capsys, *args)
+    assert code == 0
+    assert "BPFO                                0.000 Hz" in out
+    assert "load-zone passing (healthy)       216.667 Hz" in out
+    assert err.strip() == (
+        "cmtool: WARNING: the races turn together at 1000 rpm, not against each other: no "
+        "element rolls over a race, so BPFO, BPFI and BSF are 0 and diagnose finds no fault "
+        "line; the cage and the elements turn with the races, past the load zone, which is "
+        "fixed in space")
+    code, _, err = run(capsys, "frequencies", "--bearing", "nu1004", "--inner-rpm", "1000",
+                       "--outer-rpm", "999")
+    assert code == 0 and err == ""
+
+
 @pytest.mark.parametrize("argv", [
     ["-q", "frequencies", "--bearing", "mfpt", "--inner-rpm", "1500"],
     ["frequencies", "-v", "--bearing", "mfpt", "--inner-rpm", "1500"],

@@ -8,6 +8,7 @@ import logging
 from .. import __version__
 from .._json import strict_json
 from ..bearing import fault_frequencies, fault_line_coefficients
+from ..exceptions import InvalidParameterError
 from ._common import add_bearing_arguments, bearing_from_args, condition_from_args
 
 __all__ = ["add_parser", "format_frequencies", "format_orders", "line_orders", "run"]
@@ -96,6 +97,16 @@ def run(args: argparse.Namespace) -> int:
             "geometry and the race speeds alone", args.load_n)
     bearing = bearing_from_args(args)
     condition = condition_from_args(args)
+    if condition.inner_race_hz == 0 and condition.outer_race_hz == 0:  # as diagnose refuses it
+        raise InvalidParameterError(
+            "Both race speeds are 0: nothing turns, so there is no fault line; give the speed "
+            "of a turning race, --inner-rpm or --outer-rpm.")
+    if condition.inner_race_hz == condition.outer_race_hz:  # diagnose: inconclusive
+        logging.getLogger(__name__).warning(
+            "the races turn together at %g rpm, not against each other: no element rolls "
+            "over a race, so BPFO, BPFI and BSF are 0 and diagnose finds no fault line; the "
+            "cage and the elements turn with the races, past the load zone, which is fixed "
+            "in space", condition.inner_race_rpm)
     ff = fault_frequencies(bearing, condition)
     orders = line_orders(bearing, ff) if args.orders else None
     if args.json:
