@@ -359,8 +359,8 @@ def test_convert_bad_inputs(capsys, tmp_path):
                                      "be the samples; name the variable")
     code, _, err = run(capsys, "convert", str(mat), "--variable", "foo", "-o",
                        str(tmp_path / "o.h5"))
-    assert_one_line_error(code, err, "stores no sample rate; give fs= to the reader or, on the "
-                                     "command line, convert it with 'cmtool convert x.mat --fs")
+    assert_one_line_error(code, err, "stores no sample rate; on the command line, convert it "
+                                     "with 'cmtool convert x.mat --fs VALUE -o OUT.h5'.")
     code, _, err = run(capsys, "convert", str(mat), "--format", "cwru", "--fs", "12000",
                        "-o", str(tmp_path / "o.h5"))
     assert_one_line_error(code, err, "no CWRU variables")
@@ -757,3 +757,48 @@ def test_convert_of_a_file_no_format_fits_says_to_name_its_format(tmp_path, caps
                        str(tmp_path / "x.h5"))
     assert_one_line_error(code, err, "No such file")
     assert "--format" not in err
+
+
+@pytest.mark.parametrize("content, args, said", [
+    ("acc_(m/s^2)\n1\n2\n", [], "column 'acc_(m/s^2)' names its unit m/s^2, but the unit given "
+     "is g (the default when none is given); give --unit m/s^2, or one unit per channel."),
+    ("a b\n1\n2\n", [], "the columns are split at white space, so a name holding a space is "
+     "several: give the separator, for a tab --delimiter '\\t'."),
+    ("1,5\n-0,7\n", [], "give the comma as the delimiter, --delimiter ',', if these are two "
+     "columns of integers."),
+])
+def test_convert_names_the_options_of_a_csv_file_in_options_only(capsys, tmp_path, content,
+                                                                  args, said):
+    # "give unit='g' (--unit g ...)": the reader's keyword beside the option
+    path = tmp_path / "x.csv"
+    path.write_text(content)
+    code, _, err = run(capsys, "convert", str(path), "--fs", "10", "-o",
+                       str(tmp_path / "x.h5"), *args)
+    assert_one_line_error(code, err, said)
+    assert "to the reader" not in err and "=" not in err.split("error: ")[1]
+
+
+@pytest.mark.parametrize("command", ["convert", "diagnose"])
+def test_a_file_needing_an_option_is_said_in_options_only(capsys, tmp_path, command):
+    mat = tmp_path / "two.mat"
+    scipy.io.savemat(mat, {"a": np.arange(500.0), "b": np.arange(500.0), "fs": 1000.0})
+    csv = tmp_path / "x.csv"
+    csv.write_text("a\n1\n2\n")
+    extra = (["-o", str(tmp_path / "o.h5")] if command == "convert" else
+             ["--bearing", "skf-6205", "--inner-rpm", "1000"])
+    code, _, err = run(capsys, command, str(mat), *extra)
+    assert_one_line_error(code, err, "could be the samples; name the variable, --variable NAME;")
+    assert "variable=" not in err
+    if command == "diagnose":  # convert requires --fs for a CSV file before it reads it
+        code, _, err = run(capsys, command, str(csv), *extra)
+        assert_one_line_error(code, err, "x.csv: a CSV file does not store its sample rate; on "
+                                         "the command line, convert it with 'cmtool convert "
+                                         "x.csv --fs VALUE -o OUT.h5'.")
+        assert "fs=" not in err
+
+
+def test_a_mat_file_without_variables_is_not_said_to_need_one_named(capsys, tmp_path):
+    path = tmp_path / "empty.mat"
+    scipy.io.savemat(path, {})
+    code, _, err = run(capsys, "convert", str(path), "-o", str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, "empty.mat: the file holds no variables, no samples.")

@@ -34,15 +34,21 @@ __all__ = [
 MAX_SEED = 2**63 - 1
 
 
-def cli_message(exc: BaseException) -> str:
-    """Return the message of ``exc`` as the command line says it.
+def cli_message(exc: BaseException | str) -> str:
+    """Return the message of ``exc`` (an error, or its text) as the command line says it.
 
     The library's refusal to replace a file says how to allow it both ways
-    (:data:`cmtool._atomic.OVERWRITE_HINT`); here only the option applies.
+    (:data:`cmtool._atomic.OVERWRITE_HINT`), and a reader names its options both ways
+    (:func:`cmtool.io._files.option_text`); here only the options apply.
     """
     from .._atomic import OVERWRITE_HINT
 
-    return str(exc).replace(OVERWRITE_HINT, "(pass --overwrite)")
+    text = str(exc).replace(OVERWRITE_HINT, "(pass --overwrite)")
+    if " to the reader)" in text:  # a reader's: cmtool.io is loaded already
+        from ..io._files import command_line_text
+
+        text = command_line_text(text)
+    return text
 
 
 # What a number on the command line may look like: float() and int() also take "1_000",

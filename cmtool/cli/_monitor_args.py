@@ -7,7 +7,7 @@ import sys
 from typing import Any
 
 from ..recording import one_line
-from ._common import add_bearing_arguments, bounded_int, show_progress
+from ._common import add_bearing_arguments, bounded_int, cli_message, show_progress
 
 __all__ = [
     "add_engine_arguments",
@@ -235,7 +235,8 @@ def collect_and_assess(args: argparse.Namespace, recordings: list[str]
     result = assess_trends(collected.points, config, errors=collected.errors,
                            skipped=collected.skipped)
     for file, error in collected.errors.items():
-        print(one_line(f"cmtool {args.command}: error: {file}: {error}"), file=sys.stderr)
+        print(one_line(f"cmtool {args.command}: error: {file}: {cli_message(error)}"),
+              file=sys.stderr)
     for file, reason in collected.skipped.items():  # being written: not an error
         print(one_line(f"cmtool {args.command}: warning: {file}: skipped in this run (the "
                        f"next run reads it): {reason}"), file=sys.stderr)

@@ -15,11 +15,13 @@ from .._validation import check_fs, invalid, is_plain_number
 from ..bearing import BearingGeometry, OperatingCondition
 from ..exceptions import RecordingError
 from ..recording import UNITS, Channel, Recording, si_overflow, si_overflow_message
-from ._files import input_file, name_text
+from ._files import input_file, name_text, option_text
 
 __all__ = ["read_csv"]
 
 logger = logging.getLogger(__name__)
+
+_COMMA_DELIMITER = option_text("--delimiter ','", "delimiter=','")
 
 
 def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
@@ -118,7 +120,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
         raise RecordingError(
             f"{path.name}: {len(names)} header name(s) for {n_ch} column(s)"
             + ("; the columns are split at white space, so a name holding a space is several: "
-               "give the separator (delimiter='\\t', --delimiter '\\t' for a tab)"
+               "give the separator, for a tab "
+               + option_text("--delimiter '\\t'", "delimiter='\\t'")
                if spaced else "")
             + ".")
     first = 0  # the time axis, left out before the units count: they are the channels'
@@ -145,7 +148,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             raise RecordingError(
                 f"{path.name}: column {name!r} names its unit {named}, but the unit given is "
                 f"{given}{' (the default when none is given)' if given == 'g' else ''}; give "
-                f"unit={named!r} (--unit {named}, or one unit per channel, comma-separated).")
+                f"{option_text(f'--unit {named}', f'unit={named!r}')}, or one unit per "
+                "channel.")
     unnamed = next((i for i, n in enumerate(names) if not n), None)
     if unnamed is not None:  # Channel would say "got ''", naming no column
         index = unnamed + first == 0 and np.array_equal(data[:, 0], np.arange(len(data)))
@@ -383,7 +387,8 @@ def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray,
             f"{path.name}: line {number} ({text.strip()!r}) reads as the two columns "
             f"{whole} and {fraction}: a number with a decimal comma? cmtool reads decimal "
             "points only; write the numbers with points, or give the comma as the "
-            "delimiter (delimiter=',', --delimiter ,) if these are two columns of integers.")
+            f"delimiter, {_COMMA_DELIMITER}, if these are two columns of "
+            "integers.")
 
 
 def _check_delimiter(delimiter: object) -> None:

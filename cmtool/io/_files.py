@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import os
+import re
 import stat
 from pathlib import Path
 
 from .._validation import memory_shortfall
 from ..exceptions import RecordingError, RecordingLockedError
 
-__all__ = ["CONVERT_OPTIONS", "check_memory", "convert_hint", "input_file", "locked_error",
-           "name_text"]
+__all__ = ["CONVERT_OPTIONS", "check_memory", "command_line_text", "convert_hint", "input_file",
+           "locked_error", "name_text", "option_text"]
 
 #: Options of the readers that the command line gives to ``cmtool convert`` only (diagnose,
 #: trend and report read a file without them), with the value each takes.
@@ -32,6 +33,34 @@ def name_text(path: Path) -> str:
     r\udcff.csv ab.csv
     """
     return path.name.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def option_text(command_line: str, keyword: str) -> str:
+    """Name a reader's option both ways: as the command line gives it, then as the reader's.
+
+    ``keyword`` is one word, ``name=value``; :func:`command_line_text` leaves it out, so
+    that a command says its options only.
+
+    Examples
+    --------
+    >>> print(option_text("--unit m/s^2", "unit='m/s^2'"))
+    --unit m/s^2 (unit='m/s^2' to the reader)
+    """
+    return f"{command_line} ({keyword} to the reader)"
+
+
+_KEYWORD_TEXT = re.compile(r" \(\w+=[^\s()]* to the reader\)")
+
+
+def command_line_text(message: str) -> str:
+    """Return ``message`` without the reader's keywords of :func:`option_text`.
+
+    Examples
+    --------
+    >>> print(command_line_text("give --unit m/s^2 (unit='m/s^2' to the reader)."))
+    give --unit m/s^2.
+    """
+    return _KEYWORD_TEXT.sub("", message)
 
 
 def convert_hint(path: str | os.PathLike[str], options: list[str]) -> str:

@@ -10,7 +10,7 @@ from typing import Any
 from ..exceptions import RecordingError
 from ..recording import Recording
 from ._csv import read_csv
-from ._files import CONVERT_OPTIONS, convert_hint, input_file
+from ._files import CONVERT_OPTIONS, convert_hint, input_file, option_text
 from ._hdf5 import HDF5_SUFFIXES, is_hdf5, read_cmtool_hdf5
 from ._matlab import (
     is_cwru_mat,
@@ -93,8 +93,8 @@ def read_recording(path: str | Path, *, format: str | None = None,
     reader = FORMATS[name][1]
     if name in _REQUIRED and _REQUIRED[name][0] not in options:
         option, why = _REQUIRED[name]
-        raise RecordingError(f"{Path(path).name}: {why}; give {option}= to the reader or, "
-                             f"{convert_hint(path, [option])}.")
+        raise RecordingError(f"{Path(path).name}: {why}; "
+                             f"{option_text(convert_hint(path, [option]), f'{option}=VALUE')}.")
     try:
         return reader(Path(path), **options)
     except TypeError as exc:

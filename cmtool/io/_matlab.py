@@ -26,7 +26,14 @@ from .._validation import check_fs, invalid, memory_shortfall
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import CmtoolError, InvalidParameterError, RecordingError
 from ..recording import FINITE_CHECK_BLOCK, Channel, Recording
-from ._files import check_memory, convert_hint, input_file, locked_error, name_text
+from ._files import (
+    check_memory,
+    convert_hint,
+    input_file,
+    locked_error,
+    name_text,
+    option_text,
+)
 from ._hdf5 import is_hdf5
 from ._hdf5_links import link_problem, virtual_problem
 
@@ -742,9 +749,11 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
         if len(candidates) != 1:
             found = "no numeric array" if not candidates else \
                 f"{len(candidates)} arrays ({_listing(candidates)})"
+            if not variables:  # nothing to name
+                raise RecordingError(f"{path.name}: the file holds no variables, no samples.")
             raise RecordingError(f"{path.name}: {found} could be the samples; name the "
-                                 "variable (variable=NAME, or --variable NAME); the file has "
-                                 f"{_listing(variables)}.")
+                                 f"variable, {option_text('--variable NAME', 'variable=NAME')}; "
+                                 f"the file has {_listing(variables)}.")
         chosen = candidates
     else:
         names = ([variable] if isinstance(variable, str) else
@@ -777,8 +786,8 @@ def read_mat(path: str | Path, *, variable: str | Sequence[str] | None = None,
     rate = _file_fs(path, variables, fs_given)
     if rate is None:
         # diagnose and trend take no --fs: convert does
-        raise RecordingError(f"{path.name}: the file stores no sample rate; give fs= to the "
-                             f"reader or, {convert_hint(path, ['fs'])}.")
+        raise RecordingError(f"{path.name}: the file stores no sample rate; "
+                             f"{option_text(convert_hint(path, ['fs']), 'fs=VALUE')}.")
     names_text = ", ".join(v.name for v in chosen)
     try:
         recording = Recording(
@@ -937,8 +946,8 @@ def _cwru_record(path: Path, variables: Sequence[MatVariable],
     raise RecordingError(
         f"{path.name}: the file holds the variables of {len(records)} CWRU records "
         f"({', '.join(map(str, records))}), and its speed variables do not say which one it "
-        "is; read one as a plain .mat file (variable=, --variable X..._DE_time) with its "
-        "speed.")
+        "is; read one as a plain .mat file, "
+        f"{option_text('--variable X..._DE_time', 'variable=X..._DE_time')}, with its speed.")
 
 
 def _field(struct: dict[str, Any], name: str, path: Path) -> Any:

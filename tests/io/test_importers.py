@@ -133,7 +133,8 @@ def test_mat_without_expected_variables(tmp_path):
     path = tmp_path / "other.mat"
     scipy.io.savemat(path, {"signal": np.ones(10)})
     assert detect_format(path) == "mat"  # any .mat file: its one data variable
-    with pytest.raises(RecordingError, match="stores no sample rate; give fs="):
+    with pytest.raises(RecordingError,
+                       match=r"stores no sample rate; .* \(fs=VALUE to the reader\)"):
         read_recording(path)
     assert read_recording(path, fs=10.0).channel_names == ("signal",)
     with pytest.raises(RecordingError, match="no CWRU variables"):

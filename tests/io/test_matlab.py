@@ -56,9 +56,9 @@ def test_uestc_like_file_gives_data_and_its_sample_rate(tmp_path, signal, versio
 def test_hitsm_like_file_needs_fs(tmp_path, signal, version):
     path = save(tmp_path / "IR2_600.mat", {"z10_1": signal[:, None]}, version)
     with pytest.raises(RecordingError, match=r"IR2_600\.mat: the file stores no sample rate; "
-                                             r"give fs= to the reader or, on the command "
-                                             r"line, convert it with 'cmtool convert "
-                                             r"IR2_600\.mat --fs VALUE -o OUT\.h5'\.$"):
+                                             r"on the command line, convert it with 'cmtool "
+                                             r"convert IR2_600\.mat --fs VALUE -o OUT\.h5' "
+                                             r"\(fs=VALUE to the reader\)\.$"):
         read_mat(path)
     cond = OperatingCondition.from_rpm(600.0)
     rec = read_mat(path, fs=51200, bearing="skf-6205", condition=cond, unit="m/s^2")
