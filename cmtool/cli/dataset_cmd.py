@@ -72,9 +72,15 @@ def run(args: argparse.Namespace) -> int:
         for bar in bars:
             bar.close()
     if not args.quiet:
+        # the folder as typed, as the other commands echo their paths (result.out_dir is
+        # absolute)
+        where = f"{result.n_samples} samples in {result.n_shards} shards in {args.out}"
+        if not result.computed_shards:  # a rate of 0.0 samples/s said nothing
+            print(one_line(f"{where}: nothing left to do, every shard was kept from the "
+                           "earlier run"))
+            return 0
         reused = f", {len(result.reused_shards)} kept from the earlier run" \
             if result.reused_shards else ""
-        print(one_line(f"{result.n_samples} samples in {result.n_shards} shards in "
-                       f"{result.out_dir} ({len(result.computed_shards)} computed{reused}; "
+        print(one_line(f"{where} ({len(result.computed_shards)} computed{reused}; "
                        f"{result.samples_per_second:.1f} samples/s, {result.engine} engine)"))
     return 0
