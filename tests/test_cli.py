@@ -802,3 +802,18 @@ def test_a_mat_file_without_variables_is_not_said_to_need_one_named(capsys, tmp_
     scipy.io.savemat(path, {})
     code, _, err = run(capsys, "convert", str(path), "-o", str(tmp_path / "o.h5"))
     assert_one_line_error(code, err, "empty.mat: the file holds no variables, no samples.")
+
+
+@pytest.mark.parametrize("command", ["trend", "report"])
+def test_levels_help_names_every_key_of_a_trend_configuration(capsys, command):
+    # the help listed the keys but not latch, which a --levels file takes
+    import dataclasses
+
+    from cmtool.cli._monitor_args import TREND_CONFIG_KEYS
+    from cmtool.monitor import TrendConfig
+
+    keys = tuple(f.name for f in dataclasses.fields(TrendConfig))
+    assert TREND_CONFIG_KEYS == keys
+    code, out, _ = run(capsys, command, "--help")
+    assert code == 0
+    assert f"({', '.join(keys)}; see docs/monitoring.md)" in " ".join(out.split())

@@ -24,6 +24,7 @@ __all__ = [
     "progress_bar",
     "refuse_jobs_with_scheduler",
     "speed_overrides",
+    "TREND_CONFIG_KEYS",
     "trend_config",
 ]
 
@@ -51,6 +52,13 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, jobs: bool = True) -> No
                         "(default 0)")
 
 
+#: The fields of :class:`cmtool.monitor.TrendConfig`, the keys of a ``--levels`` file, for
+#: its help: importing cmtool.monitor (scipy, numba) to build the parser would slow every
+#: command's start-up; a test holds the two equal.
+TREND_CONFIG_KEYS = ("baseline_count", "rise_db", "severity_states", "min_confidence", "latch",
+                     "machine_class", "zone_boundaries_mm_s")
+
+
 def add_history_arguments(p: argparse.ArgumentParser) -> None:
     """Add the inputs, the diagnosis overrides and the trend levels of trend/report."""
     p.add_argument("paths", nargs="+", metavar="FILES_OR_DIRS",
@@ -63,10 +71,8 @@ def add_history_arguments(p: argparse.ArgumentParser) -> None:
                         "D: alarm); replaces the zones of --levels (machine_class and "
                         "zone_boundaries_mm_s)")
     p.add_argument("--levels", metavar="TOML", default=None,
-                   help="trend configuration file (baseline_count, rise_db, "
-                        "severity_states, min_confidence, machine_class, "
-                        "zone_boundaries_mm_s; see docs/monitoring.md); --baseline and "
-                        "--machine-class override it")
+                   help=f"trend configuration file ({', '.join(TREND_CONFIG_KEYS)}; see "
+                        "docs/monitoring.md); --baseline and --machine-class override it")
     p.add_argument("--no-index", action="store_true",
                    help="read every recording, ignoring and not updating the index beside "
                         "the data")
