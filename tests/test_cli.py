@@ -249,7 +249,7 @@ def test_convert_refuses_an_empty_unit(capsys, tmp_path, name):
         scipy.io.savemat(src, {"a": np.arange(50.0)})
     code, _, err = run(capsys, "convert", str(src), "--fs", "1000", "-o",
                        str(tmp_path / "x.h5"), "--unit", "")
-    assert_one_line_error(code, err, "nknown unit ''")
+    assert_one_line_error(code, err, "--unit: an empty unit; known units are")
     assert not (tmp_path / "x.h5").exists()
 
 
@@ -817,3 +817,23 @@ def test_levels_help_names_every_key_of_a_trend_configuration(capsys, command):
     code, out, _ = run(capsys, command, "--help")
     assert code == 0
     assert f"({', '.join(keys)}; see docs/monitoring.md)" in " ".join(out.split())
+
+
+@pytest.mark.parametrize("suffix, unit, said", [
+    (".csv", "g,", "--unit: an empty unit in 'g,'; known units are 'g', "),
+    (".csv", "", "--unit: an empty unit; known units are 'g', "),
+    (".csv", "gee", "--unit: unknown unit 'gee'; known units are 'g', "),
+    (".mat", "g,m", "--unit: one unit per channel ('g,m') is for CSV files"),
+    (".mat", "gee", "--unit: unknown unit 'gee'; known units are 'g', "),
+])
+def test_convert_names_unit_when_it_names_no_unit(capsys, tmp_path, suffix, unit, said):
+    # --unit 'g,' said "x.csv: unknown unit ''", naming no option
+    path = tmp_path / f"x{suffix}"
+    if suffix == ".csv":
+        path.write_text("a,b\n1,2\n3,4\n")
+    else:
+        scipy.io.savemat(path, {"a": np.arange(10.0), "fs": 10.0})
+    code, _, err = run(capsys, "convert", str(path), *(["--fs", "10"] if suffix == ".csv" else []),
+                       "--unit", unit, "-o", str(tmp_path / "x.h5"))
+    assert_one_line_error(code, err, said)
+    assert not (tmp_path / "x.h5").exists()

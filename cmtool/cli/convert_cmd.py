@@ -7,7 +7,7 @@ import argparse
 from .._atomic import check_not_inputs
 from ..bearing import get_bearing
 from ..exceptions import InvalidParameterError
-from ..recording import check_sample_rate, one_line
+from ..recording import UNITS, check_sample_rate, one_line
 from ._common import bounded_float, condition_from_args, finite_float, recording_output
 from ._identity import add_identity_arguments, apply_identity
 
@@ -121,6 +121,24 @@ def _check_not_time_axis(path: str, channels: list[str], names: tuple[str, ...],
             f"--fs), not a channel; the channels are {', '.join(map(repr, names))}.")
 
 
+def _check_units(text: str, fmt: str) -> None:
+    """Refuse a ``--unit`` that names no unit; a list, one per channel, is for CSV files only.
+
+    The readers said "unknown unit ''" of ``--unit 'g,'``, naming no option.
+    """
+    units = [u.strip() for u in text.split(",")]
+    if len(units) > 1 and fmt != "csv":
+        raise InvalidParameterError(f"--unit: one unit per channel ({text!r}) is for CSV files; "
+                                    "every channel of a .mat file takes the one unit given.")
+    for unit in units:
+        if unit not in UNITS:
+            what = "an empty unit" if not unit else f"unknown unit {unit!r}"
+            raise InvalidParameterError(
+                f"--unit: {what}" + (f" in {text!r}" if len(units) > 1 else "")
+                + f"; known units are {', '.join(map(repr, UNITS))}"
+                + (", one per channel separated by commas." if fmt == "csv" else "."))
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``cmtool convert``."""
     # the readers bring h5py and scipy.io: imported when the command runs, not for --help
@@ -158,6 +176,8 @@ def run(args: argparse.Namespace) -> int:
     if fmt in ("cwru", "mfpt") and args.unit is not None:
         raise InvalidParameterError(f"--unit is for CSV and plain .mat files; {fmt.upper()} "
                                     "files are in g.")
+    if args.unit is not None:  # before the file is read, naming the option
+        _check_units(args.unit, fmt)
     if fmt == "mfpt" and args.fs is not None:
         raise InvalidParameterError("--fs is not used for MFPT files: they store their "
                                     "sample rate.")
