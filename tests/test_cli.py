@@ -837,3 +837,26 @@ def test_convert_names_unit_when_it_names_no_unit(capsys, tmp_path, suffix, unit
                        "--unit", unit, "-o", str(tmp_path / "x.h5"))
     assert_one_line_error(code, err, said)
     assert not (tmp_path / "x.h5").exists()
+
+
+@pytest.mark.parametrize("argv", [["inspect", "-x.h5"], ["diagnose", "ok.h5", "-x.h5"],
+                                  ["trend", "-x.h5"]])
+def test_a_file_named_with_a_leading_dash_is_said_how_to_give(capsys, tmp_path, monkeypatch,
+                                                              argv):
+    # "the following arguments are required: file", naming neither the file nor the way
+    monkeypatch.chdir(tmp_path)
+    write_valid_h5(tmp_path / "-x.h5")
+    write_valid_h5(tmp_path / "ok.h5")
+    code, _, err = run(capsys, *argv)
+    assert_one_line_error(code, err, "'-x.h5' was read as an option: give a file whose name "
+                                     "starts with '-' as ./-x.h5, or after a '--' that ends "
+                                     "the options")
+    code, out, _ = run(capsys, "inspect", "--", "-x.h5")
+    assert code == 0 and out.startswith("-x.h5: 2 channel(s)")
+
+
+def test_an_unknown_option_that_is_no_file_gets_no_file_hint(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "inspect", "--jsn")
+    assert_one_line_error(code, err, "the following arguments are required: file")
+    assert "read as an option" not in err

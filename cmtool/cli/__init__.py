@@ -61,10 +61,34 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)  # type: ignore[arg-type]
         self._negative_number_matcher = self._NEGATIVE_NUMBER
 
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        # kept for error(): a file named '-x.h5' is taken for an option
+        self._given = list(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(args, namespace)
+
     def error(self, message: str) -> None:
         from ..recording import one_line  # not at start-up: it loads numpy
 
-        self.exit(2, one_line(f"{self.prog}: error: {message}") + "\n")
+        self.exit(2, one_line(f"{self.prog}: error: {message}{self._dash_hint(message)}")
+                  + "\n")
+
+    def _dash_hint(self, message: str) -> str:
+        """Say how to name a file whose name starts with '-', when one was taken for an option.
+
+        argparse said only "the following arguments are required: file" of
+        ``cmtool inspect -x.h5``.
+        """
+        if not message.startswith(("the following arguments are required",
+                                   "unrecognized arguments")):
+            return ""
+        given = getattr(self, "_given", [])
+        given = given[:given.index("--")] if "--" in given else given
+        for token in given:
+            if (token.startswith("-") and token not in self._option_string_actions
+                    and not self._NEGATIVE_NUMBER.match(token) and os.path.lexists(token)):
+                return (f"; {token!r} was read as an option: give a file whose name starts "
+                        f"with '-' as ./{token}, or after a '--' that ends the options")
+        return ""
 
     def _print_message(self, message: str, file: Any = None) -> None:
         # argparse drops a failed write: --help and --version exited 0 having shown nothing
