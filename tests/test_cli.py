@@ -860,3 +860,15 @@ def test_an_unknown_option_that_is_no_file_gets_no_file_hint(capsys, tmp_path, m
     code, _, err = run(capsys, "inspect", "--jsn")
     assert_one_line_error(code, err, "the following arguments are required: file")
     assert "read as an option" not in err
+
+
+def test_diagnose_json_gives_a_reader_error_in_options_only(capsys, tmp_path):
+    # the error record of diagnose --json kept the reader's "(fs=VALUE to the reader)"
+    path = tmp_path / "x.csv"
+    path.write_text("a\n1\n2\n")
+    code, out, _ = run(capsys, "diagnose", str(path), "--bearing", "nu1004", "--inner-rpm",
+                       "1000", "--json")
+    assert code == 2
+    assert json.loads(out)["error"] == (
+        "a CSV file does not store its sample rate; on the command line, convert it with "
+        "'cmtool convert x.csv --fs VALUE -o OUT.h5'.")

@@ -83,8 +83,8 @@ def _print(out: dict[str, Any], as_json: bool) -> None:
     if as_json:
         print(strict_json({k: v for k, v in out.items() if k != "summary"}), flush=True)
     elif "error" in out:
-        print(one_line(f"cmtool diagnose: error: {out['file']}: {cli_message(out['error'])}"),
-              file=sys.stderr, flush=True)
+        print(one_line(f"cmtool diagnose: error: {out['file']}: {out['error']}"), file=sys.stderr,
+              flush=True)
     else:
         # a file or channel name may hold control characters: each line stays one line
         # (split at newlines only: splitlines() also breaks at \x1c-\x1e, \x85, \u2028,
@@ -153,7 +153,8 @@ def run(args: argparse.Namespace) -> int:
                 # a locked file cannot be read now: bad input to whoever named it (exit 2)
                 bad = out["bad_input"] or out.get("locked", False)
                 code = max(code, 2 if bad else 1)
-                out = {"file": path, "error": out["error"], "bad_input": bad,
+                # said as the command line says it, in its options (text and --json)
+                out = {"file": path, "error": cli_message(out["error"]), "bad_input": bad,
                        **({"locked": True} if out.get("locked") else {})}
                 _print(out, args.json)
                 continue
