@@ -112,10 +112,18 @@ def run(args: argparse.Namespace) -> int:
                  "pitch circle")
         else:
             _say("  bearing: not recorded (give --bearing to diagnose)")
-        if ff is not None:
+        # constant speeds only: means of a time-varying speed may be 0 or equal while it turns
+        constant = ff is not None and f.speed is None
+        if constant and ff.inner_race_hz == 0 and ff.outer_race_hz == 0:
+            # every line at 0.000 Hz said nothing; diagnose refuses these speeds
+            _say("  expected fault frequencies: none, both races stand still (diagnose "
+                 "needs --inner-rpm or --outer-rpm)")
+        elif ff is not None:
             _say("  expected fault frequencies" + (" (at the mean speeds):" if f.speed is not None
                                                    else ":"))
             _say(format_frequencies(ff), block=True)
+            if constant and ff.inner_race_hz == ff.outer_race_hz:  # diagnose: inconclusive
+                _say("  (the races turn together, not against each other: no fault line)")
         # long entries (model parameters, defect lists) are for --json and regeneration
         short = {k: v for k, v in f.truth.items() if len(str(v)) <= 40}
         if short:

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from cmtool import Channel, OperatingCondition, Recording
+from cmtool import Channel, OperatingCondition, Recording, SpeedProfile, get_bearing
 from cmtool.io import write_recording
 
 from cli_helpers import run
@@ -46,3 +46,29 @@ def test_truth_stored_as_json_text_is_given_as_json(capsys, tmp_path):
     truth = json.loads(out)["truth"]
     assert truth["defects"] == defects
     assert truth["fault"] == "outer" and truth["note"] == "[not JSON"
+
+
+@pytest.mark.parametrize("inner, outer, said", [
+    (0.0, 0.0, "  expected fault frequencies: none, both races stand still (diagnose needs "
+               "--inner-rpm or --outer-rpm)\n"),
+    (600.0, 600.0, "  (the races turn together, not against each other: no fault line)\n"),
+])
+def test_inspect_says_when_the_speeds_make_no_fault_line(capsys, tmp_path, inner, outer, said):
+    # every expected line printed at 0.000 Hz, with no word of why (diagnose refuses still
+    # races and finds no fault line when they turn together)
+    rec = Recording(data=np.zeros((1, 100)), fs=1000.0, channels=[Channel(name="a", unit="g")],
+                    condition=OperatingCondition.from_rpm(inner, outer),
+                    bearing=get_bearing("nu1004"))
+    code, out, _ = run(capsys, "inspect", str(write_recording(rec, tmp_path / "r.h5")))
+    assert code == 0 and said in out
+
+
+def test_inspect_of_a_speed_whose_mean_is_zero_gives_the_lines(capsys, tmp_path):
+    # a race reversing, 600 to -600 rpm, has a mean of 0 but turns
+    rec = Recording(data=np.zeros((1, 1000)), fs=1000.0, channels=[Channel(name="a", unit="g")],
+                    speed=SpeedProfile.from_rpm([0.0, 1.0], [600.0, -600.0], [0.0, 0.0]),
+                    bearing=get_bearing("nu1004"))
+    code, out, _ = run(capsys, "inspect", str(write_recording(rec, tmp_path / "r.h5")))
+    assert code == 0
+    assert "expected fault frequencies (at the mean speeds):" in out
+    assert "stand still" not in out and "turn together" not in out
