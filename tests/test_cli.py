@@ -872,3 +872,31 @@ def test_diagnose_json_gives_a_reader_error_in_options_only(capsys, tmp_path):
     assert json.loads(out)["error"] == (
         "a CSV file does not store its sample rate; on the command line, convert it with "
         "'cmtool convert x.csv --fs VALUE -o OUT.h5'.")
+
+
+def test_report_says_an_output_name_holding_a_newline_on_one_line(capsys, tmp_path):
+    # "r\nx.html: 1 asset(s), ..." came out as two lines, where every other command escapes
+    folder = tmp_path / "h"
+    folder.mkdir()
+    write_valid_h5(folder / "a.h5")
+    out = tmp_path / "r\nx.html"
+    code, text, _ = run(capsys, "report", str(folder), "--no-index", "-o", str(out))
+    assert code == 0 and out.exists()
+    assert text.count("\n") == 1 and text.startswith(f"{tmp_path}/r\\nx.html: 1 asset(s), ")
+
+
+def test_reproduce_says_a_report_path_holding_a_newline_on_one_line(capsys, tmp_path,
+                                                                    monkeypatch):
+    # the path of the report was printed as it is: a newline in it made two lines
+    import types
+
+    import cmtool.reproduce as reproduce
+
+    result = types.SimpleNamespace(n_simulations=3, run_time=1.25)
+    monkeypatch.setattr(reproduce, "run_reproduction", lambda config, **_: result)
+    monkeypatch.setattr(reproduce, "write_report",
+                        lambda result, out, **_: f"{out}/report.md")
+    out = tmp_path / "r\nx"
+    code, text, _ = run(capsys, "reproduce", "--quick", "-o", str(out))
+    assert code == 0
+    assert text == f"{tmp_path}/r\\nx/report.md (3 simulations in 1.2 s)\n"

@@ -62,7 +62,9 @@ def run(args: argparse.Namespace) -> int:
     write_bytes_atomic(out, text.encode("utf-8", "backslashreplace"),
                        overwrite=args.overwrite)
     if not args.quiet:
-        print(f"{out}: {len(result.assets)} asset(s), "
-              f"{sum(len(a.points) for a in result.assets)} recording(s), overall state "
-              f"{result.state}")
+        from ..recording import one_line  # a path may hold a newline: escaped as on stderr
+
+        print(one_line(f"{out}: {len(result.assets)} asset(s), "
+                       f"{sum(len(a.points) for a in result.assets)} recording(s), overall "
+                       f"state {result.state}"))
     return history_exit_code(result.state, args.fail_on, collected)

@@ -93,5 +93,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         n = result.n_simulations + (0 if compare is None else compare.n_simulations)
         seconds = result.run_time + (0.0 if compare is None else compare.run_time)
-        print(f"{report} ({n} simulations in {seconds:.1f} s)")
+        from ..recording import one_line  # a path may hold a newline: escaped as on stderr
+
+        print(one_line(f"{report} ({n} simulations in {seconds:.1f} s)"))
     return 0
