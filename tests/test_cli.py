@@ -900,3 +900,16 @@ def test_reproduce_says_a_report_path_holding_a_newline_on_one_line(capsys, tmp_
     code, text, _ = run(capsys, "reproduce", "--quick", "-o", str(out))
     assert code == 0
     assert text == f"{tmp_path}/r\\nx/report.md (3 simulations in 1.2 s)\n"
+
+
+def test_an_option_value_with_a_leading_dash_is_said_how_to_give(capsys, tmp_path):
+    # "argument -o/--output: expected one argument", the name given right after -o
+    src = tmp_path / "x.csv"
+    src.write_text("a\n1\n2\n")
+    code, _, err = run(capsys, "convert", str(src), "--fs", "10", "-o", "-x.h5")
+    assert_one_line_error(code, err, "argument -o/--output: expected one argument; '-x.h5' was "
+                                     "read as an option: give a value that starts with '-' as "
+                                     "--output=-x.h5")
+    code, _, err = run(capsys, "convert", str(src), "--fs", "10", "-o", "--overwrite")
+    assert_one_line_error(code, err, "argument -o/--output: expected one argument")
+    assert "read as an option" not in err

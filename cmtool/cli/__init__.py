@@ -73,22 +73,36 @@ class _Parser(argparse.ArgumentParser):
                   + "\n")
 
     def _dash_hint(self, message: str) -> str:
-        """Say how to name a file whose name starts with '-', when one was taken for an option.
+        """Say how to give a file or value starting with '-' that was taken for an option.
 
         argparse said only "the following arguments are required: file" of
-        ``cmtool inspect -x.h5``.
+        ``cmtool inspect -x.h5``, and "argument -o/--output: expected one argument" of
+        ``-o -x.h5``.
         """
+        given = getattr(self, "_given", [])
+        given = given[:given.index("--")] if "--" in given else given
+        expected = re.fullmatch(r"argument (\S+): expected one argument", message)
+        if expected:  # -o -x.h5: the value was read as an option
+            names = expected.group(1).split("/")
+            for option, value in zip(given, given[1:], strict=False):
+                if option in names and self._read_as_option(value):
+                    return (f"; {value!r} was read as an option: give a value that starts "
+                            f"with '-' as {max(names, key=len)}={value}")
+            return ""
         if not message.startswith(("the following arguments are required",
                                    "unrecognized arguments")):
             return ""
-        given = getattr(self, "_given", [])
-        given = given[:given.index("--")] if "--" in given else given
         for token in given:
-            if (token.startswith("-") and token not in self._option_string_actions
-                    and not self._NEGATIVE_NUMBER.match(token) and os.path.lexists(token)):
+            if self._read_as_option(token) and os.path.lexists(token):
                 return (f"; {token!r} was read as an option: give a file whose name starts "
                         f"with '-' as ./{token}, or after a '--' that ends the options")
         return ""
+
+    def _read_as_option(self, token: str) -> bool:
+        """Whether argparse took ``token`` for an option that this parser does not have."""
+        return (token.startswith("-") and token != "-"
+                and token.split("=", 1)[0] not in self._option_string_actions
+                and not self._NEGATIVE_NUMBER.match(token))
 
     def _print_message(self, message: str, file: Any = None) -> None:
         # argparse drops a failed write: --help and --version exited 0 having shown nothing
