@@ -913,3 +913,17 @@ def test_an_option_value_with_a_leading_dash_is_said_how_to_give(capsys, tmp_pat
     code, _, err = run(capsys, "convert", str(src), "--fs", "10", "-o", "--overwrite")
     assert_one_line_error(code, err, "argument -o/--output: expected one argument")
     assert "read as an option" not in err
+
+
+def test_report_lists_a_reader_error_in_options_only(capsys, tmp_path):
+    # the report's list of unreadable files kept "(fs=VALUE to the reader)", which the
+    # command's own line on stderr leaves out
+    csv = tmp_path / "x.csv"
+    csv.write_text("a\n1\n2\n")
+    good = write_valid_h5(tmp_path / "a.h5")
+    out = tmp_path / "r.html"
+    code, _, err = run(capsys, "report", str(good), str(csv), "--no-index", "-o", str(out))
+    assert "x.csv: a CSV file does not store its sample rate" in err
+    page = out.read_text()
+    assert "x.csv: a CSV file does not store its sample rate" in page
+    assert "to the reader" not in page and "to the reader" not in err

@@ -238,11 +238,11 @@ def collect_and_assess(args: argparse.Namespace, recordings: list[str]
                                    **options)
     finally:
         bar.close()
-    result = assess_trends(collected.points, config, errors=collected.errors,
-                           skipped=collected.skipped)
-    for file, error in collected.errors.items():
-        print(one_line(f"cmtool {args.command}: error: {file}: {cli_message(error)}"),
-              file=sys.stderr)
+    # said as the command line says it, in its options: on stderr and in the report's list
+    errors = {file: cli_message(error) for file, error in collected.errors.items()}
+    result = assess_trends(collected.points, config, errors=errors, skipped=collected.skipped)
+    for file, error in errors.items():
+        print(one_line(f"cmtool {args.command}: error: {file}: {error}"), file=sys.stderr)
     for file, reason in collected.skipped.items():  # being written: not an error
         print(one_line(f"cmtool {args.command}: warning: {file}: skipped in this run (the "
                        f"next run reads it): {reason}"), file=sys.stderr)
