@@ -927,3 +927,21 @@ def test_report_lists_a_reader_error_in_options_only(capsys, tmp_path):
     page = out.read_text()
     assert "x.csv: a CSV file does not store its sample rate" in page
     assert "to the reader" not in page and "to the reader" not in err
+
+
+@pytest.mark.parametrize("variable, said", [
+    ("a,a", "--variable: 'a' is named twice; name each variable once."),
+    ("a,", "--variable: give variable names separated by commas, got 'a,'."),
+    ("", "--variable: give variable names separated by commas, got ''."),
+])
+def test_convert_names_variable_when_its_list_is_bad(capsys, tmp_path, variable, said):
+    # 'a,a' said "Channel names must be unique", 'a,' "no variable ''", and '' was taken
+    # for no --variable (the file's arrays were then said to need one named)
+    path = tmp_path / "two.mat"
+    scipy.io.savemat(path, {"a": np.arange(50.0), "b": np.arange(50.0), "fs": 100.0})
+    code, _, err = run(capsys, "convert", str(path), "--variable", variable, "-o",
+                       str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, said)
+    code, _, _ = run(capsys, "convert", str(path), "--variable", " a , b", "-o",
+                     str(tmp_path / "o.h5"))
+    assert code == 0 and read_recording(tmp_path / "o.h5").channel_names == ("a", "b")

@@ -121,6 +121,25 @@ def _check_not_time_axis(path: str, channels: list[str], names: tuple[str, ...],
             f"--fs), not a channel; the channels are {', '.join(map(repr, names))}.")
 
 
+def _names(option: str, text: str | None, what: str) -> list[str] | None:
+    """Return the comma-separated names of ``option`` (None when not given), each once.
+
+    ``""`` was taken for no option and ``"a,,b"`` named ''; a name given twice came to
+    "Channel names must be unique", naming no option.
+    """
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",")]
+    if not all(names):
+        raise InvalidParameterError(f"{option}: give {what} names separated by commas, got "
+                                    f"{text!r}.")
+    twice = next((n for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:
+        raise InvalidParameterError(f"{option}: {twice!r} is named twice; name each {what} "
+                                    "once.")
+    return names
+
+
 def _check_units(text: str, fmt: str) -> None:
     """Refuse a ``--unit`` that names no unit; a list, one per channel, is for CSV files only.
 
@@ -152,26 +171,20 @@ def run(args: argparse.Namespace) -> int:
 
     out = recording_output(args.output, overwrite=args.overwrite)  # before reading anything
     check_not_inputs([out], [args.input])
-    fmt = args.format or ("mat" if args.variable else _detected(args.input))
-    if args.variable and args.format is None and _is_csv(args.input):
+    variables = _names("--variable", args.variable, "variable")  # before the file is read
+    fmt = args.format or ("mat" if variables else _detected(args.input))
+    if variables and args.format is None and _is_csv(args.input):
         raise InvalidParameterError(f"--variable is for .mat files; {args.input} is a CSV "
                                     "file, whose columns are the channels (--channels keeps "
                                     "some).")
     if fmt is None:
         raise InvalidParameterError(_not_convertible(args.input))
-    if args.variable and fmt != "mat":
+    if variables and fmt != "mat":
         raise InvalidParameterError(f"--variable is for .mat files read as plain ones, not "
                                     f"--format {fmt}.")
     if args.delimiter is not None and fmt != "csv":
         raise InvalidParameterError(f"--delimiter is for CSV files, not --format {fmt}.")
-    channels = None if args.channels is None else [c.strip() for c in args.channels.split(",")]
-    if channels is not None and not all(channels):  # "" kept every channel, "DE,,FE" named ''
-        raise InvalidParameterError(f"--channels: give channel names separated by commas, got "
-                                    f"{args.channels!r}.")
-    twice = next((c for i, c in enumerate(channels or ()) if c in channels[:i]), None)
-    if twice is not None:  # the Recording said "Channel names must be unique", naming no option
-        raise InvalidParameterError(f"--channels: {twice!r} is named twice; name each channel "
-                                    "once.")
+    channels = _names("--channels", args.channels, "channel")
     # what these formats carry themselves: an option that would be silently ignored is refused
     if fmt in ("cwru", "mfpt") and args.unit is not None:
         raise InvalidParameterError(f"--unit is for CSV and plain .mat files; {fmt.upper()} "
@@ -195,8 +208,7 @@ def run(args: argparse.Namespace) -> int:
             rec = rec.select(*channels)
     else:
         reader = read_csv if fmt == "csv" else read_mat
-        extra = {"variable": args.variable.split(",")} if fmt == "mat" and args.variable \
-            else {}
+        extra = {"variable": variables} if fmt == "mat" and variables else {}
         if fmt == "csv" and args.delimiter is not None:
             extra = {"delimiter": "\t" if args.delimiter == "\\t" else args.delimiter}
         unit = "g" if args.unit is None else args.unit  # --unit "" is no unit, not g
