@@ -945,3 +945,15 @@ def test_convert_names_variable_when_its_list_is_bad(capsys, tmp_path, variable,
     code, _, _ = run(capsys, "convert", str(path), "--variable", " a , b", "-o",
                      str(tmp_path / "o.h5"))
     assert code == 0 and read_recording(tmp_path / "o.h5").channel_names == ("a", "b")
+
+
+@pytest.mark.parametrize("delimiter", ['"', "ab", ""])
+def test_convert_names_delimiter_when_it_is_none(capsys, tmp_path, delimiter):
+    # '"' (the quote character of a field) raised numpy's TypeError with a traceback; the
+    # others said "Invalid value for the 'delimiter' parameter. Allowed values are None ..."
+    src = tmp_path / "x.csv"
+    src.write_text("a,b\n1,2\n3,4\n")
+    code, _, err = run(capsys, "convert", str(src), "--fs", "10", "--delimiter", delimiter,
+                       "-o", str(tmp_path / "x.h5"))
+    assert_one_line_error(code, err, "--delimiter: give one character other than '#', '\"', "
+                                     f"'\\r' and '\\n' ('\\t' for a tab), got {delimiter!r}.")

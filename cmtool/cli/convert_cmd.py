@@ -140,6 +140,17 @@ def _names(option: str, text: str | None, what: str) -> list[str] | None:
     return names
 
 
+def _delimiter(text: str) -> str:
+    r"""Return the character ``--delimiter`` names (``'\t'`` is a tab), else refuse it by name."""
+    from ..io._csv import DELIMITER_RULE, is_delimiter
+
+    delimiter = "\t" if text == "\\t" else text
+    if not is_delimiter(delimiter):  # the reader said "the 'delimiter' parameter ... None"
+        raise InvalidParameterError(f"--delimiter: give {DELIMITER_RULE} ('\\t' for a tab), "
+                                    f"got {text!r}.")
+    return delimiter
+
+
 def _check_units(text: str, fmt: str) -> None:
     """Refuse a ``--unit`` that names no unit; a list, one per channel, is for CSV files only.
 
@@ -210,7 +221,7 @@ def run(args: argparse.Namespace) -> int:
         reader = read_csv if fmt == "csv" else read_mat
         extra = {"variable": variables} if fmt == "mat" and variables else {}
         if fmt == "csv" and args.delimiter is not None:
-            extra = {"delimiter": "\t" if args.delimiter == "\\t" else args.delimiter}
+            extra = {"delimiter": _delimiter(args.delimiter)}
         unit = "g" if args.unit is None else args.unit  # --unit "" is no unit, not g
         if fmt == "csv" and "," in unit:  # one per channel, 'g, m/s^2' as 'g,m/s^2'
             unit = [u.strip() for u in unit.split(",")]

@@ -391,13 +391,23 @@ def _refuse_decimal_commas(path: Path, skip: int, data: np.ndarray,
             "integers.")
 
 
+#: What no delimiter may be: numpy.loadtxt refuses a comment sign, a line end and the quote
+#: character (a field may be quoted) with its own errors, a TypeError for '"'.
+NOT_DELIMITERS = ("#", '"', "\r", "\n")
+#: What a delimiter is, in the errors of the reader and of ``convert --delimiter``.
+DELIMITER_RULE = (f"one character other than {', '.join(map(repr, NOT_DELIMITERS[:-1]))} and "
+                  f"{NOT_DELIMITERS[-1]!r}")
+
+
+def is_delimiter(delimiter: object) -> bool:
+    """Whether ``delimiter`` (not None) is one that numpy.loadtxt takes: :data:`DELIMITER_RULE`."""
+    return isinstance(delimiter, str) and len(delimiter) == 1 and delimiter not in NOT_DELIMITERS
+
+
 def _check_delimiter(delimiter: object) -> None:
     """Refuse what numpy.loadtxt refuses as a delimiter with its own errors ('', ',,', '#')."""
-    if delimiter is None:
-        return
-    if not isinstance(delimiter, str) or len(delimiter) != 1 or delimiter in "#\r\n":
-        raise invalid("delimiter", "None or one character other than '#', '\\r' and '\\n'",
-                      delimiter)
+    if delimiter is not None and not is_delimiter(delimiter):
+        raise invalid("delimiter", f"None or {DELIMITER_RULE}", delimiter)
 
 
 def _data_lines(path: Path, skip: int) -> Iterator[tuple[int, str]]:

@@ -620,3 +620,12 @@ def test_an_empty_last_field_does_not_hide_a_bad_number_further_on(tmp_path):
     path.write_text("a,b,\n0.1,1,2\n0.2,2,\n")  # not empty on every line: a third column
     with pytest.raises(RecordingError, match=r"at line 3, column 3 \(''\): '' is not a number"):
         read_csv(path, fs=1000.0)
+
+
+def test_read_csv_refuses_the_quote_character_as_delimiter(tmp_path):
+    # numpy.loadtxt raised "The values for control characters 'quotechar' and 'delimiter'
+    # are incompatible", a TypeError
+    path = tmp_path / "x.csv"
+    path.write_text("a,b\n1,2\n")
+    with pytest.raises(InvalidParameterError, match="one character other than '#', '\"'"):
+        read_csv(path, fs=10.0, delimiter='"')
