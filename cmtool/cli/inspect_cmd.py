@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 
 import numpy as np
 
@@ -145,13 +146,17 @@ def _json_text(value):
     """Return a truth value stored as JSON text (an object or a list) as that JSON.
 
     A recording keeps no nested value, so the simulator stores its defect list and model
-    parameters as JSON text; ``--json`` gave them as strings inside the JSON.
+    parameters as JSON text; ``--json`` gave them as strings inside the JSON. Text that
+    is not strict JSON (free text starting with a bracket, or holding NaN or Infinity,
+    which strict JSON would give as null) is given as it is.
     """
     if isinstance(value, str) and value.lstrip()[:1] in ("[", "{"):
         try:
-            return loads_json(value)
+            decoded = loads_json(value)
+            json.dumps(decoded, allow_nan=False)
         except ValueError:
-            pass  # free text that merely starts with a bracket
+            return value
+        return decoded
     return value
 
 

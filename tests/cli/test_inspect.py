@@ -72,3 +72,11 @@ def test_inspect_of_a_speed_whose_mean_is_zero_gives_the_lines(capsys, tmp_path)
     assert code == 0
     assert "expected fault frequencies (at the mean speeds):" in out
     assert "stand still" not in out and "turn together" not in out
+
+
+def test_truth_text_that_is_not_strict_json_is_given_as_it_is(capsys, tmp_path):
+    # "[NaN, Infinity]" was decoded and written back as [null, null]: values lost
+    path = _recording(tmp_path, 500.0, {"x": "[NaN, Infinity]", "z": "[1e999]"})
+    code, out, _ = run(capsys, "inspect", path, "--json")
+    assert code == 0
+    assert json.loads(out)["truth"] == {"x": "[NaN, Infinity]", "z": "[1e999]"}
