@@ -957,3 +957,14 @@ def test_convert_names_delimiter_when_it_is_none(capsys, tmp_path, delimiter):
                        "-o", str(tmp_path / "x.h5"))
     assert_one_line_error(code, err, "--delimiter: give one character other than '#', '\"', "
                                      f"'\\r' and '\\n' ('\\t' for a tab), got {delimiter!r}.")
+
+
+@pytest.mark.parametrize("argv", [["inspect", "-"], ["diagnose", "-"],
+                                  ["convert", "-", "--fs", "10", "-o", "x.h5"]])
+def test_a_dash_for_standard_input_is_said_to_be_a_file_name(capsys, tmp_path, monkeypatch,
+                                                             argv):
+    # "No such file: '-'", where many tools read standard input
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, *argv)
+    assert_one_line_error(code, err, "(a file name: recordings are read from files, not "
+                                     "standard input).")

@@ -97,7 +97,10 @@ def input_file(path: str | os.PathLike[str]) -> Path:
         if path.is_symlink():  # named by the link: the caller gave that path
             raise RecordingError(f"{str(path)!r} is a dangling symbolic link (to "
                                  f"{os.readlink(path)!r}, which does not exist).") from None
-        raise RecordingError(f"No such file: {str(path)!r}.") from None
+        # '-' is standard input to many tools: say that it is taken as a file name
+        stdin = " (a file name: recordings are read from files, not standard input)" \
+            if path.name == "-" else ""
+        raise RecordingError(f"No such file: {str(path)!r}{stdin}.") from None
     except (OSError, ValueError, TypeError) as exc:
         reason = getattr(exc, "strerror", None) or str(exc)
         raise RecordingError(f"Cannot read {str(path)!r}: {reason}.") from None
