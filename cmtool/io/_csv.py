@@ -157,6 +157,12 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             f"{path.name}: column {unnamed + first + 1} of the header line {skip} has no name"
             + ("; its values 0, 1, 2, ... are a row index, not samples (pandas writes one "
                "unless to_csv(..., index=False))" if index else "") + ".")
+    twice = next((i for i, n in enumerate(names) if n in names[:i]), None)
+    if twice is not None:  # the Recording said "Channel names must be unique", naming no column
+        raise RecordingError(
+            f"{path.name}: columns {names.index(names[twice]) + first + 1} and "
+            f"{twice + first + 1} of the header line {skip} are both named {names[twice]!r}; "
+            "each channel needs a name of its own.")
     try:
         channels = tuple(Channel(name=n, unit=u) for n, u in zip(names, units, strict=True))
     except RecordingError as exc:

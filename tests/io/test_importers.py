@@ -629,3 +629,13 @@ def test_read_csv_refuses_the_quote_character_as_delimiter(tmp_path):
     path.write_text("a,b\n1,2\n")
     with pytest.raises(InvalidParameterError, match="one character other than '#', '\"'"):
         read_csv(path, fs=10.0, delimiter='"')
+
+
+def test_a_csv_header_naming_a_column_twice_is_refused_naming_the_columns(tmp_path):
+    # "Channel names must be unique, got ['a', 'a']" named neither the columns nor the line
+    path = tmp_path / "x.csv"
+    path.write_text("# exported\nt,a,b,a\n0,1,2,3\n0.1,3,4,5\n")
+    with pytest.raises(RecordingError, match=r"^x\.csv: columns 2 and 4 of the header line 2 "
+                                             r"are both named 'a'; each channel needs a name "
+                                             r"of its own\.$"):
+        read_csv(path, fs=10.0)
