@@ -968,3 +968,18 @@ def test_a_dash_for_standard_input_is_said_to_be_a_file_name(capsys, tmp_path, m
     code, _, err = run(capsys, *argv)
     assert_one_line_error(code, err, "(a file name: recordings are read from files, not "
                                      "standard input).")
+
+
+def test_convert_format_csv_of_a_mat_file_says_what_the_file_is(capsys, tmp_path):
+    # "cannot read as text ('utf-8' codec can't decode byte 0xe8 ...)"
+    mat = tmp_path / "two.mat"
+    scipy.io.savemat(mat, {"a": np.arange(50.0), "fs": 100.0})
+    code, _, err = run(capsys, "convert", str(mat), "--format", "csv", "--fs", "100", "-o",
+                       str(tmp_path / "o.h5"))
+    assert_one_line_error(code, err, f"--format csv: {mat} is a MATLAB .mat file, not text; "
+                                     "leave out --format to read it as what it is.")
+    dat = tmp_path / "x.dat"  # text no format is detected in: read as CSV, as asked
+    dat.write_text("a\n1\n2\n")
+    code, _, err = run(capsys, "convert", str(dat), "--format", "csv", "--fs", "100", "-o",
+                       str(tmp_path / "o.h5"))
+    assert code == 0, err

@@ -121,6 +121,21 @@ def _check_not_time_axis(path: str, channels: list[str], names: tuple[str, ...],
             f"--fs), not a channel; the channels are {', '.join(map(repr, names))}.")
 
 
+def _check_text(path: str) -> None:
+    """Refuse ``--format csv`` for a file whose content is a MATLAB or HDF5 file."""
+    from ..exceptions import RecordingError
+    from ..io import detect_format
+
+    try:
+        kind = detect_format(path)
+    except RecordingError:
+        return  # not one of the binary formats: read as text, as asked
+    if kind != "csv":
+        what = "an HDF5 file" if kind == "cmtool-h5" else "a MATLAB .mat file"
+        raise InvalidParameterError(f"--format csv: {path} is {what}, not text; leave out "
+                                    "--format to read it as what it is.")
+
+
 def _names(option: str, text: str | None, what: str) -> list[str] | None:
     """Return the comma-separated names of ``option`` (None when not given), each once.
 
@@ -190,6 +205,8 @@ def run(args: argparse.Namespace) -> int:
                                     "some).")
     if fmt is None:
         raise InvalidParameterError(_not_convertible(args.input))
+    if args.format == "csv":  # read as text, a .mat file was "cannot read as text ('utf-8' ...)"
+        _check_text(args.input)
     if variables and fmt != "mat":
         raise InvalidParameterError(f"--variable is for .mat files read as plain ones, not "
                                     f"--format {fmt}.")
