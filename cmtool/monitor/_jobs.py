@@ -198,9 +198,11 @@ def _run(job: FileJob) -> dict[str, Any]:
         out["diagnosis"] = result.to_dict()
         out["summary"] = result.summary()
     if job.plot:
-        from ..plotting import render_png
+        from ..plotting import render_diagnosis_png
 
-        out["png"] = render_png(result.plot, figsize=(10.0, 5.0), dpi=job.plot_dpi)
+        # the figure of result.plot(): render_png(result.plot) passes one axes, which draws
+        # the measured spectrum alone
+        out["png"] = render_diagnosis_png(result, dpi=job.plot_dpi)
     logger.debug("%s: %s (%.2f)", job.path, result.fault,
                  result.confidence if math.isfinite(result.confidence) else math.nan)
     return out

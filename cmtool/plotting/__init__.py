@@ -20,13 +20,14 @@ plot_speed_profile, plot_order_map
 plot_trend
     A :class:`cmtool.monitor.AssetTrend`: one quantity over time, its
     baseline, warning and alarm levels, and the state of each recording.
-render_png
-    Draw on an off-screen figure and return PNG bytes (no pyplot).
+render_png, render_diagnosis_png
+    Draw on an off-screen figure and return PNG bytes (no pyplot); the second
+    draws the figure of ``plot_diagnosis`` with all its panels.
 plot_case_time, plot_case_spectrum, plot_sr_sweep, save_case_figure, save_sweep_figure
     The figures of ``cmtool reproduce``.
 """
 
-from ._diagnosis import plot_diagnosis
+from ._diagnosis import plot_diagnosis, render_diagnosis_png
 from ._dsp import plot_kurtogram, plot_spectrum
 from ._render import render_png
 from ._reproduce import (
@@ -49,6 +50,7 @@ __all__ = [
     "plot_speed_profile",
     "plot_sr_sweep",
     "plot_trend",
+    "render_diagnosis_png",
     "render_png",
     "save_case_figure",
     "save_sweep_figure",

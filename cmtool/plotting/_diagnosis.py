@@ -12,7 +12,7 @@ from ..recording import one_line
 from ._render import MAX_DRAWN
 from ._text import drawn_name
 
-__all__ = ["plot_diagnosis"]
+__all__ = ["plot_diagnosis", "render_diagnosis_png"]
 
 _COLOURS = {"inner_race": "tab:red", "outer_race": "tab:blue", "rolling_element": "tab:green"}
 _LINE = {"inner_race": "BPFI", "outer_race": "BPFO", "rolling_element": "2xBSF"}
@@ -117,19 +117,66 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
     matplotlib.axes.Axes
         The axes of the measured spectrum.
     """
-    tracked = result.speed is not None and any(e.domain != "time" for e in result.evidence)
-    # at varying speed the model (constant speeds) has no counterpart: the speeds instead
-    pred = (result.prediction() if (prediction and ax is None and result.is_faulty
-                                    and not tracked) else None)
-    own = ax is None
-    if own:
-        rows = 2 if (pred is not None or tracked) else 1
+    pred, tracked, rows = _layout(result, prediction and ax is None)
+    if ax is None:
         # pyplot only for a figure of its own (see _render)
         from ._render import new_axes
 
-        fig, axes = new_axes(rows, 1, figsize=(10, 4.2 * rows), squeeze=False,
-                             sharex=not tracked)
-        ax = axes[0, 0]
+        _, axes = new_axes(rows, 1, figsize=_figsize(rows), squeeze=False, sharex=not tracked)
+        return _draw(result, axes[:, 0], pred, tracked)
+    return _draw(result, [ax], None, tracked)
+
+
+def render_diagnosis_png(result: Any, *, dpi: float = 100.0, prediction: bool = True) -> bytes:
+    """Return the figure of :func:`plot_diagnosis` (``ax=None``) as PNG bytes, without pyplot.
+
+    The same panels as ``result.plot()``: the model's below the measured
+    spectrum, or at varying speed the race speeds; drawn off-screen as
+    :func:`~cmtool.plotting.render_png` draws (for worker processes and
+    threads). :func:`~cmtool.plotting.render_png` given ``result.plot``
+    draws on one axes it is given, so the measured spectrum alone.
+
+    Parameters
+    ----------
+    result : DiagnosisResult
+    dpi : float, optional
+    prediction : bool, optional
+        Whether to add the model's panel (as in :func:`plot_diagnosis`).
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``dpi`` is not a positive finite number or makes too large an image.
+    """
+    from ._render import off_screen_figure, png_bytes
+
+    pred, tracked, rows = _layout(result, prediction)
+    fig = off_screen_figure(_figsize(rows), dpi)
+    axes = fig.subplots(rows, 1, squeeze=False, sharex=not tracked)
+    _draw(result, axes[:, 0], pred, tracked)
+    return png_bytes(fig)
+
+
+def _figsize(rows: int) -> tuple[float, float]:
+    return (10.0, 4.2 * rows)
+
+
+def _layout(result: Any, prediction: bool) -> tuple[Any, bool, int]:
+    """Return the model's prediction to draw (or None), whether at varying speed, the rows."""
+    tracked = result.speed is not None and any(e.domain != "time" for e in result.evidence)
+    # at varying speed the model (constant speeds) has no counterpart: the speeds instead
+    pred = result.prediction() if (prediction and result.is_faulty and not tracked) else None
+    return pred, tracked, 2 if (pred is not None or tracked) else 1
+
+
+def _draw(result: Any, axes: Any, pred: Any, tracked: bool) -> Any:
+    """Draw the measured spectrum on ``axes[0]`` and, if there is one, the lower panel."""
+    ax = axes[0]
+    own = len(axes) > 1
     ff = result.fault_frequencies
     unit = 1.0
     if tracked:  # x in orders of the decided (else the strongest) family's fault phase
@@ -180,9 +227,9 @@ def plot_diagnosis(result: Any, ax: Any = None, *, prediction: bool = True) -> A
             from ._speed import plot_speed_profile
 
             duration = result.metadata.get("duration_s")
-            plot_speed_profile(result.speed, ax.figure.axes[1], duration=duration)
+            plot_speed_profile(result.speed, axes[1], duration=duration)
     elif pred is not None:
-        pax = ax.figure.axes[1]
+        pax = axes[1]
         ptop, _ = _spectrum_panel(pax, np.asarray(pred.freqs), np.asarray(pred.ratio), fmax,
                                   "tab:purple", "dynamic model")
         _families(pax, result, ptop, fmax)

@@ -19,7 +19,7 @@ from typing import Any
 from .._validation import check_int, check_positive, invalid, memory_shortfall
 from ..exceptions import InvalidParameterError
 
-__all__ = ["new_axes", "render_png"]
+__all__ = ["new_axes", "off_screen_figure", "png_bytes", "render_png"]
 
 _MAX_SIDE = 2**23  # pixels: matplotlib's Agg canvas refuses a side of 2**23 or more
 # Largest magnitude drawn on an axis. Within 40 times below float64's largest value
@@ -84,10 +84,27 @@ def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10
     """
     # checked here: a grid of (0, 0) drew an empty image, a figsize of (0, 0) warned
     rows, cols = _pair("grid", grid, lambda name, v: check_int(name, v, minimum=1))
+    fig = off_screen_figure(figsize, dpi)
+    if not callable(draw):  # else "'int' object is not callable" once the figure is drawn
+        raise TypeError(f"draw must be a callable draw(ax), got {type(draw).__name__}")
+    if rows * cols == 1:
+        draw(fig.add_subplot())
+    else:
+        draw([fig.add_subplot(rows, cols, k + 1) for k in range(rows * cols)])
+        fig.tight_layout()
+    return png_bytes(fig)
+
+
+def off_screen_figure(figsize: tuple[float, float], dpi: float) -> Any:
+    """Return a new :class:`~matplotlib.figure.Figure` on the Agg canvas (no pyplot).
+
+    Raises
+    ------
+    InvalidParameterError
+        As :func:`render_png`, for ``figsize`` and ``dpi``.
+    """
     figsize = _pair("figsize", figsize, check_positive)
     dpi = check_positive("dpi", dpi)
-    if not callable(draw):  # else "'int' object is not callable" once the figure is made
-        raise TypeError(f"draw must be a callable draw(ax), got {type(draw).__name__}")
     # before drawing: matplotlib refused dpi=1e6 only at the end (its own ValueError), and
     # figsize=(1e4, 1e4) at 100 dpi failed in the allocation (MemoryError: std::bad_alloc)
     width, height = figsize[0] * dpi, figsize[1] * dpi
@@ -105,11 +122,11 @@ def render_png(draw: Callable[[Any], Any], *, figsize: tuple[float, float] = (10
 
     fig = Figure(figsize=figsize, dpi=dpi)
     FigureCanvasAgg(fig)
-    if rows * cols == 1:
-        draw(fig.add_subplot())
-    else:
-        draw([fig.add_subplot(rows, cols, k + 1) for k in range(rows * cols)])
-        fig.tight_layout()
+    return fig
+
+
+def png_bytes(fig: Any) -> bytes:
+    """Return ``fig`` (of :func:`off_screen_figure`) as PNG bytes at its own dpi."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=fig.dpi, bbox_inches="tight")
     return buf.getvalue()
