@@ -4,6 +4,14 @@
 below ``TrendConfig.min_confidence`` is ignored (and said so). A claim without a
 level (``none``: never from the diagnosis, which always gives one) is taken as
 incipient, the least a claimed defect can be.
+
+An ``inconclusive`` diagnosis assessed no fault (its notes say why: a speed
+change without a profile, a recording too short, ...). It gives ``ok`` with a
+reason saying so, not ``warning``: it is no evidence of a defect, the other
+rules (rises, ISO zone, an overflow) still give the recording their states,
+and a warning for every recording the diagnosis cannot read would raise
+alerts that a look at the machine cannot clear. The reason keeps it from
+reading as a finding of health.
 """
 
 from __future__ import annotations
@@ -12,11 +20,17 @@ from ._config import TrendConfig
 from ._point import RecordingPoint
 from ._states import State
 
-__all__ = ["fault_state"]
+__all__ = ["INCONCLUSIVE", "fault_state"]
+
+INCONCLUSIVE = ("diagnosis inconclusive: no fault assessed, which is not a finding of health "
+                "(the notes of `cmtool diagnose` on this file say why); the state is that of "
+                "the other rules")
 
 
 def fault_state(point: RecordingPoint, config: TrendConfig) -> tuple[State, list[str]]:
     """Return the state given by the diagnosis of ``point`` and the reasons for it."""
+    if point.fault == "inconclusive":
+        return State.OK, [INCONCLUSIVE]
     if not point.is_faulty:
         return State.OK, []
     if point.confidence < config.min_confidence:

@@ -57,8 +57,15 @@ class TestFaultRule:
         assert f"outer_race claimed (confidence 0.90), severity {level}" in reasons[0]
 
     def test_no_claim_no_state(self):
-        for fault in ("healthy", "inconclusive"):
-            assert fault_state(point(fault=fault), TrendConfig()) == (State.OK, [])
+        assert fault_state(point(fault="healthy"), TrendConfig()) == (State.OK, [])
+
+    def test_an_inconclusive_diagnosis_says_so(self):
+        # it was ok with no reason, as a healthy recording: 'could not assess' read as 'fine'
+        state, reasons = fault_state(point(fault="inconclusive"), TrendConfig())
+        assert state is State.OK
+        assert reasons == ["diagnosis inconclusive: no fault assessed, which is not a finding "
+                           "of health (the notes of `cmtool diagnose` on this file say why); "
+                           "the state is that of the other rules"]
 
     def test_a_weak_claim_is_ignored_with_a_reason(self):
         state, reasons = fault_state(point(fault="inner_race", level="severe", confidence=0.4),
