@@ -20,7 +20,7 @@ from ._config import TrendConfig
 from ._point import RecordingPoint
 from ._states import State
 
-__all__ = ["INCONCLUSIVE", "fault_state"]
+__all__ = ["INCONCLUSIVE", "claim_evidence", "fault_state"]
 
 INCONCLUSIVE = ("diagnosis inconclusive: no fault assessed, which is not a finding of health "
                 "(the notes of `cmtool diagnose` on this file say why); the state is that of "
@@ -39,8 +39,17 @@ def fault_state(point: RecordingPoint, config: TrendConfig) -> tuple[State, list
     level = point.severity_level
     used = level if level in config.severity_states else "incipient"
     state = State(config.severity_states[used])
+    shown = level if used == level else f"{level} (taken as {used})"
+    return state, [f"{point.fault} claimed {claim_evidence(point, shown)}: {state}"]
+
+
+def claim_evidence(point: RecordingPoint, level: str | None = None) -> str:
+    """Return ``(confidence 0.96), severity moderate, width 0.30 mm`` of a claim.
+
+    ``level`` replaces the point's severity level in the text; no width when
+    the diagnosis gave none.
+    """
     width = ("" if point.defect_width_mm is None
              else f", width {point.defect_width_mm:.2f} mm")
-    return state, [f"{point.fault} claimed (confidence {point.confidence:.2f}), severity "
-                   f"{level if used == level else f'{level} (taken as {used})'}{width}: "
-                   f"{state}"]
+    level = point.severity_level if level is None else level
+    return f"(confidence {point.confidence:.2f}), severity {level}{width}"

@@ -9,6 +9,7 @@ not its size). A recording that claims no fault, or another one, releases it.
 
 from __future__ import annotations
 
+from ._fault_rule import claim_evidence
 from ._point import RecordingPoint
 from ._states import State
 
@@ -24,5 +25,5 @@ def latched_state(point: RecordingPoint, latched_fault: str | None, min_confiden
     if (latched_fault is None or not point.is_faulty or str(point.fault) != latched_fault
             or point.confidence < min_confidence):
         return State.OK, []
-    return State.ALARM, [f"{latched_fault} claimed again after an alarm on it (a defect does "
-                         f"not heal): alarm"]
+    return State.ALARM, [f"{latched_fault} claimed again {claim_evidence(point)}, after an "
+                         f"alarm on it (a defect does not heal): alarm"]
