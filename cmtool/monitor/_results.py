@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from typing import Any
@@ -37,13 +37,25 @@ def _iso(t: datetime | None) -> str | None:
     return None if t is None else t.isoformat()
 
 
-def when_text(p: RecordingPoint | None) -> str:
-    """Return when a recording was made, for text: its start time, else its file, said so."""
+def when_text(p: RecordingPoint | None, *, say_undated: bool = True) -> str:
+    """Return when a recording was made, for text: its start time, else its file.
+
+    A file is said to have no start_time unless ``say_undated`` is False (a
+    line naming several recordings says it once, see :func:`undated_clause`).
+    """
     if p is None:
         return "-"
     if p.start_time is None:
-        return f"recording {p.file}, which has no start_time"
+        return (f"recording {p.file}, which has no start_time" if say_undated
+                else f"recording {p.file}")
     return p.start_time.isoformat()
+
+
+def undated_clause(points: Iterable[RecordingPoint | None]) -> str:
+    """Return ``"; recordings named by file have no start_time"`` if one of ``points`` has none."""
+    if any(p is not None and p.start_time is None for p in points):
+        return "; recordings named by file have no start_time"
+    return ""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)

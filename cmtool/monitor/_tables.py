@@ -8,7 +8,7 @@ from typing import Any
 
 from ..recording import one_line
 from ._config import FAMILIES, RISE_QUANTITIES
-from ._results import CSV_COLUMNS, TrendResult, shown_labels, when_text
+from ._results import CSV_COLUMNS, TrendResult, shown_labels, undated_clause, when_text
 
 __all__ = ["csv_text", "summary_text"]
 
@@ -60,11 +60,14 @@ def summary_text(result: TrendResult) -> str:
     lines = []
     for a, label in zip(result.assets, shown_labels(result.assets), strict=True):
         d = a.to_dict()
-        # a recording without a start time is named by its file, and said so
-        lines.append(f"{label}: {d['state']} since {when_text(a.since())} "
+        # a recording without a start time is named by its file, and said so once: the
+        # clause after each of the three repeated itself
+        since, warned, alarmed = a.since(), a.first("warning"), a.first("alarm")
+        lines.append(f"{label}: {d['state']} since {when_text(since, say_undated=False)} "
                      f"({d['n_recordings']} recording(s); latest verdict {d['latest_fault']}; "
-                     f"first warning {when_text(a.first('warning'))}, first alarm "
-                     f"{when_text(a.first('alarm'))})")
+                     f"first warning {when_text(warned, say_undated=False)}, first alarm "
+                     f"{when_text(alarmed, say_undated=False)}"
+                     f"{undated_clause((since, warned, alarmed))})")
         reasons = a.assessments[-1].reasons if a.assessments else ()
         lines.extend(f"  - {r}" for r in (*reasons, *a.notes))
     for file, error in result.errors.items():

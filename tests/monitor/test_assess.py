@@ -148,12 +148,18 @@ def test_summary_names_each_asset_and_its_reasons(points):
 def test_the_summary_of_recordings_without_start_time_names_them_as_such():
     undated = [point("m", d, start=False) for d in range(2)]
     text = summary_text(assess_trends(undated))
-    assert text.splitlines()[0].startswith(
-        "m / DE: ok since recording /d/m/DE-000.h5, which has no start_time (2 recording(s); ")
+    assert text.splitlines()[0] == (
+        "m / DE: ok since recording /d/m/DE-000.h5 (2 recording(s); latest verdict healthy; "
+        "first warning -, first alarm -; recordings named by file have no start_time)")
     faulty = [point("m", 0, start=False),
               point("m", 1, start=False, fault="inner_race", level="severe")]
     line = summary_text(assess_trends(faulty)).splitlines()[0]
-    assert "first warning recording /d/m/DE-001.h5, which has no start_time" in line
+    # the clause once, not after each of the three recordings
+    assert line == ("m / DE: alarm since recording /d/m/DE-001.h5 (2 recording(s); latest "
+                    "verdict inner_race; first warning recording /d/m/DE-001.h5, first alarm "
+                    "recording /d/m/DE-001.h5; recordings named by file have no start_time)")
+    dated = summary_text(assess_trends([point("m", 0)])).splitlines()[0]
+    assert "start_time" not in dated
 
 
 def test_no_baseline_no_rise_rule_and_a_note():
