@@ -16,6 +16,7 @@ from ._latch_rule import latched_state
 from ._point import RecordingPoint
 from ._results import Assessment, AssetTrend, TrendResult
 from ._rise_rule import overflow_state, rise_db, rise_state
+from ._speed_rule import SPEED_TOLERANCE, baseline_speeds, speed_reason
 from ._states import State, worst
 
 __all__ = ["assess_trends"]
@@ -76,9 +77,13 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
         notes.append(f"the recordings trend different channels ({counts}): their rises may "
                      "compare different sensors; name one with --channel")
         logger.warning("%s / %s: %s", points[0].asset, points[0].measurement_point, notes[-1])
+    reference = baseline_speeds([p for p in points if p.file in in_base])
+    other_speeds = 0
     assessments = []
     latched: str | None = None  # the fault whose claim raised an alarm
     for p in points:
+        r_speed = [] if not base.files else [r for r in (speed_reason(p, reference),) if r]
+        other_speeds += bool(r_speed)
         rises = {q: rise_db(q, p.value(q), base.values.get(q, math.nan))
                  for q in RISE_QUANTITIES}
         s_rise, r_rise = rise_state(rises, config) if base.files else (State.OK, [])
@@ -97,11 +102,16 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
                       f"{zone}: {s_zone}"]
         assessments.append(Assessment(
             state=worst((s_rise, s_fault, s_zone, s_over)),
-            reasons=(*r_fault, *r_rise, *r_over, *r_zone, *p.notes),
+            reasons=(*r_fault, *r_rise, *r_speed, *r_over, *r_zone, *p.notes),
             rises_db=rises, zone=zone, in_baseline=p.file in in_base))
-    return AssetTrend(asset=points[0].asset, measurement_point=points[0].measurement_point,
-                      points=tuple(points), assessments=tuple(assessments), baseline=base,
-                      config=config, notes=tuple(notes))
+    trend = AssetTrend(asset=points[0].asset, measurement_point=points[0].measurement_point,
+                       points=tuple(points), assessments=tuple(assessments), baseline=base,
+                       config=config, notes=tuple(notes))
+    if other_speeds:
+        logger.warning("%s: %d of %d recording(s) made at speeds beyond +-%.0f%% of the "
+                       "baseline's: their rises compare different operating conditions",
+                       trend.label, other_speeds, len(points), 100 * SPEED_TOLERANCE)
+    return trend
 
 
 def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None = None, *,

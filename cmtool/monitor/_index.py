@@ -40,7 +40,7 @@ logger = logging.getLogger(__name__)
 
 INDEX_NAME = ".cmtool-trend-index.json"
 _FORMAT = "cmtool-trend-index"
-_SCHEMA = 1
+_SCHEMA = 2  # 2: points hold their race speeds (entries of 1 would trend without them)
 
 
 def options_key(options: Mapping[str, Any]) -> str:
@@ -145,6 +145,13 @@ class TrendIndex:
             return {}, False
         except (OSError, ValueError) as exc:
             warn("ignoring the trend index %s: %s", self.path, exc)
+            return {}, False
+        if (isinstance(raw, dict) and raw.get("format") == _FORMAT
+                and raw.get("schema") in range(1, _SCHEMA)):
+            # an earlier cmtool's, not a damaged one: its points lack what is trended now
+            (logger.debug if quiet else logger.info)(
+                "trend index %s is of schema %d, before %d (points with their speeds): "
+                "every recording is analysed again", self.path, raw["schema"], _SCHEMA)
             return {}, False
         if not (isinstance(raw, dict) and raw.get("format") == _FORMAT
                 and raw.get("schema") == _SCHEMA and isinstance(raw.get("entries"), dict)):

@@ -186,7 +186,9 @@ def _point(path: str, result: Any, ident: Any, indicators: dict[str, float],
         confidence=float(result.confidence), severity_level=str(sev.level),
         defect_width_mm=sev.defect_width_mm, width_uncertainty_mm=sev.width_uncertainty_mm,
         strengths_db={ev.fault: float(ev.strength_db) for ev in result.evidence},
-        indicators=indicators, channel=channel, notes=tuple(notes))
+        indicators=indicators, channel=channel, notes=tuple(notes),
+        inner_race_hz=result.fault_frequencies.inner_race_hz,
+        outer_race_hz=result.fault_frequencies.outer_race_hz)
 
 
 def _run(job: FileJob) -> dict[str, Any]:

@@ -54,6 +54,18 @@ def _known_keys(what: str, values: Mapping[str, Any], allowed: tuple[str, ...]) 
                              f"are {', '.join(allowed)}.")
 
 
+def _speed(name: str, value: Any) -> float | None:
+    """Return a race speed [Hz]: None (unknown; NaN too), else a finite number."""
+    if value is None:
+        return None
+    speed = _number(name, value)
+    if math.isnan(speed):
+        return None
+    if math.isinf(speed):
+        raise RecordingError(f"Malformed trend record: {name} {speed!r} is not a finite speed.")
+    return speed
+
+
 def _width(name: str, value: Any) -> float | None:
     """Return a width [mm]: None (not estimated; NaN too), else a finite number >= 0."""
     width = _number(name, value)
@@ -95,6 +107,10 @@ class RecordingPoint(FrozenValue):
         The trended channel (the first acceleration channel).
     notes : tuple of str
         What the trend should know (asset taken from the folder name, ...).
+    inner_race_hz, outer_race_hz : float or None
+        The race speeds the recording was diagnosed at (the mean ones at
+        varying speed) [Hz, signed]; None when unknown (a point made without
+        them).
 
     Notes
     -----
@@ -116,6 +132,8 @@ class RecordingPoint(FrozenValue):
     indicators: Mapping[str, float] = field(default_factory=dict)
     channel: str | None = None
     notes: tuple[str, ...] = ()
+    inner_race_hz: float | None = None
+    outer_race_hz: float | None = None
 
     def __post_init__(self) -> None:
         # a point may come from a trend index on disk: what it cannot be is refused
@@ -145,6 +163,8 @@ class RecordingPoint(FrozenValue):
                                  "confidence (NaN).")
         for name in ("defect_width_mm", "width_uncertainty_mm"):
             object.__setattr__(self, name, _width(name, getattr(self, name)))
+        for name in ("inner_race_hz", "outer_race_hz"):
+            object.__setattr__(self, name, _speed(name, getattr(self, name)))
         if not isinstance(self.indicators, Mapping) or not isinstance(self.strengths_db,
                                                                       Mapping):
             raise RecordingError("Malformed trend record: indicators and strengths_db "
@@ -194,6 +214,7 @@ class RecordingPoint(FrozenValue):
             "strengths_db": {k: num(v) for k, v in self.strengths_db.items()},
             "indicators": {k: num(v) for k, v in self.indicators.items()},
             "channel": self.channel, "notes": list(self.notes),
+            "inner_race_hz": num(self.inner_race_hz), "outer_race_hz": num(self.outer_race_hz),
         }
 
     @classmethod
@@ -223,6 +244,8 @@ class RecordingPoint(FrozenValue):
                 strengths_db=dict(values["strengths_db"]),
                 indicators=dict(values["indicators"]),
                 channel=values.get("channel"), notes=values.get("notes", ()),
+                inner_race_hz=values.get("inner_race_hz"),
+                outer_race_hz=values.get("outer_race_hz"),
             )
         except RecordingError:
             raise

@@ -440,3 +440,46 @@ def test_assets_that_share_a_label_are_told_apart_in_the_summary():
     alone = summary_text(assess_trends(pts[:2] + [point("c", 0)])).splitlines()
     assert alone[0].startswith("a / b: ok since") and any(
         ln.startswith("c / DE: ok since") for ln in alone)
+
+
+def _at(day, inner_rpm, outer_rpm, **kwargs):
+    return dataclasses.replace(point("m", day, **kwargs), inner_race_hz=inner_rpm / 60.0,
+                               outer_race_hz=outer_rpm / 60.0)
+
+
+def test_recordings_at_other_speeds_than_the_baseline_are_said_so(caplog):
+    # rises were compared across 1000/625, 1000/-625 and 1500/0 rpm without a word
+    pts = [_at(0, 1000, 625), _at(1, 1050, 600), _at(2, 1000, -625), _at(3, 1500, 0)]
+    with caplog.at_level("WARNING", logger="cmtool.monitor"):
+        trend = assess_trends(pts, TrendConfig(baseline_count=1)).assets[0]
+    said = [[r for r in a.reasons if "operating conditions" in r] for a in trend.assessments]
+    # 1050/600 is within +-10 % of the faster race (100 rpm): not said
+    assert [len(s) for s in said] == [0, 0, 1, 1]
+    assert said[3] == ["recorded at 1500/0 rpm (inner/outer race), the baseline at 1000/625 "
+                       "rpm: beyond +-10% of its speed, the rises compare different operating "
+                       "conditions"]
+    assert [a.state for a in trend.assessments] == [State.OK] * 4  # said, not a state
+    assert "m / DE: 2 of 4 recording(s) made at speeds beyond +-10% of the baseline's" \
+        in caplog.text
+
+
+def test_speeds_unknown_or_without_a_baseline_are_not_compared(caplog):
+    unknown = [point("m", 0), _at(1, 1500, 0)]
+    faulty = [_at(d, rpm, 0, fault="inner_race", level="incipient")
+              for d, rpm in enumerate((1000, 1500))]  # no baseline, no rises
+    with caplog.at_level("WARNING", logger="cmtool.monitor"):
+        for pts in (unknown, faulty):
+            trend = assess_trends(pts, TrendConfig(baseline_count=1)).assets[0]
+            assert not any("operating conditions" in r for a in trend.assessments
+                           for r in a.reasons)
+    assert "operating conditions" not in caplog.text
+
+
+def test_a_point_keeps_its_speeds_through_a_dict():
+    p = _at(0, 1000, -625)
+    back = RecordingPoint.from_dict(json.loads(json.dumps(p.to_dict())))
+    assert back == p and back.outer_race_hz == pytest.approx(-625 / 60.0)
+    old = {k: v for k, v in p.to_dict().items() if k not in ("inner_race_hz", "outer_race_hz")}
+    assert RecordingPoint.from_dict(old).inner_race_hz is None
+    with pytest.raises(RecordingError, match="inner_race_hz inf is not a finite speed"):
+        dataclasses.replace(p, inner_race_hz=math.inf)

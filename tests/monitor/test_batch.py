@@ -494,3 +494,26 @@ def test_two_runs_on_one_folder_keep_each_other_s_index_entries(history):
     assert calls[0].analysed == len(second)
     again = collect_points(files, jobs=1)
     assert again.analysed == 0 and again.reused == len(files)
+
+
+def test_points_carry_their_race_speeds_and_an_older_index_is_read_again(tmp_path, sample_dir,
+                                                                         caplog):
+    # the speeds the rises are compared at; an index of schema 1 holds points without them
+    folder = tmp_path / "m"
+    folder.mkdir()
+    shutil.copy(sample_dir / "outer_race_counter_rotation.h5", folder / "r.h5")
+    with open_recording(folder / "r.h5") as rec:
+        cond = rec.condition
+    (p,) = collect_points([folder], jobs=1).points
+    assert (p.inner_race_hz, p.outer_race_hz) == (cond.inner_race_hz, cond.outer_race_hz)
+    assert p.outer_race_hz < 0 < p.inner_race_hz
+    index = json.loads((folder / INDEX_NAME).read_text())
+    assert index["schema"] == 2
+    index["schema"] = 1
+    for entry in index["entries"].values():
+        del entry["point"]["inner_race_hz"], entry["point"]["outer_race_hz"]
+    (folder / INDEX_NAME).write_text(json.dumps(index))
+    with caplog.at_level(logging.INFO, logger="cmtool.monitor"):
+        out = collect_points([folder], jobs=1)
+    assert (out.analysed, out.reused) == (1, 0) and out.points == (p,)
+    assert "is of schema 1, before 2" in caplog.text and "WARNING" not in caplog.text
