@@ -35,13 +35,39 @@ def path_list(paths: Any) -> list[str | os.PathLike[str]]:
     return out
 
 
-def _walk(folder: str) -> list[str]:
-    found = []
-    for root, dirs, files in os.walk(folder):  # root starts with folder as given
-        dirs[:] = sorted(d for d in dirs if not d.startswith("."))
-        found.extend(os.path.join(root, f) for f in sorted(files)
-                     if not f.startswith(".") and f.lower().endswith(HDF5_SUFFIXES))
-    return found
+_CONVERTIBLE = (".mat", ".csv")  # what ``cmtool convert`` reads (a .txt may be anything)
+
+
+def _walk(folder: str) -> tuple[list[str], int]:
+    """Return the recordings under ``folder`` and how many files there are to convert first.
+
+    Linked folders are followed (os.walk alone does not) after every folder
+    reached without a link, and each real folder is walked once, so a cycle
+    of links ends and a recording reachable both ways keeps the name it has
+    without the link (its asset, named after its folder, stays the same).
+    """
+    found, convertible = [], 0
+    seen: set[str] = set()
+    tops = [folder]
+    while tops:
+        top = tops.pop(0)
+        if os.path.realpath(top) in seen:
+            continue
+        for root, dirs, files in os.walk(top):  # root starts with top as given
+            seen.add(os.path.realpath(root))
+            kept = []
+            for d in sorted(d for d in dirs if not d.startswith(".")):
+                path = os.path.join(root, d)
+                if os.path.islink(path):
+                    tops.append(path)
+                elif os.path.realpath(path) not in seen:
+                    kept.append(d)
+            dirs[:] = kept
+            shown = [f for f in sorted(files) if not f.startswith(".")]
+            found.extend(os.path.join(root, f) for f in shown
+                         if f.lower().endswith(HDF5_SUFFIXES))
+            convertible += sum(f.lower().endswith(_CONVERTIBLE) for f in shown)
+    return found, convertible
 
 
 def find_recordings(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[str]]
@@ -75,15 +101,21 @@ def find_recordings(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[s
     given = [os.fspath(p) for p in path_list(paths)]
     if not given:
         raise RecordingError("No recording files or folders given.")
+    convertible = 0
     for path in given:
         if os.path.isdir(path):
-            for f in _walk(path):
+            files, n = _walk(path)
+            convertible += n
+            for f in files:
                 add(f)
         elif os.path.lexists(path):  # a dangling link: an unreadable file
             add(path)
         else:
             raise RecordingError(f"No such file or folder: {path!r}.")
     if not out:
+        hint = ("" if not convertible else
+                f"; {convertible} {'/'.join(_CONVERTIBLE)} file(s) there are read once converted "
+                "(cmtool convert FILE -o FILE.h5)")
         raise RecordingError(f"No recordings ({', '.join(HDF5_SUFFIXES)} files) found in "
-                             f"{', '.join(repr(str(p)) for p in given)}.")
+                             f"{', '.join(repr(str(p)) for p in given)}{hint}.")
     return list(out.values())

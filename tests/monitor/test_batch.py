@@ -517,3 +517,48 @@ def test_points_carry_their_race_speeds_and_an_older_index_is_read_again(tmp_pat
         out = collect_points([folder], jobs=1)
     assert (out.analysed, out.reused) == (1, 0) and out.points == (p,)
     assert "is of schema 1, before 2" in caplog.text and "WARNING" not in caplog.text
+
+
+def test_a_linked_folder_is_searched_once_and_a_cycle_ends(tmp_path, sample_dir):
+    # os.walk does not follow links: 'trend top' with top/link -> ../real found nothing
+    from cmtool.monitor import find_recordings
+
+    (tmp_path / "top").mkdir()
+    (tmp_path / "real").mkdir()
+    shutil.copy(sample_dir / "outer_race_co_rotation.h5", tmp_path / "real" / "a.h5")
+    os.symlink("../real", tmp_path / "top" / "link")
+    os.symlink("..", tmp_path / "real" / "loop")  # a cycle: real/loop/real/loop/...
+    assert find_recordings(tmp_path / "top") == [str(tmp_path / "top" / "link" / "a.h5")]
+    points = collect_points([tmp_path / "top"], jobs=1).points
+    assert [p.asset for p in points] == ["link"]
+
+
+def test_a_link_beside_its_target_leaves_the_recording_its_name(tmp_path, sample_dir):
+    # following links first would name it by the link sorted before its target (asset
+    # 'a_link' instead of 'z_real')
+    from cmtool.monitor import find_recordings
+
+    (tmp_path / "z_real" / "deep").mkdir(parents=True)
+    shutil.copy(sample_dir / "outer_race_co_rotation.h5", tmp_path / "z_real" / "deep" / "r.h5")
+    os.symlink("z_real/deep", tmp_path / "a_link")
+    (tmp_path / "b").mkdir()
+    os.symlink("../z_real", tmp_path / "b" / "up")
+    assert find_recordings(tmp_path) == [str(tmp_path / "z_real" / "deep" / "r.h5")]
+
+
+def test_a_folder_of_files_to_convert_says_so(tmp_path):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "97.MAT").write_bytes(b"")
+    (tmp_path / "x.csv").write_text("1\n")
+    (tmp_path / "readme.txt").write_text("notes\n")
+    from cmtool.monitor import find_recordings
+
+    with pytest.raises(RecordingError) as info:
+        find_recordings(tmp_path)
+    assert str(info.value) == (
+        f"No recordings (.h5, .hdf5 files) found in {str(tmp_path)!r}; 2 .mat/.csv file(s) "
+        "there are read once converted (cmtool convert FILE -o FILE.h5).")
+    (tmp_path / "sub" / "97.MAT").unlink()
+    (tmp_path / "x.csv").unlink()
+    with pytest.raises(RecordingError, match=r"found in '[^']*'\.$"):
+        find_recordings(tmp_path)
