@@ -128,14 +128,21 @@ def _recording_table(asset: AssetTrend) -> str:
             f"<table>{head}{''.join(rows)}</table></details>")
 
 
+def _evidence(log10_p: Any) -> str:
+    """Return the evidence cell: ``-log10 p``, a negative one (a corrected p above 1) as none."""
+    if isinstance(log10_p, int | float) and not isinstance(log10_p, bool) and log10_p < 0:
+        return "0 (none)"
+    return _e(log10_p)
+
+
 def _evidence_table(diagnosis: Mapping[str, Any]) -> str:
     rows = []
     for ev in diagnosis.get("evidence", []):
         rows.append(f"<tr><td>{_e(ev.get('fault'))}</td><td class=num>"
                     f"{_e(ev.get('matched_hz'))}</td><td class=num>{_e(ev.get('n_detected'))}"
                     f"/{len(ev.get('harmonics', []))}</td><td class=num>"
-                    f"{_e(ev.get('strength_db'))}</td><td class=num>{_e(ev.get('log10_p'))}</td>"
-                    "</tr>")
+                    f"{_e(ev.get('strength_db'))}</td><td class=num>"
+                    f"{_evidence(ev.get('log10_p'))}</td></tr>")
     sev = diagnosis.get("severity", {})
     width = ""
     if sev.get("defect_width_mm") is not None:
@@ -145,6 +152,11 @@ def _evidence_table(diagnosis: Mapping[str, Any]) -> str:
     return ("<table><tr><th>family</th><th>line [Hz]</th><th>harmonics found</th>"
             "<th>over the floor [dB]</th><th>evidence [-log10 p]</th></tr>" + "".join(rows)
             + "</table>"
+            # the diagnosis corrects p for every band, hypothesis and channel tried, which
+            # may take it above 1: a negative -log10 p, shown as none rather than as a number
+            "<p class=small>evidence: -log10 of the family's p-value, corrected for every "
+            "band, hypothesis and channel tried (2: a chance of 1 in 100); a corrected p of "
+            "1 or more is no evidence, shown as 0 (none)</p>"
             f"<p class=small>verdict {_e(diagnosis.get('fault'))} (confidence "
             f"{_e(diagnosis.get('confidence'))}); severity {_e(sev.get('level'))}{width}; "
             f"channel {_e(diagnosis.get('channel'))}</p>")

@@ -209,3 +209,19 @@ def test_a_strength_just_below_zero_is_shown_as_0_0():
     cells = re.findall(r"<td class=num>([^<]*)</td>", html)
     assert cells.count("0.0") == 3 and cells.count("-0.1") == 3 and cells.count("2.0") == 3
     assert "-0.0<" not in html
+
+
+def test_a_negative_evidence_reads_as_none():
+    # a corrected p above 1 gave 'evidence [-log10 p]' cells of -0.8: no reader knew what it meant
+    from cmtool.monitor._report import _evidence_table
+
+    diagnosis = {"fault": "healthy", "confidence": 0.9, "channel": "acc0",
+                 "severity": {"level": "none"},
+                 "evidence": [{"fault": "outer_race", "matched_hz": 107.4, "n_detected": 0,
+                               "harmonics": [{}] * 5, "strength_db": 0.0, "log10_p": -0.8261},
+                              {"fault": "inner_race", "matched_hz": 162.2, "n_detected": 3,
+                               "harmonics": [{}] * 5, "strength_db": 12.5, "log10_p": 4.25}]}
+    html = _evidence_table(diagnosis)
+    cells = re.findall(r"<td class=num>([^<]*)</td></tr>", html)
+    assert cells == ["0 (none)", "4.25"]
+    assert "a corrected p of 1 or more is no evidence, shown as 0 (none)" in html
