@@ -14,7 +14,10 @@ Figures printed:
 - the baseline: the model alone (simulate + to_recording, no files) in this process,
   and the dataset machinery's overhead against it;
 - peak resident memory of the driver and of the busiest worker for two dataset sizes
-  (each run in a fresh process); it must not grow with the number of samples.
+  (each run in a fresh process); it must not grow with the number of samples;
+- the wall time of ``cmtool dataset examples/dataset.toml --jobs 2`` in a fresh process
+  (start-up included), which examples/dataset.toml and docs/dataset.md say is well
+  under a minute on two cores.
 """
 
 from __future__ import annotations
@@ -94,6 +97,16 @@ def baseline(n: int, m: int) -> tuple[float, float]:
     return m / (time.perf_counter() - start), (time.process_time() - cpu) / m
 
 
+def example_spec_seconds() -> float:
+    """Wall time of ``cmtool dataset examples/dataset.toml --jobs 2`` in a fresh process."""
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "cmtool", "dataset",
+                        str(REPO / "examples" / "dataset.toml"), "-o", str(Path(tmp) / "ex"),
+                        "--jobs", "2", "-q"], check=True, cwd=REPO)
+        return time.perf_counter() - start
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer samples")
@@ -137,6 +150,8 @@ def main() -> None:
     growth = large["worker_mib"] / small["worker_mib"]
     print(f"worker peak memory ratio n={large['n']} / n={small['n']}: {growth:.2f} "
           "(1.00 = flat)")
+    print(f"examples/dataset.toml, 2 workers:      {example_spec_seconds():6.1f} s wall, "
+          "start-up included (documented: well under a minute)")
     print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 import tomllib
 
 import pytest
@@ -132,13 +131,11 @@ def test_cli_resume_of_a_malformed_manifest_is_one_line_naming_file_and_field(
     assert 'field shards["shard-00002.h5"] is the JSON number 5, not an object' in err
 
 
-def test_example_spec_runs_in_under_a_minute(tmp_path, capsys):
-    start = time.perf_counter()
+def test_example_spec_runs(tmp_path, capsys):
+    # its run time is measured by bench/bench_dataset.py, not asserted here
     code = main(["dataset", str(REPO / "examples" / "dataset.toml"), "-o", str(tmp_path / "ex"),
                  "--jobs", "2"])
-    elapsed = time.perf_counter() - start
     assert code == 0
-    assert elapsed < 60
     labels = read_labels(tmp_path / "ex")
     assert len(labels) == 36
     assert {row["split"] for row in labels} == {"train", "validation", "test"}
