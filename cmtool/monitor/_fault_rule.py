@@ -46,10 +46,15 @@ def fault_state(point: RecordingPoint, config: TrendConfig) -> tuple[State, list
 def claim_evidence(point: RecordingPoint, level: str | None = None) -> str:
     """Return ``(confidence 0.96), severity moderate, width 0.30 mm`` of a claim.
 
-    ``level`` replaces the point's severity level in the text; no width when
-    the diagnosis gave none.
+    ``level`` replaces the point's severity level in the text. Without a
+    width the diagnosis took the level from its relative index (how clearly
+    the defect stands out, not its size), which the text says: ``severity
+    moderate (relative index, no width)``.
     """
-    width = ("" if point.defect_width_mm is None
-             else f", width {point.defect_width_mm:.2f} mm")
     level = point.severity_level if level is None else level
-    return f"(confidence {point.confidence:.2f}), severity {level}{width}"
+    if point.defect_width_mm is not None:
+        return (f"(confidence {point.confidence:.2f}), severity {level}, "
+                f"width {point.defect_width_mm:.2f} mm")
+    if point.severity_level != "none":  # 'none': a point made by hand, said as taken
+        level = f"{level} (relative index, no width)"
+    return f"(confidence {point.confidence:.2f}), severity {level}"

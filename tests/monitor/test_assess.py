@@ -86,8 +86,9 @@ def test_a_fault_alarm_holds_while_the_fault_is_claimed():
                                    "warning"]
     held = assess_trends(pts).assets[0].assessments[5]
     # with the evidence, as every fault reason: it said only 'claimed again after an alarm'
-    assert held.reasons[0] == ("outer_race claimed again (confidence 0.90), severity incipient, "
-                               "after an alarm on it (a defect does not heal): alarm")
+    assert held.reasons[0] == ("outer_race claimed again (confidence 0.90), severity incipient "
+                               "(relative index, no width), after an alarm on it (a defect does "
+                               "not heal): alarm")
     with_width = dataclasses.replace(pts[5], defect_width_mm=0.25)
     reasons = assess_trends([*pts[:5], with_width]).assets[0].assessments[5].reasons
     assert reasons[0].startswith("outer_race claimed again (confidence 0.90), severity "

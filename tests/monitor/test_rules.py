@@ -67,6 +67,17 @@ class TestFaultRule:
                            "of health (the notes of `cmtool diagnose` on this file say why); "
                            "the state is that of the other rules"]
 
+    def test_a_level_without_a_width_is_said_to_be_no_size(self):
+        # CWRU 105 (0.178 mm) is moderate from the relative index and alarms: the reason read
+        # as if a spall wide enough to replace had been measured
+        no_width = fault_state(point(fault="inner_race", level="moderate"), TrendConfig())
+        assert no_width == (State.ALARM, ["inner_race claimed (confidence 0.90), severity "
+                                          "moderate (relative index, no width): alarm"])
+        sized = fault_state(point(fault="inner_race", level="moderate", width=0.4),
+                            TrendConfig())
+        assert sized[1] == ["inner_race claimed (confidence 0.90), severity moderate, width "
+                            "0.40 mm: alarm"]
+
     def test_a_weak_claim_is_ignored_with_a_reason(self):
         state, reasons = fault_state(point(fault="inner_race", level="severe", confidence=0.4),
                                      TrendConfig(min_confidence=0.5))
