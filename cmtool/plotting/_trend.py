@@ -68,6 +68,25 @@ def _off_scale(ax: Any, x: list[Any], y: np.ndarray, off: np.ndarray, states: li
                label=text)
 
 
+def _no_values(ax: Any, x: list[Any], dated: bool, name: str, n: int) -> None:
+    """Say that no recording has a value, on the time axis of the recordings."""
+    ax.text(0.5, 0.5, f"no {name} in any of the {n} recording(s) (unknown in each)",
+            transform=ax.transAxes, ha="center", va="center", fontsize="small")
+    ax.set_yticks([])  # a scale of nothing
+    if not x:
+        return
+    if dated:
+        from matplotlib import dates
+
+        left, right = dates.date2num(min(x)), dates.date2num(max(x))
+        pad = 0.05 * (right - left) or 0.5  # days; one time: a day around it
+    else:
+        left, right, pad = 0, len(x) - 1, 0.5
+    ax.set_xlim(left - pad, right + pad)
+    if dated:
+        ax.xaxis_date()
+
+
 def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") -> Any:
     """Plot one trended quantity of a :class:`~cmtool.monitor.AssetTrend` over time.
 
@@ -109,9 +128,14 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
     off = np.abs(y) > MAX_DRAWN
     drawn = np.where(off, np.nan, y) if off.any() else y
     ax.plot(x, drawn, color="0.6", lw=0.8, zorder=1)
+    empty = not (np.isfinite(drawn).any() or off.any())
+    if empty:
+        # no value to draw (a velocity of recordings under 0.4 s, the family strengths of
+        # inconclusive ones): the panel was blank, its time axis of 1970-01-01, unsaid
+        _no_values(ax, x, dated, name, len(y))
     for state, colour in _STATE_COLOURS.items():
         keep = [i for i, s in enumerate(states) if s == state]
-        if keep:
+        if keep and not empty:
             ax.scatter([x[i] for i in keep], drawn[keep], s=12, color=colour, zorder=2,
                        label=state)
     if off.any():
@@ -151,7 +175,8 @@ def plot_trend(trend: Any, ax: Any = None, *, quantity: str = "velocity_rms") ->
     ax.set_ylabel(f"{name} [{unit}]" if unit else name)
     ax.set_xlabel("start time" if dated else "recording (no start times)")
     ax.set_title(f"{drawn_name(trend.label)}: {name}, now {trend.state}", parse_math=False)
-    ax.legend(loc="upper left", fontsize="x-small", ncol=3)
+    if ax.get_legend_handles_labels()[0]:  # none when nothing is drawn (matplotlib warns)
+        ax.legend(loc="upper left", fontsize="x-small", ncol=3)
     if dated:
         _clamp_dates(ax)
         ax.figure.autofmt_xdate()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import dataclasses
 import io
+import math
 import re
 from datetime import UTC, datetime, timedelta
 
@@ -203,3 +204,28 @@ def test_a_baseline_past_what_an_axis_can_draw_is_named_off_scale(quantity, valu
     assert "baseline, off scale" in labels and "baseline" not in labels
     assert all(np.isfinite(ax.get_ylim()))
     ax.figure.savefig(io.BytesIO(), format="png")
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("dated", [True, False])
+def test_a_quantity_no_recording_has_is_said_on_the_recordings_time_axis(history_points,
+                                                                          dated):
+    # recordings under 0.4 s have no velocity: the panel was blank, its time axis 1970-01-01
+    from matplotlib import dates
+    from matplotlib.figure import Figure
+
+    points = [dataclasses.replace(p, indicators={**p.indicators, "velocity_rms": math.nan},
+                                  start_time=p.start_time if dated else None)
+              for p in _fan_1(history_points)[:4]]
+    [asset] = assess_trends(points, TrendConfig(baseline_count=2)).assets
+    ax = asset.plot(Figure().subplots(), quantity="velocity_rms")
+    ax.figure.savefig(io.BytesIO(), format="png")
+    assert [t.get_text() for t in ax.texts] == [
+        "no velocity RMS 10-1000 Hz in any of the 4 recording(s) (unknown in each)"]
+    left, right = ax.get_xlim()
+    if dated:
+        first, last = (dates.date2num(p.start_time) for p in (points[0], points[-1]))
+        assert left < first < last < right and right - left < 2 * (last - first)
+    else:
+        assert (left, right) == (-0.5, 3.5)
+    assert ax.get_legend() is None  # no state drawn, no entry for it
