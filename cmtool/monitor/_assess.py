@@ -9,7 +9,7 @@ from collections.abc import Iterable, Mapping
 from ._baseline import baseline
 from ._config import RISE_QUANTITIES, TrendConfig
 from ._fault_rule import fault_state
-from ._identity import time_key
+from ._identity import label_of, time_key
 from ._indicators import TREND_INDICATORS
 from ._iso_zones import ZONE_STATES, iso_zone
 from ._latch_rule import latched_state
@@ -51,7 +51,8 @@ def drop_duplicates(points: list[RecordingPoint]) -> tuple[list[RecordingPoint],
         same = "identical values" if _same_values(first, p) else "other values"
         notes.append(f"duplicate recording {p.file} (same start_time "
                      f"{p.start_time.isoformat()} as {first.file}, {same}): not counted")
-        logger.warning("%s / %s: %s", p.asset, p.measurement_point, notes[-1])
+        # 'a / : ...' for an asset without a measurement point: named as everywhere else
+        logger.warning("%s: %s", label_of(p.asset, p.measurement_point), notes[-1])
     return out, notes
 
 
@@ -76,7 +77,8 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
         counts = ", ".join(f"{c!r} in {n}" for c, n in sorted(channels.items()))
         notes.append(f"the recordings trend different channels ({counts}): their rises may "
                      "compare different sensors; name one with --channel")
-        logger.warning("%s / %s: %s", points[0].asset, points[0].measurement_point, notes[-1])
+        logger.warning("%s: %s", label_of(points[0].asset, points[0].measurement_point),
+                       notes[-1])
     reference = baseline_speeds([p for p in points if p.file in in_base])
     other_speeds = 0
     assessments = []

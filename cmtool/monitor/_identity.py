@@ -18,7 +18,7 @@ from typing import Any
 from ..exceptions import RecordingError
 from ..recording import control_character
 
-__all__ = ["Identity", "folder_asset", "folder_note", "identity_of", "time_key"]
+__all__ = ["Identity", "folder_asset", "folder_note", "identity_of", "label_of", "time_key"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,6 +66,11 @@ def folder_asset(path: str | os.PathLike[str]) -> str:
                              f"holds the control character {bad}; give the recording "
                              f"an asset")
     return asset
+
+
+def label_of(asset: str, measurement_point: str) -> str:
+    """Return ``asset / measurement_point``, or ``asset`` alone when it names no point."""
+    return f"{asset} / {measurement_point}" if measurement_point else asset
 
 
 def folder_note(asset: str) -> str:

@@ -13,6 +13,7 @@ from .._frozen import FrozenMapping
 from .._json import json_float
 from ._baseline import Baseline
 from ._config import FAMILIES, RISE_QUANTITIES, TrendConfig
+from ._identity import label_of
 from ._point import RecordingPoint
 from ._states import State, worst
 
@@ -137,8 +138,7 @@ class AssetTrend:
     @property
     def label(self) -> str:
         """``asset`` or ``asset / measurement_point``."""
-        return f"{self.asset} / {self.measurement_point}" if self.measurement_point \
-            else self.asset
+        return label_of(self.asset, self.measurement_point)
 
     def first(self, state: State | str) -> RecordingPoint | None:
         """Return the first recording at ``state`` or above (None if none)."""

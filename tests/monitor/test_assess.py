@@ -484,3 +484,16 @@ def test_a_point_keeps_its_speeds_through_a_dict():
     assert RecordingPoint.from_dict(old).inner_race_hz is None
     with pytest.raises(RecordingError, match="inner_race_hz inf is not a finite speed"):
         dataclasses.replace(p, inner_race_hz=math.inf)
+
+
+def test_warnings_name_an_asset_without_a_measurement_point_as_its_label(caplog):
+    # they read 'm / : duplicate recording ...' with the point's empty name
+    dup = [point("m", 0, mp=""), dataclasses.replace(point("m", 0, mp=""), file="/d/m/copy.h5")]
+    other = [dataclasses.replace(p, channel=c) for p, c in
+             ((point("n", 0, mp=""), "x"), (point("n", 1, mp=""), "y"))]
+    with caplog.at_level("WARNING", logger="cmtool.monitor"):
+        assess_trends(dup + other)
+    messages = [r.getMessage() for r in caplog.records]
+    assert len(messages) == 2
+    assert messages[0].startswith("m: duplicate recording ")
+    assert messages[1].startswith("n: the recordings trend different channels")
