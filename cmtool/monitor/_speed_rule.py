@@ -38,7 +38,8 @@ def baseline_speeds(points: Sequence[RecordingPoint]) -> tuple[float, float] | N
 
 
 def _rpm(speeds: tuple[float, float]) -> str:
-    return f"{speeds[0] * 60.0:.0f}/{speeds[1] * 60.0:.0f} rpm"
+    # rounded to an int first: -0.0 (or -0.3 rpm) would read '-0'
+    return f"{round(speeds[0] * 60.0)}/{round(speeds[1] * 60.0)} rpm"
 
 
 def speed_reason(point: RecordingPoint, reference: tuple[float, float] | None) -> str | None:

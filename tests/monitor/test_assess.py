@@ -497,3 +497,10 @@ def test_warnings_name_an_asset_without_a_measurement_point_as_its_label(caplog)
     assert len(messages) == 2
     assert messages[0].startswith("m: duplicate recording ")
     assert messages[1].startswith("n: the recordings trend different channels")
+
+
+def test_a_stationary_race_reads_0_rpm_not_minus_0():
+    pts = [_at(0, 1000, 625), _at(1, 1500, -0.0), _at(2, 1500, -0.2)]
+    reasons = [r for a in assess_trends(pts, TrendConfig(baseline_count=1)).assets[0].assessments
+               for r in a.reasons if "operating conditions" in r]
+    assert [r.split(" (")[0] for r in reasons] == ["recorded at 1500/0 rpm"] * 2
