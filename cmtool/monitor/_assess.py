@@ -95,7 +95,8 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
             s_latch, r_latch = latched_state(p, latched, config.min_confidence)
             if s_latch.rank > s_fault.rank:
                 s_fault, r_fault = s_latch, r_latch
-            latched = str(p.fault) if s_fault is State.ALARM else None
+            if p.fault != "inconclusive":  # assessed nothing: the latch holds through it
+                latched = str(p.fault) if s_fault is State.ALARM else None
         zone = None if bounds is None else iso_zone(p.indicators["velocity_rms"], bounds)
         s_zone, r_zone = State.OK, []
         if zone is not None and ZONE_STATES[zone] is not State.OK:

@@ -504,3 +504,20 @@ def test_a_stationary_race_reads_0_rpm_not_minus_0():
     reasons = [r for a in assess_trends(pts, TrendConfig(baseline_count=1)).assets[0].assessments
                for r in a.reasons if "operating conditions" in r]
     assert [r.split(" (")[0] for r in reasons] == ["recorded at 1500/0 rpm"] * 2
+
+
+def test_an_inconclusive_recording_does_not_release_a_fault_alarm():
+    # the alarm fell to ok on a recording the diagnosis could not read (too short, say),
+    # and the next claim of the same fault without a width was a mere warning again
+    days = [("healthy", "none")] * 3 + [("outer_race", "moderate"), ("inconclusive", "none"),
+                                        ("outer_race", "incipient"), ("healthy", "none"),
+                                        ("inconclusive", "none")]
+    pts = [point("fan", d, fault=f, level=lv) for d, (f, lv) in enumerate(days)]
+    held = assess_trends(pts).assets[0].assessments
+    assert [a.state.value for a in held] == ["ok"] * 3 + ["alarm", "alarm", "alarm", "ok", "ok"]
+    assert held[4].reasons[0] == ("diagnosis inconclusive after an alarm on outer_race, no sign "
+                                  "that it healed (a defect does not heal): alarm")
+    assert held[5].reasons[0].startswith("outer_race claimed again")
+    assert held[7].reasons[0].startswith("diagnosis inconclusive: no fault assessed")
+    unlatched = assess_trends(pts, TrendConfig(latch=False)).assets[0].assessments
+    assert [a.state.value for a in unlatched][4:6] == ["ok", "warning"]
