@@ -21,8 +21,9 @@ from numpy.typing import NDArray
 from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError, RecordingError
+from ..recording import _SI_UNITS, Channel
 
-__all__ = ["ChannelScale", "channel_scale", "pick_channels", "resolve_inputs"]
+__all__ = ["ChannelScale", "channel_scale", "pick_channels", "resolve_inputs", "si_unit"]
 
 _ACCELERATION_UNITS = ("g", "m/s^2", "mm/s^2")
 _BLOCK = 1 << 20
@@ -105,6 +106,11 @@ def pick_channels(names: Sequence[str], units: Sequence[str], channel: Any) -> l
         return list(dict.fromkeys(out))
     acc = [n for n, u in zip(names, units, strict=True) if u in _ACCELERATION_UNITS]
     return acc or list(names)
+
+
+def si_unit(channel: Channel) -> str:
+    """Return the SI unit of a channel's quantity, that of its indicators (m/s^2 for g)."""
+    return _SI_UNITS[channel.quantity]
 
 
 @dataclass(frozen=True, slots=True)

@@ -31,7 +31,7 @@ from ._analysis import Tested, analyse_channel, explain_away, plan
 from ._config import DiagnosisConfig
 from ._decision import decide, is_confirmed
 from ._fault_phase import phase_domains
-from ._inputs import channel_scale, pick_channels, resolve_inputs
+from ._inputs import channel_scale, pick_channels, resolve_inputs, si_unit
 from ._lines import speed_error_note
 from ._results import DiagnosisResult, FaultEvidence, Verdict
 from ._severity import no_severity, severity
@@ -319,7 +319,8 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
         spectrum=deciding.spectrum if deciding is not None else None,
         indicators=sc.indicators, notes=tuple(notes), channels=channels, config=cfg,
         bearing=bearing, condition=condition, metadata=meta,
-        speed=profile if domains is not None else None)
+        speed=profile if domains is not None else None,
+        indicator_unit=si_unit(chans[names_all.index(key)]))
 
 
 def _speed_moves(normalised: Iterable[tuple[str, Any]], fs: float, n: int,

@@ -21,7 +21,14 @@ SCHEMA = 1
 
 
 def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[str, Any]:
-    """Return the keys of ``cmtool diagnose --json`` (JSON-safe values)."""
+    """Return the keys of ``cmtool diagnose --json`` (JSON-safe values).
+
+    Every value is in SI units: the ``indicators`` ``rms``, ``peak`` and ``sr`` (and
+    ``severity.sr``) in the SI unit of the deciding channel's quantity, m/s^2 for an
+    acceleration channel whatever its own unit (a channel in g included); ``crest_factor``
+    and ``kurtosis`` have no unit. ``log10_p`` and ``sideband_log10_p`` are ``-log10`` of
+    p-values, frequencies in Hz.
+    """
     from .. import __version__
 
     ff = result.fault_frequencies
@@ -82,13 +89,19 @@ def summary(result: DiagnosisResult) -> str:
         width = "no width"
     idx = "" if sev.index is None else f", index {sev.index:.1f} dB"
     # NaN when no channel was analysed (races without relative motion, ...)
+    # the indicators are in the SI unit of the channel's quantity, not the channel's own (g)
+    unit = " (SI units)" if result.indicator_unit is None else f" {result.indicator_unit}"
     sr = ("SR amplitude not available" if sev.sr is None or not math.isfinite(sev.sr)
-          else f"SR amplitude {sev.sr:.4g}")
+          else f"SR amplitude {sev.sr:.4g}{unit}")
     lines.append(f"Severity: {sev.level} ({width}; {sr}{idx})")
     if sev.note:
         lines.append(f"  {sev.note}")
     if result.evidence:
-        lines.append("Evidence:")
+        # said once: "evidence 4.0", "(15.6)" and the channels' "(4.0)" are these numbers
+        lines.append("Evidence (numbers are -log10 of p-values: 3 is p = 0.001; a family's is "
+                     "corrected for every band, hypothesis and channel tried, and a fault "
+                     f"needs at least {result.config.detection_log10_p:g}; its sidebands' in "
+                     "parentheses):")
         lines.extend(f"  {ev.describe()}" for ev in result.evidence)
     if result.channels:
         lines.append("Channels: " + ", ".join(f"{k}: {v}" for k, v in result.channels.items()))

@@ -44,6 +44,12 @@ _INDICATOR_KEYS = ("rms", "peak", "crest_factor", "kurtosis", "sr")
 
 _FAULTS = ("inner_race", "outer_race", "rolling_element")
 
+_KINEMATIC = {"inner_race": "BPFI", "outer_race": "BPFO", "rolling_element": "2xBSF"}
+"""Name of each family's kinematic line (its ``expected_hz``), as the summary lists them."""
+
+_SI_UNITS = ("m/s^2", "m/s", "m")
+"""Units of :attr:`DiagnosisResult.indicator_unit`: acceleration, velocity, displacement."""
+
 
 def hz_text(value: float) -> str:
     """Return a frequency [Hz] for a summary: to 0.01 Hz, or 6 digits above any sample rate.
@@ -234,17 +240,26 @@ class FaultEvidence(FrozenValue):
         return sum(h.detected for h in self.harmonics)
 
     def describe(self) -> str:
-        """Return one line saying what was found."""
+        """Return one line saying what was found.
+
+        The fitted line with the kinematic one beside it, the harmonics that stand
+        out and those not tested (on a line of the healthy machine or beyond the
+        spectrum: neither for nor against the fault), the evidence and the
+        sidebands' as ``-log10 p``.
+        """
         found = [h.label for h in self.harmonics if h.detected]
         sb = ("no sidebands predicted" if self.modulation_confirmed is None else
               f"sidebands {'seen' if self.modulation_confirmed else 'not seen'} "
-              f"({self.sideband_log10_p:.1f})")
-        line = (f"{hz_text(self.expected_hz * self.scale)} Hz" if self.domain == "time" else
-                f"order {self.scale:.3f} of the fault phase (mean "
-                f"{hz_text(self.expected_hz * self.scale)} Hz)")
+              f"({self.sideband_log10_p:.1f}{_untested(self.sidebands, '; ')})")
+        fitted = hz_text(self.expected_hz * self.scale)
+        kinematic = (f"{_KINEMATIC[self.fault]} {'' if self.domain == 'time' else 'mean '}"
+                     f"{hz_text(self.expected_hz)} Hz, {100 * (self.scale - 1):+.1f} %")
+        line = (f"{fitted} Hz ({kinematic})" if self.domain == "time" else
+                f"order {self.scale:.3f} of the fault phase (mean {fitted} Hz; {kinematic})")
         return (f"{self.fault}: {self.n_detected}/{len(self.harmonics)} harmonics of "
                 f"{line} stand out "
-                f"({', '.join(found) or 'none'}), evidence {self.log10_p:.1f}, {sb}, "
+                f"({', '.join(found) or 'none'}{_untested(self.harmonics, '; ')}), "
+                f"evidence {self.log10_p:.1f}, {sb}, "
                 f"{self.strength_db:.1f} dB over the floor, band "
                 f"{self.band_hz[0]:.0f}-{self.band_hz[1]:.0f} Hz on {self.channel}")
 
@@ -269,6 +284,12 @@ class FaultEvidence(FrozenValue):
             "sidebands": [{**m.to_dict(), "order": json_float(m.found_hz / self.expected_hz)}
                           for m in self.sidebands],
         }
+
+
+def _untested(lines: tuple[LineMatch, ...], lead: str) -> str:
+    """``lead`` and the labels of the lines not tested (NaN p-value), or nothing."""
+    labels = [m.label for m in lines if math.isnan(m.p_value)]
+    return f"{lead}{', '.join(labels)} not tested" if labels else ""
 
 
 @dataclass(frozen=True, slots=True, kw_only=True, eq=False)
@@ -421,8 +442,11 @@ class DiagnosisResult(FrozenValue):
         The envelope spectrum of that band (``freqs``, ``ratio``, ``floor``).
     indicators : mapping of str to float
         ``rms``, ``peak``, ``crest_factor``, ``kurtosis``, ``sr`` of the deciding
-        channel (SI units; kurtosis 3 for Gaussian noise); each key is always
-        there, NaN when no channel was measured (an inconclusive result).
+        channel; each key is always there, NaN when no channel was measured (an
+        inconclusive result). ``rms``, ``peak`` and ``sr`` are in
+        :attr:`indicator_unit`, the SI unit of the channel's quantity whatever its
+        own unit (m/s^2 for a channel in g); ``crest_factor`` and ``kurtosis``
+        have none (kurtosis 3 for Gaussian noise).
     notes : tuple of str
         What was checked, noticed, or why the result is inconclusive.
     channels : mapping of str to str
@@ -437,6 +461,12 @@ class DiagnosisResult(FrozenValue):
     speed : SpeedProfile or None
         The race speeds against time the families were order-tracked on (None:
         constant speeds).
+    indicator_unit : {'m/s^2', 'm/s', 'm'} or None
+        Unit of ``rms``, ``peak`` and ``sr`` of :attr:`indicators` and of
+        ``severity.sr``: the SI unit of the deciding channel's quantity
+        (acceleration, velocity or displacement); None when no channel was
+        measured or not known (a result built without it). Not a key of
+        :meth:`to_dict`, whose values are always in SI units.
 
     Notes
     -----
@@ -464,6 +494,7 @@ class DiagnosisResult(FrozenValue):
     condition: OperatingCondition | None = None
     metadata: Mapping[str, Any] = field(default_factory=dict)
     speed: Any = None
+    indicator_unit: str | None = None
 
     __hash__ = None  # type: ignore[assignment]  # it holds arrays (the spectrum)
 
@@ -509,6 +540,8 @@ class DiagnosisResult(FrozenValue):
         _check_json("metadata", self.metadata)
         if self.speed is not None:
             _check_instance("speed", self.speed, SpeedProfile, "SpeedProfile objects and None")
+        if self.indicator_unit is not None:
+            check_option("indicator_unit", self.indicator_unit, _SI_UNITS + (None,))
         # the documented keys, NaN where no channel was measured (to_dict writes null)
         indicators = dict(self.indicators)
         indicators.update({k: math.nan for k in _INDICATOR_KEYS if k not in indicators})

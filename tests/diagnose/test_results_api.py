@@ -524,3 +524,47 @@ def test_the_simulations_kept_for_predictions_are_bounded_by_their_bytes(monkeyp
     assert alive() is None
     assert _prediction._simulated.cache_nbytes() <= _prediction._SIMULATED_CACHE_BYTES
     _prediction._simulated.cache_clear()
+
+
+def test_the_summary_states_the_unit_of_the_sr_amplitude(rec):
+    # "SR amplitude 1.637" had no unit, and a channel in g gives m/s^2: nothing said so
+    in_g = diagnose(rec("outer_race", unit="g"))
+    assert in_g.indicator_unit == "m/s^2"
+    assert f"SR amplitude {in_g.indicators['sr']:.4g} m/s^2" in in_g.summary()
+    r = rec("outer_race")
+    velocity = Recording(data=r.data, fs=r.fs, channels=[Channel(name="v", unit="mm/s")],
+                         bearing=r.bearing, condition=r.condition)
+    res = diagnose(velocity)  # no acceleration channel: every channel is read
+    assert res.indicator_unit == "m/s"
+    assert re.search(rf"SR amplitude {res.indicators['sr']:.4g} m/s[,)]", res.summary())
+    # built by hand without one: the documented SI, not a unit it cannot know
+    assert "SR amplitude 0.3 (SI units)" in _result().summary()
+    assert "SR amplitude 0.3 m, index 12.0 dB)" in _result(indicator_unit="m").summary()
+    with pytest.raises(InvalidParameterError, match="^Invalid value for the 'indicator_unit' "):
+        _result(indicator_unit="g")
+
+
+def test_each_family_names_its_untested_lines_and_its_kinematic_line(sample_dir):
+    # "3/5 harmonics of 32.98 Hz stand out (3x, 4x, 5x)": 1x and 2x were never tested (null
+    # in the JSON), and the summary named untested lines only for a healthy verdict
+    text = diagnose(sample_dir / "outer_race_co_rotation.h5").summary()
+    assert ("outer_race: 3/5 harmonics of 32.98 Hz (BPFO 33.55 Hz, -1.7 %) stand out "
+            "(3x, 4x, 5x; 1x, 2x not tested), ") in text
+    assert "rolling_element: 2/5 harmonics of 34.10 Hz (2xBSF 34.79 Hz, -2.0 %) stand" in text
+    assert "sidebands seen (15.6; 1x-1fm not tested)" in text
+    ev = _evidence(harmonics=(_line(p_value=math.nan, snr_db=math.nan),
+                              _line(label="2x", p_value=0.5)), fault="inner_race")
+    assert ev.describe().startswith("inner_race: 0/2 harmonics of 100.50 Hz (BPFI 100.00 Hz, "
+                                    "+0.5 %) stand out (none; 1x not tested), ")
+    phase = _evidence(domain="fault phase", scale=0.99).describe()
+    assert phase.startswith("outer_race: 1/1 harmonics of order 0.990 of the fault phase "
+                            "(mean 99.00 Hz; BPFO mean 100.00 Hz, -1.0 %) stand out (1x), ")
+
+
+def test_the_summary_says_once_what_the_evidence_numbers_are(sample_dir):
+    # "evidence 4.0", "sidebands seen (15.6)" and "strongest family outer_race (4.0)" had no unit
+    text = diagnose(sample_dir / "outer_race_co_rotation.h5").summary()
+    assert text.count("-log10") == 1
+    assert ("Evidence (numbers are -log10 of p-values: 3 is p = 0.001; a family's is corrected "
+            "for every band, hypothesis and channel tried, and a fault needs at least 3; its "
+            "sidebands' in parentheses):\n  inner_race: ") in text
