@@ -623,11 +623,17 @@ class SpeedProfile(ReadOnlyArrays):
     def __repr__(self) -> str:
         # start -> end, not min..max: a range showed a run-down like a run-up
         return (f"<SpeedProfile {self.n_knots} knot(s) {self.start:g}-{self.stop:g} s, inner "
-                f"{_course_rpm(self._speeds[0])}, outer {_course_rpm(self._speeds[1])}>")
+                f"{course_rpm(self._speeds[0])}, outer {course_rpm(self._speeds[1])}>")
 
 
-def _course_rpm(knots: NDArray[np.float64]) -> str:
-    """One race's speed [rpm] from its first knot to its last, with its extremes if it turns."""
+def course_rpm(knots: NDArray[np.float64]) -> str:
+    """Return a race's speed [rpm] from its first knot to its last, extremes if it turns back.
+
+    Examples
+    --------
+    >>> course_rpm(np.array([5.0, 15.0, 10.0]))
+    '300 -> 600 rpm (min 300, max 900)'
+    """
     with np.errstate(over="ignore"):  # beyond 3e306 rev/s: inf rpm, as a float says it
         rpm = knots * 60
     if np.all(rpm == rpm[0]):

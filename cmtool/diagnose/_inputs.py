@@ -22,8 +22,10 @@ from .._validation import invalid
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import _SI_UNITS, Channel
+from ..speed import RACES, SpeedProfile, course_rpm
 
-__all__ = ["ChannelScale", "channel_scale", "pick_channels", "resolve_inputs", "si_unit"]
+__all__ = ["ChannelScale", "channel_scale", "pick_channels", "replaced_speeds_note",
+           "resolve_inputs", "si_unit"]
 
 _ACCELERATION_UNITS = ("g", "m/s^2", "mm/s^2")
 _BLOCK = 1 << 20
@@ -55,6 +57,64 @@ def resolve_inputs(source: Any, bearing: Any, condition: Any
             "Both race speeds are 0: nothing turns, so there is no fault line; give the speed "
             "of a turning race (condition=, on the command line --inner-rpm or --outer-rpm).")
     return bearing, condition
+
+
+def replaced_speeds_note(source: Any, condition: Any, speed: Any, duration: float,
+                         tolerance: float) -> str | None:
+    """Say how the speeds given differ from the recording's they replace, or None.
+
+    ``speed`` (else ``condition``) replaces the recording's speed profile (else its
+    operating condition). Both are compared at every knot of either within
+    ``[0, duration]`` (piecewise-linear speeds differ most there): a difference in
+    either race of more than ``tolerance`` (``speed_tolerance``, the uncertainty the
+    diagnosis allows a stated speed) of the fastest race is named. A given speed
+    that contradicts the file (a wrong sign, a typo) else passed without a word,
+    whatever the verdict. None when nothing is given, the recording states no
+    speeds, or they agree; the load is not compared.
+    """
+    given = speed if speed is not None else condition
+    own_profile = getattr(source, "speed", None)
+    own = own_profile if own_profile is not None else getattr(source, "condition", None)
+    if not isinstance(given, SpeedProfile | OperatingCondition) or \
+            not isinstance(own, SpeedProfile | OperatingCondition):
+        return None
+    knots = [p.times for p in (given, own) if isinstance(p, SpeedProfile)]
+    t = np.unique(np.concatenate([np.array([0.0, duration]), *knots]))
+    t = t[(t >= 0.0) & (t <= duration)]
+    a, b = _speeds_at(given, t), _speeds_at(own, t)
+    with np.errstate(over="ignore", invalid="ignore"):  # speeds near 1e308 Hz
+        diff = np.abs(a - b)
+    fastest = max(float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+    worst = np.unravel_index(int(np.argmax(diff)), diff.shape)
+    if not diff[worst] > tolerance * fastest:
+        return None
+    race, at = RACES[int(worst[0])].replace("_", " "), float(t[worst[1]])
+    where = "" if all(isinstance(p, OperatingCondition) for p in (given, own)) else \
+        f" at {at:.6g} s"
+    verb = "differs" if isinstance(given, SpeedProfile) else "differ"
+    return (f"the {_speeds_text(given, 'given')} {verb} from the "
+            f"{_speeds_text(own, 'recording')} by {60 * float(diff[worst]):.6g} rpm in the "
+            f"{race}{where}, more than {100 * tolerance:g} % of the fastest race's speed "
+            "(speed_tolerance, the uncertainty the diagnosis allows a stated speed): the speeds "
+            "given were used; check their values and signs")
+
+
+def _speeds_at(speeds: SpeedProfile | OperatingCondition, t: NDArray[np.float64]
+               ) -> NDArray[np.float64]:
+    """Race speeds [rev/s] at ``t``, shape (2, t.size)."""
+    if isinstance(speeds, SpeedProfile):
+        return speeds.speed_at(t)
+    return np.repeat([[speeds.inner_race_hz], [speeds.outer_race_hz]], t.size, axis=1)
+
+
+def _speeds_text(speeds: SpeedProfile | OperatingCondition, whose: str) -> str:
+    if isinstance(speeds, SpeedProfile):
+        what = "speed profile given" if whose == "given" else "recording's speed profile"
+        return (f"{what} (inner {course_rpm(speeds.inner_race_hz)}, outer "
+                f"{course_rpm(speeds.outer_race_hz)})")
+    what = "speeds given" if whose == "given" else "recording's operating condition"
+    return (f"{what} (inner {speeds.inner_race_rpm:.6g} rpm, outer "
+            f"{speeds.outer_race_rpm:.6g} rpm)")
 
 
 def _is_channel(c: Any) -> bool:

@@ -31,7 +31,13 @@ from ._analysis import Tested, analyse_channel, explain_away, plan
 from ._config import DiagnosisConfig
 from ._decision import decide, is_confirmed
 from ._fault_phase import phase_domains
-from ._inputs import channel_scale, pick_channels, resolve_inputs, si_unit
+from ._inputs import (
+    channel_scale,
+    pick_channels,
+    replaced_speeds_note,
+    resolve_inputs,
+    si_unit,
+)
 from ._lines import speed_error_note
 from ._results import DiagnosisResult, FaultEvidence, Verdict
 from ._severity import no_severity, severity
@@ -189,6 +195,7 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     if not isinstance(src, Recording) and hasattr(src, "check_samples"):
         src.check_samples()  # what read() refuses (NaN, Inf, inf in SI), a file refuses too
     profile = _speed(src, speed, condition, (n - 1) / fs)
+    replaced = replaced_speeds_note(src, condition, speed, (n - 1) / fs, cfg.speed_tolerance)
     reversal = None
     if profile is not None:
         load = getattr(condition or getattr(src, "condition", None), "radial_load", 0.0)
@@ -207,7 +214,7 @@ def _diagnose(src: Any, bearing: Any, condition: Any, channel: Any,
     meta = {"bearing": bearing.designation, "inner_race_hz": condition.inner_race_hz,
             "outer_race_hz": condition.outer_race_hz, "radial_load_n": condition.radial_load,
             "fs": fs, "duration_s": n / fs}
-    notes: list[str] = []
+    notes: list[str] = [] if replaced is None else [replaced]
     channels: dict[str, str] = {}
     if reversal is not None:
         notes.append(f"inconclusive: the races' relative speed changes sign at {reversal:.4g} "

@@ -275,3 +275,16 @@ def test_a_streamed_file_refuses_what_reading_it_refuses(tmp_path, capsys, bad):
     assert (code, capsys.readouterr().err) == (2, f"cmtool diagnose: error: {path}: {reason}\n")
     code = main(["inspect", str(path)])
     assert (code, capsys.readouterr().err) == (2, f"cmtool inspect: error: huge.h5: {reason}\n")
+
+
+def test_speeds_that_contradict_the_file_are_printed_as_a_note(sample_dir, capsys):
+    # the file holds 1000 / +625 rpm: -625 gave "healthy (confidence 1.00)" without a word
+    path = str(sample_dir / "outer_race_co_rotation.h5")
+    assert main(["diagnose", path, "--inner-rpm", "1000", "--outer-rpm", "-625"]) == 0
+    out = capsys.readouterr().out
+    assert ("  - the speeds given (inner 1000 rpm, outer -625 rpm) differ from the recording's "
+            "operating condition (inner 1000 rpm, outer 625 rpm) by 1250 rpm in the outer "
+            "race, ") in out
+    for agreeing in (["--inner-rpm", "1000", "--outer-rpm", "625"], ["--load-n", "100"], []):
+        assert main(["diagnose", path, *agreeing]) == 0
+        assert "differ from" not in capsys.readouterr().out

@@ -568,3 +568,44 @@ def test_the_summary_says_once_what_the_evidence_numbers_are(sample_dir):
     assert ("Evidence (numbers are -log10 of p-values: 3 is p = 0.001; a family's is corrected "
             "for every band, hypothesis and channel tried, and a fault needs at least 3; its "
             "sidebands' in parentheses):\n  inner_race: ") in text
+
+
+def _without(notes, first):
+    assert notes[0].startswith(first), notes
+    return notes[1:]
+
+
+def test_speeds_given_that_contradict_the_recordings_are_noted(rec):
+    # condition= replaced the file's speeds without a word, whatever they were
+    r = rec("outer_race")  # 1800 rpm, outer race still
+    bare = Recording(data=r.data, fs=r.fs, channels=r.channels, bearing=r.bearing)
+    wrong = OperatingCondition.from_rpm(1800.0, -120.0, radial_load=300.0)
+    res = diagnose(r, condition=wrong)
+    alone = diagnose(bare, condition=wrong)  # a recording without speeds: nothing to contradict
+    assert not any("differ" in n for n in alone.notes)
+    # the note is all that changes: the decision is that of the speeds given
+    got, want = res.to_dict(), alone.to_dict()
+    assert _without(got.pop("notes"), "the speeds given (inner 1800 rpm, outer -120 rpm) "
+                    "differ from the recording's operating condition (inner 1800 rpm, outer 0 "
+                    "rpm) by 120 rpm in the outer race, more than 0.5 % of the fastest race's "
+                    "speed (speed_tolerance") == want.pop("notes")
+    assert got == {**want, "cmtool_version": got["cmtool_version"]}
+    # within speed_tolerance (0.4 % of 1800 rpm) and with only the load changed: no note
+    for same in (OperatingCondition.from_rpm(1807.0, 0.0, radial_load=300.0),
+                 OperatingCondition.from_rpm(1800.0, 0.0, radial_load=50.0)):
+        assert diagnose(r, condition=same).notes == diagnose(bare, condition=same).notes
+
+
+def test_a_speed_profile_that_contradicts_the_recordings_is_noted(rec):
+    r = rec("outer_race")
+    own = SpeedProfile.from_rpm([0.0, 4.0], [1780.0, 1820.0], [0.0, 0.0])
+    mine = Recording(data=r.data, fs=r.fs, channels=r.channels, bearing=r.bearing, speed=own)
+    down = SpeedProfile.from_rpm([0.0, 4.0], [1820.0, 1780.0], [0.0, 0.0])
+    note = diagnose(mine, speed=down).notes[0]
+    assert note.startswith("the speed profile given (inner 1820 -> 1780 rpm, outer 0 rpm) "
+                           "differs from the recording's speed profile (inner 1780 -> 1820 "
+                           "rpm, outer 0 rpm) by 40 rpm in the inner race at 0 s, ")
+    # the same profile, and a condition given where the file has a varying profile
+    assert not any("differ" in n for n in diagnose(mine, speed=own).notes)
+    steady = OperatingCondition.from_rpm(1800.0, 0.0)
+    assert "differ from the recording's speed profile" in diagnose(mine, condition=steady).notes[0]
