@@ -528,13 +528,25 @@ class SpeedProfile(ReadOnlyArrays):
                 ) -> tuple[float, float]:
         """Mean speed of each race [rev/s] over ``[start, stop]`` (default: the knots' span).
 
-        The phase turned divided by the time, so exact for the interpolant.
+        The phase turned divided by the time, so exact for the interpolant; over a span
+        whose phase exceeds float64 (1e308 s), the pieces' mean speeds weighted by their
+        share of the span.
         """
         lo, hi = self._interval(start, stop)
         if hi == lo:
             inner, outer = self.speed_at(lo)
             return float(inner), float(outer)
-        turned = np.diff(self.phase_at([lo, hi]), axis=-1)[:, 0] / (hi - lo)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow: the pieces below
+            phase = self._phase_from_knots(self.times, self._speeds, self._knot_phase,
+                                           np.array([lo, hi]))
+            turned = np.diff(phase, axis=-1)[:, 0] / (hi - lo)
+        if not np.all(np.isfinite(turned)):  # it was inf with an overflow warning
+            # halves: 1e308 - (-1e308) overflows; each piece's share is at most 1
+            knots = np.concatenate([[lo], self.times[(self.times > lo) & (self.times < hi)],
+                                    [hi]])
+            share = (0.5 * knots[1:] - 0.5 * knots[:-1]) / (0.5 * hi - 0.5 * lo)
+            v = self.speed_at(knots)
+            turned = np.sum((0.5 * v[:, 1:] + 0.5 * v[:, :-1]) * share, axis=-1)
         return float(turned[0]), float(turned[1])
 
     def speed_range(self, start: float | None = None, stop: float | None = None

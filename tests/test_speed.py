@@ -385,3 +385,17 @@ def test_a_time_whose_phase_overflows_is_refused_without_a_warning(t):
                                          r"float64"):
                     call(t)
     assert SpeedProfile.constant(10.0).phase_at(1e300)[0] == 1e301  # finite: as before
+
+
+@pytest.mark.parametrize(("start", "stop", "inner"), [(0.0, 1e308, 15.0), (-1e308, 1e308, 10.0),
+                                                     (-1e308, 5.0, 5.0)])
+def test_the_mean_over_a_span_whose_phase_overflows_is_still_the_mean(start, stop, inner):
+    # mean_hz(0, 1e308) returned inf with an overflow warning (the phase turned over the span
+    # overflows), then a refusal naming 't', a parameter mean_hz does not have
+    ramp = SpeedProfile.from_rpm([0.0, 10.0], [300.0, 900.0], [0.0, -60.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # held beyond the knots: over so long a span the mean is that of the held speeds
+        assert ramp.mean_hz(start, stop) == pytest.approx((inner, -inner / 10 + 0.5), rel=1e-12)
+        assert SpeedProfile.constant(10.0, -4.0).mean_hz(start, stop) == (10.0, -4.0)
+    assert ramp.mean_hz(0.0, 10.0) == (10.0, -0.5)  # a finite phase: as before
