@@ -507,7 +507,10 @@ class SpeedProfile(ReadOnlyArrays):
         """Knot rate [Hz] when the knots are ``k / rate`` from ``t = 0``, else None."""
         if self.times.size < 2 or self.times[0] != 0.0:
             return None
-        rate = (self.times.size - 1) / self.times[-1]
+        with np.errstate(over="ignore"):  # knots closer than 1 / 1.8e308 s: no float rate
+            rate = (self.times.size - 1) / self.times[-1]
+        if not np.isfinite(rate):
+            return None
         grid = np.arange(self.times.size) / rate
         if np.max(np.abs(self.times - grid)) > 1e-9 / rate:
             return None

@@ -399,3 +399,12 @@ def test_the_mean_over_a_span_whose_phase_overflows_is_still_the_mean(start, sto
         assert ramp.mean_hz(start, stop) == pytest.approx((inner, -inner / 10 + 0.5), rel=1e-12)
         assert SpeedProfile.constant(10.0, -4.0).mean_hz(start, stop) == (10.0, -4.0)
     assert ramp.mean_hz(0.0, 10.0) == (10.0, -0.5)  # a finite phase: as before
+
+
+def test_the_sample_rate_of_knots_closer_than_a_float_rate_is_none_without_a_warning():
+    # knots 1e-320 s apart: 1 / 1e-320 overflowed with "overflow encountered in scalar divide"
+    p = SpeedProfile(times=[0.0, 1e-320], inner_race_hz=[1.0, 1.0], outer_race_hz=[0.0, 0.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert p.sample_rate is None
+    assert SpeedProfile.from_rpm([0.0, 0.5, 1.0], [1, 2, 3]).sample_rate == 2.0  # as before
