@@ -23,11 +23,12 @@ SCHEMA = 1
 def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[str, Any]:
     """Return the keys of ``cmtool diagnose --json`` (JSON-safe values).
 
-    Every value is in SI units: the ``indicators`` ``rms``, ``peak`` and ``sr`` (and
-    ``severity.sr``) in the SI unit of the deciding channel's quantity, m/s^2 for an
-    acceleration channel whatever its own unit (a channel in g included); ``crest_factor``
-    and ``kurtosis`` have no unit. ``log10_p`` and ``sideband_log10_p`` are ``-log10`` of
-    p-values, frequencies in Hz.
+    Units are in the keys' names (``_hz``, ``_mm``, ``_db``, ``_n``, ``_s``; ``fs`` in Hz,
+    ``severity.index`` in dB). The
+    ``indicators`` ``rms``, ``peak`` and ``sr`` (and ``severity.sr``) are in the SI unit of
+    the deciding channel's quantity, m/s^2 for an acceleration channel whatever its own
+    unit (a channel in g included); ``crest_factor`` and ``kurtosis`` have no unit.
+    ``log10_p`` and ``sideband_log10_p`` are ``-log10`` of p-values.
     """
     from .. import __version__
 
