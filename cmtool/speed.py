@@ -24,7 +24,7 @@ from typing import Any, Literal, Self
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._frozen import ReadOnlyArrays
+from ._frozen import FrozenValue, ReadOnlyArrays
 from ._validation import check_finite_number, check_int, invalid, is_plain_number
 from .exceptions import InvalidParameterError
 
@@ -108,7 +108,7 @@ def _fields(line: str) -> list[str]:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class SpeedProfile(ReadOnlyArrays):
+class SpeedProfile(ReadOnlyArrays, FrozenValue):
     """Signed speeds of both races against time, linear between knots.
 
     Parameters
@@ -128,6 +128,9 @@ class SpeedProfile(ReadOnlyArrays):
     ``phi(t) = integral_0^t f`` [rev] is evaluated in closed form,
     ``phi(t) = Phi_k + f_k (t - t_k) + s_k (t - t_k)**2 / 2`` with ``Phi_k`` the
     cumulative trapezoids at the knots, so it is exact to rounding for any length.
+
+    A profile is frozen (its arrays read-only) and compares as a value: equal to a
+    profile of the same knots, such as its pickled copy, and hashable.
 
     Examples
     --------
@@ -174,6 +177,11 @@ class SpeedProfile(ReadOnlyArrays):
         object.__setattr__(self, "outer_race_hz", speeds[1])
         object.__setattr__(self, "_speeds", speeds)
         object.__setattr__(self, "_knot_phase", knot_phase)
+
+    def __hash__(self) -> int:
+        # FrozenValue cannot hash arrays; these are read-only, so their bytes are the value
+        # (+ 0.0: -0.0 equals 0.0, so it must hash alike)
+        return hash((self.times + 0.0).tobytes() + (self._speeds + 0.0).tobytes())
 
     # constructors ---------------------------------------------------------------
 

@@ -408,3 +408,18 @@ def test_the_sample_rate_of_knots_closer_than_a_float_rate_is_none_without_a_war
         warnings.simplefilter("error")
         assert p.sample_rate is None
     assert SpeedProfile.from_rpm([0.0, 0.5, 1.0], [1, 2, 3]).sample_rate == 2.0  # as before
+
+
+def test_a_profile_compares_and_hashes_as_a_value():
+    # a profile was equal only to itself: not to its pickled copy (what a process pool
+    # returns), nor to the same profile read again, so a FileJob differed from its copy
+    import pickle
+
+    p = SpeedProfile.from_rpm([0.0, 10.0], [300.0, 900.0], [0.0, -60.0])
+    same = SpeedProfile.from_rpm([0.0, 10.0], [300.0, 900.0], [0.0, -60.0])
+    for q in (pickle.loads(pickle.dumps(p)), same):
+        assert p == q and hash(p) == hash(q) and len({p, q}) == 1
+    assert p != SpeedProfile.from_rpm([0.0, 10.0], [300.0, 900.0], [0.0, -61.0])
+    assert p != "p" and SpeedProfile.constant(1.0) != SpeedProfile.constant(1.0, 0.5)
+    zero, minus_zero = SpeedProfile.constant(1.0, 0.0), SpeedProfile.constant(1.0, -0.0)
+    assert zero == minus_zero and hash(zero) == hash(minus_zero)  # -0.0 == 0.0
