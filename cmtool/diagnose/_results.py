@@ -253,7 +253,7 @@ class FaultEvidence(FrozenValue):
               f"({self.sideband_log10_p:.1f}{_untested(self.sidebands, '; ')})")
         fitted = hz_text(self.expected_hz * self.scale)
         kinematic = (f"{_KINEMATIC[self.fault]} {'' if self.domain == 'time' else 'mean '}"
-                     f"{hz_text(self.expected_hz)} Hz, {100 * (self.scale - 1):+.1f} %")
+                     f"{hz_text(self.expected_hz)} Hz, {_percent(self.scale - 1)} %")
         line = (f"{fitted} Hz ({kinematic})" if self.domain == "time" else
                 f"order {self.scale:.3f} of the fault phase (mean {fitted} Hz; {kinematic})")
         return (f"{self.fault}: {self.n_detected}/{len(self.harmonics)} harmonics of "
@@ -284,6 +284,11 @@ class FaultEvidence(FrozenValue):
             "sidebands": [{**m.to_dict(), "order": json_float(m.found_hz / self.expected_hz)}
                           for m in self.sidebands],
         }
+
+
+def _percent(fraction: float) -> str:
+    """``fraction`` in signed percent to 0.1, without a '-0.0' for a tiny negative one."""
+    return f"{round(100 * fraction, 1) + 0.0:+.1f}"
 
 
 def _untested(lines: tuple[LineMatch, ...], lead: str) -> str:

@@ -556,6 +556,8 @@ def test_each_family_names_its_untested_lines_and_its_kinematic_line(sample_dir)
                               _line(label="2x", p_value=0.5)), fault="inner_race")
     assert ev.describe().startswith("inner_race: 0/2 harmonics of 100.50 Hz (BPFI 100.00 Hz, "
                                     "+0.5 %) stand out (none; 1x not tested), ")
+    # a fit a hair below the line: +0.0 %, not -0.0 %
+    assert "(BPFO 100.00 Hz, +0.0 %)" in _evidence(scale=0.9998).describe()
     phase = _evidence(domain="fault phase", scale=0.99).describe()
     assert phase.startswith("outer_race: 1/1 harmonics of order 0.990 of the fault phase "
                             "(mean 99.00 Hz; BPFO mean 100.00 Hz, -1.0 %) stand out (1x), ")
