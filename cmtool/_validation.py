@@ -127,6 +127,8 @@ def check_real(name: str, value: Any) -> float:
         return float(value)
     except (TypeError, ValueError):  # complex, None, objects
         raise invalid(name, "real numbers", value) from None
+    except OverflowError:  # an int beyond 1e308 was a bare OverflowError
+        raise invalid(name, "real numbers within float64", shown(value)) from None
 
 
 def check_sequence_of(name: str, value: Any, kind: type) -> tuple[Any, ...]:

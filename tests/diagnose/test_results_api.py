@@ -352,6 +352,9 @@ def test_results_built_by_hand_with_their_documented_values_are_taken():
     (_line, {"expected_hz": math.inf}, "expected_hz"),
     (_line, {"found_hz": None}, "found_hz"),
     (_line, {"snr_db": "12"}, "snr_db"),
+    (_line, {"snr_db": 10**400}, "snr_db"),  # an int beyond float: a bare OverflowError
+    (_evidence, {"kurtosis": -10**400}, "kurtosis"),
+    (_severity, {"sr": 10**400}, "sr"),
     (_line, {"p_value": 1.5}, "p_value"),
     (_line, {"label": None}, "label"),
     (_severity, {"level": "bad"}, "level"),
@@ -406,6 +409,7 @@ def test_a_diagnosis_result_built_by_hand_with_documented_values_is_taken():
     ({"band_hz": (3000.0, 1000.0)}, "band_hz"),
     ({"spectrum": np.zeros(3)}, "spectrum"),  # an AttributeError in to_dict() and plot()
     ({"indicators": {"rms": "1"}}, "indicators['rms']"),
+    ({"indicators": {"rms": 10**400}}, "indicators['rms']"),
     ({"indicators": [("rms", 1.0)]}, "indicators"),
     ({"notes": "one note"}, "notes"),
     ({"channels": {"x": None}}, "channels['x']"),
