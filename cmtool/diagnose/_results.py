@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -65,17 +66,22 @@ def hz_text(value: float) -> str:
     return f"{value:.2f}" if abs(value) <= MAX_FS else f"{value:.6g}"
 
 
+_MAX_FLOAT = sys.float_info.max
+
+
 def _check_text(name: str, value: Any) -> None:
     if not isinstance(value, str):
         raise invalid(name, "text", value)
 
 
 def _check_band(band: Any) -> None:
-    if not (isinstance(band, tuple) and len(band) == 2
-            and all(isinstance(b, float | int) and not isinstance(b, bool)
-                    and math.isfinite(b) for b in band) and 0 <= band[0] < band[1]):
+    pair = isinstance(band, tuple) and len(band) == 2 and all(
+        isinstance(b, float | int) and not isinstance(b, bool) for b in band)
+    # an int beyond float64 (10**400) was a bare OverflowError in math.isfinite
+    if not (pair and all(abs(b) <= _MAX_FLOAT and math.isfinite(b) for b in band)
+            and 0 <= band[0] < band[1]):
         raise invalid("band_hz", "pairs (low, high) of finite frequencies, 0 <= low < high",
-                      band)
+                      tuple(map(shown, band)) if pair else band)
 
 
 def _check_instance(name: str, value: Any, kind: type | tuple[type, ...], what: str) -> None:

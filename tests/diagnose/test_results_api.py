@@ -344,6 +344,7 @@ def test_results_built_by_hand_with_their_documented_values_are_taken():
     (_evidence, {"channel": 0}, "channel"),
     (_evidence, {"band_hz": (3000.0, 1000.0)}, "band_hz"),
     (_evidence, {"band_hz": [1000.0, 3000.0]}, "band_hz"),
+    (_evidence, {"band_hz": (0, 10**400)}, "band_hz"),  # a bare OverflowError
     (_evidence, {"harmonics": ({"label": "1x"},)}, "harmonics"),
     (_evidence, {"sidebands": "1x"}, "sidebands"),
     (_evidence, {"log10_p": "8"}, "log10_p"),
@@ -407,6 +408,7 @@ def test_a_diagnosis_result_built_by_hand_with_documented_values_is_taken():
     ({"fault_frequencies": (1.0, 2.0)}, "fault_frequencies"),
     ({"channel": 0}, "channel"),
     ({"band_hz": (3000.0, 1000.0)}, "band_hz"),
+    ({"band_hz": (-10**400, 1000.0)}, "band_hz"),
     ({"spectrum": np.zeros(3)}, "spectrum"),  # an AttributeError in to_dict() and plot()
     ({"indicators": {"rms": "1"}}, "indicators['rms']"),
     ({"indicators": {"rms": 10**400}}, "indicators['rms']"),
