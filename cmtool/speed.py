@@ -63,6 +63,8 @@ def _float_array(name: str, values: Any) -> NDArray[np.float64]:
         arr = np.array(raw, dtype=np.float64, ndmin=1)
     except (TypeError, ValueError):
         raise invalid(name, "1-D arrays of numbers", type(values).__name__) from None
+    except OverflowError:  # an int beyond float64 was a bare OverflowError
+        raise invalid(name, "1-D arrays of numbers", "an integer beyond float64") from None
     if arr.ndim != 1 or arr.size == 0:
         raise invalid(name, "non-empty 1-D arrays", f"an array of shape {arr.shape}")
     return arr
@@ -484,6 +486,8 @@ class SpeedProfile(ReadOnlyArrays, FrozenValue):
             tt = np.asarray(given, dtype=np.float64)
         except (TypeError, ValueError):
             raise invalid("t", "arrays of times in s", type(t).__name__) from None
+        except OverflowError:  # an int beyond float64 was a bare OverflowError
+            raise invalid("t", "finite times in s", "an integer beyond float64") from None
         if not np.all(np.isfinite(tt)):
             raise invalid("t", "finite times in s", "an array holding NaN or Inf")
         return tt

@@ -423,3 +423,17 @@ def test_a_profile_compares_and_hashes_as_a_value():
     assert p != "p" and SpeedProfile.constant(1.0) != SpeedProfile.constant(1.0, 0.5)
     zero, minus_zero = SpeedProfile.constant(1.0, 0.0), SpeedProfile.constant(1.0, -0.0)
     assert zero == minus_zero and hash(zero) == hash(minus_zero)  # -0.0 == 0.0
+
+
+@pytest.mark.parametrize(("call", "name"), [
+    (lambda: SpeedProfile(times=[0.0], inner_race_hz=[10**400], outer_race_hz=[0.0]),
+     "inner_race_hz"),
+    (lambda: SpeedProfile.from_rpm([0.0, 10**400], [1.0, 1.0]), "times"),
+    (lambda: SpeedProfile.constant(1.0).speed_at(10**400), "t"),
+    (lambda: SpeedProfile.constant(1.0).phase_at([0.0, -10**400]), "t"),
+])
+def test_an_int_beyond_float64_is_refused_by_name(call, name):
+    # a bare OverflowError: "int too large to convert to float"
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' "
+                                                    r"parameter.*beyond float64"):
+        call()
