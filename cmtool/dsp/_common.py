@@ -165,7 +165,7 @@ def check_axis(x: np.ndarray, axis: Any) -> int:
     if isinstance(axis, bool) or not isinstance(axis, int | np.integer):
         raise invalid("axis", f"integers in [-{x.ndim}, {x.ndim - 1}]", axis)
     if not -x.ndim <= axis < x.ndim:
-        raise invalid("axis", f"integers in [-{x.ndim}, {x.ndim - 1}]", axis)
+        raise invalid("axis", f"integers in [-{x.ndim}, {x.ndim - 1}]", shown(axis))
     return int(axis) % x.ndim
 
 
@@ -215,6 +215,8 @@ def check_band(band: Any, fs: float, *, name: str = "band") -> tuple[float | Non
         high = None if high is None else float(high)
     except (TypeError, ValueError):
         raise invalid(name, allowed, band) from None
+    except OverflowError:  # an int beyond float64 was a bare OverflowError
+        raise invalid(name, allowed, (shown(low), shown(high))) from None
     for edge in (low, high):
         if edge is not None and not (np.isfinite(edge) and 0 < edge < nyq):
             raise invalid(name, allowed, band)
@@ -232,12 +234,14 @@ def check_segments(nperseg: Any, noverlap: Any, n: int, *, minimum: int,
     """
     nperseg = check_int("nperseg", nperseg, minimum=minimum)
     if nperseg > n:
-        raise invalid("nperseg", f"integers in [{minimum}, {n}] (the signal length)", nperseg)
+        raise invalid("nperseg", f"integers in [{minimum}, {n}] (the signal length)",
+                      shown(nperseg))
     if noverlap is None:
         return nperseg, int(default_overlap * nperseg)
     noverlap = check_int("noverlap", noverlap, minimum=0)
     if noverlap >= nperseg:
-        raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)", noverlap)
+        raise invalid("noverlap", f"integers in [0, {nperseg - 1}] (below nperseg)",
+                      shown(noverlap))
     return nperseg, noverlap
 
 

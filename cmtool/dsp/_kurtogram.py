@@ -216,7 +216,7 @@ def fast_kurtogram(x: ArrayLike, fs: float, *, nlevel: int = 7) -> Kurtogram:
     if nlevel > max_level:
         raise invalid("nlevel", f"integers in [1, {max_level}] for a signal of {n} samples"
                       if max_level >= 1 else "integers >= 1 with signals of at least 64 samples",
-                      nlevel)
+                      shown(nlevel))
     levels, n_bands = kurtogram_levels(nlevel)
     spec = _fft.rfft(_centred(arr))
     margin = int(math.ceil(_TRANSITION * n / 2)) + 2  # room for the first band's transition

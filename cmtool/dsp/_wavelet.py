@@ -11,7 +11,7 @@ import numpy as np
 import pywt
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_int, check_option, invalid
+from .._validation import check_int, check_option, invalid, shown
 from ._common import scaled, signal_along, summable, unscale
 
 __all__ = ["THRESHOLD_RULES", "noise_sigma", "wavelet_denoise"]
@@ -174,7 +174,7 @@ def wavelet_denoise(x: ArrayLike, *, wavelet: Any = "db8", level: int | None = N
         level = check_int("level", level, minimum=1)
         if level > max_level:
             raise invalid("level", f"integers in [1, {max_level}] for {n} samples and "
-                          f"wavelet {w.name!r}", level)
+                          f"wavelet {w.name!r}", shown(level))
     rule = _RULES[threshold]
     # the filters' sums of samples near 1e308 overflow: the shrinkage scales with the
     # signal, so scale it exactly

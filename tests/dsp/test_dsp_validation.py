@@ -85,3 +85,24 @@ def test_read_only_input_gives_the_same_result(name):
     assert len(got) == len(expected)
     for a, b in zip(got, expected, strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+HUGE = 10**400  # an int beyond float64, of 401 digits
+
+
+@pytest.mark.parametrize(("call", "name"), [
+    # a bare OverflowError: "int too large to convert to float"
+    (lambda x: dsp.bandpass(x, FS, (1.0, HUGE)), "band"),
+    (lambda x: dsp.envelope(x, FS, band=(-HUGE, 100.0)), "band"),
+    # refused, but with all 401 digits in the message
+    (lambda x: dsp.wavelet_denoise(x, level=HUGE), "level"),
+    (lambda x: dsp.fast_kurtogram(x, FS, nlevel=HUGE), "nlevel"),
+    (lambda x: dsp.spectral_kurtosis(x, FS, nperseg=HUGE), "nperseg"),
+    (lambda x: dsp.spectral_kurtosis(x, FS, nperseg=16, noverlap=HUGE), "noverlap"),
+    (lambda x: dsp.rms(x, axis=HUGE), "axis"),
+])
+def test_an_int_beyond_float64_is_refused_by_its_size(call, name):
+    x = np.random.default_rng(0).standard_normal(256)
+    with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' ") as err:
+        call(x)
+    assert "integer of 1329 bits" in str(err.value) and "0000000000" not in str(err.value)
