@@ -152,6 +152,12 @@ def _walk(coef: np.ndarray, phi: np.ndarray, first: int, fine: int, count: int,
     return out
 
 
+def _too_fine(spc: int) -> UpsamplingError:
+    return UpsamplingError(*invalid("samples_per_cycle", f"values giving at most "
+                                    f"{_MAX_UPSAMPLING} angular samples per input sample",
+                                    shown(spc)).args)
+
+
 def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: int,
               spline: int, *, multiple: bool = False
               ) -> tuple[NDArray[np.float64], int, int, float]:
@@ -177,6 +183,12 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
         raise invalid("phase", "phases turning at most 0.5 cycles per input sample on "
                       "average (order 1 below fs/2; a phase is in cycles, not radians)",
                       f"a phase turning {per_sample:.4g} cycles per input sample")
+    limit = _MAX_UPSAMPLING * n + (1 << 20)
+    # a grid of at least spc * (phi[-1] - phi[0]) - 2 samples is refused below anyway; one
+    # twice the limit is refused here, before spc * lowest overflows (an int spc of 10**400
+    # was a bare OverflowError)
+    if spc > 2 * (limit + 2) / float(phi[-1] - phi[0]):  # Python floats: exact against ints
+        raise _too_fine(spc)
     q = max(1, math.ceil(fs / (spc * lowest) * (1.0 - 1e-12)))
     fine = spc * q
     first = math.ceil(phi[0] * spc - 1e-9) * q
@@ -186,10 +198,8 @@ def fine_grid(x: NDArray[np.float64], fs: float, phi: NDArray[np.float64], spc: 
     if count < 2 * q:
         raise invalid("phase", "phases that turn at least 2 steps of 1/samples_per_cycle",
                       f"a phase turning {phi[-1] - phi[0]:.4g} cycles")
-    if count > _MAX_UPSAMPLING * n + (1 << 20):
-        raise UpsamplingError(*invalid("samples_per_cycle", f"values giving at most "
-                                       f"{_MAX_UPSAMPLING} angular samples per input sample",
-                                       shown(spc)).args)
+    if count > limit:
+        raise _too_fine(spc)
     lead = x.shape[:-1]
     rows = x.reshape(-1, n)
     coef = rows if spline == 1 else _ndimage.spline_filter1d(rows, order=3, axis=-1,

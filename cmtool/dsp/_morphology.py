@@ -267,7 +267,8 @@ def _as_se(se: Any, n: int) -> tuple[int | None, np.ndarray | None]:
         length = values.size
     if length > n:
         raise invalid("se", f"structuring elements no longer than the signal ({n} samples)",
-                      f"a structuring element of {length} samples")
+                      f"a structuring element of {length} samples" if length < 10**20 else
+                      f"a structuring element whose length is {shown(length)}")
     if values is None or not np.any(values):  # an all-zero array is a flat SE: fast path
         return length, None
     return None, values

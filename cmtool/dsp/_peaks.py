@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import math
+import sys
 from collections.abc import Iterator
 
 import numpy as np
@@ -110,7 +111,8 @@ def _targets_within(f0: float, n_harmonics: int, spacing: float, n_sb: int, low:
     # a reach of 3 sidebands of 1e308 Hz, or a band over f0 = 5e-324 Hz, is inf, which
     # math.floor cannot take (an OverflowError): every harmonic may then be in reach
     k_first = max(1.0, _floor((low - reach) / f0) - 1.0)
-    k_last = min(float(n_harmonics), _floor((high + reach) / f0) + 1.0)
+    # an int n_harmonics beyond float64 (10**400) was a bare OverflowError in float()
+    k_last = min(float(min(n_harmonics, sys.float_info.max)), _floor((high + reach) / f0) + 1.0)
     per_k = 1.0 if spacing == 0.0 else min(2.0 * n_sb + 1,
                                                   max(0.0, high - low) / spacing + 3.0)
     if (k_last - k_first + 1) * per_k > MAX_LINES:

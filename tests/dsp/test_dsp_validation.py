@@ -100,9 +100,17 @@ HUGE = 10**400  # an int beyond float64, of 401 digits
     (lambda x: dsp.spectral_kurtosis(x, FS, nperseg=HUGE), "nperseg"),
     (lambda x: dsp.spectral_kurtosis(x, FS, nperseg=16, noverlap=HUGE), "noverlap"),
     (lambda x: dsp.rms(x, axis=HUGE), "axis"),
+    (lambda x: dsp.erosion(x, HUGE), "se"),
+    (lambda x: dsp.harmonic_family(dsp.amplitude_spectrum(x, FS), 1e-300, tol=1.0,
+                                   n_harmonics=HUGE), "n_harmonics"),  # a bare OverflowError
+    (lambda x: dsp.angular_resample(x, FS, np.arange(x.size) * 0.01, samples_per_cycle=HUGE),
+     "samples_per_cycle"),  # a bare OverflowError
 ])
 def test_an_int_beyond_float64_is_refused_by_its_size(call, name):
     x = np.random.default_rng(0).standard_normal(256)
+    if name == "n_harmonics":  # within the spectrum, that many harmonics are found
+        assert len(dsp.harmonic_family(dsp.amplitude_spectrum(x, FS), 100.0, tol=1.0,
+                                       n_harmonics=HUGE).lines) == 4
     with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' ") as err:
         call(x)
     assert "integer of 1329 bits" in str(err.value) and "0000000000" not in str(err.value)
