@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import invalid
+from .._validation import invalid, shown
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError, RecordingError
 from ..recording import _SI_UNITS, Channel
@@ -154,9 +154,9 @@ def pick_channels(names: Sequence[str], units: Sequence[str], channel: Any) -> l
         for c in chosen:
             if not isinstance(c, str):
                 c = int(c)
-                if not 0 <= c < len(names):
-                    raise RecordingError(f"Channel index {c} out of range for {len(names)} "
-                                         "channel(s).")
+                if not 0 <= c < len(names):  # shown: 10**400 printed all its digits
+                    raise RecordingError(f"Channel index {shown(c)} out of range for "
+                                         f"{len(names)} channel(s).")
                 out.append(names[c])
             elif c in names:
                 out.append(c)

@@ -617,3 +617,13 @@ def test_a_speed_profile_that_contradicts_the_recordings_is_noted(rec):
     assert not any("differ" in n for n in diagnose(mine, speed=own).notes)
     steady = OperatingCondition.from_rpm(1800.0, 0.0)
     assert "differ from the recording's speed profile" in diagnose(mine, condition=steady).notes[0]
+
+
+@pytest.mark.parametrize(("channel", "shown"), [(10**400, "an integer of 1329 bits"), (5, "5"),
+                                                ([0, -(10**30)], "a negative integer of 100 bits")])
+def test_a_channel_index_out_of_range_is_named_readably(rec, channel, shown):
+    # Channel index 10**400 printed its 401 digits
+    from cmtool import RecordingError
+
+    with pytest.raises(RecordingError, match=rf"^Channel index {shown} out of range for 1 "):
+        diagnose(rec("healthy"), channel=channel)
