@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from enum import StrEnum
 from typing import Any
 
@@ -560,6 +560,17 @@ class DiagnosisResult(FrozenValue):
         object.__setattr__(self, "channels", FrozenMapping(self.channels))
         # frozen all through: speed_range_hz is a mapping of lists
         object.__setattr__(self, "metadata", deep_frozen(self.metadata))
+
+    def __repr__(self) -> str:
+        # the spectrum's arrays printed whole (numpy shows up to 1000 values each) made a
+        # result's repr over 30 kB; it is named by its size
+        def text(name: str, value: Any) -> str:
+            if name != "spectrum" or value is None:
+                return repr(value)
+            return f"<{type(value).__name__} of {np.size(value.freqs)} frequencies>"
+
+        shown = (f"{f.name}={text(f.name, getattr(self, f.name))}" for f in fields(self))
+        return f"{type(self).__name__}({', '.join(shown)})"
 
     @property
     def is_faulty(self) -> bool:

@@ -627,3 +627,13 @@ def test_a_channel_index_out_of_range_is_named_readably(rec, channel, shown):
 
     with pytest.raises(RecordingError, match=rf"^Channel index {shown} out of range for 1 "):
         diagnose(rec("healthy"), channel=channel)
+
+
+def test_a_result_repr_names_its_spectrum_by_its_size(sample_dir):
+    # the spectrum's arrays, printed whole, made the repr of a result over 30 kB
+    res = diagnose(sample_dir / "outer_race_co_rotation.h5")
+    text = repr(res)
+    assert len(text) < 10_000
+    assert f", spectrum=<BandSpectrum of {res.spectrum.freqs.size} frequencies>, " in text
+    assert text.startswith("DiagnosisResult(fault=<Verdict.OUTER_RACE: 'outer_race'>, ")
+    assert "spectrum=None, " in repr(_result())
