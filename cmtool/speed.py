@@ -25,7 +25,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._frozen import FrozenValue, ReadOnlyArrays
-from ._validation import check_finite_number, check_int, invalid, is_plain_number
+from ._validation import (
+    check_finite_number,
+    check_int,
+    check_option,
+    invalid,
+    is_plain_number,
+)
 from .exceptions import InvalidParameterError
 
 __all__ = ["RACES", "SpeedProfile", "pulse_speed"]
@@ -673,9 +679,8 @@ def course_rpm(knots: NDArray[np.float64]) -> str:
 
 
 def _check_race(race: Any) -> str:
-    if race not in ("inner_race", "outer_race", "relative"):
-        raise invalid("race", "'inner_race', 'outer_race' and 'relative'", race)
-    return race
+    # check_option: an array was compared element by element ("truth value is ambiguous")
+    return check_option("race", race, ("inner_race", "outer_race", "relative"))
 
 
 def _check_span(span: Any) -> tuple[float, float]:

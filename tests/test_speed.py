@@ -437,3 +437,13 @@ def test_an_int_beyond_float64_is_refused_by_name(call, name):
     with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' "
                                                     r"parameter.*beyond float64"):
         call()
+
+
+@pytest.mark.parametrize("race", [np.array(["inner_race"]),
+                                  np.array(["inner_race", "outer_race"])])
+def test_a_race_given_as_an_array_is_refused_by_name(race):
+    # "unhashable type: 'numpy.ndarray'" and numpy's "truth value ... is ambiguous"
+    p = SpeedProfile.constant(1.0)
+    for call in (p.sign_changes, functools.partial(p.race_phase, t=1.0)):
+        with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'race' "):
+            call(race)
