@@ -357,6 +357,8 @@ class SpeedProfile(ReadOnlyArrays, FrozenValue):
             A missing, unreadable or special file, a missing or unknown column, a value
             that is not a number (the line is named), fewer than one knot, or
             the checks of the constructor (finite values, increasing times).
+        TypeError
+            A path that is not a str or a path-like object of str.
 
         Examples
         --------
@@ -367,7 +369,11 @@ class SpeedProfile(ReadOnlyArrays, FrozenValue):
         >>> print(p.n_knots, f"{p.speed_at(5.0)[0] * 60:.0f}", f"{p.speed_at(5.0)[1] * 60:.0f}")
         2 7000 -4375
         """
-        if isinstance(path, str | os.PathLike) and os.fspath(path) == "":
+        if not isinstance(path, str | os.PathLike) or not isinstance(os.fspath(path), str):
+            # pathlib's "expected str, bytes or os.PathLike object, not NoneType" named no path
+            raise TypeError("The speed profile path must be a str or a path-like object of "
+                            f"str, not {type(path).__name__}")
+        if os.fspath(path) == "":
             # Path('') is '.': the error named a folder no one gave
             raise InvalidParameterError("The speed profile path is empty; give a file name.")
         path = Path(path)

@@ -447,3 +447,11 @@ def test_a_race_given_as_an_array_is_refused_by_name(race):
     for call in (p.sign_changes, functools.partial(p.race_phase, t=1.0)):
         with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'race' "):
             call(race)
+
+
+@pytest.mark.parametrize("path", [b"runup.csv", None, 3])
+def test_a_profile_path_of_another_type_is_named(path):
+    # pathlib's "expected str, bytes or os.PathLike object, not NoneType" named no path
+    with pytest.raises(TypeError, match=r"^The speed profile path must be a str or a path-like "
+                                        r"object of str, not (bytes|NoneType|int)"):
+        SpeedProfile.from_csv(path)
