@@ -24,11 +24,11 @@ def to_dict(result: DiagnosisResult, *, include_spectrum: bool = False) -> dict[
     """Return the keys of ``cmtool diagnose --json`` (JSON-safe values).
 
     Units are in the keys' names (``_hz``, ``_mm``, ``_db``, ``_n``, ``_s``; ``fs`` in Hz,
-    ``severity.index`` in dB). The
-    ``indicators`` ``rms``, ``peak`` and ``sr`` (and ``severity.sr``) are in the SI unit of
-    the deciding channel's quantity, m/s^2 for an acceleration channel whatever its own
-    unit (a channel in g included); ``crest_factor`` and ``kurtosis`` have no unit.
-    ``log10_p`` and ``sideband_log10_p`` are ``-log10`` of p-values.
+    ``severity.index`` in dB). The ``indicators`` ``rms``, ``peak`` and ``sr`` (and
+    ``severity.sr``) are in the SI unit of the deciding channel's quantity, m/s^2 for an
+    acceleration channel whatever its own unit (a channel in g included); ``crest_factor``
+    and ``kurtosis`` have no unit. ``log10_p`` and ``sideband_log10_p`` are ``-log10`` of
+    p-values.
     """
     from .. import __version__
 
@@ -89,9 +89,9 @@ def summary(result: DiagnosisResult) -> str:
     else:
         width = "no width"
     idx = "" if sev.index is None else f", index {sev.index:.1f} dB"
-    # NaN when no channel was analysed (races without relative motion, ...)
     # the indicators are in the SI unit of the channel's quantity, not the channel's own (g)
     unit = " (SI units)" if result.indicator_unit is None else f" {result.indicator_unit}"
+    # NaN when no channel was analysed (races without relative motion, ...)
     sr = ("SR amplitude not available" if sev.sr is None or not math.isfinite(sev.sr)
           else f"SR amplitude {sev.sr:.4g}{unit}")
     lines.append(f"Severity: {sev.level} ({width}; {sr}{idx})")

@@ -51,6 +51,8 @@ _KINEMATIC = {"inner_race": "BPFI", "outer_race": "BPFO", "rolling_element": "2x
 _SI_UNITS = ("m/s^2", "m/s", "m")
 """Units of :attr:`DiagnosisResult.indicator_unit`: acceleration, velocity, displacement."""
 
+_MAX_FLOAT = sys.float_info.max
+
 
 def hz_text(value: float) -> str:
     """Return a frequency [Hz] for a summary: to 0.01 Hz, or 6 digits above any sample rate.
@@ -64,9 +66,6 @@ def hz_text(value: float) -> str:
     ('107.36', '5.97e+306')
     """
     return f"{value:.2f}" if abs(value) <= MAX_FS else f"{value:.6g}"
-
-
-_MAX_FLOAT = sys.float_info.max
 
 
 def _check_text(name: str, value: Any) -> None:
