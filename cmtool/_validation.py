@@ -193,13 +193,27 @@ def real_array(name: str, value: Any, allowed: str, *, finite: bool = True) -> n
     try:
         raw = np.asarray(value)
     except ValueError:  # a ragged nesting
-        raise invalid(name, allowed, value) from None
+        raise invalid(name, allowed, _brief(value, None, "a ragged nesting")) from None
     if raw.dtype.kind not in "iuf":
-        raise invalid(name, allowed, value)
+        raise invalid(name, allowed, _brief(value, raw, f"values of dtype {raw.dtype}"))
     out = np.array(raw, dtype=np.float64)
     if finite and not np.all(np.isfinite(out)):
-        raise invalid(name, allowed, value)
+        raise invalid(name, allowed, _brief(value, raw, "values holding NaN or Inf"))
     return out
+
+
+def _brief(value: Any, raw: np.ndarray | None, what: str) -> Any:
+    """Return ``value`` as a message shows it: itself when short, else what it is.
+
+    A refused list of a million values was printed whole (600 kB for ``[None] * 10**5``),
+    an int beyond float64 with its 401 digits.
+    """
+    if raw is not None and raw.size <= 16:
+        text = repr(value)
+        if len(text) <= 200:
+            return value
+    shape = "" if raw is None else f" of shape {raw.shape}"
+    return _Described(f"a {type(value).__name__}{shape} ({what})")
 
 
 #: Largest |snr_db| [dB]: the noise variance is the signal power over 10**(snr_db / 10),

@@ -114,3 +114,16 @@ def test_an_int_beyond_float64_is_refused_by_its_size(call, name):
     with pytest.raises(InvalidParameterError, match=rf"^Invalid value for the '{name}' ") as err:
         call(x)
     assert "integer of 1329 bits" in str(err.value) and "0000000000" not in str(err.value)
+
+
+@pytest.mark.parametrize("bad", [[None] * 100_000, [1.0, HUGE], [[1.0]] * 50_000 + [[1.0, 2.0]]])
+def test_a_large_or_huge_array_refused_is_described_not_printed(bad):
+    # real_array printed the value given: 600 kB of "[None, None, ..." in one message
+    from cmtool.diagnose import ModelPrediction
+
+    with pytest.raises(InvalidParameterError, match=r"^Invalid value for the 'freqs' ") as err:
+        ModelPrediction(fault="outer_race", defect_width_mm=0.5, radial_load=1.0,
+                        band_hz=(1.0, 2.0), freqs=bad, ratio=np.zeros(3))
+    assert len(str(err.value)) < 300, str(err.value)[:300]
+    with pytest.raises(InvalidParameterError, match=r"got \[None\] instead"):  # short: as is
+        dsp.zero_phase_gain([None], FS, (10.0, 100.0))
