@@ -47,7 +47,7 @@ def test_the_parameter_table_gives_every_model_parameter_its_unit(quick_report):
     # the table printed values without units (inner_race_mass 0.3, damping 200.0)
     from cmtool.model import ModelParameters
 
-    _, text, _ = quick_report
+    _, text = quick_report
     rows = table_after(text, "### All model parameters (`ModelParameters`)")
     units = ModelParameters.units()
     assert [r[0] for r in rows] == list(units)
