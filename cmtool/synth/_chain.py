@@ -282,7 +282,7 @@ class MeasurementChain:
             for r in kept:
                 w = 2 * fs * math.tan(math.pi * r.frequency / fs)  # pre-warped: exact peak
                 b, a = _signal.bilinear([r.gain, 0.0, 0.0], [1.0, 2 * r.damping * w, w * w], fs)
-                y += _signal.lfilter(b, a, x, zi=_signal.lfilter_zi(b, a) * x[0])[0]
+                y += _signal.lfilter(b, a, x, zi=_signal.lfilter_zi(b, a) * x[..., :1])[0]
         if not np.all(np.isfinite(y)):  # a participation of 1e308 returned NaN without a word
             gains = ", ".join(f"{r.gain:g}" for r in kept)
             raise InvalidParameterError(

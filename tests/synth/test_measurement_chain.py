@@ -305,6 +305,16 @@ def test_random_refuses_a_sample_rate_that_apply_refuses():
         MeasurementChain.random(1, 1e308)
 
 
+def test_the_structure_filters_the_rows_of_a_2d_signal_each_from_its_first_sample():
+    # the filters' start in the steady state of the first sample read x[0], a whole row of
+    # a 2-D signal: numpy's "operands could not be broadcast together"
+    fs = 50_000.0
+    x = np.random.default_rng(1).standard_normal((2, 500)) + np.array([[0.0], [5.0]])
+    chain = MeasurementChain(resonances=(Resonance(frequency=4613.3, damping=0.029, gain=1.0),))
+    rows = np.stack([chain.structure(row, fs) for row in x])
+    np.testing.assert_array_equal(chain.structure(x, fs), rows)
+
+
 def test_an_offset_of_the_source_rings_no_resonance():
     # The resonances were filtered from rest, so a source that does not start at zero (a
     # model signal starts mid-motion: 1e-2 m/s^2 below 1 kHz, 1e-4 at 4-8 kHz) rang them
