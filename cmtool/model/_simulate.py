@@ -301,14 +301,17 @@ def _total_steps(n_out: int, decim: int) -> int:
 
 def _raise_failure(code: int, info: NDArray[np.float64], params: ModelParameters) -> None:
     t_fail, last = info[2], info[3]
+    # the run-in before t = 0 (RUN_IN) is no part of the recording a user asked for
+    when = (f"t = {t_fail:.6g} s" if t_fail >= 0.0 else
+            f"{-t_fail:.6g} s before t = 0 (in the run-in that settles the start)")
     if code == _kernel.NO_CONVERGENCE:
         raise SimulationError(
-            f"Newton did not converge at t = {t_fail:.6g} s within {params.max_iter} "
+            f"Newton did not converge at {when} within {params.max_iter} "
             f"iterations (last correction {last:.3g} m); reduce ModelParameters.time_step, "
             "or raise max_iter or newton_tol."
         )
     raise SimulationError(
-        f"The simulation diverged at t = {t_fail:.6g} s: the races moved {last:.3g} m "
+        f"The simulation diverged at {when}: the races moved {last:.3g} m "
         "relative to each other (or the state became NaN); check the stiffness, masses "
         "and load, or reduce the time step."
     )
@@ -809,9 +812,12 @@ class SimulationStream:
     def integrator_steps(self) -> int:
         """Integrator steps that :meth:`blocks` takes in all, over its :attr:`passes`.
 
-        The run time is about proportional to it (``docs/model.md``).
+        The run time is about proportional to it (``docs/model.md``); each pass
+        includes the run-in before t = 0.
         """
-        return self.passes * _total_steps(self._setup.n_out, self._setup.decim)
+        s = self._setup
+        run_in = _run_in_steps(s.dt, (anti_alias_taps(s.decim).size - 1) // 2)
+        return self.passes * (_total_steps(s.n_out, s.decim) + run_in)
 
     def _pass_progress(self, index: int) -> Callable[[int, int], None] | None:
         """Progress of pass ``index``, reported over all passes (total: passes x n)."""

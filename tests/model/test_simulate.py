@@ -297,7 +297,10 @@ def test_a_stream_counts_its_steps_and_reports_progress_over_both_runs_of_sensor
                                      (done, total)))
         decim = round(1.0 / (stream.time_step * 20000))
         assert stream.passes == passes
-        assert stream.integrator_steps == passes * ((2000 - 1) * decim + 8 * decim)
+        # the run-in before t = 0 (0.05 s of steps) is counted too: it was left out, 5 % of
+        # a 1 s run
+        run_in = math.ceil(0.05 / stream.time_step - 1e-9)
+        assert stream.integrator_steps == passes * ((2000 - 1) * decim + 8 * decim + run_in)
         data = np.concatenate(list(stream.blocks()), axis=1)
         assert calls[-1] == (passes * 2000, passes * 2000)
         assert all(b[0] >= a[0] for a, b in zip(calls, calls[1:], strict=False))
@@ -601,7 +604,9 @@ def test_newton_failure_raises_simulation_error_with_the_time(nu1004):
     p = ModelParameters(newton_tol=1e-30, max_iter=2)
     d = LocalizedDefect(location="outer_race", width=0.5e-3)
     # max_iter is one of the three remedies: 2 iterations are too few here
-    with pytest.raises(SimulationError, match=r"did not converge at t = [0-9.e-]+ s within 2 "
+    # it fails in the run-in before t = 0, which the message named as a negative time
+    with pytest.raises(SimulationError, match=r"did not converge at [0-9.e]+ s before t = 0 "
+                       r"\(in the run-in that settles the start\) within 2 "
                        r"iterations \(last correction .* m\); reduce ModelParameters\."
                        r"time_step, or raise max_iter or newton_tol\.$"):
         simulate(nu1004, COND, d, duration=0.01, fs=20000, params=p)
