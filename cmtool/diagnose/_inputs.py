@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from .._validation import invalid, shown
 from ..bearing import BearingGeometry, OperatingCondition, get_bearing
 from ..exceptions import InvalidParameterError, RecordingError
-from ..recording import _SI_UNITS, Channel
+from ..recording import SI_UNITS, Channel
 from ..speed import RACES, SpeedProfile, course_rpm
 
 __all__ = ["ChannelScale", "channel_scale", "pick_channels", "replaced_speeds_note",
@@ -64,10 +64,13 @@ def replaced_speeds_note(source: Any, condition: Any, speed: Any, duration: floa
     """Say how the speeds given differ from the recording's they replace, or None.
 
     ``speed`` (else ``condition``) replaces the recording's speed profile (else its
-    operating condition). Both are compared at every knot of either within
-    ``[0, duration]`` (piecewise-linear speeds differ most there): a difference in
-    either race of more than ``tolerance`` (``speed_tolerance``, the uncertainty the
-    diagnosis allows a stated speed) of the fastest race is named. A given speed
+    operating condition). They are compared at every knot of either within
+    ``[0, duration]`` (piecewise-linear speeds differ most there), except a profile
+    given for a recording of constant speeds: by its mean speeds over
+    ``[0, duration]``, since a measured profile's jitter contradicts nothing. A
+    difference in either race of more than
+    ``tolerance`` (``speed_tolerance``, the uncertainty the diagnosis allows a stated
+    speed) of the fastest race is named. A given speed
     that contradicts the file (a wrong sign, a typo) else passed without a word,
     whatever the verdict. None when nothing is given, the recording states no
     speeds, or they agree; the load is not compared.
@@ -78,10 +81,15 @@ def replaced_speeds_note(source: Any, condition: Any, speed: Any, duration: floa
     if not isinstance(given, SpeedProfile | OperatingCondition) or \
             not isinstance(own, SpeedProfile | OperatingCondition):
         return None
-    knots = [p.times for p in (given, own) if isinstance(p, SpeedProfile)]
-    t = np.unique(np.concatenate([np.array([0.0, duration]), *knots]))
-    t = t[(t >= 0.0) & (t <= duration)]
-    a, b = _speeds_at(given, t), _speeds_at(own, t)
+    by_knots = not (isinstance(given, SpeedProfile) and isinstance(own, OperatingCondition))
+    if by_knots:
+        knots = [p.times for p in (given, own) if isinstance(p, SpeedProfile)]
+        t = np.unique(np.concatenate([np.array([0.0, duration]), *knots]))
+        t = t[(t >= 0.0) & (t <= duration)]
+        a, b = _speeds_at(given, t), _speeds_at(own, t)
+    else:
+        t = np.zeros(1)
+        a, b = _mean_speeds(given, duration), _mean_speeds(own, duration)
     with np.errstate(over="ignore", invalid="ignore"):  # speeds near 1e308 Hz
         diff = np.abs(a - b)
     fastest = max(float(np.max(np.abs(a))), float(np.max(np.abs(b))))
@@ -89,8 +97,8 @@ def replaced_speeds_note(source: Any, condition: Any, speed: Any, duration: floa
     if not diff[worst] > tolerance * fastest:
         return None
     race, at = RACES[int(worst[0])].replace("_", " "), float(t[worst[1]])
-    where = "" if all(isinstance(p, OperatingCondition) for p in (given, own)) else \
-        f" at {at:.6g} s"
+    where = ("" if all(isinstance(p, OperatingCondition) for p in (given, own)) else
+             f" at {at:.6g} s" if by_knots else " on average over the recording")
     verb = "differs" if isinstance(given, SpeedProfile) else "differ"
     return (f"the {_speeds_text(given, 'given')} {verb} from the "
             f"{_speeds_text(own, 'recording')} by {60 * float(diff[worst]):.6g} rpm in the "
@@ -105,6 +113,14 @@ def _speeds_at(speeds: SpeedProfile | OperatingCondition, t: NDArray[np.float64]
     if isinstance(speeds, SpeedProfile):
         return speeds.speed_at(t)
     return np.repeat([[speeds.inner_race_hz], [speeds.outer_race_hz]], t.size, axis=1)
+
+
+def _mean_speeds(speeds: SpeedProfile | OperatingCondition, duration: float
+                 ) -> NDArray[np.float64]:
+    """Mean race speeds [rev/s] over ``[0, duration]``, shape (2, 1)."""
+    if isinstance(speeds, SpeedProfile):
+        return np.array(speeds.mean_hz(0.0, duration), dtype=float)[:, None]
+    return np.array([[speeds.inner_race_hz], [speeds.outer_race_hz]])
 
 
 def _speeds_text(speeds: SpeedProfile | OperatingCondition, whose: str) -> str:
@@ -170,7 +186,7 @@ def pick_channels(names: Sequence[str], units: Sequence[str], channel: Any) -> l
 
 def si_unit(channel: Channel) -> str:
     """Return the SI unit of a channel's quantity, that of its indicators (m/s^2 for g)."""
-    return _SI_UNITS[channel.quantity]
+    return SI_UNITS[channel.quantity]
 
 
 @dataclass(frozen=True, slots=True)

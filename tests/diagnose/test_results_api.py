@@ -619,6 +619,20 @@ def test_a_speed_profile_that_contradicts_the_recordings_is_noted(rec):
     assert "differ from the recording's speed profile" in diagnose(mine, condition=steady).notes[0]
 
 
+def test_a_measured_profile_given_for_a_recording_of_constant_speed_is_held_to_its_mean(rec):
+    # a measured profile jitters about the file's constant speeds: compared knot by knot it
+    # was said to differ "by 7.8 rpm in the inner race at 0.478 s ... check their values"
+    r = rec("outer_race")
+    inner, outer = r.condition.inner_race_rpm, r.condition.outer_race_rpm
+    t = np.linspace(0.0, r.duration, 2000)
+    jitter = 1.0 + 0.002 * np.random.default_rng(3).standard_normal(t.size)
+    measured = SpeedProfile.from_rpm(t, inner * jitter, outer * jitter)
+    assert not any("differ" in n for n in diagnose(r, speed=measured).notes)
+    slower = SpeedProfile.from_rpm(t, 0.9 * inner * jitter, outer * jitter)
+    note = next(n for n in diagnose(r, speed=slower).notes if "differ" in n)
+    assert "in the inner race on average over the recording, more than 0.5 %" in note
+
+
 @pytest.mark.parametrize(("channel", "shown"), [(10**400, "an integer of 1329 bits"), (5, "5"),
                                                 ([0, -(10**30)], "a negative integer of 100 bits")])
 def test_a_channel_index_out_of_range_is_named_readably(rec, channel, shown):
