@@ -388,7 +388,8 @@ class Channel:
         return UNITS[self.unit][1]
 
 
-_SI_UNITS = {"acceleration": "m/s^2", "velocity": "m/s", "displacement": "m"}
+#: The SI unit of each quantity a channel can measure.
+SI_UNITS = {"acceleration": "m/s^2", "velocity": "m/s", "displacement": "m"}
 
 
 def si_overflow(row: np.ndarray, unit: str) -> int | None:
@@ -439,7 +440,7 @@ def si_overflow_message(channel: Channel, value: float) -> str:
         put after its own (channel and sample, or file, column and row).
     """
     return (f"{float(value):g} {channel.unit} is beyond the largest float64 in "
-            f"{_SI_UNITS[channel.quantity]}; give the samples in a unit they fit")
+            f"{SI_UNITS[channel.quantity]}; give the samples in a unit they fit")
 
 
 def check_si_range(data: np.ndarray, channels: tuple[Channel, ...], start: int = 0) -> None:

@@ -26,6 +26,7 @@ from .._validation import (
     shown,
 )
 from ..bearing import BearingGeometry, FaultFrequencies, OperatingCondition
+from ..recording import SI_UNITS
 from ..speed import SpeedProfile
 from ._config import DiagnosisConfig
 
@@ -48,7 +49,7 @@ _FAULTS = ("inner_race", "outer_race", "rolling_element")
 _KINEMATIC = {"inner_race": "BPFI", "outer_race": "BPFO", "rolling_element": "2xBSF"}
 """Name of each family's kinematic line (its ``expected_hz``), as the summary lists them."""
 
-_SI_UNITS = ("m/s^2", "m/s", "m")
+_SI_UNITS = tuple(SI_UNITS.values())
 """Units of :attr:`DiagnosisResult.indicator_unit`: acceleration, velocity, displacement."""
 
 _MAX_FLOAT = sys.float_info.max
