@@ -281,9 +281,10 @@ def check_nfft(nfft: Any, n: int, *, rows: int = 1, fine: int = 1,
 #: A band signal made with one FFT of the whole record treats the record as periodic, so the
 #: jump from its last sample to its first (a signal starting from rest and ending moving, a
 #: drift, any real record) rings at both ends of the band signal. With raised-cosine or sine
-#: transitions of total width ``W`` that ringing's power falls below 1e-4 of its peak within
-#: ``1.2 / W`` of the ends (measured on a ramp's wrap-around through bands of 100 Hz to 6 kHz,
-#: both shapes); twice that is left out of statistics such as the kurtosis.
+#: transitions, each ``W`` wide (from ``lo - W/2`` to ``lo + W/2``), that ringing's power falls
+#: below 1e-4 of its peak within ``1.2 / W`` of the ends (measured on a ramp's wrap-around
+#: through bands of 100 Hz to 6 kHz, both shapes); twice that is left out of statistics such
+#: as the kurtosis. A transition cut off at 0 Hz or fs/2 is sharper and rings longer.
 WRAP_RINGING = 2.3
 
 
@@ -291,8 +292,8 @@ def wrap_margin(transition_hz: float, n: int, duration: float) -> int:
     """Return the samples at each end of a band signal that ring from the wrap-around.
 
     The band signal has ``n`` samples over ``duration`` [s]; ``transition_hz`` is the
-    total width of the band's two transitions. At most a tenth of the signal is given at
-    each end.
+    width of one of its edges' transitions (both alike). At most a tenth of the signal is
+    given at each end.
 
     Examples
     --------
