@@ -377,6 +377,27 @@ def test_a_time_column_of_epoch_times_is_held_to_its_written_resolution(tmp_path
         read_csv(path, fs=51_200.0)
 
 
+@pytest.mark.parametrize("fs, fmt", [(1000.0, "{:.6f}"), (25_600.0, "{:.6f}"), (25_600.0, "{:g}"),
+                                     (25_600.0, "{:.9e}")])
+def test_a_pre_trigger_time_column_is_held_to_its_written_resolution(tmp_path, caplog, fs, fmt):
+    # from -1 s, the first value alone in its decade was written to 1 s: every file from
+    # -1.000000 to below +1 s was refused as "written to 1 s", and a gap of 0.3 s passed
+    path = tmp_path / "trig.csv"
+    times = np.arange(-int(fs), int(fs)) / fs
+    path.write_text("time,acc\n" + "".join(f"{fmt.format(t)},{k % 7}\n"
+                                           for k, t in enumerate(times)))
+    assert read_csv(path, fs=fs).channel_names == ("acc",)
+    for other in (fs / 2.0, fs * 2.0):
+        with pytest.raises(RecordingError, match=rf"does not run at fs = {other:g} Hz"):
+            read_csv(path, fs=other)
+    gap = np.concatenate([times[:int(0.4 * fs)], times[int(0.7 * fs):]])  # 0.3 s missing
+    path.write_text("time,acc\n" + "".join(f"{fmt.format(t)},{k % 7}\n"
+                                           for k, t in enumerate(gap)))
+    with pytest.raises(RecordingError, match=rf"does not run at fs = {fs:g} Hz: its value \S+ "
+                                             rf"at data row {int(0.4 * fs) + 1} is off the grid"):
+        read_csv(path, fs=fs)
+
+
 @pytest.mark.parametrize("times, row", [
     ([0.1 * i + 0.05 * (i % 2) for i in range(1001)], 2),  # steps of 0.15 and 0.05 s, fs 10 Hz
     ([0.1 * i + (10.0 if i >= 500 else 0.0) for i in range(1001)], 501),  # 100 samples missing
