@@ -126,8 +126,9 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
             + ".")
     first = 0  # the time axis, left out before the units count: they are the channels'
     time_name = names[0]
-    scale = _time_axis(path, time_name, data[:, 0], fs)
-    if scale is not None:
+    axis = _time_axis(path, time_name, data[:, 0], fs)
+    if axis is not None:
+        scale, written = axis
         if n_ch == 1:
             raise RecordingError(f"{path.name}: column {time_name!r} is the time axis; the "
                                  "file holds no other column, no samples.")
@@ -182,7 +183,7 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
                                  f"{channel.name!r}: "
                                  f"{si_overflow_message(channel, data[row, column])}.")
     if first:  # said only of a file that is read; the errors above name its lines first
-        _check_rate_shown(path, time_name, times, fs, scale)
+        _check_rate_shown(path, time_name, times, written, fs, scale)
         logger.warning("%s: column %r is the time axis (at fs, %g Hz), not a channel; it is "
                        "left out", path.name, time_name, fs)
     try:
@@ -252,10 +253,13 @@ def _resolution(values: np.ndarray) -> np.ndarray:
     return np.maximum(res, res[0])
 
 
-def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> float | None:
+def _time_axis(path: Path, name: str, values: np.ndarray,
+               fs: float) -> tuple[float, np.ndarray] | None:
     """Return the seconds per unit of the first column, ``name``, if it is the time at ``fs``.
 
-    None if it is not a time axis (a channel); a time axis is left out.
+    With it the resolution of each value (:func:`_resolution`, worked out once: it
+    costs a fifth of reading a long record). None if it is not a time axis (a
+    channel); a time axis is left out.
 
     It is, where its name is a time axis's and every value lies on the grid
     ``t0 + k / fs``, to the decimal resolution it is written in and a tenth of a
@@ -278,7 +282,7 @@ def _time_axis(path: Path, name: str, values: np.ndarray, fs: float) -> float | 
     for scale, text in ((named,) if unit else ((1.0, "s"), _TIME_UNITS["ms"])):
         off = _off_grid(values, written, fs * scale)
         if off is None:
-            return scale
+            return scale, written
         if off > row:
             row, shown = off, text
     if match.group("word").lower() == "t":  # also a temperature's name: a channel
@@ -310,16 +314,16 @@ def _off_grid(values: np.ndarray, written: np.ndarray, rate: float) -> int | Non
     return int(off[0]) if off.size else None
 
 
-def _check_rate_shown(path: Path, name: str, values: np.ndarray, fs: float,
-                      scale: float) -> None:
+def _check_rate_shown(path: Path, name: str, values: np.ndarray, written: np.ndarray,
+                      fs: float, scale: float) -> None:
     """Refuse a time column, on the grid of ``fs``, that is as much on that of half or twice it.
 
     Such a column (a few lines, times written coarser than a sample) cannot tell
     ``fs`` from another rate: ``0, 0.001, 0.002`` lies on the grid of 2000 Hz to
     its resolution of 1 ms, and is that of 1000 Hz. Left out, it would have
-    confirmed a rate it does not show.
+    confirmed a rate it does not show. ``written`` is the resolution of each value
+    (:func:`_resolution`).
     """
-    written = _resolution(values)
     for other in (fs / 2.0, fs * 2.0):
         if _off_grid(values, written, other * scale) is None:
             raise RecordingError(

@@ -398,6 +398,19 @@ def test_a_pre_trigger_time_column_is_held_to_its_written_resolution(tmp_path, c
         read_csv(path, fs=fs)
 
 
+def test_a_time_columns_resolution_is_worked_out_once_per_read(tmp_path, monkeypatch, caplog):
+    # it was worked out for the grid and again for the half and twice rate, each a fifth of
+    # the time a 20 s record at 25.6 kHz takes to read
+    from cmtool.io import _csv
+    calls = []
+    resolution = _csv._resolution
+    monkeypatch.setattr(_csv, "_resolution", lambda values: calls.append(1) or resolution(values))
+    path = tmp_path / "daq.csv"
+    path.write_text("time,acc\n" + "".join(f"{k / 25_600:.6f},{k % 7}\n" for k in range(2560)))
+    assert read_csv(path, fs=25_600.0).channel_names == ("acc",)
+    assert len(calls) == 1
+
+
 @pytest.mark.parametrize("times, row", [
     ([0.1 * i + 0.05 * (i % 2) for i in range(1001)], 2),  # steps of 0.15 and 0.05 s, fs 10 Hz
     ([0.1 * i + (10.0 if i >= 500 else 0.0) for i in range(1001)], 501),  # 100 samples missing
