@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import itertools
 import logging
 import re
@@ -35,7 +36,8 @@ def read_csv(path: str | Path, *, fs: float, unit: str | Sequence[str] = "g",
     start with ``#`` are skipped. An empty last field on every line (each ends
     with the separator, an export habit) is left out. The numbers are parsed by
     :func:`numpy.loadtxt`; one in double quotes (``"0.5"``, as spreadsheets and
-    pandas' ``QUOTE_ALL`` write every field) is read as the number.
+    pandas' ``QUOTE_ALL`` write every field) is read as the number; a header
+    name in double quotes may hold the separator (``"b, c"``).
     An error names the file's line as an editor numbers it (from 1, the
     header and the skipped lines counted). A header name that ends with a
     known unit in brackets (``acc [m/s^2]``, ``Accel X (g)``) must agree with
@@ -539,7 +541,7 @@ def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, s
         # file split at ',' or white space holds no ';' in its data)
         delimiter = ";" if ";" in line and ";" in following else \
             "," if "," in line else None
-    first = [c.strip().strip('"') for c in line.split(delimiter)]
+    first = [c.strip().strip('"') for c in _split_header(line, delimiter)]
     # a line ending in the separator ('1,') has an empty last field, which is no name
     fields = first[:-1] if len(first) > 1 and not first[-1] and delimiter is not None else first
     try:  # numbers with a decimal comma are data, not names: refused at their line as such
@@ -547,3 +549,15 @@ def _header(path: Path, delimiter: str | None) -> tuple[list[str] | None, int, s
     except ValueError:
         return first, number + 1, delimiter
     return None, number, delimiter
+
+
+def _split_header(line: str, delimiter: str | None) -> list[str]:
+    """Split the header ``line`` at ``delimiter`` where it is outside double quotes.
+
+    numpy reads a quoted number (``"0.5"``) as one field, so a quoted name may hold
+    the separator (``"b, c"``). A line of unbalanced quotes, or one split at white
+    space, is split at every separator.
+    """
+    if delimiter is None or line.count('"') % 2:
+        return line.split(delimiter)
+    return next(csv.reader([line], delimiter=delimiter, quotechar='"'), [""])

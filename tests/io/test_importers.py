@@ -278,6 +278,18 @@ def test_numbers_in_double_quotes_are_read(tmp_path):
         read_csv(path, fs=100.0)
 
 
+def test_a_quoted_header_name_may_hold_the_separator(tmp_path):
+    # the header was split at every comma, its quotes ignored: '"a","b, c"' was "3 header
+    # name(s) for 2 column(s)", though numpy reads the quoted numbers as two columns
+    path = tmp_path / "q.csv"
+    path.write_text('"a","b, c"\n"0.5","1.5"\n"0.25","2.5"\n')
+    rec = read_csv(path, fs=100.0)
+    assert rec.channel_names == ("a", "b, c")
+    np.testing.assert_array_equal(rec.data, [[0.5, 0.25], [1.5, 2.5]])
+    path.write_text('"time";"acc; x [g]"\n0;1\n0.01;2\n0.02;3\n0.03;4\n')
+    assert read_csv(path, fs=100.0).channel_names == ("acc; x [g]",)
+
+
 def test_two_columns_of_integers_are_still_read(tmp_path):
     path = tmp_path / "counts.csv"
     path.write_text("12,-40\n0,7\n-3,100\n")
