@@ -115,9 +115,7 @@ class _Parser(argparse.ArgumentParser):
         except BrokenPipeError:
             raise  # exit 141, as for every command
         except OSError as exc:
-            from ..recording import one_line
-
-            self.exit(2, one_line(f"{self.prog}: error: {exc.strerror or exc}") + "\n")
+            self.exit(2, _stdout_error(self.prog, exc) + "\n")
 
 
 def _verbosity_parent(suppress: bool) -> argparse.ArgumentParser:
@@ -223,8 +221,44 @@ class _ClosedStdout:
         pass
 
 
+class _StdoutError(OSError):
+    """A write to the program's stdout that failed (a full disk): said as such."""
+
+
+class _NamedStdout:
+    """``sys.stdout`` of the program, whose failed writes raise :class:`_StdoutError`.
+
+    An OSError without a file name is otherwise that of any file: a full disk under
+    stdout said only ``No space left on device``, as of a file the command writes.
+    All else is the stream's own.
+    """
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        return self._named(self._stream.write, text)
+
+    def flush(self) -> None:
+        self._named(self._stream.flush)
+
+    @staticmethod
+    def _named(call: Any, *args: Any) -> Any:
+        try:
+            return call(*args)
+        except BrokenPipeError:
+            raise  # the reader gone: exit 141
+        except OSError as exc:
+            raise _StdoutError(*exc.args) from exc
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
 def _check_stdout() -> None:
+    """Make the program's stdout name its failed writes; closed, refuse every write."""
     if sys.stdout is not None:
+        sys.stdout = _NamedStdout(sys.stdout)  # type: ignore[assignment]
         return
     try:  # hold descriptor 1, on which a file opened later would receive C-level output
         fd = os.open(os.devnull, os.O_WRONLY)
@@ -278,12 +312,22 @@ def _flushed(command: list[str], code: int) -> int:
     except BrokenPipeError:
         raise
     except OSError as exc:
-        from ..recording import one_line
-
         silence_stdout()  # the exit's own flush would fail again
-        print(one_line(f"{' '.join(command)}: error: {exc.strerror or exc}"), file=sys.stderr)
+        print(_stdout_error(" ".join(command), exc), file=sys.stderr)
         return 2
     return code
+
+
+def _stdout_error(prog: str, exc: OSError) -> str:
+    """Return the one-line error of a failed write to stdout (a full disk), named as such.
+
+    ``No space left on device`` alone read as of an output file the command writes;
+    a closed stdout's error says so itself.
+    """
+    from ..recording import one_line
+
+    what = "" if isinstance(sys.stdout, _ClosedStdout) else "cannot write to standard output: "
+    return one_line(f"{prog}: error: {what}{exc.strerror or exc}")
 
 
 def _raise_held_signal() -> None:
@@ -322,6 +366,10 @@ def _run(argv: Sequence[str] | None, command: list[str]) -> int:
         return 2
     except BrokenPipeError:
         raise
+    except _StdoutError as exc:  # printing, a full disk (unbuffered, or more than a buffer)
+        silence_stdout()  # the exit's own flush would fail again
+        print(_stdout_error(" ".join(command), exc), file=sys.stderr)
+        return 2
     except OSError as exc:  # a file the command had to read or write; said in one line
         from ..recording import one_line
 

@@ -131,16 +131,27 @@ def test_buffered_output_whose_reader_is_gone_is_exit_141_without_a_word(argv):
     (["--version"], "cmtool")])
 def test_output_to_a_full_disk_is_a_one_line_error(argv, prog):
     # buffered: "Exception ignored ... OSError: [Errno 28]" and exit 120; unbuffered,
-    # --help and --version exited 0 (argparse drops a failed write)
+    # --help and --version exited 0 (argparse drops a failed write). It said only "No space
+    # left on device", as of an output file
     with open("/dev/full", "w") as full:
         proc = _buffered(argv, full)
     assert proc.returncode == 2, proc.stderr.decode()
-    assert proc.stderr.decode().splitlines() == [f"{prog}: error: No space left on device"]
+    assert proc.stderr.decode().splitlines() == [
+        f"{prog}: error: cannot write to standard output: No space left on device"]
     with open("/dev/full", "w") as full:
         unbuffered = subprocess.run([sys.executable, "-m", "cmtool", "--help"], stdout=full,
                                     stderr=subprocess.PIPE, timeout=120, cwd=_ROOT)
     assert unbuffered.returncode == 2
-    assert unbuffered.stderr.decode() == "cmtool: error: No space left on device\n"
+    assert unbuffered.stderr.decode() == ("cmtool: error: cannot write to standard output: No "
+                                          "space left on device\n")
+    # unbuffered (or more than a buffer), the print itself fails, inside the command
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    with open("/dev/full", "w") as full:
+        printing = subprocess.run([sys.executable, "-m", "cmtool", *argv], stdout=full,
+                                  stderr=subprocess.PIPE, timeout=120, cwd=_ROOT, env=env)
+    assert printing.returncode == 2
+    assert printing.stderr.decode().splitlines() == [
+        f"{prog}: error: cannot write to standard output: No space left on device"]
 
 
 def _drop_an_interrupt():
