@@ -49,18 +49,23 @@ def _walk(folder: str) -> tuple[list[str], int]:
     found, convertible = [], 0
     seen: set[str] = set()
     tops = [folder]
-    while tops:
-        top = tops.pop(0)
-        if os.path.realpath(top) in seen:
+    for i, top in enumerate(tops):  # grows as links are met
+        # a folder entered without a link is its parent's real path joined with its name:
+        # realpath once per top, not per folder (it was most of the walk's time)
+        real = {top: os.path.realpath(top)}
+        if real[top] in seen:
             continue
         for root, dirs, files in os.walk(top):  # root starts with top as given
-            seen.add(os.path.realpath(root))
+            seen.add(real[root])
             kept = []
             for d in sorted(d for d in dirs if not d.startswith(".")):
                 path = os.path.join(root, d)
                 if os.path.islink(path):
                     tops.append(path)
-                elif os.path.realpath(path) not in seen:
+                    continue
+                real[path] = os.path.join(real[root], d)
+                # before any link is followed no folder is reached twice
+                if i == 0 or real[path] not in seen:
                     kept.append(d)
             dirs[:] = kept
             shown = [f for f in sorted(files) if not f.startswith(".")]

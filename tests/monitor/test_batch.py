@@ -562,3 +562,25 @@ def test_a_folder_of_files_to_convert_says_so(tmp_path):
     (tmp_path / "x.csv").unlink()
     with pytest.raises(RecordingError, match=r"found in '[^']*'\.$"):
         find_recordings(tmp_path)
+
+
+def test_a_folder_walk_resolves_each_top_once_not_each_folder(tmp_path, sample_dir,
+                                                              monkeypatch):
+    # each folder's real path was resolved twice (10,000 files in 1000 folders: 0.33 -> 0.59 s)
+    from cmtool.monitor import find_recordings
+
+    for i in range(5):
+        (tmp_path / "top" / f"a{i}" / "deep").mkdir(parents=True)
+    shutil.copy(sample_dir / "outer_race_co_rotation.h5", tmp_path / "top" / "a0" / "deep" / "r.h5")
+    os.symlink("../a0", tmp_path / "top" / "a4" / "link")  # followed, a folder seen before
+    calls = []
+    real = os.path.realpath
+
+    def counted(path, *args, **kwargs):
+        calls.append(os.fspath(path))
+        return real(path, *args, **kwargs)
+
+    monkeypatch.setattr(os.path, "realpath", counted)
+    assert find_recordings(tmp_path / "top") == [str(tmp_path / "top" / "a0" / "deep" / "r.h5")]
+    # the folder given, the link, and the recording (one file, two paths, is one recording)
+    assert len(calls) == 3
