@@ -120,7 +120,8 @@ def find_recordings(paths: str | os.PathLike[str] | Iterable[str | os.PathLike[s
     if not out:
         hint = ("" if not convertible else
                 f"; {convertible} {'/'.join(_CONVERTIBLE)} file(s) there are read once converted "
-                "(cmtool convert FILE -o FILE.h5)")
+                "(cmtool convert FILE -o FILE.h5, with --fs HZ, the sample rate, for a CSV or "
+                "CWRU file)")
         raise RecordingError(f"No recordings ({', '.join(HDF5_SUFFIXES)} files) found in "
                              f"{', '.join(repr(str(p)) for p in given)}{hint}.")
     return list(out.values())

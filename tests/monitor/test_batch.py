@@ -555,9 +555,11 @@ def test_a_folder_of_files_to_convert_says_so(tmp_path):
 
     with pytest.raises(RecordingError) as info:
         find_recordings(tmp_path)
+    # the command hinted at lacked --fs: 'cmtool convert x.csv -o x.h5' says it is required
     assert str(info.value) == (
         f"No recordings (.h5, .hdf5 files) found in {str(tmp_path)!r}; 2 .mat/.csv file(s) "
-        "there are read once converted (cmtool convert FILE -o FILE.h5).")
+        "there are read once converted (cmtool convert FILE -o FILE.h5, with --fs HZ, the "
+        "sample rate, for a CSV or CWRU file).")
     (tmp_path / "sub" / "97.MAT").unlink()
     (tmp_path / "x.csv").unlink()
     with pytest.raises(RecordingError, match=r"found in '[^']*'\.$"):
