@@ -16,7 +16,7 @@ from ._latch_rule import latched_state
 from ._point import RecordingPoint
 from ._results import Assessment, AssetTrend, TrendResult
 from ._rise_rule import overflow_state, rise_db, rise_state
-from ._speed_rule import SPEED_TOLERANCE, baseline_speeds, speed_reason
+from ._speed_rule import SPEED_TOLERANCE, baseline_speeds, mixed_speeds_note, speed_reason
 from ._states import State, worst
 
 __all__ = ["assess_trends"]
@@ -80,6 +80,11 @@ def _assess_asset(points: list[RecordingPoint], config: TrendConfig) -> AssetTre
         logger.warning("%s: %s", label_of(points[0].asset, points[0].measurement_point),
                        notes[-1])
     reference = baseline_speeds([p for p in points if p.file in in_base])
+    mixed = mixed_speeds_note(reference)
+    if mixed:
+        notes.append(mixed)
+        logger.warning("%s: %s", label_of(points[0].asset, points[0].measurement_point),
+                       notes[-1])
     other_speeds = 0
     assessments = []
     latched: str | None = None  # the fault whose claim raised an alarm
@@ -147,7 +152,7 @@ def assess_trends(points: Iterable[RecordingPoint], config: TrendConfig | None =
     the first ``config.baseline_count`` recordings that are not faulty (a
     shorter baseline is noted). The notes about the asset as a whole (a
     duplicate, a short or missing baseline, recordings without a start time, channels of
-    different names)
+    different names, a baseline of mixed speeds)
     are its :attr:`~AssetTrend.notes`, not reasons of its recordings. Each
     recording's state is the highest given by three rules: the rise of each
     quantity over the baseline (``config.rise_db``), the fault claimed by its

@@ -464,6 +464,35 @@ def test_recordings_at_other_speeds_than_the_baseline_are_said_so(caplog):
         in caplog.text
 
 
+def test_a_baseline_of_co_and_counter_rotation_is_said_to_mix_operating_conditions(caplog):
+    # the medians of each race's speeds, 1000/0 rpm, are speeds no recording ran at: all four
+    # got the reason, the baseline's own two included
+    pts = [_at(0, 1000, 625), _at(1, 1000, -625), _at(2, 1000, 625), _at(3, 1500, 0)]
+    with caplog.at_level("WARNING", logger="cmtool.monitor"):
+        trend = assess_trends(pts, TrendConfig(baseline_count=2)).assets[0]
+    said = [[r for r in a.reasons if "operating conditions" in r] for a in trend.assessments]
+    assert [len(s) for s in said] == [0, 0, 0, 1]
+    assert said[3] == ["recorded at 1500/0 rpm (inner/outer race), the baseline at 1000/625 "
+                       "and 1000/-625 rpm: beyond +-10% of its speed, the rises compare "
+                       "different operating conditions"]
+    mixed = ("the baseline mixes operating conditions (1000/625 and 1000/-625 rpm, inner/outer "
+             "race, beyond +-10% of each other): its levels are their median, so the rises "
+             "compare different operating conditions; trend one operating condition per asset")
+    assert mixed in trend.notes and mixed in caplog.text
+    assert "m / DE: 1 of 4 recording(s) made at speeds beyond +-10%" in caplog.text
+
+
+def test_a_baseline_at_one_operating_condition_is_named_by_a_recording_s_speeds():
+    # the medians, 1010/625 rpm, paired speeds of different recordings; the medoid is a pair
+    pts = [_at(0, 1000, 625), _at(1, 1040, 625), _at(2, 1010, 600), _at(3, 1500, 0)]
+    trend = assess_trends(pts, TrendConfig(baseline_count=3)).assets[0]
+    said = [r for a in trend.assessments for r in a.reasons if "operating conditions" in r]
+    assert said == ["recorded at 1500/0 rpm (inner/outer race), the baseline at 1010/600 rpm: "
+                    "beyond +-10% of its speed, the rises compare different operating "
+                    "conditions"]
+    assert not any("mixes" in n for n in trend.notes)
+
+
 def test_speeds_unknown_or_without_a_baseline_are_not_compared(caplog):
     unknown = [point("m", 0), _at(1, 1500, 0)]
     faulty = [_at(d, rpm, 0, fault="inner_race", level="incipient")
