@@ -227,30 +227,29 @@ def _written_step(values: np.ndarray) -> float:
 def _resolution(values: np.ndarray) -> np.ndarray:
     """Return, per value, the decimal resolution it may be off its time by when written.
 
-    Written with a fixed number of decimals (``%.6f``), where the decade (the values
-    of one power of ten) holding most of them is written to the resolution of all
-    values, every value has that. Else (``%g``, six significant digits) each has its
-    decade's, held to that of the most populated decade scaled by a power of ten per
-    decade, as a decade of a few values may show fewer digits than it is written
-    to: a time of 1.00006 s is written to 1e-5 s and one of 0.000039 s to 1e-10 s,
-    where one resolution for all (the finest) refused a 25.6 kHz record of 3 s.
-    Each has at least the resolution of the first value, from which the grid runs,
-    and a time of 0 that of all values. A first time of -1 s, alone in its decade,
-    showed 1 s: a pre-trigger record to below +1 s was held to 1 s.
+    Written with a fixed number of decimals (``%.6f``: every decade, the values of
+    one power of ten, of more than one value written to the resolution of all
+    values), every value has that. Else (``%g``, six significant digits) each has
+    that of its decade: a time of 1.00006 s is written to 1e-5 s and one of
+    0.000039 s to 1e-10 s, where one resolution for all (the finest) refused a
+    25.6 kHz record of 3 s. A value alone in its decade shows too few digits (a
+    first time of -1.000000 s showed 1 s, and a pre-trigger record from -1 s was
+    held to it): it has at most the resolution of the most populated decade, a
+    power of ten per decade. Each has at least the resolution of the first value,
+    from which the grid runs, and a time of 0 that of all values.
     """
     finest = _written_step(values)
     res = np.full(values.size, finest)
     nonzero = np.flatnonzero(values != 0)
-    if nonzero.size == 0:
-        return res
     decades = np.floor(np.log10(np.abs(values[nonzero])))
     unique, counts = np.unique(decades, return_counts=True)
     steps = np.array([_written_step(values[nonzero[decades == d]]) for d in unique])
-    most = np.argmax(counts)
-    if steps[most] <= finest:  # a fixed number of decimals
+    if np.all(steps[counts > 1] <= finest):  # a fixed number of decimals
         return res
-    # significant digits: the most populated decade's resolution, scaled to each decade
-    steps = np.minimum(steps, steps[most] * 10.0 ** (unique - unique[most]))
+    most = np.argmax(counts)
+    alone = counts == 1
+    steps[alone] = np.minimum(steps[alone],
+                              steps[most] * 10.0 ** (unique[alone] - unique[most]))
     res[nonzero] = steps[np.searchsorted(unique, decades)]
     return np.maximum(res, res[0])
 

@@ -371,6 +371,10 @@ def test_a_time_column_written_with_g_is_on_its_grid(tmp_path, caplog):
     for fs in (12_800.0, 25_625.6):  # another rate, or one 0.1 % off, is still refused
         with pytest.raises(RecordingError, match=rf"does not run at fs = {fs:g} Hz"):
             read_csv(path, fs=fs)
+    # from 0.5 s, the finest decade is the most populated: 1.00002 s is still held to 1e-5 s
+    path.write_text("time,acc\n" + "".join(f"{0.5 + k / 25_600:g},{k % 7}\n"
+                                           for k in range(15_360)))
+    assert read_csv(path, fs=25_600.0).channel_names == ("acc",)
 
 
 def test_a_time_column_of_epoch_times_is_held_to_its_written_resolution(tmp_path, caplog):
