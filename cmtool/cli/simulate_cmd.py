@@ -439,7 +439,8 @@ class RunTimeReport:
         noise = " (twice: sensor noise needs the signal's level first)" if passes > 1 else ""
         count = f"{steps:.3g}".replace("e+0", "e").replace("e+", "e")
         self._write(f"cmtool simulate: {duration:g} s simulated is {count} integrator steps "
-                    f"of {time_step * 1e6:.3g} us{noise}; estimating the run time from the "
+                    f"of {time_step * 1e6:.3g} us, with the run-in before t = 0{noise}; "
+                    "estimating the run time from the "
                     "first few seconds (Ctrl-C stops the run)")
 
     @staticmethod

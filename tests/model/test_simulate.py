@@ -638,7 +638,8 @@ def test_divergence_raises_simulation_error(nu1004):
     setup = _setup(nu1004, COND, None, duration=0.01, fs=20000, params=None, rng=1)
     run = setup.run()
     run.q_max = 1e-9
-    with pytest.raises(SimulationError, match=r"diverged at t = [0-9.e-]+ s"):
+    with pytest.raises(SimulationError,
+                       match=r"diverged at [0-9.e]+ s before t = 0 \(in the run-in"):
         list(run.blocks())
     with pytest.raises(SimulationError, match="did not converge at t = 0.5 s"):
         _raise_failure(1, np.array([0.0, 0.0, 0.5, 1e-3]), ModelParameters())

@@ -244,7 +244,8 @@ def test_a_long_run_tells_its_run_time_and_progress():
     report = RunTimeReport(694_801_737, 1, 5.18e-6, 3600.0, clock=clock,
                            write=lambda line: print(line, file=err))
     assert err.getvalue() == (
-        "cmtool simulate: 3600 s simulated is 6.95e8 integrator steps of 5.18 us; estimating "
+        "cmtool simulate: 3600 s simulated is 6.95e8 integrator steps of 5.18 us, with the "
+        "run-in before t = 0; estimating "
         "the run time from the first few seconds (Ctrl-C stops the run)\n")
     total = 3_600_000
     clock.now += 4.0  # set-up and the first block, slower: not measured
@@ -270,7 +271,8 @@ def test_a_long_run_reports_both_passes_of_a_noisy_run_and_no_lines_under_a_bar(
     clock, written = _Clock(), []
     report = RunTimeReport(2 * 10**8, 2, 5e-6, 500.0, clock=clock, write=written.append,
                            lines=False)
-    assert "2e8 integrator steps of 5 us (twice: sensor noise" in written[0]
+    assert ("2e8 integrator steps of 5 us, with the run-in before t = 0 (twice: sensor noise"
+            in written[0])
     for k in range(1, 200):
         report.progress(1000 * k, 2 * 25_000_000)
         clock.now += 1.0
@@ -288,8 +290,9 @@ def test_the_cli_announces_a_long_run_unless_quiet(capsys, tmp_path, monkeypatch
     if quiet:
         assert err == ""
     else:
-        assert err.startswith("cmtool simulate: 0.05 s simulated is 1e4 integrator steps of "
-                              "5 us; estimating the run time")
+        # 1e4 steps of the 0.05 s asked for and as many of the run-in before t = 0
+        assert err.startswith("cmtool simulate: 0.05 s simulated is 2e4 integrator steps of "
+                              "5 us, with the run-in before t = 0; estimating the run time")
 
 
 @pytest.mark.parametrize(("seconds", "text"), [
@@ -316,7 +319,7 @@ def test_a_long_run_under_a_progress_bar_keeps_stdout_for_the_result(capsys, tmp
     code, out, err = run(capsys, *args)
     assert code == 0
     assert "integrator steps" not in out and len(out.splitlines()) == 1
-    assert "cmtool simulate: 0.05 s simulated is 1e4 integrator steps" in err
+    assert "cmtool simulate: 0.05 s simulated is 2e4 integrator steps" in err
 
 
 @pytest.mark.parametrize("name", ["x.csv", "x", "x.h5.part"])
