@@ -124,9 +124,12 @@ def _edge_gains(i0: int, i1: int, df: float, lo: float, hi: float
     return n_up, g_up, start, g_down
 
 
-#: Bytes of Hann windows kept (16 MiB): the 13 envelope lengths of a long recording's
-#: segments take 15.6 MB, reused by each segment; 64 entries alone kept 23 MB after four.
-_HANN_CACHE_BYTES = 16 << 20
+#: Bytes of Hann windows kept (96 MiB): the envelope lengths of a long recording's 60 s
+#: segments, reused by each segment, take 15.7 MiB at 25.6 kHz, 32.8 MiB at 51.2 kHz and
+#: 64.0 MiB at 100 kHz (12, 16 and 19 lengths, one channel); with 16 MiB the windows of a
+#: 51.2 kHz hour were made again for every segment, 81 s against 68 s. 64 entries alone had
+#: no bound in bytes.
+_HANN_CACHE_BYTES = 96 << 20
 
 
 @array_cache(_HANN_CACHE_BYTES, 64)

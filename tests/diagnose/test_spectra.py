@@ -143,9 +143,27 @@ def test_the_hann_cache_is_bounded_by_its_bytes():
     assert _spectra._hann(n) is first  # kept
     alive = weakref.ref(first)
     del first
-    for k in range(1, 6):
+    for k in range(1, _spectra._HANN_CACHE_BYTES // (4 * n) + 2):
         _spectra._hann(n + k)
     gc.collect()
     assert alive() is None  # the oldest window was let go
     assert _spectra._hann.cache_nbytes() <= _spectra._HANN_CACHE_BYTES
     _spectra._hann.cache_clear()
+
+
+def test_the_hann_windows_of_a_long_recording_are_made_once_not_per_segment(monkeypatch):
+    # bounded at 16 MiB, the windows of a 51.2 kHz recording's 60 s segments (32.8 MiB) were
+    # made again for every segment: a 1 h recording took 81 s instead of 68 s
+    from cmtool.diagnose import _spectra
+
+    fs, seconds = 51_200.0, 150.0
+    made: list[int] = []
+    hanning = np.hanning
+    monkeypatch.setattr(_spectra.np, "hanning", lambda n: made.append(n) or hanning(n))
+    _spectra._hann.cache_clear()
+    x = np.random.default_rng(0).standard_normal(int(seconds * fs)).astype(np.float32)
+    bands = _spectra.demodulation_bands(fs, 5.0, 400.0, 5)
+    band_spectra(x, fs, bands, f_max=1000.0, floor_hz=5.0, segment=int(60 * fs))
+    _spectra._hann.cache_clear()
+    assert made and len(made) == len(set(made))  # each length once over the two segments
+
