@@ -85,13 +85,14 @@ def _gather(spec, starts, gain, out):  # pragma: no cover - compiled
 
 
 @cached_njit(nogil=True)
-def _envelope_kurtosis(c, out):  # pragma: no cover - compiled
-    """``E|c|^4 / (E|c|^2)^2 - 2`` per row, accumulated in float64 (0 for a zero row)."""
-    rows, m = c.shape
+def _envelope_kurtosis(c, edge, out):  # pragma: no cover - compiled
+    """``E|c|^4 / (E|c|^2)^2 - 2`` per row over columns ``edge .. -edge`` (float64 sums)."""
+    rows = c.shape[0]
+    m = c.shape[1] - 2 * edge
     for i in range(rows):
         s2 = 0.0
         s4 = 0.0
-        for j in range(m):
+        for j in range(edge, edge + m):
             re = np.float64(c[i, j].real)
             im = np.float64(c[i, j].imag)
             p = re * re + im * im
@@ -130,7 +131,7 @@ def _band_kurtosis(spec: np.ndarray, starts: np.ndarray, gain: np.ndarray,
     _gather(spec, starts, gain, sub)
     c = _fft.ifft(sub, axis=-1, overwrite_x=True)
     out = np.empty(starts.size)
-    _envelope_kurtosis(np.ascontiguousarray(c[:, edge:c.shape[1] - edge]), out)
+    _envelope_kurtosis(c, edge, out)
     return out
 
 
